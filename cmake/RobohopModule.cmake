@@ -1,0 +1,21 @@
+# robohop_module(NAME name SOURCES ... DEPS ... [TESTS ...] [TEST_DEPS ...])
+# One folder = one module = one static library `robohop_<name>` and, when
+# tests are enabled, one GoogleTest executable `robohop_<name>_test` whose
+# cases are registered with CTest one by one.
+function(robohop_module)
+  cmake_parse_arguments(M "" "NAME" "SOURCES;DEPS;TESTS;TEST_DEPS" ${ARGN})
+  set(target robohop_${M_NAME})
+  add_library(${target} STATIC ${M_SOURCES})
+  target_include_directories(${target} PUBLIC ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(${target} PUBLIC ${M_DEPS})
+  if(ROBOHOP_BUILD_TESTS AND M_TESTS)
+    add_executable(${target}_test ${M_TESTS})
+    target_link_libraries(${target}_test PRIVATE ${target} ${M_TEST_DEPS}
+                          robohop_testing GTest::gtest GTest::gtest_main)
+    target_compile_definitions(${target}_test PRIVATE
+      ROBOHOP_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+    gtest_discover_tests(${target}_test
+      WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
+      DISCOVERY_TIMEOUT 60)
+  endif()
+endfunction()

@@ -1,0 +1,15 @@
+# Modules in layer order: each links only to modules above it in this list.
+# See docs/MODULES.md.
+add_subdirectory(core)
+add_subdirectory(testing)
+add_subdirectory(segmentation)
+add_subdirectory(description)
+add_subdirectory(graph)
+add_subdirectory(storage)
+add_subdirectory(planning)
+add_subdirectory(simulation)
+add_subdirectory(mapping)
+add_subdirectory(localization)
+add_subdirectory(evaluation)
+add_subdirectory(visualization)
+add_subdirectory(cli)

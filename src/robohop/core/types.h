@@ -1,0 +1,69 @@
+// Core value types of a segment-based topological map (RoboHop, Sec. III-A):
+// frames (images), segments (masks), nodes (a segment with its centroid) and
+// typed edges.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "robohop/core/ids.h"
+#include "robohop/core/rle.h"
+
+namespace robohop {
+
+// One image of a sequence.
+struct Frame {
+  FrameId id;               // position in the sequence, 0-based
+  std::string source_path;  // where the image was read from ("" if generated)
+  int width = 0;            // pixels
+  int height = 0;           // pixels
+};
+
+// Axis-aligned pixel box, inclusive-exclusive: [x, x+width) x [y, y+height).
+struct BoundingBox {
+  int x = 0, y = 0, width = 0, height = 0;
+  bool operator==(const BoundingBox&) const = default;
+};
+
+// A segment of one image: its mask and geometry.
+struct Segment {
+  RleMask mask;
+  BoundingBox bbox;
+  std::int64_t area = 0;      // foreground pixels
+  float centroid_x = 0.f;     // pixel centroid of the mask, x (column)
+  float centroid_y = 0.f;     // pixel centroid of the mask, y (row)
+  float predicted_iou = 0.f;  // from SAM-style generators, 0 when unknown
+  float stability_score = 0.f;
+};
+
+// Computes bbox, area and centroid from a mask. O(H*W).
+Segment MakeSegment(RleMask mask);
+
+// A node of the map: one segment of one frame.
+struct Node {
+  NodeId id;
+  FrameId frame;
+  std::uint32_t segment_index = 0;  // index of the segment within its frame
+  float x = 0.f;                    // pixel centroid
+  float y = 0.f;
+};
+
+enum class EdgeType : std::uint8_t {
+  kIntra = 0,  // between segments of one image (Delaunay / complete)
+  kInter = 1,  // between segments of two images (descriptor association)
+};
+
+const char* EdgeTypeName(EdgeType type);  // "intra" / "inter"
+
+// An undirected edge in canonical form: source < target.
+struct Edge {
+  NodeId source;
+  NodeId target;
+  EdgeType type = EdgeType::kIntra;
+  float similarity = 0.f;  // descriptor dot product (inter), 0 for intra
+};
+
+// Canonical constructor: orders the endpoints so that source < target.
+Edge MakeEdge(NodeId a, NodeId b, EdgeType type, float similarity = 0.f);
+
+}  // namespace robohop

@@ -1,0 +1,52 @@
+// Segment descriptors h^0 behind one interface (RoboHop Sec. III-A: an
+// l2-normalized descriptor aggregated from pixel-level features inside each
+// mask). Built in: a classical descriptor (mask-pooled dense gradient
+// orientation histograms in RootSIFT normalisation, plus colour statistics);
+// import of precomputed per-segment descriptors from `.npy` files. Neural
+// DINO/DINOv2/CLIP describers (libtorch) implement the same interface.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "robohop/core/matrix.h"
+#include "robohop/core/types.h"
+
+namespace robohop {
+
+struct DescriberOptions {
+  // "classical" (built in) or "npy" (precomputed).
+  std::string method = "classical";
+  // npy: folder with one `<image stem>.npy` per image, a float32/float64
+  // array of shape (segments, dim) in the same order as the segments.
+  std::string descriptors_dir;
+
+  bool IsValid(std::string* error) const;
+};
+
+class Describer {
+ public:
+  virtual ~Describer() = default;
+  // One row per segment, each l2-normalized. `image_path` identifies the
+  // image for importers. Throws robohop::Error on bad input.
+  virtual Matrix Describe(const cv::Mat& image_bgr, const std::vector<Segment>& segments,
+                          const std::string& image_path) = 0;
+  // Descriptor dimension (0 when only known after the first Describe call).
+  virtual int Dim() const = 0;
+  // Stable name stored in the map, e.g. "classical-v1"; maps built with
+  // different describers are not comparable.
+  virtual std::string Name() const = 0;
+};
+
+std::unique_ptr<Describer> CreateDescriber(const DescriberOptions& options);
+
+// Reads a 2-D float32/float64 little-endian C-order .npy array. Throws
+// robohop::Error naming the file when it is not such an array.
+Matrix ReadNpy(const std::string& path);
+// Writes a 2-D float32 .npy array.
+void WriteNpy(const std::string& path, const Matrix& m);
+
+}  // namespace robohop

@@ -1,0 +1,18 @@
+// Neighbourhood aggregation of node descriptors (RoboHop Eq. 2):
+//   H^(l+1) = D~^-1 (A + I) H^(l),  with D~ the degree matrix of A + I.
+#pragma once
+
+#include <vector>
+
+#include "robohop/core/matrix.h"
+#include "robohop/core/types.h"
+
+namespace robohop {
+
+// Returns H^0 .. H^layers (layers + 1 matrices). `edges` are undirected
+// (both types are used; weights are not). Rows are NOT re-normalized (Eq. 2
+// exactly); normalize before cosine retrieval. Sparse: O(layers * (N + E) * D).
+// Throws robohop::Error when an edge endpoint is out of range.
+std::vector<Matrix> Aggregate(const Matrix& h0, const std::vector<Edge>& edges, int layers);
+
+}  // namespace robohop

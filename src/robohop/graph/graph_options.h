@@ -1,0 +1,35 @@
+// Options for building the map's edges (RoboHop Sec. III-A, "Edges").
+#pragma once
+
+#include <string>
+
+namespace robohop {
+
+enum class IntraMode {
+  kDelaunay,  // Delaunay triangulation of segment centroids (paper default)
+  kComplete,  // every pair of segments in an image ("Intra-All")
+};
+
+struct GraphOptions {
+  IntraMode intra_mode = IntraMode::kDelaunay;
+  // Inter-image edges join frames t and t' with t'-t in [1, inter_window].
+  int inter_window = 3;
+  // Eq. 1 similarity threshold theta on h_i . h_j, in [-1, 1].
+  float inter_threshold = 0.9f;
+  // When frames t and t+1 get no Eq. 1 edge, keep their single best pair.
+  bool fallback_edge = true;
+  // Also associate the last frame with the first ones (panoramas split into
+  // frames), with the same window and threshold.
+  bool close_loop = false;
+  // No threshold: every segment gets an edge to its argmax in each frame of
+  // the window (the paper's DA-All baseline).
+  bool associate_all = false;
+
+  bool IsValid(std::string* error) const;
+};
+
+const char* IntraModeName(IntraMode mode);
+// Parses "delaunay"/"intra-dt" or "complete"/"intra-all"; throws robohop::Error.
+IntraMode ParseIntraMode(const std::string& text);
+
+}  // namespace robohop

@@ -1,0 +1,79 @@
+// Segment-level global planning (RoboHop Sec. III-D): shortest paths with
+// inter-image edges of weight 0 and intra-image edges of weight 1, by a 0-1
+// BFS (equivalent to Dijkstra on these weights, O(N + E)).
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "robohop/core/map.h"
+
+namespace robohop {
+
+enum class PlanMode {
+  kIntraDt,   // the map's Delaunay intra edges + its inter edges (default)
+  kIntraAll,  // any two segments of one image are one hop apart (never
+              // materialized: a virtual hub per frame)
+  kDaAll,     // DA-All baseline: Delaunay intra edges + an inter edge from
+              // every segment to its argmax in each frame of the window,
+              // no threshold (recomputed from the map's descriptors)
+};
+
+const char* PlanModeName(PlanMode mode);     // "intra-dt" / "intra-all" / "da-all"
+PlanMode ParsePlanMode(const std::string&);  // throws robohop::Error
+
+struct PlanEdge {
+  EdgeType type;
+  int weight;  // 0 inter, 1 intra
+};
+
+// A run of consecutive plan nodes joined by inter edges: one persistent
+// segment followed across frames. Plans are tracks joined by hops.
+struct SegmentTrack {
+  std::size_t first_step = 0;  // index into PlanResult::nodes
+  std::size_t last_step = 0;   // inclusive
+};
+
+struct PlanResult {
+  enum class Status { kFound, kUnreachable };
+  Status status = Status::kUnreachable;
+  int cost = 0;                  // number of intra-image hops
+  std::vector<NodeId> nodes;     // source ... target
+  std::vector<PlanEdge> edges;   // edges[i] joins nodes[i] and nodes[i+1]
+  std::vector<SegmentTrack> tracks;
+};
+
+class Planner {
+ public:
+  // Builds the adjacency for `mode` (O(N + E)); keeps a reference to `map`.
+  Planner(const TopologicalMap& map, PlanMode mode, int da_all_window = 3);
+  ~Planner();
+  Planner(const Planner&) = delete;
+  Planner& operator=(const Planner&) = delete;
+
+  // Cheapest path from any of `sources` to any of `targets` (one
+  // multi-source search). Throws robohop::Error on an id out of range or an
+  // empty set.
+  PlanResult Plan(const std::vector<NodeId>& sources, const std::vector<NodeId>& targets) const;
+
+  // Path length (hops) from every node to the nearest node of `goals`, in one
+  // search from the goal set; kUnreachable where no path exists. O(N + E).
+  static constexpr int kUnreachable = std::numeric_limits<int>::max();
+  std::vector<int> DistancesTo(const std::vector<NodeId>& goals) const;
+
+  // All nodes of a frame (for --from-frame / --to-frame).
+  std::vector<NodeId> NodesOfFrame(FrameId frame) const;
+
+  PlanMode mode() const { return mode_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  const TopologicalMap& map_;
+  PlanMode mode_;
+};
+
+}  // namespace robohop
