@@ -1,1 +1,16 @@
-# Filled in by the module.
+robohop_module(NAME cli
+  SOURCES run_map.cc run_plan.cc run_localize.cc run_demo.cc flags.cc
+  DEPS robohop_core robohop_mapping robohop_storage robohop_planning robohop_localization
+       robohop_evaluation robohop_visualization robohop_simulation CLI11::CLI11 fmt::fmt
+       nlohmann_json::nlohmann_json
+  TESTS cli_test.cc commands_test.cc
+  TEST_DEPS SQLite::SQLite3)
+
+add_executable(robohop main.cc)
+target_link_libraries(robohop PRIVATE robohop_cli)
+set_target_properties(robohop PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+if(TARGET robohop_cli_test)
+  target_compile_definitions(robohop_cli_test PRIVATE ROBOHOP_BIN="$<TARGET_FILE:robohop>")
+  add_dependencies(robohop_cli_test robohop)
+endif()
+install(TARGETS robohop RUNTIME DESTINATION bin)

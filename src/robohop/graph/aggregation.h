@@ -10,9 +10,11 @@
 namespace robohop {
 
 // Returns H^0 .. H^layers (layers + 1 matrices). `edges` are undirected
-// (both types are used; weights are not). Rows are NOT re-normalized (Eq. 2
-// exactly); normalize before cosine retrieval. Sparse: O(layers * (N + E) * D).
-// Throws robohop::Error when an edge endpoint is out of range.
+// (both types are used; weights are not). A is binary: an endpoint pair
+// listed several times (in either order, with either type) counts once, and
+// a self loop merges with I. Rows are NOT re-normalized (Eq. 2 exactly);
+// normalize before cosine retrieval. Sparse: O(layers * (N + E) * D).
+// Throws robohop::Error when an edge endpoint is out of range or layers < 0.
 std::vector<Matrix> Aggregate(const Matrix& h0, const std::vector<Edge>& edges, int layers);
 
 }  // namespace robohop

@@ -1,6 +1,7 @@
 // Intra- and inter-image edge construction (RoboHop Sec. III-A, Eq. 1).
 #pragma once
 
+#include <cstdint>
 #include <utility>
 #include <vector>
 
@@ -9,9 +10,16 @@
 
 namespace robohop {
 
-// Undirected Delaunay edges (i < j, local indices) of 2-D points. Three or
-// fewer points: the complete graph. Duplicate or collinear points handled
-// (collinear points are joined as a chain). O(n log n).
+// Undirected Delaunay edges (i < j, local indices, sorted) of 2-D points.
+// Three or fewer points: the complete graph. Otherwise the Delaunay
+// triangulation (Guibas-Stolfi divide and conquer, exact integer predicates
+// on coordinates snapped to a 2^30 grid over the bounding box, so it never
+// fails on degenerate input): co-circular points get one diagonal (a square
+// has 5 edges); all-collinear points are joined as a chain in sorted order;
+// duplicates (points equal after snapping) are merged, each extra copy
+// getting one edge to its first twin so no point is isolated. Throws
+// robohop::Error when xs and ys differ in size or a coordinate is not
+// finite. O(n log n).
 std::vector<std::pair<int, int>> DelaunayEdges(const std::vector<float>& xs,
                                                const std::vector<float>& ys);
 
@@ -27,14 +35,41 @@ std::vector<Edge> BuildIntraEdges(const TopologicalMap& map, IntraMode mode,
 // edges when enabled. Uses map.descriptors (l2-normalized rows).
 // Each (i in t) -> argmax_j s_ij in t' above theta gives one edge; duplicates
 // merged. O(sum over pairs of k_t * k_t' * D) via GEMM.
+// Fallback (options.fallback_edge): a consecutive pair (t, t+1) with no Eq. 1
+// edge keeps its single best pair (highest s_ij over all pairs).
+// close_loop: with F frames, the sequence is treated as circular: for
+// d in [1, inter_window] and t in [F-d, F-1], frame t is associated (t -> t')
+// with t' = t + d - F, unless F - d <= inter_window (that frame pair is
+// already a regular pair, so it is never associated twice). The fallback
+// also applies to the (F-1, 0) pair. Closing pairs depend on which frames
+// are last, so they are recomputed in full whenever first_frame < F (and
+// not at all when first_frame == F); a caller appending frames to a
+// close_loop map must first drop its old closing edges, i.e. the inter edges
+// whose frames are more than inter_window apart.
+// Output: canonical, sorted by (source, target), no duplicates.
+// Throws robohop::Error on invalid options, descriptor rows != nodes, or
+// first_frame > F.
 std::vector<Edge> BuildInterEdges(const TopologicalMap& map, const GraphOptions& options,
                                   FrameId first_frame = FrameId(0));
 
 // Inter edges between two node sets given their descriptors (rows), with
 // Eq. 1 from a to b, node ids offset by a_first / b_first. Adds the single
 // best pair when `fallback` and no pair passes theta. Exposed for tests.
+// Argmax ties go to the lowest index. Returns canonical, sorted edges; none
+// when a set is empty. Throws robohop::Error when the column counts differ
+// or the two id ranges overlap.
 std::vector<Edge> AssociateFrames(const Matrix& a, NodeId a_first, const Matrix& b,
                                   NodeId b_first, float threshold, bool fallback,
                                   bool associate_all);
+
+// Node id ranges per frame: the nodes of frame f are [offsets[f],
+// offsets[f+1]); offsets.size() == map.NumFrames() + 1. O(N). Throws
+// robohop::Error when nodes are not grouped by frame or name a missing frame.
+std::vector<std::uint32_t> FrameOffsets(const TopologicalMap& map);
+
+// Sorts edges by (source, target) and removes duplicates (same endpoints and
+// type; the first after sorting by descending similarity is kept). Expects
+// canonical edges (see MakeEdge). O(E log E).
+void CanonicalizeEdges(std::vector<Edge>* edges);
 
 }  // namespace robohop

@@ -1,1 +1,5 @@
-# Filled in by the module.
+robohop_module(NAME localization
+  SOURCES retrieval.cc localizer.cc
+  DEPS robohop_core robohop_graph robohop_mapping
+  TESTS retrieval_test.cc localizer_test.cc
+  TEST_DEPS robohop_simulation)

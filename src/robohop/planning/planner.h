@@ -37,6 +37,8 @@ struct SegmentTrack {
   std::size_t last_step = 0;   // inclusive
 };
 
+// kUnreachable: cost 0 and nodes/edges/tracks empty. A source that is also a
+// target gives cost 0 and a single node (one track).
 struct PlanResult {
   enum class Status { kFound, kUnreachable };
   Status status = Status::kUnreachable;
@@ -48,15 +50,25 @@ struct PlanResult {
 
 class Planner {
  public:
-  // Builds the adjacency for `mode` (O(N + E)); keeps a reference to `map`.
+  // Builds the adjacency for `mode` (O(N + E)); keeps a reference to `map`,
+  // which must outlive the planner and not change. kIntraDt uses map.edges
+  // as stored; kIntraAll its inter edges plus a virtual hub per frame;
+  // kDaAll recomputes Delaunay intra edges from node centroids and DA-All
+  // inter edges (every t'-t in [1, da_all_window]) from map.descriptors.
+  // Throws robohop::Error on a malformed map (nodes not grouped by frame, an
+  // edge out of range, descriptor rows != nodes for kDaAll) or
+  // da_all_window < 1 with kDaAll.
   Planner(const TopologicalMap& map, PlanMode mode, int da_all_window = 3);
   ~Planner();
   Planner(const Planner&) = delete;
   Planner& operator=(const Planner&) = delete;
 
   // Cheapest path from any of `sources` to any of `targets` (one
-  // multi-source search). Throws robohop::Error on an id out of range or an
-  // empty set.
+  // multi-source search, stopping at the first target settled). Throws
+  // robohop::Error on an id out of range or an empty set. Deterministic:
+  // among equally cheap paths, the one the search (sources and neighbours
+  // in increasing id order) reaches first. Thread-safe (const, no shared
+  // scratch); O(N + E) time and about 8 bytes per node of scratch.
   PlanResult Plan(const std::vector<NodeId>& sources, const std::vector<NodeId>& targets) const;
 
   // Path length (hops) from every node to the nearest node of `goals`, in one
@@ -64,7 +76,8 @@ class Planner {
   static constexpr int kUnreachable = std::numeric_limits<int>::max();
   std::vector<int> DistancesTo(const std::vector<NodeId>& goals) const;
 
-  // All nodes of a frame (for --from-frame / --to-frame).
+  // All nodes of a frame (for --from-frame / --to-frame), in id order.
+  // Throws robohop::Error when the frame is out of range.
   std::vector<NodeId> NodesOfFrame(FrameId frame) const;
 
   PlanMode mode() const { return mode_; }

@@ -1,1 +1,4 @@
-# Filled in by the module.
+robohop_module(NAME segmentation
+  SOURCES segmenter.cc label_segments.cc felzenszwalb.cc coco_rle.cc
+  DEPS robohop_core opencv_ximgproc nlohmann_json::nlohmann_json
+  TESTS segmenter_test.cc felzenszwalb_test.cc coco_rle_test.cc)

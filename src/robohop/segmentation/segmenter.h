@@ -43,8 +43,8 @@ class Segmenter {
   // use its stem to find precomputed masks). Masks are at the image's size;
   // segments under min_area_fraction are already dropped. Throws
   // robohop::Error on bad input (naming the file).
-  virtual std::vector<Segment> Segment(const cv::Mat& image_bgr,
-                                       const std::string& image_path) = 0;
+  virtual std::vector<robohop::Segment> Segment(const cv::Mat& image_bgr,
+                                                const std::string& image_path) = 0;
   virtual std::string Name() const = 0;
 };
 

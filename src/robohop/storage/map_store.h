@@ -14,12 +14,13 @@ namespace robohop {
 // Schema version written by this build; maps with a newer one are refused.
 inline constexpr int kMapSchemaVersion = 1;
 
+// A MapStore is used from one thread at a time (one SQLite connection).
 class MapStore {
  public:
   virtual ~MapStore() = default;
   // Loads and validates the whole map. Throws robohop::Error naming the file
   // when it is not a robohop map, is corrupt, is incomplete, or has a newer
-  // schema.
+  // schema. Edges come back in the order they were first stored. O(file size).
   virtual TopologicalMap Load() = 0;
   // Writes `map` in one transaction. Rows of frames >= `first_new_frame` and
   // every edge not yet stored are inserted; frames below it must already be
@@ -32,9 +33,22 @@ class MapStore {
 
 enum class OpenMode { kReadOnly, kReadWrite };
 
+struct MapStoreOptions {
+  // Milliseconds to wait for a lock held by another connection before failing
+  // with an Error that says the file is locked; > 0.
+  int busy_timeout_ms = 5000;
+
+  bool IsValid(std::string* error) const;
+};
+
 // Opens an existing map (kReadOnly / kReadWrite) or creates one (kReadWrite
 // on a missing path). Throws robohop::Error naming the file.
+// kReadOnly never creates or modifies a file. A segment whose mask is empty
+// (0x0, no counts) is stored and loaded as such; any other mask must satisfy
+// ValidateRle.
 std::unique_ptr<MapStore> OpenMapStore(const std::string& path, OpenMode mode);
+std::unique_ptr<MapStore> OpenMapStore(const std::string& path, OpenMode mode,
+                                       const MapStoreOptions& options);
 
 // Convenience: OpenMapStore(path, kReadOnly)->Load().
 TopologicalMap LoadMap(const std::string& path);

@@ -1,6 +1,12 @@
 // Figures as images (CV_8UC3 BGR), written as PNG by WritePng.
+//
+// Inputs are checked: a frame or node id outside the map, or an image list
+// that does not match the plan, throws robohop::Error naming the argument.
+// Images of another size than their frame are resized to it; an empty image
+// stands for a mid-gray one; 1- and 4-channel 8-bit images are converted.
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -11,33 +17,62 @@
 
 namespace robohop {
 
+// DrawPlan layout: panels are separated by kPlanPanelGap pixels, and are the
+// size of the first plan frame, scaled down to at most kPlanMaxPanelWidth
+// pixels wide (aspect kept).
+inline constexpr int kPlanPanelGap = 4;
+inline constexpr int kPlanMaxPanelWidth = 640;
+inline constexpr int kPlanMaxColumns = 4;
+
 // `image` is the frame's image at the map's frame size (see LoadFrameImage).
-// (a) Segments filled in distinct translucent colours with outlines, their
-// centroids as dots, and the frame's intra edges as lines.
+// (a) Segments filled in distinct translucent colours (golden-angle hues,
+// larger segments below smaller ones) with outlines, their centroids as dots,
+// and the frame's intra edges (both endpoints in the frame) as lines, with a
+// caption. Output: the frame's size. O(segments * W * H).
 cv::Mat DrawFrame(const TopologicalMap& map, FrameId frame, const cv::Mat& image);
 
-// (b) Two frames side by side with their inter edges drawn as lines between
-// centroids, coloured by similarity.
+// (b) Two frames side by side (a left, b right; width = width_a + width_b,
+// height = max of the heights) with their inter edges drawn as lines between
+// centroids, coloured by similarity from red (lowest drawn) to green
+// (highest drawn), matched segments filled in a colour per match on both
+// sides, and a caption with the similarity range.
 cv::Mat DrawMatches(const TopologicalMap& map, FrameId a, const cv::Mat& image_a, FrameId b,
                     const cv::Mat& image_b);
 
-// (c) A plan as in the paper's figures: a grid of the frames the plan crosses
-// (at most `max_panels`, evenly subsampled, always the first and last), the
-// chosen segment outlined and filled in each, its centroid marked, hops
-// (intra edges) as arrows from the previous to the next segment, and a
-// caption with frame index and step. `images[i]` is the image of frame
-// plan-frame i (as returned by PlanFrames).
+// (c) A plan as in the paper's figures: a grid (at most kPlanMaxColumns
+// columns, rows = ceil(panels / columns)) of the frames the plan crosses
+// (at most `max_panels`, chosen by PlanPanels), with in each panel the
+// chosen segment(s) outlined and filled in the colour of their segment track
+// (the same colour and a "track k" label in every panel the track crosses),
+// centroids marked, hops (intra steps) as arrows from the earlier to the
+// later segment, and a caption with the frame index and plan step range.
+// `images[i]` is the image of frame PlanFrames(map, plan)[i]. A plan that
+// was not found gives one gray panel saying so. Throws robohop::Error when
+// max_panels < 1, a plan node is out of range, or images.size() differs from
+// the number of plan frames.
 cv::Mat DrawPlan(const TopologicalMap& map, const PlanResult& plan,
                  const std::vector<cv::Mat>& images, int max_panels = 12);
 
-// The distinct frames a plan crosses, in order.
+// The distinct frames a plan crosses, in order of first visit. Throws
+// robohop::Error on a node id outside the map. O(plan length).
 std::vector<FrameId> PlanFrames(const TopologicalMap& map, const PlanResult& plan);
 
-// Reads frame's source image resized to the frame's size; a gray image when
-// the source is missing or generated.
+// Which of PlanFrames(map, plan) DrawPlan shows, as increasing indices into
+// that list: all of them when they fit in `max_panels`, else the first and
+// the last, then frames where the plan hops, then evenly spaced others.
+// Throws robohop::Error when max_panels < 1.
+std::vector<std::size_t> PlanPanels(const TopologicalMap& map, const PlanResult& plan,
+                                    int max_panels);
+
+// Reads frame's source image (cv::imread) resized to the frame's size with
+// INTER_AREA; a mid-gray (128) image of the frame's size when the source path
+// is empty (generated frames), missing or unreadable. Throws robohop::Error
+// on a frame id outside the map or a frame with no size.
 cv::Mat LoadFrameImage(const TopologicalMap& map, FrameId frame);
 
-// Writes a PNG; throws robohop::Error naming the file on failure.
+// Writes `image` as PNG (whatever the extension); throws robohop::Error
+// naming the file when the image is empty, the directory does not exist, or
+// encoding or writing fails.
 void WritePng(const std::string& path, const cv::Mat& image);
 
 }  // namespace robohop

@@ -1,0 +1,9 @@
+# Google Benchmark suites (speed and memory targets live here, never in
+# tests). Run: build/bench/robohop_bench [--benchmark_filter=...]
+add_executable(robohop_bench
+  bench_main.cc bench_pipeline.cc bench_graph.cc bench_planning.cc bench_retrieval.cc bench_storage.cc)
+target_link_libraries(robohop_bench PRIVATE
+  robohop_mapping robohop_graph robohop_planning robohop_localization robohop_storage
+  robohop_simulation benchmark::benchmark)
+target_compile_definitions(robohop_bench PRIVATE
+  ROBOHOP_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")

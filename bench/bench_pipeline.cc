@@ -1,0 +1,45 @@
+// Target: segmentation + description of a 320x180 frame on the classical
+// pipeline at >= 20 frames/s (<= 50 ms), one thread.
+#include <filesystem>
+
+#include <benchmark/benchmark.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "robohop/mapping/map_builder.h"
+#include "robohop/simulation/demo_sequence.h"
+
+namespace robohop::bench {
+namespace {
+
+cv::Mat BenchFrame() {
+  const std::string gp = std::string(ROBOHOP_SHARED_DIR) + "/data/gardens_point/day_left/Image050.jpg";
+  cv::Mat image;
+  if (std::filesystem::exists(gp)) image = cv::imread(gp);
+  if (image.empty()) {
+    DemoSequenceOptions demo;
+    demo.frames = 2;
+    image = RenderDemoSequence(demo)[0];
+  }
+  cv::Mat small;
+  cv::resize(image, small, cv::Size(320, 180), 0, 0, cv::INTER_AREA);
+  return small;
+}
+
+void BM_SegmentAndDescribe320x180(benchmark::State& state) {
+  const cv::Mat frame = BenchFrame();
+  FrameProcessor processor{MapBuildOptions{}};
+  std::size_t segments = 0;
+  for (auto _ : state) {
+    FrameObservation obs = processor.ProcessImage(frame, "bench", frame.size());
+    segments = obs.segments.size();
+    benchmark::DoNotOptimize(obs.descriptors.data());
+  }
+  state.counters["segments"] = static_cast<double>(segments);
+  state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()),
+                                                      benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_SegmentAndDescribe320x180)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+}  // namespace robohop::bench

@@ -1,0 +1,221 @@
+// The robohop binary's error paths: every bad input gets a message naming
+// the file or option and a non-zero exit code.
+#include <sqlite3.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "robohop/simulation/demo_sequence.h"
+#include "robohop/testing/testing.h"
+
+namespace robohop {
+namespace {
+
+struct CliRun {
+  int code = -1;
+  std::string out, err;
+};
+
+CliRun RunRobohop(const std::string& args, const testing::TempDir& tmp) {
+  const std::string err_file = tmp.File("stderr.txt");
+  const std::string cmd = std::string(ROBOHOP_BIN) + " " + args + " 2>" + err_file + " </dev/null";
+  CliRun r;
+  FILE* pipe = popen(cmd.c_str(), "r");
+  char buf[4096];
+  std::size_t n;
+  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
+  const int status = pclose(pipe);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream f(err_file);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  r.err = ss.str();
+  return r;
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  // A small map of the demo sequence, built once per test.
+  std::string MakeMap(int frames = 6) {
+    DemoSequenceOptions demo;
+    demo.frames = frames;
+    const auto images = RenderDemoSequence(demo);
+    std::filesystem::create_directories(tmp_.path() / "images");
+    for (std::size_t i = 0; i < images.size(); ++i)
+      cv::imwrite(tmp_.File("images/f" + std::to_string(10 + i) + ".png"), images[i]);
+    const CliRun r = RunRobohop("map " + tmp_.File("images") + " -o " + tmp_.File("m.db"), tmp_);
+    EXPECT_EQ(r.code, 0) << r.err;
+    return tmp_.File("m.db");
+  }
+  testing::TempDir tmp_;
+};
+
+TEST_F(Cli, HelpOnEverySubcommand) {
+  for (const char* sub : {"demo", "map", "info", "plan", "localize", "draw", "draw plan", "eval",
+                          "eval localization"}) {
+    const CliRun r = RunRobohop(std::string(sub) + " --help", tmp_);
+    EXPECT_EQ(r.code, 0) << sub;
+    EXPECT_NE(r.out.find("Usage"), std::string::npos) << sub;
+  }
+}
+
+TEST_F(Cli, MissingFolder) {
+  const CliRun r = RunRobohop("map " + tmp_.File("nope") + " -o " + tmp_.File("m.db"), tmp_);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find(tmp_.File("nope")), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(tmp_.File("m.db")));
+}
+
+TEST_F(Cli, EmptyFolder) {
+  std::filesystem::create_directories(tmp_.path() / "empty");
+  const CliRun r = RunRobohop("map " + tmp_.File("empty") + " -o " + tmp_.File("m.db"), tmp_);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("no image files"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, NonImageFileLeavesNoMap) {
+  MakeMap(3);
+  std::ofstream(tmp_.File("images/zz_broken.png")) << "this is text";
+  const CliRun r = RunRobohop("map " + tmp_.File("images") + " -o " + tmp_.File("new.db"), tmp_);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("zz_broken.png"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(tmp_.File("new.db")));
+  EXPECT_FALSE(std::filesystem::exists(tmp_.File("new.db.partial")));
+}
+
+TEST_F(Cli, MixedSizesRefused) {
+  MakeMap(3);
+  cv::imwrite(tmp_.File("images/zz_big.png"), cv::Mat(100, 100, CV_8UC3, cv::Scalar(1, 2, 3)));
+  const CliRun r = RunRobohop("map " + tmp_.File("images") + " -o " + tmp_.File("new.db"), tmp_);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("zz_big.png"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--resize"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, ExistingMapNotOverwrittenSilently) {
+  const std::string map = MakeMap(3);
+  const CliRun r = RunRobohop("map " + tmp_.File("images") + " -o " + map, tmp_);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("--append"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, MissingAndCorruptMaps) {
+  CliRun r = RunRobohop("info " + tmp_.File("missing.db"), tmp_);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("missing.db"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(tmp_.File("missing.db")));
+  std::ofstream(tmp_.File("text.db")) << "not a database at all, just some text";
+  r = RunRobohop("info " + tmp_.File("text.db"), tmp_);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("text.db"), std::string::npos) << r.err;
+  r = RunRobohop("plan " + tmp_.File("text.db") + " --from 0 --to 1", tmp_);
+  EXPECT_EQ(r.code, 1);
+}
+
+TEST_F(Cli, NewerSchemaRefused) {
+  const std::string map = MakeMap(3);
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(map.c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db, "PRAGMA user_version = 999;", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(db);
+  const CliRun r = RunRobohop("info " + map, tmp_);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("newer"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, OptionOutOfRangeNamesTheOption) {
+  const std::string map = MakeMap(3);
+  CliRun r = RunRobohop("map " + tmp_.File("images") + " -o " + tmp_.File("x.db") + " --threshold 2", tmp_);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--threshold"), std::string::npos) << r.err;
+  r = RunRobohop("localize " + map + " " + tmp_.File("images") + " --layers 20", tmp_);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--layers"), std::string::npos) << r.err;
+  r = RunRobohop("plan " + map + " --from 0 --to 999999", tmp_);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("--to"), std::string::npos) << r.err;
+  r = RunRobohop("plan " + map + " --from-frame 0 --to-frame 77", tmp_);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("--to-frame"), std::string::npos) << r.err;
+  r = RunRobohop("plan " + map + " --from 0", tmp_);
+  EXPECT_EQ(r.code, 1);
+  r = RunRobohop("plan " + map + " --from 0 --to 1 --mode sideways", tmp_);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--mode"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, ImageWithNoSegments) {
+  std::filesystem::create_directories(tmp_.path() / "flat");
+  cv::imwrite(tmp_.File("flat/a.png"), cv::Mat(60, 80, CV_8UC3, cv::Scalar(50, 50, 50)));
+  std::ofstream(tmp_.File("flat/a.json")) << "[]";
+  const CliRun r = RunRobohop("map " + tmp_.File("flat") + " -o " + tmp_.File("f.db") +
+                               " --segmenter coco-rle --masks " + tmp_.File("flat"), tmp_);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("a.png"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("no segments"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, JsonContractAndPipedOutputHasNoProgressBar) {
+  const std::string map = MakeMap(6);
+  CliRun r = RunRobohop("info " + map + " --json", tmp_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto info = nlohmann::json::parse(r.out);
+  for (const char* k : {"frames", "nodes", "intra_edges", "inter_edges", "descriptor_dim", "schema_version"})
+    EXPECT_TRUE(info.contains(k)) << k;
+  EXPECT_EQ(info["frames"], 6);
+  r = RunRobohop("plan " + map + " --from-frame 0 --to-frame 5 --json", tmp_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto plan = nlohmann::json::parse(r.out);
+  int cost = 0;
+  for (const auto& e : plan["edges"]) {
+    EXPECT_EQ(e["weight"].get<int>(), e["type"] == "intra" ? 1 : 0);
+    cost += e["weight"].get<int>();
+  }
+  EXPECT_EQ(plan["cost"].get<int>(), cost);
+  for (const char* k : {"node", "frame", "segment", "x", "y"}) EXPECT_TRUE(plan["nodes"][0].contains(k));
+  EXPECT_EQ(plan["nodes"][0]["frame"], 0);
+  EXPECT_EQ(plan["nodes"].back()["frame"], 5);
+  r = RunRobohop("localize " + map + " " + tmp_.File("images/f12.png") + " --json", tmp_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto loc = nlohmann::json::parse(r.out);
+  EXPECT_EQ(loc["images"][0]["frame"], 2);
+  EXPECT_TRUE(loc["images"][0].contains("matches"));
+  EXPECT_EQ(r.err.find("localizing ["), std::string::npos);  // no bar when piped
+}
+
+TEST_F(Cli, AppendAddsFrames) {
+  const std::string map = MakeMap(4);
+  DemoSequenceOptions demo;
+  demo.frames = 6;
+  const auto images = RenderDemoSequence(demo);
+  std::filesystem::create_directories(tmp_.path() / "more");
+  cv::imwrite(tmp_.File("more/g1.png"), images[4]);
+  cv::imwrite(tmp_.File("more/g2.png"), images[5]);
+  CliRun r = RunRobohop("map " + tmp_.File("more") + " -o " + map + " --append --json", tmp_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["frames"], 6);
+  r = RunRobohop("info " + map + " --json", tmp_);
+  EXPECT_EQ(nlohmann::json::parse(r.out)["frames"], 6);
+}
+
+TEST_F(Cli, DrawWritesPngs) {
+  const std::string map = MakeMap(5);
+  CliRun r = RunRobohop("draw frame " + map + " 1 -o " + tmp_.File("f.png"), tmp_);
+  EXPECT_EQ(r.code, 0) << r.err;
+  r = RunRobohop("draw matches " + map + " 1 2 -o " + tmp_.File("m.png"), tmp_);
+  EXPECT_EQ(r.code, 0) << r.err;
+  r = RunRobohop("draw plan " + map + " --from-frame 0 --to-frame 4 -o " + tmp_.File("p.png"), tmp_);
+  EXPECT_EQ(r.code, 0) << r.err;
+  for (const char* f : {"f.png", "m.png", "p.png"}) EXPECT_FALSE(cv::imread(tmp_.File(f)).empty()) << f;
+  r = RunRobohop("draw frame " + map + " 1 -o " + tmp_.File("no/such/dir/f.png"), tmp_);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("no/such/dir/f.png"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace robohop

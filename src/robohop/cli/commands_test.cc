@@ -1,0 +1,85 @@
+// End-to-end runs through the typed command functions.
+#include <filesystem>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "robohop/cli/commands.h"
+#include "robohop/core/error.h"
+#include "robohop/testing/testing.h"
+
+namespace robohop::cli {
+namespace {
+
+TEST(Demo, RunsEndToEnd) {
+  testing::TempDir tmp;
+  DemoCommand c;
+  c.output_dir = tmp.File("demo");
+  c.frames = 12;
+  const Json r = RunDemo(c);
+  EXPECT_EQ(r["map"]["frames"], 12);
+  EXPECT_EQ(r["plan"]["status"], "found");
+  EXPECT_EQ(r["plan"]["nodes"][0]["frame"], 0);
+  EXPECT_EQ(r["plan"]["nodes"].back()["frame"], 11);
+  for (const auto& f : r["figures"]) EXPECT_FALSE(cv::imread(f.get<std::string>()).empty()) << f;
+  EXPECT_FALSE(FormatDemo(r).empty());
+  // Running it again over the same folder replaces the map.
+  EXPECT_NO_THROW(RunDemo(c));
+}
+
+TEST(Demo, InvalidFramesRejected) {
+  DemoCommand c;
+  c.frames = 1;
+  EXPECT_THROW(RunDemo(c), Error);
+}
+
+// The acceptance run on Gardens Point day_left: map, info, plan 0 -> 199,
+// draw, and localize day_right images.
+TEST(GardensPoint, MapInfoPlanDrawLocalize) {
+  ROBOHOP_REQUIRE_SHARED(shared);
+  testing::TempDir tmp;
+  MapCommand m;
+  m.inputs = {shared + "/data/gardens_point/day_left"};
+  m.output = tmp.File("gp.db");
+  m.progress = false;
+  RunMap(m);
+  const Json info = RunInfo({m.output});
+  EXPECT_EQ(info["frames"], 200);
+  EXPECT_GT(info["nodes"].get<int>(), 200 * 10);
+  EXPECT_GT(info["inter_edges"].get<int>(), 200);
+  EXPECT_GT(info["intra_edges"].get<int>(), 200 * 10);
+
+  PlanCommand p;
+  p.map = m.output;
+  p.endpoints.from_frame = 0;
+  p.endpoints.to_frame = 199;
+  p.draw_path = tmp.File("plan.png");
+  const Json plan = RunPlan(p);
+  ASSERT_EQ(plan["status"], "found");
+  EXPECT_EQ(plan["nodes"][0]["frame"], 0);
+  EXPECT_EQ(plan["nodes"].back()["frame"], 199);
+  int cost = 0;
+  for (const auto& e : plan["edges"]) {
+    EXPECT_EQ(e["weight"].get<int>(), e["type"] == "intra" ? 1 : 0);
+    cost += e["weight"].get<int>();
+  }
+  EXPECT_EQ(plan["cost"], cost);
+  EXPECT_FALSE(cv::imread(tmp.File("plan.png")).empty());
+
+  LocalizeCommand l;
+  l.map = m.output;
+  for (int i : {20, 100, 180})
+    l.images.push_back(shared + "/data/gardens_point/day_right/Image" + std::to_string(i) + ".jpg");
+  l.progress = false;
+  const Json loc = RunLocalize(l);
+  ASSERT_EQ(loc["images"].size(), 3u);
+  int close = 0;
+  const int truth[] = {20, 100, 180};
+  for (int i = 0; i < 3; ++i)
+    if (!loc["images"][i]["frame"].is_null() &&
+        std::abs(loc["images"][i]["frame"].get<int>() - truth[i]) <= 5) ++close;
+  EXPECT_GE(close, 2);
+}
+
+}  // namespace
+}  // namespace robohop::cli

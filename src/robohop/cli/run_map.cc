@@ -1,0 +1,132 @@
+// robohop map / info.
+#include <algorithm>
+#include <filesystem>
+#include <map>
+
+#include <fmt/format.h>
+
+#include "robohop/cli/commands.h"
+#include "robohop/core/error.h"
+#include "robohop/core/image_io.h"
+#include "robohop/core/progress.h"
+#include "robohop/storage/map_store.h"
+
+namespace robohop::cli {
+namespace fs = std::filesystem;
+
+Json RunMap(const MapCommand& c) {
+  Require(!c.output.empty(), "--output: a map file path is required");
+  std::string error;
+  Require(c.build.IsValid(&error), "invalid option: " + error);
+  const std::vector<std::string> images = ListImages(c.inputs);
+  const bool exists = fs::exists(c.output);
+  Require(!(c.append && c.overwrite), "--append and --overwrite exclude each other");
+  Require(!exists || c.append || c.overwrite,
+          c.output + ": file exists (pass --append to add frames, --overwrite to replace it)");
+  Require(!c.append || exists, c.output + ": --append needs an existing map");
+
+  ProgressBar bar("mapping", images.size(), c.progress ? -1 : 0);
+  Json out;
+  if (c.append) {
+    auto store = OpenMapStore(c.output, OpenMode::kReadWrite);
+    const TopologicalMap existing = store->Load();
+    // Appending uses the options the map was built with, so old and new
+    // frames are processed alike.
+    MapBuildOptions build = MapBuildOptions::FromJson(existing.build_options_json);
+    TopologicalMap map = BuildMap(images, build, bar.Callback(), &existing);
+    bar.Finish();
+    store->Save(map, FrameId(static_cast<std::uint32_t>(existing.NumFrames())));
+    out["added_frames"] = map.NumFrames() - existing.NumFrames();
+    out["frames"] = map.NumFrames();
+    out["nodes"] = map.NumNodes();
+    out["intra_edges"] = map.CountEdges(EdgeType::kIntra);
+    out["inter_edges"] = map.CountEdges(EdgeType::kInter);
+  } else {
+    TopologicalMap map = BuildMap(images, c.build, bar.Callback());
+    bar.Finish();
+    SaveNewMap(map, c.output);
+    out["added_frames"] = map.NumFrames();
+    out["frames"] = map.NumFrames();
+    out["nodes"] = map.NumNodes();
+    out["intra_edges"] = map.CountEdges(EdgeType::kIntra);
+    out["inter_edges"] = map.CountEdges(EdgeType::kInter);
+  }
+  out["map"] = c.output;
+  return out;
+}
+
+std::string FormatMap(const Json& r) {
+  return fmt::format("{}: {} frames ({} added), {} nodes, {} intra-image and {} inter-image edges\n",
+                     r["map"].get<std::string>(), r["frames"].get<std::size_t>(),
+                     r["added_frames"].get<std::size_t>(), r["nodes"].get<std::size_t>(),
+                     r["intra_edges"].get<std::size_t>(), r["inter_edges"].get<std::size_t>());
+}
+
+namespace {
+Json Stats(const std::vector<std::size_t>& v) {
+  if (v.empty()) return {{"min", 0}, {"max", 0}, {"mean", 0.0}};
+  double sum = 0;
+  for (auto x : v) sum += static_cast<double>(x);
+  return {{"min", *std::min_element(v.begin(), v.end())},
+          {"max", *std::max_element(v.begin(), v.end())},
+          {"mean", sum / static_cast<double>(v.size())}};
+}
+}  // namespace
+
+Json RunInfo(const InfoCommand& c) {
+  const TopologicalMap map = LoadMap(c.map);
+  std::vector<std::size_t> intra(map.NumNodes(), 0), inter(map.NumNodes(), 0), per_frame(map.NumFrames(), 0);
+  for (const Edge& e : map.edges) {
+    auto& d = e.type == EdgeType::kIntra ? intra : inter;
+    ++d[e.source.value];
+    ++d[e.target.value];
+  }
+  for (const Node& n : map.nodes) ++per_frame[n.frame.value];
+  std::size_t isolated = 0, without_inter = 0;
+  for (std::size_t i = 0; i < map.NumNodes(); ++i) {
+    if (intra[i] + inter[i] == 0) ++isolated;
+    if (inter[i] == 0) ++without_inter;
+  }
+  Json out;
+  out["map"] = c.map;
+  out["schema_version"] = kMapSchemaVersion;
+  out["frames"] = map.NumFrames();
+  out["nodes"] = map.NumNodes();
+  out["intra_edges"] = map.CountEdges(EdgeType::kIntra);
+  out["inter_edges"] = map.CountEdges(EdgeType::kInter);
+  out["descriptor_dim"] = map.descriptors.cols();
+  out["descriptor_name"] = map.descriptor_name;
+  out["has_clip"] = map.clip.has_value();
+  out["frame_size"] = map.frames.empty() ? Json::array({0, 0})
+                                         : Json::array({map.frames[0].width, map.frames[0].height});
+  out["nodes_per_frame"] = Stats(per_frame);
+  out["intra_degree"] = Stats(intra);
+  out["inter_degree"] = Stats(inter);
+  out["isolated_nodes"] = isolated;
+  out["nodes_without_inter_edges"] = without_inter;
+  out["build_options"] = map.build_options_json.empty() ? Json::object()
+                                                        : Json::parse(map.build_options_json);
+  return out;
+}
+
+std::string FormatInfo(const Json& r) {
+  auto s = [&](const char* k) {
+    return fmt::format("min {} / mean {:.2f} / max {}", r[k]["min"].get<std::size_t>(),
+                       r[k]["mean"].get<double>(), r[k]["max"].get<std::size_t>());
+  };
+  std::string out = fmt::format(
+      "map              {}\nschema version   {}\nframes           {} ({}x{})\nnodes            {}\n"
+      "intra edges      {}\ninter edges      {}\ndescriptor       {} ({} dims){}\n"
+      "nodes per frame  {}\nintra degree     {}\ninter degree     {}\n"
+      "isolated nodes   {}\nno inter edge    {} nodes\noptions          {}\n",
+      r["map"].get<std::string>(), r["schema_version"].get<int>(), r["frames"].get<std::size_t>(),
+      r["frame_size"][0].get<int>(), r["frame_size"][1].get<int>(), r["nodes"].get<std::size_t>(),
+      r["intra_edges"].get<std::size_t>(), r["inter_edges"].get<std::size_t>(),
+      r["descriptor_name"].get<std::string>(), r["descriptor_dim"].get<long>(),
+      r["has_clip"].get<bool>() ? ", with CLIP vectors" : "", s("nodes_per_frame"), s("intra_degree"),
+      s("inter_degree"), r["isolated_nodes"].get<std::size_t>(),
+      r["nodes_without_inter_edges"].get<std::size_t>(), r["build_options"].dump());
+  return out;
+}
+
+}  // namespace robohop::cli

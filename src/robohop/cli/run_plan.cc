@@ -1,0 +1,141 @@
+// robohop plan / draw.
+#include <fmt/format.h>
+
+#include "robohop/cli/commands.h"
+#include "robohop/core/error.h"
+#include "robohop/storage/map_store.h"
+#include "robohop/visualization/draw.h"
+
+namespace robohop::cli {
+
+namespace {
+std::vector<NodeId> Endpoint(const TopologicalMap& map, const Planner& planner,
+                             const std::optional<std::uint32_t>& node,
+                             const std::optional<std::uint32_t>& frame, const char* node_flag,
+                             const char* frame_flag) {
+  Require(node.has_value() != frame.has_value(),
+          fmt::format("give exactly one of {} and {}", node_flag, frame_flag));
+  if (node) {
+    Require(*node < map.NumNodes(), fmt::format("{} {}: the map has nodes 0..{}", node_flag, *node,
+                                                map.NumNodes() - 1));
+    return {NodeId(*node)};
+  }
+  Require(*frame < map.NumFrames(), fmt::format("{} {}: the map has frames 0..{}", frame_flag, *frame,
+                                                map.NumFrames() - 1));
+  std::vector<NodeId> nodes = planner.NodesOfFrame(FrameId(*frame));
+  Require(!nodes.empty(), fmt::format("{} {}: the frame has no nodes", frame_flag, *frame));
+  return nodes;
+}
+}  // namespace
+
+PlanResult PlanBetween(const TopologicalMap& map, const Planner& planner, const PlanEndpoints& e) {
+  const auto sources = Endpoint(map, planner, e.from_node, e.from_frame, "--from", "--from-frame");
+  const auto targets = Endpoint(map, planner, e.to_node, e.to_frame, "--to", "--to-frame");
+  return planner.Plan(sources, targets);
+}
+
+Json PlanToJson(const TopologicalMap& map, const PlanResult& plan, PlanMode mode) {
+  Json out;
+  out["mode"] = PlanModeName(mode);
+  out["status"] = plan.status == PlanResult::Status::kFound ? "found" : "unreachable";
+  out["cost"] = plan.cost;
+  Json nodes = Json::array();
+  for (NodeId id : plan.nodes) {
+    const Node& n = map.nodes[id.value];
+    nodes.push_back({{"node", id.value}, {"frame", n.frame.value}, {"segment", n.segment_index},
+                     {"x", n.x}, {"y", n.y}});
+  }
+  out["nodes"] = nodes;
+  Json edges = Json::array();
+  int hops = 0;
+  for (std::size_t i = 0; i < plan.edges.size(); ++i) {
+    edges.push_back({{"source", plan.nodes[i].value}, {"target", plan.nodes[i + 1].value},
+                     {"type", EdgeTypeName(plan.edges[i].type)}, {"weight", plan.edges[i].weight}});
+    if (plan.edges[i].type == EdgeType::kIntra) ++hops;
+  }
+  out["edges"] = edges;
+  out["hops"] = hops;
+  Json tracks = Json::array();
+  for (const SegmentTrack& t : plan.tracks) {
+    tracks.push_back({{"first_step", t.first_step}, {"last_step", t.last_step},
+                      {"first_frame", map.nodes[plan.nodes[t.first_step].value].frame.value},
+                      {"last_frame", map.nodes[plan.nodes[t.last_step].value].frame.value}});
+  }
+  out["tracks"] = tracks;
+  return out;
+}
+
+Json RunPlan(const PlanCommand& c) {
+  const TopologicalMap map = LoadMap(c.map);
+  const Planner planner(map, c.mode);
+  const PlanResult plan = PlanBetween(map, planner, c.endpoints);
+  Json out = PlanToJson(map, plan, c.mode);
+  out["map"] = c.map;
+  if (!c.draw_path.empty() && plan.status == PlanResult::Status::kFound) {
+    std::vector<cv::Mat> images;
+    for (FrameId f : PlanFrames(map, plan)) images.push_back(LoadFrameImage(map, f));
+    WritePng(c.draw_path, DrawPlan(map, plan, images));
+    out["figure"] = c.draw_path;
+  }
+  return out;
+}
+
+std::string FormatPlan(const Json& r) {
+  if (r["status"] == "unreachable") return "no path: the goal is unreachable from the start\n";
+  std::string out = fmt::format("{} plan: cost {} ({} intra-image hops), {} nodes in {} segment tracks\n",
+                                r["mode"].get<std::string>(), r["cost"].get<int>(), r["hops"].get<int>(),
+                                r["nodes"].size(), r["tracks"].size());
+  for (const auto& t : r["tracks"]) {
+    const auto& first = r["nodes"][t["first_step"].get<std::size_t>()];
+    const auto& last = r["nodes"][t["last_step"].get<std::size_t>()];
+    out += fmt::format("  track: node {} (frame {}) .. node {} (frame {}), {} steps\n",
+                       first["node"].get<std::uint32_t>(), first["frame"].get<std::uint32_t>(),
+                       last["node"].get<std::uint32_t>(), last["frame"].get<std::uint32_t>(),
+                       t["last_step"].get<std::size_t>() - t["first_step"].get<std::size_t>() + 1);
+  }
+  if (r.contains("figure")) out += fmt::format("figure written to {}\n", r["figure"].get<std::string>());
+  return out;
+}
+
+Json RunDraw(const DrawCommand& c) {
+  Require(!c.output.empty(), "--output: a PNG path is required");
+  const TopologicalMap map = LoadMap(c.map);
+  auto check_frame = [&](std::uint32_t f, const char* flag) {
+    Require(f < map.NumFrames(), fmt::format("{} {}: the map has frames 0..{}", flag, f, map.NumFrames() - 1));
+  };
+  Json out;
+  out["output"] = c.output;
+  switch (c.kind) {
+    case DrawCommand::Kind::kFrame:
+      check_frame(c.frame_a, "frame");
+      WritePng(c.output, DrawFrame(map, FrameId(c.frame_a), LoadFrameImage(map, FrameId(c.frame_a))));
+      out["figure"] = "frame";
+      break;
+    case DrawCommand::Kind::kMatches:
+      check_frame(c.frame_a, "frame A");
+      check_frame(c.frame_b, "frame B");
+      WritePng(c.output, DrawMatches(map, FrameId(c.frame_a), LoadFrameImage(map, FrameId(c.frame_a)),
+                                     FrameId(c.frame_b), LoadFrameImage(map, FrameId(c.frame_b))));
+      out["figure"] = "matches";
+      break;
+    case DrawCommand::Kind::kPlan: {
+      const Planner planner(map, c.mode);
+      const PlanResult plan = PlanBetween(map, planner, c.endpoints);
+      Require(plan.status == PlanResult::Status::kFound, "no path between the given endpoints");
+      std::vector<cv::Mat> images;
+      for (FrameId f : PlanFrames(map, plan)) images.push_back(LoadFrameImage(map, f));
+      WritePng(c.output, DrawPlan(map, plan, images));
+      out["figure"] = "plan";
+      out["plan"] = PlanToJson(map, plan, c.mode);
+      break;
+    }
+  }
+  return out;
+}
+
+std::string FormatDraw(const Json& r) {
+  return fmt::format("{} figure written to {}\n", r["figure"].get<std::string>(),
+                     r["output"].get<std::string>());
+}
+
+}  // namespace robohop::cli

@@ -1,0 +1,119 @@
+#include "robohop/localization/localizer.h"
+
+#include <map>
+
+#include "robohop/core/error.h"
+#include "robohop/graph/aggregation.h"
+#include "robohop/graph/edges.h"
+#include "robohop/localization/retrieval.h"
+
+namespace robohop {
+
+bool LocalizerOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& m) { if (error) *error = m; return false; };
+  if (layers < 0 || layers > 8) return fail("layers must be in [0, 8], got " + std::to_string(layers));
+  if (!(match_threshold >= -1.f && match_threshold <= 1.f))
+    return fail("match_threshold must be in [-1, 1], got " + std::to_string(match_threshold));
+  return query_graph.IsValid(error);
+}
+
+std::vector<Matrix> AggregateQueriesAllLayers(const std::vector<FrameObservation>& queries,
+                                              const GraphOptions& graph, bool sequence,
+                                              int layers) {
+  TopologicalMap q;
+  // Copy the observations' geometry and descriptors into a throwaway map.
+  std::vector<FrameObservation> copies;
+  copies.reserve(queries.size());
+  for (const auto& o : queries) {
+    FrameObservation c;
+    c.frame = o.frame;
+    c.segments = o.segments;
+    c.descriptors = o.descriptors;
+    copies.push_back(std::move(c));
+  }
+  AppendObservations(q, std::move(copies));
+  std::vector<Edge> edges = BuildIntraEdges(q, graph.intra_mode);
+  if (sequence && queries.size() > 1) {
+    std::vector<Edge> inter = BuildInterEdges(q, graph);
+    edges.insert(edges.end(), inter.begin(), inter.end());
+  }
+  std::vector<Matrix> out = Aggregate(q.descriptors, edges, layers);
+  for (Matrix& m : out) NormalizeRows(m);
+  return out;
+}
+
+Matrix AggregateQueries(const std::vector<FrameObservation>& queries, const GraphOptions& graph,
+                        bool sequence, int layers) {
+  return std::move(AggregateQueriesAllLayers(queries, graph, sequence, layers).back());
+}
+
+std::optional<FrameId> VoteFrame(const std::vector<NodeMatch>& matches, int* votes) {
+  std::map<FrameId, std::pair<int, float>> tally;
+  for (const NodeMatch& m : matches) {
+    auto& t = tally[m.frame];
+    ++t.first;
+    t.second += m.similarity;
+  }
+  std::optional<FrameId> best;
+  std::pair<int, float> best_score{0, 0.f};
+  for (const auto& [frame, score] : tally) {
+    if (!best || score.first > best_score.first ||
+        (score.first == best_score.first && score.second > best_score.second)) {
+      best = frame;
+      best_score = score;
+    }
+  }
+  if (votes) *votes = best_score.first;
+  return best;
+}
+
+Localizer::Localizer(const TopologicalMap& map, const LocalizerOptions& options)
+    : map_(map), options_(options) {
+  std::string error;
+  Require(options_.IsValid(&error), "invalid localization options: " + error);
+  Require(map.NumNodes() > 0, "the map has no nodes");
+  map_h_ = std::move(Aggregate(map.descriptors, map.edges, options_.layers).back());
+  NormalizeRows(map_h_);
+}
+
+std::vector<QueryLocalization> Localizer::Localize(const std::vector<FrameObservation>& queries) const {
+  std::vector<QueryLocalization> results;
+  if (queries.empty()) return results;
+  std::vector<Matrix> per_image;
+  if (options_.query_sequence) {
+    per_image.push_back(AggregateQueries(queries, options_.query_graph, true, options_.layers));
+  } else {
+    for (const auto& q : queries)
+      per_image.push_back(AggregateQueries({q}, options_.query_graph, false, options_.layers));
+  }
+  Matrix all;
+  if (per_image.size() == 1) {
+    all = std::move(per_image.front());
+  } else {
+    Eigen::Index rows = 0;
+    for (const auto& m : per_image) rows += m.rows();
+    all.resize(rows, map_h_.cols());
+    Eigen::Index r = 0;
+    for (const auto& m : per_image) { all.middleRows(r, m.rows()) = m; r += m.rows(); }
+  }
+  const std::vector<RetrievalHit> hits = RetrieveBest(all, map_h_);
+  std::size_t offset = 0;
+  for (const auto& q : queries) {
+    QueryLocalization loc;
+    loc.path = q.frame.source_path;
+    loc.segments = static_cast<int>(q.segments.size());
+    for (std::size_t s = 0; s < q.segments.size(); ++s) {
+      const RetrievalHit& hit = hits[offset + s];
+      if (hit.index < 0 || hit.similarity <= options_.match_threshold) continue;
+      const NodeId node(static_cast<std::uint32_t>(hit.index));
+      loc.matches.push_back({static_cast<std::uint32_t>(s), node, map_.nodes[node.value].frame,
+                             hit.similarity});
+    }
+    offset += q.segments.size();
+    loc.frame = VoteFrame(loc.matches, &loc.votes);
+    results.push_back(std::move(loc));
+  }
+  return results;
+}
+
+}  // namespace robohop

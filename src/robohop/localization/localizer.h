@@ -1,0 +1,78 @@
+// Localization by node retrieval (RoboHop Sec. III-C): every query segment's
+// aggregated descriptor is matched against all aggregated map nodes; matches
+// above a threshold localize it, and the query image is localized to the map
+// frame that gets the most votes.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "robohop/core/map.h"
+#include "robohop/graph/graph_options.h"
+#include "robohop/mapping/map_builder.h"
+
+namespace robohop {
+
+struct LocalizerOptions {
+  // Graph-convolution layers (Eq. 2) applied on the map and on each query.
+  int layers = 2;  // [0, 8]
+  // A query segment is localized when its best match has cosine similarity
+  // above this. [-1, 1].
+  float match_threshold = 0.5f;
+  // Aggregate over the query sequence with its inter-image edges (Eq. 1 with
+  // `query_graph`'s window and threshold) instead of each image alone.
+  bool query_sequence = false;
+  // Edge options used for the query graph(s).
+  GraphOptions query_graph;
+
+  bool IsValid(std::string* error) const;
+};
+
+struct NodeMatch {
+  std::uint32_t query_segment = 0;  // index of the segment in its query image
+  NodeId node;                      // best map node
+  FrameId frame;                    // the node's frame
+  float similarity = 0.f;
+};
+
+struct QueryLocalization {
+  std::string path;
+  std::optional<FrameId> frame;   // the voted map frame, none if nothing matched
+  int votes = 0;                  // matches voting for `frame`
+  int segments = 0;               // segments in the query image
+  std::vector<NodeMatch> matches; // matches above the threshold
+};
+
+class Localizer {
+ public:
+  // Aggregates the map's descriptors once (O(layers * (N + E) * D)).
+  Localizer(const TopologicalMap& map, const LocalizerOptions& options);
+
+  // Localizes processed query images (from FrameProcessor at the map's size).
+  std::vector<QueryLocalization> Localize(const std::vector<FrameObservation>& queries) const;
+
+  const Matrix& MapDescriptors() const { return map_h_; }  // aggregated, normalized
+
+ private:
+  const TopologicalMap& map_;
+  LocalizerOptions options_;
+  Matrix map_h_;
+};
+
+// Aggregated, row-normalized descriptors of a query: each observation's
+// own Delaunay graph (or intra-mode of `graph`), plus inter-image edges over
+// the sequence when `sequence` is true. Returns one matrix over all segments
+// of all observations, in order.
+Matrix AggregateQueries(const std::vector<FrameObservation>& queries, const GraphOptions& graph,
+                        bool sequence, int layers);
+
+// All layers 0..layers of the same (row-normalized).
+std::vector<Matrix> AggregateQueriesAllLayers(const std::vector<FrameObservation>& queries,
+                                              const GraphOptions& graph, bool sequence,
+                                              int layers);
+
+// The map frame with most votes among matches (ties: larger similarity sum).
+std::optional<FrameId> VoteFrame(const std::vector<NodeMatch>& matches, int* votes = nullptr);
+
+}  // namespace robohop

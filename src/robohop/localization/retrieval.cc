@@ -1,0 +1,36 @@
+#include "robohop/localization/retrieval.h"
+
+#include <algorithm>
+
+#include "robohop/core/error.h"
+
+namespace robohop {
+
+std::vector<RetrievalHit> RetrieveBest(const Matrix& queries, const Matrix& database) {
+  std::vector<RetrievalHit> hits(static_cast<std::size_t>(queries.rows()));
+  if (queries.rows() == 0 || database.rows() == 0) return hits;
+  Require(queries.cols() == database.cols(),
+          "retrieval: query descriptors have dimension " + std::to_string(queries.cols()) +
+              " but the map's have " + std::to_string(database.cols()));
+  constexpr Eigen::Index kBlock = 8192;
+  Matrix scores;
+  for (Eigen::Index start = 0; start < database.rows(); start += kBlock) {
+    const Eigen::Index n = std::min(kBlock, database.rows() - start);
+    scores.noalias() = queries * database.middleRows(start, n).transpose();
+    for (Eigen::Index q = 0; q < scores.rows(); ++q) {
+      Eigen::Index best;
+      const float s = scores.row(q).maxCoeff(&best);
+      RetrievalHit& hit = hits[static_cast<std::size_t>(q)];
+      if (hit.index < 0 || s > hit.similarity) hit = {static_cast<int>(start + best), s};
+    }
+  }
+  return hits;
+}
+
+Matrix Normalized(const Matrix& m) {
+  Matrix out = m;
+  NormalizeRows(out);
+  return out;
+}
+
+}  // namespace robohop

@@ -1,0 +1,25 @@
+// Nearest-neighbour retrieval of descriptors by cosine similarity (dot
+// products of l2-normalized rows), computed as one GEMM.
+#pragma once
+
+#include <vector>
+
+#include "robohop/core/matrix.h"
+
+namespace robohop {
+
+struct RetrievalHit {
+  int index = -1;           // row of the database, -1 when the database is empty
+  float similarity = 0.f;   // cosine similarity
+};
+
+// For every row of `queries`, its most similar row of `database` (both
+// l2-normalized, same dimension). Processes the database in blocks so memory
+// stays O(Q * block). Throws robohop::Error on a dimension mismatch.
+// O(Q * N * D).
+std::vector<RetrievalHit> RetrieveBest(const Matrix& queries, const Matrix& database);
+
+// Rows of `m` scaled to unit norm, as a copy.
+Matrix Normalized(const Matrix& m);
+
+}  // namespace robohop

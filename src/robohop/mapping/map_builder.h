@@ -1,0 +1,109 @@
+// Mapping (RoboHop Sec. III-A): an image sequence becomes a topological map.
+// Each image is resized to the map's processing size, segmented, described;
+// the segments become nodes; intra- and inter-image edges join them.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "robohop/core/map.h"
+#include "robohop/core/progress.h"
+#include "robohop/description/describer.h"
+#include "robohop/graph/graph_options.h"
+#include "robohop/segmentation/segmenter.h"
+
+namespace robohop {
+
+// What to do with an image whose size differs from the map's first image.
+enum class SizePolicy {
+  kRefuse,  // throw robohop::Error naming the image and both sizes (default)
+  kResize,  // resize it to the map's processing size anyway
+};
+
+struct MapBuildOptions {
+  SegmenterOptions segmenter;
+  DescriberOptions describer;
+  GraphOptions graph;
+  // Images are resized (INTER_AREA, aspect kept) so that their width is this
+  // many pixels before segmentation; 0 keeps the native size. [0, 8192].
+  int processing_width = 320;
+  SizePolicy size_policy = SizePolicy::kRefuse;
+
+  bool IsValid(std::string* error) const;
+  // The options as JSON, stored in the map file (build_options_json).
+  std::string ToJson() const;
+  // Inverse of ToJson (missing keys keep their defaults); throws
+  // robohop::Error on malformed JSON.
+  static MapBuildOptions FromJson(const std::string& json);
+};
+
+// The result of processing one image: its frame, segments and descriptors.
+struct FrameObservation {
+  Frame frame;
+  cv::Mat image;                  // BGR at processing size
+  std::vector<Segment> segments;  // masks at processing size
+  Matrix descriptors;             // segments.size() x D, rows l2-normalized
+};
+
+// Segments and describes single images (one per call). Not thread-safe; make
+// one per thread.
+class FrameProcessor {
+ public:
+  explicit FrameProcessor(const MapBuildOptions& options);
+  ~FrameProcessor();
+
+  // Reads, resizes and processes `path`. `map_size` is the map's processing
+  // size (empty: derived from this image and the options). Under
+  // SizePolicy::kRefuse an image whose own processing size differs from it
+  // (another aspect ratio, or another size at processing_width 0) is refused.
+  // Throws robohop::Error naming the file for unreadable images, size
+  // mismatch, or an image with no segments.
+  FrameObservation Process(const std::string& path, cv::Size map_size = {});
+  // Processes an image already in memory (e.g. rendered).
+  FrameObservation ProcessImage(const cv::Mat& image_bgr, const std::string& path,
+                                cv::Size processing_size = {});
+
+  std::string DescriptorName() const;
+
+ private:
+  MapBuildOptions options_;
+  std::unique_ptr<Segmenter> segmenter_;
+  std::unique_ptr<Describer> describer_;
+};
+
+// The processing size for a source image of `source` size.
+cv::Size ProcessingSize(cv::Size source, int processing_width);
+
+// Processes image files on `threads` worker threads (0: hardware threads),
+// each with its own FrameProcessor, keeping the input order; drops the
+// images from the observations unless `keep_images`. `map_size` as in
+// FrameProcessor::Process; when empty, the first image fixes it. The first
+// error (in input order) is rethrown.
+std::vector<FrameObservation> ProcessImageFiles(const std::vector<std::string>& paths,
+                                                const MapBuildOptions& options,
+                                                cv::Size map_size = {},
+                                                const ProgressCallback& progress = {},
+                                                int threads = 0, bool keep_images = false);
+
+// Appends observations as frames and nodes to `map` (no edges).
+void AppendObservations(TopologicalMap& map, std::vector<FrameObservation> observations);
+
+// Builds a map from image files, or extends `existing` (new frames appended
+// after its last frame; old frames and edges are kept as they are and only
+// edges touching new frames are computed). Reports progress per image; a
+// callback returning false cancels with robohop::Error("cancelled").
+TopologicalMap BuildMap(const std::vector<std::string>& image_paths,
+                        const MapBuildOptions& options, const ProgressCallback& progress = {},
+                        const TopologicalMap* existing = nullptr);
+
+// Builds a map from images in memory (used by `robohop demo` and tests).
+TopologicalMap BuildMapFromImages(const std::vector<cv::Mat>& images,
+                                  const MapBuildOptions& options);
+
+// Adds intra and inter edges for frames >= first_new_frame.
+void BuildEdges(TopologicalMap& map, const GraphOptions& options, FrameId first_new_frame);
+
+}  // namespace robohop

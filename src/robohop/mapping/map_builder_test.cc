@@ -1,0 +1,141 @@
+#include "robohop/mapping/map_builder.h"
+
+#include <algorithm>
+#include <fstream>
+#include <set>
+#include <tuple>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "robohop/core/error.h"
+#include "robohop/simulation/demo_sequence.h"
+#include "robohop/testing/testing.h"
+
+namespace robohop {
+namespace {
+
+std::vector<std::string> WriteDemo(const testing::TempDir& dir, int frames) {
+  DemoSequenceOptions demo;
+  demo.frames = frames;
+  std::vector<std::string> paths;
+  const auto images = RenderDemoSequence(demo);
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    paths.push_back(dir.File("frame_" + std::to_string(100 + i) + ".png"));
+    cv::imwrite(paths.back(), images[i]);
+  }
+  return paths;
+}
+
+std::set<std::tuple<std::uint32_t, std::uint32_t, int>> EdgeSet(const TopologicalMap& m) {
+  std::set<std::tuple<std::uint32_t, std::uint32_t, int>> s;
+  for (const Edge& e : m.edges) s.insert({e.source.value, e.target.value, int(e.type)});
+  return s;
+}
+
+TEST(MapBuildOptions, DefaultsValidAndJsonRoundTrip) {
+  MapBuildOptions o;
+  std::string error;
+  EXPECT_TRUE(o.IsValid(&error)) << error;
+  o.graph.inter_threshold = 0.42f;
+  o.graph.intra_mode = IntraMode::kComplete;
+  o.processing_width = 200;
+  o.size_policy = SizePolicy::kResize;
+  const MapBuildOptions back = MapBuildOptions::FromJson(o.ToJson());
+  EXPECT_EQ(back.ToJson(), o.ToJson());
+  o.processing_width = -3;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("processing_width"), std::string::npos);
+  EXPECT_THROW(MapBuildOptions::FromJson("{not json"), Error);
+}
+
+TEST(MapBuilder, DemoSequenceGivesConnectedMap) {
+  testing::TempDir dir;
+  const auto paths = WriteDemo(dir, 10);
+  const TopologicalMap map = BuildMap(paths, MapBuildOptions{});
+  EXPECT_EQ(map.NumFrames(), 10u);
+  EXPECT_GT(map.NumNodes(), 10u * 5);
+  EXPECT_EQ(map.frames[0].width, 320);
+  EXPECT_EQ(map.frames[3].source_path, paths[3]);
+  // Every consecutive frame pair has at least one inter edge (Eq. 1 or fallback).
+  for (std::uint32_t f = 0; f + 1 < map.NumFrames(); ++f) {
+    const bool linked = std::any_of(map.edges.begin(), map.edges.end(), [&](const Edge& e) {
+      return e.type == EdgeType::kInter && map.nodes[e.source.value].frame == FrameId(f) &&
+             map.nodes[e.target.value].frame == FrameId(f + 1);
+    });
+    EXPECT_TRUE(linked) << "frames " << f << " and " << f + 1;
+  }
+  EXPECT_NO_THROW(map.Validate());
+}
+
+TEST(MapBuilder, AppendingEqualsBuildingAtOnce) {
+  testing::TempDir dir;
+  const auto paths = WriteDemo(dir, 8);
+  const MapBuildOptions options;
+  const TopologicalMap full = BuildMap(paths, options);
+  const TopologicalMap head = BuildMap({paths.begin(), paths.begin() + 5}, options);
+  const TopologicalMap appended = BuildMap({paths.begin() + 5, paths.end()}, options, {}, &head);
+  ASSERT_EQ(appended.NumNodes(), full.NumNodes());
+  EXPECT_TRUE(appended.descriptors.isApprox(full.descriptors));
+  EXPECT_EQ(EdgeSet(appended), EdgeSet(full));
+}
+
+TEST(MapBuilder, MixedSizesRefusedUnlessResize) {
+  testing::TempDir dir;
+  cv::Mat a(240, 320, CV_8UC3, cv::Scalar(40, 90, 200)), b(300, 320, CV_8UC3, cv::Scalar(40, 90, 200));
+  cv::rectangle(a, cv::Rect(50, 50, 100, 100), cv::Scalar(200, 30, 30), cv::FILLED);
+  cv::rectangle(b, cv::Rect(50, 50, 100, 100), cv::Scalar(200, 30, 30), cv::FILLED);
+  cv::imwrite(dir.File("a.png"), a);
+  cv::imwrite(dir.File("b.png"), b);
+  try {
+    BuildMap({dir.File("a.png"), dir.File("b.png")}, MapBuildOptions{});
+    FAIL() << "mixed sizes accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("b.png"), std::string::npos) << e.what();
+  }
+  MapBuildOptions resize;
+  resize.size_policy = SizePolicy::kResize;
+  const TopologicalMap map = BuildMap({dir.File("a.png"), dir.File("b.png")}, resize);
+  EXPECT_EQ(map.frames[1].width, map.frames[0].width);
+  EXPECT_EQ(map.frames[1].height, map.frames[0].height);
+}
+
+TEST(MapBuilder, ImageWithNoSegmentsIsAnError) {
+  testing::TempDir dir;
+  cv::imwrite(dir.File("empty.png"), cv::Mat(60, 80, CV_8UC3, cv::Scalar(9, 9, 9)));
+  std::ofstream(dir.File("empty.json")) << "[]";
+  MapBuildOptions o;
+  o.segmenter.method = "coco-rle";
+  o.segmenter.masks_dir = dir.path().string();
+  try {
+    BuildMap({dir.File("empty.png")}, o);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("empty.png"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("no segments"), std::string::npos);
+  }
+}
+
+TEST(MapBuilder, ParallelProcessingKeepsOrderAndReportsFirstError) {
+  testing::TempDir dir;
+  auto paths = WriteDemo(dir, 6);
+  const auto one = ProcessImageFiles(paths, MapBuildOptions{}, {}, {}, 1);
+  const auto two = ProcessImageFiles(paths, MapBuildOptions{}, {}, {}, 2);
+  ASSERT_EQ(one.size(), two.size());
+  for (std::size_t i = 0; i < one.size(); ++i) {
+    EXPECT_EQ(one[i].frame.source_path, two[i].frame.source_path);
+    EXPECT_TRUE(one[i].descriptors.isApprox(two[i].descriptors));
+  }
+  std::ofstream(dir.File("broken.png")) << "garbage";
+  paths.insert(paths.begin() + 3, dir.File("broken.png"));
+  try {
+    ProcessImageFiles(paths, MapBuildOptions{}, {}, {}, 2);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("broken.png"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace robohop

@@ -1,0 +1,56 @@
+#include "robohop/simulation/demo_sequence.h"
+
+#include "robohop/core/error.h"
+#include "robohop/simulation/demo_scene.h"
+
+namespace robohop {
+namespace {
+
+bool Fail(std::string* error, const std::string& message) {
+  if (error) *error = message;
+  return false;
+}
+
+void RequireValid(const DemoSequenceOptions& options) {
+  std::string error;
+  if (!options.IsValid(&error)) throw Error("DemoSequenceOptions: " + error);
+}
+
+}  // namespace
+
+bool DemoSequenceOptions::IsValid(std::string* error) const {
+  auto range = [&](const char* field, int value, int lo, int hi) {
+    return Fail(error, std::string(field) + " must be in [" + std::to_string(lo) + ", " +
+                           std::to_string(hi) + "], got " + std::to_string(value));
+  };
+  if (frames < 2 || frames > 100000) return range("frames", frames, 2, 100000);
+  if (width < 64 || width > 8192) return range("width", width, 64, 8192);
+  if (height < 48 || height > 8192) return range("height", height, 48, 8192);
+  if (objects < 1 || objects > 256) return range("objects", objects, 1, 256);
+  const double pixels = static_cast<double>(frames) * width * height;
+  if (pixels > 1e9) {
+    return Fail(error, "frames * width * height must be <= 1e9 pixels, got " +
+                           std::to_string(static_cast<long long>(pixels)));
+  }
+  return true;
+}
+
+std::vector<cv::Mat> RenderDemoSequence(const DemoSequenceOptions& options) {
+  RequireValid(options);
+  const demo::Scene scene = demo::MakeScene(options);
+  std::vector<cv::Mat> images(options.frames);
+  for (int i = 0; i < options.frames; ++i)
+    demo::RenderFrame(scene, demo::MakeCamera(options, i), &images[i], nullptr);
+  return images;
+}
+
+std::vector<cv::Mat> RenderDemoInstanceMasks(const DemoSequenceOptions& options) {
+  RequireValid(options);
+  const demo::Scene scene = demo::MakeScene(options);
+  std::vector<cv::Mat> masks(options.frames);
+  for (int i = 0; i < options.frames; ++i)
+    demo::RenderFrame(scene, demo::MakeCamera(options, i), nullptr, &masks[i]);
+  return masks;
+}
+
+}  // namespace robohop

@@ -1,0 +1,137 @@
+// Foreign, corrupt, newer and incomplete files: every one is refused with a
+// robohop::Error that names the file, and opening them never modifies them.
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "robohop/storage/map_store.h"
+#include "robohop/storage/test_maps.h"
+#include "robohop/testing/testing.h"
+
+namespace robohop {
+namespace {
+namespace fs = std::filesystem;
+using storage_testing::ExecuteRawSql;
+using storage_testing::ExpectErrorContaining;
+using storage_testing::MakeTestMap;
+using storage_testing::ReadFileBytes;
+
+void WriteFile(const std::string& path, const std::string& bytes) {
+  std::ofstream out(path, std::ios::binary);
+  out << bytes;
+}
+
+// Both modes refuse the file with `message`, and neither changes it.
+void ExpectRefused(const std::string& path, const std::string& message) {
+  ASSERT_TRUE(fs::exists(path));
+  const std::string before = ReadFileBytes(path);
+  ExpectErrorContaining([&] { LoadMap(path); }, {path, message});
+  ExpectErrorContaining([&] { OpenMapStore(path, OpenMode::kReadWrite)->Load(); }, {path, message});
+  const std::string after = ReadFileBytes(path);
+  std::string diff;
+  for (std::size_t i = 0; i < std::min(after.size(), before.size()) && diff.size() < 80; ++i)
+    if (after[i] != before[i]) diff += std::to_string(i) + " ";
+  EXPECT_TRUE(after == before) << "opening changed " << path << " (" << before.size() << " -> "
+                               << after.size() << " bytes; differing offsets: " << diff << ")";
+}
+
+TEST(MapStoreErrors, TextFileIsNotAnSqliteDatabase) {
+  testing::TempDir dir;
+  const std::string path = dir.File("notes.db");
+  WriteFile(path, "frame,x,y\n0,1.5,2.5\nthis is not a database\n");
+  ExpectRefused(path, "is not an SQLite database");
+}
+
+TEST(MapStoreErrors, PngRenamedIsNotAnSqliteDatabase) {
+  testing::TempDir dir;
+  const std::string path = dir.File("image.db");
+  std::vector<std::uint8_t> png;
+  ASSERT_TRUE(cv::imencode(".png", cv::Mat(64, 64, CV_8UC3, cv::Scalar(10, 200, 30)), png));
+  WriteFile(path, std::string(png.begin(), png.end()));
+  ExpectRefused(path, "is not an SQLite database");
+}
+
+TEST(MapStoreErrors, TruncatedMapIsCorrupt) {
+  testing::TempDir dir;
+  const std::string path = dir.File("map.db");
+  SaveNewMap(MakeTestMap({.frames = 30, .nodes_per_frame = 6, .descriptor_dim = 64}), path);
+  const auto size = fs::file_size(path);
+  ASSERT_GT(size, 8u * 4096u);  // spans many pages
+  fs::resize_file(path, size / 2);
+  ExpectErrorContaining([&] { LoadMap(path); }, {path, "corrupt"});
+}
+
+TEST(MapStoreErrors, ForeignSqliteDatabaseIsNotARobohopMap) {
+  testing::TempDir dir;
+  const std::string path = dir.File("colmap.db");
+  ExecuteRawSql(path, "CREATE TABLE cameras(camera_id INTEGER PRIMARY KEY, model INT);"
+                      "INSERT INTO cameras VALUES(1, 2);");
+  ExpectRefused(path, "is not a robohop map");
+}
+
+TEST(MapStoreErrors, EmptyFileIsNotARobohopMapForReading) {
+  testing::TempDir dir;
+  const std::string path = dir.File("empty.db");
+  WriteFile(path, "");
+  ExpectErrorContaining([&] { LoadMap(path); }, {path, "is not a robohop map"});
+  EXPECT_EQ(fs::file_size(path), 0u);
+}
+
+// A valid map file with `sql` applied to it must be refused with `message`.
+struct Damage {
+  std::string name;
+  std::string sql;
+  std::string message;
+};
+
+class MapStoreDamage : public ::testing::TestWithParam<Damage> {};
+
+TEST_P(MapStoreDamage, IsRefusedNamingTheFile) {
+  testing::TempDir dir;
+  const std::string path = dir.File("map.db");
+  SaveNewMap(MakeTestMap({.frames = 3, .nodes_per_frame = 3, .clip_dim = 4}), path);
+  ASSERT_NO_THROW(LoadMap(path));
+  ExecuteRawSql(path, GetParam().sql);
+  ExpectRefused(path, GetParam().message);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    All, MapStoreDamage,
+    ::testing::Values(
+        Damage{"NewerSchema", "PRAGMA user_version = " + std::to_string(kMapSchemaVersion + 1),
+               "was written by a newer robohop (schema " + std::to_string(kMapSchemaVersion + 1) +
+                   " > " + std::to_string(kMapSchemaVersion) + ")"},
+        Damage{"OtherApplicationId", "PRAGMA application_id = 1234", "is not a robohop map"},
+        Damage{"MissingTable", "DROP TABLE clip", "is not a robohop map (table 'clip' is missing)"},
+        Damage{"CompleteFlagRemoved", "DELETE FROM metadata WHERE key = 'complete'",
+               "is incomplete (an interrupted build?)"},
+        Damage{"ShortDescriptorBlob",
+               "UPDATE descriptors SET data = substr(data, 1, 20) WHERE node_id = 4",
+               "descriptors row of node 4 has a blob of 20 bytes, expected dim * 4 = 32"},
+        Damage{"WrongDescriptorDtype", "UPDATE descriptors SET dtype = 'f16' WHERE node_id = 0",
+               "dtype 'f16'"},
+        Damage{"WrongDescriptorDim", "UPDATE descriptors SET dim = 4 WHERE node_id = 2",
+               "has dim 4"},
+        Damage{"MissingDescriptorRow", "DELETE FROM descriptors WHERE node_id = 8",
+               "descriptors has 8 rows for 9 nodes"},
+        Damage{"ShortClipBlob", "UPDATE clip SET data = substr(data, 1, 3) WHERE node_id = 1",
+               "clip row of node 1 has a blob of 3 bytes"},
+        Damage{"RleNotSummingToMaskSize",
+               "UPDATE segments SET mask_width = mask_width + 1 WHERE node_id = 5",
+               "the mask of node 5: RLE counts sum to"},
+        Damage{"RleBlobOfOddSize", "UPDATE segments SET rle = substr(rle, 1, 6) WHERE node_id = 2",
+               "RLE blob of 6 bytes"},
+        Damage{"NodeFrameOutOfRange", "UPDATE segments SET frame_id = 99 WHERE node_id = 0",
+               "node 0 refers to frame 99 but the map has 3 frames"},
+        Damage{"MissingFrame", "DELETE FROM frames WHERE frame_id = 1", "frame 1 is missing"},
+        Damage{"EdgeTypeContradictsFrames", "UPDATE edges SET type = 1 WHERE rowid = 1",
+               "is inconsistent: map: edge (0, 1) has a type that contradicts its frames"},
+        Damage{"BadDescriptorDimMetadata",
+               "UPDATE metadata SET value = 'eight' WHERE key = 'descriptor_dim'",
+               "metadata 'descriptor_dim' = 'eight'"}),
+    [](const ::testing::TestParamInfo<Damage>& info) { return info.param.name; });
+
+}  // namespace
+}  // namespace robohop

@@ -1,0 +1,258 @@
+#include "robohop/storage/map_store.h"
+
+#include <filesystem>
+#include <cstdio>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+
+#include "robohop/core/error.h"
+#include "robohop/storage/test_maps.h"
+#include "robohop/testing/testing.h"
+
+namespace robohop {
+namespace {
+namespace fs = std::filesystem;
+using storage_testing::ExpectErrorContaining;
+using storage_testing::ExpectMapsEqual;
+using storage_testing::MakeTestMap;
+using storage_testing::PrefixMap;
+using storage_testing::QueryRawText;
+using storage_testing::ReadFileBytes;
+using storage_testing::TestMapOptions;
+
+TEST(MapStore, DefaultOptionsAreValid) {
+  std::string error;
+  EXPECT_TRUE(MapStoreOptions{}.IsValid(&error)) << error;
+  MapStoreOptions bad;
+  bad.busy_timeout_ms = 0;
+  EXPECT_FALSE(bad.IsValid(&error));
+  EXPECT_NE(error.find("busy_timeout_ms"), std::string::npos);
+}
+
+TEST(MapStore, RoundTripKeepsEveryField) {
+  testing::TempDir dir;
+  const std::string path = dir.File("map.db");
+  TopologicalMap map = MakeTestMap({.frames = 3, .nodes_per_frame = 4, .clip_dim = 5});
+  map.segments[1].mask = RleMask{};  // an empty mask is stored as such
+  ASSERT_GT(map.CountEdges(EdgeType::kIntra), 0u);
+  ASSERT_GT(map.CountEdges(EdgeType::kInter), 0u);
+  SaveNewMap(map, path);
+  const TopologicalMap loaded = LoadMap(path);
+  ExpectMapsEqual(map, loaded);
+  EXPECT_EQ(OpenMapStore(path, OpenMode::kReadOnly)->NumStoredFrames(), 3u);
+}
+
+TEST(MapStore, FileHeaderAndMetadataFollowTheSchema) {
+  testing::TempDir dir;
+  const std::string path = dir.File("map.db");
+  const TopologicalMap map = MakeTestMap({.frames = 2, .clip_dim = 3});
+  SaveNewMap(map, path);
+  EXPECT_EQ(QueryRawText(path, "PRAGMA application_id"), std::to_string(0x52484F50));
+  EXPECT_EQ(QueryRawText(path, "PRAGMA user_version"), std::to_string(kMapSchemaVersion));
+  EXPECT_EQ(QueryRawText(path, "PRAGMA journal_mode"), "delete");
+  const auto meta = [&](const std::string& key) {
+    return QueryRawText(path, "SELECT value FROM metadata WHERE key = '" + key + "'");
+  };
+  EXPECT_EQ(meta("complete"), "1");
+  EXPECT_EQ(meta("created_by"), "robohop 0.1.0");
+  EXPECT_EQ(meta("descriptor_name"), map.descriptor_name);
+  EXPECT_EQ(meta("descriptor_dim"), "8");
+  EXPECT_EQ(meta("clip_dim"), "3");
+  EXPECT_EQ(meta("build_options_json"), map.build_options_json);
+  EXPECT_EQ(QueryRawText(path, "SELECT count(*) FROM edges WHERE type = 1"),
+            std::to_string(map.CountEdges(EdgeType::kInter)));
+  EXPECT_EQ(QueryRawText(path, "SELECT length(data) FROM descriptors WHERE node_id = 0"), "32");
+  // RLE blob: the uint32 counts, little-endian.
+  const RleMask& mask = map.segments[0].mask;
+  EXPECT_EQ(QueryRawText(path, "SELECT length(rle) FROM segments WHERE node_id = 0"),
+            std::to_string(4 * mask.counts.size()));
+  const std::uint32_t c = mask.counts[0];
+  char hex[9];
+  std::snprintf(hex, sizeof hex, "%02X%02X%02X%02X", c & 0xff, (c >> 8) & 0xff, (c >> 16) & 0xff,
+                c >> 24);
+  EXPECT_EQ(QueryRawText(path, "SELECT hex(substr(rle, 1, 4)) FROM segments WHERE node_id = 0"), hex);
+}
+
+TEST(MapStore, RoundTripWithoutClipAndOfAnEmptyMap) {
+  testing::TempDir dir;
+  const TopologicalMap map = MakeTestMap({.frames = 2, .nodes_per_frame = 2});
+  SaveNewMap(map, dir.File("a.db"));
+  const TopologicalMap loaded = LoadMap(dir.File("a.db"));
+  EXPECT_FALSE(loaded.clip.has_value());
+  ExpectMapsEqual(map, loaded);
+
+  TopologicalMap empty;
+  empty.descriptor_name = "none";
+  empty.descriptors = Matrix(0, 16);
+  SaveNewMap(empty, dir.File("b.db"));
+  const TopologicalMap loaded_empty = LoadMap(dir.File("b.db"));
+  ExpectMapsEqual(empty, loaded_empty);
+}
+
+TEST(MapStore, AppendEqualsTheFullMap) {
+  testing::TempDir dir;
+  const std::string path = dir.File("map.db");
+  const TopologicalMap full = MakeTestMap({.frames = 4, .nodes_per_frame = 3, .clip_dim = 4});
+  const TopologicalMap first_two = PrefixMap(full, 2);
+  ASSERT_LT(first_two.edges.size(), full.edges.size());
+  SaveNewMap(first_two, path);
+  {
+    const auto store = OpenMapStore(path, OpenMode::kReadWrite);
+    EXPECT_EQ(store->NumStoredFrames(), 2u);
+    ExpectMapsEqual(first_two, store->Load());
+    store->Save(full, FrameId(2));
+    EXPECT_EQ(store->NumStoredFrames(), 4u);
+  }
+  ExpectMapsEqual(full, LoadMap(path));
+  // No new frame, one new edge between stored nodes: only the edge is added.
+  TopologicalMap more = full;
+  more.edges.push_back(MakeEdge(NodeId(0), NodeId(10), EdgeType::kInter, 0.25f));
+  OpenMapStore(path, OpenMode::kReadWrite)->Save(more, FrameId(4));
+  ExpectMapsEqual(more, LoadMap(path));
+}
+
+TEST(MapStore, IncrementalBuildIntoAnOpenStore) {
+  testing::TempDir dir;
+  const std::string path = dir.File("map.db");
+  const TopologicalMap full = MakeTestMap({.frames = 5, .nodes_per_frame = 2});
+  const auto store = OpenMapStore(path, OpenMode::kReadWrite);
+  EXPECT_EQ(store->NumStoredFrames(), 0u);
+  for (std::size_t f = 1; f <= 5; ++f)
+    store->Save(PrefixMap(full, f), FrameId(static_cast<std::uint32_t>(f - 1)));
+  ExpectMapsEqual(full, LoadMap(path));
+}
+
+TEST(MapStore, AppendFromTheWrongFrameIsRefusedAndChangesNothing) {
+  testing::TempDir dir;
+  const std::string path = dir.File("map.db");
+  const TopologicalMap full = MakeTestMap({.frames = 4});
+  SaveNewMap(PrefixMap(full, 2), path);
+  const std::string before = ReadFileBytes(path);
+  const auto store = OpenMapStore(path, OpenMode::kReadWrite);
+  ExpectErrorContaining([&] { store->Save(full, FrameId(3)); },
+                        {path, "holds 2 frames, cannot append from frame 3"});
+  ExpectErrorContaining([&] { store->Save(full, FrameId(1)); }, {path, "holds 2 frames"});
+  EXPECT_EQ(ReadFileBytes(path), before);
+  ExpectMapsEqual(PrefixMap(full, 2), LoadMap(path));
+}
+
+TEST(MapStore, AppendWithOtherDescriptorsIsRefusedAndChangesNothing) {
+  testing::TempDir dir;
+  const std::string path = dir.File("map.db");
+  SaveNewMap(PrefixMap(MakeTestMap({.frames = 4}), 2), path);
+  const std::string before = ReadFileBytes(path);
+  const auto store = OpenMapStore(path, OpenMode::kReadWrite);
+  TopologicalMap wider = MakeTestMap({.frames = 4, .descriptor_dim = 12});
+  ExpectErrorContaining([&] { store->Save(wider, FrameId(2)); },
+                        {path, "of dim 8", "of dim 12"});
+  TopologicalMap renamed = MakeTestMap({.frames = 4});
+  renamed.descriptor_name = "other-descriptor";
+  ExpectErrorContaining([&] { store->Save(renamed, FrameId(2)); },
+                        {path, "'test-descriptor'", "'other-descriptor'"});
+  TopologicalMap with_clip = MakeTestMap({.frames = 4, .clip_dim = 3});
+  ExpectErrorContaining([&] { store->Save(with_clip, FrameId(2)); }, {path, "CLIP"});
+  EXPECT_EQ(ReadFileBytes(path), before);
+  EXPECT_NO_THROW(LoadMap(path));
+}
+
+TEST(MapStore, FailureMidWriteRollsBack) {
+  testing::TempDir dir;
+  const std::string path = dir.File("map.db");
+  TopologicalMap full = MakeTestMap({.frames = 4});
+  SaveNewMap(PrefixMap(full, 2), path);
+  // Frames 2-3 and most segments are written before the last mask fails.
+  full.segments.back().mask.counts.back() += 1;
+  const auto store = OpenMapStore(path, OpenMode::kReadWrite);
+  ExpectErrorContaining([&] { store->Save(full, FrameId(2)); },
+                        {path, "mask of node " + std::to_string(full.NumNodes() - 1)});
+  EXPECT_EQ(store->NumStoredFrames(), 2u);
+  ExpectMapsEqual(PrefixMap(full, 2), LoadMap(path));
+}
+
+TEST(MapStore, InvalidMapsAreNotSaved) {
+  testing::TempDir dir;
+  const std::string path = dir.File("map.db");
+  TopologicalMap map = MakeTestMap({});
+  map.descriptors = Matrix::Zero(1, 8);
+  ExpectErrorContaining([&] { SaveNewMap(map, path); }, {path, "descriptor rows"});
+  map = MakeTestMap({});
+  map.build_options_json = "{not json";
+  ExpectErrorContaining([&] { SaveNewMap(map, path); }, {path, "build_options_json"});
+  EXPECT_FALSE(fs::exists(path));
+  EXPECT_FALSE(fs::exists(path + ".partial"));
+}
+
+TEST(MapStore, SaveNewMapReplacesAtomicallyAndLeavesNoPartialFile) {
+  testing::TempDir dir;
+  const std::string path = dir.File("map.db");
+  {
+    std::ofstream stale(path + ".partial");
+    stale << "left over by a crashed run";
+  }
+  SaveNewMap(MakeTestMap({.frames = 2}), path);
+  const TopologicalMap bigger = MakeTestMap({.frames = 5, .seed = 3});
+  SaveNewMap(bigger, path);
+  ExpectMapsEqual(bigger, LoadMap(path));
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(dir.path()))
+    names.push_back(entry.path().filename().string());
+  EXPECT_EQ(names, std::vector<std::string>{"map.db"});
+}
+
+TEST(MapStore, ReadOnlyOpenOfAMissingPathCreatesNothing) {
+  testing::TempDir dir;
+  const std::string path = dir.File("missing.db");
+  ExpectErrorContaining([&] { OpenMapStore(path, OpenMode::kReadOnly); }, {path, "does not exist"});
+  ExpectErrorContaining([&] { LoadMap(path); }, {path});
+  EXPECT_FALSE(fs::exists(path));
+  EXPECT_TRUE(fs::is_empty(dir.path()));
+}
+
+TEST(MapStore, ReadOnlyStoreCreatesNoSideFilesAndRefusesToSave) {
+  testing::TempDir dir;
+  const std::string path = dir.File("map.db");
+  const TopologicalMap map = MakeTestMap({});
+  SaveNewMap(map, path);
+  const std::string before = ReadFileBytes(path);
+  const auto store = OpenMapStore(path, OpenMode::kReadOnly);
+  store->Load();
+  ExpectErrorContaining([&] { store->Save(map, FrameId(4)); }, {path, "read-only"});
+  EXPECT_EQ(ReadFileBytes(path), before);
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir.path()), fs::directory_iterator()), 1);
+}
+
+TEST(MapStore, ReadWriteOpenOfADirectoryOrMissingFolderFails) {
+  testing::TempDir dir;
+  ExpectErrorContaining([&] { OpenMapStore(dir.path().string(), OpenMode::kReadWrite); },
+                        {dir.path().string(), "directory"});
+  const std::string nested = dir.File("no/such/dir/map.db");
+  ExpectErrorContaining([&] { OpenMapStore(nested, OpenMode::kReadWrite); }, {nested});
+}
+
+TEST(MapStore, ANeverSavedStoreIsIncomplete) {
+  testing::TempDir dir;
+  const std::string path = dir.File("map.db");
+  OpenMapStore(path, OpenMode::kReadWrite);
+  ExpectErrorContaining([&] { LoadMap(path); }, {path, "is incomplete (an interrupted build?)"});
+}
+
+TEST(MapStore, ALockedFileFailsWithinTheBusyTimeout) {
+  testing::TempDir dir;
+  const std::string path = dir.File("map.db");
+  SaveNewMap(MakeTestMap({}), path);
+  sqlite3* other = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &other), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(other, "BEGIN EXCLUSIVE", nullptr, nullptr, nullptr), SQLITE_OK);
+  MapStoreOptions options;
+  options.busy_timeout_ms = 50;
+  ExpectErrorContaining([&] { OpenMapStore(path, OpenMode::kReadOnly, options)->Load(); },
+                        {path, "locked"});
+  sqlite3_exec(other, "ROLLBACK", nullptr, nullptr, nullptr);
+  sqlite3_close(other);
+  EXPECT_NO_THROW(OpenMapStore(path, OpenMode::kReadOnly, options)->Load());
+}
+
+}  // namespace
+}  // namespace robohop

@@ -1,0 +1,200 @@
+#include "robohop/storage/map_tables.h"
+
+#include <cstdint>
+
+#include "robohop/core/error.h"
+
+namespace robohop::storage_internal {
+namespace {
+
+std::string FileName(const Database& db) { return "map file '" + db.path() + "'"; }
+
+// A stored integer, called corrupt when outside [lo, hi].
+std::int64_t Checked(const Database& db, std::int64_t v, std::int64_t lo, std::int64_t hi,
+                     const std::string& what) {
+  if (v < lo || v > hi) ThrowCorrupt(db, what + " is " + std::to_string(v) + ", out of range");
+  return v;
+}
+
+bool IsEmptyMask(const RleMask& m) { return m.height == 0 && m.width == 0 && m.counts.empty(); }
+
+}  // namespace
+
+void ThrowCorrupt(const Database& db, const std::string& what) {
+  throw Error(FileName(db) + " is corrupt: " + what);
+}
+
+void ReadFrames(Database& db, TopologicalMap& map) {
+  Statement s(db, "SELECT frame_id, source_path, width, height FROM frames ORDER BY frame_id",
+              "reading frames");
+  while (s.Step()) {
+    const std::size_t i = map.frames.size();
+    const std::string what = "frame " + std::to_string(i);
+    if (s.ColumnInt(0) != static_cast<std::int64_t>(i))
+      ThrowCorrupt(db, what + " is missing (next stored frame is " +
+                           std::to_string(s.ColumnInt(0)) + ")");
+    map.frames.push_back({FrameId(static_cast<std::uint32_t>(i)), s.ColumnText(1),
+                          int(Checked(db, s.ColumnInt(2), 0, INT32_MAX, what + " width")),
+                          int(Checked(db, s.ColumnInt(3), 0, INT32_MAX, what + " height"))});
+  }
+}
+
+void ReadSegments(Database& db, TopologicalMap& map) {
+  Statement s(db,
+              "SELECT node_id, frame_id, segment_index, x, y, bbox_x, bbox_y, bbox_w, bbox_h, "
+              "area, centroid_x, centroid_y, predicted_iou, stability_score, mask_height, "
+              "mask_width, rle FROM segments ORDER BY node_id",
+              "reading segments");
+  while (s.Step()) {
+    const std::size_t i = map.nodes.size();
+    const std::string what = "node " + std::to_string(i);
+    if (s.ColumnInt(0) != static_cast<std::int64_t>(i))
+      ThrowCorrupt(db, what + " is missing (next stored node is " +
+                           std::to_string(s.ColumnInt(0)) + ")");
+    const std::int64_t frame = s.ColumnInt(1);
+    if (frame < 0 || frame >= static_cast<std::int64_t>(map.NumFrames()))
+      ThrowCorrupt(db, what + " refers to frame " + std::to_string(frame) + " but the map has " +
+                           std::to_string(map.NumFrames()) + " frames");
+    const auto index = Checked(db, s.ColumnInt(2), 0, UINT32_MAX, what + " segment index");
+    const Node node{NodeId(static_cast<std::uint32_t>(i)), FrameId(static_cast<std::uint32_t>(frame)),
+                    static_cast<std::uint32_t>(index), float(s.ColumnReal(3)),
+                    float(s.ColumnReal(4))};
+    Segment seg;
+    int box[4];
+    for (int k = 0; k < 4; ++k)
+      box[k] = int(Checked(db, s.ColumnInt(5 + k), INT32_MIN, INT32_MAX, what + " bbox"));
+    seg.bbox = {box[0], box[1], box[2], box[3]};
+    seg.area = s.ColumnInt(9);
+    seg.centroid_x = float(s.ColumnReal(10));
+    seg.centroid_y = float(s.ColumnReal(11));
+    seg.predicted_iou = float(s.ColumnReal(12));
+    seg.stability_score = float(s.ColumnReal(13));
+    seg.mask.height = int(Checked(db, s.ColumnInt(14), 0, INT32_MAX, what + " mask height"));
+    seg.mask.width = int(Checked(db, s.ColumnInt(15), 0, INT32_MAX, what + " mask width"));
+    std::size_t bytes = 0;
+    const void* rle = s.ColumnBlob(16, &bytes);
+    if (bytes % 4 != 0)
+      ThrowCorrupt(db, what + " has an RLE blob of " + std::to_string(bytes) + " bytes");
+    seg.mask.counts.resize(bytes / 4);
+    DecodeLittleEndian(rle, bytes / 4, seg.mask.counts.data());
+    if (!IsEmptyMask(seg.mask))
+      ValidateRle(seg.mask, FileName(db) + " is corrupt: the mask of " + what);
+    map.nodes.push_back(node);
+    map.segments.push_back(std::move(seg));
+  }
+}
+
+Matrix ReadVectors(Database& db, const std::string& table, std::int64_t dim, std::size_t rows) {
+  Matrix m(static_cast<Eigen::Index>(rows), static_cast<Eigen::Index>(dim));
+  const std::string sql = "SELECT node_id, dtype, dim, data FROM " + table + " ORDER BY node_id";
+  Statement s(db, sql.c_str(), "reading " + table);
+  std::size_t i = 0;
+  for (; s.Step(); ++i) {
+    const std::string what = "the " + table + " row of node " + std::to_string(i);
+    if (i >= rows) ThrowCorrupt(db, table + " has more rows than the " + std::to_string(rows) + " nodes");
+    if (s.ColumnInt(0) != static_cast<std::int64_t>(i)) ThrowCorrupt(db, what + " is missing");
+    if (s.ColumnText(1) != "f32")
+      ThrowCorrupt(db, what + " has dtype '" + s.ColumnText(1) + "', not 'f32'");
+    if (s.ColumnInt(2) != dim)
+      ThrowCorrupt(db, what + " has dim " + std::to_string(s.ColumnInt(2)) +
+                           " but the map's is " + std::to_string(dim));
+    std::size_t bytes = 0;
+    const void* data = s.ColumnBlob(3, &bytes);
+    if (bytes != static_cast<std::size_t>(dim) * 4)
+      ThrowCorrupt(db, what + " has a blob of " + std::to_string(bytes) +
+                           " bytes, expected dim * 4 = " + std::to_string(dim * 4));
+    DecodeLittleEndian(data, static_cast<std::size_t>(dim), m.data() + i * dim);
+  }
+  if (i != rows)
+    ThrowCorrupt(db, table + " has " + std::to_string(i) + " rows for " + std::to_string(rows) +
+                         " nodes");
+  return m;
+}
+
+void ReadEdges(Database& db, TopologicalMap& map) {
+  Statement s(db, "SELECT source, target, type, similarity FROM edges ORDER BY rowid",
+              "reading edges");
+  while (s.Step()) {
+    const std::string what = "edge " + std::to_string(map.edges.size());
+    const auto source = Checked(db, s.ColumnInt(0), 0, UINT32_MAX - 1, what + " source");
+    const auto target = Checked(db, s.ColumnInt(1), 0, UINT32_MAX - 1, what + " target");
+    const auto type = Checked(db, s.ColumnInt(2), 0, 1, what + " type");
+    map.edges.push_back(Edge{NodeId(static_cast<std::uint32_t>(source)),
+                             NodeId(static_cast<std::uint32_t>(target)),
+                             type == 0 ? EdgeType::kIntra : EdgeType::kInter,
+                             float(s.ColumnReal(3))});
+  }
+}
+
+void WriteFrames(Database& db, const TopologicalMap& map, std::size_t first_frame) {
+  Statement s(db, "INSERT INTO frames(frame_id, source_path, width, height) VALUES(?,?,?,?)",
+              "writing frames");
+  for (std::size_t i = first_frame; i < map.NumFrames(); ++i) {
+    s.BindInt(1, static_cast<std::int64_t>(i));
+    s.BindText(2, map.frames[i].source_path);
+    s.BindInt(3, map.frames[i].width);
+    s.BindInt(4, map.frames[i].height);
+    s.Step();
+    s.Reset();
+  }
+}
+
+void WriteSegments(Database& db, const TopologicalMap& map, std::size_t first_node) {
+  Statement s(db,
+              "INSERT INTO segments(node_id, frame_id, segment_index, x, y, bbox_x, bbox_y, "
+              "bbox_w, bbox_h, area, centroid_x, centroid_y, predicted_iou, stability_score, "
+              "mask_height, mask_width, rle) VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)",
+              "writing segments");
+  std::vector<std::uint32_t> scratch;
+  for (std::size_t i = first_node; i < map.NumNodes(); ++i) {
+    const Node& n = map.nodes[i];
+    const Segment& seg = map.segments[i];
+    if (!IsEmptyMask(seg.mask))
+      ValidateRle(seg.mask, "cannot save to " + FileName(db) + ": the mask of node " + std::to_string(i));
+    s.BindInt(1, static_cast<std::int64_t>(i));
+    s.BindInt(2, n.frame.value);
+    s.BindInt(3, n.segment_index);
+    s.BindReal(4, n.x);
+    s.BindReal(5, n.y);
+    const std::int64_t ints[] = {seg.bbox.x, seg.bbox.y, seg.bbox.width, seg.bbox.height, seg.area};
+    for (int k = 0; k < 5; ++k) s.BindInt(6 + k, ints[k]);
+    const float reals[] = {seg.centroid_x, seg.centroid_y, seg.predicted_iou, seg.stability_score};
+    for (int k = 0; k < 4; ++k) s.BindReal(11 + k, reals[k]);
+    s.BindInt(15, seg.mask.height);
+    s.BindInt(16, seg.mask.width);
+    const auto& counts = seg.mask.counts;
+    s.BindBlob(17, EncodeLittleEndian(counts.data(), counts.size(), scratch), counts.size() * 4);
+    s.Step();
+    s.Reset();
+  }
+}
+
+void WriteVectors(Database& db, const std::string& table, const Matrix& m, std::size_t first_node) {
+  const std::string sql = "INSERT INTO " + table + "(node_id, dtype, dim, data) VALUES(?, 'f32', ?, ?)";
+  Statement s(db, sql.c_str(), "writing " + table);
+  const auto dim = static_cast<std::size_t>(m.cols());
+  std::vector<float> scratch;
+  for (std::size_t i = first_node; i < static_cast<std::size_t>(m.rows()); ++i) {
+    s.BindInt(1, static_cast<std::int64_t>(i));
+    s.BindInt(2, static_cast<std::int64_t>(dim));
+    s.BindBlob(3, EncodeLittleEndian(m.data() + i * dim, dim, scratch), dim * 4);
+    s.Step();
+    s.Reset();
+  }
+}
+
+void WriteEdges(Database& db, const TopologicalMap& map) {
+  // Stored edges are skipped by the primary key (their similarity is kept).
+  Statement s(db, "INSERT OR IGNORE INTO edges(source, target, type, similarity) VALUES(?,?,?,?)",
+              "writing edges");
+  for (const Edge& e : map.edges) {
+    s.BindInt(1, e.source.value);
+    s.BindInt(2, e.target.value);
+    s.BindInt(3, static_cast<int>(e.type));
+    s.BindReal(4, e.similarity);
+    s.Step();
+    s.Reset();
+  }
+}
+
+}  // namespace robohop::storage_internal

@@ -1,0 +1,39 @@
+// Private to the storage module: reading and writing the row tables of a map
+// file (frames, segments, descriptors / clip, edges; the schema is described
+// in sqlite_map_store.cc). Read* check every row and throw robohop::Error
+// naming the file ("... is corrupt: ...") on the first bad one; Write* insert
+// rows with one prepared statement each, inside the caller's transaction.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "robohop/core/map.h"
+#include "robohop/storage/sqlite_database.h"
+
+namespace robohop::storage_internal {
+
+// Throws Error("map file '<path>' is corrupt: <what>").
+[[noreturn]] void ThrowCorrupt(const Database& db, const std::string& what);
+
+// Appends frames 0..N-1 to map.frames; ids must be contiguous.
+void ReadFrames(Database& db, TopologicalMap& map);
+// Appends nodes and segments 0..N-1; frames must be read first. Masks must be
+// empty (0x0, no counts) or pass ValidateRle.
+void ReadSegments(Database& db, TopologicalMap& map);
+// Reads `rows` vectors of `dim` f32 from `table` ("descriptors" or "clip").
+Matrix ReadVectors(Database& db, const std::string& table, std::int64_t dim, std::size_t rows);
+// Appends the edges in insertion order (endpoints checked by Validate later).
+void ReadEdges(Database& db, TopologicalMap& map);
+
+// Inserts frames [first_frame, N).
+void WriteFrames(Database& db, const TopologicalMap& map, std::size_t first_frame);
+// Inserts nodes and segments [first_node, N); throws on an invalid mask.
+void WriteSegments(Database& db, const TopologicalMap& map, std::size_t first_node);
+// Inserts rows [first_node, m.rows()) of `m` into `table`.
+void WriteVectors(Database& db, const std::string& table, const Matrix& m, std::size_t first_node);
+// Inserts every edge not yet stored. O(E log E).
+void WriteEdges(Database& db, const TopologicalMap& map);
+
+}  // namespace robohop::storage_internal

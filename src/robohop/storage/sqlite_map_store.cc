@@ -1,0 +1,316 @@
+// The SQLite implementation of MapStore. One file per map; schema version
+// kMapSchemaVersion (= 1):
+//
+//   PRAGMA application_id = 0x52484F50 ('RHOP'): marks the file as a map.
+//   PRAGMA user_version   = kMapSchemaVersion: newer versions are refused,
+//                           older ones would be migrated here (none yet).
+//   PRAGMA page_size      = 16384 (see kPageSize).
+//   metadata(key TEXT PRIMARY KEY, value TEXT)
+//       descriptor_name, descriptor_dim, clip_dim (absent: no CLIP vectors),
+//       build_options_json, created_by ("robohop <version>"), complete ("1"
+//       once a Save has committed; a file without it is not loaded).
+//   frames(frame_id INTEGER PRIMARY KEY, source_path TEXT, width INT, height INT)
+//   segments(node_id INTEGER PRIMARY KEY, frame_id INT REFERENCES frames,
+//       segment_index INT, x REAL, y REAL            -- the Node
+//       bbox_x, bbox_y, bbox_w, bbox_h INT, area INT, centroid_x REAL,
+//       centroid_y REAL, predicted_iou REAL, stability_score REAL,
+//       mask_height INT, mask_width INT,
+//       rle BLOB)                                    -- the Segment; rle holds
+//       the uint32 run counts, little-endian (empty for a 0x0 mask)
+//   descriptors(node_id INTEGER PRIMARY KEY REFERENCES segments,
+//       dtype TEXT ('f32'), dim INT, data BLOB)      -- dim little-endian floats
+//   clip(same columns as descriptors), rows only when the map has CLIP vectors
+//   edges(source INT, target INT REFERENCES segments, type INT (0 intra,
+//       1 inter), similarity REAL, PRIMARY KEY(source, target, type));
+//       loaded in rowid (= insertion) order.
+//
+// Journal mode: rollback journal (journal_mode=DELETE, synchronous=FULL)
+// rather than WAL. A map is written in a few large append-only transactions,
+// where a rollback journal only copies the handful of pre-existing pages a
+// transaction touches (WAL would write every new page twice), and WAL's
+// benefit (cheap small commits alongside readers) buys little here. In exchange
+// the file is self-contained after every commit: SaveNewMap can rename it
+// with no -wal/-shm side files to carry, a map can be copied at any time, and
+// a read-only open never creates side files (WAL readers need a -shm file).
+#include <charconv>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+
+#include <nlohmann/json.hpp>
+
+#include "robohop/core/error.h"
+#include "robohop/storage/map_store.h"
+#include "robohop/storage/map_tables.h"
+#include "robohop/storage/sqlite_database.h"
+
+#ifndef ROBOHOP_VERSION
+#define ROBOHOP_VERSION "unknown"
+#endif
+
+namespace robohop {
+namespace {
+
+using storage_internal::Database;
+using storage_internal::Statement;
+using storage_internal::Transaction;
+namespace tables = storage_internal;
+using Metadata = std::map<std::string, std::string>;
+
+constexpr std::int64_t kApplicationId = 0x52484F50;  // 'RHOP'
+// 16 KiB pages: a 384-float descriptor row (~1.5 KiB) or a 512-float CLIP row
+// (~2 KiB) fills 4 KiB pages only 2 or 1 to a page (2634 / 6740 bytes per node
+// measured for a 10k-node map), 16 KiB ones 10 or 7 (2209 / 4550 bytes/node).
+constexpr int kPageSize = 16384;
+constexpr std::int64_t kMaxVectorDim = 1 << 16;      // sanity bound on stored dims
+constexpr const char* kTables[] = {"metadata", "frames", "segments", "descriptors", "clip", "edges"};
+
+constexpr const char* kCreateSchema = R"sql(
+CREATE TABLE metadata(key TEXT PRIMARY KEY NOT NULL, value TEXT NOT NULL);
+CREATE TABLE frames(frame_id INTEGER PRIMARY KEY NOT NULL, source_path TEXT NOT NULL,
+                    width INTEGER NOT NULL, height INTEGER NOT NULL);
+CREATE TABLE segments(node_id INTEGER PRIMARY KEY NOT NULL,
+  frame_id INTEGER NOT NULL REFERENCES frames(frame_id), segment_index INTEGER NOT NULL,
+  x REAL NOT NULL, y REAL NOT NULL,
+  bbox_x INTEGER NOT NULL, bbox_y INTEGER NOT NULL, bbox_w INTEGER NOT NULL,
+  bbox_h INTEGER NOT NULL, area INTEGER NOT NULL, centroid_x REAL NOT NULL,
+  centroid_y REAL NOT NULL, predicted_iou REAL NOT NULL, stability_score REAL NOT NULL,
+  mask_height INTEGER NOT NULL, mask_width INTEGER NOT NULL, rle BLOB NOT NULL);
+CREATE TABLE descriptors(node_id INTEGER PRIMARY KEY NOT NULL REFERENCES segments(node_id),
+  dtype TEXT NOT NULL, dim INTEGER NOT NULL, data BLOB NOT NULL);
+CREATE TABLE clip(node_id INTEGER PRIMARY KEY NOT NULL REFERENCES segments(node_id),
+  dtype TEXT NOT NULL, dim INTEGER NOT NULL, data BLOB NOT NULL);
+CREATE TABLE edges(source INTEGER NOT NULL REFERENCES segments(node_id),
+  target INTEGER NOT NULL REFERENCES segments(node_id),
+  type INTEGER NOT NULL CHECK(type IN (0, 1)), similarity REAL NOT NULL,
+  PRIMARY KEY(source, target, type));
+)sql";
+
+std::string FileName(const std::string& path) { return "map file '" + path + "'"; }
+
+// Checks the path before SQLite sees it: read-only never creates a file.
+const std::string& CheckPath(const std::string& path, OpenMode mode) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status status = fs::status(path, ec);
+  if (mode == OpenMode::kReadOnly)
+    Require(fs::exists(status), FileName(path) + " does not exist");
+  Require(!fs::is_directory(status), FileName(path) + " is a directory, not a map file");
+  return path;
+}
+
+class SqliteMapStore final : public MapStore {
+ public:
+  SqliteMapStore(const std::string& path, OpenMode mode, const MapStoreOptions& options)
+      : db_(CheckPath(path, mode), mode == OpenMode::kReadOnly, options.busy_timeout_ms) {
+    db_.Execute("PRAGMA foreign_keys = ON", "enabling foreign keys");
+    const std::int64_t app_id = db_.QueryInt("PRAGMA application_id", "reading the header");
+    if (!db_.read_only() && app_id == 0) CreateSchemaIfEmpty();
+    CheckIsRobohopMap();
+    if (!db_.read_only())
+      db_.Execute("PRAGMA journal_mode = DELETE; PRAGMA synchronous = FULL",
+                  "setting the journal mode");
+  }
+
+  TopologicalMap Load() override;
+  void Save(const TopologicalMap& map, FrameId first_new_frame) override;
+  std::size_t NumStoredFrames() override {
+    return static_cast<std::size_t>(db_.QueryInt("SELECT count(*) FROM frames", "counting frames"));
+  }
+
+ private:
+  std::string File() const { return FileName(db_.path()); }
+  [[noreturn]] void Corrupt(const std::string& what) const { tables::ThrowCorrupt(db_, what); }
+  std::int64_t MetadataDim(const Metadata& meta, const std::string& key) const;
+
+  void CreateSchemaIfEmpty();
+  void CheckIsRobohopMap();
+  Metadata ReadMetadata();
+  void CheckAppendable(const TopologicalMap& map, std::size_t stored_frames,
+                       std::size_t stored_nodes);
+  void SaveMetadata(const TopologicalMap& map);
+
+  Database db_;
+};
+
+void SqliteMapStore::CreateSchemaIfEmpty() {
+  // Only takes effect on an empty database (and only outside a transaction).
+  db_.Execute("PRAGMA page_size = " + std::to_string(kPageSize), "setting the page size");
+  Transaction tx(db_, /*write=*/true);
+  // Re-checked under the write lock: another process may have just created it.
+  if (db_.QueryInt("SELECT count(*) FROM sqlite_master", "reading the schema") != 0 ||
+      db_.QueryInt("PRAGMA user_version", "reading the header") != 0)
+    return;  // a foreign or already initialized database: CheckIsRobohopMap decides
+  db_.Execute(kCreateSchema, "creating the tables");
+  db_.Execute("PRAGMA application_id = " + std::to_string(kApplicationId) +
+                  "; PRAGMA user_version = " + std::to_string(kMapSchemaVersion),
+              "writing the header");
+  tx.Commit();
+}
+
+void SqliteMapStore::CheckIsRobohopMap() {
+  const std::int64_t app_id = db_.QueryInt("PRAGMA application_id", "reading the header");
+  if (app_id != kApplicationId) {
+    char hex[32];
+    std::snprintf(hex, sizeof hex, "0x%08llX", static_cast<unsigned long long>(app_id));
+    throw Error(File() + " is not a robohop map (SQLite application_id " + hex +
+                ", expected 0x52484F50)");
+  }
+  const std::int64_t version = db_.QueryInt("PRAGMA user_version", "reading the header");
+  if (version > kMapSchemaVersion)
+    throw Error(File() + " was written by a newer robohop (schema " + std::to_string(version) +
+                " > " + std::to_string(kMapSchemaVersion) + "); upgrade robohop to read it");
+  if (version < 1)
+    throw Error(File() + " is not a robohop map (schema version " + std::to_string(version) + ")");
+  // Migrations from older schema versions go here once there are any.
+  Statement has_table(db_, "SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name = ?",
+                      "reading the schema");
+  for (const char* table : kTables) {
+    has_table.BindText(1, table);
+    const bool found = has_table.Step() && has_table.ColumnInt(0) == 1;
+    has_table.Reset();
+    Require(found, File() + " is not a robohop map (table '" + table + "' is missing)");
+  }
+}
+
+Metadata SqliteMapStore::ReadMetadata() {
+  Metadata meta;
+  Statement s(db_, "SELECT key, value FROM metadata", "reading metadata");
+  while (s.Step()) meta[s.ColumnText(0)] = s.ColumnText(1);
+  return meta;
+}
+
+std::int64_t SqliteMapStore::MetadataDim(const Metadata& meta, const std::string& key) const {
+  const auto it = meta.find(key);
+  if (it == meta.end()) Corrupt("metadata '" + key + "' is missing");
+  std::int64_t v = 0;
+  const char* end = it->second.data() + it->second.size();
+  const auto [ptr, ec] = std::from_chars(it->second.data(), end, v);
+  if (ec != std::errc() || ptr != end || v < 0 || v > kMaxVectorDim)
+    Corrupt("metadata '" + key + "' = '" + it->second + "' is not a valid dimension");
+  return v;
+}
+
+TopologicalMap SqliteMapStore::Load() {
+  TopologicalMap map;
+  {
+    Transaction tx(db_, /*write=*/false);  // one consistent snapshot
+    const Metadata meta = ReadMetadata();
+    const auto complete = meta.find("complete");
+    if (complete == meta.end() || complete->second != "1")
+      throw Error(File() + " is incomplete (an interrupted build?): no save completed");
+    for (const char* key : {"descriptor_name", "build_options_json"})
+      if (!meta.count(key)) Corrupt(std::string("metadata '") + key + "' is missing");
+    map.descriptor_name = meta.at("descriptor_name");
+    map.build_options_json = meta.at("build_options_json");
+    tables::ReadFrames(db_, map);
+    tables::ReadSegments(db_, map);
+    map.descriptors =
+        tables::ReadVectors(db_, "descriptors", MetadataDim(meta, "descriptor_dim"), map.NumNodes());
+    if (meta.count("clip_dim"))
+      map.clip = tables::ReadVectors(db_, "clip", MetadataDim(meta, "clip_dim"), map.NumNodes());
+    else if (db_.QueryInt("SELECT count(*) FROM clip", "reading clip") != 0)
+      Corrupt("it has CLIP rows but no 'clip_dim' metadata");
+    tables::ReadEdges(db_, map);
+    tx.Commit();
+  }
+  try {
+    map.Validate();
+  } catch (const Error& e) {
+    throw Error(File() + " is inconsistent: " + e.what());
+  }
+  return map;
+}
+
+void SqliteMapStore::Save(const TopologicalMap& map, FrameId first_new_frame) {
+  Require(!db_.read_only(), File() + " was opened read-only; cannot save to it");
+  Require(first_new_frame.valid() && first_new_frame.value <= map.NumFrames(),
+          "cannot save to " + File() + ": first new frame " +
+              std::to_string(first_new_frame.value) + " is beyond the map's " +
+              std::to_string(map.NumFrames()) + " frames");
+  try {
+    map.Validate();
+  } catch (const Error& e) {
+    throw Error("cannot save to " + File() + ": " + e.what());
+  }
+  Require(map.build_options_json.empty() || nlohmann::json::accept(map.build_options_json),
+          "cannot save to " + File() + ": build_options_json is not valid JSON");
+  Transaction tx(db_, /*write=*/true);
+  const std::size_t stored_frames = NumStoredFrames();
+  if (stored_frames != first_new_frame.value)
+    throw Error(File() + " holds " + std::to_string(stored_frames) +
+                " frames, cannot append from frame " + std::to_string(first_new_frame.value));
+  const std::size_t first_node = map.FrameNodes(first_new_frame).first.value;
+  const auto stored_nodes =
+      static_cast<std::size_t>(db_.QueryInt("SELECT count(*) FROM segments", "counting nodes"));
+  if (stored_nodes != first_node)
+    throw Error(File() + " holds " + std::to_string(stored_nodes) + " nodes, but the map to save has " +
+                std::to_string(first_node) + " in its first " + std::to_string(stored_frames) +
+                " frames");
+  CheckAppendable(map, stored_frames, stored_nodes);
+  tables::WriteFrames(db_, map, first_new_frame.value);
+  tables::WriteSegments(db_, map, first_node);
+  tables::WriteVectors(db_, "descriptors", map.descriptors, first_node);
+  if (map.clip) tables::WriteVectors(db_, "clip", *map.clip, first_node);
+  tables::WriteEdges(db_, map);
+  SaveMetadata(map);
+  tx.Commit();
+}
+
+void SqliteMapStore::CheckAppendable(const TopologicalMap& map, std::size_t stored_frames,
+                                     std::size_t stored_nodes) {
+  if (stored_frames == 0) return;
+  const Metadata meta = ReadMetadata();
+  const std::string name = meta.count("descriptor_name") ? meta.at("descriptor_name") : "";
+  const std::int64_t dim = stored_nodes > 0 ? MetadataDim(meta, "descriptor_dim") : map.descriptors.cols();
+  if (name != map.descriptor_name || dim != map.descriptors.cols())
+    throw Error(File() + " stores descriptors '" + name + "' of dim " + std::to_string(dim) +
+                "; cannot append a map with descriptors '" + map.descriptor_name + "' of dim " +
+                std::to_string(map.descriptors.cols()));
+  if (stored_nodes == 0) return;
+  const bool stored_clip = meta.count("clip_dim") != 0;
+  if (stored_clip != map.clip.has_value() ||
+      (stored_clip && MetadataDim(meta, "clip_dim") != map.clip->cols()))
+    throw Error(File() + (stored_clip ? " stores CLIP vectors of dim " + meta.at("clip_dim")
+                                      : std::string(" stores no CLIP vectors")) +
+                "; cannot append a map with " +
+                (map.clip ? "CLIP vectors of dim " + std::to_string(map.clip->cols())
+                          : std::string("none")));
+}
+
+void SqliteMapStore::SaveMetadata(const TopologicalMap& map) {
+  Statement put(db_, "INSERT OR REPLACE INTO metadata(key, value) VALUES(?, ?)", "writing metadata");
+  const std::pair<const char*, std::string> rows[] = {
+      {"descriptor_name", map.descriptor_name},
+      {"descriptor_dim", std::to_string(map.descriptors.cols())},
+      {"build_options_json", map.build_options_json},
+      {"complete", "1"}};
+  for (const auto& [key, value] : rows) {
+    put.BindText(1, key);
+    put.BindText(2, value);
+    put.Step();
+    put.Reset();
+  }
+  if (map.clip) {
+    put.BindText(1, "clip_dim");
+    put.BindText(2, std::to_string(map.clip->cols()));
+    put.Step();
+    put.Reset();
+  } else {
+    db_.Execute("DELETE FROM metadata WHERE key = 'clip_dim'", "writing metadata");
+  }
+  db_.Execute("INSERT OR IGNORE INTO metadata(key, value) VALUES('created_by', 'robohop " +
+                  std::string(ROBOHOP_VERSION) + "')",
+              "writing metadata");
+}
+
+}  // namespace
+
+std::unique_ptr<MapStore> OpenMapStore(const std::string& path, OpenMode mode,
+                                       const MapStoreOptions& options) {
+  std::string error;
+  Require(options.IsValid(&error), "OpenMapStore('" + path + "'): " + error);
+  return std::make_unique<SqliteMapStore>(path, mode, options);
+}
+
+}  // namespace robohop

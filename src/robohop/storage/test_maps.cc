@@ -1,0 +1,152 @@
+#include "robohop/storage/test_maps.h"
+
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+#include <sqlite3.h>
+
+namespace robohop::storage_testing {
+
+TopologicalMap MakeTestMap(const TestMapOptions& o) {
+  std::mt19937 rng(o.seed);
+  std::uniform_real_distribution<float> unit(0.f, 1.f);
+  std::normal_distribution<float> gauss;
+  TopologicalMap map;
+  map.descriptor_name = "test-descriptor";
+  map.build_options_json = R"({"graph":{"intra":"delaunay"},"seed":)" + std::to_string(o.seed) + "}";
+  const int n = o.frames * o.nodes_per_frame;
+  map.descriptors = Matrix(n, o.descriptor_dim);
+  for (int i = 0; i < map.descriptors.size(); ++i) map.descriptors.data()[i] = gauss(rng);
+  NormalizeRows(map.descriptors);
+  if (o.clip_dim > 0) {
+    map.clip = Matrix(n, o.clip_dim);
+    for (int i = 0; i < map.clip->size(); ++i) map.clip->data()[i] = gauss(rng);
+  }
+  for (int f = 0; f < o.frames; ++f) {
+    map.frames.push_back({FrameId(f), "frames/im é " + std::to_string(f) + ".png", o.width, o.height});
+    const int first = f * o.nodes_per_frame;
+    for (int k = 0; k < o.nodes_per_frame; ++k) {
+      cv::Mat mask(o.height, o.width, CV_8UC1, cv::Scalar(0));
+      const cv::Point c(static_cast<int>(unit(rng) * o.width), static_cast<int>(unit(rng) * o.height));
+      cv::circle(mask, c, 2 + static_cast<int>(unit(rng) * o.height / 3), cv::Scalar(255), -1);
+      cv::rectangle(mask, cv::Rect(0, 0, 1 + k, 2), cv::Scalar(255), -1);  // never empty
+      Segment seg = MakeSegment(EncodeMask(mask));
+      seg.predicted_iou = unit(rng);
+      seg.stability_score = unit(rng);
+      const int id = first + k;
+      map.nodes.push_back({NodeId(id), FrameId(f), std::uint32_t(k), seg.centroid_x, seg.centroid_y});
+      map.segments.push_back(std::move(seg));
+      if (k > 0) map.edges.push_back(MakeEdge(NodeId(id - 1), NodeId(id), EdgeType::kIntra));
+    }
+    if (f == 0) continue;
+    for (int k = 0; k < o.nodes_per_frame; ++k) {
+      const int a = first - o.nodes_per_frame + k, b = first + (k * 2) % o.nodes_per_frame;
+      const float sim = map.descriptors.row(a).dot(map.descriptors.row(b));
+      map.edges.push_back(MakeEdge(NodeId(b), NodeId(a), EdgeType::kInter, sim));
+    }
+  }
+  return map;
+}
+
+TopologicalMap PrefixMap(const TopologicalMap& map, std::size_t frames) {
+  TopologicalMap p = map;
+  const std::uint32_t nodes = map.FrameNodes(FrameId(static_cast<std::uint32_t>(frames))).first.value;
+  p.frames.resize(frames);
+  p.nodes.resize(nodes);
+  p.segments.resize(nodes);
+  p.descriptors = map.descriptors.topRows(nodes);
+  if (map.clip) p.clip = map.clip->topRows(nodes);
+  p.edges.clear();
+  for (const Edge& e : map.edges)
+    if (e.target.value < nodes) p.edges.push_back(e);
+  return p;
+}
+
+void ExpectMapsEqual(const TopologicalMap& a, const TopologicalMap& b) {
+  EXPECT_EQ(a.descriptor_name, b.descriptor_name);
+  EXPECT_EQ(a.build_options_json, b.build_options_json);
+  ASSERT_EQ(a.frames.size(), b.frames.size());
+  for (std::size_t i = 0; i < a.frames.size(); ++i) {
+    SCOPED_TRACE("frame " + std::to_string(i));
+    EXPECT_EQ(a.frames[i].id, b.frames[i].id);
+    EXPECT_EQ(a.frames[i].source_path, b.frames[i].source_path);
+    EXPECT_EQ(a.frames[i].width, b.frames[i].width);
+    EXPECT_EQ(a.frames[i].height, b.frames[i].height);
+  }
+  ASSERT_EQ(a.nodes.size(), b.nodes.size());
+  ASSERT_EQ(a.segments.size(), b.segments.size());
+  for (std::size_t i = 0; i < a.nodes.size(); ++i) {
+    SCOPED_TRACE("node " + std::to_string(i));
+    const Node &x = a.nodes[i], &y = b.nodes[i];
+    EXPECT_EQ(x.id, y.id);
+    EXPECT_EQ(x.frame, y.frame);
+    EXPECT_EQ(x.segment_index, y.segment_index);
+    EXPECT_EQ(x.x, y.x);
+    EXPECT_EQ(x.y, y.y);
+    const Segment &s = a.segments[i], &t = b.segments[i];
+    EXPECT_EQ(s.mask, t.mask);
+    EXPECT_EQ(s.bbox, t.bbox);
+    EXPECT_EQ(s.area, t.area);
+    EXPECT_EQ(s.centroid_x, t.centroid_x);
+    EXPECT_EQ(s.centroid_y, t.centroid_y);
+    EXPECT_EQ(s.predicted_iou, t.predicted_iou);
+    EXPECT_EQ(s.stability_score, t.stability_score);
+  }
+  ASSERT_EQ(a.descriptors.rows(), b.descriptors.rows());
+  ASSERT_EQ(a.descriptors.cols(), b.descriptors.cols());
+  EXPECT_TRUE(a.descriptors == b.descriptors);
+  ASSERT_EQ(a.clip.has_value(), b.clip.has_value());
+  if (a.clip) {
+    ASSERT_EQ(a.clip->rows(), b.clip->rows());
+    ASSERT_EQ(a.clip->cols(), b.clip->cols());
+    EXPECT_TRUE(*a.clip == *b.clip);
+  }
+  ASSERT_EQ(a.edges.size(), b.edges.size());
+  for (std::size_t i = 0; i < a.edges.size(); ++i) {
+    SCOPED_TRACE("edge " + std::to_string(i));
+    EXPECT_EQ(a.edges[i].source, b.edges[i].source);
+    EXPECT_EQ(a.edges[i].target, b.edges[i].target);
+    EXPECT_EQ(a.edges[i].type, b.edges[i].type);
+    EXPECT_EQ(a.edges[i].similarity, b.edges[i].similarity);
+  }
+}
+
+void ExecuteRawSql(const std::string& path, const std::string& sql) {
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr),
+            SQLITE_OK)
+      << path;
+  char* message = nullptr;
+  const int rc = sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &message);
+  const std::string text = message ? message : "";
+  sqlite3_free(message);
+  sqlite3_close(db);
+  ASSERT_EQ(rc, SQLITE_OK) << sql << ": " << text;
+}
+
+std::string QueryRawText(const std::string& path, const std::string& sql) {
+  sqlite3* db = nullptr;
+  sqlite3_stmt* stmt = nullptr;
+  int rc = sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr);
+  if (rc == SQLITE_OK) rc = sqlite3_prepare_v2(db, sql.c_str(), -1, &stmt, nullptr);
+  if (rc == SQLITE_OK) rc = sqlite3_step(stmt);
+  EXPECT_TRUE(rc == SQLITE_ROW || rc == SQLITE_DONE) << sql << ": " << sqlite3_errmsg(db);
+  std::string result;
+  if (rc == SQLITE_ROW && sqlite3_column_text(stmt, 0))
+    result = reinterpret_cast<const char*>(sqlite3_column_text(stmt, 0));
+  sqlite3_finalize(stmt);
+  sqlite3_close(db);
+  return result;
+}
+
+std::string ReadFileBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream out;
+  out << in.rdbuf();
+  return out.str();
+}
+
+}  // namespace robohop::storage_testing

@@ -1,0 +1,89 @@
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "robohop/core/error.h"
+#include "robohop/testing/testing.h"
+#include "robohop/visualization/draw.h"
+#include "robohop/visualization/test_maps.h"
+
+namespace robohop {
+namespace {
+
+TopologicalMap OneFrameMap(const std::string& source, cv::Size size) {
+  TopologicalMap map;
+  testing::AddFrame(map, size);
+  map.frames[0].source_path = source;
+  testing::FinishMap(map);
+  return map;
+}
+
+bool AllEqual(const cv::Mat& image, cv::Vec3b value) {
+  for (int y = 0; y < image.rows; ++y)
+    for (int x = 0; x < image.cols; ++x)
+      if (image.at<cv::Vec3b>(y, x) != value) return false;
+  return true;
+}
+
+TEST(LoadFrameImage, GrayForGeneratedOrMissingSources) {
+  for (const std::string& path : {std::string(), std::string("/nonexistent/robohop/img.png")}) {
+    const cv::Mat im = LoadFrameImage(OneFrameMap(path, {40, 30}), FrameId(0));
+    ASSERT_EQ(im.type(), CV_8UC3);
+    ASSERT_EQ(im.size(), cv::Size(40, 30));
+    EXPECT_TRUE(AllEqual(im, {128, 128, 128})) << path;
+  }
+}
+
+TEST(LoadFrameImage, ReadsAndResizesToTheFrameSize) {
+  testing::TempDir dir;
+  const std::string path = dir.File("red.png");
+  WritePng(path, cv::Mat(48, 64, CV_8UC3, cv::Scalar(0, 0, 255)));
+  const cv::Mat im = LoadFrameImage(OneFrameMap(path, {32, 24}), FrameId(0));
+  ASSERT_EQ(im.size(), cv::Size(32, 24));
+  EXPECT_TRUE(AllEqual(im, {0, 0, 255}));
+  // A file that is not an image also falls back to gray.
+  const std::string junk = dir.File("junk.png");
+  { std::ofstream(junk) << "not a png"; }
+  EXPECT_TRUE(AllEqual(LoadFrameImage(OneFrameMap(junk, {8, 6}), FrameId(0)), {128, 128, 128}));
+}
+
+TEST(LoadFrameImage, ThrowsOnFrameOutsideTheMap) {
+  EXPECT_THROW(LoadFrameImage(OneFrameMap("", {8, 6}), FrameId(1)), Error);
+  EXPECT_THROW(LoadFrameImage(OneFrameMap("", {0, 0}), FrameId(0)), Error);
+}
+
+TEST(WritePng, RoundTripsPixels) {
+  testing::TempDir dir;
+  cv::Mat image(17, 23, CV_8UC3);
+  cv::randu(image, 0, 256);
+  // The PNG signature is written whatever the extension.
+  for (const std::string name : {"figure.png", "figure.jpg"}) {
+    WritePng(dir.File(name), image);
+    const cv::Mat back = cv::imread(dir.File(name), cv::IMREAD_UNCHANGED);
+    ASSERT_EQ(back.size(), image.size());
+    EXPECT_EQ(cv::norm(back, image, cv::NORM_INF), 0.0) << name;
+    std::ifstream in(dir.File(name), std::ios::binary);
+    char sig[4] = {};
+    in.read(sig, 4);
+    EXPECT_EQ(std::string(sig + 1, 3), "PNG");
+  }
+}
+
+TEST(WritePng, ErrorNamesTheFile) {
+  testing::TempDir dir;
+  const std::string missing = dir.File("no_such_dir/figure.png");
+  try {
+    WritePng(missing, cv::Mat(4, 4, CV_8UC3, cv::Scalar::all(0)));
+    FAIL() << "no throw";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(missing), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(missing));
+  EXPECT_THROW(WritePng(dir.File("empty.png"), cv::Mat()), Error);
+  EXPECT_THROW(WritePng(dir.path().string(), cv::Mat(4, 4, CV_8UC3)), Error);  // a directory
+}
+
+}  // namespace
+}  // namespace robohop
