@@ -103,6 +103,47 @@ double Recall(const Matrix& map, const std::vector<int>& map_frames, const Matri
   return nq > 0 ? static_cast<double>(correct) / nq : 0.0;
 }
 
+// Segment identity: each frame vs a copy of itself warped (scale 1.1,
+// shift -20,-6 px, brighter by 20), both segmented independently. A segment of
+// the original whose warped mask overlaps one warped-image segment with
+// IoU >= 0.5 has that segment as ground truth; returns the fraction of such
+// segments whose nearest neighbour (among the warped image's segments) is it.
+double IdentityAccuracy(const std::vector<cv::Mat>& images, int step, Segmenter& seg,
+                        Describer& desc, long* counted) {
+  long correct = 0, total = 0;
+  for (std::size_t f = 0; f < images.size(); f += step) {
+    const cv::Mat& a = images[f];
+    const cv::Mat warp = (cv::Mat_<double>(2, 3) << 1.1, 0, -20, 0, 1.1, -6);
+    cv::Mat b;
+    cv::warpAffine(a, b, warp, a.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
+    b += cv::Scalar(20, 20, 20);
+    const std::vector<Segment> sa = seg.Segment(a, "a"), sb = seg.Segment(b, "b");
+    if (sa.empty() || sb.empty()) continue;
+    const Matrix da = desc.Describe(a, sa, "a"), db = desc.Describe(b, sb, "b");
+    std::vector<cv::Mat> mb;
+    for (const Segment& s : sb) mb.push_back(DecodeMask(s.mask));
+    for (std::size_t i = 0; i < sa.size(); ++i) {
+      cv::Mat wa;
+      cv::warpAffine(DecodeMask(sa[i].mask), wa, warp, a.size(), cv::INTER_NEAREST);
+      int gt = -1;
+      double best_iou = 0.5;
+      for (std::size_t j = 0; j < sb.size(); ++j) {
+        const double inter = cv::countNonZero(wa & mb[j]);
+        if (inter == 0) continue;
+        const double iou = inter / cv::countNonZero(wa | mb[j]);
+        if (iou >= best_iou) best_iou = iou, gt = static_cast<int>(j);
+      }
+      if (gt < 0) continue;
+      Eigen::Index nn;
+      (db * da.row(i).transpose()).maxCoeff(&nn);
+      correct += nn == gt;
+      ++total;
+    }
+  }
+  *counted = total;
+  return total > 0 ? static_cast<double>(correct) / total : 0.0;
+}
+
 std::vector<cv::Mat> Load(const std::string& dir, int frames, cv::Size size) {
   std::vector<std::string> paths = ListImages({dir});
   if (frames > 0 && static_cast<int>(paths.size()) > frames) paths.resize(frames);
@@ -124,7 +165,7 @@ int main(int argc, char** argv) {
   SegmenterOptions so;
   ClassicalDescriberOptions co;
   std::string label;
-  int layers = 2, inter_window = 0;
+  int layers = 2, inter_window = 0, identity_step = 10;
   float inter_threshold = 0.9f;
   app.add_option("--data", data, "Gardens Point folder with day_left/ and day_right/")->required();
   app.add_option("--frames", frames, "Use only the first N frames of each side (0 = all)");
@@ -136,6 +177,8 @@ int main(int argc, char** argv) {
   app.add_option("--inter-window", inter_window,
                  "Aggregation graph: Eq. 1 edges to frames up to N apart (0 = Delaunay only)");
   app.add_option("--inter-threshold", inter_threshold, "Eq. 1 threshold for those edges");
+  app.add_option("--identity-step", identity_step,
+                 "Segment-identity check on every Nth day_left frame (0 = off)");
   app.add_option("--k", so.felzenszwalb_k)->capture_default_str();
   app.add_option("--sigma", so.felzenszwalb_sigma)->capture_default_str();
   app.add_option("--min-size", so.felzenszwalb_min_size)->capture_default_str();
@@ -200,11 +243,16 @@ int main(int argc, char** argv) {
     std::printf("time/frame (1 thread): segmentation %.2f ms + description %.2f ms = %.2f ms; "
                 "matching %.2f s\n",
                 seg_ms, desc_ms, seg_ms + desc_ms, match_s);
+    long identity_n = 0;
+    const double identity =
+        identity_step > 0 ? IdentityAccuracy(left, identity_step, *seg, *desc, &identity_n) : 0;
+    std::printf("segment identity (frame vs warped copy): %.4f over %ld segments\n", identity,
+                identity_n);
     std::string layers_text;
     for (std::size_t l = 1; l < layer_recall.size(); ++l)
       layers_text += " L" + std::to_string(l) + " " + std::to_string(layer_recall[l]).substr(0, 6);
-    std::printf("RESULT %s recall@1 %.4f%s segs %.1f ms %.2f\n", label.c_str(), recall,
-                layers_text.c_str(), (lm + qm) / 2, seg_ms + desc_ms);
+    std::printf("RESULT %s recall@1 %.4f%s identity %.4f segs %.1f ms %.2f\n", label.c_str(),
+                recall, layers_text.c_str(), identity, (lm + qm) / 2, seg_ms + desc_ms);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 1;

@@ -1,5 +1,7 @@
 // robohop demo: the built-in end-to-end job, no downloads, no weights.
+#include <cmath>
 #include <filesystem>
+#include <map>
 
 #include <fmt/format.h>
 #include <opencv2/imgcodecs.hpp>
@@ -12,6 +14,41 @@
 
 namespace robohop::cli {
 namespace fs = std::filesystem;
+
+namespace {
+
+// The node of `frame` with the highest IoU with one object of `instances`
+// (CV_32S ids, 0 = background), preferring the object that covers most of
+// the frame, skipping `exclude`. Returns the node and the object id.
+std::pair<NodeId, int> BestObjectNode(const TopologicalMap& map, FrameId frame,
+                                      const cv::Mat& instances, int exclude) {
+  const auto [first, end] = map.FrameNodes(frame);
+  NodeId best = first;
+  int best_object = -1;
+  double best_score = -1;
+  for (std::uint32_t n = first.value; n < end.value; ++n) {
+    const cv::Mat mask = DecodeMask(map.segments[n].mask);
+    std::map<int, int> overlap;
+    for (int y = 0; y < mask.rows; ++y)
+      for (int x = 0; x < mask.cols; ++x)
+        if (mask.at<std::uint8_t>(y, x)) ++overlap[instances.at<int>(y, x)];
+    for (const auto& [object, inter] : overlap) {
+      if (object <= 0 || object == exclude) continue;
+      const int object_area = cv::countNonZero(instances == object);
+      const double iou = static_cast<double>(inter) /
+                         (static_cast<double>(map.segments[n].area) + object_area - inter);
+      const double score = iou * std::sqrt(static_cast<double>(object_area));
+      if (score > best_score) {
+        best_score = score;
+        best = NodeId(n);
+        best_object = object;
+      }
+    }
+  }
+  return {best, best_object};
+}
+
+}  // namespace
 
 Json RunDemo(const DemoCommand& c) {
   DemoSequenceOptions demo;
@@ -39,9 +76,16 @@ Json RunDemo(const DemoCommand& c) {
 
   const TopologicalMap map = LoadMap(map_cmd.output);
   const Planner planner(map, PlanMode::kIntraDt);
+  // Plan from the segment that best covers the most visible object of the
+  // first frame to the one covering the most visible other object of the
+  // last frame (the renderer's instance masks say which is which).
+  const std::vector<cv::Mat> instances = RenderDemoInstanceMasks(demo);
+  const FrameId last(static_cast<std::uint32_t>(map.NumFrames() - 1));
+  const auto [start_node, start_object] = BestObjectNode(map, FrameId(0), instances.front(), -1);
+  const auto [goal_node, goal_object] = BestObjectNode(map, last, instances.back(), start_object);
   PlanEndpoints ends;
-  ends.from_frame = 0;
-  ends.to_frame = static_cast<std::uint32_t>(map.NumFrames() - 1);
+  ends.from_node = start_node.value;
+  ends.to_node = goal_node.value;
   const PlanResult plan = PlanBetween(map, planner, ends);
   Require(plan.status == PlanResult::Status::kFound, "demo: no plan across the sequence (a bug)");
   std::vector<cv::Mat> plan_images;
@@ -57,6 +101,8 @@ Json RunDemo(const DemoCommand& c) {
   out["images"] = image_dir.string();
   out["map"] = mapped;
   out["plan"] = PlanToJson(map, plan, PlanMode::kIntraDt);
+  out["start_object"] = start_object;
+  out["goal_object"] = goal_object;
   out["figures"] = {plan_png, frame_png, matches_png};
   return out;
 }
@@ -65,7 +111,9 @@ std::string FormatDemo(const Json& r) {
   std::string out = fmt::format("rendered {} synthetic frames into {}\n", r["map"]["frames"].get<std::size_t>(),
                                 r["images"].get<std::string>());
   out += FormatMap(r["map"]);
-  out += fmt::format("planned from frame 0 to frame {}:\n", r["map"]["frames"].get<std::size_t>() - 1);
+  out += fmt::format("planned from object {} in frame 0 to object {} in frame {}:\n",
+                     r["start_object"].get<int>(), r["goal_object"].get<int>(),
+                     r["map"]["frames"].get<std::size_t>() - 1);
   out += FormatPlan(r["plan"]);
   out += "figures:\n";
   for (const auto& f : r["figures"]) out += "  " + f.get<std::string>() + "\n";

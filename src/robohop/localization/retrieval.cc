@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "robohop/core/error.h"
+#include "robohop/graph/dot_kernel.h"
 
 namespace robohop {
 
@@ -16,7 +17,10 @@ std::vector<RetrievalHit> RetrieveBest(const Matrix& queries, const Matrix& data
   Matrix scores;
   for (Eigen::Index start = 0; start < database.rows(); start += kBlock) {
     const Eigen::Index n = std::min(kBlock, database.rows() - start);
-    scores.noalias() = queries * database.middleRows(start, n).transpose();
+    scores.resize(queries.rows(), n);
+    // Runtime-dispatched AVX2/FMA kernel (Eigen's GEMM without -march is SSE2).
+    internal::DotProducts(queries.data(), queries.rows(), database.row(start).data(), n,
+                          queries.cols(), scores.data());
     for (Eigen::Index q = 0; q < scores.rows(); ++q) {
       Eigen::Index best;
       const float s = scores.row(q).maxCoeff(&best);
