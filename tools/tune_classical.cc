@@ -35,6 +35,7 @@ struct Side {
   std::vector<int> frame_of_row;
   std::vector<int> segments_per_frame;
   double segment_s = 0, describe_s = 0;
+  std::vector<double> frame_ms;  // segmentation + description per frame
 };
 
 Side Process(const std::vector<cv::Mat>& images, Segmenter& seg, Describer& desc) {
@@ -48,6 +49,7 @@ Side Process(const std::vector<cv::Mat>& images, Segmenter& seg, Describer& desc
     const auto t2 = Clock::now();
     side.segment_s += std::chrono::duration<double>(t1 - t0).count();
     side.describe_s += std::chrono::duration<double>(t2 - t1).count();
+    side.frame_ms.push_back(1000 * std::chrono::duration<double>(t2 - t0).count());
     side.segments_per_frame.push_back(static_cast<int>(s.size()));
     for (std::size_t i = 0; i < s.size(); ++i) {
       side.frame_of_row.push_back(static_cast<int>(f));
@@ -183,6 +185,7 @@ int main(int argc, char** argv) {
   app.add_option("--sigma", so.felzenszwalb_sigma)->capture_default_str();
   app.add_option("--min-size", so.felzenszwalb_min_size)->capture_default_str();
   app.add_option("--min-area", so.min_area_fraction)->capture_default_str();
+  app.add_option("--sliver", so.felzenszwalb_sliver_fraction)->capture_default_str();
   app.add_option("--orientation-bins", co.orientation_bins)->capture_default_str();
   app.add_option("--cell-size", co.cell_size)->capture_default_str();
   app.add_option("--grid-stride", co.grid_stride)->capture_default_str();
@@ -237,7 +240,12 @@ int main(int argc, char** argv) {
     const double nframes = static_cast<double>(left.size() + right.size());
     const double seg_ms = 1000 * (map.segment_s + query.segment_s) / nframes;
     const double desc_ms = 1000 * (map.describe_s + query.describe_s) / nframes;
+    std::vector<double> all_ms = map.frame_ms;
+    all_ms.insert(all_ms.end(), query.frame_ms.begin(), query.frame_ms.end());
+    std::sort(all_ms.begin(), all_ms.end());
     std::printf("describer %s dim %d\n", desc->Name().c_str(), desc->Dim());
+    std::printf("per-frame segmentation+description: median %.2f ms, 90th pct %.2f ms, max %.2f ms\n",
+                all_ms[all_ms.size() / 2], all_ms[all_ms.size() * 9 / 10], all_ms.back());
     std::printf("segments/frame: left mean %.1f [%d, %d], right mean %.1f [%d, %d]\n", lm, lmin,
                 lmax, qm, qmin, qmax);
     std::printf("time/frame (1 thread): segmentation %.2f ms + description %.2f ms = %.2f ms; "

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <numbers>
 
 #include <opencv2/imgproc.hpp>
@@ -105,16 +106,18 @@ class ClassicalDescriber : public Describer {
     channels_.resize(nb);
     for (auto& c : channels_) c.create(h_, w_, CV_32F), c.setTo(0);
     const float scale = nb / (2.f * std::numbers::pi_v<float>);
+    std::vector<float*> rows(nb);
     for (int y = 0; y < h_; ++y) {
       const float* m = mag_.ptr<float>(y);
       const float* a = ang_.ptr<float>(y);
+      for (int b = 0; b < nb; ++b) rows[b] = channels_[b].ptr<float>(y);
       for (int x = 0; x < w_; ++x) {
         const float t = a[x] * scale;
         int b0 = static_cast<int>(t);
         const float f = t - static_cast<float>(b0);
         b0 %= nb;
-        channels_[b0].ptr<float>(y)[x] += m[x] * (1.f - f);
-        channels_[(b0 + 1) % nb].ptr<float>(y)[x] += m[x] * f;
+        rows[b0][x] += m[x] * (1.f - f);
+        rows[(b0 + 1) % nb][x] += m[x] * f;
       }
     }
     texture_.assign(static_cast<std::size_t>(gh_) * gw_ * texture_dim_, 0.f);
@@ -130,6 +133,7 @@ class ClassicalDescriber : public Describer {
     for (int b = 0; b < nb; ++b)
       cv::boxFilter(channels_[b], cells_[b], CV_32F, cv::Size(c, c), cv::Point(-1, -1), false,
                     cv::BORDER_CONSTANT);
+    cv::merge(cells_, interleaved_);  // one pixel's nb cell sums are contiguous
     std::array<int, kCells> off;
     for (int i = 0; i < kCells; ++i)
       off[i] = static_cast<int>(std::lround((i - (kCells - 1) / 2.0) * c));
@@ -141,24 +145,22 @@ class ClassicalDescriber : public Describer {
       for (int gj = 0; gj < gw_; ++gj) {
         const int x = std::min(gj * o_.grid_stride + o_.grid_stride / 2, w_ - 1);
         float* d = &texture_[(static_cast<std::size_t>(gi) * gw_ + gj) * texture_dim_ + offset];
-        float l1 = 0.f;
         for (int cy = 0; cy < kCells; ++cy) {
           const int yy = y + off[cy];
           if (yy < 0 || yy >= h_) continue;
+          const float* src_row = interleaved_.ptr<float>(yy);
           for (int cx = 0; cx < kCells; ++cx) {
             const int xx = x + off[cx];
             if (xx < 0 || xx >= w_) continue;
-            float* cell = d + (cy * kCells + cx) * nb;
-            for (int b = 0; b < nb; ++b) {
-              cell[b] = std::max(0.f, cells_[b].ptr<float>(yy)[xx]);  // box sums may round below 0
-              l1 += cell[b];
-            }
+            std::memcpy(d + (cy * kCells + cx) * nb, src_row + static_cast<std::size_t>(xx) * nb,
+                        sizeof(float) * nb);
           }
         }
-        const float norm = std::max(l1, floor);
+        Eigen::Map<Eigen::ArrayXf> v(d, td);
+        v = v.max(0.f);  // box sums may round below 0
+        const float norm = std::max(v.sum(), floor);
         if (norm <= 0.f) continue;
-        const float inv = 1.f / norm;
-        for (int k = 0; k < td; ++k) d[k] = std::sqrt(d[k] * inv);
+        v = (v * (1.f / norm)).sqrt();
       }
     }
   }
@@ -271,6 +273,7 @@ class ClassicalDescriber : public Describer {
   std::vector<int> row_of_, col_of_;  // pixel row/column -> grid index or -1
   cv::Mat grey8_, grey_, gx_, gy_, mag_, ang_, small_, lab_;
   std::vector<cv::Mat> channels_, cells_;
+  cv::Mat interleaved_;  // cells_ merged, CV_32FC(orientation_bins)
   std::vector<float> texture_;  // grid points x texture_dim_
   std::vector<std::array<Bin, 8>> colour_;
 };

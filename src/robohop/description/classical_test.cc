@@ -125,7 +125,20 @@ TEST(ClassicalDescriberOptions, EachBadFieldIsNamedAndNameTracksOptions) {
   bad([](auto& o) { o.geometry_bins = 1; }, "geometry_bins");
   bad([](auto& o) { o.geometry_bump_sigma = 0; }, "geometry_bump_sigma");
   bad([](auto& o) { o.colour_weight = -1; }, "colour_weight");
-  bad([](auto& o) { o.texture_weight = o.colour_weight = o.geometry_weight = 0; }, "not all be zero");
+  bad([](auto& o) { o.context_cell_size = 1; }, "context_cell_size");
+  bad([](auto& o) { o.context_weight = -0.5f; }, "context_weight");
+  bad([](auto& o) { o.texture_weight = o.context_weight = o.colour_weight = o.geometry_weight = 0; },
+      "not all be zero");
+  {
+    ClassicalDescriberOptions o;  // context off: its weight does not count
+    o.context_cell_size = 0;
+    o.texture_weight = o.colour_weight = o.geometry_weight = 0;
+    EXPECT_FALSE(o.IsValid(&error));
+    o.geometry_weight = 1;
+    EXPECT_TRUE(o.IsValid(&error)) << error;
+    EXPECT_EQ(CreateClassicalDescriber(o)->Dim(), o.Dim());
+    EXPECT_LT(o.Dim(), ClassicalDescriberOptions{}.Dim());
+  }
   ClassicalDescriberOptions other;
   other.colour_weight = 0.5f;
   EXPECT_NE(CreateClassicalDescriber(other)->Name(), "classical-v1");

@@ -15,7 +15,10 @@ struct GraphOptions {
   // Inter-image edges join frames t and t' with t'-t in [1, inter_window].
   int inter_window = 3;
   // Eq. 1 similarity threshold theta on h_i . h_j, in [-1, 1].
-  float inter_threshold = 0.9f;
+  // Default 0.95 is tuned for the built-in classical-v1 descriptor: on
+  // Gardens Point day_left 86% of its edges join segments whose centroids
+  // move < 30 px between frames (73% at 0.9), with 0.63 edges per node.
+  float inter_threshold = 0.95f;
   // When frames t and t+1 get no Eq. 1 edge, keep their single best pair.
   bool fallback_edge = true;
   // Also associate the last frame with the first ones (panoramas split into

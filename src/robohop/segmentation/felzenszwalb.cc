@@ -2,15 +2,16 @@
 //
 // Components are 4-connected by construction (the graph joins each pixel to
 // its 4 neighbours and merging only follows graph edges, also in the
-// min_size pass), so labels are never split further. Every pixel gets a label;
-// after dropping segments under min_area_fraction the remaining masks are
-// disjoint but need not cover the image.
+// min_size and sliver passes), so labels are never split further. Every
+// pixel gets a label; after dropping segments under min_area_fraction the
+// remaining masks are disjoint but need not cover the image.
 #include "robohop/segmentation/felzenszwalb.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <numeric>
 
 #include <opencv2/imgproc.hpp>
@@ -40,6 +41,61 @@ struct DisjointSets {
     return a;
   }
 };
+
+// Merges sliver components (see FelzenszwalbParams::sliver_fraction) of a
+// compact labeling with n labels in place; returns the new label count.
+int MergeSlivers(int* labels, int h, int w, int n, const float* px, int ch, double fraction,
+                 FelzenszwalbWorkspace& ws) {
+  ws.area.assign(n, 0);
+  ws.interior.assign(n, 0);
+  ws.colour_sum.assign(static_cast<std::size_t>(n) * ch, 0.0);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const int p = y * w + x, l = labels[p];
+      ++ws.area[l];
+      for (int c = 0; c < ch; ++c) ws.colour_sum[static_cast<std::size_t>(l) * ch + c] += px[p * ch + c];
+      const bool in = (x == 0 || labels[p - 1] == l) && (x + 1 == w || labels[p + 1] == l) &&
+                      (y == 0 || labels[p - w] == l) && (y + 1 == h || labels[p + w] == l);
+      ws.interior[l] += in;
+    }
+  }
+  auto sliver = [&](int l) { return ws.interior[l] < fraction * ws.area[l]; };
+  ws.neighbours.resize(n);
+  for (auto& v : ws.neighbours) v.clear();
+  auto link = [&](int a, int b) {
+    if (a == b) return;
+    if (sliver(a) && !sliver(b)) ws.neighbours[a].push_back(b);
+    if (sliver(b) && !sliver(a)) ws.neighbours[b].push_back(a);
+  };
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const int p = y * w + x;
+      if (x + 1 < w) link(labels[p], labels[p + 1]);
+      if (y + 1 < h) link(labels[p], labels[p + w]);
+    }
+  ws.target.resize(n);
+  auto mean = [&](int l, int c) {
+    return ws.colour_sum[static_cast<std::size_t>(l) * ch + c] / ws.area[l];
+  };
+  for (int l = 0; l < n; ++l) {
+    ws.target[l] = l;
+    double best = std::numeric_limits<double>::infinity();
+    for (int m : ws.neighbours[l]) {
+      double d = 0;
+      for (int c = 0; c < ch; ++c) d += (mean(l, c) - mean(m, c)) * (mean(l, c) - mean(m, c));
+      if (d < best || (d == best && m < ws.target[l])) best = d, ws.target[l] = m;
+    }
+  }
+  // Compact the surviving labels, keeping raster order of first appearance.
+  ws.id.assign(n, -1);
+  int next = 0;
+  for (int p = 0; p < h * w; ++p) {
+    const int t = ws.target[labels[p]];
+    if (ws.id[t] < 0) ws.id[t] = next++;
+    labels[p] = ws.id[t];
+  }
+  return next;
+}
 
 }  // namespace
 
@@ -139,6 +195,12 @@ cv::Mat FelzenszwalbLabels(const cv::Mat& image, const FelzenszwalbParams& param
     if (ws.id[r] < 0) ws.id[r] = next++;
     out[p] = ws.id[r];
   }
+  // Slivers next only to slivers are merged once their neighbours have been.
+  for (int pass = 0; pass < 4 && params.sliver_fraction > 0; ++pass) {
+    const int merged = MergeSlivers(out, h, w, next, px, ch, params.sliver_fraction, ws);
+    if (merged == next) break;
+    next = merged;
+  }
   return labels;
 }
 
@@ -150,7 +212,7 @@ class FelzenszwalbSegmenter : public Segmenter {
   explicit FelzenszwalbSegmenter(const SegmenterOptions& options)
       : options_(options),
         params_{options.felzenszwalb_k, options.felzenszwalb_sigma,
-                options.felzenszwalb_min_size} {}
+                options.felzenszwalb_min_size, options.felzenszwalb_sliver_fraction} {}
 
   std::vector<robohop::Segment> Segment(const cv::Mat& image_bgr,
                                         const std::string& image_path) override {

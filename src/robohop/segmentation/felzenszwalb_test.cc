@@ -8,6 +8,7 @@
 
 #include "robohop/core/error.h"
 #include "robohop/core/image_io.h"
+#include "robohop/segmentation/label_segments.h"
 #include "robohop/segmentation/segmenter.h"
 #include "robohop/testing/testing.h"
 
@@ -21,7 +22,7 @@ double IoU(const RleMask& rle, const cv::Mat& truth) {
   return uni > 0 ? inter / uni : 0.0;
 }
 
-TEST(Felzenszwalb, FindsFlatColouredRectangles) {
+cv::Mat Rectangles(std::vector<cv::Rect>* rects_out) {
   const int h = 180, w = 320;
   cv::Mat image(h, w, CV_8UC3, cv::Scalar(40, 40, 40));
   const std::vector<cv::Rect> rects = {{20, 20, 100, 60}, {180, 30, 110, 50},
@@ -33,7 +34,14 @@ TEST(Felzenszwalb, FindsFlatColouredRectangles) {
   cv::Mat noise(h, w, CV_8UC3);
   rng.fill(noise, cv::RNG::UNIFORM, 0, 6);
   image += noise;
+  *rects_out = rects;
+  return image;
+}
 
+TEST(Felzenszwalb, FindsFlatColouredRectangles) {
+  const int h = 180, w = 320;
+  std::vector<cv::Rect> rects;
+  const cv::Mat image = Rectangles(&rects);
   const auto segmenter = CreateSegmenter({});
   const std::vector<Segment> segments = segmenter->Segment(image, "synthetic.png");
   ASSERT_GE(segments.size(), rects.size() + 1);  // rectangles + background
@@ -49,6 +57,28 @@ TEST(Felzenszwalb, FindsFlatColouredRectangles) {
     EXPECT_EQ(s.mask.width, w);
     EXPECT_GE(s.area, 0.002 * h * w);
   }
+}
+
+// Blur at sharp edges leaves 1-px rings of intermediate colour as their own
+// components; the sliver pass merges them into the adjacent regions.
+TEST(Felzenszwalb, SliverPassRemovesEdgeRings) {
+  std::vector<cv::Rect> rects;
+  const cv::Mat image = Rectangles(&rects);
+  auto thin_count = [](const cv::Mat& labels) {
+    int thin = 0;
+    for (const Segment& s : SegmentsFromLabels(labels)) thin += s.bbox.width <= 2 || s.bbox.height <= 2;
+    return thin;
+  };
+  FelzenszwalbParams p;
+  p.sliver_fraction = 0;
+  const cv::Mat raw = FelzenszwalbLabels(image, p);
+  p.sliver_fraction = 0.2;
+  const cv::Mat merged = FelzenszwalbLabels(image, p);
+  EXPECT_GT(thin_count(raw), 4);
+  EXPECT_EQ(thin_count(merged), 0);
+  double min_v, max_v;
+  cv::minMaxLoc(merged, &min_v, &max_v);
+  EXPECT_EQ(static_cast<std::size_t>(max_v) + 1, SegmentsFromLabels(merged).size());  // compact
 }
 
 TEST(Felzenszwalb, MasksAreDisjointAndDropSmallOnes) {

@@ -30,6 +30,9 @@ bool SegmenterOptions::IsValid(std::string* error) const {
   if (felzenszwalb_min_size < 1)
     return fail("SegmenterOptions.felzenszwalb_min_size must be >= 1, got " +
                 std::to_string(felzenszwalb_min_size));
+  if (!(felzenszwalb_sliver_fraction >= 0.0 && felzenszwalb_sliver_fraction <= 1.0))
+    return fail("SegmenterOptions.felzenszwalb_sliver_fraction must be in [0, 1], got " +
+                std::to_string(felzenszwalb_sliver_fraction));
   if (method == "coco-rle" && masks_dir.empty())
     return fail("SegmenterOptions.masks_dir must be set for method \"coco-rle\"");
   return true;

@@ -27,6 +27,11 @@ struct SegmenterOptions {
   double felzenszwalb_sigma = 0.8;
   // Felzenszwalb: minimum component size in pixels before merging, >= 1.
   int felzenszwalb_min_size = 50;
+  // Felzenszwalb: components whose interior (pixels with all 4 neighbours
+  // inside) is under this fraction of their area are slivers (the 1-2 px
+  // rings left along sharp edges) and are merged into the adjacent region of
+  // closest colour. [0, 1]; 0 = off.
+  double felzenszwalb_sliver_fraction = 0.2;
   // coco-rle: folder holding one `<image stem>.json` per image, each a JSON
   // array of SAM records {"segmentation": {"size": [h, w], "counts": str|[int]},
   // "predicted_iou", "stability_score", ...} (SAM output_mode="coco_rle").

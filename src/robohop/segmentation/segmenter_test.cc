@@ -44,6 +44,9 @@ TEST(SegmenterOptions, EachBadFieldIsNamed) {
   o.felzenszwalb_min_size = 0;
   EXPECT_NE(ErrorOf(o).find("felzenszwalb_min_size"), std::string::npos);
   o = {};
+  o.felzenszwalb_sliver_fraction = 1.5;
+  EXPECT_NE(ErrorOf(o).find("felzenszwalb_sliver_fraction"), std::string::npos);
+  o = {};
   o.method = "coco-rle";
   EXPECT_NE(ErrorOf(o).find("masks_dir"), std::string::npos);
 }

@@ -18,7 +18,7 @@ struct SyntheticMapOptions {
   float persistence = 0.8f;    // probability a segment continues a track, [0, 1]
   float noise = 0.15f;         // descriptor noise per frame along a track, >= 0
   std::uint32_t seed = 1;
-  bool build_edges = true;     // Delaunay intra + Eq. 1 inter edges (theta 0.9)
+  bool build_edges = true;     // Delaunay intra + Eq. 1 inter edges (default theta)
 
   bool IsValid(std::string* error) const;
 };
