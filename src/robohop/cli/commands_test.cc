@@ -1,6 +1,7 @@
 // End-to-end runs through the typed command functions.
 #include <filesystem>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
@@ -69,7 +70,7 @@ TEST(GardensPoint, MapInfoPlanDrawLocalize) {
   LocalizeCommand l;
   l.map = m.output;
   for (int i : {20, 100, 180})
-    l.images.push_back(shared + "/data/gardens_point/day_right/Image" + std::to_string(i) + ".jpg");
+    l.images.push_back(shared + "/data/gardens_point/day_right/" + fmt::format("Image{:03d}.jpg", i));
   l.progress = false;
   const Json loc = RunLocalize(l);
   ASSERT_EQ(loc["images"].size(), 3u);

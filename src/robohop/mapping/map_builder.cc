@@ -247,6 +247,11 @@ TopologicalMap BuildMap(const std::vector<std::string>& image_paths, const MapBu
   if (existing) map = *existing;
   FrameProcessor processor(options);
   if (existing && !existing->frames.empty()) {
+    // Closing edges join the last frames with the first: new frames would
+    // make the stored ones stale, and stored edges are never rewritten.
+    Require(!options.graph.close_loop,
+            "cannot append frames to a map built with --close-loop (its closing edges would "
+            "go stale); rebuild it from all images");
     Require(existing->descriptor_name == processor.DescriptorName(),
             "the map was built with descriptor '" + existing->descriptor_name +
                 "', cannot append frames described with '" + processor.DescriptorName() + "'");

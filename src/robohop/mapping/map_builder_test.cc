@@ -81,6 +81,21 @@ TEST(MapBuilder, AppendingEqualsBuildingAtOnce) {
   EXPECT_EQ(EdgeSet(appended), EdgeSet(full));
 }
 
+TEST(MapBuilder, AppendingToAClosedLoopIsRefused) {
+  testing::TempDir dir;
+  const auto paths = WriteDemo(dir, 6);
+  MapBuildOptions options;
+  options.graph.close_loop = true;
+  const TopologicalMap head = BuildMap({paths.begin(), paths.begin() + 5}, options);
+  EXPECT_GT(head.CountEdges(EdgeType::kInter), 0u);
+  try {
+    BuildMap({paths.begin() + 5, paths.end()}, options, {}, &head);
+    FAIL() << "append to a closed loop accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("--close-loop"), std::string::npos) << e.what();
+  }
+}
+
 TEST(MapBuilder, MixedSizesRefusedUnlessResize) {
   testing::TempDir dir;
   cv::Mat a(240, 320, CV_8UC3, cv::Scalar(40, 90, 200)), b(300, 320, CV_8UC3, cv::Scalar(40, 90, 200));
