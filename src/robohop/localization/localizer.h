@@ -18,8 +18,12 @@ struct LocalizerOptions {
   // Graph-convolution layers (Eq. 2) applied on the map and on each query.
   int layers = 2;  // [0, 8]
   // A query segment is localized when its best match has cosine similarity
-  // above this. [-1, 1].
-  float match_threshold = 0.5f;
+  // above this. [-1, 1]. Aggregated descriptors are similar overall (Eq. 2
+  // averages neighbours), so the default is high: for classical-v1 at 2
+  // layers on Gardens Point day_right vs day_left, 0.97 keeps ~85% of the
+  // matches that are within 5 frames of the truth, at ~84% precision
+  // (~80% with no threshold).
+  float match_threshold = 0.97f;
   // Aggregate over the query sequence with its inter-image edges (Eq. 1 with
   // `query_graph`'s window and threshold) instead of each image alone.
   bool query_sequence = false;
