@@ -20,18 +20,7 @@ bool LocalizerOptions::IsValid(std::string* error) const {
 std::vector<Matrix> AggregateQueriesAllLayers(const std::vector<FrameObservation>& queries,
                                               const GraphOptions& graph, bool sequence,
                                               int layers) {
-  TopologicalMap q;
-  // Copy the observations' geometry and descriptors into a throwaway map.
-  std::vector<FrameObservation> copies;
-  copies.reserve(queries.size());
-  for (const auto& o : queries) {
-    FrameObservation c;
-    c.frame = o.frame;
-    c.segments = o.segments;
-    c.descriptors = o.descriptors;
-    copies.push_back(std::move(c));
-  }
-  AppendObservations(q, std::move(copies));
+  const TopologicalMap q = MapOfObservations(queries);
   std::vector<Edge> edges = BuildIntraEdges(q, graph.intra_mode);
   if (sequence && queries.size() > 1) {
     std::vector<Edge> inter = BuildInterEdges(q, graph);

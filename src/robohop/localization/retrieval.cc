@@ -13,7 +13,7 @@ std::vector<RetrievalHit> RetrieveBest(const Matrix& queries, const Matrix& data
   Require(queries.cols() == database.cols(),
           "retrieval: query descriptors have dimension " + std::to_string(queries.cols()) +
               " but the map's have " + std::to_string(database.cols()));
-  constexpr Eigen::Index kBlock = 8192;
+  constexpr Eigen::Index kBlock = 2048;
   Matrix scores;
   for (Eigen::Index start = 0; start < database.rows(); start += kBlock) {
     const Eigen::Index n = std::min(kBlock, database.rows() - start);

@@ -233,6 +233,21 @@ void AppendObservations(TopologicalMap& map, std::vector<FrameObservation> obser
   map.descriptors = std::move(desc);
 }
 
+TopologicalMap MapOfObservations(const std::vector<FrameObservation>& observations) {
+  std::vector<FrameObservation> copies;
+  copies.reserve(observations.size());
+  for (const auto& o : observations) {
+    FrameObservation c;
+    c.frame = o.frame;
+    c.segments = o.segments;
+    c.descriptors = o.descriptors;
+    copies.push_back(std::move(c));
+  }
+  TopologicalMap map;
+  AppendObservations(map, std::move(copies));
+  return map;
+}
+
 void BuildEdges(TopologicalMap& map, const GraphOptions& options, FrameId first_new_frame) {
   std::vector<Edge> intra = BuildIntraEdges(map, options.intra_mode, first_new_frame);
   std::vector<Edge> inter = BuildInterEdges(map, options, first_new_frame);

@@ -103,6 +103,10 @@ TopologicalMap BuildMap(const std::vector<std::string>& image_paths,
 TopologicalMap BuildMapFromImages(const std::vector<cv::Mat>& images,
                                   const MapBuildOptions& options);
 
+// A map (frames, nodes, descriptors; no edges) holding copies of the
+// observations' geometry and descriptors (not their images).
+TopologicalMap MapOfObservations(const std::vector<FrameObservation>& observations);
+
 // Adds intra and inter edges for frames >= first_new_frame.
 void BuildEdges(TopologicalMap& map, const GraphOptions& options, FrameId first_new_frame);
 
