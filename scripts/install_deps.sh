@@ -8,6 +8,7 @@ PACKAGES=(
   libcli11-dev libfmt-dev libspdlog-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev libtbb-dev
   libopenblas0-pthread
+  python3-numpy python3-scipy python3-networkx
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -1,9 +1,10 @@
 robohop_module(NAME cli
   SOURCES run_map.cc run_plan.cc run_localize.cc run_demo.cc flags.cc
+          run_bench.cc run_export.cc bench_measure.cc run_pano.cc run_association.cc
   DEPS robohop_core robohop_mapping robohop_storage robohop_planning robohop_localization
-       robohop_evaluation robohop_visualization robohop_simulation CLI11::CLI11 fmt::fmt
+       robohop_evaluation robohop_visualization robohop_simulation robohop_pano robohop_export CLI11::CLI11 fmt::fmt
        nlohmann_json::nlohmann_json
-  TESTS cli_test.cc commands_test.cc
+  TESTS cli_test.cc commands_test.cc bench_export_test.cc pano_eval_cli_test.cc
   TEST_DEPS SQLite::SQLite3)
 
 add_executable(robohop main.cc)

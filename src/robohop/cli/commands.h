@@ -10,9 +10,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include "robohop/evaluation/association_eval.h"
 #include "robohop/evaluation/localization_eval.h"
 #include "robohop/localization/localizer.h"
 #include "robohop/mapping/map_builder.h"
+#include "robohop/pano/pano.h"
 #include "robohop/planning/planner.h"
 
 namespace robohop::cli {
@@ -66,6 +68,11 @@ struct DrawCommand {
   std::uint32_t frame_a = 0, frame_b = 1;
   PlanEndpoints endpoints;
   PlanMode mode = PlanMode::kIntraDt;
+  // draw plan: wrap the plan around a panorama (DrawPanoPlanFigure): a
+  // pano.json written by `robohop pano`, its folder, or the panorama image
+  // itself (then frames are views at yaw 360 i / frames, `pano_fov` wide).
+  std::string pano;
+  double pano_fov = 90;  // degrees, only with a panorama image
 };
 Json RunDraw(const DrawCommand& command);
 
@@ -75,6 +82,8 @@ struct EvalLocalizationCommand {
   LocalizationEvalOptions eval;
   int threads = 0;
   bool progress = true;
+  std::string plot;                    // heatmap PNG of the grid ("" = none)
+  std::string plot_metric = "segment";  // "segment" or "image" Recall@1
 };
 Json RunEvalLocalization(const EvalLocalizationCommand& command);
 
@@ -97,5 +106,73 @@ std::string FormatDemo(const Json& result);
 // Shared helpers.
 Json PlanToJson(const TopologicalMap& map, const PlanResult& plan, PlanMode mode);
 PlanResult PlanBetween(const TopologicalMap& map, const Planner& planner, const PlanEndpoints& ends);
+
+// robohop bench: times each map operation on one thread (build edges,
+// aggregate 2 layers, planner build and single-pair plan in intra-dt and
+// intra-all, distances to a goal set, retrieval of one frame's segments,
+// save and load) on a synthetic map or a map file. Returns "operations"
+// (seconds, per node, peak RSS delta), "map" (sizes, file and memory bytes
+// per node) and "inputs" (the source/target/goal/query conventions).
+struct BenchCommand {
+  std::string map;                    // a map file; empty: a synthetic map
+  std::uint64_t synthetic_nodes = 0;  // synthetic map size in nodes (rounded up to whole frames)
+  int nodes_per_frame = 50;           // synthetic: segments per frame, >= 1
+  int dim = 384;                      // synthetic: descriptor dimension, >= 1
+  std::uint32_t seed = 1;             // synthetic: random seed
+  bool masks = true;                  // synthetic: 36x24 px ellipse masks (realistic file size)
+  std::string save_map;               // keep the saved map file here ("" = temp file, removed)
+  double min_seconds = 0.5;           // repeat fast operations until this long; median reported
+};
+Json RunBench(const BenchCommand& command);
+std::string FormatBench(const Json& result);
+
+// robohop export: a map file as graphml, edgelist or npz (export/export.h).
+struct ExportCommand {
+  std::string map;
+  std::string output;
+  std::string format;  // "graphml" | "edgelist" | "npz"; "" = from the output's extension
+};
+Json RunExport(const ExportCommand& command);
+std::string FormatExport(const Json& result);
+
+// --- Panoramas, localization sweeps, association accuracy. ---
+
+// robohop eval localization --inter-thresholds: "none"/"off" = no inter
+// edges, else a theta in [-1, 1]; throws robohop::Error naming the item.
+std::vector<std::optional<float>> ParseInterThresholds(const std::vector<std::string>& items);
+
+// robohop pano: an equirectangular panorama cut into frames (pano/pano.h);
+// writes output_dir/frame_000.png ... and output_dir/pano.json. Returns
+// {"panorama", "output", "json", "fov_deg", "width", "height",
+//  "frames": [{"path", "yaw_deg"}]}.
+struct PanoCommand {
+  std::string panorama;
+  std::string output_dir;
+  PanoSplitOptions split;
+  bool overwrite = false;  // replace the frames of an earlier split
+};
+Json RunPano(const PanoCommand& command);
+std::string FormatPano(const Json& result);
+
+// The figure of `draw plan --pano`: `pano` as in DrawCommand::pano; the
+// map's frame f is the split's view f. Throws robohop::Error naming the
+// file when the split or the panorama cannot be read or does not match.
+cv::Mat DrawPanoPlanFigure(const TopologicalMap& map, const PlanResult& plan, PlanMode mode,
+                           const std::string& pano, double pano_fov);
+
+// robohop eval association DIR (evaluation/association_eval.h). Returns
+// {"instance_accuracy", "category_accuracy", "segments", "descriptor", ...,
+//  "results": [{"descriptor", "instance_accuracy", "category_accuracy"}]}
+// with the first descriptor (the build's) at the top level.
+struct EvalAssociationCommand {
+  std::string dataset;
+  AssociationEvalOptions eval;
+  std::vector<std::string> compare_npy;  // extra npy descriptor folders
+  bool matches = false;                  // also list every segment's match
+  int threads = 0;
+  bool progress = true;
+};
+Json RunEvalAssociation(const EvalAssociationCommand& command);
+std::string FormatEvalAssociation(const Json& result);
 
 }  // namespace robohop::cli

@@ -122,10 +122,15 @@ Json RunDraw(const DrawCommand& c) {
       const Planner planner(map, c.mode);
       const PlanResult plan = PlanBetween(map, planner, c.endpoints);
       Require(plan.status == PlanResult::Status::kFound, "no path between the given endpoints");
-      std::vector<cv::Mat> images;
-      for (FrameId f : PlanFrames(map, plan)) images.push_back(LoadFrameImage(map, f));
-      WritePng(c.output, DrawPlan(map, plan, images));
-      out["figure"] = "plan";
+      if (!c.pano.empty()) {
+        WritePng(c.output, DrawPanoPlanFigure(map, plan, c.mode, c.pano, c.pano_fov));
+        out["pano"] = c.pano;
+      } else {
+        std::vector<cv::Mat> images;
+        for (FrameId f : PlanFrames(map, plan)) images.push_back(LoadFrameImage(map, f));
+        WritePng(c.output, DrawPlan(map, plan, images));
+      }
+      out["figure"] = c.pano.empty() ? "plan" : "pano plan";
       out["plan"] = PlanToJson(map, plan, c.mode);
       break;
     }

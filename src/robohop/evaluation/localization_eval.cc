@@ -1,10 +1,12 @@
 #include "robohop/evaluation/localization_eval.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 
 #include "robohop/core/error.h"
 #include "robohop/graph/aggregation.h"
+#include "robohop/graph/edges.h"
 #include "robohop/localization/localizer.h"
 #include "robohop/localization/retrieval.h"
 
@@ -17,16 +19,21 @@ bool LocalizationEvalOptions::IsValid(std::string* error) const {
   if (layers.empty()) return fail("layers must name at least one layer count");
   for (int l : layers)
     if (l < 0 || l > 8) return fail("layers must be in [0, 8], got " + std::to_string(l));
-  if (inter.empty()) return fail("inter must name at least one setting");
+  if (inter.empty() && inter_thresholds.empty())
+    return fail("inter must name at least one setting");
+  for (const auto& t : inter_thresholds)
+    if (t && !(std::isfinite(*t) && *t >= -1.f && *t <= 1.f))
+      return fail("inter_thresholds must be in [-1, 1], got " + std::to_string(*t));
   return true;
 }
 
 namespace {
 
-TopologicalMap MapOf(const std::vector<FrameObservation>& frames, const GraphOptions& graph,
-                     bool inter) {
+// A sequence as a graph without edges yet (segments and descriptors only).
+TopologicalMap BareMap(const std::vector<FrameObservation>& frames) {
   TopologicalMap map;
   std::vector<FrameObservation> copies;
+  copies.reserve(frames.size());
   for (const auto& f : frames) {
     FrameObservation c;
     c.frame = f.frame;
@@ -35,12 +42,43 @@ TopologicalMap MapOf(const std::vector<FrameObservation>& frames, const GraphOpt
     copies.push_back(std::move(c));
   }
   AppendObservations(map, std::move(copies));
-  GraphOptions g = graph;
-  BuildEdges(map, g, FrameId(0));
-  if (!inter) {
-    std::erase_if(map.edges, [](const Edge& e) { return e.type == EdgeType::kInter; });
-  }
   return map;
+}
+
+// One column of the evaluation: inter edges off, or on with a theta.
+struct Setting {
+  bool inter = false;
+  std::optional<float> theta;
+};
+
+std::vector<Setting> SettingsOf(const LocalizationEvalOptions& o) {
+  std::vector<Setting> out;
+  if (!o.inter_thresholds.empty()) {
+    for (const auto& t : o.inter_thresholds) out.push_back({t.has_value(), t});
+  } else {
+    for (bool inter : o.inter)
+      out.push_back({inter, inter ? std::optional<float>(o.build.graph.inter_threshold) : std::nullopt});
+  }
+  return out;
+}
+
+// Aggregated (row-normalized) descriptors 0..max_layers of `graph` with its
+// intra edges plus, for an inter setting, Eq. 1 edges with the setting's theta.
+std::vector<Matrix> AggregateGraph(const TopologicalMap& graph, const std::vector<Edge>& intra,
+                                   const GraphOptions& options, const Setting& s, int max_layers,
+                                   std::size_t* inter_edges) {
+  std::vector<Edge> edges = intra;
+  *inter_edges = 0;
+  if (s.inter && graph.NumFrames() > 1) {
+    GraphOptions g = options;
+    g.inter_threshold = *s.theta;
+    const std::vector<Edge> inter = BuildInterEdges(graph, g);
+    *inter_edges = inter.size();
+    edges.insert(edges.end(), inter.begin(), inter.end());
+  }
+  std::vector<Matrix> h = Aggregate(graph.descriptors, edges, max_layers);
+  for (Matrix& m : h) NormalizeRows(m);
+  return h;
 }
 
 }  // namespace
@@ -53,25 +91,28 @@ std::vector<LocalizationEvalRow> EvaluateLocalization(const std::vector<FrameObs
   Require(!map_frames.empty(), "evaluation: the map sequence is empty");
   Require(!queries.empty(), "evaluation: the query sequence is empty");
   const int max_layers = *std::max_element(options.layers.begin(), options.layers.end());
+  const GraphOptions& graph = options.build.graph;
+  const TopologicalMap map = BareMap(map_frames);
+  const TopologicalMap qmap = BareMap(queries);
+  const std::vector<Edge> map_intra = BuildIntraEdges(map, graph.intra_mode);
+  const std::vector<Edge> query_intra = BuildIntraEdges(qmap, graph.intra_mode);
   std::vector<LocalizationEvalRow> rows;
-  for (bool inter : options.inter) {
-    const TopologicalMap map = MapOf(map_frames, options.build.graph, inter);
-    std::vector<Matrix> map_h = Aggregate(map.descriptors, map.edges, max_layers);
-    for (Matrix& m : map_h) NormalizeRows(m);
-    // Query descriptors: per image alone, or over the query sequence.
-    std::vector<Matrix> query_h;
-    if (inter) {
-      query_h = AggregateQueriesAllLayers(queries, options.build.graph, true, max_layers);
-    } else {
-      const TopologicalMap qmap = MapOf(queries, options.build.graph, false);
-      query_h = Aggregate(qmap.descriptors, qmap.edges, max_layers);
-      for (Matrix& m : query_h) NormalizeRows(m);
-    }
+  for (const Setting& setting : SettingsOf(options)) {
+    std::size_t map_inter = 0, query_inter = 0;
+    const std::vector<Matrix> map_h =
+        AggregateGraph(map, map_intra, graph, setting, max_layers, &map_inter);
+    // Query descriptors: per image alone (intra edges only), or over the
+    // query sequence with its own inter edges.
+    const std::vector<Matrix> query_h =
+        AggregateGraph(qmap, query_intra, graph, setting, max_layers, &query_inter);
     for (int layers : options.layers) {
       const std::vector<RetrievalHit> hits = RetrieveBest(query_h[layers], map_h[layers]);
       LocalizationEvalRow row;
       row.layers = layers;
-      row.inter = inter;
+      row.inter = setting.inter;
+      row.inter_threshold = setting.theta;
+      row.map_inter_edges = map_inter;
+      row.query_inter_edges = query_inter;
       row.query_images = queries.size();
       std::size_t offset = 0, seg_correct = 0, img_correct = 0;
       for (std::size_t qi = 0; qi < queries.size(); ++qi) {

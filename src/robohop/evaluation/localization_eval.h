@@ -4,6 +4,7 @@
 // own index; image-level Recall@1 votes the localized frame.
 #pragma once
 
+#include <optional>
 #include <vector>
 
 #include "robohop/mapping/map_builder.h"
@@ -17,6 +18,15 @@ struct LocalizationEvalOptions {
   // Inter-image edge settings to evaluate: false = intra edges only (each
   // query image alone), true = map inter edges and query-sequence inter edges.
   std::vector<bool> inter{false, true};
+  // Threshold sweep (paper Fig. "node-level localization"): when non-empty
+  // it replaces `inter`, one setting per entry, in the given order:
+  // std::nullopt = no inter-image edges (as inter == false); a value theta =
+  // inter-image edges of Eq. 1 with that threshold on both the map and the
+  // query sequence, with build.graph's window, fallback edge and close_loop
+  // (the fallback is kept so that the graphs stay connected at high theta).
+  // Eq. 1 keeps each segment's argmax above theta, so a lower theta only adds
+  // edges: a falling list adds inter edges incrementally. Each in [-1, 1].
+  std::vector<std::optional<float>> inter_thresholds;
 
   bool IsValid(std::string* error) const;
 };
@@ -24,6 +34,11 @@ struct LocalizationEvalOptions {
 struct LocalizationEvalRow {
   int layers = 0;
   bool inter = false;
+  // Eq. 1 theta of the inter edges (the sweep's value, or build.graph's
+  // inter_threshold under `inter`); std::nullopt when inter is false.
+  std::optional<float> inter_threshold;
+  std::size_t map_inter_edges = 0;    // inter edges of the map graph
+  std::size_t query_inter_edges = 0;  // inter edges of the query-sequence graph
   double segment_recall_at_1 = 0;  // fraction of query segments correct
   double image_recall_at_1 = 0;    // fraction of query images correct
   std::size_t query_segments = 0;
@@ -31,6 +46,9 @@ struct LocalizationEvalRow {
 };
 
 // Evaluates already processed sequences (observations at the same size).
+// Rows: for each setting (inter_thresholds if given, else inter), for each
+// entry of `layers`, in order. The map's and the query's aggregation is
+// computed once per setting, up to the largest layer count.
 std::vector<LocalizationEvalRow> EvaluateLocalization(const std::vector<FrameObservation>& map_frames,
                                                       const std::vector<FrameObservation>& queries,
                                                       const LocalizationEvalOptions& options);

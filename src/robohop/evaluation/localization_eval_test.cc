@@ -1,6 +1,7 @@
 #include "robohop/evaluation/localization_eval.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include <gtest/gtest.h>
 
@@ -53,6 +54,59 @@ TEST_F(DemoEval, ReversedQueryOrderFails) {
   options_.inter = {false};
   const auto rows = EvaluateLocalization(map_, query_, options_);
   for (const auto& r : rows) EXPECT_LT(r.image_recall_at_1, 0.3);
+}
+
+TEST_F(DemoEval, ThresholdSweepAddsInterEdgesIncrementally) {
+  options_.layers = {0, 2};
+  options_.inter_thresholds = {std::nullopt, 0.97f, 0.9f, 0.8f, 0.6f};
+  const auto rows = EvaluateLocalization(map_, query_, options_);
+  ASSERT_EQ(rows.size(), 10u);  // thresholds x layers, threshold-major
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const auto& t = options_.inter_thresholds[i / 2];
+    EXPECT_EQ(rows[i].layers, options_.layers[i % 2]);
+    EXPECT_EQ(rows[i].inter, t.has_value());
+    EXPECT_EQ(rows[i].inter_threshold, t);
+  }
+  EXPECT_EQ(rows[0].map_inter_edges, 0u);
+  EXPECT_EQ(rows[0].query_inter_edges, 0u);
+  // A falling threshold only adds edges, and at 0.6 clearly more than at 0.97.
+  for (std::size_t i = 4; i < rows.size(); i += 2) {
+    EXPECT_GE(rows[i].map_inter_edges, rows[i - 2].map_inter_edges) << i;
+    EXPECT_GE(rows[i].query_inter_edges, rows[i - 2].query_inter_edges) << i;
+  }
+  EXPECT_GT(rows[8].map_inter_edges, rows[2].map_inter_edges);
+  // Without aggregation (0 layers) the edges change nothing.
+  for (std::size_t i = 2; i < rows.size(); i += 2)
+    EXPECT_DOUBLE_EQ(rows[i].segment_recall_at_1, rows[0].segment_recall_at_1);
+}
+
+TEST_F(DemoEval, SweepColumnMatchesInterSettingAtTheMapThreshold) {
+  options_.layers = {1, 2};
+  options_.inter = {false, true};
+  const auto legacy = EvaluateLocalization(map_, query_, options_);
+  options_.inter_thresholds = {std::nullopt, options_.build.graph.inter_threshold};
+  const auto sweep = EvaluateLocalization(map_, query_, options_);
+  ASSERT_EQ(legacy.size(), sweep.size());
+  for (std::size_t i = 0; i < legacy.size(); ++i) {
+    EXPECT_EQ(legacy[i].inter, sweep[i].inter);
+    EXPECT_EQ(legacy[i].inter_threshold, sweep[i].inter_threshold);
+    EXPECT_DOUBLE_EQ(legacy[i].segment_recall_at_1, sweep[i].segment_recall_at_1);
+    EXPECT_DOUBLE_EQ(legacy[i].image_recall_at_1, sweep[i].image_recall_at_1);
+  }
+}
+
+TEST(LocalizationEvalOptions, ThresholdValidation) {
+  LocalizationEvalOptions o;
+  std::string error;
+  o.inter_thresholds = {std::nullopt, 0.5f};
+  EXPECT_TRUE(o.IsValid(&error)) << error;
+  o.inter = {};
+  EXPECT_TRUE(o.IsValid(&error)) << error;  // the sweep replaces `inter`
+  o.inter_thresholds = {1.5f};
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("inter_thresholds"), std::string::npos);
+  o.inter_thresholds = {std::nanf("")};
+  EXPECT_FALSE(o.IsValid(&error));
 }
 
 TEST(LocalizationEvalOptions, Validation) {

@@ -93,13 +93,21 @@ Matrix UninitializedLarge(Eigen::Index n, Eigen::Index d) {
 }  // namespace
 
 std::vector<Matrix> Aggregate(const Matrix& h0, const std::vector<Edge>& edges, int layers) {
+  std::vector<Matrix> above = AggregateLayers(h0, edges, layers);
+  std::vector<Matrix> out;
+  out.reserve(layers + 1);
+  out.push_back(UninitializedLarge(h0.rows(), h0.cols()));
+  out.back() = h0;
+  for (Matrix& m : above) out.push_back(std::move(m));
+  return out;
+}
+
+std::vector<Matrix> AggregateLayers(const Matrix& h0, const std::vector<Edge>& edges, int layers) {
   Require(layers >= 0, "Aggregate: layers must be >= 0 (got " + std::to_string(layers) + ")");
   const Eigen::Index n = h0.rows();
   Require(n < std::numeric_limits<int>::max() / 2, "Aggregate: too many nodes");
   std::vector<Matrix> out;
-  out.reserve(layers + 1);
-  out.push_back(UninitializedLarge(n, h0.cols()));
-  out.back() = h0;
+  out.reserve(layers);
   if (layers == 0) return out;
 
   // Row-normalized A + I in CSR: self loop first, then both directions of
@@ -144,8 +152,8 @@ std::vector<Matrix> Aggregate(const Matrix& h0, const std::vector<Edge>& edges, 
 
   for (int l = 0; l < layers; ++l) {
     Matrix next = UninitializedLarge(n, h0.cols());
-    AverageRows(outer.data(), inner.data(), static_cast<int>(n), out.back().data(), next.data(),
-                h0.cols());
+    const Matrix& in = l == 0 ? h0 : out.back();
+    AverageRows(outer.data(), inner.data(), static_cast<int>(n), in.data(), next.data(), h0.cols());
     out.push_back(std::move(next));
   }
   return out;

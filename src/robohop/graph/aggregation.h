@@ -17,4 +17,10 @@ namespace robohop {
 // Throws robohop::Error when an edge endpoint is out of range or layers < 0.
 std::vector<Matrix> Aggregate(const Matrix& h0, const std::vector<Edge>& edges, int layers);
 
+// The same without the copy of H^0: returns H^1 .. H^layers (`layers`
+// matrices, none when layers == 0), bit-identical to Aggregate's. For
+// callers that keep h0 themselves or need only the top layer (one fresh
+// N x D matrix fewer). Same errors as Aggregate.
+std::vector<Matrix> AggregateLayers(const Matrix& h0, const std::vector<Edge>& edges, int layers);
+
 }  // namespace robohop

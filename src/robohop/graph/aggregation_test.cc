@@ -84,5 +84,23 @@ TEST(Aggregate, ZeroLayersAndErrors) {
   EXPECT_TRUE(Aggregate(Matrix(0, 4), {}, 2)[2].rows() == 0);
 }
 
+TEST(AggregateLayers, EqualsAggregateWithoutH0) {
+  std::mt19937 rng(11);
+  Matrix h0 = Matrix::Random(40, 24);
+  NormalizeRows(h0);
+  std::vector<Edge> edges;
+  for (int k = 0; k < 90; ++k) {
+    const int i = static_cast<int>(rng() % 40), j = static_cast<int>(rng() % 40);
+    if (i != j) edges.push_back(MakeEdge(NodeId(i), NodeId(j), EdgeType::kIntra));
+  }
+  const auto full = Aggregate(h0, edges, 3);
+  const auto above = AggregateLayers(h0, edges, 3);
+  ASSERT_EQ(above.size(), 3u);
+  for (int l = 0; l < 3; ++l) EXPECT_TRUE(above[l] == full[l + 1]) << "layer " << l + 1;  // bit-identical
+  EXPECT_TRUE(AggregateLayers(h0, edges, 0).empty());
+  EXPECT_THROW(AggregateLayers(h0, edges, -1), Error);
+  EXPECT_THROW(AggregateLayers(h0, {MakeEdge(NodeId(0), NodeId(40), EdgeType::kIntra)}, 1), Error);
+}
+
 }  // namespace
 }  // namespace robohop

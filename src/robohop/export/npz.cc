@@ -1,0 +1,102 @@
+// ExportNpz: the map's nodes, descriptors and edges as .npy arrays in a
+// stored zip.
+#include <cstdint>
+#include <vector>
+
+#include "robohop/export/export.h"
+#include "robohop/export/zip_writer.h"
+
+namespace robohop {
+namespace internal {
+namespace {
+
+template <class T>
+ZipWriter::Piece Bytes(const std::vector<T>& v) {
+  return {v.data(), v.size() * sizeof(T)};
+}
+
+// Adds "<name>.npy": the header, then `data` (already in C order).
+void AddArray(ZipWriter* zip, const std::string& name, const std::string& descr,
+              const std::vector<std::uint64_t>& shape, ZipWriter::Piece data) {
+  const std::string header = NpyHeader(descr, shape);
+  zip->Add(name + ".npy", {{header.data(), header.size()}, data});
+}
+
+void AddMatrix(ZipWriter* zip, const std::string& name, const Matrix& m) {
+  AddArray(zip, name, "<f4",
+           {static_cast<std::uint64_t>(m.rows()), static_cast<std::uint64_t>(m.cols())},
+           {m.data(), static_cast<std::size_t>(m.size()) * sizeof(float)});
+}
+
+}  // namespace
+
+void WriteNpz(const TopologicalMap& map, const std::string& path, bool force_zip64) {
+  const std::size_t n = map.NumNodes();
+  const std::size_t e = map.edges.size();
+  AtomicFile file(path);
+  ZipWriter zip(&file, force_zip64);
+  {
+    std::vector<std::uint32_t> frame(n), segment(n);
+    std::vector<float> xy(2 * n);
+    for (std::size_t i = 0; i < n; ++i) {
+      frame[i] = map.nodes[i].frame.value;
+      segment[i] = map.nodes[i].segment_index;
+      xy[2 * i] = map.nodes[i].x;
+      xy[2 * i + 1] = map.nodes[i].y;
+    }
+    AddArray(&zip, "nodes_frame", "<u4", {n}, Bytes(frame));
+    AddArray(&zip, "nodes_segment", "<u4", {n}, Bytes(segment));
+    AddArray(&zip, "nodes_xy", "<f4", {n, 2}, Bytes(xy));
+  }
+  {
+    std::vector<std::int64_t> area(n, 0);
+    std::vector<std::int32_t> bbox(4 * n, 0);
+    for (std::size_t i = 0; i < n && i < map.segments.size(); ++i) {
+      const Segment& s = map.segments[i];
+      area[i] = s.area;
+      bbox[4 * i] = s.bbox.x;
+      bbox[4 * i + 1] = s.bbox.y;
+      bbox[4 * i + 2] = s.bbox.width;
+      bbox[4 * i + 3] = s.bbox.height;
+    }
+    AddArray(&zip, "nodes_area", "<i8", {n}, Bytes(area));
+    AddArray(&zip, "nodes_bbox", "<i4", {n, 4}, Bytes(bbox));
+  }
+  {
+    std::vector<std::int32_t> size(2 * map.NumFrames());
+    for (std::size_t f = 0; f < map.NumFrames(); ++f) {
+      size[2 * f] = map.frames[f].width;
+      size[2 * f + 1] = map.frames[f].height;
+    }
+    AddArray(&zip, "frames_size", "<i4", {map.NumFrames(), 2}, Bytes(size));
+  }
+  AddMatrix(&zip, "descriptors", map.descriptors);
+  if (map.clip) AddMatrix(&zip, "clip", *map.clip);
+  {
+    std::vector<std::uint32_t> ends(2 * e);
+    std::vector<std::uint8_t> type(e);
+    std::vector<float> weight(e), similarity(e);
+    for (std::size_t i = 0; i < e; ++i) {
+      const Edge& edge = map.edges[i];
+      ends[2 * i] = edge.source.value;
+      ends[2 * i + 1] = edge.target.value;
+      type[i] = static_cast<std::uint8_t>(edge.type);
+      weight[i] = static_cast<float>(ExportEdgeWeight(edge.type));
+      similarity[i] = edge.similarity;
+    }
+    AddArray(&zip, "edges", "<u4", {e, 2}, Bytes(ends));
+    AddArray(&zip, "edge_type", "|u1", {e}, Bytes(type));
+    AddArray(&zip, "edge_weight", "<f4", {e}, Bytes(weight));
+    AddArray(&zip, "edge_similarity", "<f4", {e}, Bytes(similarity));
+  }
+  zip.Finish();
+  file.Commit();
+}
+
+}  // namespace internal
+
+void ExportNpz(const TopologicalMap& map, const std::string& path) {
+  internal::WriteNpz(map, path, /*force_zip64=*/false);
+}
+
+}  // namespace robohop
