@@ -239,15 +239,15 @@ def main():
         record("plan_shortest_path", s, r, med, method="nx.shortest_path", cost=int(cost),
                path_nodes=len(path))
 
-    s, r, dist, med, first = measure(lambda: nx.multi_source_dijkstra_path_length(g, goals, weight="weight"),
-                         a.min_seconds)
+    s, r, dist, med, first = measure(
+        lambda: nx.multi_source_dijkstra_path_length(g, goals, weight="weight"), a.min_seconds)
     values = np.fromiter(dist.values(), dtype=np.float64, count=len(dist))
     record("distances_to_goal", s, r, med, reached=len(dist), sum=int(values.sum()), max=int(values.max()),
            source=int(dist.get(source, -1)))
     del dist, values
 
     # All pairs, as the authors precompute for every map: n single-source
-    # Dijkstras. Timed on the first k sources within the budget, then
+    # Dijkstras. Timed on k random sources within the budget, then
     # extrapolated linearly; the n x n result would not fit in memory here.
     times, k = [], 0
     rng = np.random.default_rng(0)
@@ -260,7 +260,7 @@ def main():
     total = sum(times) / k * n
     record("all_pairs_precompute", total, k, extrapolated=k < n, sources_timed=k,
            matrix_bytes_float32=4 * n * n)
-    del g
+    g = None  # free the graph before retrieval
 
     q0, q1 = int(offsets[(num_frames - 1) // 2]), int(offsets[(num_frames - 1) // 2 + 1])
     queries = np.ascontiguousarray(h0[q0:q1])

@@ -102,9 +102,12 @@ def bench_map(args, label, bench_args, work):
 
 
 def fmt_ms(seconds):
+    """Milliseconds; minutes or hours (with the unit) for very long times."""
     ms = seconds * 1e3
-    if ms >= 1e6:
+    if ms >= 3.6e6:
         return f"{ms / 3.6e6:,.1f} h"
+    if ms >= 1e5:
+        return f"{ms / 6e4:,.1f} min"
     return f"{ms:,.3f}" if ms < 10 else f"{ms:,.1f}"
 
 
@@ -128,7 +131,8 @@ def table(results, operations, best_plan=False):
             if peer_op == "aggregate_2_layers":
                 note = " (scipy.sparse)"
             if peer_op == "all_pairs_precompute":
-                note = f" (extrapolated from {po['result']['sources_timed']} sources)" \
+                k = po["result"]["sources_timed"]
+                note = f" (extrapolated from {k} random source{'s' if k > 1 else ''})" \
                     if po["result"]["extrapolated"] else ""
                 rows.append(f"| {label} | {r['label']} | {n:,} | none needed | {fmt_ms(po['seconds'])}{note} "
                             f"| - | - |")
@@ -186,9 +190,14 @@ def main():
                    help="seconds of single-source Dijkstras per map for the all-pairs extrapolation")
     p.add_argument("--keep", action="store_true", help="keep the map files and exports")
     p.add_argument("--json", help="also write all results to this JSON file")
+    p.add_argument("--from-json", help="print the tables of a previous --json run instead of running")
     args = p.parse_args()
-    os.makedirs(args.work, exist_ok=True)
     t0 = time.time()
+    if args.from_json:
+        with open(args.from_json) as f:
+            print_tables(json.load(f), time.time() - t0)
+        return
+    os.makedirs(args.work, exist_ok=True)
     results = []
     if not args.no_gp and os.path.isdir(args.gp_images):
         gp = os.path.join(args.work, "gardens_point.db")
@@ -200,6 +209,13 @@ def main():
     for n in [int(s) for s in args.sizes.split(",") if s]:
         label = f"synthetic {n // 1000}k" if n < 1000000 else f"synthetic {n // 1000000}M"
         results.append(bench_map(args, label, ["--synthetic-nodes", str(n)], args.work))
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump(results, f, indent=1)
+    print_tables(results, time.time() - t0)
+
+
+def print_tables(results, seconds):
     print(table(results, OPERATIONS, best_plan=True))
     print("\nPython-only variants, for reference:\n")
     print(table(results, REFERENCE))
@@ -209,10 +225,7 @@ def main():
         print(scale)
     peer = results[0]["peer"] if results else {}
     print(f"\nrobohop: one thread. Python {peer.get('python')}, numpy {peer.get('numpy')}, scipy {peer.get('scipy')}, "
-          f"networkx {peer.get('networkx')}, OPENBLAS_NUM_THREADS=1. Total wall time {time.time() - t0:.0f} s.")
-    if args.json:
-        with open(args.json, "w") as f:
-            json.dump(results, f, indent=1)
+          f"networkx {peer.get('networkx')}, OPENBLAS_NUM_THREADS=1. Wall time {seconds:.0f} s.")
 
 
 if __name__ == "__main__":

@@ -153,6 +153,10 @@ TEST(BenchAndExport, SavedMapExportsWithPlanIds) {
   EXPECT_EQ(RunExport({c.save_map, tmp.File("x.out"), "npz"})["format"], "npz");
   EXPECT_THROW(RunExport({c.save_map, tmp.File("x.out"), ""}), Error);
   EXPECT_THROW(RunExport({c.save_map, tmp.File("x.out"), "gexf"}), Error);
+  // Without --output: the map's path with the format's extension.
+  const Json by_format = RunExport({c.save_map, "", "graphml"});
+  EXPECT_EQ(by_format["output"], tmp.File("m.graphml"));
+  EXPECT_THROW(RunExport({c.save_map, "", ""}), Error);
 }
 
 TEST(EllipseMask, MatchesThePixelTest) {
@@ -199,6 +203,40 @@ TEST(ExportCli, BinaryExportsAndBenches) {
   EXPECT_EQ(r["format"], "edgelist");
   EXPECT_NE(run("export " + tmp.File("m.db") + " -o " + tmp.File("m.bin")), 0);  // unknown extension
   EXPECT_NE(run("bench --synthetic-nodes 300 --map " + tmp.File("m.db")), 0);    // both
+}
+
+// bench/peer/peer_ops.py (the networkx/scipy/numpy side of the peer
+// comparison) on a small export computes what robohop computes.
+TEST(PeerOps, AgreesWithRobohopOnASmallMap) {
+  if (std::system("/usr/bin/python3 -c 'import numpy, scipy, networkx' >/dev/null 2>&1") != 0)
+    GTEST_SKIP() << "/usr/bin/python3 lacks numpy, scipy or networkx "
+                    "(apt install python3-numpy python3-scipy python3-networkx)";
+  testing::TempDir tmp;
+  BenchCommand c = SmallBench();
+  c.save_map = tmp.File("m.db");
+  const Json ours = RunBench(c);
+  RunExport({c.save_map, tmp.File("m.npz"), ""});
+  const std::string cmd = std::string("/usr/bin/python3 ") + ROBOHOP_SOURCE_DIR +
+                          "/bench/peer/peer_ops.py " + tmp.File("m.npz") +
+                          " --threshold " + std::to_string(ours["inputs"]["inter_threshold"].get<double>()) +
+                          " --min-seconds 0 --allpairs-budget 0.01 > " + tmp.File("peer.json");
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  std::ifstream in(tmp.File("peer.json"));
+  const Json peer = Json::parse(in);
+  const Json& p = peer["operations"];
+  EXPECT_EQ(p["build_edges"]["result"]["intra_edges"], Op(ours, "build_edges")["result"]["intra_edges"]);
+  EXPECT_EQ(p["build_edges"]["result"]["inter_edges"], Op(ours, "build_edges")["result"]["inter_edges"]);
+  EXPECT_TRUE(p["build_edges"]["result"]["inter_match_stored"].get<bool>());
+  EXPECT_EQ(p["plan"]["result"]["cost"], Op(ours, "plan_intra-dt")["result"]["cost"]);
+  EXPECT_EQ(p["plan_shortest_path"]["result"]["cost"], Op(ours, "plan_intra-dt")["result"]["cost"]);
+  for (const char* k : {"reached", "sum", "max", "source"})
+    EXPECT_EQ(p["distances_to_goal"]["result"][k], Op(ours, "distances_to_goal")["result"][k]) << k;
+  EXPECT_EQ(p["retrieval"]["result"]["hits"], Op(ours, "retrieval")["result"]["hits"]);
+  EXPECT_NEAR(p["aggregate_2_layers"]["result"]["h2_sum"].get<double>(),
+              Op(ours, "aggregate_2_layers")["result"]["h2_sum"].get<double>(), 1e-3);
+  EXPECT_NEAR(p["aggregate_2_layers_dense"]["result"]["h2_sum"].get<double>(),
+              Op(ours, "aggregate_2_layers")["result"]["h2_sum"].get<double>(), 1e-3);
+  EXPECT_GT(p["all_pairs_precompute"]["seconds"].get<double>(), 0.0);
 }
 
 }  // namespace

@@ -129,7 +129,7 @@ std::string FormatBench(const Json& result);
 // robohop export: a map file as graphml, edgelist or npz (export/export.h).
 struct ExportCommand {
   std::string map;
-  std::string output;
+  std::string output;  // "" = the map's path with the format's extension
   std::string format;  // "graphml" | "edgelist" | "npz"; "" = from the output's extension
 };
 Json RunExport(const ExportCommand& command);

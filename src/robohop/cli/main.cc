@@ -122,8 +122,8 @@ const std::vector<Subcommand>& Table() {
        [](CLI::App& app, bool& json) {
          auto c = std::make_shared<ExportCommand>();
          app.add_option("map", c->map, "Map file")->required();
-         app.add_option("-o,--output", c->output, "File to write")->required();
-         app.add_option("--format", c->format, "graphml, edgelist or npz (default: from the extension)")
+         app.add_option("-o,--output", c->output, "File to write (default: the map's path with the format's extension)");
+         app.add_option("--format", c->format, "graphml, edgelist or npz (default: from the output's extension)")
              ->check(CLI::IsMember({"graphml", "edgelist", "npz"}));
          return [c, &json] { return Emit(RunExport(*c), json, FormatExport); };
        }},

@@ -76,7 +76,7 @@ Json RunBench(const BenchCommand& c) {
   Require(c.min_seconds >= 0, "--min-seconds must be >= 0");
   TopologicalMap map;
   GraphOptions graph;
-  Report report(c.synthetic_nodes);
+  Report report(0);
   Json out;
   if (synthetic) {
     Require(c.nodes_per_frame >= 1, "--nodes-per-frame must be >= 1");
@@ -92,6 +92,7 @@ Json RunBench(const BenchCommand& c) {
     o.descriptor_dim = c.dim;
     o.seed = c.seed;
     o.build_edges = false;  // timed below
+    report.SetNodes(frames * static_cast<std::uint64_t>(c.nodes_per_frame));
     report.Add("generate", Measure([&] {
                  map = MakeSyntheticMap(o);
                  if (c.masks) AddEllipseMasks(&map);

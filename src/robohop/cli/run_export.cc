@@ -11,18 +11,25 @@
 namespace robohop::cli {
 
 Json RunExport(const ExportCommand& c) {
-  Require(!c.output.empty(), "--output: a file path is required");
+  Require(!c.output.empty() || !c.format.empty(),
+          "give --output, --format or both (without --output the file is the map's path "
+          "with the format's extension)");
   const ExportFormat format =
       c.format.empty() ? ExportFormatFromPath(c.output) : ParseExportFormat(c.format);
+  const std::string output =
+      !c.output.empty()
+          ? c.output
+          : std::filesystem::path(c.map).replace_extension(ExportFormatName(format)).string();
+  Require(output != c.map, output + ": the export would overwrite the map file");
   const TopologicalMap map = LoadMap(c.map);
-  ExportMap(map, format, c.output);
+  ExportMap(map, format, output);
   Json out;
   out["map"] = c.map;
-  out["output"] = c.output;
+  out["output"] = output;
   out["format"] = ExportFormatName(format);
   out["nodes"] = map.NumNodes();
   out["edges"] = map.edges.size();
-  out["bytes"] = std::filesystem::file_size(c.output);
+  out["bytes"] = std::filesystem::file_size(output);
   return out;
 }
 

@@ -21,15 +21,17 @@ std::pair<NodeId, NodeId> TopologicalMap::FrameNodes(FrameId frame) const {
 }
 
 void TopologicalMap::Validate() const {
+  // if/throw rather than Require in the loops: Require's message would be
+  // built for every node and edge, which dominated loading large maps.
   for (std::size_t i = 0; i < frames.size(); ++i)
-    Require(frames[i].id.value == i, "map: frame " + std::to_string(i) + " has a wrong id");
+    if (frames[i].id.value != i) throw Error("map: frame " + std::to_string(i) + " has a wrong id");
   for (std::size_t i = 0; i < nodes.size(); ++i) {
     const Node& n = nodes[i];
-    Require(n.id.value == i, "map: node " + std::to_string(i) + " has a wrong id");
-    Require(n.frame.value < frames.size(),
-            "map: node " + std::to_string(i) + " refers to a missing frame");
-    Require(i == 0 || nodes[i - 1].frame <= n.frame,
-            "map: nodes are not grouped by frame at node " + std::to_string(i));
+    if (n.id.value != i) throw Error("map: node " + std::to_string(i) + " has a wrong id");
+    if (n.frame.value >= frames.size())
+      throw Error("map: node " + std::to_string(i) + " refers to a missing frame");
+    if (i > 0 && nodes[i - 1].frame > n.frame)
+      throw Error("map: nodes are not grouped by frame at node " + std::to_string(i));
   }
   Require(segments.size() == nodes.size(), "map: segment count differs from node count");
   Require(static_cast<std::size_t>(descriptors.rows()) == nodes.size(),
@@ -38,13 +40,13 @@ void TopologicalMap::Validate() const {
   if (clip) Require(static_cast<std::size_t>(clip->rows()) == nodes.size(),
                     "map: CLIP rows differ from node count");
   for (const Edge& e : edges) {
-    Require(e.source < e.target && e.target.value < nodes.size(),
-            "map: edge (" + std::to_string(e.source.value) + ", " +
-                std::to_string(e.target.value) + ") is out of range or not canonical");
+    if (!(e.source < e.target && e.target.value < nodes.size()))
+      throw Error("map: edge (" + std::to_string(e.source.value) + ", " +
+                  std::to_string(e.target.value) + ") is out of range or not canonical");
     const bool same_frame = nodes[e.source.value].frame == nodes[e.target.value].frame;
-    Require(same_frame == (e.type == EdgeType::kIntra),
-            "map: edge (" + std::to_string(e.source.value) + ", " +
-                std::to_string(e.target.value) + ") has a type that contradicts its frames");
+    if (same_frame != (e.type == EdgeType::kIntra))
+      throw Error("map: edge (" + std::to_string(e.source.value) + ", " +
+                  std::to_string(e.target.value) + ") has a type that contradicts its frames");
   }
 }
 

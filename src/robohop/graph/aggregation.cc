@@ -116,10 +116,10 @@ std::vector<Matrix> AggregateLayers(const Matrix& h0, const std::vector<Edge>& e
   std::vector<int> outer(n + 1, 0);
   for (Eigen::Index i = 0; i < n; ++i) outer[i + 1] = 1;
   for (const Edge& e : edges) {
-    Require(e.source.value < n && e.target.value < n,
-            "Aggregate: edge (" + std::to_string(e.source.value) + ", " +
-                std::to_string(e.target.value) + ") is out of range (" + std::to_string(n) +
-                " nodes)");
+    if (e.source.value >= n || e.target.value >= n)  // message built only on failure
+      throw Error("Aggregate: edge (" + std::to_string(e.source.value) + ", " +
+                  std::to_string(e.target.value) + ") is out of range (" + std::to_string(n) +
+                  " nodes)");
     if (e.source == e.target) continue;
     ++outer[e.source.value + 1];
     ++outer[e.target.value + 1];

@@ -180,8 +180,8 @@ std::vector<std::pair<int, int>> DelaunayEdges(const std::vector<float>& xs,
   const int n = static_cast<int>(xs.size());
   double min_x = 0, max_x = 0, min_y = 0, max_y = 0;
   for (int i = 0; i < n; ++i) {
-    Require(std::isfinite(xs[i]) && std::isfinite(ys[i]),
-            "DelaunayEdges: point " + std::to_string(i) + " has a non-finite coordinate");
+    if (!std::isfinite(xs[i]) || !std::isfinite(ys[i]))  // message built only on failure
+      throw Error("DelaunayEdges: point " + std::to_string(i) + " has a non-finite coordinate");
     if (i == 0 || xs[i] < min_x) min_x = xs[i];
     if (i == 0 || xs[i] > max_x) max_x = xs[i];
     if (i == 0 || ys[i] < min_y) min_y = ys[i];

@@ -52,8 +52,10 @@ std::vector<std::uint32_t> FrameOffsets(const TopologicalMap& map) {
   std::uint32_t previous = 0;
   for (std::size_t i = 0; i < map.nodes.size(); ++i) {
     const std::uint32_t frame = map.nodes[i].frame.value;
-    Require(frame < f, "map: node " + std::to_string(i) + " refers to a missing frame");
-    Require(frame >= previous, "map: nodes are not grouped by frame at node " + std::to_string(i));
+    // (if/throw, not Require: the message is built only on failure, not per node)
+    if (frame >= f) throw Error("map: node " + std::to_string(i) + " refers to a missing frame");
+    if (frame < previous)
+      throw Error("map: nodes are not grouped by frame at node " + std::to_string(i));
     previous = frame;
     ++offsets[frame + 1];
   }

@@ -20,10 +20,10 @@ void BuildAdjacency(const std::vector<EdgeList>& lists, SearchGraph* graph) {
   for (const EdgeList& list : lists)
     for (const Edge& e : *list.edges) {
       if (!kept(list, e)) continue;
-      Require(e.source.value < n && e.target.value < n,
-              "planner: edge (" + std::to_string(e.source.value) + ", " +
-                  std::to_string(e.target.value) + ") is out of range (" + std::to_string(n) +
-                  " nodes)");
+      if (e.source.value >= n || e.target.value >= n)  // message built only on failure
+        throw Error("planner: edge (" + std::to_string(e.source.value) + ", " +
+                    std::to_string(e.target.value) + ") is out of range (" + std::to_string(n) +
+                    " nodes)");
       if (e.source == e.target) continue;
       ++offsets[e.source.value + 1];
       ++offsets[e.target.value + 1];
