@@ -29,22 +29,6 @@ bool LocalizationEvalOptions::IsValid(std::string* error) const {
 
 namespace {
 
-// A sequence as a graph without edges yet (segments and descriptors only).
-TopologicalMap BareMap(const std::vector<FrameObservation>& frames) {
-  TopologicalMap map;
-  std::vector<FrameObservation> copies;
-  copies.reserve(frames.size());
-  for (const auto& f : frames) {
-    FrameObservation c;
-    c.frame = f.frame;
-    c.segments = f.segments;
-    c.descriptors = f.descriptors;
-    copies.push_back(std::move(c));
-  }
-  AppendObservations(map, std::move(copies));
-  return map;
-}
-
 // One column of the evaluation: inter edges off, or on with a theta.
 struct Setting {
   bool inter = false;
@@ -92,8 +76,8 @@ std::vector<LocalizationEvalRow> EvaluateLocalization(const std::vector<FrameObs
   Require(!queries.empty(), "evaluation: the query sequence is empty");
   const int max_layers = *std::max_element(options.layers.begin(), options.layers.end());
   const GraphOptions& graph = options.build.graph;
-  const TopologicalMap map = BareMap(map_frames);
-  const TopologicalMap qmap = BareMap(queries);
+  const TopologicalMap map = MapOfObservations(map_frames);
+  const TopologicalMap qmap = MapOfObservations(queries);
   const std::vector<Edge> map_intra = BuildIntraEdges(map, graph.intra_mode);
   const std::vector<Edge> query_intra = BuildIntraEdges(qmap, graph.intra_mode);
   std::vector<LocalizationEvalRow> rows;
