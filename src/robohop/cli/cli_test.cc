@@ -71,6 +71,14 @@ TEST_F(Cli, MissingFolder) {
   EXPECT_FALSE(std::filesystem::exists(tmp_.File("m.db")));
 }
 
+TEST_F(Cli, OutputDirectoryMustExist) {
+  MakeMap(2);
+  const CliRun r = RunRobohop("map " + tmp_.File("images") + " -o " + tmp_.File("no/dir/m.db"), tmp_);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("--output"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("does not exist"), std::string::npos) << r.err;
+}
+
 TEST_F(Cli, EmptyFolder) {
   std::filesystem::create_directories(tmp_.path() / "empty");
   const CliRun r = RunRobohop("map " + tmp_.File("empty") + " -o " + tmp_.File("m.db"), tmp_);

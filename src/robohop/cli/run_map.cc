@@ -18,6 +18,9 @@ Json RunMap(const MapCommand& c) {
   Require(!c.output.empty(), "--output: a map file path is required");
   std::string error;
   Require(c.build.IsValid(&error), "invalid option: " + error);
+  const fs::path parent = fs::path(c.output).parent_path();
+  Require(parent.empty() || fs::is_directory(parent),
+          "--output " + c.output + ": directory " + parent.string() + " does not exist");
   const std::vector<std::string> images = ListImages(c.inputs);
   const bool exists = fs::exists(c.output);
   Require(!(c.append && c.overwrite), "--append and --overwrite exclude each other");
