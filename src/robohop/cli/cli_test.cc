@@ -57,7 +57,7 @@ class Cli : public ::testing::Test {
 
 TEST_F(Cli, HelpOnEverySubcommand) {
   for (const char* sub : {"demo", "map", "info", "plan", "localize", "draw", "draw plan", "eval",
-                          "eval localization"}) {
+                          "eval localization", "eval association", "export", "bench", "pano"}) {
     const CliRun r = RunRobohop(std::string(sub) + " --help", tmp_);
     EXPECT_EQ(r.code, 0) << sub;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << sub;

@@ -1,0 +1,69 @@
+// Parses a relational navigation query ("the closest seat to the coffee
+// shop") into a target and a reference object description with an LLM behind
+// an OpenAI-compatible chat-completions endpoint (the paper uses GPT-4). Plain
+// http (a local server) always works; https needs the OpenSSL build.
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <string>
+
+namespace robohop {
+
+// The parsed query: both fields trimmed, lower-case, non-empty, <= 200 chars.
+struct LlmRelationalParse {
+  std::string target, reference;
+};
+
+struct LlmOptions {
+  // A base like http://127.0.0.1:8080/v1 ("/chat/completions" is appended)
+  // or the full .../chat/completions endpoint.
+  std::string url;
+  std::string model = "gpt-4o-mini";
+  double timeout_s = 20;  // connection, read and write timeouts
+  // Environment variable holding the API key, sent as "Authorization: Bearer"
+  // when set and non-empty. Empty name: never send a key.
+  std::string api_key_env = "ROBOHOP_LLM_API_KEY";
+
+  // False with *error naming the field at fault (url, model, timeout_s).
+  bool IsValid(std::string* error) const;
+};
+
+class LlmRelationalParser {
+ public:
+  // Throws robohop::Error when the options (the url above all) are invalid.
+  explicit LlmRelationalParser(LlmOptions options);
+
+  // One chat-completions request. Throws robohop::Error naming the endpoint
+  // on a transport error, a timeout, an HTTP error status, a non-JSON reply or
+  // a reply without a valid {"target", "reference"} object.
+  LlmRelationalParse Parse(const std::string& sentence) const;
+
+  const LlmOptions& options() const { return options_; }
+  // The endpoint requests go to, e.g. http://127.0.0.1:8080/v1/chat/completions.
+  std::string Endpoint() const;
+
+ private:
+  LlmOptions options_;
+  std::string scheme_, host_, path_;
+  int port_ = 0;
+};
+
+// The system prompt sent with every request.
+const std::string& RelationalSystemPrompt();
+
+// Extracts and validates the {"target", "reference"} object from a model's
+// message content (bare JSON, ```-fenced JSON or JSON inside prose). Throws
+// robohop::Error when there is none or it fails validation.
+LlmRelationalParse ParseRelationalContent(const std::string& content);
+
+// parser.Parse(sentence); on robohop::Error calls `fallback` (e.g. the
+// built-in rule parser) and sets *warning (when non-null) to
+// "LLM parse failed (<why>); used the built-in parser". Clears *warning on
+// success. Throws robohop::Error when the fallback is empty or gives nothing.
+LlmRelationalParse ParseWithFallback(
+    const LlmRelationalParser& parser, const std::string& sentence,
+    const std::function<std::optional<LlmRelationalParse>(const std::string&)>& fallback,
+    std::string* warning);
+
+}  // namespace robohop

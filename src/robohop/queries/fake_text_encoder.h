@@ -1,0 +1,74 @@
+// Test-only TextEncoder: returns given vectors for known strings.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "robohop/core/error.h"
+#include "robohop/queries/text_encoder.h"
+
+namespace robohop::testing {
+
+class FakeTextEncoder : public TextEncoder {
+ public:
+  explicit FakeTextEncoder(int dim) : dim_(dim) {}
+  void Add(const std::string& text, std::vector<float> v) { table_[text] = std::move(v); }
+
+  Matrix Encode(const std::vector<std::string>& texts) override {
+    calls.push_back(texts);
+    Matrix out(static_cast<Eigen::Index>(texts.size()), dim_);
+    for (std::size_t i = 0; i < texts.size(); ++i) {
+      auto it = table_.find(texts[i]);
+      Require(it != table_.end(), "fake encoder: unknown text '" + texts[i] + "'");
+      for (int c = 0; c < dim_; ++c) out(static_cast<Eigen::Index>(i), c) = it->second.at(c);
+    }
+    NormalizeRows(out);
+    return out;
+  }
+  int Dim() const override { return dim_; }
+
+  std::vector<std::vector<std::string>> calls;
+
+ private:
+  int dim_;
+  std::map<std::string, std::vector<float>> table_;
+};
+
+// A map with one node per clip row; nodes_per_frame[f] nodes in frame f,
+// descriptors = node id in column 0, segment area = 100 + node id.
+inline TopologicalMap MapWithClip(const std::vector<int>& nodes_per_frame,
+                                  const std::vector<std::vector<float>>& clip_rows) {
+  TopologicalMap map;
+  for (std::size_t f = 0; f < nodes_per_frame.size(); ++f) {
+    Frame fr;
+    fr.id = FrameId(static_cast<std::uint32_t>(f));
+    fr.width = 32;
+    fr.height = 24;
+    map.frames.push_back(fr);
+    for (int k = 0; k < nodes_per_frame[f]; ++k) {
+      Node n;
+      n.id = NodeId(static_cast<std::uint32_t>(map.nodes.size()));
+      n.frame = fr.id;
+      n.segment_index = static_cast<std::uint32_t>(k);
+      n.x = static_cast<float>(k);
+      n.y = static_cast<float>(f);
+      Segment s;
+      s.area = 100 + n.id.value;
+      map.nodes.push_back(n);
+      map.segments.push_back(s);
+    }
+  }
+  const auto n = static_cast<Eigen::Index>(map.nodes.size());
+  map.descriptors = Matrix::Zero(n, 2);
+  for (Eigen::Index i = 0; i < n; ++i) map.descriptors(i, 0) = static_cast<float>(i);
+  if (!clip_rows.empty()) {
+    Matrix clip(n, static_cast<Eigen::Index>(clip_rows.front().size()));
+    for (Eigen::Index i = 0; i < n; ++i)
+      for (Eigen::Index c = 0; c < clip.cols(); ++c) clip(i, c) = clip_rows.at(i).at(c);
+    map.clip = clip;
+  }
+  return map;
+}
+
+}  // namespace robohop::testing

@@ -1,0 +1,120 @@
+#include "robohop/queries/relational.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "robohop/core/error.h"
+#include "robohop/queries/fake_text_encoder.h"
+
+namespace robohop {
+namespace {
+
+std::vector<std::uint32_t> Ids(const std::vector<NodeScore>& s) {
+  std::vector<std::uint32_t> ids;
+  for (const NodeScore& x : s) ids.push_back(x.node.value);
+  return ids;
+}
+
+// frame 0: 0-1-2-3 (intra chain); frame 1: 4-5-6 (intra chain); inter 3-4;
+// frame 2: nodes 7 and 8, isolated. CLIP axes: x = target, y = reference.
+// Target top-3: 0 (1.0), 5 (0.9), 8 (0.5); reference top-3: 6 (1.0),
+// 7 (0.8), 8 (0.5). Node 0 is the best target but 5 hops from 6; node 5 is
+// one hop from 6; node 8 is a reference candidate itself but reaches no other.
+TopologicalMap RelMap() {
+  const float z9 = std::sqrt(1.f - 0.81f);
+  TopologicalMap map = testing::MapWithClip(
+      {4, 3, 2}, {{1, 0, 0}, {0, 0, 1}, {0, 0, 1}, {0, 0, 1}, {0, 0, 1}, {0.9f, 0, z9},
+                  {0, 1, 0}, {0, 0.8f, 0.6f}, {0.5f, 0.5f, std::sqrt(0.5f)}});
+  map.edges = {MakeEdge(NodeId(0), NodeId(1), EdgeType::kIntra),
+               MakeEdge(NodeId(1), NodeId(2), EdgeType::kIntra),
+               MakeEdge(NodeId(2), NodeId(3), EdgeType::kIntra),
+               MakeEdge(NodeId(3), NodeId(4), EdgeType::kInter, 0.9f),
+               MakeEdge(NodeId(4), NodeId(5), EdgeType::kIntra),
+               MakeEdge(NodeId(5), NodeId(6), EdgeType::kIntra)};
+  map.Validate();
+  return map;
+}
+
+Vector V(float x, float y, float z) {
+  Vector v(3);
+  v << x, y, z;
+  return v;
+}
+
+TEST(SelectRelational, PicksCloserSecondCandidate) {
+  const TopologicalMap map = RelMap();
+  const Planner planner(map, PlanMode::kIntraDt);
+  const RelationalResult r = SelectRelational(map, planner, V(1, 0, 0), V(0, 1, 0));
+  EXPECT_EQ(Ids(r.target_candidates), (std::vector<std::uint32_t>{0, 5, 8}));
+  EXPECT_EQ(Ids(r.reference_candidates), (std::vector<std::uint32_t>{6, 7, 8}));
+  ASSERT_TRUE(r.found);
+  EXPECT_EQ(r.target, NodeId(5));
+  EXPECT_EQ(r.reference, NodeId(6));
+  EXPECT_EQ(r.path_cost, 1);
+  EXPECT_EQ(r.path, (std::vector<NodeId>{NodeId(5), NodeId(6)}));
+}
+
+TEST(SelectRelational, OnlyBestCandidateGivesLongPath) {
+  const TopologicalMap map = RelMap();
+  const Planner planner(map, PlanMode::kIntraDt);
+  const RelationalResult r = SelectRelational(map, planner, V(1, 0, 0), V(0, 1, 0), 1);
+  ASSERT_TRUE(r.found);
+  EXPECT_EQ(r.target, NodeId(0));
+  EXPECT_EQ(r.reference, NodeId(6));
+  EXPECT_EQ(r.path_cost, 5);
+  EXPECT_EQ(r.path.front(), NodeId(0));
+  EXPECT_EQ(r.path.back(), NodeId(6));
+}
+
+TEST(SelectRelational, TiesGoToHigherScoringTarget) {
+  // Reference 2; targets 1 and 3 are both one intra hop from it.
+  TopologicalMap map = RelMap();
+  const Planner planner(map, PlanMode::kIntraDt);
+  for (const auto& [best, second] : {std::pair{3u, 1u}, std::pair{1u, 3u}}) {
+    (*map.clip).setZero();
+    (*map.clip).col(2).setOnes();  // scores 0 for both queries
+    (*map.clip).row(2) = V(0, 1, 0).transpose();
+    (*map.clip).row(8) = V(0, 0.5f, std::sqrt(0.75f)).transpose();  // 2nd reference, isolated
+    (*map.clip).row(best) = V(1, 0, 0).transpose();
+    (*map.clip).row(second) = V(0.9f, 0, std::sqrt(0.19f)).transpose();
+    const RelationalResult r = SelectRelational(map, planner, V(1, 0, 0), V(0, 1, 0), 2);
+    ASSERT_TRUE(r.found);
+    EXPECT_EQ(Ids(r.target_candidates), (std::vector<std::uint32_t>{best, second}));
+    EXPECT_EQ(Ids(r.reference_candidates), (std::vector<std::uint32_t>{2, 8}));
+    EXPECT_EQ(r.target, NodeId(best));
+    EXPECT_EQ(r.reference, NodeId(2));
+    EXPECT_EQ(r.path_cost, 1);
+  }
+}
+
+TEST(SelectRelational, UnreachableForAllPairs) {
+  const TopologicalMap map = RelMap();
+  const Planner planner(map, PlanMode::kIntraDt);
+  // Targets {0, 5} (frames 0-1), reference {7} (isolated).
+  const RelationalResult r = SelectRelational(map, planner, V(1, 0, 0), V(0, 0.8f, 0.6f), 2);
+  EXPECT_EQ(Ids(r.target_candidates), (std::vector<std::uint32_t>{0, 5}));
+  EXPECT_EQ(r.reference_candidates[0].node, NodeId(7));
+  EXPECT_FALSE(r.found);
+  EXPECT_FALSE(r.target.valid());
+  EXPECT_FALSE(r.reference.valid());
+  EXPECT_TRUE(r.path.empty());
+  EXPECT_EQ(r.path_cost, 0);
+}
+
+TEST(SelectRelational, NodeIsNeverItsOwnReference) {
+  const TopologicalMap map = RelMap();
+  const Planner planner(map, PlanMode::kIntraDt);
+  // Node 8 is the best for both queries and isolated.
+  const RelationalResult r =
+      SelectRelational(map, planner, V(0.5f, 0.5f, std::sqrt(0.5f)), V(0.5f, 0.5f, std::sqrt(0.5f)), 1);
+  EXPECT_FALSE(r.found);
+  EXPECT_THROW(SelectRelational(map, planner, V(1, 0, 0), V(0, 1, 0), 0), Error);
+  TopologicalMap no_clip = map;
+  no_clip.clip.reset();
+  const Planner p2(no_clip, PlanMode::kIntraDt);
+  EXPECT_THROW(SelectRelational(no_clip, p2, V(1, 0, 0), V(0, 1, 0)), Error);
+}
+
+}  // namespace
+}  // namespace robohop

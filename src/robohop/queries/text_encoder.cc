@@ -1,0 +1,7 @@
+#include "robohop/queries/text_encoder.h"
+
+namespace robohop {
+
+TextEncoder::~TextEncoder() = default;
+
+}  // namespace robohop
