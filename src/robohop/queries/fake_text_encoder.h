@@ -7,6 +7,7 @@
 
 #include "robohop/core/error.h"
 #include "robohop/queries/text_encoder.h"
+#include "robohop/queries/text_query.h"
 
 namespace robohop::testing {
 
@@ -37,6 +38,13 @@ class FakeTextEncoder : public TextEncoder {
 
 // A map with one node per clip row; nodes_per_frame[f] nodes in frame f,
 // descriptors = node id in column 0, segment area = 100 + node id.
+// The node ids of a ranking, in order.
+inline std::vector<std::uint32_t> Ids(const std::vector<NodeScore>& scores) {
+  std::vector<std::uint32_t> ids;
+  for (const NodeScore& x : scores) ids.push_back(x.node.value);
+  return ids;
+}
+
 inline TopologicalMap MapWithClip(const std::vector<int>& nodes_per_frame,
                                   const std::vector<std::vector<float>>& clip_rows) {
   TopologicalMap map;

@@ -10,11 +10,7 @@
 namespace robohop {
 namespace {
 
-std::vector<std::uint32_t> Ids(const std::vector<NodeScore>& s) {
-  std::vector<std::uint32_t> ids;
-  for (const NodeScore& x : s) ids.push_back(x.node.value);
-  return ids;
-}
+using testing::Ids;
 
 // frame 0: 0-1-2-3 (intra chain); frame 1: 4-5-6 (intra chain); inter 3-4;
 // frame 2: nodes 7 and 8, isolated. CLIP axes: x = target, y = reference.

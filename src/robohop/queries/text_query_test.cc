@@ -8,11 +8,7 @@
 namespace robohop {
 namespace {
 
-std::vector<std::uint32_t> Ids(const std::vector<NodeScore>& s) {
-  std::vector<std::uint32_t> ids;
-  for (const NodeScore& x : s) ids.push_back(x.node.value);
-  return ids;
-}
+using testing::Ids;
 
 TopologicalMap FourNodes() {
   return testing::MapWithClip({2, 2}, {{1, 0}, {0, 1}, {0.6f, 0.8f}, {1.2f, 1.6f}});
