@@ -23,6 +23,9 @@ namespace {
 std::pair<NodeId, int> BestObjectNode(const TopologicalMap& map, FrameId frame,
                                       const cv::Mat& instances, int exclude) {
   const auto [first, end] = map.FrameNodes(frame);
+  std::map<int, int> object_area;
+  for (int y = 0; y < instances.rows; ++y)
+    for (int x = 0; x < instances.cols; ++x) ++object_area[instances.at<int>(y, x)];
   NodeId best = first;
   int best_object = -1;
   double best_score = -1;
@@ -34,10 +37,10 @@ std::pair<NodeId, int> BestObjectNode(const TopologicalMap& map, FrameId frame,
         if (mask.at<std::uint8_t>(y, x)) ++overlap[instances.at<int>(y, x)];
     for (const auto& [object, inter] : overlap) {
       if (object <= 0 || object == exclude) continue;
-      const int object_area = cv::countNonZero(instances == object);
+      const int area = object_area[object];
       const double iou = static_cast<double>(inter) /
-                         (static_cast<double>(map.segments[n].area) + object_area - inter);
-      const double score = iou * std::sqrt(static_cast<double>(object_area));
+                         (static_cast<double>(map.segments[n].area) + area - inter);
+      const double score = iou * std::sqrt(static_cast<double>(area));
       if (score > best_score) {
         best_score = score;
         best = NodeId(n);

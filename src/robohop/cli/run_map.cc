@@ -29,31 +29,29 @@ Json RunMap(const MapCommand& c) {
   Require(!c.append || exists, c.output + ": --append needs an existing map");
 
   ProgressBar bar("mapping", images.size(), c.progress ? -1 : 0);
-  Json out;
+  TopologicalMap map;
+  std::size_t old_frames = 0;
   if (c.append) {
     auto store = OpenMapStore(c.output, OpenMode::kReadWrite);
     const TopologicalMap existing = store->Load();
+    old_frames = existing.NumFrames();
     // Appending uses the options the map was built with, so old and new
     // frames are processed alike.
-    MapBuildOptions build = MapBuildOptions::FromJson(existing.build_options_json);
-    TopologicalMap map = BuildMap(images, build, bar.Callback(), &existing);
+    const MapBuildOptions build = MapBuildOptions::FromJson(existing.build_options_json);
+    map = BuildMap(images, build, bar.Callback(), &existing);
     bar.Finish();
-    store->Save(map, FrameId(static_cast<std::uint32_t>(existing.NumFrames())));
-    out["added_frames"] = map.NumFrames() - existing.NumFrames();
-    out["frames"] = map.NumFrames();
-    out["nodes"] = map.NumNodes();
-    out["intra_edges"] = map.CountEdges(EdgeType::kIntra);
-    out["inter_edges"] = map.CountEdges(EdgeType::kInter);
+    store->Save(map, FrameId(static_cast<std::uint32_t>(old_frames)));
   } else {
-    TopologicalMap map = BuildMap(images, c.build, bar.Callback());
+    map = BuildMap(images, c.build, bar.Callback());
     bar.Finish();
     SaveNewMap(map, c.output);
-    out["added_frames"] = map.NumFrames();
-    out["frames"] = map.NumFrames();
-    out["nodes"] = map.NumNodes();
-    out["intra_edges"] = map.CountEdges(EdgeType::kIntra);
-    out["inter_edges"] = map.CountEdges(EdgeType::kInter);
   }
+  Json out;
+  out["added_frames"] = map.NumFrames() - old_frames;
+  out["frames"] = map.NumFrames();
+  out["nodes"] = map.NumNodes();
+  out["intra_edges"] = map.CountEdges(EdgeType::kIntra);
+  out["inter_edges"] = map.CountEdges(EdgeType::kInter);
   out["map"] = c.output;
   return out;
 }

@@ -10,15 +10,13 @@
 namespace robohop {
 namespace fs = std::filesystem;
 
-namespace {
-bool HasImageExtension(const fs::path& p) {
-  std::string ext = p.extension().string();
+bool HasImageExtension(const std::string& path) {
+  std::string ext = fs::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
   for (const char* e : {".jpg", ".jpeg", ".png", ".bmp", ".tif", ".tiff", ".webp", ".ppm", ".pgm"})
     if (ext == e) return true;
   return false;
 }
-}  // namespace
 
 std::vector<std::string> ListImages(const std::vector<std::string>& inputs) {
   Require(!inputs.empty(), "no input images given");
@@ -28,7 +26,7 @@ std::vector<std::string> ListImages(const std::vector<std::string>& inputs) {
     if (fs::is_directory(input, ec)) {
       std::vector<std::string> files;
       for (const auto& entry : fs::directory_iterator(input, ec))
-        if (entry.is_regular_file() && HasImageExtension(entry.path()))
+        if (entry.is_regular_file() && HasImageExtension(entry.path().string()))
           files.push_back(entry.path().string());
       Require(!ec, input + ": cannot list directory: " + ec.message());
       Require(!files.empty(), input + ": directory contains no image files");

@@ -14,6 +14,10 @@ namespace robohop {
 // a directory with no images.
 std::vector<std::string> ListImages(const std::vector<std::string>& inputs);
 
+// Whether `path` has an image file extension ListImages accepts
+// (case-insensitive).
+bool HasImageExtension(const std::string& path);
+
 // Reads a BGR 8-bit image; throws robohop::Error naming the file when it
 // cannot be read or decoded.
 cv::Mat ReadImage(const std::string& path);

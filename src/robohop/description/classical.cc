@@ -45,9 +45,10 @@ class ClassicalDescriber : public Describer {
     colour_dim_ = o.colour_l_bins * o.colour_ab_bins * o.colour_ab_bins;
     geometry_dim_ = 3 * o.geometry_bins;
     name_ = "classical-v1";
-    if (Signature(o) != Signature(ClassicalDescriberOptions{})) {
+    const std::string signature = Signature(o);
+    if (signature != Signature(ClassicalDescriberOptions{})) {
       std::uint32_t h = 2166136261u;  // FNV-1a
-      for (char c : Signature(o)) h = (h ^ static_cast<std::uint8_t>(c)) * 16777619u;
+      for (char c : signature) h = (h ^ static_cast<std::uint8_t>(c)) * 16777619u;
       char hex[16];
       std::snprintf(hex, sizeof hex, "%08x", h);
       name_ += std::string("+") + hex;

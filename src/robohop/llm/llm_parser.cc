@@ -125,6 +125,12 @@ std::string Field(const nlohmann::json& j, const char* name) {
   return value;
 }
 
+// scheme://host:port, with an IPv6 host in brackets.
+std::string Origin(const std::string& scheme, const std::string& host, int port) {
+  const bool v6 = host.find(':') != std::string::npos;
+  return scheme + "://" + (v6 ? "[" + host + "]" : host) + ":" + std::to_string(port);
+}
+
 }  // namespace
 
 bool LlmOptions::IsValid(std::string* error) const {
@@ -184,8 +190,7 @@ LlmRelationalParser::LlmRelationalParser(LlmOptions options) : options_(std::mov
 }
 
 std::string LlmRelationalParser::Endpoint() const {
-  const bool v6 = host_.find(':') != std::string::npos;
-  return scheme_ + "://" + (v6 ? "[" + host_ + "]" : host_) + ":" + std::to_string(port_) + path_;
+  return Origin(scheme_, host_, port_) + path_;
 }
 
 LlmRelationalParse LlmRelationalParser::Parse(const std::string& sentence) const {
@@ -201,9 +206,7 @@ LlmRelationalParse LlmRelationalParser::Parse(const std::string& sentence) const
       {"response_format", {{"type", "json_object"}}},
   };
 
-  const bool v6 = host_.find(':') != std::string::npos;
-  httplib::Client client(scheme_ + "://" + (v6 ? "[" + host_ + "]" : host_) + ":" +
-                         std::to_string(port_));
+  httplib::Client client(Origin(scheme_, host_, port_));
   Require(client.is_valid(), where + ": cannot create an HTTP client");
   const auto timeout = std::chrono::duration_cast<std::chrono::microseconds>(
       std::chrono::duration<double>(options_.timeout_s));

@@ -61,30 +61,20 @@ Localizer::Localizer(const TopologicalMap& map, const LocalizerOptions& options)
   std::string error;
   Require(options_.IsValid(&error), "invalid localization options: " + error);
   Require(map.NumNodes() > 0, "the map has no nodes");
-  map_h_ = std::move(Aggregate(map.descriptors, map.edges, options_.layers).back());
+  // Only the top layer is kept: AggregateLayers skips the copy of H^0.
+  map_h_ = options_.layers == 0
+               ? map.descriptors
+               : std::move(AggregateLayers(map.descriptors, map.edges, options_.layers).back());
   NormalizeRows(map_h_);
 }
 
 std::vector<QueryLocalization> Localizer::Localize(const std::vector<FrameObservation>& queries) const {
   std::vector<QueryLocalization> results;
   if (queries.empty()) return results;
-  std::vector<Matrix> per_image;
-  if (options_.query_sequence) {
-    per_image.push_back(AggregateQueries(queries, options_.query_graph, true, options_.layers));
-  } else {
-    for (const auto& q : queries)
-      per_image.push_back(AggregateQueries({q}, options_.query_graph, false, options_.layers));
-  }
-  Matrix all;
-  if (per_image.size() == 1) {
-    all = std::move(per_image.front());
-  } else {
-    Eigen::Index rows = 0;
-    for (const auto& m : per_image) rows += m.rows();
-    all.resize(rows, map_h_.cols());
-    Eigen::Index r = 0;
-    for (const auto& m : per_image) { all.middleRows(r, m.rows()) = m; r += m.rows(); }
-  }
+  // Without sequence edges the query graph has only intra-image edges, so
+  // aggregating all images at once equals aggregating each alone.
+  const Matrix all =
+      AggregateQueries(queries, options_.query_graph, options_.query_sequence, options_.layers);
   const std::vector<RetrievalHit> hits = RetrieveBest(all, map_h_);
   std::size_t offset = 0;
   for (const auto& q : queries) {

@@ -116,12 +116,7 @@ PanoSplit SplitPanoramaToFolder(const std::string& pano_path, const std::string&
     Require(fs::is_directory(dir, ec), dir + ": exists and is not a folder");
     std::vector<fs::path> frames, others;
     for (const auto& e : fs::directory_iterator(dir, ec)) {
-      std::string ext = e.path().extension().string();
-      for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-      bool image = false;
-      for (const char* known : {".jpg", ".jpeg", ".png", ".bmp", ".tif", ".tiff", ".webp", ".ppm", ".pgm"})
-        image = image || ext == known;
-      if (!image) continue;
+      if (!HasImageExtension(e.path().string())) continue;
       const std::string name = e.path().filename().string();
       (name.rfind("frame_", 0) == 0 && e.path().extension() == ".png" ? frames : others).push_back(e.path());
     }

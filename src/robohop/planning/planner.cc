@@ -76,7 +76,7 @@ struct Planner::Impl {
 };
 
 Planner::Planner(const TopologicalMap& map, PlanMode mode, int da_all_window)
-    : impl_(std::make_unique<Impl>()), map_(map), mode_(mode) {
+    : impl_(std::make_unique<Impl>()), mode_(mode) {
   Require(mode == PlanMode::kIntraDt || mode == PlanMode::kIntraAll || mode == PlanMode::kDaAll,
           "planner: unknown plan mode");
   internal::SearchGraph& g = impl_->graph;

@@ -85,7 +85,6 @@ class Planner {
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
-  const TopologicalMap& map_;
   PlanMode mode_;
 };
 

@@ -6,9 +6,6 @@
 #include "robohop/core/error.h"
 
 namespace robohop::internal {
-namespace {
-
-}  // namespace
 
 void BuildAdjacency(const std::vector<EdgeList>& lists, SearchGraph* graph) {
   const std::uint32_t n = graph->num_nodes;

@@ -36,11 +36,9 @@ bool MatchAt(const Words& words, std::size_t pos, const Words& phrase) {
 }
 
 // Phrase lists, each sorted longest first so the longest match wins.
-Words::size_type Longest(const Words& a) { return a.size(); }
-
 std::vector<Words> SortedLongestFirst(std::vector<Words> list) {
   std::stable_sort(list.begin(), list.end(),
-                   [](const Words& a, const Words& b) { return Longest(a) > Longest(b); });
+                   [](const Words& a, const Words& b) { return a.size() > b.size(); });
   return list;
 }
 

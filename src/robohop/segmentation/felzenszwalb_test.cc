@@ -154,6 +154,7 @@ TEST(Felzenszwalb, AgreesWithOpenCvOnGardensPoint) {
       FelzenszwalbLabels(image, {d.felzenszwalb_k, d.felzenszwalb_sigma, d.felzenszwalb_min_size});
   EXPECT_GT(RandIndex(ours, reference), 0.95);
   FelzenszwalbWorkspace ws;
+  FelzenszwalbLabels(SmoothRandomImage(90, 160, 7), {}, &ws);  // leave other-sized buffers in ws
   const cv::Mat again =
       FelzenszwalbLabels(image, {d.felzenszwalb_k, d.felzenszwalb_sigma, d.felzenszwalb_min_size}, &ws);
   EXPECT_EQ(cv::countNonZero(again != ours), 0);  // workspace reuse changes nothing

@@ -16,6 +16,19 @@ void RequireValid(const DemoSequenceOptions& options) {
   if (!options.IsValid(&error)) throw Error("DemoSequenceOptions: " + error);
 }
 
+// Renders every frame's image or (instance_masks) its instance-id mask.
+std::vector<cv::Mat> RenderFrames(const DemoSequenceOptions& options, bool instance_masks) {
+  RequireValid(options);
+  const demo::Scene scene = demo::MakeScene(options);
+  std::vector<cv::Mat> out(options.frames);
+  for (int i = 0; i < options.frames; ++i) {
+    cv::Mat* image = instance_masks ? nullptr : &out[i];
+    cv::Mat* mask = instance_masks ? &out[i] : nullptr;
+    demo::RenderFrame(scene, demo::MakeCamera(options, i), image, mask);
+  }
+  return out;
+}
+
 }  // namespace
 
 bool DemoSequenceOptions::IsValid(std::string* error) const {
@@ -36,21 +49,11 @@ bool DemoSequenceOptions::IsValid(std::string* error) const {
 }
 
 std::vector<cv::Mat> RenderDemoSequence(const DemoSequenceOptions& options) {
-  RequireValid(options);
-  const demo::Scene scene = demo::MakeScene(options);
-  std::vector<cv::Mat> images(options.frames);
-  for (int i = 0; i < options.frames; ++i)
-    demo::RenderFrame(scene, demo::MakeCamera(options, i), &images[i], nullptr);
-  return images;
+  return RenderFrames(options, /*instance_masks=*/false);
 }
 
 std::vector<cv::Mat> RenderDemoInstanceMasks(const DemoSequenceOptions& options) {
-  RequireValid(options);
-  const demo::Scene scene = demo::MakeScene(options);
-  std::vector<cv::Mat> masks(options.frames);
-  for (int i = 0; i < options.frames; ++i)
-    demo::RenderFrame(scene, demo::MakeCamera(options, i), nullptr, &masks[i]);
-  return masks;
+  return RenderFrames(options, /*instance_masks=*/true);
 }
 
 }  // namespace robohop

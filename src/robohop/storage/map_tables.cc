@@ -7,8 +7,6 @@
 namespace robohop::storage_internal {
 namespace {
 
-std::string FileName(const Database& db) { return "map file '" + db.path() + "'"; }
-
 // A stored integer, called corrupt when outside [lo, hi].
 std::int64_t Checked(const Database& db, std::int64_t v, std::int64_t lo, std::int64_t hi,
                      const std::string& what) {
@@ -16,12 +14,20 @@ std::int64_t Checked(const Database& db, std::int64_t v, std::int64_t lo, std::i
   return v;
 }
 
+// Rows are read in id order: a stored id other than `expected` means a gap.
+void CheckNextId(const Database& db, std::int64_t stored, std::size_t expected,
+                 const std::string& what, const char* kind) {
+  if (stored != static_cast<std::int64_t>(expected))
+    ThrowCorrupt(db, what + " is missing (next stored " + kind + " is " + std::to_string(stored) +
+                         ")");
+}
+
 bool IsEmptyMask(const RleMask& m) { return m.height == 0 && m.width == 0 && m.counts.empty(); }
 
 }  // namespace
 
 void ThrowCorrupt(const Database& db, const std::string& what) {
-  throw Error(FileName(db) + " is corrupt: " + what);
+  throw Error(FileName(db.path()) + " is corrupt: " + what);
 }
 
 void ReadFrames(Database& db, TopologicalMap& map) {
@@ -30,9 +36,7 @@ void ReadFrames(Database& db, TopologicalMap& map) {
   while (s.Step()) {
     const std::size_t i = map.frames.size();
     const std::string what = "frame " + std::to_string(i);
-    if (s.ColumnInt(0) != static_cast<std::int64_t>(i))
-      ThrowCorrupt(db, what + " is missing (next stored frame is " +
-                           std::to_string(s.ColumnInt(0)) + ")");
+    CheckNextId(db, s.ColumnInt(0), i, what, "frame");
     map.frames.push_back({FrameId(static_cast<std::uint32_t>(i)), s.ColumnText(1),
                           int(Checked(db, s.ColumnInt(2), 0, INT32_MAX, what + " width")),
                           int(Checked(db, s.ColumnInt(3), 0, INT32_MAX, what + " height"))});
@@ -48,9 +52,7 @@ void ReadSegments(Database& db, TopologicalMap& map) {
   while (s.Step()) {
     const std::size_t i = map.nodes.size();
     const std::string what = "node " + std::to_string(i);
-    if (s.ColumnInt(0) != static_cast<std::int64_t>(i))
-      ThrowCorrupt(db, what + " is missing (next stored node is " +
-                           std::to_string(s.ColumnInt(0)) + ")");
+    CheckNextId(db, s.ColumnInt(0), i, what, "node");
     const std::int64_t frame = s.ColumnInt(1);
     if (frame < 0 || frame >= static_cast<std::int64_t>(map.NumFrames()))
       ThrowCorrupt(db, what + " refers to frame " + std::to_string(frame) + " but the map has " +
@@ -78,7 +80,7 @@ void ReadSegments(Database& db, TopologicalMap& map) {
     seg.mask.counts.resize(bytes / 4);
     DecodeLittleEndian(rle, bytes / 4, seg.mask.counts.data());
     if (!IsEmptyMask(seg.mask))
-      ValidateRle(seg.mask, FileName(db) + " is corrupt: the mask of " + what);
+      ValidateRle(seg.mask, FileName(db.path()) + " is corrupt: the mask of " + what);
     map.nodes.push_back(node);
     map.segments.push_back(std::move(seg));
   }
@@ -150,7 +152,7 @@ void WriteSegments(Database& db, const TopologicalMap& map, std::size_t first_no
     const Node& n = map.nodes[i];
     const Segment& seg = map.segments[i];
     if (!IsEmptyMask(seg.mask))
-      ValidateRle(seg.mask, "cannot save to " + FileName(db) + ": the mask of node " + std::to_string(i));
+      ValidateRle(seg.mask, "cannot save to " + FileName(db.path()) + ": the mask of node " + std::to_string(i));
     s.BindInt(1, static_cast<std::int64_t>(i));
     s.BindInt(2, n.frame.value);
     s.BindInt(3, n.segment_index);

@@ -52,14 +52,14 @@ Database::Database(const std::string& path, bool read_only, int busy_timeout_ms)
     const std::string message = db_ ? sqlite3_errmsg(db_) : sqlite3_errstr(rc);
     sqlite3_close(db_);
     db_ = nullptr;
-    throw Error("cannot open map file '" + path + "': " + message);
+    throw Error("cannot open " + FileName(path) + ": " + message);
   }
   sqlite3_extended_result_codes(db_, 1);
   sqlite3_busy_timeout(db_, busy_timeout_ms);
   if (!read_only && sqlite3_db_readonly(db_, "main") == 1) {
     sqlite3_close(db_);
     db_ = nullptr;
-    throw Error("map file '" + path + "' is not writable (opened for writing)");
+    throw Error(FileName(path) + " is not writable (opened for writing)");
   }
 }
 
@@ -67,7 +67,7 @@ Database::~Database() { sqlite3_close(db_); }
 
 void Database::Fail(int rc, const std::string& context) const {
   const std::string detail = db_ ? sqlite3_errmsg(db_) : sqlite3_errstr(rc);
-  const std::string file = "map file '" + path_ + "'";
+  const std::string file = FileName(path_);
   const std::string where = " (while " + context + ")";
   switch (rc & 0xff) {
     case SQLITE_NOTADB:
@@ -96,7 +96,7 @@ void Database::Execute(const std::string& sql, const std::string& context) {
 
 std::int64_t Database::QueryInt(const std::string& sql, const std::string& context) {
   Statement stmt(*this, sql.c_str(), context);
-  Require(stmt.Step(), "map file '" + path_ + "': no result (while " + context + ")");
+  Require(stmt.Step(), FileName(path_) + ": no result (while " + context + ")");
   return stmt.ColumnInt(0);
 }
 

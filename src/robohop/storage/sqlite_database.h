@@ -14,6 +14,9 @@ struct sqlite3_stmt;
 
 namespace robohop::storage_internal {
 
+// "map file '<path>'": how every storage error names the file.
+inline std::string FileName(const std::string& path) { return "map file '" + path + "'"; }
+
 // One connection. Not thread-safe: use from one thread at a time.
 class Database {
  public:

@@ -52,6 +52,7 @@ namespace robohop {
 namespace {
 
 using storage_internal::Database;
+using storage_internal::FileName;
 using storage_internal::Statement;
 using storage_internal::Transaction;
 namespace tables = storage_internal;
@@ -85,8 +86,6 @@ CREATE TABLE edges(source INTEGER NOT NULL REFERENCES segments(node_id),
   type INTEGER NOT NULL CHECK(type IN (0, 1)), similarity REAL NOT NULL,
   PRIMARY KEY(source, target, type));
 )sql";
-
-std::string FileName(const std::string& path) { return "map file '" + path + "'"; }
 
 // Checks the path before SQLite sees it: read-only never creates a file.
 const std::string& CheckPath(const std::string& path, OpenMode mode) {

@@ -68,14 +68,18 @@ std::string EncodeUtf8(const std::vector<char32_t>& cps) {
   return s;
 }
 
+// Bytes that bytes_to_unicode maps to themselves.
+bool IsPrintableByte(int b) {
+  return (b >= '!' && b <= '~') || (b >= 0xA1 && b <= 0xAC) || (b >= 0xAE && b <= 0xFF);
+}
+
 // GPT-2 bytes_to_unicode: byte -> UTF-8 of its stand-in character.
 const std::array<std::string, 256>& ByteEncoder() {
   static const std::array<std::string, 256> table = [] {
     std::array<std::string, 256> t;
     int n = 0;
     for (int b = 0; b < 256; ++b) {
-      const bool printable = (b >= '!' && b <= '~') || (b >= 0xA1 && b <= 0xAC) || (b >= 0xAE && b <= 0xFF);
-      const char32_t cp = printable ? static_cast<char32_t>(b) : static_cast<char32_t>(256 + n++);
+      const char32_t cp = IsPrintableByte(b) ? static_cast<char32_t>(b) : static_cast<char32_t>(256 + n++);
       AppendUtf8(cp, &t[b]);
     }
     return t;
@@ -89,9 +93,8 @@ const std::array<int, 256>& VocabByteOrder() {
   static const std::array<int, 256> order = [] {
     std::array<int, 256> o{};
     int k = 0;
-    auto printable = [](int b) { return (b >= '!' && b <= '~') || (b >= 0xA1 && b <= 0xAC) || (b >= 0xAE && b <= 0xFF); };
-    for (int b = 0; b < 256; ++b) if (printable(b)) o[k++] = b;
-    for (int b = 0; b < 256; ++b) if (!printable(b)) o[k++] = b;
+    for (int b = 0; b < 256; ++b) if (IsPrintableByte(b)) o[k++] = b;
+    for (int b = 0; b < 256; ++b) if (!IsPrintableByte(b)) o[k++] = b;
     return o;
   }();
   return order;
@@ -163,7 +166,9 @@ std::string HtmlUnescape(const std::string& s) {
       uint64_t value = 0;
       while (j < s.size() && j - start < 8 &&
              (hex ? std::isxdigit(static_cast<unsigned char>(s[j])) : std::isdigit(static_cast<unsigned char>(s[j])))) {
-        value = value * (hex ? 16 : 10) + std::stoi(std::string(1, s[j]), nullptr, 16);
+        const char c = s[j];
+        const int digit = std::isdigit(static_cast<unsigned char>(c)) ? c - '0' : std::tolower(static_cast<unsigned char>(c)) - 'a' + 10;
+        value = value * (hex ? 16 : 10) + digit;
         ++j;
       }
       if (j > start) {
