@@ -25,6 +25,25 @@ find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(Threads REQUIRED)
 
+# Neural models (SAM, FastSAM, DINOv2, CLIP) through libtorch TorchScript.
+# AUTO: on when Torch is found (Debian's libtorch-dev, or a user's own
+# libtorch through CMAKE_PREFIX_PATH); ON: required; OFF: model commands say
+# how to enable them.
+set(ROBOHOP_WITH_TORCH AUTO CACHE STRING "libtorch model backend: AUTO, ON or OFF")
+set_property(CACHE ROBOHOP_WITH_TORCH PROPERTY STRINGS AUTO ON OFF)
+set(ROBOHOP_TORCH_ENABLED OFF)
+if(NOT ROBOHOP_WITH_TORCH STREQUAL "OFF")
+  if(ROBOHOP_WITH_TORCH STREQUAL "ON")
+    find_package(Torch REQUIRED)
+  else()
+    find_package(Torch QUIET)
+  endif()
+  if(Torch_FOUND OR TORCH_FOUND)
+    set(ROBOHOP_TORCH_ENABLED ON)
+  endif()
+endif()
+message(STATUS "robohop: libtorch model backend ${ROBOHOP_TORCH_ENABLED}")
+
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 include(cmake/RobohopModule.cmake)

@@ -9,6 +9,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev libtbb-dev
   libopenblas0-pthread zlib1g-dev libcpp-httplib-dev
   python3-numpy python3-scipy python3-networkx
+  libtorch-dev python3-torch
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -1,5 +1,5 @@
 robohop_module(NAME cli
-  SOURCES run_map.cc run_plan.cc run_localize.cc run_demo.cc flags.cc
+  SOURCES core_table.cc navigation_table.cc model_table.cc run_map.cc run_plan.cc run_localize.cc run_demo.cc flags.cc
           run_bench.cc run_export.cc bench_measure.cc run_pano.cc run_association.cc
   DEPS robohop_core robohop_mapping robohop_storage robohop_planning robohop_localization
        robohop_evaluation robohop_visualization robohop_simulation robohop_pano robohop_export CLI11::CLI11 fmt::fmt

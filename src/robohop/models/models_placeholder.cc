@@ -1,0 +1,1 @@
+// placeholder until the models issue lands its sources

@@ -1,0 +1,1 @@
+// placeholder until the navigation issue lands its sources
