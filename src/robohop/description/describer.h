@@ -18,8 +18,14 @@
 namespace robohop {
 
 struct DescriberOptions {
-  // "classical" (built in) or "npy" (precomputed).
+  // "classical" (built in), "npy" (precomputed), or the libtorch models
+  // "dinov2", "dino" (dense patch features pooled in each mask) and "clip"
+  // (CLIP image embedding of each segment's masked crop) in robohop/models.
   std::string method = "classical";
+  // dinov2 / dino / clip: model folder (model.json + TorchScript files) and
+  // device ("cpu" or "cuda").
+  std::string model_dir;
+  std::string device = "cpu";
   // npy: folder with one `<image stem>.npy` per image, a float32/float64
   // array of shape (segments, dim) in the same order as the segments.
   std::string descriptors_dir;

@@ -15,9 +15,42 @@
 
 namespace robohop {
 
+// SAM automatic mask generation (segment-anything's
+// SamAutomaticMaskGenerator), same defaults and meaning.
+struct SamOptions {
+  int points_per_side = 32;             // grid of points_per_side^2 prompts, [1, 256]
+  int points_per_batch = 64;            // prompts decoded together, [1, 4096]
+  double pred_iou_thresh = 0.88;        // keep masks with predicted IoU >= this, [0, 1]
+  double stability_score_thresh = 0.95; // [0, 1]
+  double stability_score_offset = 1.0;  // logit offset of the stability score, >= 0
+  double mask_threshold = 0.0;          // logit threshold of a mask
+  double box_nms_thresh = 0.7;          // NMS IoU over mask boxes, (0, 1]
+  int crop_n_layers = 0;                // extra crop layers, [0, 4]
+  double crop_nms_thresh = 0.7;         // (0, 1]
+  double crop_overlap_ratio = 512.0 / 1500.0;  // [0, 1)
+  int crop_n_points_downscale_factor = 1;      // [1, 16]
+  int min_mask_region_area = 0;         // remove holes/islands under this (px), >= 0
+};
+
+// FastSAM (YOLOv8-seg) decoding; defaults as the RoboHop authors'
+// navigation code uses them.
+struct FastSamOptions {
+  double confidence = 0.5;  // [0, 1]
+  double iou = 0.9;         // NMS IoU, (0, 1]
+  int image_size = 640;     // network input (longest side, multiple of 32), [32, 4096]
+  int max_detections = 300; // [1, 10000]
+};
+
 struct SegmenterOptions {
-  // "felzenszwalb" (built in, classical) or "coco-rle" (precomputed masks).
+  // "felzenszwalb" (built in, classical), "coco-rle" (precomputed masks),
+  // or the libtorch models "sam" and "fastsam" (robohop/models).
   std::string method = "felzenszwalb";
+  // sam / fastsam: model folder (model.json + TorchScript files, written by
+  // tools/export/) and the device to run it on ("cpu" or "cuda").
+  std::string model_dir;
+  std::string device = "cpu";
+  SamOptions sam;
+  FastSamOptions fastsam;
   // Segments smaller than this fraction of the image area are dropped
   // (the paper drops segments under 0.2%). Range [0, 1).
   double min_area_fraction = 0.002;

@@ -1,1 +1,0 @@
-// placeholder until the models issue lands its sources

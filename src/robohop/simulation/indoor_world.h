@@ -1,0 +1,236 @@
+// The navigation simulator (issue 5): seeded, procedurally generated indoor
+// worlds (rooms, corridors, doors; walls, floor and ceiling as "stuff";
+// 20-60 textured objects of 10+ categories, some repeated), a CPU renderer
+// (2.5D ray casting: RGB, instance ids, depth), a unicycle robot with
+// collisions, and geodesic distances on an occupancy grid.
+// Same seed, same world, same images, on every platform (std::mt19937 with
+// hand-written distributions). World frame: metres, x right, y up (top
+// view), yaw counter-clockwise from +x.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "robohop/core/progress.h"
+
+namespace robohop::sim {
+
+struct WorldOptions {
+  std::uint32_t seed = 1;
+  int rooms = 4;            // rooms joined by doors / corridors, [1, 16]
+  int min_objects = 20;     // objects placed in total, [1, 200]
+  int max_objects = 60;     // [min_objects, 200]
+  double cell_size = 0.05;  // occupancy grid resolution in metres, [0.01, 0.5]
+  bool IsValid(std::string* error) const;
+};
+
+struct Pose2D {
+  double x = 0, y = 0;  // metres
+  double yaw = 0;       // radians, counter-clockwise from +x
+};
+
+// Instance ids: 0 = nothing (never rendered), 1 = floor, 2 = ceiling,
+// 3.. = walls (one id per room wall side), then objects. Every id > 0 has a
+// category; "floor", "ceiling" and "wall" are stuff.
+struct SimObject {
+  int instance_id = 0;
+  std::string category;      // e.g. "sofa", "painting", "plant"
+  cv::Point2d center;        // footprint centre (m)
+  cv::Point2d half_extent;   // axis-aligned box footprint half sizes (m)
+  bool cylinder = false;     // footprint is a circle of radius half_extent.x
+  double bottom = 0, top = 1;  // vertical extent above the floor (m)
+  bool blocks_motion = true;   // paintings on walls do not
+};
+
+class World {
+ public:
+  static constexpr double kWallHeight = 2.6;  // walls and ceiling (m)
+
+  // Appearance of an instance (base colour BGR, a second colour, and a
+  // pattern id/scale), so the renderer and tests agree.
+  struct Look {
+    cv::Vec3b colour;
+    int pattern = 0;     // 0 plain, 1 h-stripes, 2 v-stripes, 3 checks, 4 dots,
+                         // 5 gradient, 6 noise, 7 diagonal stripes, 8 tiles
+    double scale = 0.25; // pattern period (m)
+    cv::Vec3b colour2;   // the pattern's second colour
+  };
+
+  // A world built from explicit parts (tests, hand-made scenes). Free space
+  // is the union of `rooms` and `passages` (axis-aligned rectangles, x right,
+  // y up; cv::Rect2d spans [x, x+width] x [y, y+height]); walls are derived
+  // as the boundary of that union, one instance id per room side. Objects
+  // get instance ids after the walls, in order (their instance_id is
+  // overwritten); `object_looks` (empty or one per object) overrides the
+  // seeded looks. Throws robohop::Error on an empty or invalid layout.
+  struct Layout {
+    std::vector<cv::Rect2d> rooms;
+    std::vector<cv::Rect2d> passages;  // doors/corridors; their walls count for
+                                       // the room they touch first
+    std::vector<SimObject> objects;
+    std::vector<Look> object_looks;
+    std::uint32_t seed = 1;            // for the looks
+    double cell_size = 0.05;
+  };
+  static World FromLayout(const Layout& layout);
+
+  // Throws robohop::Error on invalid options.
+  static World Generate(const WorldOptions& options);
+
+  const WorldOptions& options() const { return options_; }
+  const std::vector<SimObject>& objects() const { return objects_; }
+  // Category of any instance id > 0 (walls, floor, ceiling, objects);
+  // throws robohop::Error for an unknown id.
+  const std::string& CategoryOf(int instance_id) const;
+  // All ids > 0 with their categories (what categories.json holds).
+  std::vector<std::pair<int, std::string>> Categories() const;
+  static bool IsStuff(const std::string& category);
+
+  // True when a disc of `radius` at (x, y) touches no wall and no
+  // motion-blocking object.
+  bool IsFree(double x, double y, double radius) const;
+  // Occupancy grid (CV_8U, 255 = blocked) inflated by `radius`; row 0 is the
+  // lowest y. Cell (r, c) covers [c, c+1) x [r, r+1) * cell_size from Origin().
+  cv::Mat Occupancy(double radius) const;
+  cv::Point2d Origin() const;
+  cv::Size2d Extent() const;  // metres
+
+  // Internal representation used by the renderer and the grid code.
+  struct Wall {
+    cv::Point2d a, b;  // segment (m), axis aligned
+    int instance_id;
+  };
+  const std::vector<Wall>& walls() const { return walls_; }
+  const Look& LookOf(int instance_id) const;
+
+  // Room interiors and passages (free space is their union).
+  const std::vector<cv::Rect2d>& rooms() const { return rooms_; }
+  const std::vector<cv::Rect2d>& passages() const { return passages_; }
+  // Index of the room containing p, or -1 (in a passage, a wall or outside).
+  int RoomOf(cv::Point2d p) const;
+  // The object with this instance id, or nullptr.
+  const SimObject* FindObject(int instance_id) const;
+
+ private:
+  bool InFreeArea(double x, double y) const;
+
+  WorldOptions options_;
+  std::vector<SimObject> objects_;
+  std::vector<Wall> walls_;
+  std::vector<std::pair<int, std::string>> categories_;  // sorted by id
+  std::vector<Look> looks_;  // indexed by instance id
+  std::vector<cv::Rect2d> rooms_, passages_;
+  cv::Point2d origin_;
+  cv::Size2d extent_;
+  friend class WorldBuilder;
+};
+
+struct CameraOptions {
+  int width = 320, height = 240;  // [16, 4096]
+  double hfov_deg = 120;          // pinhole, (1, 170)
+  double height_m = 1.0;          // camera height above the floor, (0, wall height)
+  bool IsValid(std::string* error) const;
+};
+
+struct RenderedFrame {
+  cv::Mat bgr;           // CV_8UC3
+  cv::Mat instance_ids;  // CV_32S, the id seen at each pixel
+  cv::Mat depth;         // CV_32F, metres along the optical axis
+};
+
+// Renders what the camera at `pose` sees. Reuse one Renderer per thread to
+// keep its buffers. Exact occlusion, distance shading, textured surfaces.
+class Renderer {
+ public:
+  Renderer(const World& world, const CameraOptions& camera);
+  const RenderedFrame& Render(const Pose2D& pose);
+  const CameraOptions& camera() const { return camera_; }
+  // Pinhole intrinsics: fx = fy = (width / 2) / tan(hfov / 2), principal
+  // point at the image centre (width / 2, height / 2).
+  double focal() const { return focal_; }
+
+ private:
+  struct Span;
+  const World& world_;
+  CameraOptions camera_;
+  RenderedFrame frame_;
+  double focal_ = 1;
+  std::vector<double> row_floor_depth_, row_ceiling_depth_;  // per image row
+};
+
+struct RobotOptions {
+  double radius = 0.2;       // collision disc (m), (0, 1]
+  double dt = 0.2;           // seconds per step, (0, 10]
+  double max_v = 0.5;        // |v| clamp (m/s)
+  double max_omega = 1.5;    // |omega| clamp (rad/s)
+  bool IsValid(std::string* error) const;
+};
+
+struct StepResult {
+  Pose2D pose;
+  bool collided = false;  // the translation was blocked (rotation still applied)
+};
+
+// One unicycle step of dt with (v, omega) clamped; a translation that would
+// put the robot's disc into a wall or object is cut short at contact (or not
+// taken) and reported as a collision.
+StepResult StepUnicycle(const World& world, const Pose2D& pose, double v, double omega,
+                        const RobotOptions& robot);
+
+// Geodesic distances (m) on the occupancy grid inflated by the robot radius,
+// 8-connected with diagonal cost sqrt(2) * cell (Dijkstra from a goal set).
+class GeodesicField {
+ public:
+  static constexpr double kUnreachable = std::numeric_limits<double>::infinity();
+  // Distance to the point (x, y).
+  static GeodesicField ToPoint(const World& world, cv::Point2d goal, double robot_radius);
+  // Distance to an object: 0 on free cells touching its (inflated)
+  // footprint, so "within 1 m of the goal object" is At(p) <= 1.
+  static GeodesicField ToObject(const World& world, int instance_id, double robot_radius);
+  double At(cv::Point2d p) const;  // kUnreachable outside / blocked / cut off
+  // Grid path from p down the distance field to the goal (m, world frame).
+  std::vector<cv::Point2d> PathFrom(cv::Point2d p) const;
+
+ private:
+  cv::Mat dist_;  // CV_64F
+  cv::Point2d origin_;
+  double cell_ = 0.05;
+};
+
+struct TeachOptions {
+  int waypoints = 4;       // far-apart navigable points visited in order, [2, 64]
+  double step_m = 0.25;    // distance between teach images along the path, (0, 5]
+  double robot_radius = 0.2;
+  bool IsValid(std::string* error) const;
+};
+
+struct TeachRun {
+  std::vector<Pose2D> poses;     // one per image, yaw along the path
+  std::vector<double> path_m;    // cumulative path length at each pose
+  std::vector<cv::Point2d> waypoints;  // the points visited, in order
+  TeachOptions options;          // what planned it (written to poses.json)
+};
+
+// Chooses far-apart waypoints (seeded by the world's seed) and drives the
+// shortest grid paths between them, smoothed, sampled every step_m.
+TeachRun PlanTeachRun(const World& world, const TeachOptions& options);
+
+// Writes DIR/images/%05d.png, DIR/instances/%05d.png (16-bit ids),
+// DIR/categories.json, DIR/poses.json (x, y, yaw, path_m per image and the
+// world/camera options, so the world can be regenerated). The format is
+// what `robohop eval association` reads.
+// Throws robohop::Error naming the path when a file cannot be written, or
+// when the progress callback cancels.
+void WriteTeachRun(const World& world, const TeachRun& run, const CameraOptions& camera,
+                   const std::string& dir, const ProgressCallback& progress = {});
+
+// A top-down image of the world (walls, objects coloured by category) with
+// optional trajectories drawn on it (BGR, `pixels_per_m`).
+cv::Mat DrawTopDown(const World& world, const std::vector<std::vector<Pose2D>>& trajectories,
+                    double pixels_per_m = 40);
+
+}  // namespace robohop::sim
