@@ -17,8 +17,7 @@ Json RunEvalAssociation(const EvalAssociationCommand& c) {
     d.descriptors_dir = dir;
     options.extra_describers.push_back(d);
   }
-  std::string error;
-  Require(options.IsValid(&error), "invalid option: " + error);
+  RequireValid(options, "invalid option");
   std::unique_ptr<ProgressBar> bar;  // made once the image count is known
   const AssociationEvalResult r = EvaluateAssociationDataset(
       c.dataset, options,

@@ -57,8 +57,7 @@ Json RunDemo(const DemoCommand& c) {
   DemoSequenceOptions demo;
   demo.frames = c.frames;
   demo.seed = c.seed;
-  std::string error;
-  Require(demo.IsValid(&error), "invalid option: " + error);
+  RequireValid(demo, "invalid option");
   const fs::path dir(c.output_dir);
   const fs::path image_dir = dir / "images";
   std::error_code ec;

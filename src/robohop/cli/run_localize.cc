@@ -18,8 +18,7 @@ namespace robohop::cli {
 namespace fs = std::filesystem;
 
 Json RunLocalize(const LocalizeCommand& c) {
-  std::string error;
-  Require(c.localizer.IsValid(&error), "invalid option: " + error);
+  RequireValid(c.localizer, "invalid option");
   const TopologicalMap map = LoadMap(c.map);
   Require(map.NumFrames() > 0, c.map + ": the map has no frames");
   MapBuildOptions build = MapBuildOptions::FromJson(map.build_options_json);
@@ -99,8 +98,7 @@ std::vector<std::optional<float>> ParseInterThresholds(const std::vector<std::st
 }
 
 Json RunEvalLocalization(const EvalLocalizationCommand& c) {
-  std::string error;
-  Require(c.eval.IsValid(&error), "invalid option: " + error);
+  RequireValid(c.eval, "invalid option");
   Require(c.plot_metric == "segment" || c.plot_metric == "image",
           "--plot-metric must be segment or image, got '" + c.plot_metric + "'");
   const auto map_paths = ListImages(c.map_images);

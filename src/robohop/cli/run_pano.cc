@@ -73,8 +73,7 @@ cv::Mat DrawPanoPlanFigure(const TopologicalMap& map, const PlanResult& plan, Pl
     o.fov_deg = pano_fov;
     o.width = map.frames[0].width;
     o.height = map.frames[0].height;
-    std::string error;
-    Require(o.IsValid(&error), "--pano-fov / map frames: " + error);
+    RequireValid(o, "--pano-fov / map frames");
     views = PanoViews(o);
   }
   const char* title = mode == PlanMode::kIntraDt ? "Intra-DT plan" : mode == PlanMode::kIntraAll ? "Intra-All plan" : "DA-All plan";

@@ -19,4 +19,13 @@ inline void Require(bool ok, const std::string& message) {
   if (!ok) throw Error(message);
 }
 
+// Throws Error("<context>: <reason>") unless options.IsValid(&reason).
+// (Not Require(o.IsValid(&e), ctx + e): argument order is unspecified, so
+// the message may be built before IsValid has filled `e`.)
+template <typename Options>
+void RequireValid(const Options& options, const std::string& context) {
+  std::string reason;
+  if (!options.IsValid(&reason)) throw Error(context.empty() ? reason : context + ": " + reason);
+}
+
 }  // namespace robohop

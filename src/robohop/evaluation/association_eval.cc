@@ -127,8 +127,7 @@ AssociationEvalResult EvaluateAssociation(const std::vector<FrameObservation>& o
                                           const std::map<int, std::string>& categories,
                                           const std::vector<AssociationDescriptorSet>& descriptors,
                                           const AssociationEvalOptions& options) {
-  std::string error;
-  Require(options.IsValid(&error), "invalid association options: " + error);
+  RequireValid(options, "invalid association options");
   Require(observations.size() >= 2, "association evaluation needs at least two images, got " +
                                         std::to_string(observations.size()));
   Require(instances.size() == observations.size(),
@@ -234,8 +233,7 @@ AssociationEvalResult EvaluateAssociation(const std::vector<FrameObservation>& o
 
 AssociationEvalResult EvaluateAssociationDataset(const std::string& dir, const AssociationEvalOptions& options,
                                                  const ProgressCallback& progress, int threads) {
-  std::string error;
-  Require(options.IsValid(&error), "invalid association options: " + error);
+  RequireValid(options, "invalid association options");
   Require(fs::is_directory(dir), dir + ": no such data set folder");
   const fs::path root(dir);
   Require(fs::is_directory(root / "images"), (root / "images").string() + ": no such folder (expected DIR/images/)");

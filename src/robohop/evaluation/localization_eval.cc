@@ -70,8 +70,7 @@ std::vector<Matrix> AggregateGraph(const TopologicalMap& graph, const std::vecto
 std::vector<LocalizationEvalRow> EvaluateLocalization(const std::vector<FrameObservation>& map_frames,
                                                       const std::vector<FrameObservation>& queries,
                                                       const LocalizationEvalOptions& options) {
-  std::string error;
-  Require(options.IsValid(&error), "invalid evaluation options: " + error);
+  RequireValid(options, "invalid evaluation options");
   Require(!map_frames.empty(), "evaluation: the map sequence is empty");
   Require(!queries.empty(), "evaluation: the query sequence is empty");
   const int max_layers = *std::max_element(options.layers.begin(), options.layers.end());

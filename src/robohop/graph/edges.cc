@@ -126,8 +126,7 @@ std::vector<Edge> AssociateFrames(const Matrix& a, NodeId a_first, const Matrix&
 
 std::vector<Edge> BuildInterEdges(const TopologicalMap& map, const GraphOptions& options,
                                   FrameId first_frame) {
-  std::string error;
-  Require(options.IsValid(&error), "BuildInterEdges: " + error);
+  RequireValid(options, "BuildInterEdges");
   const std::vector<std::uint32_t> offsets = FrameOffsets(map);
   const std::int64_t num_frames = static_cast<std::int64_t>(map.NumFrames());
   Require(first_frame.value <= num_frames,

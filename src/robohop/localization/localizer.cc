@@ -58,8 +58,7 @@ std::optional<FrameId> VoteFrame(const std::vector<NodeMatch>& matches, int* vot
 
 Localizer::Localizer(const TopologicalMap& map, const LocalizerOptions& options)
     : map_(map), options_(options) {
-  std::string error;
-  Require(options_.IsValid(&error), "invalid localization options: " + error);
+  RequireValid(options_, "invalid localization options");
   Require(map.NumNodes() > 0, "the map has no nodes");
   // Only the top layer is kept: AggregateLayers skips the copy of H^0.
   map_h_ = options_.layers == 0

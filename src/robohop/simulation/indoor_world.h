@@ -63,14 +63,15 @@ class World {
   // A world built from explicit parts (tests, hand-made scenes). Free space
   // is the union of `rooms` and `passages` (axis-aligned rectangles, x right,
   // y up; cv::Rect2d spans [x, x+width] x [y, y+height]); walls are derived
-  // as the boundary of that union, one instance id per room side. Objects
+  // as the boundary of that union, one instance id per room or passage side
+  // (a door's jambs, a corridor's walls). Objects
   // get instance ids after the walls, in order (their instance_id is
   // overwritten); `object_looks` (empty or one per object) overrides the
   // seeded looks. Throws robohop::Error on an empty or invalid layout.
   struct Layout {
     std::vector<cv::Rect2d> rooms;
-    std::vector<cv::Rect2d> passages;  // doors/corridors; their walls count for
-                                       // the room they touch first
+    std::vector<cv::Rect2d> passages;  // doors/corridors; their walls take the
+                                       // look of the first room they touch
     std::vector<SimObject> objects;
     std::vector<Look> object_looks;
     std::uint32_t seed = 1;            // for the looks
@@ -154,7 +155,6 @@ class Renderer {
   double focal() const { return focal_; }
 
  private:
-  struct Span;
   const World& world_;
   CameraOptions camera_;
   RenderedFrame frame_;
@@ -177,7 +177,10 @@ struct StepResult {
 
 // One unicycle step of dt with (v, omega) clamped; a translation that would
 // put the robot's disc into a wall or object is cut short at contact (or not
-// taken) and reported as a collision.
+// taken) and reported as a collision. The motion is integrated as exact arcs
+// in substeps of at most half a grid cell (no tunnelling at any speed); a
+// robot whose start pose is not free does not translate. Throws
+// robohop::Error on invalid robot options or non-finite v / omega.
 StepResult StepUnicycle(const World& world, const Pose2D& pose, double v, double omega,
                         const RobotOptions& robot);
 
@@ -186,16 +189,25 @@ StepResult StepUnicycle(const World& world, const Pose2D& pose, double v, double
 class GeodesicField {
  public:
   static constexpr double kUnreachable = std::numeric_limits<double>::infinity();
-  // Distance to the point (x, y).
+  // Distance to the point (x, y) (seeded at its cell, or at that cell's free
+  // 8-neighbours when the cell itself is blocked).
   static GeodesicField ToPoint(const World& world, cv::Point2d goal, double robot_radius);
   // Distance to an object: 0 on free cells touching its (inflated)
   // footprint, so "within 1 m of the goal object" is At(p) <= 1.
   static GeodesicField ToObject(const World& world, int instance_id, double robot_radius);
-  double At(cv::Point2d p) const;  // kUnreachable outside / blocked / cut off
-  // Grid path from p down the distance field to the goal (m, world frame).
+  // kUnreachable outside / blocked / cut off. A point whose own cell is
+  // blocked (e.g. a free robot pose less than half a cell inside the
+  // inflation) takes its best reachable 8-neighbour's distance plus the
+  // offset to that cell's centre.
+  double At(cv::Point2d p) const;
+  // Grid path from p down the distance field to the goal (m, world frame):
+  // p itself, then cell centres one grid step apart; empty when At(p) is
+  // kUnreachable.
   std::vector<cv::Point2d> PathFrom(cv::Point2d p) const;
 
  private:
+  // The cell At/PathFrom start from and its distance; false when none.
+  bool StartCell(cv::Point2d p, int* row, int* col, double* dist) const;
   cv::Mat dist_;  // CV_64F
   cv::Point2d origin_;
   double cell_ = 0.05;

@@ -19,8 +19,7 @@ bool SyntheticMapOptions::IsValid(std::string* error) const {
 }
 
 TopologicalMap MakeSyntheticMap(const SyntheticMapOptions& o) {
-  std::string error;
-  Require(o.IsValid(&error), "invalid synthetic map options: " + error);
+  RequireValid(o, "invalid synthetic map options");
   std::mt19937 rng(o.seed);
   std::normal_distribution<float> gauss(0.f, 1.f);
   std::uniform_real_distribution<float> uni(0.f, 1.f);

@@ -307,8 +307,7 @@ void SqliteMapStore::SaveMetadata(const TopologicalMap& map) {
 
 std::unique_ptr<MapStore> OpenMapStore(const std::string& path, OpenMode mode,
                                        const MapStoreOptions& options) {
-  std::string error;
-  Require(options.IsValid(&error), "OpenMapStore('" + path + "'): " + error);
+  RequireValid(options, "OpenMapStore('" + path + "')");
   return std::make_unique<SqliteMapStore>(path, mode, options);
 }
 
