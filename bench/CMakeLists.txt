@@ -1,9 +1,15 @@
 # Google Benchmark suites (speed and memory targets live here, never in
 # tests). Run: build/bench/robohop_bench [--benchmark_filter=...]
 add_executable(robohop_bench
-  bench_main.cc bench_pipeline.cc bench_graph.cc bench_planning.cc bench_retrieval.cc bench_storage.cc)
+  bench_main.cc bench_pipeline.cc bench_graph.cc bench_planning.cc bench_retrieval.cc bench_storage.cc
+  bench_render.cc bench_navigation.cc)
 target_link_libraries(robohop_bench PRIVATE
   robohop_mapping robohop_graph robohop_planning robohop_localization robohop_storage
-  robohop_simulation benchmark::benchmark)
+  robohop_simulation robohop_navigation benchmark::benchmark)
 target_compile_definitions(robohop_bench PRIVATE
   ROBOHOP_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+if(ROBOHOP_TORCH_ENABLED)  # SAM AMG: model vs our pre/post-processing time
+  target_sources(robohop_bench PRIVATE bench_sam.cc bench_models.cc)  # + DINOv2/CLIP describers
+  target_link_libraries(robohop_bench PRIVATE robohop_models ${TORCH_LIBRARIES})
+  target_compile_definitions(robohop_bench PRIVATE ROBOHOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

@@ -37,9 +37,14 @@ struct InfoCommand {
 };
 Json RunInfo(const InfoCommand& command);
 
-// Endpoints of a plan: node ids or frames (any node of the frame).
+// Endpoints of a plan: node ids, frames (any node of the frame), or texts
+// (the node whose CLIP vector best matches it; needs a map with CLIP vectors,
+// clip_model defaults to the map's).
 struct PlanEndpoints {
   std::optional<std::uint32_t> from_node, to_node, from_frame, to_frame;
+  std::string from_text, to_text;
+  std::string clip_model;
+  std::string device = "cpu";
 };
 
 struct PlanCommand {
@@ -55,6 +60,9 @@ struct LocalizeCommand {
   std::string map;
   std::vector<std::string> images;
   LocalizerOptions localizer;
+  // --threshold; unset: the map's descriptor's default
+  // (DefaultMatchThreshold: 0.97 for classical-v1).
+  std::optional<float> threshold;
   bool resize = false;  // resize images of another size to the map's
   int threads = 0;
   bool progress = true;

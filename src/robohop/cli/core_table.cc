@@ -64,8 +64,9 @@ std::vector<Subcommand> CoreSubcommands() {
          app.add_option("images", c->images, "Query image files or folders")->required();
          app.add_option("--layers", c->localizer.layers, "Aggregation layers (Eq. 2)")
              ->check(CLI::Range(0, 8))->capture_default_str();
-         app.add_option("--threshold", c->localizer.match_threshold, "Match similarity threshold")
-             ->check(CLI::Range(-1.0, 1.0))->capture_default_str();
+         app.add_option("--threshold", c->threshold,
+                        "Match similarity threshold (default: per descriptor; 0.97 for classical-v1)")
+             ->check(CLI::Range(-1.0, 1.0));
          app.add_flag("--sequence", c->localizer.query_sequence,
                       "Treat the query images as a sequence (aggregate over inter-image edges too)");
          app.add_flag("--resize", c->resize, "Resize images of another size to the map's frame size");
@@ -147,7 +148,7 @@ std::vector<Subcommand> CoreSubcommands() {
          app.add_flag("--overwrite", c->overwrite, "Replace the frames of an earlier split in the folder");
          return [c, &json] { return Emit(RunPano(*c), json, FormatPano); };
        }},
-      {"eval", "Evaluate: `eval localization` (Recall@1 per layer and inter-edge threshold), `eval association` (Table I)",
+      {"eval", "Evaluate: localization (Recall@1), association (Table I), navigation (closed loop, simulator), yaw (panorama)",
        [](CLI::App& app, bool& json) {
          auto c = std::make_shared<EvalLocalizationCommand>();
          app.require_subcommand(1);

@@ -3,8 +3,11 @@
 namespace robohop::cli {
 
 void AddBuildFlags(CLI::App& app, MapBuildOptions& b) {
-  app.add_option("--segmenter", b.segmenter.method, "Segmenter: felzenszwalb (built in) or coco-rle")
-      ->check(CLI::IsMember({"felzenszwalb", "coco-rle"}))->capture_default_str();
+  app.add_option("--segmenter", b.segmenter.method,
+                 "Segmenter: felzenszwalb (built in), coco-rle, or the libtorch models sam, fastsam")
+      ->check(CLI::IsMember({"felzenszwalb", "coco-rle", "sam", "fastsam"}))->capture_default_str();
+  app.add_option("--segmenter-model", b.segmenter.model_dir,
+                 "sam/fastsam: model folder (model.json + TorchScript, see tools/export/)");
   app.add_option("--masks", b.segmenter.masks_dir,
                  "coco-rle: folder of <image stem>.json SAM mask files");
   app.add_option("--min-area", b.segmenter.min_area_fraction,
@@ -12,8 +15,52 @@ void AddBuildFlags(CLI::App& app, MapBuildOptions& b) {
       ->check(CLI::Range(0.0, 0.999))->capture_default_str();
   app.add_option("--felzenszwalb-k", b.segmenter.felzenszwalb_k, "Felzenszwalb scale k")
       ->check(CLI::PositiveNumber)->capture_default_str();
-  app.add_option("--descriptor", b.describer.method, "Descriptor: classical (built in) or npy")
-      ->check(CLI::IsMember({"classical", "npy"}))->capture_default_str();
+  app.add_option("--descriptor,--describer", b.describer.method,
+                 "Descriptor: classical (built in), npy, or the libtorch models dinov2, dino, clip")
+      ->check(CLI::IsMember({"classical", "npy", "dinov2", "dino", "clip"}))->capture_default_str();
+  app.add_option("--describer-model", b.describer.model_dir,
+                 "dinov2/dino/clip: model folder (model.json + TorchScript, see tools/export/)");
+  app.add_option("--clip-model", b.clip.model_dir,
+                 "CLIP model folder: store a CLIP vector per node (for query, plan --from-text)");
+  app.add_option_function<std::string>(
+         "--device",
+         [&b](const std::string& v) {
+           b.segmenter.device = v;
+           b.describer.device = v;
+           b.clip.device = v;
+         },
+         "Device the models run on: cpu or cuda")
+      ->check(CLI::IsMember({"cpu", "cuda"}))->default_str("cpu");
+  app.add_flag_function("--remove-stuff", [&b](std::int64_t) { b.clip.stuff = "remove"; },
+                        "Drop segments whose CLIP vector best matches a stuff label (needs --clip-model)");
+  app.add_flag_function("--flag-stuff", [&b](std::int64_t) { b.clip.stuff = "flag"; },
+                        "Keep stuff segments but skip them in queries (needs --clip-model)");
+  app.add_option("--stuff-labels", b.clip.stuff_labels, "Stuff labels (default: floor ceiling wall)")
+      ->delimiter(',');
+  app.add_option("--thing-labels", b.clip.thing_labels, "Thing labels competing with them (default: object)")
+      ->delimiter(',');
+  SamOptions& sam = b.segmenter.sam;
+  app.add_option("--sam-points-per-side", sam.points_per_side, "SAM: prompt grid points per side")
+      ->check(CLI::Range(1, 256))->capture_default_str();
+  app.add_option("--sam-points-per-batch", sam.points_per_batch, "SAM: prompts decoded together")
+      ->check(CLI::Range(1, 4096))->capture_default_str();
+  app.add_option("--sam-pred-iou-thresh", sam.pred_iou_thresh, "SAM: predicted IoU threshold")
+      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  app.add_option("--sam-stability-thresh", sam.stability_score_thresh, "SAM: stability score threshold")
+      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  app.add_option("--sam-box-nms", sam.box_nms_thresh, "SAM: box NMS IoU threshold")
+      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  app.add_option("--sam-crop-layers", sam.crop_n_layers, "SAM: extra crop layers")
+      ->check(CLI::Range(0, 4))->capture_default_str();
+  app.add_option("--sam-min-region-area", sam.min_mask_region_area,
+                 "SAM: remove mask holes/islands under this many pixels")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  app.add_option("--fastsam-conf", b.segmenter.fastsam.confidence, "FastSAM: confidence threshold")
+      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  app.add_option("--fastsam-iou", b.segmenter.fastsam.iou, "FastSAM: NMS IoU threshold")
+      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  app.add_option("--fastsam-imgsz", b.segmenter.fastsam.image_size, "FastSAM: network input size")
+      ->check(CLI::Range(32, 4096))->capture_default_str();
   app.add_option("--descriptors", b.describer.descriptors_dir,
                  "npy: folder of <image stem>.npy per-segment descriptors");
   app.add_option_function<std::string>(
@@ -23,8 +70,14 @@ void AddBuildFlags(CLI::App& app, MapBuildOptions& b) {
       ->default_str("delaunay");
   app.add_option("--window", b.graph.inter_window, "Inter-image edges join frames t and t+1..t+window")
       ->check(CLI::Range(1, 1000))->capture_default_str();
-  app.add_option("--threshold", b.graph.inter_threshold, "Eq. 1 similarity threshold theta")
-      ->check(CLI::Range(-1.0, 1.0))->capture_default_str();
+  CLI::Option* threshold =
+      app.add_option("--threshold", b.graph.inter_threshold,
+                     "Eq. 1 similarity threshold theta (default per descriptor: classical 0.95, "
+                     "dinov2/dino 0.80, clip 0.90)")
+          ->check(CLI::Range(-1.0, 1.0));
+  app.parse_complete_callback([&b, threshold] {
+    if (threshold->count() == 0) b.graph.inter_threshold = DefaultInterThreshold(b.describer.method);
+  });
   app.add_flag("!--no-fallback", b.graph.fallback_edge,
                "Do not keep the best pair when two consecutive frames get no inter edge");
   app.add_flag("--close-loop", b.graph.close_loop,
@@ -50,6 +103,12 @@ void AddEndpointFlags(CLI::App& app, PlanEndpoints& e) {
                                          "Start from the cheapest node of this frame");
   app.add_option_function<std::uint32_t>("--to-frame", [&e](std::uint32_t v) { e.to_frame = v; },
                                          "End at the cheapest node of this frame");
+  app.add_option("--from-text", e.from_text, "Start at the node best matching this text (CLIP)");
+  app.add_option("--to-text", e.to_text, "End at the node best matching this text (CLIP)");
+  app.add_option("--clip-model", e.clip_model,
+                 "CLIP model folder for --from-text/--to-text (default: the map's)");
+  app.add_option("--device", e.device, "Device for the CLIP text encoder: cpu or cuda")
+      ->check(CLI::IsMember({"cpu", "cuda"}))->capture_default_str();
 }
 
 void AddModeFlag(CLI::App& app, PlanMode& mode) {

@@ -1,8 +1,45 @@
-// Model subcommands (issue 4): query, tokenize.
+// Model subcommands: query (open-vocabulary and relational CLIP
+// queries of a map) and tokenize (CLIP BPE ids).
+#include "robohop/cli/model_commands.h"
 #include "robohop/cli/subcommand.h"
 
 namespace robohop::cli {
 
-std::vector<Subcommand> ModelSubcommands() { return {}; }
+std::vector<Subcommand> ModelSubcommands() {
+  return {
+      {"query",
+       "Find map nodes by text with CLIP: \"sofa\", or relational \"the closest seat to the coffee shop\"",
+       [](CLI::App& app, bool& json) {
+         auto c = std::make_shared<QueryCommand>();
+         app.add_option("map", c->map, "Map file (built with --clip-model)")->required();
+         app.add_option("text", c->text, "What to find")->required();
+         app.add_option("--top", c->top, "Plain queries: number of nodes listed")
+             ->check(CLI::Range(1, 100000))->capture_default_str();
+         app.add_option("--candidates", c->candidates, "Relational queries: candidates per side")
+             ->check(CLI::Range(1, 1000))->capture_default_str();
+         app.add_option("--clip-model", c->clip_model, "CLIP model folder (default: the one the map was built with)");
+         app.add_option("--device", c->device, "cpu or cuda")->check(CLI::IsMember({"cpu", "cuda"}))
+             ->capture_default_str();
+         app.add_option("--llm", c->llm_url,
+                        "Parse relational queries with an OpenAI-compatible chat-completions endpoint "
+                        "(key from ROBOHOP_LLM_API_KEY); falls back to the built-in parser");
+         app.add_option("--llm-model", c->llm_model, "Model name sent to --llm")->capture_default_str();
+         app.add_option("--llm-timeout", c->llm_timeout_s, "Seconds before --llm gives up")
+             ->check(CLI::Range(0.1, 600.0))->capture_default_str();
+         app.add_flag("--plain", c->plain, "Never treat the text as a relational query");
+         app.add_flag("--include-stuff", c->include_stuff, "Also match nodes the map flagged as stuff");
+         app.add_option("--draw", c->draw_path, "Draw the matched segments to this PNG");
+         return [c, &json] { return Emit(RunQuery(*c), json, FormatQuery); };
+       }},
+      {"tokenize", "Print CLIP BPE token ids of texts (start and end tokens included)",
+       [](CLI::App& app, bool& json) {
+         auto c = std::make_shared<TokenizeCommand>();
+         app.add_option("texts", c->texts, "Texts")->required();
+         app.add_option("--vocab", c->vocab, "bpe_simple_vocab_16e6.txt.gz");
+         app.add_option("--clip-model", c->clip_model, "Or: a CLIP model folder holding the vocab");
+         return [c, &json] { return Emit(RunTokenize(*c), json, FormatTokenize); };
+       }},
+  };
+}
 
 }  // namespace robohop::cli

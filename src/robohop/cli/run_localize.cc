@@ -18,7 +18,6 @@ namespace robohop::cli {
 namespace fs = std::filesystem;
 
 Json RunLocalize(const LocalizeCommand& c) {
-  RequireValid(c.localizer, "invalid option");
   const TopologicalMap map = LoadMap(c.map);
   Require(map.NumFrames() > 0, c.map + ": the map has no frames");
   MapBuildOptions build = MapBuildOptions::FromJson(map.build_options_json);
@@ -29,8 +28,10 @@ Json RunLocalize(const LocalizeCommand& c) {
                                          bar.Callback(), c.threads);
   bar.Finish();
   LocalizerOptions lo = c.localizer;
+  lo.match_threshold = c.threshold ? *c.threshold : DefaultMatchThreshold(build.describer.method);
   lo.query_graph = build.graph;
   lo.query_graph.close_loop = false;
+  RequireValid(lo, "invalid option");
   const auto results = Localizer(map, lo).Localize(queries);
   Json out;
   out["map"] = c.map;

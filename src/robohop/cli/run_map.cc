@@ -16,8 +16,7 @@ namespace fs = std::filesystem;
 
 Json RunMap(const MapCommand& c) {
   Require(!c.output.empty(), "--output: a map file path is required");
-  std::string error;
-  Require(c.build.IsValid(&error), "invalid option: " + error);
+  RequireValid(c.build, "invalid option");
   const fs::path parent = fs::path(c.output).parent_path();
   Require(parent.empty() || fs::is_directory(parent),
           "--output " + c.output + ": directory " + parent.string() + " does not exist");

@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 
 #include "robohop/cli/commands.h"
+#include "robohop/cli/model_commands.h"
 #include "robohop/core/error.h"
 #include "robohop/storage/map_store.h"
 #include "robohop/visualization/draw.h"
@@ -29,6 +30,8 @@ std::vector<NodeId> Endpoint(const TopologicalMap& map, const Planner& planner,
 }  // namespace
 
 PlanResult PlanBetween(const TopologicalMap& map, const Planner& planner, const PlanEndpoints& e) {
+  Require(e.from_text.empty() && e.to_text.empty(),
+          "text endpoints must be resolved first (ResolveTextEndpoints)");
   const auto sources = Endpoint(map, planner, e.from_node, e.from_frame, "--from", "--from-frame");
   const auto targets = Endpoint(map, planner, e.to_node, e.to_frame, "--to", "--to-frame");
   return planner.Plan(sources, targets);
@@ -68,9 +71,12 @@ Json PlanToJson(const TopologicalMap& map, const PlanResult& plan, PlanMode mode
 Json RunPlan(const PlanCommand& c) {
   const TopologicalMap map = LoadMap(c.map);
   const Planner planner(map, c.mode);
-  const PlanResult plan = PlanBetween(map, planner, c.endpoints);
+  Json matches;
+  const PlanEndpoints ends = ResolveTextEndpoints(map, c.map, c.endpoints, &matches);
+  const PlanResult plan = PlanBetween(map, planner, ends);
   Json out = PlanToJson(map, plan, c.mode);
   out["map"] = c.map;
+  if (!matches.is_null()) out["text_matches"] = matches;
   if (!c.draw_path.empty() && plan.status == PlanResult::Status::kFound) {
     std::vector<cv::Mat> images;
     for (FrameId f : PlanFrames(map, plan)) images.push_back(LoadFrameImage(map, f));
@@ -82,7 +88,16 @@ Json RunPlan(const PlanCommand& c) {
 
 std::string FormatPlan(const Json& r) {
   if (r["status"] == "unreachable") return "no path: the goal is unreachable from the start\n";
-  std::string out = fmt::format("{} plan: cost {} ({} intra-image hops), {} nodes in {} segment tracks\n",
+  std::string texts;
+  if (r.contains("text_matches"))
+    for (const char* side : {"from", "to"})
+      if (r["text_matches"].contains(side))
+        texts += fmt::format("{} \"{}\": node {} (frame {}), CLIP score {:.3f}\n", side,
+                             r["text_matches"][side]["text"].get<std::string>(),
+                             r["text_matches"][side]["node"].get<std::uint32_t>(),
+                             r["text_matches"][side]["frame"].get<std::uint32_t>(),
+                             r["text_matches"][side]["score"].get<float>());
+  std::string out = texts + fmt::format("{} plan: cost {} ({} intra-image hops), {} nodes in {} segment tracks\n",
                                 r["mode"].get<std::string>(), r["cost"].get<int>(), r["hops"].get<int>(),
                                 r["nodes"].size(), r["tracks"].size());
   for (const auto& t : r["tracks"]) {
@@ -120,7 +135,7 @@ Json RunDraw(const DrawCommand& c) {
       break;
     case DrawCommand::Kind::kPlan: {
       const Planner planner(map, c.mode);
-      const PlanResult plan = PlanBetween(map, planner, c.endpoints);
+      const PlanResult plan = PlanBetween(map, planner, ResolveTextEndpoints(map, c.map, c.endpoints, nullptr));
       Require(plan.status == PlanResult::Status::kFound, "no path between the given endpoints");
       if (!c.pano.empty()) {
         WritePng(c.output, DrawPanoPlanFigure(map, plan, c.mode, c.pano, c.pano_fov));

@@ -11,9 +11,15 @@ bool DescriberOptions::IsValid(std::string* error) const {
     if (error) *error = m;
     return false;
   };
-  if (method != "classical" && method != "npy")
+  const bool model = method == "dinov2" || method == "dino" || method == "clip";
+  if (method != "classical" && method != "npy" && !model)
     return fail("DescriberOptions.method: unknown method \"" + method +
-                "\"; valid: \"classical\", \"npy\"");
+                "\"; valid: \"classical\", \"npy\", \"dinov2\", \"dino\", \"clip\"");
+  if (model && model_dir.empty())
+    return fail("DescriberOptions.model_dir must be set for method \"" + method +
+                "\" (a model folder written by tools/export/)");
+  if (model && device != "cpu" && device != "cuda")
+    return fail("DescriberOptions.device must be \"cpu\" or \"cuda\", got \"" + device + "\"");
   if (method == "npy" && descriptors_dir.empty())
     return fail("DescriberOptions.descriptors_dir must be set for method \"npy\"");
   return true;
@@ -22,6 +28,9 @@ bool DescriberOptions::IsValid(std::string* error) const {
 std::unique_ptr<Describer> CreateDescriber(const DescriberOptions& options) {
   std::string error;
   Require(options.IsValid(&error), error);
+  Require(options.method == "classical" || options.method == "npy",
+          "describer \"" + options.method +
+              "\" is a libtorch model: create it with robohop::models::CreateDescriberAny");
   if (options.method == "classical") return CreateClassicalDescriber({});
   return internal::MakeNpyDescriber(options);
 }

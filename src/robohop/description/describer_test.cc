@@ -21,10 +21,17 @@ TEST(DescriberOptions, DefaultsAreValid) {
 TEST(DescriberOptions, BadFieldsAreNamed) {
   std::string error;
   DescriberOptions o;
-  o.method = "dino";
+  o.method = "resnet";
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_NE(error.find("method"), std::string::npos);
   EXPECT_NE(error.find("classical"), std::string::npos);
+  o.method = "dino";  // a libtorch model: needs its folder
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("model_dir"), std::string::npos) << error;
+  o.model_dir = "/m";
+  o.device = "tpu";
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("device"), std::string::npos) << error;
   o.method = "npy";
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_NE(error.find("descriptors_dir"), std::string::npos);

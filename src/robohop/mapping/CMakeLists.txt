@@ -1,5 +1,9 @@
 robohop_module(NAME mapping
-  SOURCES map_builder.cc
-  DEPS robohop_core robohop_segmentation robohop_description robohop_graph nlohmann_json::nlohmann_json
-  TESTS map_builder_test.cc
+  SOURCES map_builder.cc map_options.cc
+  DEPS robohop_core robohop_segmentation robohop_description robohop_graph robohop_queries robohop_models nlohmann_json::nlohmann_json
+  TESTS map_builder_test.cc clip_mapping_test.cc
   TEST_DEPS robohop_simulation)
+if(TARGET robohop_mapping_test)
+  add_dependencies(robohop_mapping_test robohop_test_models)
+  target_compile_definitions(robohop_mapping_test PRIVATE ROBOHOP_TEST_MODELS_DIR="${ROBOHOP_TEST_MODELS_DIR}")
+endif()

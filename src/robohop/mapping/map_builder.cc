@@ -5,87 +5,16 @@
 #include <mutex>
 #include <thread>
 
-#include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "robohop/core/error.h"
 #include "robohop/core/image_io.h"
 #include "robohop/graph/edges.h"
+#include "robohop/models/factory.h"
+#include "robohop/models/clip_text_encoder.h"
+#include "robohop/queries/stuff.h"
 
 namespace robohop {
-
-bool MapBuildOptions::IsValid(std::string* error) const {
-  std::string sub;
-  if (!segmenter.IsValid(&sub)) { if (error) *error = sub; return false; }
-  if (!describer.IsValid(&sub)) { if (error) *error = sub; return false; }
-  if (!graph.IsValid(&sub)) { if (error) *error = sub; return false; }
-  if (processing_width < 0 || processing_width > 8192) {
-    if (error) *error = "processing_width must be in [0, 8192], got " + std::to_string(processing_width);
-    return false;
-  }
-  return true;
-}
-
-std::string MapBuildOptions::ToJson() const {
-  nlohmann::json j;
-  j["segmenter"] = {{"method", segmenter.method},
-                    {"min_area_fraction", segmenter.min_area_fraction},
-                    {"felzenszwalb_k", segmenter.felzenszwalb_k},
-                    {"felzenszwalb_sigma", segmenter.felzenszwalb_sigma},
-                    {"felzenszwalb_min_size", segmenter.felzenszwalb_min_size},
-                    {"masks_dir", segmenter.masks_dir}};
-  j["describer"] = {{"method", describer.method}, {"descriptors_dir", describer.descriptors_dir}};
-  j["graph"] = {{"intra_mode", IntraModeName(graph.intra_mode)},
-                {"inter_window", graph.inter_window},
-                {"inter_threshold", graph.inter_threshold},
-                {"fallback_edge", graph.fallback_edge},
-                {"close_loop", graph.close_loop},
-                {"associate_all", graph.associate_all}};
-  j["processing_width"] = processing_width;
-  j["size_policy"] = size_policy == SizePolicy::kRefuse ? "refuse" : "resize";
-  return j.dump();
-}
-
-MapBuildOptions MapBuildOptions::FromJson(const std::string& text) {
-  MapBuildOptions o;
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(std::string("map build options are not valid JSON: ") + e.what());
-  }
-  try {
-    if (j.contains("segmenter")) {
-      const auto& s = j["segmenter"];
-      o.segmenter.method = s.value("method", o.segmenter.method);
-      o.segmenter.min_area_fraction = s.value("min_area_fraction", o.segmenter.min_area_fraction);
-      o.segmenter.felzenszwalb_k = s.value("felzenszwalb_k", o.segmenter.felzenszwalb_k);
-      o.segmenter.felzenszwalb_sigma = s.value("felzenszwalb_sigma", o.segmenter.felzenszwalb_sigma);
-      o.segmenter.felzenszwalb_min_size = s.value("felzenszwalb_min_size", o.segmenter.felzenszwalb_min_size);
-      o.segmenter.masks_dir = s.value("masks_dir", o.segmenter.masks_dir);
-    }
-    if (j.contains("describer")) {
-      const auto& d = j["describer"];
-      o.describer.method = d.value("method", o.describer.method);
-      o.describer.descriptors_dir = d.value("descriptors_dir", o.describer.descriptors_dir);
-    }
-    if (j.contains("graph")) {
-      const auto& g = j["graph"];
-      o.graph.intra_mode = ParseIntraMode(g.value("intra_mode", std::string("delaunay")));
-      o.graph.inter_window = g.value("inter_window", o.graph.inter_window);
-      o.graph.inter_threshold = g.value("inter_threshold", o.graph.inter_threshold);
-      o.graph.fallback_edge = g.value("fallback_edge", o.graph.fallback_edge);
-      o.graph.close_loop = g.value("close_loop", o.graph.close_loop);
-      o.graph.associate_all = g.value("associate_all", o.graph.associate_all);
-    }
-    o.processing_width = j.value("processing_width", o.processing_width);
-    o.size_policy = j.value("size_policy", std::string("refuse")) == "resize" ? SizePolicy::kResize
-                                                                            : SizePolicy::kRefuse;
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(std::string("map build options have a wrong field: ") + e.what());
-  }
-  return o;
-}
 
 cv::Size ProcessingSize(cv::Size source, int processing_width) {
   if (processing_width <= 0 || processing_width == source.width) return source;
@@ -95,10 +24,22 @@ cv::Size ProcessingSize(cv::Size source, int processing_width) {
 }
 
 FrameProcessor::FrameProcessor(const MapBuildOptions& options) : options_(options) {
-  std::string error;
-  Require(options_.IsValid(&error), "invalid map options: " + error);
-  segmenter_ = CreateSegmenter(options_.segmenter);
-  describer_ = CreateDescriber(options_.describer);
+  RequireValid(options_, "invalid map options");
+  segmenter_ = models::CreateSegmenterAny(options_.segmenter);
+  describer_ = models::CreateDescriberAny(options_.describer);
+  const ClipMapOptions& c = options_.clip;
+  if (!c.model_dir.empty()) {
+    DescriberOptions d;
+    d.method = "clip";
+    d.model_dir = c.model_dir;
+    d.device = c.device;
+    clip_ = models::CreateDescriberAny(d);
+  }
+  if (c.stuff == "remove") {
+    std::vector<std::string> labels = c.stuff_labels;
+    labels.insert(labels.end(), c.thing_labels.begin(), c.thing_labels.end());
+    stuff_labels_ = models::CreateClipTextEncoder(c.model_dir, c.device)->Encode(labels);
+  }
 }
 
 FrameProcessor::~FrameProcessor() = default;
@@ -139,7 +80,32 @@ FrameObservation FrameProcessor::ProcessImage(const cv::Mat& image_bgr, const st
   Require(static_cast<std::size_t>(obs.descriptors.rows()) == obs.segments.size(),
           path + ": describer returned " + std::to_string(obs.descriptors.rows()) +
               " descriptors for " + std::to_string(obs.segments.size()) + " segments");
+  if (clip_) {
+    obs.clip = clip_->Describe(obs.image, obs.segments, path);
+    if (stuff_labels_.rows() > 0) RemoveStuff(obs);
+  }
   return obs;
+}
+
+void FrameProcessor::RemoveStuff(FrameObservation& obs) const {
+  const std::vector<bool> stuff =
+      FlagStuff(*obs.clip, stuff_labels_, static_cast<int>(options_.clip.stuff_labels.size()));
+  std::vector<Segment> kept;
+  std::vector<Eigen::Index> rows;
+  for (std::size_t i = 0; i < stuff.size(); ++i) {
+    if (stuff[i]) continue;
+    kept.push_back(std::move(obs.segments[i]));
+    rows.push_back(static_cast<Eigen::Index>(i));
+  }
+  Matrix desc(static_cast<Eigen::Index>(rows.size()), obs.descriptors.cols());
+  Matrix clip(static_cast<Eigen::Index>(rows.size()), obs.clip->cols());
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    desc.row(static_cast<Eigen::Index>(r)) = obs.descriptors.row(rows[r]);
+    clip.row(static_cast<Eigen::Index>(r)) = obs.clip->row(rows[r]);
+  }
+  obs.segments = std::move(kept);
+  obs.descriptors = std::move(desc);
+  obs.clip = std::move(clip);
 }
 
 std::vector<FrameObservation> ProcessImageFiles(const std::vector<std::string>& paths,
@@ -210,6 +176,31 @@ void AppendObservations(TopologicalMap& map, std::vector<FrameObservation> obser
             o.frame.source_path + ": descriptor dimension " + std::to_string(o.descriptors.cols()) +
                 " differs from the map's " + std::to_string(dim));
   }
+  const bool had_nodes = !map.nodes.empty();
+  const bool with_clip = !observations.empty() ? observations.front().clip.has_value() : map.clip.has_value();
+  Eigen::Index clip_dim = map.clip ? map.clip->cols() : 0;
+  for (const auto& o : observations) {
+    Require(o.clip.has_value() == with_clip, o.frame.source_path + ": CLIP vectors missing for some frames");
+    if (o.clip && clip_dim == 0) clip_dim = o.clip->cols();
+    Require(!o.clip || o.clip->cols() == clip_dim,
+            o.frame.source_path + ": CLIP dimension " + std::to_string(o.clip ? o.clip->cols() : 0) +
+                " differs from the map's " + std::to_string(clip_dim));
+  }
+  Require(!had_nodes || observations.empty() || map.clip.has_value() == with_clip,
+          map.clip ? "the map has CLIP vectors: append with the same --clip-model"
+                   : "the map has no CLIP vectors: cannot append frames with CLIP vectors (drop "
+                     "--clip-model, or rebuild the map with it)");
+  std::optional<Matrix> clip;
+  if (with_clip) {
+    clip = Matrix(static_cast<Eigen::Index>(total), clip_dim);
+    if (map.clip && map.clip->rows() > 0) clip->topRows(map.clip->rows()) = *map.clip;
+  }
+  Eigen::Index clip_row = map.clip ? map.clip->rows() : 0;
+  for (const auto& o : observations) {
+    if (!o.clip || o.clip->rows() == 0) continue;
+    clip->middleRows(clip_row, o.clip->rows()) = *o.clip;
+    clip_row += o.clip->rows();
+  }
   Matrix desc(static_cast<Eigen::Index>(total), dim);
   if (map.descriptors.rows() > 0) desc.topRows(map.descriptors.rows()) = map.descriptors;
   Eigen::Index row = map.descriptors.rows();
@@ -231,6 +222,7 @@ void AppendObservations(TopologicalMap& map, std::vector<FrameObservation> obser
     row += o.descriptors.rows();
   }
   map.descriptors = std::move(desc);
+  if (with_clip) map.clip = std::move(clip);
 }
 
 TopologicalMap MapOfObservations(const std::vector<FrameObservation>& observations) {
@@ -241,6 +233,7 @@ TopologicalMap MapOfObservations(const std::vector<FrameObservation>& observatio
     c.frame = o.frame;
     c.segments = o.segments;
     c.descriptors = o.descriptors;
+    c.clip = o.clip;
     copies.push_back(std::move(c));
   }
   TopologicalMap map;

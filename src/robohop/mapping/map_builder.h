@@ -4,6 +4,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -23,10 +24,27 @@ enum class SizePolicy {
   kResize,  // resize it to the map's processing size anyway
 };
 
+// Per-node CLIP vectors (TopologicalMap::clip) and the paper's stuff
+// removal ("Querying the Map with Open Vocabulary": segments whose CLIP
+// vector best matches a stuff label are dropped before object queries).
+struct ClipMapOptions {
+  std::string model_dir;      // a "clip" model folder; empty: no CLIP vectors
+  std::string device = "cpu"; // "cpu" or "cuda"
+  // "off": keep every segment; "remove": drop stuff segments before edges
+  // are built; "flag": keep them (queries skip them, recomputing the flags
+  // with the same labels). Needs model_dir unless "off".
+  std::string stuff = "off";
+  std::vector<std::string> stuff_labels{"floor", "ceiling", "wall"};
+  std::vector<std::string> thing_labels{"object"};
+
+  bool IsValid(std::string* error) const;
+};
+
 struct MapBuildOptions {
   SegmenterOptions segmenter;
   DescriberOptions describer;
   GraphOptions graph;
+  ClipMapOptions clip;
   // Images are resized (INTER_AREA, aspect kept) so that their width is this
   // many pixels before segmentation; 0 keeps the native size. [0, 8192].
   int processing_width = 320;
@@ -46,10 +64,20 @@ struct FrameObservation {
   cv::Mat image;                  // BGR at processing size
   std::vector<Segment> segments;  // masks at processing size
   Matrix descriptors;             // segments.size() x D, rows l2-normalized
+  std::optional<Matrix> clip;     // segments.size() x C when CLIP is on
 };
 
-// Segments and describes single images (one per call). Not thread-safe; make
-// one per thread.
+// Default Eq. 1 inter-image threshold and localization match threshold for a
+// describer method: the classical values are tuned (GraphOptions,
+// LocalizerOptions); neural descriptors spread wider on the unit sphere, so
+// they get lower ones (dinov2/dino 0.80 / 0.85, clip 0.90 / 0.92).
+float DefaultInterThreshold(const std::string& describer_method);
+float DefaultMatchThreshold(const std::string& describer_method);
+
+// Segments and describes single images (one per call), adds CLIP vectors and
+// drops stuff segments when the options ask for it. Segmenters and
+// describers come from robohop::models (built in or libtorch). Not
+// thread-safe; make one per thread.
 class FrameProcessor {
  public:
   explicit FrameProcessor(const MapBuildOptions& options);
@@ -69,9 +97,13 @@ class FrameProcessor {
   std::string DescriptorName() const;
 
  private:
+  void RemoveStuff(FrameObservation& obs) const;
+
   MapBuildOptions options_;
   std::unique_ptr<Segmenter> segmenter_;
   std::unique_ptr<Describer> describer_;
+  std::unique_ptr<Describer> clip_;  // CLIP image vectors, when on
+  Matrix stuff_labels_;              // stuff labels then thing labels, when removing
 };
 
 // The processing size for a source image of `source` size.

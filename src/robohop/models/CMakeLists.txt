@@ -3,17 +3,26 @@
 # public API throws TorchDisabledMessage() (the *_stub.cc files).
 
 # --- folders, runtime, describers, CLIP text (block A) ---
-set(models_sources_a model_folder.cc)
-set(models_torch_sources_a)
-set(models_stub_sources_a)
-set(models_tests_a)
+set(models_sources_a model_folder.cc segment_inputs.cc factory.cc)
+set(models_torch_sources_a torch_runtime_torch.cc describers_torch.cc)
+set(models_stub_sources_a runtime_stub.cc describers_stub.cc)
+set(models_tests_a model_folder_test.cc segment_inputs_test.cc describers_test.cc)
 # --- end block A ---
 
 # --- SAM / FastSAM segmenters (block B) ---
-set(models_sources_b)
-set(models_torch_sources_b)
-set(models_stub_sources_b)
-set(models_tests_b)
+set(models_sources_b sam_resize.cc sam_amg.cc sam_amg_pipeline.cc fastsam_decode.cc)
+set(models_torch_sources_b sam_segmenter_torch.cc fastsam_segmenter_torch.cc)
+set(models_stub_sources_b sam_segmenters_stub.cc)
+set(models_tests_b sam_amg_test.cc fastsam_decode_test.cc sam_segmenter_test.cc fastsam_test.cc)
+# The SAM/FastSAM tests write their stand-in models with
+# tools/export/make_sam_test_models.py (sam_test_support.h).
+set_source_files_properties(sam_segmenter_test.cc fastsam_test.cc PROPERTIES
+  COMPILE_DEFINITIONS "ROBOHOP_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\"")
+if(ROBOHOP_BUILD_TESTS AND EXISTS /usr/bin/python3)
+  add_test(NAME models_sam_export_python_test
+           COMMAND /usr/bin/python3 -m unittest -v test_sam_exporters
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/tools/export)
+endif()
 # --- end block B ---
 
 set(models_sources ${models_sources_a} ${models_sources_b})
@@ -33,4 +42,38 @@ robohop_module(NAME models
 if(ROBOHOP_TORCH_ENABLED)
   target_link_libraries(robohop_models PRIVATE ${TORCH_LIBRARIES})
   target_compile_definitions(robohop_models PUBLIC ROBOHOP_TORCH_ENABLED=1)
+endif()
+
+# Tiny deterministic test models written by tools/export/make_test_models.py
+# through the exporters' own logic (a SKIPPED file when python3 lacks torch).
+set(ROBOHOP_TEST_MODELS_DIR ${PROJECT_BINARY_DIR}/test_models)
+set(ROBOHOP_TEST_MODELS_DIR ${ROBOHOP_TEST_MODELS_DIR} PARENT_SCOPE)
+set(models_export_dir ${PROJECT_SOURCE_DIR}/tools/export)
+set(ROBOHOP_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with torch for test models and benchmarks")
+if(EXISTS ${ROBOHOP_PYTHON})
+  set(models_make_test_models ${ROBOHOP_PYTHON} ${models_export_dir}/make_test_models.py
+      ${ROBOHOP_TEST_MODELS_DIR})
+else()
+  set(models_make_test_models ${CMAKE_COMMAND} -E echo "${ROBOHOP_PYTHON} not found"
+      > ${ROBOHOP_TEST_MODELS_DIR}/SKIPPED)
+endif()
+file(MAKE_DIRECTORY ${ROBOHOP_TEST_MODELS_DIR})
+add_custom_command(
+  OUTPUT ${ROBOHOP_TEST_MODELS_DIR}/stamp
+  COMMAND ${models_make_test_models}
+  COMMAND ${CMAKE_COMMAND} -E touch ${ROBOHOP_TEST_MODELS_DIR}/stamp
+  DEPENDS ${models_export_dir}/make_test_models.py ${models_export_dir}/robohop_export.py
+          ${models_export_dir}/stand_ins.py
+  COMMENT "Writing tiny test models")
+add_custom_target(robohop_test_models DEPENDS ${ROBOHOP_TEST_MODELS_DIR}/stamp)
+if(TARGET robohop_models_test)
+  add_dependencies(robohop_models_test robohop_test_models)
+  target_compile_definitions(robohop_models_test PRIVATE
+    ROBOHOP_TEST_MODELS_DIR="${ROBOHOP_TEST_MODELS_DIR}")
+endif()
+if(ROBOHOP_BUILD_TESTS AND EXISTS ${ROBOHOP_PYTHON})
+  add_test(NAME models_export_python_test
+           COMMAND ${ROBOHOP_PYTHON} -m unittest -v test_exporters
+           WORKING_DIRECTORY ${models_export_dir})
+  set_tests_properties(models_export_python_test PROPERTIES SKIP_RETURN_CODE 77)
 endif()

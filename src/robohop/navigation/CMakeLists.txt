@@ -1,4 +1,7 @@
-# Controllers that turn observations into (v, omega) (issue 5). Skeleton.
+# Controllers that turn observations into (v, omega) (issue 5): discrete
+# plan-node hopping and continuous path-length weighted servoing.
 robohop_module(NAME navigation
-  SOURCES navigation_placeholder.cc
-  DEPS robohop_core robohop_planning robohop_localization robohop_mapping)
+  SOURCES observation.cc command.cc goal_distances.cc discrete_controller.cc continuous_controller.cc
+          localize_frame.cc
+  DEPS robohop_core robohop_planning robohop_localization robohop_mapping
+  TESTS controllers_test.cc)

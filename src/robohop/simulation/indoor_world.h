@@ -1,4 +1,4 @@
-// The navigation simulator (issue 5): seeded, procedurally generated indoor
+// The navigation simulator: seeded, procedurally generated indoor
 // worlds (rooms, corridors, doors; walls, floor and ceiling as "stuff";
 // 20-60 textured objects of 10+ categories, some repeated), a CPU renderer
 // (2.5D ray casting: RGB, instance ids, depth), a unicycle robot with

@@ -1,0 +1,67 @@
+// Navigation commands: `robohop navigate` (the closed loop of
+// localize, plan, control on the simulator or an image source),
+// `robohop eval navigation` (the closed-loop suite) and `robohop eval yaw`
+// (pure rotation on a panorama). Typed commands returning JSON, as in
+// commands.h.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "robohop/cli/commands.h"
+#include "robohop/cli/subcommand.h"
+#include "robohop/evaluation/navigation_eval.h"
+#include "robohop/evaluation/yaw_eval.h"
+
+namespace robohop::cli {
+
+struct EvalNavigationCommand {
+  NavigationEvalOptions eval;
+  bool list_episodes = true;  // include the per-episode array in the JSON
+};
+// {"success_rate", "spl", "soft_spl", "episodes": [...], "summaries": [...],
+//  "options": {...}, "seconds", ...}.
+Json RunEvalNavigation(const EvalNavigationCommand& command);
+std::string FormatEvalNavigation(const Json& result);
+
+struct EvalYawCommand {
+  std::string panorama;
+  YawEvalOptions eval;
+};
+// {"success_rate", "trials": [...], "success_rate_per_mode", "options", ...}.
+Json RunEvalYaw(const EvalYawCommand& command);
+std::string FormatEvalYaw(const Json& result);
+
+// robohop navigate MAP: per frame, observe (simulator render or the next
+// image), localize/plan/control, print (frame, state, v, omega); in the
+// simulator also step the robot.
+struct NavigateCommand {
+  std::string map;
+  std::optional<std::uint32_t> goal_node;
+  std::optional<std::uint32_t> goal_frame, goal_segment;  // the goal as frame + segment index
+  std::string mode = "continuous";                         // or "discrete"
+  // Sources (exactly one): simulator (seed), image folder, video, camera.
+  bool sim = false;
+  std::uint32_t seed = 1;
+  std::optional<sim::Pose2D> start;  // simulator start (default: the teach start)
+  std::string images, video;
+  std::optional<int> camera;
+  int max_steps = 500;
+  int layers = 2;
+  std::string record_dir;  // first-person frames + top-down trajectory
+  double success_distance = 1.0;
+  nav::ContinuousOptions continuous;
+  nav::DiscreteOptions discrete;
+  // Called with each frame's JSON line (the CLI prints it); may be empty.
+  std::function<void(const Json&)> on_frame;
+  NavigateCommand();
+};
+Json RunNavigate(const NavigateCommand& command);
+std::string FormatNavigate(const Json& result);
+
+// Table entries (navigation_table.cc): `navigate`, and the `navigation`
+// and `yaw` kinds of `eval`.
+Subcommand NavigateSubcommand();
+std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json);
+
+}  // namespace robohop::cli

@@ -1,0 +1,234 @@
+// robohop eval navigation and robohop eval yaw.
+#include <algorithm>
+
+#include <fmt/format.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "robohop/cli/navigation_commands.h"
+#include "robohop/core/error.h"
+
+namespace robohop::cli {
+
+namespace {
+
+Json PoseJson(const sim::Pose2D& p) { return {{"x", p.x}, {"y", p.y}, {"yaw", p.yaw}}; }
+
+Json ContinuousJson(const nav::ContinuousOptions& c) {
+  return {{"match_threshold", c.match_threshold}, {"submap_radius", c.submap_radius},
+          {"track_radius", c.track_radius},       {"tau", c.tau},
+          {"gain", c.gain},                       {"max_omega", c.max_omega},
+          {"forward_speed", c.forward_speed},     {"search_omega", c.search_omega},
+          {"max_search_steps", c.max_search_steps}, {"goal_area_fraction", c.goal_area_fraction},
+          {"goal_max_offset", c.goal_max_offset}, {"goal_lock", c.goal_lock},
+          {"stall_steps", c.stall_steps}};
+}
+
+Json DiscreteJson(const nav::DiscreteOptions& d) {
+  return {{"match_threshold", d.match_threshold}, {"forward_speed", d.forward_speed}, {"kp", d.kp},
+          {"ki", d.ki}, {"kd", d.kd}, {"max_omega", d.max_omega}, {"search_omega", d.search_omega},
+          {"max_lost_steps", d.max_lost_steps}, {"hop_area_ratio", d.hop_area_ratio},
+          {"done_max_offset", d.done_max_offset}, {"lookahead", d.lookahead}};
+}
+
+}  // namespace
+
+Json RunEvalNavigation(const EvalNavigationCommand& c) {
+  const NavigationEvalOptions& o = c.eval;
+  const NavigationEvalResult r = EvaluateNavigation(o);
+  Json out;
+  out["success_rate"] = r.success_rate;
+  out["spl"] = r.spl;
+  out["soft_spl"] = r.soft_spl;
+  out["seconds"] = r.seconds;
+  out["seconds_per_step"] = r.seconds_per_step;
+  Json summaries = Json::array();
+  for (const NavigationSummary& s : r.summaries)
+    summaries.push_back({{"setting", s.setting}, {"mode", s.mode}, {"split", s.split}, {"episodes", s.episodes},
+                         {"success_rate", s.success_rate}, {"spl", s.spl}, {"soft_spl", s.soft_spl},
+                         {"collisions", s.collisions}, {"steps", s.steps}});
+  out["summaries"] = summaries;
+  Json episodes = Json::array();
+  for (const NavigationEpisode& e : r.episodes) {
+    Json j = {{"seed", e.seed}, {"episode", e.episode}, {"setting", e.setting}, {"mode", e.mode},
+              {"split", e.split}, {"goal_instance", e.goal_instance}, {"goal_category", e.goal_category},
+              {"goal_frame", e.goal_frame}, {"goal_nodes", e.goal_nodes}, {"start", PoseJson(e.start)},
+              {"end", PoseJson(e.end)}, {"start_distance", e.start_distance}, {"shortest", e.shortest},
+              {"final_distance", e.final_distance}, {"path_length", e.path_length}, {"steps", e.steps},
+              {"collisions", e.collisions}, {"success", e.success}, {"spl", e.spl},
+              {"soft_spl", e.soft_spl}, {"final_state", e.final_state}};
+    episodes.push_back(std::move(j));
+  }
+  out["episodes"] = c.list_episodes ? episodes : Json::array();
+  Json seeds = Json::array();
+  for (auto s : o.seeds) seeds.push_back(s);
+  out["options"] = {{"seeds", seeds},
+                    {"episodes", o.episodes},
+                    {"modes", o.modes},
+                    {"splits", o.splits},
+                    {"settings", o.settings},
+                    {"max_steps", o.max_steps},
+                    {"success_distance", o.success_distance},
+                    {"threads", o.threads},
+                    {"output", o.output_dir},
+                    {"layers", o.layers},
+                    {"camera", {{"width", o.camera.width}, {"height", o.camera.height}, {"hfov_deg", o.camera.hfov_deg}}},
+                    {"robot", {{"radius", o.robot.radius}, {"dt", o.robot.dt}, {"max_v", o.robot.max_v},
+                               {"max_omega", o.robot.max_omega}}},
+                    {"continuous", ContinuousJson(o.continuous)},
+                    {"discrete", DiscreteJson(o.discrete)},
+                    {"continuous_ground_truth", ContinuousJson(o.continuous_ground_truth)},
+                    {"discrete_ground_truth", DiscreteJson(o.discrete_ground_truth)}};
+  return out;
+}
+
+std::string FormatEvalNavigation(const Json& r) {
+  std::string s = fmt::format("{:<13} {:<10} {:<5} {:>4} {:>6} {:>6} {:>8} {:>10} {:>7}\n", "setting", "mode",
+                              "split", "n", "SR", "SPL", "softSPL", "collisions", "steps");
+  for (const Json& g : r["summaries"])
+    s += fmt::format("{:<13} {:<10} {:<5} {:>4} {:>6.2f} {:>6.3f} {:>8.3f} {:>10.1f} {:>7.1f}\n",
+                     g["setting"].get<std::string>(), g["mode"].get<std::string>(), g["split"].get<std::string>(),
+                     g["episodes"].get<int>(), g["success_rate"].get<double>(), g["spl"].get<double>(),
+                     g["soft_spl"].get<double>(), g["collisions"].get<double>(), g["steps"].get<double>());
+  s += fmt::format("all: SR {:.3f}, SPL {:.3f}, soft SPL {:.3f} over {} episodes in {:.1f} s ({:.1f} ms/step)\n",
+                   r["success_rate"].get<double>(), r["spl"].get<double>(), r["soft_spl"].get<double>(),
+                   r["episodes"].size(), r["seconds"].get<double>(), 1e3 * r["seconds_per_step"].get<double>());
+  return s;
+}
+
+Json RunEvalYaw(const EvalYawCommand& c) {
+  const cv::Mat pano = cv::imread(c.panorama, cv::IMREAD_COLOR);
+  Require(!pano.empty(), "cannot read panorama " + c.panorama);
+  const YawEvalResult r = EvaluateYaw(pano, c.eval);
+  Json out;
+  out["panorama"] = c.panorama;
+  out["success_rate"] = r.success_rate;
+  Json per_mode = Json::object();
+  for (const auto& [mode, sr] : r.success_rate_per_mode) per_mode[mode] = sr;
+  out["success_rate_per_mode"] = per_mode;
+  out["map"] = {{"frames", r.map_frames}, {"nodes", r.map_nodes}, {"edges", r.map_edges}};
+  Json trials = Json::array();
+  for (const YawTrial& t : r.trials)
+    trials.push_back({{"mode", t.mode}, {"start_heading_deg", t.start_heading_deg},
+                      {"final_heading_deg", t.final_heading_deg}, {"goal_frame", t.goal_frame},
+                      {"goal_node", t.goal_node}, {"goal_lon_deg", t.goal_lon_deg}, {"steps", t.steps},
+                      {"final_state", t.final_state}, {"final_offset_px", t.final_offset_px},
+                      {"success", t.success}});
+  out["trials"] = trials;
+  out["seconds"] = r.seconds;
+  const YawEvalOptions& o = c.eval;
+  out["options"] = {{"frames", o.split.frames}, {"fov_deg", o.split.fov_deg}, {"width", o.split.width},
+                    {"height", o.split.height}, {"trials", o.trials}, {"seed", o.seed}, {"modes", o.modes},
+                    {"max_steps", o.max_steps}, {"dt", o.dt}, {"tolerance", o.tolerance}, {"layers", o.layers},
+                    {"continuous", ContinuousJson(o.continuous)}, {"discrete", DiscreteJson(o.discrete)}};
+  return out;
+}
+
+std::string FormatEvalYaw(const Json& r) {
+  std::string s = fmt::format("{}: map of {} frames, {} nodes\n", r["panorama"].get<std::string>(),
+                              r["map"]["frames"].get<int>(), r["map"]["nodes"].get<int>());
+  for (const auto& [mode, sr] : r["success_rate_per_mode"].items())
+    s += fmt::format("  {:<11} success {:.1f}%\n", mode, 100 * sr.get<double>());
+  s += fmt::format("  all         success {:.1f}% of {} trials ({:.1f} s)\n", 100 * r["success_rate"].get<double>(),
+                   r["trials"].size(), r["seconds"].get<double>());
+  return s;
+}
+
+}  // namespace robohop::cli
+
+namespace robohop::cli {
+
+namespace {
+
+// "both"/"all" and comma lists expanded.
+std::vector<std::string> Expand(const std::vector<std::string>& items, const std::vector<std::string>& all) {
+  std::vector<std::string> out;
+  for (const std::string& item : items) {
+    if (item == "all" || item == "both") {
+      for (const auto& a : all)
+        if (std::find(out.begin(), out.end(), a) == out.end()) out.push_back(a);
+    } else if (std::find(out.begin(), out.end(), item) == out.end()) {
+      out.push_back(item);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
+  auto c = std::make_shared<EvalNavigationCommand>();
+  auto seeds = std::make_shared<std::string>("1-10");
+  auto modes = std::make_shared<std::vector<std::string>>(std::vector<std::string>{"both"});
+  auto splits = std::make_shared<std::vector<std::string>>(std::vector<std::string>{"all"});
+  auto settings = std::make_shared<std::vector<std::string>>(std::vector<std::string>{"all"});
+  auto* n = eval.add_subcommand("navigation",
+                                "Closed-loop navigation in the simulator: SR, SPL, soft SPL per setting, "
+                                "mode and split");
+  n->add_option("--seeds", *seeds, "World seeds: N, A-B or a comma list")->capture_default_str();
+  n->add_option("--episodes", c->eval.episodes, "Episodes (goal objects) per seed")
+      ->check(CLI::Range(1, 10000))->capture_default_str();
+  n->add_option("--mode", *modes, "continuous, discrete or both (repeatable, comma list)")
+      ->delimiter(',')->check(CLI::IsMember({"continuous", "discrete", "both"}))->capture_default_str();
+  n->add_option("--split", *splits, "easy (3 m), hard (5 m), full (teach start) or all")
+      ->delimiter(',')->check(CLI::IsMember({"easy", "hard", "full", "all"}))->capture_default_str();
+  n->add_option("--setting", *settings, "classical, ground-truth, random-walk or all")
+      ->delimiter(',')->check(CLI::IsMember({"classical", "ground-truth", "random-walk", "all"}))
+      ->capture_default_str();
+  n->add_option("--output", c->eval.output_dir, "Write episodes.csv, episodes.json and failures/*.png here");
+  n->add_option("--threads", c->eval.threads, "Worker threads (0: all hardware threads)")
+      ->check(CLI::Range(0, 1024))->capture_default_str();
+  n->add_option("--max-steps", c->eval.max_steps, "Step budget per episode")
+      ->check(CLI::Range(1, 1000000))->capture_default_str();
+  n->add_option("--success-distance", c->eval.success_distance, "Success radius around the goal object (m)")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  nav::ContinuousOptions& ct = c->eval.continuous;
+  nav::DiscreteOptions& dt = c->eval.discrete;
+  n->add_option("--tau", ct.tau, "Continuous: path-length weighting exponent")->capture_default_str();
+  n->add_option("--gain", ct.gain, "Continuous: omega gain")->capture_default_str();
+  n->add_option("--submap-radius", ct.submap_radius, "Continuous: submap frames either side")->capture_default_str();
+  n->add_option("--stall-steps", ct.stall_steps, "Continuous: turn after this many frames without progress (0 off)")
+      ->capture_default_str();
+  n->add_option("--match-threshold", ct.match_threshold, "Classical: match similarity (both modes)")
+      ->check(CLI::Range(-1.0, 1.0))->capture_default_str();
+  n->add_option("--lookahead", dt.lookahead, "Discrete: plan nodes matched ahead")->capture_default_str();
+  n->add_option("--hop-area-ratio", dt.hop_area_ratio, "Discrete: hop at this tracked/reference area")
+      ->capture_default_str();
+  n->add_option("--layers", c->eval.layers, "Classical: aggregation layers")->check(CLI::Range(0, 8))
+      ->capture_default_str();
+  n->add_option("--width", c->eval.camera.width, "Camera (and processing) width")->check(CLI::Range(16, 4096))
+      ->capture_default_str();
+  n->add_option("--height", c->eval.camera.height, "Camera height")->check(CLI::Range(16, 4096))->capture_default_str();
+  n->add_flag("!--no-episodes", c->list_episodes, "Leave the per-episode array out of the JSON");
+
+  auto y = std::make_shared<EvalYawCommand>();
+  auto* w = eval.add_subcommand("yaw", "Pure rotation on a panorama: turn to bring a goal segment to the "
+                                       "image centre");
+  w->add_option("panorama", y->panorama, "Equirectangular panorama image")->required();
+  w->add_option("--trials", y->eval.trials, "Trials per mode")->check(CLI::Range(1, 100000))->capture_default_str();
+  w->add_option("--seed", y->eval.seed, "Seed of goals and start headings")->capture_default_str();
+  w->add_option("--frames", y->eval.split.frames, "Map views over the full turn")
+      ->check(CLI::Range(2, 3600))->capture_default_str();
+  w->add_option("--fov", y->eval.split.fov_deg, "View field of view (deg)")->check(CLI::Range(1.0, 170.0))
+      ->capture_default_str();
+  w->add_option("--width", y->eval.split.width, "View width")->check(CLI::Range(16, 8192))->capture_default_str();
+  w->add_option("--height", y->eval.split.height, "View height")->check(CLI::Range(16, 8192))->capture_default_str();
+  w->add_option("--mode", y->eval.modes, "continuous and/or discrete (comma list)")
+      ->delimiter(',')->check(CLI::IsMember({"continuous", "discrete"}))->capture_default_str();
+  w->add_option("--max-steps", y->eval.max_steps, "Step budget per trial")->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  w->add_option("--tolerance", y->eval.tolerance, "Success: goal within this fraction of the width of the centre")
+      ->check(CLI::Range(0.001, 0.5))->capture_default_str();
+
+  NestedAction nav_action{n, [c, seeds, modes, splits, settings, &json] {
+                            c->eval.seeds = ParseSeedList(*seeds);
+                            c->eval.modes = Expand(*modes, {"continuous", "discrete"});
+                            c->eval.splits = Expand(*splits, {"easy", "hard", "full"});
+                            c->eval.settings = Expand(*settings, {"classical", "ground-truth", "random-walk"});
+                            c->eval.discrete.match_threshold = c->eval.continuous.match_threshold;
+                            return Emit(RunEvalNavigation(*c), json, FormatEvalNavigation);
+                          }};
+  NestedAction yaw_action{w, [y, &json] { return Emit(RunEvalYaw(*y), json, FormatEvalYaw); }};
+  return {nav_action, yaw_action};
+}
+
+}  // namespace robohop::cli

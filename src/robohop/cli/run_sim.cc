@@ -1,0 +1,108 @@
+// robohop sim teach | topdown.
+#include <filesystem>
+#include <set>
+
+#include <fmt/format.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "robohop/cli/sim_commands.h"
+#include "robohop/core/error.h"
+#include "robohop/core/progress.h"
+
+namespace robohop::cli {
+namespace fs = std::filesystem;
+
+namespace {
+
+// Throws naming the broken option (IsValid runs before the message is made).
+template <typename Options>
+void Check(const Options& options, const char* what) {
+  std::string error;
+  if (!options.IsValid(&error)) throw Error(std::string(what) + ": " + error);
+}
+
+void Validate(const SimTeachCommand& c) {
+  Check(c.world, "sim teach");
+  Check(c.camera, "sim teach");
+  Check(c.teach, "sim teach");
+  Require(!c.output.empty(), "-o/--output: an output folder is required");
+}
+
+// Refuses a non-empty folder unless overwrite; with overwrite removes only
+// what a teach run writes.
+void PrepareOutput(const SimTeachCommand& c) {
+  const fs::path root(c.output);
+  std::error_code ec;
+  if (!fs::exists(root, ec)) return;
+  Require(fs::is_directory(root, ec), "-o/--output: " + c.output + " exists and is not a folder");
+  if (fs::is_empty(root, ec)) return;
+  Require(c.overwrite, "-o/--output: " + c.output + " is not empty (pass --overwrite to replace its teach run)");
+  for (const char* name : {"images", "instances", "categories.json", "poses.json"}) {
+    fs::remove_all(root / name, ec);
+    Require(!ec, "cannot remove " + (root / name).string() + ": " + ec.message());
+  }
+}
+
+}  // namespace
+
+Json RunSimTeach(const SimTeachCommand& c) {
+  Validate(c);
+  PrepareOutput(c);
+  const sim::World world = sim::World::Generate(c.world);
+  const sim::TeachRun run = sim::PlanTeachRun(world, c.teach);
+  ProgressBar bar("rendering", run.poses.size(), c.progress ? -1 : 0);
+  sim::WriteTeachRun(world, run, c.camera, c.output, bar.Callback());
+  bar.Finish();
+  std::set<std::string> categories;
+  for (const sim::SimObject& o : world.objects()) categories.insert(o.category);
+  return {{"output", c.output},
+          {"seed", c.world.seed},
+          {"rooms", c.world.rooms},
+          {"objects", world.objects().size()},
+          {"categories", categories.size()},
+          {"images", run.poses.size()},
+          {"path_m", run.path_m.back()},
+          {"waypoints", run.waypoints.size()},
+          {"width", c.camera.width},
+          {"height", c.camera.height},
+          {"hfov_deg", c.camera.hfov_deg}};
+}
+
+std::string FormatSimTeach(const Json& r) {
+  return fmt::format(
+      "teach run of world seed {} ({} rooms, {} objects of {} categories): {} images at {}x{} "
+      "(hfov {} deg) along {:.1f} m through {} waypoints, written to {}\n",
+      r["seed"].get<std::uint32_t>(), r["rooms"].get<int>(), r["objects"].get<std::size_t>(),
+      r["categories"].get<std::size_t>(), r["images"].get<std::size_t>(), r["width"].get<int>(),
+      r["height"].get<int>(), r["hfov_deg"].get<double>(), r["path_m"].get<double>(),
+      r["waypoints"].get<std::size_t>(), r["output"].get<std::string>());
+}
+
+Json RunSimTopDown(const SimTopDownCommand& c) {
+  Check(c.world, "sim topdown");
+  Require(!c.output.empty(), "-o/--output: a PNG path is required");
+  const sim::World world = sim::World::Generate(c.world);
+  std::vector<std::vector<sim::Pose2D>> paths;
+  if (c.teach_path) {
+    Check(c.teach, "sim topdown");
+    paths.push_back(sim::PlanTeachRun(world, c.teach).poses);
+  }
+  const cv::Mat image = sim::DrawTopDown(world, paths, c.pixels_per_m);
+  bool ok = false;
+  try {
+    ok = cv::imwrite(c.output, image);
+  } catch (const cv::Exception& e) {
+    throw Error("cannot write " + c.output + ": " + e.what());
+  }
+  Require(ok, "cannot write " + c.output);
+  return {{"output", c.output}, {"seed", c.world.seed}, {"width", image.cols},
+          {"height", image.rows}, {"objects", world.objects().size()}};
+}
+
+std::string FormatSimTopDown(const Json& r) {
+  return fmt::format("top view of world seed {} ({} objects), {}x{} pixels, written to {}\n",
+                     r["seed"].get<std::uint32_t>(), r["objects"].get<std::size_t>(),
+                     r["width"].get<int>(), r["height"].get<int>(), r["output"].get<std::string>());
+}
+
+}  // namespace robohop::cli

@@ -1,0 +1,46 @@
+// `robohop sim`: the navigation simulator's commands.
+//   sim teach    renders a teach run of a generated world into a data set
+//                folder (images, instance masks, categories.json,
+//                poses.json) that `robohop map` and `robohop eval
+//                association` read
+//   sim topdown  draws a generated world from above (optionally with its
+//                teach path)
+// Typed commands returning JSON, as in commands.h.
+#pragma once
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "robohop/simulation/indoor_world.h"
+
+namespace robohop::cli {
+
+using Json = nlohmann::json;
+
+struct SimTeachCommand {
+  sim::WorldOptions world;    // seed, rooms, min/max objects
+  sim::CameraOptions camera;  // width, height, hfov
+  sim::TeachOptions teach;    // waypoints, step_m
+  std::string output;         // data set folder
+  bool overwrite = false;     // replace a non-empty output folder's run
+  bool progress = true;
+};
+// Returns {"output", "seed", "rooms", "objects", "categories", "images",
+// "path_m", "waypoints", "width", "height", "hfov_deg"}. Throws
+// robohop::Error on invalid options or a non-empty output without overwrite.
+Json RunSimTeach(const SimTeachCommand& command);
+std::string FormatSimTeach(const Json& result);
+
+struct SimTopDownCommand {
+  sim::WorldOptions world;
+  std::string output;          // PNG
+  double pixels_per_m = 40;
+  bool teach_path = false;     // also draw the teach run's path
+  sim::TeachOptions teach;
+};
+// Returns {"output", "seed", "width", "height", "objects"}.
+Json RunSimTopDown(const SimTopDownCommand& command);
+std::string FormatSimTopDown(const Json& result);
+
+}  // namespace robohop::cli

@@ -1,0 +1,207 @@
+// The navigation suite: seeds x episodes x settings x modes x splits.
+#include "robohop/evaluation/navigation_eval.h"
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <thread>
+
+#include <fmt/format.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "robohop/core/error.h"
+#include "robohop/evaluation/navigation_eval_world.h"
+
+namespace robohop {
+
+NavigationEvalOptions::NavigationEvalOptions() {
+  continuous.match_threshold = 0.95f;
+  discrete.match_threshold = 0.95f;
+  continuous.track_radius = continuous_ground_truth.track_radius = 10;
+  // Tuned on seeds 101-105 (easy split): sharper weighting and a way out
+  // of flat stretches of path length.
+  continuous.tau = continuous_ground_truth.tau = 6;
+  continuous.stall_steps = continuous_ground_truth.stall_steps = 20;
+  // Ground truth: the same instance scores >= 0.957, another <= 0.083.
+  continuous_ground_truth.match_threshold = 0.9f;
+  discrete_ground_truth.match_threshold = 0.9f;
+}
+
+bool NavigationEvalOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  auto members = [&](const std::vector<std::string>& v, std::initializer_list<const char*> allowed,
+                     const char* what) {
+    if (v.empty()) return fail(std::string(what) + " must not be empty");
+    for (const auto& s : v)
+      if (std::find(allowed.begin(), allowed.end(), s) == allowed.end())
+        return fail(std::string(what) + ": unknown value '" + s + "'");
+    return true;
+  };
+  if (seeds.empty()) return fail("seeds must not be empty");
+  if (episodes < 1 || episodes > 10000) return fail("episodes must be in [1, 10000]");
+  if (!members(modes, {"continuous", "discrete"}, "modes")) return false;
+  if (!members(splits, {"easy", "hard", "full"}, "splits")) return false;
+  if (!members(settings, {"classical", "ground-truth", "random-walk"}, "settings")) return false;
+  if (max_steps < 1 || max_steps > 1000000) return fail("max_steps must be in [1, 1e6]");
+  if (!(success_distance > 0)) return fail("success_distance must be > 0");
+  if (threads < 0) return fail("threads must be >= 0");
+  if (layers < 0 || layers > 8) return fail("layers must be in [0, 8]");
+  if (!(stuff_area_fraction > 0 && stuff_area_fraction <= 1)) return fail("stuff_area_fraction must be in (0, 1]");
+  if (!(stuff_width_fraction > 0 && stuff_width_fraction <= 1)) return fail("stuff_width_fraction must be in (0, 1]");
+  if (!(random_turn_probability >= 0 && random_turn_probability <= 1))
+    return fail("random_turn_probability must be in [0, 1]");
+  return world.IsValid(error) && camera.IsValid(error) && robot.IsValid(error) && teach.IsValid(error) &&
+         build.IsValid(error) && continuous.IsValid(error) && discrete.IsValid(error) &&
+         continuous_ground_truth.IsValid(error) && discrete_ground_truth.IsValid(error);
+}
+
+std::vector<std::uint32_t> ParseSeedList(const std::string& text) {
+  std::vector<std::uint32_t> seeds;
+  std::size_t pos = 0;
+  while (pos <= text.size()) {
+    const std::size_t comma = std::min(text.find(',', pos), text.size());
+    const std::string item = text.substr(pos, comma - pos);
+    try {
+      std::size_t used = 0;
+      const std::size_t dash = item.find('-', 1);
+      const unsigned long a = std::stoul(item.substr(0, dash), &used);
+      Require(used == (dash == std::string::npos ? item.size() : dash), "");
+      unsigned long b = a;
+      if (dash != std::string::npos) {
+        b = std::stoul(item.substr(dash + 1), &used);
+        Require(used == item.size() - dash - 1 && b >= a && b - a < 100000, "");
+      }
+      Require(b <= 0xffffffffUL, "");
+      for (unsigned long s = a; s <= b; ++s) seeds.push_back(static_cast<std::uint32_t>(s));
+    } catch (const std::exception&) {
+      throw Error("--seeds: bad item '" + item + "' (want N, A-B or a comma list)");
+    }
+    pos = comma + 1;
+  }
+  Require(!seeds.empty(), "--seeds: empty list");
+  return seeds;
+}
+
+namespace {
+
+template <typename F>
+void ParallelFor(std::size_t n, int threads, F&& f) {
+  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+  const std::size_t t = std::min<std::size_t>(n, threads > 0 ? threads : hw);
+  std::atomic<std::size_t> next{0};
+  std::exception_ptr error;
+  std::mutex mu;
+  auto worker = [&] {
+    for (std::size_t i; (i = next++) < n;) {
+      try {
+        f(i);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mu);
+        if (!error) error = std::current_exception();
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (std::size_t k = 1; k < t; ++k) pool.emplace_back(worker);
+  worker();
+  for (auto& th : pool) th.join();
+  if (error) std::rethrow_exception(error);
+}
+
+struct Job {
+  std::size_t seed_index;
+  int episode;
+  std::string setting, mode, split;
+};
+
+void WriteOutputs(const NavigationEvalResult& r, const NavigationEvalOptions& o,
+                  const std::vector<std::unique_ptr<internal::SeedWorld>>& worlds) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(fs::path(o.output_dir) / "failures", ec);
+  Require(!ec, "--output: cannot create " + o.output_dir + ": " + ec.message());
+  const std::string csv_path = (fs::path(o.output_dir) / "episodes.csv").string();
+  std::ofstream csv(csv_path);
+  Require(static_cast<bool>(csv), "--output: cannot write " + csv_path);
+  csv << "seed,episode,setting,mode,split,goal_instance,goal_category,goal_frame,goal_nodes,start_distance,"
+         "final_distance,path_length,steps,collisions,success,spl,soft_spl,final_state\n";
+  for (const NavigationEpisode& e : r.episodes) {
+    csv << fmt::format("{},{},{},{},{},{},{},{},{},{:.3f},{:.3f},{:.3f},{},{},{},{:.4f},{:.4f},{}\n", e.seed,
+                       e.episode, e.setting, e.mode, e.split, e.goal_instance, e.goal_category, e.goal_frame,
+                       e.goal_nodes, e.start_distance, e.final_distance, e.path_length, e.steps,
+                       e.collisions, e.success ? 1 : 0, e.spl, e.soft_spl, e.final_state);
+    if (e.success) continue;
+    const auto& w = *std::find_if(worlds.begin(), worlds.end(), [&](const auto& p) { return p->seed == e.seed; });
+    const cv::Mat fig = sim::DrawTopDown(w->world, {w->teach.poses, e.trajectory});
+    const std::string png = (fs::path(o.output_dir) / "failures" /
+                             fmt::format("seed{}_ep{}_{}_{}_{}.png", e.seed, e.episode, e.setting, e.mode, e.split))
+                                .string();
+    Require(cv::imwrite(png, fig), "--output: cannot write " + png);
+  }
+}
+
+}  // namespace
+
+NavigationEvalResult EvaluateNavigation(const NavigationEvalOptions& o) {
+  RequireValid(o, "invalid navigation evaluation options");
+  const auto t0 = std::chrono::steady_clock::now();
+  auto has = [&](const char* s) { return std::find(o.settings.begin(), o.settings.end(), s) != o.settings.end(); };
+  std::vector<std::unique_ptr<internal::SeedWorld>> worlds(o.seeds.size());
+  ParallelFor(o.seeds.size(), o.threads, [&](std::size_t i) {
+    worlds[i] = internal::PrepareSeed(o.seeds[i], o, has("classical"), has("ground-truth"));
+  });
+  std::vector<Job> jobs;
+  for (const std::string& setting : o.settings)
+    for (const std::string& mode : o.modes) {
+      if (setting == "random-walk" && mode != o.modes.front()) continue;  // no modes for it
+      for (const std::string& split : o.splits)
+        for (std::size_t s = 0; s < o.seeds.size(); ++s)
+          for (int e = 0; e < o.episodes; ++e) jobs.push_back({s, e, setting, mode, split});
+    }
+  NavigationEvalResult r;
+  r.episodes.resize(jobs.size());
+  ParallelFor(jobs.size(), o.threads, [&](std::size_t i) {
+    const Job& j = jobs[i];
+    r.episodes[i] = internal::RunEpisode(*worlds[j.seed_index], j.episode, j.setting, j.mode, j.split, o);
+  });
+  std::map<std::tuple<std::string, std::string, std::string>, NavigationSummary> groups;
+  std::vector<std::tuple<std::string, std::string, std::string>> order;
+  long steps = 0;
+  for (const NavigationEpisode& e : r.episodes) {
+    const auto key = std::make_tuple(e.setting, e.mode, e.split);
+    auto [it, fresh] = groups.try_emplace(key);
+    if (fresh) order.push_back(key);
+    NavigationSummary& g = it->second;
+    g.setting = e.setting, g.mode = e.mode, g.split = e.split;
+    ++g.episodes;
+    g.success_rate += e.success;
+    g.spl += e.spl;
+    g.soft_spl += e.soft_spl;
+    g.collisions += e.collisions;
+    g.steps += e.steps;
+    r.success_rate += e.success;
+    r.spl += e.spl;
+    r.soft_spl += e.soft_spl;
+    steps += e.steps;
+  }
+  for (const auto& key : order) {
+    NavigationSummary g = groups[key];
+    g.success_rate /= g.episodes, g.spl /= g.episodes, g.soft_spl /= g.episodes;
+    g.collisions /= g.episodes, g.steps /= g.episodes;
+    r.summaries.push_back(g);
+  }
+  const double n = std::max<std::size_t>(1, r.episodes.size());
+  r.success_rate /= n, r.spl /= n, r.soft_spl /= n;
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.seconds_per_step = steps > 0 ? r.seconds / steps : 0;
+  if (!o.output_dir.empty()) WriteOutputs(r, o, worlds);
+  return r;
+}
+
+}  // namespace robohop

@@ -1,0 +1,110 @@
+// Closed-loop navigation in the simulator. For each seed
+// a world is generated, its teach run rendered and mapped (the classical
+// pipeline, or ground-truth segments and associations from the renderer's
+// instance ids), and episodes are run: a goal object seen up close from a
+// teach frame (its map nodes near that frame are the goal set), a start on
+// the teach path 3 m (easy) or 5 m (hard) of path before that frame, or at
+// the teach start (full), and the loop render -> segment/describe ->
+// controller -> unicycle step for at most max_steps. Success: the robot is
+// within success_distance (geodesic, m) of the goal object at some step (or
+// where the controller said done). SPL = S * shortest / max(shortest,
+// taken) with shortest the geodesic from the start to the success region
+// (d_start - success_distance); soft SPL = (1 - d_final / d_start, clipped
+// to [0, 1]) * shortest / max(shortest, taken). The random-walk setting drives random
+// (v, omega) with a turn after each collision, on the same budget.
+// Deterministic for any thread count.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "robohop/mapping/map_builder.h"
+#include "robohop/navigation/continuous_controller.h"
+#include "robohop/navigation/discrete_controller.h"
+#include "robohop/simulation/indoor_world.h"
+
+namespace robohop {
+
+struct NavigationEvalOptions {
+  std::vector<std::uint32_t> seeds = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10};
+  int episodes = 10;  // per seed, [1, 10000]
+  std::vector<std::string> modes = {"continuous", "discrete"};
+  std::vector<std::string> splits = {"easy", "hard", "full"};
+  std::vector<std::string> settings = {"classical", "ground-truth", "random-walk"};
+  int max_steps = 500;            // [1, 1e6]
+  double success_distance = 1.0;  // m, > 0
+  int threads = 0;                // 0: hardware threads
+  std::string output_dir;         // per-episode JSON/CSV and failure figures ("" = none)
+
+  sim::WorldOptions world;    // seed replaced by each of `seeds`
+  sim::CameraOptions camera;  // 320 x 240, 120 deg by default
+  sim::RobotOptions robot;
+  sim::TeachOptions teach;
+  MapBuildOptions build;      // classical setting (processing width = camera width)
+  int layers = 2;             // aggregation of map and observations (classical), [0, 8]
+  // Nodes larger/wider than these image fractions are stuff: left out of
+  // path lengths and plans (classical; ground truth isolates its floor and
+  // ceiling instances).
+  double stuff_area_fraction = 0.1;
+  double stuff_width_fraction = 0.6;
+  // Random walk: each step draws a new omega in [-max, max] with this
+  // probability (1 = a fresh random (v, omega) every step, v in [0, speed]).
+  double random_turn_probability = 1.0;
+  // Bumper reflex in the loop (not in the controllers): after a blocked
+  // translation, turn in place 3 steps (the way the controller was turning)
+  // and drive straight 3 steps; blocked again, turn further the same way.
+  bool bumper_recovery = true;
+  nav::ContinuousOptions continuous;
+  nav::DiscreteOptions discrete;
+  nav::ContinuousOptions continuous_ground_truth;  // with one-hot instance descriptors
+  nav::DiscreteOptions discrete_ground_truth;
+
+  NavigationEvalOptions();
+  bool IsValid(std::string* error) const;
+};
+
+struct NavigationEpisode {
+  std::uint32_t seed = 0;
+  int episode = 0;
+  std::string setting, mode, split;  // mode "random" for the random walk
+  int goal_instance = 0;
+  std::string goal_category;
+  std::uint32_t goal_frame = 0;
+  std::size_t goal_nodes = 0;
+  sim::Pose2D start, end;
+  double start_distance = 0;  // geodesic to the goal object (m)
+  double shortest = 0;        // start_distance - success_distance (to the success region)
+  double final_distance = 0;
+  double path_length = 0;     // taken (m)
+  int steps = 0;
+  int collisions = 0;
+  bool success = false;
+  double spl = 0, soft_spl = 0;
+  std::string final_state;    // controller state at the end ("" random walk)
+  std::vector<sim::Pose2D> trajectory;
+};
+
+struct NavigationSummary {
+  std::string setting, mode, split;
+  int episodes = 0;
+  double success_rate = 0, spl = 0, soft_spl = 0;
+  double collisions = 0, steps = 0;  // means per episode
+};
+
+struct NavigationEvalResult {
+  std::vector<NavigationEpisode> episodes;
+  std::vector<NavigationSummary> summaries;  // setting x mode x split
+  double success_rate = 0, spl = 0, soft_spl = 0;  // over all episodes
+  double seconds = 0;
+  double seconds_per_step = 0;  // wall time / steps of all episodes
+};
+
+// Throws robohop::Error on invalid options or an output folder that cannot
+// be written.
+NavigationEvalResult EvaluateNavigation(const NavigationEvalOptions& options);
+
+// "1-10", "1,3,5-7" -> seeds; throws robohop::Error naming the item.
+std::vector<std::uint32_t> ParseSeedList(const std::string& text);
+
+}  // namespace robohop

@@ -1,0 +1,164 @@
+// One closed-loop episode of the navigation suite.
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <random>
+
+#include "robohop/core/error.h"
+#include "robohop/evaluation/navigation_eval_world.h"
+#include "robohop/navigation/goal_distances.h"
+#include "robohop/navigation/localize_frame.h"
+
+namespace robohop::internal {
+
+namespace {
+
+constexpr int kRecoveryTurn = 3, kRecoveryStraight = 3;
+
+// Drives the episode with `act(step, pose) -> {v, omega, stop, state}`.
+struct Action {
+  double v = 0, omega = 0;
+  bool stop = false;
+  bool random = false;  // the random walk has its own collision turn
+  std::string state;
+};
+
+template <typename Act>
+void Drive(const SeedWorld& w, const sim::GeodesicField& field, const NavigationEvalOptions& o,
+           NavigationEpisode& ep, Act&& act) {
+  sim::Pose2D pose = ep.start;
+  ep.trajectory.push_back(pose);
+  bool collided = false;
+  int recovery = 0;        // bumper reflex: steps left (turn, then straight)
+  double recovery_sign = 1;
+  for (int step = 0; step < o.max_steps; ++step) {
+    if (field.At({pose.x, pose.y}) <= o.success_distance) break;
+    Action a = act(pose, collided);
+    ep.final_state = a.state;
+    if (a.stop) break;
+    if (o.bumper_recovery && !a.random) {
+      if (collided) {  // (again while recovering: turn further the same way)
+        if (recovery == 0) recovery_sign = a.omega >= 0 ? 1 : -1;  // the way the controller turned
+        recovery = kRecoveryTurn + kRecoveryStraight;
+      }
+      if (recovery > 0) {
+        a.v = recovery > kRecoveryStraight ? 0.0 : a.v;
+        a.omega = recovery > kRecoveryStraight ? recovery_sign * o.robot.max_omega : 0.0;
+        --recovery;
+      }
+    }
+    const sim::StepResult r = sim::StepUnicycle(w.world, pose, a.v, a.omega, o.robot);
+    ep.path_length += std::hypot(r.pose.x - pose.x, r.pose.y - pose.y);
+    ep.collisions += r.collided;
+    collided = r.collided;
+    pose = r.pose;
+    ep.steps = step + 1;
+    ep.trajectory.push_back(pose);
+  }
+  ep.end = pose;
+  ep.final_distance = field.At({pose.x, pose.y});
+}
+
+}  // namespace
+
+NavigationEpisode RunEpisode(const SeedWorld& w, int episode, const std::string& setting,
+                             const std::string& mode, const std::string& split,
+                             const NavigationEvalOptions& o) {
+  NavigationEpisode ep;
+  ep.seed = w.seed;
+  ep.episode = episode;
+  ep.setting = setting;
+  ep.mode = setting == "random-walk" ? "random" : mode;
+  ep.split = split;
+  const GoalChoice& goal = w.goals[episode];
+  ep.goal_instance = goal.instance;
+  ep.goal_category = w.world.CategoryOf(goal.instance);
+  ep.goal_frame = goal.frame;
+  ep.start = w.teach.poses[StartIndex(w.teach, goal.frame, split)];
+  const sim::GeodesicField& field = w.fields.at(goal.instance);
+  ep.start_distance = field.At({ep.start.x, ep.start.y});
+
+  if (setting == "random-walk") {
+    std::mt19937 rng(w.seed * 31u + static_cast<std::uint32_t>(episode) * 1009u +
+                     static_cast<std::uint32_t>(split.size()));
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    double omega = 0;
+    int turning = 0;
+    Drive(w, field, o, ep, [&](const sim::Pose2D&, bool collided) {
+      Action a;
+      a.state = "random";
+      a.random = true;
+      if (collided && turning == 0) {
+        turning = 2 + static_cast<int>(unit(rng) * 5);
+        omega = (unit(rng) < 0.5 ? -1 : 1) * o.robot.max_omega;
+      }
+      if (turning > 0) {
+        --turning;
+        a.omega = omega;
+        return a;
+      }
+      const bool fresh = unit(rng) < o.random_turn_probability;
+      if (fresh) omega = (2 * unit(rng) - 1) * o.robot.max_omega;
+      a.v = (o.random_turn_probability >= 1 ? unit(rng) : 1.0) * o.continuous.forward_speed;
+      a.omega = omega;
+      return a;
+    });
+  } else {
+    const bool gt = setting == "ground-truth";
+    const NavMap& m = gt ? w.ground_truth : w.classical;
+    const std::vector<NodeId> goals = GoalNodes(w, m.map, goal);
+    ep.goal_nodes = goals.size();
+    Require(!goals.empty(), "navigation eval: no goal nodes for seed " + std::to_string(w.seed));
+    const nav::GoalDistances distances(*m.planner, goals);  // one search per episode
+    sim::Renderer renderer(w.world, o.camera);
+    std::unique_ptr<FrameProcessor> processor;
+    MapBuildOptions build = o.build;
+    build.processing_width = o.camera.width;
+    if (!gt) processor = std::make_unique<FrameProcessor>(build);
+    const cv::Size size(o.camera.width, o.camera.height);
+    auto observe = [&](const sim::Pose2D& pose) {
+      const sim::RenderedFrame& f = renderer.Render(pose);
+      if (gt) return GroundTruthObservation(f.instance_ids, w.gt_dim, o.build.segmenter.min_area_fraction);
+      return nav::MakeObservation(processor->ProcessImage(f.bgr, "", size), build.graph, o.layers);
+    };
+    std::optional<nav::ContinuousController> cont;
+    std::optional<nav::DiscreteController> disc;
+    const nav::DiscreteOptions& dopt = gt ? o.discrete_ground_truth : o.discrete;
+    if (mode == "continuous")
+      cont.emplace(m.map, m.node_descriptors, distances, gt ? o.continuous_ground_truth : o.continuous);
+    Drive(w, field, o, ep, [&](const sim::Pose2D& pose, bool) {
+      const nav::Observation obs = observe(pose);
+      Action a;
+      if (mode == "discrete" && !disc) {
+        const auto frame = nav::LocalizeFrame(m.map, m.node_descriptors, obs, dopt.match_threshold);
+        std::vector<NodeId> plan;
+        if (frame) plan = nav::PlanFromFrame(*m.planner, *frame, goals);
+        if (plan.empty()) {
+          a.omega = dopt.search_omega;
+          a.state = "lost";
+          return a;
+        }
+        disc.emplace(m.map, m.node_descriptors, std::move(plan), dopt);
+      }
+      const nav::Command cmd = cont ? cont->Step(obs) : disc->Step(obs);
+      a.v = cmd.v;
+      a.omega = cmd.omega;
+      a.state = nav::ControlStateName(cmd.state);
+      a.stop = cmd.state == nav::ControlState::kDone || cmd.state == nav::ControlState::kFailed;
+      return a;
+    });
+  }
+  ep.success = ep.final_distance <= o.success_distance;
+  // Shortest: the geodesic path to the edge of the success region.
+  const double shortest = std::max(0.0, ep.start_distance - o.success_distance);
+  ep.shortest = shortest;
+  const double efficiency = shortest > 0 ? shortest / std::max(shortest, ep.path_length) : 1.0;
+  ep.spl = ep.success ? efficiency : 0.0;
+  const double progress =
+      ep.start_distance > 0 ? std::clamp(1.0 - ep.final_distance / ep.start_distance, 0.0, 1.0)
+                            : (ep.success ? 1.0 : 0.0);
+  ep.soft_spl = progress * efficiency;
+  return ep;
+}
+
+}  // namespace robohop::internal

@@ -1,0 +1,89 @@
+// Closed-loop navigation in the simulator: short episodes that must succeed,
+// the metrics' definitions, and the seed list parser.
+#include <gtest/gtest.h>
+
+#include "robohop/core/error.h"
+#include "robohop/evaluation/navigation_eval.h"
+#include "robohop/evaluation/navigation_eval_world.h"
+
+namespace robohop {
+namespace {
+
+NavigationEvalOptions SmallSuite(const std::string& setting, const std::string& mode) {
+  NavigationEvalOptions o;
+  o.seeds = {3};
+  o.episodes = 1;
+  o.world.rooms = 2;
+  o.world.min_objects = 12;
+  o.world.max_objects = 16;
+  o.settings = {setting};
+  o.modes = {mode};
+  o.splits = {"easy"};
+  o.max_steps = 150;
+  o.threads = 1;
+  return o;
+}
+
+void ExpectConsistent(const NavigationEpisode& e, const NavigationEvalOptions& o) {
+  EXPECT_GT(e.start_distance, o.success_distance);
+  EXPECT_EQ(e.success, e.final_distance <= o.success_distance);
+  EXPECT_LE(e.steps, o.max_steps);
+  EXPECT_EQ(e.trajectory.size(), static_cast<std::size_t>(e.steps) + 1);
+  EXPECT_GE(e.spl, 0);
+  EXPECT_LE(e.spl, 1);
+  EXPECT_LE(e.soft_spl, 1);
+  if (!e.success) EXPECT_EQ(e.spl, 0);
+}
+
+TEST(NavigationEval, GroundTruthContinuousEpisodeSucceeds) {
+  const NavigationEvalOptions o = SmallSuite("ground-truth", "continuous");
+  const NavigationEvalResult r = EvaluateNavigation(o);
+  ASSERT_EQ(r.episodes.size(), 1u);
+  const NavigationEpisode& e = r.episodes[0];
+  ExpectConsistent(e, o);
+  EXPECT_TRUE(e.success) << "final distance " << e.final_distance << " state " << e.final_state << " steps "
+                         << e.steps << " goal nodes " << e.goal_nodes;
+  EXPECT_GT(e.spl, 0);
+  EXPECT_DOUBLE_EQ(r.success_rate, 1.0);
+}
+
+TEST(NavigationEval, ClassicalContinuousEpisodeSucceeds) {
+  NavigationEvalOptions o = SmallSuite("classical", "continuous");
+  o.camera.width = 160;  // keeps the test fast (the suite runs 320 x 240)
+  o.camera.height = 120;
+  const NavigationEvalResult r = EvaluateNavigation(o);
+  ASSERT_EQ(r.episodes.size(), 1u);
+  ExpectConsistent(r.episodes[0], o);
+  EXPECT_TRUE(r.episodes[0].success) << "final distance " << r.episodes[0].final_distance << " state "
+                                     << r.episodes[0].final_state;
+}
+
+TEST(NavigationEval, GroundTruthObservationIsOneHotPerInstance) {
+  cv::Mat ids(20, 40, CV_32S, cv::Scalar(1));
+  ids(cv::Rect(0, 0, 10, 10)).setTo(5);
+  ids(cv::Rect(30, 10, 10, 10)).setTo(7);
+  ids.at<int>(19, 39) = 9;  // one pixel: under the area threshold
+  const nav::Observation obs = internal::GroundTruthObservation(ids, 10, 0.01);
+  ASSERT_EQ(obs.segments.size(), 3u);  // ids 1, 5, 7
+  EXPECT_EQ(obs.segments[1].area, 100);
+  EXPECT_NEAR(obs.segments[2].centroid_x, 34.5, 0.1);
+  EXPECT_EQ(obs.descriptors(1, 5), 1.f);
+  EXPECT_EQ(obs.descriptors.row(1).sum(), 1.f);
+}
+
+TEST(NavigationEval, SeedListsAndBadOptions) {
+  EXPECT_EQ(ParseSeedList("1-3,7"), (std::vector<std::uint32_t>{1, 2, 3, 7}));
+  EXPECT_EQ(ParseSeedList("5"), (std::vector<std::uint32_t>{5}));
+  EXPECT_THROW(ParseSeedList("3-1"), Error);
+  EXPECT_THROW(ParseSeedList("a"), Error);
+  EXPECT_THROW(ParseSeedList(""), Error);
+  NavigationEvalOptions o;
+  o.splits = {"medium"};
+  std::string error;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("splits"), std::string::npos);
+  EXPECT_THROW(EvaluateNavigation(o), Error);
+}
+
+}  // namespace
+}  // namespace robohop

@@ -1,0 +1,200 @@
+// One seed of the navigation suite: world, teach run, maps, goals.
+#include "robohop/evaluation/navigation_eval_world.h"
+
+#include <algorithm>
+
+#include "robohop/core/error.h"
+#include "robohop/core/rle.h"
+#include "robohop/localization/localizer.h"
+#include "robohop/core/matrix.h"
+#include "robohop/navigation/goal_distances.h"
+
+namespace robohop::internal {
+
+Matrix WithContext(const Matrix& one_hot, const Matrix& context) {
+  Matrix out(one_hot.rows(), one_hot.cols() + context.cols());
+  out << one_hot, kGroundTruthContextWeight * context;
+  NormalizeRows(out);
+  return out;
+}
+
+nav::Observation GroundTruthObservation(const cv::Mat& ids, int dim, double min_area_fraction) {
+  nav::Observation obs;
+  obs.image_size = ids.size();
+  std::map<int, std::int64_t> counts;
+  for (int r = 0; r < ids.rows; ++r) {
+    const int* row = ids.ptr<int>(r);
+    for (int c = 0; c < ids.cols; ++c) ++counts[row[c]];
+  }
+  std::vector<int> kept;
+  const double min_area = min_area_fraction * ids.total();
+  for (const auto& [id, n] : counts)
+    if (id > 0 && id < dim && n >= min_area) kept.push_back(id);
+  obs.descriptors = Matrix::Zero(static_cast<Eigen::Index>(kept.size()), dim);
+  for (std::size_t i = 0; i < kept.size(); ++i) {
+    obs.segments.push_back(MakeSegment(EncodeMask(ids == kept[i])));
+    obs.descriptors(static_cast<Eigen::Index>(i), kept[i]) = 1.f;
+  }
+  if (!kept.empty()) {
+    std::vector<FrameObservation> one(1);
+    one[0].frame.width = ids.cols;
+    one[0].frame.height = ids.rows;
+    one[0].segments = obs.segments;
+    one[0].descriptors = obs.descriptors;
+    obs.aggregated = WithContext(obs.descriptors, AggregateQueries(one, GraphOptions{}, false, 1));
+  } else {
+    obs.aggregated = Matrix(0, 2 * dim);
+  }
+  return obs;
+}
+
+std::size_t StartIndex(const sim::TeachRun& teach, std::uint32_t goal_frame, const std::string& split) {
+  if (split == "full") return 0;
+  const double before = split == "easy" ? 3.0 : 5.0;
+  const double target = teach.path_m[goal_frame] - before;
+  std::size_t s = 0;
+  while (s + 1 < goal_frame && teach.path_m[s + 1] <= target) ++s;
+  return s;
+}
+
+namespace {
+
+std::unique_ptr<Planner> MakePlanner(NavMap& m, const std::vector<bool>& stuff) {
+  m.graph = nav::PlanningGraphWithout(m.map, stuff);
+  return std::make_unique<Planner>(m.graph, PlanMode::kIntraDt);
+}
+
+void BuildClassical(SeedWorld& w, const std::vector<cv::Mat>& images, const NavigationEvalOptions& o) {
+  MapBuildOptions build = o.build;
+  build.processing_width = o.camera.width;
+  w.classical.map = BuildMapFromImages(images, build);
+  LocalizerOptions loc;
+  loc.layers = o.layers;
+  w.classical.node_descriptors = Localizer(w.classical.map, loc).MapDescriptors();
+  w.classical.planner = MakePlanner(
+      w.classical, nav::FlagLargeSegments(w.classical.map, o.stuff_area_fraction, o.stuff_width_fraction));
+}
+
+void BuildGroundTruth(SeedWorld& w, const NavigationEvalOptions& o) {
+  std::vector<FrameObservation> frames;
+  for (std::size_t i = 0; i < w.teach_ids.size(); ++i) {
+    nav::Observation obs = GroundTruthObservation(w.teach_ids[i], w.gt_dim, o.build.segmenter.min_area_fraction);
+    FrameObservation f;
+    f.frame.id = FrameId(static_cast<std::uint32_t>(i));
+    f.frame.width = obs.image_size.width;
+    f.frame.height = obs.image_size.height;
+    f.segments = std::move(obs.segments);
+    f.descriptors = std::move(obs.descriptors);
+    frames.push_back(std::move(f));
+  }
+  NavMap& m = w.ground_truth;
+  m.map = MapOfObservations(frames);
+  GraphOptions graph = o.build.graph;
+  graph.inter_threshold = 0.5f;  // one-hot: 1 for the same instance, 0 otherwise
+  graph.fallback_edge = false;
+  BuildEdges(m.map, graph, FrameId(0));
+  m.node_descriptors = WithContext(m.map.descriptors, AggregateQueries(frames, GraphOptions{}, false, 1));
+  std::vector<bool> stuff(m.map.NumNodes());
+  for (std::size_t i = 0; i < stuff.size(); ++i) {
+    Eigen::Index id = 0;
+    m.map.descriptors.row(static_cast<Eigen::Index>(i)).maxCoeff(&id);
+    // Floor and ceiling (one instance each, seen everywhere) would join
+    // everything at zero cost; walls (one per room side) stay.
+    const std::string& category = w.world.CategoryOf(static_cast<int>(id));
+    stuff[i] = category == "floor" || category == "ceiling";
+  }
+  m.planner = MakePlanner(m, stuff);
+}
+
+// Goals: (frame, object) pairs where a non-stuff object covers >= 4% of a
+// teach frame near its centre, within 0.9 m (geodesic) of that pose, at
+// least 5.5 m of path after the start (so every split has a start), with
+// every split's start at least success_distance + 1.5 m away from it.
+void ChooseGoals(SeedWorld& w, const NavigationEvalOptions& o) {
+  std::vector<GoalChoice> candidates;
+  const double min_area = 0.04 * o.camera.width * o.camera.height;
+  for (std::size_t f = 0; f < w.teach.poses.size(); ++f) {
+    if (w.teach.path_m[f] < 5.5) continue;
+    const cv::Mat& ids = w.teach_ids[f];
+    std::map<int, std::pair<std::int64_t, double>> stats;  // count, sum x
+    for (int r = 0; r < ids.rows; ++r) {
+      const int* row = ids.ptr<int>(r);
+      for (int c = 0; c < ids.cols; ++c) {
+        auto& s = stats[row[c]];
+        ++s.first;
+        s.second += c;
+      }
+    }
+    for (const auto& [id, s] : stats) {
+      if (id <= 0 || s.first < min_area || sim::World::IsStuff(w.world.CategoryOf(id))) continue;
+      const double cx = s.second / s.first;
+      if (std::abs(cx - o.camera.width / 2.0) > 0.3 * o.camera.width) continue;
+      auto it = w.fields.find(id);
+      if (it == w.fields.end())
+        it = w.fields.emplace(id, sim::GeodesicField::ToObject(w.world, id, o.robot.radius)).first;
+      const sim::Pose2D& p = w.teach.poses[f];
+      if (it->second.At({p.x, p.y}) > 0.9) continue;
+      // Every split must start clearly outside the success region.
+      bool far = true;
+      for (const char* split : {"easy", "hard", "full"}) {
+        const sim::Pose2D& s = w.teach.poses[StartIndex(w.teach, static_cast<std::uint32_t>(f), split)];
+        far = far && it->second.At({s.x, s.y}) >= o.success_distance + 1.5;
+      }
+      if (far) candidates.push_back({id, static_cast<std::uint32_t>(f)});
+    }
+  }
+  Require(!candidates.empty(), "navigation eval: seed " + std::to_string(w.seed) +
+                                   " has no goal object seen up close on its teach run");
+  std::vector<int> used;
+  for (int e = 0; e < o.episodes; ++e) {
+    std::mt19937 rng(w.seed * 7919u + static_cast<std::uint32_t>(e) * 104729u + 17u);
+    GoalChoice pick = candidates[rng() % candidates.size()];
+    for (int tries = 0; tries < 20 && std::find(used.begin(), used.end(), pick.instance) != used.end(); ++tries)
+      pick = candidates[rng() % candidates.size()];
+    used.push_back(pick.instance);
+    w.goals.push_back(pick);
+  }
+}
+
+}  // namespace
+
+std::vector<NodeId> GoalNodes(const SeedWorld& w, const TopologicalMap& map, const GoalChoice& goal) {
+  std::vector<NodeId> nodes;
+  const long frames = static_cast<long>(map.NumFrames());
+  for (long f = std::max(0L, static_cast<long>(goal.frame) - 2);
+       f <= std::min(frames - 1, static_cast<long>(goal.frame) + 2); ++f) {
+    const cv::Mat is_goal = w.teach_ids[f] == goal.instance;
+    const auto [first, last] = map.FrameNodes(FrameId(static_cast<std::uint32_t>(f)));
+    for (std::uint32_t n = first.value; n < last.value; ++n) {
+      const cv::Mat mask = DecodeMask(map.segments[n].mask);
+      if (mask.size() != is_goal.size()) continue;
+      const int inside = cv::countNonZero(mask & is_goal);
+      if (2 * inside >= cv::countNonZero(mask)) nodes.push_back(NodeId(n));
+    }
+  }
+  return nodes;
+}
+
+std::unique_ptr<SeedWorld> PrepareSeed(std::uint32_t seed, const NavigationEvalOptions& o, bool classical,
+                                       bool ground_truth) {
+  auto w = std::make_unique<SeedWorld>();
+  w->seed = seed;
+  sim::WorldOptions wo = o.world;
+  wo.seed = seed;
+  w->world = sim::World::Generate(wo);
+  w->teach = sim::PlanTeachRun(w->world, o.teach);
+  for (const auto& [id, category] : w->world.Categories()) w->gt_dim = std::max(w->gt_dim, id + 1);
+  sim::Renderer renderer(w->world, o.camera);
+  std::vector<cv::Mat> images;
+  for (const sim::Pose2D& p : w->teach.poses) {
+    const sim::RenderedFrame& f = renderer.Render(p);
+    images.push_back(f.bgr.clone());
+    w->teach_ids.push_back(f.instance_ids.clone());
+  }
+  if (classical) BuildClassical(*w, images, o);
+  if (ground_truth) BuildGroundTruth(*w, o);
+  ChooseGoals(*w, o);
+  return w;
+}
+
+}  // namespace robohop::internal

@@ -1,0 +1,72 @@
+// Internal to the navigation evaluation: one seed's world, teach run, maps
+// (classical and ground truth) and goal choices, shared read-only by the
+// episodes of that seed.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "robohop/core/map.h"
+#include "robohop/evaluation/navigation_eval.h"
+#include "robohop/navigation/observation.h"
+#include "robohop/planning/planner.h"
+
+namespace robohop::internal {
+
+// A map with what the controllers need beside it.
+struct NavMap {
+  TopologicalMap map;
+  Matrix node_descriptors;  // what observations are matched against (normalized)
+  TopologicalMap graph;     // planning graph (stuff isolated)
+  std::unique_ptr<Planner> planner;
+};
+
+struct GoalChoice {
+  int instance = 0;
+  std::uint32_t frame = 0;
+};
+
+struct SeedWorld {
+  std::uint32_t seed = 0;
+  sim::World world;
+  sim::TeachRun teach;
+  std::vector<cv::Mat> teach_ids;  // CV_32S instance ids per teach frame
+  int gt_dim = 0;                  // one-hot size: largest instance id + 1
+  NavMap classical, ground_truth;
+  std::vector<GoalChoice> goals;   // one per episode
+  std::map<int, sim::GeodesicField> fields;  // per goal instance
+};
+
+// Generates, renders and maps one seed (the settings that need a map).
+std::unique_ptr<SeedWorld> PrepareSeed(std::uint32_t seed, const NavigationEvalOptions& options,
+                                       bool classical, bool ground_truth);
+
+// Ground-truth observation of an instance-id image: one segment per id
+// covering at least min_area_fraction of the image, one-hot descriptors
+// (h^0, used for the map's inter edges: exact associations), and as the
+// rows matched ("aggregated") the one-hot joined with
+// kGroundTruthContextWeight * its one-layer aggregation over the image's
+// Delaunay graph, normalized: the same instance always scores above
+// 1 / sqrt(1 + w^2) ~ 0.96 and another below w^2 / (1 + w^2) ~ 0.08, and
+// among an instance's map nodes the one seen with the same neighbours wins
+// (localization).
+constexpr float kGroundTruthContextWeight = 0.3f;
+Matrix WithContext(const Matrix& one_hot, const Matrix& context);
+nav::Observation GroundTruthObservation(const cv::Mat& ids, int dim, double min_area_fraction);
+
+// Goal nodes: map nodes of frames [frame - 2, frame + 2] whose mask is at
+// least half `instance` in the teach frame's instance image.
+std::vector<NodeId> GoalNodes(const SeedWorld& w, const TopologicalMap& map, const GoalChoice& goal);
+
+// Teach pose index an episode of `split` starts from: 3 m (easy) or 5 m
+// (hard) of path before the goal frame, or 0 (full).
+std::size_t StartIndex(const sim::TeachRun& teach, std::uint32_t goal_frame, const std::string& split);
+
+// Runs one episode (a job of the suite).
+NavigationEpisode RunEpisode(const SeedWorld& w, int episode, const std::string& setting,
+                             const std::string& mode, const std::string& split,
+                             const NavigationEvalOptions& options);
+
+}  // namespace robohop::internal

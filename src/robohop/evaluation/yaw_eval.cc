@@ -1,0 +1,183 @@
+// Pure-rotation goal turning on a panorama (see yaw_eval.h).
+#include "robohop/evaluation/yaw_eval.h"
+
+#include <chrono>
+#include <cmath>
+#include <random>
+
+#include "robohop/core/error.h"
+#include "robohop/localization/localizer.h"
+#include "robohop/navigation/goal_distances.h"
+#include "robohop/navigation/localize_frame.h"
+#include "robohop/planning/planner.h"
+
+namespace robohop {
+
+YawEvalOptions::YawEvalOptions() {
+  split.frames = 36;
+  split.fov_deg = 90;
+  split.width = 320;
+  split.height = 240;
+  build.graph.close_loop = true;
+  // Pure rotation: areas barely change, so hops happen as soon as the node
+  // is fully in view, and the goal must end up centred.
+  discrete.hop_area_ratio = 0.7;
+  discrete.done_max_offset = 0.05;
+  discrete.done_area_ratio = 0.7;
+  discrete.done_frames = 1;
+  discrete.forward_speed = 0;
+  continuous.forward_speed = 0;
+  continuous.goal_area_fraction = 0.002;
+  continuous.goal_max_offset = 0.05;
+  continuous.stall_steps = 15;
+  continuous.tau = 6;
+  continuous.match_threshold = 0.95f;
+  discrete.match_threshold = 0.95f;
+}
+
+bool YawEvalOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (!split.IsValid(error)) return false;
+  if (!build.IsValid(error)) return false;
+  if (layers < 0 || layers > 8) return fail("layers must be in [0, 8]");
+  if (!(stuff_area_fraction > 0 && stuff_area_fraction <= 1)) return fail("stuff_area_fraction must be in (0, 1]");
+  if (!(stuff_width_fraction > 0 && stuff_width_fraction <= 1)) return fail("stuff_width_fraction must be in (0, 1]");
+  if (trials < 1 || trials > 100000) return fail("trials must be in [1, 100000]");
+  if (modes.empty()) return fail("modes must not be empty");
+  for (const auto& m : modes)
+    if (m != "continuous" && m != "discrete") return fail("mode must be continuous or discrete, got " + m);
+  if (max_steps < 1 || max_steps > 100000) return fail("max_steps must be in [1, 100000]");
+  if (!(dt > 0 && dt <= 10)) return fail("dt must be in (0, 10]");
+  if (!(tolerance > 0 && tolerance <= 0.5)) return fail("tolerance must be in (0, 0.5]");
+  if (!continuous.IsValid(error) || !discrete.IsValid(error)) return false;
+  return true;
+}
+
+namespace {
+
+PanoView ViewAt(const PanoSplitOptions& split, double heading_deg) {
+  PanoView v;
+  v.yaw_deg = WrapDegrees(heading_deg);
+  v.pitch_deg = split.pitch_deg;
+  v.fov_deg = split.fov_deg;
+  v.width = split.width;
+  v.height = split.height;
+  return v;
+}
+
+// The goal node of a frame: the node nearest the centre column among those
+// of at least 1% of the image (any node when none is that large).
+NodeId GoalNodeOf(const TopologicalMap& map, FrameId frame) {
+  const auto [first, last] = map.FrameNodes(frame);
+  const Frame& f = map.frames[frame.value];
+  std::optional<NodeId> best;
+  double best_score = 1e300;
+  for (int pass = 0; pass < 2 && !best; ++pass)
+    for (std::uint32_t n = first.value; n < last.value; ++n) {
+      const Segment& s = map.segments[n];
+      if (pass == 0 && (s.area < 0.01 * f.width * f.height || s.area > 0.1 * f.width * f.height ||
+                        s.bbox.width > 0.6 * f.width))
+        continue;
+      const double d = std::abs(map.nodes[n].x - f.width / 2.0);
+      if (d < best_score) {
+        best_score = d;
+        best = NodeId(n);
+      }
+    }
+  return *best;
+}
+
+}  // namespace
+
+YawEvalResult EvaluateYaw(const cv::Mat& pano, const YawEvalOptions& options) {
+  RequireValid(options, "invalid yaw evaluation options");
+  Require(!pano.empty(), "yaw evaluation: the panorama is empty");
+  const auto t0 = std::chrono::steady_clock::now();
+  YawEvalResult result;
+  MapBuildOptions build = options.build;
+  build.graph.close_loop = true;
+  build.processing_width = options.split.width;
+  const std::vector<PanoView> views = PanoViews(options.split);
+  std::vector<cv::Mat> images;
+  for (const PanoView& v : views) images.push_back(RenderPanoView(pano, v));
+  const TopologicalMap map = BuildMapFromImages(images, build);
+  result.map_frames = map.NumFrames();
+  result.map_nodes = map.NumNodes();
+  result.map_edges = map.edges.size();
+  LocalizerOptions loc;
+  loc.layers = options.layers;
+  const Localizer localizer(map, loc);
+  const Matrix& node_h = localizer.MapDescriptors();
+  const TopologicalMap graph = nav::PlanningGraphWithout(
+      map, nav::FlagLargeSegments(map, options.stuff_area_fraction, options.stuff_width_fraction));
+  const Planner planner(graph, PlanMode::kIntraDt);
+  FrameProcessor processor(build);
+  const cv::Size size(options.split.width, options.split.height);
+
+  std::mt19937 rng(options.seed);
+  std::size_t successes = 0;
+  for (const std::string& mode : options.modes) {
+    std::size_t mode_successes = 0;
+    for (int t = 0; t < options.trials; ++t) {
+      YawTrial trial;
+      trial.mode = mode;
+      trial.goal_frame = static_cast<std::uint32_t>(rng() % map.NumFrames());
+      trial.start_heading_deg = static_cast<double>(rng() % 36000) / 100.0;
+      const NodeId goal = GoalNodeOf(map, FrameId(trial.goal_frame));
+      trial.goal_node = goal.value;
+      const LonLat goal_dir = ViewPixelToLonLat(views[trial.goal_frame],
+                                                {map.nodes[goal.value].x, map.nodes[goal.value].y});
+      trial.goal_lon_deg = goal_dir.lon_deg;
+      const nav::GoalDistances distances(planner, {goal});
+      std::optional<nav::ContinuousController> cont;
+      std::optional<nav::DiscreteController> disc;
+      if (mode == "continuous") cont.emplace(map, node_h, distances, options.continuous);
+      double heading = trial.start_heading_deg;
+      nav::ControlState state = nav::ControlState::kSearch;
+      for (int step = 0; step < options.max_steps; ++step) {
+        const cv::Mat view = RenderPanoView(pano, ViewAt(options.split, heading));
+        const nav::Observation obs =
+            nav::MakeObservation(processor.ProcessImage(view, "", size), build.graph, options.layers);
+        if (mode == "discrete" && !disc) {
+          const auto frame = nav::LocalizeFrame(map, node_h, obs, loc.match_threshold);
+          std::vector<NodeId> plan;
+          if (frame) plan = nav::PlanFromFrame(planner, *frame, {goal});
+          if (plan.empty()) {  // not localized: turn and retry
+            heading -= options.discrete.search_omega * options.dt * 180.0 / M_PI;
+            trial.steps = step + 1;
+            continue;
+          }
+          disc.emplace(map, node_h, std::move(plan), options.discrete);
+        }
+        const nav::Command cmd = cont ? cont->Step(obs) : disc->Step(obs);
+        state = cmd.state;
+        trial.steps = step + 1;
+        if (options.trace) {
+          const auto gp = LonLatToViewPixel(ViewAt(options.split, heading), goal_dir);
+          trial.trace.push_back({WrapDegrees(heading), cmd.omega, nav::ControlStateName(cmd.state),
+                                 static_cast<int>(cmd.matches.size()), cmd.min_path_length,
+                                 gp ? gp->x - size.width / 2.0 : 1e9});
+        }
+        if (state == nav::ControlState::kDone || state == nav::ControlState::kFailed) break;
+        heading -= cmd.omega * options.dt * 180.0 / M_PI;
+      }
+      trial.final_heading_deg = WrapDegrees(heading);
+      trial.final_state = nav::ControlStateName(state);
+      const auto px = LonLatToViewPixel(ViewAt(options.split, heading), goal_dir);
+      trial.final_offset_px = px ? px->x - size.width / 2.0 : size.width;
+      trial.success = px && std::abs(trial.final_offset_px) <= options.tolerance * size.width;
+      mode_successes += trial.success;
+      result.trials.push_back(trial);
+    }
+    result.success_rate_per_mode.emplace_back(mode, static_cast<double>(mode_successes) / options.trials);
+    successes += mode_successes;
+  }
+  result.success_rate = static_cast<double>(successes) / result.trials.size();
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return result;
+}
+
+}  // namespace robohop

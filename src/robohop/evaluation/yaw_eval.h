@@ -1,0 +1,78 @@
+// Pure-rotation navigation on real images: an
+// equirectangular panorama is the world and the robot only turns, seeing
+// perspective views (pano/pano.h). A full turn is mapped (N views, the last
+// associated with the first); each trial picks a goal segment (the node of
+// a random map frame nearest its centre column) and a random start heading,
+// and runs a controller whose omega turns the heading (heading -= omega dt,
+// omega > 0 turns left, towards smaller longitudes) until it says done or
+// the step budget ends. Success: the goal segment's true direction (its map
+// centroid seen through its map view) is within `tolerance` * width of the
+// image centre at that moment.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "robohop/mapping/map_builder.h"
+#include "robohop/navigation/continuous_controller.h"
+#include "robohop/navigation/discrete_controller.h"
+#include "robohop/pano/pano.h"
+
+namespace robohop {
+
+struct YawEvalOptions {
+  PanoSplitOptions split;  // the mapping turn (defaults below: 36 views, 90 deg)
+  MapBuildOptions build;   // classical pipeline; graph.close_loop is forced on
+  int layers = 2;          // aggregation layers for map and views, [0, 8]
+  // Nodes larger or wider than this (fractions of the image) are "stuff"
+  // and left out of the path lengths (nav::FlagLargeSegments). (0, 1].
+  double stuff_area_fraction = 0.1;
+  double stuff_width_fraction = 0.6;
+  int trials = 20;         // per mode, [1, 100000]
+  std::uint32_t seed = 1;
+  std::vector<std::string> modes = {"continuous", "discrete"};
+  int max_steps = 100;     // [1, 100000]
+  double dt = 0.2;         // seconds per step, (0, 10]
+  double tolerance = 0.05; // of the image width, (0, 0.5]
+  bool trace = false;      // keep every step of every trial (YawTrial::trace)
+  nav::ContinuousOptions continuous;
+  nav::DiscreteOptions discrete;
+  YawEvalOptions();
+  bool IsValid(std::string* error) const;
+};
+
+struct YawTrial {
+  std::string mode;
+  double start_heading_deg = 0;
+  double final_heading_deg = 0;
+  std::uint32_t goal_frame = 0;
+  std::uint32_t goal_node = 0;
+  double goal_lon_deg = 0;   // the goal segment's true direction
+  int steps = 0;
+  std::string final_state;   // controller state at the end
+  double final_offset_px = 0;  // goal direction minus image centre (x)
+  bool success = false;
+  struct Step {
+    double heading_deg = 0, omega = 0;
+    std::string state;
+    int matches = 0, min_path_length = -1;
+    double goal_offset_px = 0;  // true goal direction minus centre, 1e9 if behind
+  };
+  std::vector<Step> trace;  // with YawEvalOptions::trace
+};
+
+struct YawEvalResult {
+  std::size_t map_frames = 0, map_nodes = 0, map_edges = 0;
+  double success_rate = 0;  // over all trials of all modes
+  std::vector<std::pair<std::string, double>> success_rate_per_mode;
+  std::vector<YawTrial> trials;
+  double seconds = 0;
+};
+
+// Throws robohop::Error on invalid options or an empty panorama.
+YawEvalResult EvaluateYaw(const cv::Mat& panorama_bgr, const YawEvalOptions& options);
+
+}  // namespace robohop

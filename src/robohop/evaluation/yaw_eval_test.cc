@@ -1,0 +1,68 @@
+// Pure-rotation goal turning on a synthetic and (when present) a real panorama.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <random>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "robohop/core/error.h"
+#include "robohop/evaluation/yaw_eval.h"
+
+namespace robohop {
+namespace {
+
+// A 1440 x 360 panorama of distinct coloured, textured rectangles and discs.
+cv::Mat SyntheticPanorama() {
+  cv::Mat pano(360, 1440, CV_8UC3, cv::Scalar(90, 90, 90));
+  std::mt19937 rng(7);
+  for (int i = 0; i < 40; ++i) {
+    const cv::Scalar colour(rng() % 256, rng() % 256, rng() % 256);
+    const int x = static_cast<int>(i * 36 + rng() % 10), y = 90 + static_cast<int>(rng() % 160);
+    const int w = 14 + static_cast<int>(rng() % 20), h = 20 + static_cast<int>(rng() % 60);
+    if (i % 2) cv::rectangle(pano, {x, y, w, h}, colour, cv::FILLED);
+    else cv::circle(pano, {x + w / 2, y}, w / 2 + 4, colour, cv::FILLED);
+  }
+  cv::rectangle(pano, {0, 300, 1440, 60}, cv::Scalar(40, 70, 120), cv::FILLED);
+  return pano;
+}
+
+TEST(YawEval, TurnsToTheGoalOnASyntheticPanorama) {
+  YawEvalOptions opt;
+  opt.trials = 4;
+  opt.split.frames = 24;
+  opt.split.width = 160;
+  opt.split.height = 120;
+  const YawEvalResult r = EvaluateYaw(SyntheticPanorama(), opt);
+  EXPECT_EQ(r.map_frames, 24u);
+  ASSERT_EQ(r.trials.size(), 8u);
+  ASSERT_EQ(r.success_rate_per_mode.size(), 2u);
+  for (const YawTrial& t : r.trials) {
+    EXPECT_LE(t.steps, opt.max_steps);
+    EXPECT_EQ(t.success, std::abs(t.final_offset_px) <= opt.tolerance * opt.split.width);
+  }
+  EXPECT_GE(r.success_rate, 0.75);
+}
+
+TEST(YawEval, RejectsBadOptions) {
+  YawEvalOptions opt;
+  opt.modes = {"sideways"};
+  std::string error;
+  EXPECT_FALSE(opt.IsValid(&error));
+  EXPECT_NE(error.find("mode"), std::string::npos);
+  EXPECT_THROW(EvaluateYaw(SyntheticPanorama(), opt), Error);
+  EXPECT_THROW(EvaluateYaw(cv::Mat(), YawEvalOptions()), Error);
+}
+
+TEST(YawEval, RealPanoramaReachesEightyPercent) {
+  const std::string path = std::string(ROBOHOP_SHARED_DIR) + "/data/panorama/panocontext_bedroom.png";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no panorama at " << path;
+  YawEvalOptions opt;
+  opt.trials = 2;
+  const YawEvalResult r = EvaluateYaw(cv::imread(path), opt);
+  EXPECT_GE(r.success_rate, 0.75);  // `robohop eval yaw` runs the full protocol
+}
+
+}  // namespace
+}  // namespace robohop

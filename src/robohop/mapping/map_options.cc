@@ -1,0 +1,187 @@
+// MapBuildOptions / ClipMapOptions: validation and the JSON stored in maps.
+#include <nlohmann/json.hpp>
+
+#include "robohop/core/error.h"
+#include "robohop/mapping/map_builder.h"
+#include "robohop/queries/stuff.h"
+
+namespace robohop {
+
+bool ClipMapOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (stuff != "off" && stuff != "remove" && stuff != "flag")
+    return fail("ClipMapOptions.stuff must be \"off\", \"remove\" or \"flag\", got \"" + stuff + "\"");
+  if (stuff != "off" && model_dir.empty())
+    return fail("ClipMapOptions.model_dir (--clip-model) must be set for stuff removal");
+  if (!model_dir.empty() && device != "cpu" && device != "cuda")
+    return fail("ClipMapOptions.device must be \"cpu\" or \"cuda\", got \"" + device + "\"");
+  StuffOptions so;
+  so.labels = stuff_labels;
+  so.thing_labels = thing_labels;
+  std::string sub;
+  if (stuff != "off" && !so.IsValid(&sub)) return fail("ClipMapOptions: " + sub);
+  return true;
+}
+
+bool MapBuildOptions::IsValid(std::string* error) const {
+  std::string sub;
+  if (!segmenter.IsValid(&sub)) { if (error) *error = sub; return false; }
+  if (!describer.IsValid(&sub)) { if (error) *error = sub; return false; }
+  if (!graph.IsValid(&sub)) { if (error) *error = sub; return false; }
+  if (!clip.IsValid(&sub)) { if (error) *error = sub; return false; }
+  if (processing_width < 0 || processing_width > 8192) {
+    if (error) *error = "processing_width must be in [0, 8192], got " + std::to_string(processing_width);
+    return false;
+  }
+  return true;
+}
+
+float DefaultInterThreshold(const std::string& method) {
+  if (method == "dinov2" || method == "dino") return 0.80f;
+  if (method == "clip") return 0.90f;
+  return GraphOptions{}.inter_threshold;
+}
+
+float DefaultMatchThreshold(const std::string& method) {
+  if (method == "dinov2" || method == "dino") return 0.85f;
+  if (method == "clip") return 0.92f;
+  return 0.97f;  // LocalizerOptions::match_threshold, tuned for classical-v1
+}
+
+std::string MapBuildOptions::ToJson() const {
+  nlohmann::json j;
+  const SamOptions& sam = segmenter.sam;
+  const FastSamOptions& fs = segmenter.fastsam;
+  j["segmenter"] = {{"method", segmenter.method},
+                    {"min_area_fraction", segmenter.min_area_fraction},
+                    {"felzenszwalb_k", segmenter.felzenszwalb_k},
+                    {"felzenszwalb_sigma", segmenter.felzenszwalb_sigma},
+                    {"felzenszwalb_min_size", segmenter.felzenszwalb_min_size},
+                    {"masks_dir", segmenter.masks_dir},
+                    {"model_dir", segmenter.model_dir},
+                    {"device", segmenter.device},
+                    {"sam",
+                     {{"points_per_side", sam.points_per_side},
+                      {"points_per_batch", sam.points_per_batch},
+                      {"pred_iou_thresh", sam.pred_iou_thresh},
+                      {"stability_score_thresh", sam.stability_score_thresh},
+                      {"stability_score_offset", sam.stability_score_offset},
+                      {"mask_threshold", sam.mask_threshold},
+                      {"box_nms_thresh", sam.box_nms_thresh},
+                      {"crop_n_layers", sam.crop_n_layers},
+                      {"crop_nms_thresh", sam.crop_nms_thresh},
+                      {"crop_overlap_ratio", sam.crop_overlap_ratio},
+                      {"crop_n_points_downscale_factor", sam.crop_n_points_downscale_factor},
+                      {"min_mask_region_area", sam.min_mask_region_area}}},
+                    {"fastsam",
+                     {{"confidence", fs.confidence},
+                      {"iou", fs.iou},
+                      {"image_size", fs.image_size},
+                      {"max_detections", fs.max_detections}}}};
+  j["describer"] = {{"method", describer.method},
+                    {"descriptors_dir", describer.descriptors_dir},
+                    {"model_dir", describer.model_dir},
+                    {"device", describer.device}};
+  j["graph"] = {{"intra_mode", IntraModeName(graph.intra_mode)},
+                {"inter_window", graph.inter_window},
+                {"inter_threshold", graph.inter_threshold},
+                {"fallback_edge", graph.fallback_edge},
+                {"close_loop", graph.close_loop},
+                {"associate_all", graph.associate_all}};
+  j["clip"] = {{"model_dir", clip.model_dir},
+               {"device", clip.device},
+               {"stuff", clip.stuff},
+               {"stuff_labels", clip.stuff_labels},
+               {"thing_labels", clip.thing_labels}};
+  j["processing_width"] = processing_width;
+  j["size_policy"] = size_policy == SizePolicy::kRefuse ? "refuse" : "resize";
+  return j.dump();
+}
+
+namespace {
+template <typename T>
+void Read(const nlohmann::json& j, const char* key, T& field) {
+  if (j.contains(key)) field = j.at(key).get<T>();
+}
+}  // namespace
+
+MapBuildOptions MapBuildOptions::FromJson(const std::string& text) {
+  MapBuildOptions o;
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(std::string("map build options are not valid JSON: ") + e.what());
+  }
+  try {
+    if (j.contains("segmenter")) {
+      const auto& s = j["segmenter"];
+      SegmenterOptions& g = o.segmenter;
+      Read(s, "method", g.method);
+      Read(s, "min_area_fraction", g.min_area_fraction);
+      Read(s, "felzenszwalb_k", g.felzenszwalb_k);
+      Read(s, "felzenszwalb_sigma", g.felzenszwalb_sigma);
+      Read(s, "felzenszwalb_min_size", g.felzenszwalb_min_size);
+      Read(s, "masks_dir", g.masks_dir);
+      Read(s, "model_dir", g.model_dir);
+      Read(s, "device", g.device);
+      if (s.contains("sam")) {
+        const auto& a = s["sam"];
+        Read(a, "points_per_side", g.sam.points_per_side);
+        Read(a, "points_per_batch", g.sam.points_per_batch);
+        Read(a, "pred_iou_thresh", g.sam.pred_iou_thresh);
+        Read(a, "stability_score_thresh", g.sam.stability_score_thresh);
+        Read(a, "stability_score_offset", g.sam.stability_score_offset);
+        Read(a, "mask_threshold", g.sam.mask_threshold);
+        Read(a, "box_nms_thresh", g.sam.box_nms_thresh);
+        Read(a, "crop_n_layers", g.sam.crop_n_layers);
+        Read(a, "crop_nms_thresh", g.sam.crop_nms_thresh);
+        Read(a, "crop_overlap_ratio", g.sam.crop_overlap_ratio);
+        Read(a, "crop_n_points_downscale_factor", g.sam.crop_n_points_downscale_factor);
+        Read(a, "min_mask_region_area", g.sam.min_mask_region_area);
+      }
+      if (s.contains("fastsam")) {
+        const auto& f = s["fastsam"];
+        Read(f, "confidence", g.fastsam.confidence);
+        Read(f, "iou", g.fastsam.iou);
+        Read(f, "image_size", g.fastsam.image_size);
+        Read(f, "max_detections", g.fastsam.max_detections);
+      }
+    }
+    if (j.contains("describer")) {
+      const auto& d = j["describer"];
+      Read(d, "method", o.describer.method);
+      Read(d, "descriptors_dir", o.describer.descriptors_dir);
+      Read(d, "model_dir", o.describer.model_dir);
+      Read(d, "device", o.describer.device);
+    }
+    if (j.contains("graph")) {
+      const auto& g = j["graph"];
+      o.graph.intra_mode = ParseIntraMode(g.value("intra_mode", std::string("delaunay")));
+      Read(g, "inter_window", o.graph.inter_window);
+      Read(g, "inter_threshold", o.graph.inter_threshold);
+      Read(g, "fallback_edge", o.graph.fallback_edge);
+      Read(g, "close_loop", o.graph.close_loop);
+      Read(g, "associate_all", o.graph.associate_all);
+    }
+    if (j.contains("clip")) {
+      const auto& c = j["clip"];
+      Read(c, "model_dir", o.clip.model_dir);
+      Read(c, "device", o.clip.device);
+      Read(c, "stuff", o.clip.stuff);
+      Read(c, "stuff_labels", o.clip.stuff_labels);
+      Read(c, "thing_labels", o.clip.thing_labels);
+    }
+    Read(j, "processing_width", o.processing_width);
+    o.size_policy = j.value("size_policy", std::string("refuse")) == "resize" ? SizePolicy::kResize
+                                                                            : SizePolicy::kRefuse;
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(std::string("map build options have a wrong field: ") + e.what());
+  }
+  return o;
+}
+
+}  // namespace robohop

@@ -1,0 +1,179 @@
+#include "robohop/navigation/continuous_controller.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "robohop/core/error.h"
+
+namespace robohop::nav {
+
+bool ContinuousOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (!(match_threshold >= -1 && match_threshold <= 1)) return fail("match_threshold must be in [-1, 1]");
+  if (submap_radius < 0 || submap_radius > 100000) return fail("submap_radius must be in [0, 100000]");
+  if (track_radius < 0 || track_radius > 100000) return fail("track_radius must be in [0, 100000]");
+  if (!(tau >= 0) || !std::isfinite(tau)) return fail("tau must be finite and >= 0");
+  if (!(gain > 0) || !std::isfinite(gain)) return fail("gain must be finite and > 0");
+  if (!(max_omega > 0)) return fail("max_omega must be > 0");
+  if (!(forward_speed >= 0)) return fail("forward_speed must be >= 0");
+  if (!(search_omega > 0)) return fail("search_omega must be > 0");
+  if (max_search_steps < 1 || max_search_steps > 1000000) return fail("max_search_steps must be in [1, 1e6]");
+  if (!(goal_area_fraction > 0 && goal_area_fraction <= 1)) return fail("goal_area_fraction must be in (0, 1]");
+  if (stall_steps < 0 || stall_steps > 1000000) return fail("stall_steps must be in [0, 1e6]");
+  if (!(goal_max_offset > 0 && goal_max_offset <= 1)) return fail("goal_max_offset must be in (0, 1]");
+  return true;
+}
+
+ContinuousController::ContinuousController(const TopologicalMap& map, const Matrix& node_descriptors,
+                                           const GoalDistances& distances,
+                                           const ContinuousOptions& options)
+    : map_(map), descriptors_(node_descriptors), distances_(distances), options_(options) {
+  RequireValid(options_, "invalid continuous controller options");
+  Require(map_.NumNodes() > 0, "continuous controller: the map has no nodes");
+  Require(static_cast<std::size_t>(descriptors_.rows()) == map_.NumNodes(),
+          "continuous controller: node descriptors rows != map nodes");
+  Require(distances_.size() == map_.NumNodes(), "continuous controller: path lengths != map nodes");
+}
+
+std::pair<std::size_t, std::size_t> ContinuousController::NodeRange(long a, long b) const {
+  const long frames = static_cast<long>(map_.NumFrames());
+  a = std::clamp(a, 0L, frames - 1);
+  b = std::clamp(b, 0L, frames - 1);
+  const auto first = map_.FrameNodes(FrameId(static_cast<std::uint32_t>(a))).first.value;
+  const auto last = map_.FrameNodes(FrameId(static_cast<std::uint32_t>(b))).second.value;
+  return {first, last};
+}
+
+Command ContinuousController::Step(const Observation& obs) {
+  Command cmd;
+  if (finished_) {
+    cmd.state = final_state_;
+    cmd.localized_frame = localized_;
+    return cmd;
+  }
+  const Matrix& rows = obs.MatchRows();
+  const long frames = static_cast<long>(map_.NumFrames());
+  // 1. Localize by voting (whole map, or near the previous frame).
+  auto [lo, hi] = (localized_ && options_.track_radius > 0)
+                      ? NodeRange(static_cast<long>(localized_->value) - options_.track_radius,
+                                  static_cast<long>(localized_->value) + options_.track_radius)
+                      : std::pair<std::size_t, std::size_t>{0, map_.NumNodes()};
+  if (rows.rows() > 0 && hi > lo) {
+    const Matrix sims = rows * descriptors_.middleRows(lo, hi - lo).transpose();
+    std::map<std::uint32_t, std::pair<int, float>> tally;
+    for (Eigen::Index q = 0; q < sims.rows(); ++q) {
+      Eigen::Index j = 0;
+      const float s = sims.row(q).maxCoeff(&j);
+      if (s < options_.match_threshold) continue;
+      auto& t = tally[map_.nodes[lo + j].frame.value];
+      ++t.first;
+      t.second += s;
+    }
+    std::optional<std::uint32_t> best;
+    std::pair<int, float> score{0, 0.f};
+    for (const auto& [f, t] : tally)
+      if (!best || t.first > score.first || (t.first == score.first && t.second > score.second)) {
+        best = f;
+        score = t;
+      }
+    if (best) localized_ = FrameId(*best);
+  }
+  cmd.localized_frame = localized_;
+  // 2. Match against the submap.
+  if (localized_ && rows.rows() > 0) {
+    const long f = static_cast<long>(localized_->value);
+    auto [a, b] = NodeRange(f - options_.submap_radius, std::min(frames - 1, f + options_.submap_radius));
+    const Matrix sims = rows * descriptors_.middleRows(a, b - a).transpose();
+    for (Eigen::Index q = 0; q < sims.rows(); ++q) {
+      Eigen::Index j = 0;
+      const float s = sims.row(q).maxCoeff(&j);
+      const NodeId node(static_cast<std::uint32_t>(a + j));
+      if (s < options_.match_threshold || !distances_.Reachable(node)) continue;
+      SegmentMatch m;
+      m.segment = static_cast<std::uint32_t>(q);
+      m.node = node;
+      m.similarity = s;
+      m.path_length = distances_.At(node);
+      m.offset = NormalizedOffset(obs.segments[q], obs.image_size);
+      cmd.matches.push_back(m);
+    }
+  }
+  // 3. Search when at most one segment matched.
+  if (cmd.matches.size() <= 1) {
+    cmd.state = ControlState::kSearch;
+    if (++search_steps_ > options_.max_search_steps) {
+      finished_ = true;
+      final_state_ = cmd.state = ControlState::kFailed;
+      return cmd;
+    }
+    cmd.omega = search_sign_ * options_.search_omega;
+    return cmd;
+  }
+  search_steps_ = 0;
+  // 4. Path-length weighted offset.
+  int l_min = Planner::kUnreachable, l_max = 0;
+  for (const SegmentMatch& m : cmd.matches) {
+    l_min = std::min(l_min, m.path_length);
+    l_max = std::max(l_max, m.path_length);
+  }
+  cmd.min_path_length = l_min;
+  bool goal_seen = false;
+  for (const SegmentMatch& m : cmd.matches) goal_seen = goal_seen || distances_.IsGoal(m.node);
+  auto steers = [&](const SegmentMatch& m) {
+    if (!options_.goal_lock) return true;
+    if (goal_seen) return distances_.IsGoal(m.node);
+    return l_min != 0 || m.path_length == 0;
+  };
+  double sum_w = 0, sum_wx = 0;
+  bool done = false;
+  for (SegmentMatch& m : cmd.matches) {
+    if (!steers(m)) continue;
+    const double l =
+        l_max > l_min ? static_cast<double>(m.path_length - l_min) / (l_max - l_min) : 0.0;
+    m.weight = std::exp(options_.tau * (1.0 - l));
+    sum_w += m.weight;
+    sum_wx += m.weight * m.offset;
+    const bool goal = distances_.IsGoal(m.node) || (options_.done_on_any_zero_length && m.path_length == 0);
+    if (goal && std::abs(m.offset) <= options_.goal_max_offset &&
+        AreaFraction(obs.segments[m.segment], obs.image_size) >= options_.goal_area_fraction)
+      done = true;
+  }
+  const double mean_offset = sum_w > 0 ? sum_wx / sum_w : 0.0;
+  if (done) {
+    finished_ = true;
+    final_state_ = cmd.state = ControlState::kDone;
+    return cmd;
+  }
+  // Stall: no better path length for stall_steps frames -> turn until one.
+  if (l_min < best_length_) {
+    best_length_ = l_min;
+    since_improved_ = 0;
+    stalled_ = false;
+    stall_turn_ = 0;
+  } else if (options_.stall_steps > 0 && l_min > 0 && ++since_improved_ > options_.stall_steps) {
+    stalled_ = true;
+  }
+  if (stalled_) {
+    if (++stall_turn_ > options_.stall_steps) {  // bounded: forget the old best
+      stalled_ = false;
+      best_length_ = l_min;
+      since_improved_ = stall_turn_ = 0;
+    }
+  }
+  if (stalled_) {
+    cmd.state = ControlState::kSearch;
+    cmd.omega = search_sign_ * options_.search_omega;
+    return cmd;
+  }
+  search_sign_ = mean_offset > 0 ? -1 : 1;
+  cmd.state = ControlState::kMove;
+  cmd.omega = std::clamp(-options_.gain * mean_offset, -options_.max_omega, options_.max_omega);
+  cmd.v = options_.forward_speed;
+  return cmd;
+}
+
+}  // namespace robohop::nav

@@ -1,0 +1,91 @@
+// Continuous navigation (RoboHop Sec. III-E, and the authors' released
+// controller): every frame
+//  1. every observed segment is matched against all map nodes (one GEMM)
+//     and the frame is localized to the map frame with the most matches
+//     above `match_threshold` (optionally only near the previous one);
+//  2. each observed segment is matched to its best node in the local submap
+//     (map frames within +-submap_radius of the localized frame), kept when
+//     the similarity passes `match_threshold` and the node reaches the goal;
+//  3. at most one match: SEARCH (rotate in place, bounded by
+//     max_search_steps in a row, then FAILED);
+//  4. else MOVE: each match's horizontal offset is weighted by
+//     exp(tau * (1 - l')) with l its node's path length to the goal and
+//     l' = (l - l_min) / (l_max - l_min) over this frame's matches (the
+//     nearest-to-goal match weighs e^tau times the farthest), omega =
+//     -gain * weighted mean offset (offsets in units of W/2), v constant;
+//     with `goal_lock`, matches of goal nodes alone steer once any is seen
+//     (else matches of length 0, once any is seen);
+//  5. DONE when a match of a goal node (of length 0 with
+//     done_on_any_zero_length) covers at least goal_area_fraction of the
+//     image and lies within goal_max_offset of the centre.
+// With stall_steps > 0, a smallest matched path length that has not
+// improved for that many MOVE frames turns the robot in place (SEARCH)
+// until it improves (at most stall_steps frames, then the old best is
+// forgotten): the way out of a flat stretch of path lengths.
+// Path lengths come from one search from the goal set (GoalDistances).
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "robohop/core/map.h"
+#include "robohop/navigation/command.h"
+#include "robohop/navigation/goal_distances.h"
+#include "robohop/navigation/observation.h"
+
+namespace robohop::nav {
+
+struct ContinuousOptions {
+  float match_threshold = 0.9f;  // [-1, 1]
+  int submap_radius = 4;         // frames either side of the localized one, [0, 100000]
+  // Localize only within this many frames of the previous localized frame
+  // (0 = the whole map every frame). [0, 100000].
+  int track_radius = 0;
+  double tau = 3.0;              // path-length weighting exponent, >= 0
+  double gain = 3.0;             // rad/s per unit of weighted offset, > 0
+  double max_omega = 1.2;        // |omega| clamp, > 0
+  double forward_speed = 0.4;    // m/s while moving, >= 0
+  double search_omega = 0.8;     // |omega| while searching, > 0
+  int max_search_steps = 80;     // [1, 1e6]
+  double goal_area_fraction = 0.12;  // (0, 1]
+  // ... and lies within this normalized offset of the centre (1 = anywhere;
+  // pure rotation asks for the goal centred). (0, 1].
+  double goal_max_offset = 1.0;
+  bool goal_lock = true;
+  bool done_on_any_zero_length = false;
+  int stall_steps = 0;           // [0, 1e6], 0 = off
+  bool IsValid(std::string* error) const;
+};
+
+class ContinuousController {
+ public:
+  // `map`, `node_descriptors` (NumNodes rows, normalized) and `distances`
+  // (one per node) must outlive the controller. Throws robohop::Error on
+  // invalid options or sizes.
+  ContinuousController(const TopologicalMap& map, const Matrix& node_descriptors,
+                       const GoalDistances& distances, const ContinuousOptions& options = {});
+
+  Command Step(const Observation& observation);
+  bool finished() const { return finished_; }
+  std::optional<FrameId> localized_frame() const { return localized_; }
+
+ private:
+  // Node id range [first, last) of frames [a, b] clamped to the map.
+  std::pair<std::size_t, std::size_t> NodeRange(long a, long b) const;
+
+  const TopologicalMap& map_;
+  const Matrix& descriptors_;
+  const GoalDistances& distances_;
+  ContinuousOptions options_;
+  std::optional<FrameId> localized_;
+  int search_steps_ = 0;
+  int best_length_ = Planner::kUnreachable;
+  int since_improved_ = 0;
+  bool stalled_ = false;
+  int stall_turn_ = 0;
+  double search_sign_ = 1;
+  bool finished_ = false;
+  ControlState final_state_ = ControlState::kDone;
+};
+
+}  // namespace robohop::nav

@@ -1,0 +1,223 @@
+// Scripted observations drive both controllers through their states.
+#include <gtest/gtest.h>
+
+#include "robohop/core/error.h"
+#include "robohop/navigation/continuous_controller.h"
+#include "robohop/navigation/discrete_controller.h"
+#include "robohop/navigation/goal_distances.h"
+#include "robohop/planning/planner.h"
+
+namespace robohop::nav {
+namespace {
+
+constexpr int kDim = 8;
+const cv::Size kImage(100, 80);
+
+Segment Seg(float cx, std::int64_t area) {
+  Segment s;
+  s.centroid_x = cx;
+  s.centroid_y = 40;
+  s.area = area;
+  return s;
+}
+
+Matrix OneHot(const std::vector<int>& ids) {
+  Matrix m = Matrix::Zero(static_cast<Eigen::Index>(ids.size()), kDim);
+  for (std::size_t i = 0; i < ids.size(); ++i) m(i, ids[i]) = 1.f;
+  return m;
+}
+
+// `frames` frames with one node each, node i of descriptor class i, area
+// 800 px (10% of a 100 x 80 image); consecutive nodes joined by inter edges.
+TopologicalMap ChainMap(int frames, int nodes_per_frame = 1) {
+  TopologicalMap map;
+  std::vector<int> ids;
+  for (int f = 0; f < frames; ++f) {
+    map.frames.push_back({FrameId(f), "", kImage.width, kImage.height});
+    for (int k = 0; k < nodes_per_frame; ++k) {
+      const auto n = static_cast<std::uint32_t>(map.nodes.size());
+      map.nodes.push_back({NodeId(n), FrameId(f), static_cast<std::uint32_t>(k), 50.f, 40.f});
+      map.segments.push_back(Seg(50, 800));
+      ids.push_back(static_cast<int>(n) % kDim);
+    }
+  }
+  map.descriptors = OneHot(ids);
+  return map;
+}
+
+Observation Obs(const std::vector<std::pair<Segment, int>>& segs) {
+  Observation o;
+  o.image_size = kImage;
+  std::vector<int> ids;
+  for (const auto& [s, id] : segs) {
+    o.segments.push_back(s);
+    ids.push_back(id);
+  }
+  o.descriptors = OneHot(ids);
+  return o;
+}
+
+TEST(DiscreteController, LostTrackHopDone) {
+  const TopologicalMap map = ChainMap(3);
+  DiscreteOptions opt;
+  opt.lookahead = 0;
+  DiscreteController c(map, map.descriptors, {NodeId(0), NodeId(1), NodeId(2)}, opt);
+  // Nothing of the plan in view: lost, rotating in place.
+  Command cmd = c.Step(Obs({{Seg(20, 100), 7}}));
+  EXPECT_EQ(cmd.state, ControlState::kLost);
+  EXPECT_EQ(cmd.v, 0);
+  EXPECT_NE(cmd.omega, 0);
+  // Node 0 seen right of centre and small: track, turning right (omega < 0).
+  cmd = c.Step(Obs({{Seg(20, 100), 7}, {Seg(80, 200), 0}}));
+  EXPECT_EQ(cmd.state, ControlState::kTrack);
+  EXPECT_GT(cmd.v, 0);
+  EXPECT_LT(cmd.omega, 0);
+  ASSERT_EQ(cmd.matches.size(), 1u);
+  EXPECT_EQ(cmd.matches[0].segment, 1u);
+  EXPECT_NEAR(cmd.area_ratio, 0.25, 1e-9);
+  // Lost again to the right: the search turns right, where it was last seen.
+  cmd = c.Step(Obs({{Seg(20, 100), 7}}));
+  EXPECT_EQ(cmd.state, ControlState::kLost);
+  EXPECT_LT(cmd.omega, 0);
+  // Left of centre: turning left.
+  cmd = c.Step(Obs({{Seg(30, 400), 0}}));
+  EXPECT_EQ(cmd.state, ControlState::kTrack);
+  EXPECT_GT(cmd.omega, 0);
+  // As large as its map segment: hop to node 1.
+  cmd = c.Step(Obs({{Seg(50, 800), 0}}));
+  EXPECT_EQ(cmd.state, ControlState::kHop);
+  EXPECT_EQ(c.plan_step(), 1u);
+  cmd = c.Step(Obs({{Seg(50, 900), 1}}));
+  EXPECT_EQ(cmd.state, ControlState::kHop);
+  EXPECT_EQ(c.plan_step(), 2u);
+  // Last node close enough but off-centre: keeps turning, not done.
+  cmd = c.Step(Obs({{Seg(95, 1200), 2}}));
+  EXPECT_EQ(cmd.state, ControlState::kTrack);
+  EXPECT_LT(cmd.omega, 0);
+  EXPECT_EQ(cmd.v, 0);  // turning in place
+  // Centred but not yet closer than its map view (done_area_ratio): approach.
+  cmd = c.Step(Obs({{Seg(52, 900), 2}}));
+  EXPECT_EQ(cmd.state, ControlState::kTrack);
+  EXPECT_GT(cmd.v, 0);
+  // Done once that holds for done_frames (3) frames in a row.
+  EXPECT_EQ(c.Step(Obs({{Seg(52, 1200), 2}})).state, ControlState::kTrack);
+  EXPECT_EQ(c.Step(Obs({{Seg(52, 1200), 2}})).state, ControlState::kTrack);
+  cmd = c.Step(Obs({{Seg(52, 1200), 2}}));
+  EXPECT_EQ(cmd.state, ControlState::kDone);
+  EXPECT_EQ(cmd.v, 0);
+  EXPECT_EQ(cmd.omega, 0);
+  EXPECT_TRUE(c.finished());
+  EXPECT_EQ(c.Step(Obs({{Seg(52, 900), 5}})).state, ControlState::kDone);
+}
+
+TEST(DiscreteController, LookaheadJumpsAndSearchIsBounded) {
+  const TopologicalMap map = ChainMap(4);
+  DiscreteOptions opt;
+  opt.lookahead = 2;
+  opt.max_lost_steps = 3;
+  DiscreteController c(map, map.descriptors, {NodeId(0), NodeId(1), NodeId(2), NodeId(3)}, opt);
+  Command cmd = c.Step(Obs({{Seg(50, 100), 2}}));
+  EXPECT_EQ(cmd.state, ControlState::kTrack);
+  EXPECT_EQ(c.plan_step(), 2u);  // node 2 seen: nodes 0 and 1 skipped
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(c.Step(Obs({{Seg(50, 100), 7}})).state, ControlState::kLost);
+  cmd = c.Step(Obs({{Seg(50, 100), 7}}));
+  EXPECT_EQ(cmd.state, ControlState::kFailed);
+  EXPECT_EQ(cmd.v, 0);
+  EXPECT_EQ(cmd.omega, 0);
+}
+
+TEST(DiscreteController, RejectsBadInput) {
+  const TopologicalMap map = ChainMap(2);
+  EXPECT_THROW(DiscreteController(map, map.descriptors, {}), Error);
+  EXPECT_THROW(DiscreteController(map, map.descriptors, {NodeId(9)}), Error);
+  DiscreteOptions bad;
+  bad.hop_area_ratio = 0;
+  std::string error;
+  EXPECT_FALSE(bad.IsValid(&error));
+  EXPECT_NE(error.find("hop_area_ratio"), std::string::npos);
+  EXPECT_THROW(DiscreteController(map, map.descriptors, {NodeId(0)}, bad), Error);
+}
+
+TEST(GoalDistances, OneSearchFromTheGoalSet) {
+  // Two frames of three nodes; inter edges 0-3 and 2-5; intra chains.
+  TopologicalMap map = ChainMap(2, 3);
+  map.edges = {MakeEdge(NodeId(0), NodeId(1), EdgeType::kIntra), MakeEdge(NodeId(1), NodeId(2), EdgeType::kIntra),
+               MakeEdge(NodeId(3), NodeId(4), EdgeType::kIntra), MakeEdge(NodeId(4), NodeId(5), EdgeType::kIntra),
+               MakeEdge(NodeId(0), NodeId(3), EdgeType::kInter, 0.99f)};
+  const Planner planner(map, PlanMode::kIntraDt);
+  const GoalDistances d(planner, {NodeId(5)});
+  EXPECT_EQ(d.At(NodeId(5)), 0);
+  EXPECT_EQ(d.At(NodeId(4)), 1);
+  EXPECT_EQ(d.At(NodeId(3)), 2);
+  EXPECT_EQ(d.At(NodeId(0)), 2);  // inter edge costs nothing
+  EXPECT_EQ(d.At(NodeId(2)), 4);
+  EXPECT_EQ(d.MaxFinite(), 4);
+  EXPECT_DOUBLE_EQ(d.Normalized(NodeId(4)), 0.25);
+  EXPECT_THROW(GoalDistances(planner, {}), Error);
+}
+
+TEST(ContinuousController, WeightsOffsetsByPathLength) {
+  // One frame of 4 nodes, path lengths 3, 1, 2, unreachable.
+  const TopologicalMap map = ChainMap(1, 4);
+  const GoalDistances d({3, 1, 2, Planner::kUnreachable});
+  ContinuousOptions opt;
+  opt.tau = 4;
+  ContinuousController c(map, map.descriptors, d, opt);
+  // Node 0 (far from the goal) right of centre, node 1 (near) left: the
+  // weighted mean pulls left (omega > 0) although the offsets cancel.
+  Command cmd = c.Step(Obs({{Seg(80, 100), 0}, {Seg(20, 100), 1}}));
+  EXPECT_EQ(cmd.state, ControlState::kMove);
+  ASSERT_EQ(cmd.matches.size(), 2u);
+  EXPECT_GT(cmd.omega, 0);
+  EXPECT_GT(cmd.v, 0);
+  EXPECT_EQ(cmd.min_path_length, 1);
+  EXPECT_NEAR(cmd.matches[0].weight, 1.0, 1e-9);            // l = l_max
+  EXPECT_NEAR(cmd.matches[1].weight, std::exp(4.0), 1e-4);  // l = l_min
+  // Mirrored: pulls right.
+  cmd = c.Step(Obs({{Seg(20, 100), 0}, {Seg(80, 100), 1}}));
+  EXPECT_LT(cmd.omega, 0);
+  // Unreachable nodes and unmatched segments are ignored: one match -> search.
+  cmd = c.Step(Obs({{Seg(80, 100), 3}, {Seg(20, 100), 2}, {Seg(50, 100), 7}}));
+  EXPECT_EQ(cmd.state, ControlState::kSearch);
+  EXPECT_EQ(cmd.v, 0);
+  EXPECT_NE(cmd.omega, 0);
+}
+
+TEST(ContinuousController, GoalLockAndDone) {
+  const TopologicalMap map = ChainMap(1, 4);
+  const GoalDistances d({0, 1, 2, 3}, {NodeId(0)});
+  ContinuousController c(map, map.descriptors, d);
+  // The goal (l = 0) is seen small on the right, others on the left: with
+  // goal_lock only the goal steers.
+  Command cmd = c.Step(Obs({{Seg(70, 100), 0}, {Seg(10, 100), 1}, {Seg(5, 100), 2}}));
+  EXPECT_EQ(cmd.state, ControlState::kMove);
+  EXPECT_LT(cmd.omega, 0);
+  EXPECT_FALSE(c.finished());
+  // Large enough: done.
+  cmd = c.Step(Obs({{Seg(50, 1000), 0}, {Seg(10, 100), 1}}));  // 12.5% of the image
+  EXPECT_EQ(cmd.state, ControlState::kDone);
+  EXPECT_EQ(cmd.v, 0);
+  EXPECT_TRUE(c.finished());
+}
+
+TEST(ContinuousController, LocalizesToTheVotedFrameAndItsSubmap) {
+  // 10 frames, node f of frame f of class f % 8: frames 1 and 9 alias.
+  const TopologicalMap map = ChainMap(10, 1);
+  std::vector<int> lengths(10);
+  for (int i = 0; i < 10; ++i) lengths[i] = 9 - i;
+  const GoalDistances d(lengths);
+  ContinuousOptions opt;
+  opt.submap_radius = 1;
+  opt.track_radius = 2;
+  ContinuousController c(map, map.descriptors, d, opt);
+  Command cmd = c.Step(Obs({{Seg(40, 100), 4}, {Seg(60, 100), 5}}));
+  ASSERT_TRUE(cmd.localized_frame);
+  EXPECT_TRUE(cmd.localized_frame->value == 4 || cmd.localized_frame->value == 5);
+  EXPECT_EQ(cmd.matches.size(), 2u);
+  // Far from the previous frame: outside the tracking radius, not matched.
+  cmd = c.Step(Obs({{Seg(40, 100), 0}, {Seg(60, 100), 1}}));
+  EXPECT_EQ(cmd.state, ControlState::kSearch);
+}
+
+}  // namespace
+}  // namespace robohop::nav

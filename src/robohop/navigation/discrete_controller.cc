@@ -1,0 +1,132 @@
+#include "robohop/navigation/discrete_controller.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "robohop/core/error.h"
+
+namespace robohop::nav {
+
+bool DiscreteOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (!(match_threshold >= -1 && match_threshold <= 1)) return fail("match_threshold must be in [-1, 1]");
+  if (!(forward_speed >= 0)) return fail("forward_speed must be >= 0");
+  if (!std::isfinite(kp) || !std::isfinite(ki) || !std::isfinite(kd)) return fail("kp, ki, kd must be finite");
+  if (!(max_omega > 0)) return fail("max_omega must be > 0");
+  if (!(search_omega > 0)) return fail("search_omega must be > 0");
+  if (max_lost_steps < 1) return fail("max_lost_steps must be >= 1");
+  if (!(hop_area_ratio > 0)) return fail("hop_area_ratio must be > 0");
+  if (!(done_max_offset > 0 && done_max_offset <= 1)) return fail("done_max_offset must be in (0, 1]");
+  if (!(done_area_ratio > 0)) return fail("done_area_ratio must be > 0");
+  if (done_frames < 1 || done_frames > 1000) return fail("done_frames must be in [1, 1000]");
+  if (lookahead < 0 || lookahead > 1000) return fail("lookahead must be in [0, 1000]");
+  return true;
+}
+
+DiscreteController::DiscreteController(const TopologicalMap& map, const Matrix& node_descriptors,
+                                       std::vector<NodeId> plan, const DiscreteOptions& options)
+    : map_(map), descriptors_(node_descriptors), plan_(std::move(plan)), options_(options) {
+  RequireValid(options_, "invalid discrete controller options");
+  Require(!plan_.empty(), "discrete controller: the plan is empty");
+  Require(static_cast<std::size_t>(descriptors_.rows()) == map_.NumNodes(),
+          "discrete controller: node descriptors rows != map nodes");
+  for (NodeId n : plan_)
+    Require(n.value < map_.NumNodes(), "discrete controller: plan node " + std::to_string(n.value) +
+                                           " out of range");
+}
+
+namespace {
+
+double ReferenceAreaFraction(const TopologicalMap& map, NodeId node) {
+  const Frame& f = map.frames[map.nodes[node.value].frame.value];
+  return static_cast<double>(map.segments[node.value].area) / std::max(1, f.width * f.height);
+}
+
+}  // namespace
+
+Command DiscreteController::Step(const Observation& obs) {
+  Command cmd;
+  if (finished_) {
+    cmd.state = final_state_;
+    cmd.target = plan_[step_];
+    cmd.plan_step = step_;
+    return cmd;
+  }
+  const Matrix& rows = obs.MatchRows();
+  // Best observed segment for the current node and the next `lookahead` ones;
+  // the furthest node seen above the threshold becomes the target.
+  // The lookahead never jumps onto the last node (the goal): it is only
+  // reached by hopping from the one before it.
+  const std::size_t last =
+      std::max(step_, std::min(plan_.size() >= 2 ? plan_.size() - 2 : 0, step_ + options_.lookahead));
+  int best_segment = -1;
+  float best_sim = -2.f;
+  if (rows.rows() > 0) {
+    for (std::size_t j = last + 1; j-- > step_;) {
+      Eigen::Index seg = 0;
+      const float sim = (rows * descriptors_.row(plan_[j].value).transpose()).maxCoeff(&seg);
+      if (sim >= options_.match_threshold) {
+        if (j != step_) has_previous_ = false;  // a new target: restart the derivative
+        step_ = j;
+        best_segment = static_cast<int>(seg);
+        best_sim = sim;
+        break;
+      }
+    }
+  }
+  cmd.target = plan_[step_];
+  cmd.plan_step = step_;
+  if (best_segment < 0) {
+    done_frames_ = 0;
+    cmd.state = ControlState::kLost;
+    integral_ = 0;
+    has_previous_ = false;
+    if (++lost_steps_ > options_.max_lost_steps) {
+      finished_ = true;
+      final_state_ = cmd.state = ControlState::kFailed;
+      return cmd;
+    }
+    cmd.omega = search_sign_ * options_.search_omega;
+    return cmd;
+  }
+  lost_steps_ = 0;
+  const Segment& seg = obs.segments[best_segment];
+  const double e = NormalizedOffset(seg, obs.image_size);
+  search_sign_ = e > 0 ? -1 : 1;  // search towards where it was last seen
+  integral_ += e;
+  const double de = has_previous_ ? e - previous_error_ : 0.0;
+  previous_error_ = e;
+  has_previous_ = true;
+  cmd.omega = std::clamp(-(options_.kp * e + options_.ki * integral_ + options_.kd * de),
+                         -options_.max_omega, options_.max_omega);
+  cmd.area_ratio = AreaFraction(seg, obs.image_size) / std::max(1e-12, ReferenceAreaFraction(map_, plan_[step_]));
+  cmd.matches.push_back({static_cast<std::uint32_t>(best_segment), plan_[step_], best_sim, -1, 1.0, e});
+  const bool at_last = step_ + 1 == plan_.size();
+  if (!at_last || cmd.area_ratio < options_.done_area_ratio) done_frames_ = 0;
+  if (cmd.area_ratio >= (at_last ? options_.done_area_ratio : options_.hop_area_ratio)) {
+    if (at_last) {
+      if (std::abs(e) <= options_.done_max_offset && ++done_frames_ >= options_.done_frames) {
+        finished_ = true;
+        final_state_ = cmd.state = ControlState::kDone;
+        cmd.v = cmd.omega = 0;
+        return cmd;
+      }
+      cmd.state = ControlState::kTrack;  // reached but off-centre: turn in place
+      return cmd;
+    }
+    cmd.state = ControlState::kHop;
+    cmd.v = options_.forward_speed;
+    ++step_;
+    integral_ = 0;
+    has_previous_ = false;
+    return cmd;
+  }
+  cmd.state = ControlState::kTrack;
+  cmd.v = options_.forward_speed;
+  return cmd;
+}
+
+}  // namespace robohop::nav

@@ -1,0 +1,77 @@
+// Discrete ("hopping") navigation (RoboHop Sec. III-E): the robot follows a
+// segment-level plan node by node. Each frame the current plan node's
+// descriptor is matched against the observation's segments:
+//  - best similarity under `match_threshold`: LOST, rotate in place towards
+//    where the node was last seen, for at most `max_lost_steps` frames in a
+//    row (then FAILED);
+//  - else TRACK: a PID on the best match's horizontal offset gives omega at
+//    a small fixed forward speed;
+//  - when the tracked segment's area relative to the node's map segment
+//    (both as fractions of their images) reaches `hop_area_ratio`, HOP to the
+//    next plan node; at the last node, DONE once its ratio reaches
+//    `done_area_ratio` and it is within `done_max_offset` of the centre.
+// Deterministic; usable on a robot (any image source) or in the simulator.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "robohop/core/map.h"
+#include "robohop/navigation/command.h"
+#include "robohop/navigation/observation.h"
+
+namespace robohop::nav {
+
+struct DiscreteOptions {
+  float match_threshold = 0.9f;  // cosine similarity to accept a match, [-1, 1]
+  double forward_speed = 0.4;    // m/s while tracking, >= 0
+  double kp = 1.2;               // PID gains on the normalized offset (rad/s per unit)
+  double ki = 0.0;
+  double kd = 0.2;
+  double max_omega = 1.5;        // |omega| clamp, > 0
+  double search_omega = 0.8;     // |omega| while lost, > 0
+  int max_lost_steps = 80;       // bounded search, >= 1
+  double hop_area_ratio = 0.8;   // hop when tracked/reference area >= this, > 0
+  double done_max_offset = 0.25; // last node must be this centred, (0, 1]
+  // ... and this much larger than its map segment (the goal frame was seen
+  // from about a metre away: get closer). > 0.
+  double done_area_ratio = 1.3;
+  int done_frames = 3;           // ... in this many frames in a row, [1, 1000]
+  // Also match the next `lookahead` plan nodes (never the last one) and jump
+  // to the furthest one seen (0 = only the current node, as in the paper).
+  // [0, 1000].
+  int lookahead = 3;
+  bool IsValid(std::string* error) const;
+};
+
+class DiscreteController {
+ public:
+  // `node_descriptors` (map.NumNodes() rows, normalized; e.g. the
+  // localizer's aggregated ones, matching what observations carry) must
+  // outlive the controller, as must `map`. Throws robohop::Error on invalid
+  // options, an empty plan or a node id out of range.
+  DiscreteController(const TopologicalMap& map, const Matrix& node_descriptors,
+                     std::vector<NodeId> plan, const DiscreteOptions& options = {});
+
+  Command Step(const Observation& observation);
+
+  std::size_t plan_step() const { return step_; }
+  const std::vector<NodeId>& plan() const { return plan_; }
+  bool finished() const { return finished_; }
+
+ private:
+  const TopologicalMap& map_;
+  const Matrix& descriptors_;
+  std::vector<NodeId> plan_;
+  DiscreteOptions options_;
+  std::size_t step_ = 0;
+  int lost_steps_ = 0;
+  double search_sign_ = 1;
+  double integral_ = 0, previous_error_ = 0;
+  bool has_previous_ = false;
+  int done_frames_ = 0;
+  bool finished_ = false;
+  ControlState final_state_ = ControlState::kDone;
+};
+
+}  // namespace robohop::nav

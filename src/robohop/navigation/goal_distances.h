@@ -1,0 +1,58 @@
+// Path lengths to the goal for navigation: one search from the
+// goal node set per episode (Planner::DistancesTo, a 0-1 BFS where
+// inter-image edges cost 0 and intra-image hops 1), never an all-pairs
+// matrix. A node on the goal's segment track has length 0.
+#pragma once
+
+#include <vector>
+
+#include "robohop/core/ids.h"
+#include "robohop/core/map.h"
+#include "robohop/planning/planner.h"
+
+namespace robohop::nav {
+
+class GoalDistances {
+ public:
+  // Runs one search from `goals` on `planner`'s graph. Throws robohop::Error
+  // when `goals` is empty or holds an id out of range.
+  GoalDistances(const Planner& planner, const std::vector<NodeId>& goals);
+  // From precomputed lengths (Planner::kUnreachable where none), e.g. tests.
+  explicit GoalDistances(std::vector<int> lengths, const std::vector<NodeId>& goals = {});
+
+  // Hops from `node` to the nearest goal node, Planner::kUnreachable if none.
+  int At(NodeId node) const { return lengths_[node.value]; }
+  // True for the nodes of the goal set itself (not just length 0).
+  bool IsGoal(NodeId node) const { return !is_goal_.empty() && is_goal_[node.value]; }
+  bool Reachable(NodeId node) const { return lengths_[node.value] != Planner::kUnreachable; }
+  // Largest finite length over the map (0 when only goals are reachable).
+  int MaxFinite() const { return max_finite_; }
+  // At(node) / MaxFinite() in [0, 1] (0 when MaxFinite() is 0); 1 when
+  // unreachable.
+  double Normalized(NodeId node) const;
+  std::size_t size() const { return lengths_.size(); }
+  const std::vector<int>& lengths() const { return lengths_; }
+
+ private:
+  std::vector<int> lengths_;
+  std::vector<bool> is_goal_;
+  int max_finite_ = 0;
+};
+
+// "Stuff" without a semantic model: segments so large or so wide that they
+// are floor, ceiling or walls seen across many frames. Their segment tracks
+// join everything at zero cost and flatten the path lengths, so navigation
+// plans without them (the paper removes stuff with CLIP). flags[i] is true
+// when node i covers more than `max_area_fraction` of its image or its box
+// is wider than `max_width_fraction` of it.
+std::vector<bool> FlagLargeSegments(const TopologicalMap& map, double max_area_fraction,
+                                    double max_width_fraction);
+
+// The map's frames and nodes (no masks, descriptors or CLIP vectors) with
+// the edges touching a flagged node dropped: a planning graph where flagged
+// nodes are isolated (so unreachable from the goal, unless they are goals).
+// Node ids are unchanged. Throws robohop::Error when flags' size differs
+// from the node count.
+TopologicalMap PlanningGraphWithout(const TopologicalMap& map, const std::vector<bool>& flags);
+
+}  // namespace robohop::nav

@@ -1,1 +1,0 @@
-// placeholder until the navigation issue lands its sources

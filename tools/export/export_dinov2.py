@@ -1,0 +1,45 @@
+#!/usr/bin/env python3
+"""Export DINOv2 (facebookresearch/dinov2) as a robohop "dinov2" model folder.
+
+  python3 export_dinov2.py --model dinov2_vits14 --layer -1 --input-size 224 294 -o models/dinov2_vits14
+  python3 export_dinov2.py --model dinov2_vitb14_reg --repo /path/to/dinov2 -o models/dinov2_vitb14_reg
+
+Models: dinov2_vits14, dinov2_vitb14, dinov2_vitl14, dinov2_vitg14 and their
+_reg variants (with registers). Weights come through torch.hub (downloaded
+once, or a local clone with --repo). The folder holds model.pt: normalized
+[B, 3, H, W] -> patch tokens [B, (H/14)*(W/14), D] of the chosen block.
+"""
+import argparse
+
+import torch
+
+import robohop_export as rx
+
+DIMS = {"vits14": 384, "vitb14": 768, "vitl14": 1024, "vitg14": 1536}
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--model", default="dinov2_vits14")
+    p.add_argument("--repo", help="local clone of facebookresearch/dinov2 (torch.hub source='local')")
+    p.add_argument("--layer", type=int, default=-1, help="block whose patch tokens to export (0-based, -1 last)")
+    p.add_argument("--input-size", type=int, nargs=2, default=[224, 294], metavar=("H", "W"),
+                   help="network input, multiples of 14 (match your frames' aspect)")
+    p.add_argument("-o", "--output", required=True)
+    p.add_argument("--overwrite", action="store_true")
+    a = p.parse_args()
+    variant = a.model.replace("dinov2_", "").replace("_reg", "")
+    if variant not in DIMS:
+        raise SystemExit(f"unknown --model {a.model}")
+    if a.repo:
+        backbone = torch.hub.load(a.repo, a.model, source="local")
+    else:
+        backbone = torch.hub.load("facebookresearch/dinov2", a.model)
+    wrapper = rx.DinoV2Patches(backbone.eval(), a.layer)
+    m = rx.export_vit_patches(a.output, "dinov2", a.model, wrapper, a.input_size, 14, DIMS[variant],
+                              wrapper.layer, overwrite=a.overwrite)
+    print(f"wrote {a.output}: {m['name']} layer {m['layer']}, input {m['input_size']}")
+
+
+if __name__ == "__main__":
+    main()
