@@ -10,33 +10,13 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "robohop/cli/cli_test_util.h"
 #include "robohop/simulation/demo_sequence.h"
 #include "robohop/testing/testing.h"
 
 namespace robohop {
 namespace {
 
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
-
-CliRun RunRobohop(const std::string& args, const testing::TempDir& tmp) {
-  const std::string err_file = tmp.File("stderr.txt");
-  const std::string cmd = std::string(ROBOHOP_BIN) + " " + args + " 2>" + err_file + " </dev/null";
-  CliRun r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
-  const int status = pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream f(err_file);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  r.err = ss.str();
-  return r;
-}
 
 class Cli : public ::testing::Test {
  protected:

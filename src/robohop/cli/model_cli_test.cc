@@ -11,6 +11,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "robohop/cli/cli_test_util.h"
 #include "robohop/models/runtime.h"
 #include "robohop/models/test_models.h"
 #include "robohop/testing/testing.h"
@@ -18,28 +19,6 @@
 namespace robohop {
 namespace {
 
-struct CliResult {
-  int code = -1;
-  std::string out, err;
-  nlohmann::json Json() const { return nlohmann::json::parse(out); }
-};
-
-CliResult Robohop(const std::string& args, const testing::TempDir& tmp) {
-  const std::string err_file = tmp.File("stderr.txt");
-  const std::string cmd = std::string(ROBOHOP_BIN) + " " + args + " 2>" + err_file + " </dev/null";
-  CliResult r;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.out.append(buf, n);
-  const int status = pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream f(err_file);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  r.err = ss.str();
-  return r;
-}
 
 // White wall with five blocks in a zigzag (Delaunay strip): red1 far left,
 // green, yellow, red2, blue; red2 is the blue block's neighbour.
@@ -72,7 +51,7 @@ class ModelCli : public ::testing::Test {
   }
   std::string Map(const std::string& dir, const std::string& extra) {
     const std::string map = tmp_.File("m.db");
-    const CliResult r = Robohop("map " + Images(3) + " -o " + map + " --width 160 --describer dinov2 --describer-model " +
+    const CliRun r = RunRobohop("map " + Images(3) + " -o " + map + " --width 160 --describer dinov2 --describer-model " +
                               dir + "/dinov2_tiny --clip-model " + dir + "/clip_tiny " + extra + " --threads 1 --json",
                           tmp_);
     EXPECT_EQ(r.code, 0) << r.err;
@@ -84,7 +63,7 @@ class ModelCli : public ::testing::Test {
 TEST_F(ModelCli, PlainQueryRanksTheMatchingSegmentFirst) {
   ROBOHOP_REQUIRE_TEST_MODELS(dir);
   const std::string map = Map(dir, "--remove-stuff --thing-labels red,green,blue,yellow");
-  const CliResult r = Robohop("query " + map + " yellow --top 3 --json --draw " + tmp_.File("q.png"), tmp_);
+  const CliRun r = RunRobohop("query " + map + " yellow --top 3 --json --draw " + tmp_.File("q.png"), tmp_);
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = r.Json();
   EXPECT_EQ(j["kind"], "text");
@@ -94,14 +73,14 @@ TEST_F(ModelCli, PlainQueryRanksTheMatchingSegmentFirst) {
     EXPECT_GT(x["score"].get<float>(), 0.99f);
   }
   EXPECT_FALSE(cv::imread(tmp_.File("q.png")).empty());
-  const CliResult text = Robohop("query " + map + " yellow --top 1", tmp_);
+  const CliRun text = RunRobohop("query " + map + " yellow --top 1", tmp_);
   EXPECT_NE(text.out.find("1. node"), std::string::npos) << text.out;
 }
 
 TEST_F(ModelCli, RelationalQueryPicksTheTargetNearestTheReference) {
   ROBOHOP_REQUIRE_TEST_MODELS(dir);
   const std::string map = Map(dir, "--remove-stuff --thing-labels red,green,blue,yellow");
-  const CliResult r = Robohop("query " + map + " \"the closest red box to the blue box\" --json", tmp_);
+  const CliRun r = RunRobohop("query " + map + " \"the closest red box to the blue box\" --json", tmp_);
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = r.Json();
   EXPECT_EQ(j["kind"], "relational");
@@ -119,7 +98,7 @@ TEST_F(ModelCli, RelationalQueryPicksTheTargetNearestTheReference) {
   EXPECT_EQ(j["path_cost"], 1);
   EXPECT_EQ(j["path"].front(), j["chosen"]["target"]["node"]);
   EXPECT_EQ(j["path"].back(), j["chosen"]["reference"]["node"]);
-  const CliResult text = Robohop("query " + map + " \"the closest red box to the blue box\"", tmp_);
+  const CliRun text = RunRobohop("query " + map + " \"the closest red box to the blue box\"", tmp_);
   EXPECT_NE(text.out.find("target \"red box\", reference \"blue box\""), std::string::npos) << text.out;
   EXPECT_NE(text.out.find("path:"), std::string::npos) << text.out;
 }
@@ -127,7 +106,7 @@ TEST_F(ModelCli, RelationalQueryPicksTheTargetNearestTheReference) {
 TEST_F(ModelCli, LlmFailureFallsBackToTheBuiltInParserWithAWarning) {
   ROBOHOP_REQUIRE_TEST_MODELS(dir);
   const std::string map = Map(dir, "--remove-stuff --thing-labels red,green,blue,yellow");
-  const CliResult r = Robohop("query " + map + " \"the closest red box to the blue box\" --json --llm-timeout 2 "
+  const CliRun r = RunRobohop("query " + map + " \"the closest red box to the blue box\" --json --llm-timeout 2 "
                         "--llm http://127.0.0.1:1/v1",
                         tmp_);
   ASSERT_EQ(r.code, 0) << r.err;
@@ -140,7 +119,7 @@ TEST_F(ModelCli, LlmFailureFallsBackToTheBuiltInParserWithAWarning) {
 TEST_F(ModelCli, PlanBetweenTextEndpoints) {
   ROBOHOP_REQUIRE_TEST_MODELS(dir);
   const std::string map = Map(dir, "--flag-stuff --thing-labels red,green,blue,yellow");
-  const CliResult r = Robohop("plan " + map + " --from-text green --to-text blue --json", tmp_);
+  const CliRun r = RunRobohop("plan " + map + " --from-text green --to-text blue --json", tmp_);
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = r.Json();
   EXPECT_EQ(j["status"], "found");
@@ -149,23 +128,23 @@ TEST_F(ModelCli, PlanBetweenTextEndpoints) {
   EXPECT_EQ(j["nodes"].front()["node"], j["text_matches"]["from"]["node"]);
   // --flag-stuff kept the wall: "white" still finds a non-wall node unless
   // stuff is included.
-  const CliResult wall = Robohop("query " + map + " white --top 1 --json", tmp_);
+  const CliRun wall = RunRobohop("query " + map + " white --top 1 --json", tmp_);
   ASSERT_EQ(wall.code, 0) << wall.err;
-  const CliResult with = Robohop("query " + map + " white --top 1 --json --include-stuff", tmp_);
+  const CliRun with = RunRobohop("query " + map + " white --top 1 --json --include-stuff", tmp_);
   ASSERT_EQ(with.code, 0) << with.err;
   EXPECT_GT(with.Json()["results"][0]["score"].get<float>(), 0.99f);
   EXPECT_LT(wall.Json()["results"][0]["score"].get<float>(), 0.99f);
-  EXPECT_EQ(Robohop("plan " + map + " --from-text green --from 0 --to 1", tmp_).code, 1);
+  EXPECT_EQ(RunRobohop("plan " + map + " --from-text green --from 0 --to 1", tmp_).code, 1);
 }
 
 TEST_F(ModelCli, MapWithoutClipVectorsSaysHowToBuildOne) {
   const std::string map = tmp_.File("plain.db");
-  ASSERT_EQ(Robohop("map " + Images(2) + " -o " + map + " --json", tmp_).code, 0);
-  const CliResult r = Robohop("query " + map + " sofa", tmp_);
+  ASSERT_EQ(RunRobohop("map " + Images(2) + " -o " + map + " --json", tmp_).code, 0);
+  const CliRun r = RunRobohop("query " + map + " sofa", tmp_);
   EXPECT_EQ(r.code, 1);
   if (!models::TorchEnabled()) {  // model commands say how to enable them
     EXPECT_NE(r.err.find("-DROBOHOP_WITH_TORCH=ON"), std::string::npos) << r.err;
-    const CliResult m = Robohop("map " + tmp_.File("images") + " -o " + tmp_.File("d.db") +
+    const CliRun m = RunRobohop("map " + tmp_.File("images") + " -o " + tmp_.File("d.db") +
                                     " --describer dinov2 --describer-model /nowhere",
                                 tmp_);
     EXPECT_EQ(m.code, 1);
@@ -180,7 +159,7 @@ TEST_F(ModelCli, TokenizeWithTheRealClipVocabulary) {
   ROBOHOP_REQUIRE_SHARED(shared);
   const std::string vocab = shared + "/models/clip/bpe_simple_vocab_16e6.txt.gz";
   if (!std::filesystem::exists(vocab)) GTEST_SKIP() << vocab << " is absent";
-  const CliResult r = Robohop("tokenize --vocab " + vocab + " \"a photo of a cat\" \"a diagram\"", tmp_);
+  const CliRun r = RunRobohop("tokenize --vocab " + vocab + " \"a photo of a cat\" \"a diagram\"", tmp_);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.out, "49406 320 1125 539 320 2368 49407\n49406 320 22697 49407\n");
 }
@@ -189,10 +168,10 @@ TEST_F(ModelCli, TokenizeFromAModelFolder) {
   ROBOHOP_REQUIRE_TEST_MODELS(dir);
   nlohmann::json ids;
   std::ifstream(dir + "/vocab.json") >> ids;
-  const CliResult r = Robohop("tokenize --clip-model " + dir + "/clip_tiny red --json", tmp_);
+  const CliRun r = RunRobohop("tokenize --clip-model " + dir + "/clip_tiny red --json", tmp_);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.Json()["texts"][0]["ids"], nlohmann::json({49406, ids["red"].get<int>(), 49407}));
-  EXPECT_EQ(Robohop("tokenize red", tmp_).code, 1);
+  EXPECT_EQ(RunRobohop("tokenize red", tmp_).code, 1);
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "robohop/cli/cli_test_util.h"
 #include "robohop/cli/commands.h"
 #include "robohop/core/error.h"
 #include "robohop/core/image_io.h"
@@ -23,32 +24,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct CliResult {
-  int code = -1;
-  std::string out, err;
-  nlohmann::json Json() const { return nlohmann::json::parse(out); }
-};
-
-CliResult Robohop(const std::string& args, const testing::TempDir& tmp) {
-  const std::string err_file = tmp.File("stderr.txt");
-  FILE* pipe = popen((std::string(ROBOHOP_BIN) + " " + args + " 2>" + err_file + " </dev/null").c_str(), "r");
-  CliResult r;
-  char buf[4096];
-  for (std::size_t n; (n = fread(buf, 1, sizeof buf, pipe)) > 0;) r.out.append(buf, n);
-  const int status = pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::stringstream ss;
-  ss << std::ifstream(err_file).rdbuf();
-  r.err = ss.str();
-  return r;
-}
 
 TEST(PanoCli, WritesNumberedFramesAndJson) {
   testing::TempDir tmp;
   cv::Mat pano(128, 256, CV_8UC3);
   cv::randu(pano, cv::Scalar::all(0), cv::Scalar::all(255));
   cv::imwrite(tmp.File("p.png"), pano);
-  const CliResult r = Robohop("pano " + tmp.File("p.png") + " --frames 5 --fov 80 --width 64 --height 48 -o " +
+  const CliRun r = RunRobohop("pano " + tmp.File("p.png") + " --frames 5 --fov 80 --width 64 --height 48 -o " +
                             tmp.File("out") + " --json",
                         tmp);
   ASSERT_EQ(r.code, 0) << r.err;
@@ -63,8 +45,8 @@ TEST(PanoCli, WritesNumberedFramesAndJson) {
   EXPECT_FALSE(fs::exists(tmp.File("out/frame_005.png")));
   EXPECT_EQ(ReadPanoSplit(tmp.File("out/pano.json")).views.size(), 5u);
   // Usage errors exit 2, bad input 1 with the file named.
-  EXPECT_EQ(Robohop("pano " + tmp.File("p.png") + " --frames 0 -o " + tmp.File("o2"), tmp).code, 2);
-  const CliResult missing = Robohop("pano " + tmp.File("nope.png") + " -o " + tmp.File("o3"), tmp);
+  EXPECT_EQ(RunRobohop("pano " + tmp.File("p.png") + " --frames 0 -o " + tmp.File("o2"), tmp).code, 2);
+  const CliRun missing = RunRobohop("pano " + tmp.File("nope.png") + " -o " + tmp.File("o3"), tmp);
   EXPECT_EQ(missing.code, 1);
   EXPECT_NE(missing.err.find("nope.png"), std::string::npos) << missing.err;
 }
@@ -76,9 +58,9 @@ TEST(PanoCli, RealPanoramaMapClosesTheLoopAndPlansDraw) {
   testing::TempDir tmp;
   const std::string pano = shared + "/data/panorama/panocontext_bedroom.png";
   const std::string dir = tmp.File("frames");
-  ASSERT_EQ(Robohop("pano " + pano + " --frames 12 --fov 90 --height 320 -o " + dir, tmp).code, 0);
+  ASSERT_EQ(RunRobohop("pano " + pano + " --frames 12 --fov 90 --height 320 -o " + dir, tmp).code, 0);
   EXPECT_EQ(ListImages({dir}).size(), 12u);
-  CliResult r = Robohop("map " + dir + " -o " + tmp.File("pano.db") + " --close-loop", tmp);
+  CliRun r = RunRobohop("map " + dir + " -o " + tmp.File("pano.db") + " --close-loop", tmp);
   ASSERT_EQ(r.code, 0) << r.err;
   const TopologicalMap map = LoadMap(tmp.File("pano.db"));
   ASSERT_EQ(map.NumFrames(), 12u);
@@ -91,7 +73,7 @@ TEST(PanoCli, RealPanoramaMapClosesTheLoopAndPlansDraw) {
   EXPECT_GT(closing, 0u);
   for (const char* mode : {"intra-dt", "intra-all"}) {
     const std::string out = tmp.File(std::string("plan_") + mode + ".png");
-    r = Robohop("draw plan " + tmp.File("pano.db") + " --from-frame 2 --to-frame 10 --mode " + mode +
+    r = RunRobohop("draw plan " + tmp.File("pano.db") + " --from-frame 2 --to-frame 10 --mode " + mode +
                     " --pano " + dir + "/pano.json -o " + out + " --json",
                 tmp);
     ASSERT_EQ(r.code, 0) << r.err;
@@ -101,17 +83,17 @@ TEST(PanoCli, RealPanoramaMapClosesTheLoopAndPlansDraw) {
   }
   // The folder and the panorama image itself work too (the latter with the
   // map's frame size and the given field of view).
-  EXPECT_EQ(Robohop("draw plan " + tmp.File("pano.db") + " --from-frame 0 --to-frame 6 --pano " + dir + " -o " +
+  EXPECT_EQ(RunRobohop("draw plan " + tmp.File("pano.db") + " --from-frame 0 --to-frame 6 --pano " + dir + " -o " +
                         tmp.File("a.png"),
                     tmp).code,
             0);
-  EXPECT_EQ(Robohop("draw plan " + tmp.File("pano.db") + " --from-frame 0 --to-frame 6 --pano " + pano +
+  EXPECT_EQ(RunRobohop("draw plan " + tmp.File("pano.db") + " --from-frame 0 --to-frame 6 --pano " + pano +
                         " --pano-fov 90 -o " + tmp.File("b.png"),
                     tmp).code,
             0);
   // A split that does not match the map is refused, naming the json.
-  ASSERT_EQ(Robohop("pano " + pano + " --frames 6 -o " + tmp.File("six"), tmp).code, 0);
-  r = Robohop("draw plan " + tmp.File("pano.db") + " --from-frame 0 --to-frame 6 --pano " + tmp.File("six") +
+  ASSERT_EQ(RunRobohop("pano " + pano + " --frames 6 -o " + tmp.File("six"), tmp).code, 0);
+  r = RunRobohop("draw plan " + tmp.File("pano.db") + " --from-frame 0 --to-frame 6 --pano " + tmp.File("six") +
                   " -o " + tmp.File("c.png"),
               tmp);
   EXPECT_EQ(r.code, 1);
@@ -135,18 +117,18 @@ TEST(EvalAssociationCli, JsonContractOnAKnownAnswer) {
     cv::imwrite(tmp.File("set/instances/v" + std::to_string(v) + ".png"), ids);
   }
   std::ofstream(tmp.File("set/categories.json")) << R"({"1": "box", "2": "ball"})";
-  CliResult r = Robohop("eval association " + tmp.File("set") + " --json", tmp);
+  CliRun r = RunRobohop("eval association " + tmp.File("set") + " --json", tmp);
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = r.Json();
   EXPECT_DOUBLE_EQ(j["instance_accuracy"].get<double>(), 1.0);
   EXPECT_DOUBLE_EQ(j["category_accuracy"].get<double>(), 1.0);
   EXPECT_EQ(j["segments"].get<int>(), 4);
   EXPECT_EQ(j["results"].size(), 1u);
-  r = Robohop("eval association " + tmp.File("set"), tmp);
+  r = RunRobohop("eval association " + tmp.File("set"), tmp);
   EXPECT_EQ(r.code, 0);
   EXPECT_NE(r.out.find("100.00%"), std::string::npos) << r.out;
   fs::remove(tmp.path() / "set" / "categories.json");
-  r = Robohop("eval association " + tmp.File("set"), tmp);
+  r = RunRobohop("eval association " + tmp.File("set"), tmp);
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("categories.json"), std::string::npos) << r.err;
 }
@@ -162,7 +144,7 @@ TEST(EvalLocalizationCli, ThresholdSweepTableJsonAndHeatmap) {
     cv::imwrite(tmp.File((i % 2 ? "query/q" : "map/m") + std::to_string(10 + i) + ".png"), images[i]);
   const std::string base = "eval localization --map-images " + tmp.File("map") + " --query-images " +
                            tmp.File("query") + " --layers 0,1,2 --radius 1";
-  CliResult r = Robohop(base + " --inter-thresholds none,0.95,0.8 --plot " + tmp.File("heat.png") + " --json", tmp);
+  CliRun r = RunRobohop(base + " --inter-thresholds none,0.95,0.8 --plot " + tmp.File("heat.png") + " --json", tmp);
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = r.Json();
   ASSERT_EQ(j["results"].size(), 9u);
@@ -177,16 +159,16 @@ TEST(EvalLocalizationCli, ThresholdSweepTableJsonAndHeatmap) {
                    j["results"][5]["segment_recall_at_1"].get<double>());
   EXPECT_FALSE(ReadImage(tmp.File("heat.png")).empty());
   // The text table has a column per threshold.
-  r = Robohop(base + " --inter-thresholds none,0.9", tmp);
+  r = RunRobohop(base + " --inter-thresholds none,0.9", tmp);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("none    0.90"), std::string::npos) << r.out;
   // --inter keeps working, and its rows say their threshold.
-  r = Robohop(base + " --inter on --json", tmp);
+  r = RunRobohop(base + " --inter on --json", tmp);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(r.Json()["results"][0]["inter"].get<bool>());
   EXPECT_FALSE(r.Json()["results"][0]["inter_threshold"].is_null());
   // A bad threshold is a usage error naming it.
-  r = Robohop(base + " --inter-thresholds none,1.5", tmp);
+  r = RunRobohop(base + " --inter-thresholds none,1.5", tmp);
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("1.5"), std::string::npos) << r.err;
 }
@@ -194,12 +176,12 @@ TEST(EvalLocalizationCli, ThresholdSweepTableJsonAndHeatmap) {
 TEST(PanoCli, HelpOnTheNewSubcommands) {
   testing::TempDir tmp;
   for (const char* sub : {"pano", "eval association", "eval localization", "draw plan"}) {
-    const CliResult r = Robohop(std::string(sub) + " --help", tmp);
+    const CliRun r = RunRobohop(std::string(sub) + " --help", tmp);
     EXPECT_EQ(r.code, 0) << sub;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << sub;
   }
-  EXPECT_NE(Robohop("eval localization --help", tmp).out.find("--inter-thresholds"), std::string::npos);
-  EXPECT_NE(Robohop("draw plan --help", tmp).out.find("--pano"), std::string::npos);
+  EXPECT_NE(RunRobohop("eval localization --help", tmp).out.find("--inter-thresholds"), std::string::npos);
+  EXPECT_NE(RunRobohop("draw plan --help", tmp).out.find("--pano"), std::string::npos);
 }
 
 TEST(ParseInterThresholds, NoneAndValues) {

@@ -7,6 +7,7 @@
 
 #include "robohop/core/error.h"
 #include "robohop/models/fastsam_decode.h"
+#include "robohop/models/naive_bilinear_test_util.h"
 #include "robohop/models/sam_test_support.h"
 #include "robohop/models/segmenters.h"
 
@@ -22,28 +23,7 @@ SegmenterOptions FastOpts(const std::string& models, const std::string& name = "
   return o;
 }
 
-// Naive bilinear resize (half-pixel centres, clamped: F.interpolate with
-// align_corners=False, and cv::resize INTER_LINEAR when upscaling).
-std::vector<double> Bilinear(const std::vector<double>& in, int ih, int iw, int oh, int ow) {
-  auto idx = [](int o, int n, int m, int& i0, int& i1, double& l) {
-    double s = static_cast<double>(n) / m * (o + 0.5) - 0.5;
-    if (s < 0) s = 0;
-    i0 = std::min(static_cast<int>(s), n - 1);
-    i1 = std::min(i0 + 1, n - 1);
-    l = s - i0;
-  };
-  std::vector<double> out(static_cast<std::size_t>(oh) * ow);
-  for (int y = 0; y < oh; ++y)
-    for (int x = 0; x < ow; ++x) {
-      int y0, y1, x0, x1;
-      double ly, lx;
-      idx(y, ih, oh, y0, y1, ly);
-      idx(x, iw, ow, x0, x1, lx);
-      out[y * ow + x] = (1 - ly) * ((1 - lx) * in[y0 * iw + x0] + lx * in[y0 * iw + x1]) +
-                        ly * ((1 - lx) * in[y1 * iw + x0] + lx * in[y1 * iw + x1]);
-    }
-  return out;
-}
+using test_util::NaiveBilinear;
 
 // Expected image mask of a stand-in anchor (cx, cy, w, h) for a 64 x 128
 // (h x w) image (letterbox gain 0.5, top pad 16), computed the way
@@ -57,11 +37,11 @@ cv::Mat ExpectedMask(double cx, double cy, double bw, double bh) {
   for (int r = 0; r < 16; ++r)
     for (int c = 0; c < 16; ++c)
       if (c >= x1 && c < x2 && r >= y1 && r < y2) proto[r * 16 + c] = 1 / (1 + std::exp(-10.0));
-  const std::vector<double> up = Bilinear(proto, 16, 16, 64, 64);
+  const std::vector<double> up = NaiveBilinear(proto, 16, 16, 64, 64);
   std::vector<double> inner(32 * 64);
   for (int y = 0; y < 32; ++y)
     for (int x = 0; x < 64; ++x) inner[y * 64 + x] = up[(y + 16) * 64 + x] > 0.5 ? 1 : 0;
-  const std::vector<double> image = Bilinear(inner, 32, 64, 64, 128);
+  const std::vector<double> image = NaiveBilinear(inner, 32, 64, 64, 128);
   cv::Mat m(64, 128, CV_8U);
   for (int y = 0; y < 64; ++y)
     for (int x = 0; x < 128; ++x) m.at<std::uint8_t>(y, x) = image[y * 128 + x] > 0.5;

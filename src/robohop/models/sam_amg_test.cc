@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "robohop/core/error.h"
+#include "robohop/models/naive_bilinear_test_util.h"
 #include "robohop/models/sam_amg.h"
 #include "robohop/models/sam_amg_pipeline.h"
 #include "robohop/models/sam_resize.h"
@@ -135,27 +136,7 @@ TEST(SamRle, EncodeRegionEqualsFullMask) {
   EXPECT_EQ(EncodeRegion(ones, 0, 2, 5, 4), EncodeMask(low));
 }
 
-// Naive F.interpolate(bilinear, align_corners=False) along both axes.
-std::vector<double> Interp(const std::vector<double>& in, int ih, int iw, int oh, int ow) {
-  auto idx = [](int o, int in_len, int out_len, int& i0, int& i1, double& l1) {
-    double src = static_cast<float>(in_len) / out_len * (o + 0.5) - 0.5;
-    if (src < 0) src = 0;
-    i0 = std::min(static_cast<int>(src), in_len - 1);
-    i1 = std::min(i0 + 1, in_len - 1);
-    l1 = src - i0;
-  };
-  std::vector<double> out(static_cast<std::size_t>(oh) * ow);
-  for (int y = 0; y < oh; ++y)
-    for (int x = 0; x < ow; ++x) {
-      int y0, y1, x0, x1;
-      double ly, lx;
-      idx(y, ih, oh, y0, y1, ly);
-      idx(x, iw, ow, x0, x1, lx);
-      out[y * ow + x] = (1 - ly) * ((1 - lx) * in[y0 * iw + x0] + lx * in[y0 * iw + x1]) +
-                        ly * ((1 - lx) * in[y1 * iw + x0] + lx * in[y1 * iw + x1]);
-    }
-  return out;
-}
+using test_util::NaiveBilinear;
 
 TEST(SamResize, ComposedTablesEqualTwoInterpolations) {
   // 16 -> 64 (x4), keep 48 x 64 (the resized input), -> 30 x 40.
@@ -165,11 +146,11 @@ TEST(SamResize, ComposedTablesEqualTwoInterpolations) {
   std::vector<float> map(lr * lr);
   std::vector<double> mapd(lr * lr);
   for (int i = 0; i < lr * lr; ++i) mapd[i] = map[i] = static_cast<float>(noise(rng));
-  const std::vector<double> up = Interp(mapd, lr, lr, enc, enc);
+  const std::vector<double> up = NaiveBilinear(mapd, lr, lr, enc, enc);
   std::vector<double> cropped(rh * rw);
   for (int y = 0; y < rh; ++y)
     for (int x = 0; x < rw; ++x) cropped[y * rw + x] = up[y * enc + x];
-  const std::vector<double> ref = Interp(cropped, rh, rw, oh, ow);
+  const std::vector<double> ref = NaiveBilinear(cropped, rh, rw, oh, ow);
   const auto upt = LinearTable(lr, enc);
   const auto ty = Compose(LinearTable(rh, oh), Truncate(upt, rh));
   const auto tx = Compose(LinearTable(rw, ow), Truncate(upt, rw));
