@@ -42,6 +42,18 @@ NavFixture& Fixture() {
   return f;
 }
 
+// The timed per-frame step: segment, describe, aggregate, localize, control.
+template <typename Controller>
+void RunSteps(benchmark::State& state, NavFixture& f, FrameProcessor& processor, Controller& controller) {
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const cv::Mat& image = f.images[(i++ * 7) % f.images.size()];
+    const nav::Observation obs = nav::MakeObservation(processor.ProcessImage(image, ""), f.build.graph, 2);
+    const nav::Command cmd = controller.Step(obs);
+    benchmark::DoNotOptimize(cmd.omega);
+  }
+}
+
 void BM_NavigationStepContinuous(benchmark::State& state) {
   NavFixture& f = Fixture();
   const nav::GoalDistances distances(*f.planner, f.goals);
@@ -50,13 +62,7 @@ void BM_NavigationStepContinuous(benchmark::State& state) {
   opt.max_search_steps = 1000000;
   nav::ContinuousController controller(f.map, f.node_h, distances, opt);
   FrameProcessor processor(f.build);
-  std::size_t i = 0;
-  for (auto _ : state) {
-    const cv::Mat& image = f.images[(i++ * 7) % f.images.size()];
-    const nav::Observation obs = nav::MakeObservation(processor.ProcessImage(image, ""), f.build.graph, 2);
-    const nav::Command cmd = controller.Step(obs);
-    benchmark::DoNotOptimize(cmd.omega);
-  }
+  RunSteps(state, f, processor, controller);
   state.counters["map_nodes"] = static_cast<double>(f.map.NumNodes());
   state.counters["Hz"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
@@ -70,13 +76,7 @@ void BM_NavigationStepDiscrete(benchmark::State& state) {
   nav::DiscreteOptions opt;
   opt.max_lost_steps = 1000000;
   nav::DiscreteController controller(f.map, f.node_h, plan, opt);
-  std::size_t i = 0;
-  for (auto _ : state) {
-    const cv::Mat& image = f.images[(i++ * 7) % f.images.size()];
-    const nav::Observation obs = nav::MakeObservation(processor.ProcessImage(image, ""), f.build.graph, 2);
-    const nav::Command cmd = controller.Step(obs);
-    benchmark::DoNotOptimize(cmd.omega);
-  }
+  RunSteps(state, f, processor, controller);
   state.counters["Hz"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_NavigationStepDiscrete)->Unit(benchmark::kMillisecond);

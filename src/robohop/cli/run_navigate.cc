@@ -12,6 +12,7 @@
 #include "robohop/core/error.h"
 #include "robohop/core/image_io.h"
 #include "robohop/core/rle.h"
+#include "robohop/evaluation/navigation_eval.h"
 #include "robohop/localization/localizer.h"
 #include "robohop/navigation/goal_distances.h"
 #include "robohop/navigation/localize_frame.h"
@@ -21,11 +22,9 @@ namespace robohop::cli {
 
 NavigateCommand::NavigateCommand() {
   // The settings `eval navigation` uses for the classical pipeline.
-  continuous.match_threshold = 0.95f;
-  discrete.match_threshold = 0.95f;
-  continuous.track_radius = 10;
-  continuous.tau = 6;
-  continuous.stall_steps = 20;
+  const NavigationEvalOptions tuned;
+  continuous = tuned.continuous;
+  discrete = tuned.discrete;
 }
 
 namespace {
