@@ -183,7 +183,7 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
       ->check(CLI::PositiveNumber)->capture_default_str();
   nav::ContinuousOptions& ct = c->eval.continuous;
   nav::DiscreteOptions& dt = c->eval.discrete;
-  n->add_option("--tau", ct.tau, "Continuous: path-length weighting exponent")->capture_default_str();
+  n->add_option("--tau", ct.tau, "Continuous: path-length weighting exponent (classical and ground truth)")->capture_default_str();
   n->add_option("--gain", ct.gain, "Continuous: omega gain")->capture_default_str();
   n->add_option("--submap-radius", ct.submap_radius, "Continuous: submap frames either side")->capture_default_str();
   n->add_option("--stall-steps", ct.stall_steps, "Continuous: turn after this many frames without progress (0 off)")
@@ -225,6 +225,15 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
                             c->eval.splits = Expand(*splits, {"easy", "hard", "full"});
                             c->eval.settings = Expand(*settings, {"classical", "ground-truth", "random-walk"});
                             c->eval.discrete.match_threshold = c->eval.continuous.match_threshold;
+                            // The controller flags steer both perception settings.
+                            const nav::ContinuousOptions& ct = c->eval.continuous;
+                            nav::ContinuousOptions& gt = c->eval.continuous_ground_truth;
+                            gt.tau = ct.tau;
+                            gt.gain = ct.gain;
+                            gt.submap_radius = ct.submap_radius;
+                            gt.stall_steps = ct.stall_steps;
+                            c->eval.discrete_ground_truth.lookahead = c->eval.discrete.lookahead;
+                            c->eval.discrete_ground_truth.hop_area_ratio = c->eval.discrete.hop_area_ratio;
                             return Emit(RunEvalNavigation(*c), json, FormatEvalNavigation);
                           }};
   NestedAction yaw_action{w, [y, &json] { return Emit(RunEvalYaw(*y), json, FormatEvalYaw); }};

@@ -21,10 +21,10 @@ NavigationEvalOptions::NavigationEvalOptions() {
   continuous.match_threshold = 0.95f;
   discrete.match_threshold = 0.95f;
   continuous.track_radius = continuous_ground_truth.track_radius = 10;
-  // Tuned on seeds 101-105 (easy split): sharper weighting and a way out
-  // of flat stretches of path length.
+  // Tuned on seeds 101-105 (easy split): sharper weighting. The stall turn
+  // (stall_steps) stays off: on seeds 1-6 it cost classical hard 0.83 ->
+  // 0.67 and full 0.58 -> 0.17 (docs/navigation.md).
   continuous.tau = continuous_ground_truth.tau = 6;
-  continuous.stall_steps = continuous_ground_truth.stall_steps = 20;
   // Ground truth: the same instance scores >= 0.957, another <= 0.083.
   continuous_ground_truth.match_threshold = 0.9f;
   discrete_ground_truth.match_threshold = 0.9f;
@@ -138,7 +138,7 @@ void WriteOutputs(const NavigationEvalResult& r, const NavigationEvalOptions& o,
                        e.collisions, e.success ? 1 : 0, e.spl, e.soft_spl, e.final_state);
     if (e.success) continue;
     const auto& w = *std::find_if(worlds.begin(), worlds.end(), [&](const auto& p) { return p->seed == e.seed; });
-    const cv::Mat fig = sim::DrawTopDown(w->world, {w->teach.poses, e.trajectory});
+    const cv::Mat fig = sim::DrawTopDown(w->world, {w->teach.poses, e.trajectory}, 40, e.goal_instance);
     const std::string png = (fs::path(o.output_dir) / "failures" /
                              fmt::format("seed{}_ep{}_{}_{}_{}.png", e.seed, e.episode, e.setting, e.mode, e.split))
                                 .string();

@@ -32,6 +32,7 @@ struct SegmentMatch {
   int path_length = -1;       // hops to the goal (continuous mode), -1 unknown
   double weight = 0;          // its weight in omega (continuous mode)
   double offset = 0;          // normalized horizontal offset, [-1, 1]
+  int track_steps = -1;       // inter-image edges left on that path (continuous), -1 unknown
 };
 
 struct Command {

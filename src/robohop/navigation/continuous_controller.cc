@@ -98,6 +98,7 @@ Command ContinuousController::Step(const Observation& obs) {
       m.node = node;
       m.similarity = s;
       m.path_length = distances_.At(node);
+      m.track_steps = distances_.TrackSteps(node);
       m.offset = NormalizedOffset(obs.segments[q], obs.image_size);
       cmd.matches.push_back(m);
     }
@@ -121,6 +122,10 @@ Command ContinuousController::Step(const Observation& obs) {
     l_max = std::max(l_max, m.path_length);
   }
   cmd.min_path_length = l_min;
+  int steps_min = Planner::kUnreachable;
+  for (const SegmentMatch& m : cmd.matches)
+    if (m.path_length == l_min) steps_min = std::min(steps_min, m.track_steps);
+  const std::pair<int, int> progress{l_min, steps_min};
   bool goal_seen = false;
   for (const SegmentMatch& m : cmd.matches) goal_seen = goal_seen || distances_.IsGoal(m.node);
   auto steers = [&](const SegmentMatch& m) {
@@ -148,9 +153,9 @@ Command ContinuousController::Step(const Observation& obs) {
     final_state_ = cmd.state = ControlState::kDone;
     return cmd;
   }
-  // Stall: no better path length for stall_steps frames -> turn until one.
-  if (l_min < best_length_) {
-    best_length_ = l_min;
+  // Stall: no progress for stall_steps frames -> turn until some.
+  if (progress < best_progress_) {
+    best_progress_ = progress;
     since_improved_ = 0;
     stalled_ = false;
     stall_turn_ = 0;
@@ -160,7 +165,7 @@ Command ContinuousController::Step(const Observation& obs) {
   if (stalled_) {
     if (++stall_turn_ > options_.stall_steps) {  // bounded: forget the old best
       stalled_ = false;
-      best_length_ = l_min;
+      best_progress_ = progress;
       since_improved_ = stall_turn_ = 0;
     }
   }

@@ -18,14 +18,18 @@
 //  5. DONE when a match of a goal node (of length 0 with
 //     done_on_any_zero_length) covers at least goal_area_fraction of the
 //     image and lies within goal_max_offset of the centre.
-// With stall_steps > 0, a smallest matched path length that has not
-// improved for that many MOVE frames turns the robot in place (SEARCH)
-// until it improves (at most stall_steps frames, then the old best is
-// forgotten): the way out of a flat stretch of path lengths.
+// With stall_steps > 0, progress that has not improved for that many MOVE
+// frames turns the robot in place (SEARCH) until it improves (at most
+// stall_steps frames, then the old best is forgotten): the way out of a
+// dead end. Progress is the smallest matched path length and, among its
+// matches, the fewest track steps (GoalDistances::TrackSteps), so a robot
+// advancing along a long segment track, where hops stay flat, is not taken
+// for a stalled one.
 // Path lengths come from one search from the goal set (GoalDistances).
 #pragma once
 
 #include <optional>
+#include <utility>
 #include <string>
 
 #include "robohop/core/map.h"
@@ -79,7 +83,7 @@ class ContinuousController {
   ContinuousOptions options_;
   std::optional<FrameId> localized_;
   int search_steps_ = 0;
-  int best_length_ = Planner::kUnreachable;
+  std::pair<int, int> best_progress_{Planner::kUnreachable, Planner::kUnreachable};  // hops, steps
   int since_improved_ = 0;
   bool stalled_ = false;
   int stall_turn_ = 0;

@@ -7,11 +7,18 @@
 namespace robohop::nav {
 
 GoalDistances::GoalDistances(const Planner& planner, const std::vector<NodeId>& goals)
-    : GoalDistances(planner.DistancesTo((Require(!goals.empty(), "navigation: the goal node set is empty"), goals)),
-                    goals) {}
+    : GoalDistances(
+          planner.DistanceFieldTo((Require(!goals.empty(), "navigation: the goal node set is empty"), goals)),
+          goals) {}
 
-GoalDistances::GoalDistances(std::vector<int> lengths, const std::vector<NodeId>& goals)
-    : lengths_(std::move(lengths)) {
+GoalDistances::GoalDistances(Planner::DistanceField field, const std::vector<NodeId>& goals)
+    : GoalDistances(std::move(field.hops), goals, std::move(field.track_steps)) {}
+
+GoalDistances::GoalDistances(std::vector<int> lengths, const std::vector<NodeId>& goals,
+                             std::vector<int> track_steps)
+    : lengths_(std::move(lengths)), track_steps_(std::move(track_steps)) {
+  Require(track_steps_.empty() || track_steps_.size() == lengths_.size(),
+          "navigation: track steps size != path lengths size");
   if (!goals.empty()) {
     is_goal_.assign(lengths_.size(), false);
     for (NodeId g : goals) {

@@ -1,7 +1,9 @@
 // Path lengths to the goal for navigation: one search from the
-// goal node set per episode (Planner::DistancesTo, a 0-1 BFS where
-// inter-image edges cost 0 and intra-image hops 1), never an all-pairs
-// matrix. A node on the goal's segment track has length 0.
+// goal node set per episode (Planner::DistanceFieldTo: inter-image edges
+// cost 0 and intra-image hops 1), never an all-pairs matrix. A node on the
+// goal's segment track has length 0. Beside the hops, each node's track
+// steps (inter-image edges left on its fewest-hop path) measure progress
+// along a segment track, where the hop count stays flat.
 #pragma once
 
 #include <vector>
@@ -17,13 +19,17 @@ class GoalDistances {
   // Runs one search from `goals` on `planner`'s graph. Throws robohop::Error
   // when `goals` is empty or holds an id out of range.
   GoalDistances(const Planner& planner, const std::vector<NodeId>& goals);
-  // From precomputed lengths (Planner::kUnreachable where none), e.g. tests.
-  explicit GoalDistances(std::vector<int> lengths, const std::vector<NodeId>& goals = {});
+  // From precomputed lengths (Planner::kUnreachable where none), e.g. tests;
+  // track steps empty = all 0. Throws when the sizes differ.
+  explicit GoalDistances(std::vector<int> lengths, const std::vector<NodeId>& goals = {},
+                         std::vector<int> track_steps = {});
 
   // Hops from `node` to the nearest goal node, Planner::kUnreachable if none.
   int At(NodeId node) const { return lengths_[node.value]; }
   // True for the nodes of the goal set itself (not just length 0).
   bool IsGoal(NodeId node) const { return !is_goal_.empty() && is_goal_[node.value]; }
+  // Inter-image edges left on the fewest-hop path (0 with no steps given).
+  int TrackSteps(NodeId node) const { return track_steps_.empty() ? 0 : track_steps_[node.value]; }
   bool Reachable(NodeId node) const { return lengths_[node.value] != Planner::kUnreachable; }
   // Largest finite length over the map (0 when only goals are reachable).
   int MaxFinite() const { return max_finite_; }
@@ -34,7 +40,10 @@ class GoalDistances {
   const std::vector<int>& lengths() const { return lengths_; }
 
  private:
+  GoalDistances(Planner::DistanceField field, const std::vector<NodeId>& goals);
+
   std::vector<int> lengths_;
+  std::vector<int> track_steps_;
   std::vector<bool> is_goal_;
   int max_finite_ = 0;
 };

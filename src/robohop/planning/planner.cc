@@ -165,6 +165,21 @@ std::vector<int> Planner::DistancesTo(const std::vector<NodeId>& goals) const {
   return out;
 }
 
+Planner::DistanceField Planner::DistanceFieldTo(const std::vector<NodeId>& goals) const {
+  const std::vector<std::uint32_t> src = impl_->CheckedSet(goals, "goal");
+  std::vector<std::uint32_t> hops, steps;
+  internal::LexicographicDistances(impl_->graph, src, &hops, &steps);
+  DistanceField out;
+  out.hops.resize(hops.size());
+  out.track_steps.resize(steps.size());
+  for (std::size_t i = 0; i < hops.size(); ++i) {
+    const bool reached = hops[i] != internal::kInfinity;
+    out.hops[i] = reached ? static_cast<int>(hops[i]) : kUnreachable;
+    out.track_steps[i] = reached ? static_cast<int>(steps[i]) : kUnreachable;
+  }
+  return out;
+}
+
 std::vector<NodeId> Planner::NodesOfFrame(FrameId frame) const {
   const internal::SearchGraph& g = impl_->graph;
   Require(frame.value < g.num_frames,

@@ -76,6 +76,18 @@ class Planner {
   static constexpr int kUnreachable = std::numeric_limits<int>::max();
   std::vector<int> DistancesTo(const std::vector<NodeId>& goals) const;
 
+  // DistancesTo, and per node the fewest inter-image (zero-cost) edges over
+  // its fewest-hop paths to `goals`: how far along its segment track the
+  // node is from the goal or the next hop, progress the hop count cannot
+  // see (navigation uses it to tell a robot advancing along a track from a
+  // stalled one). kUnreachable where no path exists. One Dijkstra search,
+  // O((N + E) log N).
+  struct DistanceField {
+    std::vector<int> hops;
+    std::vector<int> track_steps;
+  };
+  DistanceField DistanceFieldTo(const std::vector<NodeId>& goals) const;
+
   // All nodes of a frame (for --from-frame / --to-frame), in id order.
   // Throws robohop::Error when the frame is out of range.
   std::vector<NodeId> NodesOfFrame(FrameId frame) const;

@@ -1,6 +1,9 @@
 #include "robohop/planning/search_graph.h"
 
 #include <algorithm>
+#include <functional>
+#include <queue>
+#include <utility>
 #include <string>
 
 #include "robohop/core/error.h"
@@ -114,6 +117,41 @@ std::uint32_t ZeroOneBfs(const SearchGraph& graph, const std::vector<std::uint32
     next_size = 0;
   }
   return kNoVertex;
+}
+
+void LexicographicDistances(const SearchGraph& graph, const std::vector<std::uint32_t>& sources,
+                            std::vector<std::uint32_t>* hops, std::vector<std::uint32_t>* steps) {
+  const std::uint32_t n = graph.num_nodes, v_count = graph.NumVertices();
+  constexpr std::uint64_t kHop = std::uint64_t{1} << 32, kUnset = ~std::uint64_t{0};
+  std::vector<std::uint64_t> cost(v_count, kUnset);
+  using Item = std::pair<std::uint64_t, std::uint32_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> heap;
+  for (std::uint32_t s : sources)
+    if (cost[s] != 0) heap.emplace(cost[s] = 0, s);
+  auto relax = [&](std::uint32_t v, std::uint64_t c) {
+    if (c < cost[v]) heap.emplace(cost[v] = c, v);
+  };
+  while (!heap.empty()) {
+    const auto [c, u] = heap.top();
+    heap.pop();
+    if (c != cost[u]) continue;  // a stale entry
+    if (u < n) {
+      for (std::uint32_t k = graph.offsets[u], end = graph.offsets[u + 1]; k < end; ++k)
+        relax(graph.adjacency[k] >> 1, c + ((graph.adjacency[k] & 1) ? kHop : 1));
+      if (graph.hubs) relax(n + graph.node_frame[u], c);  // reversed: node -> hub is free
+    } else {
+      const std::uint32_t f = u - n;
+      for (std::uint32_t v = graph.frame_offsets[f], end = graph.frame_offsets[f + 1]; v < end; ++v)
+        relax(v, c + kHop);
+    }
+  }
+  hops->assign(n, kInfinity);
+  steps->assign(n, kInfinity);
+  for (std::uint32_t i = 0; i < n; ++i)
+    if (cost[i] != kUnset) {
+      (*hops)[i] = static_cast<std::uint32_t>(cost[i] >> 32);
+      (*steps)[i] = static_cast<std::uint32_t>(cost[i] & 0xffffffffu);
+    }
 }
 
 }  // namespace robohop::internal

@@ -65,6 +65,16 @@ struct SearchState {
   std::uint32_t Parent(std::uint32_t v) const { return slots[v].parent; }
 };
 
+// Reversed multi-source search from `sources` (node ids) with
+// lexicographic costs: (hops, track steps), a weight-1 edge adding one hop
+// and a weight-0 node-node edge (inter-image) one track step; hub edges
+// add their hop only. Fills hops/steps for the nodes (kInfinity where
+// unreachable). The hop part equals ZeroOneBfs's distance; the step part
+// is the fewest inter-image edges over the fewest-hop paths. Binary-heap
+// Dijkstra, O((V + E) log V).
+void LexicographicDistances(const SearchGraph& graph, const std::vector<std::uint32_t>& sources,
+                            std::vector<std::uint32_t>* hops, std::vector<std::uint32_t>* steps);
+
 // Multi-source 0-1 BFS from `sources` (node ids, distinct), in its
 // two-bucket form: a FIFO of the vertices at the distance being settled
 // (weight-0 edges append to it) and one for the next distance (weight-1

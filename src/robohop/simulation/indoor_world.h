@@ -241,8 +241,9 @@ void WriteTeachRun(const World& world, const TeachRun& run, const CameraOptions&
                    const std::string& dir, const ProgressCallback& progress = {});
 
 // A top-down image of the world (walls, objects coloured by category) with
-// optional trajectories drawn on it (BGR, `pixels_per_m`).
+// optional trajectories drawn on it (BGR, `pixels_per_m`); a non-zero
+// `goal_instance` is ringed in red (a navigation goal).
 cv::Mat DrawTopDown(const World& world, const std::vector<std::vector<Pose2D>>& trajectories,
-                    double pixels_per_m = 40);
+                    double pixels_per_m = 40, int goal_instance = 0);
 
 }  // namespace robohop::sim

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "robohop/core/error.h"
 #include "robohop/simulation/indoor_world.h"
@@ -139,6 +140,19 @@ TEST(Teach, TopDownDrawsTheWorldAndPath) {
   EXPECT_EQ(plain.cols, static_cast<int>(std::ceil(world.Extent().width * 20)));
   EXPECT_GT(cv::norm(plain, with_path, cv::NORM_L1), 0);
   EXPECT_THROW(DrawTopDown(world, {}, 0), Error);
+  // A goal ring changes only pixels near that object (red there).
+  const SimObject& goal = world.objects().front();
+  const cv::Mat ringed = DrawTopDown(world, {}, 20, goal.instance_id);
+  cv::Mat diff;
+  cv::absdiff(plain, ringed, diff);
+  cv::cvtColor(diff, diff, cv::COLOR_BGR2GRAY);
+  std::vector<cv::Point> changed;
+  cv::findNonZero(diff, changed);
+  ASSERT_FALSE(changed.empty());
+  const double reach = (std::hypot(goal.half_extent.x, goal.half_extent.y) + 0.4) * 20;
+  const cv::Point2d centre((goal.center.x - world.Origin().x) * 20,
+                           plain.rows - 1 - (goal.center.y - world.Origin().y) * 20);
+  for (const cv::Point& p : changed) EXPECT_LE(cv::norm(cv::Point2d(p) - centre), reach);
 }
 
 }  // namespace

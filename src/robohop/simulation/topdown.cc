@@ -1,6 +1,7 @@
 // DrawTopDown: free space light, walls dark, objects in their base colour
 // (paintings as thick lines on their wall), trajectories as coloured
-// polylines with a circle at the start and a square at the end.
+// polylines with a circle at the start and a square at the end, the goal
+// object ringed.
 #include <algorithm>
 #include <cmath>
 
@@ -12,7 +13,7 @@
 namespace robohop::sim {
 
 cv::Mat DrawTopDown(const World& world, const std::vector<std::vector<Pose2D>>& trajectories,
-                    double pixels_per_m) {
+                    double pixels_per_m, int goal_instance) {
   Require(pixels_per_m > 0 && pixels_per_m <= 400, "top view: pixels_per_m must be in (0, 400]");
   const cv::Point2d o = world.Origin();
   const cv::Size2d e = world.Extent();
@@ -54,6 +55,12 @@ cv::Mat DrawTopDown(const World& world, const std::vector<std::vector<Pose2D>>& 
     cv::circle(image, px({traj.front().x, traj.front().y}), 5, colour, cv::FILLED);
     const cv::Point end = px({traj.back().x, traj.back().y});
     cv::rectangle(image, end - cv::Point(5, 5), end + cv::Point(5, 5), colour, cv::FILLED);
+  }
+  for (const SimObject& obj : world.objects()) {
+    if (goal_instance == 0 || obj.instance_id != goal_instance) continue;
+    const double r = std::hypot(obj.half_extent.x, obj.half_extent.y) + 0.25;
+    cv::circle(image, px(obj.center), std::max(3, static_cast<int>(r * pixels_per_m)), cv::Scalar(0, 0, 230),
+               std::max(2, static_cast<int>(0.05 * pixels_per_m)), cv::LINE_AA);
   }
   return image;
 }
