@@ -219,5 +219,35 @@ TEST(ContinuousController, LocalizesToTheVotedFrameAndItsSubmap) {
   EXPECT_EQ(cmd.state, ControlState::kSearch);
 }
 
+// Hops flat at 2 along a track whose nodes 0..3 are 3..0 inter-image
+// edges from its hop: advancing along it is progress only through the
+// track steps; without them (or standing still) the stall turn comes.
+TEST(ContinuousController, StallTurnCountsTrackStepsAsProgress) {
+  const TopologicalMap map = ChainMap(1, 4);
+  ContinuousOptions opt;
+  opt.stall_steps = 2;
+  auto at = [](int node) { return Obs({{Seg(40, 100), node}, {Seg(60, 100), node}}); };
+  auto states = [&](const GoalDistances& d, const std::vector<int>& nodes) {
+    ContinuousController c(map, map.descriptors, d, opt);
+    std::vector<ControlState> out;
+    for (int n : nodes) out.push_back(c.Step(at(n)).state);
+    return out;
+  };
+  const std::vector<int> advancing = {0, 0, 1, 1, 2, 2, 3, 3};
+  const GoalDistances with_steps({2, 2, 2, 2}, {}, {3, 2, 1, 0});
+  for (ControlState s : states(with_steps, advancing)) EXPECT_EQ(s, ControlState::kMove);
+  const GoalDistances hops_only({2, 2, 2, 2});
+  const auto flat = states(hops_only, advancing);
+  EXPECT_EQ(flat[2], ControlState::kMove);
+  EXPECT_EQ(flat[3], ControlState::kSearch);  // 3 frames without progress > stall_steps
+  // Standing still on node 0: the turn comes, bounded by stall_steps frames.
+  const auto still = states(with_steps, {0, 0, 0, 0, 0, 0, 0});
+  EXPECT_EQ(still[2], ControlState::kMove);
+  EXPECT_EQ(still[3], ControlState::kSearch);
+  EXPECT_EQ(still[4], ControlState::kSearch);
+  EXPECT_EQ(still[5], ControlState::kMove);  // the old best forgotten
+  EXPECT_THROW(GoalDistances({2, 2}, {}, {1}), Error);
+}
+
 }  // namespace
 }  // namespace robohop::nav
