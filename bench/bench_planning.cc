@@ -1,5 +1,6 @@
 // Target: a plan on a 1,000,000-node map < 100 ms, one thread. Also the
-// distance from every node to a goal set (one search), per mode.
+// distance from every node to a goal set (one search), and the navigation
+// field (hops + track steps, one Dijkstra).
 #include <benchmark/benchmark.h>
 
 #include "bench_common.h"
@@ -42,7 +43,22 @@ void BM_DistancesToGoal(benchmark::State& state) {
   }
   state.counters["nodes"] = static_cast<double>(map.NumNodes());
 }
-BENCHMARK(BM_DistancesToGoal)->Arg(1000000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DistancesToGoal)->Arg(1000000)->Arg(10000)->Unit(benchmark::kMillisecond);
+
+// The navigation field: hops and track steps in one lexicographic Dijkstra
+// (GoalDistances, once per episode), against the 0-1 BFS above.
+void BM_DistanceFieldToGoal(benchmark::State& state) {
+  const int nodes = static_cast<int>(state.range(0));
+  const TopologicalMap& map = CachedMap(nodes / 50, 50, 8);
+  const Planner planner(map, PlanMode::kIntraDt);
+  const auto goals = planner.NodesOfFrame(FrameId(static_cast<std::uint32_t>(map.NumFrames() / 2)));
+  for (auto _ : state) {
+    Planner::DistanceField f = planner.DistanceFieldTo(goals);
+    benchmark::DoNotOptimize(f.track_steps.data());
+  }
+  state.counters["nodes"] = static_cast<double>(map.NumNodes());
+}
+BENCHMARK(BM_DistanceFieldToGoal)->Arg(1000000)->Arg(10000)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace robohop::bench

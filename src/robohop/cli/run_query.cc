@@ -186,7 +186,7 @@ Json RunQuery(const QueryCommand& c) {
     const Matrix e = clip.encoder->Encode({q.target, q.reference});
     const Planner planner(map, PlanMode::kIntraDt);
     const RelationalResult r = SelectRelational(map, planner, e.row(0).transpose(), e.row(1).transpose(),
-                                                c.candidates);
+                                                c.candidates, exclude);
     out["kind"] = "relational";
     out["parser"] = parsed.parser;
     out["target"] = q.target;

@@ -9,11 +9,12 @@ namespace robohop {
 
 RelationalResult SelectRelational(const TopologicalMap& map, const Planner& planner,
                                   const Vector& target_embedding,
-                                  const Vector& reference_embedding, int top_k) {
+                                  const Vector& reference_embedding, int top_k,
+                                  const std::vector<bool>* exclude) {
   Require(top_k >= 1, "top_k must be >= 1 (got " + std::to_string(top_k) + ")");
   RelationalResult result;
-  result.target_candidates = RankNodes(map, target_embedding, top_k);
-  result.reference_candidates = RankNodes(map, reference_embedding, top_k);
+  result.target_candidates = RankNodes(map, target_embedding, top_k, exclude);
+  result.reference_candidates = RankNodes(map, reference_embedding, top_k, exclude);
 
   for (const NodeScore& t : result.target_candidates) {
     std::vector<NodeId> refs;

@@ -38,11 +38,13 @@ struct RelationalResult {
 // with the cheapest path; ties go to the higher-scoring target (the earlier
 // candidate), and the reference is the one Planner::Plan reaches first.
 // found is false when no target candidate reaches any reference candidate.
-// `planner` must have been built on `map`. Throws robohop::Error as
+// Nodes with (*exclude)[i] true (e.g. flagged stuff) are candidates for
+// neither. `planner` must have been built on `map`. Throws robohop::Error as
 // RankNodes does, or when top_k < 1. O(top_k * (N + E)) plus the ranking.
 RelationalResult SelectRelational(const TopologicalMap& map, const Planner& planner,
                                   const Vector& target_embedding,
-                                  const Vector& reference_embedding, int top_k = 3);
+                                  const Vector& reference_embedding, int top_k = 3,
+                                  const std::vector<bool>* exclude = nullptr);
 
 // Parses a relational request in common English phrasing into target and
 // reference noun phrases (lower-case, leading verbs/articles and trailing

@@ -51,6 +51,21 @@ TEST(SelectRelational, PicksCloserSecondCandidate) {
   EXPECT_EQ(r.path, (std::vector<NodeId>{NodeId(5), NodeId(6)}));
 }
 
+TEST(SelectRelational, ExcludedNodesAreNeitherTargetNorReference) {
+  const TopologicalMap map = RelMap();
+  const Planner planner(map, PlanMode::kIntraDt);
+  std::vector<bool> stuff(map.NumNodes(), false);
+  stuff[5] = stuff[6] = true;  // the winning pair of the test above
+  const RelationalResult r = SelectRelational(map, planner, V(1, 0, 0), V(0, 1, 0), 3, &stuff);
+  for (const auto* list : {&r.target_candidates, &r.reference_candidates})
+    for (const NodeScore& s : *list) EXPECT_FALSE(stuff[s.node.value]) << s.node.value;
+  ASSERT_TRUE(r.found);
+  EXPECT_NE(r.target, NodeId(5));
+  EXPECT_NE(r.reference, NodeId(6));
+  std::vector<bool> wrong_size(3, false);
+  EXPECT_THROW(SelectRelational(map, planner, V(1, 0, 0), V(0, 1, 0), 3, &wrong_size), Error);
+}
+
 TEST(SelectRelational, OnlyBestCandidateGivesLongPath) {
   const TopologicalMap map = RelMap();
   const Planner planner(map, PlanMode::kIntraDt);
