@@ -21,10 +21,11 @@ NavigationEvalOptions::NavigationEvalOptions() {
   continuous.match_threshold = 0.95f;
   discrete.match_threshold = 0.95f;
   continuous.track_radius = continuous_ground_truth.track_radius = 10;
-  // Tuned on seeds 101-105 (easy split): sharper weighting. The stall turn
-  // (stall_steps) stays off: on seeds 1-6 it cost classical hard 0.83 ->
-  // 0.67 and full 0.58 -> 0.17 (docs/navigation.md).
+  // Tuned on seeds 101-105 (easy split): sharper weighting; the stall turn
+  // (progress in hops and track steps) chosen on seeds 101-108, all splits
+  // (docs/navigation.md).
   continuous.tau = continuous_ground_truth.tau = 6;
+  continuous.stall_steps = continuous_ground_truth.stall_steps = 20;
   // Ground truth: the same instance scores >= 0.957, another <= 0.083.
   continuous_ground_truth.match_threshold = 0.9f;
   discrete_ground_truth.match_threshold = 0.9f;
