@@ -16,6 +16,8 @@ function(robohop_module)
       ROBOHOP_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
     gtest_discover_tests(${target}_test
       WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
-      DISCOVERY_TIMEOUT 60)
+      # Listing the tests of a libtorch-linked executable on a loaded
+      # 2-core machine took over 60 s once; a slow start is not a failure.
+      DISCOVERY_TIMEOUT 300)
   endif()
 endfunction()
