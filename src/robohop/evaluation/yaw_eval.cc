@@ -30,6 +30,7 @@ YawEvalOptions::YawEvalOptions() {
   continuous.goal_area_fraction = 0.002;
   continuous.goal_max_offset = 0.05;
   continuous.stall_steps = 15;
+  continuous.stall_counts_track_steps = false;  // turning in place: hops alone (0.75 -> 0.90 on the panorama)
   continuous.tau = 6;
   continuous.match_threshold = 0.95f;
   discrete.match_threshold = 0.95f;

@@ -122,7 +122,7 @@ Command ContinuousController::Step(const Observation& obs) {
     l_max = std::max(l_max, m.path_length);
   }
   cmd.min_path_length = l_min;
-  int steps_min = Planner::kUnreachable;
+  int steps_min = options_.stall_counts_track_steps ? Planner::kUnreachable : 0;
   for (const SegmentMatch& m : cmd.matches)
     if (m.path_length == l_min) steps_min = std::min(steps_min, m.track_steps);
   const std::pair<int, int> progress{l_min, steps_min};

@@ -22,7 +22,8 @@
 // frames turns the robot in place (SEARCH) until it improves (at most
 // stall_steps frames, then the old best is forgotten): the way out of a
 // dead end. Progress is the smallest matched path length and, among its
-// matches, the fewest track steps (GoalDistances::TrackSteps), so a robot
+// matches, the fewest track steps (GoalDistances::TrackSteps;
+// stall_counts_track_steps), so a robot
 // advancing along a long segment track, where hops stay flat, is not taken
 // for a stalled one.
 // Path lengths come from one search from the goal set (GoalDistances).
@@ -58,6 +59,9 @@ struct ContinuousOptions {
   bool goal_lock = true;
   bool done_on_any_zero_length = false;
   int stall_steps = 0;           // [0, 1e6], 0 = off
+  // Stall progress also counts track steps (off: the hop count alone; pure
+  // rotation, where the robot never drives along a track).
+  bool stall_counts_track_steps = true;
   bool IsValid(std::string* error) const;
 };
 

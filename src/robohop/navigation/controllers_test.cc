@@ -237,9 +237,14 @@ TEST(ContinuousController, StallTurnCountsTrackStepsAsProgress) {
   const GoalDistances with_steps({2, 2, 2, 2}, {}, {3, 2, 1, 0});
   for (ControlState s : states(with_steps, advancing)) EXPECT_EQ(s, ControlState::kMove);
   const GoalDistances hops_only({2, 2, 2, 2});
-  const auto flat = states(hops_only, advancing);
-  EXPECT_EQ(flat[2], ControlState::kMove);
-  EXPECT_EQ(flat[3], ControlState::kSearch);  // 3 frames without progress > stall_steps
+  for (const auto& flat : {states(hops_only, advancing), [&] {
+         opt.stall_counts_track_steps = false;  // the steps are there but ignored
+         return states(with_steps, advancing);
+       }()}) {
+    EXPECT_EQ(flat[2], ControlState::kMove);
+    EXPECT_EQ(flat[3], ControlState::kSearch);  // 3 frames without progress > stall_steps
+  }
+  opt.stall_counts_track_steps = true;
   // Standing still on node 0: the turn comes, bounded by stall_steps frames.
   const auto still = states(with_steps, {0, 0, 0, 0, 0, 0, 0});
   EXPECT_EQ(still[2], ControlState::kMove);
