@@ -7,6 +7,16 @@
 
 namespace robohop {
 
+// Field-by-field JSON of the model option structs (missing keys keep their
+// defaults), stored with every map.
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SamOptions, points_per_side, points_per_batch, pred_iou_thresh,
+                                                stability_score_thresh, stability_score_offset, mask_threshold,
+                                                box_nms_thresh, crop_n_layers, crop_nms_thresh, crop_overlap_ratio,
+                                                crop_n_points_downscale_factor, min_mask_region_area)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(FastSamOptions, confidence, iou, image_size, max_detections)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ClipMapOptions, model_dir, device, stuff, stuff_labels,
+                                                thing_labels)
+
 bool ClipMapOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& m) {
     if (error) *error = m;
@@ -53,8 +63,6 @@ float DefaultMatchThreshold(const std::string& method) {
 
 std::string MapBuildOptions::ToJson() const {
   nlohmann::json j;
-  const SamOptions& sam = segmenter.sam;
-  const FastSamOptions& fs = segmenter.fastsam;
   j["segmenter"] = {{"method", segmenter.method},
                     {"min_area_fraction", segmenter.min_area_fraction},
                     {"felzenszwalb_k", segmenter.felzenszwalb_k},
@@ -63,24 +71,8 @@ std::string MapBuildOptions::ToJson() const {
                     {"masks_dir", segmenter.masks_dir},
                     {"model_dir", segmenter.model_dir},
                     {"device", segmenter.device},
-                    {"sam",
-                     {{"points_per_side", sam.points_per_side},
-                      {"points_per_batch", sam.points_per_batch},
-                      {"pred_iou_thresh", sam.pred_iou_thresh},
-                      {"stability_score_thresh", sam.stability_score_thresh},
-                      {"stability_score_offset", sam.stability_score_offset},
-                      {"mask_threshold", sam.mask_threshold},
-                      {"box_nms_thresh", sam.box_nms_thresh},
-                      {"crop_n_layers", sam.crop_n_layers},
-                      {"crop_nms_thresh", sam.crop_nms_thresh},
-                      {"crop_overlap_ratio", sam.crop_overlap_ratio},
-                      {"crop_n_points_downscale_factor", sam.crop_n_points_downscale_factor},
-                      {"min_mask_region_area", sam.min_mask_region_area}}},
-                    {"fastsam",
-                     {{"confidence", fs.confidence},
-                      {"iou", fs.iou},
-                      {"image_size", fs.image_size},
-                      {"max_detections", fs.max_detections}}}};
+                    {"sam", segmenter.sam},
+                    {"fastsam", segmenter.fastsam}};
   j["describer"] = {{"method", describer.method},
                     {"descriptors_dir", describer.descriptors_dir},
                     {"model_dir", describer.model_dir},
@@ -91,11 +83,7 @@ std::string MapBuildOptions::ToJson() const {
                 {"fallback_edge", graph.fallback_edge},
                 {"close_loop", graph.close_loop},
                 {"associate_all", graph.associate_all}};
-  j["clip"] = {{"model_dir", clip.model_dir},
-               {"device", clip.device},
-               {"stuff", clip.stuff},
-               {"stuff_labels", clip.stuff_labels},
-               {"thing_labels", clip.thing_labels}};
+  j["clip"] = clip;
   j["processing_width"] = processing_width;
   j["size_policy"] = size_policy == SizePolicy::kRefuse ? "refuse" : "resize";
   return j.dump();
@@ -128,28 +116,8 @@ MapBuildOptions MapBuildOptions::FromJson(const std::string& text) {
       Read(s, "masks_dir", g.masks_dir);
       Read(s, "model_dir", g.model_dir);
       Read(s, "device", g.device);
-      if (s.contains("sam")) {
-        const auto& a = s["sam"];
-        Read(a, "points_per_side", g.sam.points_per_side);
-        Read(a, "points_per_batch", g.sam.points_per_batch);
-        Read(a, "pred_iou_thresh", g.sam.pred_iou_thresh);
-        Read(a, "stability_score_thresh", g.sam.stability_score_thresh);
-        Read(a, "stability_score_offset", g.sam.stability_score_offset);
-        Read(a, "mask_threshold", g.sam.mask_threshold);
-        Read(a, "box_nms_thresh", g.sam.box_nms_thresh);
-        Read(a, "crop_n_layers", g.sam.crop_n_layers);
-        Read(a, "crop_nms_thresh", g.sam.crop_nms_thresh);
-        Read(a, "crop_overlap_ratio", g.sam.crop_overlap_ratio);
-        Read(a, "crop_n_points_downscale_factor", g.sam.crop_n_points_downscale_factor);
-        Read(a, "min_mask_region_area", g.sam.min_mask_region_area);
-      }
-      if (s.contains("fastsam")) {
-        const auto& f = s["fastsam"];
-        Read(f, "confidence", g.fastsam.confidence);
-        Read(f, "iou", g.fastsam.iou);
-        Read(f, "image_size", g.fastsam.image_size);
-        Read(f, "max_detections", g.fastsam.max_detections);
-      }
+      Read(s, "sam", g.sam);
+      Read(s, "fastsam", g.fastsam);
     }
     if (j.contains("describer")) {
       const auto& d = j["describer"];
@@ -167,14 +135,7 @@ MapBuildOptions MapBuildOptions::FromJson(const std::string& text) {
       Read(g, "close_loop", o.graph.close_loop);
       Read(g, "associate_all", o.graph.associate_all);
     }
-    if (j.contains("clip")) {
-      const auto& c = j["clip"];
-      Read(c, "model_dir", o.clip.model_dir);
-      Read(c, "device", o.clip.device);
-      Read(c, "stuff", o.clip.stuff);
-      Read(c, "stuff_labels", o.clip.stuff_labels);
-      Read(c, "thing_labels", o.clip.thing_labels);
-    }
+    Read(j, "clip", o.clip);
     Read(j, "processing_width", o.processing_width);
     o.size_policy = j.value("size_policy", std::string("refuse")) == "resize" ? SizePolicy::kResize
                                                                             : SizePolicy::kRefuse;
