@@ -93,11 +93,13 @@ Json RunNavigate(const NavigateCommand& c) {
     Require(first.value + *c.goal_segment < last.value, "--goal-segment: out of range for that frame");
     goal = NodeId(first.value + *c.goal_segment);
   }
+  const NavigationEvalOptions tuned;  // the stuff fractions `eval navigation` uses
   const MapBuildOptions build = MapBuildOptions::FromJson(map.build_options_json.empty() ? "{}" : map.build_options_json);
   LocalizerOptions loc;
   loc.layers = c.layers;
   const Matrix node_h = Localizer(map, loc).MapDescriptors();
-  const TopologicalMap graph = nav::PlanningGraphWithout(map, nav::FlagLargeSegments(map, 0.1, 0.6));
+  const TopologicalMap graph = nav::PlanningGraphWithout(
+      map, nav::FlagLargeSegments(map, tuned.stuff_area_fraction, tuned.stuff_width_fraction));
   const Planner planner(graph, PlanMode::kIntraDt);
   const nav::GoalDistances distances(planner, {goal});
   FrameProcessor processor(build);
@@ -137,7 +139,9 @@ Json RunNavigate(const NavigateCommand& c) {
   for (int step = 0; step < c.max_steps; ++step) {
     cv::Mat bgr = c.sim ? renderer->Render(pose).bgr : source.Next();
     if (bgr.empty()) break;
-    const nav::Observation obs = nav::MakeObservation(processor.ProcessImage(bgr, "", size), build.graph, c.layers);
+    FrameObservation processed = processor.ProcessImage(bgr, "", size);
+    const cv::Mat shown = c.record_dir.empty() ? cv::Mat() : processed.image;  // shares the pixels
+    const nav::Observation obs = nav::MakeObservation(std::move(processed), build.graph, c.layers);
     nav::Command cmd;
     if (c.mode == "discrete" && !disc) {
       const auto frame = nav::LocalizeFrame(map, node_h, obs, c.discrete.match_threshold);
@@ -166,7 +170,7 @@ Json RunNavigate(const NavigateCommand& c) {
       line["collided"] = r.collided;
     }
     if (!c.record_dir.empty()) {
-      const cv::Mat vis = DrawFrame(processor.ProcessImage(bgr, "", size).image, obs, cmd, distances.MaxFinite());
+      const cv::Mat vis = DrawFrame(shown, obs, cmd, distances.MaxFinite());
       const std::string path = (std::filesystem::path(c.record_dir) / fmt::format("frame_{:05d}.png", step)).string();
       Require(cv::imwrite(path, vis), "--record: cannot write " + path);
     }

@@ -14,17 +14,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Throws naming the broken option (IsValid runs before the message is made).
-template <typename Options>
-void Check(const Options& options, const char* what) {
-  std::string error;
-  if (!options.IsValid(&error)) throw Error(std::string(what) + ": " + error);
-}
-
 void Validate(const SimTeachCommand& c) {
-  Check(c.world, "sim teach");
-  Check(c.camera, "sim teach");
-  Check(c.teach, "sim teach");
+  RequireValid(c.world, "sim teach");
+  RequireValid(c.camera, "sim teach");
+  RequireValid(c.teach, "sim teach");
   Require(!c.output.empty(), "-o/--output: an output folder is required");
 }
 
@@ -79,12 +72,12 @@ std::string FormatSimTeach(const Json& r) {
 }
 
 Json RunSimTopDown(const SimTopDownCommand& c) {
-  Check(c.world, "sim topdown");
+  RequireValid(c.world, "sim topdown");
   Require(!c.output.empty(), "-o/--output: a PNG path is required");
   const sim::World world = sim::World::Generate(c.world);
   std::vector<std::vector<sim::Pose2D>> paths;
   if (c.teach_path) {
-    Check(c.teach, "sim topdown");
+    RequireValid(c.teach, "sim topdown");
     paths.push_back(sim::PlanTeachRun(world, c.teach).poses);
   }
   const cv::Mat image = sim::DrawTopDown(world, paths, c.pixels_per_m);

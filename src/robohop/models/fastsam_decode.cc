@@ -88,10 +88,18 @@ std::vector<Detection> DecodePredictions(const float* preds, int channels, int n
 
 namespace {
 
+// Bilinear taps from the prototype grid (mh x mw) up to the network input.
+struct ProtoTables {
+  std::vector<sam::LinearTaps> y, x;
+  ProtoTables(int mh, int mw, int input_h, int input_w)
+      : y(sam::LinearTable(mh, input_h)), x(sam::LinearTable(mw, input_w)) {}
+};
+
 // sigmoid(coeffs @ protos) inside the box (crop_mask), upsampled to the
-// input and thresholded; the region around the mask (sam_resize.h).
+// input (`up`, built once per frame) and thresholded; the region around
+// the mask (sam_resize.h).
 sam::ThresholdedMap MaskRegion(const float* protos, int nm, int mh, int mw, const Detection& det,
-                               int input_h, int input_w, std::vector<float>& low,
+                               int input_h, int input_w, const ProtoTables& up, std::vector<float>& low,
                                std::vector<float>& scratch) {
   Require(static_cast<int>(det.coeffs.size()) == nm, "FastSAM: mask coefficients != prototypes");
   // crop_mask at proto resolution: keep columns r with x1 <= r < x2.
@@ -110,8 +118,7 @@ sam::ThresholdedMap MaskRegion(const float* protos, int nm, int mh, int mw, cons
       low[p] = 1.f / (1.f + std::exp(-v));
     }
   }
-  return sam::ResampleThreshold(low.data(), mh, mw, sam::LinearTable(mh, input_h),
-                                sam::LinearTable(mw, input_w), 0.5f, 0.5f, 0.5f, &scratch);
+  return sam::ResampleThreshold(low.data(), mh, mw, up.y, up.x, 0.5f, 0.5f, 0.5f, &scratch);
 }
 
 // Outputs [first, last] of `table` whose taps all lie in [lo, hi], with
@@ -139,7 +146,8 @@ std::vector<sam::LinearTaps> SubTable(const std::vector<sam::LinearTaps>& table,
 cv::Mat ProcessMask(const float* protos, int nm, int mh, int mw, const Detection& det,
                     int input_h, int input_w) {
   std::vector<float> low, scratch;
-  const sam::ThresholdedMap r = MaskRegion(protos, nm, mh, mw, det, input_h, input_w, low, scratch);
+  const sam::ThresholdedMap r =
+      MaskRegion(protos, nm, mh, mw, det, input_h, input_w, ProtoTables(mh, mw, input_h, input_w), low, scratch);
   cv::Mat mask(input_h, input_w, CV_8U, cv::Scalar(0));
   if (!r.region.empty()) r.region.copyTo(mask(cv::Rect(r.x0, r.y0, r.region.cols, r.region.rows)));
   return mask;
@@ -169,10 +177,11 @@ std::vector<Segment> DecodeSegments(const float* preds, int channels, int n, con
   // 2-px zero margin, so every output whose taps reach the mask has all its
   // taps inside the window.
   const auto ty = sam::LinearTable(lb.new_h, image_h), tx = sam::LinearTable(lb.new_w, image_w);
+  const ProtoTables up(mh, mw, lb.size, lb.size);
   std::vector<float> low, scratch, window;
   std::vector<Segment> out;
   for (const Detection& d : dets) {
-    const sam::ThresholdedMap m = MaskRegion(protos, nm, mh, mw, d, lb.size, lb.size, low, scratch);
+    const sam::ThresholdedMap m = MaskRegion(protos, nm, mh, mw, d, lb.size, lb.size, up, low, scratch);
     if (m.region.empty()) continue;
     // Mask region in unpadded coordinates, clipped, plus the margin.
     const int mx0 = std::max(m.x0 - lb.left, 0), my0 = std::max(m.y0 - lb.top, 0);

@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 
 #include "robohop/core/error.h"
+#include "robohop/localization/localizer.h"
 
 namespace robohop::nav {
 
@@ -64,23 +64,15 @@ Command ContinuousController::Step(const Observation& obs) {
                       : std::pair<std::size_t, std::size_t>{0, map_.NumNodes()};
   if (rows.rows() > 0 && hi > lo) {
     const Matrix sims = rows * descriptors_.middleRows(lo, hi - lo).transpose();
-    std::map<std::uint32_t, std::pair<int, float>> tally;
+    std::vector<NodeMatch> votes;
     for (Eigen::Index q = 0; q < sims.rows(); ++q) {
       Eigen::Index j = 0;
       const float s = sims.row(q).maxCoeff(&j);
       if (s < options_.match_threshold) continue;
-      auto& t = tally[map_.nodes[lo + j].frame.value];
-      ++t.first;
-      t.second += s;
+      const NodeId node(static_cast<std::uint32_t>(lo + j));
+      votes.push_back({static_cast<std::uint32_t>(q), node, map_.nodes[node.value].frame, s});
     }
-    std::optional<std::uint32_t> best;
-    std::pair<int, float> score{0, 0.f};
-    for (const auto& [f, t] : tally)
-      if (!best || t.first > score.first || (t.first == score.first && t.second > score.second)) {
-        best = f;
-        score = t;
-      }
-    if (best) localized_ = FrameId(*best);
+    if (const auto best = VoteFrame(votes)) localized_ = best;
   }
   cmd.localized_frame = localized_;
   // 2. Match against the submap.

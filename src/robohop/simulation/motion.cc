@@ -43,8 +43,7 @@ bool RobotOptions::IsValid(std::string* error) const {
 
 StepResult StepUnicycle(const World& world, const Pose2D& pose, double v, double omega,
                         const RobotOptions& robot) {
-  std::string error;
-  if (!robot.IsValid(&error)) throw Error("robot options: " + error);
+  RequireValid(robot, "robot options");
   Require(std::isfinite(v) && std::isfinite(omega), "StepUnicycle: v and omega must be finite");
   v = std::clamp(v, -robot.max_v, robot.max_v);
   omega = std::clamp(omega, -robot.max_omega, robot.max_omega);

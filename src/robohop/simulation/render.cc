@@ -72,8 +72,7 @@ bool CameraOptions::IsValid(std::string* error) const {
 }
 
 Renderer::Renderer(const World& world, const CameraOptions& camera) : world_(world), camera_(camera) {
-  std::string error;
-  if (!camera.IsValid(&error)) throw Error("camera options: " + error);
+  RequireValid(camera, "camera options");
   focal_ = (camera.width / 2.0) / std::tan(camera.hfov_deg * kPi / 360.0);
   frame_.bgr.create(camera.height, camera.width, CV_8UC3);
   frame_.instance_ids.create(camera.height, camera.width, CV_32S);

@@ -80,8 +80,7 @@ bool TeachOptions::IsValid(std::string* error) const {
 }
 
 TeachRun PlanTeachRun(const World& world, const TeachOptions& options) {
-  std::string error;
-  if (!options.IsValid(&error)) throw Error("teach options: " + error);
+  RequireValid(options, "teach options");
   std::mt19937 rng(world.options().seed * 747796405u + 2891336453u);
   // Plan with extra clearance when the world allows it.
   double clearance = options.robot_radius + kExtraClearance;
@@ -112,10 +111,12 @@ TeachRun PlanTeachRun(const World& world, const TeachOptions& options) {
   run.waypoints.push_back(candidates[current].p);
   visited[static_cast<std::size_t>(candidates[current].room)] = true;
   std::vector<cv::Point2d> polyline{candidates[current].p};
+  // The field to the current waypoint; the leg to the next one is planned
+  // on the next waypoint's field, which then serves the next pass.
+  GeodesicField field = GeodesicField::ToPoint(world, candidates[current].p, clearance);
   for (int w = 1; w < options.waypoints; ++w) {
     if (std::all_of(visited.begin(), visited.end(), [](bool v) { return v; }))
       std::fill(visited.begin(), visited.end(), false);
-    const GeodesicField field = GeodesicField::ToPoint(world, candidates[current].p, clearance);
     // The nearest room to go to (unvisited first, never the current one
     // unless there is only one room), then its farthest candidate.
     const int here = candidates[current].room;
@@ -135,13 +136,14 @@ TeachRun PlanTeachRun(const World& world, const TeachOptions& options) {
       if (d > best_d) best_d = d, best = k;
     }
     if (best == current) break;  // nothing reachable from here
-    const std::vector<cv::Point2d> grid =
-        GeodesicField::ToPoint(world, candidates[best].p, clearance).PathFrom(candidates[current].p);
+    GeodesicField next = GeodesicField::ToPoint(world, candidates[best].p, clearance);
+    const std::vector<cv::Point2d> grid = next.PathFrom(candidates[current].p);
     if (grid.size() < 2) break;
     std::vector<cv::Point2d> leg = StringPull(world, grid, clearance);
     leg.back() = candidates[best].p;
     polyline.insert(polyline.end(), leg.begin() + 1, leg.end());
     current = best;
+    field = std::move(next);
     visited[static_cast<std::size_t>(candidates[current].room)] = true;
     run.waypoints.push_back(candidates[current].p);
   }

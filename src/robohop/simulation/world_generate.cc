@@ -157,8 +157,7 @@ int PickKind(std::mt19937& rng) {
 }  // namespace
 
 World World::Generate(const WorldOptions& options) {
-  std::string error;
-  if (!options.IsValid(&error)) throw Error("world options: " + error);
+  RequireValid(options, "world options");
   std::mt19937 rng(options.seed);
   const int n = options.rooms;
   const int cols = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(n))));
