@@ -9,20 +9,19 @@
 #include <opencv2/imgproc.hpp>
 
 #include "robohop/cli/navigation_commands.h"
+#include "robohop/cli/cli_test_util.h"
 #include "robohop/core/error.h"
 #include "robohop/testing/testing.h"
 
 namespace robohop::cli {
 namespace {
 
+// Exit code and stdout of the binary (stderr dropped).
 int RunNavBinary(const std::string& args, std::string* out) {
-  FILE* pipe = popen((std::string(ROBOHOP_BIN) + " " + args + " 2>/dev/null </dev/null").c_str(), "r");
-  if (!pipe) return -1;
-  char buf[4096];
-  out->clear();
-  for (std::size_t n; (n = fread(buf, 1, sizeof buf, pipe)) > 0;) out->append(buf, n);
-  const int status = pclose(pipe);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  const robohop::testing::TempDir tmp;
+  const CliRun r = RunRobohop(args, tmp);
+  *out = r.out;
+  return r.code;
 }
 
 TEST(NavigationCli, EvalNavigationJsonContract) {

@@ -144,9 +144,8 @@ Json RunNavigate(const NavigateCommand& c) {
     const nav::Observation obs = nav::MakeObservation(std::move(processed), build.graph, c.layers);
     nav::Command cmd;
     if (c.mode == "discrete" && !disc) {
-      const auto frame = nav::LocalizeFrame(map, node_h, obs, c.discrete.match_threshold);
-      std::vector<NodeId> plan;
-      if (frame) plan = nav::PlanFromFrame(planner, *frame, {goal});
+      std::vector<NodeId> plan =
+          nav::PlanFromObservation(map, node_h, planner, obs, c.discrete.match_threshold, {goal});
       if (plan.empty()) {
         cmd.state = nav::ControlState::kLost;
         cmd.omega = c.discrete.search_omega;

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "robohop/cli/sim_commands.h"
+#include "robohop/cli/cli_test_util.h"
 #include "robohop/core/error.h"
 #include "robohop/evaluation/association_eval.h"
 #include "robohop/testing/testing.h"
@@ -67,13 +68,12 @@ TEST(SimCli, RefusesANonEmptyFolderUnlessOverwrite) {
   EXPECT_THROW(RunSimTeach(c), Error);
 }
 
+// Exit code and stdout of the binary (stderr dropped).
 int RunBinary(const std::string& args, std::string* out) {
-  FILE* pipe = popen((std::string(ROBOHOP_BIN) + " " + args + " 2>/dev/null </dev/null").c_str(), "r");
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) out->append(buf, n);
-  const int status = pclose(pipe);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  const robohop::testing::TempDir tmp;
+  const CliRun r = RunRobohop(args, tmp);
+  *out = r.out;
+  return r.code;
 }
 
 TEST(SimCli, TopDownJsonAndExitCodes) {

@@ -130,9 +130,8 @@ NavigationEpisode RunEpisode(const SeedWorld& w, int episode, const std::string&
       const nav::Observation obs = observe(pose);
       Action a;
       if (mode == "discrete" && !disc) {
-        const auto frame = nav::LocalizeFrame(m.map, m.node_descriptors, obs, dopt.match_threshold);
-        std::vector<NodeId> plan;
-        if (frame) plan = nav::PlanFromFrame(*m.planner, *frame, goals);
+        std::vector<NodeId> plan =
+            nav::PlanFromObservation(m.map, m.node_descriptors, *m.planner, obs, dopt.match_threshold, goals);
         if (plan.empty()) {
           a.omega = dopt.search_omega;
           a.state = "lost";

@@ -143,9 +143,8 @@ YawEvalResult EvaluateYaw(const cv::Mat& pano, const YawEvalOptions& options) {
         const nav::Observation obs =
             nav::MakeObservation(processor.ProcessImage(view, "", size), build.graph, options.layers);
         if (mode == "discrete" && !disc) {
-          const auto frame = nav::LocalizeFrame(map, node_h, obs, loc.match_threshold);
-          std::vector<NodeId> plan;
-          if (frame) plan = nav::PlanFromFrame(planner, *frame, {goal});
+          std::vector<NodeId> plan =
+              nav::PlanFromObservation(map, node_h, planner, obs, loc.match_threshold, {goal});
           if (plan.empty()) {  // not localized: turn and retry
             heading -= options.discrete.search_omega * options.dt * 180.0 / M_PI;
             trial.steps = step + 1;

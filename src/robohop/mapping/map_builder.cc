@@ -253,18 +253,21 @@ TopologicalMap BuildMap(const std::vector<std::string>& image_paths, const MapBu
   Require(!image_paths.empty(), "no images to map");
   TopologicalMap map;
   if (existing) map = *existing;
-  FrameProcessor processor(options);
+  RequireValid(options, "invalid map options");
+  // The describer alone names the descriptor (ProcessImageFiles loads the
+  // segmenter and CLIP models once per worker).
+  const std::string descriptor = models::CreateDescriberAny(options.describer)->Name();
   if (existing && !existing->frames.empty()) {
     // Closing edges join the last frames with the first: new frames would
     // make the stored ones stale, and stored edges are never rewritten.
     Require(!options.graph.close_loop,
             "cannot append frames to a map built with --close-loop (its closing edges would "
             "go stale); rebuild it from all images");
-    Require(existing->descriptor_name == processor.DescriptorName(),
+    Require(existing->descriptor_name == descriptor,
             "the map was built with descriptor '" + existing->descriptor_name +
-                "', cannot append frames described with '" + processor.DescriptorName() + "'");
+                "', cannot append frames described with '" + descriptor + "'");
   }
-  map.descriptor_name = processor.DescriptorName();
+  map.descriptor_name = descriptor;
   if (map.build_options_json.empty()) map.build_options_json = options.ToJson();
 
   cv::Size processing_size;

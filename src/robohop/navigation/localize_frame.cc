@@ -24,4 +24,11 @@ std::vector<NodeId> PlanFromFrame(const Planner& planner, FrameId frame, const s
   return plan.status == PlanResult::Status::kFound ? plan.nodes : std::vector<NodeId>{};
 }
 
+std::vector<NodeId> PlanFromObservation(const TopologicalMap& map, const Matrix& node_descriptors,
+                                        const Planner& planner, const Observation& observation,
+                                        float threshold, const std::vector<NodeId>& goals) {
+  const std::optional<FrameId> frame = LocalizeFrame(map, node_descriptors, observation, threshold);
+  return frame ? PlanFromFrame(planner, *frame, goals) : std::vector<NodeId>{};
+}
+
 }  // namespace robohop::nav

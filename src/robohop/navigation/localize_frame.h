@@ -21,4 +21,11 @@ std::optional<FrameId> LocalizeFrame(const TopologicalMap& map, const Matrix& no
 std::vector<NodeId> PlanFromFrame(const Planner& planner, FrameId frame,
                                   const std::vector<NodeId>& goals);
 
+// LocalizeFrame, then PlanFromFrame: the plan a discrete controller starts
+// with; empty when the observation localizes nowhere or the goals are
+// unreachable from its frame.
+std::vector<NodeId> PlanFromObservation(const TopologicalMap& map, const Matrix& node_descriptors,
+                                        const Planner& planner, const Observation& observation,
+                                        float threshold, const std::vector<NodeId>& goals);
+
 }  // namespace robohop::nav
