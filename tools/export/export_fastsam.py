@@ -23,8 +23,7 @@ import shutil
 
 import torch
 
-FORMAT = "robohop-model"
-VERSION = 1
+from robohop_export import FORMAT, VERSION
 
 
 def _outputs(out):

@@ -23,10 +23,10 @@ import os
 
 import torch
 
+from robohop_export import FORMAT, VERSION
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 
-FORMAT = "robohop-model"
-VERSION = 1
 SAM_PIXEL_MEAN = [123.675, 116.28, 103.53]
 SAM_PIXEL_STD = [58.395, 57.12, 57.375]
 ENCODER_SIZE = 1024

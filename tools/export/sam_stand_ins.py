@@ -3,6 +3,8 @@ known, closed-form outputs (documented in make_sam_test_models.py), for
 the exporters' tests and robohop's C++ tests."""
 import torch
 
+from robohop_export import trace
+
 LOW_RES = 256
 CELL = 64
 
@@ -118,5 +120,4 @@ class TinyYoloSeg(torch.nn.Module):
 
 
 def save_traced(module, example, path):
-    with torch.no_grad():
-        torch.jit.trace(module.eval(), example, check_trace=False).save(path)
+    trace(module, example).save(path)
