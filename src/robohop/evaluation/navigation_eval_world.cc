@@ -21,15 +21,17 @@ Matrix WithContext(const Matrix& one_hot, const Matrix& context) {
 nav::Observation GroundTruthObservation(const cv::Mat& ids, int dim, double min_area_fraction) {
   nav::Observation obs;
   obs.image_size = ids.size();
-  std::map<int, std::int64_t> counts;
+  std::vector<std::int64_t> counts(static_cast<std::size_t>(std::max(dim, 0)), 0);  // per-step: dense
   for (int r = 0; r < ids.rows; ++r) {
     const int* row = ids.ptr<int>(r);
-    for (int c = 0; c < ids.cols; ++c) ++counts[row[c]];
+    for (int c = 0; c < ids.cols; ++c)
+      if (row[c] > 0 && row[c] < dim) ++counts[static_cast<std::size_t>(row[c])];
   }
   std::vector<int> kept;
   const double min_area = min_area_fraction * ids.total();
-  for (const auto& [id, n] : counts)
-    if (id > 0 && id < dim && n >= min_area) kept.push_back(id);
+  for (int id = 1; id < dim; ++id)
+    if (counts[static_cast<std::size_t>(id)] > 0 && counts[static_cast<std::size_t>(id)] >= min_area)
+      kept.push_back(id);
   obs.descriptors = Matrix::Zero(static_cast<Eigen::Index>(kept.size()), dim);
   for (std::size_t i = 0; i < kept.size(); ++i) {
     obs.segments.push_back(MakeSegment(EncodeMask(ids == kept[i])));
