@@ -7,8 +7,8 @@ PACKAGES=(
   libopencv-dev libopencv-contrib-dev libeigen3-dev libsqlite3-dev
   libcli11-dev libfmt-dev libspdlog-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev libtbb-dev
-  libopenblas0-pthread zlib1g-dev libcpp-httplib-dev
-  python3-numpy python3-scipy python3-networkx
+  libopenblas0-pthread zlib1g-dev libcpp-httplib-dev libicu-dev
+  python3-numpy python3-scipy python3-networkx python3-regex
   libtorch-dev python3-torch
 )
 missing=()
