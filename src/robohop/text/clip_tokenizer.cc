@@ -9,6 +9,7 @@
 #include <filesystem>
 
 #include "robohop/core/error.h"
+#include "robohop/text/unicode.h"
 
 namespace robohop::text {
 namespace {
@@ -62,7 +63,7 @@ std::vector<char32_t> DecodeUtf8(const std::string& s) {
   return cps;
 }
 
-std::string EncodeUtf8(const std::vector<char32_t>& cps) {
+std::string EncodeUtf8(const std::u32string& cps) {
   std::string s;
   for (char32_t cp : cps) AppendUtf8(cp, &s);
   return s;
@@ -107,36 +108,6 @@ const std::unordered_map<char32_t, unsigned char>& ByteDecoder() {
     return t;
   }();
   return table;
-}
-
-bool IsSpace(char32_t c) {
-  return (c >= 0x09 && c <= 0x0D) || (c >= 0x1C && c <= 0x20) || c == 0x85 || c == 0xA0 || c == 0x1680 ||
-         (c >= 0x2000 && c <= 0x200A) || c == 0x2028 || c == 0x2029 || c == 0x202F || c == 0x205F ||
-         c == 0x3000;
-}
-
-bool IsDigit(char32_t c) {
-  return (c >= '0' && c <= '9') || c == 0xB2 || c == 0xB3 || c == 0xB9 || (c >= 0xBC && c <= 0xBE);
-}
-
-bool IsLetter(char32_t c) {
-  if (c < 0x80) return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z');
-  if (IsSpace(c) || IsDigit(c)) return false;
-  if (c < 0xC0) return c == 0xAA || c == 0xB5 || c == 0xBA;
-  if (c < 0x100) return c != 0xD7 && c != 0xF7;
-  if (c >= 0x2000 && c <= 0x206F) return false;  // general punctuation
-  if (c >= 0x3000 && c <= 0x303F) return false;  // CJK punctuation
-  if (c >= 0xFF00 && c <= 0xFF0F) return false;  // fullwidth punctuation
-  return true;
-}
-
-char32_t ToLower(char32_t c) {
-  if (c >= 'A' && c <= 'Z') return c + 0x20;
-  if (c >= 0xC0 && c <= 0xDE && c != 0xD7) return c + 0x20;   // Latin-1
-  if (c >= 0x391 && c <= 0x3AB && c != 0x3A2) return c + 0x20;  // Greek
-  if (c >= 0x410 && c <= 0x42F) return c + 0x20;                // Cyrillic
-  if (c >= 0x400 && c <= 0x40F) return c + 0x50;
-  return c;
 }
 
 // html.unescape restricted to &amp; &lt; &gt; &quot; &#39; &apos; and numeric
@@ -185,32 +156,46 @@ std::string HtmlUnescape(const std::string& s) {
   return out;
 }
 
-// basic_clean (minus ftfy) + whitespace_clean + lower().
-std::vector<char32_t> CleanText(const std::string& text) {
-  const std::vector<char32_t> cps = DecodeUtf8(HtmlUnescape(HtmlUnescape(text)));
-  std::vector<char32_t> out;
-  out.reserve(cps.size());
-  bool pending_space = false;
-  for (char32_t c : cps) {
-    if (IsSpace(c)) { pending_space = !out.empty(); continue; }
-    if (pending_space) out.push_back(' ');
-    pending_space = false;
-    out.push_back(ToLower(c));
-  }
-  return out;
+// Removes str.isspace() code points from both ends, as str.strip().
+std::u32string Strip(std::u32string s) {
+  size_t begin = 0, end = s.size();
+  while (begin < end && IsPythonSpace(s[begin])) ++begin;
+  while (end > begin && IsPythonSpace(s[end - 1])) --end;
+  return s.substr(begin, end - begin);
 }
 
-bool MatchAt(const std::vector<char32_t>& cps, size_t i, const char* lit) {
+// CLIP: whitespace_clean(basic_clean(text)).lower(), without ftfy: html
+// unescaped twice, strip(), regex '\s+' -> ' ', strip(), then str.lower() of
+// the whole string (Final_Sigma depends on the neighbouring code points).
+std::u32string CleanText(const std::string& text) {
+  const std::vector<char32_t> cps = DecodeUtf8(HtmlUnescape(HtmlUnescape(text)));
+  const std::u32string stripped = Strip(std::u32string(cps.begin(), cps.end()));
+  std::u32string collapsed;
+  collapsed.reserve(stripped.size());
+  bool in_space = false;
+  for (char32_t c : stripped) {
+    const bool space = IsRegexSpace(c);
+    if (!space) collapsed.push_back(c);
+    else if (!in_space) collapsed.push_back(' ');
+    in_space = space;
+  }
+  return ToLowerFull(Strip(std::move(collapsed)));
+}
+
+// Whether `lit` (lower-case ASCII) matches at cps[i] under IGNORECASE.
+bool MatchAt(const std::u32string& cps, size_t i, const char* lit) {
   for (size_t k = 0; lit[k] != '\0'; ++k) {
-    if (i + k >= cps.size() || ToLower(cps[i + k]) != static_cast<char32_t>(lit[k])) return false;
+    if (i + k >= cps.size() || SimpleCaseFold(cps[i + k]) != static_cast<char32_t>(lit[k])) return false;
   }
   return true;
 }
 
-// CLIP's findall over
+// CLIP's findall over (IGNORECASE)
 // <\|startoftext\|>|<\|endoftext\|>|'s|'t|'re|'ve|'m|'ll|'d|[\p{L}]+|[\p{N}]|[^\s\p{L}\p{N}]+
-std::vector<std::string> SplitWords(const std::vector<char32_t>& cps) {
+std::vector<std::string> SplitWords(const std::u32string& cps) {
   static const char* kLiterals[] = {kStartText, kEndText, "'s", "'t", "'re", "'ve", "'m", "'ll", "'d"};
+  std::vector<SplitClass> cls(cps.size());
+  for (size_t i = 0; i < cps.size(); ++i) cls[i] = ClassifyForSplit(cps[i]);
   std::vector<std::string> words;
   size_t i = 0;
   while (i < cps.size()) {
@@ -219,17 +204,14 @@ std::vector<std::string> SplitWords(const std::vector<char32_t>& cps) {
       if (MatchAt(cps, i, lit)) { end = i + std::char_traits<char>::length(lit); break; }
     }
     if (end == i) {
-      const char32_t c = cps[i];
-      if (IsLetter(c)) {
-        while (end < cps.size() && IsLetter(cps[end])) ++end;
-      } else if (IsDigit(c)) {
+      if (cls[i] == SplitClass::kNumber) {
         end = i + 1;
-      } else if (!IsSpace(c)) {
-        while (end < cps.size() && !IsSpace(cps[end]) && !IsLetter(cps[end]) && !IsDigit(cps[end])) ++end;
+      } else if (cls[i] == SplitClass::kLetter || cls[i] == SplitClass::kOther) {
+        while (end < cps.size() && cls[end] == cls[i]) ++end;
       }
     }
-    if (end == i) { ++i; continue; }
-    words.push_back(EncodeUtf8(std::vector<char32_t>(cps.begin() + i, cps.begin() + end)));
+    if (end == i) { ++i; continue; }  // \s, or no alternative matches
+    words.push_back(EncodeUtf8(cps.substr(i, end - i)));
     i = end;
   }
   return words;

@@ -1,9 +1,11 @@
 // CLIP's byte-level BPE tokenizer (OpenAI CLIP simple_tokenizer.py),
-// reimplemented in C++. Differences from the Python original: ftfy is not
-// applied (only HTML-entity unescaping), lower-casing covers ASCII, Latin-1,
-// Greek and Cyrillic letters, and the \p{L}/\p{N} split classes are
-// approximated (non-ASCII code points count as letters except whitespace,
-// Latin-1 punctuation/digits and the U+2000..U+206F / U+3000..U+303F blocks).
+// reimplemented in C++. Text is cleaned, lower-cased and split by CLIP's rules
+// with Unicode data from ICU (text/unicode.h): Python's str.lower() (full case
+// mapping, Final_Sigma) of the whole cleaned text, and the \p{L}/\p{N}/\s
+// classes of its IGNORECASE split pattern. Differences from the Python
+// original: ftfy is not applied, and html.unescape covers only &amp; &lt;
+// &gt; &quot; &apos; and numeric entities (without Python's Windows-1252
+// remapping of &#128;..&#159; and removal of invalid code points).
 #pragma once
 
 #include <string>

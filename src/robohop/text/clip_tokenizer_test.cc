@@ -3,13 +3,17 @@
 #include <gtest/gtest.h>
 #include <zlib.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "robohop/core/error.h"
 #include "robohop/testing/testing.h"
+#include "robohop/text/clip_reference_runner.h"
 
 namespace robohop::text {
 namespace {
@@ -88,6 +92,30 @@ TEST(ClipTokenizerToy, SplitsWordsDigitsPunctuationAndContractions) {
   EXPECT_EQ(t.Encode("CAFÉ"), t.Encode("café"));
 }
 
+TEST(ClipTokenizerToy, LowerCasesLikePythonStrLower) {
+  const auto t = ClipTokenizer::FromMerges({});
+  EXPECT_EQ(t.Decode(t.Encode("Ｆｕｌｌｗｉｄｔｈ ｓｏｆａ")), "ｆｕｌｌｗｉｄｔｈ ｓｏｆａ ");
+  // Final_Sigma looks at the whole cleaned text: sigma ends a word before a
+  // space, ' or . (case-ignorable), not inside one.
+  EXPECT_EQ(t.Decode(t.Encode("ΣΊΣΥΦΟΣ")), "σίσυφος ");
+  EXPECT_EQ(t.Decode(t.Encode("ΟΔΥΣΣΕΥΣ\tΣΊΣΥΦΟΣ.")), "οδυσσευς σίσυφος . ");
+  // U+0130 -> i + U+0307; the combining dot is not \p{L}, so it splits.
+  EXPECT_EQ(t.Decode(t.Encode("İstanbul")), "i \u0307 stanbul ");
+}
+
+TEST(ClipTokenizerToy, SplitsByUnicodeClassesLikeClipsRegex) {
+  const auto t = ClipTokenizer::FromMerges({});
+  EXPECT_EQ(t.Decode(t.Encode("a€b ☕☕x")), "a € b ☕☕ x ");
+  EXPECT_EQ(t.Decode(t.Encode("x²Ⅻ中文")), "x ² ⅻ 中文 ");  // Ⅻ is Nl with a lower case
+  // U+001C..U+001F: stripped at the ends (str.strip) but not \s inside.
+  EXPECT_EQ(t.Decode(t.Encode("\x1c a\x1c b \x1f")), "a \x1c b ");
+  EXPECT_EQ(t.Decode(t.Encode("a\u3000\u2028 b")), "a b ");
+  // IGNORECASE: the negated class rejects U+0345 (it folds to iota), so
+  // findall skips it; "'s" also matches "'ſ".
+  EXPECT_EQ(t.Decode(t.Encode("a\u0345b")), "a b ");
+  EXPECT_EQ(t.Decode(t.Encode("it'ſ")), "it 'ſ ");
+}
+
 TEST(ClipTokenizer, PhotoOfACat) {
   ROBOHOP_REQUIRE_SHARED(shared);
   const auto t = ClipTokenizer::FromVocabFile(VocabPath(shared));
@@ -135,6 +163,68 @@ TEST(ClipTokenizer, TruncationKeepsEndTokenLast) {
   const auto short_ids = t.Tokenize(longtext, 10);
   ASSERT_EQ(short_ids.size(), 10u);
   EXPECT_EQ(short_ids[9], 49407);
+}
+
+// Issue 16: ids from CLIP's rules (str.lower(), the regex split; computed
+// with clip_reference.py encode).
+TEST(ClipTokenizer, FullUnicodeLowerCasing) {
+  ROBOHOP_REQUIRE_SHARED(shared);
+  const auto t = ClipTokenizer::FromVocabFile(VocabPath(shared));
+  EXPECT_EQ(t.Encode("Ｆｕｌｌｗｉｄｔｈ ｓｏｆａ"),
+            (std::vector<int>{171, 121, 228, 171, 121, 243, 171, 121, 234, 171, 121, 234, 171, 121,
+                              245, 171, 121, 231, 171, 121, 226, 171, 121, 242, 171, 121, 486, 171,
+                              121, 241, 171, 121, 237, 171, 121, 228, 171, 121, 479}));
+  EXPECT_EQ(t.Encode("ΣΊΣΥΦΟΣ"), (std::vector<int>{139, 225, 138, 107, 139, 225, 139, 227, 139, 228, 138, 123, 139, 480}));
+  EXPECT_EQ(t.Encode("İstanbul DİYARBAKIR"), (std::vector<int>{328, 16384, 11231, 1618, 16384, 6786, 4059, 742}));
+}
+
+std::string FromHex(const std::string& hex) {
+  std::string s;
+  for (size_t i = 0; i + 1 < hex.size(); i += 2) s.push_back(static_cast<char>(std::stoi(hex.substr(i, 2), nullptr, 16)));
+  return s;
+}
+
+std::string Join(const std::vector<int>& ids) {
+  std::string s;
+  for (int id : ids) {
+    if (!s.empty()) s += ' ';
+    s += std::to_string(id);
+  }
+  return s;
+}
+
+// A few hundred random strings mixing scripts, whitespace, symbols, case
+// pairs and CLIP's special cases: the ids equal CLIP's rules as run by
+// /usr/bin/python3 with the `regex` module (clip_reference.py encode).
+TEST(ClipTokenizerReference, RandomMixedScriptStringsEqualClip) {
+  ROBOHOP_REQUIRE_SHARED(shared);
+  const std::string vocab = VocabPath(shared);
+  if (!std::filesystem::is_regular_file(vocab)) GTEST_SKIP() << vocab << " is absent; skipping";
+  constexpr int kCount = 400;
+  std::string out;
+  ROBOHOP_CLIP_REFERENCE("encode '" + vocab + "' --seed 16 --count " + std::to_string(kCount), out);
+  const auto t = ClipTokenizer::FromVocabFile(vocab);
+  std::istringstream in(out);
+  std::string line;
+  int strings = 0, mismatches = 0;
+  size_t tokens = 0;
+  while (std::getline(in, line)) {
+    const size_t tab = line.find('\t');
+    ASSERT_NE(tab, std::string::npos) << line;
+    const std::string text = FromHex(line.substr(0, tab));
+    const std::string want = line.substr(tab + 1);
+    const std::string got = Join(t.Encode(text));
+    ++strings;
+    tokens += std::count(want.begin(), want.end(), ' ') + (want.empty() ? 0 : 1);
+    if (got != want && ++mismatches <= 10) {
+      ADD_FAILURE() << "text (UTF-8 hex) " << line.substr(0, tab) << " '" << text << "'\n  CLIP    " << want
+                    << "\n  robohop " << got;
+    }
+  }
+  EXPECT_EQ(strings, kCount);
+  std::cout << "random strings vs CLIP's rules: " << strings << " strings, " << tokens << " tokens, "
+            << mismatches << " differ\n";
+  EXPECT_EQ(mismatches, 0);
 }
 
 TEST(ClipTokenizerErrors, MissingFile) {
