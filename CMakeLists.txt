@@ -5,6 +5,13 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# Static module libraries are linked into shared plugins (and the Python
+# module): position-independent code everywhere.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+include(GNUInstallDirs)
+# Plugins (librobohop_torch.so, librobohop_opencv_io.so) in the build tree,
+# where core/plugin.cc finds them (and in lib/robohop when installed).
+set(ROBOHOP_PLUGIN_OUTPUT_DIR ${PROJECT_BINARY_DIR}/lib/robohop)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
 endif()
@@ -17,7 +24,15 @@ if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
 endif()
 
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs ximgproc)
+# The library links core + imgproc only; imgcodecs and videoio are linked by
+# the OpenCV I/O plugin and tests, ximgproc by one test (docs/MODULES.md).
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio ximgproc)
+find_package(ZLIB REQUIRED)
+find_package(PNG REQUIRED)
+find_package(JPEG REQUIRED)
+find_package(TIFF REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(WEBP REQUIRED IMPORTED_TARGET libwebp)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(SQLite3 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)

@@ -9,7 +9,11 @@ target_link_libraries(robohop_bench PRIVATE
 target_compile_definitions(robohop_bench PRIVATE
   ROBOHOP_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 if(ROBOHOP_TORCH_ENABLED)  # SAM AMG: model vs our pre/post-processing time
-  target_sources(robohop_bench PRIVATE bench_sam.cc bench_models.cc)  # + DINOv2/CLIP describers
+  # + DINOv2/CLIP describers; the public model API runs through the plugin,
+  # the forward-pass timings call the torch runtime helpers directly.
+  target_sources(robohop_bench PRIVATE bench_sam.cc bench_models.cc
+                 ${PROJECT_SOURCE_DIR}/src/robohop/models/torch_runtime_torch.cc)
   target_link_libraries(robohop_bench PRIVATE robohop_models ${TORCH_LIBRARIES})
+  add_dependencies(robohop_bench robohop_torch)
   target_compile_definitions(robohop_bench PRIVATE ROBOHOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

@@ -10,8 +10,10 @@ function(robohop_module)
   target_link_libraries(${target} PUBLIC ${M_DEPS})
   if(ROBOHOP_BUILD_TESTS AND M_TESTS)
     add_executable(${target}_test ${M_TESTS})
+    # Tests may write fixtures and compare decoders with OpenCV's imgcodecs;
+    # the libraries themselves never link it (core/image_io.h).
     target_link_libraries(${target}_test PRIVATE ${target} ${M_TEST_DEPS}
-                          robohop_testing GTest::gtest GTest::gtest_main)
+                          robohop_testing GTest::gtest GTest::gtest_main opencv_imgcodecs)
     target_compile_definitions(${target}_test PRIVATE
       ROBOHOP_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
     gtest_discover_tests(${target}_test

@@ -111,8 +111,6 @@ std::string FormatDraw(const Json& result);
 std::string FormatEvalLocalization(const Json& result);
 std::string FormatDemo(const Json& result);
 
-// Shared helpers.
-Json PlanToJson(const TopologicalMap& map, const PlanResult& plan, PlanMode mode);
 PlanResult PlanBetween(const TopologicalMap& map, const Planner& planner, const PlanEndpoints& ends);
 
 // robohop bench: times each map operation on one thread (build edges,

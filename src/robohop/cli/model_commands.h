@@ -3,12 +3,26 @@
 // tokenizer. Typed command structs + Run*/Format* as in commands.h.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "robohop/cli/commands.h"
+#include "robohop/queries/text_encoder.h"
 
 namespace robohop::cli {
+
+// A map's CLIP text side: the encoder of the map's CLIP model folder (or
+// `clip_model`), and the nodes flagged as stuff (map --flag-stuff) to skip
+// unless include_stuff. Throws robohop::Error naming the map when it has no
+// CLIP vectors, the folder is missing or the dimensions differ.
+struct ClipContext {
+  std::unique_ptr<TextEncoder> encoder;
+  std::vector<bool> stuff;  // flagged nodes to skip (empty: none)
+  std::string model_dir;
+};
+ClipContext OpenClip(const TopologicalMap& map, const std::string& map_path, const std::string& clip_model,
+                     const std::string& device, bool include_stuff);
 
 // robohop query MAP TEXT: a plain text ranks the map's nodes by CLIP
 // text-image cosine ("kind": "text", "results": [{rank, node, frame,

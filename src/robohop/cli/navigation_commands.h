@@ -37,9 +37,11 @@ std::string FormatEvalYaw(const Json& result);
 // simulator also step the robot.
 struct NavigateCommand {
   std::string map;
+  // The goal (exactly one): a node, a frame + segment index, or a text
+  // matched against the map's CLIP vectors (with clip_model).
   std::optional<std::uint32_t> goal_node;
-  std::optional<std::uint32_t> goal_frame, goal_segment;  // the goal as frame + segment index
-  std::string mode = "continuous";                         // or "discrete"
+  std::optional<std::uint32_t> goal_frame, goal_segment;
+  std::string goal_text, clip_model, device = "cpu";
   // Sources (exactly one): simulator (seed), image folder, video, camera.
   bool sim = false;
   std::uint32_t seed = 1;
@@ -47,14 +49,11 @@ struct NavigateCommand {
   std::string images, video;
   std::optional<int> camera;
   int max_steps = 500;
-  int layers = 2;
   std::string record_dir;  // first-person frames + top-down trajectory
-  double success_distance = 1.0;
-  nav::ContinuousOptions continuous;
-  nav::DiscreteOptions discrete;
+  nav::NavigationMapOptions navigation_map;  // layers, stuff fractions
+  nav::NavigatorOptions navigator;           // mode and controllers (the tuned defaults)
   // Called with each frame's JSON line (the CLI prints it); may be empty.
   std::function<void(const Json&)> on_frame;
-  NavigateCommand();
 };
 Json RunNavigate(const NavigateCommand& command);
 std::string FormatNavigate(const Json& result);

@@ -4,10 +4,11 @@
 #include <map>
 
 #include <fmt/format.h>
-#include <opencv2/imgcodecs.hpp>
 
 #include "robohop/cli/commands.h"
 #include "robohop/core/error.h"
+#include "robohop/core/image_io.h"
+#include "robohop/report/report.h"
 #include "robohop/simulation/demo_sequence.h"
 #include "robohop/storage/map_store.h"
 #include "robohop/visualization/draw.h"
@@ -68,7 +69,7 @@ Json RunDemo(const DemoCommand& c) {
   std::vector<std::string> paths;
   for (std::size_t i = 0; i < images.size(); ++i) {
     paths.push_back((image_dir / fmt::format("frame_{:03d}.png", i)).string());
-    Require(cv::imwrite(paths.back(), images[i]), paths.back() + ": cannot write image");
+    WriteImage(paths.back(), images[i], "demo");
   }
   MapCommand map_cmd;
   map_cmd.inputs = {image_dir.string()};
@@ -93,16 +94,16 @@ Json RunDemo(const DemoCommand& c) {
   std::vector<cv::Mat> plan_images;
   for (FrameId f : PlanFrames(map, plan)) plan_images.push_back(LoadFrameImage(map, f));
   const std::string plan_png = (dir / "plan.png").string();
-  WritePng(plan_png, DrawPlan(map, plan, plan_images));
+  WriteImage(plan_png, DrawPlan(map, plan, plan_images));
   const std::string frame_png = (dir / "frame_000_segments.png").string();
-  WritePng(frame_png, DrawFrame(map, FrameId(0), LoadFrameImage(map, FrameId(0))));
+  WriteImage(frame_png, DrawFrame(map, FrameId(0), LoadFrameImage(map, FrameId(0))));
   const std::string matches_png = (dir / "matches_000_001.png").string();
-  WritePng(matches_png, DrawMatches(map, FrameId(0), LoadFrameImage(map, FrameId(0)), FrameId(1),
+  WriteImage(matches_png, DrawMatches(map, FrameId(0), LoadFrameImage(map, FrameId(0)), FrameId(1),
                                     LoadFrameImage(map, FrameId(1))));
   Json out;
   out["images"] = image_dir.string();
   out["map"] = mapped;
-  out["plan"] = PlanToJson(map, plan, PlanMode::kIntraDt);
+  out["plan"] = report::PlanJson(map, plan, PlanMode::kIntraDt);
   out["start_object"] = start_object;
   out["goal_object"] = goal_object;
   out["figures"] = {plan_png, frame_png, matches_png};

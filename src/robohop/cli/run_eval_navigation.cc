@@ -2,10 +2,10 @@
 #include <algorithm>
 
 #include <fmt/format.h>
-#include <opencv2/imgcodecs.hpp>
 
 #include "robohop/cli/navigation_commands.h"
 #include "robohop/core/error.h"
+#include "robohop/core/image_io.h"
 
 namespace robohop::cli {
 
@@ -70,14 +70,14 @@ Json RunEvalNavigation(const EvalNavigationCommand& c) {
                     {"success_distance", o.success_distance},
                     {"threads", o.threads},
                     {"output", o.output_dir},
-                    {"layers", o.layers},
+                    {"layers", o.navigation_map.layers},
                     {"camera", {{"width", o.camera.width}, {"height", o.camera.height}, {"hfov_deg", o.camera.hfov_deg}}},
                     {"robot", {{"radius", o.robot.radius}, {"dt", o.robot.dt}, {"max_v", o.robot.max_v},
                                {"max_omega", o.robot.max_omega}}},
-                    {"continuous", ContinuousJson(o.continuous)},
-                    {"discrete", DiscreteJson(o.discrete)},
-                    {"continuous_ground_truth", ContinuousJson(o.continuous_ground_truth)},
-                    {"discrete_ground_truth", DiscreteJson(o.discrete_ground_truth)}};
+                    {"continuous", ContinuousJson(o.navigator.continuous)},
+                    {"discrete", DiscreteJson(o.navigator.discrete)},
+                    {"continuous_ground_truth", ContinuousJson(o.navigator_ground_truth.continuous)},
+                    {"discrete_ground_truth", DiscreteJson(o.navigator_ground_truth.discrete)}};
   return out;
 }
 
@@ -96,8 +96,7 @@ std::string FormatEvalNavigation(const Json& r) {
 }
 
 Json RunEvalYaw(const EvalYawCommand& c) {
-  const cv::Mat pano = cv::imread(c.panorama, cv::IMREAD_COLOR);
-  Require(!pano.empty(), "cannot read panorama " + c.panorama);
+  const cv::Mat pano = ReadImage(c.panorama);
   const YawEvalResult r = EvaluateYaw(pano, c.eval);
   Json out;
   out["panorama"] = c.panorama;
@@ -118,8 +117,9 @@ Json RunEvalYaw(const EvalYawCommand& c) {
   const YawEvalOptions& o = c.eval;
   out["options"] = {{"frames", o.split.frames}, {"fov_deg", o.split.fov_deg}, {"width", o.split.width},
                     {"height", o.split.height}, {"trials", o.trials}, {"seed", o.seed}, {"modes", o.modes},
-                    {"max_steps", o.max_steps}, {"dt", o.dt}, {"tolerance", o.tolerance}, {"layers", o.layers},
-                    {"continuous", ContinuousJson(o.continuous)}, {"discrete", DiscreteJson(o.discrete)}};
+                    {"max_steps", o.max_steps}, {"dt", o.dt}, {"tolerance", o.tolerance}, {"layers", o.navigation_map.layers},
+                    {"continuous", ContinuousJson(o.navigator.continuous)},
+                    {"discrete", DiscreteJson(o.navigator.discrete)}};
   return out;
 }
 
@@ -181,8 +181,8 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
       ->check(CLI::Range(1, 1000000))->capture_default_str();
   n->add_option("--success-distance", c->eval.success_distance, "Success radius around the goal object (m)")
       ->check(CLI::PositiveNumber)->capture_default_str();
-  nav::ContinuousOptions& ct = c->eval.continuous;
-  nav::DiscreteOptions& dt = c->eval.discrete;
+  nav::ContinuousOptions& ct = c->eval.navigator.continuous;
+  nav::DiscreteOptions& dt = c->eval.navigator.discrete;
   n->add_option("--tau", ct.tau, "Continuous: path-length weighting exponent (classical and ground truth)")->capture_default_str();
   n->add_option("--gain", ct.gain, "Continuous: omega gain")->capture_default_str();
   n->add_option("--submap-radius", ct.submap_radius, "Continuous: submap frames either side")->capture_default_str();
@@ -193,7 +193,7 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
   n->add_option("--lookahead", dt.lookahead, "Discrete: plan nodes matched ahead")->capture_default_str();
   n->add_option("--hop-area-ratio", dt.hop_area_ratio, "Discrete: hop at this tracked/reference area")
       ->capture_default_str();
-  n->add_option("--layers", c->eval.layers, "Classical: aggregation layers")->check(CLI::Range(0, 8))
+  n->add_option("--layers", c->eval.navigation_map.layers, "Classical: aggregation layers")->check(CLI::Range(0, 8))
       ->capture_default_str();
   n->add_option("--width", c->eval.camera.width, "Camera (and processing) width")->check(CLI::Range(16, 4096))
       ->capture_default_str();
@@ -224,16 +224,18 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
                             c->eval.modes = Expand(*modes, {"continuous", "discrete"});
                             c->eval.splits = Expand(*splits, {"easy", "hard", "full"});
                             c->eval.settings = Expand(*settings, {"classical", "ground-truth", "random-walk"});
-                            c->eval.discrete.match_threshold = c->eval.continuous.match_threshold;
+                            nav::NavigatorOptions& classical = c->eval.navigator;
+                            nav::NavigatorOptions& truth = c->eval.navigator_ground_truth;
+                            classical.discrete.match_threshold = classical.continuous.match_threshold;
                             // The controller flags steer both perception settings.
-                            const nav::ContinuousOptions& ct = c->eval.continuous;
-                            nav::ContinuousOptions& gt = c->eval.continuous_ground_truth;
+                            const nav::ContinuousOptions& ct = classical.continuous;
+                            nav::ContinuousOptions& gt = truth.continuous;
                             gt.tau = ct.tau;
                             gt.gain = ct.gain;
                             gt.submap_radius = ct.submap_radius;
                             gt.stall_steps = ct.stall_steps;
-                            c->eval.discrete_ground_truth.lookahead = c->eval.discrete.lookahead;
-                            c->eval.discrete_ground_truth.hop_area_ratio = c->eval.discrete.hop_area_ratio;
+                            truth.discrete.lookahead = classical.discrete.lookahead;
+                            truth.discrete.hop_area_ratio = classical.discrete.hop_area_ratio;
                             return Emit(RunEvalNavigation(*c), json, FormatEvalNavigation);
                           }};
   NestedAction yaw_action{w, [y, &json] { return Emit(RunEvalYaw(*y), json, FormatEvalYaw); }};

@@ -6,6 +6,7 @@
 
 #include "robohop/cli/commands.h"
 #include "robohop/core/error.h"
+#include "robohop/report/report.h"
 #include "robohop/core/image_io.h"
 #include "robohop/core/progress.h"
 #include "robohop/evaluation/association_eval.h"
@@ -38,17 +39,7 @@ Json RunLocalize(const LocalizeCommand& c) {
   out["layers"] = lo.layers;
   out["match_threshold"] = lo.match_threshold;
   Json arr = Json::array();
-  for (const auto& r : results) {
-    Json matches = Json::array();
-    for (const auto& m : r.matches)
-      matches.push_back({{"segment", m.query_segment}, {"node", m.node.value},
-                         {"frame", m.frame.value}, {"similarity", m.similarity}});
-    arr.push_back({{"path", r.path},
-                   {"frame", r.frame ? Json(r.frame->value) : Json(nullptr)},
-                   {"votes", r.votes},
-                   {"segments", r.segments},
-                   {"matches", matches}});
-  }
+  for (const auto& r : results) arr.push_back(report::LocalizationJson(r));
   out["images"] = arr;
   return out;
 }
@@ -164,7 +155,7 @@ Json RunEvalLocalization(const EvalLocalizationCommand& c) {
     std::vector<std::vector<double>> values;
     for (const auto& row : segment ? seg : img) values.push_back(row.get<std::vector<double>>());
     h.auto_range = true;
-    WritePng(c.plot, DrawHeatmap(values, h));
+    WriteImage(c.plot, DrawHeatmap(values, h));
     out["plot"] = c.plot;
   }
   out["build_options"] = Json::parse(c.eval.build.ToJson());

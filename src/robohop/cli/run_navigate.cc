@@ -4,28 +4,19 @@
 #include <iostream>
 
 #include <fmt/format.h>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
 
+#include "robohop/cli/model_commands.h"
 #include "robohop/cli/navigation_commands.h"
 #include "robohop/core/error.h"
 #include "robohop/core/image_io.h"
 #include "robohop/core/rle.h"
-#include "robohop/evaluation/navigation_eval.h"
-#include "robohop/localization/localizer.h"
-#include "robohop/navigation/goal_distances.h"
-#include "robohop/navigation/localize_frame.h"
+#include "robohop/core/video.h"
+#include "robohop/navigation/navigator.h"
+#include "robohop/report/report.h"
 #include "robohop/storage/map_store.h"
 
 namespace robohop::cli {
-
-NavigateCommand::NavigateCommand() {
-  // The settings `eval navigation` uses for the classical pipeline.
-  const NavigationEvalOptions tuned;
-  continuous = tuned.continuous;
-  discrete = tuned.discrete;
-}
 
 namespace {
 
@@ -37,22 +28,20 @@ class FrameSource {
       files_ = ListImages({c.images});
       Require(!files_.empty(), "--images: no images in " + c.images);
     } else if (!c.video.empty()) {
-      Require(capture_.open(c.video), "--video: cannot open " + c.video);
+      video_ = OpenVideoFile(c.video, "--video");
     } else if (c.camera) {
-      Require(capture_.open(*c.camera), "--camera: cannot open camera " + std::to_string(*c.camera));
+      video_ = OpenCamera(*c.camera, "--camera");
     }
   }
   cv::Mat Next() {
     if (!files_.empty()) return next_ < files_.size() ? ReadImage(files_[next_++]) : cv::Mat();
-    cv::Mat frame;
-    if (capture_.isOpened()) capture_.read(frame);
-    return frame;
+    return video_ ? video_->Next() : cv::Mat();
   }
 
  private:
   std::vector<std::string> files_;
   std::size_t next_ = 0;
-  cv::VideoCapture capture_;
+  std::unique_ptr<VideoSource> video_;
 };
 
 // The observation with its matches filled by path length (green = near
@@ -74,36 +63,33 @@ cv::Mat DrawFrame(const cv::Mat& bgr, const nav::Observation& obs, const nav::Co
   return out;
 }
 
+NodeId GoalOf(const NavigateCommand& c, const TopologicalMap& map) {
+  const int goals = int(c.goal_node.has_value()) + int(c.goal_frame.has_value() || c.goal_segment.has_value()) +
+                    int(!c.goal_text.empty());
+  Require(goals == 1, "navigate: give exactly one of --goal-node, --goal-frame with --goal-segment, --goal-text");
+  if (c.goal_node) {
+    Require(*c.goal_node < map.NumNodes(),
+            "--goal-node: out of range (map has " + std::to_string(map.NumNodes()) + " nodes)");
+    return NodeId(*c.goal_node);
+  }
+  if (!c.goal_text.empty()) {
+    ClipContext clip = OpenClip(map, c.map, c.clip_model, c.device, false);
+    return nav::NodeOfText(map, *clip.encoder, c.goal_text, clip.stuff.empty() ? nullptr : &clip.stuff);
+  }
+  Require(c.goal_frame && c.goal_segment, "navigate: give --goal-frame with --goal-segment");
+  return nav::NodeOfFrameSegment(map, *c.goal_frame, *c.goal_segment);
+}
+
 }  // namespace
 
 Json RunNavigate(const NavigateCommand& c) {
   const int sources = int(c.sim) + int(!c.images.empty()) + int(!c.video.empty()) + int(c.camera.has_value());
   Require(sources == 1, "navigate: give exactly one of --sim, --images, --video, --camera");
-  Require(c.mode == "continuous" || c.mode == "discrete", "--mode: continuous or discrete, got " + c.mode);
-  const TopologicalMap map = LoadMap(c.map);
-  Require(map.NumNodes() > 0, c.map + ": the map has no nodes");
-  NodeId goal;
-  if (c.goal_node) {
-    Require(*c.goal_node < map.NumNodes(), "--goal-node: out of range (map has " + std::to_string(map.NumNodes()) + " nodes)");
-    goal = NodeId(*c.goal_node);
-  } else {
-    Require(c.goal_frame && c.goal_segment, "navigate: give --goal-node or --goal-frame with --goal-segment");
-    Require(*c.goal_frame < map.NumFrames(), "--goal-frame: out of range");
-    const auto [first, last] = map.FrameNodes(FrameId(*c.goal_frame));
-    Require(first.value + *c.goal_segment < last.value, "--goal-segment: out of range for that frame");
-    goal = NodeId(first.value + *c.goal_segment);
-  }
-  const NavigationEvalOptions tuned;  // the stuff fractions `eval navigation` uses
-  const MapBuildOptions build = MapBuildOptions::FromJson(map.build_options_json.empty() ? "{}" : map.build_options_json);
-  LocalizerOptions loc;
-  loc.layers = c.layers;
-  const Matrix node_h = Localizer(map, loc).MapDescriptors();
-  const TopologicalMap graph = nav::PlanningGraphWithout(
-      map, nav::FlagLargeSegments(map, tuned.stuff_area_fraction, tuned.stuff_width_fraction));
-  const Planner planner(graph, PlanMode::kIntraDt);
-  const nav::GoalDistances distances(planner, {goal});
-  FrameProcessor processor(build);
-  const cv::Size size(map.frames.front().width, map.frames.front().height);
+  auto map = std::make_shared<const TopologicalMap>(LoadMap(c.map));
+  Require(map->NumNodes() > 0, c.map + ": the map has no nodes");
+  const NodeId goal = GoalOf(c, *map);
+  nav::Navigator navigator(nav::NavigationMap::Create(map, c.navigation_map), c.navigator);
+  navigator.SetGoal({goal});
 
   // Simulator state.
   std::optional<sim::World> world;
@@ -118,8 +104,8 @@ Json RunNavigate(const NavigateCommand& c) {
     world = sim::World::Generate(wo);
     teach = sim::PlanTeachRun(*world, sim::TeachOptions{});
     sim::CameraOptions cam;
-    cam.width = size.width;
-    cam.height = size.height;
+    cam.width = navigator.map().frame_size().width;
+    cam.height = navigator.map().frame_size().height;
     renderer.emplace(*world, cam);
     pose = c.start ? *c.start : teach.poses.front();
     trajectory.push_back(pose);
@@ -130,36 +116,16 @@ Json RunNavigate(const NavigateCommand& c) {
     std::filesystem::create_directories(c.record_dir, ec);
     Require(!ec, "--record: cannot create " + c.record_dir);
   }
-  std::optional<nav::ContinuousController> cont;
-  std::optional<nav::DiscreteController> disc;
-  if (c.mode == "continuous") cont.emplace(map, node_h, distances, c.continuous);
   Json frames = Json::array();
-  std::string final_state = "none";
+  nav::NavigationStep last;
   int collisions = 0;
   for (int step = 0; step < c.max_steps; ++step) {
-    cv::Mat bgr = c.sim ? renderer->Render(pose).bgr : source.Next();
+    const cv::Mat bgr = c.sim ? renderer->Render(pose).bgr : source.Next();
     if (bgr.empty()) break;
-    FrameObservation processed = processor.ProcessImage(bgr, "", size);
-    const cv::Mat shown = c.record_dir.empty() ? cv::Mat() : processed.image;  // shares the pixels
-    const nav::Observation obs = nav::MakeObservation(std::move(processed), build.graph, c.layers);
-    nav::Command cmd;
-    if (c.mode == "discrete" && !disc) {
-      std::vector<NodeId> plan =
-          nav::PlanFromObservation(map, node_h, planner, obs, c.discrete.match_threshold, {goal});
-      if (plan.empty()) {
-        cmd.state = nav::ControlState::kLost;
-        cmd.omega = c.discrete.search_omega;
-      } else {
-        disc.emplace(map, node_h, std::move(plan), c.discrete);
-      }
-    }
-    if (cont) cmd = cont->Step(obs);
-    else if (disc) cmd = disc->Step(obs);
-    final_state = nav::ControlStateName(cmd.state);
-    Json line = {{"frame", step}, {"state", final_state}, {"v", cmd.v}, {"omega", cmd.omega},
-                 {"matches", cmd.matches.size()}};
-    if (cmd.localized_frame) line["localized_frame"] = cmd.localized_frame->value;
-    if (cmd.target) line["target_node"] = cmd.target->value;
+    last = navigator.Step(bgr);
+    const nav::Command& cmd = last.command;
+    Json line = report::NavigationStepJson(last);
+    line["frame"] = step;
     if (c.sim) {
       const sim::StepResult r = sim::StepUnicycle(*world, pose, cmd.v, cmd.omega, robot);
       collisions += r.collided;
@@ -169,22 +135,28 @@ Json RunNavigate(const NavigateCommand& c) {
       line["collided"] = r.collided;
     }
     if (!c.record_dir.empty()) {
-      const cv::Mat vis = DrawFrame(shown, obs, cmd, distances.MaxFinite());
-      const std::string path = (std::filesystem::path(c.record_dir) / fmt::format("frame_{:05d}.png", step)).string();
-      Require(cv::imwrite(path, vis), "--record: cannot write " + path);
+      const cv::Mat vis = DrawFrame(navigator.last_image(), navigator.last_observation(), cmd,
+                                    navigator.goal_distances()->MaxFinite());
+      WriteImage((std::filesystem::path(c.record_dir) / fmt::format("frame_{:05d}.png", step)).string(), vis,
+                 "--record");
     }
     if (c.on_frame) c.on_frame(line);
     frames.push_back(line);
-    if (cmd.state == nav::ControlState::kDone || cmd.state == nav::ControlState::kFailed) break;
+    if (last.Final()) break;
   }
-  Json out = {{"map", c.map}, {"goal_node", goal.value}, {"mode", c.mode}, {"frames", frames.size()},
-              {"final_state", final_state}};
+  Json out = {{"map", c.map},
+              {"goal_node", goal.value},
+              {"mode", nav::ControllerModeName(c.navigator.mode)},
+              {"frames", frames.size()},
+              {"final_state", frames.empty() ? "none" : nav::ControlStateName(last.command.state)},
+              {"reason", nav::StopReasonName(last.reason)}};
+  if (frames.empty() && !c.sim) out["reason"] = "no frames from the source";
   if (c.sim) {
     out["final_pose"] = {{"x", pose.x}, {"y", pose.y}, {"yaw", pose.yaw}};
     out["collisions"] = collisions;
     if (!c.record_dir.empty()) {
       const std::string path = (std::filesystem::path(c.record_dir) / "topdown.png").string();
-      Require(cv::imwrite(path, sim::DrawTopDown(*world, {teach.poses, trajectory})), "--record: cannot write " + path);
+      WriteImage(path, sim::DrawTopDown(*world, {teach.poses, trajectory}), "--record");
       out["topdown"] = path;
     }
   }
@@ -193,7 +165,8 @@ Json RunNavigate(const NavigateCommand& c) {
 }
 
 std::string FormatNavigate(const Json& r) {
-  return fmt::format("{} frames, final state {}\n", r["frames"].get<int>(), r["final_state"].get<std::string>());
+  return fmt::format("{} frames, final state {} ({})\n", r["frames"].get<int>(), r["final_state"].get<std::string>(),
+                     r["reason"].get<std::string>());
 }
 
 Subcommand NavigateSubcommand() {
@@ -204,7 +177,11 @@ Subcommand NavigateSubcommand() {
             app.add_option("--goal-node", c->goal_node, "Goal node id");
             app.add_option("--goal-frame", c->goal_frame, "Goal frame (with --goal-segment)");
             app.add_option("--goal-segment", c->goal_segment, "Goal segment index within --goal-frame");
-            app.add_option("--mode", c->mode, "continuous or discrete")
+            auto mode = std::make_shared<std::string>("continuous");
+            app.add_option("--goal-text", c->goal_text, "Goal: the best CLIP match of this text (a map with CLIP vectors)");
+            app.add_option("--clip-model", c->clip_model, "CLIP model folder for --goal-text (default: the map's)");
+            app.add_option("--device", c->device, "cpu or cuda (--goal-text)")->capture_default_str();
+            app.add_option("--mode", *mode, "continuous or discrete")
                 ->check(CLI::IsMember({"continuous", "discrete"}))->capture_default_str();
             app.add_flag("--sim", c->sim, "Run in the simulator (world of --seed; map from `sim teach` + `map`)");
             app.add_option("--seed", c->seed, "Simulator world seed")->capture_default_str();
@@ -215,16 +192,18 @@ Subcommand NavigateSubcommand() {
             app.add_option("--video", c->video, "Video file");
             app.add_option("--camera", c->camera, "Camera index (OpenCV)");
             app.add_option("--max-steps", c->max_steps, "Most frames")->check(CLI::Range(1, 10000000))->capture_default_str();
-            app.add_option("--layers", c->layers, "Aggregation layers")->check(CLI::Range(0, 8))->capture_default_str();
+            app.add_option("--layers", c->navigation_map.layers, "Aggregation layers")->check(CLI::Range(0, 8))->capture_default_str();
             app.add_option("--record", c->record_dir, "Write first-person frames (and the top-down trajectory) here");
-            return [c, start, &json] {
+            return [c, start, mode, &json] {
+              c->navigator.mode = nav::ParseControllerMode(*mode);
               if (start->size() == 3) c->start = sim::Pose2D{(*start)[0], (*start)[1], (*start)[2]};
               c->on_frame = [&json](const Json& line) {
                 if (json) std::cout << line.dump() << "\n";
                 else
-                  std::cout << fmt::format("{:5d} {:<7} v={:.2f} omega={:+.3f}\n", line["frame"].get<int>(),
-                                           line["state"].get<std::string>(), line["v"].get<double>(),
-                                           line["omega"].get<double>());
+                  std::cout << fmt::format("{:5d} {:<7} v={:.2f} omega={:+.3f} matches={} path={}\n",
+                                           line["frame"].get<int>(), line["state"].get<std::string>(),
+                                           line["v"].get<double>(), line["omega"].get<double>(),
+                                           line["matches"].get<int>(), line["path_length"].get<int>());
               };
               Json r = RunNavigate(*c);
               r.erase("commands");  // already printed line by line

@@ -4,6 +4,7 @@
 #include "robohop/cli/commands.h"
 #include "robohop/cli/model_commands.h"
 #include "robohop/core/error.h"
+#include "robohop/report/report.h"
 #include "robohop/storage/map_store.h"
 #include "robohop/visualization/draw.h"
 
@@ -37,50 +38,19 @@ PlanResult PlanBetween(const TopologicalMap& map, const Planner& planner, const 
   return planner.Plan(sources, targets);
 }
 
-Json PlanToJson(const TopologicalMap& map, const PlanResult& plan, PlanMode mode) {
-  Json out;
-  out["mode"] = PlanModeName(mode);
-  out["status"] = plan.status == PlanResult::Status::kFound ? "found" : "unreachable";
-  out["cost"] = plan.cost;
-  Json nodes = Json::array();
-  for (NodeId id : plan.nodes) {
-    const Node& n = map.nodes[id.value];
-    nodes.push_back({{"node", id.value}, {"frame", n.frame.value}, {"segment", n.segment_index},
-                     {"x", n.x}, {"y", n.y}});
-  }
-  out["nodes"] = nodes;
-  Json edges = Json::array();
-  int hops = 0;
-  for (std::size_t i = 0; i < plan.edges.size(); ++i) {
-    edges.push_back({{"source", plan.nodes[i].value}, {"target", plan.nodes[i + 1].value},
-                     {"type", EdgeTypeName(plan.edges[i].type)}, {"weight", plan.edges[i].weight}});
-    if (plan.edges[i].type == EdgeType::kIntra) ++hops;
-  }
-  out["edges"] = edges;
-  out["hops"] = hops;
-  Json tracks = Json::array();
-  for (const SegmentTrack& t : plan.tracks) {
-    tracks.push_back({{"first_step", t.first_step}, {"last_step", t.last_step},
-                      {"first_frame", map.nodes[plan.nodes[t.first_step].value].frame.value},
-                      {"last_frame", map.nodes[plan.nodes[t.last_step].value].frame.value}});
-  }
-  out["tracks"] = tracks;
-  return out;
-}
-
 Json RunPlan(const PlanCommand& c) {
   const TopologicalMap map = LoadMap(c.map);
   const Planner planner(map, c.mode);
   Json matches;
   const PlanEndpoints ends = ResolveTextEndpoints(map, c.map, c.endpoints, &matches);
   const PlanResult plan = PlanBetween(map, planner, ends);
-  Json out = PlanToJson(map, plan, c.mode);
+  Json out = report::PlanJson(map, plan, c.mode);
   out["map"] = c.map;
   if (!matches.is_null()) out["text_matches"] = matches;
   if (!c.draw_path.empty() && plan.status == PlanResult::Status::kFound) {
     std::vector<cv::Mat> images;
     for (FrameId f : PlanFrames(map, plan)) images.push_back(LoadFrameImage(map, f));
-    WritePng(c.draw_path, DrawPlan(map, plan, images));
+    WriteImage(c.draw_path, DrawPlan(map, plan, images));
     out["figure"] = c.draw_path;
   }
   return out;
@@ -123,13 +93,13 @@ Json RunDraw(const DrawCommand& c) {
   switch (c.kind) {
     case DrawCommand::Kind::kFrame:
       check_frame(c.frame_a, "frame");
-      WritePng(c.output, DrawFrame(map, FrameId(c.frame_a), LoadFrameImage(map, FrameId(c.frame_a))));
+      WriteImage(c.output, DrawFrame(map, FrameId(c.frame_a), LoadFrameImage(map, FrameId(c.frame_a))));
       out["figure"] = "frame";
       break;
     case DrawCommand::Kind::kMatches:
       check_frame(c.frame_a, "frame A");
       check_frame(c.frame_b, "frame B");
-      WritePng(c.output, DrawMatches(map, FrameId(c.frame_a), LoadFrameImage(map, FrameId(c.frame_a)),
+      WriteImage(c.output, DrawMatches(map, FrameId(c.frame_a), LoadFrameImage(map, FrameId(c.frame_a)),
                                      FrameId(c.frame_b), LoadFrameImage(map, FrameId(c.frame_b))));
       out["figure"] = "matches";
       break;
@@ -138,15 +108,15 @@ Json RunDraw(const DrawCommand& c) {
       const PlanResult plan = PlanBetween(map, planner, ResolveTextEndpoints(map, c.map, c.endpoints, nullptr));
       Require(plan.status == PlanResult::Status::kFound, "no path between the given endpoints");
       if (!c.pano.empty()) {
-        WritePng(c.output, DrawPanoPlanFigure(map, plan, c.mode, c.pano, c.pano_fov));
+        WriteImage(c.output, DrawPanoPlanFigure(map, plan, c.mode, c.pano, c.pano_fov));
         out["pano"] = c.pano;
       } else {
         std::vector<cv::Mat> images;
         for (FrameId f : PlanFrames(map, plan)) images.push_back(LoadFrameImage(map, f));
-        WritePng(c.output, DrawPlan(map, plan, images));
+        WriteImage(c.output, DrawPlan(map, plan, images));
       }
       out["figure"] = c.pano.empty() ? "plan" : "pano plan";
-      out["plan"] = PlanToJson(map, plan, c.mode);
+      out["plan"] = report::PlanJson(map, plan, c.mode);
       break;
     }
   }

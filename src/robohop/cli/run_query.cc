@@ -19,13 +19,6 @@
 #include "robohop/visualization/draw.h"
 
 namespace robohop::cli {
-namespace {
-
-struct ClipContext {
-  std::unique_ptr<TextEncoder> encoder;
-  std::vector<bool> stuff;  // flagged nodes to skip (empty: none)
-  std::string model_dir;
-};
 
 ClipContext OpenClip(const TopologicalMap& map, const std::string& map_path, const std::string& clip_model,
                      const std::string& device, bool include_stuff) {
@@ -51,6 +44,8 @@ ClipContext OpenClip(const TopologicalMap& map, const std::string& map_path, con
   }
   return c;
 }
+
+namespace {
 
 Vector Embed(TextEncoder& encoder, const std::string& text) {
   const Matrix m = encoder.Encode({text});
@@ -208,7 +203,7 @@ Json RunQuery(const QueryCommand& c) {
     }
   }
   if (!c.draw_path.empty()) {
-    WritePng(c.draw_path, DrawMatched(map, draw));
+    WriteImage(c.draw_path, DrawMatched(map, draw));
     out["figure"] = c.draw_path;
   }
   return out;

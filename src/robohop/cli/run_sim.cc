@@ -3,10 +3,10 @@
 #include <set>
 
 #include <fmt/format.h>
-#include <opencv2/imgcodecs.hpp>
 
 #include "robohop/cli/sim_commands.h"
 #include "robohop/core/error.h"
+#include "robohop/core/image_io.h"
 #include "robohop/core/progress.h"
 
 namespace robohop::cli {
@@ -81,13 +81,7 @@ Json RunSimTopDown(const SimTopDownCommand& c) {
     paths.push_back(sim::PlanTeachRun(world, c.teach).poses);
   }
   const cv::Mat image = sim::DrawTopDown(world, paths, c.pixels_per_m);
-  bool ok = false;
-  try {
-    ok = cv::imwrite(c.output, image);
-  } catch (const cv::Exception& e) {
-    throw Error("cannot write " + c.output + ": " + e.what());
-  }
-  Require(ok, "cannot write " + c.output);
+  WriteImage(c.output, image, "--output");
   return {{"output", c.output}, {"seed", c.world.seed}, {"width", image.cols},
           {"height", image.rows}, {"objects", world.objects().size()}};
 }

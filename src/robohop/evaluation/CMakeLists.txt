@@ -3,6 +3,6 @@ robohop_module(NAME evaluation
           navigation_eval_episode.cc
   DEPS robohop_core robohop_mapping robohop_localization robohop_graph robohop_navigation robohop_pano
        robohop_simulation fmt::fmt
-       opencv_imgcodecs nlohmann_json::nlohmann_json
+       nlohmann_json::nlohmann_json
   TESTS localization_eval_test.cc association_eval_test.cc yaw_eval_test.cc navigation_eval_test.cc
   TEST_DEPS robohop_simulation)

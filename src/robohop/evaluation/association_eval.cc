@@ -13,7 +13,6 @@
 #include <unordered_map>
 
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "robohop/core/error.h"
@@ -36,8 +35,7 @@ bool AssociationEvalOptions::IsValid(std::string* error) const {
 
 cv::Mat ReadInstanceMask(const std::string& path) {
   Require(fs::is_regular_file(path), path + ": no such ground-truth instance mask");
-  const cv::Mat raw = cv::imread(path, cv::IMREAD_UNCHANGED);
-  Require(!raw.empty(), path + ": cannot read the instance mask (not an image?)");
+  const cv::Mat raw = ReadImageUnchanged(path);
   Require(raw.channels() == 1 && (raw.depth() == CV_8U || raw.depth() == CV_16U),
           path + ": an instance mask must be a single-channel 8- or 16-bit PNG (one integer id per pixel)");
   cv::Mat ids;

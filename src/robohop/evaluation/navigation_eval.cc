@@ -10,25 +10,17 @@
 #include <thread>
 
 #include <fmt/format.h>
-#include <opencv2/imgcodecs.hpp>
 
 #include "robohop/core/error.h"
+#include "robohop/core/image_io.h"
 #include "robohop/evaluation/navigation_eval_world.h"
 
 namespace robohop {
 
 NavigationEvalOptions::NavigationEvalOptions() {
-  continuous.match_threshold = 0.95f;
-  discrete.match_threshold = 0.95f;
-  continuous.track_radius = continuous_ground_truth.track_radius = 10;
-  // Tuned on seeds 101-105 (easy split): sharper weighting; the stall turn
-  // (progress in hops and track steps) chosen on seeds 101-108, all splits
-  // (docs/navigation.md).
-  continuous.tau = continuous_ground_truth.tau = 6;
-  continuous.stall_steps = continuous_ground_truth.stall_steps = 20;
   // Ground truth: the same instance scores >= 0.957, another <= 0.083.
-  continuous_ground_truth.match_threshold = 0.9f;
-  discrete_ground_truth.match_threshold = 0.9f;
+  navigator_ground_truth.continuous.match_threshold = 0.9f;
+  navigator_ground_truth.discrete.match_threshold = 0.9f;
 }
 
 bool NavigationEvalOptions::IsValid(std::string* error) const {
@@ -52,14 +44,11 @@ bool NavigationEvalOptions::IsValid(std::string* error) const {
   if (max_steps < 1 || max_steps > 1000000) return fail("max_steps must be in [1, 1e6]");
   if (!(success_distance > 0)) return fail("success_distance must be > 0");
   if (threads < 0) return fail("threads must be >= 0");
-  if (layers < 0 || layers > 8) return fail("layers must be in [0, 8]");
-  if (!(stuff_area_fraction > 0 && stuff_area_fraction <= 1)) return fail("stuff_area_fraction must be in (0, 1]");
-  if (!(stuff_width_fraction > 0 && stuff_width_fraction <= 1)) return fail("stuff_width_fraction must be in (0, 1]");
   if (!(random_turn_probability >= 0 && random_turn_probability <= 1))
     return fail("random_turn_probability must be in [0, 1]");
   return world.IsValid(error) && camera.IsValid(error) && robot.IsValid(error) && teach.IsValid(error) &&
-         build.IsValid(error) && continuous.IsValid(error) && discrete.IsValid(error) &&
-         continuous_ground_truth.IsValid(error) && discrete_ground_truth.IsValid(error);
+         build.IsValid(error) && navigation_map.IsValid(error) && navigator.IsValid(error) &&
+         navigator_ground_truth.IsValid(error);
 }
 
 std::vector<std::uint32_t> ParseSeedList(const std::string& text) {
@@ -143,7 +132,7 @@ void WriteOutputs(const NavigationEvalResult& r, const NavigationEvalOptions& o,
     const std::string png = (fs::path(o.output_dir) / "failures" /
                              fmt::format("seed{}_ep{}_{}_{}_{}.png", e.seed, e.episode, e.setting, e.mode, e.split))
                                 .string();
-    Require(cv::imwrite(png, fig), "--output: cannot write " + png);
+    WriteImage(png, fig, "--output");
   }
 }
 

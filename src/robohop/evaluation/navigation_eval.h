@@ -20,8 +20,7 @@
 #include <vector>
 
 #include "robohop/mapping/map_builder.h"
-#include "robohop/navigation/continuous_controller.h"
-#include "robohop/navigation/discrete_controller.h"
+#include "robohop/navigation/navigator.h"
 #include "robohop/simulation/indoor_world.h"
 
 namespace robohop {
@@ -42,12 +41,11 @@ struct NavigationEvalOptions {
   sim::RobotOptions robot;
   sim::TeachOptions teach;
   MapBuildOptions build;      // classical setting (processing width = camera width)
-  int layers = 2;             // aggregation of map and observations (classical), [0, 8]
-  // Nodes larger/wider than these image fractions are stuff: left out of
-  // path lengths and plans (classical; ground truth isolates its floor and
-  // ceiling instances).
-  double stuff_area_fraction = 0.1;
-  double stuff_width_fraction = 0.6;
+  // Classical: aggregation layers of map and observations, and the stuff
+  // (nodes larger/wider than these image fractions) left out of path
+  // lengths and plans; ground truth isolates its floor and ceiling
+  // instances instead.
+  nav::NavigationMapOptions navigation_map;
   // Random walk: each step draws a new omega in [-max, max] with this
   // probability (1 = a fresh random (v, omega) every step, v in [0, speed]).
   double random_turn_probability = 1.0;
@@ -55,10 +53,10 @@ struct NavigationEvalOptions {
   // translation, turn in place 3 steps (the way the controller was turning)
   // and drive straight 3 steps; blocked again, turn further the same way.
   bool bumper_recovery = true;
-  nav::ContinuousOptions continuous;
-  nav::DiscreteOptions discrete;
-  nav::ContinuousOptions continuous_ground_truth;  // with one-hot instance descriptors
-  nav::DiscreteOptions discrete_ground_truth;
+  // The Navigator's controllers (its mode is set per job): the classical
+  // setting, and the ground-truth one (one-hot instance descriptors).
+  nav::NavigatorOptions navigator;
+  nav::NavigatorOptions navigator_ground_truth;
 
   NavigationEvalOptions();
   bool IsValid(std::string* error) const;

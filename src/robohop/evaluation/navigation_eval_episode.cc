@@ -6,8 +6,7 @@
 
 #include "robohop/core/error.h"
 #include "robohop/evaluation/navigation_eval_world.h"
-#include "robohop/navigation/goal_distances.h"
-#include "robohop/navigation/localize_frame.h"
+#include "robohop/navigation/navigator.h"
 
 namespace robohop::internal {
 
@@ -99,51 +98,31 @@ NavigationEpisode RunEpisode(const SeedWorld& w, int episode, const std::string&
       }
       const bool fresh = unit(rng) < o.random_turn_probability;
       if (fresh) omega = (2 * unit(rng) - 1) * o.robot.max_omega;
-      a.v = (o.random_turn_probability >= 1 ? unit(rng) : 1.0) * o.continuous.forward_speed;
+      a.v = (o.random_turn_probability >= 1 ? unit(rng) : 1.0) * o.navigator.continuous.forward_speed;
       a.omega = omega;
       return a;
     });
   } else {
     const bool gt = setting == "ground-truth";
-    const NavMap& m = gt ? w.ground_truth : w.classical;
-    const std::vector<NodeId> goals = GoalNodes(w, m.map, goal);
+    const std::shared_ptr<const nav::NavigationMap>& m = gt ? w.ground_truth : w.classical;
+    const std::vector<NodeId> goals = GoalNodes(w, m->map(), goal);
     ep.goal_nodes = goals.size();
     Require(!goals.empty(), "navigation eval: no goal nodes for seed " + std::to_string(w.seed));
-    const nav::GoalDistances distances(*m.planner, goals);  // one search per episode
+    nav::NavigatorOptions options = gt ? o.navigator_ground_truth : o.navigator;
+    options.mode = nav::ParseControllerMode(mode, "mode");
+    nav::Navigator navigator(m, options);
+    navigator.SetGoal(goals);  // one search per episode
     sim::Renderer renderer(w.world, o.camera);
-    std::unique_ptr<FrameProcessor> processor;
-    MapBuildOptions build = o.build;
-    build.processing_width = o.camera.width;
-    if (!gt) processor = std::make_unique<FrameProcessor>(build);
-    const cv::Size size(o.camera.width, o.camera.height);
-    auto observe = [&](const sim::Pose2D& pose) {
-      const sim::RenderedFrame& f = renderer.Render(pose);
-      if (gt) return GroundTruthObservation(f.instance_ids, w.gt_dim, o.build.segmenter.min_area_fraction);
-      return nav::MakeObservation(processor->ProcessImage(f.bgr, "", size), build.graph, o.layers);
-    };
-    std::optional<nav::ContinuousController> cont;
-    std::optional<nav::DiscreteController> disc;
-    const nav::DiscreteOptions& dopt = gt ? o.discrete_ground_truth : o.discrete;
-    if (mode == "continuous")
-      cont.emplace(m.map, m.node_descriptors, distances, gt ? o.continuous_ground_truth : o.continuous);
     Drive(w, field, o, ep, [&](const sim::Pose2D& pose, bool) {
-      const nav::Observation obs = observe(pose);
+      const sim::RenderedFrame& f = renderer.Render(pose);
+      const nav::NavigationStep s =
+          gt ? navigator.Step(GroundTruthObservation(f.instance_ids, w.gt_dim, o.build.segmenter.min_area_fraction))
+             : navigator.Step(f.bgr);
       Action a;
-      if (mode == "discrete" && !disc) {
-        std::vector<NodeId> plan =
-            nav::PlanFromObservation(m.map, m.node_descriptors, *m.planner, obs, dopt.match_threshold, goals);
-        if (plan.empty()) {
-          a.omega = dopt.search_omega;
-          a.state = "lost";
-          return a;
-        }
-        disc.emplace(m.map, m.node_descriptors, std::move(plan), dopt);
-      }
-      const nav::Command cmd = cont ? cont->Step(obs) : disc->Step(obs);
-      a.v = cmd.v;
-      a.omega = cmd.omega;
-      a.state = nav::ControlStateName(cmd.state);
-      a.stop = cmd.state == nav::ControlState::kDone || cmd.state == nav::ControlState::kFailed;
+      a.v = s.command.v;
+      a.omega = s.command.omega;
+      a.state = nav::ControlStateName(s.command.state);
+      a.stop = s.Final();
       return a;
     });
   }

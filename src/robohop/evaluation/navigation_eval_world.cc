@@ -7,7 +7,6 @@
 #include "robohop/core/rle.h"
 #include "robohop/localization/localizer.h"
 #include "robohop/core/matrix.h"
-#include "robohop/navigation/goal_distances.h"
 
 namespace robohop::internal {
 
@@ -61,20 +60,11 @@ std::size_t StartIndex(const sim::TeachRun& teach, std::uint32_t goal_frame, con
 
 namespace {
 
-std::unique_ptr<Planner> MakePlanner(NavMap& m, const std::vector<bool>& stuff) {
-  m.graph = nav::PlanningGraphWithout(m.map, stuff);
-  return std::make_unique<Planner>(m.graph, PlanMode::kIntraDt);
-}
-
 void BuildClassical(SeedWorld& w, const std::vector<cv::Mat>& images, const NavigationEvalOptions& o) {
   MapBuildOptions build = o.build;
   build.processing_width = o.camera.width;
-  w.classical.map = BuildMapFromImages(images, build);
-  LocalizerOptions loc;
-  loc.layers = o.layers;
-  w.classical.node_descriptors = Localizer(w.classical.map, loc).MapDescriptors();
-  w.classical.planner = MakePlanner(
-      w.classical, nav::FlagLargeSegments(w.classical.map, o.stuff_area_fraction, o.stuff_width_fraction));
+  w.classical = nav::NavigationMap::Create(std::make_shared<const TopologicalMap>(BuildMapFromImages(images, build)),
+                                           o.navigation_map, build);
 }
 
 void BuildGroundTruth(SeedWorld& w, const NavigationEvalOptions& o) {
@@ -89,23 +79,23 @@ void BuildGroundTruth(SeedWorld& w, const NavigationEvalOptions& o) {
     f.descriptors = std::move(obs.descriptors);
     frames.push_back(std::move(f));
   }
-  NavMap& m = w.ground_truth;
-  m.map = MapOfObservations(frames);
+  auto map = std::make_shared<TopologicalMap>(MapOfObservations(frames));
   GraphOptions graph = o.build.graph;
   graph.inter_threshold = 0.5f;  // one-hot: 1 for the same instance, 0 otherwise
   graph.fallback_edge = false;
-  BuildEdges(m.map, graph, FrameId(0));
-  m.node_descriptors = WithContext(m.map.descriptors, AggregateQueries(frames, GraphOptions{}, false, 1));
-  std::vector<bool> stuff(m.map.NumNodes());
+  BuildEdges(*map, graph, FrameId(0));
+  Matrix node_descriptors = WithContext(map->descriptors, AggregateQueries(frames, GraphOptions{}, false, 1));
+  std::vector<bool> stuff(map->NumNodes());
   for (std::size_t i = 0; i < stuff.size(); ++i) {
     Eigen::Index id = 0;
-    m.map.descriptors.row(static_cast<Eigen::Index>(i)).maxCoeff(&id);
+    map->descriptors.row(static_cast<Eigen::Index>(i)).maxCoeff(&id);
     // Floor and ceiling (one instance each, seen everywhere) would join
     // everything at zero cost; walls (one per room side) stay.
     const std::string& category = w.world.CategoryOf(static_cast<int>(id));
     stuff[i] = category == "floor" || category == "ceiling";
   }
-  m.planner = MakePlanner(m, stuff);
+  // Observations are made by GroundTruthObservation, not from images.
+  w.ground_truth = nav::NavigationMap::Create(std::move(map), std::move(node_descriptors), stuff, 1);
 }
 
 // Goals: (frame, object) pairs where a non-stuff object covers >= 4% of a

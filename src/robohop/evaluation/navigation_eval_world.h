@@ -10,18 +10,10 @@
 
 #include "robohop/core/map.h"
 #include "robohop/evaluation/navigation_eval.h"
+#include "robohop/navigation/navigator.h"
 #include "robohop/navigation/observation.h"
-#include "robohop/planning/planner.h"
 
 namespace robohop::internal {
-
-// A map with what the controllers need beside it.
-struct NavMap {
-  TopologicalMap map;
-  Matrix node_descriptors;  // what observations are matched against (normalized)
-  TopologicalMap graph;     // planning graph (stuff isolated)
-  std::unique_ptr<Planner> planner;
-};
 
 struct GoalChoice {
   int instance = 0;
@@ -34,7 +26,8 @@ struct SeedWorld {
   sim::TeachRun teach;
   std::vector<cv::Mat> teach_ids;  // CV_32S instance ids per teach frame
   int gt_dim = 0;                  // one-hot size: largest instance id + 1
-  NavMap classical, ground_truth;
+  // What the Navigators of each setting share (null when not prepared).
+  std::shared_ptr<const nav::NavigationMap> classical, ground_truth;
   std::vector<GoalChoice> goals;   // one per episode
   std::map<int, sim::GeodesicField> fields;  // per goal instance
 };

@@ -7,9 +7,6 @@
 
 #include "robohop/core/error.h"
 #include "robohop/localization/localizer.h"
-#include "robohop/navigation/goal_distances.h"
-#include "robohop/navigation/localize_frame.h"
-#include "robohop/planning/planner.h"
 
 namespace robohop {
 
@@ -19,8 +16,13 @@ YawEvalOptions::YawEvalOptions() {
   split.width = 320;
   split.height = 240;
   build.graph.close_loop = true;
-  // Pure rotation: areas barely change, so hops happen as soon as the node
-  // is fully in view, and the goal must end up centred.
+  // The controllers' own defaults, not the simulator-tuned ones ...
+  navigator.continuous = nav::ContinuousOptions{};
+  navigator.discrete = nav::DiscreteOptions{};
+  nav::DiscreteOptions& discrete = navigator.discrete;
+  nav::ContinuousOptions& continuous = navigator.continuous;
+  // ... for pure rotation: areas barely change, so hops happen as soon as
+  // the node is fully in view, and the goal must end up centred.
   discrete.hop_area_ratio = 0.7;
   discrete.done_max_offset = 0.05;
   discrete.done_area_ratio = 0.7;
@@ -34,6 +36,10 @@ YawEvalOptions::YawEvalOptions() {
   continuous.tau = 6;
   continuous.match_threshold = 0.95f;
   discrete.match_threshold = 0.95f;
+  // The discrete plan starts from the localizer's threshold; the trial's
+  // step budget bounds the search for it.
+  navigator.start_threshold = LocalizerOptions{}.match_threshold;
+  navigator.max_unlocalized_steps = 1000000;
 }
 
 bool YawEvalOptions::IsValid(std::string* error) const {
@@ -43,9 +49,7 @@ bool YawEvalOptions::IsValid(std::string* error) const {
   };
   if (!split.IsValid(error)) return false;
   if (!build.IsValid(error)) return false;
-  if (layers < 0 || layers > 8) return fail("layers must be in [0, 8]");
-  if (!(stuff_area_fraction > 0 && stuff_area_fraction <= 1)) return fail("stuff_area_fraction must be in (0, 1]");
-  if (!(stuff_width_fraction > 0 && stuff_width_fraction <= 1)) return fail("stuff_width_fraction must be in (0, 1]");
+  if (!navigation_map.IsValid(error)) return false;
   if (trials < 1 || trials > 100000) return fail("trials must be in [1, 100000]");
   if (modes.empty()) return fail("modes must not be empty");
   for (const auto& m : modes)
@@ -53,8 +57,7 @@ bool YawEvalOptions::IsValid(std::string* error) const {
   if (max_steps < 1 || max_steps > 100000) return fail("max_steps must be in [1, 100000]");
   if (!(dt > 0 && dt <= 10)) return fail("dt must be in (0, 10]");
   if (!(tolerance > 0 && tolerance <= 0.5)) return fail("tolerance must be in (0, 0.5]");
-  if (!continuous.IsValid(error) || !discrete.IsValid(error)) return false;
-  return true;
+  return navigator.IsValid(error);
 }
 
 namespace {
@@ -104,18 +107,12 @@ YawEvalResult EvaluateYaw(const cv::Mat& pano, const YawEvalOptions& options) {
   const std::vector<PanoView> views = PanoViews(options.split);
   std::vector<cv::Mat> images;
   for (const PanoView& v : views) images.push_back(RenderPanoView(pano, v));
-  const TopologicalMap map = BuildMapFromImages(images, build);
+  const std::shared_ptr<const nav::NavigationMap> nav_map = nav::NavigationMap::Create(
+      std::make_shared<const TopologicalMap>(BuildMapFromImages(images, build)), options.navigation_map, build);
+  const TopologicalMap& map = nav_map->map();
   result.map_frames = map.NumFrames();
   result.map_nodes = map.NumNodes();
   result.map_edges = map.edges.size();
-  LocalizerOptions loc;
-  loc.layers = options.layers;
-  const Localizer localizer(map, loc);
-  const Matrix& node_h = localizer.MapDescriptors();
-  const TopologicalMap graph = nav::PlanningGraphWithout(
-      map, nav::FlagLargeSegments(map, options.stuff_area_fraction, options.stuff_width_fraction));
-  const Planner planner(graph, PlanMode::kIntraDt);
-  FrameProcessor processor(build);
   const cv::Size size(options.split.width, options.split.height);
 
   std::mt19937 rng(options.seed);
@@ -132,27 +129,15 @@ YawEvalResult EvaluateYaw(const cv::Mat& pano, const YawEvalOptions& options) {
       const LonLat goal_dir = ViewPixelToLonLat(views[trial.goal_frame],
                                                 {map.nodes[goal.value].x, map.nodes[goal.value].y});
       trial.goal_lon_deg = goal_dir.lon_deg;
-      const nav::GoalDistances distances(planner, {goal});
-      std::optional<nav::ContinuousController> cont;
-      std::optional<nav::DiscreteController> disc;
-      if (mode == "continuous") cont.emplace(map, node_h, distances, options.continuous);
+      nav::NavigatorOptions navigator_options = options.navigator;
+      navigator_options.mode = nav::ParseControllerMode(mode, "mode");
+      nav::Navigator navigator(nav_map, navigator_options);
+      navigator.SetGoal({goal});
       double heading = trial.start_heading_deg;
       nav::ControlState state = nav::ControlState::kSearch;
       for (int step = 0; step < options.max_steps; ++step) {
-        const cv::Mat view = RenderPanoView(pano, ViewAt(options.split, heading));
-        const nav::Observation obs =
-            nav::MakeObservation(processor.ProcessImage(view, "", size), build.graph, options.layers);
-        if (mode == "discrete" && !disc) {
-          std::vector<NodeId> plan =
-              nav::PlanFromObservation(map, node_h, planner, obs, loc.match_threshold, {goal});
-          if (plan.empty()) {  // not localized: turn and retry
-            heading -= options.discrete.search_omega * options.dt * 180.0 / M_PI;
-            trial.steps = step + 1;
-            continue;
-          }
-          disc.emplace(map, node_h, std::move(plan), options.discrete);
-        }
-        const nav::Command cmd = cont ? cont->Step(obs) : disc->Step(obs);
+        const nav::NavigationStep s = navigator.Step(RenderPanoView(pano, ViewAt(options.split, heading)));
+        const nav::Command& cmd = s.command;
         state = cmd.state;
         trial.steps = step + 1;
         if (options.trace) {
@@ -161,7 +146,7 @@ YawEvalResult EvaluateYaw(const cv::Mat& pano, const YawEvalOptions& options) {
                                  static_cast<int>(cmd.matches.size()), cmd.min_path_length,
                                  gp ? gp->x - size.width / 2.0 : 1e9});
         }
-        if (state == nav::ControlState::kDone || state == nav::ControlState::kFailed) break;
+        if (s.Final()) break;
         heading -= cmd.omega * options.dt * 180.0 / M_PI;
       }
       trial.final_heading_deg = WrapDegrees(heading);

@@ -17,8 +17,7 @@
 #include <opencv2/core.hpp>
 
 #include "robohop/mapping/map_builder.h"
-#include "robohop/navigation/continuous_controller.h"
-#include "robohop/navigation/discrete_controller.h"
+#include "robohop/navigation/navigator.h"
 #include "robohop/pano/pano.h"
 
 namespace robohop {
@@ -26,11 +25,9 @@ namespace robohop {
 struct YawEvalOptions {
   PanoSplitOptions split;  // the mapping turn (defaults below: 36 views, 90 deg)
   MapBuildOptions build;   // classical pipeline; graph.close_loop is forced on
-  int layers = 2;          // aggregation layers for map and views, [0, 8]
-  // Nodes larger or wider than this (fractions of the image) are "stuff"
-  // and left out of the path lengths (nav::FlagLargeSegments). (0, 1].
-  double stuff_area_fraction = 0.1;
-  double stuff_width_fraction = 0.6;
+  // Aggregation layers for map and views, and the large segments ("stuff")
+  // left out of the path lengths.
+  nav::NavigationMapOptions navigation_map;
   int trials = 20;         // per mode, [1, 100000]
   std::uint32_t seed = 1;
   std::vector<std::string> modes = {"continuous", "discrete"};
@@ -38,8 +35,8 @@ struct YawEvalOptions {
   double dt = 0.2;         // seconds per step, (0, 10]
   double tolerance = 0.05; // of the image width, (0, 0.5]
   bool trace = false;      // keep every step of every trial (YawTrial::trace)
-  nav::ContinuousOptions continuous;
-  nav::DiscreteOptions discrete;
+  // The controllers (mode set per trial); pure-rotation settings below.
+  nav::NavigatorOptions navigator;
   YawEvalOptions();
   bool IsValid(std::string* error) const;
 };

@@ -213,7 +213,9 @@ TEST(Export, ReplacesAnExistingFileAndLeavesNoPartial) {
   map.edges.resize(1);
   ExportMap(map, ExportFormat::kEdgelist, path);
   EXPECT_EQ(ReadAll(path), "0 1 intra 1 0\n");
-  EXPECT_FALSE(fs::exists(path + ".partial"));
+  std::size_t files = 0;
+  for (const auto& entry : fs::directory_iterator(tmp.path())) files += entry.is_regular_file();
+  EXPECT_EQ(files, 1u) << "a temporary file was left beside " << path;
 }
 
 }  // namespace

@@ -1,18 +1,19 @@
 # Neural models through libtorch (SAM, FastSAM, DINOv2/DINO, CLIP). Torch
-# headers stay in this module's *_torch.cc files; without Torch the same
-# public API throws TorchDisabledMessage() (the *_stub.cc files).
+# headers stay in this module's *_torch.cc files, which are built into the
+# plugin librobohop_torch.so (torch_plugin.h); the library itself forwards
+# its public API to the plugin, loaded on first use (torch_loader.cc), so
+# nothing that links robohop loads libtorch until a model runs. Without
+# Torch there is no plugin and the same API says how to get it.
 
 # --- folders, runtime, describers, CLIP text (block A) ---
-set(models_sources_a model_folder.cc segment_inputs.cc factory.cc)
+set(models_sources_a model_folder.cc segment_inputs.cc factory.cc torch_loader.cc)
 set(models_torch_sources_a torch_runtime_torch.cc describers_torch.cc)
-set(models_stub_sources_a runtime_stub.cc describers_stub.cc)
 set(models_tests_a model_folder_test.cc segment_inputs_test.cc describers_test.cc)
 # --- end block A ---
 
 # --- SAM / FastSAM segmenters (block B) ---
 set(models_sources_b sam_resize.cc sam_amg.cc sam_amg_pipeline.cc fastsam_decode.cc)
 set(models_torch_sources_b sam_segmenter_torch.cc fastsam_segmenter_torch.cc)
-set(models_stub_sources_b sam_segmenters_stub.cc)
 set(models_tests_b sam_amg_test.cc fastsam_decode_test.cc sam_segmenter_test.cc fastsam_test.cc)
 # The SAM/FastSAM tests write their stand-in models with
 # tools/export/make_sam_test_models.py (sam_test_support.h).
@@ -27,11 +28,6 @@ endif()
 
 set(models_sources ${models_sources_a} ${models_sources_b})
 set(models_tests ${models_tests_a} ${models_tests_b})
-if(ROBOHOP_TORCH_ENABLED)
-  list(APPEND models_sources ${models_torch_sources_a} ${models_torch_sources_b})
-else()
-  list(APPEND models_sources ${models_stub_sources_a} ${models_stub_sources_b})
-endif()
 
 robohop_module(NAME models
   SOURCES ${models_sources}
@@ -40,8 +36,19 @@ robohop_module(NAME models
   TESTS ${models_tests})
 
 if(ROBOHOP_TORCH_ENABLED)
-  target_link_libraries(robohop_models PRIVATE ${TORCH_LIBRARIES})
-  target_compile_definitions(robohop_models PUBLIC ROBOHOP_TORCH_ENABLED=1)
+  # The plugin: the torch sources, the static libraries they use (their
+  # symbols kept local: only robohop_torch_plugin_api is exported), libtorch.
+  add_library(robohop_torch MODULE ${models_torch_sources_a} ${models_torch_sources_b} torch_plugin_entry.cc)
+  target_link_libraries(robohop_torch PRIVATE robohop_models ${TORCH_LIBRARIES})
+  target_link_options(robohop_torch PRIVATE -Wl,--exclude-libs,ALL
+                      -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/torch_plugin.map -Wl,--no-undefined)
+  set_target_properties(robohop_torch PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${ROBOHOP_PLUGIN_OUTPUT_DIR}
+                        LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/torch_plugin.map)
+  target_compile_definitions(robohop_models PRIVATE ROBOHOP_TORCH_PLUGIN_BUILT=1)
+  install(TARGETS robohop_torch LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/robohop)
+  if(TARGET robohop_models_test)
+    add_dependencies(robohop_models_test robohop_torch)
+  endif()
 endif()
 
 # Tiny deterministic test models written by tools/export/make_test_models.py

@@ -9,6 +9,7 @@
 #include "robohop/models/describers.h"
 #include "robohop/models/segment_inputs.h"
 #include "robohop/models/torch_internal.h"
+#include "robohop/models/torch_plugin.h"
 #include "robohop/text/clip_tokenizer.h"
 
 namespace robohop::models {
@@ -179,6 +180,8 @@ class ClipTextEncoder : public TextEncoder {
 
 }  // namespace
 
+namespace torch_backend {
+
 std::unique_ptr<Describer> CreateDinoDescriber(const DescriberOptions& options) {
   Require(options.method == "dinov2" || options.method == "dino",
           "CreateDinoDescriber: method must be dinov2 or dino, got '" + options.method + "'");
@@ -194,4 +197,5 @@ std::unique_ptr<TextEncoder> CreateClipTextEncoder(const std::string& model_dir,
   return std::make_unique<ClipTextEncoder>(model_dir, device);
 }
 
+}  // namespace torch_backend
 }  // namespace robohop::models

@@ -5,6 +5,7 @@
 #include "robohop/models/fastsam_decode.h"
 #include "robohop/models/segmenters.h"
 #include "robohop/models/torch_internal.h"
+#include "robohop/models/torch_plugin.h"
 
 namespace robohop::models {
 namespace {
@@ -83,8 +84,11 @@ class TorchFastSamSegmenter : public Segmenter {
 
 }  // namespace
 
+namespace torch_backend {
+
 std::unique_ptr<Segmenter> CreateFastSamSegmenter(const SegmenterOptions& options) {
   return std::make_unique<TorchFastSamSegmenter>(options);
 }
 
+}  // namespace torch_backend
 }  // namespace robohop::models

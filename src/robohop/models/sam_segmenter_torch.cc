@@ -8,6 +8,7 @@
 #include "robohop/models/sam_segmenter.h"
 #include "robohop/models/segmenters.h"
 #include "robohop/models/torch_internal.h"
+#include "robohop/models/torch_plugin.h"
 
 namespace robohop::models {
 namespace {
@@ -191,6 +192,8 @@ class TorchSamGenerator : public SamGenerator {
 
 }  // namespace
 
+namespace torch_backend {
+
 std::unique_ptr<SamGenerator> CreateSamGenerator(const SegmenterOptions& options) {
   return std::make_unique<TorchSamGenerator>(options);
 }
@@ -199,4 +202,5 @@ std::unique_ptr<Segmenter> CreateSamSegmenter(const SegmenterOptions& options) {
   return CreateSamGenerator(options);
 }
 
+}  // namespace torch_backend
 }  // namespace robohop::models

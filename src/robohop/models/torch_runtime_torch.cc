@@ -9,10 +9,10 @@
 #include "robohop/core/error.h"
 #include "robohop/models/runtime.h"
 #include "robohop/models/torch_internal.h"
+#include "robohop/models/torch_plugin.h"
 
 namespace robohop::models {
-
-bool TorchEnabled() { return true; }
+namespace torch_backend {
 
 bool CudaAvailable() {
   try {
@@ -31,15 +31,12 @@ void CheckDevice(const std::string& device, const std::string& option) {
               option + " cpu, or build against a CUDA libtorch with -DCMAKE_PREFIX_PATH");
 }
 
-std::string TorchDisabledMessage() {
-  return "robohop was built without libtorch: install libtorch-dev (Debian) or pass "
-         "-DCMAKE_PREFIX_PATH=/path/to/libtorch, and reconfigure with -DROBOHOP_WITH_TORCH=ON";
-}
+}  // namespace torch_backend
 
 namespace internal {
 
 torch::Device ResolveDevice(const std::string& device) {
-  CheckDevice(device);
+  torch_backend::CheckDevice(device, "--device");
   return device == "cuda" ? torch::Device(torch::kCUDA) : torch::Device(torch::kCPU);
 }
 

@@ -11,6 +11,8 @@ const char* ControlStateName(ControlState state) {
     case ControlState::kMove: return "move";
     case ControlState::kDone: return "done";
     case ControlState::kFailed: return "failed";
+    case ControlState::kStopped: return "stopped";
+    case ControlState::kIdle: return "idle";
   }
   return "unknown";
 }

@@ -20,6 +20,8 @@ enum class ControlState {
   kMove,    // continuous: moving on the path-length weighted offset
   kDone,    // the goal was reached; v = omega = 0 from now on
   kFailed,  // the bounded search ran out; v = omega = 0 from now on
+  kStopped, // Navigator: stopped on request; v = omega = 0
+  kIdle,    // Navigator: no goal set; v = omega = 0
 };
 
 const char* ControlStateName(ControlState state);  // "lost", "track", ...

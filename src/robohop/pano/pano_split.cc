@@ -5,7 +5,6 @@
 #include <fstream>
 
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include "robohop/core/error.h"
 #include "robohop/core/image_io.h"
@@ -138,7 +137,7 @@ PanoSplit SplitPanoramaToFolder(const std::string& pano_path, const std::string&
   for (std::size_t i = 0; i < split.views.size(); ++i) {
     const std::string name = PanoFrameName(i, split.views.size());
     const std::string path = (fs::path(dir) / name).string();
-    Require(cv::imwrite(path, RenderPanoView(pano, split.views[i])), path + ": cannot write");
+    WriteImage(path, RenderPanoView(pano, split.views[i]), "pano");
     split.files.push_back(name);
   }
   WritePanoSplit((fs::path(dir) / "pano.json").string(), split);

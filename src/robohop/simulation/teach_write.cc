@@ -6,24 +6,15 @@
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include "robohop/core/error.h"
+#include "robohop/core/image_io.h"
 #include "robohop/simulation/indoor_world.h"
 
 namespace robohop::sim {
 namespace fs = std::filesystem;
 namespace {
 
-void WritePng(const std::string& path, const cv::Mat& image) {
-  bool ok = false;
-  try {
-    ok = cv::imwrite(path, image);
-  } catch (const cv::Exception& e) {
-    throw Error("cannot write " + path + ": " + e.what());
-  }
-  Require(ok, "cannot write " + path);
-}
 
 void WriteJson(const fs::path& path, const nlohmann::json& json) {
   const fs::path tmp = path.string() + ".tmp";
@@ -68,8 +59,8 @@ void WriteTeachRun(const World& world, const TeachRun& run, const CameraOptions&
         if (row[c] > 0) seen.insert(row[c]);
     }
     const std::string name = fmt::format("{:05d}.png", k);
-    WritePng((root / "images" / name).string(), frame.bgr);
-    WritePng((root / "instances" / name).string(), ids16);
+    WriteImage((root / "images" / name).string(), frame.bgr);
+    WriteImage((root / "instances" / name).string(), ids16);
     poses.push_back({{"image", "images/" + name}, {"x", pose.x}, {"y", pose.y},
                      {"yaw", pose.yaw}, {"path_m", run.path_m[k]}});
     if (progress && !progress(k + 1, run.poses.size())) throw Error("teach run: cancelled");

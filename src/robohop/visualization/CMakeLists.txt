@@ -1,5 +1,5 @@
 robohop_module(NAME visualization
   SOURCES draw_style.cc draw_frame.cc draw_plan.cc plan_frames.cc image_out.cc heatmap.cc draw_pano.cc
-  DEPS robohop_core robohop_pano opencv_imgproc opencv_imgcodecs
+  DEPS robohop_core robohop_pano opencv_imgproc
   TESTS draw_frame_test.cc draw_plan_test.cc image_out_test.cc draw_demo_test.cc heatmap_test.cc draw_pano_test.cc
   TEST_DEPS robohop_simulation)

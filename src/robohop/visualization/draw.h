@@ -1,4 +1,4 @@
-// Figures as images (CV_8UC3 BGR), written as PNG by WritePng.
+// Figures as images (CV_8UC3 BGR), written as PNG by WriteImage (core/image_io.h).
 //
 // Inputs are checked: a frame or node id outside the map, or an image list
 // that does not match the plan, throws robohop::Error naming the argument.
@@ -12,6 +12,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "robohop/core/image_io.h"
 #include "robohop/core/map.h"
 #include "robohop/planning/planner.h"
 
@@ -64,15 +65,11 @@ std::vector<FrameId> PlanFrames(const TopologicalMap& map, const PlanResult& pla
 std::vector<std::size_t> PlanPanels(const TopologicalMap& map, const PlanResult& plan,
                                     int max_panels);
 
-// Reads frame's source image (cv::imread) resized to the frame's size with
+// Reads frame's source image (ReadImage) resized to the frame's size with
 // INTER_AREA; a mid-gray (128) image of the frame's size when the source path
 // is empty (generated frames), missing or unreadable. Throws robohop::Error
 // on a frame id outside the map or a frame with no size.
 cv::Mat LoadFrameImage(const TopologicalMap& map, FrameId frame);
 
-// Writes `image` as PNG (whatever the extension); throws robohop::Error
-// naming the file when the image is empty, the directory does not exist, or
-// encoding or writing fails.
-void WritePng(const std::string& path, const cv::Mat& image);
 
 }  // namespace robohop

@@ -150,7 +150,7 @@ TEST(VisualizationDemo, RendersTheFiguresOfTheDemoSequence) {
   for (const auto& [name, image] : {std::pair{"vis_frame.png", frame}, std::pair{"vis_matches.png", matches},
                                     std::pair{"vis_plan.png", figure}}) {
     const std::string path = dir + "/" + name;
-    WritePng(path, image);
+    WriteImage(path, image);
     EXPECT_EQ(cv::imread(path).size(), image.size()) << path;
   }
 }

@@ -146,7 +146,7 @@ TEST(DrawPlan, DrawsTheHopAsAnArrowBetweenCentroids) {
     white += v[0] > 200 && v[1] > 200 && v[2] > 200;
   }
   EXPECT_GE(white, samples - 1) << white << " of " << samples;
-  if (std::getenv("ROBOHOP_VIS_DEMO_DIR")) WritePng(std::string(std::getenv("ROBOHOP_VIS_DEMO_DIR")) + "/vis_test_hop.png", out);
+  if (std::getenv("ROBOHOP_VIS_DEMO_DIR")) WriteImage(std::string(std::getenv("ROBOHOP_VIS_DEMO_DIR")) + "/vis_test_hop.png", out);
   // No arrow in frame 1, which has no hop: the same spot is the gradient.
   const cv::Mat panel1 = out(cv::Rect(160 + kPlanPanelGap, 0, 160, 120));
   const cv::Point2f mid = 0.5f * (p + q);

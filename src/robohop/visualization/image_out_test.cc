@@ -39,7 +39,7 @@ TEST(LoadFrameImage, GrayForGeneratedOrMissingSources) {
 TEST(LoadFrameImage, ReadsAndResizesToTheFrameSize) {
   testing::TempDir dir;
   const std::string path = dir.File("red.png");
-  WritePng(path, cv::Mat(48, 64, CV_8UC3, cv::Scalar(0, 0, 255)));
+  WriteImage(path, cv::Mat(48, 64, CV_8UC3, cv::Scalar(0, 0, 255)));
   const cv::Mat im = LoadFrameImage(OneFrameMap(path, {32, 24}), FrameId(0));
   ASSERT_EQ(im.size(), cv::Size(32, 24));
   EXPECT_TRUE(AllEqual(im, {0, 0, 255}));
@@ -60,7 +60,7 @@ TEST(WritePng, RoundTripsPixels) {
   cv::randu(image, 0, 256);
   // The PNG signature is written whatever the extension.
   for (const std::string name : {"figure.png", "figure.jpg"}) {
-    WritePng(dir.File(name), image);
+    WriteImage(dir.File(name), image);
     const cv::Mat back = cv::imread(dir.File(name), cv::IMREAD_UNCHANGED);
     ASSERT_EQ(back.size(), image.size());
     EXPECT_EQ(cv::norm(back, image, cv::NORM_INF), 0.0) << name;
@@ -75,14 +75,14 @@ TEST(WritePng, ErrorNamesTheFile) {
   testing::TempDir dir;
   const std::string missing = dir.File("no_such_dir/figure.png");
   try {
-    WritePng(missing, cv::Mat(4, 4, CV_8UC3, cv::Scalar::all(0)));
+    WriteImage(missing, cv::Mat(4, 4, CV_8UC3, cv::Scalar::all(0)));
     FAIL() << "no throw";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find(missing), std::string::npos) << e.what();
   }
   EXPECT_FALSE(std::filesystem::exists(missing));
-  EXPECT_THROW(WritePng(dir.File("empty.png"), cv::Mat()), Error);
-  EXPECT_THROW(WritePng(dir.path().string(), cv::Mat(4, 4, CV_8UC3)), Error);  // a directory
+  EXPECT_THROW(WriteImage(dir.File("empty.png"), cv::Mat()), Error);
+  EXPECT_THROW(WriteImage(dir.path().string(), cv::Mat(4, 4, CV_8UC3)), Error);  // a directory
 }
 
 }  // namespace

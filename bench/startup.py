@@ -1,0 +1,80 @@
+#!/usr/bin/env python3
+"""Start-up cost of whole robohop processes: wall time and peak RSS.
+
+Runs each command N times (default 10) and reports the median wall time and
+the median peak resident set size (from wait4's rusage of that process).
+Give several binaries to compare them in one run (e.g. a build before and
+after a change); give a map to time `plan` on it.
+
+  /usr/bin/python3 bench/startup.py build/bin/robohop [OLD/bin/robohop] \
+      [--map gp.db] [--runs 10] [--json]
+
+Targets (issue 10, on the 2-core machine, idle): `robohop --help` at most
+50 ms and 25 MB; `plan MAP --from-frame 0 --to-frame 199 --json` on the
+200-frame Gardens Point map at most 150 ms.
+"""
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import time
+
+
+def run_once(argv):
+    t0 = time.perf_counter()
+    proc = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    _, status, usage = os.wait4(proc.pid, 0)
+    wall = time.perf_counter() - t0
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    return wall, usage.ru_maxrss / 1024.0, proc.returncode  # ru_maxrss is in KiB on Linux
+
+
+def measure(argv, runs):
+    walls, rss, codes = [], [], set()
+    run_once(argv)  # warm the page cache
+    for _ in range(runs):
+        w, r, c = run_once(argv)
+        walls.append(w)
+        rss.append(r)
+        codes.add(c)
+    return {"command": " ".join(argv), "wall_ms": 1e3 * statistics.median(walls),
+            "wall_ms_min": 1e3 * min(walls), "peak_rss_mb": statistics.median(rss), "exit_codes": sorted(codes)}
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("binaries", nargs="+", help="robohop binaries to time (the first is the one reported first)")
+    p.add_argument("--map", help="a map file for the plan command (the 200-frame Gardens Point map)")
+    p.add_argument("--runs", type=int, default=10)
+    p.add_argument("--json", action="store_true")
+    a = p.parse_args()
+    if a.runs < 1:
+        p.error("--runs must be >= 1")
+    for b in a.binaries:
+        if not os.access(b, os.X_OK):
+            p.error(f"{b}: not an executable")
+    if a.map and not os.path.isfile(a.map):
+        p.error(f"--map {a.map}: no such file")
+    rows = []
+    for b in a.binaries:
+        cases = [("--help", [b, "--help"])]
+        if a.map:
+            cases.append(("plan", [b, "plan", a.map, "--from-frame", "0", "--to-frame", "199", "--json"]))
+            cases.append(("info", [b, "info", a.map, "--json"]))
+        for name, argv in cases:
+            r = measure(argv, a.runs)
+            r.update({"binary": b, "case": name})
+            rows.append(r)
+    if a.json:
+        print(json.dumps(rows, indent=1))
+        return
+    print(f"{'binary':<40} {'case':<7} {'wall ms (median)':>17} {'min':>7} {'peak RSS MB':>12} exit")
+    for r in rows:
+        print(f"{r['binary']:<40} {r['case']:<7} {r['wall_ms']:>17.1f} {r['wall_ms_min']:>7.1f} "
+              f"{r['peak_rss_mb']:>12.1f} {','.join(map(str, r['exit_codes']))}")
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,236 @@
+// The closed loop: localize, plan, control (see navigator.h).
+#include "robohop/navigation/navigator.h"
+
+#include <algorithm>
+#include <string>
+
+#include "robohop/core/error.h"
+#include "robohop/localization/localizer.h"
+#include "robohop/navigation/localize_frame.h"
+#include "robohop/queries/text_encoder.h"
+#include "robohop/queries/text_query.h"
+
+namespace robohop::nav {
+
+const char* ControllerModeName(ControllerMode mode) {
+  return mode == ControllerMode::kDiscrete ? "discrete" : "continuous";
+}
+
+ControllerMode ParseControllerMode(const std::string& name, const std::string& option) {
+  if (name == "continuous") return ControllerMode::kContinuous;
+  if (name == "discrete") return ControllerMode::kDiscrete;
+  throw Error(option + ": continuous or discrete, got '" + name + "'");
+}
+
+const char* StopReasonName(StopReason reason) {
+  switch (reason) {
+    case StopReason::kNone: return "none";
+    case StopReason::kNoGoal: return "no goal";
+    case StopReason::kGoalReached: return "goal reached";
+    case StopReason::kUnreachable: return "goal unreachable";
+    case StopReason::kLostTooLong: return "lost too long";
+    case StopReason::kSearchExhausted: return "search exhausted";
+    case StopReason::kStopped: return "stopped";
+  }
+  return "unknown";
+}
+
+bool NavigationMapOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (layers < 0 || layers > 8) return fail("layers must be in [0, 8]");
+  if (!(stuff_area_fraction > 0 && stuff_area_fraction <= 1)) return fail("stuff_area_fraction must be in (0, 1]");
+  if (!(stuff_width_fraction > 0 && stuff_width_fraction <= 1)) return fail("stuff_width_fraction must be in (0, 1]");
+  return true;
+}
+
+namespace {
+
+MapBuildOptions BuildOptionsOf(const TopologicalMap& map, const std::optional<MapBuildOptions>& build) {
+  if (build) return *build;
+  return MapBuildOptions::FromJson(map.build_options_json.empty() ? "{}" : map.build_options_json);
+}
+
+}  // namespace
+
+std::shared_ptr<const NavigationMap> NavigationMap::Create(std::shared_ptr<const TopologicalMap> map,
+                                                           const NavigationMapOptions& options,
+                                                           const std::optional<MapBuildOptions>& build) {
+  RequireValid(options, "invalid navigation map options");
+  Require(map != nullptr, "navigation map: no map");
+  Require(map->NumNodes() > 0, "navigation map: the map has no nodes");
+  LocalizerOptions loc;
+  loc.layers = options.layers;
+  Matrix node_h = Localizer(*map, loc).MapDescriptors();
+  const std::vector<bool> stuff = FlagLargeSegments(*map, options.stuff_area_fraction, options.stuff_width_fraction);
+  return Create(std::move(map), std::move(node_h), stuff, options.layers, build);
+}
+
+std::shared_ptr<const NavigationMap> NavigationMap::Create(std::shared_ptr<const TopologicalMap> map,
+                                                           Matrix node_descriptors, const std::vector<bool>& stuff,
+                                                           int layers, const std::optional<MapBuildOptions>& build) {
+  Require(map != nullptr, "navigation map: no map");
+  Require(map->NumNodes() > 0, "navigation map: the map has no nodes");
+  Require(static_cast<std::size_t>(node_descriptors.rows()) == map->NumNodes(),
+          "navigation map: node descriptor rows != map nodes");
+  Require(layers >= 0 && layers <= 8, "navigation map: layers must be in [0, 8]");
+  std::shared_ptr<NavigationMap> out(new NavigationMap());
+  out->build_ = BuildOptionsOf(*map, build);
+  out->node_descriptors_ = std::move(node_descriptors);
+  out->stuff_ = stuff;
+  out->graph_ = PlanningGraphWithout(*map, stuff);
+  out->planner_ = std::make_unique<Planner>(out->graph_, PlanMode::kIntraDt);
+  out->layers_ = layers;
+  out->map_ = std::move(map);
+  return out;
+}
+
+cv::Size NavigationMap::frame_size() const {
+  if (map_->frames.empty()) return {};
+  return {map_->frames.front().width, map_->frames.front().height};
+}
+
+NavigatorOptions::NavigatorOptions() {
+  // The classical pipeline's settings (eval navigation, docs/navigation.md):
+  // tuned on seeds 101-105 (easy split), the stall turn on seeds 101-108.
+  continuous.match_threshold = 0.95f;
+  discrete.match_threshold = 0.95f;
+  continuous.track_radius = 10;
+  continuous.tau = 6;
+  continuous.stall_steps = 20;
+}
+
+bool NavigatorOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (start_threshold && !(*start_threshold >= -1 && *start_threshold <= 1))
+    return fail("start_threshold must be in [-1, 1]");
+  if (max_unlocalized_steps < 1 || max_unlocalized_steps > 1000000)
+    return fail("max_unlocalized_steps must be in [1, 1e6]");
+  return continuous.IsValid(error) && discrete.IsValid(error);
+}
+
+bool NavigationStep::Final() const {
+  return command.state == ControlState::kDone || command.state == ControlState::kFailed ||
+         command.state == ControlState::kStopped || command.state == ControlState::kIdle;
+}
+
+NodeId NodeOfFrameSegment(const TopologicalMap& map, std::uint32_t frame, std::uint32_t segment) {
+  Require(frame < map.NumFrames(), "goal frame " + std::to_string(frame) + ": out of range (the map has " +
+                                       std::to_string(map.NumFrames()) + " frames)");
+  const auto [first, last] = map.FrameNodes(FrameId(frame));
+  Require(std::size_t{first.value} + segment < last.value,
+          "goal segment " + std::to_string(segment) + ": out of range (frame " + std::to_string(frame) + " has " +
+              std::to_string(last.value - first.value) + " segments)");
+  return NodeId(first.value + segment);
+}
+
+NodeId NodeOfText(const TopologicalMap& map, TextEncoder& encoder, const std::string& text,
+                  const std::vector<bool>* exclude) {
+  Require(map.clip.has_value(), "goal text \"" + text + "\": the map has no CLIP vectors (build it with --clip-model)");
+  const Matrix e = encoder.Encode({text});
+  Require(e.rows() == 1, "goal text: the text encoder returned no vector");
+  const Vector v = e.row(0).transpose();
+  const std::vector<NodeScore> best = RankNodes(map, v, 1, exclude);
+  Require(!best.empty(), "goal text \"" + text + "\": the map has no eligible node");
+  return best[0].node;
+}
+
+Navigator::Navigator(std::shared_ptr<const NavigationMap> map, const NavigatorOptions& options)
+    : map_(std::move(map)), options_(options) {
+  Require(map_ != nullptr, "navigator: no navigation map");
+  RequireValid(options_, "invalid navigator options");
+}
+
+Navigator::~Navigator() = default;
+
+void Navigator::SetGoal(const std::vector<NodeId>& goals) {
+  Require(!goals.empty(), "navigator: the goal set is empty");
+  for (NodeId g : goals)
+    Require(g.value < map_->map().NumNodes(), "navigator: goal node " + std::to_string(g.value) +
+                                                  " out of range (the map has " +
+                                                  std::to_string(map_->map().NumNodes()) + " nodes)");
+  continuous_.reset();
+  discrete_.reset();
+  goals_ = goals;
+  distances_ = std::make_unique<GoalDistances>(map_->planner(), goals_);  // one search per goal
+  // Reachable from anywhere but the goal set itself?
+  std::vector<bool> is_goal(map_->map().NumNodes(), false);
+  for (NodeId g : goals_) is_goal[g.value] = true;
+  unreachable_ = true;
+  for (std::size_t n = 0; n < is_goal.size() && unreachable_; ++n)
+    if (!is_goal[n] && distances_->Reachable(NodeId(static_cast<std::uint32_t>(n)))) unreachable_ = false;
+  if (options_.mode == ControllerMode::kContinuous)
+    continuous_.emplace(map_->map(), map_->node_descriptors(), *distances_, options_.continuous);
+  has_goal_ = true;
+  stopped_ = false;
+  unlocalized_steps_ = 0;
+  step_ = 0;
+}
+
+void Navigator::Stop() { stopped_ = true; }
+
+std::vector<NodeId> Navigator::plan() const { return discrete_ ? discrete_->plan() : std::vector<NodeId>{}; }
+
+NavigationStep Navigator::Final(ControlState state, StopReason reason) const {
+  NavigationStep s;
+  s.command.state = state;
+  s.reason = reason;
+  s.step = step_;
+  return s;
+}
+
+NavigationStep Navigator::Step(const cv::Mat& image_bgr) {
+  Require(!image_bgr.empty() && image_bgr.type() == CV_8UC3, "navigator: the image must be BGR 8-bit (CV_8UC3)");
+  if (!processor_) processor_ = std::make_unique<FrameProcessor>(map_->build_options());
+  FrameObservation processed = processor_->ProcessImage(image_bgr, "", map_->frame_size());
+  last_image_ = processed.image;  // shares the pixels
+  last_observation_ = MakeObservation(std::move(processed), map_->build_options().graph, map_->layers());
+  return Step(last_observation_);
+}
+
+NavigationStep Navigator::Step(const Observation& observation) {
+  if (!has_goal_) return Final(ControlState::kIdle, StopReason::kNoGoal);
+  ++step_;
+  if (stopped_) return Final(ControlState::kStopped, StopReason::kStopped);
+  if (unreachable_) return Final(ControlState::kFailed, StopReason::kUnreachable);
+  NavigationStep s;
+  s.step = step_;
+  if (options_.mode == ControllerMode::kDiscrete && !discrete_) {
+    const float threshold = options_.start_threshold.value_or(options_.discrete.match_threshold);
+    std::vector<NodeId> plan = PlanFromObservation(map_->map(), map_->node_descriptors(), map_->planner(),
+                                                   observation, threshold, goals_);
+    if (plan.empty()) {  // not localized, or no path from there: turn and retry
+      if (++unlocalized_steps_ > options_.max_unlocalized_steps)
+        return Final(ControlState::kFailed, StopReason::kLostTooLong);
+      s.command.state = ControlState::kLost;
+      s.command.omega = options_.discrete.search_omega;
+      return s;
+    }
+    discrete_.emplace(map_->map(), map_->node_descriptors(), std::move(plan), options_.discrete);
+  }
+  s.command = continuous_ ? continuous_->Step(observation) : discrete_->Step(observation);
+  switch (s.command.state) {
+    case ControlState::kDone: s.reason = StopReason::kGoalReached; break;
+    case ControlState::kFailed:
+      s.reason = continuous_ ? StopReason::kSearchExhausted : StopReason::kLostTooLong;
+      break;
+    default: break;
+  }
+  if (s.command.state == ControlState::kDone || s.command.state == ControlState::kFailed) {
+    s.command.v = 0;
+    s.command.omega = 0;
+  }
+  if (continuous_) {
+    s.path_length = s.command.min_path_length;
+  } else if (s.command.target && distances_->Reachable(*s.command.target)) {
+    s.path_length = distances_->At(*s.command.target);
+  }
+  return s;
+}
+
+}  // namespace robohop::nav

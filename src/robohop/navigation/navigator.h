@@ -1,0 +1,209 @@
+// The closed loop of RoboHop navigation (Sec. III-C to III-E) behind one
+// API: localize, plan and control, one command per observation. Every
+// front end (the CLI's `navigate`, `eval navigation`, `eval yaw`, Python,
+// ROS) drives a robot through a Navigator; none re-implements the loop.
+//
+//   auto nav_map = nav::NavigationMap::Create(std::make_shared<TopologicalMap>(LoadMap(path)));
+//   nav::Navigator navigator(nav_map, nav::NavigatorOptions{});
+//   navigator.SetGoal({goal_node});
+//   while (robot.ok()) {
+//     const nav::NavigationStep s = navigator.Step(robot.Image());  // BGR
+//     robot.Drive(s.command.v, s.command.omega);                    // m/s, rad/s
+//     if (s.Final()) break;                                         // done or failed (reason says why)
+//   }
+//
+// A NavigationMap holds what a map needs once (aggregated node
+// descriptors, the stuff-free planning graph and its planner, the map's
+// processing options); it is immutable and may be shared by any number of
+// Navigators on any threads. A Navigator holds one episode's state (goal
+// path lengths, the controller) and is not thread-safe.
+//
+// Safety: the command is zero (v = omega = 0) and the state final when the
+// goal is reached (kDone), when it cannot be reached from anywhere in the
+// map (kFailed, kUnreachable), when the robot was lost longer than the
+// options allow (kFailed, kLostTooLong / kSearchExhausted), after Stop()
+// (kStopped) and while no goal is set (kIdle).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "robohop/core/map.h"
+#include "robohop/mapping/map_builder.h"
+#include "robohop/navigation/command.h"
+#include "robohop/navigation/continuous_controller.h"
+#include "robohop/navigation/discrete_controller.h"
+#include "robohop/navigation/goal_distances.h"
+#include "robohop/navigation/observation.h"
+#include "robohop/planning/planner.h"
+
+namespace robohop {
+class TextEncoder;
+}
+
+namespace robohop::nav {
+
+enum class ControllerMode { kContinuous, kDiscrete };
+const char* ControllerModeName(ControllerMode mode);  // "continuous" / "discrete"
+// Throws robohop::Error naming `option` for anything else.
+ControllerMode ParseControllerMode(const std::string& name, const std::string& option = "--mode");
+
+// Why the Navigator gives a zero command (kNone while it drives).
+enum class StopReason {
+  kNone,
+  kNoGoal,           // no goal set yet (state kIdle)
+  kGoalReached,      // the controller reached the goal (kDone)
+  kUnreachable,      // no map node outside the goal set reaches the goal (kFailed)
+  kLostTooLong,      // discrete: not localized / plan node not seen for too many frames (kFailed)
+  kSearchExhausted,  // continuous: too few matches for too many frames (kFailed)
+  kStopped,          // Stop() was called (kStopped)
+};
+const char* StopReasonName(StopReason reason);  // "none", "no goal", "goal reached", ...
+
+// How a NavigationMap is made from a map.
+struct NavigationMapOptions {
+  // Eq. 2 aggregation layers of the map's node descriptors and of every
+  // observation, [0, 8].
+  int layers = 2;
+  // Nodes covering more than this fraction of their image, or whose box is
+  // wider than this fraction of it, are stuff (floor, walls): isolated in
+  // the planning graph (FlagLargeSegments). (0, 1] each.
+  double stuff_area_fraction = 0.1;
+  double stuff_width_fraction = 0.6;
+  bool IsValid(std::string* error) const;
+};
+
+class NavigationMap {
+ public:
+  // Node descriptors aggregated over `options.layers` (the Localizer's),
+  // planning graph without large segments (Intra-DT), processing options
+  // from the map's build options (its file), or `build` when given. Throws
+  // robohop::Error on an empty map or invalid options.
+  static std::shared_ptr<const NavigationMap> Create(std::shared_ptr<const TopologicalMap> map,
+                                                     const NavigationMapOptions& options = {},
+                                                     const std::optional<MapBuildOptions>& build = {});
+  // With the caller's node descriptors (NumNodes rows, normalized) and stuff
+  // flags (one per node; e.g. ground-truth instances).
+  static std::shared_ptr<const NavigationMap> Create(std::shared_ptr<const TopologicalMap> map,
+                                                     Matrix node_descriptors, const std::vector<bool>& stuff,
+                                                     int layers, const std::optional<MapBuildOptions>& build = {});
+
+  const TopologicalMap& map() const { return *map_; }
+  const std::shared_ptr<const TopologicalMap>& shared_map() const { return map_; }
+  const Matrix& node_descriptors() const { return node_descriptors_; }
+  const TopologicalMap& planning_graph() const { return graph_; }
+  const Planner& planner() const { return *planner_; }
+  const std::vector<bool>& stuff() const { return stuff_; }
+  const MapBuildOptions& build_options() const { return build_; }
+  int layers() const { return layers_; }
+  cv::Size frame_size() const;  // the map's processing size (its first frame)
+
+ private:
+  NavigationMap() = default;
+  std::shared_ptr<const TopologicalMap> map_;
+  Matrix node_descriptors_;
+  std::vector<bool> stuff_;
+  TopologicalMap graph_;  // nodes and edges only
+  std::unique_ptr<Planner> planner_;
+  MapBuildOptions build_;
+  int layers_ = 2;
+};
+
+struct NavigatorOptions {
+  ControllerMode mode = ControllerMode::kContinuous;
+  // Controller settings; the defaults are the classical pipeline's, tuned in
+  // the simulator on seeds 101-108 (docs/navigation.md).
+  ContinuousOptions continuous;
+  DiscreteOptions discrete;
+  // Discrete mode: similarity a segment needs to vote for the frame the plan
+  // starts from; none = discrete.match_threshold. [-1, 1].
+  std::optional<float> start_threshold;
+  // Discrete mode: frames in a row without a plan (not localized, or no path
+  // from the localized frame), rotating at discrete.search_omega, before
+  // failing with kLostTooLong. [1, 1e6]; 80 is two full turns at the
+  // defaults (0.8 rad/s, 0.2 s per frame).
+  int max_unlocalized_steps = 80;
+
+  NavigatorOptions();
+  bool IsValid(std::string* error) const;
+};
+
+// One step of the loop: the command and what it rests on.
+struct NavigationStep {
+  Command command;                    // v (m/s), omega (rad/s), state, matches, localized frame
+  StopReason reason = StopReason::kNone;
+  std::size_t step = 0;               // frames since the goal was set (this one included)
+  // Hops left: continuous, the smallest over the matches; discrete, along
+  // the plan from its current node; -1 unknown.
+  int path_length = -1;
+
+  // True when the command is zero from now on (done, failed, stopped, idle).
+  bool Final() const;
+};
+
+// The node of segment `segment` of `frame`; throws robohop::Error naming
+// the frame and segment when either is out of range.
+NodeId NodeOfFrameSegment(const TopologicalMap& map, std::uint32_t frame, std::uint32_t segment);
+// The map node whose CLIP vector best matches `text` (nodes flagged in
+// `exclude`, e.g. stuff, left out); throws robohop::Error when the map has
+// no CLIP vectors or no eligible node.
+NodeId NodeOfText(const TopologicalMap& map, TextEncoder& encoder, const std::string& text,
+                  const std::vector<bool>* exclude = nullptr);
+
+class Navigator {
+ public:
+  // Throws robohop::Error on invalid options or a null map.
+  Navigator(std::shared_ptr<const NavigationMap> map, const NavigatorOptions& options = {});
+  ~Navigator();
+  Navigator(const Navigator&) = delete;
+  Navigator& operator=(const Navigator&) = delete;
+
+  // Sets the goal and starts a new episode: one search from the goal nodes
+  // (path lengths), a fresh controller. Throws robohop::Error when `goals`
+  // is empty or holds an id out of range.
+  void SetGoal(const std::vector<NodeId>& goals);
+  // Ends the episode: zero commands (kStopped) until the next SetGoal.
+  void Stop();
+
+  // One frame: a BGR 8-bit image of any size (resized to the map's
+  // processing size, then segmented and described as the map's frames were).
+  NavigationStep Step(const cv::Mat& image_bgr);
+  // One frame already segmented and described (e.g. your own models, or
+  // ground-truth segments).
+  NavigationStep Step(const Observation& observation);
+
+  const NavigationMap& map() const { return *map_; }
+  const NavigatorOptions& options() const { return options_; }
+  const std::vector<NodeId>& goals() const { return goals_; }
+  // Path lengths to the goal; null before SetGoal.
+  const GoalDistances* goal_distances() const { return distances_.get(); }
+  // Discrete mode: the plan followed (empty before the robot localized).
+  std::vector<NodeId> plan() const;
+  // The last frame Step(image) processed (processing size) and its
+  // observation; empty before the first such step.
+  const cv::Mat& last_image() const { return last_image_; }
+  const Observation& last_observation() const { return last_observation_; }
+
+ private:
+  NavigationStep Final(ControlState state, StopReason reason) const;
+
+  std::shared_ptr<const NavigationMap> map_;
+  NavigatorOptions options_;
+  std::unique_ptr<FrameProcessor> processor_;  // made on the first image
+  std::vector<NodeId> goals_;
+  std::unique_ptr<GoalDistances> distances_;
+  std::optional<ContinuousController> continuous_;
+  std::optional<DiscreteController> discrete_;
+  bool has_goal_ = false, stopped_ = false, unreachable_ = false;
+  int unlocalized_steps_ = 0;
+  std::size_t step_ = 0;
+  cv::Mat last_image_;
+  Observation last_observation_;
+};
+
+}  // namespace robohop::nav

@@ -1,0 +1,235 @@
+// The Navigator: setup, the per-frame loop of both controllers and the
+// safety stops, on hand-made maps (one-hot descriptors) and on a classical
+// map of the demo sequence (images in, commands out).
+#include "robohop/navigation/navigator.h"
+
+#include <gtest/gtest.h>
+
+#include "robohop/core/error.h"
+#include "robohop/mapping/map_builder.h"
+#include "robohop/simulation/demo_sequence.h"
+
+namespace robohop::nav {
+namespace {
+
+constexpr int kDim = 8;
+const cv::Size kImage(100, 80);
+
+Segment Seg(float cx, std::int64_t area) {
+  Segment s;
+  s.centroid_x = cx;
+  s.centroid_y = 40;
+  s.area = area;
+  s.bbox = BoundingBox{static_cast<int>(cx) - 5, 35, 10, 10};
+  return s;
+}
+
+Matrix OneHot(const std::vector<int>& ids) {
+  Matrix m = Matrix::Zero(static_cast<Eigen::Index>(ids.size()), kDim);
+  for (std::size_t i = 0; i < ids.size(); ++i) m(static_cast<Eigen::Index>(i), ids[i]) = 1.f;
+  return m;
+}
+
+// `frames` frames of two nodes each (classes 2f and 2f + 1, mod 8), joined
+// by an intra edge; with `linked`, node 2f + 1 and node 2f + 2 by an inter
+// edge (a chain from node 0 to the last).
+std::shared_ptr<const TopologicalMap> Chain(int frames, bool linked) {
+  auto map = std::make_shared<TopologicalMap>();
+  std::vector<int> ids;
+  for (int f = 0; f < frames; ++f) {
+    map->frames.push_back({FrameId(static_cast<std::uint32_t>(f)), "", kImage.width, kImage.height});
+    for (int k = 0; k < 2; ++k) {
+      const auto n = static_cast<std::uint32_t>(map->nodes.size());
+      map->nodes.push_back({NodeId(n), FrameId(static_cast<std::uint32_t>(f)), static_cast<std::uint32_t>(k),
+                            50.f, 40.f});
+      map->segments.push_back(Seg(50, 400));
+      ids.push_back(static_cast<int>(n) % kDim);
+    }
+    const auto a = static_cast<std::uint32_t>(2 * f);
+    map->edges.push_back(MakeEdge(NodeId(a), NodeId(a + 1), EdgeType::kIntra));
+    if (linked && f + 1 < frames) map->edges.push_back(MakeEdge(NodeId(a + 1), NodeId(a + 2), EdgeType::kInter, 1.f));
+  }
+  map->descriptors = OneHot(ids);
+  return map;
+}
+
+std::shared_ptr<const NavigationMap> NavMap(std::shared_ptr<const TopologicalMap> map) {
+  NavigationMapOptions o;
+  o.layers = 0;  // the one-hot rows as they are
+  return NavigationMap::Create(std::move(map), o);
+}
+
+Observation Obs(const std::vector<std::pair<Segment, int>>& segs) {
+  Observation o;
+  o.image_size = kImage;
+  std::vector<int> ids;
+  for (const auto& [s, id] : segs) {
+    o.segments.push_back(s);
+    ids.push_back(id);
+  }
+  o.descriptors = OneHot(ids);
+  return o;
+}
+
+void ExpectZero(const NavigationStep& s) {
+  EXPECT_EQ(s.command.v, 0);
+  EXPECT_EQ(s.command.omega, 0);
+  EXPECT_TRUE(s.Final());
+}
+
+TEST(NavigatorOptions, DefaultsAreValidAndBadValuesNamed) {
+  std::string error;
+  EXPECT_TRUE(NavigatorOptions{}.IsValid(&error)) << error;
+  EXPECT_TRUE(NavigationMapOptions{}.IsValid(&error)) << error;
+  NavigatorOptions o;
+  o.max_unlocalized_steps = 0;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("max_unlocalized_steps"), std::string::npos) << error;
+  o = NavigatorOptions{};
+  o.start_threshold = 2.f;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("start_threshold"), std::string::npos) << error;
+  NavigationMapOptions m;
+  m.layers = 9;
+  EXPECT_FALSE(m.IsValid(&error));
+  EXPECT_THROW(NavigationMap::Create(Chain(2, true), m), Error);
+  EXPECT_THROW(ParseControllerMode("sideways"), Error);
+  EXPECT_EQ(ParseControllerMode("discrete"), ControllerMode::kDiscrete);
+}
+
+TEST(Navigator, IdleWithoutAGoalAndGoalChecked) {
+  Navigator n(NavMap(Chain(3, true)));
+  const NavigationStep s = n.Step(Obs({{Seg(50, 400), 0}}));
+  EXPECT_EQ(s.command.state, ControlState::kIdle);
+  EXPECT_EQ(s.reason, StopReason::kNoGoal);
+  ExpectZero(s);
+  EXPECT_THROW(n.SetGoal({}), Error);
+  EXPECT_THROW(n.SetGoal({NodeId(6)}), Error);  // the map has nodes 0..5
+  EXPECT_EQ(n.goal_distances(), nullptr);
+}
+
+TEST(Navigator, UnreachableGoalStopsAtOnce) {
+  // Frames not linked: node 5 (frame 2) is reachable only from node 4.
+  Navigator n(NavMap(Chain(3, false)));
+  n.SetGoal({NodeId(4), NodeId(5)});
+  const NavigationStep s = n.Step(Obs({{Seg(50, 400), 0}}));
+  EXPECT_EQ(s.command.state, ControlState::kFailed);
+  EXPECT_EQ(s.reason, StopReason::kUnreachable);
+  ExpectZero(s);
+  // The same goal set on a linked map is reachable.
+  Navigator linked(NavMap(Chain(3, true)));
+  linked.SetGoal({NodeId(4), NodeId(5)});
+  EXPECT_EQ(linked.Step(Obs({{Seg(50, 400), 0}})).reason, StopReason::kNone);
+}
+
+TEST(Navigator, DiscreteSearchesUnlocalizedThenFails) {
+  NavigatorOptions o;
+  o.mode = ControllerMode::kDiscrete;
+  o.max_unlocalized_steps = 5;
+  Navigator n(NavMap(Chain(3, true)), o);
+  n.SetGoal({NodeId(5)});
+  // Class 7 is nowhere in the map (nodes have classes 0..5).
+  for (int i = 0; i < 5; ++i) {
+    const NavigationStep s = n.Step(Obs({{Seg(50, 400), 7}}));
+    EXPECT_EQ(s.command.state, ControlState::kLost) << i;
+    EXPECT_EQ(s.command.v, 0);
+    EXPECT_EQ(s.command.omega, o.discrete.search_omega);
+    EXPECT_FALSE(s.Final());
+    EXPECT_EQ(s.step, static_cast<std::size_t>(i + 1));
+  }
+  const NavigationStep s = n.Step(Obs({{Seg(50, 400), 7}}));
+  EXPECT_EQ(s.command.state, ControlState::kFailed);
+  EXPECT_EQ(s.reason, StopReason::kLostTooLong);
+  ExpectZero(s);
+  EXPECT_TRUE(n.plan().empty());
+}
+
+TEST(Navigator, DiscretePlansFromTheLocalizedFrameAndTracks) {
+  NavigatorOptions o;
+  o.mode = ControllerMode::kDiscrete;
+  o.discrete.lookahead = 0;
+  Navigator n(NavMap(Chain(3, true)), o);
+  n.SetGoal({NodeId(5)});
+  // Node 0 (class 0) and node 1 (class 1) seen: localized in frame 0, plan
+  // 0/1 -> 2 -> ... -> 5; tracking the first plan node, right of centre.
+  const NavigationStep s = n.Step(Obs({{Seg(70, 100), 1}, {Seg(30, 100), 0}}));
+  ASSERT_FALSE(n.plan().empty());
+  EXPECT_EQ(n.plan().back(), NodeId(5));
+  EXPECT_EQ(s.command.state, ControlState::kTrack);
+  ASSERT_TRUE(s.command.target);
+  EXPECT_GE(s.path_length, 0);
+  EXPECT_EQ(s.path_length, n.goal_distances()->At(*s.command.target));
+  EXPECT_GT(s.command.v, 0);
+}
+
+TEST(Navigator, ContinuousMovesThenReachesTheGoal) {
+  Navigator n(NavMap(Chain(3, true)));
+  n.SetGoal({NodeId(5)});
+  // Nodes 3 (1 hop from the goal's track) and 4 seen: move, steering.
+  NavigationStep s = n.Step(Obs({{Seg(80, 400), 4}, {Seg(20, 400), 3}}));
+  EXPECT_EQ(s.command.state, ControlState::kMove);
+  EXPECT_GT(s.command.v, 0);
+  EXPECT_GE(s.path_length, 0);
+  ASSERT_TRUE(s.command.localized_frame);
+  // The goal (class 5) large and centred: done, and zero from now on.
+  s = n.Step(Obs({{Seg(50, 2000), 5}, {Seg(80, 400), 4}}));
+  EXPECT_EQ(s.command.state, ControlState::kDone);
+  EXPECT_EQ(s.reason, StopReason::kGoalReached);
+  ExpectZero(s);
+  s = n.Step(Obs({{Seg(80, 400), 4}}));
+  EXPECT_EQ(s.command.state, ControlState::kDone);
+  ExpectZero(s);
+}
+
+TEST(Navigator, StopGivesZeroUntilTheNextGoal) {
+  Navigator n(NavMap(Chain(3, true)));
+  n.SetGoal({NodeId(5)});
+  EXPECT_FALSE(n.Step(Obs({{Seg(80, 400), 4}, {Seg(20, 400), 3}})).Final());
+  n.Stop();
+  const NavigationStep s = n.Step(Obs({{Seg(80, 400), 4}, {Seg(20, 400), 3}}));
+  EXPECT_EQ(s.command.state, ControlState::kStopped);
+  EXPECT_EQ(s.reason, StopReason::kStopped);
+  ExpectZero(s);
+  n.SetGoal({NodeId(5)});
+  EXPECT_EQ(n.Step(Obs({{Seg(80, 400), 4}, {Seg(20, 400), 3}})).command.state, ControlState::kMove);
+}
+
+TEST(Navigator, GoalHelpersNameWhatIsOutOfRange) {
+  const auto map = Chain(3, true);
+  EXPECT_EQ(NodeOfFrameSegment(*map, 1, 1), NodeId(3));
+  try {
+    NodeOfFrameSegment(*map, 1, 2);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("segment 2"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(NodeOfFrameSegment(*map, 3, 0), Error);
+}
+
+// Images in, commands out: a classical map of the demo sequence, and the
+// Navigator fed the sequence's own frames localizes on them.
+TEST(Navigator, ImagesInCommandsOut) {
+  DemoSequenceOptions demo;
+  demo.frames = 6;
+  const std::vector<cv::Mat> images = RenderDemoSequence(demo);
+  MapBuildOptions build;
+  build.processing_width = images.front().cols;
+  auto map = std::make_shared<const TopologicalMap>(BuildMapFromImages(images, build));
+  Navigator n(NavigationMap::Create(map, NavigationMapOptions{}, build));
+  const auto [first, last] = map->FrameNodes(FrameId(5));
+  std::optional<NodeId> goal;  // a node of frame 5 that is not stuff
+  for (std::uint32_t i = first.value; i < last.value && !goal; ++i)
+    if (!n.map().stuff()[i]) goal = NodeId(i);
+  ASSERT_TRUE(goal);
+  n.SetGoal({*goal});
+  const NavigationStep s = n.Step(images[1]);
+  EXPECT_FALSE(s.Final()) << ControlStateName(s.command.state) << " " << StopReasonName(s.reason);
+  EXPECT_FALSE(n.last_observation().segments.empty());
+  EXPECT_EQ(n.last_image().size(), n.map().frame_size());
+  ASSERT_TRUE(s.command.localized_frame);
+  EXPECT_LE(s.command.localized_frame->value, 2u);  // near the frame it was shown
+  EXPECT_THROW(n.Step(cv::Mat(10, 10, CV_8UC1, cv::Scalar(0))), Error);
+}
+
+}  // namespace
+}  // namespace robohop::nav

@@ -1,0 +1,65 @@
+#include "robohop/report/report.h"
+
+namespace robohop::report {
+
+Json PlanJson(const TopologicalMap& map, const PlanResult& plan, PlanMode mode) {
+  Json out;
+  out["mode"] = PlanModeName(mode);
+  out["status"] = plan.status == PlanResult::Status::kFound ? "found" : "unreachable";
+  out["cost"] = plan.cost;
+  Json nodes = Json::array();
+  for (NodeId id : plan.nodes) {
+    const Node& n = map.nodes[id.value];
+    nodes.push_back({{"node", id.value}, {"frame", n.frame.value}, {"segment", n.segment_index},
+                     {"x", n.x}, {"y", n.y}});
+  }
+  out["nodes"] = nodes;
+  Json edges = Json::array();
+  int hops = 0;
+  for (std::size_t i = 0; i < plan.edges.size(); ++i) {
+    edges.push_back({{"source", plan.nodes[i].value}, {"target", plan.nodes[i + 1].value},
+                     {"type", EdgeTypeName(plan.edges[i].type)}, {"weight", plan.edges[i].weight}});
+    if (plan.edges[i].type == EdgeType::kIntra) ++hops;
+  }
+  out["edges"] = edges;
+  out["hops"] = hops;
+  Json tracks = Json::array();
+  for (const SegmentTrack& t : plan.tracks) {
+    tracks.push_back({{"first_step", t.first_step}, {"last_step", t.last_step},
+                      {"first_frame", map.nodes[plan.nodes[t.first_step].value].frame.value},
+                      {"last_frame", map.nodes[plan.nodes[t.last_step].value].frame.value}});
+  }
+  out["tracks"] = tracks;
+  return out;
+}
+
+Json LocalizationJson(const QueryLocalization& r) {
+  Json matches = Json::array();
+  for (const auto& m : r.matches)
+    matches.push_back({{"segment", m.query_segment}, {"node", m.node.value}, {"frame", m.frame.value},
+                       {"similarity", m.similarity}});
+  return {{"path", r.path},
+          {"frame", r.frame ? Json(r.frame->value) : Json(nullptr)},
+          {"votes", r.votes},
+          {"segments", r.segments},
+          {"matches", matches}};
+}
+
+Json NavigationStepJson(const nav::NavigationStep& s) {
+  const nav::Command& c = s.command;
+  Json out = {{"step", s.step},
+              {"state", nav::ControlStateName(c.state)},
+              {"reason", nav::StopReasonName(s.reason)},
+              {"v", c.v},
+              {"omega", c.omega},
+              {"matches", c.matches.size()},
+              {"path_length", s.path_length}};
+  if (c.localized_frame) out["localized_frame"] = c.localized_frame->value;
+  if (c.target) {
+    out["target_node"] = c.target->value;
+    out["plan_step"] = c.plan_step;
+  }
+  return out;
+}
+
+}  // namespace robohop::report

@@ -1,0 +1,97 @@
+// The shared JSON writers report the typed results' fields.
+#include "robohop/report/report.h"
+
+#include <gtest/gtest.h>
+
+namespace robohop::report {
+namespace {
+
+// Two frames of two nodes: 0-1 and 2-3 intra, 1-2 inter.
+TopologicalMap TwoFrames() {
+  TopologicalMap map;
+  for (std::uint32_t f = 0; f < 2; ++f) {
+    map.frames.push_back({FrameId(f), "", 10, 10});
+    for (std::uint32_t k = 0; k < 2; ++k) {
+      const auto n = static_cast<std::uint32_t>(map.nodes.size());
+      map.nodes.push_back({NodeId(n), FrameId(f), k, 2.f + k, 3.f});
+      map.segments.emplace_back();
+    }
+  }
+  map.descriptors = Matrix::Identity(4, 4);
+  map.edges = {MakeEdge(NodeId(0), NodeId(1), EdgeType::kIntra), MakeEdge(NodeId(1), NodeId(2), EdgeType::kInter, 0.9f),
+               MakeEdge(NodeId(2), NodeId(3), EdgeType::kIntra)};
+  return map;
+}
+
+TEST(Report, PlanJsonListsNodesEdgesTracksAndHops) {
+  const TopologicalMap map = TwoFrames();
+  const Planner planner(map, PlanMode::kIntraDt);
+  const PlanResult plan = planner.Plan({NodeId(0)}, {NodeId(3)});
+  const Json j = PlanJson(map, plan, PlanMode::kIntraDt);
+  EXPECT_EQ(j["status"], "found");
+  EXPECT_EQ(j["mode"], "intra-dt");
+  EXPECT_EQ(j["cost"], 2);
+  EXPECT_EQ(j["hops"], 2);
+  ASSERT_EQ(j["nodes"].size(), 4u);
+  EXPECT_EQ(j["nodes"][3]["node"], 3);
+  EXPECT_EQ(j["nodes"][3]["frame"], 1);
+  EXPECT_EQ(j["nodes"][3]["segment"], 1);
+  ASSERT_EQ(j["edges"].size(), 3u);
+  EXPECT_EQ(j["edges"][1]["type"], "inter");
+  EXPECT_EQ(j["edges"][1]["weight"], 0);
+  ASSERT_EQ(j["tracks"].size(), plan.tracks.size());
+  const Json none = PlanJson(map, PlanResult{}, PlanMode::kIntraAll);
+  EXPECT_EQ(none["status"], "unreachable");
+  EXPECT_TRUE(none["nodes"].empty());
+}
+
+TEST(Report, LocalizationJsonHasNullFrameWhenNotLocalized) {
+  QueryLocalization q;
+  q.path = "q.png";
+  q.segments = 7;
+  Json j = LocalizationJson(q);
+  EXPECT_TRUE(j["frame"].is_null());
+  EXPECT_EQ(j["segments"], 7);
+  q.frame = FrameId(4);
+  q.votes = 2;
+  q.matches.push_back({3, NodeId(9), FrameId(4), 0.98f});
+  j = LocalizationJson(q);
+  EXPECT_EQ(j["frame"], 4);
+  EXPECT_EQ(j["votes"], 2);
+  ASSERT_EQ(j["matches"].size(), 1u);
+  EXPECT_EQ(j["matches"][0]["segment"], 3);
+  EXPECT_EQ(j["matches"][0]["node"], 9);
+}
+
+TEST(Report, NavigationStepJsonSaysStateReasonAndCommand) {
+  nav::NavigationStep s;
+  s.step = 12;
+  s.command.state = nav::ControlState::kTrack;
+  s.command.v = 0.4;
+  s.command.omega = -0.2;
+  s.command.target = NodeId(17);
+  s.command.plan_step = 3;
+  s.command.matches.resize(2);
+  s.path_length = 5;
+  Json j = NavigationStepJson(s);
+  EXPECT_EQ(j["step"], 12);
+  EXPECT_EQ(j["state"], "track");
+  EXPECT_EQ(j["reason"], "none");
+  EXPECT_DOUBLE_EQ(j["omega"].get<double>(), -0.2);
+  EXPECT_EQ(j["matches"], 2);
+  EXPECT_EQ(j["path_length"], 5);
+  EXPECT_EQ(j["target_node"], 17);
+  EXPECT_FALSE(j.contains("localized_frame"));
+  s.command = nav::Command{};
+  s.command.state = nav::ControlState::kFailed;
+  s.reason = nav::StopReason::kUnreachable;
+  s.command.localized_frame = FrameId(2);
+  j = NavigationStepJson(s);
+  EXPECT_EQ(j["state"], "failed");
+  EXPECT_EQ(j["reason"], "goal unreachable");
+  EXPECT_EQ(j["localized_frame"], 2);
+  EXPECT_FALSE(j.contains("target_node"));
+}
+
+}  // namespace
+}  // namespace robohop::report
