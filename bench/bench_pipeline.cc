@@ -3,7 +3,7 @@
 #include <filesystem>
 
 #include <benchmark/benchmark.h>
-#include <opencv2/imgcodecs.hpp>
+#include "robohop/core/image_io.h"
 #include <opencv2/imgproc.hpp>
 
 #include "robohop/mapping/map_builder.h"
@@ -15,7 +15,7 @@ namespace {
 cv::Mat BenchFrame() {
   const std::string gp = std::string(ROBOHOP_SHARED_DIR) + "/data/gardens_point/day_left/Image050.jpg";
   cv::Mat image;
-  if (std::filesystem::exists(gp)) image = cv::imread(gp);
+  if (std::filesystem::exists(gp)) image = ReadImage(gp);
   if (image.empty()) {
     DemoSequenceOptions demo;
     demo.frames = 2;

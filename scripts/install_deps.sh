@@ -8,6 +8,7 @@ PACKAGES=(
   libcli11-dev libfmt-dev libspdlog-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev libtbb-dev
   libopenblas0-pthread zlib1g-dev libcpp-httplib-dev libicu-dev
+  libjpeg62-turbo-dev libpng-dev libtiff-dev libwebp-dev
   python3-numpy python3-scipy python3-networkx python3-regex
   libtorch-dev python3-torch
 )

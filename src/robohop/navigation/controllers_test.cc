@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "robohop/core/error.h"
+#include "robohop/navigation/test_observations.h"
 #include "robohop/navigation/continuous_controller.h"
 #include "robohop/navigation/discrete_controller.h"
 #include "robohop/navigation/goal_distances.h"
@@ -10,22 +11,11 @@
 namespace robohop::nav {
 namespace {
 
-constexpr int kDim = 8;
-const cv::Size kImage(100, 80);
-
-Segment Seg(float cx, std::int64_t area) {
-  Segment s;
-  s.centroid_x = cx;
-  s.centroid_y = 40;
-  s.area = area;
-  return s;
-}
-
-Matrix OneHot(const std::vector<int>& ids) {
-  Matrix m = Matrix::Zero(static_cast<Eigen::Index>(ids.size()), kDim);
-  for (std::size_t i = 0; i < ids.size(); ++i) m(i, ids[i]) = 1.f;
-  return m;
-}
+using testing::kDim;
+using testing::kImage;
+using testing::Obs;
+using testing::OneHot;
+using testing::Seg;
 
 // `frames` frames with one node each, node i of descriptor class i, area
 // 800 px (10% of a 100 x 80 image); consecutive nodes joined by inter edges.
@@ -43,18 +33,6 @@ TopologicalMap ChainMap(int frames, int nodes_per_frame = 1) {
   }
   map.descriptors = OneHot(ids);
   return map;
-}
-
-Observation Obs(const std::vector<std::pair<Segment, int>>& segs) {
-  Observation o;
-  o.image_size = kImage;
-  std::vector<int> ids;
-  for (const auto& [s, id] : segs) {
-    o.segments.push_back(s);
-    ids.push_back(id);
-  }
-  o.descriptors = OneHot(ids);
-  return o;
 }
 
 TEST(DiscreteController, LostTrackHopDone) {

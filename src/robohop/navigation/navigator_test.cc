@@ -6,29 +6,18 @@
 #include <gtest/gtest.h>
 
 #include "robohop/core/error.h"
+#include "robohop/navigation/test_observations.h"
 #include "robohop/mapping/map_builder.h"
 #include "robohop/simulation/demo_sequence.h"
 
 namespace robohop::nav {
 namespace {
 
-constexpr int kDim = 8;
-const cv::Size kImage(100, 80);
-
-Segment Seg(float cx, std::int64_t area) {
-  Segment s;
-  s.centroid_x = cx;
-  s.centroid_y = 40;
-  s.area = area;
-  s.bbox = BoundingBox{static_cast<int>(cx) - 5, 35, 10, 10};
-  return s;
-}
-
-Matrix OneHot(const std::vector<int>& ids) {
-  Matrix m = Matrix::Zero(static_cast<Eigen::Index>(ids.size()), kDim);
-  for (std::size_t i = 0; i < ids.size(); ++i) m(static_cast<Eigen::Index>(i), ids[i]) = 1.f;
-  return m;
-}
+using testing::kDim;
+using testing::kImage;
+using testing::Obs;
+using testing::OneHot;
+using testing::Seg;
 
 // `frames` frames of two nodes each (classes 2f and 2f + 1, mod 8), joined
 // by an intra edge; with `linked`, node 2f + 1 and node 2f + 2 by an inter
@@ -57,18 +46,6 @@ std::shared_ptr<const NavigationMap> NavMap(std::shared_ptr<const TopologicalMap
   NavigationMapOptions o;
   o.layers = 0;  // the one-hot rows as they are
   return NavigationMap::Create(std::move(map), o);
-}
-
-Observation Obs(const std::vector<std::pair<Segment, int>>& segs) {
-  Observation o;
-  o.image_size = kImage;
-  std::vector<int> ids;
-  for (const auto& [s, id] : segs) {
-    o.segments.push_back(s);
-    ids.push_back(id);
-  }
-  o.descriptors = OneHot(ids);
-  return o;
 }
 
 void ExpectZero(const NavigationStep& s) {

@@ -58,16 +58,21 @@ TEST(WritePng, RoundTripsPixels) {
   testing::TempDir dir;
   cv::Mat image(17, 23, CV_8UC3);
   cv::randu(image, 0, 256);
-  // The PNG signature is written whatever the extension.
-  for (const std::string name : {"figure.png", "figure.jpg"}) {
+  // PNG (lossless) by default; a .jpg name gets a JPEG.
+  for (const std::string name : {"figure.png", "figure.jpg", "figure"}) {
     WriteImage(dir.File(name), image);
     const cv::Mat back = cv::imread(dir.File(name), cv::IMREAD_UNCHANGED);
     ASSERT_EQ(back.size(), image.size());
-    EXPECT_EQ(cv::norm(back, image, cv::NORM_INF), 0.0) << name;
     std::ifstream in(dir.File(name), std::ios::binary);
     char sig[4] = {};
     in.read(sig, 4);
-    EXPECT_EQ(std::string(sig + 1, 3), "PNG");
+    if (name == "figure.jpg") {
+      EXPECT_EQ(static_cast<unsigned char>(sig[0]), 0xFF);
+      EXPECT_EQ(static_cast<unsigned char>(sig[1]), 0xD8);
+    } else {
+      EXPECT_EQ(cv::norm(back, image, cv::NORM_INF), 0.0) << name;
+      EXPECT_EQ(std::string(sig + 1, 3), "PNG") << name;
+    }
   }
 }
 
