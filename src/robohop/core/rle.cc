@@ -1,6 +1,5 @@
 #include "robohop/core/rle.h"
 
-#include <numeric>
 
 #include "robohop/core/error.h"
 
@@ -29,6 +28,9 @@ RleMask EncodeMask(const cv::Mat& mask) {
 }
 
 cv::Mat DecodeMask(const RleMask& rle) {
+  Require(rle.height >= 0 && rle.width >= 0,
+          "DecodeMask: negative mask size " + std::to_string(rle.height) + "x" +
+              std::to_string(rle.width));
   cv::Mat mask(rle.height, rle.width, CV_8UC1, cv::Scalar(0));
   std::int64_t pos = 0;
   const std::int64_t total = static_cast<std::int64_t>(rle.height) * rle.width;
@@ -90,22 +92,38 @@ std::vector<std::uint32_t> DecompressCounts(const std::string& text) {
       Require(k < 13, "RLE counts string has an over-long value");
       if (!more && (c & 0x10)) x |= -1LL << (5 * k);
     }
+    // |x| < 2^33 before the delta is added, so the sum cannot overflow.
+    Require(x > -(1LL << 33) && x < (1LL << 33), "RLE counts string has an out-of-range value");
     if (counts.size() > 2) x += counts[counts.size() - 2];
-    Require(x >= 0 && x <= 0xffffffffLL, "RLE counts string decodes to a negative run");
+    Require(x >= 0 && x <= 0xffffffffLL,
+            "RLE counts string decodes to a run outside [0, 2^32)");
     counts.push_back(static_cast<std::uint32_t>(x));
   }
   return counts;
 }
 
-void ValidateRle(const RleMask& rle, const std::string& what) {
+void ValidateRle(const RleMask& rle, const std::string& what, const InputLimits& limits) {
   Require(rle.height > 0 && rle.width > 0,
           what + ": mask size must be positive, got " + std::to_string(rle.height) + "x" +
               std::to_string(rle.width));
-  const std::uint64_t sum =
-      std::accumulate(rle.counts.begin(), rle.counts.end(), std::uint64_t{0});
-  Require(sum == static_cast<std::uint64_t>(rle.height) * rle.width,
-          what + ": RLE counts sum to " + std::to_string(sum) + " but the mask has " +
-              std::to_string(static_cast<std::uint64_t>(rle.height) * rle.width) + " pixels");
+  Require(rle.height <= limits.max_mask_side && rle.width <= limits.max_mask_side,
+          what + ": mask size " + std::to_string(rle.height) + "x" + std::to_string(rle.width) +
+              " exceeds the limit of " + std::to_string(limits.max_mask_side) +
+              " pixels per side (InputLimits.max_mask_side)");
+  const std::uint64_t pixels = static_cast<std::uint64_t>(rle.height) * static_cast<std::uint64_t>(rle.width);
+  Require(pixels <= static_cast<std::uint64_t>(limits.max_mask_pixels),
+          what + ": mask size " + std::to_string(rle.height) + "x" + std::to_string(rle.width) +
+              " exceeds the limit of " + std::to_string(limits.max_mask_pixels) +
+              " pixels (InputLimits.max_mask_pixels)");
+  // Stops at the first excess: a huge list of huge runs cannot overflow.
+  std::uint64_t sum = 0;
+  for (const std::uint32_t c : rle.counts) {
+    sum += c;  // sum <= pixels + 2^32 < 2^64: no overflow
+    if (sum > pixels) break;
+  }
+  Require(sum == pixels,
+          what + ": RLE counts sum to " + (sum > pixels ? "more than " : std::string()) +
+              std::to_string(sum) + " but the mask has " + std::to_string(pixels) + " pixels");
 }
 
 }  // namespace robohop

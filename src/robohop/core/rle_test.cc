@@ -67,5 +67,47 @@ TEST(Rle, ValidateRejectsWrongSum) {
   }
 }
 
+// Issue 13, case 4: sizes beyond the limits are refused before decoding,
+// and sums are overflow-checked.
+TEST(Rle, ValidateRefusesMasksBeyondTheLimits) {
+  const RleMask huge{65536, 65536, {4294967295u, 0u, 1u}};  // sums to 2^32 = 65536^2
+  try {
+    ValidateRle(huge, "huge");
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("InputLimits.max_mask_side"), std::string::npos) << e.what();
+  }
+  InputLimits raised;
+  raised.max_mask_side = 65536;
+  raised.max_mask_pixels = std::int64_t{1} << 32;
+  ASSERT_TRUE(raised.IsValid(nullptr));
+  EXPECT_NO_THROW(ValidateRle(huge, "huge", raised));
+  InputLimits side_only = raised;
+  side_only.max_mask_pixels = 1000;
+  EXPECT_THROW(ValidateRle(RleMask{100, 100, {10000}}, "m", side_only), Error);
+  std::string error;
+  side_only.max_mask_side = 0;
+  EXPECT_FALSE(side_only.IsValid(&error));
+  EXPECT_NE(error.find("max_mask_side"), std::string::npos) << error;
+}
+
+TEST(Rle, ValidateSumOfManyHugeRunsDoesNotWrapAround) {
+  // 2^32 runs of 2^32 - 1 would wrap a 64-bit sum; it stops at the first excess.
+  RleMask m{2, 2, std::vector<std::uint32_t>(1000, 0xffffffffu)};
+  try {
+    ValidateRle(m, "m");
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("sum to more than"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Rle, DecompressRefusesOutOfRangeValues) {
+  // 12 characters of 5 bits each: a 60-bit value, far beyond uint32.
+  EXPECT_THROW(DecompressCounts(std::string(11, 'o') + "?"), Error);
+  EXPECT_THROW(DecompressCounts("00" + std::string(11, 'o') + "?"), Error);
+  EXPECT_THROW(DecodeMask(RleMask{-1, 3, {}}), Error);
+}
+
 }  // namespace
 }  // namespace robohop

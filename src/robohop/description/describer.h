@@ -12,6 +12,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "robohop/core/limits.h"
 #include "robohop/core/matrix.h"
 #include "robohop/core/types.h"
 
@@ -50,8 +51,11 @@ class Describer {
 std::unique_ptr<Describer> CreateDescriber(const DescriberOptions& options);
 
 // Reads a 2-D float32/float64 little-endian C-order .npy array. Throws
-// robohop::Error naming the file when it is not such an array.
-Matrix ReadNpy(const std::string& path);
+// robohop::Error naming the file when it is not such an array, when the
+// shape's byte size (overflow-checked) exceeds the file's data, or when it
+// holds more than limits.max_npy_values values; all checked before
+// allocating.
+Matrix ReadNpy(const std::string& path, const InputLimits& limits = {});
 // Writes a 2-D float32 .npy array.
 void WriteNpy(const std::string& path, const Matrix& m);
 

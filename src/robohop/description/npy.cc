@@ -119,9 +119,12 @@ class HeaderParser {
 
 }  // namespace
 
-Matrix ReadNpy(const std::string& path) {
+Matrix ReadNpy(const std::string& path, const InputLimits& limits) {
+  RequireValid(limits, "npy: '" + path + "'");
   std::error_code ec;
   Require(std::filesystem::is_regular_file(path, ec), "npy: file '" + path + "' does not exist");
+  const std::uintmax_t file_size = std::filesystem::file_size(path, ec);
+  Require(!ec, "npy: cannot read the size of '" + path + "': " + ec.message());
   std::ifstream in(path, std::ios::binary);
   Require(static_cast<bool>(in), "npy: cannot open '" + path + "'");
   char pre[8];
@@ -141,7 +144,8 @@ Matrix ReadNpy(const std::string& path) {
     in.read(reinterpret_cast<char*>(b), 4);
     header_len = b[0] | (b[1] << 8) | (b[2] << 16) | (static_cast<std::uint32_t>(b[3]) << 24);
   }
-  Require(static_cast<bool>(in) && header_len < (1u << 20),
+  const std::uint64_t data_offset = (major == 1 ? 10u : 12u) + std::uint64_t{header_len};
+  Require(static_cast<bool>(in) && header_len < (1u << 20) && data_offset <= file_size,
           "npy: '" + path + "' has a truncated or oversized header");
   std::string text(header_len, '\0');
   in.read(text.data(), header_len);
@@ -155,14 +159,25 @@ Matrix ReadNpy(const std::string& path) {
   Require(h.shape.size() == 2, "npy: '" + path + "' is " + std::to_string(h.shape.size()) +
                                    "-D; expected a 2-D array (segments, dim)");
   const long long rows = h.shape[0], cols = h.shape[1];
-  const std::size_t item = h.descr == "<f4" ? 4 : 8;
-  const std::size_t n = static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols);
-  Require(n <= (1ull << 32), "npy: '" + path + "' is too large");
-  std::vector<char> data(n * item);
+  const std::uint64_t item = h.descr == "<f4" ? 4 : 8;
+  const std::string shape = std::to_string(rows) + "x" + std::to_string(cols);
+  // Dimensions are < 2^41 each (the parser's bound); the products are checked.
+  std::uint64_t n = 0, bytes = 0;
+  Require(!__builtin_mul_overflow(static_cast<std::uint64_t>(rows), static_cast<std::uint64_t>(cols), &n) &&
+              !__builtin_mul_overflow(n, item, &bytes),
+          "npy: '" + path + "' claims a shape of " + shape + " values, too large to address");
+  Require(bytes <= file_size - data_offset,
+          "npy: '" + path + "' is truncated: its header claims " + shape + " " + h.descr +
+              " values (" + std::to_string(bytes) + " bytes) but the file holds " +
+              std::to_string(file_size - data_offset) + " bytes of data");
+  Require(n <= static_cast<std::uint64_t>(limits.max_npy_values),
+          "npy: '" + path + "' holds " + shape + " = " + std::to_string(n) +
+              " values, more than the limit of " + std::to_string(limits.max_npy_values) +
+              " (InputLimits.max_npy_values)");
+  std::vector<char> data(bytes);
   in.read(data.data(), static_cast<std::streamsize>(data.size()));
   Require(in.gcount() == static_cast<std::streamsize>(data.size()),
-          "npy: '" + path + "' is truncated: expected " + std::to_string(rows) + "x" +
-              std::to_string(cols) + " values");
+          "npy: '" + path + "' is truncated: expected " + shape + " values");
   Matrix m(rows, cols);
   if (item == 4) {
     std::memcpy(m.data(), data.data(), data.size());

@@ -1,3 +1,4 @@
+#include <filesystem>
 #include <fstream>
 
 #include <gtest/gtest.h>
@@ -145,6 +146,50 @@ TEST(NpyDescriber, ReadsByStemNormalizesRowsAndChecksCounts) {
   EXPECT_THROW(d->Describe(img, {Dummy()}, "wide.png"), Error);  // dim changed 3 -> 5
   WriteNpy(dir.File("zero.npy"), Matrix::Zero(1, 3));
   EXPECT_THROW(d->Describe(img, {Dummy()}, "zero.png"), Error);
+}
+
+// Issue 13, case 4: a tiny file whose header claims a huge shape is refused
+// from the file's length, before anything is allocated, naming the file.
+TEST(Npy, HugeShapeInATinyFileIsRefusedBeforeAllocating) {
+  testing::TempDir dir;
+  const std::string payload(100, '\0');
+  for (const char* shape : {"(1000000, 490)", "(1000000, 4294)"}) {
+    const std::string path = dir.File("bomb.npy");
+    WriteRaw(path, std::string("{'descr': '<f8', 'fortran_order': False, 'shape': ") + shape + ", }",
+             payload);
+    ASSERT_LT(std::filesystem::file_size(path), 300u);
+    const std::string msg = ReadError(path);
+    EXPECT_NE(msg.find(path), std::string::npos) << msg;
+    EXPECT_NE(msg.find("is truncated: its header claims"), std::string::npos) << msg;
+  }
+}
+
+TEST(Npy, ShapeProductThatWrapsAroundIsRefused) {
+  testing::TempDir dir;
+  const std::string path = dir.File("wrap.npy");
+  // 2^32 x 2^32 = 2^64: wrapped to 0 in 64 bits, it passed the size check.
+  WriteRaw(path, "{'descr': '<f4', 'fortran_order': False, 'shape': (4294967296, 4294967296), }", "");
+  const std::string msg = ReadError(path);
+  EXPECT_NE(msg.find(path), std::string::npos) << msg;
+  EXPECT_NE(msg.find("too large to address"), std::string::npos) << msg;
+}
+
+TEST(Npy, ArraysBeyondTheValueLimitAreRefusedAndTheLimitCanBeRaised) {
+  testing::TempDir dir;
+  const std::string path = dir.File("m.npy");
+  WriteNpy(path, Matrix::Ones(4, 4));
+  InputLimits limits;
+  EXPECT_TRUE(limits.IsValid(nullptr));
+  limits.max_npy_values = 15;
+  try {
+    ReadNpy(path, limits);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("InputLimits.max_npy_values"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+  }
+  limits.max_npy_values = 16;
+  EXPECT_EQ(ReadNpy(path, limits).rows(), 4);
 }
 
 }  // namespace

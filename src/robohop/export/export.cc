@@ -14,7 +14,7 @@ namespace {
 // Buffers formatted text and flushes it to the file in large writes.
 class TextOut {
  public:
-  explicit TextOut(internal::AtomicFile* file) : file_(file) {}
+  explicit TextOut(AtomicFile* file) : file_(file) {}
   template <class... Args>
   void Print(fmt::format_string<Args...> f, Args&&... args) {
     fmt::format_to(std::back_inserter(buffer_), f, std::forward<Args>(args)...);
@@ -26,7 +26,7 @@ class TextOut {
   }
 
  private:
-  internal::AtomicFile* file_;
+  AtomicFile* file_;
   fmt::memory_buffer buffer_;
 };
 
@@ -76,7 +76,7 @@ ExportFormat ExportFormatFromPath(const std::string& path) {
 int ExportEdgeWeight(EdgeType type) { return type == EdgeType::kIntra ? 1 : 0; }
 
 void ExportGraphml(const TopologicalMap& map, const std::string& path) {
-  internal::AtomicFile file(path);
+  AtomicFile file(path);
   TextOut out(&file);
   out.Print(
       "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
@@ -125,7 +125,7 @@ void ExportGraphml(const TopologicalMap& map, const std::string& path) {
 }
 
 void ExportEdgelist(const TopologicalMap& map, const std::string& path) {
-  internal::AtomicFile file(path);
+  AtomicFile file(path);
   TextOut out(&file);
   for (const Edge& e : map.edges)
     out.Print("{} {} {} {} {}\n", e.source.value, e.target.value, EdgeTypeName(e.type),

@@ -5,8 +5,9 @@
 // plan --json` reports in "node". Edge weight is the planning weight of
 // RoboHop Sec. III-D: intra-image edges 1, inter-image edges 0.
 //
-// Every writer is atomic: it writes `path`.partial and renames it over
-// `path`, so an interrupted export never leaves a truncated file behind.
+// Every writer is atomic (robohop::AtomicFile): it writes a partial file
+// unique to the writer beside `path` and renames it over `path`, so an
+// interrupted export never leaves a truncated file behind.
 // I/O failures throw robohop::Error naming the file.
 #pragma once
 

@@ -213,7 +213,19 @@ TEST(Export, ReplacesAnExistingFileAndLeavesNoPartial) {
   map.edges.resize(1);
   ExportMap(map, ExportFormat::kEdgelist, path);
   EXPECT_EQ(ReadAll(path), "0 1 intra 1 0\n");
-  EXPECT_FALSE(fs::exists(path + ".partial"));
+  for (const auto& entry : fs::directory_iterator(tmp.path()))
+    EXPECT_EQ(entry.path().filename().string().find(".partial"), std::string::npos)
+        << entry.path();
+}
+
+TEST(Export, IntoADirectoryNamesIt) {
+  testing::TempDir tmp;
+  try {
+    ExportMap(SmallMap(), ExportFormat::kEdgelist, tmp.path().string());
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("is a directory"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

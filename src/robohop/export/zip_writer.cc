@@ -66,45 +66,6 @@ std::uint32_t Crc32(const void* data, std::size_t n, std::uint32_t crc) {
   return ~crc;
 }
 
-AtomicFile::AtomicFile(const std::string& path) : path_(path), partial_(path + ".partial") {
-  file_ = std::fopen(partial_.c_str(), "wb");
-  Require(file_ != nullptr, "cannot write '" + partial_ + "': " + std::strerror(errno));
-  std::setvbuf(file_, nullptr, _IOFBF, 1 << 20);
-}
-
-AtomicFile::~AtomicFile() {
-  if (file_ != nullptr) {
-    std::fclose(file_);
-    std::error_code ignored;
-    std::filesystem::remove(partial_, ignored);
-  }
-}
-
-void AtomicFile::Write(const void* data, std::size_t n) {
-  Require(file_ != nullptr, "'" + path_ + "': write after commit");
-  if (n == 0) return;
-  Require(std::fwrite(data, 1, n, file_) == n,
-          "cannot write '" + partial_ + "': " + std::strerror(errno));
-  position_ += n;
-}
-
-void AtomicFile::Commit() {
-  Require(file_ != nullptr, "'" + path_ + "': committed twice");
-  const bool ok = std::fclose(file_) == 0;
-  file_ = nullptr;
-  std::error_code ec;
-  if (!ok) {
-    std::filesystem::remove(partial_, ec);
-    throw Error("cannot write '" + partial_ + "': " + std::strerror(errno));
-  }
-  std::filesystem::rename(partial_, path_, ec);
-  if (ec) {
-    std::error_code ignored;
-    std::filesystem::remove(partial_, ignored);
-    throw Error("cannot rename '" + partial_ + "' to '" + path_ + "': " + ec.message());
-  }
-}
-
 void ZipWriter::Add(const std::string& name, const std::vector<Piece>& pieces) {
   Require(name.size() < 0xFFFF, "zip entry name too long: " + name);
   Entry e;

@@ -1,4 +1,4 @@
-// Internal to the export module: atomic output files, CRC-32, a writer of
+// Internal to the export module: CRC-32, a writer of
 // uncompressed ("stored") zip archives with ZIP64 support, and .npy headers.
 // Not part of the public API.
 #pragma once
@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "robohop/core/atomic_file.h"
 #include "robohop/core/map.h"
 
 namespace robohop::internal {
@@ -16,28 +17,6 @@ namespace robohop::internal {
 // CRC-32 (ISO-HDLC, the zip/zlib polynomial 0xEDB88320), continued from
 // `crc` (0 to start). Slicing-by-8, O(n).
 std::uint32_t Crc32(const void* data, std::size_t n, std::uint32_t crc = 0);
-
-// A file written as `path`.partial and renamed over `path` by Commit(); the
-// partial file is removed when the object dies uncommitted. Throws
-// robohop::Error naming the file on any I/O failure.
-class AtomicFile {
- public:
-  explicit AtomicFile(const std::string& path);
-  ~AtomicFile();
-  AtomicFile(const AtomicFile&) = delete;
-  AtomicFile& operator=(const AtomicFile&) = delete;
-
-  void Write(const void* data, std::size_t n);
-  void Write(const std::string& s) { Write(s.data(), s.size()); }
-  std::uint64_t Position() const { return position_; }
-  void Commit();
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_, partial_;
-  std::FILE* file_ = nullptr;
-  std::uint64_t position_ = 0;
-};
 
 // Stored (method 0) zip entries, written straight through to `out`. Each
 // entry is given as pieces of memory whose concatenation is its content,

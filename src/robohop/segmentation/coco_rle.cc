@@ -1,4 +1,5 @@
 // Import of SAM / FastSAM automatic-mask-generator output in COCO-RLE form.
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 
@@ -12,7 +13,7 @@ namespace robohop {
 namespace {
 using nlohmann::json;
 
-RleMask ParseRle(const json& record, const std::string& what) {
+RleMask ParseRle(const json& record, const std::string& what, const InputLimits& limits) {
   Require(record.is_object(), what + ": expected a JSON object (a SAM mask record)");
   const auto seg = record.find("segmentation");
   Require(seg != record.end() && seg->is_object(),
@@ -47,8 +48,14 @@ RleMask ParseRle(const json& record, const std::string& what) {
   } else {
     throw Error(what + ": \"segmentation.counts\" must be a string or a list of integers");
   }
-  ValidateRle(rle, what);
+  ValidateRle(rle, what, limits);  // before anything is decoded
   return rle;
+}
+
+// Whether a mask of mh x mw has the aspect ratio of an image of h x w, up to
+// the rounding of resizing one side (a pixel at the image's scale).
+bool SameAspect(long long mh, long long mw, long long h, long long w) {
+  return std::llabs(mh * w - h * mw) <= mw || std::llabs(mw * h - w * mh) <= mh;
 }
 
 float OptionalScore(const json& record, const char* key, const std::string& what) {
@@ -60,11 +67,18 @@ float OptionalScore(const json& record, const char* key, const std::string& what
 
 }  // namespace
 
-std::vector<Segment> ReadCocoRleMasks(const std::string& json_path, int height, int width) {
+std::vector<Segment> ReadCocoRleMasks(const std::string& json_path, int height, int width,
+                                      const InputLimits& limits) {
+  RequireValid(limits, "coco-rle: '" + json_path + "'");
   Require(height > 0 && width > 0, "coco-rle: image size must be positive for '" + json_path + "'");
   std::error_code ec;
   Require(std::filesystem::is_regular_file(json_path, ec),
           "coco-rle: masks file '" + json_path + "' does not exist");
+  const std::uintmax_t bytes = std::filesystem::file_size(json_path, ec);
+  Require(!ec && bytes <= static_cast<std::uintmax_t>(limits.max_json_bytes),
+          "coco-rle: masks file '" + json_path + "' has " + std::to_string(bytes) +
+              " bytes, more than the limit of " + std::to_string(limits.max_json_bytes) +
+              " (InputLimits.max_json_bytes)");
   std::ifstream in(json_path, std::ios::binary);
   Require(static_cast<bool>(in), "coco-rle: cannot open masks file '" + json_path + "'");
   json doc;
@@ -89,8 +103,13 @@ std::vector<Segment> ReadCocoRleMasks(const std::string& json_path, int height, 
   for (std::size_t i = 0; i < records->size(); ++i) {
     const std::string what = "coco-rle: '" + json_path + "' record " + std::to_string(i);
     const json& record = (*records)[i];
-    RleMask rle = ParseRle(record, what);
+    RleMask rle = ParseRle(record, what, limits);
     if (rle.height != height || rle.width != width) {
+      Require(SameAspect(rle.height, rle.width, height, width),
+              what + ": mask size " + std::to_string(rle.height) + "x" +
+                  std::to_string(rle.width) + " (height x width) has another aspect ratio than "
+                  "the image's " + std::to_string(height) + "x" + std::to_string(width) +
+                  "; masks are only scaled, not stretched");
       cv::Mat resized;
       cv::resize(DecodeMask(rle), resized, cv::Size(width, height), 0, 0, cv::INTER_NEAREST);
       rle = EncodeMask(resized);

@@ -1,3 +1,4 @@
+#include <chrono>
 #include <fstream>
 
 #include <gtest/gtest.h>
@@ -154,6 +155,46 @@ TEST(CocoRle, MalformedFilesGiveErrorsNamingTheFile) {
   const std::string missing = ErrorReading(dir.File("missing.json"));
   EXPECT_NE(missing.find("missing.json"), std::string::npos);
   EXPECT_NE(missing.find("does not exist"), std::string::npos);
+}
+
+// Issue 13, case 4: a 65536 x 65536 mask whose three counts sum to its 2^32
+// pixels took 4.4 GB and 21 s; it is refused before decoding, naming the file.
+TEST(CocoRle, HugeMaskIsRefusedBeforeDecoding) {
+  testing::TempDir dir;
+  const std::string path = dir.File("bomb.json");
+  Write(path, R"([{"segmentation": {"size": [65536, 65536], "counts": [4294967295, 0, 1]}}])");
+  const auto start = std::chrono::steady_clock::now();
+  const std::string msg = ErrorReading(path);
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(1));
+  EXPECT_NE(msg.find(path), std::string::npos) << msg;
+  EXPECT_NE(msg.find("exceeds the limit"), std::string::npos) << msg;
+}
+
+// Issue 13, case 5: masks of another aspect ratio were stretched silently.
+TEST(CocoRle, MasksOfAnotherAspectRatioAreRefused) {
+  testing::TempDir dir;
+  const std::string path = dir.File("square.json");
+  Write(path, json::array({Record(RandomBlobMask(40, 40, 2), true)}).dump());
+  const std::string msg = ErrorReading(path, 20, 30);
+  EXPECT_NE(msg.find(path), std::string::npos) << msg;
+  EXPECT_NE(msg.find("another aspect ratio"), std::string::npos) << msg;
+  // One pixel of rounding is fine: 41 x 60 scales to 20 x 30 (20.5 rounded).
+  Write(path, json::array({Record(RandomBlobMask(41, 60, 3), true)}).dump());
+  EXPECT_EQ(ReadCocoRleMasks(path, 20, 30).size(), 1u);
+}
+
+TEST(CocoRle, FilesBeyondTheByteLimitAreRefused) {
+  testing::TempDir dir;
+  const std::string path = dir.File("m.json");
+  Write(path, json::array({Record(RandomBlobMask(20, 30, 4), true)}).dump());
+  InputLimits limits;
+  limits.max_json_bytes = 10;
+  try {
+    ReadCocoRleMasks(path, 20, 30, limits);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("InputLimits.max_json_bytes"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

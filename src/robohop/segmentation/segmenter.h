@@ -11,6 +11,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "robohop/core/limits.h"
 #include "robohop/core/types.h"
 
 namespace robohop {
@@ -90,10 +91,13 @@ class Segmenter {
 std::unique_ptr<Segmenter> CreateSegmenter(const SegmenterOptions& options);
 
 // Parses one SAM-style COCO-RLE JSON file. Masks whose size differs from
-// (height, width) are resized (nearest) to it. Throws robohop::Error naming
-// the file on malformed JSON, a bad RLE or a foreign format.
+// (height, width) are resized (nearest) to it; their aspect ratio must be the
+// image's (within a pixel of rounding). Throws robohop::Error naming the file
+// on malformed JSON, a bad RLE, a foreign format, another aspect ratio, or a
+// file or mask beyond `limits` (max_json_bytes, max_mask_side,
+// max_mask_pixels), all checked before the mask is decoded.
 std::vector<robohop::Segment> ReadCocoRleMasks(const std::string& json_path, int height,
-                                               int width);
+                                               int width, const InputLimits& limits = {});
 
 // Drops segments smaller than min_area_fraction of height*width.
 void DropSmallSegments(std::vector<robohop::Segment>& segments, int height, int width,

@@ -1,9 +1,16 @@
 #include "robohop/storage/map_store.h"
 
+#include <signal.h>
+
+#include <cerrno>
+#include <cstdlib>
 #include <filesystem>
 #include <system_error>
 
 #include "robohop/core/error.h"
+#include "robohop/core/fault_point.h"
+#include "robohop/storage/map_store_internal.h"
+#include "robohop/storage/sqlite_database.h"
 
 namespace robohop {
 namespace fs = std::filesystem;
@@ -21,6 +28,41 @@ void RemoveSideFiles(const std::string& db_path) {
   for (const char* suffix : {"-journal", "-wal", "-shm"}) RemoveIfPresent(db_path + suffix);
 }
 
+// The pid in an AtomicFile partial name "<name>.partial-<pid>-<n>[-journal]"
+// of `name`, or 0 when `file` is not one.
+long PartialOwner(const std::string& file, const std::string& name) {
+  const std::string prefix = name + ".partial-";
+  if (file.compare(0, prefix.size(), prefix) != 0) return 0;
+  std::string rest = file.substr(prefix.size());
+  for (const char* suffix : {"-journal", "-wal", "-shm"}) {
+    const std::string s(suffix);
+    if (rest.size() > s.size() && rest.compare(rest.size() - s.size(), s.size(), s) == 0)
+      rest.resize(rest.size() - s.size());
+  }
+  const std::size_t dash = rest.find('-');
+  if (dash == 0 || dash == std::string::npos) return 0;
+  if (rest.find_first_not_of("0123456789") != dash ||
+      rest.find_first_not_of("0123456789", dash + 1) != std::string::npos || dash + 1 == rest.size())
+    return 0;
+  return std::strtol(rest.substr(0, dash).c_str(), nullptr, 10);
+}
+
+// Removes partial files of `path` whose writer is gone (killed: the caller
+// holds the map's write lock, so no live robohop writes them).
+void RemoveStalePartials(const std::string& path) {
+  const fs::path p(path);
+  const fs::path dir = p.parent_path().empty() ? fs::path(".") : p.parent_path();
+  const std::string name = p.filename().string();
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const long pid = PartialOwner(it->path().filename().string(), name);
+    if (pid > 0 && kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) {
+      std::error_code ignored;
+      fs::remove(it->path(), ignored);
+    }
+  }
+}
+
 }  // namespace
 
 bool MapStoreOptions::IsValid(std::string* error) const {
@@ -28,7 +70,7 @@ bool MapStoreOptions::IsValid(std::string* error) const {
     if (error) *error = "busy_timeout_ms must be > 0, got " + std::to_string(busy_timeout_ms);
     return false;
   }
-  return true;
+  return limits.IsValid(error);
 }
 
 std::unique_ptr<MapStore> OpenMapStore(const std::string& path, OpenMode mode) {
@@ -39,25 +81,38 @@ TopologicalMap LoadMap(const std::string& path) {
   return OpenMapStore(path, OpenMode::kReadOnly)->Load();
 }
 
-void SaveNewMap(const TopologicalMap& map, const std::string& path) {
-  const std::string partial = path + ".partial";
-  RemoveIfPresent(partial);  // a stale one from an interrupted run
-  RemoveSideFiles(partial);
+void SaveNewMap(const TopologicalMap& map, const std::string& path, AtomicFile::Existing existing) {
+  const MapWriteLock lock(path);
+  SaveNewMap(map, lock, existing);
+}
+
+void SaveNewMap(const TopologicalMap& map, const MapWriteLock& lock, AtomicFile::Existing existing) {
+  const std::string& path = lock.map_path();
+  RemoveStalePartials(path);
+  AtomicFile file(path, existing);
   try {
     {
-      const auto store = OpenMapStore(partial, OpenMode::kReadWrite);
+      const auto store = storage_internal::OpenUnlockedMapStore(file.partial_path(),
+                                                                OpenMode::kReadWrite, {});
       store->Save(map, FrameId(0));
     }  // closed: in rollback-journal mode the file is now self-contained
-    // A hot journal left beside `path` by a crashed writer would be "rolled
-    // back" into the new file on its next open: remove it before the rename.
-    RemoveSideFiles(path);
+    RemoveSideFiles(file.partial_path());
+    // A hot journal left beside `path` by a killed writer would be "rolled
+    // back" into the new file on its next open: roll it back into the old
+    // map (so a reader opening it meanwhile sees its last commit), or remove
+    // it when there is no old map (no live writer owns it: we hold the map's
+    // write lock). A map that is to be kept is left alone.
     std::error_code ec;
-    fs::rename(partial, path, ec);
-    Require(!ec, "cannot rename '" + partial + "' to '" + path + "': " + ec.message());
+    const bool old_map = fs::exists(path, ec);
+    if (existing == AtomicFile::Existing::kReplace || !old_map) {
+      if (old_map) storage_internal::RollBackHotJournal(path, MapStoreOptions{}.busy_timeout_ms);
+      RemoveSideFiles(path);
+    }
+    file.Commit();
   } catch (...) {
     std::error_code ignored;
-    fs::remove(partial, ignored);
-    fs::remove(partial + "-journal", ignored);
+    for (const char* suffix : {"-journal", "-wal", "-shm"})
+      fs::remove(file.partial_path() + suffix, ignored);
     throw;
   }
 }

@@ -4,9 +4,12 @@
 // blobs with dtype and dimension, checked on read), clip, edges.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 
+#include "robohop/core/atomic_file.h"
+#include "robohop/core/limits.h"
 #include "robohop/core/map.h"
 
 namespace robohop {
@@ -33,19 +36,51 @@ class MapStore {
 
 enum class OpenMode { kReadOnly, kReadWrite };
 
+// The exclusive right to write the map file at `map_path`, among all robohop
+// processes and threads: an advisory flock(2) on "<map_path>.lock", a file
+// that records the holder's pid and is removed on release (a killed holder's
+// lock is released by the kernel). Taking it never waits: while another holds
+// it the constructor throws an Error naming the map, the holder's pid and the
+// lock file. Readers need no lock (SQLite's own locks keep their snapshot).
+class MapWriteLock {
+ public:
+  explicit MapWriteLock(const std::string& map_path);
+  ~MapWriteLock();
+  MapWriteLock(const MapWriteLock&) = delete;
+  MapWriteLock& operator=(const MapWriteLock&) = delete;
+  const std::string& map_path() const { return map_path_; }
+
+ private:
+  std::string map_path_, lock_path_;
+  int fd_ = -1;
+};
+
 struct MapStoreOptions {
-  // Milliseconds to wait for a lock held by another connection before failing
-  // with an Error that says the file is locked; > 0.
+  // Milliseconds to wait for SQLite's lock held by another connection (a
+  // reader's open transaction while committing, a commit while reading)
+  // before failing with an Error that says what was waited for; > 0.
   int busy_timeout_ms = 5000;
+  // Called once per wait that lasts over a second, with a sentence naming the
+  // file, what is waited for and for how long at most (e.g. printed by the
+  // CLI); may be empty.
+  std::function<void(const std::string&)> on_wait;
+  // Bounds on what a map file may claim (frame and mask sizes), checked
+  // before allocating; vector tables may not claim more bytes than the file.
+  InputLimits limits;
 
   bool IsValid(std::string* error) const;
 };
 
 // Opens an existing map (kReadOnly / kReadWrite) or creates one (kReadWrite
 // on a missing path). Throws robohop::Error naming the file.
-// kReadOnly never creates or modifies a file. A segment whose mask is empty
-// (0x0, no counts) is stored and loaded as such; any other mask must satisfy
-// ValidateRle.
+// kReadWrite holds the map's MapWriteLock for the store's lifetime (so it is
+// refused at once while another writer works on the map).
+// kReadOnly never creates a file and changes one only to roll back a hot
+// journal left by a killed writer (restoring its last committed state, as
+// any SQLite read-write open would); when the file or its folder is not
+// writable it throws an Error saying so and how to recover. A segment whose
+// mask is empty (0x0, no counts) is stored and loaded as such; any other mask
+// must satisfy ValidateRle.
 std::unique_ptr<MapStore> OpenMapStore(const std::string& path, OpenMode mode);
 std::unique_ptr<MapStore> OpenMapStore(const std::string& path, OpenMode mode,
                                        const MapStoreOptions& options);
@@ -53,8 +88,17 @@ std::unique_ptr<MapStore> OpenMapStore(const std::string& path, OpenMode mode,
 // Convenience: OpenMapStore(path, kReadOnly)->Load().
 TopologicalMap LoadMap(const std::string& path);
 
-// Writes a complete new map file atomically: into `path`.partial, then
-// renamed over `path`, so an interrupted write never leaves a loadable file.
-void SaveNewMap(const TopologicalMap& map, const std::string& path);
+// Writes a complete new map file atomically (AtomicFile): into a partial
+// file unique to this call, renamed to `path` at the end, so an interrupted
+// write never leaves a loadable file and never touches `path`. `existing`:
+// kReplace renames over a map at `path` (--overwrite); kKeep refuses with an
+// Error when one is there by then, leaving it intact. Holds the map's
+// MapWriteLock meanwhile: the first form takes it (refused while another
+// writer holds it), the second is given it. Partial files of `path` left by
+// killed writers are removed.
+void SaveNewMap(const TopologicalMap& map, const std::string& path,
+                AtomicFile::Existing existing = AtomicFile::Existing::kReplace);
+void SaveNewMap(const TopologicalMap& map, const MapWriteLock& lock,
+                AtomicFile::Existing existing);
 
 }  // namespace robohop

@@ -1,8 +1,17 @@
 #include "robohop/storage/map_store.h"
 
-#include <filesystem>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <sqlite3.h>
@@ -21,6 +30,21 @@ using storage_testing::PrefixMap;
 using storage_testing::QueryRawText;
 using storage_testing::ReadFileBytes;
 using storage_testing::TestMapOptions;
+
+// The pid of a process that has exited (and been reaped).
+pid_t DeadPid() {
+  const pid_t pid = fork();
+  if (pid == 0) _exit(0);
+  waitpid(pid, nullptr, 0);
+  return pid;
+}
+
+std::vector<std::string> FileNames(const fs::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(dir)) names.push_back(entry.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
 
 TEST(MapStore, DefaultOptionsAreValid) {
   std::string error;
@@ -181,24 +205,131 @@ TEST(MapStore, InvalidMapsAreNotSaved) {
   map.build_options_json = "{not json";
   ExpectErrorContaining([&] { SaveNewMap(map, path); }, {path, "build_options_json"});
   EXPECT_FALSE(fs::exists(path));
-  EXPECT_FALSE(fs::exists(path + ".partial"));
+  EXPECT_EQ(FileNames(dir.path()), std::vector<std::string>{});
 }
 
 TEST(MapStore, SaveNewMapReplacesAtomicallyAndLeavesNoPartialFile) {
   testing::TempDir dir;
   const std::string path = dir.File("map.db");
   {
-    std::ofstream stale(path + ".partial");
-    stale << "left over by a crashed run";
+    // Left over by a killed run (its pid is gone).
+    const std::string stale = path + ".partial-" + std::to_string(DeadPid()) + "-0";
+    std::ofstream(stale) << "left over by a killed run";
+    std::ofstream(stale + "-journal") << "and its journal";
   }
   SaveNewMap(MakeTestMap({.frames = 2}), path);
   const TopologicalMap bigger = MakeTestMap({.frames = 5, .seed = 3});
   SaveNewMap(bigger, path);
   ExpectMapsEqual(bigger, LoadMap(path));
-  std::vector<std::string> names;
-  for (const auto& entry : fs::directory_iterator(dir.path()))
-    names.push_back(entry.path().filename().string());
-  EXPECT_EQ(names, std::vector<std::string>{"map.db"});
+  EXPECT_EQ(FileNames(dir.path()), std::vector<std::string>{"map.db"});
+}
+
+TEST(MapStore, SaveNewMapKeepingAnExistingMapRefusesToReplaceIt) {
+  testing::TempDir dir;
+  const std::string path = dir.File("map.db");
+  const TopologicalMap first = MakeTestMap({.frames = 2});
+  SaveNewMap(first, path);  // "appeared meanwhile", from the second writer's view
+  ExpectErrorContaining(
+      [&] { SaveNewMap(MakeTestMap({.frames = 5, .seed = 3}), path, AtomicFile::Existing::kKeep); },
+      {path, "appeared while it was being written"});
+  ExpectMapsEqual(first, LoadMap(path));
+  EXPECT_EQ(FileNames(dir.path()), std::vector<std::string>{"map.db"});
+}
+
+TEST(MapStore, ASecondWriterIsRefusedAtOnceNamingTheMapAndTheHolder) {
+  testing::TempDir dir;
+  const std::string path = dir.File("map.db");
+  const TopologicalMap map = MakeTestMap({.frames = 2});
+  SaveNewMap(map, path);
+  {
+    const MapWriteLock lock(path);
+    const std::string pid = "pid " + std::to_string(getpid());
+    const auto start = std::chrono::steady_clock::now();
+    ExpectErrorContaining([&] { SaveNewMap(MakeTestMap({.frames = 3}), path); },
+                          {path, "is being written by another robohop process", pid});
+    ExpectErrorContaining([&] { OpenMapStore(path, OpenMode::kReadWrite); }, {path, pid});
+    EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(1));
+    ExpectMapsEqual(map, LoadMap(path));  // readers need no lock
+    SaveNewMap(map, lock, AtomicFile::Existing::kReplace);  // the holder may write
+  }
+  EXPECT_EQ(FileNames(dir.path()), std::vector<std::string>{"map.db"});  // lock file removed
+  OpenMapStore(path, OpenMode::kReadWrite);                               // free again
+}
+
+// Kills a child process in the middle of a write transaction on `path` that
+// has spilled pages into the file: a hot journal is left beside it.
+void KillMidTransaction(const std::string& path) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    sqlite3* db = nullptr;
+    sqlite3_open(path.c_str(), &db);
+    sqlite3_exec(db,
+                 "PRAGMA cache_size = 2; BEGIN; DELETE FROM edges; "
+                 "UPDATE descriptors SET data = zeroblob(length(data));"
+                 "INSERT INTO metadata SELECT 'junk' || node_id, hex(randomblob(3000)) FROM segments;",
+                 nullptr, nullptr, nullptr);
+    raise(SIGKILL);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status));
+  ASSERT_TRUE(fs::exists(path + "-journal"));
+}
+
+TEST(MapStore, AReaderRollsBackAHotJournalRestoringTheLastCommit) {
+  testing::TempDir dir;
+  const std::string path = dir.File("map.db");
+  const TopologicalMap map = MakeTestMap({.frames = 6, .nodes_per_frame = 5, .descriptor_dim = 64});
+  SaveNewMap(map, path);
+  const std::string before = ReadFileBytes(path);
+  KillMidTransaction(path);
+  ASSERT_NE(ReadFileBytes(path), before);  // torn: the spilled pages are in the file
+  ExpectMapsEqual(map, LoadMap(path));     // a read-only command rolls back
+  EXPECT_EQ(ReadFileBytes(path), before);  // byte for byte
+  EXPECT_FALSE(fs::exists(path + "-journal"));
+}
+
+TEST(MapStore, AHotJournalThatCannotBeRolledBackIsExplained) {
+  if (geteuid() == 0) GTEST_SKIP() << "root may write a read-only file";
+  testing::TempDir dir;
+  const std::string path = dir.File("map.db");
+  SaveNewMap(MakeTestMap({}), path);
+  KillMidTransaction(path);
+  chmod(path.c_str(), 0444);
+  ExpectErrorContaining([&] { LoadMap(path); },
+                        {path, "hot journal", "interrupted write", "roll it back"});
+  chmod(path.c_str(), 0644);
+  EXPECT_NO_THROW(LoadMap(path));
+}
+
+TEST(MapStore, AnAppendWhileAReaderHoldsATransactionFailsInBoundedTimeSayingWhy) {
+  testing::TempDir dir;
+  const std::string path = dir.File("map.db");
+  // Larger than SQLite's default 2 MB page cache, which made the append spill
+  // and wait forever for the reader.
+  const TopologicalMap full = MakeTestMap({.frames = 12, .nodes_per_frame = 30, .descriptor_dim = 2048});
+  const TopologicalMap first = PrefixMap(full, 2);
+  SaveNewMap(first, path);
+  sqlite3* reader = nullptr;
+  ASSERT_EQ(sqlite3_open_v2(path.c_str(), &reader, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(reader, "BEGIN; SELECT count(*) FROM segments;", nullptr, nullptr, nullptr),
+            SQLITE_OK);
+  MapStoreOptions options;
+  options.busy_timeout_ms = 1500;
+  std::vector<std::string> notices;
+  options.on_wait = [&](const std::string& s) { notices.push_back(s); };
+  const auto start = std::chrono::steady_clock::now();
+  ExpectErrorContaining([&] { OpenMapStore(path, OpenMode::kReadWrite, options)->Save(full, FrameId(2)); },
+                        {path, "locked by another connection", "reader", "1500 ms", "committing",
+                         "the map is as before"});
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(10));
+  ASSERT_EQ(notices.size(), 1u);
+  EXPECT_NE(notices[0].find(path), std::string::npos) << notices[0];
+  sqlite3_exec(reader, "COMMIT", nullptr, nullptr, nullptr);
+  sqlite3_close(reader);
+  ExpectMapsEqual(first, LoadMap(path));
+  OpenMapStore(path, OpenMode::kReadWrite, options)->Save(full, FrameId(2));
+  ExpectMapsEqual(full, LoadMap(path));
 }
 
 TEST(MapStore, ReadOnlyOpenOfAMissingPathCreatesNothing) {

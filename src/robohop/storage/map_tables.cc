@@ -30,20 +30,25 @@ void ThrowCorrupt(const Database& db, const std::string& what) {
   throw Error(FileName(db.path()) + " is corrupt: " + what);
 }
 
-void ReadFrames(Database& db, TopologicalMap& map) {
+void ReadFrames(Database& db, TopologicalMap& map, const InputLimits& limits) {
   Statement s(db, "SELECT frame_id, source_path, width, height FROM frames ORDER BY frame_id",
               "reading frames");
   while (s.Step()) {
     const std::size_t i = map.frames.size();
     const std::string what = "frame " + std::to_string(i);
     CheckNextId(db, s.ColumnInt(0), i, what, "frame");
-    map.frames.push_back({FrameId(static_cast<std::uint32_t>(i)), s.ColumnText(1),
-                          int(Checked(db, s.ColumnInt(2), 0, INT32_MAX, what + " width")),
-                          int(Checked(db, s.ColumnInt(3), 0, INT32_MAX, what + " height"))});
+    const auto width = Checked(db, s.ColumnInt(2), 1, limits.max_mask_side, what + " width");
+    const auto height = Checked(db, s.ColumnInt(3), 1, limits.max_mask_side, what + " height");
+    if (width * height > limits.max_mask_pixels)
+      ThrowCorrupt(db, what + " is " + std::to_string(width) + "x" + std::to_string(height) +
+                           ", more than the limit of " + std::to_string(limits.max_mask_pixels) +
+                           " pixels (InputLimits.max_mask_pixels)");
+    map.frames.push_back({FrameId(static_cast<std::uint32_t>(i)), s.ColumnText(1), int(width),
+                          int(height)});
   }
 }
 
-void ReadSegments(Database& db, TopologicalMap& map) {
+void ReadSegments(Database& db, TopologicalMap& map, const InputLimits& limits) {
   Statement s(db,
               "SELECT node_id, frame_id, segment_index, x, y, bbox_x, bbox_y, bbox_w, bbox_h, "
               "area, centroid_x, centroid_y, predicted_iou, stability_score, mask_height, "
@@ -77,16 +82,34 @@ void ReadSegments(Database& db, TopologicalMap& map) {
     const void* rle = s.ColumnBlob(16, &bytes);
     if (bytes % 4 != 0)
       ThrowCorrupt(db, what + " has an RLE blob of " + std::to_string(bytes) + " bytes");
+    const Frame& f = map.frames[static_cast<std::size_t>(frame)];
+    const bool empty = seg.mask.height == 0 && seg.mask.width == 0 && bytes == 0;
+    if (!empty && (seg.mask.height != f.height || seg.mask.width != f.width))
+      ThrowCorrupt(db, "the mask of " + what + " is " + std::to_string(seg.mask.width) + "x" +
+                           std::to_string(seg.mask.height) + " (width x height) but its frame " +
+                           std::to_string(frame) + " is " + std::to_string(f.width) + "x" +
+                           std::to_string(f.height));
+    // At most one run per pixel and the leading zero run.
+    if (bytes / 4 > static_cast<std::size_t>(f.width) * static_cast<std::size_t>(f.height) + 1)
+      ThrowCorrupt(db, what + " has " + std::to_string(bytes / 4) + " RLE runs, more than its " +
+                           std::to_string(f.width) + "x" + std::to_string(f.height) + " pixels");
     seg.mask.counts.resize(bytes / 4);
     DecodeLittleEndian(rle, bytes / 4, seg.mask.counts.data());
-    if (!IsEmptyMask(seg.mask))
-      ValidateRle(seg.mask, FileName(db.path()) + " is corrupt: the mask of " + what);
+    if (!empty)
+      ValidateRle(seg.mask, FileName(db.path()) + " is corrupt: the mask of " + what, limits);
     map.nodes.push_back(node);
     map.segments.push_back(std::move(seg));
   }
 }
 
 Matrix ReadVectors(Database& db, const std::string& table, std::int64_t dim, std::size_t rows) {
+  const std::int64_t file_bytes = db.QueryInt("PRAGMA page_count", "reading " + table) *
+                                  db.QueryInt("PRAGMA page_size", "reading " + table);
+  // dim <= 2^16 and rows < 2^32 (node ids): the product fits in 64 bits.
+  if (static_cast<std::uint64_t>(rows) * static_cast<std::uint64_t>(dim) * 4 >
+      static_cast<std::uint64_t>(file_bytes))
+    ThrowCorrupt(db, table + " would need " + std::to_string(rows) + " x " + std::to_string(dim) +
+                         " floats, more than the file's " + std::to_string(file_bytes) + " bytes");
   Matrix m(static_cast<Eigen::Index>(rows), static_cast<Eigen::Index>(dim));
   const std::string sql = "SELECT node_id, dtype, dim, data FROM " + table + " ORDER BY node_id";
   Statement s(db, sql.c_str(), "reading " + table);

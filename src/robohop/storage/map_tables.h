@@ -17,12 +17,14 @@ namespace robohop::storage_internal {
 // Throws Error("map file '<path>' is corrupt: <what>").
 [[noreturn]] void ThrowCorrupt(const Database& db, const std::string& what);
 
-// Appends frames 0..N-1 to map.frames; ids must be contiguous.
-void ReadFrames(Database& db, TopologicalMap& map);
+// Appends frames 0..N-1 to map.frames; ids must be contiguous, sizes
+// positive and within `limits` (max_mask_side, max_mask_pixels).
+void ReadFrames(Database& db, TopologicalMap& map, const InputLimits& limits);
 // Appends nodes and segments 0..N-1; frames must be read first. Masks must be
-// empty (0x0, no counts) or pass ValidateRle.
-void ReadSegments(Database& db, TopologicalMap& map);
-// Reads `rows` vectors of `dim` f32 from `table` ("descriptors" or "clip").
+// empty (0x0, no counts) or of their frame's size and pass ValidateRle.
+void ReadSegments(Database& db, TopologicalMap& map, const InputLimits& limits);
+// Reads `rows` vectors of `dim` f32 from `table` ("descriptors" or "clip");
+// rows * dim * 4 may not exceed the file's size (checked before allocating).
 Matrix ReadVectors(Database& db, const std::string& table, std::int64_t dim, std::size_t rows);
 // Appends the edges in insertion order (endpoints checked by Validate later).
 void ReadEdges(Database& db, TopologicalMap& map);

@@ -1,11 +1,17 @@
 #include "robohop/storage/sqlite_database.h"
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <bit>
 #include <cstring>
+#include <filesystem>
+#include <thread>
 
 #include <sqlite3.h>
 
 #include "robohop/core/error.h"
+#include "robohop/storage/fault_vfs.h"
 
 namespace robohop::storage_internal {
 namespace {
@@ -42,10 +48,63 @@ void Decode(const void* bytes, std::size_t n, T* out) {
   }
 }
 
+bool HasSideFile(const std::string& path) {
+  std::error_code ec;
+  return std::filesystem::exists(path + "-journal", ec) || std::filesystem::exists(path + "-wal", ec);
+}
+
+// Whether this process may write `path` and create files beside it (SQLite
+// deletes the journal after rolling it back).
+bool Writable(const std::string& path) {
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  return access(path.c_str(), W_OK) == 0 &&
+         access(parent.empty() ? "." : parent.c_str(), W_OK) == 0;
+}
+
 }  // namespace
 
-Database::Database(const std::string& path, bool read_only, int busy_timeout_ms)
-    : path_(path), read_only_(read_only), busy_timeout_ms_(busy_timeout_ms) {
+bool RollBackHotJournal(const std::string& path, int busy_timeout_ms) {
+  if (!HasSideFile(path)) return false;
+  InstallFaultVfsIfEnabled();
+  sqlite3* db = nullptr;
+  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr) == SQLITE_OK) {
+    sqlite3_busy_timeout(db, busy_timeout_ms);
+    sqlite3_exec(db, "SELECT count(*) FROM sqlite_master", nullptr, nullptr, nullptr);
+  }
+  sqlite3_close(db);
+  return true;
+}
+
+int Database::OnBusy(void* self, int count) {
+  auto* db = static_cast<Database*>(self);
+  const auto now = std::chrono::steady_clock::now();
+  if (count == 0) {
+    db->wait_start_ = now;
+    db->wait_announced_ = false;
+  }
+  const auto waited =
+      std::chrono::duration_cast<std::chrono::milliseconds>(now - db->wait_start_).count();
+  if (waited >= db->busy_timeout_ms_) return 0;  // SQLITE_BUSY: Fail says what happened
+  if (!db->wait_announced_ && waited >= 1000) {
+    db->wait_announced_ = true;
+    if (db->on_wait_)
+      db->on_wait_("waiting for another connection to " + FileName(db->path_) +
+                   (db->read_only_ ? " to finish committing" : " (a reader's open transaction or a writer) to let go of it") +
+                   (db->activity_ ? " (while " + *db->activity_ + ")" : std::string()) +
+                   "; giving up after " + std::to_string(db->busy_timeout_ms_) + " ms");
+  }
+  const auto left = db->busy_timeout_ms_ - waited;
+  std::this_thread::sleep_for(std::chrono::milliseconds(std::min<long long>(count < 10 ? 5 : 50, left)));
+  return 1;
+}
+
+Database::Database(const std::string& path, bool read_only, int busy_timeout_ms,
+                   std::function<void(const std::string&)> on_wait)
+    : path_(path), read_only_(read_only), busy_timeout_ms_(busy_timeout_ms),
+      on_wait_(std::move(on_wait)) {
+  InstallFaultVfsIfEnabled();
+  if (read_only && HasSideFile(path) && Writable(path))
+    RollBackHotJournal(path, busy_timeout_ms);
   const int flags = read_only ? SQLITE_OPEN_READONLY : (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
   const int rc = sqlite3_open_v2(path.c_str(), &db_, flags, nullptr);
   if (rc != SQLITE_OK) {
@@ -55,12 +114,13 @@ Database::Database(const std::string& path, bool read_only, int busy_timeout_ms)
     throw Error("cannot open " + FileName(path) + ": " + message);
   }
   sqlite3_extended_result_codes(db_, 1);
-  sqlite3_busy_timeout(db_, busy_timeout_ms);
+  sqlite3_busy_handler(db_, &Database::OnBusy, this);
   if (!read_only && sqlite3_db_readonly(db_, "main") == 1) {
     sqlite3_close(db_);
     db_ = nullptr;
     throw Error(FileName(path) + " is not writable (opened for writing)");
   }
+  if (!read_only) Execute("PRAGMA cache_spill = OFF", "configuring the connection");
 }
 
 Database::~Database() { sqlite3_close(db_); }
@@ -76,11 +136,21 @@ void Database::Fail(int rc, const std::string& context) const {
       throw Error(file + " is corrupt: " + detail + where);
     case SQLITE_BUSY:
     case SQLITE_LOCKED:
-      throw Error(file + " is locked by another connection; gave up after " +
-                  std::to_string(busy_timeout_ms_) + " ms" + where);
+      throw Error(file + " is locked by another connection (" +
+                  (read_only_ ? "a writer committing"
+                              : "a reader's open transaction, or another writer") +
+                  "); gave up after waiting " + std::to_string(busy_timeout_ms_) + " ms" + where +
+                  (read_only_ ? "" : "; nothing was written, the map is as before"));
     case SQLITE_CANTOPEN:
       throw Error("cannot open " + file + ": " + detail + where);
     case SQLITE_READONLY:
+      if (rc == SQLITE_READONLY_ROLLBACK || rc == SQLITE_READONLY_RECOVERY)
+        throw Error(file + " has a hot journal ('" + path_ +
+                    (rc == SQLITE_READONLY_ROLLBACK ? "-journal" : "-wal") +
+                    "') left by an interrupted write, which must be rolled back before the map "
+                    "can be read, but this process cannot write the file or its folder; the "
+                    "last committed map is intact: make both writable and run any robohop "
+                    "command on it (e.g. 'robohop info " + path_ + "') to roll it back" + where);
       throw Error(file + " cannot be written: " + detail + where);
     case SQLITE_FULL:
       throw Error(file + ": the disk is full" + where);
@@ -90,7 +160,9 @@ void Database::Fail(int rc, const std::string& context) const {
 }
 
 void Database::Execute(const std::string& sql, const std::string& context) {
+  activity_ = &context;
   const int rc = sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, nullptr);
+  activity_ = nullptr;
   if (rc != SQLITE_OK) Fail(rc, context);
 }
 
@@ -132,7 +204,9 @@ void Statement::BindBlob(int index, const void* data, std::size_t size) {
 }
 
 bool Statement::Step() {
+  db_.set_activity(&context_);
   const int rc = sqlite3_step(stmt_);
+  db_.set_activity(nullptr);
   if (rc == SQLITE_ROW) return true;
   if (rc == SQLITE_DONE) return false;
   db_.Fail(rc, context_);

@@ -5,7 +5,9 @@
 #pragma once
 
 #include <cstddef>
+#include <chrono>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -21,8 +23,16 @@ inline std::string FileName(const std::string& path) { return "map file '" + pat
 class Database {
  public:
   // Opens `path` read-only (never creates it) or read-write (creates it when
-  // missing). Throws Error naming the file. `busy_timeout_ms` > 0.
-  Database(const std::string& path, bool read_only, int busy_timeout_ms);
+  // missing). Throws Error naming the file. `busy_timeout_ms` > 0: how long
+  // one wait for another connection's lock may last; `on_wait` (may be
+  // empty) hears once per wait that lasts over a second. A read-only open of
+  // a file with a -journal or -wal beside it first calls RollBackHotJournal
+  // when the file and its folder are writable. Read-write connections never
+  // spill their cache into the file before COMMIT: a spill needs the
+  // exclusive lock, and SQLite retries it, each time through the whole busy
+  // timeout, while a reader holds its lock (an append then waited forever).
+  Database(const std::string& path, bool read_only, int busy_timeout_ms,
+           std::function<void(const std::string&)> on_wait = {});
   ~Database();
   Database(const Database&) = delete;
   Database& operator=(const Database&) = delete;
@@ -41,12 +51,30 @@ class Database {
   // locked, ...).
   [[noreturn]] void Fail(int rc, const std::string& context) const;
 
+  // What the connection is doing, for messages about waits ("committing").
+  void set_activity(const std::string* context) { activity_ = context; }
+
  private:
+  static int OnBusy(void* self, int count);
+
   sqlite3* db_ = nullptr;
   std::string path_;
   bool read_only_ = false;
   int busy_timeout_ms_ = 0;
+  std::function<void(const std::string&)> on_wait_;
+  const std::string* activity_ = nullptr;
+  std::chrono::steady_clock::time_point wait_start_;
+  bool wait_announced_ = false;
 };
+
+// When a -journal or -wal file lies beside the database `path`, opens it
+// read-write once and reads its header, which makes SQLite roll a hot
+// journal (one left by a killed writer: no live connection holds its lock)
+// back into the file, restoring its last commit. A journal of a live writer
+// is not hot and is left alone. Errors are ignored (the caller's own open
+// reports them); waits at most `busy_timeout_ms` for another connection's
+// lock. Returns whether a side file was present.
+bool RollBackHotJournal(const std::string& path, int busy_timeout_ms);
 
 // A prepared statement, reused across rows with Bind*/Step/Reset.
 class Statement {

@@ -32,6 +32,8 @@
 // the file is self-contained after every commit: SaveNewMap can rename it
 // with no -wal/-shm side files to carry, a map can be copied at any time, and
 // a read-only open never creates side files (WAL readers need a -shm file).
+// Read-write connections run with cache_spill off (see Database), so the file
+// is only written at COMMIT, whose wait for readers is bounded.
 #include <charconv>
 #include <cstdio>
 #include <filesystem>
@@ -41,6 +43,7 @@
 
 #include "robohop/core/error.h"
 #include "robohop/storage/map_store.h"
+#include "robohop/storage/map_store_internal.h"
 #include "robohop/storage/map_tables.h"
 #include "robohop/storage/sqlite_database.h"
 
@@ -98,10 +101,18 @@ const std::string& CheckPath(const std::string& path, OpenMode mode) {
   return path;
 }
 
+// The write lock of `path` for a read-write store that needs one.
+std::unique_ptr<MapWriteLock> LockFor(const std::string& path, OpenMode mode, bool lock) {
+  if (mode != OpenMode::kReadWrite || !lock) return nullptr;
+  return std::make_unique<MapWriteLock>(path);
+}
+
 class SqliteMapStore final : public MapStore {
  public:
-  SqliteMapStore(const std::string& path, OpenMode mode, const MapStoreOptions& options)
-      : db_(CheckPath(path, mode), mode == OpenMode::kReadOnly, options.busy_timeout_ms) {
+  SqliteMapStore(const std::string& path, OpenMode mode, const MapStoreOptions& options, bool lock)
+      : lock_(LockFor(CheckPath(path, mode), mode, lock)),
+        db_(path, mode == OpenMode::kReadOnly, options.busy_timeout_ms, options.on_wait),
+        limits_(options.limits) {
     db_.Execute("PRAGMA foreign_keys = ON", "enabling foreign keys");
     const std::int64_t app_id = db_.QueryInt("PRAGMA application_id", "reading the header");
     if (!db_.read_only() && app_id == 0) CreateSchemaIfEmpty();
@@ -129,7 +140,9 @@ class SqliteMapStore final : public MapStore {
                        std::size_t stored_nodes);
   void SaveMetadata(const TopologicalMap& map);
 
+  std::unique_ptr<MapWriteLock> lock_;  // before db_: held while it is open
   Database db_;
+  InputLimits limits_;
 };
 
 void SqliteMapStore::CreateSchemaIfEmpty() {
@@ -202,8 +215,10 @@ TopologicalMap SqliteMapStore::Load() {
       if (!meta.count(key)) Corrupt(std::string("metadata '") + key + "' is missing");
     map.descriptor_name = meta.at("descriptor_name");
     map.build_options_json = meta.at("build_options_json");
-    tables::ReadFrames(db_, map);
-    tables::ReadSegments(db_, map);
+    if (!map.build_options_json.empty() && !nlohmann::json::accept(map.build_options_json))
+      Corrupt("metadata 'build_options_json' is not valid JSON");
+    tables::ReadFrames(db_, map, limits_);
+    tables::ReadSegments(db_, map, limits_);
     map.descriptors =
         tables::ReadVectors(db_, "descriptors", MetadataDim(meta, "descriptor_dim"), map.NumNodes());
     if (meta.count("clip_dim"))
@@ -308,7 +323,15 @@ void SqliteMapStore::SaveMetadata(const TopologicalMap& map) {
 std::unique_ptr<MapStore> OpenMapStore(const std::string& path, OpenMode mode,
                                        const MapStoreOptions& options) {
   RequireValid(options, "OpenMapStore('" + path + "')");
-  return std::make_unique<SqliteMapStore>(path, mode, options);
+  return std::make_unique<SqliteMapStore>(path, mode, options, /*lock=*/true);
 }
+
+namespace storage_internal {
+std::unique_ptr<MapStore> OpenUnlockedMapStore(const std::string& path, OpenMode mode,
+                                               const MapStoreOptions& options) {
+  RequireValid(options, "OpenMapStore('" + path + "')");
+  return std::make_unique<SqliteMapStore>(path, mode, options, /*lock=*/false);
+}
+}  // namespace storage_internal
 
 }  // namespace robohop
