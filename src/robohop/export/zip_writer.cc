@@ -66,7 +66,6 @@ std::uint32_t Crc32(const void* data, std::size_t n, std::uint32_t crc) {
   return ~crc;
 }
 
-
 void ZipWriter::Add(const std::string& name, const std::vector<Piece>& pieces) {
   Require(name.size() < 0xFFFF, "zip entry name too long: " + name);
   Entry e;

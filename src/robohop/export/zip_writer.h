@@ -1,15 +1,15 @@
-// Internal to the export module: atomic output files, CRC-32, a writer of
+// Internal to the export module: CRC-32, a writer of
 // uncompressed ("stored") zip archives with ZIP64 support, and .npy headers.
 // Not part of the public API.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
 #include <string>
 #include <vector>
 
 #include "robohop/core/atomic_file.h"
-
 #include "robohop/core/map.h"
 
 namespace robohop::internal {
