@@ -74,7 +74,9 @@ Json Stats(const std::vector<std::size_t>& v) {
 }  // namespace
 
 Json RunInfo(const InfoCommand& c) {
-  const TopologicalMap map = LoadMap(c.map);
+  MapParts parts;
+  parts.masks = false;  // counts, degrees and vector sizes only
+  const TopologicalMap map = LoadMap(c.map, parts);
   std::vector<std::size_t> intra(map.NumNodes(), 0), inter(map.NumNodes(), 0), per_frame(map.NumFrames(), 0);
   for (const Edge& e : map.edges) {
     auto& d = e.type == EdgeType::kIntra ? intra : inter;

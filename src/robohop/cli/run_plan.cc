@@ -39,7 +39,11 @@ PlanResult PlanBetween(const TopologicalMap& map, const Planner& planner, const 
 }
 
 Json RunPlan(const PlanCommand& c) {
-  const TopologicalMap map = LoadMap(c.map);
+  // The graph alone, unless a figure (masks) or text endpoints (CLIP) need more.
+  MapParts parts;
+  parts.masks = !c.draw_path.empty();
+  parts.vectors = !c.endpoints.from_text.empty() || !c.endpoints.to_text.empty();
+  const TopologicalMap map = LoadMap(c.map, parts);
   const Planner planner(map, c.mode);
   Json matches;
   const PlanEndpoints ends = ResolveTextEndpoints(map, c.map, c.endpoints, &matches);

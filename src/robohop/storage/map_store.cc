@@ -77,8 +77,8 @@ std::unique_ptr<MapStore> OpenMapStore(const std::string& path, OpenMode mode) {
   return OpenMapStore(path, mode, MapStoreOptions{});
 }
 
-TopologicalMap LoadMap(const std::string& path) {
-  return OpenMapStore(path, OpenMode::kReadOnly)->Load();
+TopologicalMap LoadMap(const std::string& path, const MapParts& parts) {
+  return OpenMapStore(path, OpenMode::kReadOnly)->Load(parts);
 }
 
 void SaveNewMap(const TopologicalMap& map, const std::string& path, AtomicFile::Existing existing) {

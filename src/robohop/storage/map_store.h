@@ -17,6 +17,15 @@ namespace robohop {
 // Schema version written by this build; maps with a newer one are refused.
 inline constexpr int kMapSchemaVersion = 1;
 
+// What Load reads. Commands that need only the graph (plan, info) leave out
+// the masks (segments keep their geometry: bbox, area, centroid; the mask
+// is empty, 0x0) and the vectors (descriptors become NumNodes() x 0, no CLIP
+// vectors), which are most of a map file.
+struct MapParts {
+  bool masks = true;
+  bool vectors = true;
+};
+
 // A MapStore is used from one thread at a time (one SQLite connection).
 class MapStore {
  public:
@@ -24,7 +33,8 @@ class MapStore {
   // Loads and validates the whole map. Throws robohop::Error naming the file
   // when it is not a robohop map, is corrupt, is incomplete, or has a newer
   // schema. Edges come back in the order they were first stored. O(file size).
-  virtual TopologicalMap Load() = 0;
+  virtual TopologicalMap Load(const MapParts& parts) = 0;
+  TopologicalMap Load() { return Load(MapParts{}); }
   // Writes `map` in one transaction. Rows of frames >= `first_new_frame` and
   // every edge not yet stored are inserted; frames below it must already be
   // stored unchanged (appending never recomputes old frames). On any error
@@ -85,8 +95,8 @@ std::unique_ptr<MapStore> OpenMapStore(const std::string& path, OpenMode mode);
 std::unique_ptr<MapStore> OpenMapStore(const std::string& path, OpenMode mode,
                                        const MapStoreOptions& options);
 
-// Convenience: OpenMapStore(path, kReadOnly)->Load().
-TopologicalMap LoadMap(const std::string& path);
+// Convenience: OpenMapStore(path, kReadOnly)->Load(parts).
+TopologicalMap LoadMap(const std::string& path, const MapParts& parts = {});
 
 // Writes a complete new map file atomically (AtomicFile): into a partial
 // file unique to this call, renamed to `path` at the end, so an interrupted

@@ -68,6 +68,42 @@ TEST(MapStore, RoundTripKeepsEveryField) {
   EXPECT_EQ(OpenMapStore(path, OpenMode::kReadOnly)->NumStoredFrames(), 3u);
 }
 
+// plan and info load the graph alone: the same frames, nodes, geometry,
+// edges and options, without masks and vectors.
+TEST(MapStore, LoadsTheGraphAloneWhenAsked) {
+  testing::TempDir dir;
+  const std::string path = dir.File("map.db");
+  const TopologicalMap map = MakeTestMap({.frames = 3, .nodes_per_frame = 4, .clip_dim = 5});
+  SaveNewMap(map, path);
+  const TopologicalMap graph = LoadMap(path, MapParts{.masks = false, .vectors = false});
+  ASSERT_EQ(graph.NumNodes(), map.NumNodes());
+  EXPECT_EQ(graph.frames.size(), map.frames.size());
+  EXPECT_EQ(graph.build_options_json, map.build_options_json);
+  EXPECT_EQ(graph.descriptor_name, map.descriptor_name);
+  ASSERT_EQ(graph.edges.size(), map.edges.size());
+  for (std::size_t i = 0; i < map.edges.size(); ++i) {
+    EXPECT_EQ(graph.edges[i].source, map.edges[i].source);
+    EXPECT_EQ(graph.edges[i].target, map.edges[i].target);
+    EXPECT_EQ(graph.edges[i].type, map.edges[i].type);
+  }
+  for (std::size_t i = 0; i < map.NumNodes(); ++i) {
+    EXPECT_EQ(graph.nodes[i].frame, map.nodes[i].frame);
+    EXPECT_EQ(graph.nodes[i].x, map.nodes[i].x);
+    EXPECT_EQ(graph.segments[i].bbox, map.segments[i].bbox);
+    EXPECT_EQ(graph.segments[i].area, map.segments[i].area);
+    EXPECT_EQ(graph.segments[i].mask, RleMask{});
+  }
+  EXPECT_EQ(graph.descriptors.rows(), static_cast<Eigen::Index>(map.NumNodes()));
+  EXPECT_EQ(graph.descriptors.cols(), 0);
+  EXPECT_FALSE(graph.clip.has_value());
+  // Masks without vectors, and vectors without masks.
+  const TopologicalMap masks = LoadMap(path, MapParts{.masks = true, .vectors = false});
+  EXPECT_EQ(masks.segments[2].mask, map.segments[2].mask);
+  const TopologicalMap vectors = LoadMap(path, MapParts{.masks = false, .vectors = true});
+  EXPECT_TRUE(vectors.descriptors.isApprox(map.descriptors));
+  ASSERT_TRUE(vectors.clip.has_value());
+}
+
 TEST(MapStore, FileHeaderAndMetadataFollowTheSchema) {
   testing::TempDir dir;
   const std::string path = dir.File("map.db");

@@ -48,11 +48,12 @@ void ReadFrames(Database& db, TopologicalMap& map, const InputLimits& limits) {
   }
 }
 
-void ReadSegments(Database& db, TopologicalMap& map, const InputLimits& limits) {
+void ReadSegments(Database& db, TopologicalMap& map, const InputLimits& limits, bool masks) {
   Statement s(db,
-              "SELECT node_id, frame_id, segment_index, x, y, bbox_x, bbox_y, bbox_w, bbox_h, "
-              "area, centroid_x, centroid_y, predicted_iou, stability_score, mask_height, "
-              "mask_width, rle FROM segments ORDER BY node_id",
+              std::string("SELECT node_id, frame_id, segment_index, x, y, bbox_x, bbox_y, bbox_w, bbox_h, "
+                          "area, centroid_x, centroid_y, predicted_iou, stability_score, mask_height, "
+                          "mask_width, ") +
+                  (masks ? "rle" : "NULL") + " FROM segments ORDER BY node_id",
               "reading segments");
   while (s.Step()) {
     const std::size_t i = map.nodes.size();
@@ -78,6 +79,12 @@ void ReadSegments(Database& db, TopologicalMap& map, const InputLimits& limits) 
     seg.stability_score = float(s.ColumnReal(13));
     seg.mask.height = int(Checked(db, s.ColumnInt(14), 0, INT32_MAX, what + " mask height"));
     seg.mask.width = int(Checked(db, s.ColumnInt(15), 0, INT32_MAX, what + " mask width"));
+    if (!masks) {  // geometry only
+      seg.mask = RleMask{};
+      map.nodes.push_back(node);
+      map.segments.push_back(std::move(seg));
+      continue;
+    }
     std::size_t bytes = 0;
     const void* rle = s.ColumnBlob(16, &bytes);
     if (bytes % 4 != 0)

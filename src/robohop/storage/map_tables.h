@@ -22,7 +22,8 @@ namespace robohop::storage_internal {
 void ReadFrames(Database& db, TopologicalMap& map, const InputLimits& limits);
 // Appends nodes and segments 0..N-1; frames must be read first. Masks must be
 // empty (0x0, no counts) or of their frame's size and pass ValidateRle.
-void ReadSegments(Database& db, TopologicalMap& map, const InputLimits& limits);
+// Without `masks`, segments keep their geometry and an empty (0x0) mask.
+void ReadSegments(Database& db, TopologicalMap& map, const InputLimits& limits, bool masks = true);
 // Reads `rows` vectors of `dim` f32 from `table` ("descriptors" or "clip");
 // rows * dim * 4 may not exceed the file's size (checked before allocating).
 Matrix ReadVectors(Database& db, const std::string& table, std::int64_t dim, std::size_t rows);

@@ -122,7 +122,7 @@ class SqliteMapStore final : public MapStore {
                   "setting the journal mode");
   }
 
-  TopologicalMap Load() override;
+  TopologicalMap Load(const MapParts& parts) override;
   void Save(const TopologicalMap& map, FrameId first_new_frame) override;
   std::size_t NumStoredFrames() override {
     return static_cast<std::size_t>(db_.QueryInt("SELECT count(*) FROM frames", "counting frames"));
@@ -203,7 +203,7 @@ std::int64_t SqliteMapStore::MetadataDim(const Metadata& meta, const std::string
   return v;
 }
 
-TopologicalMap SqliteMapStore::Load() {
+TopologicalMap SqliteMapStore::Load(const MapParts& parts) {
   TopologicalMap map;
   {
     Transaction tx(db_, /*write=*/false);  // one consistent snapshot
@@ -218,13 +218,17 @@ TopologicalMap SqliteMapStore::Load() {
     if (!map.build_options_json.empty() && !nlohmann::json::accept(map.build_options_json))
       Corrupt("metadata 'build_options_json' is not valid JSON");
     tables::ReadFrames(db_, map, limits_);
-    tables::ReadSegments(db_, map, limits_);
-    map.descriptors =
-        tables::ReadVectors(db_, "descriptors", MetadataDim(meta, "descriptor_dim"), map.NumNodes());
-    if (meta.count("clip_dim"))
-      map.clip = tables::ReadVectors(db_, "clip", MetadataDim(meta, "clip_dim"), map.NumNodes());
-    else if (db_.QueryInt("SELECT count(*) FROM clip", "reading clip") != 0)
-      Corrupt("it has CLIP rows but no 'clip_dim' metadata");
+    tables::ReadSegments(db_, map, limits_, parts.masks);
+    if (parts.vectors) {
+      map.descriptors =
+          tables::ReadVectors(db_, "descriptors", MetadataDim(meta, "descriptor_dim"), map.NumNodes());
+      if (meta.count("clip_dim"))
+        map.clip = tables::ReadVectors(db_, "clip", MetadataDim(meta, "clip_dim"), map.NumNodes());
+      else if (db_.QueryInt("SELECT count(*) FROM clip", "reading clip") != 0)
+        Corrupt("it has CLIP rows but no 'clip_dim' metadata");
+    } else {
+      map.descriptors = Matrix(static_cast<Eigen::Index>(map.NumNodes()), 0);  // graph only
+    }
     tables::ReadEdges(db_, map);
     tx.Commit();
   }
