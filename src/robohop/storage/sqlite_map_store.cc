@@ -32,6 +32,8 @@
 // the file is self-contained after every commit: SaveNewMap can rename it
 // with no -wal/-shm side files to carry, a map can be copied at any time, and
 // a read-only open never creates side files (WAL readers need a -shm file).
+// Read-write connections run with cache_spill off (see Database), so the file
+// is only written at COMMIT, whose wait for readers is bounded.
 #include <charconv>
 #include <cstdio>
 #include <filesystem>
@@ -41,6 +43,7 @@
 
 #include "robohop/core/error.h"
 #include "robohop/storage/map_store.h"
+#include "robohop/storage/map_store_internal.h"
 #include "robohop/storage/map_tables.h"
 #include "robohop/storage/sqlite_database.h"
 
@@ -98,10 +101,18 @@ const std::string& CheckPath(const std::string& path, OpenMode mode) {
   return path;
 }
 
+// The write lock of `path` for a read-write store that needs one.
+std::unique_ptr<MapWriteLock> LockFor(const std::string& path, OpenMode mode, bool lock) {
+  if (mode != OpenMode::kReadWrite || !lock) return nullptr;
+  return std::make_unique<MapWriteLock>(path);
+}
+
 class SqliteMapStore final : public MapStore {
  public:
-  SqliteMapStore(const std::string& path, OpenMode mode, const MapStoreOptions& options)
-      : db_(CheckPath(path, mode), mode == OpenMode::kReadOnly, options.busy_timeout_ms) {
+  SqliteMapStore(const std::string& path, OpenMode mode, const MapStoreOptions& options, bool lock)
+      : lock_(LockFor(CheckPath(path, mode), mode, lock)),
+        db_(path, mode == OpenMode::kReadOnly, options.busy_timeout_ms, options.on_wait),
+        limits_(options.limits) {
     db_.Execute("PRAGMA foreign_keys = ON", "enabling foreign keys");
     const std::int64_t app_id = db_.QueryInt("PRAGMA application_id", "reading the header");
     if (!db_.read_only() && app_id == 0) CreateSchemaIfEmpty();
@@ -111,7 +122,7 @@ class SqliteMapStore final : public MapStore {
                   "setting the journal mode");
   }
 
-  TopologicalMap Load() override;
+  TopologicalMap Load(const MapParts& parts) override;
   void Save(const TopologicalMap& map, FrameId first_new_frame) override;
   std::size_t NumStoredFrames() override {
     return static_cast<std::size_t>(db_.QueryInt("SELECT count(*) FROM frames", "counting frames"));
@@ -129,7 +140,9 @@ class SqliteMapStore final : public MapStore {
                        std::size_t stored_nodes);
   void SaveMetadata(const TopologicalMap& map);
 
+  std::unique_ptr<MapWriteLock> lock_;  // before db_: held while it is open
   Database db_;
+  InputLimits limits_;
 };
 
 void SqliteMapStore::CreateSchemaIfEmpty() {
@@ -190,7 +203,7 @@ std::int64_t SqliteMapStore::MetadataDim(const Metadata& meta, const std::string
   return v;
 }
 
-TopologicalMap SqliteMapStore::Load() {
+TopologicalMap SqliteMapStore::Load(const MapParts& parts) {
   TopologicalMap map;
   {
     Transaction tx(db_, /*write=*/false);  // one consistent snapshot
@@ -202,14 +215,20 @@ TopologicalMap SqliteMapStore::Load() {
       if (!meta.count(key)) Corrupt(std::string("metadata '") + key + "' is missing");
     map.descriptor_name = meta.at("descriptor_name");
     map.build_options_json = meta.at("build_options_json");
-    tables::ReadFrames(db_, map);
-    tables::ReadSegments(db_, map);
-    map.descriptors =
-        tables::ReadVectors(db_, "descriptors", MetadataDim(meta, "descriptor_dim"), map.NumNodes());
-    if (meta.count("clip_dim"))
-      map.clip = tables::ReadVectors(db_, "clip", MetadataDim(meta, "clip_dim"), map.NumNodes());
-    else if (db_.QueryInt("SELECT count(*) FROM clip", "reading clip") != 0)
-      Corrupt("it has CLIP rows but no 'clip_dim' metadata");
+    if (!map.build_options_json.empty() && !nlohmann::json::accept(map.build_options_json))
+      Corrupt("metadata 'build_options_json' is not valid JSON");
+    tables::ReadFrames(db_, map, limits_);
+    tables::ReadSegments(db_, map, limits_, parts.masks);
+    if (parts.vectors) {
+      map.descriptors =
+          tables::ReadVectors(db_, "descriptors", MetadataDim(meta, "descriptor_dim"), map.NumNodes());
+      if (meta.count("clip_dim"))
+        map.clip = tables::ReadVectors(db_, "clip", MetadataDim(meta, "clip_dim"), map.NumNodes());
+      else if (db_.QueryInt("SELECT count(*) FROM clip", "reading clip") != 0)
+        Corrupt("it has CLIP rows but no 'clip_dim' metadata");
+    } else {
+      map.descriptors = Matrix(static_cast<Eigen::Index>(map.NumNodes()), 0);  // graph only
+    }
     tables::ReadEdges(db_, map);
     tx.Commit();
   }
@@ -308,7 +327,15 @@ void SqliteMapStore::SaveMetadata(const TopologicalMap& map) {
 std::unique_ptr<MapStore> OpenMapStore(const std::string& path, OpenMode mode,
                                        const MapStoreOptions& options) {
   RequireValid(options, "OpenMapStore('" + path + "')");
-  return std::make_unique<SqliteMapStore>(path, mode, options);
+  return std::make_unique<SqliteMapStore>(path, mode, options, /*lock=*/true);
 }
+
+namespace storage_internal {
+std::unique_ptr<MapStore> OpenUnlockedMapStore(const std::string& path, OpenMode mode,
+                                               const MapStoreOptions& options) {
+  RequireValid(options, "OpenMapStore('" + path + "')");
+  return std::make_unique<SqliteMapStore>(path, mode, options, /*lock=*/false);
+}
+}  // namespace storage_internal
 
 }  // namespace robohop
