@@ -1,5 +1,6 @@
 // robohop map / info.
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <map>
 
@@ -14,24 +15,37 @@
 namespace robohop::cli {
 namespace fs = std::filesystem;
 
+namespace {
+// Storage options of a writing command: waits for another connection are
+// announced on stderr (they are bounded by busy_timeout_ms).
+MapStoreOptions WriterStoreOptions() {
+  MapStoreOptions options;
+  options.on_wait = [](const std::string& what) {
+    std::fprintf(stderr, "robohop: %s\n", what.c_str());
+  };
+  return options;
+}
+}  // namespace
+
 Json RunMap(const MapCommand& c) {
   Require(!c.output.empty(), "--output: a map file path is required");
   RequireValid(c.build, "invalid option");
   const fs::path parent = fs::path(c.output).parent_path();
   Require(parent.empty() || fs::is_directory(parent),
           "--output " + c.output + ": directory " + parent.string() + " does not exist");
+  Require(!fs::is_directory(c.output),
+          "--output " + c.output + ": is a directory, not a map file");
   const std::vector<std::string> images = ListImages(c.inputs);
-  const bool exists = fs::exists(c.output);
   Require(!(c.append && c.overwrite), "--append and --overwrite exclude each other");
-  Require(!exists || c.append || c.overwrite,
-          c.output + ": file exists (pass --append to add frames, --overwrite to replace it)");
-  Require(!c.append || exists, c.output + ": --append needs an existing map");
 
   ProgressBar bar("mapping", images.size(), c.progress ? -1 : 0);
   TopologicalMap map;
   std::size_t old_frames = 0;
   if (c.append) {
-    auto store = OpenMapStore(c.output, OpenMode::kReadWrite);
+    Require(fs::exists(c.output), c.output + ": --append needs an existing map");
+    // Holds the map's write lock until the store closes: a second writer is
+    // refused at once, before it computes anything.
+    auto store = OpenMapStore(c.output, OpenMode::kReadWrite, WriterStoreOptions());
     const TopologicalMap existing = store->Load();
     old_frames = existing.NumFrames();
     // Appending uses the options the map was built with, so old and new
@@ -41,9 +55,14 @@ Json RunMap(const MapCommand& c) {
     bar.Finish();
     store->Save(map, FrameId(static_cast<std::uint32_t>(old_frames)));
   } else {
+    const MapWriteLock lock(c.output);  // refused at once while another writes it
+    Require(!fs::exists(c.output) || c.overwrite,
+            c.output + ": file exists (pass --append to add frames, --overwrite to replace it)");
     map = BuildMap(images, c.build, bar.Callback());
     bar.Finish();
-    SaveNewMap(map, c.output);
+    // Without --overwrite a map that appeared meanwhile (written by something
+    // other than robohop) is kept, and this run fails saying so.
+    SaveNewMap(map, lock, c.overwrite ? AtomicFile::Existing::kReplace : AtomicFile::Existing::kKeep);
   }
   Json out;
   out["added_frames"] = map.NumFrames() - old_frames;
