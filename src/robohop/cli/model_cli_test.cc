@@ -155,6 +155,25 @@ TEST_F(ModelCli, MapWithoutClipVectorsSaysHowToBuildOne) {
   EXPECT_NE(r.err.find("--clip-model"), std::string::npos) << r.err;
 }
 
+// The model backend is a plugin: commands that need no model run without
+// it; a model command without it says how to get it, naming the variable
+// (and, in a build with libtorch, the file it tried).
+TEST_F(ModelCli, OnlyModelCommandsNeedThePlugin) {
+  const std::string env = "ROBOHOP_TORCH_PLUGIN=/nonexistent/librobohop_torch.so";
+  const std::string map = tmp_.File("plain.db");
+  CliRun r = RunRobohopWithEnv(env, "map " + Images(2) + " -o " + map + " --json", tmp_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = RunRobohopWithEnv(env, "plan " + map + " --from-frame 0 --to-frame 1 --json", tmp_);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.Json()["status"], "found");
+  r = RunRobohopWithEnv(env, "map " + tmp_.File("images") + " -o " + tmp_.File("d.db") +
+                                 " --describer dinov2 --describer-model /nowhere",
+                        tmp_);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("ROBOHOP_TORCH_PLUGIN"), std::string::npos) << r.err;
+  if (models::TorchEnabled()) EXPECT_NE(r.err.find("/nonexistent/librobohop_torch.so"), std::string::npos) << r.err;
+}
+
 TEST_F(ModelCli, TokenizeWithTheRealClipVocabulary) {
   ROBOHOP_REQUIRE_SHARED(shared);
   const std::string vocab = shared + "/models/clip/bpe_simple_vocab_16e6.txt.gz";

@@ -8,7 +8,7 @@
 # --- folders, runtime, describers, CLIP text (block A) ---
 set(models_sources_a model_folder.cc segment_inputs.cc factory.cc torch_loader.cc)
 set(models_torch_sources_a torch_runtime_torch.cc describers_torch.cc)
-set(models_tests_a model_folder_test.cc segment_inputs_test.cc describers_test.cc)
+set(models_tests_a model_folder_test.cc segment_inputs_test.cc describers_test.cc torch_plugin_test.cc)
 # --- end block A ---
 
 # --- SAM / FastSAM segmenters (block B) ---
@@ -48,6 +48,7 @@ if(ROBOHOP_TORCH_ENABLED)
   install(TARGETS robohop_torch LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/robohop)
   if(TARGET robohop_models_test)
     add_dependencies(robohop_models_test robohop_torch)
+    target_compile_definitions(robohop_models_test PRIVATE ROBOHOP_TORCH_PLUGIN_BUILT=1)
   endif()
 endif()
 
