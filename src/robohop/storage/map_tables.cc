@@ -49,12 +49,12 @@ void ReadFrames(Database& db, TopologicalMap& map, const InputLimits& limits) {
 }
 
 void ReadSegments(Database& db, TopologicalMap& map, const InputLimits& limits, bool masks) {
-  Statement s(db,
-              std::string("SELECT node_id, frame_id, segment_index, x, y, bbox_x, bbox_y, bbox_w, bbox_h, "
-                          "area, centroid_x, centroid_y, predicted_iou, stability_score, mask_height, "
-                          "mask_width, ") +
-                  (masks ? "rle" : "NULL") + " FROM segments ORDER BY node_id",
-              "reading segments");
+  const std::string sql =
+      std::string("SELECT node_id, frame_id, segment_index, x, y, bbox_x, bbox_y, bbox_w, bbox_h, "
+                  "area, centroid_x, centroid_y, predicted_iou, stability_score, mask_height, "
+                  "mask_width, ") +
+      (masks ? "rle" : "NULL") + " FROM segments ORDER BY node_id";
+  Statement s(db, sql.c_str(), "reading segments");
   while (s.Step()) {
     const std::size_t i = map.nodes.size();
     const std::string what = "node " + std::to_string(i);
