@@ -70,6 +70,8 @@ if(ROBOHOP_BUILD_TESTS)
 endif()
 
 add_subdirectory(src/robohop)
+# The Python package (when python3-dev and pybind11 are found).
+add_subdirectory(python)
 
 if(ROBOHOP_BUILD_BENCH)
   find_package(benchmark QUIET)

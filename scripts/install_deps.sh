@@ -9,6 +9,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev libtbb-dev
   libopenblas0-pthread zlib1g-dev libcpp-httplib-dev libicu-dev
   python3-numpy python3-scipy python3-networkx python3-regex
+  python3-dev python3-pybind11 pybind11-dev python3-pytest
   libtorch-dev python3-torch
 )
 missing=()

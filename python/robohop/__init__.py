@@ -1,0 +1,46 @@
+"""robohop: segment-based topological maps for visual navigation (RoboHop, ICRA 2024).
+
+The C++ library in Python, with numpy arrays in and out::
+
+    import robohop
+    m = robohop.Map.load("gp.db")                 # or robohop.build_map(paths), robohop.MapBuilder()
+    plan = robohop.Planner(m).plan(12, 4000)      # segment tracks joined by hops
+    nav = robohop.Navigator(m, mode="discrete")   # the closed loop
+    world = robohop.sim.World(seed=3)             # the simulator
+
+Importing robohop loads neither numpy nor libtorch; neural models load on
+first use (plugin), numpy on the first array.
+"""
+import sys as _sys
+
+from ._robohop import (  # noqa: F401
+    INTER,
+    INTRA,
+    Error,
+    Localizer,
+    Map,
+    MapBuilder,
+    NavigationMap,
+    NavigationStep,
+    Navigator,
+    PlanResult,
+    Planner,
+    build_map,
+    read_image,
+    sim,
+    write_image,
+)
+
+try:
+    from ._robohop import __version__  # noqa: F401
+except ImportError:  # pragma: no cover
+    __version__ = "0"
+
+# `import robohop.sim` and `from robohop.sim import World` work too.
+_sys.modules[__name__ + ".sim"] = sim
+
+__all__ = [
+    "Error", "Map", "MapBuilder", "build_map", "Planner", "PlanResult", "Localizer",
+    "NavigationMap", "Navigator", "NavigationStep", "sim", "read_image", "write_image",
+    "INTRA", "INTER",
+]

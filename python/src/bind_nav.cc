@@ -1,0 +1,423 @@
+// The `robohop._robohop` extension, second part: the Navigator (the closed
+// loop of localize, plan and control, nav::Navigator) and the simulator
+// (`robohop.sim`: seeded indoor worlds, renderer, unicycle, geodesics).
+#include <cmath>
+#include <optional>
+
+#include <opencv2/imgproc.hpp>
+#include <pybind11/stl.h>
+
+#include "bind.h"
+#include "robohop/core/error.h"
+#include "robohop/navigation/navigator.h"
+#include "robohop/navigation/observation.h"
+#include "robohop/report/report.h"
+#include "robohop/simulation/demo_sequence.h"
+#include "robohop/simulation/indoor_world.h"
+
+namespace robohop::python {
+
+namespace {
+
+struct PyNavigationMap {
+  MapPtr map;
+  std::shared_ptr<const nav::NavigationMap> nav;
+};
+
+struct PyNavigator {
+  MapPtr map;
+  std::shared_ptr<const nav::NavigationMap> nav;
+  std::unique_ptr<nav::Navigator> navigator;
+};
+
+struct PyWorld {
+  std::shared_ptr<sim::World> world;
+  sim::CameraOptions camera;
+  sim::RobotOptions robot;
+  std::unique_ptr<sim::Renderer> renderer;  // made on the first render
+};
+
+struct PyFrame {
+  cv::Mat bgr, ids, depth;
+};
+
+using Pose = std::tuple<double, double, double>;
+
+sim::Pose2D ToPose(const Pose& p) { return {std::get<0>(p), std::get<1>(p), std::get<2>(p)}; }
+Pose FromPose(const sim::Pose2D& p) { return {p.x, p.y, p.yaw}; }
+
+template <typename Options>
+void CheckOptions(const Options& o, const char* what) {
+  std::string error;
+  if (!o.IsValid(&error)) throw py::value_error(std::string(what) + ": " + error);
+}
+
+std::shared_ptr<const nav::NavigationMap> MakeNavigationMap(const MapPtr& map, int layers, double stuff_area,
+                                                            double stuff_width) {
+  if (!map) throw py::type_error("map: expected a robohop.Map");
+  Require(map->descriptors.cols() > 0, "the map was loaded without vectors (Map.load(path, vectors=True))");
+  nav::NavigationMapOptions o;
+  o.layers = layers;
+  o.stuff_area_fraction = stuff_area;
+  o.stuff_width_fraction = stuff_width;
+  CheckOptions(o, "invalid navigation map option");
+  py::gil_scoped_release release;
+  return nav::NavigationMap::Create(map, o);
+}
+
+std::unique_ptr<PyNavigator> MakeNavigator(MapPtr map, std::shared_ptr<const nav::NavigationMap> nav_map,
+                                           const std::string& mode, std::optional<float> start_threshold,
+                                           int max_unlocalized_steps) {
+  if (mode != "continuous" && mode != "discrete")
+    throw py::value_error("mode: expected 'continuous' or 'discrete', got '" + mode + "'");
+  nav::NavigatorOptions o;
+  o.mode = nav::ParseControllerMode(mode, "mode");
+  o.start_threshold = start_threshold;
+  o.max_unlocalized_steps = max_unlocalized_steps;
+  CheckOptions(o, "invalid navigator option");
+  auto n = std::make_unique<PyNavigator>();
+  n->map = std::move(map);
+  n->nav = std::move(nav_map);
+  n->navigator = std::make_unique<nav::Navigator>(n->nav, o);
+  return n;
+}
+
+py::object OptionalId(const std::optional<std::uint32_t>& v) { return v ? py::object(py::int_(*v)) : py::none(); }
+
+}  // namespace
+
+void BindNavigation(py::module_& m) {
+  py::class_<PyNavigationMap>(m, "NavigationMap", R"doc(
+What navigation needs of a map, computed once and shareable by any number of
+Navigators: node descriptors aggregated over `layers` (Eq. 2), the planning
+graph without stuff (nodes covering more than stuff_area_fraction of their
+image or wider than stuff_width_fraction of it), the map's processing options.)doc")
+      .def(py::init([](MapPtr map, int layers, double stuff_area_fraction, double stuff_width_fraction) {
+             return PyNavigationMap{map, MakeNavigationMap(map, layers, stuff_area_fraction, stuff_width_fraction)};
+           }),
+           py::arg("map"), py::kw_only(), py::arg("layers") = 2, py::arg("stuff_area_fraction") = 0.1,
+           py::arg("stuff_width_fraction") = 0.6)
+      .def_property_readonly("map", [](const PyNavigationMap& n) { return n.map; })
+      .def_property_readonly("layers", [](const PyNavigationMap& n) { return n.nav->layers(); })
+      .def_property_readonly(
+          "stuff",
+          [](const PyNavigationMap& n) {
+            std::vector<std::uint8_t> v(n.nav->stuff().begin(), n.nav->stuff().end());
+            return OwnedArray<std::uint8_t>(std::move(v)).attr("astype")("bool");
+          },
+          "(N,) bool: nodes left out of planning as stuff.");
+
+  py::class_<nav::NavigationStep>(m, "NavigationStep", "One step of the loop: the command and what it rests on.")
+      .def_property_readonly("v", [](const nav::NavigationStep& s) { return s.command.v; }, "Forward speed (m/s).")
+      .def_property_readonly("omega", [](const nav::NavigationStep& s) { return s.command.omega; },
+                             "Turn rate (rad/s, counter-clockwise positive).")
+      .def_property_readonly("state", [](const nav::NavigationStep& s) { return nav::ControlStateName(s.command.state); },
+                             "'lost', 'track', 'hop', 'search', 'move', 'done', 'failed', 'stopped' or 'idle'.")
+      .def_property_readonly("reason", [](const nav::NavigationStep& s) { return nav::StopReasonName(s.reason); },
+                             "Why the command is zero ('none' while driving, 'goal reached', 'goal unreachable', ...).")
+      .def_property_readonly("final", &nav::NavigationStep::Final, "True when the command is zero from now on.")
+      .def_property_readonly("step", [](const nav::NavigationStep& s) { return s.step; },
+                             "Frames since the goal was set (this one included).")
+      .def_property_readonly("matches", [](const nav::NavigationStep& s) { return s.command.matches.size(); },
+                             "Number of observed segments matched to map nodes for this command.")
+      .def_property_readonly(
+          "matched_nodes",
+          [](const nav::NavigationStep& s) {
+            std::vector<std::int64_t> v;
+            for (const auto& mt : s.command.matches) v.push_back(mt.node.value);
+            return OwnedArray<std::int64_t>(std::move(v));
+          },
+          "(M,) int64: the map node of each match.")
+      .def_property_readonly("path_length", [](const nav::NavigationStep& s) { return s.path_length; },
+                             "Hops left to the goal; -1 unknown.")
+      .def_property_readonly(
+          "localized_frame",
+          [](const nav::NavigationStep& s) {
+            return OptionalId(s.command.localized_frame ? std::optional<std::uint32_t>(s.command.localized_frame->value)
+                                                        : std::nullopt);
+          },
+          "The map frame the observation localized to, or None.")
+      .def_property_readonly(
+          "target_node",
+          [](const nav::NavigationStep& s) {
+            return OptionalId(s.command.target ? std::optional<std::uint32_t>(s.command.target->value) : std::nullopt);
+          },
+          "Discrete mode: the plan node tracked, or None.")
+      .def("to_dict", [](const nav::NavigationStep& s) { return JsonToPython(report::NavigationStepJson(s).dump()); },
+           "The step as `robohop navigate --json` prints it (report::NavigationStepJson), as a dict.")
+      .def("to_json", [](const nav::NavigationStep& s) { return report::NavigationStepJson(s).dump(); },
+           "The step as `robohop navigate --json` prints it, as a JSON string.")
+      .def("__repr__", [](const nav::NavigationStep& s) {
+        return "<robohop.NavigationStep " + std::to_string(s.step) + ": " + nav::ControlStateName(s.command.state) +
+               " v=" + std::to_string(s.command.v) + " omega=" + std::to_string(s.command.omega) + ">";
+      });
+
+  py::class_<PyNavigator>(m, "Navigator", R"doc(
+The closed loop of RoboHop navigation (nav::Navigator): set a goal (map
+nodes), then one step per camera frame gives a unicycle command.
+
+    navigator = robohop.Navigator(m, mode="discrete")
+    navigator.set_goal(m.node_of(frame=120, segment=3))
+    while True:
+        s = navigator.step(camera_bgr)        # or step(masks, descriptors)
+        robot.drive(s.v, s.omega)
+        if s.final: break                     # s.state, s.reason say why
+
+One episode's state; not thread-safe (make one per robot). Steps release the GIL.)doc")
+      .def(py::init([](MapPtr map, const std::string& mode, int layers, std::optional<float> start_threshold,
+                       int max_unlocalized_steps) {
+             auto nav_map = MakeNavigationMap(map, layers, 0.1, 0.6);
+             return MakeNavigator(map, nav_map, mode, start_threshold, max_unlocalized_steps);
+           }),
+           py::arg("map"), py::arg("mode") = "continuous", py::kw_only(), py::arg("layers") = 2,
+           py::arg("start_threshold") = py::none(), py::arg("max_unlocalized_steps") = 80)
+      .def(py::init([](const PyNavigationMap& nav_map, const std::string& mode, std::optional<float> start_threshold,
+                       int max_unlocalized_steps) {
+             return MakeNavigator(nav_map.map, nav_map.nav, mode, start_threshold, max_unlocalized_steps);
+           }),
+           py::arg("map"), py::arg("mode") = "continuous", py::kw_only(), py::arg("start_threshold") = py::none(),
+           py::arg("max_unlocalized_steps") = 80,
+           "Navigator(map: Map | NavigationMap, mode='continuous'|'discrete', *, layers=2 (Map only),\n"
+           "start_threshold=None, max_unlocalized_steps=80)")
+      .def_property_readonly("mode", [](const PyNavigator& n) { return nav::ControllerModeName(n.navigator->options().mode); })
+      .def(
+          "set_goal",
+          [](PyNavigator& n, const py::object& goals) {
+            const auto g = NodeIdsArg(goals, "goals", n.map->NumNodes());
+            py::gil_scoped_release release;
+            n.navigator->SetGoal(g);
+          },
+          py::arg("goals"), "Sets the goal nodes (an int or a sequence) and starts a new episode (one search).")
+      .def("stop", [](PyNavigator& n) { n.navigator->Stop(); }, "Ends the episode: zero commands until set_goal.")
+      .def_property_readonly(
+          "goals",
+          [](const PyNavigator& n) {
+            std::vector<std::int64_t> v;
+            for (NodeId g : n.navigator->goals()) v.push_back(g.value);
+            return OwnedArray<std::int64_t>(std::move(v));
+          })
+      .def_property_readonly(
+          "plan",
+          [](const PyNavigator& n) {
+            std::vector<std::int64_t> v;
+            for (NodeId g : n.navigator->plan()) v.push_back(g.value);
+            return OwnedArray<std::int64_t>(std::move(v));
+          },
+          "Discrete mode: the plan followed (empty before the robot localized).")
+      .def(
+          "step",
+          [](PyNavigator& n, const py::object& image, bool rgb) {
+            const cv::Mat bgr = ImageArg(image, "image", rgb);
+            py::gil_scoped_release release;
+            return n.navigator->Step(bgr);
+          },
+          py::arg("image"), py::kw_only(), py::arg("rgb") = false,
+          "One frame: an (H, W, 3) uint8 image, BGR unless rgb=True, any size (resized to the map's),\n"
+          "segmented and described as the map's frames were.")
+      .def(
+          "step",
+          [](PyNavigator& n, const py::object& masks, const py::object& descriptors) {
+            const py::array a = py::module_::import("numpy").attr("asarray")(masks);
+            if (a.ndim() < 2) throw py::value_error("masks: expected (K, H, W) masks or an (H, W) label image");
+            const cv::Size size(static_cast<int>(a.shape(a.ndim() - 1)), static_cast<int>(a.shape(a.ndim() - 2)));
+            FrameObservation frame;
+            frame.frame.width = size.width;
+            frame.frame.height = size.height;
+            frame.segments = MasksArg(a, "masks", size, size);
+            frame.descriptors = DescriptorsArg(descriptors, "descriptors", static_cast<long>(frame.segments.size()));
+            py::gil_scoped_release release;
+            const nav::Observation obs =
+                nav::MakeObservation(std::move(frame), n.nav->build_options().graph, n.nav->layers());
+            return n.navigator->Step(obs);
+          },
+          py::arg("masks"), py::arg("descriptors"),
+          "One frame already segmented and described by your models: masks (K, H, W) bool or an (H, W)\n"
+          "label image, descriptors (K, D) float32 (l2-normalized here, aggregated over the frame's own\n"
+          "Delaunay graph as the map's nodes were).");
+
+  py::module_ s = m.def_submodule("sim", R"doc(
+The navigation simulator: seeded indoor worlds (rooms, doors, textured
+objects, stuff), a ray-cast renderer (RGB, instance ids, depth), a unicycle
+with collisions and geodesic distances. World frame: metres, x right, y up,
+yaw counter-clockwise from +x. Poses are (x, y, yaw) tuples.)doc");
+
+  py::class_<PyFrame>(s, "Frame", "What the camera sees at a pose.")
+      .def_property_readonly("bgr", [](const PyFrame& f) { return MatCopy(f.bgr); }, "(H, W, 3) uint8, BGR.")
+      .def_property_readonly(
+          "rgb",
+          [](const PyFrame& f) {
+            cv::Mat rgb;
+            cv::cvtColor(f.bgr, rgb, cv::COLOR_BGR2RGB);
+            return MatCopy(rgb);
+          },
+          "(H, W, 3) uint8, RGB.")
+      .def_property_readonly("instance_ids", [](const PyFrame& f) { return MatCopy(f.ids); },
+                             "(H, W) int32: the instance id seen at each pixel (1 floor, 2 ceiling, walls, objects).")
+      .def_property_readonly("depth", [](const PyFrame& f) { return MatCopy(f.depth); },
+                             "(H, W) float32: metres along the optical axis.");
+
+  py::class_<sim::GeodesicField>(s, "GeodesicField", "Geodesic distances (m) on the occupancy grid to a goal.")
+      .def("at", [](const sim::GeodesicField& g, double x, double y) { return g.At({x, y}); }, py::arg("x"), py::arg("y"),
+           "Distance (m) from (x, y); inf where unreachable.")
+      .def("__call__", [](const sim::GeodesicField& g, const Pose& p) { return g.At({std::get<0>(p), std::get<1>(p)}); },
+           py::arg("pose"), "Distance (m) from a pose (x, y, yaw).");
+
+  py::class_<PyWorld>(s, "World", R"doc(
+A generated indoor world with a camera and a robot.
+
+    world = robohop.sim.World(seed=3)
+    frame = world.render((x, y, yaw))          # .rgb, .bgr, .instance_ids, .depth
+    pose, collided = world.step(pose, v, omega)  # one unicycle step of dt)doc")
+      .def(py::init([](std::uint32_t seed, int rooms, int min_objects, int max_objects, int width, int height,
+                       double hfov_deg, double camera_height_m, double robot_radius, double dt, double max_v,
+                       double max_omega) {
+             sim::WorldOptions wo;
+             wo.seed = seed;
+             wo.rooms = rooms;
+             wo.min_objects = min_objects;
+             wo.max_objects = max_objects;
+             CheckOptions(wo, "invalid world option");
+             auto w = std::make_unique<PyWorld>();
+             w->camera.width = width;
+             w->camera.height = height;
+             w->camera.hfov_deg = hfov_deg;
+             w->camera.height_m = camera_height_m;
+             CheckOptions(w->camera, "invalid camera option");
+             w->robot.radius = robot_radius;
+             w->robot.dt = dt;
+             w->robot.max_v = max_v;
+             w->robot.max_omega = max_omega;
+             CheckOptions(w->robot, "invalid robot option");
+             py::gil_scoped_release release;
+             w->world = std::make_shared<sim::World>(sim::World::Generate(wo));
+             return w;
+           }),
+           py::arg("seed") = 1, py::kw_only(), py::arg("rooms") = 4, py::arg("min_objects") = 20,
+           py::arg("max_objects") = 60, py::arg("width") = 320, py::arg("height") = 240, py::arg("hfov_deg") = 120.0,
+           py::arg("camera_height_m") = 1.0, py::arg("robot_radius") = 0.2, py::arg("dt") = 0.2,
+           py::arg("max_v") = 0.5, py::arg("max_omega") = 1.5)
+      .def_property_readonly("seed", [](const PyWorld& w) { return w.world->options().seed; })
+      .def_property_readonly("dt", [](const PyWorld& w) { return w.robot.dt; }, "Seconds per step.")
+      .def_property_readonly("robot_radius", [](const PyWorld& w) { return w.robot.radius; })
+      .def(
+          "render",
+          [](PyWorld& w, const Pose& pose) {
+            PyFrame f;
+            py::gil_scoped_release release;
+            if (!w.renderer) w.renderer = std::make_unique<sim::Renderer>(*w.world, w.camera);
+            const sim::RenderedFrame& r = w.renderer->Render(ToPose(pose));
+            f.bgr = r.bgr.clone();
+            f.ids = r.instance_ids.clone();
+            f.depth = r.depth.clone();
+            return f;
+          },
+          py::arg("pose"), "Renders what the camera sees at pose (x, y, yaw): a sim.Frame.")
+      .def(
+          "step",
+          [](const PyWorld& w, const Pose& pose, double v, double omega) {
+            const sim::StepResult r = sim::StepUnicycle(*w.world, ToPose(pose), v, omega, w.robot);
+            return py::make_tuple(FromPose(r.pose), r.collided);
+          },
+          py::arg("pose"), py::arg("v"), py::arg("omega"),
+          "One unicycle step of dt with (v, omega) clamped: ((x, y, yaw), collided). A blocked translation\n"
+          "stops at contact (collided True; the rotation is still applied).")
+      .def("is_free", [](const PyWorld& w, double x, double y) { return w.world->IsFree(x, y, w.robot.radius); },
+           py::arg("x"), py::arg("y"), "Whether the robot's disc fits at (x, y).")
+      .def("category_of", [](const PyWorld& w, int id) { return w.world->CategoryOf(id); }, py::arg("instance_id"))
+      .def_property_readonly("categories", [](const PyWorld& w) { return w.world->Categories(); },
+                             "[(instance_id, category)] of every id > 0.")
+      .def_property_readonly(
+          "objects",
+          [](const PyWorld& w) {
+            py::list out;
+            for (const sim::SimObject& o : w.world->objects()) {
+              py::dict d;
+              d["instance_id"] = o.instance_id;
+              d["category"] = o.category;
+              d["center"] = py::make_tuple(o.center.x, o.center.y);
+              d["half_extent"] = py::make_tuple(o.half_extent.x, o.half_extent.y);
+              d["cylinder"] = o.cylinder;
+              d["blocks_motion"] = o.blocks_motion;
+              out.append(d);
+            }
+            return out;
+          },
+          "The objects: dicts of instance_id, category, center, half_extent, cylinder, blocks_motion.")
+      .def(
+          "teach_run",
+          [](const PyWorld& w, int waypoints, double step_m) {
+            sim::TeachOptions o;
+            o.waypoints = waypoints;
+            o.step_m = step_m;
+            o.robot_radius = w.robot.radius;
+            CheckOptions(o, "invalid teach option");
+            sim::TeachRun run;
+            {
+              py::gil_scoped_release release;
+              run = sim::PlanTeachRun(*w.world, o);
+            }
+            py::array_t<double> poses({static_cast<py::ssize_t>(run.poses.size()), py::ssize_t{3}});
+            double* p = poses.mutable_data();
+            for (const sim::Pose2D& q : run.poses) {
+              *p++ = q.x;
+              *p++ = q.y;
+              *p++ = q.yaw;
+            }
+            py::dict d;
+            d["poses"] = poses;
+            d["path_m"] = OwnedArray<double>(std::vector<double>(run.path_m));
+            return d;
+          },
+          py::arg("waypoints") = 4, py::arg("step_m") = 0.25,
+          "A teach run through far-apart waypoints: {'poses': (T, 3) x, y, yaw, 'path_m': (T,) path length}.")
+      .def(
+          "geodesic_to_object",
+          [](const PyWorld& w, int instance_id) {
+            py::gil_scoped_release release;
+            return sim::GeodesicField::ToObject(*w.world, instance_id, w.robot.radius);
+          },
+          py::arg("instance_id"), "Geodesic field to an object (0 on free cells touching it).")
+      .def(
+          "geodesic_to_point",
+          [](const PyWorld& w, double x, double y) {
+            py::gil_scoped_release release;
+            return sim::GeodesicField::ToPoint(*w.world, {x, y}, w.robot.radius);
+          },
+          py::arg("x"), py::arg("y"), "Geodesic field to the point (x, y).")
+      .def(
+          "top_down",
+          [](const PyWorld& w, const std::vector<std::vector<Pose>>& trajectories, double pixels_per_m,
+             int goal_instance) {
+            std::vector<std::vector<sim::Pose2D>> t;
+            for (const auto& traj : trajectories) {
+              t.emplace_back();
+              for (const Pose& p : traj) t.back().push_back(ToPose(p));
+            }
+            return MatCopy(sim::DrawTopDown(*w.world, t, pixels_per_m, goal_instance));
+          },
+          py::arg("trajectories") = std::vector<std::vector<Pose>>{}, py::kw_only(), py::arg("pixels_per_m") = 40.0,
+          py::arg("goal_instance") = 0, "(H, W, 3) uint8 BGR top view with trajectories drawn on it.");
+
+  s.def(
+      "demo_sequence",
+      [](int frames, std::uint32_t seed, int width, int height) {
+        DemoSequenceOptions o;
+        o.frames = frames;
+        o.seed = seed;
+        o.width = width;
+        o.height = height;
+        CheckOptions(o, "invalid demo option");
+        std::vector<cv::Mat> images;
+        {
+          py::gil_scoped_release release;
+          images = RenderDemoSequence(o);
+        }
+        py::list out;
+        for (const cv::Mat& im : images) out.append(MatCopy(im));
+        return out;
+      },
+      py::arg("frames") = 24, py::kw_only(), py::arg("seed") = 1, py::arg("width") = 320, py::arg("height") = 240,
+      "The images of `robohop demo`'s synthetic sequence (BGR uint8), as its PNGs hold them.");
+}
+
+}  // namespace robohop::python
