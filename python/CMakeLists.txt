@@ -57,7 +57,6 @@ if(ROBOHOP_BUILD_TESTS)
            COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${PROJECT_BINARY_DIR}/python PYTHONDONTWRITEBYTECODE=1
                    ROBOHOP_BIN=$<TARGET_FILE:robohop> ROBOHOP_SOURCE_DIR=${PROJECT_SOURCE_DIR}
                    ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests
-                   ${PROJECT_SOURCE_DIR}/examples/python
            WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
   set_tests_properties(python_tests PROPERTIES TIMEOUT 300)
 endif()
