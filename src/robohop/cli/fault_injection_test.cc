@@ -155,7 +155,12 @@ class FaultInjection : public ::testing::Test {
       }
       EXPECT_EQ(Info(Work()), after);
       ExpectPlanAnswers(Work(), after["frames"].get<int>());
-      EXPECT_EQ(Leftovers(), std::vector<std::string>{}) << "left over after the rerun";
+      // A writer killed after its last write leaves its lock file (the flock
+      // itself died with it; the next writer takes the file over): with no
+      // rerun, that file may remain, nothing else.
+      std::vector<std::string> left = Leftovers();
+      if (again.empty()) std::erase(left, std::string("m.db.lock"));
+      EXPECT_EQ(left, std::vector<std::string>{}) << "left over after the rerun";
     }
     std::cout << "[ fault    ] outcomes: " << saw_none << " no map, " << saw_before << " old map, "
               << saw_after << " new map\n";

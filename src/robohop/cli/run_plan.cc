@@ -39,10 +39,11 @@ PlanResult PlanBetween(const TopologicalMap& map, const Planner& planner, const 
 }
 
 Json RunPlan(const PlanCommand& c) {
-  // The graph alone, unless a figure (masks) or text endpoints (CLIP) need more.
+  // The graph alone, unless a figure (masks), text endpoints (CLIP vectors)
+  // or DA-All (which associates the descriptors) need more.
   MapParts parts;
   parts.masks = !c.draw_path.empty();
-  parts.vectors = !c.endpoints.from_text.empty() || !c.endpoints.to_text.empty();
+  parts.vectors = !c.endpoints.from_text.empty() || !c.endpoints.to_text.empty() || c.mode == PlanMode::kDaAll;
   const TopologicalMap map = LoadMap(c.map, parts);
   const Planner planner(map, c.mode);
   Json matches;

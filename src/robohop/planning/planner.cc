@@ -99,6 +99,8 @@ Planner::Planner(const TopologicalMap& map, PlanMode mode, int da_all_window)
     case PlanMode::kDaAll: {
       Require(da_all_window >= 1, "planner: da_all_window must be >= 1 (got " +
                                       std::to_string(da_all_window) + ")");
+      Require(map.NumNodes() == 0 || map.descriptors.cols() > 0,
+              "planner: da-all associates the map's descriptors, and this map was loaded without them");
       const std::vector<Edge> intra = BuildIntraEdges(map, IntraMode::kDelaunay);
       GraphOptions options;
       options.inter_window = da_all_window;

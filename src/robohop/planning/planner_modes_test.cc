@@ -159,6 +159,10 @@ TEST(PlannerModes, DaAllRejectsBadInput) {
   EXPECT_THROW(Planner(map, PlanMode::kDaAll, 0), Error);
   map.descriptors.resize(0, 8);
   EXPECT_THROW(Planner(map, PlanMode::kDaAll), Error);
+  TopologicalMap graph_only = HandMap();  // as LoadMap(path, {.vectors = false}) gives it
+  ASSERT_GT(graph_only.NumNodes(), 0u);
+  graph_only.descriptors = Matrix(static_cast<Eigen::Index>(graph_only.NumNodes()), 0);
+  EXPECT_THROW(Planner(graph_only, PlanMode::kDaAll, 1), Error);
   EXPECT_NO_THROW(Planner(map, PlanMode::kIntraAll));  // descriptors unused
 }
 
