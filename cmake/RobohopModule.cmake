@@ -14,8 +14,6 @@ function(robohop_module)
     # the libraries themselves never link it (core/image_io.h).
     target_link_libraries(${target}_test PRIVATE ${target} ${M_TEST_DEPS}
                           robohop_testing GTest::gtest GTest::gtest_main opencv_imgcodecs)
-    target_compile_definitions(${target}_test PRIVATE
-      ROBOHOP_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
     gtest_discover_tests(${target}_test
       WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
       # Listing the tests of a libtorch-linked executable on a loaded

@@ -4,9 +4,10 @@ robohop_module(NAME core
   DEPS opencv_core opencv_imgproc Eigen3::Eigen PNG::PNG JPEG::JPEG TIFF::TIFF PkgConfig::WEBP ${CMAKE_DL_LIBS}
   TESTS error_test.cc rle_test.cc types_test.cc map_test.cc image_io_test.cc
   TEST_DEPS ZLIB::ZLIB)
-target_compile_definitions(robohop_core PRIVATE
-  ROBOHOP_PLUGIN_BUILD_DIR="${ROBOHOP_PLUGIN_OUTPUT_DIR}"
-  ROBOHOP_PLUGIN_INSTALL_DIR="${CMAKE_INSTALL_FULL_LIBDIR}/robohop")
+# Only plugin.cc carries the (absolute) plugin folders, so that the other
+# files compile the same in every clone (ccache).
+set_source_files_properties(plugin.cc PROPERTIES COMPILE_DEFINITIONS
+  "ROBOHOP_PLUGIN_BUILD_DIR=\"${ROBOHOP_PLUGIN_OUTPUT_DIR}\";ROBOHOP_PLUGIN_INSTALL_DIR=\"${CMAKE_INSTALL_FULL_LIBDIR}/robohop\"")
 
 # librobohop_opencv_io.so: OpenCV's videoio and imgcodecs, loaded by
 # video.cc and image_io.cc only when a video, a camera or an image format

@@ -9,6 +9,7 @@
 
 #include "robohop/core/error.h"
 #include "robohop/evaluation/yaw_eval.h"
+#include "robohop/testing/testing.h"
 
 namespace robohop {
 namespace {
@@ -56,7 +57,8 @@ TEST(YawEval, RejectsBadOptions) {
 }
 
 TEST(YawEval, RealPanoramaReachesEightyPercent) {
-  const std::string path = std::string(ROBOHOP_SHARED_DIR) + "/data/panorama/panocontext_bedroom.png";
+  ROBOHOP_REQUIRE_SHARED(shared);
+  const std::string path = shared + "/data/panorama/panocontext_bedroom.png";
   if (!std::filesystem::exists(path)) GTEST_SKIP() << "no panorama at " << path;
   YawEvalOptions opt;
   opt.trials = 2;

@@ -11,11 +11,7 @@
 namespace robohop::nav {
 namespace {
 
-using testing::kDim;
-using testing::kImage;
-using testing::Obs;
-using testing::OneHot;
-using testing::Seg;
+using namespace testing;  // Seg, OneHot, Obs, kDim, kImage (test_observations.h)
 
 // `frames` frames with one node each, node i of descriptor class i, area
 // 800 px (10% of a 100 x 80 image); consecutive nodes joined by inter edges.

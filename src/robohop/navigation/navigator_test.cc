@@ -13,11 +13,7 @@
 namespace robohop::nav {
 namespace {
 
-using testing::kDim;
-using testing::kImage;
-using testing::Obs;
-using testing::OneHot;
-using testing::Seg;
+using namespace testing;  // Seg, OneHot, Obs, kDim, kImage (test_observations.h)
 
 // `frames` frames of two nodes each (classes 2f and 2f + 1, mod 8), joined
 // by an intra edge; with `linked`, node 2f + 1 and node 2f + 2 by an inter
