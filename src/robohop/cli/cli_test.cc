@@ -137,6 +137,35 @@ TEST_F(Cli, OptionOutOfRangeNamesTheOption) {
   EXPECT_NE(r.err.find("--mode"), std::string::npos) << r.err;
 }
 
+// Numbers as a user means them: decimal integers only (no octal "010",
+// hex, or empty value), finite floats; a usage error naming flag and value.
+TEST_F(Cli, NumbersAreDecimalAndFinite) {
+  const std::string map = MakeMap(3);
+  CliRun r = RunRobohop("plan " + map + " --from-frame 0 --to-frame 2 --json", tmp_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto plan = r.Json();
+  for (const std::string bad : {"--to-frame 02", "--to-frame 0x2", "--to-frame ''", "--to-frame 2.0"}) {
+    r = RunRobohop("plan " + map + " --from-frame 0 " + bad, tmp_);
+    EXPECT_EQ(r.code, 2) << bad << ": " << r.err;
+    EXPECT_NE(r.err.find("--to-frame"), std::string::npos) << bad << ": " << r.err;
+  }
+  r = RunRobohop("plan " + map + " --from-frame 010 --to-frame 2", tmp_);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("'010'"), std::string::npos) << r.err;
+  for (const std::string bad : {"nan", "inf", "0x1p-1", "''"}) {
+    r = RunRobohop("map " + tmp_.File("images") + " -o " + tmp_.File("y.db") + " --threshold " + bad, tmp_);
+    EXPECT_EQ(r.code, 2) << bad << ": " << r.err;
+    EXPECT_NE(r.err.find("--threshold"), std::string::npos) << bad << ": " << r.err;
+  }
+  r = RunRobohop("navigate " + map + " --goal-node 0 --sim --start nan,0,0", tmp_);
+  EXPECT_EQ(r.code, 2) << r.err;
+  // Plain decimals still work, negative ones where the option allows them.
+  r = RunRobohop("plan " + map + " --from-frame 0 --to-frame +2 --json", tmp_);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.Json()["cost"], plan["cost"]);
+  EXPECT_FALSE(std::filesystem::exists(tmp_.File("y.db")));
+}
+
 TEST_F(Cli, ImageWithNoSegments) {
   std::filesystem::create_directories(tmp_.path() / "flat");
   cv::imwrite(tmp_.File("flat/a.png"), cv::Mat(60, 80, CV_8UC3, cv::Scalar(50, 50, 50)));

@@ -1,5 +1,8 @@
 #include "robohop/cli/flags.h"
 
+#include <cmath>
+#include <cstdlib>
+
 namespace robohop::cli {
 
 void AddBuildFlags(CLI::App& app, MapBuildOptions& b) {
@@ -117,6 +120,45 @@ void AddModeFlag(CLI::App& app, PlanMode& mode) {
          "Planning mode: intra-dt, intra-all or da-all")
       ->check(CLI::IsMember({"intra-dt", "intra-all", "da-all"}))
       ->default_str("intra-dt");
+}
+
+namespace {
+
+// "" when `v` is a plain decimal integer: an optional sign, then digits
+// without a leading zero (a lone "0" is fine).
+std::string CheckDecimal(const std::string& v) {
+  std::size_t i = (!v.empty() && (v[0] == '-' || v[0] == '+')) ? 1 : 0;
+  if (i == v.size()) return "'" + v + "' is not a number";
+  for (std::size_t k = i; k < v.size(); ++k)
+    if (v[k] < '0' || v[k] > '9') return "'" + v + "' is not a decimal integer";
+  if (v[i] == '0' && v.size() > i + 1) return "'" + v + "': no leading zeros (decimal integers only)";
+  return "";
+}
+
+std::string CheckFinite(const std::string& v) {
+  if (v.empty()) return "'' is not a number";
+  for (char c : v)
+    if (c == 'x' || c == 'X') return "'" + v + "' is not a decimal number";
+  char* end = nullptr;
+  const double d = std::strtod(v.c_str(), &end);
+  if (end != v.c_str() + v.size()) return "'" + v + "' is not a number";
+  if (!std::isfinite(d)) return "'" + v + "' is not a finite number";
+  return "";
+}
+
+}  // namespace
+
+void MakeNumbersStrict(CLI::App& app) {
+  for (CLI::Option* o : app.get_options()) {
+    const std::string type = o->get_type_name();
+    const bool integer = type.find("INT") != std::string::npos;
+    const bool real = type.find("FLOAT") != std::string::npos;
+    if (!integer && !real) continue;
+    o->check(CLI::Validator(
+        [integer](std::string& value) { return integer ? CheckDecimal(value) : CheckFinite(value); }, "",
+        "strict number"));
+  }
+  for (CLI::App* sub : app.get_subcommands({})) MakeNumbersStrict(*sub);
 }
 
 }  // namespace robohop::cli

@@ -9,6 +9,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "robohop/cli/flags.h"
 #include "robohop/cli/subcommand.h"
 #include "robohop/core/error.h"
 
@@ -33,6 +34,7 @@ int Main(int argc, char** argv) {
     for (CLI::App* nested : sub->get_subcommands({})) nested->add_flag("--json", json, "Print the result as JSON");
     sub->final_callback([&action, run] { action = run; });
   }
+  MakeNumbersStrict(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
