@@ -130,8 +130,15 @@ TEST_F(Cli, OptionOutOfRangeNamesTheOption) {
   r = RunRobohop("plan " + map + " --from-frame 0 --to-frame 77", tmp_);
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("--to-frame"), std::string::npos) << r.err;
-  r = RunRobohop("plan " + map + " --from 0", tmp_);
-  EXPECT_EQ(r.code, 1);
+  r = RunRobohop("plan " + map + " --from 0", tmp_);  // no target: usage
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--to"), std::string::npos) << r.err;
+  r = RunRobohop("map " + tmp_.File("images") + " -o " + map + " --append --overwrite", tmp_);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--append and --overwrite"), std::string::npos) << r.err;
+  r = RunRobohop("navigate " + map + " --goal-node 0 --sim --images " + tmp_.File("images"), tmp_);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("exactly one of --sim"), std::string::npos) << r.err;
   r = RunRobohop("plan " + map + " --from 0 --to 1 --mode sideways", tmp_);
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--mode"), std::string::npos) << r.err;

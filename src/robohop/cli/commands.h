@@ -10,6 +10,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "robohop/core/error.h"
+
 #include "robohop/evaluation/association_eval.h"
 #include "robohop/evaluation/localization_eval.h"
 #include "robohop/localization/localizer.h"
@@ -20,6 +22,16 @@
 namespace robohop::cli {
 
 using Json = nlohmann::json;
+
+// A usage error found after parsing (flags that exclude each other, a
+// required choice missing): the CLI prints it and exits 2, as for a parse
+// error; bad input stays robohop::Error (exit 1).
+struct UsageError : Error {
+  using Error::Error;
+};
+inline void RequireUsage(bool ok, const std::string& message) {
+  if (!ok) throw UsageError(message);
+}
 
 struct MapCommand {
   std::vector<std::string> inputs;  // image files and/or folders

@@ -9,6 +9,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "robohop/cli/commands.h"
 #include "robohop/cli/flags.h"
 #include "robohop/cli/subcommand.h"
 #include "robohop/core/error.h"
@@ -43,6 +44,9 @@ int Main(int argc, char** argv) {
   }
   try {
     return action ? action() : 2;
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "robohop: usage: %s\nRun with --help for more information.\n", e.what());
+    return 2;
   } catch (const Error& e) {
     std::fprintf(stderr, "robohop: error: %s\n", e.what());
     return 1;

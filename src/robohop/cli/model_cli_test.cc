@@ -134,7 +134,7 @@ TEST_F(ModelCli, PlanBetweenTextEndpoints) {
   ASSERT_EQ(with.code, 0) << with.err;
   EXPECT_GT(with.Json()["results"][0]["score"].get<float>(), 0.99f);
   EXPECT_LT(wall.Json()["results"][0]["score"].get<float>(), 0.99f);
-  EXPECT_EQ(RunRobohop("plan " + map + " --from-text green --from 0 --to 1", tmp_).code, 1);
+  EXPECT_EQ(RunRobohop("plan " + map + " --from-text green --from 0 --to 1", tmp_).code, 2);  // usage
 }
 
 TEST_F(ModelCli, MapWithoutClipVectorsSaysHowToBuildOne) {
@@ -190,7 +190,7 @@ TEST_F(ModelCli, TokenizeFromAModelFolder) {
   const CliRun r = RunRobohop("tokenize --clip-model " + dir + "/clip_tiny red --json", tmp_);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.Json()["texts"][0]["ids"], nlohmann::json({49406, ids["red"].get<int>(), 49407}));
-  EXPECT_EQ(RunRobohop("tokenize red", tmp_).code, 1);
+  EXPECT_EQ(RunRobohop("tokenize red", tmp_).code, 2);  // usage: neither --vocab nor --clip-model
 }
 
 }  // namespace

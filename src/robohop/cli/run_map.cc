@@ -36,7 +36,7 @@ Json RunMap(const MapCommand& c) {
   Require(!fs::is_directory(c.output),
           "--output " + c.output + ": is a directory, not a map file");
   const std::vector<std::string> images = ListImages(c.inputs);
-  Require(!(c.append && c.overwrite), "--append and --overwrite exclude each other");
+  RequireUsage(!(c.append && c.overwrite), "--append and --overwrite exclude each other");
 
   ProgressBar bar("mapping", images.size(), c.progress ? -1 : 0);
   TopologicalMap map;

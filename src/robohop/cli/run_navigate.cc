@@ -66,7 +66,7 @@ cv::Mat DrawFrame(const cv::Mat& bgr, const nav::Observation& obs, const nav::Co
 NodeId GoalOf(const NavigateCommand& c, const TopologicalMap& map) {
   const int goals = int(c.goal_node.has_value()) + int(c.goal_frame.has_value() || c.goal_segment.has_value()) +
                     int(!c.goal_text.empty());
-  Require(goals == 1, "navigate: give exactly one of --goal-node, --goal-frame with --goal-segment, --goal-text");
+  RequireUsage(goals == 1, "navigate: give exactly one of --goal-node, --goal-frame with --goal-segment, --goal-text");
   if (c.goal_node) {
     Require(*c.goal_node < map.NumNodes(),
             "--goal-node: out of range (map has " + std::to_string(map.NumNodes()) + " nodes)");
@@ -76,7 +76,7 @@ NodeId GoalOf(const NavigateCommand& c, const TopologicalMap& map) {
     ClipContext clip = OpenClip(map, c.map, c.clip_model, c.device, false);
     return nav::NodeOfText(map, *clip.encoder, c.goal_text, clip.stuff.empty() ? nullptr : &clip.stuff);
   }
-  Require(c.goal_frame && c.goal_segment, "navigate: give --goal-frame with --goal-segment");
+  RequireUsage(c.goal_frame && c.goal_segment, "navigate: give --goal-frame with --goal-segment");
   return nav::NodeOfFrameSegment(map, *c.goal_frame, *c.goal_segment);
 }
 
@@ -84,7 +84,7 @@ NodeId GoalOf(const NavigateCommand& c, const TopologicalMap& map) {
 
 Json RunNavigate(const NavigateCommand& c) {
   const int sources = int(c.sim) + int(!c.images.empty()) + int(!c.video.empty()) + int(c.camera.has_value());
-  Require(sources == 1, "navigate: give exactly one of --sim, --images, --video, --camera");
+  RequireUsage(sources == 1, "navigate: give exactly one of --sim, --images, --video, --camera");
   auto map = std::make_shared<const TopologicalMap>(LoadMap(c.map));
   Require(map->NumNodes() > 0, c.map + ": the map has no nodes");
   const NodeId goal = GoalOf(c, *map);

@@ -15,7 +15,7 @@ std::vector<NodeId> Endpoint(const TopologicalMap& map, const Planner& planner,
                              const std::optional<std::uint32_t>& node,
                              const std::optional<std::uint32_t>& frame, const char* node_flag,
                              const char* frame_flag) {
-  Require(node.has_value() != frame.has_value(),
+  RequireUsage(node.has_value() != frame.has_value(),
           fmt::format("give exactly one of {} and {}", node_flag, frame_flag));
   if (node) {
     Require(*node < map.NumNodes(), fmt::format("{} {}: the map has nodes 0..{}", node_flag, *node,

@@ -250,9 +250,9 @@ std::string FormatQuery(const Json& r) {
 PlanEndpoints ResolveTextEndpoints(const TopologicalMap& map, const std::string& map_path,
                                    const PlanEndpoints& ends, Json* matches) {
   if (ends.from_text.empty() && ends.to_text.empty()) return ends;
-  Require(ends.from_text.empty() || (!ends.from_node && !ends.from_frame),
+  RequireUsage(ends.from_text.empty() || (!ends.from_node && !ends.from_frame),
           "give only one of --from, --from-frame and --from-text");
-  Require(ends.to_text.empty() || (!ends.to_node && !ends.to_frame),
+  RequireUsage(ends.to_text.empty() || (!ends.to_node && !ends.to_frame),
           "give only one of --to, --to-frame and --to-text");
   ClipContext clip = OpenClip(map, map_path, ends.clip_model, ends.device, false);
   const std::vector<bool>* exclude = clip.stuff.empty() ? nullptr : &clip.stuff;

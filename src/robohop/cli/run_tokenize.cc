@@ -11,7 +11,7 @@ namespace robohop::cli {
 
 Json RunTokenize(const TokenizeCommand& c) {
   Require(!c.texts.empty(), "tokenize: give at least one TEXT");
-  Require(c.vocab.empty() != c.clip_model.empty(), "tokenize: give exactly one of --vocab and --clip-model");
+  RequireUsage(c.vocab.empty() != c.clip_model.empty(), "tokenize: give exactly one of --vocab and --clip-model");
   const std::string vocab = c.vocab.empty() ? models::OpenModelFolder(c.clip_model, "clip").File("vocab") : c.vocab;
   const text::ClipTokenizer tokenizer = text::ClipTokenizer::FromVocabFile(vocab);
   Json out;
