@@ -173,6 +173,20 @@ TEST_F(Cli, NumbersAreDecimalAndFinite) {
   EXPECT_FALSE(std::filesystem::exists(tmp_.File("y.db")));
 }
 
+// File names are bytes: --json replaces what is not UTF-8 and never fails
+// after the work is done.
+TEST_F(Cli, JsonOfNonUtf8FileNames) {
+  MakeMap(2);
+  const std::string odd = tmp_.File("odd");
+  std::filesystem::create_directories(odd);
+  std::filesystem::copy_file(tmp_.File("images/f10.png"), odd + "/f\xff\xfe.png");
+  std::filesystem::copy_file(tmp_.File("images/f11.png"), odd + "/g.png");
+  const CliRun r = RunRobohop("map " + odd + " -o " + tmp_.File("odd\xff.db") + " --json", tmp_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("\xEF\xBF\xBD"), std::string::npos) << r.out;  // U+FFFD
+  EXPECT_NO_THROW(r.Json());
+}
+
 TEST_F(Cli, ImageWithNoSegments) {
   std::filesystem::create_directories(tmp_.path() / "flat");
   cv::imwrite(tmp_.File("flat/a.png"), cv::Mat(60, 80, CV_8UC3, cv::Scalar(50, 50, 50)));

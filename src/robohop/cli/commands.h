@@ -33,6 +33,13 @@ inline void RequireUsage(bool ok, const std::string& message) {
   if (!ok) throw UsageError(message);
 }
 
+// JSON text of a result; strings that are not UTF-8 (file names are bytes)
+// have their bad bytes replaced by U+FFFD instead of failing after the work
+// is done. indent < 0: one line.
+inline std::string DumpJson(const Json& j, int indent = -1) {
+  return j.dump(indent, ' ', false, Json::error_handler_t::replace);
+}
+
 struct MapCommand {
   std::vector<std::string> inputs;  // image files and/or folders
   std::string output;               // map file

@@ -9,7 +9,7 @@
 namespace robohop::cli {
 
 int Emit(const Json& result, bool json, std::string (*format)(const Json&)) {
-  if (json) std::cout << result.dump(2) << "\n";
+  if (json) std::cout << DumpJson(result, 2) << "\n";
   else std::cout << format(result);
   return 0;
 }

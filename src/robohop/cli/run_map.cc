@@ -146,7 +146,7 @@ std::string FormatInfo(const Json& r) {
       r["descriptor_name"].get<std::string>(), r["descriptor_dim"].get<long>(),
       r["has_clip"].get<bool>() ? ", with CLIP vectors" : "", s("nodes_per_frame"), s("intra_degree"),
       s("inter_degree"), r["isolated_nodes"].get<std::size_t>(),
-      r["nodes_without_inter_edges"].get<std::size_t>(), r["build_options"].dump());
+      r["nodes_without_inter_edges"].get<std::size_t>(), DumpJson(r["build_options"]));
   return out;
 }
 

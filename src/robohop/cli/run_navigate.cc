@@ -198,7 +198,7 @@ Subcommand NavigateSubcommand() {
               c->navigator.mode = nav::ParseControllerMode(*mode);
               if (start->size() == 3) c->start = sim::Pose2D{(*start)[0], (*start)[1], (*start)[2]};
               c->on_frame = [&json](const Json& line) {
-                if (json) std::cout << line.dump() << "\n";
+                if (json) std::cout << DumpJson(line) << "\n";
                 else
                   std::cout << fmt::format("{:5d} {:<7} v={:.2f} omega={:+.3f} matches={} path={}\n",
                                            line["frame"].get<int>(), line["state"].get<std::string>(),
@@ -207,7 +207,7 @@ Subcommand NavigateSubcommand() {
               };
               Json r = RunNavigate(*c);
               r.erase("commands");  // already printed line by line
-              if (json) std::cout << r.dump() << "\n";
+              if (json) std::cout << DumpJson(r) << "\n";
               else std::cout << FormatNavigate(r);
               return 0;
             };
