@@ -187,6 +187,21 @@ TEST_F(Cli, JsonOfNonUtf8FileNames) {
   EXPECT_NO_THROW(r.Json());
 }
 
+TEST_F(Cli, UnknownCommandsAndOptionsAreNamed) {
+  CliRun r = RunRobohop("frobnicate", tmp_);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("'frobnicate'"), std::string::npos) << r.err;
+  r = RunRobohop("map --bogus", tmp_);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("'--bogus'"), std::string::npos) << r.err;
+  r = RunRobohop("eval navigation --sedes 1", tmp_);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("'--sedes'"), std::string::npos) << r.err;
+  r = RunRobohop("map", tmp_);  // known tokens: CLI11's own message
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("inputs"), std::string::npos) << r.err;
+}
+
 TEST_F(Cli, ImageWithNoSegments) {
   std::filesystem::create_directories(tmp_.path() / "flat");
   cv::imwrite(tmp_.File("flat/a.png"), cv::Mat(60, 80, CV_8UC3, cv::Scalar(50, 50, 50)));

@@ -3,6 +3,7 @@
 // command struct (commands.h) and prints the result as text or --json.
 // Exit codes: 0 success, 1 bad input or failure (message names the file or
 // option), 2 usage error, 3 no path (plan).
+#include <cctype>
 #include <cstdio>
 #include <functional>
 #include <iostream>
@@ -15,6 +16,39 @@
 #include "robohop/core/error.h"
 
 namespace robohop::cli {
+
+namespace {
+
+// The first command-line token that names no subcommand or option where it
+// stands ("frobnicate", "map --bogus"), as a message; "" when all are known.
+// CLI11 reports a missing positional or subcommand first, which hides it.
+std::string UnknownToken(CLI::App& app, int argc, char** argv) {
+  CLI::App* at = &app;
+  for (int i = 1; i < argc; ++i) {
+    const std::string token = argv[i];
+    if (token == "--") break;
+    const bool number = token.size() > 1 && (std::isdigit(static_cast<unsigned char>(token[1])) || token[1] == '.');
+    if (token.size() > 1 && token[0] == '-' && !number) {
+      const std::string name = token.substr(0, token.find('='));
+      bool known = false;
+      for (CLI::App* a = at; a != nullptr && !known; a = a->get_parent())
+        known = a->get_option_no_throw(name) != nullptr;
+      if (!known && name != "-h" && name != "--help") return "unknown option '" + name + "'";
+      continue;
+    }
+    CLI::App* sub = nullptr;
+    for (CLI::App* s : at->get_subcommands({}))
+      if (s->check_name(token)) sub = s;
+    if (sub != nullptr) {
+      at = sub;
+    } else if (at == &app) {
+      return "unknown command '" + token + "'";
+    }
+  }
+  return "";
+}
+
+}  // namespace
 
 int Main(int argc, char** argv) {
   CLI::App app{"robohop: segment-based topological maps for visual navigation (RoboHop)"};
@@ -39,6 +73,10 @@ int Main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
+    if (const std::string bad = UnknownToken(app, argc, argv); !bad.empty() && e.get_exit_code() != 0) {
+      std::fprintf(stderr, "robohop: usage: %s\nRun with --help for more information.\n", bad.c_str());
+      return 2;
+    }
     const int code = app.exit(e);
     return code == 0 ? 0 : 2;
   }
