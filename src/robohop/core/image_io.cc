@@ -232,8 +232,10 @@ cv::Mat DecodePng(const std::vector<std::uint8_t>& bytes, const std::string& pat
   png_set_interlace_handling(png);
   png_read_update_info(png, info);
   const int bytes_per_sample = (unchanged && depth == 16) ? 2 : 1;
-  Require(png_get_rowbytes(png, info) == static_cast<std::size_t>(width) * channels * bytes_per_sample,
-          path + ": unexpected PNG layout");
+  if (png_get_rowbytes(png, info) != static_cast<std::size_t>(width) * channels * bytes_per_sample) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    throw Error(path + ": unexpected PNG layout");
+  }
   out->create(static_cast<int>(height), static_cast<int>(width),
               CV_MAKETYPE(bytes_per_sample == 2 ? CV_16U : CV_8U, channels));
   rows->resize(height);
@@ -349,16 +351,9 @@ std::vector<std::uint8_t> EncodeJpeg(const cv::Mat& image, const std::string& pa
 }  // namespace
 
 cv::Mat ReadImage(const std::string& path) {
-  cv::Mat m = Read(path, false);
-  if (m.type() == CV_8UC3) return m;
-  // Only the plugin path can return something else.
-  cv::Mat bgr;
-  if (m.depth() == CV_16U) m.convertTo(m, CV_8U, 1.0 / 256);
-  if (m.channels() == 1) cv::cvtColor(m, bgr, cv::COLOR_GRAY2BGR);
-  else if (m.channels() == 4) cv::cvtColor(m, bgr, cv::COLOR_BGRA2BGR);
-  else bgr = m;
-  Require(bgr.type() == CV_8UC3, path + ": cannot decode as an 8-bit colour image");
-  return bgr;
+  cv::Mat m = Read(path, false);  // every decoder gives BGR 8-bit here (imdecode with IMREAD_COLOR too)
+  Require(m.type() == CV_8UC3, path + ": cannot decode as an 8-bit colour image");
+  return m;
 }
 
 cv::Mat ReadImageUnchanged(const std::string& path) { return Read(path, true); }

@@ -21,34 +21,28 @@ cv::Mat Decode(const std::vector<std::uint8_t>& bytes, int flags, std::string* e
   }
 }
 
-void* Open(std::unique_ptr<cv::VideoCapture> capture, bool opened, std::string* error, const char* what) {
-  if (!opened || !capture->isOpened()) {
-    *error = what;
+// A capture opened by `open` (a file or a camera), or null with *error.
+template <typename OpenFn>
+void* Open(OpenFn&& open, std::string* error, const char* what) {
+  try {
+    auto capture = std::make_unique<cv::VideoCapture>();
+    if (!open(*capture) || !capture->isOpened()) {
+      *error = what;
+      return nullptr;
+    }
+    return capture.release();
+  } catch (const std::exception& e) {
+    *error = e.what();
     return nullptr;
   }
-  return capture.release();
 }
 
 void* OpenFile(const std::string& path, std::string* error) {
-  try {
-    auto capture = std::make_unique<cv::VideoCapture>();
-    const bool ok = capture->open(path);
-    return Open(std::move(capture), ok, error, "OpenCV cannot open it as a video");
-  } catch (const std::exception& e) {
-    *error = e.what();
-    return nullptr;
-  }
+  return Open([&](cv::VideoCapture& c) { return c.open(path); }, error, "OpenCV cannot open it as a video");
 }
 
 void* OpenCamera(int index, std::string* error) {
-  try {
-    auto capture = std::make_unique<cv::VideoCapture>();
-    const bool ok = capture->open(index);
-    return Open(std::move(capture), ok, error, "OpenCV cannot open this camera");
-  } catch (const std::exception& e) {
-    *error = e.what();
-    return nullptr;
-  }
+  return Open([&](cv::VideoCapture& c) { return c.open(index); }, error, "OpenCV cannot open this camera");
 }
 
 bool Read(void* capture, cv::Mat* frame) {

@@ -159,11 +159,9 @@ void Navigator::SetGoal(const std::vector<NodeId>& goals) {
   goals_ = goals;
   distances_ = std::make_unique<GoalDistances>(map_->planner(), goals_);  // one search per goal
   // Reachable from anywhere but the goal set itself?
-  std::vector<bool> is_goal(map_->map().NumNodes(), false);
-  for (NodeId g : goals_) is_goal[g.value] = true;
   unreachable_ = true;
-  for (std::size_t n = 0; n < is_goal.size() && unreachable_; ++n)
-    if (!is_goal[n] && distances_->Reachable(NodeId(static_cast<std::uint32_t>(n)))) unreachable_ = false;
+  for (std::uint32_t n = 0; n < distances_->size() && unreachable_; ++n)
+    if (!distances_->IsGoal(NodeId(n)) && distances_->Reachable(NodeId(n))) unreachable_ = false;
   if (options_.mode == ControllerMode::kContinuous)
     continuous_.emplace(map_->map(), map_->node_descriptors(), *distances_, options_.continuous);
   has_goal_ = true;
