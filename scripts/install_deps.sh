@@ -12,8 +12,19 @@ PACKAGES=(
   python3-numpy python3-scipy python3-networkx python3-regex
   python3-dev python3-pybind11 pybind11-dev python3-pytest
   libtorch-dev python3-torch
+  # fuzzing (clang 14 + libFuzzer) and the viewer's browser test
+  clang-14 libfuzzer-14-dev chromium nodejs
+  # ROS 1 (Debian's): roscore, roscpp, rosbag, rostest, messages, cv_bridge
+  ros-core-dev catkin ros-message-generation libroscpp-dev librosbag-dev
+  librostest-dev python3-rostest python3-roslaunch python3-rosbag
+  libstd-msgs-dev libstd-srvs-dev libgeometry-msgs-dev libsensor-msgs-dev
+  libnav-msgs-dev libvisualization-msgs-dev libcv-bridge-dev
+  libimage-transport-dev libtf2-ros-dev
 )
 missing=()
+# Debian's npm is its own package; a Node.js that bundles npm (NodeSource's)
+# conflicts with it.
+command -v npm >/dev/null 2>&1 || PACKAGES+=(npm)
 for p in "${PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
