@@ -18,6 +18,11 @@ endif()
 
 option(ROBOHOP_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(ROBOHOP_BUILD_BENCH "Build the Google Benchmark suites" ON)
+option(ROBOHOP_BUILD_PYTHON "Build the Python package when Python and pybind11 are found" ON)
+# Memory and undefined-behaviour checks for the whole build (scripts/sanitize.sh).
+option(ROBOHOP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+# libFuzzer targets in fuzz/ (clang only; scripts/sanitize.sh builds them).
+option(ROBOHOP_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -61,6 +66,23 @@ message(STATUS "robohop: libtorch model backend ${ROBOHOP_TORCH_ENABLED}")
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
+if(ROBOHOP_SANITIZE)
+  # Errors stop the program (no recovery), so a test that triggers UB fails.
+  set(ROBOHOP_SANITIZER_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=all
+      -fno-omit-frame-pointer)
+  add_compile_options(${ROBOHOP_SANITIZER_FLAGS})
+  add_link_options(${ROBOHOP_SANITIZER_FLAGS})
+  message(STATUS "robohop: ASan + UBSan ON")
+endif()
+if(ROBOHOP_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "ROBOHOP_BUILD_FUZZERS needs clang (libFuzzer): "
+                        "CXX=clang++-14 cmake -DROBOHOP_BUILD_FUZZERS=ON ...")
+  endif()
+  # Coverage feedback from the library code the fuzzers drive.
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 include(cmake/RobohopModule.cmake)
 
 if(ROBOHOP_BUILD_TESTS)
@@ -71,7 +93,12 @@ endif()
 
 add_subdirectory(src/robohop)
 # The Python package (when python3-dev and pybind11 are found).
-add_subdirectory(python)
+if(ROBOHOP_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
+if(ROBOHOP_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
+endif()
 
 if(ROBOHOP_BUILD_BENCH)
   find_package(benchmark QUIET)

@@ -5,7 +5,7 @@ robohop_module(NAME cli
   DEPS robohop_core robohop_mapping robohop_storage robohop_planning robohop_localization
        robohop_evaluation robohop_visualization robohop_simulation robohop_pano robohop_export robohop_models robohop_queries robohop_llm robohop_navigation robohop_report CLI11::CLI11 fmt::fmt
        nlohmann_json::nlohmann_json
-  TESTS cli_test.cc fault_injection_test.cc commands_test.cc bench_export_test.cc pano_eval_cli_test.cc model_cli_test.cc sim_cli_test.cc navigation_cli_test.cc
+  TESTS cli_test.cc flags_test.cc fault_injection_test.cc full_disk_test.cc commands_test.cc bench_export_test.cc pano_eval_cli_test.cc model_cli_test.cc sim_cli_test.cc navigation_cli_test.cc
   TEST_DEPS SQLite::SQLite3)
 
 add_executable(robohop main.cc)

@@ -256,6 +256,41 @@ TEST_F(Cli, AppendAddsFrames) {
   EXPECT_EQ(nlohmann::json::parse(r.out)["frames"], 6);
 }
 
+// Issue 13 case 5: --append used to ignore --width and --segmenter silently.
+TEST_F(Cli, AppendRefusesBuildOptionsThatDifferFromTheMaps) {
+  const std::string map = MakeMap(4);
+  const std::string more = tmp_.File("images/f12.png");
+  for (const std::string& flags :
+       {std::string("--width 64"), "--segmenter coco-rle --masks " + tmp_.File("images"),
+        std::string("--threshold 0.5 --min-area 0.01")}) {
+    CliRun r = RunRobohop("map " + more + " -o " + map + " --append " + flags, tmp_);
+    EXPECT_EQ(r.code, 2) << flags << ": " << r.err;
+    // The given flags are named as typed.
+    EXPECT_NE(r.err.find(flags.substr(0, flags.find(' ', 2) + 3)), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("--append processes new frames with the options"), std::string::npos) << r.err;
+    r = RunRobohop("info " + map + " --json", tmp_);
+    EXPECT_EQ(nlohmann::json::parse(r.out)["frames"], 4) << "the map must be unchanged";
+  }
+  // The options the map was built with (here the defaults) are accepted.
+  const CliRun r = RunRobohop("map " + more + " -o " + map + " --append --width 320", tmp_);
+  EXPECT_EQ(r.code, 0) << r.err;
+}
+
+// Issue 13 case 6: option messages named internal fields
+// (SegmenterOptions.masks_dir); they name the flag and exit 2.
+TEST_F(Cli, OptionMessagesNameTheFlag) {
+  MakeMap(2);
+  CliRun r = RunRobohop("map " + tmp_.File("images") + " -o " + tmp_.File("n.db") + " --segmenter coco-rle",
+                        tmp_);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("--masks must be set"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("SegmenterOptions"), std::string::npos) << r.err;
+  r = RunRobohop("map " + tmp_.File("images") + " -o " + tmp_.File("n.db") + " --describer npy", tmp_);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("--descriptors"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(tmp_.File("n.db")));
+}
+
 TEST_F(Cli, DrawWritesPngs) {
   const std::string map = MakeMap(5);
   CliRun r = RunRobohop("draw frame " + map + " 1 -o " + tmp_.File("f.png"), tmp_);

@@ -46,6 +46,9 @@ struct MapCommand {
   bool append = false;              // add frames to an existing map
   bool overwrite = false;           // replace an existing map
   MapBuildOptions build;
+  // Build options the user gave, as typed ("--width 64"): --append refuses
+  // them when they differ from the options the map was built with.
+  std::vector<std::string> build_flags_given;
   int threads = 0;                  // 0: all hardware threads
   bool progress = true;
 };

@@ -31,10 +31,11 @@ std::vector<Subcommand> CoreSubcommands() {
          app.add_option("-o,--output", c->output, "Map file to write")->required();
          app.add_flag("--append", c->append, "Add the images as new frames of an existing map");
          app.add_flag("--overwrite", c->overwrite, "Replace an existing map file");
-         AddBuildFlags(app, c->build);
+         const std::vector<CLI::Option*> build_flags = AddBuildFlags(app, c->build);
          AddThreadsFlag(app, c->threads);
-         return [c, &json] {
+         return [c, &json, build_flags] {
            c->progress = !json;
+           c->build_flags_given = GivenOptions(build_flags);
            return Emit(RunMap(*c), json, FormatMap);
          };
        }},

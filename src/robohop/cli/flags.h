@@ -8,7 +8,20 @@
 namespace robohop::cli {
 
 // Segmenter, describer, graph and size flags of MapBuildOptions.
-void AddBuildFlags(CLI::App& app, MapBuildOptions& build);
+// The library names an option in its IsValid messages by the field it
+// checks ("SegmenterOptions.masks_dir", "LlmOptions.url"); the CLI records
+// which flag sets which field, so that the message the user reads names the
+// flag they typed ("--masks"). Returns `option`.
+CLI::Option* SetsField(CLI::Option* option, const std::string& field);
+// `message` with each field bound (by SetsField) to an option of `app` or of
+// its parsed subcommands replaced by the flag's name; *named (when non-null)
+// tells whether any was.
+std::string NameFlags(const CLI::App& app, const std::string& message, bool* named = nullptr);
+
+// Returns the options it added (map --append checks which were given).
+std::vector<CLI::Option*> AddBuildFlags(CLI::App& app, MapBuildOptions& build);
+// The options among `options` the user gave, as typed: "--width 64".
+std::vector<std::string> GivenOptions(const std::vector<CLI::Option*>& options);
 void AddThreadsFlag(CLI::App& app, int& threads);
 void AddEndpointFlags(CLI::App& app, PlanEndpoints& ends);
 void AddModeFlag(CLI::App& app, PlanMode& mode);

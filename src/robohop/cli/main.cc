@@ -83,10 +83,20 @@ int Main(int argc, char** argv) {
   try {
     return action ? action() : 2;
   } catch (const UsageError& e) {
-    std::fprintf(stderr, "robohop: usage: %s\nRun with --help for more information.\n", e.what());
+    std::fprintf(stderr, "robohop: usage: %s\nRun with --help for more information.\n",
+                 NameFlags(app, e.what()).c_str());
     return 2;
   } catch (const Error& e) {
-    std::fprintf(stderr, "robohop: error: %s\n", e.what());
+    // An option's rule lives in its struct's IsValid, which names the field;
+    // a message naming a field the user sets by a flag is a usage error.
+    bool named = false;
+    const std::string message = NameFlags(app, e.what(), &named);
+    if (named) {
+      std::fprintf(stderr, "robohop: usage: %s\nRun with --help for more information.\n",
+                   message.c_str());
+      return 2;
+    }
+    std::fprintf(stderr, "robohop: error: %s\n", message.c_str());
     return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "robohop: error: %s\n", e.what());

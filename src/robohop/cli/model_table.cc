@@ -1,5 +1,6 @@
 // Model subcommands: query (open-vocabulary and relational CLIP
 // queries of a map) and tokenize (CLIP BPE ids).
+#include "robohop/cli/flags.h"
 #include "robohop/cli/model_commands.h"
 #include "robohop/cli/subcommand.h"
 
@@ -20,12 +21,12 @@ std::vector<Subcommand> ModelSubcommands() {
          app.add_option("--clip-model", c->clip_model, "CLIP model folder (default: the one the map was built with)");
          app.add_option("--device", c->device, "cpu or cuda")->check(CLI::IsMember({"cpu", "cuda"}))
              ->capture_default_str();
-         app.add_option("--llm", c->llm_url,
+         SetsField(app.add_option("--llm", c->llm_url,
                         "Parse relational queries with an OpenAI-compatible chat-completions endpoint "
-                        "(key from ROBOHOP_LLM_API_KEY); falls back to the built-in parser");
-         app.add_option("--llm-model", c->llm_model, "Model name sent to --llm")->capture_default_str();
-         app.add_option("--llm-timeout", c->llm_timeout_s, "Seconds before --llm gives up")
-             ->check(CLI::Range(0.1, 600.0))->capture_default_str();
+                        "(key from ROBOHOP_LLM_API_KEY); falls back to the built-in parser"), "LlmOptions.url");
+         SetsField(app.add_option("--llm-model", c->llm_model, "Model name sent to --llm")->capture_default_str(), "LlmOptions.model");
+         SetsField(app.add_option("--llm-timeout", c->llm_timeout_s, "Seconds before --llm gives up")
+             ->check(CLI::Range(0.1, 600.0))->capture_default_str(), "LlmOptions.timeout_s");
          app.add_flag("--plain", c->plain, "Never treat the text as a relational query");
          app.add_flag("--include-stuff", c->include_stuff, "Also match nodes the map flagged as stuff");
          app.add_option("--draw", c->draw_path, "Draw the matched segments to this PNG");

@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include "robohop/cli/flags.h"
 #include "robohop/cli/navigation_commands.h"
 #include "robohop/core/error.h"
 #include "robohop/core/image_io.h"
@@ -177,24 +178,24 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
   n->add_option("--output", c->eval.output_dir, "Write episodes.csv, episodes.json and failures/*.png here");
   n->add_option("--threads", c->eval.threads, "Worker threads (0: all hardware threads)")
       ->check(CLI::Range(0, 1024))->capture_default_str();
-  n->add_option("--max-steps", c->eval.max_steps, "Step budget per episode")
-      ->check(CLI::Range(1, 1000000))->capture_default_str();
-  n->add_option("--success-distance", c->eval.success_distance, "Success radius around the goal object (m)")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+  SetsField(n->add_option("--max-steps", c->eval.max_steps, "Step budget per episode")
+      ->check(CLI::Range(1, 1000000))->capture_default_str(), "max_steps");
+  SetsField(n->add_option("--success-distance", c->eval.success_distance, "Success radius around the goal object (m)")
+      ->check(CLI::PositiveNumber)->capture_default_str(), "success_distance");
   nav::ContinuousOptions& ct = c->eval.navigator.continuous;
   nav::DiscreteOptions& dt = c->eval.navigator.discrete;
-  n->add_option("--tau", ct.tau, "Continuous: path-length weighting exponent (classical and ground truth)")->capture_default_str();
+  SetsField(n->add_option("--tau", ct.tau, "Continuous: path-length weighting exponent (classical and ground truth)")->capture_default_str(), "tau");
   n->add_option("--gain", ct.gain, "Continuous: omega gain")->capture_default_str();
-  n->add_option("--submap-radius", ct.submap_radius, "Continuous: submap frames either side")->capture_default_str();
-  n->add_option("--stall-steps", ct.stall_steps, "Continuous: turn after this many frames without progress (0 off)")
-      ->capture_default_str();
-  n->add_option("--match-threshold", ct.match_threshold, "Classical: match similarity (both modes)")
-      ->check(CLI::Range(-1.0, 1.0))->capture_default_str();
+  SetsField(n->add_option("--submap-radius", ct.submap_radius, "Continuous: submap frames either side")->capture_default_str(), "submap_radius");
+  SetsField(n->add_option("--stall-steps", ct.stall_steps, "Continuous: turn after this many frames without progress (0 off)")
+      ->capture_default_str(), "stall_steps");
+  SetsField(n->add_option("--match-threshold", ct.match_threshold, "Classical: match similarity (both modes)")
+      ->check(CLI::Range(-1.0, 1.0))->capture_default_str(), "match_threshold");
   n->add_option("--lookahead", dt.lookahead, "Discrete: plan nodes matched ahead")->capture_default_str();
   n->add_option("--hop-area-ratio", dt.hop_area_ratio, "Discrete: hop at this tracked/reference area")
       ->capture_default_str();
-  n->add_option("--layers", c->eval.navigation_map.layers, "Classical: aggregation layers")->check(CLI::Range(0, 8))
-      ->capture_default_str();
+  SetsField(n->add_option("--layers", c->eval.navigation_map.layers, "Classical: aggregation layers")->check(CLI::Range(0, 8))
+      ->capture_default_str(), "layers");
   n->add_option("--width", c->eval.camera.width, "Camera (and processing) width")->check(CLI::Range(16, 4096))
       ->capture_default_str();
   n->add_option("--height", c->eval.camera.height, "Camera height")->check(CLI::Range(16, 4096))->capture_default_str();
@@ -204,7 +205,7 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
   auto* w = eval.add_subcommand("yaw", "Pure rotation on a panorama: turn to bring a goal segment to the "
                                        "image centre");
   w->add_option("panorama", y->panorama, "Equirectangular panorama image")->required();
-  w->add_option("--trials", y->eval.trials, "Trials per mode")->check(CLI::Range(1, 100000))->capture_default_str();
+  SetsField(w->add_option("--trials", y->eval.trials, "Trials per mode")->check(CLI::Range(1, 100000))->capture_default_str(), "trials");
   w->add_option("--seed", y->eval.seed, "Seed of goals and start headings")->capture_default_str();
   w->add_option("--frames", y->eval.split.frames, "Map views over the full turn")
       ->check(CLI::Range(2, 3600))->capture_default_str();
@@ -216,8 +217,8 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
       ->delimiter(',')->check(CLI::IsMember({"continuous", "discrete"}))->capture_default_str();
   w->add_option("--max-steps", y->eval.max_steps, "Step budget per trial")->check(CLI::Range(1, 100000))
       ->capture_default_str();
-  w->add_option("--tolerance", y->eval.tolerance, "Success: goal within this fraction of the width of the centre")
-      ->check(CLI::Range(0.001, 0.5))->capture_default_str();
+  SetsField(w->add_option("--tolerance", y->eval.tolerance, "Success: goal within this fraction of the width of the centre")
+      ->check(CLI::Range(0.001, 0.5))->capture_default_str(), "tolerance");
 
   NestedAction nav_action{n, [c, seeds, modes, splits, settings, &json] {
                             c->eval.seeds = ParseSeedList(*seeds);

@@ -51,6 +51,13 @@ Json RunMap(const MapCommand& c) {
     // Appending uses the options the map was built with, so old and new
     // frames are processed alike.
     const MapBuildOptions build = MapBuildOptions::FromJson(existing.build_options_json);
+    if (!c.build_flags_given.empty() && c.build.ToJson() != build.ToJson()) {
+      std::string given;
+      for (const std::string& g : c.build_flags_given) given += (given.empty() ? "" : ", ") + g;
+      throw UsageError("--append processes new frames with the options " + c.output +
+                       " was built with; " + given +
+                       " would differ from them (drop it, or build a new map with --overwrite)");
+    }
     map = BuildMap(images, build, bar.Callback(), &existing);
     bar.Finish();
     store->Save(map, FrameId(static_cast<std::uint32_t>(old_frames)));

@@ -180,7 +180,8 @@ Matrix ReadNpy(const std::string& path, const InputLimits& limits) {
           "npy: '" + path + "' is truncated: expected " + shape + " values");
   Matrix m(rows, cols);
   if (item == 4) {
-    std::memcpy(m.data(), data.data(), data.size());
+    // An empty array (0 rows or columns) has no storage: nothing to copy.
+    if (!data.empty()) std::memcpy(m.data(), data.data(), data.size());
   } else {
     for (std::size_t i = 0; i < n; ++i) {
       double v;

@@ -241,8 +241,12 @@ LlmRelationalParse LlmRelationalParser::Parse(const std::string& sentence) const
     throw Error(where + ": HTTP status " + std::to_string(result->status) + ": " +
                 Excerpt(result->body));
   }
-  const nlohmann::json reply = nlohmann::json::parse(result->body, nullptr, false);
-  Require(!reply.is_discarded(), where + ": reply is not JSON: '" + Excerpt(result->body) + "'");
+  return ParseChatReply(result->body, where);
+}
+
+LlmRelationalParse ParseChatReply(const std::string& body, const std::string& where) {
+  const nlohmann::json reply = nlohmann::json::parse(body, nullptr, false);
+  Require(!reply.is_discarded(), where + ": reply is not JSON: '" + Excerpt(body) + "'");
   const nlohmann::json* content = nullptr;
   if (reply.is_object() && reply.contains("choices") && reply["choices"].is_array() &&
       !reply["choices"].empty() && reply["choices"][0].is_object() &&
@@ -251,8 +255,7 @@ LlmRelationalParse LlmRelationalParser::Parse(const std::string& sentence) const
     content = &reply["choices"][0]["message"]["content"];
   }
   Require(content && content->is_string(),
-          where + ": reply has no string choices[0].message.content: '" +
-              Excerpt(result->body) + "'");
+          where + ": reply has no string choices[0].message.content: '" + Excerpt(body) + "'");
   try {
     return ParseRelationalContent(content->get<std::string>());
   } catch (const Error& e) {

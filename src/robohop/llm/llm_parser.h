@@ -57,6 +57,11 @@ const std::string& RelationalSystemPrompt();
 // robohop::Error when there is none or it fails validation.
 LlmRelationalParse ParseRelationalContent(const std::string& content);
 
+// Parses an OpenAI-compatible chat-completions reply body: JSON with a string
+// choices[0].message.content, then ParseRelationalContent. Throws
+// robohop::Error prefixed with `where` (e.g. the endpoint) otherwise.
+LlmRelationalParse ParseChatReply(const std::string& body, const std::string& where);
+
 // parser.Parse(sentence); on robohop::Error calls `fallback` (e.g. the
 // built-in rule parser) and sets *warning (when non-null) to
 // "LLM parse failed (<why>); used the built-in parser". Clears *warning on

@@ -25,7 +25,7 @@ bool ClipMapOptions::IsValid(std::string* error) const {
   if (stuff != "off" && stuff != "remove" && stuff != "flag")
     return fail("ClipMapOptions.stuff must be \"off\", \"remove\" or \"flag\", got \"" + stuff + "\"");
   if (stuff != "off" && model_dir.empty())
-    return fail("ClipMapOptions.model_dir (--clip-model) must be set for stuff removal");
+    return fail("ClipMapOptions.model_dir must be set for stuff removal");
   if (!model_dir.empty() && device != "cpu" && device != "cuda")
     return fail("ClipMapOptions.device must be \"cpu\" or \"cuda\", got \"" + device + "\"");
   StuffOptions so;
