@@ -62,6 +62,7 @@ message(STATUS "robohop: libtorch model backend ${ROBOHOP_TORCH_ENABLED}")
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 include(cmake/RobohopModule.cmake)
+include(cmake/Httplib.cmake)
 
 if(ROBOHOP_BUILD_TESTS)
   enable_testing()

@@ -28,12 +28,23 @@ command -v npm >/dev/null 2>&1 || PACKAGES+=(npm)
 for p in "${PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
-if [ "${#missing[@]}" -eq 0 ]; then
-  exit 0
+if [ "${#missing[@]}" -gt 0 ]; then
+  echo "installing: ${missing[*]}" >&2
+  SUDO=""
+  if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -q
+  $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
 fi
-echo "installing: ${missing[*]}" >&2
-SUDO=""
-if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
-export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -q
-$SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+# The viewer's browser test drives Chromium with puppeteer-core from npm, at
+# the version pinned in web/test/package-lock.json (`npm ci`: exactly the
+# lock file). Reinstalled only when the lock file changed.
+WEB_TEST="$(cd "$(dirname "$0")/.." && pwd)/web/test"
+if command -v npm >/dev/null 2>&1 && [ -f "$WEB_TEST/package-lock.json" ]; then
+  stamp="$WEB_TEST/node_modules/.package-lock.json"
+  if [ ! -f "$stamp" ] || [ "$WEB_TEST/package-lock.json" -nt "$stamp" ]; then
+    echo "installing the browser test's npm packages (npm ci in web/test)" >&2
+    npm ci --prefix "$WEB_TEST" --no-audit --no-fund >&2 ||
+      echo "warning: npm ci failed; the viewer's browser test will be skipped" >&2
+  fi
+fi

@@ -50,6 +50,10 @@ struct QueryCommand {
   std::string draw_path;        // PNG of the matched segments
 };
 Json RunQuery(const QueryCommand& command);
+// RunQuery's JSON for a map already loaded with its CLIP context (the
+// viewer's /api/query); ignores command.map except to name it, and
+// draw_path. Throws as RunQuery.
+Json AnswerQuery(const TopologicalMap& map, const ClipContext& clip, const QueryCommand& command);
 std::string FormatQuery(const Json& result);
 
 // robohop tokenize: CLIP BPE ids (start and end tokens included, no padding)

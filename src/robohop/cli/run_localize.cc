@@ -23,10 +23,8 @@ Json RunLocalize(const LocalizeCommand& c) {
   Require(map.NumFrames() > 0, c.map + ": the map has no frames");
   MapBuildOptions build = MapBuildOptions::FromJson(map.build_options_json);
   if (c.resize) build.size_policy = SizePolicy::kResize;
-  LocalizerOptions lo = c.localizer;  // checked before the images are processed
-  lo.match_threshold = c.threshold ? *c.threshold : DefaultMatchThreshold(build.describer.method);
-  lo.query_graph = build.graph;
-  lo.query_graph.close_loop = false;
+  // Checked before the images are processed.
+  const LocalizerOptions lo = LocalizerOptionsForMap(build, c.localizer, c.threshold);
   RequireValid(lo, "invalid option");
   const std::vector<std::string> images = ListImages(c.images);
   ProgressBar bar("localizing", images.size(), c.progress ? -1 : 0);

@@ -8,6 +8,7 @@
 
 #include "robohop/cli/model_commands.h"
 #include "robohop/cli/navigation_commands.h"
+#include "robohop/core/atomic_file.h"
 #include "robohop/core/error.h"
 #include "robohop/core/image_io.h"
 #include "robohop/core/rle.h"
@@ -161,6 +162,12 @@ Json RunNavigate(const NavigateCommand& c) {
     }
   }
   out["commands"] = frames;
+  if (!c.record_dir.empty()) {
+    // The run beside its frames, for `serve --replay` (one file, whole or absent).
+    AtomicFile run((std::filesystem::path(c.record_dir) / "run.json").string());
+    run.Write(DumpJson(out, 1) + "\n");
+    run.Commit();
+  }
   return out;
 }
 

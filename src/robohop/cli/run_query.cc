@@ -155,22 +155,21 @@ Parsed Parse(const QueryCommand& c) {
   return p;
 }
 
-}  // namespace
-
-Json RunQuery(const QueryCommand& c) {
+void CheckQuery(const QueryCommand& c) {
   Require(!c.text.empty(), "query: TEXT must not be empty");
   Require(c.top >= 1, "--top must be >= 1");
   Require(c.candidates >= 1, "--candidates must be >= 1");
-  const TopologicalMap map = LoadMap(c.map);
-  const Parsed parsed = Parse(c);  // before loading models: LLM errors show early
-  ClipContext clip = OpenClip(map, c.map, c.clip_model, c.device, c.include_stuff);
+}
+
+// The query's JSON and the groups of nodes its figure shows.
+Json Answer(const TopologicalMap& map, const ClipContext& clip, const QueryCommand& c, const Parsed& parsed,
+            std::vector<std::pair<std::vector<NodeId>, cv::Scalar>>& draw) {
   const std::vector<bool>* exclude = clip.stuff.empty() ? nullptr : &clip.stuff;
   Json out;
   out["map"] = c.map;
   out["query"] = c.text;
   out["clip_model"] = clip.model_dir;
   if (!parsed.warning.empty()) out["warning"] = parsed.warning;
-  std::vector<std::pair<std::vector<NodeId>, cv::Scalar>> draw;
   if (!parsed.query) {
     const auto scores = RankNodes(map, Embed(*clip.encoder, c.text), c.top, exclude);
     out["kind"] = "text";
@@ -202,6 +201,24 @@ Json RunQuery(const QueryCommand& c) {
       draw.push_back({{r.target}, cv::Scalar(255, 0, 255)});
     }
   }
+  return out;
+}
+
+}  // namespace
+
+Json AnswerQuery(const TopologicalMap& map, const ClipContext& clip, const QueryCommand& c) {
+  CheckQuery(c);
+  std::vector<std::pair<std::vector<NodeId>, cv::Scalar>> draw;
+  return Answer(map, clip, c, Parse(c), draw);
+}
+
+Json RunQuery(const QueryCommand& c) {
+  CheckQuery(c);
+  const TopologicalMap map = LoadMap(c.map);
+  const Parsed parsed = Parse(c);  // before loading models: LLM errors show early
+  ClipContext clip = OpenClip(map, c.map, c.clip_model, c.device, c.include_stuff);
+  std::vector<std::pair<std::vector<NodeId>, cv::Scalar>> draw;
+  Json out = Answer(map, clip, c, parsed, draw);
   if (!c.draw_path.empty()) {
     WriteImage(c.draw_path, DrawMatched(map, draw));
     out["figure"] = c.draw_path;

@@ -5,6 +5,7 @@
 //                        bench, pano, eval localization|association
 //   navigation_table.cc  sim, navigate, eval navigation|yaw
 //   model_table.cc       query, tokenize (neural models, open vocabulary)
+//   run_serve.cc         serve (the map viewer in the browser)
 #pragma once
 
 #include <functional>
@@ -31,6 +32,7 @@ int Emit(const Json& result, bool json, std::string (*format)(const Json&));
 std::vector<Subcommand> CoreSubcommands();
 std::vector<Subcommand> NavigationSubcommands();
 std::vector<Subcommand> ModelSubcommands();
+std::vector<Subcommand> ViewerSubcommands();
 
 // Nested `eval` kinds contributed by other areas: each adds its subcommand
 // to `eval` and pairs it with the action to run when it was the one parsed.

@@ -90,11 +90,12 @@ std::vector<std::uint8_t> ReadBytes(const std::string& path) {
   return bytes;
 }
 
-void CheckSize(const std::string& path, std::uint64_t width, std::uint64_t height) {
+void CheckSize(const std::string& path, std::uint64_t width, std::uint64_t height,
+               std::uint64_t max_pixels = kMaxImagePixels) {
   Require(width > 0 && height > 0, path + ": the image has no pixels");
-  Require(width <= (1u << 20) && height <= (1u << 20) && width * height <= kMaxImagePixels,
+  Require(width <= (1u << 20) && height <= (1u << 20) && width * height <= max_pixels,
           path + ": " + std::to_string(width) + " x " + std::to_string(height) +
-              " pixels is larger than robohop reads (at most " + std::to_string(kMaxImagePixels) + " pixels)");
+              " pixels is larger than robohop reads (at most " + std::to_string(max_pixels) + " pixels)");
 }
 
 // --- JPEG (libjpeg-turbo) ---------------------------------------------------
@@ -117,7 +118,8 @@ void JpegWarn(j_common_ptr cinfo, int level) {
   if (level < 0) JpegFail(cinfo);
 }
 
-cv::Mat DecodeJpeg(const std::vector<std::uint8_t>& bytes, const std::string& path) {
+cv::Mat DecodeJpeg(const std::vector<std::uint8_t>& bytes, const std::string& path,
+                   std::uint64_t max_pixels = kMaxImagePixels) {
   jpeg_decompress_struct cinfo{};
   JpegError err;
   cinfo.err = jpeg_std_error(&err.mgr);
@@ -135,11 +137,11 @@ cv::Mat DecodeJpeg(const std::vector<std::uint8_t>& bytes, const std::string& pa
   jpeg_read_header(&cinfo, TRUE);
   const bool cmyk = cinfo.jpeg_color_space == JCS_CMYK || cinfo.jpeg_color_space == JCS_YCCK;
   cinfo.out_color_space = cmyk ? JCS_CMYK : JCS_EXT_BGR;
-  if (static_cast<std::uint64_t>(cinfo.image_width) * cinfo.image_height > kMaxImagePixels ||
+  if (static_cast<std::uint64_t>(cinfo.image_width) * cinfo.image_height > max_pixels ||
       cinfo.image_width == 0 || cinfo.image_height == 0) {
     const auto w = cinfo.image_width, h = cinfo.image_height;
     jpeg_destroy_decompress(&cinfo);
-    CheckSize(path, w, h);
+    CheckSize(path, w, h, max_pixels);
   }
   jpeg_start_decompress(&cinfo);
   out.create(static_cast<int>(cinfo.output_height), static_cast<int>(cinfo.output_width), cmyk ? CV_8UC4 : CV_8UC3);
@@ -190,7 +192,8 @@ void PngReadBytes(png_structp png, png_bytep out, png_size_t n) {
 
 // Decodes to BGR 8-bit (`unchanged` false) or as stored (grey/BGR/BGRA, 8
 // or 16 bits).
-cv::Mat DecodePng(const std::vector<std::uint8_t>& bytes, const std::string& path, bool unchanged) {
+cv::Mat DecodePng(const std::vector<std::uint8_t>& bytes, const std::string& path, bool unchanged,
+                  std::uint64_t max_pixels = kMaxImagePixels) {
   PngReadState state{&bytes, 8, {}};
   png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &state, &PngError, &PngWarning);
   Require(png != nullptr, path + ": out of memory reading PNG");
@@ -206,9 +209,9 @@ cv::Mat DecodePng(const std::vector<std::uint8_t>& bytes, const std::string& pat
   png_set_sig_bytes(png, 8);
   png_read_info(png, info);
   const png_uint_32 width = png_get_image_width(png, info), height = png_get_image_height(png, info);
-  if (static_cast<std::uint64_t>(width) * height > kMaxImagePixels || width == 0 || height == 0) {
+  if (static_cast<std::uint64_t>(width) * height > max_pixels || width == 0 || height == 0) {
     png_destroy_read_struct(&png, &info, nullptr);
-    CheckSize(path, width, height);
+    CheckSize(path, width, height, max_pixels);
   }
   const int color = png_get_color_type(png, info);
   const int depth = png_get_bit_depth(png, info);
@@ -248,10 +251,11 @@ cv::Mat DecodePng(const std::vector<std::uint8_t>& bytes, const std::string& pat
 
 // --- WebP, TIFF, others -----------------------------------------------------
 
-cv::Mat DecodeWebp(const std::vector<std::uint8_t>& bytes, const std::string& path) {
+cv::Mat DecodeWebp(const std::vector<std::uint8_t>& bytes, const std::string& path,
+                   std::uint64_t max_pixels = kMaxImagePixels) {
   int width = 0, height = 0;
   Require(WebPGetInfo(bytes.data(), bytes.size(), &width, &height) != 0, path + ": corrupt WebP");
-  CheckSize(path, static_cast<std::uint64_t>(width), static_cast<std::uint64_t>(height));
+  CheckSize(path, static_cast<std::uint64_t>(width), static_cast<std::uint64_t>(height), max_pixels);
   cv::Mat out(height, width, CV_8UC3);
   Require(WebPDecodeBGRInto(bytes.data(), bytes.size(), out.data, out.total() * out.elemSize(),
                             static_cast<int>(out.step)) != nullptr,
@@ -357,6 +361,20 @@ cv::Mat ReadImage(const std::string& path) {
 }
 
 cv::Mat ReadImageUnchanged(const std::string& path) { return Read(path, true); }
+
+cv::Mat DecodeImage(const std::vector<std::uint8_t>& bytes, const std::string& what, std::uint64_t max_pixels) {
+  Require(!bytes.empty(), what + ": empty, not an image");
+  Require(max_pixels <= kMaxImagePixels, what + ": max_pixels is above kMaxImagePixels");
+  cv::Mat m;
+  switch (Sniff(bytes)) {
+    case Format::kJpeg: m = DecodeJpeg(bytes, what, max_pixels); break;
+    case Format::kPng: m = DecodePng(bytes, what, false, max_pixels); break;
+    case Format::kWebp: m = DecodeWebp(bytes, what, max_pixels); break;
+    default: throw Error(what + ": not a JPEG, PNG or WebP image");
+  }
+  Require(m.type() == CV_8UC3, what + ": cannot decode as an 8-bit colour image");
+  return m;
+}
 
 std::vector<std::uint8_t> EncodePng(const cv::Mat& image) {
   Require(!image.empty(), "cannot encode an empty image as PNG");

@@ -40,6 +40,13 @@ cv::Mat ReadImage(const std::string& path);
 // ReadImage. Throws like ReadImage.
 cv::Mat ReadImageUnchanged(const std::string& path);
 
+// Decodes a JPEG, PNG or WebP image held in memory (an upload) to BGR 8-bit
+// like ReadImage; `what` names it in messages. Throws robohop::Error for
+// other formats, corrupt data, or more than `max_pixels` (<= kMaxImagePixels)
+// pixels, checked from the header before the pixels are allocated.
+cv::Mat DecodeImage(const std::vector<std::uint8_t>& bytes, const std::string& what,
+                    std::uint64_t max_pixels = kMaxImagePixels);
+
 // PNG bytes of a CV_8UC1/3/4 (grey, BGR, BGRA) or CV_16UC1 image. Throws
 // robohop::Error for other types or an empty image.
 std::vector<std::uint8_t> EncodePng(const cv::Mat& image);

@@ -190,6 +190,30 @@ TEST(ImageIo, HugeDeclaredSizeIsRefusedBeforeAllocating) {
   EXPECT_NE(m.find("bomb.png"), std::string::npos) << m;
 }
 
+TEST(ImageIo, DecodesImagesInMemoryWithAPixelBound) {
+  cv::Mat img(30, 40, CV_8UC3);
+  cv::randu(img, 0, 255);
+  std::vector<std::uint8_t> png = EncodePng(img), jpg;
+  cv::imencode(".jpg", img, jpg);
+  EXPECT_EQ(cv::norm(DecodeImage(png, "upload"), img, cv::NORM_INF), 0);
+  EXPECT_EQ(DecodeImage(jpg, "upload").size(), img.size());
+  auto message = [](const std::vector<std::uint8_t>& bytes, std::uint64_t max_pixels) {
+    try {
+      DecodeImage(bytes, "upload", max_pixels);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message(png, 1199).find("larger than"), std::string::npos);
+  EXPECT_NE(message(jpg, 1199).find("larger than"), std::string::npos);
+  EXPECT_EQ(message(png, 1200), "");
+  EXPECT_NE(message({'B', 'M', 0, 0}, 1200).find("not a JPEG, PNG or WebP"), std::string::npos);
+  EXPECT_NE(message({}, 1200).find("upload: empty"), std::string::npos);
+  png.resize(png.size() / 2);
+  EXPECT_NE(message(png, 1200).find("upload"), std::string::npos);
+}
+
 TEST(Video, NotAVideoIsAnErrorNamingTheFile) {
   testing::TempDir dir;
   std::ofstream(dir.File("v.mp4")) << "not a video at all";

@@ -94,4 +94,12 @@ std::vector<QueryLocalization> Localizer::Localize(const std::vector<FrameObserv
   return results;
 }
 
+LocalizerOptions LocalizerOptionsForMap(const MapBuildOptions& build, LocalizerOptions base,
+                                        std::optional<float> threshold) {
+  base.match_threshold = threshold ? *threshold : DefaultMatchThreshold(build.describer.method);
+  base.query_graph = build.graph;
+  base.query_graph.close_loop = false;
+  return base;
+}
+
 }  // namespace robohop

@@ -48,6 +48,13 @@ struct QueryLocalization {
   std::vector<NodeMatch> matches; // matches above the threshold
 };
 
+// `base` adapted to a map built with `build` (what `localize` and the
+// viewer's /api/localize use): match_threshold = `threshold`, or else the
+// map's describer's DefaultMatchThreshold; query graphs built with the map's
+// graph options, without loop closing (a query is no loop).
+LocalizerOptions LocalizerOptionsForMap(const MapBuildOptions& build, LocalizerOptions base,
+                                        std::optional<float> threshold = std::nullopt);
+
 class Localizer {
  public:
   // Aggregates the map's descriptors once (O(layers * (N + E) * D)).

@@ -1,0 +1,101 @@
+// robohop serve: the map viewer in the browser (server/http_server.h).
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <mutex>
+
+#include <fmt/format.h>
+
+#include "robohop/cli/flags.h"
+#include "robohop/cli/model_commands.h"
+#include "robohop/cli/subcommand.h"
+#include "robohop/core/error.h"
+#include "robohop/server/http_server.h"
+#include "robohop/storage/map_store.h"
+
+namespace robohop::cli {
+
+namespace {
+
+struct ServeCommand {
+  std::string map;
+  server::ServerOptions server;
+  server::ViewerOptions viewer;
+  std::string replay;      // a `navigate --record` folder
+  std::string clip_model;  // "" = the map's
+  std::string device = "cpu";
+  double max_upload_mb = 16;
+};
+
+// The query hook: `query --json` answers from one CLIP context, one query at
+// a time (the text encoder is not shared between threads).
+server::ViewerHooks Hooks(const std::shared_ptr<const TopologicalMap>& map, const ServeCommand& c) {
+  server::ViewerHooks hooks;
+  hooks.replay_dir = c.replay;
+  if (!map->clip) return hooks;
+  try {
+    auto clip = std::make_shared<ClipContext>(OpenClip(*map, c.map, c.clip_model, c.device, false));
+    auto mutex = std::make_shared<std::mutex>();
+    const std::string name = c.map;
+    hooks.query = [map, clip, mutex, name](const std::string& text, int top) {
+      QueryCommand q;
+      q.map = name;
+      q.text = text;
+      q.top = top;
+      std::lock_guard<std::mutex> lock(*mutex);
+      return AnswerQuery(*map, *clip, q);
+    };
+  } catch (const Error& e) {
+    hooks.query_unavailable = e.what();
+    std::fprintf(stderr, "robohop: warning: text queries are off: %s\n", e.what());
+  }
+  return hooks;
+}
+
+int RunServe(ServeCommand& c) {
+  RequireValid(c.server, "serve");
+  Require(c.max_upload_mb > 0 && c.max_upload_mb <= 256, "--max-upload-mb must be in (0, 256]");
+  c.viewer.max_upload_bytes = static_cast<std::size_t>(c.max_upload_mb * 1024 * 1024);
+  if (!server::IsLoopbackHost(c.server.host))
+    std::fprintf(stderr,
+                 "robohop: warning: --host %s makes the viewer reachable from other machines; it has no "
+                 "authentication and shows the whole map\n",
+                 c.server.host.c_str());
+  auto map = std::make_shared<const TopologicalMap>(LoadMap(c.map));
+  const server::ViewerApi api(map, std::filesystem::path(c.map).filename().string(), c.viewer, Hooks(map, c));
+  server::HttpServer http(api, c.server);
+  const bool v6 = c.server.host.find(':') != std::string::npos;
+  const int sig = server::RunUntilSignal(http, [&] {
+    std::printf("robohop: serving %s at http://%s%s%s:%d/ (Ctrl-C to stop)\n", c.map.c_str(), v6 ? "[" : "",
+                c.server.host.c_str(), v6 ? "]" : "", http.port());
+    std::fflush(stdout);
+  });
+  std::fprintf(stderr, "robohop: serve stopped%s\n", sig == 0 ? "" : sig == SIGINT ? " (SIGINT)" : " (SIGTERM)");
+  return sig == 0 ? 1 : 0;
+}
+
+}  // namespace
+
+std::vector<Subcommand> ViewerSubcommands() {
+  return {{"serve", "Serve a map viewer in the browser (frames, segments, edges, plans, queries, replays)",
+           [](CLI::App& app, bool&) -> std::function<int()> {
+             auto c = std::make_shared<ServeCommand>();
+             app.add_option("map", c->map, "Map file")->required();
+             app.add_option("--port", c->server.port, "TCP port (0: any free port, printed)")
+                 ->check(CLI::Range(0, 65535))->capture_default_str();
+             app.add_option("--host", c->server.host,
+                            "Address to bind (loopback by default; another address warns: no authentication)")
+                 ->capture_default_str();
+             app.add_option("--threads", c->server.threads, "Worker threads")
+                 ->check(CLI::Range(1, 256))->capture_default_str();
+             app.add_option("--replay", c->replay, "A `navigate --record` folder to replay in the viewer");
+             app.add_option("--max-upload-mb", c->max_upload_mb, "Largest image /api/localize accepts, MiB")
+                 ->capture_default_str();
+             app.add_option("--clip-model", c->clip_model, "CLIP model folder for text queries (default: the map's)");
+             app.add_option("--device", c->device, "cpu or cuda (text queries)")->capture_default_str();
+             return [c] { return RunServe(*c); };
+           }}};
+}
+
+}  // namespace robohop::cli

@@ -1,0 +1,102 @@
+// The map viewer's JSON API (`robohop serve`), independent of the HTTP
+// library: requests in (method, path, query parameters, body), responses out
+// (status, content type, body). http_server.h puts it behind a socket; tests
+// call it directly.
+//
+// Routes (GET unless stated; F = frame id, K = replay step, decimal):
+//   /, /index.html, /viewer.js, /viewer.css   the page (web_assets.h)
+//   /api/info                     map counts, frame sizes, what is available
+//   /api/frames/F                 segments (node, area, bbox, centroid,
+//                                 degrees), intra edges, inter neighbours
+//   /api/frames/F/image.png       the frame's image at the map's frame size
+//   /api/frames/F/labels.png      segment labels: pixel = segment index + 1
+//                                 as R + 256 G (0 = none; smaller segments
+//                                 on top), for outlines and hit tests
+//   /api/frames/F/figure.png      `draw frame` (DrawFrame)
+//   /api/plan?from=N|from_frame=F&to=M|to_frame=G[&mode=intra-dt|intra-all|da-all]
+//                                 report::PlanJson (as `plan --json`) + "frames"
+//   /api/plan.png?...             `draw plan` (DrawPlan) of the same plan
+//   /api/query?text=T[&top=5]     the query hook's JSON (`query --json`);
+//                                 400 when the map has no CLIP vectors
+//   POST /api/localize            body: a JPEG/PNG/WebP image; the
+//                                 LocalizationJson of it against the map
+//   /api/replay                   a `navigate --record` folder: steps, commands
+//   /api/replay/K.png             its frame K
+// Errors are JSON {"error": "..."}: 400 malformed, 404 unknown path or id,
+// 405 wrong method, 413 too large, 500 internal (never a crash).
+#pragma once
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "robohop/core/map.h"
+
+namespace robohop::server {
+
+using Json = nlohmann::json;
+
+struct ApiResponse {
+  int status = 200;
+  std::string content_type = "application/json";
+  std::string body;
+};
+
+struct ViewerOptions {
+  // Largest uploaded image for /api/localize, bytes; [1, 256 MiB].
+  std::size_t max_upload_bytes = 16u << 20;
+  // Largest decoded upload, pixels (width x height); [1, kMaxImagePixels].
+  std::uint64_t max_upload_pixels = 4096u * 4096u;
+  // Most bytes of frame PNGs kept in memory (image/labels); later frames
+  // are encoded per request. >= 0.
+  std::size_t png_cache_bytes = 256u << 20;
+  // /api/query: most results per query; [1, 1000].
+  int max_query_top = 100;
+
+  bool IsValid(std::string* error) const;
+};
+
+// Front-end hooks the API cannot make itself (they live above it).
+struct ViewerHooks {
+  // /api/query: returns the `query --json` result for (text, top), or
+  // throws robohop::Error (shown as 400). Empty: queries say why they are
+  // unavailable (`query_unavailable`).
+  std::function<Json(const std::string& text, int top)> query;
+  std::string query_unavailable = "this map has no CLIP vectors (build it with `robohop map ... --clip-model DIR`)";
+  // A `navigate --record` folder to replay ("" = none). Its frame_NNNNN.png
+  // files are listed once when the API is made; its run.json (written by
+  // navigate --record) gives the commands.
+  std::string replay_dir;
+};
+
+class ViewerApi {
+ public:
+  // `map` must have its masks (LoadMap with MapParts{} defaults). `map_name`
+  // is shown in /api/info. Throws robohop::Error on invalid options, an
+  // invalid map, or an unreadable replay folder.
+  ViewerApi(std::shared_ptr<const TopologicalMap> map, std::string map_name, const ViewerOptions& options,
+            ViewerHooks hooks = {});
+  ~ViewerApi();
+  ViewerApi(const ViewerApi&) = delete;
+  ViewerApi& operator=(const ViewerApi&) = delete;
+
+  // Answers one request; never throws. Thread-safe (concurrent calls are
+  // the HTTP server's normal case). `params` are the decoded query
+  // parameters (one value each).
+  ApiResponse Handle(const std::string& method, const std::string& path,
+                     const std::map<std::string, std::string>& params, const std::string& body = "") const;
+
+  const ViewerOptions& options() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// {"error": message} with `status`.
+ApiResponse ErrorResponse(int status, const std::string& message);
+
+}  // namespace robohop::server

@@ -1,0 +1,207 @@
+// End-to-end test of `robohop serve` in headless Chromium (CTest:
+// viewer_browser_test). Loads the page on the demo map, clicks two segments,
+// checks that the plan panel lists the nodes of `robohop plan --json` (in two
+// modes), hovers a segment, takes a screenshot and checks it is not blank, and
+// measures page load to first frame drawn (also on the Gardens Point map
+// when ../shared has it: must be under 1 s).
+//
+// usage: node viewer_browser_test.mjs ROBOHOP [--screenshot PNG] [--shared DIR]
+// Exit code 77 (CTest's skip) when node_modules or Chromium is missing.
+import {spawn, execFileSync} from 'node:child_process';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import {fileURLToPath} from 'node:url';
+
+const SKIP = 77;
+const here = path.dirname(fileURLToPath(import.meta.url));
+const args = process.argv.slice(2);
+const robohop = path.resolve(args[0] || '');
+const option = (name) => { const i = args.indexOf(name); return i > 0 ? args[i + 1] : undefined; };
+const screenshotPath = option('--screenshot');
+const sharedDir = option('--shared') || process.env.ROBOHOP_SHARED_DIR || path.join(here, '..', '..', '..', 'shared');
+
+function skip(why) {
+  console.log(`SKIP: ${why}`);
+  process.exit(SKIP);
+}
+function check(ok, what) {
+  if (!ok) throw new Error(`check failed: ${what}`);
+  console.log(`ok: ${what}`);
+}
+
+let puppeteer;
+try {
+  puppeteer = (await import('puppeteer-core')).default;
+} catch (e) {
+  skip(`puppeteer-core is not installed (run: npm ci --prefix web/test): ${e.message.split('\n')[0]}`);
+}
+const chromium = ['/usr/bin/chromium', '/usr/bin/chromium-browser', '/usr/bin/google-chrome']
+    .find((p) => fs.existsSync(p));
+if (!chromium) skip('no Chromium found (Debian: apt-get install chromium)');
+if (!fs.existsSync(robohop)) throw new Error(`no robohop binary at ${robohop}`);
+
+const tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'robohop_browser_test_'));
+const children = [];
+
+function robohopJson(...a) {
+  return JSON.parse(execFileSync(robohop, [...a, '--json'], {encoding: 'utf8', timeout: 120000}));
+}
+
+// `robohop serve MAP --port 0`; resolves to {url, proc} once it prints its address.
+function serve(map) {
+  return new Promise((resolve, reject) => {
+    const proc = spawn(robohop, ['serve', map, '--port', '0'], {stdio: ['ignore', 'pipe', 'pipe']});
+    children.push(proc);
+    let out = '', err = '';
+    proc.stderr.on('data', (d) => { err += d; });
+    proc.stdout.on('data', (d) => {
+      out += d;
+      const m = out.match(/http:\/\/127\.0\.0\.1:(\d+)\//);
+      if (m) resolve({url: `http://127.0.0.1:${m[1]}/`, proc});
+    });
+    proc.on('exit', (code) => reject(new Error(`serve exited (${code}): ${err}`)));
+    setTimeout(() => reject(new Error('serve printed no address in 60 s')), 60000);
+  });
+}
+
+async function stop(proc) {
+  if (proc.exitCode !== null) return;
+  const done = new Promise((r) => proc.once('exit', r));
+  proc.kill('SIGTERM');
+  await done;
+}
+
+// Milliseconds from navigation start to the first frame drawn (viewer.js
+// stamps performance.now() on <body data-first-frame-ms>), cache off.
+async function firstFrameMs(browser, url) {
+  const page = await browser.newPage();
+  await page.setCacheEnabled(false);
+  await page.setViewport({width: 1500, height: 1000});
+  await page.goto(url);
+  await page.waitForFunction(() => document.body.dataset.firstFrameMs || document.body.dataset.error,
+                             {timeout: 30000});
+  const ms = await page.evaluate(() => Number(document.body.dataset.firstFrameMs));
+  await page.close();
+  return ms;
+}
+
+const median = (xs) => [...xs].sort((a, b) => a - b)[Math.floor(xs.length / 2)];
+
+let browser;
+try {
+  try {
+    browser = await puppeteer.launch({executablePath: chromium, headless: true,
+                                      args: ['--no-sandbox', '--disable-gpu', '--disable-dev-shm-usage']});
+  } catch (e) {
+    skip(`Chromium (${chromium}) cannot start: ${e.message.split('\n')[0]}`);
+  }
+  // The demo map.
+  const demo = path.join(tmp, 'demo');
+  execFileSync(robohop, ['demo', '-o', demo, '--frames', '8'], {stdio: 'ignore', timeout: 120000});
+  const map = path.join(demo, 'demo.db');
+  const {url, proc} = await serve(map);
+  const page = await browser.newPage();
+  const errors = [];
+  page.on('pageerror', (e) => errors.push(e.message));
+  page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
+  await page.setViewport({width: 1500, height: 1000});
+  await page.goto(url);
+  await page.waitForFunction(() => document.body.dataset.firstFrameMs, {timeout: 30000});
+  const demoMs = await page.evaluate(() => Number(document.body.dataset.firstFrameMs));
+  console.log(`demo map: page load to first frame drawn ${demoMs.toFixed(0)} ms`);
+
+  // Endpoints: the largest segment of the first frame and of the last.
+  const largest = (f) => page.evaluate(async (f) => {
+    const j = await (await fetch(`/api/frames/${f}`)).json();
+    return j.segments.reduce((a, b) => (b.area > a.area ? b : a)).node;
+  }, f);
+  const last = 7;
+  const a = await largest(0), b = await largest(last);
+  const clickNode = async (node) => {
+    const p = await page.evaluate((n) => window.robohopViewer.pointOfNode(n), node);
+    check(p !== null, `node ${node} has a pixel in the frame view`);
+    await page.mouse.click(p.x, p.y);
+    return p;
+  };
+  await clickNode(a);
+  await page.click(`#strip figure[data-frame="${last}"]`);
+  await page.waitForFunction((f) => document.getElementById('frame-id').textContent === String(f), {}, last);
+  const pb = await clickNode(b);
+  await page.waitForFunction(() => document.querySelectorAll('#plan-nodes li').length > 0, {timeout: 10000});
+  const listed = () => page.evaluate(() => [...document.querySelectorAll('#plan-nodes li')].map((li) => Number(li.dataset.node)));
+  const want = robohopJson('plan', map, '--from', String(a), '--to', String(b)).nodes.map((n) => n.node);
+  check(JSON.stringify(await listed()) === JSON.stringify(want),
+        `plan panel lists the nodes of plan --json (${want.length} nodes from ${a} to ${b})`);
+
+  // Mode switch: Intra-All.
+  await page.select('#mode', 'intra-all');
+  await page.waitForFunction(() => document.getElementById('plan-status').textContent.startsWith('intra-all'),
+                             {timeout: 10000});
+  const wantAll = robohopJson('plan', map, '--from', String(a), '--to', String(b), '--mode', 'intra-all')
+                      .nodes.map((n) => n.node);
+  check(JSON.stringify(await listed()) === JSON.stringify(wantAll), 'intra-all plan matches plan --mode intra-all --json');
+  await page.waitForFunction(() => document.getElementById('plan-figure').complete &&
+                                   document.getElementById('plan-figure').naturalWidth > 0, {timeout: 10000});
+
+  // Hover: the segment's id and its inter-image neighbours.
+  await page.mouse.move(pb.x, pb.y);
+  await page.waitForFunction((n) => document.getElementById('hover-info').textContent.startsWith(`node ${n} `),
+                             {timeout: 5000}, b);
+  const hover = await page.evaluate(() => document.getElementById('hover-info').textContent);
+  check(/area \d+ px, degree \d+/.test(hover), `hover shows id, area and degree: "${hover.slice(0, 90)}..."`);
+  await page.waitForFunction(() => document.querySelectorAll('#neighbours canvas').length > 0, {timeout: 5000});
+
+  // Query box: this map has no CLIP vectors, so it says why.
+  const queryState = await page.evaluate(() => document.getElementById('query-text').disabled);
+  check(queryState === true, 'query box is off on a map without CLIP vectors');
+
+  // Screenshot, not blank: many distinct colours, some spread.
+  const shot = await page.screenshot({encoding: 'base64', fullPage: false});
+  if (screenshotPath) fs.writeFileSync(screenshotPath, Buffer.from(shot, 'base64'));
+  const stats = await page.evaluate(async (b64) => {
+    const img = new Image();
+    img.src = `data:image/png;base64,${b64}`;
+    await img.decode();
+    const c = new OffscreenCanvas(img.width, img.height);
+    const ctx = c.getContext('2d');
+    ctx.drawImage(img, 0, 0);
+    const px = ctx.getImageData(0, 0, img.width, img.height).data;
+    const colours = new Set();
+    let sum = 0, sum2 = 0;
+    for (let i = 0; i < px.length; i += 4 * 7) {
+      colours.add((px[i] << 16) | (px[i + 1] << 8) | px[i + 2]);
+      const g = (px[i] + px[i + 1] + px[i + 2]) / 3;
+      sum += g; sum2 += g * g;
+    }
+    const n = px.length / (4 * 7);
+    return {width: img.width, height: img.height, colours: colours.size, sd: Math.sqrt(sum2 / n - (sum / n) ** 2)};
+  }, shot);
+  check(stats.colours > 500 && stats.sd > 10,
+        `screenshot ${stats.width}x${stats.height} is not blank (${stats.colours} colours, sd ${stats.sd.toFixed(1)})`);
+  check(errors.length === 0, `no errors in the page (${errors.join('; ')})`);
+  await page.close();
+  await stop(proc);
+
+  // Page load on the Gardens Point map.
+  const gp = path.join(sharedDir, 'data', 'gardens_point', 'day_left');
+  if (!fs.existsSync(gp)) {
+    console.log(`SKIP (part): no Gardens Point images at ${gp}; page load not measured on it`);
+  } else {
+    const gpMap = path.join(tmp, 'gp.db');
+    execFileSync(robohop, ['map', gp, '-o', gpMap], {stdio: 'ignore', timeout: 300000});
+    const server = await serve(gpMap);
+    await firstFrameMs(browser, server.url);  // warm-up (Chromium's own start-up)
+    const times = [];
+    for (let i = 0; i < 5; ++i) times.push(await firstFrameMs(browser, server.url));
+    await stop(server.proc);
+    console.log(`Gardens Point day_left (200 frames): page load to first frame drawn, 5 loads: ` +
+                `${times.map((t) => t.toFixed(0)).join(', ')} ms, median ${median(times).toFixed(0)} ms`);
+    check(median(times) < 1000, 'Gardens Point: page load to first frame drawn under 1 s');
+  }
+  console.log('PASS');
+} finally {
+  if (browser) await browser.close();
+  for (const c of children) if (c.exitCode === null) c.kill('SIGKILL');
+  fs.rmSync(tmp, {recursive: true, force: true});
+}
