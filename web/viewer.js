@@ -357,6 +357,7 @@ function buildStrip() {
   for (let f = 0; f < state.info.frames; ++f) {
     const fig = document.createElement('figure');
     fig.dataset.frame = f;
+    if (f === state.frame) fig.classList.add('current');
     const img = document.createElement('img');
     img.loading = 'lazy';
     img.alt = `frame ${f}`;
@@ -472,8 +473,8 @@ async function main() {
       `${info.inter_edges} inter edges, ${info.descriptor}`;
   $('frame-count').textContent = info.frames - 1;
   if (info.frames === 0) return;
-  const first = drawMain();  // first, before the strip's thumbnails queue up
-  buildStrip();
+  // The first frame before the strip: its thumbnails would queue up ahead.
+  const first = drawMain().then(buildStrip);
   if (!info.query) {
     $('query-text').disabled = $('query-button').disabled = true;
     $('query-text').placeholder = 'queries are off: ' + info.query_unavailable;

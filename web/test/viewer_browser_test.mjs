@@ -98,7 +98,8 @@ try {
   }
   // The demo map.
   const demo = path.join(tmp, 'demo');
-  execFileSync(robohop, ['demo', '-o', demo, '--frames', '8'], {stdio: 'ignore', timeout: 120000});
+  // The demo's own plan: from an object in the first frame to another in the last.
+  const demoPlan = robohopJson('demo', '-o', demo, '--frames', '8').plan.nodes;
   const map = path.join(demo, 'demo.db');
   const {url, proc} = await serve(map);
   const page = await browser.newPage();
@@ -111,13 +112,9 @@ try {
   const demoMs = await page.evaluate(() => Number(document.body.dataset.firstFrameMs));
   console.log(`demo map: page load to first frame drawn ${demoMs.toFixed(0)} ms`);
 
-  // Endpoints: the largest segment of the first frame and of the last.
-  const largest = (f) => page.evaluate(async (f) => {
-    const j = await (await fetch(`/api/frames/${f}`)).json();
-    return j.segments.reduce((a, b) => (b.area > a.area ? b : a)).node;
-  }, f);
-  const last = 7;
-  const a = await largest(0), b = await largest(last);
+  const a = demoPlan[0].node, b = demoPlan[demoPlan.length - 1].node;
+  const first = demoPlan[0].frame, last = demoPlan[demoPlan.length - 1].frame;
+  if (first !== 0) await page.click(`#strip figure[data-frame="${first}"]`);
   const clickNode = async (node) => {
     const p = await page.evaluate((n) => window.robohopViewer.pointOfNode(n), node);
     check(p !== null, `node ${node} has a pixel in the frame view`);
@@ -143,6 +140,11 @@ try {
   check(JSON.stringify(await listed()) === JSON.stringify(wantAll), 'intra-all plan matches plan --mode intra-all --json');
   await page.waitForFunction(() => document.getElementById('plan-figure').complete &&
                                    document.getElementById('plan-figure').naturalWidth > 0, {timeout: 10000});
+
+  await page.select('#mode', 'intra-dt');
+  await page.waitForFunction(() => document.getElementById('plan-status').textContent.startsWith('intra-dt'),
+                             {timeout: 10000});
+  check(JSON.stringify(await listed()) === JSON.stringify(want), 'back in intra-dt, the same plan again');
 
   // Hover: the segment's id and its inter-image neighbours.
   await page.mouse.move(pb.x, pb.y);

@@ -29,7 +29,8 @@ robohop_module(NAME server
 # skipped with a message when Node, its modules or Chromium are missing).
 if(ROBOHOP_BUILD_TESTS)
   add_test(NAME serve_api_test
-           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/serve_api_test.py $<TARGET_FILE:robohop>)
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/serve_api_test.py $<TARGET_FILE:robohop>
+                   ${ROBOHOP_TEST_MODELS_DIR})
   set_tests_properties(serve_api_test PROPERTIES TIMEOUT 300)
   find_program(ROBOHOP_NODE node)
   if(ROBOHOP_NODE)

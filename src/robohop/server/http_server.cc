@@ -92,15 +92,21 @@ HttpServer::HttpServer(const ViewerApi& api, const ServerOptions& options) : imp
   }
   // httplib's own refusals (too large, bad request line, no handler): a
   // JSON body too.
-  s.set_error_handler([](const httplib::Request&, httplib::Response& res) {
+  const std::string too_large = "request too large: POST an image's bytes (Content-Type application/octet-stream "
+                                "or image/*, not a form) of at most " +
+                                std::to_string(api.options().max_upload_bytes) + " bytes";
+  s.set_error_handler([too_large](const httplib::Request&, httplib::Response& res) {
     if (!res.body.empty()) return;
-    const char* why = res.status == 413 ? "request too large" : res.status == 414 ? "URI too long" : "bad request";
+    const std::string why = res.status == 413 ? too_large : res.status == 414 ? "URI too long" : "bad request";
     res.set_content(ErrorResponse(res.status, why).body, "application/json");
   });
   s.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr) {
     res.status = 500;
     res.set_content(ErrorResponse(500, "internal error").body, "application/json");
   });
+  // Headers and body go out in separate writes: without TCP_NODELAY, Nagle
+  // and the client's delayed ACK hold the body back ~40 ms on keep-alive.
+  s.set_tcp_nodelay(true);
   s.set_payload_max_length(api.options().max_upload_bytes);
   s.set_read_timeout(options.read_timeout_s, 0);
   s.set_write_timeout(options.read_timeout_s, 0);

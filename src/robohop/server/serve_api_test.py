@@ -7,7 +7,7 @@ every endpoint, that plans equal `robohop plan --json`, that malformed and
 path-traversal requests get 4xx JSON errors, and that SIGINT/SIGTERM stop the
 server cleanly.
 
-usage: serve_api_test.py ROBOHOP_BINARY
+usage: serve_api_test.py ROBOHOP_BINARY [TEST_MODELS_DIR]
 """
 import concurrent.futures
 import http.client
@@ -21,8 +21,10 @@ import sys
 import tempfile
 import time
 import unittest
+import urllib.parse
 
 ROBOHOP = None
+MODELS = None  # the test models folder (ROBOHOP_TEST_MODELS_DIR), optional
 TMP = None
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
@@ -259,6 +261,39 @@ class ServeApiTest(unittest.TestCase):
         self.assertEqual(statuses, [200] * len(paths))
 
 
+class ServeQueryTest(unittest.TestCase):
+    """/api/query on a map with CLIP vectors (the tiny test CLIP model) is `query --json`."""
+
+    @classmethod
+    def setUpClass(cls):
+        clip = os.path.join(MODELS or "", "clip_tiny")
+        if not MODELS or not os.path.isdir(clip) or os.path.exists(os.path.join(MODELS, "SKIPPED")):
+            raise unittest.SkipTest("no test CLIP model (%s): built with libtorch only" % clip)
+        cls.map = os.path.join(TMP.name, "clip.db")
+        r = run("map", os.path.join(DEMO, "images"), "-o", cls.map, "--clip-model", clip, "--threads", "1")
+        if r.returncode != 0:
+            raise unittest.SkipTest("cannot map with the test CLIP model: " + r.stderr.strip()[-300:])
+        cls.server = Server(cls.map)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.server.stop()
+
+    def test_info_offers_queries(self):
+        j = self.server.get_json("/api/info")[2]
+        self.assertTrue(j["clip"])
+        self.assertTrue(j["query"])
+
+    def test_query_is_query_json(self):
+        for text, top in (("red", 5), ("a blue box", 3), ("the closest red to the blue", 5)):
+            status, _, got = self.server.get_json("/api/query?" + urllib.parse.urlencode({"text": text, "top": top}))
+            self.assertEqual(status, 200, got)
+            want = json.loads(run("query", self.map, text, "--top", str(top), "--json").stdout)
+            self.assertEqual(got, want, text)
+        self.assertEqual(self.server.get_json("/api/query?text=red")[2]["kind"], "text")
+        self.assertEqual(self.server.get_json("/api/query?text=red&top=0")[0], 400)
+
+
 class ServeLifecycleTest(unittest.TestCase):
     def test_sigint_and_sigterm_stop_cleanly(self):
         for sig, name in ((signal.SIGINT, "SIGINT"), (signal.SIGTERM, "SIGTERM")):
@@ -286,4 +321,5 @@ class ServeLifecycleTest(unittest.TestCase):
 
 if __name__ == "__main__":
     ROBOHOP = os.path.abspath(sys.argv.pop(1))
+    MODELS = sys.argv.pop(1) if len(sys.argv) > 1 and not sys.argv[1].startswith("-") else None
     unittest.main(verbosity=2)
