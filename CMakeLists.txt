@@ -84,6 +84,7 @@ if(ROBOHOP_BUILD_FUZZERS)
 endif()
 
 include(cmake/RobohopModule.cmake)
+include(cmake/Httplib.cmake)
 
 if(ROBOHOP_BUILD_TESTS)
   enable_testing()
