@@ -42,6 +42,8 @@ inline std::string DumpJson(const Json& j, int indent = -1) {
 
 struct MapCommand {
   std::vector<std::string> inputs;  // image files and/or folders
+  std::string bag, topic;           // or a ROS 1 bag's image topic (core/bag.h)
+  int every = 1;                    // with bag: every N-th image from the first
   std::string output;               // map file
   bool append = false;              // add frames to an existing map
   bool overwrite = false;           // replace an existing map

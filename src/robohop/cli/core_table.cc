@@ -24,10 +24,14 @@ std::vector<Subcommand> CoreSubcommands() {
          app.add_option("--seed", c->seed, "Scene seed")->capture_default_str();
          return [c, &json] { return Emit(RunDemo(*c), json, FormatDemo); };
        }},
-      {"map", "Build a map file from images (folders or files, in order)",
+      {"map", "Build a map file from images (folders or files, in order) or a ROS bag's image topic",
        [](CLI::App& app, bool& json) {
          auto c = std::make_shared<MapCommand>();
-         app.add_option("inputs", c->inputs, "Image files or folders")->required();
+         app.add_option("inputs", c->inputs, "Image files or folders");
+         app.add_option("--bag", c->bag, "A ROS 1 bag: map the images of --topic (a recorded drive)");
+         app.add_option("--topic", c->topic, "Image topic of --bag (sensor_msgs/Image or CompressedImage)");
+         app.add_option("--every", c->every, "With --bag: every N-th image from the first")
+             ->check(CLI::Range(1, 1000000))->capture_default_str();
          app.add_option("-o,--output", c->output, "Map file to write")->required();
          app.add_flag("--append", c->append, "Add the images as new frames of an existing map");
          app.add_flag("--overwrite", c->overwrite, "Replace an existing map file");

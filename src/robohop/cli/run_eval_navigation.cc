@@ -51,7 +51,8 @@ Json RunEvalNavigation(const EvalNavigationCommand& c) {
   for (const NavigationEpisode& e : r.episodes) {
     Json j = {{"seed", e.seed}, {"episode", e.episode}, {"setting", e.setting}, {"mode", e.mode},
               {"split", e.split}, {"goal_instance", e.goal_instance}, {"goal_category", e.goal_category},
-              {"goal_frame", e.goal_frame}, {"goal_nodes", e.goal_nodes}, {"start", PoseJson(e.start)},
+              {"goal_frame", e.goal_frame}, {"goal_nodes", e.goal_nodes}, {"goal_node_ids", e.goal_node_ids},
+              {"start", PoseJson(e.start)},
               {"end", PoseJson(e.end)}, {"start_distance", e.start_distance}, {"shortest", e.shortest},
               {"final_distance", e.final_distance}, {"path_length", e.path_length}, {"steps", e.steps},
               {"collisions", e.collisions}, {"success", e.success}, {"spl", e.spl},

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "robohop/cli/commands.h"
+#include "robohop/core/bag.h"
 #include "robohop/core/error.h"
 #include "robohop/core/image_io.h"
 #include "robohop/core/progress.h"
@@ -27,6 +28,41 @@ MapStoreOptions WriterStoreOptions() {
 }
 }  // namespace
 
+namespace {
+
+// map --bag: the images of one topic, in time order, every N-th.
+Json RunMapBag(const MapCommand& c) {
+  RequireUsage(!c.topic.empty(), "map --bag: --topic is required (e.g. --topic /camera/image)");
+  RequireUsage(!c.append, "map --bag: --append is not supported; map the bag into a new file");
+  const std::vector<BagImage> images = ReadBagImages(c.bag, c.topic, c.every);
+  const MapWriteLock lock(c.output);
+  Require(!fs::exists(c.output) || c.overwrite, c.output + ": file exists (pass --overwrite to replace it)");
+  std::vector<cv::Mat> mats;
+  for (const BagImage& b : images) mats.push_back(b.bgr);
+  TopologicalMap map = BuildMapFromImages(mats, c.build);
+  Json frames = Json::array();
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    // Where each frame came from: BAG:TOPIC#INDEX@STAMP.
+    map.frames[i].source_path = fmt::format("{}:{}#{}@{:.6f}", c.bag, c.topic, images[i].index, images[i].stamp_s);
+    frames.push_back({{"frame", i}, {"index", images[i].index}, {"stamp", images[i].stamp_s}});
+  }
+  SaveNewMap(map, lock, c.overwrite ? AtomicFile::Existing::kReplace : AtomicFile::Existing::kKeep);
+  Json out;
+  out["added_frames"] = map.NumFrames();
+  out["frames"] = map.NumFrames();
+  out["nodes"] = map.NumNodes();
+  out["intra_edges"] = map.CountEdges(EdgeType::kIntra);
+  out["inter_edges"] = map.CountEdges(EdgeType::kInter);
+  out["map"] = c.output;
+  out["bag"] = c.bag;
+  out["topic"] = c.topic;
+  out["every"] = c.every;
+  out["bag_frames"] = frames;
+  return out;
+}
+
+}  // namespace
+
 Json RunMap(const MapCommand& c) {
   Require(!c.output.empty(), "--output: a map file path is required");
   RequireValid(c.build, "invalid option");
@@ -35,8 +71,11 @@ Json RunMap(const MapCommand& c) {
           "--output " + c.output + ": directory " + parent.string() + " does not exist");
   Require(!fs::is_directory(c.output),
           "--output " + c.output + ": is a directory, not a map file");
-  const std::vector<std::string> images = ListImages(c.inputs);
   RequireUsage(!(c.append && c.overwrite), "--append and --overwrite exclude each other");
+  RequireUsage(c.inputs.empty() != c.bag.empty(), "map: give image files/folders or --bag, not both or neither");
+  if (!c.bag.empty()) return RunMapBag(c);
+  RequireUsage(c.topic.empty() && c.every == 1, "map: --topic and --every go with --bag");
+  const std::vector<std::string> images = ListImages(c.inputs);
 
   ProgressBar bar("mapping", images.size(), c.progress ? -1 : 0);
   TopologicalMap map;

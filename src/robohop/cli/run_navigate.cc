@@ -4,17 +4,16 @@
 #include <iostream>
 
 #include <fmt/format.h>
-#include <opencv2/imgproc.hpp>
 
 #include "robohop/cli/model_commands.h"
 #include "robohop/cli/navigation_commands.h"
 #include "robohop/core/error.h"
 #include "robohop/core/image_io.h"
-#include "robohop/core/rle.h"
 #include "robohop/core/video.h"
 #include "robohop/navigation/navigator.h"
 #include "robohop/report/report.h"
 #include "robohop/storage/map_store.h"
+#include "robohop/visualization/draw_navigation.h"
 
 namespace robohop::cli {
 
@@ -43,25 +42,6 @@ class FrameSource {
   std::size_t next_ = 0;
   std::unique_ptr<VideoSource> video_;
 };
-
-// The observation with its matches filled by path length (green = near
-// the goal, red = far), the target outlined, and the command written on top.
-cv::Mat DrawFrame(const cv::Mat& bgr, const nav::Observation& obs, const nav::Command& cmd, int max_length) {
-  cv::Mat out = bgr.clone();
-  cv::Mat overlay = out.clone();
-  for (const nav::SegmentMatch& m : cmd.matches) {
-    const double t = m.path_length < 0 ? 0.0 : std::min(1.0, m.path_length / std::max(1.0, double(max_length)));
-    const cv::Scalar colour(0, 255 * (1 - t), 255 * t);
-    const cv::Mat mask = DecodeMask(obs.segments[m.segment].mask);
-    if (mask.size() == overlay.size()) overlay.setTo(colour, mask);
-    cv::circle(out, {int(obs.segments[m.segment].centroid_x), int(obs.segments[m.segment].centroid_y)}, 3, colour,
-               cv::FILLED);
-  }
-  cv::addWeighted(overlay, 0.45, out, 0.55, 0, out);
-  cv::putText(out, fmt::format("{} v={:.2f} w={:+.2f}", nav::ControlStateName(cmd.state), cmd.v, cmd.omega),
-              {4, 14}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {255, 255, 255}, 1, cv::LINE_AA);
-  return out;
-}
 
 NodeId GoalOf(const NavigateCommand& c, const TopologicalMap& map) {
   const int goals = int(c.goal_node.has_value()) + int(c.goal_frame.has_value() || c.goal_segment.has_value()) +
@@ -135,8 +115,8 @@ Json RunNavigate(const NavigateCommand& c) {
       line["collided"] = r.collided;
     }
     if (!c.record_dir.empty()) {
-      const cv::Mat vis = DrawFrame(navigator.last_image(), navigator.last_observation(), cmd,
-                                    navigator.goal_distances()->MaxFinite());
+      const cv::Mat vis = DrawNavigationFrame(navigator.last_image(), navigator.last_observation(), cmd,
+                                              navigator.goal_distances()->MaxFinite(), navigator.goals());
       WriteImage((std::filesystem::path(c.record_dir) / fmt::format("frame_{:05d}.png", step)).string(), vis,
                  "--record");
     }

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 
 #include <jpeglib.h>
@@ -357,6 +358,56 @@ cv::Mat ReadImage(const std::string& path) {
 }
 
 cv::Mat ReadImageUnchanged(const std::string& path) { return Read(path, true); }
+
+cv::Mat RawImageToBgr(const std::string& encoding, std::uint32_t width, std::uint32_t height, std::size_t step,
+                      const std::uint8_t* data, std::size_t size, const std::string& what) {
+  CheckSize(what, width, height);
+  struct Kind {
+    int type, code;  // OpenCV type of the data, cvtColor code to BGR (-1: none)
+  };
+  static const std::map<std::string, Kind> kinds = {
+      {"bgr8", {CV_8UC3, -1}},
+      {"8UC3", {CV_8UC3, -1}},
+      {"rgb8", {CV_8UC3, cv::COLOR_RGB2BGR}},
+      {"bgra8", {CV_8UC4, cv::COLOR_BGRA2BGR}},
+      {"rgba8", {CV_8UC4, cv::COLOR_RGBA2BGR}},
+      {"mono8", {CV_8UC1, cv::COLOR_GRAY2BGR}},
+      {"8UC1", {CV_8UC1, cv::COLOR_GRAY2BGR}},
+      {"mono16", {CV_16UC1, cv::COLOR_GRAY2BGR}},
+      {"16UC1", {CV_16UC1, cv::COLOR_GRAY2BGR}}};
+  const auto it = kinds.find(encoding);
+  Require(it != kinds.end(), what + ": image encoding '" + encoding +
+                                 "' is not supported (bgr8, rgb8, bgra8, rgba8, mono8, mono16)");
+  const std::size_t row = std::size_t{width} * CV_ELEM_SIZE(it->second.type);
+  Require(step >= row, what + ": step " + std::to_string(step) + " is less than a row of " + std::to_string(row) +
+                           " bytes (" + std::to_string(width) + " x " + std::to_string(height) + " " + encoding + ")");
+  Require(data != nullptr && size >= step * (std::size_t{height} - 1) + row,
+          what + ": " + std::to_string(size) + " bytes of data, " + std::to_string(width) + " x " +
+              std::to_string(height) + " " + encoding + " with step " + std::to_string(step) + " needs " +
+              std::to_string(step * std::size_t{height}));
+  const cv::Mat view(static_cast<int>(height), static_cast<int>(width), it->second.type,
+                     const_cast<std::uint8_t*>(data), step);
+  cv::Mat eight = view;
+  if (view.depth() == CV_16U) view.convertTo(eight, CV_8U, 1.0 / 256);
+  cv::Mat bgr;
+  if (it->second.code < 0) bgr = eight.clone();
+  else cv::cvtColor(eight, bgr, it->second.code);
+  return bgr;
+}
+
+cv::Mat DecodeImage(const std::vector<std::uint8_t>& bytes, const std::string& what) {
+  Require(!bytes.empty(), what + ": empty data, not an image");
+  cv::Mat m;
+  switch (Sniff(bytes)) {
+    case Format::kJpeg: m = DecodeJpeg(bytes, what); break;
+    case Format::kPng: m = DecodePng(bytes, what, false); break;
+    case Format::kWebp: m = DecodeWebp(bytes, what); break;
+    case Format::kTiff:
+    case Format::kOther: m = DecodeOther(bytes, what, false); break;
+  }
+  Require(m.type() == CV_8UC3, what + ": cannot decode as an 8-bit colour image");
+  return m;
+}
 
 std::vector<std::uint8_t> EncodePng(const cv::Mat& image) {
   Require(!image.empty(), "cannot encode an empty image as PNG");

@@ -35,6 +35,19 @@ bool HasImageExtension(const std::string& path);
 // decoded, is corrupt or truncated, or is larger than kMaxImagePixels.
 cv::Mat ReadImage(const std::string& path);
 
+// Decodes an encoded image in memory (JPEG, PNG, WebP; other formats such
+// as TIFF or BMP through the OpenCV I/O plugin) to BGR 8-bit (CV_8UC3), as
+// ReadImage does a file. `what` names the source in errors (e.g. a topic).
+// Throws robohop::Error on empty, corrupt or oversized data.
+cv::Mat DecodeImage(const std::vector<std::uint8_t>& bytes, const std::string& what);
+
+// A raw pixel buffer (a ROS sensor_msgs/Image) to BGR 8-bit: encodings
+// bgr8, rgb8, bgra8, rgba8, mono8, 8UC1, 8UC3, mono16 and 16UC1 (high byte
+// kept); `step` bytes per row. Throws robohop::Error naming `what` with the
+// encoding, or the sizes when the buffer is too small.
+cv::Mat RawImageToBgr(const std::string& encoding, std::uint32_t width, std::uint32_t height, std::size_t step,
+                      const std::uint8_t* data, std::size_t size, const std::string& what);
+
 // Reads an image as stored: 8- or 16-bit, 1 (grey), 3 (BGR) or 4 (BGRA)
 // channels, as cv::imread(IMREAD_UNCHANGED) does, for PNG; other formats as
 // ReadImage. Throws like ReadImage.

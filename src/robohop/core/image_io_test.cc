@@ -30,6 +30,27 @@ TEST(ImageIo, ListsDirectorySortedAndReads) {
   EXPECT_EQ(back.size(), img.size());
 }
 
+TEST(ImageIo, DecodesBytesInMemoryAndNamesTheSourceOnGarbage) {
+  cv::Mat img(5, 7, CV_8UC3);
+  cv::randu(img, 0, 255);
+  const cv::Mat png = DecodeImage(EncodePng(img), "topic /camera");
+  EXPECT_EQ(cv::norm(png, img, cv::NORM_INF), 0);
+  std::vector<std::uint8_t> jpeg;
+  cv::imencode(".jpg", img, jpeg);
+  const cv::Mat back = DecodeImage(jpeg, "topic /camera");
+  EXPECT_EQ(back.size(), img.size());
+  EXPECT_EQ(back.type(), CV_8UC3);
+  std::vector<std::uint8_t> bad = EncodePng(img);
+  bad.resize(bad.size() / 2);
+  try {
+    DecodeImage(bad, "topic /camera");
+    FAIL() << "a truncated PNG decoded";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("topic /camera"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(DecodeImage({}, "topic /camera"), Error);
+}
+
 TEST(ImageIo, EmptyDirectoryIsAnErrorNamingIt) {
   testing::TempDir dir;
   try {

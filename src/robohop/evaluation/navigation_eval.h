@@ -49,9 +49,9 @@ struct NavigationEvalOptions {
   // Random walk: each step draws a new omega in [-max, max] with this
   // probability (1 = a fresh random (v, omega) every step, v in [0, speed]).
   double random_turn_probability = 1.0;
-  // Bumper reflex in the loop (not in the controllers): after a blocked
-  // translation, turn in place 3 steps (the way the controller was turning)
-  // and drive straight 3 steps; blocked again, turn further the same way.
+  // Bumper reflex in the loop, not in the controllers (sim::BumperReflex:
+  // after a blocked translation, turn in place 3 steps the way the
+  // controller was turning and drive straight 3 steps).
   bool bumper_recovery = true;
   // The Navigator's controllers (its mode is set per job): the classical
   // setting, and the ground-truth one (one-hot instance descriptors).
@@ -70,6 +70,7 @@ struct NavigationEpisode {
   std::string goal_category;
   std::uint32_t goal_frame = 0;
   std::size_t goal_nodes = 0;
+  std::vector<std::uint32_t> goal_node_ids;  // the goal set given to the Navigator (map node ids)
   sim::Pose2D start, end;
   double start_distance = 0;  // geodesic to the goal object (m)
   double shortest = 0;        // start_distance - success_distance (to the success region)

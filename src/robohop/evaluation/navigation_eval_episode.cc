@@ -7,12 +7,11 @@
 #include "robohop/core/error.h"
 #include "robohop/evaluation/navigation_eval_world.h"
 #include "robohop/navigation/navigator.h"
+#include "robohop/simulation/bumper_reflex.h"
 
 namespace robohop::internal {
 
 namespace {
-
-constexpr int kRecoveryTurn = 3, kRecoveryStraight = 3;
 
 // Drives the episode with `act(step, pose) -> {v, omega, stop, state}`.
 struct Action {
@@ -28,24 +27,13 @@ void Drive(const SeedWorld& w, const sim::GeodesicField& field, const Navigation
   sim::Pose2D pose = ep.start;
   ep.trajectory.push_back(pose);
   bool collided = false;
-  int recovery = 0;        // bumper reflex: steps left (turn, then straight)
-  double recovery_sign = 1;
+  sim::BumperReflex reflex;
   for (int step = 0; step < o.max_steps; ++step) {
     if (field.At({pose.x, pose.y}) <= o.success_distance) break;
     Action a = act(pose, collided);
     ep.final_state = a.state;
     if (a.stop) break;
-    if (o.bumper_recovery && !a.random) {
-      if (collided) {  // (again while recovering: turn further the same way)
-        if (recovery == 0) recovery_sign = a.omega >= 0 ? 1 : -1;  // the way the controller turned
-        recovery = kRecoveryTurn + kRecoveryStraight;
-      }
-      if (recovery > 0) {
-        a.v = recovery > kRecoveryStraight ? 0.0 : a.v;
-        a.omega = recovery > kRecoveryStraight ? recovery_sign * o.robot.max_omega : 0.0;
-        --recovery;
-      }
-    }
+    if (o.bumper_recovery && !a.random) reflex.Apply(collided, o.robot.max_omega, &a.v, &a.omega);
     const sim::StepResult r = sim::StepUnicycle(w.world, pose, a.v, a.omega, o.robot);
     ep.path_length += std::hypot(r.pose.x - pose.x, r.pose.y - pose.y);
     ep.collisions += r.collided;
@@ -107,6 +95,7 @@ NavigationEpisode RunEpisode(const SeedWorld& w, int episode, const std::string&
     const std::shared_ptr<const nav::NavigationMap>& m = gt ? w.ground_truth : w.classical;
     const std::vector<NodeId> goals = GoalNodes(w, m->map(), goal);
     ep.goal_nodes = goals.size();
+    for (const NodeId n : goals) ep.goal_node_ids.push_back(n.value);
     Require(!goals.empty(), "navigation eval: no goal nodes for seed " + std::to_string(w.seed));
     nav::NavigatorOptions options = gt ? o.navigator_ground_truth : o.navigator;
     options.mode = nav::ParseControllerMode(mode, "mode");
