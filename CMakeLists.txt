@@ -72,6 +72,8 @@ endif()
 add_subdirectory(src/robohop)
 # The Python package (when python3-dev and pybind11 are found).
 add_subdirectory(python)
+# ROS 1 nodes, the bag plugin and their tests (when Debian's ROS 1 is found).
+add_subdirectory(ros)
 
 if(ROBOHOP_BUILD_BENCH)
   find_package(benchmark QUIET)

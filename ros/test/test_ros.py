@@ -1,0 +1,269 @@
+#!/usr/bin/python3
+"""robohop's ROS 1 tests (CTest ros_*): each starts its own roscore on a free
+loopback port (rosharness.RosWorld) and stops everything it started.
+
+  test_ros.py closed_loop|safety|bag_import|launch_files --build BUILD --robohop BIN
+"""
+import argparse
+import json
+import os
+import random
+import signal
+import sqlite3
+import struct
+import subprocess
+import sys
+import time
+import zlib
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from rosharness import ClosedLoop, RosWorld, eval_episodes, map_seed_from_bag, wait_for  # noqa: E402
+
+
+def check(ok, message):
+    if not ok:
+        raise AssertionError(message)
+
+
+# --- closed loop: sim + navigator through roscore, goals set by service ---
+
+def test_closed_loop(args):
+    """Seed 1, easy split, the first 2 episodes of `eval navigation`: the map
+    is made from the teach run recorded as a bag; every episode the eval
+    succeeds in must succeed through ROS (lockstep: the same loop)."""
+    with RosWorld(args.build) as world:
+        ev = eval_episodes(args.robohop, "1", 2, env=world.env)
+        db, mapped = map_seed_from_bag(world, args.robohop, 1, world.dir)
+        check(mapped["frames"] > 50, "the teach bag mapped to %d frames" % mapped["frames"])
+        loop = ClosedLoop(world, 1, db)
+        results = []
+        for ep in ev["episodes"]:
+            check(max(ep["goal_node_ids"]) < mapped["nodes"], "goal nodes beyond the bag's map")
+            r = loop.run_episode(ep)
+            results.append(r)
+            print("episode %d: eval %s in %d steps, ROS %s in %d steps (closest %.2f m)" %
+                  (ep["episode"], "success" if ep["success"] else "failure", ep["steps"], r["outcome"], r["steps"],
+                   r["min_distance"]))
+        check(any(ep["success"] for ep in ev["episodes"]), "eval navigation reached no goal on seed 1 (test premise)")
+        for ep, r in zip(ev["episodes"], results):
+            if ep["success"]:
+                check(r["success"], "episode %d: eval navigation reaches the goal, ROS did not (%s)" %
+                      (ep["episode"], r["outcome"]))
+
+
+# --- safety: image timeout, unknown goals, a corrupt map ---
+
+def teach_images(world, args, every=6):
+    """A small map and a few teach images of seed 1 (read back from its bag)."""
+    import rosbag
+    bag = os.path.join(world.dir, "teach1.bag")
+    world.run([os.path.join(world.pkg_bin, "robohop_teach_bag"), "--seed", "1", "-o", bag])
+    db = os.path.join(world.dir, "small.db")
+    world.run([args.robohop, "map", "--bag", bag, "--topic", "/camera/image", "--every", str(every), "-o", db])
+    with rosbag.Bag(bag) as b:
+        images = [m for _, m, _ in b.read_messages(topics=["/camera/image"])][:40]
+    return db, images
+
+
+def test_safety(args):
+    import rospy
+    from geometry_msgs.msg import Twist
+    from sensor_msgs.msg import Image
+    from std_srvs.srv import Trigger
+    with RosWorld(args.build) as world:
+        db, images = teach_images(world, args)
+        from robohop_ros.msg import NavigatorStatus
+        from robohop_ros.srv import LoadMap, SetGoal
+        timeout = 0.5
+        world.node("robohop_navigator", "robohop_navigator", {"map": db, "image_timeout": timeout},
+                   {"image": "/camera/image"})
+        twists, statuses = [], []
+        rospy.Subscriber("/cmd_vel", Twist, lambda m: twists.append((time.time(), m)), queue_size=1000)
+        rospy.Subscriber("/robohop_navigator/status", NavigatorStatus, lambda m: statuses.append((time.time(), m)),
+                         queue_size=1000)
+        pub = rospy.Publisher("/camera/image", Image, queue_size=10)
+        for s in ("set_goal", "load_map", "stop"):
+            rospy.wait_for_service("/robohop_navigator/" + s, timeout=60)
+        set_goal = rospy.ServiceProxy("/robohop_navigator/set_goal", SetGoal)
+        load_map = rospy.ServiceProxy("/robohop_navigator/load_map", LoadMap)
+        wait_for(lambda: pub.get_num_connections() > 0, 30, "the navigator to subscribe the images")
+
+        # 1. A goal that does not exist: refused, naming it.
+        r = set_goal(nodes=[987654])
+        check(not r.success and "987654" in r.message, "unknown node goal: %s / %s" % (r.success, r.message))
+        r = set_goal(use_frame_segment=True, frame=4242, segment=0)
+        check(not r.success and "4242" in r.message, "unknown frame goal: %s / %s" % (r.success, r.message))
+        r = set_goal(nodes=[1], text="sofa")
+        check(not r.success, "two goal kinds at once were accepted")
+
+        # 2. Images stop: a zero Twist within the timeout.
+        r = set_goal(use_frame_segment=True, frame=5, segment=0)
+        check(r.success, "set_goal frame 5 segment 0: " + r.message)
+        for img in images[:15]:
+            img.header.stamp = rospy.Time.now()
+            pub.publish(img)
+            time.sleep(0.1)
+        wait_for(lambda: sum(1 for _, m in statuses if m.state not in ("stopped", "idle")) >= 10, 30,
+                 "status answers to the images")
+        last_image = time.time()
+        moving = [m for _, m in twists if m.linear.x != 0 or m.angular.z != 0]
+        check(moving, "the navigator never drove while it had images")
+        n_before = len(twists)
+        wait_for(lambda: any(m.state == "timeout" for t, m in statuses if t > last_image), timeout + 2.0,
+                 "a timeout status after the images stopped")
+        t_timeout = min(t for t, m in statuses if t > last_image and m.state == "timeout")
+        check(t_timeout - last_image <= timeout + 0.3,
+              "the zero command came %.2f s after the last image (timeout %.2f s)" % (t_timeout - last_image, timeout))
+        after = [m for t, m in twists[n_before:] if t >= t_timeout - 0.05]
+        check(after and all(m.linear.x == 0 and m.angular.z == 0 for m in after),
+              "the commands after the timeout are not all zero")
+        print("image timeout: zero Twist %.3f s after the last image (timeout %.1f s)" %
+              (t_timeout - last_image, timeout))
+
+        # 3. A corrupt map in load_map: refused with the map's error, the old map kept.
+        bad = os.path.join(world.dir, "corrupt.db")
+        with open(bad, "wb") as f:
+            f.write(b"SQLite format 3\0" + os.urandom(3000))
+        r = load_map(path=bad)
+        check(not r.success and "corrupt.db" in r.message, "corrupt map: %s / %s" % (r.success, r.message))
+        missing = os.path.join(world.dir, "missing.db")
+        r = load_map(path=missing)
+        check(not r.success and "missing.db" in r.message, "missing map: %s / %s" % (r.success, r.message))
+        r = set_goal(nodes=[0])
+        check(r.success, "the node lost its map after a refused load: " + r.message)
+        statuses.clear()
+        images[0].header.stamp = rospy.Time.now()
+        pub.publish(images[0])
+        wait_for(lambda: any(m.map == db for _, m in statuses), 10, "a status naming the previous map")
+        r = load_map(path=db)
+        check(r.success, "reloading the good map: " + r.message)
+        print("corrupt map refused, previous map kept")
+
+        # 4. Shutdown: the last command is a zero Twist.
+        set_goal(nodes=[0])
+        n_before = len(twists)
+        world.stop("robohop_navigator", signal.SIGINT)
+        wait_for(lambda: len(twists) > n_before, 5, "a command on shutdown")
+        last = twists[-1][1]
+        check(last.linear.x == 0 and last.angular.z == 0, "the command on shutdown is not zero")
+
+
+# --- the bag importer: count, order, timestamps, --every ---
+
+def png_bytes(w, h, rgb):
+    raw = b"".join(b"\0" + bytes(rgb) * w for _ in range(h))
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xffffffff)
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0)) +
+            chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b""))
+
+
+def test_bag_import(args):
+    import rosbag
+    import rospy
+    from sensor_msgs.msg import CompressedImage, Image
+    from std_msgs.msg import String
+    with RosWorld(args.build) as world:
+        bag_path = os.path.join(world.dir, "drive.bag")
+        n, w, h = 9, 64, 48
+        stamps = [100.0 + 0.5 * i for i in range(n)]
+        order = list(range(n))
+        random.Random(3).shuffle(order)  # recorded out of order: the importer must sort by time
+        with rosbag.Bag(bag_path, "w") as bag:
+            for i in order:
+                img = Image()
+                img.header.stamp = rospy.Time.from_sec(stamps[i])
+                img.encoding = "rgb8"
+                img.width, img.height, img.step = w, h, 3 * w
+                # Left half a colour that tells the image apart, right half grey.
+                row = bytes([20 * i + 10, 200 - 15 * i, 90]) * (w // 2) + bytes([128, 128, 128]) * (w // 2)
+                img.data = row * h
+                bag.write("/camera/image", img, rospy.Time.from_sec(stamps[i]))
+                bag.write("/chatter", String(data="x"), rospy.Time.from_sec(stamps[i]))
+            for i in range(3):
+                c = CompressedImage()
+                c.header.stamp = rospy.Time.from_sec(200.0 + i)
+                c.format = "png"
+                c.data = png_bytes(w, h, (30 * i, 60, 90))
+                bag.write("/camera/image/compressed", c, rospy.Time.from_sec(200.0 + i))
+
+        def import_bag(topic, every, name):
+            db = os.path.join(world.dir, name)
+            r = world.run([args.robohop, "map", "--bag", bag_path, "--topic", topic, "--every", str(every),
+                           "-o", db, "--json"])
+            out = json.loads(r.stdout)
+            with sqlite3.connect(db) as con:
+                rows = con.execute("SELECT frame_id, source_path, width, height FROM frames ORDER BY frame_id").fetchall()
+            return out, rows
+
+        for every in (1, 3, 4):
+            out, rows = import_bag("/camera/image", every, "every%d.db" % every)
+            want = list(range(0, n, every))
+            got_index = [f["index"] for f in out["bag_frames"]]
+            got_stamps = [f["stamp"] for f in out["bag_frames"]]
+            check(out["frames"] == len(want) and len(rows) == len(want),
+                  "--every %d: %d frames, want %d" % (every, out["frames"], len(want)))
+            check(got_index == want, "--every %d: message indices %s, want %s" % (every, got_index, want))
+            check(all(abs(a - stamps[i]) < 1e-6 for a, i in zip(got_stamps, want)),
+                  "--every %d: stamps %s" % (every, got_stamps))
+            for (frame, source, fw, fh), i in zip(rows, want):
+                check(source.endswith("/camera/image#%d@%.6f" % (i, stamps[i])), "frame %d source %s" % (frame, source))
+                check(fw == 320 and fh == 240, "frame %d is %dx%d, want the processing size 320x240" % (frame, fw, fh))
+            print("--every %d: %d frames, stamps %s" % (every, len(rows), got_stamps))
+
+        out, rows = import_bag("/camera/image/compressed", 1, "compressed.db")
+        check(out["frames"] == 3 and [f["stamp"] for f in out["bag_frames"]] == [200.0, 201.0, 202.0],
+              "compressed topic: %s" % out["bag_frames"])
+
+        # Errors name the bag and the topic; nothing is written.
+        db = os.path.join(world.dir, "none.db")
+        r = world.run([args.robohop, "map", "--bag", bag_path, "--topic", "/nope", "-o", db], check=False)
+        check(r.returncode == 1 and "/nope" in r.stderr and "/camera/image" in r.stderr and not os.path.exists(db),
+              "absent topic: exit %d, %s" % (r.returncode, r.stderr))
+        r = world.run([args.robohop, "map", "--bag", bag_path, "--topic", "/chatter", "-o", db], check=False)
+        check(r.returncode == 1 and "std_msgs/String" in r.stderr, "non-image topic: %s" % r.stderr)
+        junk = os.path.join(world.dir, "junk.bag")
+        with open(junk, "wb") as f:
+            f.write(b"#ROSBAG V2.0\n" + os.urandom(500))
+        r = world.run([args.robohop, "map", "--bag", junk, "--topic", "/camera/image", "-o", db], check=False)
+        check(r.returncode == 1 and "junk.bag" in r.stderr and not os.path.exists(db), "corrupt bag: %s" % r.stderr)
+        r = world.run([args.robohop, "map", "--bag", bag_path, "-o", db], check=False)
+        check(r.returncode == 2 and "--topic" in r.stderr, "missing --topic: %s" % r.stderr)
+
+
+# --- the launch files resolve the package and its nodes ---
+
+def test_launch_files(args):
+    world = RosWorld(args.build)
+    pkg = os.path.join(args.build, "ros", "robohop_ros")
+    for launch, extra in (("sim_navigator.launch", ["map:=/tmp/x.db"]), ("robot.launch", ["map:=/tmp/x.db"])):
+        r = world.run(["roslaunch", "--nodes", "robohop_ros", launch] + extra)
+        nodes = r.stdout.split()
+        check("/robohop_navigator" in nodes, "%s: nodes %s" % (launch, nodes))
+        r = world.run(["roslaunch", "--args", "/robohop_navigator", "robohop_ros", launch] + extra)
+        check(os.path.join(pkg, "bin", "robohop_navigator") in r.stdout, "%s: command %s" % (launch, r.stdout))
+        if launch == "robot.launch":
+            r = world.run(["roslaunch", "--args", "/robohop_navigator", "robohop_ros", launch, "map:=/tmp/x.db",
+                           "image:=/cam/rgb", "cmd_vel:=/base/cmd_vel"])
+            check("image:=/cam/rgb" in r.stdout and "cmd_vel:=/base/cmd_vel" in r.stdout,
+                  "robot.launch remaps: " + r.stdout)
+    print("launch files resolve robohop_ros and its nodes")
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("test", choices=["closed_loop", "safety", "bag_import", "launch_files"])
+    ap.add_argument("--build", required=True)
+    ap.add_argument("--robohop", required=True)
+    args = ap.parse_args()
+    for tool in ("roscore", "roslaunch"):
+        if subprocess.run(["which", tool], capture_output=True).returncode != 0:
+            print("SKIPPED: %s not found (scripts/install_deps.sh installs Debian's ROS 1)" % tool)
+            return 0
+    globals()["test_" + args.test](args)
+    print("PASSED ros_" + args.test)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
