@@ -1,6 +1,6 @@
 <!-- The whole closed loop through ROS on any CPU: robohop_sim (the
      simulator as a robot) + robohop_navigator, on a map of that world's
-     teach run (robohop_teach_bag + `robohop map --bag`, README "ROS").
+     teach run (robohop_teach_bag + `robohop map with its bag option`, README "ROS").
        roslaunch robohop_ros sim_navigator.launch map:=teach1.db seed:=1 goal_nodes:="[120, 121]"
      then set or change the goal with the ~set_goal service. -->
 <launch>

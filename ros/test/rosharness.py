@@ -204,7 +204,9 @@ class ClosedLoop:
 
     def _on_status(self, m):
         self.status = m
-        if self.recording and m.state != "stopped":  # answers to images of this episode's goal
+        # Only answers to images under this episode's goal (not the
+        # stopped/idle answers that may still be on their way).
+        if self.recording and m.state not in ("stopped", "idle") and list(m.goals) == self.goal_ids:
             self.statuses.append(m)
 
     def _on_distance(self, m):
@@ -214,6 +216,7 @@ class ClosedLoop:
 
     recording = False
     min_distance = float("inf")
+    goal_ids = []
 
     def run_episode(self, episode, max_steps=500, success_distance=1.0, timeout_s=300):
         """One episode of eval navigation's JSON; returns a dict of what happened."""
@@ -229,6 +232,7 @@ class ClosedLoop:
         self.recording = False
         self.min_distance = float("inf")
         self.statuses = []
+        self.goal_ids = list(episode["goal_node_ids"])
         g = self.set_goal(nodes=episode["goal_node_ids"])
         if not g.success:
             raise RuntimeError("set_goal refused: " + g.message)

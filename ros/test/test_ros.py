@@ -102,17 +102,17 @@ def test_safety(args):
         for img in images[:15]:
             img.header.stamp = rospy.Time.now()
             pub.publish(img)
+            last_image = time.time()
             time.sleep(0.1)
         wait_for(lambda: sum(1 for _, m in statuses if m.state not in ("stopped", "idle")) >= 10, 30,
                  "status answers to the images")
-        last_image = time.time()
         moving = [m for _, m in twists if m.linear.x != 0 or m.angular.z != 0]
         check(moving, "the navigator never drove while it had images")
         n_before = len(twists)
         wait_for(lambda: any(m.state == "timeout" for t, m in statuses if t > last_image), timeout + 2.0,
                  "a timeout status after the images stopped")
         t_timeout = min(t for t, m in statuses if t > last_image and m.state == "timeout")
-        check(t_timeout - last_image <= timeout + 0.3,
+        check(timeout - 0.05 <= t_timeout - last_image <= timeout + 0.3,
               "the zero command came %.2f s after the last image (timeout %.2f s)" % (t_timeout - last_image, timeout))
         after = [m for t, m in twists[n_before:] if t >= t_timeout - 0.05]
         check(after and all(m.linear.x == 0 and m.angular.z == 0 for m in after),
@@ -235,7 +235,7 @@ def test_bag_import(args):
 
 def test_launch_files(args):
     world = RosWorld(args.build)
-    pkg = os.path.join(args.build, "ros", "robohop_ros")
+    pkg = os.path.join(os.path.abspath(args.build), "ros", "robohop_ros")
     for launch, extra in (("sim_navigator.launch", ["map:=/tmp/x.db"]), ("robot.launch", ["map:=/tmp/x.db"])):
         r = world.run(["roslaunch", "--nodes", "robohop_ros", launch] + extra)
         nodes = r.stdout.split()

@@ -27,10 +27,10 @@ if(TARGET robohop_cli_test)
   target_compile_definitions(robohop_cli_test PRIVATE ROBOHOP_TEST_MODELS_DIR="${ROBOHOP_TEST_MODELS_DIR}")
 endif()
 
-# The binary starts lean: no libtorch, Qt, GDAL, HDF5 or FFmpeg library is
+# The binary starts lean: no libtorch, Qt, GDAL, HDF5, FFmpeg or ROS library is
 # linked (they come with the plugins, on demand). See bench/startup.sh.
 if(ROBOHOP_BUILD_TESTS)
   add_test(NAME cli_binary_links_no_heavy_library
-           COMMAND sh -c "out=$(ldd \"$1\") || exit 1; echo \"$out\" | grep -q libopencv_core || exit 1; echo \"$out\" | grep -E 'libtorch|libc10|Qt5|libgdal|libhdf5|libavcodec|opencv_imgcodecs|opencv_videoio|opencv_highgui' && exit 1; exit 0"
+           COMMAND sh -c "out=$(ldd \"$1\") || exit 1; echo \"$out\" | grep -q libopencv_core || exit 1; echo \"$out\" | grep -E 'libtorch|libc10|Qt5|libgdal|libhdf5|libavcodec|opencv_imgcodecs|opencv_videoio|opencv_highgui|libroscpp|librosbag|librostime' && exit 1; exit 0"
                    sh $<TARGET_FILE:robohop>)
 endif()
