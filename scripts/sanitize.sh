@@ -43,7 +43,7 @@ if [ ! -f "$BUILD_DIR/build.ninja" ]; then
   cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Sanitize \
     -DCMAKE_CXX_COMPILER="$CXX_BIN" -DCMAKE_CXX_FLAGS_SANITIZE="-O1 -g1" \
     -DROBOHOP_SANITIZE=ON -DROBOHOP_BUILD_FUZZERS=ON -DROBOHOP_WITH_TORCH=OFF \
-    -DROBOHOP_BUILD_PYTHON=OFF -DROBOHOP_BUILD_BENCH=OFF >/dev/null
+    -DROBOHOP_BUILD_PYTHON=OFF -DROBOHOP_BUILD_ROS=OFF -DROBOHOP_BUILD_BENCH=OFF >/dev/null
 fi
 
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1"
