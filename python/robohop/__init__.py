@@ -7,12 +7,15 @@ The C++ library in Python, with numpy arrays in and out::
     plan = robohop.Planner(m).plan(12, 4000)      # segment tracks joined by hops
     nav = robohop.Navigator(m, mode="discrete")   # the closed loop
     world = robohop.sim.World(seed=3)             # the simulator
+    m.set_clip(vectors)                           # (N, C) CLIP vectors of your own model
+    nodes, scores = robohop.rank_nodes(m, "a red chair", my_clip_text_encoder)
 
 Importing robohop loads neither numpy nor libtorch; neural models load on
 first use (plugin), numpy on the first array.
 """
 import sys as _sys
 
+from . import _robohop
 from ._robohop import (  # noqa: F401
     INTER,
     INTRA,
@@ -25,8 +28,13 @@ from ._robohop import (  # noqa: F401
     Navigator,
     PlanResult,
     Planner,
+    TextEncoder,
     build_map,
+    flag_stuff,
+    parse_relational,
+    rank_nodes,
     read_image,
+    select_relational,
     sim,
     write_image,
 )
@@ -42,5 +50,20 @@ _sys.modules[__name__ + ".sim"] = sim
 __all__ = [
     "Error", "Map", "MapBuilder", "build_map", "Planner", "PlanResult", "Localizer",
     "NavigationMap", "Navigator", "NavigationStep", "sim", "read_image", "write_image",
+    "TextEncoder", "rank_nodes", "flag_stuff", "select_relational", "parse_relational",
     "INTRA", "INTER",
 ]
+
+# Classes and functions report the package, not the extension, as their
+# module (repr, help(), pickling by name, Sphinx).
+for _name in __all__:
+    _obj = globals()[_name]
+    if getattr(_obj, "__module__", None) == _robohop.__name__:
+        try:
+            _obj.__module__ = __name__
+        except (AttributeError, TypeError):  # pragma: no cover
+            pass
+for _obj in vars(sim).values():
+    if getattr(_obj, "__module__", None) == _robohop.__name__ + ".sim":
+        _obj.__module__ = __name__ + ".sim"
+del _name, _obj

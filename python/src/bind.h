@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <shared_mutex>
 #include <string>
 #include <vector>
 
@@ -14,14 +15,75 @@
 
 #include "robohop/core/map.h"
 #include "robohop/mapping/map_builder.h"
+#include "robohop/planning/planner.h"
+#include "robohop/queries/text_encoder.h"
 
 namespace robohop::python {
 
 namespace py = pybind11;
 
 // Maps are shared by Python objects (planners, navigators, numpy views);
-// Python never mutates a map it did not build.
+// the one thing Python changes in a map is its CLIP vectors (Map.set_clip).
 using MapPtr = std::shared_ptr<TopologicalMap>;
+
+// Guards every map's `clip`: Map.set_clip replaces it holding the GIL and
+// this lock exclusively; code that reads it with the GIL released (queries,
+// Map.save) holds the lock shared. Taken only with the GIL released, and no
+// Python runs while it is held (encoders are called before), so it cannot
+// deadlock with the GIL.
+std::shared_mutex& ClipMutex();
+
+// A robohop.Planner: the map it plans on and the library's planner.
+struct PyPlanner {
+  MapPtr map;
+  std::unique_ptr<Planner> planner;
+  PlanMode mode;
+};
+
+// robohop.TextEncoder: a Python callable as the text side of CLIP queries.
+// Not batched: called once per text with a str, returning a (D,) or (1, D)
+// float array; batched: called with a list[str], returning (N, D). Anything
+// numpy.asarray converts is accepted (a CPU torch tensor too). Encode needs
+// the GIL (it takes it); the callable's exceptions propagate unchanged.
+class PyTextEncoder : public TextEncoder {
+ public:
+  PyTextEncoder(py::object fn, bool batched) : fn_(std::move(fn)), batched_(batched) {}
+  Matrix Encode(const std::vector<std::string>& texts) override;  // rows l2-normalized
+  int Dim() const override { return dim_; }  // 0 until the first call
+  bool batched() const { return batched_; }
+  const py::object& fn() const { return fn_; }
+
+ private:
+  Matrix Rows(const py::handle& result, std::size_t texts);
+  py::object fn_;
+  bool batched_;
+  int dim_ = 0;
+};
+
+// The `encoder` argument: a robohop.TextEncoder, or any callable (wrapped,
+// not batched). TypeError otherwise.
+std::shared_ptr<PyTextEncoder> EncoderArg(const py::handle& obj, const char* name);
+
+// Embeddings computed before a library call, served to it as a TextEncoder
+// (so the call runs with the GIL released and no Python under ClipMutex).
+class PreparedEncoder : public TextEncoder {
+ public:
+  PreparedEncoder(std::vector<std::string> texts, Matrix rows) : texts_(std::move(texts)), rows_(std::move(rows)) {}
+  Matrix Encode(const std::vector<std::string>& texts) override;
+  int Dim() const override { return static_cast<int>(rows_.cols()); }
+
+ private:
+  std::vector<std::string> texts_;
+  Matrix rows_;
+};
+
+// Checks (GIL held) that `map` has CLIP vectors (robohop.Error) of
+// dimension `dim` (ValueError naming `name`).
+void CheckClipDim(const TopologicalMap& map, long dim, const char* name);
+
+// An optional (N,) bool array of nodes to leave out; empty when None.
+// TypeError for another dtype, ValueError for another shape.
+std::vector<bool> ExcludeArg(const py::handle& obj, const char* name, std::size_t num_nodes);
 
 // An (H, W, 3) uint8 image as a BGR cv::Mat owning its pixels (converted
 // from RGB when `rgb`). TypeError for another dtype, ValueError for another
@@ -60,8 +122,10 @@ py::array MatCopy(const cv::Mat& mat);
 // nlohmann JSON text as Python objects (json.loads).
 py::object JsonToPython(const std::string& text);
 
-// Module parts, defined in bind_map.cc and bind_nav.cc.
+// Module parts, defined in bind_map.cc, bind_nav.cc, bind_query.cc, bind_bench.cc.
 void BindMap(py::module_& m);
 void BindNavigation(py::module_& m);
+void BindQueries(py::module_& m);
+void BindBench(py::module_& m);
 
 }  // namespace robohop::python

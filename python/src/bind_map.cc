@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <mutex>
 #include <optional>
 
 #include <nlohmann/json.hpp>
@@ -155,12 +156,6 @@ struct PyMapBuilder {
   cv::Size map_size;
 };
 
-struct PyPlanner {
-  MapPtr map;
-  std::unique_ptr<Planner> planner;
-  PlanMode mode;
-};
-
 struct PyPlan {
   MapPtr map;
   PlanResult result;
@@ -229,7 +224,7 @@ cv::Mat ImageArg(const py::handle& obj, const char* name, bool rgb) {
 std::vector<NodeId> NodeIdsArg(const py::handle& obj, const char* name, std::size_t num_nodes) {
   std::vector<long long> ids;
   if (py::isinstance<py::bool_>(obj)) throw py::type_error(std::string(name) + ": expected node ids, got bool");
-  if (py::isinstance<py::int_>(obj) || py::hasattr(obj, "__index__") && !py::isinstance<py::array>(obj)) {
+  if (py::isinstance<py::int_>(obj) || (py::hasattr(obj, "__index__") && !py::isinstance<py::array>(obj))) {
     ids.push_back(py::int_(py::reinterpret_borrow<py::object>(obj)).cast<long long>());
   } else {
     const py::array a = ArrayArg(obj, name);
@@ -360,6 +355,7 @@ MapBuilder.build or build_map; Python does not modify them.)doc")
           [](const TopologicalMap& map, const py::object& path, bool overwrite) {
             const std::string p = PathArg(path, "path");
             py::gil_scoped_release release;
+            std::shared_lock lock(ClipMutex());
             SaveNewMap(map, p, overwrite ? AtomicFile::Existing::kReplace : AtomicFile::Existing::kKeep);
           },
           py::arg("path"), py::kw_only(), py::arg("overwrite") = true,
@@ -400,6 +396,24 @@ MapBuilder.build or build_map; Python does not modify them.)doc")
       .def_property_readonly(
           "clip", [](const TopologicalMap& map) -> py::object { return map.clip ? py::object(MatrixCopy(*map.clip)) : py::none(); },
           "(N, C) float32 copy of the per-node CLIP vectors, or None.")
+      .def(
+          "set_clip",
+          [](TopologicalMap& map, const py::object& clip) {
+            std::optional<Matrix> value;
+            if (!clip.is_none()) value = DescriptorsArg(clip, "clip", static_cast<long>(map.NumNodes()));
+            std::unique_lock lock(ClipMutex(), std::defer_lock);
+            {
+              py::gil_scoped_release release;  // wait for readers without blocking Python
+              lock.lock();
+            }
+            map.clip = std::move(value);  // GIL and lock held: no reader of either kind runs
+          },
+          py::arg("clip"),
+          "Sets the per-node CLIP vectors, for text queries (rank_nodes, select_relational,\n"
+          "Navigator.set_goal_text) and saved by Map.save: an (N, C) float32 (or float64) array, one row\n"
+          "per node in node order (rows l2-normalized here), e.g. your CLIP image encoder pooled over\n"
+          "each node's mask; None removes them. TypeError/ValueError name `clip` for a wrong dtype, shape\n"
+          "or NaN. Planners and navigators of the map keep working (they do not use CLIP vectors).")
       .def_property_readonly(
           "edges",
           [](const TopologicalMap& map) {
@@ -786,4 +800,6 @@ PYBIND11_MODULE(_robohop, m) {
 #endif
   robohop::python::BindMap(m);
   robohop::python::BindNavigation(m);
+  robohop::python::BindQueries(m);
+  robohop::python::BindBench(m);
 }

@@ -2,6 +2,7 @@
 // loop of localize, plan and control, nav::Navigator) and the simulator
 // (`robohop.sim`: seeded indoor worlds, renderer, unicycle, geodesics).
 #include <cmath>
+#include <mutex>
 #include <optional>
 
 #include <opencv2/imgproc.hpp>
@@ -188,6 +189,23 @@ One episode's state; not thread-safe (make one per robot). Steps release the GIL
             n.navigator->SetGoal(g);
           },
           py::arg("goals"), "Sets the goal nodes (an int or a sequence) and starts a new episode (one search).")
+      .def(
+          "set_goal_text",
+          [](PyNavigator& n, const std::string& text, const py::object& encoder, const py::object& exclude) {
+            const Matrix e = EncoderArg(encoder, "encoder")->Encode({text});
+            CheckClipDim(*n.map, e.cols(), "encoder");
+            PreparedEncoder prepared({text}, e);
+            const std::vector<bool> ex = ExcludeArg(exclude, "exclude", n.map->NumNodes());
+            py::gil_scoped_release release;
+            std::shared_lock lock(ClipMutex());
+            const NodeId goal = nav::NodeOfText(*n.map, prepared, text, ex.empty() ? nullptr : &ex);
+            n.navigator->SetGoal({goal});
+            return goal.value;
+          },
+          py::arg("text"), py::arg("encoder"), py::kw_only(), py::arg("exclude") = py::none(),
+          "Sets the goal to the node whose CLIP vector best matches `text` (nav::NodeOfText; `encoder` a\n"
+          "callable or robohop.TextEncoder, the map's CLIP vectors from the file or Map.set_clip; exclude:\n"
+          "(N,) bool of nodes left out, e.g. flag_stuff's) and starts a new episode; returns the node.")
       .def("stop", [](PyNavigator& n) { n.navigator->Stop(); }, "Ends the episode: zero commands until set_goal.")
       .def_property_readonly(
           "goals",
