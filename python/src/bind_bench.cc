@@ -64,7 +64,7 @@ void BindBench(py::module_& m) {
       [](const PyPlanner& p, const py::object& goals, int runs) {
         const auto g = NodeIdsArg(goals, "goals", p.map->NumNodes());
         return TimeRuns(runs, [&] {
-          std::vector<int> d = p.planner->DistancesTo(g);
+          std::vector<int> d = p.planner->DistancesTo(g, -1);
           asm volatile("" : : "g"(d.data()) : "memory");
         });
       },

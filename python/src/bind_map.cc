@@ -222,28 +222,53 @@ cv::Mat ImageArg(const py::handle& obj, const char* name, bool rgb) {
 }
 
 std::vector<NodeId> NodeIdsArg(const py::handle& obj, const char* name, std::size_t num_nodes) {
-  std::vector<long long> ids;
-  if (py::isinstance<py::bool_>(obj)) throw py::type_error(std::string(name) + ": expected node ids, got bool");
-  if (py::isinstance<py::int_>(obj) || (py::hasattr(obj, "__index__") && !py::isinstance<py::array>(obj))) {
-    ids.push_back(py::int_(py::reinterpret_borrow<py::object>(obj)).cast<long long>());
-  } else {
-    const py::array a = ArrayArg(obj, name);
-    const char kind = a.dtype().kind();
-    if (kind != 'i' && kind != 'u' && !(a.size() == 0))
-      throw py::type_error(std::string(name) + ": expected integer node ids, got dtype " + DtypeName(a));
-    if (a.ndim() > 1) throw py::value_error(std::string(name) + ": expected a 1-D sequence of node ids");
-    const auto c = py::array_t<long long, py::array::c_style | py::array::forcecast>::ensure(a);
-    ids.assign(c.data(), c.data() + c.size());
-  }
-  if (ids.empty()) throw py::value_error(std::string(name) + ": no node ids given");
+  // One pass from the caller's ints or array to checked ids: no numpy for
+  // ints and lists of ints, no intermediate copy of an integer array.
   std::vector<NodeId> out;
-  out.reserve(ids.size());
-  for (long long id : ids) {
+  const auto add = [&](long long id) {
     if (id < 0 || static_cast<unsigned long long>(id) >= num_nodes)
       throw py::value_error(std::string(name) + ": node " + std::to_string(id) + " out of range (the map has " +
                             std::to_string(num_nodes) + " nodes)");
     out.push_back(NodeId(static_cast<std::uint32_t>(id)));
+  };
+  // A Python int (not bool); false for anything else. Out of long long's
+  // range counts as out of the map's range.
+  const auto add_int = [&](PyObject* o) {
+    if (!PyLong_Check(o) || PyBool_Check(o)) return false;
+    int overflow = 0;
+    const long long id = PyLong_AsLongLongAndOverflow(o, &overflow);
+    if (overflow != 0)
+      throw py::value_error(std::string(name) + ": node " + std::string(py::str(o)) + " out of range (the map has " +
+                            std::to_string(num_nodes) + " nodes)");
+    add(id);
+    return true;
+  };
+  if (py::isinstance<py::bool_>(obj)) throw py::type_error(std::string(name) + ": expected node ids, got bool");
+  if (add_int(obj.ptr())) return out;
+  if (PyList_Check(obj.ptr()) || PyTuple_Check(obj.ptr())) {
+    const Py_ssize_t n = PySequence_Fast_GET_SIZE(obj.ptr());
+    PyObject** items = PySequence_Fast_ITEMS(obj.ptr());
+    out.reserve(static_cast<std::size_t>(n));
+    Py_ssize_t i = 0;
+    while (i < n && add_int(items[i])) ++i;
+    if (i == n) {
+      if (out.empty()) throw py::value_error(std::string(name) + ": no node ids given");
+      return out;
+    }
+    out.clear();  // numpy integers or other items: as an array below
+  } else if (py::hasattr(obj, "__index__") && !py::isinstance<py::array>(obj)) {
+    add(py::int_(py::reinterpret_borrow<py::object>(obj)).cast<long long>());
+    return out;
   }
+  const py::array a = ArrayArg(obj, name);
+  const char kind = a.dtype().kind();
+  if (kind != 'i' && kind != 'u' && !(a.size() == 0))
+    throw py::type_error(std::string(name) + ": expected integer node ids, got dtype " + DtypeName(a));
+  if (a.ndim() > 1) throw py::value_error(std::string(name) + ": expected a 1-D sequence of node ids");
+  if (a.size() == 0) throw py::value_error(std::string(name) + ": no node ids given");
+  const auto c = py::array_t<long long, py::array::c_style | py::array::forcecast>::ensure(a);
+  out.reserve(static_cast<std::size_t>(c.size()));
+  for (const long long* p = c.data(); p != c.data() + c.size(); ++p) add(*p);
   return out;
 }
 
@@ -677,11 +702,9 @@ alive; thread-safe; calls release the GIL.)doc")
             std::vector<int> d;
             {
               py::gil_scoped_release release;
-              d = p.planner->DistancesTo(g);
-              for (int& v : d)
-                if (v == Planner::kUnreachable) v = -1;
+              d = p.planner->DistancesTo(g, -1);  // -1 written by the search's own pass: no second one
             }
-            return OwnedArray<int>(std::move(d));
+            return OwnedArray<int>(std::move(d));  // numpy owns the vector: no copy
           },
           py::arg("goals"), "(N,) int32: hops from every node to the nearest goal; -1 where unreachable.")
       .def(

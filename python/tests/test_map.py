@@ -197,3 +197,31 @@ def test_wrong_arguments_raise_type_and_value_errors(small_map, images):
         planner.nodes_of_frame(99)
     with pytest.raises(TypeError, match="path"):
         robohop.Map.load(3.5)
+
+
+def test_node_ids_in_every_form_give_the_same_search(small_map):
+    planner = robohop.Planner(small_map)
+    n = small_map.num_nodes
+    goals = [3, 40, n - 1]
+    expected = planner.distances_to(np.array(goals))
+    assert expected.dtype == np.int32 and expected.shape == (n,)
+    for form in (goals, tuple(goals), np.array(goals, np.uint32), [np.int64(g) for g in goals],
+                 np.array(goals)[::-1].copy()):
+        assert np.array_equal(planner.distances_to(form), expected)
+    assert np.array_equal(planner.distances_to(np.int64(7)), planner.distances_to([7]))
+    assert planner.distances_to(7)[7] == 0
+    assert planner.plan([0, 1], (n - 1,)).cost == planner.plan(np.array([0, 1]), n - 1).cost
+    with pytest.raises(ValueError, match=r"goals: node %d out of range \(the map has %d nodes\)" % (n, n)):
+        planner.distances_to([0, n])
+    with pytest.raises(ValueError, match="goals: node -1 out of range"):
+        planner.distances_to((-1,))
+    with pytest.raises(ValueError, match="goals: node 1267650600228229401496703205376 out of range"):
+        planner.distances_to([2 ** 100])
+    with pytest.raises(TypeError, match="goals: expected integer node ids, got dtype float64"):
+        planner.distances_to([0, 1.5])
+    with pytest.raises(TypeError, match="goals: expected node ids, got bool"):
+        planner.distances_to(True)
+    with pytest.raises(ValueError, match="goals: no node ids given"):
+        planner.distances_to(())
+    with pytest.raises(ValueError, match="goals: expected a 1-D sequence"):
+        planner.distances_to(np.zeros((2, 2), np.int64))

@@ -153,7 +153,7 @@ PlanResult Planner::Plan(const std::vector<NodeId>& sources,
   return result;
 }
 
-std::vector<int> Planner::DistancesTo(const std::vector<NodeId>& goals) const {
+std::vector<int> Planner::DistancesTo(const std::vector<NodeId>& goals, int unreachable) const {
   const std::vector<std::uint32_t> src = impl_->CheckedSet(goals, "goal");
   const internal::SearchGraph& g = impl_->graph;
   Impl::Lease lease(impl_.get());
@@ -162,7 +162,7 @@ std::vector<int> Planner::DistancesTo(const std::vector<NodeId>& goals) const {
   std::vector<int> out(g.num_nodes);
   for (std::uint32_t i = 0; i < g.num_nodes; ++i) {
     const std::uint32_t d = state.Distance(i);
-    out[i] = d == internal::kInfinity ? kUnreachable : static_cast<int>(d);
+    out[i] = d == internal::kInfinity ? unreachable : static_cast<int>(d);
   }
   return out;
 }

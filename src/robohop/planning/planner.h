@@ -72,9 +72,10 @@ class Planner {
   PlanResult Plan(const std::vector<NodeId>& sources, const std::vector<NodeId>& targets) const;
 
   // Path length (hops) from every node to the nearest node of `goals`, in one
-  // search from the goal set; kUnreachable where no path exists. O(N + E).
+  // search from the goal set; `unreachable` (kUnreachable unless given, the
+  // Python module's -1) where no path exists. O(N + E).
   static constexpr int kUnreachable = std::numeric_limits<int>::max();
-  std::vector<int> DistancesTo(const std::vector<NodeId>& goals) const;
+  std::vector<int> DistancesTo(const std::vector<NodeId>& goals, int unreachable = kUnreachable) const;
 
   // DistancesTo, and per node the fewest inter-image (zero-cost) edges over
   // its fewest-hop paths to `goals`: how far along its segment track the

@@ -218,6 +218,11 @@ TEST(Planner, Unreachable) {
   const auto d = planner.DistancesTo({NodeId(6)});
   EXPECT_EQ(d[6], 0);
   EXPECT_EQ(d[0], Planner::kUnreachable);
+  // The caller's value for unreachable nodes, the rest unchanged.
+  std::vector<int> expected = d;
+  for (int& v : expected)
+    if (v == Planner::kUnreachable) v = -1;
+  EXPECT_EQ(planner.DistancesTo({NodeId(6)}, -1), expected);
 }
 
 TEST(Planner, RejectsBadInput) {
