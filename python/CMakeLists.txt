@@ -59,4 +59,11 @@ if(ROBOHOP_BUILD_TESTS)
                    ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests
            WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
   set_tests_properties(python_tests PROPERTIES TIMEOUT 300)
+  # Importing the package must not load libtorch (nor numpy): checked in
+  # the importing process's /proc/self/maps. (Its wall time is measured by
+  # bench/startup.py --python, not tested.)
+  add_test(NAME python_import_loads_no_libtorch
+           COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${PROJECT_BINARY_DIR}/python PYTHONDONTWRITEBYTECODE=1
+                   ${Python_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tests/import_check.py)
+  set_tests_properties(python_import_loads_no_libtorch PROPERTIES TIMEOUT 60)
 endif()

@@ -2,9 +2,6 @@
 numpy against the COCO-RLE / npy importers, and the error classes."""
 import gc
 import json
-import os
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -23,17 +20,6 @@ def small_map(images):
     for image in images:
         builder.add_frame(image)
     return builder.build()
-
-
-def test_import_loads_neither_libtorch_nor_numpy():
-    code = (
-        "import sys, robohop\n"
-        "maps = open('/proc/self/maps').read()\n"
-        "print('libtorch' in maps or 'libc10' in maps, 'numpy' in sys.modules)\n"
-    )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=os.environ, timeout=30)
-    assert out.returncode == 0, out.stderr
-    assert out.stdout.split() == ["False", "False"]
 
 
 def test_error_is_a_runtime_error_with_the_library_message(tmp_path):
