@@ -54,6 +54,9 @@ __all__ = [
     "INTRA", "INTER",
 ]
 
+Error.__doc__ = ("robohop::Error, a RuntimeError: bad input at the library boundary (a file that cannot be read, "
+                 "an invalid option, a map without what a call needs); the message names the file or option.")
+
 # Classes and functions report the package, not the extension, as their
 # module (repr, help(), pickling by name, Sphinx).
 for _name in __all__:

@@ -1,7 +1,7 @@
 # Type stubs of the robohop package (the _robohop extension re-exported).
 from os import PathLike
 from types import ModuleType
-from typing import Any, Iterable, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Iterable, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -15,6 +15,9 @@ INTER: int
 _Path = Union[str, PathLike[str]]
 _Nodes = Union[int, Sequence[int], npt.NDArray[np.integer]]
 _Image = npt.NDArray[np.uint8]
+_Embedding = npt.NDArray[np.floating]
+# A text encoder: a robohop.TextEncoder, or any callable str -> (D,) / (1, D) float array.
+_Encoder = Union["TextEncoder", Callable[[str], Any]]
 
 class Error(RuntimeError):
     """robohop::Error: bad input at the library boundary; the message names the file or option."""
@@ -44,7 +47,10 @@ class Map:
     def descriptors(self) -> npt.NDArray[np.float32]:
         """(N, D) read-only view of the map's memory (no copy)."""
     @property
-    def clip(self) -> Optional[npt.NDArray[np.float32]]: ...
+    def clip(self) -> Optional[npt.NDArray[np.float32]]:
+        """(N, C) copy of the per-node CLIP vectors, or None."""
+    def set_clip(self, clip: Optional[npt.NDArray[np.floating]]) -> None:
+        """Sets (N, C) float32 CLIP vectors, one row per node (None removes them)."""
     @property
     def edges(self) -> npt.NDArray[np.int64]:
         """(E, 2) source < target."""
@@ -169,6 +175,8 @@ class Navigator:
     @property
     def mode(self) -> str: ...
     def set_goal(self, goals: _Nodes) -> None: ...
+    def set_goal_text(self, text: str, encoder: _Encoder, *, exclude: Optional[npt.NDArray[np.bool_]] = None) -> int:
+        """Goal = the node whose CLIP vector best matches `text`; returns it."""
     def stop(self) -> None: ...
     @property
     def goals(self) -> npt.NDArray[np.int64]: ...
@@ -177,6 +185,29 @@ class Navigator:
     def step(self, image_or_masks: npt.NDArray[Any], descriptors: Optional[npt.NDArray[np.floating]] = None,
              *, rgb: bool = False) -> NavigationStep:
         """step(image, *, rgb=False) or step(masks, descriptors)."""
+
+class TextEncoder:
+    """Your own CLIP text encoder: fn(str) -> (D,), or fn(list[str]) -> (N, D) when batched."""
+    def __init__(self, fn: Callable[..., Any], *, batched: bool = False) -> None: ...
+    def encode(self, texts: Union[str, Sequence[str]]) -> npt.NDArray[np.float32]: ...
+    @property
+    def dim(self) -> Optional[int]: ...
+    @property
+    def batched(self) -> bool: ...
+    @property
+    def fn(self) -> Callable[..., Any]: ...
+
+def rank_nodes(map: Map, query: Union[str, _Embedding], encoder: Optional[_Encoder] = None, *, top_k: int = 5,
+               exclude: Optional[npt.NDArray[np.bool_]] = None
+               ) -> Tuple[npt.NDArray[np.int64], npt.NDArray[np.float32]]:
+    """(nodes, scores): the top_k nodes by cosine of their CLIP vectors with the query."""
+def flag_stuff(map: Map, encoder: _Encoder, *, labels: Optional[Sequence[str]] = None,
+               thing_labels: Optional[Sequence[str]] = None) -> npt.NDArray[np.bool_]: ...
+def select_relational(map: Map, target: Union[str, _Embedding], reference: Union[str, _Embedding],
+                      encoder: Optional[_Encoder] = None, *, planner: Optional[Planner] = None, top_k: int = 3,
+                      exclude: Optional[npt.NDArray[np.bool_]] = None) -> dict[str, Any]:
+    """found, target, reference, path_cost, path, target_candidates, reference_candidates."""
+def parse_relational(sentence: str) -> Optional[Tuple[str, str]]: ...
 
 def read_image(path: _Path, *, rgb: bool = False) -> _Image: ...
 def write_image(path: _Path, image: _Image, *, rgb: bool = False) -> None: ...

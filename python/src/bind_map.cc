@@ -587,7 +587,8 @@ masks: (K, H, W) bool/uint8 masks, or an (H, W) integer label image (one
   None = the configured segmenter (Felzenszwalb by default).
 descriptors: (K, D) float32 (or float64), one row per mask, l2-normalized
   here; None = the configured describer (classical by default) on the masks.)doc")
-      .def_property_readonly("num_frames", [](const PyMapBuilder& b) { return b.frames.size(); })
+      .def_property_readonly("num_frames", [](const PyMapBuilder& b) { return b.frames.size(); },
+                             "Frames added so far.")
       .def_property_readonly("options", [](const PyMapBuilder& b) { return JsonToPython(b.maker.options.ToJson()); },
                              "The map build options, as stored in the map (dict).")
       .def(
@@ -624,7 +625,8 @@ descriptors: (K, D) float32 (or float64), one row per mask, l2-normalized
   py::class_<PyPlan>(m, "PlanResult", "A shortest segment-level path: tracks (runs of inter edges) joined by hops.")
       .def_property_readonly("status", [](const PyPlan& p) { return p.result.status == PlanResult::Status::kFound ? "found" : "unreachable"; },
                              "'found' or 'unreachable'.")
-      .def_property_readonly("found", [](const PyPlan& p) { return p.result.status == PlanResult::Status::kFound; })
+      .def_property_readonly("found", [](const PyPlan& p) { return p.result.status == PlanResult::Status::kFound; },
+                             "status == 'found' (also the truth value of the result).")
       .def("__bool__", [](const PyPlan& p) { return p.result.status == PlanResult::Status::kFound; })
       .def_property_readonly("cost", [](const PyPlan& p) { return p.result.cost; }, "Number of intra-image hops.")
       .def_property_readonly(
@@ -678,8 +680,10 @@ alive; thread-safe; calls release the GIL.)doc")
              p->planner = std::make_unique<Planner>(*map, m, da_all_window);
              return p;
            }),
-           py::arg("map"), py::arg("mode") = "intra-dt", py::kw_only(), py::arg("da_all_window") = 3)
-      .def_property_readonly("mode", [](const PyPlanner& p) { return PlanModeName(p.mode); })
+           py::arg("map"), py::arg("mode") = "intra-dt", py::kw_only(), py::arg("da_all_window") = 3,
+           "Planner(map, mode='intra-dt'|'intra-all'|'da-all', *, da_all_window=3 (frames DA-All joins)).")
+      .def_property_readonly("mode", [](const PyPlanner& p) { return PlanModeName(p.mode); },
+                             "The planning mode ('intra-dt', 'intra-all' or 'da-all').")
       .def(
           "plan",
           [](const PyPlanner& p, const py::object& sources, const py::object& targets) {
@@ -742,9 +746,13 @@ map frame. Queries are segmented and described as the map's frames were
              return l;
            }),
            py::arg("map"), py::kw_only(), py::arg("layers") = 2, py::arg("threshold") = py::none(),
-           py::arg("sequence") = false)
-      .def_property_readonly("threshold", [](const PyLocalizer& l) { return l.options.match_threshold; })
-      .def_property_readonly("layers", [](const PyLocalizer& l) { return l.options.layers; })
+           py::arg("sequence") = false,
+           "Localizer(map, *, layers=2, threshold=None (per descriptor), sequence=False (queries are one\n"
+           "sequence: inter edges between them, as `localize --sequence`)).")
+      .def_property_readonly("threshold", [](const PyLocalizer& l) { return l.options.match_threshold; },
+                             "Cosine similarity a match must exceed (default per descriptor).")
+      .def_property_readonly("layers", [](const PyLocalizer& l) { return l.options.layers; },
+                             "Eq. 2 aggregation layers of query and map descriptors.")
       .def(
           "localize_files",
           [](PyLocalizer& l, const py::object& paths, bool resize) {

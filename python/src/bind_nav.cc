@@ -97,9 +97,11 @@ image or wider than stuff_width_fraction of it), the map's processing options.)d
              return PyNavigationMap{map, MakeNavigationMap(map, layers, stuff_area_fraction, stuff_width_fraction)};
            }),
            py::arg("map"), py::kw_only(), py::arg("layers") = 2, py::arg("stuff_area_fraction") = 0.1,
-           py::arg("stuff_width_fraction") = 0.6)
-      .def_property_readonly("map", [](const PyNavigationMap& n) { return n.map; })
-      .def_property_readonly("layers", [](const PyNavigationMap& n) { return n.nav->layers(); })
+           py::arg("stuff_width_fraction") = 0.6,
+           "NavigationMap(map, *, layers=2, stuff_area_fraction=0.1, stuff_width_fraction=0.6).")
+      .def_property_readonly("map", [](const PyNavigationMap& n) { return n.map; }, "The robohop.Map it was made of.")
+      .def_property_readonly("layers", [](const PyNavigationMap& n) { return n.nav->layers(); },
+                             "Eq. 2 aggregation layers of the node descriptors.")
       .def_property_readonly(
           "stuff",
           [](const PyNavigationMap& n) {
@@ -180,7 +182,8 @@ One episode's state; not thread-safe (make one per robot). Steps release the GIL
            py::arg("max_unlocalized_steps") = 80,
            "Navigator(map: Map | NavigationMap, mode='continuous'|'discrete', *, layers=2 (Map only),\n"
            "start_threshold=None, max_unlocalized_steps=80)")
-      .def_property_readonly("mode", [](const PyNavigator& n) { return nav::ControllerModeName(n.navigator->options().mode); })
+      .def_property_readonly("mode", [](const PyNavigator& n) { return nav::ControllerModeName(n.navigator->options().mode); },
+                             "The controller: 'continuous' or 'discrete'.")
       .def(
           "set_goal",
           [](PyNavigator& n, const py::object& goals) {
@@ -213,7 +216,8 @@ One episode's state; not thread-safe (make one per robot). Steps release the GIL
             std::vector<std::int64_t> v;
             for (NodeId g : n.navigator->goals()) v.push_back(g.value);
             return OwnedArray<std::int64_t>(std::move(v));
-          })
+          },
+          "(G,) int64: the goal nodes of this episode (empty before set_goal).")
       .def_property_readonly(
           "plan",
           [](const PyNavigator& n) {
@@ -313,10 +317,14 @@ A generated indoor world with a camera and a robot.
            py::arg("seed") = 1, py::kw_only(), py::arg("rooms") = 4, py::arg("min_objects") = 20,
            py::arg("max_objects") = 60, py::arg("width") = 320, py::arg("height") = 240, py::arg("hfov_deg") = 120.0,
            py::arg("camera_height_m") = 1.0, py::arg("robot_radius") = 0.2, py::arg("dt") = 0.2,
-           py::arg("max_v") = 0.5, py::arg("max_omega") = 1.5)
-      .def_property_readonly("seed", [](const PyWorld& w) { return w.world->options().seed; })
+           py::arg("max_v") = 0.5, py::arg("max_omega") = 1.5,
+           "World(seed=1, *, rooms, min/max_objects (the world), width, height, hfov_deg, camera_height_m\n"
+           "(the camera), robot_radius, dt, max_v, max_omega (the unicycle)).")
+      .def_property_readonly("seed", [](const PyWorld& w) { return w.world->options().seed; },
+                             "The world's seed (same seed, same world).")
       .def_property_readonly("dt", [](const PyWorld& w) { return w.robot.dt; }, "Seconds per step.")
-      .def_property_readonly("robot_radius", [](const PyWorld& w) { return w.robot.radius; })
+      .def_property_readonly("robot_radius", [](const PyWorld& w) { return w.robot.radius; },
+                             "The robot's disc radius (m), for collisions and geodesics.")
       .def(
           "render",
           [](PyWorld& w, const Pose& pose) {
@@ -341,7 +349,8 @@ A generated indoor world with a camera and a robot.
           "stops at contact (collided True; the rotation is still applied).")
       .def("is_free", [](const PyWorld& w, double x, double y) { return w.world->IsFree(x, y, w.robot.radius); },
            py::arg("x"), py::arg("y"), "Whether the robot's disc fits at (x, y).")
-      .def("category_of", [](const PyWorld& w, int id) { return w.world->CategoryOf(id); }, py::arg("instance_id"))
+      .def("category_of", [](const PyWorld& w, int id) { return w.world->CategoryOf(id); }, py::arg("instance_id"),
+           "The category of an instance id ('floor', 'wall', 'chair', ...).")
       .def_property_readonly("categories", [](const PyWorld& w) { return w.world->Categories(); },
                              "[(instance_id, category)] of every id > 0.")
       .def_property_readonly(

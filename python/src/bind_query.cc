@@ -171,7 +171,8 @@ as TextEncoder(fn). Exceptions raised by fn propagate unchanged.)doc")
              if (!PyCallable_Check(fn.ptr())) throw py::type_error("fn: expected a callable, got " + TypeName(fn));
              return std::make_shared<PyTextEncoder>(fn, batched);
            }),
-           py::arg("fn"), py::kw_only(), py::arg("batched") = false)
+           py::arg("fn"), py::kw_only(), py::arg("batched") = false,
+           "TextEncoder(fn, *, batched=False): fn(str) -> (D,) embedding, or fn(list[str]) -> (N, D) when batched.")
       .def(
           "encode",
           [](PyTextEncoder& e, const py::object& texts) {
