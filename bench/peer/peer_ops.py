@@ -19,7 +19,6 @@ import argparse
 import json
 import os
 import resource
-import statistics
 import sys
 import time
 
@@ -32,25 +31,7 @@ import scipy  # noqa: E402
 import scipy.sparse as sp  # noqa: E402
 from scipy.spatial import Delaunay, QhullError  # noqa: E402
 
-
-def measure(fn, min_seconds, min_runs=3, max_runs=15, long_run=60.0):
-    """Runs fn until it has run min_runs times (3 when the first run took
-    under 1 s, 2 under long_run seconds, else 1) and min_seconds in total, at
-    most max_runs times; returns (fastest seconds, runs, last result, median
-    seconds, first seconds) - the policy of robohop bench (see its
-    bench_measure.h: on VMs the first touch of fresh memory is slow, so slow
-    operations are timed twice)."""
-    times, result, want = [], None, min_runs
-    while True:
-        result = None  # free the previous result before the next run
-        t0 = time.perf_counter()
-        result = fn()
-        times.append(time.perf_counter() - t0)
-        if len(times) == 1:
-            want = min(want, 3 if times[0] < 1.0 else 2 if times[0] < long_run else 1)
-        if (sum(times) >= min_seconds and len(times) >= want) or len(times) >= max_runs:
-            break
-    return min(times), len(times), result, statistics.median(times), times[0]
+from timing import measure  # noqa: E402
 
 
 def frame_offsets(nodes_frame, num_frames):

@@ -11,6 +11,10 @@ are flagged in the table.
 Maps: Gardens Point day_left (built once with `robohop map`, needs
 ../shared/data) and synthetic maps (`--sizes`, default 10k, 100k, 1M nodes).
 
+robohop is also timed through its Python module (robohop_py_ops.py, on the
+same map file; --python-path, default build/python; skipped with a note when
+the package is not there): plan and distances-to-goal against networkx.
+
 Example (from the repository root, after building bin/robohop):
   /usr/bin/python3 bench/peer/run_peer.py --robohop build/bin/robohop
 """
@@ -94,11 +98,23 @@ def bench_map(args, label, bench_args, work):
         peer_cmd.append("--close-loop")
     env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", MKL_NUM_THREADS="1")
     peer = json.loads(run(peer_cmd, env=env))
+    py = None
+    if args.python_path:
+        py_env = dict(env, PYTHONPATH=os.path.abspath(args.python_path))
+        py = json.loads(run([sys.executable, os.path.join(HERE, "robohop_py_ops.py"), src,
+                             "--min-seconds", str(args.min_seconds)], env=py_env))
     if not args.keep:
         for f in (npz, db if save else None):
             if f and os.path.exists(f):
                 os.remove(f)
-    return {"label": label, "ours": ours, "peer": peer, "checks": checks(ours, peer)}
+    out = {"label": label, "ours": ours, "peer": peer, "checks": checks(ours, peer)}
+    if py:
+        out["python_module"] = py
+        out["checks"]["python_plan"] = py["operations"]["plan"]["result"]["cost"] == peer["operations"]["plan"]["result"]["cost"]
+        out["checks"]["python_distances_to_goal"] = all(
+            py["operations"]["distances_to_goal"]["result"][k] == peer["operations"]["distances_to_goal"]["result"][k]
+            for k in ("reached", "sum", "max", "source"))
+    return out
 
 
 def fmt_ms(seconds):
@@ -145,6 +161,29 @@ def table(results, operations, best_plan=False):
     return "\n".join(rows)
 
 
+def python_module_table(results):
+    """robohop through `import robohop` against networkx, beside robohop bench's C++ time."""
+    rows = ["| operation | map | nodes | robohop via Python [ms] | robohop C++ [ms] | networkx [ms] | "
+            "networkx / robohop via Python | same result |",
+            "|---|---|---:|---:|---:|---:|---:|:-:|"]
+    for label, ours_op, op in (("plan (single pair)", "plan_intra-dt", "plan"),
+                               ("distances to goal set", "distances_to_goal", "distances_to_goal")):
+        for r in results:
+            if "python_module" not in r:
+                continue
+            py = r["python_module"]["operations"][op]
+            po = r["peer"]["operations"][op]
+            if op == "plan" and "plan_shortest_path" in r["peer"]["operations"]:
+                alt = r["peer"]["operations"]["plan_shortest_path"]
+                po = alt if alt["seconds"] < po["seconds"] else po  # the faster networkx call
+            oo = next(o for o in r["ours"]["operations"] if o["name"] == ours_op)
+            ok = "yes" if r["checks"]["python_" + ("plan" if op == "plan" else op)] else "**no**"
+            rows.append(f"| {label} | {r['label']} | {r['ours']['map']['nodes']:,} | {fmt_ms(py['seconds'])} | "
+                        f"{fmt_ms(oo['seconds'])} | {fmt_ms(po['seconds'])} | "
+                        f"{po['seconds'] / max(py['seconds'], 1e-12):,.1f}x | {ok} |")
+    return "\n".join(rows) if len(rows) > 2 else ""
+
+
 def scale_tables(results):
     """robohop's side alone: time and memory per node of every operation, and
     the map's file and memory per node, for each synthetic map."""
@@ -189,6 +228,8 @@ def main():
     p.add_argument("--allpairs-budget", type=float, default=3.0,
                    help="seconds of single-source Dijkstras per map for the all-pairs extrapolation")
     p.add_argument("--keep", action="store_true", help="keep the map files and exports")
+    p.add_argument("--python-path", default=os.path.join(REPO, "build", "python"),
+                   help="folder holding the robohop Python package (build/python); '' to skip the module")
     p.add_argument("--json", help="also write all results to this JSON file")
     p.add_argument("--from-json", help="print the tables of a previous --json run instead of running")
     args = p.parse_args()
@@ -198,6 +239,9 @@ def main():
             print_tables(json.load(f), time.time() - t0)
         return
     os.makedirs(args.work, exist_ok=True)
+    if args.python_path and not os.path.isfile(os.path.join(args.python_path, "robohop", "__init__.py")):
+        print(f"note: no robohop package in {args.python_path}; skipping the Python module", file=sys.stderr)
+        args.python_path = ""
     results = []
     if not args.no_gp and os.path.isdir(args.gp_images):
         gp = os.path.join(args.work, "gardens_point.db")
@@ -217,6 +261,10 @@ def main():
 
 def print_tables(results, seconds):
     print(table(results, OPERATIONS, best_plan=True))
+    pm = python_module_table(results)
+    if pm:
+        print("\nrobohop through its Python module (`import robohop`) against networkx:\n")
+        print(pm)
     print("\nPython-only variants, for reference:\n")
     print(table(results, REFERENCE))
     scale = scale_tables(results)
