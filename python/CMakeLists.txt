@@ -66,4 +66,11 @@ if(ROBOHOP_BUILD_TESTS)
            COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${PROJECT_BINARY_DIR}/python PYTHONDONTWRITEBYTECODE=1
                    ${Python_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tests/import_check.py)
   set_tests_properties(python_import_loads_no_libtorch PROPERTIES TIMEOUT 60)
+  # The overhead benchmark still runs (tiny sizes; its numbers are not
+  # checked: speed targets live in bench/, README's Performance).
+  add_test(NAME python_overhead_bench_runs
+           COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${PROJECT_BINARY_DIR}/python PYTHONDONTWRITEBYTECODE=1
+                   ${Python_EXECUTABLE} ${PROJECT_SOURCE_DIR}/bench/python_overhead.py --nodes 2000 --rounds 1
+                   --seconds 0.05 --json)
+  set_tests_properties(python_overhead_bench_runs PROPERTIES TIMEOUT 120)
 endif()

@@ -1,7 +1,9 @@
 # Modules in layer order: each links only to modules above it in this list.
 # See docs/MODULES.md.
 add_subdirectory(core)
-add_subdirectory(testing)
+if(ROBOHOP_BUILD_TESTS)  # test-only helpers; GoogleTest is found only then
+  add_subdirectory(testing)
+endif()
 add_subdirectory(segmentation)
 add_subdirectory(description)
 add_subdirectory(text)
