@@ -31,3 +31,8 @@ def test_gardens_point(tmp_path):
         pytest.skip(f"Gardens Point data not found at {GARDENS_POINT}")
     run("gardens_point.py", GARDENS_POINT / "day_left", "--frames", 10, "-o", tmp_path / "plan.png", cwd=tmp_path)
     assert (tmp_path / "plan.png").stat().st_size > 0
+
+
+def test_text_query(tmp_path):
+    out = run("text_query.py", "--seed", 1, "--frames", 8, cwd=tmp_path)
+    assert "categories found" in out and "best shows" in out
