@@ -59,7 +59,8 @@ def main():
             continue
         nodes, scores = robohop.rank_nodes(m, category, encode, top_k=3, exclude=stuff)
         best = categories[majority[nodes[0]]]
-        print(f"{category!r}: nodes {nodes.tolist()} (scores {", ".join(f"{s:.3f}" for s in scores)}), best shows {best!r}")
+        shown_scores = ", ".join(f"{s:.3f}" for s in scores)
+        print(f"{category!r}: nodes {nodes.tolist()} (scores {shown_scores}), best shows {best!r}")
         if best != category:
             return 1
         shown += 1
