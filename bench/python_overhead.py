@@ -19,7 +19,9 @@ Python object wraps, timed with steady_clock per call. The Python side times
 each `planner.plan(sources, targets)` / `planner.distances_to(goals)` call
 (numpy arrays in, a PlanResult / numpy array out) with time.perf_counter.
 Rounds alternate between the sides (so drift on a shared machine hits both);
-the ratio is of the medians over all calls. One thread each.
+the ratio is of the medians over all calls (also of the fastest calls, less
+sensitive to a loaded machine). One thread each. A tiny map shows the fixed
+cost of a call: `--fixed` adds plan and distances_to on a 4-node map.
 """
 import argparse
 import json
@@ -49,6 +51,7 @@ def side_by_side(name, py_call, cpp_call, runs, rounds):
     mp, mc = statistics.median(py), statistics.median(cpp)
     return {"case": name, "python_us": mp * 1e6, "cpp_us": mc * 1e6, "overhead_us": (mp - mc) * 1e6,
             "ratio": mp / mc, "python_min_us": min(py) * 1e6, "cpp_min_us": min(cpp) * 1e6,
+            "ratio_of_minima": min(py) / min(cpp),
             "calls_per_side": len(py)}
 
 
@@ -58,6 +61,7 @@ def main():
     p.add_argument("--nodes", type=int, default=1000000, help="synthetic map size for distances_to (0 = skip)")
     p.add_argument("--rounds", type=int, default=5, help="alternating rounds per case")
     p.add_argument("--seconds", type=float, default=1.0, help="about this long per side and case")
+    p.add_argument("--fixed", action="store_true", help="also time the calls on a 4-node map (the fixed cost)")
     p.add_argument("--json", action="store_true")
     a = p.parse_args()
     import robohop
@@ -86,6 +90,17 @@ def main():
             rows.append(r)
     else:
         print("note: no --map; the Gardens Point plan case is skipped", file=sys.stderr)
+    if a.fixed:
+        tiny = bench.synthetic_map(2, nodes_per_frame=2)
+        planner = robohop.Planner(tiny)
+        r = side_by_side("plan, 4-node map (fixed cost)", lambda: planner.plan(0, 3),
+                         lambda runs: bench.plan_seconds(planner, 0, 3, runs), 5000, a.rounds)
+        r.update({"map": "synthetic", "nodes": tiny.num_nodes})
+        rows.append(r)
+        r = side_by_side("distances_to, 4-node map (fixed cost)", lambda: planner.distances_to(3),
+                         lambda runs: bench.distances_seconds(planner, 3, runs), 5000, a.rounds)
+        r.update({"map": "synthetic", "nodes": tiny.num_nodes})
+        rows.append(r)
     if a.nodes:
         t0 = time.perf_counter()
         frames = max(2, a.nodes // 50)
@@ -103,10 +118,12 @@ def main():
     if a.json:
         print(json.dumps(rows, indent=1))
         return
-    print(f"{'case':<40} {'nodes':>9} {'Python us':>10} {'C++ us':>10} {'overhead us':>12} {'ratio':>6} calls")
+    print("medians over all calls (min: the fastest call of each side)")
+    print(f"{'case':<40} {'nodes':>9} {'Python us':>10} {'C++ us':>10} {'overhead us':>12} {'ratio':>6} "
+          f"{'min ratio':>9} calls")
     for r in rows:
         print(f"{r['case']:<40} {r['nodes']:>9,} {r['python_us']:>10.1f} {r['cpp_us']:>10.1f} "
-              f"{r['overhead_us']:>12.2f} {r['ratio']:>6.3f} {r['calls_per_side']}")
+              f"{r['overhead_us']:>12.2f} {r['ratio']:>6.3f} {r['ratio_of_minima']:>9.3f} {r['calls_per_side']}")
 
 
 if __name__ == "__main__":
