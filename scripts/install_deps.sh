@@ -11,6 +11,8 @@ PACKAGES=(
   libjpeg62-turbo-dev libpng-dev libtiff-dev libwebp-dev
   python3-numpy python3-scipy python3-networkx python3-regex
   python3-dev python3-pybind11 pybind11-dev python3-pytest
+  # `pip install .` offline (pyproject.toml + setup.py) and venvs for it
+  python3-pip python3-setuptools python3-wheel python3-venv
   libtorch-dev python3-torch
   # fuzzing (clang 14 + libFuzzer) and the viewer's browser test
   clang-14 libfuzzer-14-dev chromium nodejs
