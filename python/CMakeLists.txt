@@ -16,9 +16,9 @@ endif()
 message(STATUS "robohop: Python package ON (${Python_EXECUTABLE}, pybind11 ${pybind11_VERSION})")
 
 set(ROBOHOP_PYTHON_DIR ${PROJECT_BINARY_DIR}/python/robohop)
-pybind11_add_module(_robohop MODULE src/bind_map.cc src/bind_nav.cc)
+pybind11_add_module(_robohop MODULE src/bind_map.cc src/bind_nav.cc src/bind_query.cc src/bind_bench.cc)
 target_link_libraries(_robohop PRIVATE robohop_storage robohop_planning robohop_mapping robohop_localization
-                      robohop_navigation robohop_simulation robohop_report nlohmann_json::nlohmann_json)
+                      robohop_navigation robohop_queries robohop_simulation robohop_report nlohmann_json::nlohmann_json)
 set_target_properties(_robohop PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${ROBOHOP_PYTHON_DIR})
 target_compile_definitions(_robohop PRIVATE ROBOHOP_VERSION="${PROJECT_VERSION}")
 # The plugins (torch, OpenCV I/O) are loaded on demand, never at import.
@@ -59,4 +59,18 @@ if(ROBOHOP_BUILD_TESTS)
                    ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests
            WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
   set_tests_properties(python_tests PROPERTIES TIMEOUT 300)
+  # Importing the package must not load libtorch (nor numpy): checked in
+  # the importing process's /proc/self/maps. (Its wall time is measured by
+  # bench/startup.py --python, not tested.)
+  add_test(NAME python_import_loads_no_libtorch
+           COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${PROJECT_BINARY_DIR}/python PYTHONDONTWRITEBYTECODE=1
+                   ${Python_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/tests/import_check.py)
+  set_tests_properties(python_import_loads_no_libtorch PROPERTIES TIMEOUT 60)
+  # The overhead benchmark still runs (tiny sizes; its numbers are not
+  # checked: speed targets live in bench/, README's Performance).
+  add_test(NAME python_overhead_bench_runs
+           COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${PROJECT_BINARY_DIR}/python PYTHONDONTWRITEBYTECODE=1
+                   ${Python_EXECUTABLE} ${PROJECT_SOURCE_DIR}/bench/python_overhead.py --nodes 2000 --rounds 1
+                   --seconds 0.05 --json)
+  set_tests_properties(python_overhead_bench_runs PROPERTIES TIMEOUT 120)
 endif()

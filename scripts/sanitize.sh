@@ -38,13 +38,12 @@ if ! command -v "$CXX_BIN" >/dev/null 2>&1; then
 fi
 BUILD_DIR="${ROBOHOP_SANITIZE_BUILD_DIR:-build-sanitize}"
 export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$PWD}"
-if [ ! -f "$BUILD_DIR/build.ninja" ]; then
-  # -O1 -g1: fast enough tests, line numbers in reports, assertions on.
-  cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Sanitize \
-    -DCMAKE_CXX_COMPILER="$CXX_BIN" -DCMAKE_CXX_FLAGS_SANITIZE="-O1 -g1" \
-    -DROBOHOP_SANITIZE=ON -DROBOHOP_BUILD_FUZZERS=ON -DROBOHOP_WITH_TORCH=OFF \
-    -DROBOHOP_BUILD_PYTHON=OFF -DROBOHOP_BUILD_ROS=OFF -DROBOHOP_BUILD_BENCH=OFF >/dev/null
-fi
+# -O1 -g1: fast enough tests, line numbers in reports, assertions on. No
+# libtorch, Python or ROS: their libraries are not instrumented.
+cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Sanitize \
+  -DCMAKE_CXX_COMPILER="$CXX_BIN" -DCMAKE_CXX_FLAGS_SANITIZE="-O1 -g1" \
+  -DROBOHOP_SANITIZE=ON -DROBOHOP_BUILD_FUZZERS=ON -DROBOHOP_WITH_TORCH=OFF \
+  -DROBOHOP_BUILD_PYTHON=OFF -DROBOHOP_BUILD_ROS=OFF -DROBOHOP_BUILD_BENCH=OFF >/dev/null
 
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"

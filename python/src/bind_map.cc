@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <mutex>
 #include <optional>
 
 #include <nlohmann/json.hpp>
@@ -155,12 +156,6 @@ struct PyMapBuilder {
   cv::Size map_size;
 };
 
-struct PyPlanner {
-  MapPtr map;
-  std::unique_ptr<Planner> planner;
-  PlanMode mode;
-};
-
 struct PyPlan {
   MapPtr map;
   PlanResult result;
@@ -227,28 +222,53 @@ cv::Mat ImageArg(const py::handle& obj, const char* name, bool rgb) {
 }
 
 std::vector<NodeId> NodeIdsArg(const py::handle& obj, const char* name, std::size_t num_nodes) {
-  std::vector<long long> ids;
-  if (py::isinstance<py::bool_>(obj)) throw py::type_error(std::string(name) + ": expected node ids, got bool");
-  if (py::isinstance<py::int_>(obj) || py::hasattr(obj, "__index__") && !py::isinstance<py::array>(obj)) {
-    ids.push_back(py::int_(py::reinterpret_borrow<py::object>(obj)).cast<long long>());
-  } else {
-    const py::array a = ArrayArg(obj, name);
-    const char kind = a.dtype().kind();
-    if (kind != 'i' && kind != 'u' && !(a.size() == 0))
-      throw py::type_error(std::string(name) + ": expected integer node ids, got dtype " + DtypeName(a));
-    if (a.ndim() > 1) throw py::value_error(std::string(name) + ": expected a 1-D sequence of node ids");
-    const auto c = py::array_t<long long, py::array::c_style | py::array::forcecast>::ensure(a);
-    ids.assign(c.data(), c.data() + c.size());
-  }
-  if (ids.empty()) throw py::value_error(std::string(name) + ": no node ids given");
+  // One pass from the caller's ints or array to checked ids: no numpy for
+  // ints and lists of ints, no intermediate copy of an integer array.
   std::vector<NodeId> out;
-  out.reserve(ids.size());
-  for (long long id : ids) {
+  const auto add = [&](long long id) {
     if (id < 0 || static_cast<unsigned long long>(id) >= num_nodes)
       throw py::value_error(std::string(name) + ": node " + std::to_string(id) + " out of range (the map has " +
                             std::to_string(num_nodes) + " nodes)");
     out.push_back(NodeId(static_cast<std::uint32_t>(id)));
+  };
+  // A Python int (not bool); false for anything else. Out of long long's
+  // range counts as out of the map's range.
+  const auto add_int = [&](PyObject* o) {
+    if (!PyLong_Check(o) || PyBool_Check(o)) return false;
+    int overflow = 0;
+    const long long id = PyLong_AsLongLongAndOverflow(o, &overflow);
+    if (overflow != 0)
+      throw py::value_error(std::string(name) + ": node " + std::string(py::str(o)) + " out of range (the map has " +
+                            std::to_string(num_nodes) + " nodes)");
+    add(id);
+    return true;
+  };
+  if (py::isinstance<py::bool_>(obj)) throw py::type_error(std::string(name) + ": expected node ids, got bool");
+  if (add_int(obj.ptr())) return out;
+  if (PyList_Check(obj.ptr()) || PyTuple_Check(obj.ptr())) {
+    const Py_ssize_t n = PySequence_Fast_GET_SIZE(obj.ptr());
+    PyObject** items = PySequence_Fast_ITEMS(obj.ptr());
+    out.reserve(static_cast<std::size_t>(n));
+    Py_ssize_t i = 0;
+    while (i < n && add_int(items[i])) ++i;
+    if (i == n) {
+      if (out.empty()) throw py::value_error(std::string(name) + ": no node ids given");
+      return out;
+    }
+    out.clear();  // numpy integers or other items: as an array below
+  } else if (py::hasattr(obj, "__index__") && !py::isinstance<py::array>(obj)) {
+    add(py::int_(py::reinterpret_borrow<py::object>(obj)).cast<long long>());
+    return out;
   }
+  const py::array a = ArrayArg(obj, name);
+  const char kind = a.dtype().kind();
+  if (kind != 'i' && kind != 'u' && !(a.size() == 0))
+    throw py::type_error(std::string(name) + ": expected integer node ids, got dtype " + DtypeName(a));
+  if (a.ndim() > 1) throw py::value_error(std::string(name) + ": expected a 1-D sequence of node ids");
+  if (a.size() == 0) throw py::value_error(std::string(name) + ": no node ids given");
+  const auto c = py::array_t<long long, py::array::c_style | py::array::forcecast>::ensure(a);
+  out.reserve(static_cast<std::size_t>(c.size()));
+  for (const long long* p = c.data(); p != c.data() + c.size(); ++p) add(*p);
   return out;
 }
 
@@ -360,6 +380,7 @@ MapBuilder.build or build_map; Python does not modify them.)doc")
           [](const TopologicalMap& map, const py::object& path, bool overwrite) {
             const std::string p = PathArg(path, "path");
             py::gil_scoped_release release;
+            std::shared_lock lock(ClipMutex());
             SaveNewMap(map, p, overwrite ? AtomicFile::Existing::kReplace : AtomicFile::Existing::kKeep);
           },
           py::arg("path"), py::kw_only(), py::arg("overwrite") = true,
@@ -400,6 +421,24 @@ MapBuilder.build or build_map; Python does not modify them.)doc")
       .def_property_readonly(
           "clip", [](const TopologicalMap& map) -> py::object { return map.clip ? py::object(MatrixCopy(*map.clip)) : py::none(); },
           "(N, C) float32 copy of the per-node CLIP vectors, or None.")
+      .def(
+          "set_clip",
+          [](TopologicalMap& map, const py::object& clip) {
+            std::optional<Matrix> value;
+            if (!clip.is_none()) value = DescriptorsArg(clip, "clip", static_cast<long>(map.NumNodes()));
+            std::unique_lock lock(ClipMutex(), std::defer_lock);
+            {
+              py::gil_scoped_release release;  // wait for readers without blocking Python
+              lock.lock();
+            }
+            map.clip = std::move(value);  // GIL and lock held: no reader of either kind runs
+          },
+          py::arg("clip"),
+          "Sets the per-node CLIP vectors, for text queries (rank_nodes, select_relational,\n"
+          "Navigator.set_goal_text) and saved by Map.save: an (N, C) float32 (or float64) array, one row\n"
+          "per node in node order (rows l2-normalized here), e.g. your CLIP image encoder pooled over\n"
+          "each node's mask; None removes them. TypeError/ValueError name `clip` for a wrong dtype, shape\n"
+          "or NaN. Planners and navigators of the map keep working (they do not use CLIP vectors).")
       .def_property_readonly(
           "edges",
           [](const TopologicalMap& map) {
@@ -548,7 +587,8 @@ masks: (K, H, W) bool/uint8 masks, or an (H, W) integer label image (one
   None = the configured segmenter (Felzenszwalb by default).
 descriptors: (K, D) float32 (or float64), one row per mask, l2-normalized
   here; None = the configured describer (classical by default) on the masks.)doc")
-      .def_property_readonly("num_frames", [](const PyMapBuilder& b) { return b.frames.size(); })
+      .def_property_readonly("num_frames", [](const PyMapBuilder& b) { return b.frames.size(); },
+                             "Frames added so far.")
       .def_property_readonly("options", [](const PyMapBuilder& b) { return JsonToPython(b.maker.options.ToJson()); },
                              "The map build options, as stored in the map (dict).")
       .def(
@@ -585,7 +625,8 @@ descriptors: (K, D) float32 (or float64), one row per mask, l2-normalized
   py::class_<PyPlan>(m, "PlanResult", "A shortest segment-level path: tracks (runs of inter edges) joined by hops.")
       .def_property_readonly("status", [](const PyPlan& p) { return p.result.status == PlanResult::Status::kFound ? "found" : "unreachable"; },
                              "'found' or 'unreachable'.")
-      .def_property_readonly("found", [](const PyPlan& p) { return p.result.status == PlanResult::Status::kFound; })
+      .def_property_readonly("found", [](const PyPlan& p) { return p.result.status == PlanResult::Status::kFound; },
+                             "status == 'found' (also the truth value of the result).")
       .def("__bool__", [](const PyPlan& p) { return p.result.status == PlanResult::Status::kFound; })
       .def_property_readonly("cost", [](const PyPlan& p) { return p.result.cost; }, "Number of intra-image hops.")
       .def_property_readonly(
@@ -639,8 +680,10 @@ alive; thread-safe; calls release the GIL.)doc")
              p->planner = std::make_unique<Planner>(*map, m, da_all_window);
              return p;
            }),
-           py::arg("map"), py::arg("mode") = "intra-dt", py::kw_only(), py::arg("da_all_window") = 3)
-      .def_property_readonly("mode", [](const PyPlanner& p) { return PlanModeName(p.mode); })
+           py::arg("map"), py::arg("mode") = "intra-dt", py::kw_only(), py::arg("da_all_window") = 3,
+           "Planner(map, mode='intra-dt'|'intra-all'|'da-all', *, da_all_window=3 (frames DA-All joins)).")
+      .def_property_readonly("mode", [](const PyPlanner& p) { return PlanModeName(p.mode); },
+                             "The planning mode ('intra-dt', 'intra-all' or 'da-all').")
       .def(
           "plan",
           [](const PyPlanner& p, const py::object& sources, const py::object& targets) {
@@ -663,11 +706,9 @@ alive; thread-safe; calls release the GIL.)doc")
             std::vector<int> d;
             {
               py::gil_scoped_release release;
-              d = p.planner->DistancesTo(g);
-              for (int& v : d)
-                if (v == Planner::kUnreachable) v = -1;
+              d = p.planner->DistancesTo(g, -1);  // -1 written by the search's own pass: no second one
             }
-            return OwnedArray<int>(std::move(d));
+            return OwnedArray<int>(std::move(d));  // numpy owns the vector: no copy
           },
           py::arg("goals"), "(N,) int32: hops from every node to the nearest goal; -1 where unreachable.")
       .def(
@@ -705,9 +746,13 @@ map frame. Queries are segmented and described as the map's frames were
              return l;
            }),
            py::arg("map"), py::kw_only(), py::arg("layers") = 2, py::arg("threshold") = py::none(),
-           py::arg("sequence") = false)
-      .def_property_readonly("threshold", [](const PyLocalizer& l) { return l.options.match_threshold; })
-      .def_property_readonly("layers", [](const PyLocalizer& l) { return l.options.layers; })
+           py::arg("sequence") = false,
+           "Localizer(map, *, layers=2, threshold=None (per descriptor), sequence=False (queries are one\n"
+           "sequence: inter edges between them, as `localize --sequence`)).")
+      .def_property_readonly("threshold", [](const PyLocalizer& l) { return l.options.match_threshold; },
+                             "Cosine similarity a match must exceed (default per descriptor).")
+      .def_property_readonly("layers", [](const PyLocalizer& l) { return l.options.layers; },
+                             "Eq. 2 aggregation layers of query and map descriptors.")
       .def(
           "localize_files",
           [](PyLocalizer& l, const py::object& paths, bool resize) {
@@ -786,4 +831,6 @@ PYBIND11_MODULE(_robohop, m) {
 #endif
   robohop::python::BindMap(m);
   robohop::python::BindNavigation(m);
+  robohop::python::BindQueries(m);
+  robohop::python::BindBench(m);
 }
