@@ -15,7 +15,6 @@ first use (plugin), numpy on the first array.
 """
 import sys as _sys
 
-from . import _robohop
 from ._robohop import (  # noqa: F401
     INTER,
     INTRA,
@@ -56,17 +55,3 @@ __all__ = [
 
 Error.__doc__ = ("robohop::Error, a RuntimeError: bad input at the library boundary (a file that cannot be read, "
                  "an invalid option, a map without what a call needs); the message names the file or option.")
-
-# Classes and functions report the package, not the extension, as their
-# module (repr, help(), pickling by name, Sphinx).
-for _name in __all__:
-    _obj = globals()[_name]
-    if getattr(_obj, "__module__", None) == _robohop.__name__:
-        try:
-            _obj.__module__ = __name__
-        except (AttributeError, TypeError):  # pragma: no cover
-            pass
-for _obj in vars(sim).values():
-    if getattr(_obj, "__module__", None) == _robohop.__name__ + ".sim":
-        _obj.__module__ = __name__ + ".sim"
-del _name, _obj

@@ -823,6 +823,11 @@ map frame. Queries are segmented and described as the map's frames were
 PYBIND11_MODULE(_robohop, m) {
   namespace py = pybind11;
   m.doc() = "robohop's C++ library (segment-based topological maps, planning, localization, navigation).";
+  // Classes, functions and the signatures in their docstrings name the
+  // package (robohop.Map, robohop.sim.World), not this extension: pybind11
+  // takes the module name at definition time.
+  const py::object extension_name = m.attr("__name__");
+  m.attr("__name__") = "robohop";
   py::register_exception<robohop::Error>(m, "Error", PyExc_RuntimeError);
   m.attr("INTRA") = 0;
   m.attr("INTER") = 1;
@@ -833,4 +838,5 @@ PYBIND11_MODULE(_robohop, m) {
   robohop::python::BindNavigation(m);
   robohop::python::BindQueries(m);
   robohop::python::BindBench(m);
+  m.attr("__name__") = extension_name;
 }
