@@ -18,8 +18,8 @@ Planner::DistancesTo with the node ids converted once, on the planner the
 Python object wraps, timed with steady_clock per call. The Python side times
 each `planner.plan(sources, targets)` / `planner.distances_to(goals)` call
 (numpy arrays in, a PlanResult / numpy array out) with time.perf_counter.
-Rounds alternate between the sides (so drift on a shared machine hits both);
-the ratio is of the medians over all calls (also of the fastest calls, less
+Calls alternate between the sides one by one (so load changes on a shared
+machine hit both alike); the ratio is of the medians over all calls (also of the fastest calls, less
 sensitive to a loaded machine). One thread each. A tiny map shows the fixed
 cost of a call: `--fixed` adds plan and distances_to on a 4-node map.
 """
@@ -31,35 +31,29 @@ import sys
 import time
 
 
-def python_seconds(fn, runs):
-    out = []
-    for _ in range(runs):
-        t0 = time.perf_counter()
-        fn()
-        out.append(time.perf_counter() - t0)
-    return out
-
-
 def side_by_side(name, py_call, cpp_call, runs, rounds):
-    """Alternating rounds of `runs` calls per side; medians and their ratio."""
+    """runs * rounds calls per side, interleaved call by call (a Python call,
+    then one C++-timed call) so that load changes on a shared machine hit
+    both sides alike; medians and their ratio."""
     py_call()
     cpp_call(1)  # warm both (first touch of buffers)
     py, cpp = [], []
-    for _ in range(rounds):
-        py += python_seconds(py_call, runs)
-        cpp += cpp_call(runs)
+    for _ in range(runs * rounds):
+        t0 = time.perf_counter()
+        py_call()
+        py.append(time.perf_counter() - t0)
+        cpp += cpp_call(1)
     mp, mc = statistics.median(py), statistics.median(cpp)
     return {"case": name, "python_us": mp * 1e6, "cpp_us": mc * 1e6, "overhead_us": (mp - mc) * 1e6,
             "ratio": mp / mc, "python_min_us": min(py) * 1e6, "cpp_min_us": min(cpp) * 1e6,
-            "ratio_of_minima": min(py) / min(cpp),
-            "calls_per_side": len(py)}
+            "ratio_of_minima": min(py) / min(cpp), "calls_per_side": len(py)}
 
 
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--map", help="the Gardens Point map (robohop map ../shared/data/gardens_point/day_left -o gp.db)")
     p.add_argument("--nodes", type=int, default=1000000, help="synthetic map size for distances_to (0 = skip)")
-    p.add_argument("--rounds", type=int, default=5, help="alternating rounds per case")
+    p.add_argument("--rounds", type=int, default=5, help="the number of calls is runs x rounds (see --seconds)")
     p.add_argument("--seconds", type=float, default=1.0, help="about this long per side and case")
     p.add_argument("--fixed", action="store_true", help="also time the calls on a 4-node map (the fixed cost)")
     p.add_argument("--json", action="store_true")
