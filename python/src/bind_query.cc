@@ -2,6 +2,7 @@
 // the user's own text encoder (a Python callable, e.g. their PyTorch CLIP)
 // over the library's queries module: RankNodes, FlagStuff, SelectRelational,
 // ParseRelational. Nothing is ranked or planned here; the library does it.
+#include <algorithm>
 #include <mutex>
 #include <optional>
 
