@@ -199,7 +199,7 @@ TEST_F(Cli, UnknownCommandsAndOptionsAreNamed) {
   EXPECT_NE(r.err.find("'--sedes'"), std::string::npos) << r.err;
   r = RunRobohop("map", tmp_);  // known tokens: CLI11's own message
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("inputs"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--output is required"), std::string::npos) << r.err;
 }
 
 TEST_F(Cli, ImageWithNoSegments) {

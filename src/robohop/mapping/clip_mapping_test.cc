@@ -67,7 +67,8 @@ TEST(MapBuildOptionsJson, ValidatesClipAndModelFields) {
   std::string error;
   o.clip.stuff = "remove";
   EXPECT_FALSE(o.IsValid(&error));
-  EXPECT_NE(error.find("--clip-model"), std::string::npos) << error;
+  // The field, which the CLI turns into its flag (--clip-model).
+  EXPECT_NE(error.find("ClipMapOptions.model_dir"), std::string::npos) << error;
   o.clip.model_dir = "/x";
   o.clip.stuff = "maybe";
   EXPECT_FALSE(o.IsValid(&error));
