@@ -288,6 +288,16 @@ TEST_F(Cli, OptionMessagesNameTheFlag) {
   r = RunRobohop("map " + tmp_.File("images") + " -o " + tmp_.File("n.db") + " --describer npy", tmp_);
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_NE(r.err.find("--descriptors"), std::string::npos) << r.err;
+  // The ranges are the structs' IsValid rules (one home), also for the
+  // options of the method not chosen, and the flag is named.
+  for (const std::string& bad : {std::string("--sam-box-nms 0"), std::string("--fastsam-imgsz 33"),
+                                 std::string("--min-area 1"), std::string("--segmenter bogus"),
+                                 std::string("--felzenszwalb-k -1")}) {
+    r = RunRobohop("map " + tmp_.File("images") + " -o " + tmp_.File("n.db") + " " + bad, tmp_);
+    EXPECT_EQ(r.code, 2) << bad << ": " << r.err;
+    EXPECT_NE(r.err.find(bad.substr(0, bad.find(' '))), std::string::npos) << r.err;
+    EXPECT_EQ(r.err.find("Options."), std::string::npos) << r.err;
+  }
   EXPECT_FALSE(std::filesystem::exists(tmp_.File("n.db")));
 }
 

@@ -58,23 +58,24 @@ std::string NameFlags(const CLI::App& app, const std::string& message, bool* nam
   return out;
 }
 
+// The rules of these options (ranges, valid names) live in the structs'
+// IsValid; the commands check them before any work, and NameFlags turns the
+// fields those messages name into these flags.
 std::vector<CLI::Option*> AddBuildFlags(CLI::App& app, MapBuildOptions& b) {
   const std::size_t first = app.get_options().size();
   SetsField(app.add_option("--segmenter", b.segmenter.method,
                  "Segmenter: felzenszwalb (built in), coco-rle, or the libtorch models sam, fastsam")
-      ->check(CLI::IsMember({"felzenszwalb", "coco-rle", "sam", "fastsam"}))->capture_default_str(), "SegmenterOptions.method");
+      ->capture_default_str(), "SegmenterOptions.method");
   SetsField(app.add_option("--segmenter-model", b.segmenter.model_dir,
                  "sam/fastsam: model folder (model.json + TorchScript, see tools/export/)"), "SegmenterOptions.model_dir");
   SetsField(app.add_option("--masks", b.segmenter.masks_dir,
                  "coco-rle: folder of <image stem>.json SAM mask files"), "SegmenterOptions.masks_dir");
   SetsField(app.add_option("--min-area", b.segmenter.min_area_fraction,
-                 "Drop segments under this fraction of the image")
-      ->check(CLI::Range(0.0, 0.999))->capture_default_str(), "SegmenterOptions.min_area_fraction");
-  SetsField(app.add_option("--felzenszwalb-k", b.segmenter.felzenszwalb_k, "Felzenszwalb scale k")
-      ->check(CLI::PositiveNumber)->capture_default_str(), "SegmenterOptions.felzenszwalb_k");
+                 "Drop segments under this fraction of the image")->capture_default_str(), "SegmenterOptions.min_area_fraction");
+  SetsField(app.add_option("--felzenszwalb-k", b.segmenter.felzenszwalb_k, "Felzenszwalb scale k")->capture_default_str(), "SegmenterOptions.felzenszwalb_k");
   SetsField(app.add_option("--descriptor,--describer", b.describer.method,
                  "Descriptor: classical (built in), npy, or the libtorch models dinov2, dino, clip")
-      ->check(CLI::IsMember({"classical", "npy", "dinov2", "dino", "clip"}))->capture_default_str(), "DescriberOptions.method");
+      ->capture_default_str(), "DescriberOptions.method");
   SetsField(app.add_option("--describer-model", b.describer.model_dir,
                  "dinov2/dino/clip: model folder (model.json + TorchScript, see tools/export/)"), "DescriberOptions.model_dir");
   SetsField(app.add_option("--clip-model", b.clip.model_dir,
@@ -97,27 +98,17 @@ std::vector<CLI::Option*> AddBuildFlags(CLI::App& app, MapBuildOptions& b) {
   app.add_option("--thing-labels", b.clip.thing_labels, "Thing labels competing with them (default: object)")
       ->delimiter(',');
   SamOptions& sam = b.segmenter.sam;
-  SetsField(app.add_option("--sam-points-per-side", sam.points_per_side, "SAM: prompt grid points per side")
-      ->check(CLI::Range(1, 256))->capture_default_str(), "SamOptions.points_per_side");
-  SetsField(app.add_option("--sam-points-per-batch", sam.points_per_batch, "SAM: prompts decoded together")
-      ->check(CLI::Range(1, 4096))->capture_default_str(), "SamOptions.points_per_batch");
-  SetsField(app.add_option("--sam-pred-iou-thresh", sam.pred_iou_thresh, "SAM: predicted IoU threshold")
-      ->check(CLI::Range(0.0, 1.0))->capture_default_str(), "SamOptions.pred_iou_thresh");
-  SetsField(app.add_option("--sam-stability-thresh", sam.stability_score_thresh, "SAM: stability score threshold")
-      ->check(CLI::Range(0.0, 1.0))->capture_default_str(), "SamOptions.stability_score_thresh");
-  SetsField(app.add_option("--sam-box-nms", sam.box_nms_thresh, "SAM: box NMS IoU threshold")
-      ->check(CLI::Range(0.0, 1.0))->capture_default_str(), "SamOptions.box_nms_thresh");
-  SetsField(app.add_option("--sam-crop-layers", sam.crop_n_layers, "SAM: extra crop layers")
-      ->check(CLI::Range(0, 4))->capture_default_str(), "SamOptions.crop_n_layers");
+  SetsField(app.add_option("--sam-points-per-side", sam.points_per_side, "SAM: prompt grid points per side")->capture_default_str(), "SamOptions.points_per_side");
+  SetsField(app.add_option("--sam-points-per-batch", sam.points_per_batch, "SAM: prompts decoded together")->capture_default_str(), "SamOptions.points_per_batch");
+  SetsField(app.add_option("--sam-pred-iou-thresh", sam.pred_iou_thresh, "SAM: predicted IoU threshold")->capture_default_str(), "SamOptions.pred_iou_thresh");
+  SetsField(app.add_option("--sam-stability-thresh", sam.stability_score_thresh, "SAM: stability score threshold")->capture_default_str(), "SamOptions.stability_score_thresh");
+  SetsField(app.add_option("--sam-box-nms", sam.box_nms_thresh, "SAM: box NMS IoU threshold")->capture_default_str(), "SamOptions.box_nms_thresh");
+  SetsField(app.add_option("--sam-crop-layers", sam.crop_n_layers, "SAM: extra crop layers")->capture_default_str(), "SamOptions.crop_n_layers");
   SetsField(app.add_option("--sam-min-region-area", sam.min_mask_region_area,
-                 "SAM: remove mask holes/islands under this many pixels")
-      ->check(CLI::NonNegativeNumber)->capture_default_str(), "SamOptions.min_mask_region_area");
-  SetsField(app.add_option("--fastsam-conf", b.segmenter.fastsam.confidence, "FastSAM: confidence threshold")
-      ->check(CLI::Range(0.0, 1.0))->capture_default_str(), "FastSamOptions.confidence");
-  SetsField(app.add_option("--fastsam-iou", b.segmenter.fastsam.iou, "FastSAM: NMS IoU threshold")
-      ->check(CLI::Range(0.0, 1.0))->capture_default_str(), "FastSamOptions.iou");
-  SetsField(app.add_option("--fastsam-imgsz", b.segmenter.fastsam.image_size, "FastSAM: network input size")
-      ->check(CLI::Range(32, 4096))->capture_default_str(), "FastSamOptions.image_size");
+                 "SAM: remove mask holes/islands under this many pixels")->capture_default_str(), "SamOptions.min_mask_region_area");
+  SetsField(app.add_option("--fastsam-conf", b.segmenter.fastsam.confidence, "FastSAM: confidence threshold")->capture_default_str(), "FastSamOptions.confidence");
+  SetsField(app.add_option("--fastsam-iou", b.segmenter.fastsam.iou, "FastSAM: NMS IoU threshold")->capture_default_str(), "FastSamOptions.iou");
+  SetsField(app.add_option("--fastsam-imgsz", b.segmenter.fastsam.image_size, "FastSAM: network input size")->capture_default_str(), "FastSamOptions.image_size");
   SetsField(app.add_option("--descriptors", b.describer.descriptors_dir,
                  "npy: folder of <image stem>.npy per-segment descriptors"), "DescriberOptions.descriptors_dir");
   app.add_option_function<std::string>(
@@ -125,13 +116,11 @@ std::vector<CLI::Option*> AddBuildFlags(CLI::App& app, MapBuildOptions& b) {
          "Intra-image edges: delaunay or complete")
       ->check(CLI::IsMember({"delaunay", "complete", "intra-dt", "intra-all"}))
       ->default_str("delaunay");
-  SetsField(app.add_option("--window", b.graph.inter_window, "Inter-image edges join frames t and t+1..t+window")
-      ->check(CLI::Range(1, 1000))->capture_default_str(), "inter_window");
+  SetsField(app.add_option("--window", b.graph.inter_window, "Inter-image edges join frames t and t+1..t+window")->capture_default_str(), "inter_window");
   CLI::Option* threshold =
       SetsField(app.add_option("--threshold", b.graph.inter_threshold,
                      "Eq. 1 similarity threshold theta (default per descriptor: classical 0.95, "
-                     "dinov2/dino 0.80, clip 0.90)")
-          ->check(CLI::Range(-1.0, 1.0)), "inter_threshold");
+                     "dinov2/dino 0.80, clip 0.90)"), "inter_threshold");
   app.parse_complete_callback([&b, threshold] {
     if (threshold->count() == 0) b.graph.inter_threshold = DefaultInterThreshold(b.describer.method);
   });
@@ -139,8 +128,7 @@ std::vector<CLI::Option*> AddBuildFlags(CLI::App& app, MapBuildOptions& b) {
                "Do not keep the best pair when two consecutive frames get no inter edge");
   app.add_flag("--close-loop", b.graph.close_loop,
                "Associate the last frames with the first (panoramas split into frames)");
-  SetsField(app.add_option("--width", b.processing_width, "Processing width in pixels (0: native size)")
-      ->check(CLI::Range(0, 8192))->capture_default_str(), "processing_width");
+  SetsField(app.add_option("--width", b.processing_width, "Processing width in pixels (0: native size)")->capture_default_str(), "processing_width");
   app.add_flag_function(
       "--resize", [&b](std::int64_t) { b.size_policy = SizePolicy::kResize; },
       "Resize images whose size differs from the first image's instead of refusing them");

@@ -24,7 +24,9 @@ bool SegmenterOptions::IsValid(std::string* error) const {
                 "\" (a model folder written by tools/export/)");
   if (model && device != "cpu" && device != "cuda")
     return fail("SegmenterOptions.device must be \"cpu\" or \"cuda\", got \"" + device + "\"");
-  if (method == "sam") {
+  // The SAM and FastSAM options are checked whatever the method, so a bad
+  // value given for the other method is not silently ignored.
+  {
     const SamOptions& o = sam;
     auto in01 = [](double v) { return v >= 0.0 && v <= 1.0; };
     if (o.points_per_side < 1 || o.points_per_side > 256)
@@ -57,7 +59,7 @@ bool SegmenterOptions::IsValid(std::string* error) const {
       return fail("SamOptions.min_mask_region_area must be >= 0, got " +
                   std::to_string(o.min_mask_region_area));
   }
-  if (method == "fastsam") {
+  {
     const FastSamOptions& o = fastsam;
     if (!(o.confidence >= 0.0 && o.confidence <= 1.0))
       return fail("FastSamOptions.confidence must be in [0, 1], got " + std::to_string(o.confidence));
