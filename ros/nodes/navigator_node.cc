@@ -9,6 +9,7 @@
 #include <vector>
 
 #include <geometry_msgs/Twist.h>
+#include <geometry_msgs/TwistStamped.h>
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <sensor_msgs/CompressedImage.h>
@@ -39,6 +40,9 @@ class NavigatorNode {
     pnh.param<std::string>("cmd_vel_topic", cmd_topic, "cmd_vel");
     pnh.param("compressed", compressed, false);
     cmd_ = nh.advertise<geometry_msgs::Twist>(cmd_topic, 10);
+    // The same command stamped with the image it answers (the simulator's
+    // lockstep matches them; loggers can measure latency).
+    cmd_stamped_ = nh.advertise<geometry_msgs::TwistStamped>(nh.resolveName(cmd_topic) + "_stamped", 10);
     status_ = pnh.advertise<robohop_ros::NavigatorStatus>("status", 10);
     annotated_ = pnh.advertise<sensor_msgs::Image>("annotated", 2);
     // Remapping `image` renames the raw topic; the compressed one is its
@@ -65,7 +69,12 @@ class NavigatorNode {
     }
   }
 
-  void PublishZero() { cmd_.publish(geometry_msgs::Twist()); }
+  void PublishZero() {
+    cmd_.publish(geometry_msgs::Twist());
+    geometry_msgs::TwistStamped t;
+    t.header.stamp = ros::Time::now();
+    cmd_stamped_.publish(t);
+  }
 
  private:
   void Step(const cv::Mat& bgr, const ros::Time& stamp) {
@@ -113,6 +122,11 @@ class NavigatorNode {
     t.linear.x = c.v;
     t.angular.z = c.omega;
     cmd_.publish(t);
+    geometry_msgs::TwistStamped ts;
+    ts.header.stamp = stamp;
+    ts.header.frame_id = frame_id_;
+    ts.twist = t;
+    cmd_stamped_.publish(ts);
     robohop_ros::NavigatorStatus s;
     s.header.stamp = stamp;
     s.state = c.status.state;
@@ -170,7 +184,7 @@ class NavigatorNode {
   }
 
   NavigatorBridge bridge_;
-  ros::Publisher cmd_, status_, annotated_;
+  ros::Publisher cmd_, cmd_stamped_, status_, annotated_;
   ros::Subscriber image_sub_, compressed_sub_;
   ros::ServiceServer load_, goal_, stop_;
   std::string image_topic_, frame_id_;

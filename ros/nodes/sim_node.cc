@@ -3,8 +3,10 @@
 // bgr8), the ground-truth odometry (nav_msgs/Odometry), tf odom ->
 // base_link and the geodesic distance to a goal object, one step of ~dt
 // simulated seconds per tick at ~rate Hz. With ~sync each tick waits (up to
-// ~sync_timeout s) for the command answering its image, so the loop is the
-// one `eval navigation` runs, whatever the machine's speed. The simulation
+// ~sync_timeout s) for the command answering its image (on
+// cmd_vel_stamped, geometry_msgs/TwistStamped, stamped with the image's
+// stamp, as robohop_navigator publishes it), so the loop is the one
+// `eval navigation` runs, whatever the machine's speed. The simulation
 // is ros_bridge::SimBridge (sim_bridge.h, ROS-free).
 #include <cmath>
 #include <csignal>
@@ -12,6 +14,7 @@
 
 #include <geometry_msgs/TransformStamped.h>
 #include <geometry_msgs/Twist.h>
+#include <geometry_msgs/TwistStamped.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
@@ -55,7 +58,13 @@ class SimNode {
     image_ = nh.advertise<sensor_msgs::Image>("image", 2);
     odom_ = nh.advertise<nav_msgs::Odometry>("odom", 10);
     distance_ = pnh.advertise<std_msgs::Float64>("goal_distance", 10);
-    cmd_ = nh.subscribe("cmd_vel", 10, &SimNode::OnCmd, this, ros::TransportHints().tcpNoDelay());
+    // With ~sync the command must answer this tick's image: cmd_vel_stamped
+    // (the navigator's stamped copy) carries the image's stamp.
+    if (sync_)
+      cmd_ = nh.subscribe(nh.resolveName("cmd_vel") + "_stamped", 10, &SimNode::OnCmdStamped, this,
+                          ros::TransportHints().tcpNoDelay());
+    else
+      cmd_ = nh.subscribe("cmd_vel", 10, &SimNode::OnCmd, this, ros::TransportHints().tcpNoDelay());
     reset_ = pnh.advertiseService("reset", &SimNode::OnReset, this);
   }
 
@@ -64,12 +73,12 @@ class SimNode {
     ros::WallTime next = ros::WallTime::now();
     const ros::WallDuration period(1.0 / rate_hz_);
     while (ros::ok() && !g_shutdown) {
-      const std::uint64_t before = commands_;
+      answered_ = false;
       PublishTick();
       next += period;
       if (sync_) {
         const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(sync_timeout_s_);
-        while (commands_ == before && !reset_pending_ && ros::WallTime::now() < give_up && ros::ok() && !g_shutdown)
+        while (!answered_ && !reset_pending_ && ros::WallTime::now() < give_up && ros::ok() && !g_shutdown)
           queue->callAvailable(ros::WallDuration(0.01));
       }
       for (ros::WallTime now = ros::WallTime::now(); now < next && !g_shutdown && ros::ok(); now = ros::WallTime::now())
@@ -104,6 +113,7 @@ class SimNode {
 
   void PublishTick() {
     const ros::Time stamp = ros::Time::now();
+    tick_stamp_ = stamp;
     const SimPose p = sim_.pose();
     nav_msgs::Odometry odom;
     odom.header.stamp = stamp;
@@ -135,6 +145,17 @@ class SimNode {
     image_.publish(img);
   }
 
+  void OnCmdStamped(const geometry_msgs::TwistStampedConstPtr& msg) {
+    if (msg->header.stamp != tick_stamp_) {  // a safety zero (stop, timeout): stop now
+      if (msg->twist.linear.x == 0 && msg->twist.angular.z == 0) v_ = omega_ = 0;
+      return;
+    }
+    v_ = msg->twist.linear.x;
+    omega_ = msg->twist.angular.z;
+    answered_ = true;
+    ++commands_;
+  }
+
   void OnCmd(const geometry_msgs::TwistConstPtr& msg) {
     v_ = msg->linear.x;
     omega_ = msg->angular.z;
@@ -159,7 +180,8 @@ class SimNode {
 
   SimBridge sim_;
   double rate_hz_ = 5, sync_timeout_s_ = 2;
-  bool sync_ = false, reset_pending_ = false;
+  bool sync_ = false, reset_pending_ = false, answered_ = false;
+  ros::Time tick_stamp_;
   double v_ = 0, omega_ = 0;
   std::uint64_t commands_ = 0;
   std::string camera_frame_, odom_frame_, base_frame_;
