@@ -139,8 +139,12 @@ install(TARGETS robohop_rosbag LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/roboh
 install(TARGETS robohop_navigator robohop_sim robohop_teach_bag RUNTIME DESTINATION ${CMAKE_INSTALL_LIBDIR}/robohop_ros)
 add_dependencies(robohop robohop_rosbag)
 
-# --- tests: each starts its own roscore on a free loopback port ---
+# --- tests: the bridges without ROS; then each ROS test starts its own roscore ---
 if(ROBOHOP_BUILD_TESTS)
+  add_executable(robohop_ros_bridge_test bridge/bridges_test.cc)
+  target_link_libraries(robohop_ros_bridge_test PRIVATE robohop_ros_bridge robohop_mapping robohop_storage
+                        robohop_testing GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(robohop_ros_bridge_test WORKING_DIRECTORY ${PROJECT_BINARY_DIR} DISCOVERY_TIMEOUT 300)
   add_custom_target(robohop_ros_all ALL DEPENDS robohop_navigator robohop_sim robohop_teach_bag robohop_rosbag)
   foreach(t closed_loop safety bag_import launch_files)
     add_test(NAME ros_${t}

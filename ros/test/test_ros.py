@@ -81,6 +81,8 @@ def test_safety(args):
         rospy.Subscriber("/cmd_vel", Twist, lambda m: twists.append((time.time(), m)), queue_size=1000)
         rospy.Subscriber("/robohop_navigator/status", NavigatorStatus, lambda m: statuses.append((time.time(), m)),
                          queue_size=1000)
+        annotated = []
+        rospy.Subscriber("/robohop_navigator/annotated", Image, lambda m: annotated.append(m), queue_size=10)
         pub = rospy.Publisher("/camera/image", Image, queue_size=10)
         for s in ("set_goal", "load_map", "stop"):
             rospy.wait_for_service("/robohop_navigator/" + s, timeout=60)
@@ -106,6 +108,8 @@ def test_safety(args):
             time.sleep(0.1)
         wait_for(lambda: sum(1 for _, m in statuses if m.state not in ("stopped", "idle")) >= 10, 30,
                  "status answers to the images")
+        check(annotated and annotated[-1].encoding == "bgr8" and (annotated[-1].width, annotated[-1].height) == (320, 240),
+              "no 320x240 annotated image while subscribed")
         moving = [m for _, m in twists if m.linear.x != 0 or m.angular.z != 0]
         check(moving, "the navigator never drove while it had images")
         n_before = len(twists)

@@ -1,0 +1,154 @@
+// The ROS-free cores of the nodes, without ROS: map loading that keeps the
+// previous map, goals refused naming them, the image-timeout stop on a
+// fake clock, image conversion, controller options, and the simulator.
+#include <cmath>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "bridge/navigator_bridge.h"
+#include "bridge/sim_bridge.h"
+#include "robohop/mapping/map_builder.h"
+#include "robohop/storage/map_store.h"
+#include "robohop/testing/testing.h"
+
+namespace robohop::ros_bridge {
+namespace {
+
+// A small map of seed 1's first teach frames, and those frames.
+struct SmallMap {
+  testing::TempDir dir;
+  std::string path;
+  std::vector<cv::Mat> images;
+  SmallMap() {
+    SimBridge sim(SimBridgeOptions{});
+    for (int i = 0; i < 6; ++i) {
+      sim.Reset(sim.teach_poses()[i * 2]);
+      images.push_back(sim.Render().clone());
+    }
+    path = dir.File("small.db");
+    SaveNewMap(BuildMapFromImages(images, MapBuildOptions{}), path);
+  }
+};
+
+const SmallMap& Map() {
+  static const SmallMap m;
+  return m;
+}
+
+std::string Message(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(NavigatorBridge, ARefusedMapKeepsThePreviousOne) {
+  NavigatorBridge b(NavigatorBridgeOptions{});
+  EXPECT_FALSE(b.has_map());
+  const std::string bad = Map().dir.File("corrupt.db");
+  std::ofstream(bad) << "SQLite format 3" << std::string(2000, 'x');
+  EXPECT_NE(Message([&] { b.LoadMap(bad); }).find("corrupt.db"), std::string::npos);
+  EXPECT_FALSE(b.has_map());
+  b.LoadMap(Map().path);
+  b.SetGoalNodes({3});
+  EXPECT_NE(Message([&] { b.LoadMap(Map().dir.File("missing.db")); }).find("missing.db"), std::string::npos);
+  EXPECT_TRUE(b.has_map());
+  EXPECT_EQ(b.status().map, Map().path);
+  EXPECT_EQ(b.status().goals, std::vector<std::uint32_t>{3});
+}
+
+TEST(NavigatorBridge, GoalsThatDoNotExistAreRefusedNamingThem) {
+  NavigatorBridge b(NavigatorBridgeOptions{});
+  EXPECT_NE(Message([&] { b.SetGoalNodes({1}); }).find("no map"), std::string::npos);
+  b.LoadMap(Map().path);
+  b.SetGoalNodes({2});
+  EXPECT_NE(Message([&] { b.SetGoalNodes({1, 987654}); }).find("987654"), std::string::npos);
+  EXPECT_NE(Message([&] { b.SetGoalFrameSegment(4242, 0); }).find("4242"), std::string::npos);
+  EXPECT_EQ(b.status().goals, std::vector<std::uint32_t>{2});  // unchanged
+  EXPECT_EQ(b.SetGoalFrameSegment(1, 0).size(), 1u);
+}
+
+TEST(NavigatorBridge, NoImageWithinTheTimeoutGivesAZeroCommand) {
+  NavigatorBridgeOptions o;
+  o.image_timeout_s = 0.5;
+  NavigatorBridge b(o);
+  b.LoadMap(Map().path);
+  EXPECT_FALSE(b.CheckImageTimeout(5.0));  // no goal: nothing to stop
+  b.SetGoalFrameSegment(5, 0);
+  EXPECT_FALSE(b.CheckImageTimeout(10.0));  // the goal starts the clock
+  EXPECT_FALSE(b.CheckImageTimeout(10.4));
+  const auto zero = b.CheckImageTimeout(10.6);
+  ASSERT_TRUE(zero);
+  EXPECT_EQ(zero->v, 0);
+  EXPECT_EQ(zero->omega, 0);
+  EXPECT_EQ(zero->status.state, "timeout");
+  const BridgeCommand c = b.OnImage(Map().images[0], 11.0);
+  EXPECT_NE(c.status.state, "timeout");
+  EXPECT_GT(c.status.step_time_s, 0);
+  EXPECT_FALSE(b.CheckImageTimeout(11.3));
+  EXPECT_TRUE(b.CheckImageTimeout(11.6));
+  b.Stop();
+  EXPECT_FALSE(b.CheckImageTimeout(20.0));  // stopped: zero already, nothing to time out
+  EXPECT_FALSE(b.Annotated().empty());
+}
+
+TEST(NavigatorBridge, ControllerOptionsByNameWithTheControllersRanges) {
+  const std::vector<std::string> names = ControllerOptionNames();
+  EXPECT_NE(std::find(names.begin(), names.end(), "continuous.forward_speed"), names.end());
+  EXPECT_NE(std::find(names.begin(), names.end(), "discrete.kp"), names.end());
+  NavigatorBridgeOptions o;
+  std::string error;
+  EXPECT_TRUE(o.IsValid(&error)) << error;
+  o.controller["continuous.forward_speed"] = -1;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("forward_speed"), std::string::npos) << error;
+  o.controller = {{"continuous.speeed", 1}};
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("speeed"), std::string::npos) << error;
+  o.controller = {{"discrete.done_frames", 2.5}};
+  EXPECT_FALSE(o.IsValid(&error));
+  o = NavigatorBridgeOptions{};
+  o.mode = "teleport";
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_THROW(NavigatorBridge{o}, std::exception);
+}
+
+TEST(ImageFromRaw, ConvertsEncodingsAndRefusesShortOrUnknownData) {
+  const std::vector<std::uint8_t> rgb = {10, 20, 30, 40, 50, 60, 0, 0};  // 2 x 1 rgb8, step 8
+  const cv::Mat bgr = ImageFromRaw("rgb8", 2, 1, 8, rgb.data(), rgb.size(), "/camera");
+  ASSERT_EQ(bgr.size(), cv::Size(2, 1));
+  EXPECT_EQ(bgr.at<cv::Vec3b>(0, 0), cv::Vec3b(30, 20, 10));
+  EXPECT_EQ(bgr.at<cv::Vec3b>(0, 1), cv::Vec3b(60, 50, 40));
+  const std::vector<std::uint8_t> mono16 = {0x00, 0x80, 0xff, 0xff};  // little-endian 0x8000, 0xffff
+  const cv::Mat grey = ImageFromRaw("mono16", 2, 1, 4, mono16.data(), mono16.size(), "/camera");
+  EXPECT_EQ(grey.at<cv::Vec3b>(0, 0)[0], 128);
+  EXPECT_EQ(grey.at<cv::Vec3b>(0, 1)[0], 255);
+  EXPECT_NE(Message([&] { ImageFromRaw("yuv422", 2, 1, 4, rgb.data(), rgb.size(), "/camera"); }).find("yuv422"),
+            std::string::npos);
+  EXPECT_NE(Message([&] { ImageFromRaw("bgr8", 2, 2, 6, rgb.data(), rgb.size(), "/camera"); }).find("/camera"),
+            std::string::npos);
+  EXPECT_NE(Message([&] { ImageFromRaw("bgr8", 2, 1, 3, rgb.data(), rgb.size(), "/camera"); }).find("step"),
+            std::string::npos);
+}
+
+TEST(SimBridge, StepsTheUnicycleResetsAndMeasuresTheGoalDistance) {
+  SimBridge sim(SimBridgeOptions{});
+  const SimPose start = sim.pose();
+  EXPECT_EQ(sim.Render().size(), cv::Size(320, 240));
+  sim.Step(0.5, 0);
+  const SimPose p = sim.pose();
+  EXPECT_NEAR(std::hypot(p.x - start.x, p.y - start.y), 0.1, 0.02);  // 0.5 m/s x 0.2 s, unless blocked
+  EXPECT_EQ(sim.steps(), 1u);
+  EXPECT_LT(sim.GoalDistance(), 0);
+  EXPECT_NE(Message([&] { sim.SetGoalInstance(99999); }).find("99999"), std::string::npos);
+  EXPECT_NE(Message([&] { sim.Reset({-1000, -1000, 0}); }).find("not free"), std::string::npos);
+  sim.Reset(start);
+  EXPECT_EQ(sim.steps(), 0u);
+  EXPECT_EQ(sim.pose().x, start.x);
+}
+
+}  // namespace
+}  // namespace robohop::ros_bridge
