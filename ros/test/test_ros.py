@@ -97,6 +97,8 @@ def test_safety(args):
         check(not r.success and "4242" in r.message, "unknown frame goal: %s / %s" % (r.success, r.message))
         r = set_goal(nodes=[1], text="sofa")
         check(not r.success, "two goal kinds at once were accepted")
+        r = set_goal(text="sofa")  # the map has no CLIP vectors (or robohop no libtorch)
+        check(not r.success and "CLIP" in r.message, "text goal on a map without CLIP: %s / %s" % (r.success, r.message))
 
         # 2. Images stop: a zero Twist within the timeout.
         r = set_goal(use_frame_segment=True, frame=5, segment=0)
