@@ -8,7 +8,10 @@
 
 #include "bridge/navigator_bridge.h"
 #include "bridge/sim_bridge.h"
+#include "robohop/core/map.h"
 #include "robohop/mapping/map_builder.h"
+#include "robohop/models/runtime.h"
+#include "robohop/models/test_models.h"
 #include "robohop/storage/map_store.h"
 #include "robohop/testing/testing.h"
 
@@ -114,6 +117,37 @@ TEST(NavigatorBridge, ControllerOptionsByNameWithTheControllersRanges) {
   o.mode = "teleport";
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_THROW(NavigatorBridge{o}, std::exception);
+}
+
+TEST(NavigatorBridge, ATextGoalIsTheBestClipMatch) {
+  ROBOHOP_REQUIRE_TEST_MODELS(dir);
+  const cv::Rect red(4, 20, 24, 24), green(40, 76, 24, 24), yellow(72, 20, 24, 24), blue(132, 20, 24, 24);
+  std::vector<cv::Mat> images;
+  for (int f = 0; f < 3; ++f) {
+    cv::Mat image(120, 160, CV_8UC3, cv::Scalar(255, 255, 255));
+    image(red).setTo(cv::Scalar(0, 0, 255));
+    image(green).setTo(cv::Scalar(0, 255, 0));
+    image(yellow).setTo(cv::Scalar(0, 255, 255));
+    image(blue).setTo(cv::Scalar(255, 0, 0));
+    images.push_back(image);
+  }
+  MapBuildOptions build;
+  build.processing_width = 160;
+  build.clip.model_dir = dir + "/clip_tiny";
+  testing::TempDir tmp;
+  const std::string path = tmp.File("clip.db");
+  const TopologicalMap map = BuildMapFromImages(images, build);
+  SaveNewMap(map, path);
+  NavigatorBridge b(NavigatorBridgeOptions{});
+  b.LoadMap(path);
+  const std::vector<std::uint32_t> goal = b.SetGoalText("yellow");
+  ASSERT_EQ(goal.size(), 1u);
+  const Segment& s = map.segments[goal[0]];
+  EXPECT_TRUE(yellow.contains(cv::Point(int(s.centroid_x), int(s.centroid_y))))
+      << "goal node " << goal[0] << " at " << s.centroid_x << ", " << s.centroid_y;
+  // A map without CLIP vectors refuses text goals, naming the map.
+  b.LoadMap(Map().path);
+  EXPECT_NE(Message([&] { b.SetGoalText("yellow"); }).find("small.db"), std::string::npos);
 }
 
 TEST(ImageFromRaw, ConvertsEncodingsAndRefusesShortOrUnknownData) {
