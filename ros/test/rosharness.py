@@ -57,8 +57,8 @@ class RosWorld:
         self.procs.append((name, p, log))
         return p
 
-    def run(self, args, check=True, timeout=600):
-        r = subprocess.run(args, env=self.env, capture_output=True, text=True, timeout=timeout,
+    def run(self, args, check=True, timeout=600, env=None):
+        r = subprocess.run(args, env=dict(self.env, **(env or {})), capture_output=True, text=True, timeout=timeout,
                            preexec_fn=_die_with_parent)
         if check and r.returncode != 0:
             raise RuntimeError("%s exited %d:\n%s%s" % (" ".join(args), r.returncode, r.stdout, r.stderr))

@@ -235,6 +235,10 @@ def test_bag_import(args):
         check(r.returncode == 1 and "junk.bag" in r.stderr and not os.path.exists(db), "corrupt bag: %s" % r.stderr)
         r = world.run([args.robohop, "map", "--bag", bag_path, "-o", db], check=False)
         check(r.returncode == 2 and "--topic" in r.stderr, "missing --topic: %s" % r.stderr)
+        r = world.run([args.robohop, "map", "--bag", bag_path, "--topic", "/camera/image", "-o", db], check=False,
+                      env={"ROBOHOP_ROSBAG_PLUGIN": os.path.join(world.dir, "nowhere.so")})
+        check(r.returncode == 1 and "ROS bag plugin" in r.stderr and "install_deps" in r.stderr,
+              "no plugin: %s" % r.stderr)
 
 
 # --- the launch files resolve the package and its nodes ---

@@ -199,7 +199,13 @@ TEST_F(Cli, UnknownCommandsAndOptionsAreNamed) {
   EXPECT_NE(r.err.find("'--sedes'"), std::string::npos) << r.err;
   r = RunRobohop("map", tmp_);  // known tokens: CLI11's own message
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("inputs"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--output"), std::string::npos) << r.err;
+  r = RunRobohop("map -o " + tmp_.File("m.db"), tmp_);  // images or a bag, one of them
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--bag"), std::string::npos) << r.err;
+  r = RunRobohop("map " + tmp_.File("x") + " --every 2 -o " + tmp_.File("m.db"), tmp_);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--every"), std::string::npos) << r.err;
 }
 
 TEST_F(Cli, ImageWithNoSegments) {

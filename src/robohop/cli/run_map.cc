@@ -26,9 +26,6 @@ MapStoreOptions WriterStoreOptions() {
   };
   return options;
 }
-}  // namespace
-
-namespace {
 
 // map --bag: the images of one topic, in time order, every N-th.
 Json RunMapBag(const MapCommand& c) {
