@@ -20,7 +20,7 @@ PACKAGES=(
   libstd-msgs-dev libstd-srvs-dev libgeometry-msgs-dev libsensor-msgs-dev
   libnav-msgs-dev libvisualization-msgs-dev libcv-bridge-dev
   libimage-transport-dev libtf2-ros-dev python3-rospy python3-genpy python3-gencpp
-  python3-std-msgs python3-std-srvs python3-sensor-msgs python3-geometry-msgs python3-nav-msgs
+  python3-std-msgs python3-std-srvs python3-sensor-msgs python3-geometry-msgs python3-nav-msgs ros-std-msgs
   # Debian's rosbag/bag.h includes pluginlib's (ROS 2) headers: the ROS bag plugin needs them
   pluginlib-dev libclass-loader-dev librcpputils-dev librcutils-dev libament-index-cpp-dev
 )
