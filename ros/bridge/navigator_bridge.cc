@@ -114,7 +114,7 @@ struct NavigatorBridge::Impl {
     status = NavigatorStatus{};
     status.map = map_path;
     status.state = "idle";
-    status.reason = "none";
+    status.reason = "waiting for an image";
     for (const NodeId n : goals) status.goals.push_back(n.value);
     active = true;
     timed_out = false;
