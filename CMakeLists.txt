@@ -97,11 +97,9 @@ add_subdirectory(src/robohop)
 if(ROBOHOP_BUILD_PYTHON)
   add_subdirectory(python)
 endif()
-# ROS 1 nodes, the bag plugin and their tests (when Debian's ROS 1 is found).
-option(ROBOHOP_BUILD_ROS "Build the ROS 1 nodes when Debian's ROS 1 is found" ON)
-if(ROBOHOP_BUILD_ROS)
-  add_subdirectory(ros)
-endif()
+# ROS 1 nodes, the bag plugin and their tests (when Debian's ROS 1 is found;
+# ROBOHOP_WITH_ROS=AUTO|ON|OFF, see ros/CMakeLists.txt).
+add_subdirectory(ros)
 if(ROBOHOP_BUILD_FUZZERS)
   add_subdirectory(fuzz)
 endif()

@@ -81,6 +81,8 @@ def test_safety(args):
         rospy.Subscriber("/cmd_vel", Twist, lambda m: twists.append((time.time(), m)), queue_size=1000)
         rospy.Subscriber("/robohop_navigator/status", NavigatorStatus, lambda m: statuses.append((time.time(), m)),
                          queue_size=1000)
+        annotated = []
+        rospy.Subscriber("/robohop_navigator/annotated", Image, lambda m: annotated.append(m), queue_size=10)
         pub = rospy.Publisher("/camera/image", Image, queue_size=10)
         for s in ("set_goal", "load_map", "stop"):
             rospy.wait_for_service("/robohop_navigator/" + s, timeout=60)
@@ -95,6 +97,8 @@ def test_safety(args):
         check(not r.success and "4242" in r.message, "unknown frame goal: %s / %s" % (r.success, r.message))
         r = set_goal(nodes=[1], text="sofa")
         check(not r.success, "two goal kinds at once were accepted")
+        r = set_goal(text="sofa")  # the map has no CLIP vectors (or robohop no libtorch)
+        check(not r.success and "CLIP" in r.message, "text goal on a map without CLIP: %s / %s" % (r.success, r.message))
 
         # 2. Images stop: a zero Twist within the timeout.
         r = set_goal(use_frame_segment=True, frame=5, segment=0)
@@ -106,6 +110,8 @@ def test_safety(args):
             time.sleep(0.1)
         wait_for(lambda: sum(1 for _, m in statuses if m.state not in ("stopped", "idle")) >= 10, 30,
                  "status answers to the images")
+        check(annotated and annotated[-1].encoding == "bgr8" and (annotated[-1].width, annotated[-1].height) == (320, 240),
+              "no 320x240 annotated image while subscribed")
         moving = [m for _, m in twists if m.linear.x != 0 or m.angular.z != 0]
         check(moving, "the navigator never drove while it had images")
         n_before = len(twists)
@@ -229,6 +235,10 @@ def test_bag_import(args):
         check(r.returncode == 1 and "junk.bag" in r.stderr and not os.path.exists(db), "corrupt bag: %s" % r.stderr)
         r = world.run([args.robohop, "map", "--bag", bag_path, "-o", db], check=False)
         check(r.returncode == 2 and "--topic" in r.stderr, "missing --topic: %s" % r.stderr)
+        r = world.run([args.robohop, "map", "--bag", bag_path, "--topic", "/camera/image", "-o", db], check=False,
+                      env={"ROBOHOP_ROSBAG_PLUGIN": os.path.join(world.dir, "nowhere.so")})
+        check(r.returncode == 1 and "ROS bag plugin" in r.stderr and "install_deps" in r.stderr,
+              "no plugin: %s" % r.stderr)
 
 
 # --- the launch files resolve the package and its nodes ---
