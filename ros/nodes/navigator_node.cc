@@ -17,6 +17,7 @@
 #include <std_srvs/Trigger.h>
 
 #include "bridge/navigator_bridge.h"
+#include "nodes/image_msg.h"
 #include "robohop_ros/LoadMap.h"
 #include "robohop_ros/NavigatorStatus.h"
 #include "robohop_ros/SetGoal.h"
@@ -84,13 +85,7 @@ class NavigatorNode {
     if (annotated_.getNumSubscribers() > 0) {
       const cv::Mat vis = bridge_.Annotated();
       if (!vis.empty()) {
-        sensor_msgs::Image m;
-        m.header.stamp = stamp;
-        m.header.frame_id = frame_id_;
-        m.encoding = "bgr8";
-        m.width = vis.cols, m.height = vis.rows, m.step = vis.cols * 3;
-        m.data.assign(vis.data, vis.data + vis.total() * 3);
-        annotated_.publish(m);
+        annotated_.publish(robohop::ros_nodes::BgrImageMsg(vis, stamp, frame_id_));
       }
     }
   }

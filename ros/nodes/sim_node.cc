@@ -23,6 +23,7 @@
 #include <tf2_ros/transform_broadcaster.h>
 
 #include "bridge/sim_bridge.h"
+#include "nodes/image_msg.h"
 #include "robohop_ros/ResetPose.h"
 
 namespace {
@@ -136,13 +137,7 @@ class SimNode {
     d.data = sim_.GoalDistance();
     distance_.publish(d);
     const cv::Mat& bgr = sim_.Render();
-    sensor_msgs::Image img;
-    img.header.stamp = stamp;
-    img.header.frame_id = camera_frame_;
-    img.encoding = "bgr8";
-    img.width = bgr.cols, img.height = bgr.rows, img.step = bgr.cols * 3;
-    img.data.assign(bgr.data, bgr.data + bgr.total() * 3);
-    image_.publish(img);
+    image_.publish(robohop::ros_nodes::BgrImageMsg(bgr, stamp, camera_frame_));
   }
 
   void OnCmdStamped(const geometry_msgs::TwistStampedConstPtr& msg) {

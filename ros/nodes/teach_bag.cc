@@ -11,6 +11,7 @@
 #include <sensor_msgs/Image.h>
 
 #include "bridge/sim_bridge.h"
+#include "nodes/image_msg.h"
 
 int main(int argc, char** argv) {
   std::string out, topic = "/camera/image";
@@ -45,13 +46,9 @@ int main(int argc, char** argv) {
     for (std::size_t i = 0; i < poses.size(); ++i) {
       sim.Reset(poses[i]);
       const cv::Mat& bgr = sim.Render();
-      sensor_msgs::Image img;
+      sensor_msgs::Image img =
+          robohop::ros_nodes::BgrImageMsg(bgr, ros::Time(start + dt * static_cast<double>(i)), "camera");
       img.header.seq = static_cast<std::uint32_t>(i);
-      img.header.stamp = ros::Time(start + dt * static_cast<double>(i));
-      img.header.frame_id = "camera";
-      img.encoding = "bgr8";
-      img.width = bgr.cols, img.height = bgr.rows, img.step = bgr.cols * 3;
-      img.data.assign(bgr.data, bgr.data + bgr.total() * 3);
       bag.write(topic, img.header.stamp, img);
     }
     bag.close();
