@@ -104,7 +104,7 @@ endforeach()
 add_library(robohop_ros_bridge STATIC bridge/navigator_bridge.cc bridge/sim_bridge.cc)
 target_include_directories(robohop_ros_bridge PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(robohop_ros_bridge PUBLIC opencv_core
-  PRIVATE robohop_navigation robohop_simulation robohop_storage robohop_visualization robohop_cli fmt::fmt)
+  PRIVATE robohop_navigation robohop_simulation robohop_storage robohop_visualization robohop_mapping fmt::fmt)
 
 # --- ROS translation units (C++17) ---
 set(ros_extra_includes ${ROSBAG_INCLUDE_DIR} ${PLUGINLIB_INCLUDE_DIR} ${CLASS_LOADER_INCLUDE_DIR}

@@ -8,7 +8,7 @@
 
 #include <fmt/format.h>
 
-#include "robohop/cli/model_commands.h"
+#include "robohop/mapping/map_clip.h"
 #include "robohop/core/error.h"
 #include "robohop/core/image_io.h"
 #include "robohop/navigation/navigator.h"
@@ -172,7 +172,7 @@ std::vector<std::uint32_t> NavigatorBridge::SetGoalText(const std::string& text)
   impl_->Require_map();
   Require(!text.empty(), "empty goal text");
   const TopologicalMap& map = impl_->navigator->map().map();
-  cli::ClipContext clip = cli::OpenClip(map, impl_->map_path, impl_->options.clip_model, impl_->options.device, false);
+  MapClip clip = OpenMapClip(map, impl_->map_path, impl_->options.clip_model, impl_->options.device, false);
   return impl_->Goal({nav::NodeOfText(map, *clip.encoder, text, clip.stuff.empty() ? nullptr : &clip.stuff)});
 }
 

@@ -8,21 +8,10 @@
 #include <vector>
 
 #include "robohop/cli/commands.h"
+#include "robohop/mapping/map_clip.h"
 #include "robohop/queries/text_encoder.h"
 
 namespace robohop::cli {
-
-// A map's CLIP text side: the encoder of the map's CLIP model folder (or
-// `clip_model`), and the nodes flagged as stuff (map --flag-stuff) to skip
-// unless include_stuff. Throws robohop::Error naming the map when it has no
-// CLIP vectors, the folder is missing or the dimensions differ.
-struct ClipContext {
-  std::unique_ptr<TextEncoder> encoder;
-  std::vector<bool> stuff;  // flagged nodes to skip (empty: none)
-  std::string model_dir;
-};
-ClipContext OpenClip(const TopologicalMap& map, const std::string& map_path, const std::string& clip_model,
-                     const std::string& device, bool include_stuff);
 
 // robohop query MAP TEXT: a plain text ranks the map's nodes by CLIP
 // text-image cosine ("kind": "text", "results": [{rank, node, frame,
@@ -53,7 +42,7 @@ Json RunQuery(const QueryCommand& command);
 // RunQuery's JSON for a map already loaded with its CLIP context (the
 // viewer's /api/query); ignores command.map except to name it, and
 // draw_path. Throws as RunQuery.
-Json AnswerQuery(const TopologicalMap& map, const ClipContext& clip, const QueryCommand& command);
+Json AnswerQuery(const TopologicalMap& map, const MapClip& clip, const QueryCommand& command);
 std::string FormatQuery(const Json& result);
 
 // robohop tokenize: CLIP BPE ids (start and end tokens included, no padding)

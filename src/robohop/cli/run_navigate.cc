@@ -54,7 +54,7 @@ NodeId GoalOf(const NavigateCommand& c, const TopologicalMap& map) {
     return NodeId(*c.goal_node);
   }
   if (!c.goal_text.empty()) {
-    ClipContext clip = OpenClip(map, c.map, c.clip_model, c.device, false);
+    MapClip clip = OpenMapClip(map, c.map, c.clip_model, c.device, false);
     return nav::NodeOfText(map, *clip.encoder, c.goal_text, clip.stuff.empty() ? nullptr : &clip.stuff);
   }
   RequireUsage(c.goal_frame && c.goal_segment, "navigate: give --goal-frame with --goal-segment");

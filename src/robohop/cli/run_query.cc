@@ -20,31 +20,6 @@
 
 namespace robohop::cli {
 
-ClipContext OpenClip(const TopologicalMap& map, const std::string& map_path, const std::string& clip_model,
-                     const std::string& device, bool include_stuff) {
-  Require(models::TorchEnabled(), "CLIP queries: " + models::TorchDisabledMessage());
-  Require(map.clip.has_value(),
-          map_path + " has no CLIP vectors: build it with `robohop map IMAGES -o " + map_path +
-              " --clip-model DIR` (a CLIP model folder, see tools/export/export_clip.py)");
-  const MapBuildOptions build = map.build_options_json.empty() ? MapBuildOptions{}
-                                                               : MapBuildOptions::FromJson(map.build_options_json);
-  ClipContext c;
-  c.model_dir = clip_model.empty() ? build.clip.model_dir : clip_model;
-  Require(!c.model_dir.empty(), map_path + ": the map records no CLIP model folder; pass --clip-model DIR");
-  c.encoder = models::CreateClipTextEncoder(c.model_dir, device);
-  Require(c.encoder->Dim() == map.clip->cols(),
-          c.model_dir + ": CLIP text embeddings have " + std::to_string(c.encoder->Dim()) +
-              " dimensions, the map's CLIP vectors " + std::to_string(map.clip->cols()) +
-              " (was the map built with another CLIP model?)");
-  if (build.clip.stuff == "flag" && !include_stuff) {
-    StuffOptions so;
-    so.labels = build.clip.stuff_labels;
-    so.thing_labels = build.clip.thing_labels;
-    c.stuff = FlagStuff(map, *c.encoder, so);
-  }
-  return c;
-}
-
 namespace {
 
 Vector Embed(TextEncoder& encoder, const std::string& text) {
@@ -162,7 +137,7 @@ void CheckQuery(const QueryCommand& c) {
 }
 
 // The query's JSON and the groups of nodes its figure shows.
-Json Answer(const TopologicalMap& map, const ClipContext& clip, const QueryCommand& c, const Parsed& parsed,
+Json Answer(const TopologicalMap& map, const MapClip& clip, const QueryCommand& c, const Parsed& parsed,
             std::vector<std::pair<std::vector<NodeId>, cv::Scalar>>& draw) {
   const std::vector<bool>* exclude = clip.stuff.empty() ? nullptr : &clip.stuff;
   Json out;
@@ -206,7 +181,7 @@ Json Answer(const TopologicalMap& map, const ClipContext& clip, const QueryComma
 
 }  // namespace
 
-Json AnswerQuery(const TopologicalMap& map, const ClipContext& clip, const QueryCommand& c) {
+Json AnswerQuery(const TopologicalMap& map, const MapClip& clip, const QueryCommand& c) {
   CheckQuery(c);
   std::vector<std::pair<std::vector<NodeId>, cv::Scalar>> draw;
   return Answer(map, clip, c, Parse(c), draw);
@@ -216,7 +191,7 @@ Json RunQuery(const QueryCommand& c) {
   CheckQuery(c);
   const TopologicalMap map = LoadMap(c.map);
   const Parsed parsed = Parse(c);  // before loading models: LLM errors show early
-  ClipContext clip = OpenClip(map, c.map, c.clip_model, c.device, c.include_stuff);
+  MapClip clip = OpenMapClip(map, c.map, c.clip_model, c.device, c.include_stuff);
   std::vector<std::pair<std::vector<NodeId>, cv::Scalar>> draw;
   Json out = Answer(map, clip, c, parsed, draw);
   if (!c.draw_path.empty()) {
@@ -271,7 +246,7 @@ PlanEndpoints ResolveTextEndpoints(const TopologicalMap& map, const std::string&
           "give only one of --from, --from-frame and --from-text");
   RequireUsage(ends.to_text.empty() || (!ends.to_node && !ends.to_frame),
           "give only one of --to, --to-frame and --to-text");
-  ClipContext clip = OpenClip(map, map_path, ends.clip_model, ends.device, false);
+  MapClip clip = OpenMapClip(map, map_path, ends.clip_model, ends.device, false);
   const std::vector<bool>* exclude = clip.stuff.empty() ? nullptr : &clip.stuff;
   PlanEndpoints out = ends;
   auto resolve = [&](const std::string& text, std::optional<std::uint32_t>& node, const char* side) {

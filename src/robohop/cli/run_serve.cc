@@ -35,7 +35,7 @@ server::ViewerHooks Hooks(const std::shared_ptr<const TopologicalMap>& map, cons
   hooks.replay_dir = c.replay;
   if (!map->clip) return hooks;
   try {
-    auto clip = std::make_shared<ClipContext>(OpenClip(*map, c.map, c.clip_model, c.device, false));
+    auto clip = std::make_shared<MapClip>(OpenMapClip(*map, c.map, c.clip_model, c.device, false));
     auto mutex = std::make_shared<std::mutex>();
     const std::string name = c.map;
     hooks.query = [map, clip, mutex, name](const std::string& text, int top) {

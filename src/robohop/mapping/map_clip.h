@@ -1,0 +1,32 @@
+// A map's CLIP text side, opened once for every front end that turns text
+// into nodes (query, plan --from-text, navigate --goal-text, the viewer, the
+// ROS navigator): the text encoder of the CLIP model the map was built with
+// (or another folder of the same width) and the nodes the map flagged as
+// stuff.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "robohop/core/map.h"
+#include "robohop/queries/text_encoder.h"
+
+namespace robohop {
+
+struct MapClip {
+  std::unique_ptr<TextEncoder> encoder;
+  std::vector<bool> stuff;  // flagged nodes to skip (empty: none)
+  std::string model_dir;
+};
+
+// Opens the encoder of `clip_model`, or of the folder the map's build options
+// record when empty, on `device`; computes the stuff flags (map
+// --flag-stuff) unless include_stuff. Throws robohop::Error naming
+// `map_path` when the map has no CLIP vectors or records no folder, when
+// libtorch is unavailable, or when the encoder's width differs from the
+// map's CLIP vectors.
+MapClip OpenMapClip(const TopologicalMap& map, const std::string& map_path, const std::string& clip_model,
+                    const std::string& device, bool include_stuff);
+
+}  // namespace robohop
