@@ -49,9 +49,9 @@ function robohopJson(...a) {
 }
 
 // `robohop serve MAP --port 0`; resolves to {url, proc} once it prints its address.
-function serve(map) {
+function serve(map, ...extra) {
   return new Promise((resolve, reject) => {
-    const proc = spawn(robohop, ['serve', map, '--port', '0'], {stdio: ['ignore', 'pipe', 'pipe']});
+    const proc = spawn(robohop, ['serve', map, '--port', '0', ...extra], {stdio: ['ignore', 'pipe', 'pipe']});
     children.push(proc);
     let out = '', err = '';
     proc.stderr.on('data', (d) => { err += d; });
@@ -101,7 +101,13 @@ try {
   // The demo's own plan: from an object in the first frame to another in the last.
   const demoPlan = robohopJson('demo', '-o', demo, '--frames', '8').plan.nodes;
   const map = path.join(demo, 'demo.db');
-  const {url, proc} = await serve(map);
+  // A short recorded run on it, for the replay panel.
+  const record = path.join(tmp, 'run');
+  execFileSync(robohop, ['navigate', map, '--images', path.join(demo, 'images'), '--goal-node',
+                         String(demoPlan[demoPlan.length - 1].node), '--max-steps', '4', '--record', record],
+               {stdio: 'ignore', timeout: 120000});
+  const run = JSON.parse(fs.readFileSync(path.join(record, 'run.json'), 'utf8'));
+  const {url, proc} = await serve(map, '--replay', record);
   const page = await browser.newPage();
   const errors = [];
   page.on('pageerror', (e) => errors.push(e.message));
@@ -181,6 +187,24 @@ try {
   }, shot);
   check(stats.colours > 500 && stats.sd > 10,
         `screenshot ${stats.width}x${stats.height} is not blank (${stats.colours} colours, sd ${stats.sd.toFixed(1)})`);
+
+  // The replay panel: the recorded frames and their commands.
+  await page.waitForFunction(() => !document.getElementById('replay-panel').classList.contains('hidden') &&
+                                   document.getElementById('replay-image').naturalWidth > 0, {timeout: 10000});
+  const replay = await page.evaluate(() => [document.getElementById('replay-step').max,
+                                            document.getElementById('replay-command').textContent]);
+  check(Number(replay[0]) === run.frames - 1 && replay[1].startsWith(`state ${run.commands[0].state}`),
+        `replay panel plays the ${run.frames} recorded frames with their commands ("${replay[1].slice(0, 40)}...")`);
+
+  // Localize: upload one of the map's own images.
+  const input = await page.$('#localize-file');
+  await input.uploadFile(path.join(demo, 'images', 'frame_003.png'));
+  await page.waitForFunction(() => /: (frame \d+|not localized)/.test(document.getElementById('localize-status').textContent),
+                             {timeout: 30000});
+  const located = await page.evaluate(() => document.getElementById('localize-status').textContent);
+  const m = located.match(/: frame (\d+)/);
+  check(m && Math.abs(Number(m[1]) - 3) <= 1, `an upload of frame 3 is localized: "${located}"`);
+  await page.waitForFunction((f) => document.getElementById('frame-id').textContent === f, {timeout: 5000}, m[1]);
   check(errors.length === 0, `no errors in the page (${errors.join('; ')})`);
   await page.close();
   await stop(proc);

@@ -53,7 +53,8 @@ server::ViewerHooks Hooks(const std::shared_ptr<const TopologicalMap>& map, cons
   return hooks;
 }
 
-int RunServe(ServeCommand& c) {
+// Prints the address once serving (a JSON line with `json`).
+int RunServe(ServeCommand& c, bool json) {
   RequireValid(c.server, "serve");
   Require(c.max_upload_mb > 0 && c.max_upload_mb <= 256, "--max-upload-mb must be in (0, 256]");
   c.viewer.max_upload_bytes = static_cast<std::size_t>(c.max_upload_mb * 1024 * 1024);
@@ -66,9 +67,13 @@ int RunServe(ServeCommand& c) {
   const server::ViewerApi api(map, std::filesystem::path(c.map).filename().string(), c.viewer, Hooks(map, c));
   server::HttpServer http(api, c.server);
   const bool v6 = c.server.host.find(':') != std::string::npos;
+  const std::string url = fmt::format("http://{}{}{}:{}/", v6 ? "[" : "", c.server.host, v6 ? "]" : "", http.port());
   const int sig = server::RunUntilSignal(http, [&] {
-    std::printf("robohop: serving %s at http://%s%s%s:%d/ (Ctrl-C to stop)\n", c.map.c_str(), v6 ? "[" : "",
-                c.server.host.c_str(), v6 ? "]" : "", http.port());
+    if (json) {
+      std::printf("%s\n", DumpJson({{"map", c.map}, {"url", url}, {"port", http.port()}}).c_str());
+    } else {
+      std::printf("robohop: serving %s at %s (Ctrl-C to stop)\n", c.map.c_str(), url.c_str());
+    }
     std::fflush(stdout);
   });
   std::fprintf(stderr, "robohop: serve stopped%s\n", sig == 0 ? "" : sig == SIGINT ? " (SIGINT)" : " (SIGTERM)");
@@ -79,7 +84,7 @@ int RunServe(ServeCommand& c) {
 
 std::vector<Subcommand> ViewerSubcommands() {
   return {{"serve", "Serve a map viewer in the browser (frames, segments, edges, plans, queries, replays)",
-           [](CLI::App& app, bool&) -> std::function<int()> {
+           [](CLI::App& app, bool& json) -> std::function<int()> {
              auto c = std::make_shared<ServeCommand>();
              app.add_option("map", c->map, "Map file")->required();
              app.add_option("--port", c->server.port, "TCP port (0: any free port, printed)")
@@ -94,7 +99,7 @@ std::vector<Subcommand> ViewerSubcommands() {
                  ->capture_default_str();
              app.add_option("--clip-model", c->clip_model, "CLIP model folder for text queries (default: the map's)");
              app.add_option("--device", c->device, "cpu or cuda (text queries)")->capture_default_str();
-             return [c] { return RunServe(*c); };
+             return [c, &json] { return RunServe(*c, json); };
            }}};
 }
 

@@ -295,9 +295,12 @@ struct ViewerApi::Impl {
     if (text == nullptr || text->empty()) throw HttpError(400, "give text=... (the query)");
     if (text->size() > 1000) throw HttpError(400, "text: at most 1000 bytes");
     int top = 5;
-    if (const std::string* t = Param(params, "top"))
-      top = static_cast<int>(ParseId(*t, static_cast<std::size_t>(options.max_query_top) + 1, "top"));
-    if (top < 1) throw HttpError(400, "top must be >= 1");
+    if (const std::string* t = Param(params, "top")) {
+      const std::uint32_t v = ParseId(*t, std::size_t{1} << 32, "top");
+      if (v < 1 || v > static_cast<std::uint32_t>(options.max_query_top))
+        throw HttpError(400, fmt::format("top must be in [1, {}]", options.max_query_top));
+      top = static_cast<int>(v);
+    }
     return JsonResponse(hooks.query(*text, top));
   }
 

@@ -226,7 +226,8 @@ TEST(ViewerApiTest, QueriesGoThroughTheHook) {
   EXPECT_EQ(j["query"], "the chair");
   EXPECT_EQ(j["top"], 7);
   EXPECT_EQ(api.Handle("GET", "/api/query", {{"text", "x"}, {"top", "0"}}).status, 400);
-  EXPECT_EQ(api.Handle("GET", "/api/query", {{"text", "x"}, {"top", "1001"}}).status, 404);
+  EXPECT_EQ(api.Handle("GET", "/api/query", {{"text", "x"}, {"top", "101"}}).status, 400);
+  EXPECT_EQ(api.Handle("GET", "/api/query", {{"text", "x"}, {"top", "100"}}).status, 200);
   EXPECT_EQ(api.Handle("GET", "/api/query", {}).status, 400);
   ViewerHooks failing;
   failing.query = [](const std::string&, int) -> Json { throw robohop::Error("the encoder failed"); };
