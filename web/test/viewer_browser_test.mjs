@@ -1,11 +1,13 @@
 // End-to-end test of `robohop serve` in headless Chromium (CTest:
 // viewer_browser_test). Loads the page on the demo map, clicks two segments,
 // checks that the plan panel lists the nodes of `robohop plan --json` (in two
-// modes), hovers a segment, takes a screenshot and checks it is not blank, and
+// modes), hovers a segment, takes a screenshot and checks it is not blank,
+// plays the replay panel, localizes an upload, queries a map with CLIP
+// vectors when the tiny test CLIP model was built, and
 // measures page load to first frame drawn (also on the Gardens Point map
 // when ../shared has it: must be under 1 s).
 //
-// usage: node viewer_browser_test.mjs ROBOHOP [--screenshot PNG] [--shared DIR]
+// usage: node viewer_browser_test.mjs ROBOHOP [--screenshot PNG] [--models DIR] [--shared DIR]
 // Exit code 77 (CTest's skip) when node_modules or Chromium is missing.
 import {spawn, execFileSync} from 'node:child_process';
 import fs from 'node:fs';
@@ -19,6 +21,7 @@ const args = process.argv.slice(2);
 const robohop = path.resolve(args[0] || '');
 const option = (name) => { const i = args.indexOf(name); return i > 0 ? args[i + 1] : undefined; };
 const screenshotPath = option('--screenshot');
+const modelsDir = option('--models');  // the tiny test models (ROBOHOP_TEST_MODELS_DIR), optional
 const sharedDir = option('--shared') || process.env.ROBOHOP_SHARED_DIR || path.join(here, '..', '..', '..', 'shared');
 
 function skip(why) {
@@ -208,6 +211,30 @@ try {
   check(errors.length === 0, `no errors in the page (${errors.join('; ')})`);
   await page.close();
   await stop(proc);
+
+  // The query box on a map with CLIP vectors (the tiny test CLIP model).
+  const clip = modelsDir ? path.join(modelsDir, 'clip_tiny') : '';
+  if (!clip || !fs.existsSync(clip) || fs.existsSync(path.join(modelsDir, 'SKIPPED'))) {
+    console.log(`SKIP (part): no test CLIP model (${clip || 'no --models'}); the query box is not tried`);
+  } else {
+    const clipMap = path.join(tmp, 'clip.db');
+    execFileSync(robohop, ['map', path.join(demo, 'images'), '-o', clipMap, '--clip-model', clip, '--threads', '1'],
+                 {stdio: 'ignore', timeout: 300000});
+    const server = await serve(clipMap);
+    const qpage = await browser.newPage();
+    await qpage.setViewport({width: 1500, height: 1000});
+    await qpage.goto(server.url);
+    await qpage.waitForFunction(() => document.body.dataset.firstFrameMs, {timeout: 30000});
+    await qpage.type('#query-text', 'red');
+    await qpage.click('#query-button');
+    await qpage.waitForFunction(() => document.querySelectorAll('#query-results li').length > 0, {timeout: 30000});
+    const shown = await qpage.evaluate(() => [...document.querySelectorAll('#query-results li')].map((li) => li.textContent));
+    const wantQ = robohopJson('query', clipMap, 'red', '--top', '10').results;
+    check(shown.length === wantQ.length && shown.every((t, i) => t.startsWith(`node ${wantQ[i].node} `)),
+          `query box lists query --json's ${wantQ.length} segments for "red"`);
+    await qpage.close();
+    await stop(server.proc);
+  }
 
   // Page load on the Gardens Point map.
   const gp = path.join(sharedDir, 'data', 'gardens_point', 'day_left');

@@ -36,7 +36,7 @@ if(ROBOHOP_BUILD_TESTS)
   if(ROBOHOP_NODE)
     add_test(NAME viewer_browser_test
              COMMAND ${ROBOHOP_NODE} ${ROBOHOP_WEB_DIR}/test/viewer_browser_test.mjs $<TARGET_FILE:robohop>
-                     --screenshot ${PROJECT_BINARY_DIR}/viewer_screenshot.png)
+                     --screenshot ${PROJECT_BINARY_DIR}/viewer_screenshot.png --models ${ROBOHOP_TEST_MODELS_DIR})
   else()
     add_test(NAME viewer_browser_test
              COMMAND sh -c "echo 'SKIP: no node (Node.js) found; install it with scripts/install_deps.sh'; exit 77")
