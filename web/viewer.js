@@ -432,7 +432,8 @@ async function setupReplay() {
   const r = await getJson('/api/replay');
   $('replay-panel').classList.remove('hidden');
   $('replay-summary').textContent =
-      `${r.steps} frames` + (r.reason ? `, ${r.final_state || ''} (${r.reason})` : '') +
+      `${r.steps} frames` + (r.final_state ? `, final state ${r.final_state}` : '') +
+      (r.reason && r.reason !== 'none' ? ` (${r.reason})` : '') +
       (r.goal_node !== undefined ? `, goal node ${r.goal_node}` : '');
   const slider = $('replay-step');
   slider.max = Math.max(0, r.steps - 1);

@@ -154,6 +154,10 @@ try {
   await page.waitForFunction(() => document.getElementById('plan-status').textContent.startsWith('intra-dt'),
                              {timeout: 10000});
   check(JSON.stringify(await listed()) === JSON.stringify(want), 'back in intra-dt, the same plan again');
+  await page.waitForFunction(() => {
+    const img = document.getElementById('plan-figure');
+    return img.src.includes('mode=intra-dt') && img.complete && img.naturalWidth > 0;
+  }, {timeout: 10000});
 
   // Hover: the segment's id and its inter-image neighbours.
   await page.mouse.move(pb.x, pb.y);
