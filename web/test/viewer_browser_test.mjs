@@ -247,12 +247,16 @@ try {
   } else {
     const gpMap = path.join(tmp, 'gp.db');
     execFileSync(robohop, ['map', gp, '-o', gpMap], {stdio: 'ignore', timeout: 300000});
-    const server = await serve(gpMap);
-    await firstFrameMs(browser, server.url);  // warm-up (Chromium's own start-up)
+    // A fresh server per load (nothing cached: every PNG is encoded on
+    // request), after one warm-up load for Chromium's own start-up.
     const times = [];
-    for (let i = 0; i < 5; ++i) times.push(await firstFrameMs(browser, server.url));
-    await stop(server.proc);
-    console.log(`Gardens Point day_left (200 frames): page load to first frame drawn, 5 loads: ` +
+    for (let i = 0; i < 6; ++i) {
+      const server = await serve(gpMap);
+      const ms = await firstFrameMs(browser, server.url);
+      if (i > 0) times.push(ms);
+      await stop(server.proc);
+    }
+    console.log(`Gardens Point day_left (200 frames): page load to first frame drawn, 5 loads, each on a fresh server: ` +
                 `${times.map((t) => t.toFixed(0)).join(', ')} ms, median ${median(times).toFixed(0)} ms`);
     check(median(times) < 1000, 'Gardens Point: page load to first frame drawn under 1 s');
   }
