@@ -159,6 +159,36 @@ try {
     return img.src.includes('mode=intra-dt') && img.complete && img.naturalWidth > 0;
   }, {timeout: 10000});
 
+  // Frames as endpoints: shift-click two thumbnails.
+  await page.click('#strip figure[data-frame="0"]', {});
+  await page.keyboard.down('Shift');
+  await page.click('#strip figure[data-frame="0"]');
+  await page.click(`#strip figure[data-frame="${last}"]`);
+  await page.keyboard.up('Shift');
+  await page.waitForFunction(() => document.getElementById('plan-endpoints').textContent.includes('to frame'),
+                             {timeout: 10000});
+  await page.waitForFunction(() => document.querySelectorAll('#plan-nodes li').length > 0, {timeout: 10000});
+  const wantFrames = robohopJson('plan', map, '--from-frame', '0', '--to-frame', String(last)).nodes.map((n) => n.node);
+  check(JSON.stringify(await listed()) === JSON.stringify(wantFrames),
+        `shift-clicking frames 0 and ${last} plans as plan --from-frame 0 --to-frame ${last} --json`);
+  // Back to the two segments for the picture.
+  await page.click('#strip figure[data-frame="0"]');
+  await page.waitForFunction(() => document.getElementById('frame-id').textContent === '0');
+  await clickNode(a);
+  await page.click(`#strip figure[data-frame="${last}"]`);
+  await page.waitForFunction((f) => document.getElementById('frame-id').textContent === String(f), {}, last);
+  await clickNode(b);
+  await page.waitForFunction((n) => document.getElementById('plan-endpoints').textContent === `from node ${n[0]} to node ${n[1]}` &&
+                                    document.getElementById('plan-status').textContent.startsWith('intra-dt'),
+                             {timeout: 10000}, [a, b]);
+  await page.waitForFunction((w) => JSON.stringify([...document.querySelectorAll('#plan-nodes li')]
+                                        .map((li) => Number(li.dataset.node))) === w, {timeout: 10000},
+                             JSON.stringify(want));
+  await page.waitForFunction(() => {
+    const img = document.getElementById('plan-figure');
+    return img.src.includes('mode=intra-dt') && img.complete && img.naturalWidth > 0;
+  }, {timeout: 10000});
+
   // Hover: the segment's id and its inter-image neighbours.
   await page.mouse.move(pb.x, pb.y);
   await page.waitForFunction((n) => document.getElementById('hover-info').textContent.startsWith(`node ${n} `),

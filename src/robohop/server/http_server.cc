@@ -82,14 +82,13 @@ HttpServer::HttpServer(const ViewerApi& api, const ServerOptions& options) : imp
       res.set_header("Content-Security-Policy", "default-src 'self'; img-src 'self' blob: data:");
     res.set_content(std::move(r.body), r.content_type.c_str());
   };
-  for (const char* any : {".*"}) {
-    s.Get(any, handle);
-    s.Post(any, handle);
-    s.Put(any, handle);
-    s.Patch(any, handle);
-    s.Delete(any, handle);
-    s.Options(any, handle);
-  }
+  // Every path and method goes to the API, which routes (and refuses).
+  s.Get(".*", handle);
+  s.Post(".*", handle);
+  s.Put(".*", handle);
+  s.Patch(".*", handle);
+  s.Delete(".*", handle);
+  s.Options(".*", handle);
   // httplib's own refusals (too large, bad request line, no handler): a
   // JSON body too.
   const std::string too_large = "request too large: POST an image's bytes (Content-Type application/octet-stream "
