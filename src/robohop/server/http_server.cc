@@ -106,6 +106,12 @@ HttpServer::HttpServer(const ViewerApi& api, const ServerOptions& options) : imp
   // Headers and body go out in separate writes: without TCP_NODELAY, Nagle
   // and the client's delayed ACK hold the body back ~40 ms on keep-alive.
   s.set_tcp_nodelay(true);
+  // SO_REUSEADDR only: httplib's default adds SO_REUSEPORT, which lets a
+  // second server bind the same port and take half of its connections.
+  s.set_socket_options([](socket_t sock) {
+    int yes = 1;
+    ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+  });
   s.set_payload_max_length(api.options().max_upload_bytes);
   s.set_read_timeout(options.read_timeout_s, 0);
   s.set_write_timeout(options.read_timeout_s, 0);

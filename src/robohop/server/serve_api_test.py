@@ -309,6 +309,11 @@ class ServeLifecycleTest(unittest.TestCase):
         self.assertEqual(code, 0)
         self.assertIn("warning: --host 0.0.0.0", err)
 
+    def test_a_port_in_use_is_refused(self):
+        r = run("serve", MAP, "--port", str(SERVER.port), timeout=30)
+        self.assertEqual(r.returncode, 1)
+        self.assertIn("cannot bind 127.0.0.1:%d" % SERVER.port, r.stderr)
+
     def test_bad_arguments(self):
         r = run("serve", os.path.join(TMP.name, "missing.db"), "--port", "0")
         self.assertEqual(r.returncode, 1)
