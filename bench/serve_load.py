@@ -153,8 +153,9 @@ def main():
         print("%d requests, %d at once: %d errors, p50 %.1f ms, p99 %.1f ms, max %.1f ms, %.0f requests/s"
               % (out["requests"], a.concurrency, out["errors"], out["latency_p50_ms"], out["latency_p99_ms"],
                  out["latency_max_ms"], out["requests_per_s"]))
-        print("plan round trip (%s, %d plans between random frames): p50 %.2f ms, p99 %.2f ms"
-              % (a.mode, out["plans"], out["plan_round_trip_p50_ms"], out["plan_round_trip_p99_ms"]))
+        print("plan round trip (%s, %d plans between random frames): p50 %.2f ms, p99 %.2f ms (target p99 < 50 ms: %s)"
+              % (a.mode, out["plans"], out["plan_round_trip_p50_ms"], out["plan_round_trip_p99_ms"],
+                 "met" if out["plan_round_trip_p99_ms"] < 50 else "MISSED"))
     sys.exit(1 if errors else 0)
 
 
