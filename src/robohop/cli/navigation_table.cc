@@ -1,4 +1,5 @@
 // Navigation subcommands: sim, navigate, eval navigation|yaw.
+#include "robohop/cli/flags.h"
 #include "robohop/cli/navigation_commands.h"
 #include "robohop/cli/sim_commands.h"
 #include "robohop/cli/subcommand.h"
@@ -43,10 +44,39 @@ Subcommand SimSubcommand() {
             d->add_flag("--teach", top->teach_path, "Also draw the teach run's path");
             d->add_option("--pixels-per-m", top->pixels_per_m, "Scale")->check(CLI::Range(1.0, 400.0))->capture_default_str();
             d->add_option("-o,--output", top->output, "PNG to write")->required();
-            return [t, teach, top, &json] {
+            auto relight = std::make_shared<SimRelightCommand>();
+            auto* r = app.add_subcommand("relight", "Apply a seeded synthetic illumination change (exposure, "
+                                                    "gamma, colour cast, noise, blur) to images");
+            sim::IlluminationChange& ch = relight->change;
+            r->add_option("inputs", relight->inputs, "Image files or folders")->required();
+            r->add_option("-o,--output", relight->output, "Folder to write <stem>.png into")->required();
+            r->add_flag("--overwrite", relight->overwrite, "Replace images already in the folder");
+            SetsField(r->add_option("--exposure", ch.exposure, "Linear exposure factor (< 1 darkens)")
+                          ->capture_default_str(), "exposure");
+            SetsField(r->add_option("--gamma", ch.gamma, "Gamma applied after exposure")->capture_default_str(),
+                      "gamma");
+            SetsField(r->add_option_function<std::vector<double>>(
+                          "--cast",
+                          [&ch](const std::vector<double>& g) {
+                            if (g.size() != 3) throw CLI::ValidationError("--cast", "needs three gains B,G,R");
+                            ch.gain_b = g[0], ch.gain_g = g[1], ch.gain_r = g[2];
+                          },
+                          "Colour cast: linear gains B,G,R (e.g. 1.0,0.9,0.6 for warm light)")
+                          ->delimiter(','),
+                      "gain_b, gain_g and gain_r");
+            SetsField(r->add_option("--noise", ch.noise_sigma, "Gaussian noise, std in 8-bit levels")
+                          ->capture_default_str(), "noise_sigma");
+            SetsField(r->add_option("--blur", ch.blur_sigma_px, "Gaussian blur sigma (pixels)")->capture_default_str(),
+                      "blur_sigma_px");
+            r->add_option("--seed", ch.seed, "Noise seed")->capture_default_str();
+            return [t, teach, top, r, relight, &json] {
               if (t->parsed()) {
                 teach->progress = !json;
                 return Emit(RunSimTeach(*teach), json, FormatSimTeach);
+              }
+              if (r->parsed()) {
+                relight->progress = !json;
+                return Emit(RunSimRelight(*relight), json, FormatSimRelight);
               }
               return Emit(RunSimTopDown(*top), json, FormatSimTopDown);
             };

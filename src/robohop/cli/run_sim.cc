@@ -92,4 +92,34 @@ std::string FormatSimTopDown(const Json& r) {
                      r["width"].get<int>(), r["height"].get<int>(), r["output"].get<std::string>());
 }
 
+Json RunSimRelight(const SimRelightCommand& c) {
+  RequireValid(c.change, "sim relight");
+  Require(!c.output.empty(), "-o/--output: a folder is required");
+  const std::vector<std::string> images = ListImages(c.inputs);
+  std::filesystem::create_directories(c.output);
+  std::vector<std::string> outputs;
+  for (const std::string& in : images) {
+    const std::string out = (std::filesystem::path(c.output) / std::filesystem::path(in).stem()).string() + ".png";
+    Require(c.overwrite || !std::filesystem::exists(out), out + ": exists (pass --overwrite to replace it)");
+    outputs.push_back(out);
+  }
+  ProgressBar bar("relighting", images.size(), c.progress ? -1 : 0);
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    WriteImage(outputs[i], sim::ApplyIllumination(ReadImage(images[i]), c.change, static_cast<std::uint32_t>(i)),
+               "--output");
+    bar.Update(i + 1);
+  }
+  bar.Finish();
+  const sim::IlluminationChange& x = c.change;
+  return {{"output", c.output},
+          {"images", images.size()},
+          {"change",
+           {{"exposure", x.exposure}, {"gamma", x.gamma}, {"gain_bgr", {x.gain_b, x.gain_g, x.gain_r}},
+            {"noise_sigma", x.noise_sigma}, {"blur_sigma_px", x.blur_sigma_px}, {"seed", x.seed}}}};
+}
+
+std::string FormatSimRelight(const Json& r) {
+  return fmt::format("{} images relit into {}\n", r["images"].get<std::size_t>(), r["output"].get<std::string>());
+}
+
 }  // namespace robohop::cli

@@ -2,6 +2,7 @@
 // and `robohop map` read; the output folder is protected; the binary's
 // JSON and exit codes.
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 
 #include <gtest/gtest.h>
@@ -10,6 +11,7 @@
 #include "robohop/cli/sim_commands.h"
 #include "robohop/cli/cli_test_util.h"
 #include "robohop/core/error.h"
+#include "robohop/core/image_io.h"
 #include "robohop/evaluation/association_eval.h"
 #include "robohop/testing/testing.h"
 
@@ -89,6 +91,30 @@ TEST(SimCli, TopDownJsonAndExitCodes) {
   SimTopDownCommand bad;
   bad.output = tmp.File("no/such/dir/top.png");
   EXPECT_THROW(RunSimTopDown(bad), Error);  // exit code 1 in the binary
+}
+
+TEST(SimCli, RelightWritesOnePngPerImageAndNamesBadFlags) {
+  robohop::testing::TempDir tmp;
+  std::string out;
+  ASSERT_EQ(RunBinary("sim topdown --seed 4 -o " + tmp.File("in/a.png"), &out), 1);  // no folder yet
+  std::filesystem::create_directories(tmp.File("in"));
+  ASSERT_EQ(RunBinary("sim topdown --seed 4 -o " + tmp.File("in/a.png"), &out), 0);
+  ASSERT_EQ(RunBinary("sim relight " + tmp.File("in") + " -o " + tmp.File("out") +
+                          " --exposure 0.2 --cast 1,0.9,0.6 --noise 3 --json",
+                      &out),
+            0);
+  const Json r = Json::parse(out);
+  EXPECT_EQ(r["images"].get<int>(), 1);
+  EXPECT_EQ(r["change"]["gain_bgr"][2].get<double>(), 0.6);
+  const cv::Mat in = ReadImage(tmp.File("in/a.png")), lit = ReadImage(tmp.File("out/a.png"));
+  EXPECT_EQ(lit.size(), in.size());
+  EXPECT_LT(cv::mean(lit)[0], cv::mean(in)[0]);
+  // An existing output is kept unless --overwrite; bad values name the flag.
+  EXPECT_EQ(RunBinary("sim relight " + tmp.File("in") + " -o " + tmp.File("out"), &out), 1);
+  EXPECT_EQ(RunBinary("sim relight " + tmp.File("in") + " -o " + tmp.File("out") + " --overwrite", &out), 0);
+  EXPECT_EQ(RunBinary("sim relight " + tmp.File("in") + " -o " + tmp.File("o2") + " --exposure 0", &out), 2);
+  EXPECT_EQ(RunBinary("sim relight " + tmp.File("in") + " -o " + tmp.File("o2") + " --cast 1,2", &out), 2);
+  EXPECT_FALSE(std::filesystem::exists(tmp.File("o2/a.png")));
 }
 
 }  // namespace

@@ -5,13 +5,17 @@
 //                association` read
 //   sim topdown  draws a generated world from above (optionally with its
 //                teach path)
+//   sim relight  applies a seeded synthetic illumination change (exposure,
+//                gamma, colour cast, noise, blur) to real images
 // Typed commands returning JSON, as in commands.h.
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "robohop/simulation/illumination.h"
 #include "robohop/simulation/indoor_world.h"
 
 namespace robohop::cli {
@@ -42,5 +46,18 @@ struct SimTopDownCommand {
 // Returns {"output", "seed", "width", "height", "objects"}.
 Json RunSimTopDown(const SimTopDownCommand& command);
 std::string FormatSimTopDown(const Json& result);
+
+struct SimRelightCommand {
+  std::vector<std::string> inputs;  // image files and/or folders
+  sim::IlluminationChange change;
+  std::string output;               // folder: <stem>.png per input image
+  bool overwrite = false;           // replace images already in the folder
+  bool progress = true;
+};
+// Returns {"output", "images", "change": {...}}. Throws robohop::Error on
+// invalid options, unreadable images, or an image already in the output
+// folder without overwrite.
+Json RunSimRelight(const SimRelightCommand& command);
+std::string FormatSimRelight(const Json& result);
 
 }  // namespace robohop::cli
