@@ -17,7 +17,7 @@
 #include <std_srvs/Trigger.h>
 
 #include "bridge/navigator_bridge.h"
-#include "nodes/image_msg.h"
+#include "nodes/node_common.h"
 #include "robohop_ros/LoadMap.h"
 #include "robohop_ros/NavigatorStatus.h"
 #include "robohop_ros/SetGoal.h"
@@ -28,8 +28,6 @@ using robohop::ros_bridge::BridgeCommand;
 using robohop::ros_bridge::NavigatorBridge;
 using robohop::ros_bridge::NavigatorBridgeOptions;
 
-volatile std::sig_atomic_t g_shutdown = 0;
-void OnSignal(int) { g_shutdown = 1; }
 
 class NavigatorNode {
  public:
@@ -208,9 +206,7 @@ NavigatorBridgeOptions ReadOptions(ros::NodeHandle& pnh) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  ros::init(argc, argv, "robohop_navigator", ros::init_options::NoSigintHandler);
-  std::signal(SIGINT, OnSignal);
-  std::signal(SIGTERM, OnSignal);
+  robohop::ros_nodes::InitNode(argc, argv, "robohop_navigator");
   ros::NodeHandle nh, pnh("~");
   std::unique_ptr<NavigatorNode> node;
   try {
@@ -220,7 +216,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   ros::CallbackQueue* queue = ros::getGlobalCallbackQueue();
-  while (ros::ok() && !g_shutdown) {
+  while (ros::ok() && !robohop::ros_nodes::ShutdownRequested()) {
     queue->callAvailable(ros::WallDuration(0.02));
     node->CheckTimeout();
   }

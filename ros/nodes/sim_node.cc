@@ -23,7 +23,7 @@
 #include <tf2_ros/transform_broadcaster.h>
 
 #include "bridge/sim_bridge.h"
-#include "nodes/image_msg.h"
+#include "nodes/node_common.h"
 #include "robohop_ros/ResetPose.h"
 
 namespace {
@@ -32,8 +32,6 @@ using robohop::ros_bridge::SimBridge;
 using robohop::ros_bridge::SimBridgeOptions;
 using robohop::ros_bridge::SimPose;
 
-volatile std::sig_atomic_t g_shutdown = 0;
-void OnSignal(int) { g_shutdown = 1; }
 
 geometry_msgs::Quaternion Yaw(double yaw) {
   geometry_msgs::Quaternion q;
@@ -73,16 +71,16 @@ class SimNode {
     ros::CallbackQueue* queue = ros::getGlobalCallbackQueue();
     ros::WallTime next = ros::WallTime::now();
     const ros::WallDuration period(1.0 / rate_hz_);
-    while (ros::ok() && !g_shutdown) {
+    while (ros::ok() && !robohop::ros_nodes::ShutdownRequested()) {
       answered_ = false;
       PublishTick();
       next += period;
       if (sync_) {
         const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(sync_timeout_s_);
-        while (!answered_ && !reset_pending_ && ros::WallTime::now() < give_up && ros::ok() && !g_shutdown)
+        while (!answered_ && !reset_pending_ && ros::WallTime::now() < give_up && ros::ok() && !robohop::ros_nodes::ShutdownRequested())
           queue->callAvailable(ros::WallDuration(0.01));
       }
-      for (ros::WallTime now = ros::WallTime::now(); now < next && !g_shutdown && ros::ok(); now = ros::WallTime::now())
+      for (ros::WallTime now = ros::WallTime::now(); now < next && !robohop::ros_nodes::ShutdownRequested() && ros::ok(); now = ros::WallTime::now())
         queue->callAvailable(std::min(next - now, ros::WallDuration(0.01)));
       if (ros::WallTime::now() > next + period) next = ros::WallTime::now();  // fell behind: no catch-up burst
       queue->callAvailable();
@@ -189,9 +187,7 @@ class SimNode {
 }  // namespace
 
 int main(int argc, char** argv) {
-  ros::init(argc, argv, "robohop_sim", ros::init_options::NoSigintHandler);
-  std::signal(SIGINT, OnSignal);
-  std::signal(SIGTERM, OnSignal);
+  robohop::ros_nodes::InitNode(argc, argv, "robohop_sim");
   ros::NodeHandle nh, pnh("~");
   SimBridgeOptions o;
   int seed = 1;

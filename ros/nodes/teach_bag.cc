@@ -11,7 +11,7 @@
 #include <sensor_msgs/Image.h>
 
 #include "bridge/sim_bridge.h"
-#include "nodes/image_msg.h"
+#include "nodes/node_common.h"
 
 int main(int argc, char** argv) {
   std::string out, topic = "/camera/image";
