@@ -129,6 +129,14 @@ std::vector<CLI::Option*> AddBuildFlags(CLI::App& app, MapBuildOptions& b) {
   app.add_flag("--close-loop", b.graph.close_loop,
                "Associate the last frames with the first (panoramas split into frames)");
   SetsField(app.add_option("--width", b.processing_width, "Processing width in pixels (0: native size)")->capture_default_str(), "processing_width");
+  SetsField(app.add_option("--exposure-percentile", b.exposure_percentile,
+                           "Automatic exposure: scale each image so that this percentile of its luminance "
+                           "becomes --exposure-level (0: off)")
+                ->capture_default_str(),
+            "exposure_percentile");
+  SetsField(app.add_option("--exposure-level", b.exposure_level, "Automatic exposure: the target luminance")
+                ->capture_default_str(),
+            "exposure_level");
   app.add_flag_function(
       "--resize", [&b](std::int64_t) { b.size_policy = SizePolicy::kResize; },
       "Resize images whose size differs from the first image's instead of refusing them");

@@ -1,5 +1,7 @@
 #include "robohop/mapping/map_builder.h"
 
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <exception>
 #include <mutex>
@@ -58,6 +60,30 @@ FrameObservation FrameProcessor::Process(const std::string& path, cv::Size map_s
   return ProcessImage(image, path, map_size);
 }
 
+namespace {
+// Scales `bgr` so that the given percentile of its luminance becomes `level`.
+void NormalizeExposure(cv::Mat& bgr, double percentile, double level) {
+  cv::Mat grey;
+  cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+  std::array<std::size_t, 256> histogram{};
+  for (int y = 0; y < grey.rows; ++y) {
+    const auto* row = grey.ptr<std::uint8_t>(y);
+    for (int x = 0; x < grey.cols; ++x) ++histogram[row[x]];
+  }
+  const double rank = percentile / 100.0 * static_cast<double>(grey.total());
+  std::size_t seen = 0;
+  int value = 255;
+  for (int v = 0; v < 256; ++v) {
+    seen += histogram[v];
+    if (static_cast<double>(seen) >= rank) {
+      value = v;
+      break;
+    }
+  }
+  bgr.convertTo(bgr, CV_8UC3, level / std::max(1, value));
+}
+}  // namespace
+
 FrameObservation FrameProcessor::ProcessImage(const cv::Mat& image_bgr, const std::string& path,
                                               cv::Size processing_size) {
   Require(!image_bgr.empty() && image_bgr.type() == CV_8UC3,
@@ -68,6 +94,9 @@ FrameObservation FrameProcessor::ProcessImage(const cv::Mat& image_bgr, const st
     obs.image = image_bgr.clone();
   } else {
     cv::resize(image_bgr, obs.image, processing_size, 0, 0, cv::INTER_AREA);
+  }
+  if (options_.exposure_percentile > 0) {
+    NormalizeExposure(obs.image, options_.exposure_percentile, options_.exposure_level);
   }
   obs.frame.source_path = path;
   obs.frame.width = processing_size.width;

@@ -49,6 +49,12 @@ struct MapBuildOptions {
   // many pixels before segmentation; 0 keeps the native size. [0, 8192].
   int processing_width = 320;
   SizePolicy size_policy = SizePolicy::kRefuse;
+  // Automatic exposure before segmentation and description, for robustness
+  // to illumination (issue 14): 0 leaves images as they are; otherwise each
+  // image is scaled so that this percentile of its luminance becomes
+  // exposure_level. 0 (off) or (0, 100]; off by default.
+  double exposure_percentile = 0;
+  double exposure_level = 200;  // (0, 255]
 
   bool IsValid(std::string* error) const;
   // The options as JSON, stored in the map file (build_options_json).

@@ -50,6 +50,43 @@ TEST(MapBuildOptions, DefaultsValidAndJsonRoundTrip) {
   EXPECT_THROW(MapBuildOptions::FromJson("{not json"), Error);
 }
 
+// Issue 14: with automatic exposure, a darkened image (linear scaling of its
+// values, as a shorter exposure gives) is segmented and described like the
+// original; without it, it is not.
+TEST(FrameProcessor, AutomaticExposureUndoesADarkening) {
+  DemoSequenceOptions demo;
+  demo.frames = 2;
+  const cv::Mat image = RenderDemoSequence(demo)[0];
+  cv::Mat dark;
+  image.convertTo(dark, CV_8UC3, 0.3);
+  struct Comparison {
+    double image_difference;  // mean absolute difference of the processed images
+    double best_similarity;   // mean over dark segments of the best cosine to a day segment
+  };
+  auto compare = [&](const MapBuildOptions& options) {
+    FrameProcessor processor(options);
+    const FrameObservation a = processor.ProcessImage(image, "day.png");
+    const FrameObservation b = processor.ProcessImage(dark, "dark.png");
+    const Matrix similarity = b.descriptors * a.descriptors.transpose();
+    return Comparison{cv::mean(cv::abs(a.image - b.image))[0] + cv::mean(cv::abs(b.image - a.image))[0],
+                      static_cast<double>(similarity.rowwise().maxCoeff().mean())};
+  };
+  MapBuildOptions on;
+  on.exposure_percentile = 95;
+  const Comparison with = compare(on), without = compare(MapBuildOptions{});
+  EXPECT_LT(with.image_difference, 4.0);  // 8-bit levels; the darkening quantized the values
+  EXPECT_GT(without.image_difference, 30.0);
+  EXPECT_GT(with.best_similarity, 0.97);
+  EXPECT_GT(with.best_similarity, without.best_similarity);
+  // The option is stored with the map; old maps (no key) read as off.
+  EXPECT_EQ(MapBuildOptions::FromJson(on.ToJson()).exposure_percentile, 95);
+  EXPECT_EQ(MapBuildOptions::FromJson("{}").exposure_percentile, 0);
+  std::string error;
+  on.exposure_percentile = 101;
+  EXPECT_FALSE(on.IsValid(&error));
+  EXPECT_NE(error.find("exposure_percentile"), std::string::npos);
+}
+
 TEST(MapBuilder, DemoSequenceGivesConnectedMap) {
   testing::TempDir dir;
   const auto paths = WriteDemo(dir, 10);

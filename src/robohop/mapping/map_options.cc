@@ -46,6 +46,14 @@ bool MapBuildOptions::IsValid(std::string* error) const {
     if (error) *error = "processing_width must be in [0, 8192], got " + std::to_string(processing_width);
     return false;
   }
+  if (!(exposure_percentile >= 0 && exposure_percentile <= 100)) {
+    if (error) *error = "exposure_percentile must be 0 (off) or in (0, 100], got " + std::to_string(exposure_percentile);
+    return false;
+  }
+  if (!(exposure_level > 0 && exposure_level <= 255)) {
+    if (error) *error = "exposure_level must be in (0, 255], got " + std::to_string(exposure_level);
+    return false;
+  }
   return true;
 }
 
@@ -86,6 +94,7 @@ std::string MapBuildOptions::ToJson() const {
   j["clip"] = clip;
   j["processing_width"] = processing_width;
   j["size_policy"] = size_policy == SizePolicy::kRefuse ? "refuse" : "resize";
+  j["exposure"] = {{"percentile", exposure_percentile}, {"level", exposure_level}};
   return j.dump();
 }
 
@@ -139,6 +148,10 @@ MapBuildOptions MapBuildOptions::FromJson(const std::string& text) {
     Read(j, "processing_width", o.processing_width);
     o.size_policy = j.value("size_policy", std::string("refuse")) == "resize" ? SizePolicy::kResize
                                                                             : SizePolicy::kRefuse;
+    if (j.contains("exposure")) {  // maps written before it have none: off
+      Read(j["exposure"], "percentile", o.exposure_percentile);
+      Read(j["exposure"], "level", o.exposure_level);
+    }
   } catch (const nlohmann::json::exception& e) {
     throw Error(std::string("map build options have a wrong field: ") + e.what());
   }
