@@ -70,32 +70,27 @@ int Main(int argc, char** argv) {
     sub->final_callback([&action, run] { action = run; });
   }
   MakeNumbersStrict(app);
+  const auto usage = [](const std::string& message) {
+    std::fprintf(stderr, "robohop: usage: %s\nRun with --help for more information.\n", message.c_str());
+    return 2;
+  };
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (const std::string bad = UnknownToken(app, argc, argv); !bad.empty() && e.get_exit_code() != 0) {
-      std::fprintf(stderr, "robohop: usage: %s\nRun with --help for more information.\n", bad.c_str());
-      return 2;
+      return usage(bad);
     }
     const int code = app.exit(e);
     return code == 0 ? 0 : 2;
   }
   try {
     return action ? action() : 2;
-  } catch (const UsageError& e) {
-    std::fprintf(stderr, "robohop: usage: %s\nRun with --help for more information.\n",
-                 NameFlags(app, e.what()).c_str());
-    return 2;
   } catch (const Error& e) {
     // An option's rule lives in its struct's IsValid, which names the field;
     // a message naming a field the user sets by a flag is a usage error.
     bool named = false;
     const std::string message = NameFlags(app, e.what(), &named);
-    if (named) {
-      std::fprintf(stderr, "robohop: usage: %s\nRun with --help for more information.\n",
-                   message.c_str());
-      return 2;
-    }
+    if (named || dynamic_cast<const UsageError*>(&e) != nullptr) return usage(message);
     std::fprintf(stderr, "robohop: error: %s\n", message.c_str());
     return 1;
   } catch (const std::exception& e) {

@@ -27,6 +27,18 @@ MapStoreOptions WriterStoreOptions() {
   return options;
 }
 
+// The result of map (also with --bag): counts of the map written.
+Json MapSummary(const TopologicalMap& map, std::size_t old_frames, const std::string& output) {
+  Json out;
+  out["added_frames"] = map.NumFrames() - old_frames;
+  out["frames"] = map.NumFrames();
+  out["nodes"] = map.NumNodes();
+  out["intra_edges"] = map.CountEdges(EdgeType::kIntra);
+  out["inter_edges"] = map.CountEdges(EdgeType::kInter);
+  out["map"] = output;
+  return out;
+}
+
 // map --bag: the images of one topic, in time order, every N-th.
 Json RunMapBag(const MapCommand& c) {
   RequireUsage(!c.topic.empty(), "map --bag: --topic is required (e.g. --topic /camera/image)");
@@ -44,13 +56,7 @@ Json RunMapBag(const MapCommand& c) {
     frames.push_back({{"frame", i}, {"index", images[i].index}, {"stamp", images[i].stamp_s}});
   }
   SaveNewMap(map, lock, c.overwrite ? AtomicFile::Existing::kReplace : AtomicFile::Existing::kKeep);
-  Json out;
-  out["added_frames"] = map.NumFrames();
-  out["frames"] = map.NumFrames();
-  out["nodes"] = map.NumNodes();
-  out["intra_edges"] = map.CountEdges(EdgeType::kIntra);
-  out["inter_edges"] = map.CountEdges(EdgeType::kInter);
-  out["map"] = c.output;
+  Json out = MapSummary(map, 0, c.output);
   out["bag"] = c.bag;
   out["topic"] = c.topic;
   out["every"] = c.every;
@@ -107,14 +113,7 @@ Json RunMap(const MapCommand& c) {
     // other than robohop) is kept, and this run fails saying so.
     SaveNewMap(map, lock, c.overwrite ? AtomicFile::Existing::kReplace : AtomicFile::Existing::kKeep);
   }
-  Json out;
-  out["added_frames"] = map.NumFrames() - old_frames;
-  out["frames"] = map.NumFrames();
-  out["nodes"] = map.NumNodes();
-  out["intra_edges"] = map.CountEdges(EdgeType::kIntra);
-  out["inter_edges"] = map.CountEdges(EdgeType::kInter);
-  out["map"] = c.output;
-  return out;
+  return MapSummary(map, old_frames, c.output);
 }
 
 std::string FormatMap(const Json& r) {

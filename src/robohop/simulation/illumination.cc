@@ -18,7 +18,7 @@ bool IlluminationChange::IsValid(std::string* error) const {
     return false;
   };
   auto in = [](double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; };
-  if (!in(exposure, 1e-6, 4.0) || exposure <= 0) return fail("exposure must be in (0, 4], got " + std::to_string(exposure));
+  if (!(in(exposure, 0.0, 4.0) && exposure > 0)) return fail("exposure must be in (0, 4], got " + std::to_string(exposure));
   if (!in(gamma, 0.2, 5.0)) return fail("gamma must be in [0.2, 5], got " + std::to_string(gamma));
   for (double g : {gain_b, gain_g, gain_r}) {
     if (!in(g, 0.0, 4.0)) return fail("gain_b, gain_g and gain_r must be in [0, 4], got " + std::to_string(g));
