@@ -29,9 +29,10 @@ if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
 endif()
 
-# The library links core + imgproc only; imgcodecs and videoio are linked by
+# The library links core, imgproc, features2d and calib3d (keypoints) only;
+# imgcodecs and videoio are linked by
 # the OpenCV I/O plugin and tests, ximgproc by one test (docs/MODULES.md).
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio ximgproc)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc features2d calib3d imgcodecs videoio ximgproc)
 find_package(ZLIB REQUIRED)
 find_package(PNG REQUIRED)
 find_package(JPEG REQUIRED)

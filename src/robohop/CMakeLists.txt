@@ -6,6 +6,7 @@ if(ROBOHOP_BUILD_TESTS)  # test-only helpers; GoogleTest is found only then
 endif()
 add_subdirectory(segmentation)
 add_subdirectory(description)
+add_subdirectory(keypoints)
 add_subdirectory(text)
 add_subdirectory(graph)
 add_subdirectory(storage)

@@ -178,6 +178,11 @@ std::vector<Subcommand> CoreSubcommands() {
                    return std::string();
                  },
                  "none|THETA"));
+         SetsField(loc->add_option("--verify-frames", c->eval.verify_frames,
+                                   "Keypoint verification of each query's most voted map frames (0: off; needs "
+                                   "--keypoints)")
+                       ->capture_default_str(),
+                   "verify_frames");
          loc->add_option("--plot", c->plot, "Write the grid as a heatmap PNG (layers x thresholds)");
          loc->add_option("--plot-metric", c->plot_metric, "Heatmap of segment or image Recall@1")
              ->check(CLI::IsMember({"segment", "image"}))->capture_default_str();

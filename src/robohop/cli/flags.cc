@@ -137,6 +137,41 @@ std::vector<CLI::Option*> AddBuildFlags(CLI::App& app, MapBuildOptions& b) {
   SetsField(app.add_option("--exposure-level", b.exposure_level, "Automatic exposure: the target luminance")
                 ->capture_default_str(),
             "exposure_level");
+  keypoints::KeypointOptions& kp = b.keypoints;
+  SetsField(app.add_option("--keypoints", kp.method,
+                           "Local features per frame: none, sift, rootsift or orb (stored in the map; for "
+                           "--association and keypoint verification)")
+                ->capture_default_str(),
+            "KeypointOptions.method");
+  SetsField(app.add_option("--max-keypoints", kp.max_keypoints, "Keypoints kept per image")->capture_default_str(),
+            "KeypointOptions.max_keypoints");
+  SetsField(app.add_option("--keypoint-ratio", kp.ratio, "Keypoint matching: Lowe's ratio test")->capture_default_str(),
+            "KeypointOptions.ratio");
+  SetsField(app.add_option("--keypoint-model", kp.model,
+                           "Keypoint verification: fundamental, homography or none")
+                ->capture_default_str(),
+            "KeypointOptions.model");
+  SetsField(app.add_option("--ransac-px", kp.ransac_px, "Keypoint verification: RANSAC inlier threshold (pixels)")
+                ->capture_default_str(),
+            "KeypointOptions.ransac_px");
+  SetsField(app.add_option("--min-inliers", kp.min_inliers, "Keypoint verification: fewest verified matches of a frame pair")
+                ->capture_default_str(),
+            "KeypointOptions.min_inliers");
+  SetsField(app.add_option("--min-shared", kp.min_shared, "Keypoint links: fewest verified matches two segments share")
+                ->capture_default_str(),
+            "KeypointOptions.min_shared");
+  SetsField(app.add_option("--min-link-score", kp.min_score,
+                           "Keypoint links: fewest shared matches per keypoint of the sparser segment")
+                ->capture_default_str(),
+            "KeypointOptions.min_score");
+  SetsField(app.add_option_function<std::string>(
+                   "--association",
+                   [&b](const std::string& v) { b.graph.association = ParseAssociation(v, "--association"); },
+                   "Inter-image edges: descriptor (Eq. 1), keypoints (segments sharing verified keypoint matches), "
+                   "either (the union) or both (Eq. 1 edges the keypoints confirm); all but descriptor need "
+                   "--keypoints")
+                ->default_str("descriptor"),
+            "GraphOptions.association");
   app.add_flag_function(
       "--resize", [&b](std::int64_t) { b.size_policy = SizePolicy::kResize; },
       "Resize images whose size differs from the first image's instead of refusing them");

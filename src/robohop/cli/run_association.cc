@@ -60,6 +60,12 @@ Json RunEvalAssociation(const EvalAssociationCommand& c) {
   out["instance_accuracy"] = r.descriptors.front().instance_accuracy;
   out["category_accuracy"] = r.descriptors.front().category_accuracy;
   out["build_options"] = Json::parse(options.build.ToJson());
+  out["inter_edges"] = {{"association", AssociationName(options.build.graph.association)},
+                        {"total", r.edges.total},
+                        {"judged", r.edges.judged},
+                        {"correct", r.edges.correct},
+                        {"precision", r.edges.precision},
+                        {"correct_per_segment", r.edges.correct_per_segment}};
   return out;
 }
 
@@ -75,6 +81,12 @@ std::string FormatEvalAssociation(const Json& r) {
   for (const auto& row : r["results"])
     out += fmt::format("{:<24}  {:>16.2f}%  {:>16.2f}%\n", row["descriptor"].get<std::string>(),
                        100 * row["instance_accuracy"].get<double>(), 100 * row["category_accuracy"].get<double>());
+  const Json& e = r["inter_edges"];
+  out += fmt::format(
+      "inter-image edges ({} association): {} edges, {} between evaluated segments, {:.2f}% of those join one "
+      "instance ({:.3f} correct edges per evaluated segment)\n",
+      e["association"].get<std::string>(), e["total"].get<std::size_t>(), e["judged"].get<std::size_t>(),
+      100 * e["precision"].get<double>(), e["correct_per_segment"].get<double>());
   return out;
 }
 

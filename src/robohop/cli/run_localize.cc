@@ -106,12 +106,16 @@ Json RunEvalLocalization(const EvalLocalizationCommand& c) {
   out["map_images"] = map_paths.size();
   out["query_images"] = query_paths.size();
   out["descriptor"] = AssociationDescriptorName(c.eval.build.describer);
+  out["association"] = AssociationName(c.eval.build.graph.association);
+  out["keypoints"] = c.eval.build.keypoints.method;
+  out["verify_frames"] = c.eval.verify_frames;
   Json arr = Json::array();
   for (const auto& r : rows)
     arr.push_back({{"layers", r.layers}, {"inter", r.inter}, {"inter_threshold", ThresholdJson(r.inter_threshold)},
                    {"segment_recall_at_1", r.segment_recall_at_1},
                    {"image_recall_at_1", r.image_recall_at_1}, {"query_segments", r.query_segments},
-                   {"map_inter_edges", r.map_inter_edges}, {"query_inter_edges", r.query_inter_edges}});
+                   {"map_inter_edges", r.map_inter_edges}, {"query_inter_edges", r.query_inter_edges},
+                   {"verified_images", r.verified_images}});
   out["results"] = arr;
   // The grid: rows = layers (in the order given), columns = settings.
   const std::size_t n_layers = c.eval.layers.size();

@@ -39,6 +39,17 @@ void TopologicalMap::Validate() const {
               ") differ from node count (" + std::to_string(nodes.size()) + ")");
   if (clip) Require(static_cast<std::size_t>(clip->rows()) == nodes.size(),
                     "map: CLIP rows differ from node count");
+  if (!keypoints.empty()) {
+    Require(keypoints.size() == frames.size(), "map: keypoints of " + std::to_string(keypoints.size()) +
+                                                   " frames in a map of " + std::to_string(frames.size()));
+    const auto segments_of_frame = [&](std::size_t f) {
+      return static_cast<std::size_t>(
+          std::upper_bound(nodes.begin(), nodes.end(), f, [](std::size_t v, const Node& n) { return v < n.frame.value; }) -
+          std::lower_bound(nodes.begin(), nodes.end(), f, [](const Node& n, std::size_t v) { return n.frame.value < v; }));
+    };
+    for (std::size_t f = 0; f < frames.size(); ++f)
+      keypoints[f].Validate(frames[f].width, frames[f].height, segments_of_frame(f), "map: frame " + std::to_string(f));
+  }
   for (const Edge& e : edges) {
     if (!(e.source < e.target && e.target.value < nodes.size()))
       throw Error("map: edge (" + std::to_string(e.source.value) + ", " +

@@ -19,6 +19,9 @@ struct TopologicalMap {
   Matrix descriptors;             // nodes.size() x D, rows l2-normalized (h^0)
   std::optional<Matrix> clip;     // nodes.size() x C, when computed
   std::vector<Edge> edges;        // canonical, intra and inter
+  // Local features, one entry per frame when the map was built with
+  // keypoints (MapBuildOptions::keypoints), else empty.
+  std::vector<FrameKeypoints> keypoints;
   std::string descriptor_name;    // e.g. "classical-v1", "npy", "dinov2_vits14"
   std::string build_options_json; // options the map was built with
 

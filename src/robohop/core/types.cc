@@ -1,7 +1,10 @@
 #include "robohop/core/types.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
+
+#include "robohop/core/error.h"
 
 namespace robohop {
 
@@ -53,6 +56,32 @@ const char* EdgeTypeName(EdgeType type) {
 Edge MakeEdge(NodeId a, NodeId b, EdgeType type, float similarity) {
   if (b < a) std::swap(a, b);
   return Edge{a, b, type, similarity};
+}
+
+void FrameKeypoints::Validate(int width, int height, std::size_t segments, const std::string& what) const {
+  const std::size_t n = x.size();
+  if (y.size() != n || segment.size() != n)
+    throw Error(what + ": keypoint arrays differ in length (" + std::to_string(n) + " x, " +
+                std::to_string(y.size()) + " y, " + std::to_string(segment.size()) + " segment indices)");
+  if (n == 0) {
+    if (!descriptors.empty()) throw Error(what + ": descriptors without keypoints");
+    return;
+  }
+  if (descriptor_bytes != 32 && descriptor_bytes != 64 && descriptor_bytes != 128)
+    throw Error(what + ": keypoint descriptors of " + std::to_string(descriptor_bytes) +
+                " bytes (expected 32, 64 or 128)");
+  if (descriptors.size() != n * static_cast<std::size_t>(descriptor_bytes))
+    throw Error(what + ": " + std::to_string(descriptors.size()) + " descriptor bytes for " + std::to_string(n) +
+                " keypoints of " + std::to_string(descriptor_bytes) + " bytes");
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!(std::isfinite(x[i]) && std::isfinite(y[i]) && x[i] >= 0 && y[i] >= 0 && x[i] <= width &&
+          y[i] <= height))
+      throw Error(what + ": keypoint " + std::to_string(i) + " lies outside the " + std::to_string(width) + "x" +
+                  std::to_string(height) + " frame");
+    if (segment[i] < -1 || (segment[i] >= 0 && static_cast<std::size_t>(segment[i]) >= segments))
+      throw Error(what + ": keypoint " + std::to_string(i) + " names segment " + std::to_string(segment[i]) +
+                  " of " + std::to_string(segments));
+  }
 }
 
 }  // namespace robohop

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "robohop/core/ids.h"
 #include "robohop/core/rle.h"
@@ -65,5 +66,25 @@ struct Edge {
 
 // Canonical constructor: orders the endpoints so that source < target.
 Edge MakeEdge(NodeId a, NodeId b, EdgeType type, float similarity = 0.f);
+
+// Local features of one frame (keypoints/keypoints.h detects and matches
+// them): positions at the frame's processing size, one descriptor of
+// `descriptor_bytes` bytes each (128 for SIFT, 32 for ORB) and, per
+// keypoint, the index within the frame of the smallest segment whose mask
+// holds it, or -1 when none does.
+struct FrameKeypoints {
+  std::vector<float> x, y;                // pixels
+  int descriptor_bytes = 0;               // 0 when there are no keypoints
+  std::vector<std::uint8_t> descriptors;  // size() * descriptor_bytes, row-major
+  std::vector<std::int32_t> segment;      // size() entries, -1 or [0, segments)
+
+  std::size_t size() const { return x.size(); }
+  bool empty() const { return x.empty(); }
+  // Throws robohop::Error (naming `what`) unless the arrays agree in size,
+  // descriptor_bytes is 32, 64 or 128 when there are keypoints, positions
+  // are finite and inside width x height, and segment indices are -1 or
+  // below `segments`.
+  void Validate(int width, int height, std::size_t segments, const std::string& what) const;
+};
 
 }  // namespace robohop

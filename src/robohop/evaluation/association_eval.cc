@@ -17,6 +17,7 @@
 
 #include "robohop/core/error.h"
 #include "robohop/core/image_io.h"
+#include "robohop/graph/edges.h"
 
 namespace robohop {
 
@@ -147,6 +148,7 @@ AssociationEvalResult EvaluateAssociation(const std::vector<FrameObservation>& o
   AssociationEvalResult result;
   result.images = observations.size();
   std::vector<Candidate> cands;
+  std::vector<int> evaluated_instance;  // per node of the map of the images: instance id, 0 if not evaluated
   for (std::size_t i = 0; i < observations.size(); ++i) {
     const FrameObservation& obs = observations[i];
     const cv::Size size(obs.frame.width, obs.frame.height);
@@ -171,7 +173,23 @@ AssociationEvalResult EvaluateAssociation(const std::vector<FrameObservation>& o
       if (static_cast<double>(obs.segments[s].area) < min_area) ++result.segments_small;
       else if (inst[s] == 0) ++result.segments_unassigned;
       else cands.push_back({static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(s), inst[s], iou[s]});
+      evaluated_instance.push_back(static_cast<double>(obs.segments[s].area) < min_area ? 0 : inst[s]);
     }
+  }
+  {  // the map's inter-image edges, judged by the instances of their ends
+    const TopologicalMap map = MapOfObservations(observations);
+    const std::vector<Edge> inter = BuildInterEdges(map, options.build.graph, FrameId(0), options.build.keypoints);
+    result.edges.total = inter.size();
+    for (const Edge& e : inter) {
+      const int a = evaluated_instance[e.source.value], b = evaluated_instance[e.target.value];
+      if (a == 0 || b == 0) continue;
+      ++result.edges.judged;
+      result.edges.correct += a == b;
+    }
+    if (result.edges.judged > 0)
+      result.edges.precision = static_cast<double>(result.edges.correct) / static_cast<double>(result.edges.judged);
+    if (!cands.empty())
+      result.edges.correct_per_segment = static_cast<double>(result.edges.correct) / static_cast<double>(cands.size());
   }
   // Segments with no candidate in another image cannot be matched at all.
   std::set<std::uint32_t> images_with;

@@ -85,6 +85,16 @@ struct AssociationEvalResult {
   // image (the ones an instance match is possible for).
   std::size_t segments_matchable = 0;
   std::vector<AssociationDescriptorResult> descriptors;  // build.describer first
+  // The inter-image edges a map of the images (in order) would get with
+  // build.graph (its association: descriptor, keypoints, either, both) and
+  // build.keypoints, judged where both ends are evaluated segments.
+  struct Edges {
+    std::size_t total = 0;    // inter-image edges
+    std::size_t judged = 0;   // both ends evaluated (assigned, large enough)
+    std::size_t correct = 0;  // ... and of one instance
+    double precision = 0;     // correct / judged
+    double correct_per_segment = 0;  // correct / evaluated segments
+  } edges;
 };
 
 // Ground truth of one image: CV_32S instance ids at the image's size.

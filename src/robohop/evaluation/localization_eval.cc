@@ -9,6 +9,7 @@
 #include "robohop/graph/edges.h"
 #include "robohop/localization/localizer.h"
 #include "robohop/localization/retrieval.h"
+#include "robohop/localization/verification.h"
 
 namespace robohop {
 
@@ -24,6 +25,10 @@ bool LocalizationEvalOptions::IsValid(std::string* error) const {
   for (const auto& t : inter_thresholds)
     if (t && !(std::isfinite(*t) && *t >= -1.f && *t <= 1.f))
       return fail("inter_thresholds must be in [-1, 1], got " + std::to_string(*t));
+  if (verify_frames < 0 || verify_frames > 100)
+    return fail("verify_frames must be 0 (off) or in [1, 100], got " + std::to_string(verify_frames));
+  if (verify_frames > 0 && !build.keypoints.enabled())
+    return fail("verify_frames needs a keypoint method (KeypointOptions.method)");
   return true;
 }
 
@@ -49,14 +54,14 @@ std::vector<Setting> SettingsOf(const LocalizationEvalOptions& o) {
 // Aggregated (row-normalized) descriptors 0..max_layers of `graph` with its
 // intra edges plus, for an inter setting, Eq. 1 edges with the setting's theta.
 std::vector<Matrix> AggregateGraph(const TopologicalMap& graph, const std::vector<Edge>& intra,
-                                   const GraphOptions& options, const Setting& s, int max_layers,
-                                   std::size_t* inter_edges) {
+                                   const GraphOptions& options, const keypoints::KeypointOptions& keypoints,
+                                   const Setting& s, int max_layers, std::size_t* inter_edges) {
   std::vector<Edge> edges = intra;
   *inter_edges = 0;
   if (s.inter && graph.NumFrames() > 1) {
     GraphOptions g = options;
     g.inter_threshold = *s.theta;
-    const std::vector<Edge> inter = BuildInterEdges(graph, g);
+    const std::vector<Edge> inter = BuildInterEdges(graph, g, FrameId(0), keypoints);
     *inter_edges = inter.size();
     edges.insert(edges.end(), inter.begin(), inter.end());
   }
@@ -83,11 +88,11 @@ std::vector<LocalizationEvalRow> EvaluateLocalization(const std::vector<FrameObs
   for (const Setting& setting : SettingsOf(options)) {
     std::size_t map_inter = 0, query_inter = 0;
     const std::vector<Matrix> map_h =
-        AggregateGraph(map, map_intra, graph, setting, max_layers, &map_inter);
+        AggregateGraph(map, map_intra, graph, options.build.keypoints, setting, max_layers, &map_inter);
     // Query descriptors: per image alone (intra edges only), or over the
     // query sequence with its own inter edges.
     const std::vector<Matrix> query_h =
-        AggregateGraph(qmap, query_intra, graph, setting, max_layers, &query_inter);
+        AggregateGraph(qmap, query_intra, graph, options.build.keypoints, setting, max_layers, &query_inter);
     for (int layers : options.layers) {
       const std::vector<RetrievalHit> hits = RetrieveBest(query_h[layers], map_h[layers]);
       LocalizationEvalRow row;
@@ -98,21 +103,34 @@ std::vector<LocalizationEvalRow> EvaluateLocalization(const std::vector<FrameObs
       row.query_inter_edges = query_inter;
       row.query_images = queries.size();
       std::size_t offset = 0, seg_correct = 0, img_correct = 0;
+      const auto near = [&](FrameId f, std::size_t qi) {
+        return std::abs(static_cast<long>(f.value) - static_cast<long>(qi)) <= options.radius;
+      };
       for (std::size_t qi = 0; qi < queries.size(); ++qi) {
         std::vector<NodeMatch> votes;
         for (std::size_t s = 0; s < queries[qi].segments.size(); ++s) {
           const RetrievalHit& hit = hits[offset + s];
           if (hit.index < 0) continue;
           const FrameId f = map.nodes[static_cast<std::size_t>(hit.index)].frame;
-          if (std::abs(static_cast<long>(f.value) - static_cast<long>(qi)) <= options.radius)
-            ++seg_correct;
           votes.push_back({static_cast<std::uint32_t>(s), NodeId(static_cast<std::uint32_t>(hit.index)),
                            f, hit.similarity});
         }
         offset += queries[qi].segments.size();
-        const auto frame = VoteFrame(votes);
-        if (frame && std::abs(static_cast<long>(frame->value) - static_cast<long>(qi)) <= options.radius)
-          ++img_correct;
+        std::optional<FrameId> frame = VoteFrame(votes);
+        if (options.verify_frames > 0) {
+          Require(queries[qi].keypoints.has_value(), "evaluation: query " + std::to_string(qi) + " has no keypoints");
+          const FrameVerification v = VerifyFrames(map, *queries[qi].keypoints,
+                                                   TopVotedFrames(votes, options.verify_frames), options.build.keypoints);
+          if (v.frame) {
+            frame = v.frame;
+            ++row.verified_images;
+            for (const auto& [segment, node] : v.segment_nodes)
+              for (NodeMatch& m : votes)
+                if (m.query_segment == segment) m = {segment, node, *v.frame, m.similarity};
+          }
+        }
+        for (const NodeMatch& m : votes) seg_correct += near(m.frame, qi);
+        if (frame && near(*frame, qi)) ++img_correct;
       }
       row.query_segments = offset;
       row.segment_recall_at_1 = offset ? static_cast<double>(seg_correct) / offset : 0.0;

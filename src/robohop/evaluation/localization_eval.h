@@ -27,6 +27,12 @@ struct LocalizationEvalOptions {
   // Eq. 1 keeps each segment's argmax above theta, so a lower theta only adds
   // edges: a falling list adds inter edges incrementally. Each in [-1, 1].
   std::vector<std::optional<float>> inter_thresholds;
+  // Keypoint verification of each query (LocalizerOptions::verify_frames):
+  // its this many most voted frames are matched with its keypoints; the
+  // best verified frame is its image-level answer and its linked segments
+  // are matched to that frame's nodes. 0 (off) or [1, 100]; needs
+  // build.keypoints.
+  int verify_frames = 0;
 
   bool IsValid(std::string* error) const;
 };
@@ -43,6 +49,7 @@ struct LocalizationEvalRow {
   double image_recall_at_1 = 0;    // fraction of query images correct
   std::size_t query_segments = 0;
   std::size_t query_images = 0;
+  std::size_t verified_images = 0;  // queries whose frame keypoint verification chose (verify_frames > 0)
 };
 
 // Evaluates already processed sequences (observations at the same size).

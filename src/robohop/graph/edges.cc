@@ -42,6 +42,56 @@ void Associate(const float* a, std::ptrdiff_t ka, std::uint32_t a_first, const f
                             EdgeType::kInter, best));
 }
 
+// Inter edges of one frame pair (t, t') for `options.association`: the
+// Eq. 1 edges, the keypoint links, or their union / intersection; then the
+// fallback (the best descriptor pair) when none is left.
+void AssociatePair(const TopologicalMap& map, const std::vector<std::uint32_t>& offsets, std::int64_t t,
+                   std::int64_t tp, const GraphOptions& options, const keypoints::KeypointOptions& kp_options,
+                   bool fallback, std::vector<float>* buffer, std::vector<Edge>* out) {
+  const Matrix& h = map.descriptors;
+  const std::ptrdiff_t d = h.cols();
+  const std::uint32_t a_first = offsets[t], b_first = offsets[tp];
+  const std::ptrdiff_t ka = offsets[t + 1] - a_first, kb = offsets[tp + 1] - b_first;
+  if (options.association == Association::kDescriptor) {
+    Associate(h.data() + a_first * d, ka, a_first, h.data() + b_first * d, kb, b_first, d,
+              options.inter_threshold, fallback && options.fallback_edge, options.associate_all, buffer, out);
+    return;
+  }
+  std::vector<Edge> descriptor_edges;
+  if (options.association != Association::kKeypoints)
+    Associate(h.data() + a_first * d, ka, a_first, h.data() + b_first * d, kb, b_first, d, options.inter_threshold,
+              /*fallback=*/false, options.associate_all, buffer, &descriptor_edges);
+  const FrameKeypoints& fa = map.keypoints[t];
+  const FrameKeypoints& fb = map.keypoints[tp];
+  const std::vector<keypoints::SegmentLink> links =
+      keypoints::LinkSegments(fa, fb, keypoints::MatchFrames(fa, fb, kp_options), kp_options);
+  std::vector<Edge> pair;
+  auto link_edge = [&](const keypoints::SegmentLink& l) {
+    const NodeId i(a_first + static_cast<std::uint32_t>(l.a)), j(b_first + static_cast<std::uint32_t>(l.b));
+    return MakeEdge(i, j, EdgeType::kInter, h.row(i.value).dot(h.row(j.value)));
+  };
+  if (options.association == Association::kKeypoints || options.association == Association::kEither)
+    for (const keypoints::SegmentLink& l : links) pair.push_back(link_edge(l));
+  if (options.association == Association::kEither) {
+    pair.insert(pair.end(), descriptor_edges.begin(), descriptor_edges.end());
+  } else if (options.association == Association::kBoth) {
+    for (const Edge& e : descriptor_edges) {
+      // Eq. 1 edges run from frame t (the lower ids) to t'.
+      const NodeId i = e.source.value >= a_first && e.source.value < a_first + ka ? e.source : e.target;
+      const NodeId j = i == e.source ? e.target : e.source;
+      const auto it = std::lower_bound(links.begin(), links.end(), static_cast<int>(i.value - a_first),
+                                       [](const keypoints::SegmentLink& l, int a) { return l.a < a; });
+      if (it != links.end() && it->a == static_cast<int>(i.value - a_first) &&
+          it->b == static_cast<int>(j.value - b_first))
+        pair.push_back(e);
+    }
+  }
+  if (pair.empty() && fallback && options.fallback_edge)  // no pair passes an infinite threshold: the best one
+    Associate(h.data() + a_first * d, ka, a_first, h.data() + b_first * d, kb, b_first, d,
+              std::numeric_limits<float>::infinity(), /*fallback=*/true, /*associate_all=*/false, buffer, &pair);
+  out->insert(out->end(), pair.begin(), pair.end());
+}
+
 }  // namespace
 
 std::vector<std::uint32_t> FrameOffsets(const TopologicalMap& map) {
@@ -125,8 +175,9 @@ std::vector<Edge> AssociateFrames(const Matrix& a, NodeId a_first, const Matrix&
 }
 
 std::vector<Edge> BuildInterEdges(const TopologicalMap& map, const GraphOptions& options,
-                                  FrameId first_frame) {
+                                  FrameId first_frame, const keypoints::KeypointOptions& keypoints) {
   RequireValid(options, "BuildInterEdges");
+  RequireValid(keypoints, "BuildInterEdges");
   const std::vector<std::uint32_t> offsets = FrameOffsets(map);
   const std::int64_t num_frames = static_cast<std::int64_t>(map.NumFrames());
   Require(first_frame.value <= num_frames,
@@ -135,16 +186,18 @@ std::vector<Edge> BuildInterEdges(const TopologicalMap& map, const GraphOptions&
   Require(static_cast<std::size_t>(map.descriptors.rows()) == map.NumNodes(),
           "BuildInterEdges: map.descriptors has " + std::to_string(map.descriptors.rows()) +
               " rows but the map has " + std::to_string(map.NumNodes()) + " nodes");
-  const Matrix& h = map.descriptors;
-  const std::ptrdiff_t d = h.cols();
+  if (options.association != Association::kDescriptor) {
+    Require(keypoints.enabled(), std::string("BuildInterEdges: association '") +
+                                     AssociationName(options.association) + "' needs a keypoint method");
+    Require(map.keypoints.size() == map.NumFrames(),
+            std::string("the map has no keypoints for association '") + AssociationName(options.association) +
+                "' (build it with --keypoints sift, rootsift or orb)");
+  }
   const std::int64_t window = options.inter_window;
   std::vector<Edge> out;
   std::vector<float> buffer;
   auto associate = [&](std::int64_t t, std::int64_t tp, bool fallback) {
-    Associate(h.data() + offsets[t] * d, offsets[t + 1] - offsets[t], offsets[t],
-              h.data() + offsets[tp] * d, offsets[tp + 1] - offsets[tp], offsets[tp], d,
-              options.inter_threshold, fallback && options.fallback_edge, options.associate_all,
-              &buffer, &out);
+    AssociatePair(map, offsets, t, tp, options, keypoints, fallback, &buffer, &out);
   };
   for (std::int64_t tp = std::max<std::int64_t>(first_frame.value, 1); tp < num_frames; ++tp)
     for (std::int64_t d = 1; d <= window && tp - d >= 0; ++d) associate(tp - d, tp, d == 1);

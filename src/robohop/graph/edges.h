@@ -7,6 +7,7 @@
 
 #include "robohop/core/map.h"
 #include "robohop/graph/graph_options.h"
+#include "robohop/keypoints/keypoints.h"
 
 namespace robohop {
 
@@ -46,11 +47,19 @@ std::vector<Edge> BuildIntraEdges(const TopologicalMap& map, IntraMode mode,
 // not at all when first_frame == F); a caller appending frames to a
 // close_loop map must first drop its old closing edges, i.e. the inter edges
 // whose frames are more than inter_window apart.
+// Association other than kDescriptor matches the two frames' keypoints
+// (map.keypoints, matched and linked with `keypoints`, whose method must be
+// the one they were detected with): kKeypoints gives an edge per
+// keypoints::LinkSegments link, kEither adds those to the Eq. 1 edges,
+// kBoth keeps the Eq. 1 edges whose segments are linked too. Keypoint edges
+// carry the descriptor similarity h_i . h_j. The fallback edge is the
+// best descriptor pair, as above.
 // Output: canonical, sorted by (source, target), no duplicates.
-// Throws robohop::Error on invalid options, descriptor rows != nodes, or
-// first_frame > F.
+// Throws robohop::Error on invalid options, descriptor rows != nodes,
+// first_frame > F, or keypoint association on a map without keypoints.
 std::vector<Edge> BuildInterEdges(const TopologicalMap& map, const GraphOptions& options,
-                                  FrameId first_frame = FrameId(0));
+                                  FrameId first_frame = FrameId(0),
+                                  const keypoints::KeypointOptions& keypoints = {});
 
 // Inter edges between two node sets given their descriptors (rows), with
 // Eq. 1 from a to b, node ids offset by a_first / b_first. Adds the single

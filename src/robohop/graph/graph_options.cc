@@ -20,7 +20,26 @@ bool GraphOptions::IsValid(std::string* error) const {
   if (!std::isfinite(inter_threshold) || inter_threshold < -1.f || inter_threshold > 1.f)
     return fail("graph option inter_threshold must be in [-1, 1] (got " +
                 std::to_string(inter_threshold) + ")");
+  if (association != Association::kDescriptor && association != Association::kKeypoints &&
+      association != Association::kEither && association != Association::kBoth)
+    return fail("graph option association has an unknown value");
   return true;
+}
+
+const char* AssociationName(Association association) {
+  switch (association) {
+    case Association::kDescriptor: return "descriptor";
+    case Association::kKeypoints: return "keypoints";
+    case Association::kEither: return "either";
+    case Association::kBoth: return "both";
+  }
+  return "unknown";
+}
+
+Association ParseAssociation(const std::string& text, const std::string& option) {
+  for (Association a : {Association::kDescriptor, Association::kKeypoints, Association::kEither, Association::kBoth})
+    if (text == AssociationName(a)) return a;
+  throw Error(option + ": '" + text + "' is not descriptor, keypoints, either or both");
 }
 
 const char* IntraModeName(IntraMode mode) {

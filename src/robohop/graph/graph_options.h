@@ -10,6 +10,14 @@ enum class IntraMode {
   kComplete,  // every pair of segments in an image ("Intra-All")
 };
 
+// How inter-image edges are found between two frames of the window.
+enum class Association {
+  kDescriptor,  // Eq. 1 on the node descriptors (the paper)
+  kKeypoints,   // segments sharing verified keypoint matches (keypoints/keypoints.h)
+  kEither,      // an edge when either finds it (the union)
+  kBoth,        // an Eq. 1 edge only when its two segments are keypoint-linked too
+};
+
 struct GraphOptions {
   IntraMode intra_mode = IntraMode::kDelaunay;
   // Inter-image edges join frames t and t' with t'-t in [1, inter_window].
@@ -27,9 +35,18 @@ struct GraphOptions {
   // No threshold: every segment gets an edge to its argmax in each frame of
   // the window (the paper's DA-All baseline).
   bool associate_all = false;
+  // Descriptor association (Eq. 1), keypoint association, or both
+  // combined; anything but kDescriptor needs the map's keypoints
+  // (MapBuildOptions::keypoints). associate_all applies to the descriptor
+  // part only.
+  Association association = Association::kDescriptor;
 
   bool IsValid(std::string* error) const;
 };
+
+const char* AssociationName(Association association);  // "descriptor", "keypoints", "either", "both"
+// Parses those names; throws robohop::Error naming `option`.
+Association ParseAssociation(const std::string& text, const std::string& option = "--association");
 
 const char* IntraModeName(IntraMode mode);
 // Parses "delaunay"/"intra-dt" or "complete"/"intra-all"; throws robohop::Error.

@@ -1,11 +1,13 @@
 #include "robohop/localization/localizer.h"
 
+#include <algorithm>
 #include <map>
 
 #include "robohop/core/error.h"
 #include "robohop/graph/aggregation.h"
 #include "robohop/graph/edges.h"
 #include "robohop/localization/retrieval.h"
+#include "robohop/localization/verification.h"
 
 namespace robohop {
 
@@ -14,16 +16,19 @@ bool LocalizerOptions::IsValid(std::string* error) const {
   if (layers < 0 || layers > 8) return fail("layers must be in [0, 8], got " + std::to_string(layers));
   if (!(match_threshold >= -1.f && match_threshold <= 1.f))
     return fail("match_threshold must be in [-1, 1], got " + std::to_string(match_threshold));
-  return query_graph.IsValid(error);
+  if (verify_frames < 0 || verify_frames > 100)
+    return fail("verify_frames must be 0 (off) or in [1, 100], got " + std::to_string(verify_frames));
+  if (verify_frames > 0 && !keypoints.enabled()) return fail("verify_frames needs a keypoint method (KeypointOptions.method)");
+  return query_graph.IsValid(error) && keypoints.IsValid(error);
 }
 
 std::vector<Matrix> AggregateQueriesAllLayers(const std::vector<FrameObservation>& queries,
                                               const GraphOptions& graph, bool sequence,
-                                              int layers) {
+                                              int layers, const keypoints::KeypointOptions& keypoints) {
   const TopologicalMap q = MapOfObservations(queries);
   std::vector<Edge> edges = BuildIntraEdges(q, graph.intra_mode);
   if (sequence && queries.size() > 1) {
-    std::vector<Edge> inter = BuildInterEdges(q, graph);
+    std::vector<Edge> inter = BuildInterEdges(q, graph, FrameId(0), keypoints);
     edges.insert(edges.end(), inter.begin(), inter.end());
   }
   std::vector<Matrix> out = Aggregate(q.descriptors, edges, layers);
@@ -32,8 +37,8 @@ std::vector<Matrix> AggregateQueriesAllLayers(const std::vector<FrameObservation
 }
 
 Matrix AggregateQueries(const std::vector<FrameObservation>& queries, const GraphOptions& graph,
-                        bool sequence, int layers) {
-  return std::move(AggregateQueriesAllLayers(queries, graph, sequence, layers).back());
+                        bool sequence, int layers, const keypoints::KeypointOptions& keypoints) {
+  return std::move(AggregateQueriesAllLayers(queries, graph, sequence, layers, keypoints).back());
 }
 
 std::optional<FrameId> VoteFrame(const std::vector<NodeMatch>& matches, int* votes) {
@@ -60,6 +65,8 @@ Localizer::Localizer(const TopologicalMap& map, const LocalizerOptions& options)
     : map_(map), options_(options) {
   RequireValid(options_, "invalid localization options");
   Require(map.NumNodes() > 0, "the map has no nodes");
+  Require(options_.verify_frames == 0 || map.keypoints.size() == map.NumFrames(),
+          "keypoint verification needs a map built with --keypoints (this one has no keypoints)");
   // Only the top layer is kept: AggregateLayers skips the copy of H^0.
   map_h_ = options_.layers == 0
                ? map.descriptors
@@ -73,7 +80,7 @@ std::vector<QueryLocalization> Localizer::Localize(const std::vector<FrameObserv
   // Without sequence edges the query graph has only intra-image edges, so
   // aggregating all images at once equals aggregating each alone.
   const Matrix all =
-      AggregateQueries(queries, options_.query_graph, options_.query_sequence, options_.layers);
+      AggregateQueries(queries, options_.query_graph, options_.query_sequence, options_.layers, options_.keypoints);
   const std::vector<RetrievalHit> hits = RetrieveBest(all, map_h_);
   std::size_t offset = 0;
   for (const auto& q : queries) {
@@ -87,8 +94,31 @@ std::vector<QueryLocalization> Localizer::Localize(const std::vector<FrameObserv
       loc.matches.push_back({static_cast<std::uint32_t>(s), node, map_.nodes[node.value].frame,
                              hit.similarity});
     }
-    offset += q.segments.size();
     loc.frame = VoteFrame(loc.matches, &loc.votes);
+    if (options_.verify_frames > 0) {
+      Require(q.keypoints.has_value(), q.frame.source_path + ": keypoint verification needs the query's keypoints");
+      const FrameVerification v = VerifyFrames(map_, *q.keypoints,
+                                               TopVotedFrames(loc.matches, options_.verify_frames), options_.keypoints);
+      if (v.frame) {
+        loc.frame = v.frame;
+        loc.verified_matches = v.inliers;
+        for (const auto& [segment, node] : v.segment_nodes) {
+          const float sim = all.row(static_cast<Eigen::Index>(offset + segment)).dot(map_h_.row(node.value));
+          auto it = std::find_if(loc.matches.begin(), loc.matches.end(),
+                                 [&](const NodeMatch& m) { return m.query_segment == segment; });
+          const NodeMatch verified{segment, node, *v.frame, sim};
+          if (it == loc.matches.end())
+            loc.matches.push_back(verified);
+          else
+            *it = verified;
+        }
+        std::sort(loc.matches.begin(), loc.matches.end(),
+                  [](const NodeMatch& a, const NodeMatch& b) { return a.query_segment < b.query_segment; });
+        loc.votes = static_cast<int>(std::count_if(loc.matches.begin(), loc.matches.end(),
+                                                   [&](const NodeMatch& m) { return m.frame == *v.frame; }));
+      }
+    }
+    offset += q.segments.size();
     results.push_back(std::move(loc));
   }
   return results;
@@ -99,6 +129,7 @@ LocalizerOptions LocalizerOptionsForMap(const MapBuildOptions& build, LocalizerO
   base.match_threshold = threshold ? *threshold : DefaultMatchThreshold(build.describer.method);
   base.query_graph = build.graph;
   base.query_graph.close_loop = false;
+  base.keypoints = build.keypoints;
   return base;
 }
 

@@ -29,6 +29,15 @@ struct LocalizerOptions {
   bool query_sequence = false;
   // Edge options used for the query graph(s).
   GraphOptions query_graph;
+  // Keypoint matching for a query sequence whose query_graph.association
+  // needs keypoints (the queries then carry them, processed as the map was).
+  keypoints::KeypointOptions keypoints;
+  // Keypoint verification (localization/verification.h): this many frames
+  // with the most votes are matched with the query's keypoints, the one
+  // with the most verified matches becomes the query's frame, and query
+  // segments linked to its segments are matched to them. 0 (off) or
+  // [1, 100]; needs a map and queries with keypoints (`keypoints`).
+  int verify_frames = 0;
 
   bool IsValid(std::string* error) const;
 };
@@ -45,7 +54,8 @@ struct QueryLocalization {
   std::optional<FrameId> frame;   // the voted map frame, none if nothing matched
   int votes = 0;                  // matches voting for `frame`
   int segments = 0;               // segments in the query image
-  std::vector<NodeMatch> matches; // matches above the threshold
+  std::vector<NodeMatch> matches; // matches above the threshold (and keypoint-verified ones)
+  int verified_matches = 0;       // keypoint matches verifying `frame` (verify_frames > 0)
 };
 
 // `base` adapted to a map built with `build` (what `localize` and the
@@ -58,6 +68,8 @@ LocalizerOptions LocalizerOptionsForMap(const MapBuildOptions& build, LocalizerO
 class Localizer {
  public:
   // Aggregates the map's descriptors once (O(layers * (N + E) * D)).
+  // Throws robohop::Error on invalid options, an empty map, or
+  // verify_frames on a map without keypoints.
   Localizer(const TopologicalMap& map, const LocalizerOptions& options);
 
   // Localizes processed query images (from FrameProcessor at the map's size).
@@ -73,15 +85,16 @@ class Localizer {
 
 // Aggregated, row-normalized descriptors of a query: each observation's
 // own Delaunay graph (or intra-mode of `graph`), plus inter-image edges over
-// the sequence when `sequence` is true. Returns one matrix over all segments
+// the sequence when `sequence` is true (matching keypoints with `keypoints`
+// when graph.association needs them). Returns one matrix over all segments
 // of all observations, in order.
 Matrix AggregateQueries(const std::vector<FrameObservation>& queries, const GraphOptions& graph,
-                        bool sequence, int layers);
+                        bool sequence, int layers, const keypoints::KeypointOptions& keypoints = {});
 
 // All layers 0..layers of the same (row-normalized).
 std::vector<Matrix> AggregateQueriesAllLayers(const std::vector<FrameObservation>& queries,
                                               const GraphOptions& graph, bool sequence,
-                                              int layers);
+                                              int layers, const keypoints::KeypointOptions& keypoints = {});
 
 // The map frame with most votes among matches (ties: larger similarity sum).
 std::optional<FrameId> VoteFrame(const std::vector<NodeMatch>& matches, int* votes = nullptr);

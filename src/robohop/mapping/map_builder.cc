@@ -113,6 +113,7 @@ FrameObservation FrameProcessor::ProcessImage(const cv::Mat& image_bgr, const st
     obs.clip = clip_->Describe(obs.image, obs.segments, path);
     if (stuff_labels_.rows() > 0) RemoveStuff(obs);
   }
+  if (options_.keypoints.enabled()) obs.keypoints = keypoints::Detect(obs.image, obs.segments, options_.keypoints);
   return obs;
 }
 
@@ -219,6 +220,14 @@ void AppendObservations(TopologicalMap& map, std::vector<FrameObservation> obser
           map.clip ? "the map has CLIP vectors: append with the same --clip-model"
                    : "the map has no CLIP vectors: cannot append frames with CLIP vectors (drop "
                      "--clip-model, or rebuild the map with it)");
+  const bool with_keypoints =
+      !observations.empty() ? observations.front().keypoints.has_value() : !map.keypoints.empty();
+  for (const auto& o : observations)
+    Require(o.keypoints.has_value() == with_keypoints, o.frame.source_path + ": keypoints missing for some frames");
+  Require(!had_nodes || observations.empty() || map.keypoints.empty() != with_keypoints,
+          !map.keypoints.empty() ? "the map has keypoints: append with the same --keypoints"
+                                 : "the map has no keypoints: cannot append frames with keypoints (drop "
+                                   "--keypoints, or rebuild the map with it)");
   std::optional<Matrix> clip;
   if (with_clip) {
     clip = Matrix(static_cast<Eigen::Index>(total), clip_dim);
@@ -249,6 +258,7 @@ void AppendObservations(TopologicalMap& map, std::vector<FrameObservation> obser
     }
     if (o.descriptors.rows() > 0) desc.middleRows(row, o.descriptors.rows()) = o.descriptors;
     row += o.descriptors.rows();
+    if (o.keypoints) map.keypoints.push_back(std::move(*o.keypoints));
   }
   map.descriptors = std::move(desc);
   if (with_clip) map.clip = std::move(clip);
@@ -263,6 +273,7 @@ TopologicalMap MapOfObservations(const std::vector<FrameObservation>& observatio
     c.segments = o.segments;
     c.descriptors = o.descriptors;
     c.clip = o.clip;
+    c.keypoints = o.keypoints;
     copies.push_back(std::move(c));
   }
   TopologicalMap map;
@@ -270,9 +281,10 @@ TopologicalMap MapOfObservations(const std::vector<FrameObservation>& observatio
   return map;
 }
 
-void BuildEdges(TopologicalMap& map, const GraphOptions& options, FrameId first_new_frame) {
+void BuildEdges(TopologicalMap& map, const GraphOptions& options, FrameId first_new_frame,
+                const keypoints::KeypointOptions& keypoints) {
   std::vector<Edge> intra = BuildIntraEdges(map, options.intra_mode, first_new_frame);
-  std::vector<Edge> inter = BuildInterEdges(map, options, first_new_frame);
+  std::vector<Edge> inter = BuildInterEdges(map, options, first_new_frame, keypoints);
   map.edges.insert(map.edges.end(), intra.begin(), intra.end());
   map.edges.insert(map.edges.end(), inter.begin(), inter.end());
 }
@@ -305,7 +317,7 @@ TopologicalMap BuildMap(const std::vector<std::string>& image_paths, const MapBu
   std::vector<FrameObservation> observations =
       ProcessImageFiles(image_paths, options, processing_size, progress);
   AppendObservations(map, std::move(observations));
-  BuildEdges(map, options.graph, first_new);
+  BuildEdges(map, options.graph, first_new, options.keypoints);
   map.Validate();
   return map;
 }
@@ -323,7 +335,7 @@ TopologicalMap BuildMapFromImages(const std::vector<cv::Mat>& images, const MapB
     observations.push_back(std::move(obs));
   }
   AppendObservations(map, std::move(observations));
-  BuildEdges(map, options.graph, FrameId(0));
+  BuildEdges(map, options.graph, FrameId(0), options.keypoints);
   map.Validate();
   return map;
 }

@@ -14,6 +14,7 @@
 #include "robohop/core/progress.h"
 #include "robohop/description/describer.h"
 #include "robohop/graph/graph_options.h"
+#include "robohop/keypoints/keypoints.h"
 #include "robohop/segmentation/segmenter.h"
 
 namespace robohop {
@@ -55,6 +56,9 @@ struct MapBuildOptions {
   // exposure_level. 0 (off) or (0, 100]; off by default.
   double exposure_percentile = 0;
   double exposure_level = 200;  // (0, 255]
+  // Local features per frame (method "none" by default: no keypoints), for
+  // graph.association other than descriptor and for verifying matches.
+  keypoints::KeypointOptions keypoints;
 
   bool IsValid(std::string* error) const;
   // The options as JSON, stored in the map file (build_options_json).
@@ -71,6 +75,7 @@ struct FrameObservation {
   std::vector<Segment> segments;  // masks at processing size
   Matrix descriptors;             // segments.size() x D, rows l2-normalized
   std::optional<Matrix> clip;     // segments.size() x C when CLIP is on
+  std::optional<FrameKeypoints> keypoints;  // when MapBuildOptions::keypoints is on
 };
 
 // Default Eq. 1 inter-image threshold and localization match threshold for a
@@ -145,7 +150,9 @@ TopologicalMap BuildMapFromImages(const std::vector<cv::Mat>& images,
 // observations' geometry and descriptors (not their images).
 TopologicalMap MapOfObservations(const std::vector<FrameObservation>& observations);
 
-// Adds intra and inter edges for frames >= first_new_frame.
-void BuildEdges(TopologicalMap& map, const GraphOptions& options, FrameId first_new_frame);
+// Adds intra and inter edges for frames >= first_new_frame (`keypoints`
+// matches the map's keypoints when options.association needs them).
+void BuildEdges(TopologicalMap& map, const GraphOptions& options, FrameId first_new_frame,
+                const keypoints::KeypointOptions& keypoints = {});
 
 }  // namespace robohop

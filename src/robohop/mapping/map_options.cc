@@ -16,6 +16,12 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(SamOptions, points_per_side, poi
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(FastSamOptions, confidence, iou, image_size, max_detections)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(ClipMapOptions, model_dir, device, stuff, stuff_labels,
                                                 thing_labels)
+}  // namespace robohop
+namespace robohop::keypoints {
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE_WITH_DEFAULT(KeypointOptions, method, max_keypoints, ratio, mutual, model,
+                                                ransac_px, ransac_confidence, min_inliers, min_shared, min_score)
+}  // namespace robohop::keypoints
+namespace robohop {
 
 bool ClipMapOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& m) {
@@ -42,6 +48,13 @@ bool MapBuildOptions::IsValid(std::string* error) const {
   if (!describer.IsValid(&sub)) { if (error) *error = sub; return false; }
   if (!graph.IsValid(&sub)) { if (error) *error = sub; return false; }
   if (!clip.IsValid(&sub)) { if (error) *error = sub; return false; }
+  if (!keypoints.IsValid(&sub)) { if (error) *error = sub; return false; }
+  if (graph.association != Association::kDescriptor && !keypoints.enabled()) {
+    if (error)
+      *error = std::string("GraphOptions.association '") + AssociationName(graph.association) +
+               "' needs KeypointOptions.method sift, rootsift or orb";
+    return false;
+  }
   if (processing_width < 0 || processing_width > 8192) {
     if (error) *error = "processing_width must be in [0, 8192], got " + std::to_string(processing_width);
     return false;
@@ -90,11 +103,13 @@ std::string MapBuildOptions::ToJson() const {
                 {"inter_threshold", graph.inter_threshold},
                 {"fallback_edge", graph.fallback_edge},
                 {"close_loop", graph.close_loop},
-                {"associate_all", graph.associate_all}};
+                {"associate_all", graph.associate_all},
+                {"association", AssociationName(graph.association)}};
   j["clip"] = clip;
   j["processing_width"] = processing_width;
   j["size_policy"] = size_policy == SizePolicy::kRefuse ? "refuse" : "resize";
   j["exposure"] = {{"percentile", exposure_percentile}, {"level", exposure_level}};
+  j["keypoints"] = keypoints;
   return j.dump();
 }
 
@@ -143,8 +158,10 @@ MapBuildOptions MapBuildOptions::FromJson(const std::string& text) {
       Read(g, "fallback_edge", o.graph.fallback_edge);
       Read(g, "close_loop", o.graph.close_loop);
       Read(g, "associate_all", o.graph.associate_all);
+      o.graph.association = ParseAssociation(g.value("association", std::string("descriptor")), "graph.association");
     }
     Read(j, "clip", o.clip);
+    Read(j, "keypoints", o.keypoints);
     Read(j, "processing_width", o.processing_width);
     o.size_policy = j.value("size_policy", std::string("refuse")) == "resize" ? SizePolicy::kResize
                                                                             : SizePolicy::kRefuse;

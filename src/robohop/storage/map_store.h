@@ -15,7 +15,7 @@
 namespace robohop {
 
 // Schema version written by this build; maps with a newer one are refused.
-inline constexpr int kMapSchemaVersion = 1;
+inline constexpr int kMapSchemaVersion = 2;
 
 // What Load reads. Commands that need only the graph (plan, info) leave out
 // the masks (segments keep their geometry: bbox, area, centroid; the mask

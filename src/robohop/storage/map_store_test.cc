@@ -23,6 +23,7 @@
 namespace robohop {
 namespace {
 namespace fs = std::filesystem;
+using storage_testing::ExecuteRawSql;
 using storage_testing::ExpectErrorContaining;
 using storage_testing::ExpectMapsEqual;
 using storage_testing::MakeTestMap;
@@ -171,6 +172,56 @@ TEST(MapStore, AppendEqualsTheFullMap) {
   more.edges.push_back(MakeEdge(NodeId(0), NodeId(10), EdgeType::kInter, 0.25f));
   OpenMapStore(path, OpenMode::kReadWrite)->Save(more, FrameId(4));
   ExpectMapsEqual(more, LoadMap(path));
+}
+
+TEST(MapStore, KeypointsRoundTripAndAppend) {
+  testing::TempDir dir;
+  const std::string path = dir.File("map.db");
+  const TopologicalMap full = MakeTestMap({.frames = 4, .nodes_per_frame = 3, .keypoints_per_frame = 20});
+  ASSERT_EQ(full.keypoints.size(), 4u);
+  ASSERT_TRUE(full.keypoints[1].empty());  // a frame without keypoints keeps its row
+  SaveNewMap(PrefixMap(full, 2), path);
+  ExpectMapsEqual(PrefixMap(full, 2), LoadMap(path));
+  OpenMapStore(path, OpenMode::kReadWrite)->Save(full, FrameId(2));
+  const TopologicalMap loaded = LoadMap(path);
+  ExpectMapsEqual(full, loaded);
+  EXPECT_EQ(loaded.keypoints[0].segment.front(), -1);
+  // Appending frames without keypoints to it, or with keypoints to a map
+  // without them, is refused and changes nothing.
+  TopologicalMap without = full;
+  without.keypoints.clear();
+  ExpectErrorContaining([&] { OpenMapStore(path, OpenMode::kReadWrite)->Save(without, FrameId(4)); },
+                        {"map.db", "stores keypoints"});
+  const std::string plain = dir.File("plain.db");
+  SaveNewMap(PrefixMap(without, 2), plain);
+  ExpectErrorContaining([&] { OpenMapStore(plain, OpenMode::kReadWrite)->Save(full, FrameId(2)); },
+                        {"plain.db", "stores no keypoints"});
+  EXPECT_TRUE(LoadMap(plain).keypoints.empty());
+}
+
+TEST(MapStore, ASchemaOneMapIsReadWithoutKeypointsAndMigratedWhenWritten) {
+  testing::TempDir dir;
+  const std::string path = dir.File("old.db");
+  const TopologicalMap map = MakeTestMap({.frames = 3, .nodes_per_frame = 2});
+  SaveNewMap(map, path);
+  ExecuteRawSql(path, "DROP TABLE keypoints; PRAGMA user_version = 1;");  // as robohop 1 wrote it
+  const std::string before = ReadFileBytes(path);
+  ExpectMapsEqual(map, LoadMap(path));
+  EXPECT_EQ(ReadFileBytes(path), before);  // reading changes nothing
+  OpenMapStore(path, OpenMode::kReadWrite);
+  EXPECT_EQ(QueryRawText(path, "PRAGMA user_version"), "2");
+  EXPECT_EQ(QueryRawText(path, "SELECT count(*) FROM keypoints"), "0");
+  ExpectMapsEqual(map, LoadMap(path));
+}
+
+TEST(MapStore, KeypointRowsThatDisagreeWithTheirCountsAreCorrupt) {
+  testing::TempDir dir;
+  const std::string path = dir.File("map.db");
+  SaveNewMap(MakeTestMap({.frames = 3, .nodes_per_frame = 2, .keypoints_per_frame = 5}), path);
+  ExecuteRawSql(path, "UPDATE keypoints SET count = 1000000 WHERE frame_id = 0");
+  ExpectErrorContaining([&] { LoadMap(path); }, {"map.db", "is corrupt", "keypoints of frame 0"});
+  ExecuteRawSql(path, "UPDATE keypoints SET count = 5 WHERE frame_id = 0; DELETE FROM keypoints WHERE frame_id = 2");
+  ExpectErrorContaining([&] { LoadMap(path); }, {"map.db", "is corrupt", "2 rows for 3 frames"});
 }
 
 TEST(MapStore, IncrementalBuildIntoAnOpenStore) {

@@ -229,4 +229,77 @@ void WriteEdges(Database& db, const TopologicalMap& map) {
   }
 }
 
+void ReadKeypoints(Database& db, TopologicalMap& map) {
+  Statement s(db, "SELECT frame_id, count, descriptor_bytes, xy, segment, descriptors FROM keypoints ORDER BY frame_id",
+              "reading keypoints");
+  std::vector<FrameKeypoints> out;
+  std::vector<std::uint32_t> segments;
+  while (s.Step()) {
+    const std::size_t f = out.size();
+    const std::string what = "the keypoints of frame " + std::to_string(f);
+    if (f >= map.NumFrames()) ThrowCorrupt(db, "keypoints has more rows than the " + std::to_string(map.NumFrames()) + " frames");
+    CheckNextId(db, s.ColumnInt(0), f, what, "frame");
+    // The blobs' sizes are checked against the count before anything is
+    // allocated for them.
+    const auto count = static_cast<std::size_t>(Checked(db, s.ColumnInt(1), 0, 1000000, what + " count"));
+    const auto bytes = static_cast<int>(Checked(db, s.ColumnInt(2), 0, 128, what + " descriptor_bytes"));
+    std::size_t xy_size = 0, segment_size = 0, descriptor_size = 0;
+    const void* xy = s.ColumnBlob(3, &xy_size);
+    const void* segment = s.ColumnBlob(4, &segment_size);
+    const void* descriptors = s.ColumnBlob(5, &descriptor_size);
+    if (xy_size != count * 8 || segment_size != count * 4 || descriptor_size != count * bytes)
+      ThrowCorrupt(db, what + " hold blobs of " + std::to_string(xy_size) + ", " + std::to_string(segment_size) +
+                           " and " + std::to_string(descriptor_size) + " bytes for " + std::to_string(count) +
+                           " keypoints of " + std::to_string(bytes) + " bytes");
+    FrameKeypoints k;
+    k.descriptor_bytes = count > 0 ? bytes : 0;
+    std::vector<float> interleaved(2 * count);
+    if (count > 0) DecodeLittleEndian(xy, 2 * count, interleaved.data());
+    k.x.resize(count);
+    k.y.resize(count);
+    for (std::size_t i = 0; i < count; ++i) {
+      k.x[i] = interleaved[2 * i];
+      k.y[i] = interleaved[2 * i + 1];
+    }
+    segments.resize(count);
+    if (count > 0) DecodeLittleEndian(segment, count, segments.data());
+    k.segment.assign(segments.begin(), segments.end());  // two's complement: 0xFFFFFFFF is -1
+    const auto* d = static_cast<const std::uint8_t*>(descriptors);
+    if (descriptor_size > 0) k.descriptors.assign(d, d + descriptor_size);
+    out.push_back(std::move(k));
+  }
+  if (!out.empty() && out.size() != map.NumFrames())
+    ThrowCorrupt(db, "keypoints has " + std::to_string(out.size()) + " rows for " + std::to_string(map.NumFrames()) +
+                         " frames");
+  map.keypoints = std::move(out);
+}
+
+void WriteKeypoints(Database& db, const TopologicalMap& map, std::size_t first_frame) {
+  if (map.keypoints.empty()) return;
+  Statement s(db,
+              "INSERT INTO keypoints(frame_id, count, descriptor_bytes, xy, segment, descriptors) "
+              "VALUES(?,?,?,?,?,?)",
+              "writing keypoints");
+  std::vector<float> xy, xy_scratch;
+  std::vector<std::uint32_t> segment, segment_scratch;
+  for (std::size_t f = first_frame; f < map.keypoints.size(); ++f) {
+    const FrameKeypoints& k = map.keypoints[f];
+    const std::size_t n = k.size();
+    xy.resize(2 * n);
+    for (std::size_t i = 0; i < n; ++i) {
+      xy[2 * i] = k.x[i];
+      xy[2 * i + 1] = k.y[i];
+    }
+    segment.assign(k.segment.begin(), k.segment.end());
+    s.BindInt(1, static_cast<std::int64_t>(f));
+    s.BindInt(2, static_cast<std::int64_t>(n));
+    s.BindInt(3, k.descriptor_bytes);
+    s.BindBlob(4, EncodeLittleEndian(xy.data(), xy.size(), xy_scratch), xy.size() * 4);
+    s.BindBlob(5, EncodeLittleEndian(segment.data(), n, segment_scratch), n * 4);
+    s.BindBlob(6, k.descriptors.data(), k.descriptors.size());
+    s.Step();
+    s.Reset();
+  }
+}
+
 }  // namespace robohop::storage_internal

@@ -29,6 +29,10 @@ void ReadSegments(Database& db, TopologicalMap& map, const InputLimits& limits, 
 Matrix ReadVectors(Database& db, const std::string& table, std::int64_t dim, std::size_t rows);
 // Appends the edges in insertion order (endpoints checked by Validate later).
 void ReadEdges(Database& db, TopologicalMap& map);
+// Fills map.keypoints from the keypoints table (schema 2): none when the
+// table is empty, else one row per frame whose blobs hold exactly `count`
+// entries each (positions and segment indices checked by Validate later).
+void ReadKeypoints(Database& db, TopologicalMap& map);
 
 // Inserts frames [first_frame, N).
 void WriteFrames(Database& db, const TopologicalMap& map, std::size_t first_frame);
@@ -38,5 +42,7 @@ void WriteSegments(Database& db, const TopologicalMap& map, std::size_t first_no
 void WriteVectors(Database& db, const std::string& table, const Matrix& m, std::size_t first_node);
 // Inserts every edge not yet stored. O(E log E).
 void WriteEdges(Database& db, const TopologicalMap& map);
+// Inserts the keypoints of frames [first_frame, N) (none when the map has none).
+void WriteKeypoints(Database& db, const TopologicalMap& map, std::size_t first_frame);
 
 }  // namespace robohop::storage_internal

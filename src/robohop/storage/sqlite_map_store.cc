@@ -1,5 +1,7 @@
 // The SQLite implementation of MapStore. One file per map; schema version
-// kMapSchemaVersion (= 1):
+// kMapSchemaVersion (= 2; version 1 had no keypoints table, and is migrated
+// by adding it when opened read-write, read as a map without keypoints when
+// opened read-only):
 //
 //   PRAGMA application_id = 0x52484F50 ('RHOP'): marks the file as a map.
 //   PRAGMA user_version   = kMapSchemaVersion: newer versions are refused,
@@ -23,6 +25,10 @@
 //   edges(source INT, target INT REFERENCES segments, type INT (0 intra,
 //       1 inter), similarity REAL, PRIMARY KEY(source, target, type));
 //       loaded in rowid (= insertion) order.
+//   keypoints(frame_id INTEGER PRIMARY KEY REFERENCES frames, count INT,
+//       descriptor_bytes INT, xy BLOB (count x 2 little-endian floats),
+//       segment BLOB (count little-endian int32, -1: none), descriptors
+//       BLOB (count x descriptor_bytes)); a row per frame, or none.
 //
 // Journal mode: rollback journal (journal_mode=DELETE, synchronous=FULL)
 // rather than WAL. A map is written in a few large append-only transactions,
@@ -68,6 +74,12 @@ constexpr std::int64_t kApplicationId = 0x52484F50;  // 'RHOP'
 constexpr int kPageSize = 16384;
 constexpr std::int64_t kMaxVectorDim = 1 << 16;      // sanity bound on stored dims
 constexpr const char* kTables[] = {"metadata", "frames", "segments", "descriptors", "clip", "edges"};
+
+constexpr const char* kCreateKeypoints = R"sql(
+CREATE TABLE keypoints(frame_id INTEGER PRIMARY KEY NOT NULL REFERENCES frames(frame_id),
+  count INTEGER NOT NULL, descriptor_bytes INTEGER NOT NULL, xy BLOB NOT NULL, segment BLOB NOT NULL,
+  descriptors BLOB NOT NULL);
+)sql";
 
 constexpr const char* kCreateSchema = R"sql(
 CREATE TABLE metadata(key TEXT PRIMARY KEY NOT NULL, value TEXT NOT NULL);
@@ -143,6 +155,7 @@ class SqliteMapStore final : public MapStore {
   std::unique_ptr<MapWriteLock> lock_;  // before db_: held while it is open
   Database db_;
   InputLimits limits_;
+  bool has_keypoints_table_ = false;  // schema 1 files opened read-only have none
 };
 
 void SqliteMapStore::CreateSchemaIfEmpty() {
@@ -154,6 +167,7 @@ void SqliteMapStore::CreateSchemaIfEmpty() {
       db_.QueryInt("PRAGMA user_version", "reading the header") != 0)
     return;  // a foreign or already initialized database: CheckIsRobohopMap decides
   db_.Execute(kCreateSchema, "creating the tables");
+  db_.Execute(kCreateKeypoints, "creating the tables");
   db_.Execute("PRAGMA application_id = " + std::to_string(kApplicationId) +
                   "; PRAGMA user_version = " + std::to_string(kMapSchemaVersion),
               "writing the header");
@@ -174,14 +188,27 @@ void SqliteMapStore::CheckIsRobohopMap() {
                 " > " + std::to_string(kMapSchemaVersion) + "); upgrade robohop to read it");
   if (version < 1)
     throw Error(File() + " is not a robohop map (schema version " + std::to_string(version) + ")");
-  // Migrations from older schema versions go here once there are any.
   Statement has_table(db_, "SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name = ?",
                       "reading the schema");
-  for (const char* table : kTables) {
+  auto found = [&](const char* table) {
     has_table.BindText(1, table);
-    const bool found = has_table.Step() && has_table.ColumnInt(0) == 1;
+    const bool yes = has_table.Step() && has_table.ColumnInt(0) == 1;
     has_table.Reset();
-    Require(found, File() + " is not a robohop map (table '" + table + "' is missing)");
+    return yes;
+  };
+  for (const char* table : kTables)
+    Require(found(table), File() + " is not a robohop map (table '" + table + "' is missing)");
+  if (version >= 2) {
+    Require(found("keypoints"), File() + " is not a robohop map (table 'keypoints' is missing)");
+    has_keypoints_table_ = true;
+  } else if (!db_.read_only()) {  // schema 1 -> 2: add the (empty) keypoints table
+    Transaction tx(db_, /*write=*/true);
+    if (db_.QueryInt("PRAGMA user_version", "reading the header") == 1) {
+      db_.Execute(kCreateKeypoints, "migrating to schema 2");
+      db_.Execute("PRAGMA user_version = 2", "migrating to schema 2");
+    }
+    tx.Commit();
+    has_keypoints_table_ = true;
   }
 }
 
@@ -230,6 +257,7 @@ TopologicalMap SqliteMapStore::Load(const MapParts& parts) {
       map.descriptors = Matrix(static_cast<Eigen::Index>(map.NumNodes()), 0);  // graph only
     }
     tables::ReadEdges(db_, map);
+    if (parts.vectors && has_keypoints_table_) tables::ReadKeypoints(db_, map);
     tx.Commit();
   }
   try {
@@ -271,6 +299,7 @@ void SqliteMapStore::Save(const TopologicalMap& map, FrameId first_new_frame) {
   tables::WriteVectors(db_, "descriptors", map.descriptors, first_node);
   if (map.clip) tables::WriteVectors(db_, "clip", *map.clip, first_node);
   tables::WriteEdges(db_, map);
+  tables::WriteKeypoints(db_, map, first_new_frame.value);
   SaveMetadata(map);
   tx.Commit();
 }
@@ -285,6 +314,10 @@ void SqliteMapStore::CheckAppendable(const TopologicalMap& map, std::size_t stor
     throw Error(File() + " stores descriptors '" + name + "' of dim " + std::to_string(dim) +
                 "; cannot append a map with descriptors '" + map.descriptor_name + "' of dim " +
                 std::to_string(map.descriptors.cols()));
+  const bool stored_keypoints = db_.QueryInt("SELECT count(*) FROM keypoints", "reading keypoints") != 0;
+  if (stored_keypoints != !map.keypoints.empty())
+    throw Error(File() + (stored_keypoints ? " stores keypoints; cannot append a map without them"
+                                           : " stores no keypoints; cannot append a map with them"));
   if (stored_nodes == 0) return;
   const bool stored_clip = meta.count("clip_dim") != 0;
   if (stored_clip != map.clip.has_value() ||

@@ -41,6 +41,18 @@ TopologicalMap MakeTestMap(const TestMapOptions& o) {
       map.segments.push_back(std::move(seg));
       if (k > 0) map.edges.push_back(MakeEdge(NodeId(id - 1), NodeId(id), EdgeType::kIntra));
     }
+    if (o.keypoints_per_frame > 0) {
+      FrameKeypoints kp;
+      const int count = f == 1 ? 0 : o.keypoints_per_frame;
+      kp.descriptor_bytes = count > 0 ? 32 : 0;
+      for (int i = 0; i < count; ++i) {
+        kp.x.push_back(unit(rng) * (o.width - 1));
+        kp.y.push_back(unit(rng) * (o.height - 1));
+        kp.segment.push_back(static_cast<std::int32_t>(i % (o.nodes_per_frame + 1)) - 1);
+        for (int b = 0; b < 32; ++b) kp.descriptors.push_back(static_cast<std::uint8_t>(rng()));
+      }
+      map.keypoints.push_back(std::move(kp));
+    }
     if (f == 0) continue;
     for (int k = 0; k < o.nodes_per_frame; ++k) {
       const int a = first - o.nodes_per_frame + k, b = first + (k * 2) % o.nodes_per_frame;
@@ -59,6 +71,7 @@ TopologicalMap PrefixMap(const TopologicalMap& map, std::size_t frames) {
   p.segments.resize(nodes);
   p.descriptors = map.descriptors.topRows(nodes);
   if (map.clip) p.clip = map.clip->topRows(nodes);
+  if (!map.keypoints.empty()) p.keypoints.resize(frames);
   p.edges.clear();
   for (const Edge& e : map.edges)
     if (e.target.value < nodes) p.edges.push_back(e);
@@ -103,6 +116,15 @@ void ExpectMapsEqual(const TopologicalMap& a, const TopologicalMap& b) {
     ASSERT_EQ(a.clip->rows(), b.clip->rows());
     ASSERT_EQ(a.clip->cols(), b.clip->cols());
     EXPECT_TRUE(*a.clip == *b.clip);
+  }
+  ASSERT_EQ(a.keypoints.size(), b.keypoints.size());
+  for (std::size_t f = 0; f < a.keypoints.size(); ++f) {
+    SCOPED_TRACE("keypoints of frame " + std::to_string(f));
+    EXPECT_EQ(a.keypoints[f].x, b.keypoints[f].x);
+    EXPECT_EQ(a.keypoints[f].y, b.keypoints[f].y);
+    EXPECT_EQ(a.keypoints[f].descriptor_bytes, b.keypoints[f].descriptor_bytes);
+    EXPECT_EQ(a.keypoints[f].descriptors, b.keypoints[f].descriptors);
+    EXPECT_EQ(a.keypoints[f].segment, b.keypoints[f].segment);
   }
   ASSERT_EQ(a.edges.size(), b.edges.size());
   for (std::size_t i = 0; i < a.edges.size(); ++i) {

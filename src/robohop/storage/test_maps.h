@@ -21,6 +21,9 @@ struct TestMapOptions {
   int height = 30;          // pixels
   int descriptor_dim = 8;
   int clip_dim = 0;         // 0: no CLIP vectors
+  // > 0: keypoints on every frame but the second (which gets none), with
+  // 32-byte descriptors and segment indices -1 .. nodes_per_frame - 1.
+  int keypoints_per_frame = 0;
   std::uint32_t seed = 7;
 };
 
