@@ -99,6 +99,8 @@ MapBuildOptions OptionsFromKwargs(const py::kwargs& kwargs) {
     else if (key == "fallback") j["graph"]["fallback_edge"] = flag();
     else if (key == "close_loop") j["graph"]["close_loop"] = flag();
     else if (key == "associate_all") j["graph"]["associate_all"] = flag();
+    else if (key == "association") j["graph"]["association"] = text();
+    else if (key == "keypoints") j["keypoints"]["method"] = text();
     else if (key == "width") j["processing_width"] = integer();
     else if (key == "resize") j["size_policy"] = flag() ? "resize" : "refuse";
     else
@@ -106,7 +108,7 @@ MapBuildOptions OptionsFromKwargs(const py::kwargs& kwargs) {
                            "' (options: segmenter, descriptor, masks_dir, descriptors_dir, segmenter_model, "
                            "describer_model, device, min_area, felzenszwalb_k, felzenszwalb_sigma, "
                            "felzenszwalb_min_size, intra, window, threshold, fallback, close_loop, "
-                           "associate_all, width, resize)");
+                           "associate_all, association, keypoints, width, resize)");
   }
   MapBuildOptions o = MapBuildOptions::FromJson(j.dump());
   // As `robohop map`: the Eq. 1 threshold defaults per descriptor.

@@ -75,6 +75,11 @@ std::vector<Subcommand> CoreSubcommands() {
          app.add_flag("--sequence", c->localizer.query_sequence,
                       "Treat the query images as a sequence (aggregate over inter-image edges too)");
          app.add_flag("--resize", c->resize, "Resize images of another size to the map's frame size");
+         SetsField(app.add_option("--verify-frames", c->localizer.verify_frames,
+                                  "Keypoint verification of the this many most voted frames (0: off; needs a map "
+                                  "built with --keypoints)")
+                       ->capture_default_str(),
+                   "verify_frames");
          AddThreadsFlag(app, c->threads);
          return [c, &json] {
            c->progress = !json;

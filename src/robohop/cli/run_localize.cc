@@ -49,9 +49,12 @@ std::string FormatLocalize(const Json& r) {
       out += fmt::format("{}: not localized (0 of {} segments matched)\n", im["path"].get<std::string>(),
                          im["segments"].get<int>());
     } else {
-      out += fmt::format("{}: frame {} ({} votes; {} of {} segments matched)\n",
+      out += fmt::format("{}: frame {} ({} votes; {} of {} segments matched{})\n",
                          im["path"].get<std::string>(), im["frame"].get<std::uint32_t>(),
-                         im["votes"].get<int>(), im["matches"].size(), im["segments"].get<int>());
+                         im["votes"].get<int>(), im["matches"].size(), im["segments"].get<int>(),
+                         im["verified_matches"].get<int>() > 0
+                             ? fmt::format("; {} verified keypoint matches", im["verified_matches"].get<int>())
+                             : std::string());
     }
   }
   return out;

@@ -8,31 +8,17 @@
 #include "robohop/core/error.h"
 #include "robohop/core/rle.h"
 #include "robohop/graph/edges.h"
+#include "robohop/keypoints/test_scenes.h"
 
 namespace robohop {
 namespace {
 
 using Pair = std::pair<std::uint32_t, std::uint32_t>;
 
-cv::Mat Texture(int width, int height, std::uint64_t seed) {
-  cv::RNG rng(seed);
-  cv::Mat img(height, width, CV_8UC3, cv::Scalar(128, 128, 128));
-  for (int i = 0; i < 500; ++i) {
-    const cv::Scalar colour(rng.uniform(0, 256), rng.uniform(0, 256), rng.uniform(0, 256));
-    const cv::Point c(rng.uniform(0, width), rng.uniform(0, height));
-    if (i % 2)
-      cv::circle(img, c, rng.uniform(2, 10), colour, cv::FILLED);
-    else
-      cv::rectangle(img, c, c + cv::Point(rng.uniform(3, 16), rng.uniform(3, 16)), colour, cv::FILLED);
-  }
-  cv::GaussianBlur(img, img, cv::Size(3, 3), 0.8);
-  return img;
-}
+using keypoints::testing::Texture;
 
 Segment Strip(cv::Size size, int x0, int x1) {
-  cv::Mat m(size, CV_8U, cv::Scalar(0));
-  m(cv::Rect(x0, 0, x1 - x0, size.height)).setTo(255);
-  return MakeSegment(EncodeMask(m));
+  return keypoints::testing::RectSegment(size, {x0, 0, x1 - x0, size.height});
 }
 
 // Three views of one textured wall, 30 px apart; the wall is two objects, A
@@ -41,7 +27,7 @@ Segment Strip(cv::Size size, int x0, int x1) {
 // descriptor between even and odd frames, so Eq. 1 joins A with B across
 // frames of different parity, while the keypoints see the same wall.
 TopologicalMap SwappedDescriptorMap() {
-  const cv::Mat scene = Texture(400, 160, 11);
+  const cv::Mat scene = Texture(400, 160, 11, 500);
   const int width = 260;
   const keypoints::KeypointOptions kp = [] {
     keypoints::KeypointOptions o;

@@ -7,35 +7,14 @@
 
 #include "robohop/core/error.h"
 #include "robohop/core/rle.h"
+#include "robohop/keypoints/test_scenes.h"
 
 namespace robohop::keypoints {
 namespace {
 
-// A textured scene: random filled shapes of random grey levels, blurred a
-// little, so that every region has corners and blobs.
-cv::Mat Texture(int width, int height, std::uint64_t seed) {
-  cv::RNG rng(seed);
-  cv::Mat img(height, width, CV_8UC3, cv::Scalar(128, 128, 128));
-  for (int i = 0; i < 400; ++i) {
-    const cv::Scalar colour(rng.uniform(0, 256), rng.uniform(0, 256), rng.uniform(0, 256));
-    const cv::Point c(rng.uniform(0, width), rng.uniform(0, height));
-    if (i % 2)
-      cv::circle(img, c, rng.uniform(2, 10), colour, cv::FILLED);
-    else
-      cv::rectangle(img, c, c + cv::Point(rng.uniform(3, 16), rng.uniform(3, 16)), colour, cv::FILLED);
-  }
-  cv::GaussianBlur(img, img, cv::Size(3, 3), 0.8);
-  return img;
-}
-
-// The part of `scene` seen by a camera whose window starts at column `x0`.
-cv::Mat View(const cv::Mat& scene, int x0, int width) { return scene(cv::Rect(x0, 0, width, scene.rows)).clone(); }
-
-Segment RectSegment(cv::Size size, cv::Rect r) {
-  cv::Mat m(size, CV_8U, cv::Scalar(0));
-  m(r & cv::Rect(0, 0, size.width, size.height)).setTo(255);
-  return MakeSegment(EncodeMask(m));
-}
+using testing::RectSegment;
+using testing::Texture;
+using testing::View;
 
 // Left and right halves of a view (split at column `split`).
 std::vector<Segment> Halves(cv::Size size, int split) {

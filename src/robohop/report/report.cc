@@ -42,6 +42,7 @@ Json LocalizationJson(const QueryLocalization& r) {
           {"frame", r.frame ? Json(r.frame->value) : Json(nullptr)},
           {"votes", r.votes},
           {"segments", r.segments},
+          {"verified_matches", r.verified_matches},
           {"matches", matches}};
 }
 
