@@ -1,7 +1,7 @@
 robohop_module(NAME description
-  SOURCES describer.cc classical.cc npy.cc
+  SOURCES describer.cc classical.cc npy.cc photometric.cc
   DEPS robohop_core opencv_imgproc
-  TESTS describer_test.cc classical_test.cc npy_test.cc
+  TESTS describer_test.cc classical_test.cc npy_test.cc photometric_test.cc
   TEST_DEPS robohop_segmentation)
 
 # Tuning/evaluation tool for the classical describer (segment-level

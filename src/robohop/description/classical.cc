@@ -24,7 +24,14 @@ std::string Signature(const ClassicalDescriberOptions& o) {
                 o.grid_stride, o.gradient_sigma, o.contrast_floor, o.colour_l_bins,
                 o.colour_ab_bins, o.colour_ab_range, o.geometry_bins, o.geometry_bump_sigma,
                 o.texture_weight, o.colour_weight, o.geometry_weight);
-  return buf;
+  std::string signature = buf;
+  if (o.normalize_photometry) {
+    const PhotometricNormalizationOptions& p = o.photometry;
+    std::snprintf(buf, sizeof buf, " photometry %g %g %g %g %g", p.low_percentile, p.high_percentile,
+                  p.target_median, p.target_log_spread, p.dark_offset);
+    signature += buf;
+  }
+  return signature;
 }
 
 // Soft assignment of a coordinate t (in bin units, bin centres at 0..n-1) to
@@ -44,9 +51,10 @@ class ClassicalDescriber : public Describer {
     texture_dim_ = scale_dim_ * scales_;
     colour_dim_ = o.colour_l_bins * o.colour_ab_bins * o.colour_ab_bins;
     geometry_dim_ = 3 * o.geometry_bins;
-    name_ = "classical-v1";
+    name_ = o.normalize_photometry ? "classical-illum-v1" : "classical-v1";
     const std::string signature = Signature(o);
-    if (signature != Signature(ClassicalDescriberOptions{})) {
+    if (signature != Signature(o.normalize_photometry ? IlluminationRobustClassicalOptions()
+                                                      : ClassicalDescriberOptions{})) {
       std::uint32_t h = 2166136261u;  // FNV-1a
       for (char c : signature) h = (h ^ static_cast<std::uint8_t>(c)) * 16777619u;
       char hex[16];
@@ -73,9 +81,12 @@ class ClassicalDescriber : public Describer {
     }
     cv::Mat bgr = image;
     if (image.channels() == 1) cv::cvtColor(image, bgr, cv::COLOR_GRAY2BGR);
+    // The texture blocks are RootSIFT, normalised per grid point already;
+    // only the colour block needs the image's photometry normalised.
+    const cv::Mat colour = o_.normalize_photometry ? NormalizePhotometry(bgr, o_.photometry) : bgr;
     SetUpGrid(bgr.rows, bgr.cols);
     ComputeTexture(bgr);
-    ComputeColour(bgr);
+    ComputeColour(colour);
     Matrix out(static_cast<Eigen::Index>(segments.size()), Dim());
     for (std::size_t i = 0; i < segments.size(); ++i) DescribeOne(segments[i], out.row(i));
     return out;
@@ -310,12 +321,23 @@ bool ClassicalDescriberOptions::IsValid(std::string* error) const {
   if (texture_weight + (context_cell_size > 0 ? context_weight : 0.f) + colour_weight +
           geometry_weight <= 0)
     return fail("texture_weight, colour_weight, geometry_weight must not all be zero");
+  std::string sub;
+  if (normalize_photometry && !photometry.IsValid(&sub)) {
+    if (error) *error = "ClassicalDescriberOptions.photometry: " + sub;
+    return false;
+  }
   return true;
 }
 
 int ClassicalDescriberOptions::Dim() const {
   return orientation_bins * kCells * kCells * (context_cell_size > 0 ? 2 : 1) + colour_l_bins * colour_ab_bins * colour_ab_bins +
          3 * geometry_bins;
+}
+
+ClassicalDescriberOptions IlluminationRobustClassicalOptions() {
+  ClassicalDescriberOptions o;
+  o.normalize_photometry = true;
+  return o;
 }
 
 std::unique_ptr<Describer> CreateClassicalDescriber(const ClassicalDescriberOptions& options) {

@@ -23,11 +23,19 @@
 // Sizes are in pixels of the image given, tuned for 320x180 inputs; the
 // defaults were tuned with tools/tune_classical.cc (segment Recall@1 on
 // Gardens Point day_right vs day_left). Dimension 424 by default.
+//
+// "classical-illum-v1" (DescriberOptions.method "classical-illum", issue 14)
+// is the same descriptor with the colour histogram taken from the image
+// after NormalizePhotometry (photometric.h), so that exposure, colour casts
+// and gamma leave it (nearly) unchanged; the texture blocks are already
+// invariant to a gain per patch. Chosen on synthetic changes of day_right
+// frames 0-99 only (README, "Under synthetic illumination changes").
 #pragma once
 
 #include <string>
 
 #include "robohop/description/describer.h"
+#include "robohop/description/photometric.h"
 
 namespace robohop {
 
@@ -50,14 +58,26 @@ struct ClassicalDescriberOptions {
   float texture_weight = 1.0f;   // block weights, >= 0, not all zero
   float colour_weight = 0.7f;
   float geometry_weight = 0.25f;
+  // Colour from the photometrically normalised image (NormalizePhotometry:
+  // exposure, white balance and gamma undone), for robustness to
+  // illumination; the texture blocks, normalised per grid point, are
+  // computed from the image as given. Off in "classical-v1", on in
+  // "classical-illum-v1".
+  bool normalize_photometry = false;
+  PhotometricNormalizationOptions photometry;
 
   bool IsValid(std::string* error) const;
   // Descriptor dimension these options give.
   int Dim() const;
 };
 
-// Name() is "classical-v1" for the default options, "classical-v1+<hash>"
-// otherwise. Not thread-safe (reuses scratch buffers): one per thread.
+// The options of the illumination-robust variant (DescriberOptions.method
+// "classical-illum"): the defaults with normalize_photometry on.
+ClassicalDescriberOptions IlluminationRobustClassicalOptions();
+
+// Name() is "classical-v1" for the default options, "classical-illum-v1"
+// for IlluminationRobustClassicalOptions(), and either name + "+<hash>" for
+// other options (by normalize_photometry). Not thread-safe (reuses scratch buffers): one per thread.
 // Throws robohop::Error when the options are invalid.
 std::unique_ptr<Describer> CreateClassicalDescriber(const ClassicalDescriberOptions& options);
 

@@ -1,10 +1,14 @@
 #include "robohop/description/classical.h"
 
+#include <cmath>
+#include <cstdint>
+
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
 #include "robohop/core/error.h"
 #include "robohop/core/image_io.h"
+#include "robohop/description/describer.h"
 #include "robohop/segmentation/segmenter.h"
 #include "robohop/testing/testing.h"
 
@@ -143,6 +147,62 @@ TEST(ClassicalDescriberOptions, EachBadFieldIsNamedAndNameTracksOptions) {
   other.colour_weight = 0.5f;
   EXPECT_NE(CreateClassicalDescriber(other)->Name(), "classical-v1");
   EXPECT_EQ(CreateClassicalDescriber(other)->Name(), CreateClassicalDescriber(other)->Name());
+}
+
+// Issue 14: under a global per-channel gain (a darker exposure with a
+// colour cast) "classical-illum-v1" describes each segment (nearly) as on
+// the original image, and under a gamma change closer than "classical-v1".
+TEST(ClassicalDescriber, IlluminationVariantIsInvariantToChannelGainsAndGamma) {
+  const cv::Mat img = Scene();
+  const std::vector<Segment> segs = CreateSegmenter({})->Segment(img, "scene.png");
+  ASSERT_GT(segs.size(), 3u);
+  auto change = [](const cv::Mat& bgr, cv::Vec3d gains, double gamma) {
+    cv::Mat lut(1, 256, CV_8UC3);
+    for (int v = 0; v < 256; ++v)
+      for (int c = 0; c < 3; ++c)
+        lut.at<cv::Vec3b>(0, v)[c] = cv::saturate_cast<std::uint8_t>(
+            std::lround(255 * std::pow(std::min(1.0, gains[c] * v / 255.0), gamma)));
+    cv::Mat out;
+    cv::LUT(bgr, lut, out);
+    return out;
+  };
+  // The lowest cosine over segments between the descriptor of a segment on
+  // the original and on the changed image (same masks).
+  auto worst = [&](Describer& d, const cv::Mat& changed) {
+    const Matrix a = d.Describe(img, segs, "day.png"), b = d.Describe(changed, segs, "changed.png");
+    return static_cast<double>((a.array() * b.array()).rowwise().sum().minCoeff());
+  };
+  const auto classical = CreateDescriber({.method = "classical"});
+  const auto illum = CreateDescriber({.method = "classical-illum"});
+  // A darker exposure with a colour cast: the variant's colour block is
+  // invariant, its texture blocks nearly (8-bit quantization).
+  const cv::Mat cast = change(img, {0.45, 0.35, 0.25}, 1.0);
+  EXPECT_GT(worst(*illum, cast), 0.97);
+  EXPECT_LT(worst(*classical, cast), 0.9);
+  // Gamma also changes the relative gradient magnitudes within a patch, so
+  // the texture blocks move for both; the colour block does not.
+  const cv::Mat gamma = change(img, {1, 1, 1}, 1.8);
+  EXPECT_GT(worst(*illum, gamma), worst(*classical, gamma) + 0.02)
+      << worst(*illum, gamma) << " vs " << worst(*classical, gamma);
+}
+
+TEST(ClassicalDescriber, IlluminationVariantIsSelectedByNameAndNamedApart) {
+  const auto illum = CreateDescriber({.method = "classical-illum"});
+  EXPECT_EQ(illum->Name(), "classical-illum-v1");
+  EXPECT_EQ(illum->Dim(), CreateDescriber({.method = "classical"})->Dim());
+  EXPECT_EQ(CreateClassicalDescriber(IlluminationRobustClassicalOptions())->Name(), "classical-illum-v1");
+  ClassicalDescriberOptions tuned = IlluminationRobustClassicalOptions();
+  tuned.photometry.target_median = 90;
+  const std::string name = CreateClassicalDescriber(tuned)->Name();
+  EXPECT_EQ(name.rfind("classical-illum-v1+", 0), 0u) << name;
+  tuned.photometry.target_median = 0;  // invalid only when it is used
+  std::string error;
+  EXPECT_FALSE(tuned.IsValid(&error));
+  EXPECT_NE(error.find("ClassicalDescriberOptions.photometry"), std::string::npos) << error;
+  EXPECT_NE(error.find("target_median"), std::string::npos) << error;
+  tuned.normalize_photometry = false;
+  EXPECT_TRUE(tuned.IsValid(&error)) << error;
+  EXPECT_EQ(CreateClassicalDescriber(tuned)->Name(), "classical-v1");
 }
 
 TEST(ClassicalDescriber, MatchesSameSegmentsAcrossNeighbouringGardensPointFrames) {

@@ -12,9 +12,9 @@ bool DescriberOptions::IsValid(std::string* error) const {
     return false;
   };
   const bool model = method == "dinov2" || method == "dino" || method == "clip";
-  if (method != "classical" && method != "npy" && !model)
+  if (method != "classical" && method != "classical-illum" && method != "npy" && !model)
     return fail("DescriberOptions.method: unknown method \"" + method +
-                "\"; valid: \"classical\", \"npy\", \"dinov2\", \"dino\", \"clip\"");
+                "\"; valid: \"classical\", \"classical-illum\", \"npy\", \"dinov2\", \"dino\", \"clip\"");
   if (model && model_dir.empty())
     return fail("DescriberOptions.model_dir must be set for method \"" + method +
                 "\" (a model folder written by tools/export/)");
@@ -28,10 +28,13 @@ bool DescriberOptions::IsValid(std::string* error) const {
 std::unique_ptr<Describer> CreateDescriber(const DescriberOptions& options) {
   std::string error;
   Require(options.IsValid(&error), error);
-  Require(options.method == "classical" || options.method == "npy",
+  Require(options.method == "classical" || options.method == "classical-illum" ||
+              options.method == "npy",
           "describer \"" + options.method +
               "\" is a libtorch model: create it with robohop::models::CreateDescriberAny");
   if (options.method == "classical") return CreateClassicalDescriber({});
+  if (options.method == "classical-illum")
+    return CreateClassicalDescriber(IlluminationRobustClassicalOptions());
   return internal::MakeNpyDescriber(options);
 }
 

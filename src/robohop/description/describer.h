@@ -19,7 +19,9 @@
 namespace robohop {
 
 struct DescriberOptions {
-  // "classical" (built in), "npy" (precomputed), or the libtorch models
+  // "classical" (built in, "classical-v1"), "classical-illum" (the same on
+  // a photometrically normalised image, "classical-illum-v1"; classical.h),
+  // "npy" (precomputed), or the libtorch models
   // "dinov2", "dino" (dense patch features pooled in each mask) and "clip"
   // (CLIP image embedding of each segment's masked crop) in robohop/models.
   std::string method = "classical";
