@@ -282,6 +282,36 @@ TEST_F(Cli, AppendRefusesBuildOptionsThatDifferFromTheMaps) {
   EXPECT_EQ(r.code, 0) << r.err;
 }
 
+// Issue 14: the illumination-robust describer and the photometric
+// normalisation are chosen by flag, stored with the map (info names them),
+// used for its queries, and --append refuses the other describer.
+TEST_F(Cli, IlluminationOptionsAreStoredWithTheMap) {
+  DemoSequenceOptions demo;
+  demo.frames = 3;
+  const auto images = RenderDemoSequence(demo);
+  std::filesystem::create_directories(tmp_.path() / "images");
+  for (std::size_t i = 0; i < images.size(); ++i)
+    cv::imwrite(tmp_.File("images/f" + std::to_string(10 + i) + ".png"), images[i]);
+  const std::string map = tmp_.File("illum.db");
+  CliRun r = RunRobohop("map " + tmp_.File("images/f10.png") + " " + tmp_.File("images/f11.png") +
+                            " -o " + map + " --describer classical-illum --normalize-photometry",
+                        tmp_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = RunRobohop("info " + map + " --json", tmp_);
+  const nlohmann::json info = nlohmann::json::parse(r.out);
+  EXPECT_EQ(info["descriptor_name"], "classical-illum-v1");
+  EXPECT_EQ(info["build_options"]["describer"]["method"], "classical-illum");
+  EXPECT_EQ(info["build_options"]["photometry"]["normalize"], true);
+  r = RunRobohop("localize " + map + " " + tmp_.File("images/f11.png") + " --json", tmp_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["images"][0]["frame"], 1);  // described as the map was
+  r = RunRobohop("map " + tmp_.File("images/f12.png") + " -o " + map + " --append --describer classical", tmp_);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("--append processes new frames with the options"), std::string::npos) << r.err;
+  r = RunRobohop("map " + tmp_.File("images/f12.png") + " -o " + map + " --append", tmp_);
+  EXPECT_EQ(r.code, 0) << r.err;
+}
+
 // Issue 13 case 6: option messages named internal fields
 // (SegmenterOptions.masks_dir); they name the flag and exit 2.
 TEST_F(Cli, OptionMessagesNameTheFlag) {

@@ -74,7 +74,9 @@ std::vector<CLI::Option*> AddBuildFlags(CLI::App& app, MapBuildOptions& b) {
                  "Drop segments under this fraction of the image")->capture_default_str(), "SegmenterOptions.min_area_fraction");
   SetsField(app.add_option("--felzenszwalb-k", b.segmenter.felzenszwalb_k, "Felzenszwalb scale k")->capture_default_str(), "SegmenterOptions.felzenszwalb_k");
   SetsField(app.add_option("--descriptor,--describer", b.describer.method,
-                 "Descriptor: classical (built in), npy, or the libtorch models dinov2, dino, clip")
+                 "Descriptor: classical (built in), classical-illum (classical with its colour from a "
+                 "photometrically normalised image: robust to exposure, colour casts, gamma), npy, or "
+                 "the libtorch models dinov2, dino, clip")
       ->capture_default_str(), "DescriberOptions.method");
   SetsField(app.add_option("--describer-model", b.describer.model_dir,
                  "dinov2/dino/clip: model folder (model.json + TorchScript, see tools/export/)"), "DescriberOptions.model_dir");
@@ -137,6 +139,9 @@ std::vector<CLI::Option*> AddBuildFlags(CLI::App& app, MapBuildOptions& b) {
   SetsField(app.add_option("--exposure-level", b.exposure_level, "Automatic exposure: the target luminance")
                 ->capture_default_str(),
             "exposure_level");
+  app.add_flag("--normalize-photometry", b.normalize_photometry,
+               "Normalise each image's exposure, white balance and gamma before segmentation and "
+               "description (the per-channel median and the contrast spread to fixed targets)");
   app.add_flag_function(
       "--resize", [&b](std::int64_t) { b.size_policy = SizePolicy::kResize; },
       "Resize images whose size differs from the first image's instead of refusing them");

@@ -11,6 +11,7 @@
 
 #include "robohop/core/error.h"
 #include "robohop/core/image_io.h"
+#include "robohop/description/photometric.h"
 #include "robohop/graph/edges.h"
 #include "robohop/models/factory.h"
 #include "robohop/models/clip_text_encoder.h"
@@ -98,6 +99,7 @@ FrameObservation FrameProcessor::ProcessImage(const cv::Mat& image_bgr, const st
   if (options_.exposure_percentile > 0) {
     NormalizeExposure(obs.image, options_.exposure_percentile, options_.exposure_level);
   }
+  if (options_.normalize_photometry) obs.image = NormalizePhotometry(obs.image);
   obs.frame.source_path = path;
   obs.frame.width = processing_size.width;
   obs.frame.height = processing_size.height;

@@ -55,6 +55,12 @@ struct MapBuildOptions {
   // exposure_level. 0 (off) or (0, 100]; off by default.
   double exposure_percentile = 0;
   double exposure_level = 200;  // (0, 255]
+  // Photometric normalisation before segmentation and description (issue
+  // 14; NormalizePhotometry with its defaults, after automatic exposure):
+  // undoes exposure, colour cast and gamma changes for the whole pipeline,
+  // segments included. Off by default. The describer "classical-illum"
+  // normalises the descriptor's colour alone.
+  bool normalize_photometry = false;
 
   bool IsValid(std::string* error) const;
   // The options as JSON, stored in the map file (build_options_json).

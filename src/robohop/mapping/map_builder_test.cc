@@ -1,6 +1,8 @@
 #include "robohop/mapping/map_builder.h"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <set>
 #include <tuple>
@@ -85,6 +87,56 @@ TEST(FrameProcessor, AutomaticExposureUndoesADarkening) {
   on.exposure_percentile = 101;
   EXPECT_FALSE(on.IsValid(&error));
   EXPECT_NE(error.find("exposure_percentile"), std::string::npos);
+}
+
+// Issue 14: with photometric normalisation, an image under a darker
+// exposure, a colour cast and a gamma change is segmented and described like
+// the original; the option is stored with the map, off for old maps.
+TEST(FrameProcessor, PhotometricNormalizationUndoesACastAndGamma) {
+  DemoSequenceOptions demo;
+  demo.frames = 2;
+  const cv::Mat image = RenderDemoSequence(demo)[0];
+  cv::Mat lut(1, 256, CV_8UC3);
+  const double gains[3] = {0.5, 0.4, 0.25};  // B, G, R
+  for (int v = 0; v < 256; ++v)
+    for (int c = 0; c < 3; ++c)
+      lut.at<cv::Vec3b>(0, v)[c] =
+          cv::saturate_cast<std::uint8_t>(std::lround(255 * std::pow(gains[c] * v / 255.0, 1.5)));
+  cv::Mat changed;
+  cv::LUT(image, lut, changed);
+  auto best_similarity = [&](const MapBuildOptions& options) {
+    FrameProcessor processor(options);
+    const FrameObservation a = processor.ProcessImage(image, "day.png");
+    const FrameObservation b = processor.ProcessImage(changed, "changed.png");
+    return static_cast<double>((b.descriptors * a.descriptors.transpose()).rowwise().maxCoeff().mean());
+  };
+  MapBuildOptions on;
+  on.normalize_photometry = true;
+  const double with = best_similarity(on), without = best_similarity(MapBuildOptions{});
+  EXPECT_GT(with, 0.95) << with << " vs " << without;  // 8-bit quantization of the darkened values
+  EXPECT_GT(with, without + 0.05) << with << " vs " << without;
+  EXPECT_TRUE(MapBuildOptions::FromJson(on.ToJson()).normalize_photometry);
+  EXPECT_FALSE(MapBuildOptions::FromJson("{}").normalize_photometry);
+}
+
+// The describer variant is chosen by name, named in the map and stored in
+// its build options (queries are described as the map was); frames described
+// by the other variant are not appended to it.
+TEST(MapBuilder, IlluminationDescriberIsStoredWithTheMap) {
+  testing::TempDir dir;
+  const auto paths = WriteDemo(dir, 3);
+  MapBuildOptions illum;
+  illum.describer.method = "classical-illum";
+  const TopologicalMap map = BuildMap({paths[0], paths[1]}, illum);
+  EXPECT_EQ(map.descriptor_name, "classical-illum-v1");
+  EXPECT_EQ(MapBuildOptions::FromJson(map.build_options_json).describer.method, "classical-illum");
+  try {
+    BuildMap({paths[2]}, MapBuildOptions{}, {}, &map);
+    ADD_FAILURE() << "appended classical-v1 frames to a classical-illum-v1 map";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("'classical-illum-v1'"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(BuildMap({paths[2]}, illum, {}, &map).NumFrames(), 3u);
 }
 
 TEST(MapBuilder, DemoSequenceGivesConnectedMap) {

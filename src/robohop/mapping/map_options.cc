@@ -95,6 +95,7 @@ std::string MapBuildOptions::ToJson() const {
   j["processing_width"] = processing_width;
   j["size_policy"] = size_policy == SizePolicy::kRefuse ? "refuse" : "resize";
   j["exposure"] = {{"percentile", exposure_percentile}, {"level", exposure_level}};
+  j["photometry"] = {{"normalize", normalize_photometry}};
   return j.dump();
 }
 
@@ -152,6 +153,7 @@ MapBuildOptions MapBuildOptions::FromJson(const std::string& text) {
       Read(j["exposure"], "percentile", o.exposure_percentile);
       Read(j["exposure"], "level", o.exposure_level);
     }
+    if (j.contains("photometry")) Read(j["photometry"], "normalize", o.normalize_photometry);
   } catch (const nlohmann::json::exception& e) {
     throw Error(std::string("map build options have a wrong field: ") + e.what());
   }
