@@ -59,6 +59,12 @@ struct MapBuildOptions {
   // Local features per frame (method "none" by default: no keypoints), for
   // graph.association other than descriptor and for verifying matches.
   keypoints::KeypointOptions keypoints;
+  // Photometric normalisation before segmentation and description (issue
+  // 14; NormalizePhotometry with its defaults, after automatic exposure):
+  // undoes exposure, colour cast and gamma changes for the whole pipeline,
+  // segments included. Off by default. The describer "classical-illum"
+  // normalises the descriptor's colour alone.
+  bool normalize_photometry = false;
 
   bool IsValid(std::string* error) const;
   // The options as JSON, stored in the map file (build_options_json).
