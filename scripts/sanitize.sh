@@ -16,7 +16,7 @@ cd "$(dirname "$0")/.."
 # The modules whose tests run by default: the parsers, loaders and
 # algorithms the fuzzers and the map file depend on (about 110 translation
 # units; --all builds the other 140 too).
-CORE_MODULES=(core segmentation description text graph storage planning pano llm queries)
+CORE_MODULES=(core segmentation description keypoints text graph storage planning pano llm queries)
 ALL=0 TESTS=1 FUZZ_SECONDS=20
 while [ $# -gt 0 ]; do
   case "$1" in
