@@ -38,6 +38,10 @@ if ! command -v "$CXX_BIN" >/dev/null 2>&1; then
 fi
 BUILD_DIR="${ROBOHOP_SANITIZE_BUILD_DIR:-build-sanitize}"
 export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$PWD}"
+# With -g, ccache also hashes the working directory (it lands in the debug
+# info), so every clone of the checkout would recompile the sanitizer build;
+# the reports name files relative to it anyway.
+export CCACHE_NOHASHDIR="${CCACHE_NOHASHDIR:-1}"
 # -O1 -g1: fast enough tests, line numbers in reports, assertions on. No
 # libtorch, Python or ROS: their libraries are not instrumented.
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Sanitize \
