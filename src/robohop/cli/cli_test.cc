@@ -337,6 +337,43 @@ TEST_F(Cli, OptionMessagesNameTheFlag) {
   EXPECT_FALSE(std::filesystem::exists(tmp_.File("n.db")));
 }
 
+// Issue 14: keypoint association and verification through the CLI.
+TEST_F(Cli, KeypointMapsAssociateStoreAndVerify) {
+  const std::string plain = MakeMap(4);
+  const std::string map = tmp_.File("k.db");
+  CliRun r = RunRobohop("map " + tmp_.File("images") + " -o " + map + " --keypoints sift --association either --json",
+                        tmp_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = RunRobohop("info " + map + " --json", tmp_);
+  const nlohmann::json info = nlohmann::json::parse(r.out);
+  EXPECT_EQ(info["build_options"]["keypoints"]["method"], "sift");
+  EXPECT_EQ(info["build_options"]["graph"]["association"], "either");
+  EXPECT_GT(info["inter_edges"].get<int>(), 0);
+  // The query is one of the map's own images: verified against its frame.
+  r = RunRobohop("localize " + map + " " + tmp_.File("images/f11.png") + " --verify-frames 2 --json", tmp_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json loc = nlohmann::json::parse(r.out)["images"][0];
+  EXPECT_EQ(loc["frame"], 1);
+  EXPECT_GT(loc["verified_matches"].get<int>(), 15);
+  // Appending keeps the map's keypoints (its own options).
+  r = RunRobohop("map " + tmp_.File("images/f12.png") + " -o " + map + " --append", tmp_);
+  EXPECT_EQ(r.code, 0) << r.err;
+  // Errors name the flags.
+  r = RunRobohop("localize " + plain + " " + tmp_.File("images/f11.png") + " --verify-frames 2", tmp_);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("--verify-frames needs keypoints"), std::string::npos) << r.err;
+  r = RunRobohop("map " + tmp_.File("images") + " -o " + tmp_.File("n.db") + " --association keypoints", tmp_);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("--association 'keypoints' needs --keypoints"), std::string::npos) << r.err;
+  r = RunRobohop("map " + tmp_.File("images") + " -o " + tmp_.File("n.db") + " --association all", tmp_);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("--association: 'all'"), std::string::npos) << r.err;
+  r = RunRobohop("map " + tmp_.File("images") + " -o " + tmp_.File("n.db") + " --keypoints sift --min-inliers 2", tmp_);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("--min-inliers must be in [4, 100000]"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(tmp_.File("n.db")));
+}
+
 TEST_F(Cli, DrawWritesPngs) {
   const std::string map = MakeMap(5);
   CliRun r = RunRobohop("draw frame " + map + " 1 -o " + tmp_.File("f.png"), tmp_);

@@ -172,7 +172,18 @@ std::vector<CLI::Option*> AddBuildFlags(CLI::App& app, MapBuildOptions& b) {
                    "Inter-image edges: descriptor (Eq. 1), keypoints (segments sharing verified keypoint matches), "
                    "either (the union) or both (Eq. 1 edges the keypoints confirm); all but descriptor need "
                    "--keypoints")
-                ->default_str("descriptor"),
+                ->default_str("descriptor")
+                ->check(CLI::Validator(  // the names' one home is ParseAssociation
+                    [](std::string& v) {
+                      const std::string option = "--association";
+                      try {
+                        ParseAssociation(v, option);
+                      } catch (const Error& e) {  // CLI11 names the option itself
+                        return std::string(e.what()).substr(option.size() + 2);
+                      }
+                      return std::string();
+                    },
+                    "descriptor|keypoints|either|both")),
             "GraphOptions.association");
   app.add_flag("--normalize-photometry", b.normalize_photometry,
                "Normalise each image's exposure, white balance and gamma before segmentation and "

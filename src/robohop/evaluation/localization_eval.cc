@@ -28,7 +28,7 @@ bool LocalizationEvalOptions::IsValid(std::string* error) const {
   if (verify_frames < 0 || verify_frames > 100)
     return fail("verify_frames must be 0 (off) or in [1, 100], got " + std::to_string(verify_frames));
   if (verify_frames > 0 && !build.keypoints.enabled())
-    return fail("verify_frames needs a keypoint method (KeypointOptions.method)");
+    return fail("verify_frames needs keypoints (--keypoints sift, rootsift or orb)");
   return true;
 }
 

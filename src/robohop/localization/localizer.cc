@@ -18,7 +18,7 @@ bool LocalizerOptions::IsValid(std::string* error) const {
     return fail("match_threshold must be in [-1, 1], got " + std::to_string(match_threshold));
   if (verify_frames < 0 || verify_frames > 100)
     return fail("verify_frames must be 0 (off) or in [1, 100], got " + std::to_string(verify_frames));
-  if (verify_frames > 0 && !keypoints.enabled()) return fail("verify_frames needs a keypoint method (KeypointOptions.method)");
+  if (verify_frames > 0 && !keypoints.enabled()) return fail("verify_frames needs keypoints: a map built with --keypoints sift, rootsift or orb (KeypointOptions.method is none)");
   return query_graph.IsValid(error) && keypoints.IsValid(error);
 }
 
