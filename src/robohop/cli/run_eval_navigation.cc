@@ -21,14 +21,15 @@ Json ContinuousJson(const nav::ContinuousOptions& c) {
           {"forward_speed", c.forward_speed},     {"search_omega", c.search_omega},
           {"max_search_steps", c.max_search_steps}, {"goal_area_fraction", c.goal_area_fraction},
           {"goal_max_offset", c.goal_max_offset}, {"goal_lock", c.goal_lock},
-          {"stall_steps", c.stall_steps}};
+          {"stall_steps", c.stall_steps}, {"goal_align_min_matches", c.goal_align_min_matches}};
 }
 
 Json DiscreteJson(const nav::DiscreteOptions& d) {
   return {{"match_threshold", d.match_threshold}, {"forward_speed", d.forward_speed}, {"kp", d.kp},
           {"ki", d.ki}, {"kd", d.kd}, {"max_omega", d.max_omega}, {"search_omega", d.search_omega},
           {"max_lost_steps", d.max_lost_steps}, {"hop_area_ratio", d.hop_area_ratio},
-          {"done_max_offset", d.done_max_offset}, {"lookahead", d.lookahead}};
+          {"done_max_offset", d.done_max_offset}, {"lookahead", d.lookahead},
+          {"verify_frame_hops", d.verify_frame_hops}, {"goal_align_min_matches", d.goal_align_min_matches}};
 }
 
 }  // namespace
@@ -114,6 +115,17 @@ Json RunEvalYaw(const EvalYawCommand& c) {
                       {"goal_node", t.goal_node}, {"goal_lon_deg", t.goal_lon_deg}, {"steps", t.steps},
                       {"final_state", t.final_state}, {"final_offset_px", t.final_offset_px},
                       {"success", t.success}});
+  if (c.eval.trace) {
+    for (std::size_t i = 0; i < r.trials.size(); ++i) {
+      Json steps = Json::array();
+      for (const YawTrial::Step& st : r.trials[i].trace)
+        steps.push_back({{"heading_deg", st.heading_deg}, {"omega", st.omega}, {"state", st.state},
+                         {"matches", st.matches}, {"false_matches", st.false_matches},
+                         {"min_path_length", st.min_path_length}, {"goal_offset_px", st.goal_offset_px},
+                         {"target_node", st.target_node}, {"localized_frame", st.localized_frame}});
+      trials[i]["trace"] = std::move(steps);
+    }
+  }
   out["trials"] = trials;
   out["seconds"] = r.seconds;
   const YawEvalOptions& o = c.eval;
@@ -193,6 +205,12 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
   SetsField(n->add_option("--match-threshold", ct.match_threshold, "Classical: match similarity (both modes)")
       ->check(CLI::Range(-1.0, 1.0))->capture_default_str(), "match_threshold");
   n->add_option("--lookahead", dt.lookahead, "Discrete: plan nodes matched ahead")->capture_default_str();
+  n->add_option("--verify-frame-hops", dt.verify_frame_hops,
+                "Discrete: refuse a match unless the view localizes within this many frame hops of the node's frame (-1 off)")
+      ->check(CLI::Range(-1, 1000))->capture_default_str();
+  n->add_option("--goal-align-min-matches", dt.goal_align_min_matches,
+                "Discrete: final approach by the goal frame's alignment when it rests on this many matches (0 off)")
+      ->check(CLI::Range(0, 1000))->capture_default_str();
   n->add_option("--hop-area-ratio", dt.hop_area_ratio, "Discrete: hop at this tracked/reference area")
       ->capture_default_str();
   SetsField(n->add_option("--layers", c->eval.navigation_map.layers, "Classical: aggregation layers")->check(CLI::Range(0, 8))
@@ -218,6 +236,16 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
       ->delimiter(',')->check(CLI::IsMember({"continuous", "discrete"}))->capture_default_str();
   w->add_option("--max-steps", y->eval.max_steps, "Step budget per trial")->check(CLI::Range(1, 100000))
       ->capture_default_str();
+  w->add_option("--verify-frame-hops", y->eval.navigator.discrete.verify_frame_hops,
+                "Discrete: refuse a match unless the view localizes within this many frame hops of the node's frame (-1 off)")
+      ->check(CLI::Range(-1, 1000))->capture_default_str();
+  w->add_option("--goal-align-min-matches", y->eval.navigator.discrete.goal_align_min_matches,
+                "Discrete: final approach by the goal frame's alignment when it rests on this many matches (0 off)")
+      ->check(CLI::Range(0, 1000))->capture_default_str();
+  w->add_option("--goal-frame-align", y->eval.navigator.continuous.goal_align_min_matches,
+                "Continuous: steer by the goal frame's alignment when it rests on this many matches (0 off)")
+      ->check(CLI::Range(0, 1000))->capture_default_str();
+  w->add_flag("--trace", y->eval.trace, "JSON: every step of every trial (heading, state, matches, false matches)");
   SetsField(w->add_option("--tolerance", y->eval.tolerance, "Success: goal within this fraction of the width of the centre")
       ->check(CLI::Range(0.001, 0.5))->capture_default_str(), "tolerance");
 

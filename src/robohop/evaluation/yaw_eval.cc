@@ -141,10 +141,21 @@ YawEvalResult EvaluateYaw(const cv::Mat& pano, const YawEvalOptions& options) {
         state = cmd.state;
         trial.steps = step + 1;
         if (options.trace) {
-          const auto gp = LonLatToViewPixel(ViewAt(options.split, heading), goal_dir);
-          trial.trace.push_back({WrapDegrees(heading), cmd.omega, nav::ControlStateName(cmd.state),
-                                 static_cast<int>(cmd.matches.size()), cmd.min_path_length,
-                                 gp ? gp->x - size.width / 2.0 : 1e9});
+          const PanoView here = ViewAt(options.split, heading);
+          const auto gp = LonLatToViewPixel(here, goal_dir);
+          YawTrial::Step st{WrapDegrees(heading), cmd.omega, nav::ControlStateName(cmd.state),
+                            static_cast<int>(cmd.matches.size()), cmd.min_path_length,
+                            gp ? gp->x - size.width / 2.0 : 1e9};
+          const nav::Observation& obs = navigator.last_observation();
+          for (const nav::SegmentMatch& m : cmd.matches) {
+            const Node& node = map.nodes[m.node.value];
+            const auto truth = LonLatToViewPixel(here, ViewPixelToLonLat(views[node.frame.value], {node.x, node.y}));
+            const double seen_x = m.segment < obs.segments.size() ? obs.segments[m.segment].centroid_x : -1e9;
+            if (!truth || std::abs(truth->x - seen_x) > 0.1 * size.width) ++st.false_matches;
+          }
+          if (cmd.target) st.target_node = static_cast<int>(cmd.target->value);
+          if (cmd.localized_frame) st.localized_frame = static_cast<int>(cmd.localized_frame->value);
+          trial.trace.push_back(std::move(st));
         }
         if (s.Final()) break;
         heading -= cmd.omega * options.dt * 180.0 / M_PI;

@@ -57,6 +57,11 @@ struct YawTrial {
     std::string state;
     int matches = 0, min_path_length = -1;
     double goal_offset_px = 0;  // true goal direction minus centre, 1e9 if behind
+    // The command's matches whose observed segment lies more than 10% of the
+    // width from where its map node truly is in this view (false matches).
+    int false_matches = 0;
+    int target_node = -1;     // discrete: the plan node tracked, -1 none
+    int localized_frame = -1; // continuous: the voted map frame, -1 none
   };
   std::vector<Step> trace;  // with YawEvalOptions::trace
 };

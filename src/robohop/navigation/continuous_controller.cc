@@ -5,6 +5,7 @@
 
 #include "robohop/core/error.h"
 #include "robohop/localization/localizer.h"
+#include "robohop/navigation/localize_frame.h"
 
 namespace robohop::nav {
 
@@ -25,6 +26,8 @@ bool ContinuousOptions::IsValid(std::string* error) const {
   if (!(goal_area_fraction > 0 && goal_area_fraction <= 1)) return fail("goal_area_fraction must be in (0, 1]");
   if (stall_steps < 0 || stall_steps > 1000000) return fail("stall_steps must be in [0, 1e6]");
   if (!(goal_max_offset > 0 && goal_max_offset <= 1)) return fail("goal_max_offset must be in (0, 1]");
+  if (goal_align_min_matches < 0 || goal_align_min_matches > 1000)
+    return fail("goal_align_min_matches must be in [0, 1000]");
   return true;
 }
 
@@ -37,6 +40,9 @@ ContinuousController::ContinuousController(const TopologicalMap& map, const Matr
   Require(static_cast<std::size_t>(descriptors_.rows()) == map_.NumNodes(),
           "continuous controller: node descriptors rows != map nodes");
   Require(distances_.size() == map_.NumNodes(), "continuous controller: path lengths != map nodes");
+  if (options_.goal_align_min_matches > 0)
+    for (std::uint32_t n = 0; n < map_.NumNodes(); ++n)
+      if (distances_.IsGoal(NodeId(n))) goal_nodes_.push_back(NodeId(n));
 }
 
 std::pair<std::size_t, std::size_t> ContinuousController::NodeRange(long a, long b) const {
@@ -93,6 +99,35 @@ Command ContinuousController::Step(const Observation& obs) {
       m.track_steps = distances_.TrackSteps(node);
       m.offset = NormalizedOffset(obs.segments[q], obs.image_size);
       cmd.matches.push_back(m);
+    }
+  }
+  // Goal by its frame: the best aligned goal frame places the goal node.
+  if (options_.goal_align_min_matches > 0 && rows.rows() > 0) {
+    FrameAlignment best;
+    std::optional<NodeId> goal;
+    for (NodeId g : goal_nodes_) {
+      const FrameAlignment a = AlignFrame(map_, descriptors_, obs, map_.nodes[g.value].frame, options_.match_threshold);
+      if (a.matches >= options_.goal_align_min_matches && a.matches > best.matches) {
+        best = a;
+        goal = g;
+      }
+    }
+    if (goal) {
+      const Node& n = map_.nodes[goal->value];
+      const double half = std::max(1, map_.frames[n.frame.value].width) / 2.0;
+      const double offset = (n.x - half) / half + best.shift;
+      search_steps_ = 0;
+      cmd.min_path_length = 0;
+      if (std::abs(offset) <= options_.goal_max_offset) {
+        finished_ = true;
+        final_state_ = cmd.state = ControlState::kDone;
+        return cmd;
+      }
+      search_sign_ = offset > 0 ? -1 : 1;
+      cmd.state = ControlState::kMove;
+      cmd.omega = std::clamp(-options_.gain * offset, -options_.max_omega, options_.max_omega);
+      cmd.v = options_.forward_speed;
+      return cmd;
     }
   }
   // 3. Search when at most one segment matched.

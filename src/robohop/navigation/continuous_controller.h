@@ -31,6 +31,7 @@
 
 #include <optional>
 #include <utility>
+#include <vector>
 #include <string>
 
 #include "robohop/core/map.h"
@@ -58,6 +59,13 @@ struct ContinuousOptions {
   double goal_max_offset = 1.0;
   bool goal_lock = true;
   bool done_on_any_zero_length = false;
+  // Goal by its frame (0 = off): when the map frame of a goal node aligns
+  // with the observation (AlignFrame: the median offset difference over
+  // mutual best matches) on at least this many matches, the goal node is
+  // expected at its map offset moved by that shift, matched or not; that
+  // offset alone steers, and within goal_max_offset the goal is reached.
+  // Sound for rotation in place (eval yaw); [0, 1000].
+  int goal_align_min_matches = 0;
   int stall_steps = 0;           // [0, 1e6], 0 = off
   // Stall progress also counts track steps (off: the hop count alone; pure
   // rotation, where the robot never drives along a track).
@@ -94,6 +102,7 @@ class ContinuousController {
   double search_sign_ = 1;
   bool finished_ = false;
   ControlState final_state_ = ControlState::kDone;
+  std::vector<NodeId> goal_nodes_;  // with goal_align_min_matches > 0
 };
 
 }  // namespace robohop::nav

@@ -6,6 +6,7 @@
 #include "robohop/navigation/continuous_controller.h"
 #include "robohop/navigation/discrete_controller.h"
 #include "robohop/navigation/goal_distances.h"
+#include "robohop/navigation/localize_frame.h"
 #include "robohop/planning/planner.h"
 
 namespace robohop::nav {
@@ -226,6 +227,112 @@ TEST(ContinuousController, StallTurnCountsTrackStepsAsProgress) {
   EXPECT_EQ(still[4], ControlState::kSearch);
   EXPECT_EQ(still[5], ControlState::kMove);  // the old best forgotten
   EXPECT_THROW(GoalDistances({2, 2}, {}, {1}), Error);
+}
+
+// ChainMap(frames) with node f of frame f joined to node f + 1 by an inter edge.
+TopologicalMap LinkedChainMap(int frames) {
+  TopologicalMap map = ChainMap(frames);
+  for (int f = 0; f + 1 < frames; ++f)
+    map.edges.push_back(MakeEdge(NodeId(f), NodeId(f + 1), EdgeType::kInter, 0.99f));
+  return map;
+}
+
+// The goal's class seen large and centred while the rest of the view
+// localizes five frames away: without the check that is "done" (a false
+// match, as on the panoramas); with verify_frame_hops 1 it is refused.
+TEST(DiscreteController, FrameCheckRefusesAFalseGoalMatch) {
+  const TopologicalMap map = LinkedChainMap(6);
+  DiscreteOptions opt;
+  opt.done_frames = 1;
+  const Observation elsewhere = Obs({{Seg(50, 1200), 0}, {Seg(20, 100), 5}, {Seg(80, 100), 5}});
+  EXPECT_EQ(DiscreteController(map, map.descriptors, {NodeId(0)}, opt).Step(elsewhere).state, ControlState::kDone);
+  opt.verify_frame_hops = 1;
+  DiscreteController checked(map, map.descriptors, {NodeId(0)}, opt);
+  EXPECT_EQ(checked.Step(elsewhere).state, ControlState::kLost);
+  // The same goal match in a view that localizes one frame from the goal's.
+  const Observation near_goal = Obs({{Seg(50, 1200), 0}, {Seg(20, 100), 1}, {Seg(80, 100), 1}});
+  EXPECT_EQ(checked.Step(near_goal).state, ControlState::kDone);
+  opt.verify_frame_hops = -2;
+  std::string error;
+  EXPECT_FALSE(opt.IsValid(&error));
+  EXPECT_NE(error.find("verify_frame_hops"), std::string::npos);
+}
+
+TEST(FrameNeighbours, HopsFollowInterImageEdges) {
+  TopologicalMap map = LinkedChainMap(5);
+  map.edges.push_back(MakeEdge(NodeId(0), NodeId(4), EdgeType::kInter, 0.99f));  // a closed loop
+  map.edges.push_back(MakeEdge(NodeId(1), NodeId(1), EdgeType::kIntra));
+  const auto neighbours = FrameNeighbours(map);
+  ASSERT_EQ(neighbours.size(), 5u);
+  EXPECT_EQ(neighbours[0], (std::vector<std::uint32_t>{1, 4}));
+  EXPECT_EQ(FrameHopsFrom(neighbours, FrameId(0), 1), (std::vector<int>{0, 1, -1, -1, 1}));
+  EXPECT_EQ(FrameHopsFrom(neighbours, FrameId(0), 2), (std::vector<int>{0, 1, 2, 2, 1}));
+}
+
+// One frame of four nodes at x = 20, 50, 80, 50 (classes 0..3, 100 px wide).
+TopologicalMap RowMap() {
+  TopologicalMap map = ChainMap(1, 4);
+  const float xs[] = {20, 50, 80, 50};
+  for (int i = 0; i < 4; ++i) {
+    map.nodes[i].x = xs[i];
+    map.segments[i] = Seg(xs[i], 800);
+  }
+  return map;
+}
+
+TEST(AlignFrame, TheShiftMostMutualMatchesAgreeOn) {
+  const TopologicalMap map = RowMap();
+  // Classes 0..2 seen 10 px (0.2 half widths) right, class 3 far left (a
+  // false match), class 7 not in the frame.
+  const Observation obs = Obs({{Seg(30, 800), 0}, {Seg(60, 800), 1}, {Seg(90, 800), 2}, {Seg(10, 800), 3},
+                               {Seg(50, 800), 7}});
+  const FrameAlignment a = AlignFrame(map, map.descriptors, obs, FrameId(0), 0.9f);
+  EXPECT_EQ(a.matches, 3);
+  EXPECT_NEAR(a.shift, 0.2, 1e-6);
+  // Two observed segments of class 1: only the node's best one is mutual.
+  const Observation twice = Obs({{Seg(60, 800), 1}, {Seg(70, 800), 1}});
+  EXPECT_EQ(AlignFrame(map, map.descriptors, twice, FrameId(0), 0.9f).matches, 1);
+  EXPECT_EQ(AlignFrame(map, map.descriptors, Obs({{Seg(50, 800), 7}}), FrameId(0), 0.9f).matches, 0);
+}
+
+// The goal (node 1, centred in its frame) is matched by a segment 20 px
+// right of centre (a neighbour or a different cut of it) while its frame's
+// other nodes sit where they were: by the segment, turn; by the frame, done.
+TEST(DiscreteController, FinalApproachByTheGoalFrame) {
+  const TopologicalMap map = RowMap();
+  DiscreteOptions opt;
+  opt.done_frames = 1;
+  opt.done_max_offset = 0.05;
+  opt.done_area_ratio = 0.7;  // as eval yaw: areas do not grow when turning
+  const Observation obs = Obs({{Seg(20, 800), 0}, {Seg(70, 800), 1}, {Seg(80, 800), 2}});
+  Command cmd = DiscreteController(map, map.descriptors, {NodeId(1)}, opt).Step(obs);
+  EXPECT_EQ(cmd.state, ControlState::kTrack);
+  EXPECT_LT(cmd.omega, 0);
+  opt.goal_align_min_matches = 2;
+  cmd = DiscreteController(map, map.descriptors, {NodeId(1)}, opt).Step(obs);
+  EXPECT_EQ(cmd.state, ControlState::kDone);
+  ASSERT_EQ(cmd.matches.size(), 1u);
+  EXPECT_NEAR(cmd.matches[0].offset, 0.0, 1e-6);
+}
+
+TEST(ContinuousController, GoalByItsFrameSteersAndStops) {
+  const TopologicalMap map = RowMap();
+  const GoalDistances d({1, 0, 1, 1}, {NodeId(1)});
+  ContinuousOptions opt;
+  opt.goal_max_offset = 0.05;
+  opt.goal_align_min_matches = 2;
+  ContinuousController c(map, map.descriptors, d, opt);
+  // The goal's frame 20 px left of where it was, the goal itself unseen:
+  // turn left towards where it must be (x = 30).
+  Command cmd = c.Step(Obs({{Seg(0, 800), 0}, {Seg(60, 800), 2}}));
+  EXPECT_EQ(cmd.state, ControlState::kMove);
+  EXPECT_GT(cmd.omega, 0);
+  // Aligned: done, although no segment of the goal is matched.
+  cmd = c.Step(Obs({{Seg(20, 800), 0}, {Seg(80, 800), 2}}));
+  EXPECT_EQ(cmd.state, ControlState::kDone);
+  // One agreeing match is not evidence enough: the old path (search).
+  ContinuousController weak(map, map.descriptors, d, opt);
+  EXPECT_EQ(weak.Step(Obs({{Seg(20, 800), 0}})).state, ControlState::kSearch);
 }
 
 }  // namespace

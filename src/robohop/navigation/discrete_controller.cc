@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "robohop/core/error.h"
+#include "robohop/navigation/localize_frame.h"
 
 namespace robohop::nav {
 
@@ -23,6 +24,9 @@ bool DiscreteOptions::IsValid(std::string* error) const {
   if (!(done_area_ratio > 0)) return fail("done_area_ratio must be > 0");
   if (done_frames < 1 || done_frames > 1000) return fail("done_frames must be in [1, 1000]");
   if (lookahead < 0 || lookahead > 1000) return fail("lookahead must be in [0, 1000]");
+  if (goal_align_min_matches < 0 || goal_align_min_matches > 1000)
+    return fail("goal_align_min_matches must be in [0, 1000]");
+  if (verify_frame_hops < -1 || verify_frame_hops > 1000) return fail("verify_frame_hops must be in [-1, 1000]");
   return true;
 }
 
@@ -36,6 +40,7 @@ DiscreteController::DiscreteController(const TopologicalMap& map, const Matrix& 
   for (NodeId n : plan_)
     Require(n.value < map_.NumNodes(), "discrete controller: plan node " + std::to_string(n.value) +
                                            " out of range");
+  if (options_.verify_frame_hops >= 0) frame_neighbours_ = FrameNeighbours(map_);
 }
 
 namespace {
@@ -64,11 +69,19 @@ Command DiscreteController::Step(const Observation& obs) {
       std::max(step_, std::min(plan_.size() >= 2 ? plan_.size() - 2 : 0, step_ + options_.lookahead));
   int best_segment = -1;
   float best_sim = -2.f;
+  // Frames near where the observation localizes (verify_frame_hops).
+  std::vector<int> near;
+  if (options_.verify_frame_hops >= 0 && rows.rows() > 0)
+    if (const auto here = LocalizeFrame(map_, descriptors_, obs, options_.match_threshold))
+      near = FrameHopsFrom(frame_neighbours_, *here, options_.verify_frame_hops);
+  auto consistent = [&](NodeId node) {
+    return options_.verify_frame_hops < 0 || (!near.empty() && near[map_.nodes[node.value].frame.value] >= 0);
+  };
   if (rows.rows() > 0) {
     for (std::size_t j = last + 1; j-- > step_;) {
       Eigen::Index seg = 0;
       const float sim = (rows * descriptors_.row(plan_[j].value).transpose()).maxCoeff(&seg);
-      if (sim >= options_.match_threshold) {
+      if (sim >= options_.match_threshold && consistent(plan_[j])) {
         if (j != step_) has_previous_ = false;  // a new target: restart the derivative
         step_ = j;
         best_segment = static_cast<int>(seg);
@@ -94,7 +107,16 @@ Command DiscreteController::Step(const Observation& obs) {
   }
   lost_steps_ = 0;
   const Segment& seg = obs.segments[best_segment];
-  const double e = NormalizedOffset(seg, obs.image_size);
+  double e = NormalizedOffset(seg, obs.image_size);
+  const bool at_last = step_ + 1 == plan_.size();
+  if (at_last && options_.goal_align_min_matches > 0) {
+    const Node& goal = map_.nodes[plan_[step_].value];
+    const FrameAlignment a = AlignFrame(map_, descriptors_, obs, goal.frame, options_.match_threshold);
+    if (a.matches >= options_.goal_align_min_matches) {
+      const double half = std::max(1, map_.frames[goal.frame.value].width) / 2.0;
+      e = (goal.x - half) / half + a.shift;
+    }
+  }
   search_sign_ = e > 0 ? -1 : 1;  // search towards where it was last seen
   integral_ += e;
   const double de = has_previous_ ? e - previous_error_ : 0.0;
@@ -104,7 +126,6 @@ Command DiscreteController::Step(const Observation& obs) {
                          -options_.max_omega, options_.max_omega);
   cmd.area_ratio = AreaFraction(seg, obs.image_size) / std::max(1e-12, ReferenceAreaFraction(map_, plan_[step_]));
   cmd.matches.push_back({static_cast<std::uint32_t>(best_segment), plan_[step_], best_sim, -1, 1.0, e});
-  const bool at_last = step_ + 1 == plan_.size();
   if (!at_last || cmd.area_ratio < options_.done_area_ratio) done_frames_ = 0;
   if (cmd.area_ratio >= (at_last ? options_.done_area_ratio : options_.hop_area_ratio)) {
     if (at_last) {

@@ -13,6 +13,7 @@
 // Deterministic; usable on a robot (any image source) or in the simulator.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,20 @@ struct DiscreteOptions {
   // to the furthest one seen (0 = only the current node, as in the paper).
   // [0, 1000].
   int lookahead = 3;
+  // Context check of every candidate match (-1 = off): the observation as a
+  // whole must localize (LocalizeFrame at match_threshold, whole map) within
+  // this many frame hops (frames joined by inter-image edges,
+  // FrameNeighbours) of the plan node's map frame, else the match is
+  // refused as a false one (a segment that resembles the node somewhere
+  // else). [-1, 1000].
+  int verify_frame_hops = -1;
+  // Final approach by the goal's frame (0 = off): at the last plan node,
+  // once it is matched, its offset is the goal node's map offset moved by
+  // the alignment of its map frame with the observation (AlignFrame: the
+  // median over mutual best matches) when that rests on at least this many
+  // matches, instead of the one matched segment's offset; steering and the
+  // done test use it. [0, 1000].
+  int goal_align_min_matches = 0;
   bool IsValid(std::string* error) const;
 };
 
@@ -72,6 +87,7 @@ class DiscreteController {
   int done_frames_ = 0;
   bool finished_ = false;
   ControlState final_state_ = ControlState::kDone;
+  std::vector<std::vector<std::uint32_t>> frame_neighbours_;  // with verify_frame_hops >= 0
 };
 
 }  // namespace robohop::nav

@@ -1,5 +1,8 @@
 #include "robohop/navigation/localize_frame.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include "robohop/localization/localizer.h"
 #include "robohop/localization/retrieval.h"
 
@@ -17,6 +20,78 @@ std::optional<FrameId> LocalizeFrame(const TopologicalMap& map, const Matrix& no
     matches.push_back({static_cast<std::uint32_t>(q), node, map.nodes[node.value].frame, hits[q].similarity});
   }
   return VoteFrame(matches);
+}
+
+std::vector<std::vector<std::uint32_t>> FrameNeighbours(const TopologicalMap& map) {
+  std::vector<std::vector<std::uint32_t>> out(map.NumFrames());
+  for (const Edge& e : map.edges) {
+    if (e.type != EdgeType::kInter) continue;
+    const std::uint32_t a = map.nodes[e.source.value].frame.value, b = map.nodes[e.target.value].frame.value;
+    if (a == b) continue;
+    out[a].push_back(b);
+    out[b].push_back(a);
+  }
+  for (auto& v : out) {
+    std::sort(v.begin(), v.end());
+    v.erase(std::unique(v.begin(), v.end()), v.end());
+  }
+  return out;
+}
+
+std::vector<int> FrameHopsFrom(const std::vector<std::vector<std::uint32_t>>& neighbours, FrameId frame,
+                               int max_hops) {
+  std::vector<int> hops(neighbours.size(), -1);
+  if (frame.value >= neighbours.size() || max_hops < 0) return hops;
+  std::vector<std::uint32_t> ring{frame.value};
+  hops[frame.value] = 0;
+  for (int h = 1; h <= max_hops && !ring.empty(); ++h) {
+    std::vector<std::uint32_t> next;
+    for (std::uint32_t f : ring)
+      for (std::uint32_t g : neighbours[f])
+        if (hops[g] < 0) {
+          hops[g] = h;
+          next.push_back(g);
+        }
+    ring = std::move(next);
+  }
+  return hops;
+}
+
+FrameAlignment AlignFrame(const TopologicalMap& map, const Matrix& node_descriptors,
+                          const Observation& observation, FrameId frame, float threshold,
+                          double tolerance) {
+  FrameAlignment out;
+  const Matrix& rows = observation.MatchRows();
+  if (rows.rows() == 0 || frame.value >= map.NumFrames()) return out;
+  const auto [first, last] = map.FrameNodes(frame);
+  if (last.value <= first.value) return out;
+  const Matrix sims = rows * node_descriptors.middleRows(first.value, last.value - first.value).transpose();
+  const Frame& f = map.frames[frame.value];
+  const double half = std::max(1, f.width) / 2.0;
+  std::vector<double> shifts;
+  for (Eigen::Index q = 0; q < sims.rows(); ++q) {
+    Eigen::Index n = 0, back = 0;
+    const float s = sims.row(q).maxCoeff(&n);
+    if (s < threshold) continue;
+    sims.col(n).maxCoeff(&back);
+    if (back != q) continue;
+    const double node_offset = (map.nodes[first.value + n].x - half) / half;
+    shifts.push_back(NormalizedOffset(observation.segments[q], observation.image_size) - node_offset);
+  }
+  for (double candidate : shifts) {
+    int agree = 0;
+    double sum = 0;
+    for (double x : shifts)
+      if (std::abs(x - candidate) <= tolerance) {
+        ++agree;
+        sum += x;
+      }
+    if (agree > out.matches) {
+      out.matches = agree;
+      out.shift = sum / agree;
+    }
+  }
+  return out;
 }
 
 std::vector<NodeId> PlanFromFrame(const Planner& planner, FrameId frame, const std::vector<NodeId>& goals) {

@@ -3,6 +3,7 @@
 // above a threshold; and the plan from that frame to the goal set.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <vector>
 
@@ -16,6 +17,32 @@ namespace robohop::nav {
 // matches above `threshold`. `node_descriptors`: NumNodes rows, normalized.
 std::optional<FrameId> LocalizeFrame(const TopologicalMap& map, const Matrix& node_descriptors,
                                      const Observation& observation, float threshold);
+
+// Frames joined by at least one inter-image edge, per frame (sorted, no
+// self-links): the map's sequence as a graph, so "near" also holds across a
+// closed loop or a revisit. O(E + F log F).
+std::vector<std::vector<std::uint32_t>> FrameNeighbours(const TopologicalMap& map);
+// Per frame, its hop distance from `frame` in that graph when at most
+// `max_hops`, else -1. O(frames + links).
+std::vector<int> FrameHopsFrom(const std::vector<std::vector<std::uint32_t>>& neighbours, FrameId frame,
+                               int max_hops);
+
+// Where `frame`'s content lies in the observation: over the mutual best
+// matches between the observed segments and the frame's nodes (each the
+// other's best, similarity >= threshold), the horizontal shift (observed
+// offset - node offset, offsets in units of half the image width as
+// NormalizedOffset) that most matches agree on within `tolerance` (1-D
+// consensus, O(m^2) for m matches), averaged over those. A map node at
+// offset x is then expected at x + shift, matched or not. For a rotation
+// about the camera (or a small translation) the true matches agree and false
+// ones scatter, so `matches` (the consensus size) is the evidence.
+struct FrameAlignment {
+  double shift = 0;  // half widths
+  int matches = 0;   // mutual best matches that agree on it
+};
+FrameAlignment AlignFrame(const TopologicalMap& map, const Matrix& node_descriptors,
+                          const Observation& observation, FrameId frame, float threshold,
+                          double tolerance = 0.1);
 
 // Plan from all nodes of `frame` to `goals`; empty when unreachable.
 std::vector<NodeId> PlanFromFrame(const Planner& planner, FrameId frame,
