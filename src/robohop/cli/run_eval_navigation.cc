@@ -245,6 +245,9 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
   w->add_option("--goal-frame-align", y->eval.navigator.continuous.goal_align_min_matches,
                 "Continuous: steer by the goal frame's alignment when it rests on this many matches (0 off)")
       ->check(CLI::Range(0, 1000))->capture_default_str();
+  w->add_option("--goal-frame-align-hops", y->eval.navigator.continuous.goal_align_frame_hops,
+                "Continuous: ... only while the view localizes within this many frame hops of the goal's frame (-1 anywhere)")
+      ->check(CLI::Range(-1, 1000))->capture_default_str();
   w->add_flag("--trace", y->eval.trace, "JSON: every step of every trial (heading, state, matches, false matches)");
   SetsField(w->add_option("--tolerance", y->eval.tolerance, "Success: goal within this fraction of the width of the centre")
       ->check(CLI::Range(0.001, 0.5))->capture_default_str(), "tolerance");

@@ -36,6 +36,14 @@ YawEvalOptions::YawEvalOptions() {
   continuous.tau = 6;
   continuous.match_threshold = 0.95f;
   discrete.match_threshold = 0.95f;
+  // Against false matches (issue 14, docs/navigation.md): a discrete match
+  // counts only when the view localizes within 1 frame hop of the node's
+  // frame, and both modes place the goal through its map frame's alignment
+  // (3 agreeing mutual matches; continuous: only within 1 frame hop).
+  discrete.verify_frame_hops = 1;
+  discrete.goal_align_min_matches = 3;
+  continuous.goal_align_min_matches = 3;
+  continuous.goal_align_frame_hops = 1;
   // The discrete plan starts from the localizer's threshold; the trial's
   // step budget bounds the search for it.
   navigator.start_threshold = LocalizerOptions{}.match_threshold;

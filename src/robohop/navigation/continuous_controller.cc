@@ -28,6 +28,8 @@ bool ContinuousOptions::IsValid(std::string* error) const {
   if (!(goal_max_offset > 0 && goal_max_offset <= 1)) return fail("goal_max_offset must be in (0, 1]");
   if (goal_align_min_matches < 0 || goal_align_min_matches > 1000)
     return fail("goal_align_min_matches must be in [0, 1000]");
+  if (goal_align_frame_hops < -1 || goal_align_frame_hops > 1000)
+    return fail("goal_align_frame_hops must be in [-1, 1000]");
   return true;
 }
 
@@ -43,6 +45,8 @@ ContinuousController::ContinuousController(const TopologicalMap& map, const Matr
   if (options_.goal_align_min_matches > 0)
     for (std::uint32_t n = 0; n < map_.NumNodes(); ++n)
       if (distances_.IsGoal(NodeId(n))) goal_nodes_.push_back(NodeId(n));
+  if (options_.goal_align_min_matches > 0 && options_.goal_align_frame_hops >= 0)
+    frame_neighbours_ = FrameNeighbours(map_);
 }
 
 std::pair<std::size_t, std::size_t> ContinuousController::NodeRange(long a, long b) const {
@@ -105,7 +109,12 @@ Command ContinuousController::Step(const Observation& obs) {
   if (options_.goal_align_min_matches > 0 && rows.rows() > 0) {
     FrameAlignment best;
     std::optional<NodeId> goal;
+    std::vector<int> near;  // frame hops from the localized frame
+    if (options_.goal_align_frame_hops >= 0 && localized_)
+      near = FrameHopsFrom(frame_neighbours_, *localized_, options_.goal_align_frame_hops);
     for (NodeId g : goal_nodes_) {
+      if (options_.goal_align_frame_hops >= 0 && (near.empty() || near[map_.nodes[g.value].frame.value] < 0))
+        continue;
       const FrameAlignment a = AlignFrame(map_, descriptors_, obs, map_.nodes[g.value].frame, options_.match_threshold);
       if (a.matches >= options_.goal_align_min_matches && a.matches > best.matches) {
         best = a;

@@ -29,6 +29,7 @@
 // Path lengths come from one search from the goal set (GoalDistances).
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <utility>
 #include <vector>
@@ -66,6 +67,9 @@ struct ContinuousOptions {
   // offset alone steers, and within goal_max_offset the goal is reached.
   // Sound for rotation in place (eval yaw); [0, 1000].
   int goal_align_min_matches = 0;
+  // ... and only while the view localizes within this many frame hops of
+  // the goal node's frame (FrameHopsFrom; -1 = anywhere). [-1, 1000].
+  int goal_align_frame_hops = -1;
   int stall_steps = 0;           // [0, 1e6], 0 = off
   // Stall progress also counts track steps (off: the hop count alone; pure
   // rotation, where the robot never drives along a track).
@@ -103,6 +107,7 @@ class ContinuousController {
   bool finished_ = false;
   ControlState final_state_ = ControlState::kDone;
   std::vector<NodeId> goal_nodes_;  // with goal_align_min_matches > 0
+  std::vector<std::vector<std::uint32_t>> frame_neighbours_;  // ... and goal_align_frame_hops >= 0
 };
 
 }  // namespace robohop::nav

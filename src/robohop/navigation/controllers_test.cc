@@ -335,5 +335,26 @@ TEST(ContinuousController, GoalByItsFrameSteersAndStops) {
   EXPECT_EQ(weak.Step(Obs({{Seg(20, 800), 0}})).state, ControlState::kSearch);
 }
 
+// The goal frame aligned, but the view localizes two frames away: with
+// goal_align_frame_hops 0 the alignment is not trusted (no done).
+TEST(ContinuousController, GoalFrameAlignmentOnlyNearTheLocalizedFrame) {
+  TopologicalMap map = ChainMap(3, 2);
+  map.edges = {MakeEdge(NodeId(0), NodeId(2), EdgeType::kInter, 0.99f),
+               MakeEdge(NodeId(2), NodeId(4), EdgeType::kInter, 0.99f)};
+  const GoalDistances d({0, 1, 1, 1, 1, 1}, {NodeId(0)});
+  ContinuousOptions opt;
+  opt.goal_max_offset = 0.05;
+  opt.goal_align_min_matches = 2;
+  const Observation obs = Obs({{Seg(50, 800), 0}, {Seg(50, 800), 1}, {Seg(30, 100), 4}, {Seg(60, 100), 4},
+                               {Seg(70, 100), 5}});
+  EXPECT_EQ(ContinuousController(map, map.descriptors, d, opt).Step(obs).state, ControlState::kDone);
+  opt.goal_align_frame_hops = 0;
+  EXPECT_EQ(ContinuousController(map, map.descriptors, d, opt).Step(obs).state, ControlState::kMove);
+  opt.goal_align_frame_hops = -2;
+  std::string error;
+  EXPECT_FALSE(opt.IsValid(&error));
+  EXPECT_NE(error.find("goal_align_frame_hops"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace robohop::nav
