@@ -29,7 +29,7 @@ Json DiscreteJson(const nav::DiscreteOptions& d) {
           {"ki", d.ki}, {"kd", d.kd}, {"max_omega", d.max_omega}, {"search_omega", d.search_omega},
           {"max_lost_steps", d.max_lost_steps}, {"hop_area_ratio", d.hop_area_ratio},
           {"done_max_offset", d.done_max_offset}, {"lookahead", d.lookahead},
-          {"verify_frame_hops", d.verify_frame_hops}, {"goal_align_min_matches", d.goal_align_min_matches}};
+          {"verify_frame_hops", d.verify_frame_hops}, {"done_frame_hops", d.done_frame_hops}, {"goal_align_min_matches", d.goal_align_min_matches}};
 }
 
 }  // namespace
@@ -211,6 +211,9 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
   n->add_option("--goal-align-min-matches", dt.goal_align_min_matches,
                 "Discrete: final approach by the goal frame's alignment when it rests on this many matches (0 off)")
       ->check(CLI::Range(0, 1000))->capture_default_str();
+  n->add_option("--done-frame-hops", dt.done_frame_hops,
+                "Discrete: done only while the view localizes within this many frame hops of the goal's frame (-1 off)")
+      ->check(CLI::Range(-1, 1000))->capture_default_str();
   n->add_option("--hop-area-ratio", dt.hop_area_ratio, "Discrete: hop at this tracked/reference area")
       ->capture_default_str();
   SetsField(n->add_option("--layers", c->eval.navigation_map.layers, "Classical: aggregation layers")->check(CLI::Range(0, 8))

@@ -256,6 +256,12 @@ TEST(DiscreteController, FrameCheckRefusesAFalseGoalMatch) {
   std::string error;
   EXPECT_FALSE(opt.IsValid(&error));
   EXPECT_NE(error.find("verify_frame_hops"), std::string::npos);
+  // done_frame_hops gates the done decision alone: the robot keeps tracking.
+  opt.verify_frame_hops = -1;
+  opt.done_frame_hops = 1;
+  DiscreteController gated(map, map.descriptors, {NodeId(0)}, opt);
+  EXPECT_EQ(gated.Step(elsewhere).state, ControlState::kTrack);
+  EXPECT_EQ(gated.Step(near_goal).state, ControlState::kDone);
 }
 
 TEST(FrameNeighbours, HopsFollowInterImageEdges) {

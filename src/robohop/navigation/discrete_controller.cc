@@ -26,6 +26,7 @@ bool DiscreteOptions::IsValid(std::string* error) const {
   if (lookahead < 0 || lookahead > 1000) return fail("lookahead must be in [0, 1000]");
   if (goal_align_min_matches < 0 || goal_align_min_matches > 1000)
     return fail("goal_align_min_matches must be in [0, 1000]");
+  if (done_frame_hops < -1 || done_frame_hops > 1000) return fail("done_frame_hops must be in [-1, 1000]");
   if (verify_frame_hops < -1 || verify_frame_hops > 1000) return fail("verify_frame_hops must be in [-1, 1000]");
   return true;
 }
@@ -40,7 +41,7 @@ DiscreteController::DiscreteController(const TopologicalMap& map, const Matrix& 
   for (NodeId n : plan_)
     Require(n.value < map_.NumNodes(), "discrete controller: plan node " + std::to_string(n.value) +
                                            " out of range");
-  if (options_.verify_frame_hops >= 0) frame_neighbours_ = FrameNeighbours(map_);
+  if (options_.verify_frame_hops >= 0 || options_.done_frame_hops >= 0) frame_neighbours_ = FrameNeighbours(map_);
 }
 
 namespace {
@@ -71,11 +72,17 @@ Command DiscreteController::Step(const Observation& obs) {
   float best_sim = -2.f;
   // Frames near where the observation localizes (verify_frame_hops).
   std::vector<int> near;
-  if (options_.verify_frame_hops >= 0 && rows.rows() > 0)
+  const int near_hops = std::max(options_.verify_frame_hops, options_.done_frame_hops);
+  if (near_hops >= 0 && rows.rows() > 0)
     if (const auto here = LocalizeFrame(map_, descriptors_, obs, options_.match_threshold))
-      near = FrameHopsFrom(frame_neighbours_, *here, options_.verify_frame_hops);
+      near = FrameHopsFrom(frame_neighbours_, *here, near_hops);
+  auto within = [&](NodeId node, int hops) {
+    if (near.empty()) return false;
+    const int h = near[map_.nodes[node.value].frame.value];
+    return h >= 0 && h <= hops;
+  };
   auto consistent = [&](NodeId node) {
-    return options_.verify_frame_hops < 0 || (!near.empty() && near[map_.nodes[node.value].frame.value] >= 0);
+    return options_.verify_frame_hops < 0 || within(node, options_.verify_frame_hops);
   };
   if (rows.rows() > 0) {
     for (std::size_t j = last + 1; j-- > step_;) {
@@ -129,7 +136,9 @@ Command DiscreteController::Step(const Observation& obs) {
   if (!at_last || cmd.area_ratio < options_.done_area_ratio) done_frames_ = 0;
   if (cmd.area_ratio >= (at_last ? options_.done_area_ratio : options_.hop_area_ratio)) {
     if (at_last) {
-      if (std::abs(e) <= options_.done_max_offset && ++done_frames_ >= options_.done_frames) {
+      const bool placed = options_.done_frame_hops < 0 || within(plan_[step_], options_.done_frame_hops);
+      if (!placed) done_frames_ = 0;
+      if (placed && std::abs(e) <= options_.done_max_offset && ++done_frames_ >= options_.done_frames) {
         finished_ = true;
         final_state_ = cmd.state = ControlState::kDone;
         cmd.v = cmd.omega = 0;

@@ -49,6 +49,11 @@ struct DiscreteOptions {
   // refused as a false one (a segment that resembles the node somewhere
   // else). [-1, 1000].
   int verify_frame_hops = -1;
+  // The same check for the done decision alone (-1 = off): at the last plan
+  // node the goal counts as reached only while the view localizes within
+  // this many frame hops of the goal node's frame; else the robot keeps
+  // tracking (not lost). [-1, 1000].
+  int done_frame_hops = -1;
   // Final approach by the goal's frame (0 = off): at the last plan node,
   // once it is matched, its offset is the goal node's map offset moved by
   // the alignment of its map frame with the observation (AlignFrame: the
