@@ -9,6 +9,7 @@
 #include "robohop/core/error.h"
 #include "robohop/core/image_io.h"
 #include "robohop/description/describer.h"
+#include "robohop/description/test_illumination.h"
 #include "robohop/segmentation/segmenter.h"
 #include "robohop/testing/testing.h"
 
@@ -156,16 +157,7 @@ TEST(ClassicalDescriber, IlluminationVariantIsInvariantToChannelGainsAndGamma) {
   const cv::Mat img = Scene();
   const std::vector<Segment> segs = CreateSegmenter({})->Segment(img, "scene.png");
   ASSERT_GT(segs.size(), 3u);
-  auto change = [](const cv::Mat& bgr, cv::Vec3d gains, double gamma) {
-    cv::Mat lut(1, 256, CV_8UC3);
-    for (int v = 0; v < 256; ++v)
-      for (int c = 0; c < 3; ++c)
-        lut.at<cv::Vec3b>(0, v)[c] = cv::saturate_cast<std::uint8_t>(
-            std::lround(255 * std::pow(std::min(1.0, gains[c] * v / 255.0), gamma)));
-    cv::Mat out;
-    cv::LUT(bgr, lut, out);
-    return out;
-  };
+  const auto change = testing::ChangeGainsAndGamma;
   // The lowest cosine over segments between the descriptor of a segment on
   // the original and on the changed image (same masks).
   auto worst = [&](Describer& d, const cv::Mat& changed) {

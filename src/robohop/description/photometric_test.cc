@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "robohop/core/error.h"
+#include "robohop/description/test_illumination.h"
 
 namespace robohop {
 namespace {
@@ -22,18 +23,7 @@ cv::Mat Scene() {
   return img;
 }
 
-// v_c -> 255 (k_c v_c / 255)^gamma per channel: the change of exposure,
-// white balance and gamma NormalizePhotometry is meant to undo.
-cv::Mat Change(const cv::Mat& bgr, cv::Vec3d gains, double gamma) {
-  cv::Mat lut(1, 256, CV_8UC3);
-  for (int v = 0; v < 256; ++v)
-    for (int c = 0; c < 3; ++c)
-      lut.at<cv::Vec3b>(0, v)[c] = cv::saturate_cast<std::uint8_t>(
-          std::lround(255 * std::pow(std::min(1.0, gains[c] * v / 255.0), gamma)));
-  cv::Mat out;
-  cv::LUT(bgr, lut, out);
-  return out;
-}
+using testing::ChangeGainsAndGamma;
 
 double MeanAbsDifference(const cv::Mat& a, const cv::Mat& b) {
   const cv::Scalar m = cv::mean(cv::abs(cv::Mat_<cv::Vec3f>(a) - cv::Mat_<cv::Vec3f>(b)));
@@ -67,7 +57,7 @@ TEST(PhotometricNormalization, UndoesPerChannelGainAndGamma) {
                                      std::pair{cv::Vec3d(1.0, 0.8, 0.55), 1.0},
                                      std::pair{cv::Vec3d(1.0, 1.0, 1.0), 1.6},
                                      std::pair{cv::Vec3d(0.5, 0.6, 0.7), 0.7}}) {
-    const cv::Mat changed = Change(day, gains, gamma);
+    const cv::Mat changed = ChangeGainsAndGamma(day, gains, gamma);
     EXPECT_GT(MeanAbsDifference(day, changed), 15) << gains << " " << gamma;
     EXPECT_LT(MeanAbsDifference(NormalizePhotometry(day), NormalizePhotometry(changed)), 6)
         << gains << " " << gamma;

@@ -1,4 +1,5 @@
 #include "robohop/mapping/map_builder.h"
+#include "robohop/description/test_illumination.h"
 
 #include <algorithm>
 #include <cmath>
@@ -96,14 +97,7 @@ TEST(FrameProcessor, PhotometricNormalizationUndoesACastAndGamma) {
   DemoSequenceOptions demo;
   demo.frames = 2;
   const cv::Mat image = RenderDemoSequence(demo)[0];
-  cv::Mat lut(1, 256, CV_8UC3);
-  const double gains[3] = {0.5, 0.4, 0.25};  // B, G, R
-  for (int v = 0; v < 256; ++v)
-    for (int c = 0; c < 3; ++c)
-      lut.at<cv::Vec3b>(0, v)[c] =
-          cv::saturate_cast<std::uint8_t>(std::lround(255 * std::pow(gains[c] * v / 255.0, 1.5)));
-  cv::Mat changed;
-  cv::LUT(image, lut, changed);
+  const cv::Mat changed = testing::ChangeGainsAndGamma(image, {0.5, 0.4, 0.25}, 1.5);  // B, G, R gains
   auto best_similarity = [&](const MapBuildOptions& options) {
     FrameProcessor processor(options);
     const FrameObservation a = processor.ProcessImage(image, "day.png");
