@@ -92,6 +92,29 @@ TEST_F(HandBuilt, LookalikeInstancesHalveInstanceAccuracyOnly) {
   EXPECT_EQ(d.matches[3].match_segment, 1u);  // the table, not the unassigned box
 }
 
+// The map's inter-image edges (Eq. 1 on the observations' descriptors),
+// judged only where both ends are evaluated segments.
+TEST_F(HandBuilt, InterEdgesAreJudgedByTheInstancesOfBothEnds) {
+  obs_[0].descriptors = oracle_.per_image[0];
+  obs_[1].descriptors = oracle_.per_image[1];
+  const auto r = EvaluateAssociation(obs_, gts_, categories_, {oracle_}, options_);
+  // chair 1 -> chair 2 (judged, another instance); the half table is under
+  // theta; the unassigned box -> the table and the small sliver -> chair 2
+  // are not judged.
+  EXPECT_EQ(r.edges.total, 3u);
+  EXPECT_EQ(r.edges.judged, 1u);
+  EXPECT_EQ(r.edges.correct, 0u);
+  EXPECT_DOUBLE_EQ(r.edges.precision, 0.0);
+  // Lowering theta adds half table -> table: judged and right.
+  options_.build.graph.inter_threshold = 0.85f;
+  const auto lower = EvaluateAssociation(obs_, gts_, categories_, {oracle_}, options_);
+  EXPECT_EQ(lower.edges.total, 4u);
+  EXPECT_EQ(lower.edges.judged, 2u);
+  EXPECT_EQ(lower.edges.correct, 1u);
+  EXPECT_DOUBLE_EQ(lower.edges.precision, 0.5);
+  EXPECT_DOUBLE_EQ(lower.edges.correct_per_segment, 0.25);  // of 4 evaluated segments
+}
+
 TEST_F(HandBuilt, SeveralDescriptorTypesAndTies) {
   // A constant descriptor: every neighbour ties, the first candidate of the
   // other image wins (image 0: the chair; image 1: chair 2).
