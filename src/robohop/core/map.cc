@@ -42,13 +42,11 @@ void TopologicalMap::Validate() const {
   if (!keypoints.empty()) {
     Require(keypoints.size() == frames.size(), "map: keypoints of " + std::to_string(keypoints.size()) +
                                                    " frames in a map of " + std::to_string(frames.size()));
-    const auto segments_of_frame = [&](std::size_t f) {
-      return static_cast<std::size_t>(
-          std::upper_bound(nodes.begin(), nodes.end(), f, [](std::size_t v, const Node& n) { return v < n.frame.value; }) -
-          std::lower_bound(nodes.begin(), nodes.end(), f, [](const Node& n, std::size_t v) { return n.frame.value < v; }));
-    };
-    for (std::size_t f = 0; f < frames.size(); ++f)
-      keypoints[f].Validate(frames[f].width, frames[f].height, segments_of_frame(f), "map: frame " + std::to_string(f));
+    for (std::size_t f = 0; f < frames.size(); ++f) {
+      const auto [first, last] = FrameNodes(FrameId(static_cast<std::uint32_t>(f)));
+      keypoints[f].Validate(frames[f].width, frames[f].height, last.value - first.value,
+                            "map: frame " + std::to_string(f));
+    }
   }
   for (const Edge& e : edges) {
     if (!(e.source < e.target && e.target.value < nodes.size()))

@@ -124,9 +124,15 @@ std::vector<LocalizationEvalRow> EvaluateLocalization(const std::vector<FrameObs
           if (v.frame) {
             frame = v.frame;
             ++row.verified_images;
-            for (const auto& [segment, node] : v.segment_nodes)
-              for (NodeMatch& m : votes)
-                if (m.query_segment == segment) m = {segment, node, *v.frame, m.similarity};
+            const std::size_t first_segment = offset - queries[qi].segments.size();
+            RematchVerified(
+                v,
+                [&](std::uint32_t segment, NodeId node) {
+                  return query_h[layers]
+                      .row(static_cast<Eigen::Index>(first_segment + segment))
+                      .dot(map_h[layers].row(node.value));
+                },
+                &votes);
           }
         }
         for (const NodeMatch& m : votes) seg_correct += near(m.frame, qi);

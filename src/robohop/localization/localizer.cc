@@ -42,23 +42,13 @@ Matrix AggregateQueries(const std::vector<FrameObservation>& queries, const Grap
 }
 
 std::optional<FrameId> VoteFrame(const std::vector<NodeMatch>& matches, int* votes) {
-  std::map<FrameId, std::pair<int, float>> tally;
-  for (const NodeMatch& m : matches) {
-    auto& t = tally[m.frame];
-    ++t.first;
-    t.second += m.similarity;
-  }
-  std::optional<FrameId> best;
-  std::pair<int, float> best_score{0, 0.f};
-  for (const auto& [frame, score] : tally) {
-    if (!best || score.first > best_score.first ||
-        (score.first == best_score.first && score.second > best_score.second)) {
-      best = frame;
-      best_score = score;
-    }
-  }
-  if (votes) *votes = best_score.first;
-  return best;
+  const std::vector<FrameId> top = TopVotedFrames(matches, 1);  // the one ranking of frames by votes
+  if (votes)
+    *votes = top.empty() ? 0
+                         : static_cast<int>(std::count_if(matches.begin(), matches.end(),
+                                                          [&](const NodeMatch& m) { return m.frame == top[0]; }));
+  if (top.empty()) return std::nullopt;
+  return top[0];
 }
 
 Localizer::Localizer(const TopologicalMap& map, const LocalizerOptions& options)
@@ -102,18 +92,12 @@ std::vector<QueryLocalization> Localizer::Localize(const std::vector<FrameObserv
       if (v.frame) {
         loc.frame = v.frame;
         loc.verified_matches = v.inliers;
-        for (const auto& [segment, node] : v.segment_nodes) {
-          const float sim = all.row(static_cast<Eigen::Index>(offset + segment)).dot(map_h_.row(node.value));
-          auto it = std::find_if(loc.matches.begin(), loc.matches.end(),
-                                 [&](const NodeMatch& m) { return m.query_segment == segment; });
-          const NodeMatch verified{segment, node, *v.frame, sim};
-          if (it == loc.matches.end())
-            loc.matches.push_back(verified);
-          else
-            *it = verified;
-        }
-        std::sort(loc.matches.begin(), loc.matches.end(),
-                  [](const NodeMatch& a, const NodeMatch& b) { return a.query_segment < b.query_segment; });
+        RematchVerified(
+            v,
+            [&](std::uint32_t segment, NodeId node) {
+              return all.row(static_cast<Eigen::Index>(offset + segment)).dot(map_h_.row(node.value));
+            },
+            &loc.matches);
         loc.votes = static_cast<int>(std::count_if(loc.matches.begin(), loc.matches.end(),
                                                    [&](const NodeMatch& m) { return m.frame == *v.frame; }));
       }

@@ -47,4 +47,20 @@ FrameVerification VerifyFrames(const TopologicalMap& map, const FrameKeypoints& 
   return out;
 }
 
+void RematchVerified(const FrameVerification& v, const std::function<float(std::uint32_t, NodeId)>& similarity,
+                     std::vector<NodeMatch>* matches) {
+  if (!v.frame) return;
+  for (const auto& [segment, node] : v.segment_nodes) {
+    const NodeMatch verified{segment, node, *v.frame, similarity(segment, node)};
+    auto it = std::find_if(matches->begin(), matches->end(),
+                           [&](const NodeMatch& m) { return m.query_segment == segment; });
+    if (it == matches->end())
+      matches->push_back(verified);
+    else
+      *it = verified;
+  }
+  std::sort(matches->begin(), matches->end(),
+            [](const NodeMatch& a, const NodeMatch& b) { return a.query_segment < b.query_segment; });
+}
+
 }  // namespace robohop

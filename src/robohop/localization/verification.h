@@ -6,6 +6,7 @@
 // matched to its node.
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <utility>
 #include <vector>
@@ -35,5 +36,13 @@ struct FrameVerification {
 // of range.
 FrameVerification VerifyFrames(const TopologicalMap& map, const FrameKeypoints& query,
                                const std::vector<FrameId>& candidates, const keypoints::KeypointOptions& options);
+
+// Applies a verification to one query's matches: every linked query segment
+// is matched to its node of the verified frame (replacing its match, or
+// added when it had none), with similarity `similarity(segment, node)`;
+// the matches end sorted by query segment. Nothing changes when no frame
+// was verified.
+void RematchVerified(const FrameVerification& verification,
+                     const std::function<float(std::uint32_t, NodeId)>& similarity, std::vector<NodeMatch>* matches);
 
 }  // namespace robohop

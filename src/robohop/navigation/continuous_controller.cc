@@ -132,11 +132,7 @@ Command ContinuousController::Step(const Observation& obs) {
         final_state_ = cmd.state = ControlState::kDone;
         return cmd;
       }
-      search_sign_ = offset > 0 ? -1 : 1;
-      cmd.state = ControlState::kMove;
-      cmd.omega = std::clamp(-options_.gain * offset, -options_.max_omega, options_.max_omega);
-      cmd.v = options_.forward_speed;
-      return cmd;
+      return MoveTowards(offset, cmd);
     }
   }
   // 3. Search when at most one segment matched.
@@ -210,9 +206,13 @@ Command ContinuousController::Step(const Observation& obs) {
     cmd.omega = search_sign_ * options_.search_omega;
     return cmd;
   }
-  search_sign_ = mean_offset > 0 ? -1 : 1;
+  return MoveTowards(mean_offset, cmd);
+}
+
+Command& ContinuousController::MoveTowards(double offset, Command& cmd) {
+  search_sign_ = offset > 0 ? -1 : 1;
   cmd.state = ControlState::kMove;
-  cmd.omega = std::clamp(-options_.gain * mean_offset, -options_.max_omega, options_.max_omega);
+  cmd.omega = std::clamp(-options_.gain * offset, -options_.max_omega, options_.max_omega);
   cmd.v = options_.forward_speed;
   return cmd;
 }

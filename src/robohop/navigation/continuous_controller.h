@@ -90,6 +90,9 @@ class ContinuousController {
   std::optional<FrameId> localized_frame() const { return localized_; }
 
  private:
+  // Turns towards a normalized horizontal offset (kMove at the forward
+  // speed) and remembers which way to search when it is lost again.
+  Command& MoveTowards(double offset, Command& cmd);
   // Node id range [first, last) of frames [a, b] clamped to the map.
   std::pair<std::size_t, std::size_t> NodeRange(long a, long b) const;
 
