@@ -43,11 +43,21 @@ const std::map<std::string, Setter>& OptionTable() {
     ROBOHOP_REAL(discrete, search_omega) ROBOHOP_INT(discrete, max_lost_steps)
     ROBOHOP_REAL(discrete, hop_area_ratio) ROBOHOP_REAL(discrete, done_max_offset)
     ROBOHOP_REAL(discrete, done_area_ratio) ROBOHOP_INT(discrete, done_frames) ROBOHOP_INT(discrete, lookahead)
+    ROBOHOP_INT(discrete, done_frame_hops) ROBOHOP_INT(discrete, verify_frame_hops)
+    ROBOHOP_INT(discrete, goal_align_min_matches)
 #undef ROBOHOP_REAL
 #undef ROBOHOP_INT
     t["navigator.max_unlocalized_steps"] = [](nav::NavigatorOptions& o, double x) {
       Require(std::floor(x) == x && std::abs(x) < 2e9, "navigator.max_unlocalized_steps: an integer is expected");
       o.max_unlocalized_steps = static_cast<int>(x);
+    };
+    t["navigator.replan_lost_steps"] = [](nav::NavigatorOptions& o, double x) {
+      Require(std::floor(x) == x && std::abs(x) < 2e9, "navigator.replan_lost_steps: an integer is expected");
+      o.replan_lost_steps = static_cast<int>(x);
+    };
+    t["navigator.done_at_closest_goal_view"] = [](nav::NavigatorOptions& o, double x) {
+      Require(x == 0 || x == 1, "navigator.done_at_closest_goal_view: 0 or 1 is expected");
+      o.done_at_closest_goal_view = x == 1;
     };
     return t;
   }();

@@ -59,6 +59,18 @@ Json RunEvalNavigation(const EvalNavigationCommand& c) {
               {"final_distance", e.final_distance}, {"path_length", e.path_length}, {"steps", e.steps},
               {"collisions", e.collisions}, {"success", e.success}, {"spl", e.spl},
               {"soft_spl", e.soft_spl}, {"final_state", e.final_state}};
+    if (o.trace) {
+      Json steps = Json::array();
+      for (std::size_t i = 0; i < e.trace.size(); ++i) {
+        const NavigationEpisode::Step& st = e.trace[i];
+        const sim::Pose2D& p = e.trajectory[std::min(i, e.trajectory.size() - 1)];
+        steps.push_back({{"pose", PoseJson(p)}, {"distance_m", st.distance_m}, {"state", st.state},
+                         {"target", st.target}, {"target_frame", st.target_frame}, {"plan_step", st.plan_step}, {"plan_size", st.plan_size},
+                         {"area_ratio", st.area_ratio}, {"localized_frame", st.localized_frame},
+                         {"matches", st.matches}, {"best_similarity", st.best_similarity}});
+      }
+      j["trace"] = std::move(steps);
+    }
     episodes.push_back(std::move(j));
   }
   out["episodes"] = c.list_episodes ? episodes : Json::array();
@@ -214,6 +226,14 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
   n->add_option("--done-frame-hops", dt.done_frame_hops,
                 "Discrete: done only while the view localizes within this many frame hops of the goal's frame (-1 off)")
       ->check(CLI::Range(-1, 1000))->capture_default_str();
+  n->add_option("--done-at-closest-goal-view", c->eval.navigator.done_at_closest_goal_view,
+                "Discrete: judge done against the goal's closest map view on its track (true/false)")
+      ->capture_default_str();
+  n->add_option("--replan-lost-steps", c->eval.navigator.replan_lost_steps,
+                "Discrete: plan again from where the view localizes after this many lost frames in a row (0 never)")
+      ->capture_default_str();
+  n->add_option("--done-area-ratio", dt.done_area_ratio, "Discrete: done at this tracked/reference area")
+      ->capture_default_str();
   n->add_option("--hop-area-ratio", dt.hop_area_ratio, "Discrete: hop at this tracked/reference area")
       ->capture_default_str();
   SetsField(n->add_option("--layers", c->eval.navigation_map.layers, "Classical: aggregation layers")->check(CLI::Range(0, 8))
@@ -222,6 +242,8 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
       ->capture_default_str();
   n->add_option("--height", c->eval.camera.height, "Camera height")->check(CLI::Range(16, 4096))->capture_default_str();
   n->add_flag("!--no-episodes", c->list_episodes, "Leave the per-episode array out of the JSON");
+  n->add_flag("--trace", c->eval.trace,
+              "JSON: every step of every episode (distance to the goal, state, plan node, area ratio, matches)");
 
   auto y = std::make_shared<EvalYawCommand>();
   auto* w = eval.add_subcommand("yaw", "Pure rotation on a panorama: turn to bring a goal segment to the "
@@ -272,6 +294,9 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
                             gt.stall_steps = ct.stall_steps;
                             truth.discrete.lookahead = classical.discrete.lookahead;
                             truth.discrete.hop_area_ratio = classical.discrete.hop_area_ratio;
+                            truth.discrete.done_area_ratio = classical.discrete.done_area_ratio;
+                            truth.done_at_closest_goal_view = classical.done_at_closest_goal_view;
+                            truth.replan_lost_steps = classical.replan_lost_steps;
                             return Emit(RunEvalNavigation(*c), json, FormatEvalNavigation);
                           }};
   NestedAction yaw_action{w, [y, &json] { return Emit(RunEvalYaw(*y), json, FormatEvalYaw); }};

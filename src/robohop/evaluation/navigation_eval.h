@@ -35,6 +35,7 @@ struct NavigationEvalOptions {
   double success_distance = 1.0;  // m, > 0
   int threads = 0;                // 0: hardware threads
   std::string output_dir;         // per-episode JSON/CSV and failure figures ("" = none)
+  bool trace = false;             // keep every step of every episode (NavigationEpisode::trace)
 
   sim::WorldOptions world;    // seed replaced by each of `seeds`
   sim::CameraOptions camera;  // 320 x 240, 120 deg by default
@@ -82,6 +83,21 @@ struct NavigationEpisode {
   double spl = 0, soft_spl = 0;
   std::string final_state;    // controller state at the end ("" random walk)
   std::vector<sim::Pose2D> trajectory;
+  // With NavigationEvalOptions::trace, one entry per command (not the random
+  // walk): what the controller saw and decided at trajectory[i].
+  struct Step {
+    double distance_m = 0;            // geodesic to the goal object
+    std::string state;                // the command's ControlState
+    std::int64_t target = -1;         // discrete: the plan node tracked (-1 none)
+    std::int64_t target_frame = -1;   // discrete: that node's map frame
+    std::size_t plan_step = 0;        // discrete: its index in the plan
+    std::size_t plan_size = 0;        // discrete: the plan's length (0 before it exists)
+    double area_ratio = 0;            // discrete: tracked / reference area
+    std::int64_t localized_frame = -1;  // continuous: the voted map frame
+    int matches = 0;                  // matches the command rests on
+    float best_similarity = 0;        // of the first match
+  };
+  std::vector<Step> trace;
 };
 
 struct NavigationSummary {

@@ -107,6 +107,22 @@ NavigationEpisode RunEpisode(const SeedWorld& w, int episode, const std::string&
       const nav::NavigationStep s =
           gt ? navigator.Step(GroundTruthObservation(f.instance_ids, w.gt_dim, o.build.segmenter.min_area_fraction))
              : navigator.Step(f.bgr);
+      if (o.trace) {
+        NavigationEpisode::Step st;
+        st.distance_m = field.At({pose.x, pose.y});
+        st.state = nav::ControlStateName(s.command.state);
+        if (s.command.target) {
+          st.target = s.command.target->value;
+          st.target_frame = m->map().nodes[s.command.target->value].frame.value;
+        }
+        st.plan_step = s.command.plan_step;
+        st.plan_size = navigator.plan().size();
+        st.area_ratio = s.command.area_ratio;
+        if (s.command.localized_frame) st.localized_frame = s.command.localized_frame->value;
+        st.matches = static_cast<int>(s.command.matches.size());
+        if (!s.command.matches.empty()) st.best_similarity = s.command.matches.front().similarity;
+        ep.trace.push_back(std::move(st));
+      }
       Action a;
       a.v = s.command.v;
       a.omega = s.command.omega;

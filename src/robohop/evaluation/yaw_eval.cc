@@ -48,6 +48,9 @@ YawEvalOptions::YawEvalOptions() {
   // step budget bounds the search for it.
   navigator.start_threshold = LocalizerOptions{}.match_threshold;
   navigator.max_unlocalized_steps = 1000000;
+  // Turning in place, a lost plan node is found again by the search; the
+  // simulator's replanning is not used here.
+  navigator.replan_lost_steps = 0;
 }
 
 bool YawEvalOptions::IsValid(std::string* error) const {

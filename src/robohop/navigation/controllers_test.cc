@@ -85,6 +85,57 @@ TEST(DiscreteController, LostTrackHopDone) {
   EXPECT_EQ(c.Step(Obs({{Seg(52, 900), 5}})).state, ControlState::kDone);
 }
 
+// "done" compares the last node's match with the reference node's map
+// segment when one is given (the goal's closest view), else with its own.
+TEST(DiscreteController, DoneIsJudgedAgainstTheReferenceView) {
+  TopologicalMap map = ChainMap(3);
+  map.segments[2].area = 400;   // the plan's goal node: a far, small view
+  map.segments[1].area = 1600;  // the reference: the goal's closest view
+  DiscreteOptions opt;
+  opt.done_frames = 1;
+  const Observation seen = Obs({{Seg(50, 800), 2}});  // twice the far view, half the close one
+  DiscreteController own(map, map.descriptors, {NodeId(2)}, opt);
+  Command cmd = own.Step(seen);
+  EXPECT_EQ(cmd.state, ControlState::kDone);
+  EXPECT_NEAR(cmd.area_ratio, 2.0, 1e-9);
+  DiscreteController closest(map, map.descriptors, {NodeId(2)}, opt, NodeId(1));
+  cmd = closest.Step(seen);
+  EXPECT_EQ(cmd.state, ControlState::kTrack);  // approach on
+  EXPECT_NEAR(cmd.area_ratio, 0.5, 1e-9);
+  EXPECT_GT(cmd.v, 0);
+  EXPECT_EQ(closest.Step(Obs({{Seg(50, 2100), 2}})).state, ControlState::kDone);
+  EXPECT_THROW(DiscreteController(map, map.descriptors, {NodeId(2)}, opt, NodeId(3)), Error);
+}
+
+// Goal nodes joined by inter-image edges are views of one goal along its
+// track: the largest is the closest view (ties: the later frame); intra
+// edges and nodes outside the goal set are not followed.
+TEST(ClosestGoalView, FollowsTheGoalTrackToItsLargestView) {
+  TopologicalMap map = ChainMap(4, 2);  // frame f: nodes 2f, 2f + 1
+  for (std::uint32_t f = 0; f + 1 < 4; ++f)
+    map.edges.push_back(MakeEdge(NodeId(2 * f + 1), NodeId(2 * f + 2), EdgeType::kInter, 1.f));
+  for (std::uint32_t f = 0; f < 4; ++f) map.edges.push_back(MakeEdge(NodeId(2 * f), NodeId(2 * f + 1), EdgeType::kIntra));
+  map.segments[2].area = 900;
+  map.segments[3].area = 1600;
+  map.segments[4].area = 900;
+  std::vector<bool> goal(map.NumNodes(), false);
+  goal[1] = goal[2] = true;
+  EXPECT_EQ(ClosestGoalView(map, map, goal, NodeId(1)), NodeId(2));
+  EXPECT_EQ(ClosestGoalView(map, map, goal, NodeId(2)), NodeId(2));
+  EXPECT_EQ(ClosestGoalView(map, map, goal, NodeId(5)), NodeId(5));  // not a goal
+  // 2 -> 3 is an intra edge (another object): not followed.
+  goal[3] = true;
+  EXPECT_EQ(ClosestGoalView(map, map, goal, NodeId(1)), NodeId(2));
+  // Equal areas along 5 - 6: the later frame.
+  goal.assign(map.NumNodes(), false);
+  goal[5] = goal[6] = true;
+  EXPECT_EQ(ClosestGoalView(map, map, goal, NodeId(5)), NodeId(6));
+  // Only the edges of the graph given (e.g. the planning graph) count.
+  TopologicalMap no_edges = map;
+  no_edges.edges.clear();
+  EXPECT_EQ(ClosestGoalView(map, no_edges, goal, NodeId(5)), NodeId(5));
+}
+
 TEST(DiscreteController, LookaheadJumpsAndSearchIsBounded) {
   const TopologicalMap map = ChainMap(4);
   DiscreteOptions opt;

@@ -32,10 +32,14 @@ bool DiscreteOptions::IsValid(std::string* error) const {
 }
 
 DiscreteController::DiscreteController(const TopologicalMap& map, const Matrix& node_descriptors,
-                                       std::vector<NodeId> plan, const DiscreteOptions& options)
+                                       std::vector<NodeId> plan, const DiscreteOptions& options,
+                                       std::optional<NodeId> done_reference)
     : map_(map), descriptors_(node_descriptors), plan_(std::move(plan)), options_(options) {
   RequireValid(options_, "invalid discrete controller options");
   Require(!plan_.empty(), "discrete controller: the plan is empty");
+  done_reference_ = done_reference.value_or(plan_.back());
+  Require(done_reference_.value < map_.NumNodes(), "discrete controller: done reference node " +
+                                                       std::to_string(done_reference_.value) + " out of range");
   Require(static_cast<std::size_t>(descriptors_.rows()) == map_.NumNodes(),
           "discrete controller: node descriptors rows != map nodes");
   for (NodeId n : plan_)
@@ -131,7 +135,8 @@ Command DiscreteController::Step(const Observation& obs) {
   has_previous_ = true;
   cmd.omega = std::clamp(-(options_.kp * e + options_.ki * integral_ + options_.kd * de),
                          -options_.max_omega, options_.max_omega);
-  cmd.area_ratio = AreaFraction(seg, obs.image_size) / std::max(1e-12, ReferenceAreaFraction(map_, plan_[step_]));
+  cmd.area_ratio = AreaFraction(seg, obs.image_size) /
+                   std::max(1e-12, ReferenceAreaFraction(map_, at_last ? done_reference_ : plan_[step_]));
   cmd.matches.push_back({static_cast<std::uint32_t>(best_segment), plan_[step_], best_sim, -1, 1.0, e});
   if (!at_last || cmd.area_ratio < options_.done_area_ratio) done_frames_ = 0;
   if (cmd.area_ratio >= (at_last ? options_.done_area_ratio : options_.hop_area_ratio)) {

@@ -14,6 +14,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -70,8 +71,12 @@ class DiscreteController {
   // localizer's aggregated ones, matching what observations carry) must
   // outlive the controller, as must `map`. Throws robohop::Error on invalid
   // options, an empty plan or a node id out of range.
+  // `done_reference`: the node whose map segment the last node's area is
+  // compared with for "done" (e.g. ClosestGoalView of the last node); none =
+  // the last node itself.
   DiscreteController(const TopologicalMap& map, const Matrix& node_descriptors,
-                     std::vector<NodeId> plan, const DiscreteOptions& options = {});
+                     std::vector<NodeId> plan, const DiscreteOptions& options = {},
+                     std::optional<NodeId> done_reference = {});
 
   Command Step(const Observation& observation);
 
@@ -84,6 +89,7 @@ class DiscreteController {
   const Matrix& descriptors_;
   std::vector<NodeId> plan_;
   DiscreteOptions options_;
+  NodeId done_reference_;
   std::size_t step_ = 0;
   int lost_steps_ = 0;
   double search_sign_ = 1;

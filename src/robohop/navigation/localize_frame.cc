@@ -99,6 +99,37 @@ std::vector<NodeId> PlanFromFrame(const Planner& planner, FrameId frame, const s
   return plan.status == PlanResult::Status::kFound ? plan.nodes : std::vector<NodeId>{};
 }
 
+NodeId ClosestGoalView(const TopologicalMap& map, const TopologicalMap& graph, const std::vector<bool>& is_goal,
+                       NodeId node) {
+  auto goal = [&](std::uint32_t n) { return n < is_goal.size() && is_goal[n] && n < map.NumNodes(); };
+  if (!goal(node.value)) return node;
+  std::vector<std::vector<std::uint32_t>> next(map.NumNodes());
+  for (const Edge& e : graph.edges)
+    if (e.type == EdgeType::kInter && goal(e.source.value) && goal(e.target.value)) {
+      next[e.source.value].push_back(e.target.value);
+      next[e.target.value].push_back(e.source.value);
+    }
+  auto area = [&](std::uint32_t n) {
+    const Frame& f = map.frames[map.nodes[n].frame.value];
+    return static_cast<double>(map.segments[n].area) / std::max(1, f.width * f.height);
+  };
+  std::vector<bool> seen(map.NumNodes(), false);
+  std::vector<std::uint32_t> queue{node.value};
+  seen[node.value] = true;
+  std::uint32_t best = node.value;
+  for (std::size_t head = 0; head < queue.size(); ++head) {
+    const std::uint32_t v = queue[head];
+    const double a = area(v), b = area(best);
+    if (a > b || (a == b && map.nodes[v].frame.value > map.nodes[best].frame.value)) best = v;
+    for (std::uint32_t w : next[v])
+      if (!seen[w]) {
+        seen[w] = true;
+        queue.push_back(w);
+      }
+  }
+  return NodeId(best);
+}
+
 std::vector<NodeId> PlanFromObservation(const TopologicalMap& map, const Matrix& node_descriptors,
                                         const Planner& planner, const Observation& observation,
                                         float threshold, const std::vector<NodeId>& goals) {

@@ -48,6 +48,18 @@ FrameAlignment AlignFrame(const TopologicalMap& map, const Matrix& node_descript
 std::vector<NodeId> PlanFromFrame(const Planner& planner, FrameId frame,
                                   const std::vector<NodeId>& goals);
 
+// A plan ends at the first goal node its search reaches: along a segment
+// track (inter-image edges, cost 0) that is the goal object's earliest,
+// usually farthest and smallest, view. This is the goal node on the same
+// track as `node` (joined to it through inter-image edges of `graph` whose
+// ends are both goals) that covers the largest fraction of its image (ties:
+// the later frame): the closest view of the goal the map holds, which a
+// controller arriving by area (discrete: done_area_ratio) should compare
+// with. `node` itself when it is not a goal or has no such neighbour.
+// `is_goal`: one flag per node. O(N + E).
+NodeId ClosestGoalView(const TopologicalMap& map, const TopologicalMap& graph, const std::vector<bool>& is_goal,
+                       NodeId node);
+
 // LocalizeFrame, then PlanFromFrame: the plan a discrete controller starts
 // with; empty when the observation localizes nowhere or the goals are
 // unreachable from its frame.

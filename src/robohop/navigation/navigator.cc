@@ -100,6 +100,14 @@ NavigatorOptions::NavigatorOptions() {
   continuous.track_radius = 10;
   continuous.tau = 6;
   continuous.stall_steps = 20;
+  // Discrete arrival and recovery (issue 14), chosen on seeds 101-105
+  // (easy split, 0.24 -> 0.66 with done_at_closest_goal_view), reported on
+  // 1-10: "done" needs 2x the goal's closest map view and the view
+  // localized within 1 frame hop of the goal's frame; lost for 10 frames,
+  // plan again from where the view localizes.
+  discrete.done_area_ratio = 2.0;
+  discrete.done_frame_hops = 1;
+  replan_lost_steps = 10;
 }
 
 bool NavigatorOptions::IsValid(std::string* error) const {
@@ -111,6 +119,7 @@ bool NavigatorOptions::IsValid(std::string* error) const {
     return fail("start_threshold must be in [-1, 1]");
   if (max_unlocalized_steps < 1 || max_unlocalized_steps > 1000000)
     return fail("max_unlocalized_steps must be in [1, 1e6]");
+  if (replan_lost_steps < 0 || replan_lost_steps > 1000000) return fail("replan_lost_steps must be in [0, 1e6]");
   return continuous.IsValid(error) && discrete.IsValid(error);
 }
 
@@ -157,6 +166,8 @@ void Navigator::SetGoal(const std::vector<NodeId>& goals) {
   continuous_.reset();
   discrete_.reset();
   goals_ = goals;
+  goal_flags_.assign(map_->map().NumNodes(), false);
+  for (NodeId g : goals_) goal_flags_[g.value] = true;
   distances_ = std::make_unique<GoalDistances>(map_->planner(), goals_);  // one search per goal
   // Reachable from anywhere but the goal set itself?
   unreachable_ = true;
@@ -167,6 +178,9 @@ void Navigator::SetGoal(const std::vector<NodeId>& goals) {
   has_goal_ = true;
   stopped_ = false;
   unlocalized_steps_ = 0;
+  discrete_lost_steps_ = 0;
+  replans_ = 0;
+  lost_too_long_ = false;
   step_ = 0;
 }
 
@@ -191,27 +205,49 @@ NavigationStep Navigator::Step(const cv::Mat& image_bgr) {
   return Step(last_observation_);
 }
 
+bool Navigator::StartPlan(const Observation& observation) {
+  const float threshold = options_.start_threshold.value_or(options_.discrete.match_threshold);
+  std::vector<NodeId> plan = PlanFromObservation(map_->map(), map_->node_descriptors(), map_->planner(),
+                                                 observation, threshold, goals_);
+  if (plan.empty()) return false;
+  std::optional<NodeId> reference;
+  if (options_.done_at_closest_goal_view)
+    reference = ClosestGoalView(map_->map(), map_->planning_graph(), goal_flags_, plan.back());
+  discrete_.emplace(map_->map(), map_->node_descriptors(), std::move(plan), options_.discrete, reference);
+  return true;
+}
+
 NavigationStep Navigator::Step(const Observation& observation) {
   if (!has_goal_) return Final(ControlState::kIdle, StopReason::kNoGoal);
   ++step_;
   if (stopped_) return Final(ControlState::kStopped, StopReason::kStopped);
   if (unreachable_) return Final(ControlState::kFailed, StopReason::kUnreachable);
+  if (lost_too_long_) return Final(ControlState::kFailed, StopReason::kLostTooLong);
   NavigationStep s;
   s.step = step_;
-  if (options_.mode == ControllerMode::kDiscrete && !discrete_) {
-    const float threshold = options_.start_threshold.value_or(options_.discrete.match_threshold);
-    std::vector<NodeId> plan = PlanFromObservation(map_->map(), map_->node_descriptors(), map_->planner(),
-                                                   observation, threshold, goals_);
-    if (plan.empty()) {  // not localized, or no path from there: turn and retry
-      if (++unlocalized_steps_ > options_.max_unlocalized_steps)
-        return Final(ControlState::kFailed, StopReason::kLostTooLong);
-      s.command.state = ControlState::kLost;
-      s.command.omega = options_.discrete.search_omega;
-      return s;
-    }
-    discrete_.emplace(map_->map(), map_->node_descriptors(), std::move(plan), options_.discrete);
+  if (options_.mode == ControllerMode::kDiscrete && !discrete_ && !StartPlan(observation)) {
+    // Not localized, or no path from there: turn and retry.
+    if (++unlocalized_steps_ > options_.max_unlocalized_steps)
+      return Final(ControlState::kFailed, StopReason::kLostTooLong);
+    s.command.state = ControlState::kLost;
+    s.command.omega = options_.discrete.search_omega;
+    return s;
   }
+  // Discrete: every replan_lost_steps lost frames in a row, plan again from
+  // where this view localizes (the controller keeps searching when it does
+  // not). The lost frames count on across plans, so max_lost_steps still
+  // bounds the search.
+  if (discrete_ && options_.replan_lost_steps > 0 && discrete_lost_steps_ > 0 &&
+      discrete_lost_steps_ % options_.replan_lost_steps == 0 && StartPlan(observation))
+    ++replans_;
   s.command = continuous_ ? continuous_->Step(observation) : discrete_->Step(observation);
+  if (discrete_) {
+    discrete_lost_steps_ = s.command.state == ControlState::kLost ? discrete_lost_steps_ + 1 : 0;
+    if (discrete_lost_steps_ > options_.discrete.max_lost_steps) {
+      s.command.state = ControlState::kFailed;
+      lost_too_long_ = true;
+    }
+  }
   switch (s.command.state) {
     case ControlState::kDone: s.reason = StopReason::kGoalReached; break;
     case ControlState::kFailed:

@@ -128,6 +128,14 @@ struct NavigatorOptions {
   // failing with kLostTooLong. [1, 1e6]; 80 is two full turns at the
   // defaults (0.8 rad/s, 0.2 s per frame).
   int max_unlocalized_steps = 80;
+  // Discrete mode: judge "done" (done_area_ratio) against the closest view
+  // of the goal on the last plan node's segment track (ClosestGoalView)
+  // instead of that node, the goal's farthest view the search reached first.
+  bool done_at_closest_goal_view = true;
+  // Discrete mode: after this many frames in a row in which the controller
+  // is lost (its plan node not seen), localize the view and plan again from
+  // there; 0 = never (the paper: search until max_lost_steps). [0, 1e6].
+  int replan_lost_steps = 0;
 
   NavigatorOptions();
   bool IsValid(std::string* error) const;
@@ -184,6 +192,8 @@ class Navigator {
   const GoalDistances* goal_distances() const { return distances_.get(); }
   // Discrete mode: the plan followed (empty before the robot localized).
   std::vector<NodeId> plan() const;
+  // Discrete mode: plans made again after being lost (replan_lost_steps).
+  int replans() const { return replans_; }
   // The last frame Step(image) processed (processing size) and its
   // observation; empty before the first such step.
   const cv::Mat& last_image() const { return last_image_; }
@@ -191,16 +201,24 @@ class Navigator {
 
  private:
   NavigationStep Final(ControlState state, StopReason reason) const;
+  // Discrete: localize `observation`, plan to the goals and start a fresh
+  // controller on that plan; false (nothing changed) when it localizes
+  // nowhere or no path leads from there.
+  bool StartPlan(const Observation& observation);
 
   std::shared_ptr<const NavigationMap> map_;
   NavigatorOptions options_;
   std::unique_ptr<FrameProcessor> processor_;  // made on the first image
   std::vector<NodeId> goals_;
+  std::vector<bool> goal_flags_;  // per map node
   std::unique_ptr<GoalDistances> distances_;
   std::optional<ContinuousController> continuous_;
   std::optional<DiscreteController> discrete_;
   bool has_goal_ = false, stopped_ = false, unreachable_ = false;
   int unlocalized_steps_ = 0;
+  int discrete_lost_steps_ = 0;  // frames in a row the controller was lost
+  int replans_ = 0;
+  bool lost_too_long_ = false;  // discrete: lost more than max_lost_steps frames across plans
   std::size_t step_ = 0;
   cv::Mat last_image_;
   Observation last_observation_;

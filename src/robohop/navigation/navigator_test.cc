@@ -135,6 +135,55 @@ TEST(Navigator, DiscretePlansFromTheLocalizedFrameAndTracks) {
   EXPECT_GT(s.command.v, 0);
 }
 
+// Lost for replan_lost_steps frames: a plan from where the view localizes
+// now; the lost frames count on across plans, so the search still ends
+// after max_lost_steps.
+TEST(Navigator, DiscreteReplansWhenLostAndTheSearchStaysBounded) {
+  NavigatorOptions o;
+  o.mode = ControllerMode::kDiscrete;
+  o.discrete.lookahead = 0;
+  o.discrete.done_frame_hops = -1;
+  o.discrete.max_lost_steps = 7;
+  o.replan_lost_steps = 3;
+  Navigator n(NavMap(Chain(3, true)), o);
+  n.SetGoal({NodeId(5)});
+  ASSERT_EQ(n.Step(Obs({{Seg(30, 100), 0}, {Seg(70, 100), 1}})).command.state, ControlState::kTrack);
+  EXPECT_EQ(n.plan().front(), NodeId(1));
+  // Node 3 (frame 1) in view, the plan's node 1 not.
+  const Observation elsewhere = Obs({{Seg(50, 100), 3}});
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(n.Step(elsewhere).command.state, ControlState::kLost) << i;
+  EXPECT_EQ(n.replans(), 0);
+  // The fourth lost frame plans again from frame 1: node 3 tracked.
+  NavigationStep s = n.Step(elsewhere);
+  EXPECT_EQ(n.replans(), 1);
+  EXPECT_EQ(n.plan().front(), NodeId(3));
+  EXPECT_EQ(s.command.state, ControlState::kTrack);
+  // Node 2 alone in view: the view localizes in frame 1, but every plan
+  // from there starts at node 3 (one hop less), never seen: lost through
+  // two more replans, then failed after max_lost_steps (7) frames in a row,
+  // and zero from then on.
+  const Observation node2 = Obs({{Seg(50, 100), 2}});
+  for (int i = 0; i < 7; ++i) EXPECT_EQ(n.Step(node2).command.state, ControlState::kLost) << i;
+  EXPECT_EQ(n.replans(), 3);
+  s = n.Step(node2);
+  EXPECT_EQ(s.command.state, ControlState::kFailed);
+  EXPECT_EQ(s.reason, StopReason::kLostTooLong);
+  ExpectZero(s);
+  EXPECT_EQ(n.Step(Obs({{Seg(50, 100), 3}})).reason, StopReason::kLostTooLong);
+  // Without replanning the controller searches for node 1 regardless.
+  o.replan_lost_steps = 0;
+  Navigator stubborn(NavMap(Chain(3, true)), o);
+  stubborn.SetGoal({NodeId(5)});
+  stubborn.Step(Obs({{Seg(30, 100), 0}, {Seg(70, 100), 1}}));
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(stubborn.Step(elsewhere).command.state, ControlState::kLost);
+  EXPECT_EQ(stubborn.replans(), 0);
+  EXPECT_EQ(stubborn.plan().front(), NodeId(1));
+  o.replan_lost_steps = -1;
+  std::string error;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("replan_lost_steps"), std::string::npos) << error;
+}
+
 TEST(Navigator, ContinuousMovesThenReachesTheGoal) {
   Navigator n(NavMap(Chain(3, true)));
   n.SetGoal({NodeId(5)});
