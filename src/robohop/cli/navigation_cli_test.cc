@@ -43,6 +43,44 @@ TEST(NavigationCli, EvalNavigationJsonContract) {
   EXPECT_EQ(r["options"]["seeds"], Json::array({3}));
 }
 
+// --trace: one entry per command, each with where the robot was and what
+// the discrete controller tracked there.
+TEST(NavigationCli, EvalNavigationTraceFollowsEveryCommand) {
+  std::string out;
+  ASSERT_EQ(RunNavBinary("eval navigation --seeds 3 --episodes 1 --setting ground-truth --mode discrete --split easy "
+                         "--max-steps 30 --threads 1 --trace --json",
+                         &out),
+            0);
+  const Json r = Json::parse(out);
+  ASSERT_EQ(r["episodes"].size(), 1u);
+  const Json& e = r["episodes"][0];
+  ASSERT_TRUE(e.contains("trace"));
+  const Json& trace = e["trace"];
+  const auto steps = e["steps"].get<std::size_t>();
+  ASSERT_GE(trace.size(), 1u);
+  EXPECT_TRUE(trace.size() == steps || trace.size() == steps + 1) << trace.size() << " vs " << steps;
+  EXPECT_NEAR(trace[0]["distance_m"].get<double>(), e["start_distance"].get<double>(), 1e-9);
+  bool tracked = false;
+  for (const Json& st : trace) {
+    for (const char* key : {"pose", "distance_m", "state", "target", "target_frame", "plan_step", "plan_size",
+                            "area_ratio", "matches", "best_similarity"})
+      EXPECT_TRUE(st.contains(key)) << key;
+    if (st["target"].get<long>() >= 0) {
+      tracked = true;
+      EXPECT_GE(st["target_frame"].get<long>(), 0);
+      EXPECT_LT(st["plan_step"].get<std::size_t>(), st["plan_size"].get<std::size_t>());
+    }
+  }
+  EXPECT_TRUE(tracked);
+  EXPECT_EQ(trace.back()["state"], e["final_state"]);
+  // Without --trace, no trace.
+  ASSERT_EQ(RunNavBinary("eval navigation --seeds 3 --episodes 1 --setting random-walk --split easy --max-steps 5 "
+                         "--threads 1 --json",
+                         &out),
+            0);
+  EXPECT_FALSE(Json::parse(out)["episodes"][0].contains("trace"));
+}
+
 TEST(NavigationCli, EvalYawJsonContract) {
   robohop::testing::TempDir tmp;
   cv::Mat pano(180, 720, CV_8UC3, cv::Scalar(80, 80, 80));
