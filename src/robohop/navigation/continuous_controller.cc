@@ -35,8 +35,10 @@ bool ContinuousOptions::IsValid(std::string* error) const {
 
 ContinuousController::ContinuousController(const TopologicalMap& map, const Matrix& node_descriptors,
                                            const GoalDistances& distances,
-                                           const ContinuousOptions& options)
-    : map_(map), descriptors_(node_descriptors), distances_(distances), options_(options) {
+                                           const ContinuousOptions& options,
+                                           const std::vector<bool>* align_exclude)
+    : map_(map), descriptors_(node_descriptors), distances_(distances), options_(options),
+      align_exclude_(align_exclude) {
   RequireValid(options_, "invalid continuous controller options");
   Require(map_.NumNodes() > 0, "continuous controller: the map has no nodes");
   Require(static_cast<std::size_t>(descriptors_.rows()) == map_.NumNodes(),
@@ -115,7 +117,8 @@ Command ContinuousController::Step(const Observation& obs) {
     for (NodeId g : goal_nodes_) {
       if (options_.goal_align_frame_hops >= 0 && (near.empty() || near[map_.nodes[g.value].frame.value] < 0))
         continue;
-      const FrameAlignment a = AlignFrame(map_, descriptors_, obs, map_.nodes[g.value].frame, options_.match_threshold);
+      const FrameAlignment a = AlignFrame(map_, descriptors_, obs, map_.nodes[g.value].frame,
+                                          options_.match_threshold, kAlignTolerance, align_exclude_);
       if (a.matches >= options_.goal_align_min_matches && a.matches > best.matches) {
         best = a;
         goal = g;

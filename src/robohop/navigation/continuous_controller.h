@@ -80,10 +80,13 @@ struct ContinuousOptions {
 class ContinuousController {
  public:
   // `map`, `node_descriptors` (NumNodes rows, normalized) and `distances`
-  // (one per node) must outlive the controller. Throws robohop::Error on
-  // invalid options or sizes.
+  // (one per node) must outlive the controller, as must `align_exclude`
+  // (one flag per node, or null): nodes left out of the goal-frame
+  // alignment (AlignFrame's `exclude`, e.g. NavigationMap::stuff()). Throws
+  // robohop::Error on invalid options or sizes.
   ContinuousController(const TopologicalMap& map, const Matrix& node_descriptors,
-                       const GoalDistances& distances, const ContinuousOptions& options = {});
+                       const GoalDistances& distances, const ContinuousOptions& options = {},
+                       const std::vector<bool>* align_exclude = nullptr);
 
   Command Step(const Observation& observation);
   bool finished() const { return finished_; }
@@ -110,6 +113,7 @@ class ContinuousController {
   bool finished_ = false;
   ControlState final_state_ = ControlState::kDone;
   std::vector<NodeId> goal_nodes_;  // with goal_align_min_matches > 0
+  const std::vector<bool>* align_exclude_ = nullptr;
   std::vector<std::vector<std::uint32_t>> frame_neighbours_;  // ... and goal_align_frame_hops >= 0
 };
 

@@ -352,6 +352,27 @@ TEST(AlignFrame, TheShiftMostMutualMatchesAgreeOn) {
   EXPECT_EQ(AlignFrame(map, map.descriptors, Obs({{Seg(50, 800), 7}}), FrameId(0), 0.9f).matches, 0);
 }
 
+// Stuff (floor, ceiling, walls) sits at the same place in every view: its
+// matches agree on no shift and outvote the objects unless left out.
+TEST(AlignFrame, ExcludedNodesTakeNoPart) {
+  TopologicalMap map = ChainMap(1, 5);
+  const float xs[] = {20, 80, 30, 50, 70};  // nodes 0, 1: objects; 2, 3, 4: stuff
+  for (int i = 0; i < 5; ++i) {
+    map.nodes[i].x = xs[i];
+    map.segments[i] = Seg(xs[i], 800);
+  }
+  // The view turned: objects 10 px (0.2 half widths) right, stuff where it was.
+  const Observation obs = Obs({{Seg(30, 800), 0}, {Seg(90, 800), 1}, {Seg(30, 800), 2}, {Seg(50, 800), 3},
+                               {Seg(70, 800), 4}});
+  FrameAlignment a = AlignFrame(map, map.descriptors, obs, FrameId(0), 0.9f);
+  EXPECT_EQ(a.matches, 3);
+  EXPECT_NEAR(a.shift, 0.0, 1e-6);
+  const std::vector<bool> stuff = {false, false, true, true, true};
+  a = AlignFrame(map, map.descriptors, obs, FrameId(0), 0.9f, kAlignTolerance, &stuff);
+  EXPECT_EQ(a.matches, 2);
+  EXPECT_NEAR(a.shift, 0.2, 1e-6);
+}
+
 // The goal (node 1, centred in its frame) is matched by a segment 20 px
 // right of centre (a neighbour or a different cut of it) while its frame's
 // other nodes sit where they were: by the segment, turn; by the frame, done.

@@ -33,8 +33,10 @@ bool DiscreteOptions::IsValid(std::string* error) const {
 
 DiscreteController::DiscreteController(const TopologicalMap& map, const Matrix& node_descriptors,
                                        std::vector<NodeId> plan, const DiscreteOptions& options,
-                                       std::optional<NodeId> done_reference)
-    : map_(map), descriptors_(node_descriptors), plan_(std::move(plan)), options_(options) {
+                                       std::optional<NodeId> done_reference,
+                                       const std::vector<bool>* align_exclude)
+    : map_(map), descriptors_(node_descriptors), plan_(std::move(plan)), options_(options),
+      align_exclude_(align_exclude) {
   RequireValid(options_, "invalid discrete controller options");
   Require(!plan_.empty(), "discrete controller: the plan is empty");
   done_reference_ = done_reference.value_or(plan_.back());
@@ -122,7 +124,8 @@ Command DiscreteController::Step(const Observation& obs) {
   const bool at_last = step_ + 1 == plan_.size();
   if (at_last && options_.goal_align_min_matches > 0) {
     const Node& goal = map_.nodes[plan_[step_].value];
-    const FrameAlignment a = AlignFrame(map_, descriptors_, obs, goal.frame, options_.match_threshold);
+    const FrameAlignment a =
+        AlignFrame(map_, descriptors_, obs, goal.frame, options_.match_threshold, kAlignTolerance, align_exclude_);
     if (a.matches >= options_.goal_align_min_matches) {
       const double half = std::max(1, map_.frames[goal.frame.value].width) / 2.0;
       e = (goal.x - half) / half + a.shift;

@@ -73,10 +73,13 @@ class DiscreteController {
   // options, an empty plan or a node id out of range.
   // `done_reference`: the node whose map segment the last node's area is
   // compared with for "done" (e.g. ClosestGoalView of the last node); none =
-  // the last node itself.
+  // the last node itself. `align_exclude` (one flag per node, or null; must
+  // outlive the controller): nodes left out of the goal-frame alignment
+  // (AlignFrame's `exclude`, e.g. NavigationMap::stuff()).
   DiscreteController(const TopologicalMap& map, const Matrix& node_descriptors,
                      std::vector<NodeId> plan, const DiscreteOptions& options = {},
-                     std::optional<NodeId> done_reference = {});
+                     std::optional<NodeId> done_reference = {},
+                     const std::vector<bool>* align_exclude = nullptr);
 
   Command Step(const Observation& observation);
 
@@ -90,6 +93,7 @@ class DiscreteController {
   std::vector<NodeId> plan_;
   DiscreteOptions options_;
   NodeId done_reference_;
+  const std::vector<bool>* align_exclude_ = nullptr;
   std::size_t step_ = 0;
   int lost_steps_ = 0;
   double search_sign_ = 1;

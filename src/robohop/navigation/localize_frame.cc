@@ -59,13 +59,16 @@ std::vector<int> FrameHopsFrom(const std::vector<std::vector<std::uint32_t>>& ne
 
 FrameAlignment AlignFrame(const TopologicalMap& map, const Matrix& node_descriptors,
                           const Observation& observation, FrameId frame, float threshold,
-                          double tolerance) {
+                          double tolerance, const std::vector<bool>* exclude) {
   FrameAlignment out;
   const Matrix& rows = observation.MatchRows();
   if (rows.rows() == 0 || frame.value >= map.NumFrames()) return out;
   const auto [first, last] = map.FrameNodes(frame);
   if (last.value <= first.value) return out;
-  const Matrix sims = rows * node_descriptors.middleRows(first.value, last.value - first.value).transpose();
+  Matrix sims = rows * node_descriptors.middleRows(first.value, last.value - first.value).transpose();
+  if (exclude)
+    for (Eigen::Index n = 0; n < sims.cols(); ++n)
+      if (first.value + n < exclude->size() && (*exclude)[first.value + n]) sims.col(n).setConstant(-2.f);
   const Frame& f = map.frames[frame.value];
   const double half = std::max(1, f.width) / 2.0;
   std::vector<double> shifts;

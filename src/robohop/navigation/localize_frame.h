@@ -35,14 +35,18 @@ std::vector<int> FrameHopsFrom(const std::vector<std::vector<std::uint32_t>>& ne
 // consensus, O(m^2) for m matches), averaged over those. A map node at
 // offset x is then expected at x + shift, matched or not. For a rotation
 // about the camera (or a small translation) the true matches agree and false
-// ones scatter, so `matches` (the consensus size) is the evidence.
+// ones scatter, so `matches` (the consensus size) is the evidence. Nodes
+// flagged in `exclude` (one flag per map node; e.g. NavigationMap::stuff())
+// take no part: floor, ceiling and walls look alike and sit at the same
+// place in every view, so their matches agree on no shift at all.
+inline constexpr double kAlignTolerance = 0.1;  // half widths, AlignFrame's consensus window
 struct FrameAlignment {
   double shift = 0;  // half widths
   int matches = 0;   // mutual best matches that agree on it
 };
 FrameAlignment AlignFrame(const TopologicalMap& map, const Matrix& node_descriptors,
                           const Observation& observation, FrameId frame, float threshold,
-                          double tolerance = 0.1);
+                          double tolerance = kAlignTolerance, const std::vector<bool>* exclude = nullptr);
 
 // Plan from all nodes of `frame` to `goals`; empty when unreachable.
 std::vector<NodeId> PlanFromFrame(const Planner& planner, FrameId frame,

@@ -174,7 +174,7 @@ void Navigator::SetGoal(const std::vector<NodeId>& goals) {
   for (std::uint32_t n = 0; n < distances_->size() && unreachable_; ++n)
     if (!distances_->IsGoal(NodeId(n)) && distances_->Reachable(NodeId(n))) unreachable_ = false;
   if (options_.mode == ControllerMode::kContinuous)
-    continuous_.emplace(map_->map(), map_->node_descriptors(), *distances_, options_.continuous);
+    continuous_.emplace(map_->map(), map_->node_descriptors(), *distances_, options_.continuous, &map_->stuff());
   has_goal_ = true;
   stopped_ = false;
   unlocalized_steps_ = 0;
@@ -213,7 +213,8 @@ bool Navigator::StartPlan(const Observation& observation) {
   std::optional<NodeId> reference;
   if (options_.done_at_closest_goal_view)
     reference = ClosestGoalView(map_->map(), map_->planning_graph(), goal_flags_, plan.back());
-  discrete_.emplace(map_->map(), map_->node_descriptors(), std::move(plan), options_.discrete, reference);
+  discrete_.emplace(map_->map(), map_->node_descriptors(), std::move(plan), options_.discrete, reference,
+                    &map_->stuff());
   return true;
 }
 
