@@ -8,6 +8,7 @@
 #include <cerrno>
 
 #include <atomic>
+#include <chrono>
 #include <functional>
 #include <thread>
 
@@ -139,6 +140,8 @@ bool HttpServer::Run() { return impl_->http.listen_after_bind(); }
 
 void HttpServer::Stop() { impl_->http.stop(); }
 
+bool HttpServer::IsRunning() const { return impl_->http.is_running(); }
+
 namespace {
 
 // The self-pipe of RunUntilSignal: the handler only writes the signal's
@@ -163,6 +166,7 @@ int RunUntilSignal(HttpServer& server, const std::function<void()>& on_ready) {
   sigaction(SIGINT, &action, &old_int);
   sigaction(SIGTERM, &action, &old_term);
   std::atomic<int> got{0};
+  std::atomic<bool> returned{false};
   std::thread waiter([&] {
     unsigned char b = 0;
     ssize_t n;
@@ -170,11 +174,16 @@ int RunUntilSignal(HttpServer& server, const std::function<void()>& on_ready) {
     }
     if (n == 1 && b != 0) {
       got = b;
-      server.Stop();
+      // A signal right after on_ready() can come before Run() serves, when
+      // Stop() would be ignored and Run() never return: wait until it serves
+      // (or has returned) first.
+      while (!returned && !server.IsRunning()) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      if (!returned) server.Stop();
     }
   });
   if (on_ready) on_ready();
   server.Run();
+  returned = true;
   const unsigned char zero = 0;
   [[maybe_unused]] const ssize_t n = ::write(g_signal_pipe[1], &zero, 1);  // wakes the waiter if no signal came
   waiter.join();

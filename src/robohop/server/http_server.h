@@ -41,7 +41,10 @@ class HttpServer {
   // Serves until Stop(); returns false when the listening socket failed.
   bool Run();
   // Thread-safe; Run() returns after the requests in flight are answered.
+  // A no-op until Run() is serving (IsRunning()): cpp-httplib ignores a
+  // stop that comes before its listen loop.
   void Stop();
+  bool IsRunning() const;
 
  private:
   struct Impl;

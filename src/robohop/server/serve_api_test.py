@@ -303,6 +303,14 @@ class ServeLifecycleTest(unittest.TestCase):
             self.assertEqual(code, 0, err)
             self.assertIn("serve stopped (%s)" % name, err)
 
+    def test_a_signal_right_after_start_stops(self):
+        # The signal can come before the listen loop runs (a stop there used
+        # to be ignored: the server hung); every start must still stop.
+        for i in range(10):
+            s = Server(MAP)
+            code, err = s.stop(signal.SIGINT)
+            self.assertEqual(code, 0, "start %d: %s" % (i, err))
+
     def test_other_hosts_warn(self):
         s = Server(MAP, "--host", "0.0.0.0")
         code, err = s.stop()
