@@ -28,6 +28,8 @@ class GoalDistances {
   int At(NodeId node) const { return lengths_[node.value]; }
   // True for the nodes of the goal set itself (not just length 0).
   bool IsGoal(NodeId node) const { return !is_goal_.empty() && is_goal_[node.value]; }
+  // The same, one flag per node (empty when no goal set was given).
+  const std::vector<bool>& goal_flags() const { return is_goal_; }
   // Inter-image edges left on the fewest-hop path (0 with no steps given).
   int TrackSteps(NodeId node) const { return track_steps_.empty() ? 0 : track_steps_[node.value]; }
   bool Reachable(NodeId node) const { return lengths_[node.value] != Planner::kUnreachable; }

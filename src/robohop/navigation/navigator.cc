@@ -166,8 +166,6 @@ void Navigator::SetGoal(const std::vector<NodeId>& goals) {
   continuous_.reset();
   discrete_.reset();
   goals_ = goals;
-  goal_flags_.assign(map_->map().NumNodes(), false);
-  for (NodeId g : goals_) goal_flags_[g.value] = true;
   distances_ = std::make_unique<GoalDistances>(map_->planner(), goals_);  // one search per goal
   // Reachable from anywhere but the goal set itself?
   unreachable_ = true;
@@ -186,7 +184,10 @@ void Navigator::SetGoal(const std::vector<NodeId>& goals) {
 
 void Navigator::Stop() { stopped_ = true; }
 
-std::vector<NodeId> Navigator::plan() const { return discrete_ ? discrete_->plan() : std::vector<NodeId>{}; }
+const std::vector<NodeId>& Navigator::plan() const {
+  static const std::vector<NodeId> kNone;
+  return discrete_ ? discrete_->plan() : kNone;
+}
 
 NavigationStep Navigator::Final(ControlState state, StopReason reason) const {
   NavigationStep s;
@@ -212,7 +213,7 @@ bool Navigator::StartPlan(const Observation& observation) {
   if (plan.empty()) return false;
   std::optional<NodeId> reference;
   if (options_.done_at_closest_goal_view)
-    reference = ClosestGoalView(map_->map(), map_->planning_graph(), goal_flags_, plan.back());
+    reference = ClosestGoalView(map_->map(), map_->planning_graph(), distances_->goal_flags(), plan.back());
   discrete_.emplace(map_->map(), map_->node_descriptors(), std::move(plan), options_.discrete, reference,
                     &map_->stuff());
   return true;

@@ -190,8 +190,9 @@ class Navigator {
   const std::vector<NodeId>& goals() const { return goals_; }
   // Path lengths to the goal; null before SetGoal.
   const GoalDistances* goal_distances() const { return distances_.get(); }
-  // Discrete mode: the plan followed (empty before the robot localized).
-  std::vector<NodeId> plan() const;
+  // Discrete mode: the plan followed (empty before the robot localized);
+  // valid until the next Step() or SetGoal() (a replan replaces it).
+  const std::vector<NodeId>& plan() const;
   // Discrete mode: plans made again after being lost (replan_lost_steps).
   int replans() const { return replans_; }
   // The last frame Step(image) processed (processing size) and its
@@ -210,7 +211,6 @@ class Navigator {
   NavigatorOptions options_;
   std::unique_ptr<FrameProcessor> processor_;  // made on the first image
   std::vector<NodeId> goals_;
-  std::vector<bool> goal_flags_;  // per map node
   std::unique_ptr<GoalDistances> distances_;
   std::optional<ContinuousController> continuous_;
   std::optional<DiscreteController> discrete_;
