@@ -83,29 +83,28 @@ PanoView ViewAt(const PanoSplitOptions& split, double heading_deg) {
   return v;
 }
 
-// The goal node of a frame: the node nearest the centre column among those
-// of at least 1% of the image (any node when none is that large).
-NodeId GoalNodeOf(const TopologicalMap& map, FrameId frame) {
+}  // namespace
+
+NodeId YawGoalNode(const TopologicalMap& map, const std::vector<bool>& stuff, FrameId frame) {
+  Require(stuff.size() == map.NumNodes(), "yaw goal: stuff flags size != map nodes");
+  Require(frame.value < map.NumFrames(), "yaw goal: frame " + std::to_string(frame.value) + " out of range");
   const auto [first, last] = map.FrameNodes(frame);
   const Frame& f = map.frames[frame.value];
   std::optional<NodeId> best;
   double best_score = 1e300;
-  for (int pass = 0; pass < 2 && !best; ++pass)
+  for (int pass = 0; pass < 3 && !best; ++pass)
     for (std::uint32_t n = first.value; n < last.value; ++n) {
-      const Segment& s = map.segments[n];
-      if (pass == 0 && (s.area < 0.01 * f.width * f.height || s.area > 0.1 * f.width * f.height ||
-                        s.bbox.width > 0.6 * f.width))
-        continue;
+      if (pass < 2 && stuff[n]) continue;
+      if (pass == 0 && map.segments[n].area < 0.01 * f.width * f.height) continue;
       const double d = std::abs(map.nodes[n].x - f.width / 2.0);
       if (d < best_score) {
         best_score = d;
         best = NodeId(n);
       }
     }
+  Require(best.has_value(), "yaw goal: frame " + std::to_string(frame.value) + " has no nodes");
   return *best;
 }
-
-}  // namespace
 
 YawEvalResult EvaluateYaw(const cv::Mat& pano, const YawEvalOptions& options) {
   RequireValid(options, "invalid yaw evaluation options");
@@ -135,7 +134,7 @@ YawEvalResult EvaluateYaw(const cv::Mat& pano, const YawEvalOptions& options) {
       trial.mode = mode;
       trial.goal_frame = static_cast<std::uint32_t>(rng() % map.NumFrames());
       trial.start_heading_deg = static_cast<double>(rng() % 36000) / 100.0;
-      const NodeId goal = GoalNodeOf(map, FrameId(trial.goal_frame));
+      const NodeId goal = YawGoalNode(map, nav_map->stuff(), FrameId(trial.goal_frame));
       trial.goal_node = goal.value;
       const LonLat goal_dir = ViewPixelToLonLat(views[trial.goal_frame],
                                                 {map.nodes[goal.value].x, map.nodes[goal.value].y});

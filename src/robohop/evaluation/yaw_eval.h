@@ -2,7 +2,9 @@
 // equirectangular panorama is the world and the robot only turns, seeing
 // perspective views (pano/pano.h). A full turn is mapped (N views, the last
 // associated with the first); each trial picks a goal segment (the node of
-// a random map frame nearest its centre column) and a random start heading,
+// a random map frame nearest its centre column, an object of at least 1% of
+// the image when there is one, else any node that is not stuff) and a
+// random start heading,
 // and runs a controller whose omega turns the heading (heading -= omega dt,
 // omega > 0 turns left, towards smaller longitudes) until it says done or
 // the step budget ends. Success: the goal segment's true direction (its map
@@ -73,6 +75,14 @@ struct YawEvalResult {
   std::vector<YawTrial> trials;
   double seconds = 0;
 };
+
+// The goal node a trial picks in `frame`: the node nearest the frame's
+// centre column among those of at least 1% of the image that are not
+// `stuff` (one flag per node, NavigationMap::stuff()); else among all that
+// are not stuff (object-poor scenes: a small rock rather than the sky);
+// else any node. Throws robohop::Error when the flags' size differs from
+// the node count or the frame is out of range or has no nodes.
+NodeId YawGoalNode(const TopologicalMap& map, const std::vector<bool>& stuff, FrameId frame);
 
 // Throws robohop::Error on invalid options or an empty panorama.
 YawEvalResult EvaluateYaw(const cv::Mat& panorama_bgr, const YawEvalOptions& options);

@@ -29,6 +29,31 @@ cv::Mat SyntheticPanorama() {
   return pano;
 }
 
+TEST(YawEval, TheGoalIsAnObjectNearTheCentreAndNeverStuffWhenThereIsAnother) {
+  // One 100 x 80 frame: sky (stuff) at the centre, a small rock (0.5% of
+  // the image) near it, a 2% object further out.
+  TopologicalMap map;
+  map.frames.push_back({FrameId(0), "", 100, 80});
+  map.frames.push_back({FrameId(1), "", 100, 80});
+  const float xs[3] = {50, 55, 80};
+  const std::int64_t areas[3] = {4000, 40, 160};
+  for (std::uint32_t n = 0; n < 3; ++n) {
+    map.nodes.push_back({NodeId(n), FrameId(0), n, xs[n], 40.f});
+    Segment s;
+    s.area = areas[n];
+    map.segments.push_back(s);
+  }
+  std::vector<bool> stuff = {true, false, false};
+  EXPECT_EQ(YawGoalNode(map, stuff, FrameId(0)).value, 2u);  // the object of at least 1%
+  map.segments[2].area = 40;
+  EXPECT_EQ(YawGoalNode(map, stuff, FrameId(0)).value, 1u);  // no such object: the rock, not the sky
+  stuff = {true, true, true};
+  EXPECT_EQ(YawGoalNode(map, stuff, FrameId(0)).value, 0u);  // all stuff: the node nearest the centre
+  EXPECT_THROW(YawGoalNode(map, stuff, FrameId(1)), Error);  // a frame without nodes
+  EXPECT_THROW(YawGoalNode(map, stuff, FrameId(2)), Error);
+  EXPECT_THROW(YawGoalNode(map, {true}, FrameId(0)), Error);
+}
+
 TEST(YawEval, TurnsToTheGoalOnASyntheticPanorama) {
   YawEvalOptions opt;
   opt.trials = 4;
