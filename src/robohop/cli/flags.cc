@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "robohop/navigation/navigator.h"
+
 namespace robohop::cli {
 
 namespace {
@@ -139,6 +141,18 @@ std::vector<CLI::Option*> AddBuildFlags(CLI::App& app, MapBuildOptions& b) {
   SetsField(app.add_option("--exposure-level", b.exposure_level, "Automatic exposure: the target luminance")
                 ->capture_default_str(),
             "exposure_level");
+  AddKeypointFlags(app, b);
+  app.add_flag("--normalize-photometry", b.normalize_photometry,
+               "Normalise each image's exposure, white balance and gamma before segmentation and "
+               "description (the per-channel median and the contrast spread to fixed targets)");
+  app.add_flag_function(
+      "--resize", [&b](std::int64_t) { b.size_policy = SizePolicy::kResize; },
+      "Resize images whose size differs from the first image's instead of refusing them");
+  const std::vector<CLI::Option*> all = app.get_options();
+  return {all.begin() + static_cast<std::ptrdiff_t>(first), all.end()};
+}
+
+void AddKeypointFlags(CLI::App& app, MapBuildOptions& b) {
   keypoints::KeypointOptions& kp = b.keypoints;
   SetsField(app.add_option("--keypoints", kp.method,
                            "Local features per frame: none, sift, rootsift or orb (stored in the map; for "
@@ -185,14 +199,13 @@ std::vector<CLI::Option*> AddBuildFlags(CLI::App& app, MapBuildOptions& b) {
                     },
                     "descriptor|keypoints|either|both")),
             "GraphOptions.association");
-  app.add_flag("--normalize-photometry", b.normalize_photometry,
-               "Normalise each image's exposure, white balance and gamma before segmentation and "
-               "description (the per-channel median and the contrast spread to fixed targets)");
-  app.add_flag_function(
-      "--resize", [&b](std::int64_t) { b.size_policy = SizePolicy::kResize; },
-      "Resize images whose size differs from the first image's instead of refusing them");
-  const std::vector<CLI::Option*> all = app.get_options();
-  return {all.begin() + static_cast<std::ptrdiff_t>(first), all.end()};
+}
+
+void AddPlanningGraphFlags(CLI::App& app, nav::NavigationMapOptions& options) {
+  app.add_option("--retriangulate", options.retriangulate,
+                 "Planning graph: triangulate each frame's nodes other than stuff anew (true), or drop "
+                 "stuff's edges from the map's (false)")
+      ->capture_default_str();
 }
 
 std::vector<std::string> GivenOptions(const std::vector<CLI::Option*>& options) {

@@ -5,6 +5,10 @@
 
 #include "robohop/cli/commands.h"
 
+namespace robohop::nav {
+struct NavigationMapOptions;
+}
+
 namespace robohop::cli {
 
 // Segmenter, describer, graph and size flags of MapBuildOptions.
@@ -20,9 +24,15 @@ std::string NameFlags(const CLI::App& app, const std::string& message, bool* nam
 
 // Returns the options it added (map --append checks which were given).
 std::vector<CLI::Option*> AddBuildFlags(CLI::App& app, MapBuildOptions& build);
+// The keypoint flags of MapBuildOptions (--keypoints, --max-keypoints, ...,
+// --association); part of AddBuildFlags, and alone where a command sets its
+// own image size (eval yaw).
+void AddKeypointFlags(CLI::App& app, MapBuildOptions& build);
 // The options among `options` the user gave, as typed: "--width 64".
 std::vector<std::string> GivenOptions(const std::vector<CLI::Option*>& options);
 void AddThreadsFlag(CLI::App& app, int& threads);
+// The planning graph's flags of NavigationMapOptions (--retriangulate).
+void AddPlanningGraphFlags(CLI::App& app, nav::NavigationMapOptions& options);
 void AddEndpointFlags(CLI::App& app, PlanEndpoints& ends);
 void AddModeFlag(CLI::App& app, PlanMode& mode);
 

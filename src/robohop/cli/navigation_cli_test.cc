@@ -99,6 +99,23 @@ TEST(NavigationCli, EvalYawJsonContract) {
   ASSERT_TRUE(r.contains("trials"));
   EXPECT_EQ(r["trials"].size(), 2u);  // one per mode
   EXPECT_EQ(r["map"]["frames"], 12);
+  EXPECT_EQ(r["options"]["association"], "descriptor");
+  EXPECT_EQ(r["options"]["keypoints"], "none");
+  EXPECT_EQ(r["options"]["retriangulate"], false);
+  // The map's association and the planning graph are the user's: keypoint
+  // association adds the keypoint links to Eq. 1's edges (either = union).
+  ASSERT_EQ(RunNavBinary("eval yaw " + path + " --trials 1 --frames 12 --width 96 --height 72 --max-steps 5 "
+                         "--keypoints orb --keypoint-model homography --association either --retriangulate true --json",
+                         &out),
+            0);
+  const Json k = Json::parse(out);
+  EXPECT_EQ(k["options"]["association"], "either");
+  EXPECT_EQ(k["options"]["keypoints"], "orb");
+  EXPECT_EQ(k["options"]["keypoint_model"], "homography");
+  EXPECT_EQ(k["options"]["retriangulate"], true);
+  EXPECT_GE(k["map"]["edges"].get<int>(), r["map"]["edges"].get<int>());
+  // Their rules are the build's: keypoint association without keypoints is refused.
+  EXPECT_EQ(RunNavBinary("eval yaw " + path + " --association keypoints --json", &out), 2);
 }
 
 TEST(NavigationCli, BadInputAndUsage) {

@@ -85,7 +85,7 @@ Json RunEvalNavigation(const EvalNavigationCommand& c) {
                     {"success_distance", o.success_distance},
                     {"threads", o.threads},
                     {"output", o.output_dir},
-                    {"layers", o.navigation_map.layers},
+                    {"layers", o.navigation_map.layers}, {"retriangulate", o.navigation_map.retriangulate},
                     {"camera", {{"width", o.camera.width}, {"height", o.camera.height}, {"hfov_deg", o.camera.hfov_deg}}},
                     {"robot", {{"radius", o.robot.radius}, {"dt", o.robot.dt}, {"max_v", o.robot.max_v},
                                {"max_omega", o.robot.max_omega}}},
@@ -143,9 +143,11 @@ Json RunEvalYaw(const EvalYawCommand& c) {
   const YawEvalOptions& o = c.eval;
   out["options"] = {{"frames", o.split.frames}, {"fov_deg", o.split.fov_deg}, {"width", o.split.width},
                     {"height", o.split.height}, {"trials", o.trials}, {"seed", o.seed}, {"modes", o.modes},
-                    {"max_steps", o.max_steps}, {"dt", o.dt}, {"tolerance", o.tolerance}, {"layers", o.navigation_map.layers},
+                    {"max_steps", o.max_steps}, {"dt", o.dt}, {"tolerance", o.tolerance}, {"layers", o.navigation_map.layers}, {"retriangulate", o.navigation_map.retriangulate},
                     {"continuous", ContinuousJson(o.navigator.continuous)},
-                    {"discrete", DiscreteJson(o.navigator.discrete)}};
+                    {"discrete", DiscreteJson(o.navigator.discrete)},
+                    {"keypoints", o.build.keypoints.method}, {"keypoint_model", o.build.keypoints.model},
+                    {"association", AssociationName(o.build.graph.association)}};
   return out;
 }
 
@@ -236,6 +238,7 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
       ->capture_default_str();
   n->add_option("--hop-area-ratio", dt.hop_area_ratio, "Discrete: hop at this tracked/reference area")
       ->capture_default_str();
+  AddPlanningGraphFlags(*n, c->eval.navigation_map);
   SetsField(n->add_option("--layers", c->eval.navigation_map.layers, "Classical: aggregation layers")->check(CLI::Range(0, 8))
       ->capture_default_str(), "layers");
   n->add_option("--width", c->eval.camera.width, "Camera (and processing) width")->check(CLI::Range(16, 4096))
@@ -274,6 +277,8 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
                 "Continuous: ... only while the view localizes within this many frame hops of the goal's frame (-1 anywhere)")
       ->check(CLI::Range(-1, 1000))->capture_default_str();
   w->add_flag("--trace", y->eval.trace, "JSON: every step of every trial (heading, state, matches, false matches)");
+  AddPlanningGraphFlags(*w, y->eval.navigation_map);
+  AddKeypointFlags(*w, y->eval.build);  // the map's inter-image association (--keypoints, --association)
   SetsField(w->add_option("--tolerance", y->eval.tolerance, "Success: goal within this fraction of the width of the centre")
       ->check(CLI::Range(0.001, 0.5))->capture_default_str(), "tolerance");
 

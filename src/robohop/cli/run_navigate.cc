@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "robohop/cli/flags.h"
 #include "robohop/cli/model_commands.h"
 #include "robohop/cli/navigation_commands.h"
 #include "robohop/core/atomic_file.h"
@@ -180,6 +181,7 @@ Subcommand NavigateSubcommand() {
             app.add_option("--camera", c->camera, "Camera index (OpenCV)");
             app.add_option("--max-steps", c->max_steps, "Most frames")->check(CLI::Range(1, 10000000))->capture_default_str();
             app.add_option("--layers", c->navigation_map.layers, "Aggregation layers")->check(CLI::Range(0, 8))->capture_default_str();
+            AddPlanningGraphFlags(app, c->navigation_map);
             app.add_option("--record", c->record_dir, "Write first-person frames (and the top-down trajectory) here");
             return [c, start, mode, &json] {
               c->navigator.mode = nav::ParseControllerMode(*mode);

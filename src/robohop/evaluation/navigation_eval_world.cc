@@ -95,7 +95,8 @@ void BuildGroundTruth(SeedWorld& w, const NavigationEvalOptions& o) {
     stuff[i] = category == "floor" || category == "ceiling";
   }
   // Observations are made by GroundTruthObservation, not from images.
-  w.ground_truth = nav::NavigationMap::Create(std::move(map), std::move(node_descriptors), stuff, 1);
+  w.ground_truth = nav::NavigationMap::Create(std::move(map), std::move(node_descriptors), stuff, 1, std::nullopt,
+                                              o.navigation_map.retriangulate);
 }
 
 // Goals: (frame, object) pairs where a non-stuff object covers >= 4% of a

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "robohop/core/error.h"
+#include "robohop/graph/edges.h"
 #include "robohop/navigation/test_observations.h"
 #include "robohop/navigation/continuous_controller.h"
 #include "robohop/navigation/discrete_controller.h"
@@ -180,6 +181,51 @@ TEST(GoalDistances, OneSearchFromTheGoalSet) {
   EXPECT_EQ(d.MaxFinite(), 4);
   EXPECT_DOUBLE_EQ(d.Normalized(NodeId(4)), 0.25);
   EXPECT_THROW(GoalDistances(planner, {}), Error);
+}
+
+TEST(PlanningGraph, RetriangulatingKeepsObjectsJoinedAcrossRemovedStuff) {
+  // Frame 0: objects 0 (left) and 1 (right) on a line with stuff 2 between
+  // them, and stuff 3 below: Delaunay joins 0-2, 2-1, 0-3, 2-3, 1-3, never
+  // 0-1. Frame 1: object 4, inter edges to object 0 and to stuff 2.
+  TopologicalMap map = ChainMap(2, 1);
+  map.nodes.clear();
+  map.segments.clear();
+  const float xy[5][2] = {{10, 40}, {90, 40}, {50, 40}, {50, 70}, {50, 40}};
+  for (std::uint32_t n = 0; n < 5; ++n) {
+    map.nodes.push_back({NodeId(n), FrameId(n < 4 ? 0 : 1), n < 4 ? n : 0, xy[n][0], xy[n][1]});
+    map.segments.push_back(Seg(50, 800));
+  }
+  map.descriptors = OneHot({0, 1, 2, 3, 4});
+  map.edges = BuildIntraEdges(map, IntraMode::kDelaunay);
+  map.edges.push_back(MakeEdge(NodeId(0), NodeId(4), EdgeType::kInter, 0.99f));
+  map.edges.push_back(MakeEdge(NodeId(2), NodeId(4), EdgeType::kInter, 0.99f));
+  auto has = [](const TopologicalMap& g, int a, int b, EdgeType type) {
+    for (const Edge& e : g.edges)
+      if (e.source.value == static_cast<std::uint32_t>(a) && e.target.value == static_cast<std::uint32_t>(b) &&
+          e.type == type)
+        return true;
+    return false;
+  };
+  ASSERT_FALSE(has(map, 0, 1, EdgeType::kIntra));
+  ASSERT_TRUE(has(map, 0, 2, EdgeType::kIntra));
+  const std::vector<bool> stuff = {false, false, true, true, false};
+  for (bool retriangulate : {false, true}) {
+    const TopologicalMap g = PlanningGraphWithout(map, stuff, retriangulate);
+    EXPECT_EQ(g.NumNodes(), map.NumNodes());
+    for (const Edge& e : g.edges) EXPECT_FALSE(stuff[e.source.value] || stuff[e.target.value]);
+    EXPECT_TRUE(has(g, 0, 4, EdgeType::kInter));
+    EXPECT_EQ(has(g, 0, 1, EdgeType::kIntra), retriangulate);
+    const Planner planner(g, PlanMode::kIntraDt);
+    const GoalDistances d(planner, {NodeId(1)});
+    if (retriangulate) {
+      EXPECT_EQ(d.At(NodeId(0)), 1);
+      EXPECT_EQ(d.At(NodeId(4)), 1);  // through the inter edge to 0, free
+    } else {
+      EXPECT_FALSE(d.Reachable(NodeId(0)));  // cut off by the stuff
+    }
+    EXPECT_FALSE(d.Reachable(NodeId(2)));
+  }
+  EXPECT_THROW(PlanningGraphWithout(map, {false}, true), Error);
 }
 
 TEST(ContinuousController, WeightsOffsetsByPathLength) {

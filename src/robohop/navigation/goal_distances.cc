@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "robohop/core/error.h"
+#include "robohop/graph/edges.h"
 
 namespace robohop::nav {
 
@@ -49,14 +50,36 @@ std::vector<bool> FlagLargeSegments(const TopologicalMap& map, double max_area_f
   return flags;
 }
 
-TopologicalMap PlanningGraphWithout(const TopologicalMap& map, const std::vector<bool>& flags) {
+TopologicalMap PlanningGraphWithout(const TopologicalMap& map, const std::vector<bool>& flags,
+                                    bool retriangulate) {
   Require(flags.size() == map.NumNodes(), "navigation: stuff flags size != map nodes");
   TopologicalMap g;
   g.frames = map.frames;
   g.nodes = map.nodes;
   g.edges.reserve(map.edges.size());
-  for (const Edge& e : map.edges)
-    if (!flags[e.source.value] && !flags[e.target.value]) g.edges.push_back(e);
+  if (retriangulate) {  // each frame's kept nodes, triangulated anew
+    std::vector<float> xs, ys;
+    std::vector<std::uint32_t> kept;
+    for (std::uint32_t f = 0; f < map.NumFrames(); ++f) {
+      const auto [first, last] = map.FrameNodes(FrameId(f));
+      xs.clear();
+      ys.clear();
+      kept.clear();
+      for (std::uint32_t n = first.value; n < last.value; ++n) {
+        if (flags[n]) continue;
+        kept.push_back(n);
+        xs.push_back(map.nodes[n].x);
+        ys.push_back(map.nodes[n].y);
+      }
+      for (auto [i, j] : DelaunayEdges(xs, ys))
+        g.edges.push_back(MakeEdge(NodeId(kept[i]), NodeId(kept[j]), EdgeType::kIntra));
+    }
+  }
+  for (const Edge& e : map.edges) {
+    if (flags[e.source.value] || flags[e.target.value]) continue;
+    if (retriangulate && e.type == EdgeType::kIntra) continue;
+    g.edges.push_back(e);
+  }
   return g;
 }
 

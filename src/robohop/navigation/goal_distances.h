@@ -62,8 +62,13 @@ std::vector<bool> FlagLargeSegments(const TopologicalMap& map, double max_area_f
 // The map's frames and nodes (no masks, descriptors or CLIP vectors) with
 // the edges touching a flagged node dropped: a planning graph where flagged
 // nodes are isolated (so unreachable from the goal, unless they are goals).
-// Node ids are unchanged. Throws robohop::Error when flags' size differs
-// from the node count.
-TopologicalMap PlanningGraphWithout(const TopologicalMap& map, const std::vector<bool>& flags);
+// Node ids are unchanged. With `retriangulate`, the intra-image edges are
+// instead the Delaunay triangulation of each frame's unflagged nodes (the
+// graph the frame would have had if the flagged segments had been removed
+// before it was built, as the paper removes stuff), so that an object whose
+// map neighbours were all stuff stays joined to the objects beside it.
+// Throws robohop::Error when flags' size differs from the node count.
+TopologicalMap PlanningGraphWithout(const TopologicalMap& map, const std::vector<bool>& flags,
+                                    bool retriangulate = false);
 
 }  // namespace robohop::nav

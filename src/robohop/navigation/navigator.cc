@@ -65,12 +65,13 @@ std::shared_ptr<const NavigationMap> NavigationMap::Create(std::shared_ptr<const
   loc.layers = options.layers;
   Matrix node_h = Localizer(*map, loc).MapDescriptors();
   const std::vector<bool> stuff = FlagLargeSegments(*map, options.stuff_area_fraction, options.stuff_width_fraction);
-  return Create(std::move(map), std::move(node_h), stuff, options.layers, build);
+  return Create(std::move(map), std::move(node_h), stuff, options.layers, build, options.retriangulate);
 }
 
 std::shared_ptr<const NavigationMap> NavigationMap::Create(std::shared_ptr<const TopologicalMap> map,
                                                            Matrix node_descriptors, const std::vector<bool>& stuff,
-                                                           int layers, const std::optional<MapBuildOptions>& build) {
+                                                           int layers, const std::optional<MapBuildOptions>& build,
+                                                           bool retriangulate) {
   Require(map != nullptr, "navigation map: no map");
   Require(map->NumNodes() > 0, "navigation map: the map has no nodes");
   Require(static_cast<std::size_t>(node_descriptors.rows()) == map->NumNodes(),
@@ -80,7 +81,8 @@ std::shared_ptr<const NavigationMap> NavigationMap::Create(std::shared_ptr<const
   out->build_ = BuildOptionsOf(*map, build);
   out->node_descriptors_ = std::move(node_descriptors);
   out->stuff_ = stuff;
-  out->graph_ = PlanningGraphWithout(*map, stuff);
+  out->graph_ = PlanningGraphWithout(*map, stuff,
+                                     retriangulate && out->build_.graph.intra_mode == IntraMode::kDelaunay);
   out->planner_ = std::make_unique<Planner>(out->graph_, PlanMode::kIntraDt);
   out->layers_ = layers;
   out->map_ = std::move(map);

@@ -75,6 +75,15 @@ struct NavigationMapOptions {
   // the planning graph (FlagLargeSegments). (0, 1] each.
   double stuff_area_fraction = 0.1;
   double stuff_width_fraction = 0.6;
+  // The planning graph's intra-image edges: the map's own with stuff's
+  // edges dropped (false), which cuts off an object whose neighbours were
+  // all stuff, or each frame's Delaunay triangulation of its nodes other
+  // than stuff (true; the paper's graph when stuff is removed first;
+  // PlanningGraphWithout). Maps built with complete intra edges keep them
+  // either way. Off by default: on real panoramas it changed no result
+  // beyond one trial in 20 (docs/navigation.md), and it is not yet
+  // measured in the simulator.
+  bool retriangulate = false;
   bool IsValid(std::string* error) const;
 };
 
@@ -89,9 +98,11 @@ class NavigationMap {
                                                      const std::optional<MapBuildOptions>& build = {});
   // With the caller's node descriptors (NumNodes rows, normalized) and stuff
   // flags (one per node; e.g. ground-truth instances).
+  // `retriangulate` as NavigationMapOptions::retriangulate.
   static std::shared_ptr<const NavigationMap> Create(std::shared_ptr<const TopologicalMap> map,
                                                      Matrix node_descriptors, const std::vector<bool>& stuff,
-                                                     int layers, const std::optional<MapBuildOptions>& build = {});
+                                                     int layers, const std::optional<MapBuildOptions>& build = {},
+                                                     bool retriangulate = NavigationMapOptions{}.retriangulate);
 
   const TopologicalMap& map() const { return *map_; }
   const std::shared_ptr<const TopologicalMap>& shared_map() const { return map_; }
