@@ -119,7 +119,10 @@ Json RunEvalYaw(const EvalYawCommand& c) {
   Json per_mode = Json::object();
   for (const auto& [mode, sr] : r.success_rate_per_mode) per_mode[mode] = sr;
   out["success_rate_per_mode"] = per_mode;
-  out["map"] = {{"frames", r.map_frames}, {"nodes", r.map_nodes}, {"edges", r.map_edges}};
+  out["map"] = {{"frames", r.map_frames},
+                {"nodes", r.map_nodes},
+                {"edges", r.map_edges},
+                {"largest_track", {{"nodes", r.largest_track.nodes}, {"frames", r.largest_track.frames}}}};
   Json trials = Json::array();
   for (const YawTrial& t : r.trials)
     trials.push_back({{"mode", t.mode}, {"start_heading_deg", t.start_heading_deg},
@@ -152,8 +155,10 @@ Json RunEvalYaw(const EvalYawCommand& c) {
 }
 
 std::string FormatEvalYaw(const Json& r) {
-  std::string s = fmt::format("{}: map of {} frames, {} nodes\n", r["panorama"].get<std::string>(),
-                              r["map"]["frames"].get<int>(), r["map"]["nodes"].get<int>());
+  std::string s = fmt::format("{}: map of {} frames, {} nodes; largest segment track {} nodes over {} frames\n",
+                              r["panorama"].get<std::string>(), r["map"]["frames"].get<int>(),
+                              r["map"]["nodes"].get<int>(), r["map"]["largest_track"]["nodes"].get<int>(),
+                              r["map"]["largest_track"]["frames"].get<int>());
   for (const auto& [mode, sr] : r["success_rate_per_mode"].items())
     s += fmt::format("  {:<11} success {:.1f}%\n", mode, 100 * sr.get<double>());
   s += fmt::format("  all         success {:.1f}% of {} trials ({:.1f} s)\n", 100 * r["success_rate"].get<double>(),

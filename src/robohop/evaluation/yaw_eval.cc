@@ -3,7 +3,10 @@
 
 #include <chrono>
 #include <cmath>
+#include <numeric>
 #include <random>
+#include <set>
+#include <unordered_map>
 
 #include "robohop/core/error.h"
 #include "robohop/localization/localizer.h"
@@ -106,6 +109,28 @@ NodeId YawGoalNode(const TopologicalMap& map, const std::vector<bool>& stuff, Fr
   return *best;
 }
 
+TrackExtent LargestSegmentTrack(const TopologicalMap& graph) {
+  std::vector<std::uint32_t> parent(graph.NumNodes());
+  std::iota(parent.begin(), parent.end(), 0u);
+  auto root = [&](std::uint32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (const Edge& e : graph.edges)
+    if (e.type == EdgeType::kInter) parent[root(e.source.value)] = root(e.target.value);
+  std::unordered_map<std::uint32_t, std::pair<std::size_t, std::set<std::uint32_t>>> tracks;
+  for (std::uint32_t n = 0; n < graph.NumNodes(); ++n) {
+    auto& t = tracks[root(n)];
+    ++t.first;
+    t.second.insert(graph.nodes[n].frame.value);
+  }
+  TrackExtent best;
+  for (const auto& [r, t] : tracks)
+    if (t.first > best.nodes || (t.first == best.nodes && t.second.size() > best.frames))
+      best = {t.first, t.second.size()};
+  return best;
+}
+
 YawEvalResult EvaluateYaw(const cv::Mat& pano, const YawEvalOptions& options) {
   RequireValid(options, "invalid yaw evaluation options");
   Require(!pano.empty(), "yaw evaluation: the panorama is empty");
@@ -123,6 +148,7 @@ YawEvalResult EvaluateYaw(const cv::Mat& pano, const YawEvalOptions& options) {
   result.map_frames = map.NumFrames();
   result.map_nodes = map.NumNodes();
   result.map_edges = map.edges.size();
+  result.largest_track = LargestSegmentTrack(nav_map->planning_graph());
   const cv::Size size(options.split.width, options.split.height);
 
   std::mt19937 rng(options.seed);

@@ -24,6 +24,11 @@
 
 namespace robohop {
 
+// See LargestSegmentTrack.
+struct TrackExtent {
+  std::size_t nodes = 0, frames = 0;
+};
+
 struct YawEvalOptions {
   PanoSplitOptions split;  // the mapping turn (defaults below: 36 views, 90 deg)
   MapBuildOptions build;   // classical pipeline; graph.close_loop is forced on
@@ -70,11 +75,20 @@ struct YawTrial {
 
 struct YawEvalResult {
   std::size_t map_frames = 0, map_nodes = 0, map_edges = 0;
+  TrackExtent largest_track;  // of the planning graph (LargestSegmentTrack)
   double success_rate = 0;  // over all trials of all modes
   std::vector<std::pair<std::string, double>> success_rate_per_mode;
   std::vector<YawTrial> trials;
   double seconds = 0;
 };
+
+// The largest set of nodes joined by inter-image edges of `graph` (a
+// segment track with its merges; inter edges cost nothing in planning, so
+// every node of it is as near the goal as any other): its node count and
+// the number of frames it spans. A segment seen in a pure-rotation turn
+// spans at most the frames whose views overlap, so a longer track is made
+// of false associations. O(nodes + edges).
+TrackExtent LargestSegmentTrack(const TopologicalMap& graph);
 
 // The goal node a trial picks in `frame`: the node nearest the frame's
 // centre column among those of at least 1% of the image that are not

@@ -54,6 +54,31 @@ TEST(YawEval, TheGoalIsAnObjectNearTheCentreAndNeverStuffWhenThereIsAnother) {
   EXPECT_THROW(YawGoalNode(map, {true}, FrameId(0)), Error);
 }
 
+TEST(YawEval, LargestSegmentTrackFollowsInterEdgesOnly) {
+  // Four frames of two nodes: inter edges 0-2, 2-5, 5-7 (one track over four
+  // frames) and 1-3; an intra edge 6-7 does not join tracks.
+  TopologicalMap map;
+  for (std::uint32_t f = 0; f < 4; ++f) {
+    map.frames.push_back({FrameId(f), "", 100, 80});
+    for (std::uint32_t k = 0; k < 2; ++k)
+      map.nodes.push_back({NodeId(2 * f + k), FrameId(f), k, 10.f + 50 * k, 40.f});
+  }
+  map.edges = {MakeEdge(NodeId(0), NodeId(2), EdgeType::kInter, 0.99f),
+               MakeEdge(NodeId(2), NodeId(5), EdgeType::kInter, 0.99f),
+               MakeEdge(NodeId(5), NodeId(7), EdgeType::kInter, 0.99f),
+               MakeEdge(NodeId(1), NodeId(3), EdgeType::kInter, 0.99f),
+               MakeEdge(NodeId(6), NodeId(7), EdgeType::kIntra)};
+  TrackExtent t = LargestSegmentTrack(map);
+  EXPECT_EQ(t.nodes, 4u);
+  EXPECT_EQ(t.frames, 4u);
+  map.edges.push_back(MakeEdge(NodeId(3), NodeId(4), EdgeType::kInter, 0.99f));  // a merge in frame 2
+  map.edges.push_back(MakeEdge(NodeId(4), NodeId(5), EdgeType::kInter, 0.99f));
+  t = LargestSegmentTrack(map);
+  EXPECT_EQ(t.nodes, 7u);
+  EXPECT_EQ(t.frames, 4u);
+  EXPECT_EQ(LargestSegmentTrack(TopologicalMap{}).nodes, 0u);
+}
+
 TEST(YawEval, TurnsToTheGoalOnASyntheticPanorama) {
   YawEvalOptions opt;
   opt.trials = 4;
