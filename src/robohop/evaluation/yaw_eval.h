@@ -87,7 +87,7 @@ struct YawEvalResult {
 // every node of it is as near the goal as any other): its node count and
 // the number of frames it spans. A segment seen in a pure-rotation turn
 // spans at most the frames whose views overlap, so a longer track is made
-// of false associations. O(nodes + edges).
+// of false associations. O(edges + nodes log nodes).
 TrackExtent LargestSegmentTrack(const TopologicalMap& graph);
 
 // The goal node a trial picks in `frame`: the node nearest the frame's

@@ -81,8 +81,8 @@ struct NavigationMapOptions {
   // than stuff (true; the paper's graph when stuff is removed first;
   // PlanningGraphWithout). Maps built with complete intra edges keep them
   // either way. Off by default: on real panoramas it changed no result
-  // beyond one trial in 20 (docs/navigation.md), and it is not yet
-  // measured in the simulator.
+  // beyond one trial in 20, and in the simulator it lost a little on the
+  // choosing seeds (docs/navigation.md).
   bool retriangulate = false;
   bool IsValid(std::string* error) const;
 };
