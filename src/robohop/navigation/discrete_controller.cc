@@ -34,10 +34,11 @@ bool DiscreteOptions::IsValid(std::string* error) const {
 DiscreteController::DiscreteController(const TopologicalMap& map, const Matrix& node_descriptors,
                                        std::vector<NodeId> plan, const DiscreteOptions& options,
                                        std::optional<NodeId> done_reference,
-                                       const std::vector<bool>* align_exclude)
+                                       const std::vector<bool>* align_exclude, int lost_steps)
     : map_(map), descriptors_(node_descriptors), plan_(std::move(plan)), options_(options),
-      align_exclude_(align_exclude) {
+      align_exclude_(align_exclude), lost_steps_(lost_steps) {
   RequireValid(options_, "invalid discrete controller options");
+  Require(lost_steps >= 0, "discrete controller: lost_steps must be >= 0");
   Require(!plan_.empty(), "discrete controller: the plan is empty");
   done_reference_ = done_reference.value_or(plan_.back());
   Require(done_reference_.value < map_.NumNodes(), "discrete controller: done reference node " +

@@ -75,17 +75,22 @@ class DiscreteController {
   // compared with for "done" (e.g. ClosestGoalView of the last node); none =
   // the last node itself. `align_exclude` (one flag per node, or null; must
   // outlive the controller): nodes left out of the goal-frame alignment
-  // (AlignFrame's `exclude`, e.g. NavigationMap::stuff()).
+  // (AlignFrame's `exclude`, e.g. NavigationMap::stuff()). `lost_steps`:
+  // lost frames in a row it starts with (a plan made while lost takes the
+  // count over from the one it replaces, so max_lost_steps bounds the whole
+  // search), >= 0.
   DiscreteController(const TopologicalMap& map, const Matrix& node_descriptors,
                      std::vector<NodeId> plan, const DiscreteOptions& options = {},
                      std::optional<NodeId> done_reference = {},
-                     const std::vector<bool>* align_exclude = nullptr);
+                     const std::vector<bool>* align_exclude = nullptr, int lost_steps = 0);
 
   Command Step(const Observation& observation);
 
   std::size_t plan_step() const { return step_; }
   const std::vector<NodeId>& plan() const { return plan_; }
   bool finished() const { return finished_; }
+  // Lost frames in a row so far (kLost; 0 while tracking).
+  int lost_steps() const { return lost_steps_; }
 
  private:
   const TopologicalMap& map_;

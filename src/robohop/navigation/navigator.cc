@@ -178,9 +178,7 @@ void Navigator::SetGoal(const std::vector<NodeId>& goals) {
   has_goal_ = true;
   stopped_ = false;
   unlocalized_steps_ = 0;
-  discrete_lost_steps_ = 0;
   replans_ = 0;
-  lost_too_long_ = false;
   step_ = 0;
 }
 
@@ -208,7 +206,7 @@ NavigationStep Navigator::Step(const cv::Mat& image_bgr) {
   return Step(last_observation_);
 }
 
-bool Navigator::StartPlan(const Observation& observation) {
+bool Navigator::StartPlan(const Observation& observation, int lost_steps) {
   const float threshold = options_.start_threshold.value_or(options_.discrete.match_threshold);
   std::vector<NodeId> plan = PlanFromObservation(map_->map(), map_->node_descriptors(), map_->planner(),
                                                  observation, threshold, goals_);
@@ -217,7 +215,7 @@ bool Navigator::StartPlan(const Observation& observation) {
   if (options_.done_at_closest_goal_view)
     reference = ClosestGoalView(map_->map(), map_->planning_graph(), distances_->goal_flags(), plan.back());
   discrete_.emplace(map_->map(), map_->node_descriptors(), std::move(plan), options_.discrete, reference,
-                    &map_->stuff());
+                    &map_->stuff(), lost_steps);
   return true;
 }
 
@@ -226,7 +224,6 @@ NavigationStep Navigator::Step(const Observation& observation) {
   ++step_;
   if (stopped_) return Final(ControlState::kStopped, StopReason::kStopped);
   if (unreachable_) return Final(ControlState::kFailed, StopReason::kUnreachable);
-  if (lost_too_long_) return Final(ControlState::kFailed, StopReason::kLostTooLong);
   NavigationStep s;
   s.step = step_;
   if (options_.mode == ControllerMode::kDiscrete && !discrete_ && !StartPlan(observation)) {
@@ -239,19 +236,13 @@ NavigationStep Navigator::Step(const Observation& observation) {
   }
   // Discrete: every replan_lost_steps lost frames in a row, plan again from
   // where this view localizes (the controller keeps searching when it does
-  // not). The lost frames count on across plans, so max_lost_steps still
-  // bounds the search.
-  if (discrete_ && options_.replan_lost_steps > 0 && discrete_lost_steps_ > 0 &&
-      discrete_lost_steps_ % options_.replan_lost_steps == 0 && StartPlan(observation))
-    ++replans_;
-  s.command = continuous_ ? continuous_->Step(observation) : discrete_->Step(observation);
-  if (discrete_) {
-    discrete_lost_steps_ = s.command.state == ControlState::kLost ? discrete_lost_steps_ + 1 : 0;
-    if (discrete_lost_steps_ > options_.discrete.max_lost_steps) {
-      s.command.state = ControlState::kFailed;
-      lost_too_long_ = true;
-    }
+  // not). The new controller takes the lost count over, so max_lost_steps
+  // still bounds the search, and a failed one is never replaced.
+  if (discrete_ && !discrete_->finished() && options_.replan_lost_steps > 0) {
+    const int lost = discrete_->lost_steps();
+    if (lost > 0 && lost % options_.replan_lost_steps == 0 && StartPlan(observation, lost)) ++replans_;
   }
+  s.command = continuous_ ? continuous_->Step(observation) : discrete_->Step(observation);
   switch (s.command.state) {
     case ControlState::kDone: s.reason = StopReason::kGoalReached; break;
     case ControlState::kFailed:

@@ -215,8 +215,9 @@ class Navigator {
   NavigationStep Final(ControlState state, StopReason reason) const;
   // Discrete: localize `observation`, plan to the goals and start a fresh
   // controller on that plan; false (nothing changed) when it localizes
-  // nowhere or no path leads from there.
-  bool StartPlan(const Observation& observation);
+  // nowhere or no path leads from there. The controller starts with
+  // `lost_steps` lost frames (DiscreteController's).
+  bool StartPlan(const Observation& observation, int lost_steps = 0);
 
   std::shared_ptr<const NavigationMap> map_;
   NavigatorOptions options_;
@@ -227,9 +228,7 @@ class Navigator {
   std::optional<DiscreteController> discrete_;
   bool has_goal_ = false, stopped_ = false, unreachable_ = false;
   int unlocalized_steps_ = 0;
-  int discrete_lost_steps_ = 0;  // frames in a row the controller was lost
   int replans_ = 0;
-  bool lost_too_long_ = false;  // discrete: lost more than max_lost_steps frames across plans
   std::size_t step_ = 0;
   cv::Mat last_image_;
   Observation last_observation_;
