@@ -21,7 +21,8 @@ Json ContinuousJson(const nav::ContinuousOptions& c) {
           {"forward_speed", c.forward_speed},     {"search_omega", c.search_omega},
           {"max_search_steps", c.max_search_steps}, {"goal_area_fraction", c.goal_area_fraction},
           {"goal_max_offset", c.goal_max_offset}, {"goal_lock", c.goal_lock},
-          {"stall_steps", c.stall_steps}, {"goal_align_min_matches", c.goal_align_min_matches}};
+          {"stall_steps", c.stall_steps}, {"goal_align_min_matches", c.goal_align_min_matches},
+          {"goal_align_frame_hops", c.goal_align_frame_hops}, {"goal_align_views", c.goal_align_views}};
 }
 
 Json DiscreteJson(const nav::DiscreteOptions& d) {
@@ -283,6 +284,10 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
   w->add_option("--goal-frame-align-hops", y->eval.navigator.continuous.goal_align_frame_hops,
                 "Continuous: ... only while the view localizes within this many frame hops of the goal's frame (-1 anywhere)")
       ->check(CLI::Range(-1, 1000))->capture_default_str();
+  w->add_option("--goal-views", y->eval.navigator.continuous.goal_align_views,
+                "Continuous: the goal's track, each edge confirmed by its frames' alignment, stands for the goal "
+                "in that alignment and in done")
+      ->capture_default_str();
   w->add_flag("--trace", y->eval.trace, "JSON: every step of every trial (heading, state, matches, false matches)");
   AddPlanningGraphFlags(*w, y->eval.navigation_map);
   AddKeypointFlags(*w, y->eval.build);  // the map's inter-image association (--keypoints, --association)

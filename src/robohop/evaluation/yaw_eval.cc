@@ -47,6 +47,13 @@ YawEvalOptions::YawEvalOptions() {
   discrete.goal_align_min_matches = 3;
   continuous.goal_align_min_matches = 3;
   continuous.goal_align_frame_hops = 1;
+  // A goal far off its frame's centre is placed from its verified view in
+  // a frame near the view (GoalViews, the goal's point carried along the
+  // track). Chosen on seed 2, 100 trials, continuous, on both panoramas:
+  // off 0.85 / 0.87 (panocontext / pano2room), views placing the goal at
+  // their own centroid 0.90 / 0.92, at the carried point 0.91 / 0.95
+  // (docs/navigation.md); seed 1 (20 trials) and seed 3 report it.
+  continuous.goal_align_views = true;
   // The discrete plan starts from the localizer's threshold; the trial's
   // step budget bounds the search for it.
   navigator.start_threshold = LocalizerOptions{}.match_threshold;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "robohop/core/error.h"
 #include "robohop/localization/localizer.h"
@@ -44,9 +45,22 @@ ContinuousController::ContinuousController(const TopologicalMap& map, const Matr
   Require(static_cast<std::size_t>(descriptors_.rows()) == map_.NumNodes(),
           "continuous controller: node descriptors rows != map nodes");
   Require(distances_.size() == map_.NumNodes(), "continuous controller: path lengths != map nodes");
-  if (options_.goal_align_min_matches > 0)
+  if (options_.goal_align_min_matches > 0) {
     for (std::uint32_t n = 0; n < map_.NumNodes(); ++n)
       if (distances_.IsGoal(NodeId(n))) goal_nodes_.push_back(NodeId(n));
+    if (options_.goal_align_views) {
+      const std::vector<GoalView> views = GoalViews(map_, descriptors_, goal_nodes_, options_.match_threshold,
+                                                    options_.goal_align_min_matches, kAlignTolerance, align_exclude_);
+      view_correction_.assign(map_.NumNodes(), std::numeric_limits<double>::quiet_NaN());
+      goal_nodes_.clear();
+      for (const GoalView& v : views) {
+        const Node& n = map_.nodes[v.node.value];
+        const double half = std::max(1, map_.frames[n.frame.value].width) / 2.0;
+        view_correction_[v.node.value] = v.offset - (n.x - half) / half;
+        goal_nodes_.push_back(v.node);
+      }
+    }
+  }
   if (options_.goal_align_min_matches > 0 && options_.goal_align_frame_hops >= 0)
     frame_neighbours_ = FrameNeighbours(map_);
 }
@@ -127,7 +141,7 @@ Command ContinuousController::Step(const Observation& obs) {
     if (goal) {
       const Node& n = map_.nodes[goal->value];
       const double half = std::max(1, map_.frames[n.frame.value].width) / 2.0;
-      const double offset = (n.x - half) / half + best.shift;
+      const double offset = (n.x - half) / half + Correction(*goal) + best.shift;
       search_steps_ = 0;
       cmd.min_path_length = 0;
       if (std::abs(offset) <= options_.goal_max_offset) {
@@ -162,10 +176,10 @@ Command ContinuousController::Step(const Observation& obs) {
     if (m.path_length == l_min) steps_min = std::min(steps_min, m.track_steps);
   const std::pair<int, int> progress{l_min, steps_min};
   bool goal_seen = false;
-  for (const SegmentMatch& m : cmd.matches) goal_seen = goal_seen || distances_.IsGoal(m.node);
+  for (const SegmentMatch& m : cmd.matches) goal_seen = goal_seen || IsGoal(m.node);
   auto steers = [&](const SegmentMatch& m) {
     if (!options_.goal_lock) return true;
-    if (goal_seen) return distances_.IsGoal(m.node);
+    if (goal_seen) return IsGoal(m.node);
     return l_min != 0 || m.path_length == 0;
   };
   double sum_w = 0, sum_wx = 0;
@@ -176,9 +190,10 @@ Command ContinuousController::Step(const Observation& obs) {
         l_max > l_min ? static_cast<double>(m.path_length - l_min) / (l_max - l_min) : 0.0;
     m.weight = std::exp(options_.tau * (1.0 - l));
     sum_w += m.weight;
-    sum_wx += m.weight * m.offset;
-    const bool goal = distances_.IsGoal(m.node) || (options_.done_on_any_zero_length && m.path_length == 0);
-    if (goal && std::abs(m.offset) <= options_.goal_max_offset &&
+    const double offset = IsGoal(m.node) ? m.offset + Correction(m.node) : m.offset;
+    sum_wx += m.weight * offset;
+    const bool goal = IsGoal(m.node) || (options_.done_on_any_zero_length && m.path_length == 0);
+    if (goal && std::abs(offset) <= options_.goal_max_offset &&
         AreaFraction(obs.segments[m.segment], obs.image_size) >= options_.goal_area_fraction)
       done = true;
   }

@@ -29,6 +29,7 @@
 // Path lengths come from one search from the goal set (GoalDistances).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <utility>
@@ -70,6 +71,13 @@ struct ContinuousOptions {
   // ... and only while the view localizes within this many frame hops of
   // the goal node's frame (FrameHopsFrom; -1 = anywhere). [-1, 1000].
   int goal_align_frame_hops = -1;
+  // ... and the goal's views (GoalViews: its segment track, each edge
+  // confirmed by the frames' alignment, with the goal's point carried
+  // along) stand for the goal: in that alignment, in DONE and in
+  // goal_lock, each placing the goal where the carried point says. A goal
+  // far off its frame's centre is then placed from a frame near the view,
+  // where one shift holds (pinhole shifts are uneven across the image).
+  bool goal_align_views = false;
   int stall_steps = 0;           // [0, 1e6], 0 = off
   // Stall progress also counts track steps (off: the hop count alone; pure
   // rotation, where the robot never drives along a track).
@@ -112,7 +120,15 @@ class ContinuousController {
   double search_sign_ = 1;
   bool finished_ = false;
   ControlState final_state_ = ControlState::kDone;
-  std::vector<NodeId> goal_nodes_;  // with goal_align_min_matches > 0
+  bool IsGoal(NodeId node) const {
+    return distances_.IsGoal(node) || (!view_correction_.empty() && std::isfinite(view_correction_[node.value]));
+  }
+  // Where the goal lies relative to a goal node's centroid in its frame
+  // (0 for the goal nodes themselves; GoalView::offset - the node's offset).
+  double Correction(NodeId node) const { return view_correction_.empty() ? 0.0 : view_correction_[node.value]; }
+
+  std::vector<NodeId> goal_nodes_;       // with goal_align_min_matches > 0 (and their views)
+  std::vector<double> view_correction_;  // ... with goal_align_views: per node, NaN when not a view
   const std::vector<bool>* align_exclude_ = nullptr;
   std::vector<std::vector<std::uint32_t>> frame_neighbours_;  // ... and goal_align_frame_hops >= 0
 };

@@ -480,5 +480,109 @@ TEST(ContinuousController, GoalFrameAlignmentOnlyNearTheLocalizedFrame) {
   EXPECT_NE(error.find("goal_align_frame_hops"), std::string::npos);
 }
 
+// Three frames of one turn: objects of classes 0..3, each frame's content
+// 10 px (0.2 half widths) left of the one before. Node 4f + k is class k
+// in frame f; the goal (class 0) is 20 px right of centre in frame 0 and
+// centred in frame 2. Each descriptor also carries a small tag of its frame,
+// so a view of frame 2 matches frame 2 best. Inter edges: the goal's true
+// track 0-4-8, and a false Eq. 1 edge 0-7 (class 3, 30 px off where the
+// shift puts the goal) that continues consistently 7-11.
+TopologicalMap TurnMap() {
+  TopologicalMap map;
+  const float x0[] = {70, 90, 30, 50};
+  Matrix d = Matrix::Zero(12, kDim);
+  for (int f = 0; f < 3; ++f) {
+    map.frames.push_back({FrameId(f), "", kImage.width, kImage.height});
+    for (int k = 0; k < 4; ++k) {
+      const auto n = static_cast<std::uint32_t>(map.nodes.size());
+      const float x = x0[k] - 10.f * f;
+      map.nodes.push_back({NodeId(n), FrameId(f), static_cast<std::uint32_t>(k), x, 40.f});
+      map.segments.push_back(Seg(x, 800));
+      d(n, k) = 1.f;
+      d(n, 4 + f) = 0.1f;
+    }
+  }
+  map.descriptors = d.rowwise().normalized();
+  map.edges = {MakeEdge(NodeId(0), NodeId(4), EdgeType::kInter, 0.99f),
+               MakeEdge(NodeId(4), NodeId(8), EdgeType::kInter, 0.99f),
+               MakeEdge(NodeId(0), NodeId(7), EdgeType::kInter, 0.99f),
+               MakeEdge(NodeId(7), NodeId(11), EdgeType::kInter, 0.99f)};
+  return map;
+}
+
+TEST(AlignFrames, TheShiftBetweenTwoMapFrames) {
+  const TopologicalMap map = TurnMap();
+  FrameAlignment a = AlignFrames(map, map.descriptors, FrameId(0), FrameId(1), 0.9f);
+  EXPECT_EQ(a.matches, 4);
+  EXPECT_NEAR(a.shift, -0.2, 1e-6);
+  a = AlignFrames(map, map.descriptors, FrameId(2), FrameId(0), 0.9f);
+  EXPECT_EQ(a.matches, 4);
+  EXPECT_NEAR(a.shift, 0.4, 1e-6);
+  const std::vector<bool> stuff = {false, false, false, true, false, false, false, true, false, false, false, true};
+  EXPECT_EQ(AlignFrames(map, map.descriptors, FrameId(0), FrameId(1), 0.9f, kAlignTolerance, &stuff).matches, 3);
+  EXPECT_EQ(AlignFrames(map, map.descriptors, FrameId(0), FrameId(9), 0.9f).matches, 0);
+}
+
+std::vector<std::uint32_t> ViewNodes(const std::vector<GoalView>& views) {
+  std::vector<std::uint32_t> out;
+  for (const GoalView& v : views) out.push_back(v.node.value);
+  return out;
+}
+
+TEST(GoalViews, FollowTheTrackWhereTheFramesShiftConfirmsIt) {
+  TopologicalMap map = TurnMap();
+  std::vector<GoalView> views = GoalViews(map, map.descriptors, {NodeId(0)}, 0.9f, 3);
+  // Not 7 (a false edge), nor 11 behind it; the goal's point carried along.
+  ASSERT_EQ(ViewNodes(views), (std::vector<std::uint32_t>{0, 4, 8}));
+  EXPECT_NEAR(views[0].offset, 0.4, 1e-6);
+  EXPECT_NEAR(views[1].offset, 0.2, 1e-6);
+  EXPECT_NEAR(views[2].offset, 0.0, 1e-6);
+  // Frames that align on fewer matches than asked confirm nothing.
+  EXPECT_EQ(ViewNodes(GoalViews(map, map.descriptors, {NodeId(0)}, 0.9f, 5)), std::vector<std::uint32_t>{0});
+  // An excluded node is never a view.
+  std::vector<bool> stuff(12, false);
+  stuff[4] = true;
+  EXPECT_EQ(ViewNodes(GoalViews(map, map.descriptors, {NodeId(0)}, 0.9f, 3, kAlignTolerance, &stuff)),
+            std::vector<std::uint32_t>{0});
+  // The point is carried, not the last centroid: a track whose segments
+  // each sit 8 px further right than the frame's other objects say drifts
+  // onto a neighbour. At tolerance 0.2 each step passes from the last
+  // centroid (0.12 off it plus the shift), but the second is 0.24 from
+  // the carried point.
+  map.nodes[4].x += 8;
+  map.nodes[8].x += 16;
+  EXPECT_EQ(ViewNodes(GoalViews(map, map.descriptors, {NodeId(0)}, 0.9f, 3, 0.2)),
+            (std::vector<std::uint32_t>{0, 4}));
+}
+
+// Facing the goal, the view localizes to frame 2, two frame hops from the
+// goal's own frame, whose alignment is then not trusted: the goal is never
+// said reached. Its verified view in frame 2 places it: done.
+TEST(ContinuousController, GoalViewsPlaceTheGoalFromTheFrameNearTheView) {
+  const TopologicalMap map = TurnMap();
+  std::vector<int> lengths(12, 1);
+  for (int n : {0, 4, 8, 7, 11}) lengths[n] = 0;
+  const GoalDistances d(lengths, {NodeId(0)});
+  ContinuousOptions opt;
+  opt.goal_max_offset = 0.05;
+  opt.goal_align_min_matches = 3;
+  opt.goal_align_frame_hops = 0;
+  Observation obs = Obs({{Seg(50, 800), 0}, {Seg(70, 800), 1}, {Seg(10, 800), 2}, {Seg(30, 800), 3}});
+  obs.descriptors = map.descriptors.middleRows(8, 4);  // frame 2 as the map saw it
+  ContinuousController without(map, map.descriptors, d, opt);
+  Command cmd = without.Step(obs);
+  EXPECT_EQ(cmd.localized_frame, FrameId(2));
+  EXPECT_NE(cmd.state, ControlState::kDone);
+  opt.goal_align_views = true;
+  ContinuousController with(map, map.descriptors, d, opt);
+  EXPECT_EQ(with.Step(obs).state, ControlState::kDone);
+  // Turned so that the false chain's node 11 is centred: not done.
+  obs.segments = {Seg(70, 800), Seg(90, 800), Seg(30, 800), Seg(50, 800)};
+  ContinuousController turned(map, map.descriptors, d, opt);
+  cmd = turned.Step(obs);
+  EXPECT_EQ(cmd.state, ControlState::kMove);
+  EXPECT_LT(cmd.omega, 0);  // turn right, towards the goal 20 px right
+}
+
 }  // namespace
 }  // namespace robohop::nav

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <utility>
 
 #include "robohop/localization/localizer.h"
 #include "robohop/localization/retrieval.h"
@@ -57,30 +59,12 @@ std::vector<int> FrameHopsFrom(const std::vector<std::vector<std::uint32_t>>& ne
   return hops;
 }
 
-FrameAlignment AlignFrame(const TopologicalMap& map, const Matrix& node_descriptors,
-                          const Observation& observation, FrameId frame, float threshold,
-                          double tolerance, const std::vector<bool>* exclude) {
+namespace {
+
+// The shift most of `shifts` agree on within `tolerance`, averaged over
+// them (1-D consensus, O(m^2)).
+FrameAlignment Consensus(const std::vector<double>& shifts, double tolerance) {
   FrameAlignment out;
-  const Matrix& rows = observation.MatchRows();
-  if (rows.rows() == 0 || frame.value >= map.NumFrames()) return out;
-  const auto [first, last] = map.FrameNodes(frame);
-  if (last.value <= first.value) return out;
-  Matrix sims = rows * node_descriptors.middleRows(first.value, last.value - first.value).transpose();
-  if (exclude)
-    for (Eigen::Index n = 0; n < sims.cols(); ++n)
-      if (first.value + n < exclude->size() && (*exclude)[first.value + n]) sims.col(n).setConstant(-2.f);
-  const Frame& f = map.frames[frame.value];
-  const double half = std::max(1, f.width) / 2.0;
-  std::vector<double> shifts;
-  for (Eigen::Index q = 0; q < sims.rows(); ++q) {
-    Eigen::Index n = 0, back = 0;
-    const float s = sims.row(q).maxCoeff(&n);
-    if (s < threshold) continue;
-    sims.col(n).maxCoeff(&back);
-    if (back != q) continue;
-    const double node_offset = (map.nodes[first.value + n].x - half) / half;
-    shifts.push_back(NormalizedOffset(observation.segments[q], observation.image_size) - node_offset);
-  }
   for (double candidate : shifts) {
     int agree = 0;
     double sum = 0;
@@ -95,6 +79,109 @@ FrameAlignment AlignFrame(const TopologicalMap& map, const Matrix& node_descript
     }
   }
   return out;
+}
+
+double NodeOffset(const TopologicalMap& map, std::uint32_t node) {
+  const Frame& f = map.frames[map.nodes[node].frame.value];
+  const double half = std::max(1, f.width) / 2.0;
+  return (map.nodes[node].x - half) / half;
+}
+
+// Over the mutual best matches of `sims` (rows: one side, columns: frame
+// nodes from `first`) at >= threshold, row offset - column offset.
+std::vector<double> MutualShifts(Matrix& sims, const std::vector<double>& row_offsets, const TopologicalMap& map,
+                                 std::uint32_t first, float threshold, const std::vector<bool>* exclude) {
+  if (exclude)
+    for (Eigen::Index n = 0; n < sims.cols(); ++n) {
+      const std::size_t node = first + static_cast<std::size_t>(n);
+      if (node < exclude->size() && (*exclude)[node]) sims.col(n).setConstant(-2.f);
+    }
+  std::vector<double> shifts;
+  for (Eigen::Index q = 0; q < sims.rows(); ++q) {
+    Eigen::Index n = 0, back = 0;
+    const float s = sims.row(q).maxCoeff(&n);
+    if (s < threshold) continue;
+    sims.col(n).maxCoeff(&back);
+    if (back != q) continue;
+    shifts.push_back(row_offsets[q] - NodeOffset(map, first + static_cast<std::uint32_t>(n)));
+  }
+  return shifts;
+}
+
+}  // namespace
+
+FrameAlignment AlignFrame(const TopologicalMap& map, const Matrix& node_descriptors,
+                          const Observation& observation, FrameId frame, float threshold,
+                          double tolerance, const std::vector<bool>* exclude) {
+  const Matrix& rows = observation.MatchRows();
+  if (rows.rows() == 0 || frame.value >= map.NumFrames()) return {};
+  const auto [first, last] = map.FrameNodes(frame);
+  if (last.value <= first.value) return {};
+  Matrix sims = rows * node_descriptors.middleRows(first.value, last.value - first.value).transpose();
+  std::vector<double> offsets(static_cast<std::size_t>(rows.rows()));
+  for (std::size_t q = 0; q < offsets.size(); ++q)
+    offsets[q] = NormalizedOffset(observation.segments[q], observation.image_size);
+  return Consensus(MutualShifts(sims, offsets, map, first.value, threshold, exclude), tolerance);
+}
+
+FrameAlignment AlignFrames(const TopologicalMap& map, const Matrix& node_descriptors, FrameId from, FrameId to,
+                           float threshold, double tolerance, const std::vector<bool>* exclude) {
+  if (from.value >= map.NumFrames() || to.value >= map.NumFrames()) return {};
+  const auto [first_from, last_from] = map.FrameNodes(from);
+  const auto [first, last] = map.FrameNodes(to);
+  if (last.value <= first.value || last_from.value <= first_from.value) return {};
+  // Rows: the nodes of `to` (where the content lies), columns: `from`.
+  Matrix sims = node_descriptors.middleRows(first.value, last.value - first.value) *
+                node_descriptors.middleRows(first_from.value, last_from.value - first_from.value).transpose();
+  if (exclude)
+    for (Eigen::Index r = 0; r < sims.rows(); ++r) {
+      const std::size_t node = first.value + static_cast<std::size_t>(r);
+      if (node < exclude->size() && (*exclude)[node]) sims.row(r).setConstant(-2.f);
+    }
+  std::vector<double> offsets(last.value - first.value);
+  for (std::size_t r = 0; r < offsets.size(); ++r) offsets[r] = NodeOffset(map, first.value + static_cast<std::uint32_t>(r));
+  return Consensus(MutualShifts(sims, offsets, map, first_from.value, threshold, exclude), tolerance);
+}
+
+std::vector<GoalView> GoalViews(const TopologicalMap& map, const Matrix& node_descriptors,
+                                const std::vector<NodeId>& goals, float threshold, int min_matches, double tolerance,
+                                const std::vector<bool>* exclude) {
+  std::vector<std::vector<std::uint32_t>> next(map.NumNodes());
+  auto excluded = [&](std::uint32_t n) { return exclude && n < exclude->size() && (*exclude)[n]; };
+  for (const Edge& e : map.edges)
+    if (e.type == EdgeType::kInter && e.source.value < map.NumNodes() && e.target.value < map.NumNodes() &&
+        !excluded(e.source.value) && !excluded(e.target.value)) {
+      next[e.source.value].push_back(e.target.value);
+      next[e.target.value].push_back(e.source.value);
+    }
+  std::map<std::pair<std::uint32_t, std::uint32_t>, FrameAlignment> shifts;  // (from, to) frames
+  std::vector<bool> seen(map.NumNodes(), false);
+  std::vector<GoalView> views;
+  for (NodeId g : goals)
+    if (g.value < map.NumNodes() && !seen[g.value]) {
+      seen[g.value] = true;
+      views.push_back({g, NodeOffset(map, g.value)});
+    }
+  for (std::size_t head = 0; head < views.size(); ++head) {
+    const GoalView u = views[head];
+    const std::uint32_t fu = map.nodes[u.node.value].frame.value;
+    for (std::uint32_t v : next[u.node.value]) {
+      const std::uint32_t fv = map.nodes[v].frame.value;
+      if (seen[v] || fv == fu) continue;
+      auto it = shifts.find({fu, fv});
+      if (it == shifts.end())
+        it = shifts.emplace(std::make_pair(fu, fv),
+                            AlignFrames(map, node_descriptors, FrameId(fu), FrameId(fv), threshold, tolerance,
+                                        exclude))
+                 .first;
+      const FrameAlignment& a = it->second;
+      const double expected = u.offset + a.shift;
+      if (a.matches < min_matches || std::abs(NodeOffset(map, v) - expected) > tolerance) continue;
+      seen[v] = true;
+      views.push_back({NodeId(v), expected});
+    }
+  }
+  return views;
 }
 
 std::vector<NodeId> PlanFromFrame(const Planner& planner, FrameId frame, const std::vector<NodeId>& goals) {

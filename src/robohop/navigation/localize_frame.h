@@ -47,6 +47,30 @@ struct FrameAlignment {
 FrameAlignment AlignFrame(const TopologicalMap& map, const Matrix& node_descriptors,
                           const Observation& observation, FrameId frame, float threshold,
                           double tolerance = kAlignTolerance, const std::vector<bool>* exclude = nullptr);
+// The same between two map frames: where the content of `from` lies in
+// `to` (offset in `to` - offset in `from`).
+FrameAlignment AlignFrames(const TopologicalMap& map, const Matrix& node_descriptors, FrameId from, FrameId to,
+                           float threshold, double tolerance = kAlignTolerance,
+                           const std::vector<bool>* exclude = nullptr);
+
+// The goal's views: the goal nodes, and the nodes joined to a view through
+// an inter-image edge that the two frames' alignment confirms. The goal's
+// point is carried along (its offset in the view's frame plus the frames'
+// shift, AlignFrames resting on at least `min_matches`), and a neighbour
+// within `tolerance` of it is a view too; nodes in `exclude` take no part.
+// A segment track verified by geometry: a false Eq. 1 edge joins segments
+// the frames' shift does not carry onto each other, so the chain stops
+// there, and comparing with the carried point, not the last view's
+// centroid, keeps it from drifting onto a neighbour. Goals first, then in
+// breadth-first order; O(E + aligned frame pairs x their nodes^2), once
+// per goal.
+struct GoalView {
+  NodeId node;
+  double offset = 0;  // where the goal lies in the node's frame (half widths, as NormalizedOffset)
+};
+std::vector<GoalView> GoalViews(const TopologicalMap& map, const Matrix& node_descriptors,
+                                const std::vector<NodeId>& goals, float threshold, int min_matches,
+                                double tolerance = kAlignTolerance, const std::vector<bool>* exclude = nullptr);
 
 // Plan from all nodes of `frame` to `goals`; empty when unreachable.
 std::vector<NodeId> PlanFromFrame(const Planner& planner, FrameId frame,
