@@ -29,6 +29,7 @@ from ._robohop import (  # noqa: F401
     Planner,
     TextEncoder,
     build_map,
+    controller_option_names,
     flag_stuff,
     parse_relational,
     rank_nodes,
@@ -48,7 +49,7 @@ _sys.modules[__name__ + ".sim"] = sim
 
 __all__ = [
     "Error", "Map", "MapBuilder", "build_map", "Planner", "PlanResult", "Localizer",
-    "NavigationMap", "Navigator", "NavigationStep", "sim", "read_image", "write_image",
+    "NavigationMap", "Navigator", "NavigationStep", "controller_option_names", "sim", "read_image", "write_image",
     "TextEncoder", "rank_nodes", "flag_stuff", "select_relational", "parse_relational",
     "INTRA", "INTER",
 ]

@@ -135,7 +135,7 @@ class Localizer:
 
 class NavigationMap:
     def __init__(self, map: Map, *, layers: int = 2, stuff_area_fraction: float = 0.1,
-                 stuff_width_fraction: float = 0.6) -> None: ...
+                 stuff_width_fraction: float = 0.6, retriangulate: bool = False) -> None: ...
     @property
     def map(self) -> Map: ...
     @property
@@ -171,7 +171,8 @@ class NavigationStep:
 
 class Navigator:
     def __init__(self, map: Union[Map, NavigationMap], mode: str = "continuous", *, layers: int = 2,
-                 start_threshold: Optional[float] = None, max_unlocalized_steps: int = 80) -> None: ...
+                 start_threshold: Optional[float] = None, max_unlocalized_steps: int = 80,
+                 controller: Optional[dict[str, Union[float, int, bool]]] = None) -> None: ...
     @property
     def mode(self) -> str: ...
     def set_goal(self, goals: _Nodes) -> None: ...
@@ -185,6 +186,9 @@ class Navigator:
     def step(self, image_or_masks: npt.NDArray[Any], descriptors: Optional[npt.NDArray[np.floating]] = None,
              *, rgb: bool = False) -> NavigationStep:
         """step(image, *, rgb=False) or step(masks, descriptors)."""
+
+def controller_option_names() -> list[str]:
+    """The names Navigator(controller={...}) accepts, sorted."""
 
 class TextEncoder:
     """Your own CLIP text encoder: fn(str) -> (D,), or fn(list[str]) -> (N, D) when batched."""

@@ -53,14 +53,9 @@ void CheckOptions(const Options& o, const char* what) {
   if (!o.IsValid(&error)) throw py::value_error(std::string(what) + ": " + error);
 }
 
-std::shared_ptr<const nav::NavigationMap> MakeNavigationMap(const MapPtr& map, int layers, double stuff_area,
-                                                            double stuff_width) {
+std::shared_ptr<const nav::NavigationMap> MakeNavigationMap(const MapPtr& map, const nav::NavigationMapOptions& o) {
   if (!map) throw py::type_error("map: expected a robohop.Map");
   Require(map->descriptors.cols() > 0, "the map was loaded without vectors (Map.load(path, vectors=True))");
-  nav::NavigationMapOptions o;
-  o.layers = layers;
-  o.stuff_area_fraction = stuff_area;
-  o.stuff_width_fraction = stuff_width;
   CheckOptions(o, "invalid navigation map option");
   py::gil_scoped_release release;
   return nav::NavigationMap::Create(map, o);
@@ -68,13 +63,28 @@ std::shared_ptr<const nav::NavigationMap> MakeNavigationMap(const MapPtr& map, i
 
 std::unique_ptr<PyNavigator> MakeNavigator(MapPtr map, std::shared_ptr<const nav::NavigationMap> nav_map,
                                            const std::string& mode, std::optional<float> start_threshold,
-                                           int max_unlocalized_steps) {
+                                           int max_unlocalized_steps, const py::object& controller) {
   if (mode != "continuous" && mode != "discrete")
     throw py::value_error("mode: expected 'continuous' or 'discrete', got '" + mode + "'");
   nav::NavigatorOptions o;
   o.mode = nav::ParseControllerMode(mode, "mode");
   o.start_threshold = start_threshold;
   o.max_unlocalized_steps = max_unlocalized_steps;
+  if (!controller.is_none()) {
+    if (!py::isinstance<py::dict>(controller))
+      throw py::type_error("controller: expected a dict of option name -> number or bool");
+    for (const auto& [key, value] : controller.cast<py::dict>()) {
+      if (!py::isinstance<py::str>(key)) throw py::type_error("controller: option names must be str");
+      const std::string name = key.cast<std::string>();
+      if (!py::isinstance<py::bool_>(value) && !py::isinstance<py::int_>(value) && !py::isinstance<py::float_>(value))
+        throw py::type_error("controller['" + name + "']: expected a number or bool");
+      try {
+        nav::SetNavigatorOption(o, name, value.cast<double>());
+      } catch (const Error& e) {
+        throw py::value_error(std::string("controller: ") + e.what());
+      }
+    }
+  }
   CheckOptions(o, "invalid navigator option");
   auto n = std::make_unique<PyNavigator>();
   n->map = std::move(map);
@@ -93,12 +103,22 @@ What navigation needs of a map, computed once and shareable by any number of
 Navigators: node descriptors aggregated over `layers` (Eq. 2), the planning
 graph without stuff (nodes covering more than stuff_area_fraction of their
 image or wider than stuff_width_fraction of it), the map's processing options.)doc")
-      .def(py::init([](MapPtr map, int layers, double stuff_area_fraction, double stuff_width_fraction) {
-             return PyNavigationMap{map, MakeNavigationMap(map, layers, stuff_area_fraction, stuff_width_fraction)};
+      .def(py::init([](MapPtr map, int layers, double stuff_area_fraction, double stuff_width_fraction,
+                       bool retriangulate) {
+             nav::NavigationMapOptions o;
+             o.layers = layers;
+             o.stuff_area_fraction = stuff_area_fraction;
+             o.stuff_width_fraction = stuff_width_fraction;
+             o.retriangulate = retriangulate;
+             return PyNavigationMap{map, MakeNavigationMap(map, o)};
            }),
-           py::arg("map"), py::kw_only(), py::arg("layers") = 2, py::arg("stuff_area_fraction") = 0.1,
-           py::arg("stuff_width_fraction") = 0.6,
-           "NavigationMap(map, *, layers=2, stuff_area_fraction=0.1, stuff_width_fraction=0.6).")
+           py::arg("map"), py::kw_only(), py::arg("layers") = nav::NavigationMapOptions{}.layers,
+           py::arg("stuff_area_fraction") = nav::NavigationMapOptions{}.stuff_area_fraction,
+           py::arg("stuff_width_fraction") = nav::NavigationMapOptions{}.stuff_width_fraction,
+           py::arg("retriangulate") = nav::NavigationMapOptions{}.retriangulate,
+           "NavigationMap(map, *, layers=2, stuff_area_fraction=0.1, stuff_width_fraction=0.6,\n"
+           "retriangulate=False). retriangulate: the planning graph's intra edges are each frame's Delaunay\n"
+           "over its nodes that are not stuff (else the map's own, stuff's edges dropped).")
       .def_property_readonly("map", [](const PyNavigationMap& n) { return n.map; }, "The robohop.Map it was made of.")
       .def_property_readonly("layers", [](const PyNavigationMap& n) { return n.nav->layers(); },
                              "Eq. 2 aggregation layers of the node descriptors.")
@@ -109,6 +129,10 @@ image or wider than stuff_width_fraction of it), the map's processing options.)d
             return OwnedArray<std::uint8_t>(std::move(v)).attr("astype")("bool");
           },
           "(N,) bool: nodes left out of planning as stuff.");
+
+  m.def("controller_option_names", &nav::NavigatorOptionNames,
+        "The names Navigator(controller={...}) accepts: 'continuous.<field>', 'discrete.<field>', "
+        "'navigator.<field>' (sorted).");
 
   py::class_<nav::NavigationStep>(m, "NavigationStep", "One step of the loop: the command and what it rests on.")
       .def_property_readonly("v", [](const nav::NavigationStep& s) { return s.command.v; }, "Forward speed (m/s).")
@@ -168,20 +192,28 @@ nodes), then one step per camera frame gives a unicycle command.
 
 One episode's state; not thread-safe (make one per robot). Steps release the GIL.)doc")
       .def(py::init([](MapPtr map, const std::string& mode, int layers, std::optional<float> start_threshold,
-                       int max_unlocalized_steps) {
-             auto nav_map = MakeNavigationMap(map, layers, 0.1, 0.6);
-             return MakeNavigator(map, nav_map, mode, start_threshold, max_unlocalized_steps);
+                       int max_unlocalized_steps, const py::object& controller) {
+             nav::NavigationMapOptions o;
+             o.layers = layers;
+             auto nav_map = MakeNavigationMap(map, o);
+             return MakeNavigator(map, nav_map, mode, start_threshold, max_unlocalized_steps, controller);
            }),
-           py::arg("map"), py::arg("mode") = "continuous", py::kw_only(), py::arg("layers") = 2,
-           py::arg("start_threshold") = py::none(), py::arg("max_unlocalized_steps") = 80)
+           py::arg("map"), py::arg("mode") = "continuous", py::kw_only(),
+           py::arg("layers") = nav::NavigationMapOptions{}.layers, py::arg("start_threshold") = py::none(),
+           py::arg("max_unlocalized_steps") = nav::NavigatorOptions{}.max_unlocalized_steps,
+           py::arg("controller") = py::none())
       .def(py::init([](const PyNavigationMap& nav_map, const std::string& mode, std::optional<float> start_threshold,
-                       int max_unlocalized_steps) {
-             return MakeNavigator(nav_map.map, nav_map.nav, mode, start_threshold, max_unlocalized_steps);
+                       int max_unlocalized_steps, const py::object& controller) {
+             return MakeNavigator(nav_map.map, nav_map.nav, mode, start_threshold, max_unlocalized_steps, controller);
            }),
            py::arg("map"), py::arg("mode") = "continuous", py::kw_only(), py::arg("start_threshold") = py::none(),
-           py::arg("max_unlocalized_steps") = 80,
+           py::arg("max_unlocalized_steps") = nav::NavigatorOptions{}.max_unlocalized_steps,
+           py::arg("controller") = py::none(),
            "Navigator(map: Map | NavigationMap, mode='continuous'|'discrete', *, layers=2 (Map only),\n"
-           "start_threshold=None, max_unlocalized_steps=80)")
+           "start_threshold=None, max_unlocalized_steps=80, controller=None)\n"
+           "controller: a dict of controller options by name, e.g. {'continuous.tau': 6,\n"
+           "'discrete.done_frames': 2, 'continuous.goal_lock': False} (robohop.controller_option_names()\n"
+           "lists them; their ranges are the controllers' own and a bad one raises ValueError naming it).")
       .def_property_readonly("mode", [](const PyNavigator& n) { return nav::ControllerModeName(n.navigator->options().mode); },
                              "The controller: 'continuous' or 'discrete'.")
       .def(

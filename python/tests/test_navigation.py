@@ -115,6 +115,26 @@ def test_step_with_own_masks_and_descriptors():
     navigator.stop()
     assert navigator.step(*observe(poses[0])).state == "stopped"
 
+    # Controller options by name, with the controllers' own ranges.
+    assert "continuous.forward_speed" in robohop.controller_option_names()
+    nav_map = robohop.NavigationMap(m, layers=1, retriangulate=True)
+    assert nav_map.stuff.shape == (m.num_nodes,)
+    still = robohop.Navigator(nav_map, mode="continuous", controller={"continuous.forward_speed": 0.0,
+                                                                      "continuous.goal_lock": False})
+    still.set_goal(m.nodes_of_frame(m.num_frames - 1))
+    moving = robohop.Navigator(nav_map, mode="continuous")
+    moving.set_goal(m.nodes_of_frame(m.num_frames - 1))
+    a, b = moving.step(*observe(poses[0])), still.step(*observe(poses[0]))
+    assert a.state == b.state == "move" and a.v > 0 and b.v == 0
+    with pytest.raises(ValueError, match="continuous.speeed"):
+        robohop.Navigator(m, controller={"continuous.speeed": 1})
+    with pytest.raises(ValueError, match="discrete.done_frames: an integer"):
+        robohop.Navigator(m, controller={"discrete.done_frames": 2.5})
+    with pytest.raises(ValueError, match="forward_speed"):
+        robohop.Navigator(m, controller={"continuous.forward_speed": -1})
+    with pytest.raises(TypeError, match="continuous.tau"):
+        robohop.Navigator(m, controller={"continuous.tau": "6"})
+
 
 def test_world_arrays_and_motion():
     world = sim.World(seed=3, width=64, height=48)

@@ -4,7 +4,6 @@
 
 #include <chrono>
 #include <cmath>
-#include <functional>
 
 #include <fmt/format.h>
 
@@ -19,62 +18,12 @@ namespace robohop::ros_bridge {
 
 namespace {
 
-using Setter = std::function<void(nav::NavigatorOptions&, double)>;
-
-// One entry per controller option a node parameter may set; the ranges
-// stay in the options' IsValid.
-const std::map<std::string, Setter>& OptionTable() {
-  static const std::map<std::string, Setter> table = [] {
-    std::map<std::string, Setter> t;
-#define ROBOHOP_REAL(group, field) \
-  t[#group "." #field] = [](nav::NavigatorOptions& o, double x) { o.group.field = static_cast<decltype(o.group.field)>(x); };
-#define ROBOHOP_INT(group, field)                                                                  \
-  t[#group "." #field] = [](nav::NavigatorOptions& o, double x) {                                  \
-    Require(std::floor(x) == x && std::abs(x) < 2e9, #group "." #field ": an integer is expected"); \
-    o.group.field = static_cast<int>(x);                                                           \
-  };
-    ROBOHOP_REAL(continuous, match_threshold) ROBOHOP_INT(continuous, submap_radius)
-    ROBOHOP_INT(continuous, track_radius) ROBOHOP_REAL(continuous, tau) ROBOHOP_REAL(continuous, gain)
-    ROBOHOP_REAL(continuous, max_omega) ROBOHOP_REAL(continuous, forward_speed)
-    ROBOHOP_REAL(continuous, search_omega) ROBOHOP_INT(continuous, max_search_steps)
-    ROBOHOP_REAL(continuous, goal_area_fraction) ROBOHOP_REAL(continuous, goal_max_offset)
-    ROBOHOP_REAL(discrete, match_threshold) ROBOHOP_REAL(discrete, forward_speed) ROBOHOP_REAL(discrete, kp)
-    ROBOHOP_REAL(discrete, ki) ROBOHOP_REAL(discrete, kd) ROBOHOP_REAL(discrete, max_omega)
-    ROBOHOP_REAL(discrete, search_omega) ROBOHOP_INT(discrete, max_lost_steps)
-    ROBOHOP_REAL(discrete, hop_area_ratio) ROBOHOP_REAL(discrete, done_max_offset)
-    ROBOHOP_REAL(discrete, done_area_ratio) ROBOHOP_INT(discrete, done_frames) ROBOHOP_INT(discrete, lookahead)
-    ROBOHOP_INT(discrete, done_frame_hops) ROBOHOP_INT(discrete, verify_frame_hops)
-    ROBOHOP_INT(discrete, goal_align_min_matches)
-#undef ROBOHOP_REAL
-#undef ROBOHOP_INT
-    t["navigator.max_unlocalized_steps"] = [](nav::NavigatorOptions& o, double x) {
-      Require(std::floor(x) == x && std::abs(x) < 2e9, "navigator.max_unlocalized_steps: an integer is expected");
-      o.max_unlocalized_steps = static_cast<int>(x);
-    };
-    t["navigator.replan_lost_steps"] = [](nav::NavigatorOptions& o, double x) {
-      Require(std::floor(x) == x && std::abs(x) < 2e9, "navigator.replan_lost_steps: an integer is expected");
-      o.replan_lost_steps = static_cast<int>(x);
-    };
-    t["navigator.done_at_closest_goal_view"] = [](nav::NavigatorOptions& o, double x) {
-      Require(x == 0 || x == 1, "navigator.done_at_closest_goal_view: 0 or 1 is expected");
-      o.done_at_closest_goal_view = x == 1;
-    };
-    return t;
-  }();
-  return table;
-}
-
 // The Navigator options the bridge options describe; throws naming the
 // option at fault.
 nav::NavigatorOptions NavigatorOptionsOf(const NavigatorBridgeOptions& o) {
   nav::NavigatorOptions n;
   n.mode = nav::ParseControllerMode(o.mode, "mode");
-  for (const auto& [name, value] : o.controller) {
-    const auto it = OptionTable().find(name);
-    Require(it != OptionTable().end(), "unknown controller option '" + name + "'");
-    Require(std::isfinite(value), name + ": not a finite number");
-    it->second(n, value);
-  }
+  for (const auto& [name, value] : o.controller) nav::SetNavigatorOption(n, name, value);
   RequireValid(n, "invalid controller options");
   return n;
 }
@@ -99,11 +48,7 @@ bool NavigatorBridgeOptions::IsValid(std::string* error) const {
   return true;
 }
 
-std::vector<std::string> ControllerOptionNames() {
-  std::vector<std::string> names;
-  for (const auto& [name, setter] : OptionTable()) names.push_back(name);
-  return names;
-}
+std::vector<std::string> ControllerOptionNames() { return nav::NavigatorOptionNames(); }
 
 struct NavigatorBridge::Impl {
   NavigatorBridgeOptions options;

@@ -152,6 +152,16 @@ struct NavigatorOptions {
   bool IsValid(std::string* error) const;
 };
 
+// One option of NavigatorOptions by name, for settings that arrive as
+// text or numbers (the ROS node's parameters, Python's `controller` dict):
+// "continuous.<field>" and "discrete.<field>" (the controllers' options),
+// "navigator.<field>" (this struct's). Integers must be whole, flags 0 or
+// 1; the ranges stay in the structs' IsValid. Throws robohop::Error naming
+// the option (unknown, not finite, not whole, not a flag).
+void SetNavigatorOption(NavigatorOptions& options, const std::string& name, double value);
+// Every name SetNavigatorOption accepts, sorted.
+std::vector<std::string> NavigatorOptionNames();
+
 // One step of the loop: the command and what it rests on.
 struct NavigationStep {
   Command command;                    // v (m/s), omega (rad/s), state, matches, localized frame

@@ -3,6 +3,9 @@
 // map of the demo sequence (images in, commands out).
 #include "robohop/navigation/navigator.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "robohop/core/error.h"
@@ -68,6 +71,38 @@ TEST(NavigatorOptions, DefaultsAreValidAndBadValuesNamed) {
   EXPECT_THROW(NavigationMap::Create(Chain(2, true), m), Error);
   EXPECT_THROW(ParseControllerMode("sideways"), Error);
   EXPECT_EQ(ParseControllerMode("discrete"), ControllerMode::kDiscrete);
+}
+
+TEST(NavigatorOptions, SetByNameWholeNumbersFlagsAndErrorsNamed) {
+  NavigatorOptions o;
+  SetNavigatorOption(o, "continuous.tau", 2.5);
+  SetNavigatorOption(o, "discrete.done_frames", 4);
+  SetNavigatorOption(o, "continuous.goal_align_views", 1);
+  SetNavigatorOption(o, "navigator.done_at_closest_goal_view", 0);
+  SetNavigatorOption(o, "navigator.start_threshold", 0.8);
+  EXPECT_EQ(o.continuous.tau, 2.5);
+  EXPECT_EQ(o.discrete.done_frames, 4);
+  EXPECT_TRUE(o.continuous.goal_align_views);
+  EXPECT_FALSE(o.done_at_closest_goal_view);
+  ASSERT_TRUE(o.start_threshold.has_value());
+  EXPECT_FLOAT_EQ(*o.start_threshold, 0.8f);
+  auto message = [&](const std::string& name, double x) {
+    try {
+      SetNavigatorOption(o, name, x);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message("discrete.done_frames", 2.5).find("discrete.done_frames: an integer"), std::string::npos);
+  EXPECT_NE(message("continuous.goal_lock", 2).find("continuous.goal_lock: 0 or 1"), std::string::npos);
+  EXPECT_NE(message("continuous.speeed", 1).find("unknown controller option 'continuous.speeed'"), std::string::npos);
+  EXPECT_NE(message("continuous.gain", std::nan("")).find("continuous.gain: not a finite"), std::string::npos);
+  EXPECT_EQ(o.discrete.done_frames, 4);  // a refused value changes nothing
+  // Every listed name is settable, and the list is sorted.
+  const std::vector<std::string> names = NavigatorOptionNames();
+  EXPECT_TRUE(std::is_sorted(names.begin(), names.end()));
+  for (const std::string& name : names) EXPECT_NO_THROW(SetNavigatorOption(o, name, 1)) << name;
 }
 
 TEST(Navigator, IdleWithoutAGoalAndGoalChecked) {
