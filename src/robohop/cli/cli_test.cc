@@ -12,6 +12,7 @@
 
 #include "robohop/cli/cli_test_util.h"
 #include "robohop/simulation/demo_sequence.h"
+#include "robohop/storage/map_store.h"
 #include "robohop/testing/testing.h"
 
 namespace robohop {
@@ -114,6 +115,20 @@ TEST_F(Cli, NewerSchemaRefused) {
   const CliRun r = RunRobohop("info " + map, tmp_);
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("newer"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, InfoReportsTheFilesSchemaVersion) {
+  const std::string map = MakeMap(3);
+  CliRun r = RunRobohop("info " + map + " --json", tmp_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["schema_version"], kMapSchemaVersion);
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(map.c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db, "DROP TABLE keypoints; PRAGMA user_version = 1;", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(db);  // as robohop 1 wrote it
+  r = RunRobohop("info " + map + " --json", tmp_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["schema_version"], 1);
 }
 
 TEST_F(Cli, OptionOutOfRangeNamesTheOption) {

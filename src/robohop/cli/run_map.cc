@@ -137,7 +137,8 @@ Json Stats(const std::vector<std::size_t>& v) {
 Json RunInfo(const InfoCommand& c) {
   MapParts parts;
   parts.masks = false;  // counts, degrees and vector sizes only
-  const TopologicalMap map = LoadMap(c.map, parts);
+  const std::unique_ptr<MapStore> store = OpenMapStore(c.map, OpenMode::kReadOnly);
+  const TopologicalMap map = store->Load(parts);
   std::vector<std::size_t> intra(map.NumNodes(), 0), inter(map.NumNodes(), 0), per_frame(map.NumFrames(), 0);
   for (const Edge& e : map.edges) {
     auto& d = e.type == EdgeType::kIntra ? intra : inter;
@@ -152,7 +153,7 @@ Json RunInfo(const InfoCommand& c) {
   }
   Json out;
   out["map"] = c.map;
-  out["schema_version"] = kMapSchemaVersion;
+  out["schema_version"] = store->SchemaVersion();  // the file's, not this build's
   out["frames"] = map.NumFrames();
   out["nodes"] = map.NumNodes();
   out["intra_edges"] = map.CountEdges(EdgeType::kIntra);

@@ -42,6 +42,10 @@ class MapStore {
   virtual void Save(const TopologicalMap& map, FrameId first_new_frame) = 0;
   // Number of frames stored (0 for a new file).
   virtual std::size_t NumStoredFrames() = 0;
+  // The file's schema version: what wrote it, for a read-only open (an
+  // older file is read as it is); kMapSchemaVersion once a read-write open
+  // has migrated it.
+  virtual int SchemaVersion() = 0;
 };
 
 enum class OpenMode { kReadOnly, kReadWrite };

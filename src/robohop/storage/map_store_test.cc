@@ -207,8 +207,9 @@ TEST(MapStore, ASchemaOneMapIsReadWithoutKeypointsAndMigratedWhenWritten) {
   ExecuteRawSql(path, "DROP TABLE keypoints; PRAGMA user_version = 1;");  // as robohop 1 wrote it
   const std::string before = ReadFileBytes(path);
   ExpectMapsEqual(map, LoadMap(path));
+  EXPECT_EQ(OpenMapStore(path, OpenMode::kReadOnly)->SchemaVersion(), 1);  // read as it is
   EXPECT_EQ(ReadFileBytes(path), before);  // reading changes nothing
-  OpenMapStore(path, OpenMode::kReadWrite);
+  EXPECT_EQ(OpenMapStore(path, OpenMode::kReadWrite)->SchemaVersion(), kMapSchemaVersion);
   EXPECT_EQ(QueryRawText(path, "PRAGMA user_version"), "2");
   EXPECT_EQ(QueryRawText(path, "SELECT count(*) FROM keypoints"), "0");
   ExpectMapsEqual(map, LoadMap(path));

@@ -139,6 +139,9 @@ class SqliteMapStore final : public MapStore {
   std::size_t NumStoredFrames() override {
     return static_cast<std::size_t>(db_.QueryInt("SELECT count(*) FROM frames", "counting frames"));
   }
+  int SchemaVersion() override {
+    return static_cast<int>(db_.QueryInt("PRAGMA user_version", "reading the header"));
+  }
 
  private:
   std::string File() const { return FileName(db_.path()); }
