@@ -30,7 +30,8 @@ Json DiscreteJson(const nav::DiscreteOptions& d) {
           {"ki", d.ki}, {"kd", d.kd}, {"max_omega", d.max_omega}, {"search_omega", d.search_omega},
           {"max_lost_steps", d.max_lost_steps}, {"hop_area_ratio", d.hop_area_ratio},
           {"done_max_offset", d.done_max_offset}, {"lookahead", d.lookahead},
-          {"verify_frame_hops", d.verify_frame_hops}, {"done_frame_hops", d.done_frame_hops}, {"goal_align_min_matches", d.goal_align_min_matches}};
+          {"verify_frame_hops", d.verify_frame_hops}, {"done_frame_hops", d.done_frame_hops}, {"goal_align_min_matches", d.goal_align_min_matches},
+          {"goal_align_views", d.goal_align_views}};
 }
 
 }  // namespace
@@ -284,9 +285,12 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
   w->add_option("--goal-frame-align-hops", y->eval.navigator.continuous.goal_align_frame_hops,
                 "Continuous: ... only while the view localizes within this many frame hops of the goal's frame (-1 anywhere)")
       ->check(CLI::Range(-1, 1000))->capture_default_str();
-  w->add_option("--goal-views", y->eval.navigator.continuous.goal_align_views,
+  w->add_option("--goal-frame-views", y->eval.navigator.continuous.goal_align_views,
                 "Continuous: the goal's track, each edge confirmed by its frames' alignment, stands for the goal "
                 "in that alignment and in done")
+      ->capture_default_str();
+  w->add_option("--goal-align-views", y->eval.navigator.discrete.goal_align_views,
+                "Discrete: the final approach aligns the goal's verified track too (the frame that aligns best)")
       ->capture_default_str();
   w->add_flag("--trace", y->eval.trace, "JSON: every step of every trial (heading, state, matches, false matches)");
   AddPlanningGraphFlags(*w, y->eval.navigation_map);

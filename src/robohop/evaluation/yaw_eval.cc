@@ -54,6 +54,10 @@ YawEvalOptions::YawEvalOptions() {
   // their own centroid 0.90 / 0.92, at the carried point 0.91 / 0.95
   // (docs/navigation.md); seed 1 (20 trials) and seed 3 report it.
   continuous.goal_align_views = true;
+  // The same for the discrete final approach, chosen on seed 2, 100
+  // trials, --mode discrete: 0.84 -> 0.89 on panocontext, 0.95 -> 0.98 on
+  // pano2room.
+  discrete.goal_align_views = true;
   // The discrete plan starts from the localizer's threshold; the trial's
   // step budget bounds the search for it.
   navigator.start_threshold = LocalizerOptions{}.match_threshold;

@@ -54,9 +54,7 @@ ContinuousController::ContinuousController(const TopologicalMap& map, const Matr
       view_correction_.assign(map_.NumNodes(), std::numeric_limits<double>::quiet_NaN());
       goal_nodes_.clear();
       for (const GoalView& v : views) {
-        const Node& n = map_.nodes[v.node.value];
-        const double half = std::max(1, map_.frames[n.frame.value].width) / 2.0;
-        view_correction_[v.node.value] = v.offset - (n.x - half) / half;
+        view_correction_[v.node.value] = v.offset - NormalizedOffset(map_, v.node);
         goal_nodes_.push_back(v.node);
       }
     }
@@ -139,9 +137,7 @@ Command ContinuousController::Step(const Observation& obs) {
       }
     }
     if (goal) {
-      const Node& n = map_.nodes[goal->value];
-      const double half = std::max(1, map_.frames[n.frame.value].width) / 2.0;
-      const double offset = (n.x - half) / half + Correction(*goal) + best.shift;
+      const double offset = NormalizedOffset(map_, *goal) + Correction(*goal) + best.shift;
       search_steps_ = 0;
       cmd.min_path_length = 0;
       if (std::abs(offset) <= options_.goal_max_offset) {

@@ -487,26 +487,35 @@ TEST(ContinuousController, GoalFrameAlignmentOnlyNearTheLocalizedFrame) {
 // so a view of frame 2 matches frame 2 best. Inter edges: the goal's true
 // track 0-4-8, and a false Eq. 1 edge 0-7 (class 3, 30 px off where the
 // shift puts the goal) that continues consistently 7-11.
-TopologicalMap TurnMap() {
+TopologicalMap TurnMap(bool newcomer = false) {
   TopologicalMap map;
-  const float x0[] = {70, 90, 30, 50};
-  Matrix d = Matrix::Zero(12, kDim);
+  const float x0[] = {70, 90, 30, 50, 105};  // class 4 (descriptor dimension 7) only with `newcomer`
+  std::vector<std::vector<float>> rows;
+  std::vector<std::uint32_t> goal_track, false_track;
   for (int f = 0; f < 3; ++f) {
     map.frames.push_back({FrameId(f), "", kImage.width, kImage.height});
-    for (int k = 0; k < 4; ++k) {
+    const int classes = newcomer && f > 0 ? 5 : 4;  // the newcomer enters from the right in frame 1
+    for (int k = 0; k < classes; ++k) {
       const auto n = static_cast<std::uint32_t>(map.nodes.size());
       const float x = x0[k] - 10.f * f;
       map.nodes.push_back({NodeId(n), FrameId(f), static_cast<std::uint32_t>(k), x, 40.f});
       map.segments.push_back(Seg(x, 800));
-      d(n, k) = 1.f;
-      d(n, 4 + f) = 0.1f;
+      std::vector<float> d(kDim, 0.f);
+      d[k == 4 ? 7 : k] = 1.f;
+      d[4 + f] = 0.1f;
+      rows.push_back(d);
+      if (k == 0) goal_track.push_back(n);
+      if (k == 3 && f > 0) false_track.push_back(n);
     }
   }
-  map.descriptors = d.rowwise().normalized();
-  map.edges = {MakeEdge(NodeId(0), NodeId(4), EdgeType::kInter, 0.99f),
-               MakeEdge(NodeId(4), NodeId(8), EdgeType::kInter, 0.99f),
-               MakeEdge(NodeId(0), NodeId(7), EdgeType::kInter, 0.99f),
-               MakeEdge(NodeId(7), NodeId(11), EdgeType::kInter, 0.99f)};
+  map.descriptors = Matrix::Zero(static_cast<Eigen::Index>(rows.size()), kDim);
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    for (int j = 0; j < kDim; ++j) map.descriptors(static_cast<Eigen::Index>(i), j) = rows[i][j];
+  map.descriptors.rowwise().normalize();
+  map.edges = {MakeEdge(NodeId(goal_track[0]), NodeId(goal_track[1]), EdgeType::kInter, 0.99f),
+               MakeEdge(NodeId(goal_track[1]), NodeId(goal_track[2]), EdgeType::kInter, 0.99f),
+               MakeEdge(NodeId(goal_track[0]), NodeId(false_track[0]), EdgeType::kInter, 0.99f),
+               MakeEdge(NodeId(false_track[0]), NodeId(false_track[1]), EdgeType::kInter, 0.99f)};
   return map;
 }
 
@@ -582,6 +591,34 @@ TEST(ContinuousController, GoalViewsPlaceTheGoalFromTheFrameNearTheView) {
   cmd = turned.Step(obs);
   EXPECT_EQ(cmd.state, ControlState::kMove);
   EXPECT_LT(cmd.omega, 0);  // turn right, towards the goal 20 px right
+}
+
+// The final approach: the goal (class 0, node 0, 20 px right of centre in
+// frame 0) is matched by a segment 10 px right of where it is (another cut
+// of it); the view shows frame 2, where an object that frame 0 lacks has
+// entered and the one on the left has gone. Frame 0 aligns on 2 matches,
+// too few, so the segment steers (10 px off: keep turning); the goal's view
+// in frame 2 aligns on 3, and places the goal at the centre: done.
+TEST(DiscreteController, FinalApproachByTheGoalsVerifiedViews) {
+  const TopologicalMap map = TurnMap(/*newcomer=*/true);
+  DiscreteOptions opt;
+  opt.done_frames = 1;
+  opt.done_max_offset = 0.05;
+  opt.done_area_ratio = 0.7;
+  opt.goal_align_min_matches = 3;
+  Observation obs = Obs({{Seg(60, 800), 0}, {Seg(70, 800), 1}, {Seg(30, 800), 3}, {Seg(85, 800), 4}});
+  const int seen[] = {9, 10, 12, 13};  // frame 2's nodes of classes 0, 1, 3, 4
+  obs.descriptors = Matrix(4, kDim);
+  for (int r = 0; r < 4; ++r) obs.descriptors.row(r) = map.descriptors.row(seen[r]);
+  Command cmd = DiscreteController(map, map.descriptors, {NodeId(0)}, opt).Step(obs);
+  EXPECT_EQ(cmd.state, ControlState::kTrack);
+  ASSERT_EQ(cmd.matches.size(), 1u);
+  EXPECT_NEAR(cmd.matches[0].offset, 0.2, 1e-6);
+  opt.goal_align_views = true;
+  cmd = DiscreteController(map, map.descriptors, {NodeId(0)}, opt).Step(obs);
+  EXPECT_EQ(cmd.state, ControlState::kDone);
+  ASSERT_EQ(cmd.matches.size(), 1u);
+  EXPECT_NEAR(cmd.matches[0].offset, 0.0, 1e-6);
 }
 
 }  // namespace

@@ -49,6 +49,11 @@ DiscreteController::DiscreteController(const TopologicalMap& map, const Matrix& 
     Require(n.value < map_.NumNodes(), "discrete controller: plan node " + std::to_string(n.value) +
                                            " out of range");
   if (options_.verify_frame_hops >= 0 || options_.done_frame_hops >= 0) frame_neighbours_ = FrameNeighbours(map_);
+  if (options_.goal_align_min_matches > 0)
+    goal_views_ = options_.goal_align_views
+                      ? GoalViews(map_, descriptors_, {plan_.back()}, options_.match_threshold,
+                                  options_.goal_align_min_matches, kAlignTolerance, align_exclude_)
+                      : std::vector<GoalView>{{plan_.back(), NormalizedOffset(map_, plan_.back())}};
 }
 
 namespace {
@@ -124,12 +129,14 @@ Command DiscreteController::Step(const Observation& obs) {
   double e = NormalizedOffset(seg, obs.image_size);
   const bool at_last = step_ + 1 == plan_.size();
   if (at_last && options_.goal_align_min_matches > 0) {
-    const Node& goal = map_.nodes[plan_[step_].value];
-    const FrameAlignment a =
-        AlignFrame(map_, descriptors_, obs, goal.frame, options_.match_threshold, kAlignTolerance, align_exclude_);
-    if (a.matches >= options_.goal_align_min_matches) {
-      const double half = std::max(1, map_.frames[goal.frame.value].width) / 2.0;
-      e = (goal.x - half) / half + a.shift;
+    int best = options_.goal_align_min_matches - 1;
+    for (const GoalView& v : goal_views_) {
+      const FrameAlignment a = AlignFrame(map_, descriptors_, obs, map_.nodes[v.node.value].frame,
+                                          options_.match_threshold, kAlignTolerance, align_exclude_);
+      if (a.matches > best) {
+        best = a.matches;
+        e = v.offset + a.shift;
+      }
     }
   }
   search_sign_ = e > 0 ? -1 : 1;  // search towards where it was last seen

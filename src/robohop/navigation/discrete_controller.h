@@ -20,6 +20,7 @@
 
 #include "robohop/core/map.h"
 #include "robohop/navigation/command.h"
+#include "robohop/navigation/localize_frame.h"
 #include "robohop/navigation/observation.h"
 
 namespace robohop::nav {
@@ -62,6 +63,12 @@ struct DiscreteOptions {
   // matches, instead of the one matched segment's offset; steering and the
   // done test use it. [0, 1000].
   int goal_align_min_matches = 0;
+  // ... and the goal's views (GoalViews: its segment track confirmed by
+  // the frames' alignment, the goal's point carried along) place it too:
+  // of the goal's and its views' frames, the one that aligns on the most
+  // matches places the goal at its carried point (a frame near the view,
+  // where one shift holds).
+  bool goal_align_views = false;
   bool IsValid(std::string* error) const;
 };
 
@@ -108,6 +115,7 @@ class DiscreteController {
   bool finished_ = false;
   ControlState final_state_ = ControlState::kDone;
   std::vector<std::vector<std::uint32_t>> frame_neighbours_;  // with verify_frame_hops >= 0
+  std::vector<GoalView> goal_views_;  // with goal_align_min_matches > 0: the last node (and its views)
 };
 
 }  // namespace robohop::nav

@@ -81,12 +81,6 @@ FrameAlignment Consensus(const std::vector<double>& shifts, double tolerance) {
   return out;
 }
 
-double NodeOffset(const TopologicalMap& map, std::uint32_t node) {
-  const Frame& f = map.frames[map.nodes[node].frame.value];
-  const double half = std::max(1, f.width) / 2.0;
-  return (map.nodes[node].x - half) / half;
-}
-
 // Over the mutual best matches of `sims` (rows: one side, columns: frame
 // nodes from `first`) at >= threshold, row offset - column offset.
 std::vector<double> MutualShifts(Matrix& sims, const std::vector<double>& row_offsets, const TopologicalMap& map,
@@ -103,7 +97,7 @@ std::vector<double> MutualShifts(Matrix& sims, const std::vector<double>& row_of
     if (s < threshold) continue;
     sims.col(n).maxCoeff(&back);
     if (back != q) continue;
-    shifts.push_back(row_offsets[q] - NodeOffset(map, first + static_cast<std::uint32_t>(n)));
+    shifts.push_back(row_offsets[q] - NormalizedOffset(map, NodeId(first + static_cast<std::uint32_t>(n))));
   }
   return shifts;
 }
@@ -139,7 +133,7 @@ FrameAlignment AlignFrames(const TopologicalMap& map, const Matrix& node_descrip
       if (node < exclude->size() && (*exclude)[node]) sims.row(r).setConstant(-2.f);
     }
   std::vector<double> offsets(last.value - first.value);
-  for (std::size_t r = 0; r < offsets.size(); ++r) offsets[r] = NodeOffset(map, first.value + static_cast<std::uint32_t>(r));
+  for (std::size_t r = 0; r < offsets.size(); ++r) offsets[r] = NormalizedOffset(map, NodeId(first.value + static_cast<std::uint32_t>(r)));
   return Consensus(MutualShifts(sims, offsets, map, first_from.value, threshold, exclude), tolerance);
 }
 
@@ -160,7 +154,7 @@ std::vector<GoalView> GoalViews(const TopologicalMap& map, const Matrix& node_de
   for (NodeId g : goals)
     if (g.value < map.NumNodes() && !seen[g.value]) {
       seen[g.value] = true;
-      views.push_back({g, NodeOffset(map, g.value)});
+      views.push_back({g, NormalizedOffset(map, g)});
     }
   for (std::size_t head = 0; head < views.size(); ++head) {
     const GoalView u = views[head];
@@ -176,7 +170,7 @@ std::vector<GoalView> GoalViews(const TopologicalMap& map, const Matrix& node_de
                  .first;
       const FrameAlignment& a = it->second;
       const double expected = u.offset + a.shift;
-      if (a.matches < min_matches || std::abs(NodeOffset(map, v) - expected) > tolerance) continue;
+      if (a.matches < min_matches || std::abs(NormalizedOffset(map, NodeId(v)) - expected) > tolerance) continue;
       seen[v] = true;
       views.push_back({NodeId(v), expected});
     }

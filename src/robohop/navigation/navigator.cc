@@ -166,7 +166,7 @@ const std::map<std::string, OptionSetter>& OptionTable() {
     ROBOHOP_REAL(discrete, hop_area_ratio) ROBOHOP_REAL(discrete, done_max_offset)
     ROBOHOP_REAL(discrete, done_area_ratio) ROBOHOP_INT(discrete, done_frames) ROBOHOP_INT(discrete, lookahead)
     ROBOHOP_INT(discrete, done_frame_hops) ROBOHOP_INT(discrete, verify_frame_hops)
-    ROBOHOP_INT(discrete, goal_align_min_matches)
+    ROBOHOP_INT(discrete, goal_align_min_matches) ROBOHOP_FLAG(discrete, goal_align_views)
 #undef ROBOHOP_REAL
 #undef ROBOHOP_INT
 #undef ROBOHOP_FLAG

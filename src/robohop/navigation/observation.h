@@ -11,6 +11,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "robohop/core/map.h"
 #include "robohop/core/matrix.h"
 #include "robohop/core/types.h"
 #include "robohop/graph/graph_options.h"
@@ -36,6 +37,8 @@ Observation MakeObservation(FrameObservation frame, const GraphOptions& graph, i
 // Horizontal offset of a segment's centroid from the image centre, in units
 // of half the image width: -1 at the left edge, +1 at the right edge.
 double NormalizedOffset(const Segment& segment, cv::Size image_size);
+// The same for a map node's centroid in its own frame.
+double NormalizedOffset(const TopologicalMap& map, NodeId node);
 // Segment area as a fraction of the image area.
 double AreaFraction(const Segment& segment, cv::Size image_size);
 
