@@ -101,6 +101,8 @@ MapBuildOptions OptionsFromKwargs(const py::kwargs& kwargs) {
     else if (key == "associate_all") j["graph"]["associate_all"] = flag();
     else if (key == "association") j["graph"]["association"] = text();
     else if (key == "keypoints") j["keypoints"]["method"] = text();
+    else if (key == "keypoint_model") j["keypoints"]["model"] = text();
+    else if (key == "max_keypoints") j["keypoints"]["max_keypoints"] = integer();
     else if (key == "width") j["processing_width"] = integer();
     else if (key == "resize") j["size_policy"] = flag() ? "resize" : "refuse";
     else
@@ -108,7 +110,7 @@ MapBuildOptions OptionsFromKwargs(const py::kwargs& kwargs) {
                            "' (options: segmenter, descriptor, masks_dir, descriptors_dir, segmenter_model, "
                            "describer_model, device, min_area, felzenszwalb_k, felzenszwalb_sigma, "
                            "felzenszwalb_min_size, intra, window, threshold, fallback, close_loop, "
-                           "associate_all, association, keypoints, width, resize)");
+                           "associate_all, association, keypoints, keypoint_model, max_keypoints, width, resize)");
   }
   MapBuildOptions o = MapBuildOptions::FromJson(j.dump());
   // As `robohop map`: the Eq. 1 threshold defaults per descriptor.
@@ -118,36 +120,29 @@ MapBuildOptions OptionsFromKwargs(const py::kwargs& kwargs) {
   return o;
 }
 
-// One frame from arrays: the image resized to `size` (as FrameProcessor
-// does), with the caller's masks and descriptors, or the built-in/configured
-// segmenter and describer for what is left out.
+// One frame from arrays, through FrameProcessor: the image prepared as the
+// CLI prepares it (resized to `size`, the options' exposure and photometric
+// normalization), with the caller's masks and descriptors or the configured
+// segmenter and describer for what is left out; then CLIP vectors, stuff
+// removal and keypoints when the options ask for them.
 struct FrameMaker {
   MapBuildOptions options;
-  std::unique_ptr<FrameProcessor> processor;  // both left out
-  std::unique_ptr<Describer> describer;       // masks given, descriptors left out
+  std::unique_ptr<FrameProcessor> processor;
 
   FrameObservation Make(const cv::Mat& bgr, const py::object& masks, const py::object& descriptors,
                         cv::Size size, const std::string& path) {
-    if (masks.is_none()) {
-      if (!descriptors.is_none()) throw py::value_error("descriptors: given without masks (give both, or masks alone)");
-      if (!processor) processor = std::make_unique<FrameProcessor>(options);
-      py::gil_scoped_release release;
-      return processor->ProcessImage(bgr, path, size);
+    if (masks.is_none() && !descriptors.is_none())
+      throw py::value_error("descriptors: given without masks (give both, or masks alone)");
+    std::vector<Segment> segments;
+    std::optional<Matrix> own;
+    if (!masks.is_none()) {
+      segments = MasksArg(masks, "masks", bgr.size(), size);
+      if (!descriptors.is_none()) own = DescriptorsArg(descriptors, "descriptors", static_cast<long>(segments.size()));
     }
-    FrameObservation obs;
-    obs.frame.source_path = path;
-    obs.frame.width = size.width;
-    obs.frame.height = size.height;
-    obs.segments = MasksArg(masks, "masks", bgr.size(), size);
-    if (!descriptors.is_none()) obs.descriptors = DescriptorsArg(descriptors, "descriptors", static_cast<long>(obs.segments.size()));
+    if (!processor) processor = std::make_unique<FrameProcessor>(options);
     py::gil_scoped_release release;
-    if (bgr.size() == size) obs.image = bgr;
-    else cv::resize(bgr, obs.image, size, 0, 0, cv::INTER_AREA);
-    if (descriptors.is_none()) {
-      if (!describer) describer = models::CreateDescriberAny(options.describer);
-      obs.descriptors = describer->Describe(obs.image, obs.segments, path);
-    }
-    return obs;
+    if (masks.is_none()) return processor->ProcessImage(bgr, path, size);
+    return processor->Complete(processor->PrepareImage(bgr, path, size), std::move(segments), std::move(own), path);
   }
 };
 
@@ -599,13 +594,12 @@ descriptors: (K, D) float32 (or float64), one row per mask, l2-normalized
             Require(!b.frames.empty(), "no frames to map (MapBuilder.add_frame first)");
             std::string name;
             if (*b.own_descriptors) name = "npy";
-            else if (b.maker.processor) name = b.maker.processor->DescriptorName();
-            else name = b.maker.describer->Name();
+            else name = b.maker.processor->DescriptorName();
             py::gil_scoped_release release;
             auto map = std::make_shared<TopologicalMap>(MapOfObservations(b.frames));
             map->descriptor_name = name;
             map->build_options_json = b.maker.options.ToJson();
-            BuildEdges(*map, b.maker.options.graph, FrameId(0));
+            BuildEdges(*map, b.maker.options.graph, FrameId(0), b.maker.options.keypoints);
             map->Validate();
             return map;
           },

@@ -107,14 +107,18 @@ def rle_counts(mask):
     return ([0] if flat[0] else []) + runs.tolist()
 
 
-def test_numpy_masks_and_descriptors_equal_the_coco_rle_and_npy_importers(images, tmp_path):
+# The keypoint case: detected on the caller's masks as `robohop map` does
+# (association "keypoints": every inter edge rests on them).
+@pytest.mark.parametrize("extra", [{}, {"keypoints": "sift", "keypoint_model": "homography",
+                                        "association": "keypoints"}], ids=["descriptors", "keypoints"])
+def test_numpy_masks_and_descriptors_equal_the_coco_rle_and_npy_importers(images, tmp_path, extra):
     rng = np.random.default_rng(7)
     h, w = images[0].shape[:2]
     masks_dir, desc_dir = tmp_path / "masks", tmp_path / "desc"
     masks_dir.mkdir()
     desc_dir.mkdir()
     builder = robohop.MapBuilder(segmenter="coco-rle", masks_dir=str(masks_dir), descriptor="npy",
-                                 descriptors_dir=str(desc_dir), threshold=0.5)
+                                 descriptors_dir=str(desc_dir), threshold=0.5, **extra)
     paths = []
     for i, image in enumerate(images):
         # 12 blocks of a 3 x 4 grid, shifted per frame; random 16-D descriptors.
@@ -131,12 +135,13 @@ def test_numpy_masks_and_descriptors_equal_the_coco_rle_and_npy_importers(images
         assert builder.add_frame(image, masks=masks, descriptors=desc, path=str(path)) == 12
     ours = builder.build()
     imported = robohop.build_map(paths, segmenter="coco-rle", masks_dir=str(masks_dir), descriptor="npy",
-                                 descriptors_dir=str(desc_dir), threshold=0.5)
+                                 descriptors_dir=str(desc_dir), threshold=0.5, **extra)
     assert_maps_equal(ours, imported)
+    assert np.count_nonzero(ours.edge_types == robohop.INTER) > 0
     assert ours.descriptor_name == imported.descriptor_name == "npy"
     assert ours.frame_paths == imported.frame_paths
     # A label image gives the same segments as the stacked masks.
-    labels_builder = robohop.MapBuilder(threshold=0.5)
+    labels_builder = robohop.MapBuilder(threshold=0.5, **extra)
     for i, image in enumerate(images):
         labels = (np.arange(h)[:, None] * 3 // h) * 4 + ((np.arange(w)[None, :] + 8 * i) % w) * 4 // w
         labels_builder.add_frame(image, masks=labels.astype(np.int32), descriptors=ours.descriptors[

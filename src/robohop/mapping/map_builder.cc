@@ -85,32 +85,51 @@ void NormalizeExposure(cv::Mat& bgr, double percentile, double level) {
 }
 }  // namespace
 
-FrameObservation FrameProcessor::ProcessImage(const cv::Mat& image_bgr, const std::string& path,
-                                              cv::Size processing_size) {
+cv::Mat FrameProcessor::PrepareImage(const cv::Mat& image_bgr, const std::string& path,
+                                     cv::Size processing_size) const {
   Require(!image_bgr.empty() && image_bgr.type() == CV_8UC3,
           path + ": expected a non-empty 8-bit colour image");
   if (processing_size.empty()) processing_size = ProcessingSize(image_bgr.size(), options_.processing_width);
-  FrameObservation obs;
+  cv::Mat image;
   if (image_bgr.size() == processing_size) {
-    obs.image = image_bgr.clone();
+    image = image_bgr.clone();
   } else {
-    cv::resize(image_bgr, obs.image, processing_size, 0, 0, cv::INTER_AREA);
+    cv::resize(image_bgr, image, processing_size, 0, 0, cv::INTER_AREA);
   }
   if (options_.exposure_percentile > 0) {
-    NormalizeExposure(obs.image, options_.exposure_percentile, options_.exposure_level);
+    NormalizeExposure(image, options_.exposure_percentile, options_.exposure_level);
   }
-  if (options_.normalize_photometry) obs.image = NormalizePhotometry(obs.image);
-  obs.frame.source_path = path;
-  obs.frame.width = processing_size.width;
-  obs.frame.height = processing_size.height;
-  obs.segments = segmenter_->Segment(obs.image, path);
-  Require(!obs.segments.empty(),
+  if (options_.normalize_photometry) image = NormalizePhotometry(image);
+  return image;
+}
+
+FrameObservation FrameProcessor::ProcessImage(const cv::Mat& image_bgr, const std::string& path,
+                                              cv::Size processing_size) {
+  cv::Mat image = PrepareImage(image_bgr, path, processing_size);
+  std::vector<Segment> segments = segmenter_->Segment(image, path);
+  Require(!segments.empty(),
           path + ": no segments found (after dropping segments under " +
               std::to_string(options_.segmenter.min_area_fraction * 100) + "% of the image)");
-  obs.descriptors = describer_->Describe(obs.image, obs.segments, path);
+  return Complete(std::move(image), std::move(segments), std::nullopt, path);
+}
+
+FrameObservation FrameProcessor::Complete(cv::Mat image, std::vector<Segment> segments,
+                                          std::optional<Matrix> descriptors, const std::string& path) {
+  Require(!image.empty(), path + ": no image");
+  FrameObservation obs;
+  obs.image = std::move(image);
+  obs.frame.source_path = path;
+  obs.frame.width = obs.image.cols;
+  obs.frame.height = obs.image.rows;
+  obs.segments = std::move(segments);
+  if (descriptors) {
+    obs.descriptors = std::move(*descriptors);
+  } else {
+    obs.descriptors = describer_->Describe(obs.image, obs.segments, path);
+  }
   Require(static_cast<std::size_t>(obs.descriptors.rows()) == obs.segments.size(),
-          path + ": describer returned " + std::to_string(obs.descriptors.rows()) +
-              " descriptors for " + std::to_string(obs.segments.size()) + " segments");
+          path + ": " + std::to_string(obs.descriptors.rows()) + " descriptors for " +
+              std::to_string(obs.segments.size()) + " segments");
   if (clip_) {
     obs.clip = clip_->Describe(obs.image, obs.segments, path);
     if (stuff_labels_.rows() > 0) RemoveStuff(obs);

@@ -110,6 +110,18 @@ class FrameProcessor {
   // Processes an image already in memory (e.g. rendered).
   FrameObservation ProcessImage(const cv::Mat& image_bgr, const std::string& path,
                                 cv::Size processing_size = {});
+  // ProcessImage's steps one by one, for segments that come from elsewhere
+  // (your own SAM masks, e.g. from Python). PrepareImage: the image at the
+  // processing size (empty: derived from the image and the options), with
+  // the exposure and photometric normalization the options ask for.
+  cv::Mat PrepareImage(const cv::Mat& image_bgr, const std::string& path, cv::Size processing_size = {}) const;
+  // Complete: the rest for `segments` of `image` (prepared, masks at its
+  // size): `descriptors` (one row per segment, rows normalized) or else the
+  // describer's; CLIP vectors and stuff removal, and keypoints, when the
+  // options ask for them. Throws robohop::Error naming `path` when the
+  // descriptors do not match the segments.
+  FrameObservation Complete(cv::Mat image, std::vector<Segment> segments, std::optional<Matrix> descriptors,
+                            const std::string& path);
 
   std::string DescriptorName() const;
 
