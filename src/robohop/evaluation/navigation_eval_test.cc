@@ -32,7 +32,9 @@ void ExpectConsistent(const NavigationEpisode& e, const NavigationEvalOptions& o
   EXPECT_GE(e.spl, 0);
   EXPECT_LE(e.spl, 1);
   EXPECT_LE(e.soft_spl, 1);
-  if (!e.success) EXPECT_EQ(e.spl, 0);
+  if (!e.success) {
+    EXPECT_EQ(e.spl, 0);
+  }
 }
 
 TEST(NavigationEval, GroundTruthContinuousEpisodeSucceeds) {

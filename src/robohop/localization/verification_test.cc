@@ -81,7 +81,9 @@ TEST(Verification, TheKeypointsOverruleAMisleadingVote) {
   ASSERT_FALSE(v.segment_nodes.empty());
   for (const auto& [segment, node] : v.segment_nodes) {
     EXPECT_EQ(map.nodes[node.value].frame, FrameId(3));
-    if (segment == 0) EXPECT_EQ(node, NodeId(6));
+    if (segment == 0) {
+      EXPECT_EQ(node, NodeId(6));
+    }
   }
   // Among frames it does not show, none verifies.
   EXPECT_FALSE(VerifyFrames(map, *q.keypoints, {FrameId(0), FrameId(1)}, Sift()).frame);
