@@ -4,7 +4,9 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <iomanip>
 #include <map>
+#include <sstream>
 #include <string>
 
 #include "robohop/core/error.h"
@@ -274,6 +276,19 @@ NavigationStep Navigator::Final(ControlState state, StopReason reason) const {
 
 NavigationStep Navigator::Step(const cv::Mat& image_bgr) {
   Require(!image_bgr.empty() && image_bgr.type() == CV_8UC3, "navigator: the image must be BGR 8-bit (CV_8UC3)");
+  const cv::Size map_size = map_->frame_size();
+  if (!map_size.empty()) {
+    const double aspect = static_cast<double>(image_bgr.cols) / image_bgr.rows;
+    const double map_aspect = static_cast<double>(map_size.width) / map_size.height;
+    if (std::abs(aspect / map_aspect - 1) > kMaxAspectMismatch) {
+      std::ostringstream m;
+      m << std::fixed << std::setprecision(3) << "navigator: the image is " << image_bgr.cols << " x "
+        << image_bgr.rows << " (aspect " << aspect << ") but the map's frames are " << map_size.width << " x "
+        << map_size.height << " (" << map_aspect
+        << "); stretched, its segments would be misplaced: crop it to the map's aspect, or map with this camera";
+      throw Error(m.str());
+    }
+  }
   if (!processor_) processor_ = std::make_unique<FrameProcessor>(map_->build_options());
   FrameObservation processed = processor_->ProcessImage(image_bgr, "", map_->frame_size());
   last_image_ = processed.image;  // shares the pixels

@@ -199,9 +199,14 @@ class Navigator {
   // Ends the episode: zero commands (kStopped) until the next SetGoal.
   void Stop();
 
-  // One frame: a BGR 8-bit image of any size (resized to the map's
-  // processing size, then segmented and described as the map's frames were).
+  // One frame: a BGR 8-bit image of any size with the map's aspect ratio
+  // (within kMaxAspectMismatch), resized to the map's processing size, then
+  // segmented and described as the map's frames were. Throws robohop::Error
+  // naming both sizes for another aspect ratio: stretched, every segment's
+  // offset and area would be off (crop the image to the map's aspect, or map
+  // with this camera).
   NavigationStep Step(const cv::Mat& image_bgr);
+  static constexpr double kMaxAspectMismatch = 0.01;  // relative
   // One frame already segmented and described (e.g. your own models, or
   // ground-truth segments).
   NavigationStep Step(const Observation& observation);

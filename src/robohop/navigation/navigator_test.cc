@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
 
 #include "robohop/core/error.h"
 #include "robohop/navigation/test_observations.h"
@@ -286,6 +287,19 @@ TEST(Navigator, ImagesInCommandsOut) {
   ASSERT_TRUE(s.command.localized_frame);
   EXPECT_LE(s.command.localized_frame->value, 2u);  // near the frame it was shown
   EXPECT_THROW(n.Step(cv::Mat(10, 10, CV_8UC1, cv::Scalar(0))), Error);
+  // Twice the size, same aspect: resized. Another aspect: refused, both sizes named.
+  cv::Mat twice;
+  cv::resize(images[1], twice, {}, 2, 2);
+  EXPECT_NO_THROW(n.Step(twice));
+  const cv::Mat wide = cv::repeat(images[1], 1, 2);
+  try {
+    n.Step(wide);
+    ADD_FAILURE() << "an image of another aspect ratio was accepted";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find(std::to_string(wide.cols) + " x " + std::to_string(wide.rows)), std::string::npos) << m;
+    EXPECT_NE(m.find(std::to_string(images[1].cols) + " x " + std::to_string(images[1].rows)), std::string::npos) << m;
+  }
 }
 
 }  // namespace
