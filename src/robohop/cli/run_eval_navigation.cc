@@ -30,8 +30,8 @@ Json DiscreteJson(const nav::DiscreteOptions& d) {
           {"ki", d.ki}, {"kd", d.kd}, {"max_omega", d.max_omega}, {"search_omega", d.search_omega},
           {"max_lost_steps", d.max_lost_steps}, {"hop_area_ratio", d.hop_area_ratio},
           {"done_max_offset", d.done_max_offset}, {"lookahead", d.lookahead},
-          {"verify_frame_hops", d.verify_frame_hops}, {"done_frame_hops", d.done_frame_hops}, {"goal_align_min_matches", d.goal_align_min_matches},
-          {"goal_align_views", d.goal_align_views}};
+          {"verify_frame_hops", d.verify_frame_hops}, {"done_frame_hops", d.done_frame_hops},
+          {"goal_align_min_matches", d.goal_align_min_matches}, {"goal_align_views", d.goal_align_views}};
 }
 
 }  // namespace

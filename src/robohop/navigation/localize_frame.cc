@@ -133,7 +133,8 @@ FrameAlignment AlignFrames(const TopologicalMap& map, const Matrix& node_descrip
       if (node < exclude->size() && (*exclude)[node]) sims.row(r).setConstant(-2.f);
     }
   std::vector<double> offsets(last.value - first.value);
-  for (std::size_t r = 0; r < offsets.size(); ++r) offsets[r] = NormalizedOffset(map, NodeId(first.value + static_cast<std::uint32_t>(r)));
+  for (std::size_t r = 0; r < offsets.size(); ++r)
+    offsets[r] = NormalizedOffset(map, NodeId(first.value + static_cast<std::uint32_t>(r)));
   return Consensus(MutualShifts(sims, offsets, map, first_from.value, threshold, exclude), tolerance);
 }
 
