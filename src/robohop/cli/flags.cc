@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "robohop/core/error.h"
 #include "robohop/navigation/navigator.h"
 
 namespace robohop::cli {
@@ -206,6 +207,46 @@ void AddPlanningGraphFlags(CLI::App& app, nav::NavigationMapOptions& options) {
                  "Planning graph: triangulate each frame's nodes other than stuff anew (true), or drop "
                  "stuff's edges from the map's (false)")
       ->capture_default_str();
+}
+
+void AddControllerFlag(CLI::App& app, nav::NavigatorOptions& options) {
+  app.add_option_function<std::vector<std::string>>(
+         "--controller",
+         [&options](const std::vector<std::string>& settings) {
+           for (const std::string& setting : settings) {
+             const std::size_t eq = setting.find('=');
+             if (eq == std::string::npos || eq == 0 || eq + 1 == setting.size())
+               throw CLI::ValidationError("--controller", "expected NAME=VALUE, got '" + setting + "'");
+             const std::string name = setting.substr(0, eq), text = setting.substr(eq + 1);
+             double value = 0;
+             if (text == "true") {
+               value = 1;
+             } else if (text == "false") {
+               value = 0;
+             } else {
+               std::size_t used = 0;
+               try {
+                 value = std::stod(text, &used);
+               } catch (const std::exception&) {
+                 used = 0;
+               }
+               if (used != text.size())
+                 throw CLI::ValidationError("--controller", name + ": expected a number, true or false, got '" +
+                                                                text + "'");
+             }
+             std::string error;
+             try {
+               nav::SetNavigatorOption(options, name, value);
+             } catch (const Error& e) {
+               throw CLI::ValidationError("--controller", e.what());
+             }
+             if (!options.IsValid(&error)) throw CLI::ValidationError("--controller", name + ": " + error);
+           }
+         },
+         "Any controller option, NAME=VALUE (continuous.tau=6, discrete.done_frames=2, ...; repeatable); "
+         "applied after the other flags")
+      ->delimiter(',')
+      ->type_name("NAME=VALUE");
 }
 
 std::vector<std::string> GivenOptions(const std::vector<CLI::Option*>& options) {

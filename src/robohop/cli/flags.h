@@ -7,6 +7,7 @@
 
 namespace robohop::nav {
 struct NavigationMapOptions;
+struct NavigatorOptions;
 }
 
 namespace robohop::cli {
@@ -33,6 +34,12 @@ std::vector<std::string> GivenOptions(const std::vector<CLI::Option*>& options);
 void AddThreadsFlag(CLI::App& app, int& threads);
 // The planning graph's flags of NavigationMapOptions (--retriangulate).
 void AddPlanningGraphFlags(CLI::App& app, nav::NavigationMapOptions& options);
+// --controller NAME=VALUE (repeatable, or a comma list): any controller
+// option by name (nav::SetNavigatorOption: "continuous.tau=6",
+// "discrete.done_frames=2", "continuous.goal_lock=false"), applied after
+// the command's own flags. An unknown name, a bad value or one out of the
+// option's range (its IsValid) is a usage error naming --controller.
+void AddControllerFlag(CLI::App& app, nav::NavigatorOptions& options);
 void AddEndpointFlags(CLI::App& app, PlanEndpoints& ends);
 void AddModeFlag(CLI::App& app, PlanMode& mode);
 

@@ -116,6 +116,23 @@ TEST(NavigationCli, EvalYawJsonContract) {
   EXPECT_GE(k["map"]["edges"].get<int>(), r["map"]["edges"].get<int>());
   // Their rules are the build's: keypoint association without keypoints is refused.
   EXPECT_EQ(RunNavBinary("eval yaw " + path + " --association keypoints --json", &out), 2);
+  // Any controller option by name, after the command's own flags.
+  ASSERT_EQ(RunNavBinary("eval yaw " + path + " --trials 1 --frames 12 --width 96 --height 72 --max-steps 5 "
+                         "--goal-frame-views true --controller continuous.tau=2.5,continuous.goal_align_views=false "
+                         "--controller discrete.goal_align_min_matches=4 --json",
+                         &out),
+            0);
+  const Json c = Json::parse(out);
+  EXPECT_EQ(c["options"]["continuous"]["tau"], 2.5);
+  EXPECT_EQ(c["options"]["continuous"]["goal_align_views"], false);
+  EXPECT_EQ(c["options"]["discrete"]["goal_align_min_matches"], 4);
+  const robohop::testing::TempDir run_dir;
+  for (const char* bad : {"continuous.tauu=1", "continuous.gain=-1", "discrete.done_frames=1.5", "tau",
+                          "continuous.goal_lock=maybe"}) {
+    const CliRun r = RunRobohop("eval yaw " + path + " --controller " + bad, run_dir);
+    EXPECT_EQ(r.code, 2) << bad;
+    EXPECT_NE(r.err.find("--controller"), std::string::npos) << bad << ": " << r.err;
+  }
 }
 
 TEST(NavigationCli, BadInputAndUsage) {

@@ -225,8 +225,13 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
   SetsField(n->add_option("--submap-radius", ct.submap_radius, "Continuous: submap frames either side")->capture_default_str(), "submap_radius");
   SetsField(n->add_option("--stall-steps", ct.stall_steps, "Continuous: turn after this many frames without progress (0 off)")
       ->capture_default_str(), "stall_steps");
-  SetsField(n->add_option("--match-threshold", ct.match_threshold, "Classical: match similarity (both modes)")
-      ->check(CLI::Range(-1.0, 1.0))->capture_default_str(), "match_threshold");
+  SetsField(n->add_option_function<float>(
+                   "--match-threshold",
+                   [c](float t) { c->eval.navigator.continuous.match_threshold = c->eval.navigator.discrete.match_threshold = t; },
+                   "Classical: match similarity (both modes)")
+                ->check(CLI::Range(-1.0, 1.0))
+                ->default_str(fmt::format("{}", ct.match_threshold)),
+            "match_threshold");
   n->add_option("--lookahead", dt.lookahead, "Discrete: plan nodes matched ahead")->capture_default_str();
   n->add_option("--verify-frame-hops", dt.verify_frame_hops,
                 "Discrete: refuse a match unless the view localizes within this many frame hops of the node's frame (-1 off)")
@@ -256,6 +261,7 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
   n->add_flag("!--no-episodes", c->list_episodes, "Leave the per-episode array out of the JSON");
   n->add_flag("--trace", c->eval.trace,
               "JSON: every step of every episode (distance to the goal, state, plan node, area ratio, matches)");
+  AddControllerFlag(*n, c->eval.navigator);  // the classical setting's (the ground truth takes the copies below)
 
   auto y = std::make_shared<EvalYawCommand>();
   auto* w = eval.add_subcommand("yaw", "Pure rotation on a panorama: turn to bring a goal segment to the "
@@ -297,6 +303,7 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
   AddKeypointFlags(*w, y->eval.build);  // the map's inter-image association (--keypoints, --association)
   SetsField(w->add_option("--tolerance", y->eval.tolerance, "Success: goal within this fraction of the width of the centre")
       ->check(CLI::Range(0.001, 0.5))->capture_default_str(), "tolerance");
+  AddControllerFlag(*w, y->eval.navigator);
 
   NestedAction nav_action{n, [c, seeds, modes, splits, settings, &json] {
                             c->eval.seeds = ParseSeedList(*seeds);
@@ -305,7 +312,6 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
                             c->eval.settings = Expand(*settings, {"classical", "ground-truth", "random-walk"});
                             nav::NavigatorOptions& classical = c->eval.navigator;
                             nav::NavigatorOptions& truth = c->eval.navigator_ground_truth;
-                            classical.discrete.match_threshold = classical.continuous.match_threshold;
                             // The controller flags steer both perception settings.
                             const nav::ContinuousOptions& ct = classical.continuous;
                             nav::ContinuousOptions& gt = truth.continuous;

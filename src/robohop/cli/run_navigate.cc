@@ -183,6 +183,7 @@ Subcommand NavigateSubcommand() {
             app.add_option("--layers", c->navigation_map.layers, "Aggregation layers")->check(CLI::Range(0, 8))->capture_default_str();
             AddPlanningGraphFlags(app, c->navigation_map);
             app.add_option("--record", c->record_dir, "Write first-person frames (and the top-down trajectory) here");
+            AddControllerFlag(app, c->navigator);
             return [c, start, mode, &json] {
               c->navigator.mode = nav::ParseControllerMode(*mode);
               if (start->size() == 3) c->start = sim::Pose2D{(*start)[0], (*start)[1], (*start)[2]};
