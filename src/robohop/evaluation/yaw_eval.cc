@@ -3,11 +3,11 @@
 
 #include <chrono>
 #include <cmath>
-#include <numeric>
 #include <random>
 #include <set>
 #include <unordered_map>
 
+#include "robohop/core/disjoint_sets.h"
 #include "robohop/core/error.h"
 #include "robohop/localization/localizer.h"
 
@@ -121,17 +121,17 @@ NodeId YawGoalNode(const TopologicalMap& map, const std::vector<bool>& stuff, Fr
 }
 
 TrackExtent LargestSegmentTrack(const TopologicalMap& graph) {
-  std::vector<std::uint32_t> parent(graph.NumNodes());
-  std::iota(parent.begin(), parent.end(), 0u);
-  auto root = [&](std::uint32_t x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  };
-  for (const Edge& e : graph.edges)
-    if (e.type == EdgeType::kInter) parent[root(e.source.value)] = root(e.target.value);
-  std::unordered_map<std::uint32_t, std::pair<std::size_t, std::set<std::uint32_t>>> tracks;
+  std::vector<int> parent, size;
+  DisjointSets sets{parent, size};
+  sets.Reset(static_cast<int>(graph.NumNodes()));
+  for (const Edge& e : graph.edges) {
+    if (e.type != EdgeType::kInter) continue;
+    const int a = sets.Find(static_cast<int>(e.source.value)), b = sets.Find(static_cast<int>(e.target.value));
+    if (a != b) sets.Join(a, b);
+  }
+  std::unordered_map<int, std::pair<std::size_t, std::set<std::uint32_t>>> tracks;
   for (std::uint32_t n = 0; n < graph.NumNodes(); ++n) {
-    auto& t = tracks[root(n)];
+    auto& t = tracks[sets.Find(static_cast<int>(n))];
     ++t.first;
     t.second.insert(graph.nodes[n].frame.value);
   }

@@ -128,30 +128,35 @@ void CanonicalizeEdges(std::vector<Edge>* edges) {
                edges->end());
 }
 
-std::vector<Edge> BuildIntraEdges(const TopologicalMap& map, IntraMode mode, FrameId first_frame) {
+std::vector<Edge> BuildIntraEdges(const TopologicalMap& map, IntraMode mode, FrameId first_frame,
+                                  const std::vector<bool>* without) {
   const std::vector<std::uint32_t> offsets = FrameOffsets(map);
   const std::uint32_t num_frames = static_cast<std::uint32_t>(map.NumFrames());
   Require(first_frame.value <= num_frames,
           "BuildIntraEdges: first_frame " + std::to_string(first_frame.value) +
               " is past the last frame (" + std::to_string(num_frames) + " frames)");
+  Require(!without || without->size() == map.NumNodes(), "BuildIntraEdges: flags size != map nodes");
   std::vector<Edge> edges;
   std::vector<float> xs, ys;
+  std::vector<std::uint32_t> kept;  // the frame's nodes taking part, in id order
   for (std::uint32_t f = first_frame.value; f < num_frames; ++f) {
-    const std::uint32_t lo = offsets[f], hi = offsets[f + 1];
+    kept.clear();
+    for (std::uint32_t i = offsets[f]; i < offsets[f + 1]; ++i)
+      if (!without || !(*without)[i]) kept.push_back(i);
     if (mode == IntraMode::kComplete) {
-      for (std::uint32_t i = lo; i < hi; ++i)
-        for (std::uint32_t j = i + 1; j < hi; ++j)
-          edges.push_back(Edge{NodeId(i), NodeId(j), EdgeType::kIntra, 0.f});
+      for (std::size_t i = 0; i < kept.size(); ++i)
+        for (std::size_t j = i + 1; j < kept.size(); ++j)
+          edges.push_back(Edge{NodeId(kept[i]), NodeId(kept[j]), EdgeType::kIntra, 0.f});
       continue;
     }
     xs.clear();
     ys.clear();
-    for (std::uint32_t i = lo; i < hi; ++i) {
+    for (std::uint32_t i : kept) {
       xs.push_back(map.nodes[i].x);
       ys.push_back(map.nodes[i].y);
     }
     for (auto [i, j] : DelaunayEdges(xs, ys))
-      edges.push_back(Edge{NodeId(lo + i), NodeId(lo + j), EdgeType::kIntra, 0.f});
+      edges.push_back(Edge{NodeId(kept[i]), NodeId(kept[j]), EdgeType::kIntra, 0.f});
   }
   return edges;  // frames in order, each sorted: already canonical and sorted
 }

@@ -27,8 +27,10 @@ std::vector<std::pair<int, int>> DelaunayEdges(const std::vector<float>& xs,
 // Intra-image edges of every frame in [first_frame, map.frames.size()).
 // kComplete materializes all pairs: use it for small maps and for export;
 // the planner's Intra-All mode never needs it.
+// Nodes flagged in `without` (one flag per node, or null) take no part: the
+// edges a frame would have had without them.
 std::vector<Edge> BuildIntraEdges(const TopologicalMap& map, IntraMode mode,
-                                  FrameId first_frame = FrameId(0));
+                                  FrameId first_frame = FrameId(0), const std::vector<bool>* without = nullptr);
 
 // Inter-image edges by Eq. 1 for every pair (t, t') with t'-t in
 // [1, inter_window] and t' >= first_frame (so appending frames only computes

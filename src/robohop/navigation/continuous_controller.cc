@@ -46,17 +46,16 @@ ContinuousController::ContinuousController(const TopologicalMap& map, const Matr
           "continuous controller: node descriptors rows != map nodes");
   Require(distances_.size() == map_.NumNodes(), "continuous controller: path lengths != map nodes");
   if (options_.goal_align_min_matches > 0) {
+    std::vector<NodeId> goals;
     for (std::uint32_t n = 0; n < map_.NumNodes(); ++n)
-      if (distances_.IsGoal(NodeId(n))) goal_nodes_.push_back(NodeId(n));
+      if (distances_.IsGoal(NodeId(n))) goals.push_back(NodeId(n));
     if (options_.goal_align_views) {
-      const std::vector<GoalView> views = GoalViews(map_, descriptors_, goal_nodes_, options_.match_threshold,
-                                                    options_.goal_align_min_matches, kAlignTolerance, align_exclude_);
+      goal_views_ = GoalViews(map_, descriptors_, goals, options_.match_threshold, options_.goal_align_min_matches,
+                              kAlignTolerance, align_exclude_);
       view_correction_.assign(map_.NumNodes(), std::numeric_limits<double>::quiet_NaN());
-      goal_nodes_.clear();
-      for (const GoalView& v : views) {
-        view_correction_[v.node.value] = v.offset - NormalizedOffset(map_, v.node);
-        goal_nodes_.push_back(v.node);
-      }
+      for (const GoalView& v : goal_views_) view_correction_[v.node.value] = v.offset - NormalizedOffset(map_, v.node);
+    } else {
+      for (NodeId g : goals) goal_views_.push_back({g, NormalizedOffset(map_, g)});
     }
   }
   if (options_.goal_align_min_matches > 0 && options_.goal_align_frame_hops >= 0)
@@ -119,25 +118,16 @@ Command ContinuousController::Step(const Observation& obs) {
       cmd.matches.push_back(m);
     }
   }
-  // Goal by its frame: the best aligned goal frame places the goal node.
+  // Goal by its frame: the best aligned goal frame (or view) places the goal.
   if (options_.goal_align_min_matches > 0 && rows.rows() > 0) {
-    FrameAlignment best;
-    std::optional<NodeId> goal;
     std::vector<int> near;  // frame hops from the localized frame
     if (options_.goal_align_frame_hops >= 0 && localized_)
       near = FrameHopsFrom(frame_neighbours_, *localized_, options_.goal_align_frame_hops);
-    for (NodeId g : goal_nodes_) {
-      if (options_.goal_align_frame_hops >= 0 && (near.empty() || near[map_.nodes[g.value].frame.value] < 0))
-        continue;
-      const FrameAlignment a = AlignFrame(map_, descriptors_, obs, map_.nodes[g.value].frame,
-                                          options_.match_threshold, kAlignTolerance, align_exclude_);
-      if (a.matches >= options_.goal_align_min_matches && a.matches > best.matches) {
-        best = a;
-        goal = g;
-      }
-    }
+    const std::optional<double> goal =
+        PlaceGoal(map_, descriptors_, obs, goal_views_, options_.match_threshold, options_.goal_align_min_matches,
+                  align_exclude_, options_.goal_align_frame_hops >= 0 ? &near : nullptr);
     if (goal) {
-      const double offset = NormalizedOffset(map_, *goal) + Correction(*goal) + best.shift;
+      const double offset = *goal;
       search_steps_ = 0;
       cmd.min_path_length = 0;
       if (std::abs(offset) <= options_.goal_max_offset) {

@@ -39,6 +39,7 @@
 #include "robohop/core/map.h"
 #include "robohop/navigation/command.h"
 #include "robohop/navigation/goal_distances.h"
+#include "robohop/navigation/localize_frame.h"
 #include "robohop/navigation/observation.h"
 
 namespace robohop::nav {
@@ -127,7 +128,7 @@ class ContinuousController {
   // (0 for the goal nodes themselves; GoalView::offset - the node's offset).
   double Correction(NodeId node) const { return view_correction_.empty() ? 0.0 : view_correction_[node.value]; }
 
-  std::vector<NodeId> goal_nodes_;       // with goal_align_min_matches > 0 (and their views)
+  std::vector<GoalView> goal_views_;     // with goal_align_min_matches > 0: the goal nodes (and their views)
   std::vector<double> view_correction_;  // ... with goal_align_views: per node, NaN when not a view
   const std::vector<bool>* align_exclude_ = nullptr;
   std::vector<std::vector<std::uint32_t>> frame_neighbours_;  // ... and goal_align_frame_hops >= 0

@@ -129,15 +129,9 @@ Command DiscreteController::Step(const Observation& obs) {
   double e = NormalizedOffset(seg, obs.image_size);
   const bool at_last = step_ + 1 == plan_.size();
   if (at_last && options_.goal_align_min_matches > 0) {
-    int best = options_.goal_align_min_matches - 1;
-    for (const GoalView& v : goal_views_) {
-      const FrameAlignment a = AlignFrame(map_, descriptors_, obs, map_.nodes[v.node.value].frame,
-                                          options_.match_threshold, kAlignTolerance, align_exclude_);
-      if (a.matches > best) {
-        best = a.matches;
-        e = v.offset + a.shift;
-      }
-    }
+    if (const std::optional<double> goal = PlaceGoal(map_, descriptors_, obs, goal_views_, options_.match_threshold,
+                                                     options_.goal_align_min_matches, align_exclude_))
+      e = *goal;
   }
   search_sign_ = e > 0 ? -1 : 1;  // search towards where it was last seen
   integral_ += e;

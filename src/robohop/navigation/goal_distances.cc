@@ -56,25 +56,9 @@ TopologicalMap PlanningGraphWithout(const TopologicalMap& map, const std::vector
   TopologicalMap g;
   g.frames = map.frames;
   g.nodes = map.nodes;
-  g.edges.reserve(map.edges.size());
-  if (retriangulate) {  // each frame's kept nodes, triangulated anew
-    std::vector<float> xs, ys;
-    std::vector<std::uint32_t> kept;
-    for (std::uint32_t f = 0; f < map.NumFrames(); ++f) {
-      const auto [first, last] = map.FrameNodes(FrameId(f));
-      xs.clear();
-      ys.clear();
-      kept.clear();
-      for (std::uint32_t n = first.value; n < last.value; ++n) {
-        if (flags[n]) continue;
-        kept.push_back(n);
-        xs.push_back(map.nodes[n].x);
-        ys.push_back(map.nodes[n].y);
-      }
-      for (auto [i, j] : DelaunayEdges(xs, ys))
-        g.edges.push_back(MakeEdge(NodeId(kept[i]), NodeId(kept[j]), EdgeType::kIntra));
-    }
-  }
+  // Retriangulated: the intra edges the frames would have had without the flagged nodes.
+  if (retriangulate) g.edges = BuildIntraEdges(map, IntraMode::kDelaunay, FrameId(0), &flags);
+  g.edges.reserve(g.edges.size() + map.edges.size());
   for (const Edge& e : map.edges) {
     if (flags[e.source.value] || flags[e.target.value]) continue;
     if (retriangulate && e.type == EdgeType::kIntra) continue;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <unordered_map>
 #include <utility>
 
 #include "robohop/localization/localizer.h"
@@ -81,15 +82,23 @@ FrameAlignment Consensus(const std::vector<double>& shifts, double tolerance) {
   return out;
 }
 
+// Rules out the rows (or columns) of `sims` whose nodes, from `first` on,
+// are flagged in `exclude` (null: none).
+void Exclude(Matrix& sims, bool rows, std::uint32_t first, const std::vector<bool>* exclude) {
+  if (!exclude) return;
+  for (Eigen::Index i = 0; i < (rows ? sims.rows() : sims.cols()); ++i) {
+    const std::size_t node = first + static_cast<std::size_t>(i);
+    if (node >= exclude->size() || !(*exclude)[node]) continue;
+    if (rows) sims.row(i).setConstant(-2.f);
+    else sims.col(i).setConstant(-2.f);
+  }
+}
+
 // Over the mutual best matches of `sims` (rows: one side, columns: frame
 // nodes from `first`) at >= threshold, row offset - column offset.
 std::vector<double> MutualShifts(Matrix& sims, const std::vector<double>& row_offsets, const TopologicalMap& map,
                                  std::uint32_t first, float threshold, const std::vector<bool>* exclude) {
-  if (exclude)
-    for (Eigen::Index n = 0; n < sims.cols(); ++n) {
-      const std::size_t node = first + static_cast<std::size_t>(n);
-      if (node < exclude->size() && (*exclude)[node]) sims.col(n).setConstant(-2.f);
-    }
+  Exclude(sims, /*rows=*/false, first, exclude);
   std::vector<double> shifts;
   for (Eigen::Index q = 0; q < sims.rows(); ++q) {
     Eigen::Index n = 0, back = 0;
@@ -127,11 +136,7 @@ FrameAlignment AlignFrames(const TopologicalMap& map, const Matrix& node_descrip
   // Rows: the nodes of `to` (where the content lies), columns: `from`.
   Matrix sims = node_descriptors.middleRows(first.value, last.value - first.value) *
                 node_descriptors.middleRows(first_from.value, last_from.value - first_from.value).transpose();
-  if (exclude)
-    for (Eigen::Index r = 0; r < sims.rows(); ++r) {
-      const std::size_t node = first.value + static_cast<std::size_t>(r);
-      if (node < exclude->size() && (*exclude)[node]) sims.row(r).setConstant(-2.f);
-    }
+  Exclude(sims, /*rows=*/true, first.value, exclude);
   std::vector<double> offsets(last.value - first.value);
   for (std::size_t r = 0; r < offsets.size(); ++r)
     offsets[r] = NormalizedOffset(map, NodeId(first.value + static_cast<std::uint32_t>(r)));
@@ -177,6 +182,28 @@ std::vector<GoalView> GoalViews(const TopologicalMap& map, const Matrix& node_de
     }
   }
   return views;
+}
+
+std::optional<double> PlaceGoal(const TopologicalMap& map, const Matrix& node_descriptors,
+                                const Observation& observation, const std::vector<GoalView>& views, float threshold,
+                                int min_matches, const std::vector<bool>* exclude,
+                                const std::vector<int>* frame_hops) {
+  std::unordered_map<std::uint32_t, FrameAlignment> aligned;  // per frame
+  std::optional<double> placed;
+  int best = min_matches - 1;
+  for (const GoalView& v : views) {
+    const std::uint32_t f = map.nodes[v.node.value].frame.value;
+    if (frame_hops && (f >= frame_hops->size() || (*frame_hops)[f] < 0)) continue;
+    auto it = aligned.find(f);
+    if (it == aligned.end())
+      it = aligned.emplace(f, AlignFrame(map, node_descriptors, observation, FrameId(f), threshold,
+                                         kAlignTolerance, exclude)).first;
+    if (it->second.matches > best) {
+      best = it->second.matches;
+      placed = v.offset + it->second.shift;
+    }
+  }
+  return placed;
 }
 
 std::vector<NodeId> PlanFromFrame(const Planner& planner, FrameId frame, const std::vector<NodeId>& goals) {

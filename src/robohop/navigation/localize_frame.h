@@ -72,6 +72,18 @@ std::vector<GoalView> GoalViews(const TopologicalMap& map, const Matrix& node_de
                                 const std::vector<NodeId>& goals, float threshold, int min_matches,
                                 double tolerance = kAlignTolerance, const std::vector<bool>* exclude = nullptr);
 
+// Where the goal lies in the observation (offset in half widths, as
+// NormalizedOffset): of `views`' frames, the one AlignFrame aligns on the
+// most matches (at least `min_matches`; ties: the earlier view) places the
+// goal at that view's offset plus the shift. With `frame_hops` (one entry
+// per frame, FrameHopsFrom), only frames with an entry >= 0 take part (an
+// empty vector: none). Each frame is aligned once. None when no frame
+// aligns well enough.
+std::optional<double> PlaceGoal(const TopologicalMap& map, const Matrix& node_descriptors,
+                                const Observation& observation, const std::vector<GoalView>& views, float threshold,
+                                int min_matches, const std::vector<bool>* exclude = nullptr,
+                                const std::vector<int>* frame_hops = nullptr);
+
 // Plan from all nodes of `frame` to `goals`; empty when unreachable.
 std::vector<NodeId> PlanFromFrame(const Planner& planner, FrameId frame,
                                   const std::vector<NodeId>& goals);

@@ -16,31 +16,13 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "robohop/core/disjoint_sets.h"
 #include "robohop/core/error.h"
 #include "robohop/segmentation/label_segments.h"
 #include "robohop/segmentation/segmenters_internal.h"
 
 namespace robohop {
 namespace {
-
-// Union-find over the workspace's arrays, union by size, path halving.
-struct DisjointSets {
-  std::vector<int>& parent;
-  std::vector<int>& size;
-  int Find(int x) {
-    while (parent[x] != x) {
-      parent[x] = parent[parent[x]];
-      x = parent[x];
-    }
-    return x;
-  }
-  int Join(int a, int b) {  // roots a != b; returns the new root
-    if (size[a] < size[b]) std::swap(a, b);
-    parent[b] = a;
-    size[a] += size[b];
-    return a;
-  }
-};
 
 // Merges sliver components (see FelzenszwalbParams::sliver_fraction) of a
 // compact labeling with n labels in place; returns the new label count.
@@ -160,11 +142,9 @@ cv::Mat FelzenszwalbLabels(const cv::Mat& image, const FelzenszwalbParams& param
   const auto& sorted = ws.edges;
 
   const float k = static_cast<float>(params.k);
-  ws.parent.resize(n);
-  std::iota(ws.parent.begin(), ws.parent.end(), 0);
-  ws.size.assign(n, 1);
-  ws.threshold.assign(n, k);
   DisjointSets sets{ws.parent, ws.size};
+  sets.Reset(static_cast<int>(n));
+  ws.threshold.assign(n, k);
   auto ends = [&](const FelzenszwalbWorkspace::Edge& e, int& a, int& b) {
     const int p = static_cast<int>(e.from_dir >> 2);
     a = sets.Find(p);
