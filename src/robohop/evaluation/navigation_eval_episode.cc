@@ -100,7 +100,7 @@ NavigationEpisode RunEpisode(const SeedWorld& w, int episode, const std::string&
     nav::NavigatorOptions options = gt ? o.navigator_ground_truth : o.navigator;
     options.mode = nav::ParseControllerMode(mode, "mode");
     nav::Navigator navigator(m, options);
-    navigator.SetGoal(goals);  // one search per episode
+    navigator.SetGoal(goals, nav::UnreachableGoal::kAccept);  // one search; unreachable: a failed episode
     sim::Renderer renderer(w.world, o.camera);
     Drive(w, field, o, ep, [&](const sim::Pose2D& pose, bool) {
       const sim::RenderedFrame& f = renderer.Render(pose);

@@ -179,7 +179,7 @@ YawEvalResult EvaluateYaw(const cv::Mat& pano, const YawEvalOptions& options) {
       nav::NavigatorOptions navigator_options = options.navigator;
       navigator_options.mode = nav::ParseControllerMode(mode, "mode");
       nav::Navigator navigator(nav_map, navigator_options);
-      navigator.SetGoal({goal});
+      navigator.SetGoal({goal}, nav::UnreachableGoal::kAccept);  // an unreachable goal is a failed trial
       double heading = trial.start_heading_deg;
       nav::ControlState state = nav::ControlState::kSearch;
       for (int step = 0; step < options.max_steps; ++step) {

@@ -71,6 +71,10 @@ std::vector<QueryLocalization> Localizer::Localize(const std::vector<FrameObserv
   // aggregating all images at once equals aggregating each alone.
   const Matrix all =
       AggregateQueries(queries, options_.query_graph, options_.query_sequence, options_.layers, options_.keypoints);
+  if (all.rows() > 0 && all.cols() != map_h_.cols())
+    throw Error(DescriptorDimensionMessage("the localizer", static_cast<long>(all.cols()),
+                                           static_cast<long>(map_h_.cols()), map_,
+                                           "Localizer.localize(image, masks, descriptors)"));
   const std::vector<RetrievalHit> hits = RetrieveBest(all, map_h_);
   std::size_t offset = 0;
   for (const auto& q : queries) {
@@ -106,6 +110,24 @@ std::vector<QueryLocalization> Localizer::Localize(const std::vector<FrameObserv
     results.push_back(std::move(loc));
   }
   return results;
+}
+
+bool HasOwnDescriptors(const TopologicalMap& map) { return map.descriptor_name == "npy"; }
+
+std::string DescriptorDimensionMessage(const std::string& who, long query_dim, long map_dim,
+                                       const TopologicalMap& map, const std::string& own_call) {
+  const std::string dim = std::to_string(map_dim);
+  std::string m = who + ": ";
+  if (query_dim >= 0)
+    m += "the frame's descriptors have dimension " + std::to_string(query_dim) + " but the map's nodes have " + dim +
+         "; ";
+  if (HasOwnDescriptors(map))
+    return m + "this map was built with your own " + dim + "-dim descriptors (descriptor 'npy')" +
+           (query_dim < 0 ? ", which no describer makes from an image alone" : "") +
+           ": describe the frame the same way and pass them with its masks: " + own_call;
+  const std::string name = map.descriptor_name.empty() ? "its describer" : "'" + map.descriptor_name + "'";
+  return m + "this map's frames were described by " + name + " (" + dim +
+         "-dim): describe the frame the same way, or give the image alone and it is described as the map's were";
 }
 
 LocalizerOptions LocalizerOptionsForMap(const MapBuildOptions& build, LocalizerOptions base,

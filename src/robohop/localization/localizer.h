@@ -99,4 +99,21 @@ std::vector<Matrix> AggregateQueriesAllLayers(const std::vector<FrameObservation
 // The map frame with most votes among matches (ties: larger similarity sum).
 std::optional<FrameId> VoteFrame(const std::vector<NodeMatch>& matches, int* votes = nullptr);
 
+// True for a map of the caller's own descriptors (descriptor "npy":
+// Python's MapBuilder.add_frame(..., descriptors=), `map --descriptor
+// npy`): no describer can describe a query image alone as its frames were.
+bool HasOwnDescriptors(const TopologicalMap& map);
+
+// The error for query descriptors of another dimension than the map's
+// nodes' (the Localizer's and the Navigator's, one message): `who` ("the
+// localizer", "navigator"), both dimensions (`map_dim`: its node
+// descriptors'; query_dim < 0: an image given alone, to be described), and
+// what to do. A map of the caller's own descriptors (HasOwnDescriptors) can
+// only be matched by the same kind of descriptors, so it says to pass them
+// with the frame's masks (`own_call`, e.g. "Navigator.step(masks,
+// descriptors)"); any other map names its describer, which describes
+// images given alone.
+std::string DescriptorDimensionMessage(const std::string& who, long query_dim, long map_dim,
+                                       const TopologicalMap& map, const std::string& own_call);
+
 }  // namespace robohop

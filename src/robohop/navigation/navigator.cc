@@ -70,7 +70,9 @@ std::shared_ptr<const NavigationMap> NavigationMap::Create(std::shared_ptr<const
   loc.layers = options.layers;
   Matrix node_h = Localizer(*map, loc).MapDescriptors();
   const std::vector<bool> stuff = FlagLargeSegments(*map, options.stuff_area_fraction, options.stuff_width_fraction);
-  return Create(std::move(map), std::move(node_h), stuff, options.layers, build, options.retriangulate);
+  auto out = Create(std::move(map), std::move(node_h), stuff, options.layers, build, options.retriangulate);
+  std::const_pointer_cast<NavigationMap>(out)->options_ = options;  // made here, not yet shared
+  return out;
 }
 
 std::shared_ptr<const NavigationMap> NavigationMap::Create(std::shared_ptr<const TopologicalMap> map,
@@ -131,6 +133,33 @@ bool NavigatorOptions::IsValid(std::string* error) const {
 }
 
 namespace {
+
+// Refuses `given` (the size of `what`) when its aspect ratio differs from
+// the map frames' `map_size` by more than kMaxAspectMismatch.
+void RequireMapAspect(cv::Size given, cv::Size map_size, const std::string& what) {
+  if (map_size.empty() || given.empty()) return;
+  const double aspect = static_cast<double>(given.width) / given.height;
+  const double map_aspect = static_cast<double>(map_size.width) / map_size.height;
+  if (std::abs(aspect / map_aspect - 1) <= Navigator::kMaxAspectMismatch) return;
+  std::ostringstream m;
+  m << std::fixed << std::setprecision(3) << "navigator: " << what << " is " << given.width << " x " << given.height
+    << " (aspect " << aspect << ") but the map's frames are " << map_size.width << " x " << map_size.height << " ("
+    << map_aspect
+    << "); stretched, its segments would be misplaced: crop it to the map's aspect, or map with this camera";
+  throw Error(m.str());
+}
+
+std::string Percent(double fraction) {
+  std::ostringstream m;
+  m << std::fixed << std::setprecision(1) << 100 * fraction << "%";
+  return m.str();
+}
+
+std::string Number(double x) {
+  std::ostringstream m;
+  m << x;
+  return m.str();
+}
 
 using OptionSetter = std::function<void(NavigatorOptions&, double)>;
 
@@ -236,20 +265,65 @@ Navigator::Navigator(std::shared_ptr<const NavigationMap> map, const NavigatorOp
 
 Navigator::~Navigator() = default;
 
-void Navigator::SetGoal(const std::vector<NodeId>& goals) {
+std::string Navigator::UnreachableMessage(const std::vector<NodeId>& goals) const {
+  const TopologicalMap& map = map_->map();
+  const std::optional<NavigationMapOptions>& o = map_->options();
+  std::string m = "navigator: no map node reaches the goal in the planning graph, so every step would fail";
+  constexpr std::size_t kNamed = 3;
+  bool stuff_named = false;
+  for (std::size_t i = 0; i < goals.size() && i < kNamed; ++i) {
+    const NodeId g = goals[i];
+    const Node& n = map.nodes[g.value];
+    const Frame& f = map.frames[n.frame.value];
+    const Segment& seg = map.segments[g.value];
+    m += "; goal node " + std::to_string(g.value) + " (frame " + std::to_string(n.frame.value) + ", segment " +
+         std::to_string(n.segment_index) + ") ";
+    const double area = static_cast<double>(seg.area) / std::max(1, f.width * f.height);
+    const double width = static_cast<double>(seg.bbox.width) / std::max(1, f.width);
+    if (!map_->stuff()[g.value]) {
+      m += "covers " + Percent(area) +
+           " of its frame and is not stuff, but no path joins it to the rest of the map (when its neighbours "
+           "are all stuff, whose edges the planning graph drops, retriangulate (navigate --retriangulate true) "
+           "joins it to its frame's other objects)";
+    } else if (o && area > o->stuff_area_fraction) {
+      m += "is stuff: it covers " + Percent(area) + " of its frame, more than stuff_area_fraction " +
+           Number(o->stuff_area_fraction) + ", and stuff (floor, walls) is left out of the planning graph";
+      stuff_named = true;
+    } else if (o && width > o->stuff_width_fraction) {
+      m += "is stuff: its box spans " + Percent(width) + " of its frame's width, more than stuff_width_fraction " +
+           Number(o->stuff_width_fraction) + ", and stuff (floor, walls) is left out of the planning graph";
+      stuff_named = true;
+    } else {
+      m += "(" + Percent(area) + " of its frame) is flagged as stuff by the navigation map's own stuff flags, "
+           "which leave it out of the planning graph";
+    }
+  }
+  if (goals.size() > kNamed) m += "; and " + std::to_string(goals.size() - kNamed) + " more goal nodes";
+  if (stuff_named)
+    m += ". Choose a smaller segment (an object), or raise the stuff limit: stuff_area_fraction / "
+         "stuff_width_fraction (navigate --stuff-area-fraction / --stuff-width-fraction, the ROS node's "
+         "~stuff_area_fraction / ~stuff_width_fraction, Python NavigationMap(m, stuff_area_fraction=...))";
+  return m;
+}
+
+void Navigator::SetGoal(const std::vector<NodeId>& goals, UnreachableGoal unreachable) {
   Require(!goals.empty(), "navigator: the goal set is empty");
   for (NodeId g : goals)
     Require(g.value < map_->map().NumNodes(), "navigator: goal node " + std::to_string(g.value) +
                                                   " out of range (the map has " +
                                                   std::to_string(map_->map().NumNodes()) + " nodes)");
+  auto distances = std::make_unique<GoalDistances>(map_->planner(), goals);  // one search per goal
+  // Reachable from anywhere but the goal set itself?
+  bool cut_off = true;
+  for (std::uint32_t n = 0; n < distances->size() && cut_off; ++n)
+    if (!distances->IsGoal(NodeId(n)) && distances->Reachable(NodeId(n))) cut_off = false;
+  // Refused before anything changes: the current goal stays.
+  if (cut_off && unreachable == UnreachableGoal::kRefuse) throw Error(UnreachableMessage(goals));
   continuous_.reset();
   discrete_.reset();
   goals_ = goals;
-  distances_ = std::make_unique<GoalDistances>(map_->planner(), goals_);  // one search per goal
-  // Reachable from anywhere but the goal set itself?
-  unreachable_ = true;
-  for (std::uint32_t n = 0; n < distances_->size() && unreachable_; ++n)
-    if (!distances_->IsGoal(NodeId(n)) && distances_->Reachable(NodeId(n))) unreachable_ = false;
+  distances_ = std::move(distances);
+  unreachable_ = cut_off;
   if (options_.mode == ControllerMode::kContinuous)
     continuous_.emplace(map_->map(), map_->node_descriptors(), *distances_, options_.continuous, &map_->stuff());
   has_goal_ = true;
@@ -276,19 +350,10 @@ NavigationStep Navigator::Final(ControlState state, StopReason reason) const {
 
 NavigationStep Navigator::Step(const cv::Mat& image_bgr) {
   Require(!image_bgr.empty() && image_bgr.type() == CV_8UC3, "navigator: the image must be BGR 8-bit (CV_8UC3)");
-  const cv::Size map_size = map_->frame_size();
-  if (!map_size.empty()) {
-    const double aspect = static_cast<double>(image_bgr.cols) / image_bgr.rows;
-    const double map_aspect = static_cast<double>(map_size.width) / map_size.height;
-    if (std::abs(aspect / map_aspect - 1) > kMaxAspectMismatch) {
-      std::ostringstream m;
-      m << std::fixed << std::setprecision(3) << "navigator: the image is " << image_bgr.cols << " x "
-        << image_bgr.rows << " (aspect " << aspect << ") but the map's frames are " << map_size.width << " x "
-        << map_size.height << " (" << map_aspect
-        << "); stretched, its segments would be misplaced: crop it to the map's aspect, or map with this camera";
-      throw Error(m.str());
-    }
-  }
+  RequireMapAspect(image_bgr.size(), map_->frame_size(), "the image");
+  if (HasOwnDescriptors(map_->map()))
+    throw Error(DescriptorDimensionMessage("navigator", -1, static_cast<long>(map_->node_descriptors().cols()),
+                                           map_->map(), "Navigator.step(masks, descriptors)"));
   if (!processor_) processor_ = std::make_unique<FrameProcessor>(map_->build_options());
   FrameObservation processed = processor_->ProcessImage(image_bgr, "", map_->frame_size());
   last_image_ = processed.image;  // shares the pixels
@@ -309,7 +374,22 @@ bool Navigator::StartPlan(const Observation& observation, int lost_steps) {
   return true;
 }
 
+void Navigator::RequireMatchable(const Observation& observation) const {
+  const Matrix& rows = observation.MatchRows();
+  Require(static_cast<std::size_t>(rows.rows()) == observation.segments.size(),
+          "navigator: the observation has " + std::to_string(observation.segments.size()) + " segments but " +
+              std::to_string(rows.rows()) + " descriptor rows (one per segment)");
+  Require(!observation.aggregated || observation.aggregated->cols() == observation.descriptors.cols(),
+          "navigator: the observation's aggregated descriptors have another dimension than its descriptors");
+  const Eigen::Index map_dim = map_->node_descriptors().cols();
+  if (rows.rows() > 0 && rows.cols() != map_dim)
+    throw Error(DescriptorDimensionMessage("navigator", static_cast<long>(rows.cols()), static_cast<long>(map_dim),
+                                           map_->map(), "Navigator.step(masks, descriptors)"));
+  RequireMapAspect(observation.image_size, map_->frame_size(), "the observation (its masks)");
+}
+
 NavigationStep Navigator::Step(const Observation& observation) {
+  RequireMatchable(observation);
   if (!has_goal_) return Final(ControlState::kIdle, StopReason::kNoGoal);
   ++step_;
   if (stopped_) return Final(ControlState::kStopped, StopReason::kStopped);

@@ -18,9 +18,12 @@
 // Navigators on any threads. A Navigator holds one episode's state (goal
 // path lengths, the controller) and is not thread-safe.
 //
-// Safety: the command is zero (v = omega = 0) and the state final when the
-// goal is reached (kDone), when it cannot be reached from anywhere in the
-// map (kFailed, kUnreachable), when the robot was lost longer than the
+// Safety: SetGoal refuses a goal that no map node can reach (e.g. a
+// segment so large it is stuff, left out of the planning graph), naming
+// the node, why and the option. The command is zero (v = omega = 0) and the
+// state final when the goal is reached (kDone), when it cannot be reached
+// from anywhere in the map and was accepted anyway (kFailed, kUnreachable;
+// UnreachableGoal::kAccept), when the robot was lost longer than the
 // options allow (kFailed, kLostTooLong / kSearchExhausted), after Stop()
 // (kStopped) and while no goal is set (kIdle).
 #pragma once
@@ -58,7 +61,8 @@ enum class StopReason {
   kNone,
   kNoGoal,           // no goal set yet (state kIdle)
   kGoalReached,      // the controller reached the goal (kDone)
-  kUnreachable,      // no map node outside the goal set reaches the goal (kFailed)
+  kUnreachable,      // no map node outside the goal set reaches the goal (kFailed; only after
+                     // SetGoal(goals, UnreachableGoal::kAccept): SetGoal refuses it otherwise)
   kLostTooLong,      // discrete: not localized / plan node not seen for too many frames (kFailed)
   kSearchExhausted,  // continuous: too few matches for too many frames (kFailed)
   kStopped,          // Stop() was called (kStopped)
@@ -113,6 +117,9 @@ class NavigationMap {
   const MapBuildOptions& build_options() const { return build_; }
   int layers() const { return layers_; }
   cv::Size frame_size() const;  // the map's processing size (its first frame)
+  // The options it was made with (which fix the stuff rule); none when made
+  // with the caller's descriptors and stuff flags.
+  const std::optional<NavigationMapOptions>& options() const { return options_; }
 
  private:
   NavigationMap() = default;
@@ -123,6 +130,7 @@ class NavigationMap {
   std::unique_ptr<Planner> planner_;
   MapBuildOptions build_;
   int layers_ = 2;
+  std::optional<NavigationMapOptions> options_;
 };
 
 struct NavigatorOptions {
@@ -184,6 +192,12 @@ NodeId NodeOfFrameSegment(const TopologicalMap& map, std::uint32_t frame, std::u
 NodeId NodeOfText(const TopologicalMap& map, TextEncoder& encoder, const std::string& text,
                   const std::vector<bool>* exclude = nullptr);
 
+// What SetGoal does with a goal that no map node outside the goal set
+// reaches in the planning graph: refuse it (front ends: an operator's
+// mistake, said at once with the reason), or accept it and fail every step
+// with kUnreachable (evaluations, which count such a trial as failed).
+enum class UnreachableGoal { kRefuse, kAccept };
+
 class Navigator {
  public:
   // Throws robohop::Error on invalid options or a null map.
@@ -193,9 +207,13 @@ class Navigator {
   Navigator& operator=(const Navigator&) = delete;
 
   // Sets the goal and starts a new episode: one search from the goal nodes
-  // (path lengths), a fresh controller. Throws robohop::Error when `goals`
-  // is empty or holds an id out of range.
-  void SetGoal(const std::vector<NodeId>& goals);
+  // (path lengths), a fresh controller. Throws robohop::Error, keeping the
+  // current goal, when `goals` is empty or holds an id out of range, and
+  // (kRefuse) when no node outside the goal set reaches it: the message
+  // names each goal node (frame, segment) and why it is cut off, e.g. "it
+  // covers 11.7% of its frame, more than stuff_area_fraction 0.1", with the
+  // option that changes it.
+  void SetGoal(const std::vector<NodeId>& goals, UnreachableGoal unreachable = UnreachableGoal::kRefuse);
   // Ends the episode: zero commands (kStopped) until the next SetGoal.
   void Stop();
 
@@ -204,11 +222,16 @@ class Navigator {
   // segmented and described as the map's frames were. Throws robohop::Error
   // naming both sizes for another aspect ratio: stretched, every segment's
   // offset and area would be off (crop the image to the map's aspect, or map
-  // with this camera).
+  // with this camera). A map built from your own descriptors ('npy') cannot
+  // describe an image: the dimension check below refuses it, saying so.
   NavigationStep Step(const cv::Mat& image_bgr);
   static constexpr double kMaxAspectMismatch = 0.01;  // relative
   // One frame already segmented and described (e.g. your own models, or
-  // ground-truth segments).
+  // ground-truth segments). Throws robohop::Error, before any arithmetic,
+  // when its descriptor rows are not one per segment, when their dimension
+  // differs from the map's node descriptors' (both named, and what to do:
+  // DescriptorDimensionMessage), or when image_size (the segments'
+  // coordinates) has another aspect ratio than the map's frames.
   NavigationStep Step(const Observation& observation);
 
   const NavigationMap& map() const { return *map_; }
@@ -228,6 +251,10 @@ class Navigator {
 
  private:
   NavigationStep Final(ControlState state, StopReason reason) const;
+  // The checks Step(observation) makes before any product (see there).
+  void RequireMatchable(const Observation& observation) const;
+  // Why no node outside `goals` reaches them (SetGoal's refusal).
+  std::string UnreachableMessage(const std::vector<NodeId>& goals) const;
   // Discrete: localize `observation`, plan to the goals and start a fresh
   // controller on that plan; false (nothing changed) when it localizes
   // nowhere or no path leads from there. The controller starts with

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
@@ -117,10 +118,25 @@ TEST(Navigator, IdleWithoutAGoalAndGoalChecked) {
   EXPECT_EQ(n.goal_distances(), nullptr);
 }
 
-TEST(Navigator, UnreachableGoalStopsAtOnce) {
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(Navigator, UnreachableGoalRefusedOrAcceptedAndStopsAtOnce) {
   // Frames not linked: node 5 (frame 2) is reachable only from node 4.
   Navigator n(NavMap(Chain(3, false)));
-  n.SetGoal({NodeId(4), NodeId(5)});
+  const std::string m = ErrorOf([&] { n.SetGoal({NodeId(4), NodeId(5)}); });
+  EXPECT_NE(m.find("no map node reaches the goal"), std::string::npos) << m;
+  EXPECT_NE(m.find("goal node 4 (frame 2, segment 0)"), std::string::npos) << m;
+  EXPECT_NE(m.find("is not stuff"), std::string::npos) << m;
+  EXPECT_TRUE(n.goals().empty());
+  // Accepted (evaluations): every step fails at once.
+  n.SetGoal({NodeId(4), NodeId(5)}, UnreachableGoal::kAccept);
   const NavigationStep s = n.Step(Obs({{Seg(50, 400), 0}}));
   EXPECT_EQ(s.command.state, ControlState::kFailed);
   EXPECT_EQ(s.reason, StopReason::kUnreachable);
@@ -129,6 +145,95 @@ TEST(Navigator, UnreachableGoalStopsAtOnce) {
   Navigator linked(NavMap(Chain(3, true)));
   linked.SetGoal({NodeId(4), NodeId(5)});
   EXPECT_EQ(linked.Step(Obs({{Seg(50, 400), 0}})).reason, StopReason::kNone);
+}
+
+// Issue 24.2: a goal segment so large it is stuff is cut out of the
+// planning graph; SetGoal refuses it at once, naming the node, its area,
+// the rule and the option, and keeps the goal it had.
+TEST(Navigator, StuffGoalRefusedNamingNodeAreaRuleAndOption) {
+  auto chain = std::make_shared<TopologicalMap>(*Chain(3, true));
+  chain->segments[5] = Seg(50, 936);  // 11.7% of the 100 x 80 frame
+  for (const ControllerMode mode : {ControllerMode::kContinuous, ControllerMode::kDiscrete}) {
+    NavigatorOptions o;
+    o.mode = mode;
+    Navigator n(NavMap(chain), o);
+    ASSERT_TRUE(n.map().stuff()[5]);
+    n.SetGoal({NodeId(4)});
+    const std::string m = ErrorOf([&] { n.SetGoal({NodeId(5)}); });
+    for (const char* part : {"goal node 5 (frame 2, segment 1)", "is stuff", "covers 11.7% of its frame",
+                             "more than stuff_area_fraction 0.1", "--stuff-area-fraction", "~stuff_area_fraction"})
+      EXPECT_NE(m.find(part), std::string::npos) << part << " in: " << m;
+    ASSERT_EQ(n.goals().size(), 1u);  // the goal it had
+    EXPECT_EQ(n.goals()[0], NodeId(4));
+    EXPECT_FALSE(n.Step(Obs({{Seg(80, 400), 4}, {Seg(20, 400), 3}})).Final());
+  }
+  // Wide rather than large: the width rule and its option are named.
+  chain->segments[5] = Seg(50, 100);
+  chain->segments[5].bbox.width = 70;
+  const std::string m = ErrorOf([&] { Navigator(NavMap(chain)).SetGoal({NodeId(5)}); });
+  EXPECT_NE(m.find("spans 70.0% of its frame's width, more than stuff_width_fraction 0.6"), std::string::npos) << m;
+  // A larger stuff_area_fraction keeps it in the planning graph: accepted.
+  NavigationMapOptions loose;
+  loose.layers = 0;
+  loose.stuff_area_fraction = 0.2;
+  chain->segments[5] = Seg(50, 936);
+  Navigator n(NavigationMap::Create(chain, loose));
+  EXPECT_NO_THROW(n.SetGoal({NodeId(5)}));
+}
+
+// Issue 24.13: descriptors of another dimension than the map's nodes' and
+// segments in a frame of another aspect are refused before any product,
+// naming both dimensions / sizes; in both modes, with or without a goal.
+TEST(Navigator, ObservationOfAnotherDimensionOrAspectRefused) {
+  for (const ControllerMode mode : {ControllerMode::kContinuous, ControllerMode::kDiscrete}) {
+    NavigatorOptions o;
+    o.mode = mode;
+    Navigator n(NavMap(Chain(3, true)), o);
+    for (const bool goal : {false, true}) {
+      if (goal) n.SetGoal({NodeId(5)});
+      for (const int dim : {1, 16, 5000}) {
+        Observation obs = Obs({{Seg(80, 400), 4}, {Seg(20, 400), 3}});
+        obs.descriptors = Matrix::Ones(2, dim) / std::sqrt(static_cast<float>(dim));
+        const std::string m = ErrorOf([&] { n.Step(obs); });
+        EXPECT_NE(m.find("descriptors have dimension " + std::to_string(dim) + " but the map's nodes have 8"),
+                  std::string::npos)
+            << m;
+      }
+      Observation wide = Obs({{Seg(80, 400), 4}, {Seg(20, 400), 3}});
+      wide.image_size = cv::Size(200, 80);
+      const std::string m = ErrorOf([&] { n.Step(wide); });
+      EXPECT_NE(m.find("200 x 80"), std::string::npos) << m;
+      EXPECT_NE(m.find("100 x 80"), std::string::npos) << m;
+      Observation rows = Obs({{Seg(80, 400), 4}, {Seg(20, 400), 3}});
+      rows.descriptors = OneHot({4});
+      EXPECT_NE(ErrorOf([&] { n.Step(rows); }).find("2 segments but 1 descriptor rows"), std::string::npos);
+    }
+    // Twice the size, same aspect: accepted.
+    Observation twice = Obs({{Seg(160, 1600), 4}, {Seg(40, 1600), 3}});
+    twice.image_size = cv::Size(200, 160);
+    EXPECT_NO_THROW(n.Step(twice));
+  }
+}
+
+// Issue 24.1: a map built from the caller's own descriptors ('npy') cannot
+// describe an image: Step(image) refuses, saying to pass masks and
+// descriptors; descriptors of another dimension get the same advice.
+TEST(Navigator, OwnDescriptorsMapSaysWhatToDo) {
+  auto own = std::make_shared<TopologicalMap>(*Chain(3, true));
+  own->descriptor_name = "npy";
+  Navigator n(NavMap(own));
+  n.SetGoal({NodeId(5)});
+  std::string m = ErrorOf([&] { n.Step(cv::Mat(kImage, CV_8UC3, cv::Scalar(90, 120, 150))); });
+  EXPECT_NE(m.find("this map was built with your own 8-dim descriptors"), std::string::npos) << m;
+  EXPECT_NE(m.find("step(masks, descriptors)"), std::string::npos) << m;
+  Observation obs = Obs({{Seg(80, 400), 4}, {Seg(20, 400), 3}});
+  obs.descriptors = Matrix::Ones(2, 424) / std::sqrt(424.f);
+  m = ErrorOf([&] { n.Step(obs); });
+  EXPECT_NE(m.find("dimension 424 but the map's nodes have 8; this map was built with your own 8-dim"),
+            std::string::npos)
+      << m;
+  // The caller's descriptors of the map's dimension drive as ever.
+  EXPECT_EQ(n.Step(Obs({{Seg(80, 400), 4}, {Seg(20, 400), 3}})).command.state, ControlState::kMove);
 }
 
 TEST(Navigator, DiscreteSearchesUnlocalizedThenFails) {
