@@ -223,7 +223,10 @@ One episode's state; not thread-safe (make one per robot). Steps release the GIL
             py::gil_scoped_release release;
             n.navigator->SetGoal(g);
           },
-          py::arg("goals"), "Sets the goal nodes (an int or a sequence) and starts a new episode (one search).")
+          py::arg("goals"),
+          "Sets the goal nodes (an int or a sequence) and starts a new episode (one search). Raises\n"
+          "robohop.Error, keeping the current goal, when no node reaches them, e.g. a segment so large it\n"
+          "is stuff (NavigationMap's stuff_area_fraction / stuff_width_fraction), naming node and rule.")
       .def(
           "set_goal_text",
           [](PyNavigator& n, const std::string& text, const py::object& encoder, const py::object& exclude) {
@@ -286,8 +289,9 @@ One episode's state; not thread-safe (make one per robot). Steps release the GIL
           },
           py::arg("masks"), py::arg("descriptors"),
           "One frame already segmented and described by your models: masks (K, H, W) bool or an (H, W)\n"
-          "label image, descriptors (K, D) float32 (l2-normalized here, aggregated over the frame's own\n"
-          "Delaunay graph as the map's nodes were).");
+          "label image of the map's aspect ratio, descriptors (K, D) float32 with the map's D (l2-normalized\n"
+          "here, aggregated over the frame's own Delaunay graph as the map's nodes were); another D or\n"
+          "aspect raises robohop.Error naming both. The only step for a map of your own descriptors.");
 
   py::module_ s = m.def_submodule("sim", R"doc(
 The navigation simulator: seeded indoor worlds (rooms, doors, textured

@@ -136,6 +136,84 @@ def test_step_with_own_masks_and_descriptors():
         robohop.Navigator(m, controller={"continuous.tau": "6"})
 
 
+def own_descriptor_map(seed=2, frames=8):
+    """A map of your own segments and descriptors (ground-truth masks, one-hot
+    rows of the world's instance ids: `dim` dimensions), and how to observe."""
+    world = sim.World(seed=seed)
+    poses = [tuple(p) for p in world.teach_run()["poses"]][:frames]
+    dim = max(i for i, _ in world.categories) + 1
+
+    def observe(pose):
+        ids = world.render(pose).instance_ids
+        labels = [v for v, c in zip(*np.unique(ids, return_counts=True)) if v > 0 and c >= 0.002 * ids.size]
+        return np.stack([ids == v for v in labels]), np.eye(dim, dtype=np.float32)[labels]
+
+    builder = robohop.MapBuilder(threshold=0.5)
+    for p in poses:
+        builder.add_frame(world.render(p).bgr, masks=observe(p)[0], descriptors=observe(p)[1])
+    return world, poses, dim, observe, builder.build()
+
+
+def test_own_descriptors_map_refuses_an_image_and_says_what_to_do():
+    """Issue 24.1: step(image) on a map of your own descriptors described the
+    image with the classical describer (424-dim) and multiplied it with the
+    map's rows unchecked; the Localizer refused without saying what to do."""
+    world, poses, dim, observe, m = own_descriptor_map()
+    navigator = robohop.Navigator(m, mode="continuous")
+    navigator.set_goal(m.nodes_of_frame(m.num_frames - 1))
+    image = world.render(poses[0]).bgr
+    advice = f"this map was built with your own {dim}-dim descriptors"
+    with pytest.raises(robohop.Error, match=advice) as e:
+        navigator.step(image)
+    assert "step(masks, descriptors)" in str(e.value)
+    with pytest.raises(robohop.Error, match=advice) as e:
+        robohop.Localizer(m).localize(image)
+    assert f"dimension 424 but the map's nodes have {dim}" in str(e.value)
+    assert "localize(image, masks, descriptors)" in str(e.value)
+    assert navigator.step(*observe(poses[0])).state in ("move", "search", "done")
+
+
+def test_step_refuses_descriptors_of_another_dimension_and_masks_of_another_aspect():
+    """Issue 24.13: any descriptor dimension and any mask aspect were accepted."""
+    world, poses, dim, observe, m = own_descriptor_map()
+    for mode in ("continuous", "discrete"):
+        navigator = robohop.Navigator(m, mode=mode)
+        navigator.set_goal(m.nodes_of_frame(m.num_frames - 1))
+        masks, desc = observe(poses[0])
+        for d in (16, 1, 5000):
+            other = np.ones((len(masks), d), np.float32)
+            with pytest.raises(robohop.Error, match=f"dimension {d} but the map's nodes have {dim}"):
+                navigator.step(masks, other)
+        wide = np.concatenate([masks, masks], axis=2)  # (K, 240, 640) against 320 x 240 frames
+        with pytest.raises(robohop.Error, match=r"640 x 240 .* 320 x 240"):
+            navigator.step(wide, desc)
+        assert navigator.step(masks, desc).state != "failed"
+
+
+def test_stuff_goal_refused_at_set_goal_naming_node_area_rule_and_option():
+    """Issue 24.2: a goal node so large it is stuff (> stuff_area_fraction) is
+    cut out of the planning graph; set_goal accepted it and every step then
+    failed 'goal unreachable' without a reason."""
+    world, poses, dim, observe, m = own_descriptor_map()
+    stuff = robohop.NavigationMap(m, layers=1).stuff
+    areas = [(int(n), float(m.mask(int(n)).mean())) for n in np.nonzero(stuff)[0]]
+    large = [(n, a) for n, a in areas if a > 0.1]
+    assert large, "no node covers more than 10% of its frame (test premise)"
+    node, area = large[0]
+    navigator = robohop.Navigator(m, mode="continuous")
+    navigator.set_goal(m.nodes_of_frame(m.num_frames - 1))
+    with pytest.raises(robohop.Error) as e:
+        navigator.set_goal(node)
+    message = str(e.value)
+    for part in (f"goal node {node} (frame ", f"covers {100 * area:.1f}% of its frame",
+                 "more than stuff_area_fraction 0.1", "NavigationMap(m, stuff_area_fraction="):
+        assert part in message, (part, message)
+    assert list(navigator.goals) == list(m.nodes_of_frame(m.num_frames - 1))  # the goal it had
+    # With the limit raised it is no stuff: accepted.
+    loose = robohop.Navigator(robohop.NavigationMap(m, layers=1, stuff_area_fraction=1.0, stuff_width_fraction=1.0))
+    loose.set_goal(node)
+
+
 def test_world_arrays_and_motion():
     world = sim.World(seed=3, width=64, height=48)
     pose = tuple(world.teach_run()["poses"][0])
