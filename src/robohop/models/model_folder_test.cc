@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "robohop/core/error.h"
+#include "robohop/models/test_models.h"
 
 namespace robohop::models {
 namespace {
@@ -120,6 +121,25 @@ TEST_F(ModelFolderTest, BadSizesAndStatistics) {
   j["feature_dim"] = 0;
   Write("model.json", j.dump());
   EXPECT_NE(Error("dinov2").find("\"feature_dim\" > 0"), std::string::npos) << Error("dinov2");
+}
+
+// The test-models helper skips only when make_test_models.py said why the
+// models are absent (SKIPPED: no torch in python); a folder with neither the
+// models nor SKIPPED is a broken build and the tests using it must fail.
+TEST_F(ModelFolderTest, TestModelsHelperSkipsOnlyWithASkippedMarker) {
+  std::string why;
+  bool broken = false;
+  EXPECT_EQ(robohop::testing::TestModelsDirAt(dir_.string(), &why, &broken), "");
+  EXPECT_TRUE(broken) << "an empty models folder must fail the tests, not skip them";
+  EXPECT_NE(why.find("neither the test models"), std::string::npos) << why;
+  fs::create_directories(dir_ / "clip_tiny");
+  Write("clip_tiny/model.json", "{}");
+  EXPECT_EQ(robohop::testing::TestModelsDirAt(dir_.string(), &why, &broken), dir_.string());
+  EXPECT_FALSE(broken);
+  Write("SKIPPED", "no torch in /usr/bin/python3\n");
+  EXPECT_EQ(robohop::testing::TestModelsDirAt(dir_.string(), &why, &broken), "");
+  EXPECT_FALSE(broken) << "SKIPPED says the requirement is absent: a skip";
+  EXPECT_NE(why.find("no torch"), std::string::npos) << why;
 }
 
 }  // namespace

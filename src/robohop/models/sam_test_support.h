@@ -1,7 +1,9 @@
 // Test-only: writes the SAM / FastSAM stand-in model folders once per test
 // process family by running tools/export/make_sam_test_models.py with
 // /usr/bin/python3 (into the temp directory, keyed by the scripts' mtimes),
-// or says why not (no libtorch build, no python, no torch in python).
+// or says why not: skipped when a requirement is absent (no libtorch build,
+// no python, no torch in python: the script then writes SKIPPED and exits
+// 0), a failure when the script exits non-zero or writes no models (a bug).
 #pragma once
 
 #include <cstdlib>
@@ -9,15 +11,20 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include "robohop/models/runtime.h"
 
 namespace robohop::models::testing {
 
-inline std::string SamTestModels(std::string* why) {
+// *broken (when given): the "" answer is a defect to fail on, not an
+// absent requirement to skip for.
+inline std::string SamTestModels(std::string* why, bool* broken = nullptr) {
+  if (broken) *broken = false;
 #ifndef ROBOHOP_SOURCE_DIR
-  *why = "ROBOHOP_SOURCE_DIR is not defined for this test";
+  *why = "ROBOHOP_SOURCE_DIR is not defined for this test (its CMakeLists must define it)";
+  if (broken) *broken = true;
   return "";
 #else
   namespace fs = std::filesystem;
@@ -52,7 +59,13 @@ inline std::string SamTestModels(std::string* why) {
                             " " + tmp.string() + " > " + (tmp / "log.txt").string() + " 2>&1";
     const int rc = std::system(cmd.c_str());
     if (rc != 0) {
-      *why = "make_sam_test_models.py failed: " + read(tmp / "log.txt");
+      // Without torch the script writes SKIPPED and exits 0: non-zero is a bug.
+      const std::string how = WIFEXITED(rc) ? "exited with status " + std::to_string(WEXITSTATUS(rc))
+                                            : "failed (wait status " + std::to_string(rc) + ")";
+      *why = "make_sam_test_models.py " + tmp.string() + " " + how + ": " + read(tmp / "log.txt");
+      if (broken) *broken = true;
+      std::error_code ec;
+      fs::remove_all(tmp, ec);  // the next run tries again
       return "";
     }
     std::ofstream(tmp / "done") << "ok\n";
@@ -64,6 +77,14 @@ inline std::string SamTestModels(std::string* why) {
     *why = "SAM test models not written: " + read(dir / "SKIPPED");
     return "";
   }
+  for (const char* m : {"sam_tiny", "sam_bad_decoder", "sam_bad_encoder", "fastsam_tiny", "fastsam_bad"}) {
+    if (!fs::exists(dir / m / "model.json")) {
+      *why = (dir / m / "model.json").string() +
+             " is missing although make_sam_test_models.py succeeded without writing SKIPPED";
+      if (broken) *broken = true;
+      return "";
+    }
+  }
   return dir.string();
 #endif
 }
@@ -74,6 +95,8 @@ inline std::string SamTestModels(std::string* why) {
   std::string var;                                            \
   do {                                                        \
     std::string why_;                                         \
-    var = robohop::models::testing::SamTestModels(&why_);     \
+    bool broken_ = false;                                     \
+    var = robohop::models::testing::SamTestModels(&why_, &broken_); \
+    if (var.empty() && broken_) GTEST_FAIL() << why_;         \
     if (var.empty()) GTEST_SKIP() << why_;                    \
   } while (0)
