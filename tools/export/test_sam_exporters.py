@@ -1,15 +1,24 @@
 """Tests of export_sam.py / export_fastsam.py on stand-in modules (run by
 CTest as models_sam_export_python_test:
-/usr/bin/python3 -m unittest test_sam_exporters)."""
+/usr/bin/python3 test_sam_exporters.py; exit 77 when torch is absent)."""
 import json
 import os
 import tempfile
 import unittest
 
-try:
-    import torch
-except ImportError:  # pragma: no cover
-    raise unittest.SkipTest("this python has no torch (install python3-torch)")
+import importlib.util
+import sys
+
+# CTest runs this file as a script: exit 77 (its SKIP_RETURN_CODE) exactly
+# when this python has no torch at all; a torch that is there but fails to
+# import is a failure, like any failing test (unittest.main exits 1).
+if importlib.util.find_spec("torch") is None:  # pragma: no cover
+    reason = f"SKIPPED: {sys.executable} has no torch (install python3-torch)"
+    if __name__ == "__main__":
+        print(reason)
+        sys.exit(77)
+    raise unittest.SkipTest(reason)
+import torch  # noqa: E402
 
 import export_fastsam
 import export_sam
@@ -107,4 +116,4 @@ class FastSamExporterTest(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    unittest.main()
+    unittest.main(verbosity=2)

@@ -20,9 +20,11 @@ set(models_tests_b sam_amg_test.cc fastsam_decode_test.cc sam_segmenter_test.cc 
 set_source_files_properties(sam_segmenter_test.cc fastsam_test.cc PROPERTIES
   COMPILE_DEFINITIONS "ROBOHOP_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\"")
 if(ROBOHOP_BUILD_TESTS AND EXISTS /usr/bin/python3)
+  # The script exits 77 exactly when python3 has no torch (a skip), 1 on a failure.
   add_test(NAME models_sam_export_python_test
-           COMMAND /usr/bin/python3 -m unittest -v test_sam_exporters
+           COMMAND /usr/bin/python3 test_sam_exporters.py
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/tools/export)
+  set_tests_properties(models_sam_export_python_test PROPERTIES SKIP_RETURN_CODE 77)
 endif()
 # --- end block B ---
 
@@ -80,8 +82,9 @@ if(TARGET robohop_models_test)
     ROBOHOP_TEST_MODELS_DIR="${ROBOHOP_TEST_MODELS_DIR}")
 endif()
 if(ROBOHOP_BUILD_TESTS AND EXISTS ${ROBOHOP_PYTHON})
+  # The script exits 77 exactly when python3 has no torch (a skip), 1 on a failure.
   add_test(NAME models_export_python_test
-           COMMAND ${ROBOHOP_PYTHON} -m unittest -v test_exporters
+           COMMAND ${ROBOHOP_PYTHON} test_exporters.py
            WORKING_DIRECTORY ${models_export_dir})
   set_tests_properties(models_export_python_test PROPERTIES SKIP_RETURN_CODE 77)
 endif()
