@@ -1,9 +1,11 @@
 #include "robohop/storage/map_store.h"
 
 #include <signal.h>
+#include <sys/stat.h>
 
 #include <cerrno>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <system_error>
 
@@ -81,6 +83,31 @@ TopologicalMap LoadMap(const std::string& path, const MapParts& parts) {
   return OpenMapStore(path, OpenMode::kReadOnly)->Load(parts);
 }
 
+void CheckNewMapPath(const std::string& path, AtomicFile::Existing existing) {
+  const std::string quoted = "'" + path + "'";
+  struct stat st {};
+  if (lstat(path.c_str(), &st) != 0) {
+    const int err = errno;
+    if (err == ENOENT) return;  // nothing there: a new file
+    throw Error("cannot write a map at " + quoted + ": " + std::strerror(err));
+  }
+  const char* rule = "; robohop replaces only a regular file that is a robohop map (remove it, "
+                     "or choose another path)";
+  const char* what = nullptr;
+  if (S_ISLNK(st.st_mode)) what = "a symbolic link";
+  else if (S_ISDIR(st.st_mode)) what = "a directory";
+  else if (S_ISCHR(st.st_mode)) what = "a character device";
+  else if (S_ISBLK(st.st_mode)) what = "a block device";
+  else if (S_ISFIFO(st.st_mode)) what = "a FIFO";
+  else if (S_ISSOCK(st.st_mode)) what = "a socket";
+  else if (!S_ISREG(st.st_mode)) what = "not a regular file";
+  if (what != nullptr) throw Error(quoted + " is " + what + rule);
+  if (!storage_internal::HasMapHeader(path))
+    throw Error(quoted + " is not a robohop map (no SQLite header with robohop's application_id)" + rule);
+  Require(existing == AtomicFile::Existing::kReplace,
+          quoted + " exists; pass --overwrite (Python: overwrite=True) to replace it");
+}
+
 void SaveNewMap(const TopologicalMap& map, const std::string& path, AtomicFile::Existing existing) {
   const MapWriteLock lock(path);
   SaveNewMap(map, lock, existing);
@@ -88,6 +115,7 @@ void SaveNewMap(const TopologicalMap& map, const std::string& path, AtomicFile::
 
 void SaveNewMap(const TopologicalMap& map, const MapWriteLock& lock, AtomicFile::Existing existing) {
   const std::string& path = lock.map_path();
+  CheckNewMapPath(path, existing);
   RemoveStalePartials(path);
   AtomicFile file(path, existing);
   try {
@@ -108,6 +136,7 @@ void SaveNewMap(const TopologicalMap& map, const MapWriteLock& lock, AtomicFile:
       if (old_map) storage_internal::RollBackHotJournal(path, MapStoreOptions{}.busy_timeout_ms);
       RemoveSideFiles(path);
     }
+    CheckNewMapPath(path, existing);  // again: something else may have been put there meanwhile
     file.Commit();
   } catch (...) {
     std::error_code ignored;

@@ -102,11 +102,22 @@ std::unique_ptr<MapStore> OpenMapStore(const std::string& path, OpenMode mode,
 // Convenience: OpenMapStore(path, kReadOnly)->Load(parts).
 TopologicalMap LoadMap(const std::string& path, const MapParts& parts = {});
 
+// Throws unless SaveNewMap(map, path, existing) may write at `path`: nothing
+// is there (lstat), or (kReplace only) a regular file that is a robohop map
+// (an SQLite header with the map's application_id). A symbolic link (even to
+// a map), a directory, a device, a FIFO, a socket or a file that is not a map
+// is refused naming `path`, what it is, and the rule; with kKeep any existing
+// path is refused ("'<path>' exists; pass --overwrite (Python:
+// overwrite=True) to replace it"). Reads at most the file's first 100 bytes.
+void CheckNewMapPath(const std::string& path, AtomicFile::Existing existing);
+
 // Writes a complete new map file atomically (AtomicFile): into a partial
 // file unique to this call, renamed to `path` at the end, so an interrupted
-// write never leaves a loadable file and never touches `path`. `existing`:
-// kReplace renames over a map at `path` (--overwrite); kKeep refuses with an
-// Error when one is there by then, leaving it intact. Holds the map's
+// write never leaves a loadable file and never touches `path`. `path` is
+// checked first and again just before the rename (CheckNewMapPath): only a
+// map is ever replaced. `existing`: kReplace renames over a map at `path`
+// (--overwrite); kKeep refuses with an Error when one is there (or appears
+// by the rename), leaving it intact. Holds the map's
 // MapWriteLock meanwhile: the first form takes it (refused while another
 // writer holds it), the second is given it. Partial files of `path` left by
 // killed writers are removed.

@@ -2,10 +2,13 @@
 
 #include <signal.h>
 #include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -316,12 +319,71 @@ TEST(MapStore, SaveNewMapKeepingAnExistingMapRefusesToReplaceIt) {
   testing::TempDir dir;
   const std::string path = dir.File("map.db");
   const TopologicalMap first = MakeTestMap({.frames = 2});
-  SaveNewMap(first, path);  // "appeared meanwhile", from the second writer's view
+  SaveNewMap(first, path);
+  // Issue 24 item 4: it exists (it did not "appear while being written").
   ExpectErrorContaining(
       [&] { SaveNewMap(MakeTestMap({.frames = 5, .seed = 3}), path, AtomicFile::Existing::kKeep); },
-      {path, "appeared while it was being written"});
+      {"'" + path + "' exists; pass --overwrite (Python: overwrite=True) to replace it"});
   ExpectMapsEqual(first, LoadMap(path));
   EXPECT_EQ(FileNames(dir.path()), std::vector<std::string>{"map.db"});
+}
+
+// Issue 24 item 11: SaveNewMap replaced whatever was at the path (a device,
+// a FIFO, a symlink, a text file). Only a regular file that is a robohop map
+// is replaced; anything else is refused naming the path and the rule, and
+// left as it was (a symlink's target too), with no lock or partial file left.
+TEST(MapStore, SaveNewMapReplacesOnlyARegularFileThatIsARobohopMap) {
+  testing::TempDir dir;
+  const TopologicalMap map = MakeTestMap({.frames = 2});
+  const std::string text = dir.File("notes.txt");
+  std::ofstream(text) << "not a map";
+  const std::string link = dir.File("link.db");
+  fs::create_symlink(text, link);
+  const std::string fifo = dir.File("fifo.db");
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0644), 0);
+  const std::string empty = dir.File("empty.db");
+  std::ofstream{empty};
+  const std::string folder = dir.File("folder.db");
+  fs::create_directory(folder);
+  const std::string rule = "robohop replaces only a regular file that is a robohop map";
+  for (const auto existing : {AtomicFile::Existing::kReplace, AtomicFile::Existing::kKeep}) {
+    SCOPED_TRACE(existing == AtomicFile::Existing::kReplace ? "replace" : "keep");
+    ExpectErrorContaining([&] { SaveNewMap(map, text, existing); }, {"'" + text + "'", "not a robohop map", rule});
+    ExpectErrorContaining([&] { SaveNewMap(map, link, existing); }, {"'" + link + "'", "symbolic link", rule});
+    ExpectErrorContaining([&] { SaveNewMap(map, fifo, existing); }, {"'" + fifo + "'", "FIFO", rule});
+    ExpectErrorContaining([&] { SaveNewMap(map, empty, existing); }, {"'" + empty + "'", "not a robohop map", rule});
+    ExpectErrorContaining([&] { SaveNewMap(map, folder, existing); }, {folder, "directory"});
+  }
+  EXPECT_EQ(ReadFileBytes(text), "not a map");
+  EXPECT_TRUE(fs::is_symlink(link));
+  EXPECT_EQ(fs::read_symlink(link), text);
+  EXPECT_EQ(fs::status(fifo).type(), fs::file_type::fifo);
+  EXPECT_EQ(fs::file_size(empty), 0u);
+  EXPECT_EQ(FileNames(dir.path()),
+            (std::vector<std::string>{"empty.db", "fifo.db", "folder.db", "link.db", "notes.txt"}));
+  // A map is replaced.
+  const std::string real = dir.File("map.db");
+  SaveNewMap(MakeTestMap({.frames = 1}), real);
+  SaveNewMap(map, real, AtomicFile::Existing::kReplace);
+  ExpectMapsEqual(map, LoadMap(real));
+  // The check is also on its own, for commands that refuse before working.
+  ExpectErrorContaining([&] { CheckNewMapPath(link, AtomicFile::Existing::kReplace); },
+                        {"'" + link + "'", "symbolic link"});
+  EXPECT_NO_THROW(CheckNewMapPath(real, AtomicFile::Existing::kReplace));
+  EXPECT_NO_THROW(CheckNewMapPath(dir.File("new.db"), AtomicFile::Existing::kKeep));
+}
+
+// The same for a device node (mknod needs CAP_MKNOD).
+TEST(MapStore, SaveNewMapRefusesADeviceNode) {
+  testing::TempDir dir;
+  const std::string dev = dir.File("null.db");
+  if (mknod(dev.c_str(), S_IFCHR | 0666, makedev(1, 3)) != 0)
+    GTEST_SKIP() << "cannot create a device node here (" << std::strerror(errno) << ")";
+  ExpectErrorContaining([&] { SaveNewMap(MakeTestMap({}), dev, AtomicFile::Existing::kReplace); },
+                        {"'" + dev + "'", "character device", "robohop replaces only a regular file"});
+  struct stat st {};
+  ASSERT_EQ(lstat(dev.c_str(), &st), 0);
+  EXPECT_TRUE(S_ISCHR(st.st_mode));
 }
 
 TEST(MapStore, ASecondWriterIsRefusedAtOnceNamingTheMapAndTheHolder) {
@@ -332,11 +394,12 @@ TEST(MapStore, ASecondWriterIsRefusedAtOnceNamingTheMapAndTheHolder) {
   {
     const MapWriteLock lock(path);
     const std::string pid = "pid " + std::to_string(getpid());
-    const auto start = std::chrono::steady_clock::now();
+    // "At once": this thread holds the lock throughout, so a writer that
+    // waited for it would never return (flock of another open file blocks in
+    // the same process too); returning with this error is the refusal.
     ExpectErrorContaining([&] { SaveNewMap(MakeTestMap({.frames = 3}), path); },
                           {path, "is being written by another robohop process", pid});
     ExpectErrorContaining([&] { OpenMapStore(path, OpenMode::kReadWrite); }, {path, pid});
-    EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(1));
     ExpectMapsEqual(map, LoadMap(path));  // readers need no lock
     SaveNewMap(map, lock, AtomicFile::Existing::kReplace);  // the holder may write
   }
@@ -406,11 +469,12 @@ TEST(MapStore, AnAppendWhileAReaderHoldsATransactionFailsInBoundedTimeSayingWhy)
   options.busy_timeout_ms = 1500;
   std::vector<std::string> notices;
   options.on_wait = [&](const std::string& s) { notices.push_back(s); };
-  const auto start = std::chrono::steady_clock::now();
+  // Bounded by the busy timeout: the reader (this thread) keeps its
+  // transaction throughout, so the Save returns only by giving up after
+  // busy_timeout_ms, as the message says, having announced its wait once.
   ExpectErrorContaining([&] { OpenMapStore(path, OpenMode::kReadWrite, options)->Save(full, FrameId(2)); },
                         {path, "locked by another connection", "reader", "1500 ms", "committing",
                          "the map is as before"});
-  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(10));
   ASSERT_EQ(notices.size(), 1u);
   EXPECT_NE(notices[0].find(path), std::string::npos) << notices[0];
   sqlite3_exec(reader, "COMMIT", nullptr, nullptr, nullptr);

@@ -42,6 +42,7 @@
 // is only written at COMMIT, whose wait for readers is bounded.
 #include <charconv>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <map>
 
@@ -367,6 +368,19 @@ std::unique_ptr<MapStore> OpenMapStore(const std::string& path, OpenMode mode,
 }
 
 namespace storage_internal {
+bool HasMapHeader(const std::string& path) {
+  // SQLite file format: a 16-byte magic string, the application_id as a
+  // big-endian 32-bit integer at offset 68.
+  unsigned char header[100] = {};
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (f == nullptr) return false;
+  const std::size_t n = std::fread(header, 1, sizeof header, f);
+  std::fclose(f);
+  if (n < sizeof header || std::memcmp(header, "SQLite format 3", 16) != 0) return false;
+  const std::int64_t app_id = (std::int64_t{header[68]} << 24) | (header[69] << 16) | (header[70] << 8) | header[71];
+  return app_id == kApplicationId;
+}
+
 std::unique_ptr<MapStore> OpenUnlockedMapStore(const std::string& path, OpenMode mode,
                                                const MapStoreOptions& options) {
   RequireValid(options, "OpenMapStore('" + path + "')");
