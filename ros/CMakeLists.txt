@@ -94,11 +94,16 @@ add_custom_command(OUTPUT ${ros_py_dir}/${ros_pkg}/__init__.py ${ros_py_dir}/${r
 add_custom_target(robohop_ros_messages ALL DEPENDS ${ros_gen_outputs} ${ros_py_dir}/${ros_pkg}/__init__.py
                   ${ros_py_dir}/${ros_pkg}/msg/__init__.py ${ros_py_dir}/${ros_pkg}/srv/__init__.py)
 
-# --- the ROS package folder: package.xml, launch files, node executables ---
+# --- the ROS package folder: package.xml, msg/, srv/, launch files, node executables ---
+# rosmsg / rossrv show robohop_ros/... read msg/ and srv/ of the package
+# folder that ROS_PACKAGE_PATH (build/ros) finds.
 configure_file(package.xml ${ros_pkg_dir}/package.xml COPYONLY)
-foreach(l sim_navigator.launch robot.launch)
-  configure_file(launch/${l} ${ros_pkg_dir}/launch/${l} COPYONLY)
+foreach(f ${ros_msgs} ${ros_srvs} launch/sim_navigator.launch launch/robot.launch)
+  configure_file(${f} ${ros_pkg_dir}/${f} COPYONLY)
 endforeach()
+install(FILES package.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/${ros_pkg})
+install(FILES ${ros_msgs} DESTINATION ${CMAKE_INSTALL_DATADIR}/${ros_pkg}/msg)
+install(FILES ${ros_srvs} DESTINATION ${CMAKE_INSTALL_DATADIR}/${ros_pkg}/srv)
 
 # --- the ROS-free bridge (robohop C++20) ---
 add_library(robohop_ros_bridge STATIC bridge/navigator_bridge.cc bridge/sim_bridge.cc)
@@ -148,11 +153,13 @@ if(ROBOHOP_BUILD_TESTS)
   add_dependencies(robohop_ros_bridge_test robohop_test_models)
   gtest_discover_tests(robohop_ros_bridge_test WORKING_DIRECTORY ${PROJECT_BINARY_DIR} DISCOVERY_TIMEOUT 300)
   add_custom_target(robohop_ros_all ALL DEPENDS robohop_navigator robohop_sim robohop_teach_bag robohop_rosbag)
-  foreach(t closed_loop safety bag_import launch_files)
+  foreach(t closed_loop safety bag_import launch_files messages)
     add_test(NAME ros_${t}
              COMMAND ${ROS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test/test_ros.py ${t}
                      --build ${PROJECT_BINARY_DIR} --robohop $<TARGET_FILE:robohop>)
-    # Alone on the machine: the safety tests time a timeout.
-    set_tests_properties(ros_${t} PROPERTIES RUN_SERIAL TRUE TIMEOUT 300 SKIP_REGULAR_EXPRESSION "SKIPPED")
+    # Skipped only on the one line test_ros.py prints, first, when a ROS
+    # tool is missing (a log line that merely contains "SKIPPED" is no skip).
+    set_tests_properties(ros_${t} PROPERTIES RUN_SERIAL TRUE TIMEOUT 300 SKIP_REGULAR_EXPRESSION
+                         "^SKIPPED: ros[a-z]+ not found \\(scripts/install_deps.sh installs Debian's ROS 1\\)\n")
   endforeach()
 endif()

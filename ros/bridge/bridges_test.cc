@@ -3,6 +3,7 @@
 // fake clock, image conversion, controller options, and the simulator.
 #include <cmath>
 #include <fstream>
+#include <optional>
 
 #include <gtest/gtest.h>
 
@@ -72,6 +73,38 @@ TEST(NavigatorBridge, GoalsThatDoNotExistAreRefusedNamingThem) {
   EXPECT_NE(Message([&] { b.SetGoalFrameSegment(4242, 0); }).find("4242"), std::string::npos);
   EXPECT_EQ(b.status().goals, std::vector<std::uint32_t>{2});  // unchanged
   EXPECT_EQ(b.SetGoalFrameSegment(1, 0).size(), 1u);
+}
+
+// Issue 24.2: a goal so large it is stuff is cut out of the planning graph;
+// set_goal refuses it, naming node, area, rule and the node's parameter,
+// and keeps the goal; with ~stuff_area_fraction raised it is accepted.
+TEST(NavigatorBridge, AStuffGoalIsRefusedNamingTheRuleAndTheParameter) {
+  const TopologicalMap map = LoadMap(Map().path);
+  std::optional<std::uint32_t> stuff;
+  for (std::uint32_t n = 0; n < map.NumNodes() && !stuff; ++n) {
+    const Frame& f = map.frames[map.nodes[n].frame.value];
+    if (map.segments[n].area > 0.1 * f.width * f.height) stuff = n;
+  }
+  ASSERT_TRUE(stuff) << "no node covers more than 10% of its frame (test premise)";
+  NavigatorBridge b(NavigatorBridgeOptions{});
+  b.LoadMap(Map().path);
+  b.SetGoalFrameSegment(1, 0);
+  const std::vector<std::uint32_t> before = b.status().goals;
+  const Node& node = map.nodes[*stuff];
+  const std::string m = Message([&] { b.SetGoalFrameSegment(node.frame.value, node.segment_index); });
+  for (const std::string part : {"goal node " + std::to_string(*stuff) + " (frame " + std::to_string(node.frame.value) +
+                                     ", segment " + std::to_string(node.segment_index) + ")",
+                                 std::string("more than stuff_area_fraction 0.1"), std::string("~stuff_area_fraction")})
+    EXPECT_NE(m.find(part), std::string::npos) << part << " in: " << m;
+  EXPECT_EQ(b.status().goals, before);
+  NavigatorBridgeOptions loose;
+  loose.stuff_area_fraction = 1;
+  loose.stuff_width_fraction = 1;
+  NavigatorBridge l(loose);
+  l.LoadMap(Map().path);
+  EXPECT_EQ(l.SetGoalNodes({*stuff}), std::vector<std::uint32_t>{*stuff});
+  loose.stuff_area_fraction = 0;
+  EXPECT_NE(Message([&] { NavigatorBridge{loose}; }).find("stuff_area_fraction"), std::string::npos);
 }
 
 TEST(NavigatorBridge, NoImageWithinTheTimeoutGivesAZeroCommand) {

@@ -39,6 +39,8 @@ bool NavigatorBridgeOptions::IsValid(std::string* error) const {
   };
   if (mode != "continuous" && mode != "discrete") return fail("mode must be continuous or discrete, not '" + mode + "'");
   if (layers < 0 || layers > 8) return fail("layers must be in [0, 8]");
+  if (!(stuff_area_fraction > 0 && stuff_area_fraction <= 1)) return fail("stuff_area_fraction must be in (0, 1]");
+  if (!(stuff_width_fraction > 0 && stuff_width_fraction <= 1)) return fail("stuff_width_fraction must be in (0, 1]");
   if (!(image_timeout_s > 0 && image_timeout_s <= 3600)) return fail("image_timeout_s must be in (0, 3600]");
   try {
     NavigatorOptionsOf(*this);
@@ -65,7 +67,7 @@ struct NavigatorBridge::Impl {
   void Require_map() const { Require(navigator != nullptr, "no map loaded (call the load_map service or set ~map)"); }
 
   std::vector<std::uint32_t> Goal(const std::vector<NodeId>& goals) {
-    navigator->SetGoal(goals);  // throws on an empty set or an id out of range
+    navigator->SetGoal(goals);  // throws on an empty set, an id out of range, a goal no node reaches
     status = NavigatorStatus{};
     status.map = map_path;
     status.state = "idle";
@@ -83,6 +85,8 @@ NavigatorBridge::NavigatorBridge(const NavigatorBridgeOptions& options) : impl_(
   impl_->options = options;
   impl_->navigator_options = NavigatorOptionsOf(options);
   impl_->map_options.layers = options.layers;
+  impl_->map_options.stuff_area_fraction = options.stuff_area_fraction;
+  impl_->map_options.stuff_width_fraction = options.stuff_width_fraction;
   impl_->status.reason = "no map";
 }
 

@@ -26,6 +26,11 @@ namespace robohop::ros_bridge {
 struct NavigatorBridgeOptions {
   std::string mode = "continuous";  // "continuous" or "discrete"
   int layers = 2;                   // Eq. 2 aggregation layers, [0, 8]
+  // Stuff (left out of the planning graph, so no goal): nodes covering more
+  // than this fraction of their frame, or wider than stuff_width_fraction
+  // of it (nav::NavigationMapOptions). (0, 1] each.
+  double stuff_area_fraction = 0.1;
+  double stuff_width_fraction = 0.6;
   // Safety: a zero command when no image arrived for this long while a
   // goal is active (s), (0, 3600].
   double image_timeout_s = 1.0;
@@ -75,9 +80,9 @@ class NavigatorBridge {
   bool has_map() const;
 
   // Goals; each throws (naming the node id, frame, segment or text) without
-  // changing the current goal. They return the goal node ids set. The
-  // status says "failed"/"unreachable" on the next frame when no map node
-  // reaches the goal.
+  // changing the current goal. They return the goal node ids set. A goal no
+  // map node reaches (e.g. stuff, left out of the planning graph) is
+  // refused with the Navigator's reason (node, area, rule, option).
   std::vector<std::uint32_t> SetGoalNodes(const std::vector<std::uint32_t>& nodes);
   std::vector<std::uint32_t> SetGoalFrameSegment(std::uint32_t frame, std::uint32_t segment);
   std::vector<std::uint32_t> SetGoalText(const std::string& text);

@@ -188,6 +188,8 @@ NavigatorBridgeOptions ReadOptions(ros::NodeHandle& pnh) {
   NavigatorBridgeOptions o;
   pnh.param<std::string>("mode", o.mode, o.mode);
   pnh.param("layers", o.layers, o.layers);
+  pnh.param("stuff_area_fraction", o.stuff_area_fraction, o.stuff_area_fraction);
+  pnh.param("stuff_width_fraction", o.stuff_width_fraction, o.stuff_width_fraction);
   pnh.param("image_timeout", o.image_timeout_s, o.image_timeout_s);
   pnh.param<std::string>("clip_model", o.clip_model, o.clip_model);
   pnh.param<std::string>("device", o.device, o.device);

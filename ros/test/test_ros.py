@@ -2,7 +2,7 @@
 """robohop's ROS 1 tests (CTest ros_*): each starts its own roscore on a free
 loopback port (rosharness.RosWorld) and stops everything it started.
 
-  test_ros.py closed_loop|safety|bag_import|launch_files --build BUILD --robohop BIN
+  test_ros.py closed_loop|safety|bag_import|launch_files|messages --build BUILD --robohop BIN
 """
 import argparse
 import json
@@ -65,6 +65,14 @@ def teach_images(world, args, every=6):
     return db, images
 
 
+def map_nodes(db):
+    """(node, frame, segment, area fraction, width fraction) of every node of a map file."""
+    with sqlite3.connect(db) as con:
+        rows = con.execute("SELECT s.node_id, s.frame_id, s.segment_index, s.area, s.bbox_w, f.width, f.height "
+                           "FROM segments s JOIN frames f ON s.frame_id = f.frame_id ORDER BY s.node_id").fetchall()
+    return [(n, fr, seg, area / float(w * h), bw / float(w)) for n, fr, seg, area, bw, w, h in rows]
+
+
 def test_safety(args):
     import rospy
     from geometry_msgs.msg import Twist
@@ -99,10 +107,25 @@ def test_safety(args):
         check(not r.success, "two goal kinds at once were accepted")
         r = set_goal(text="sofa")  # the map has no CLIP vectors (or robohop no libtorch)
         check(not r.success and "CLIP" in r.message, "text goal on a map without CLIP: %s / %s" % (r.success, r.message))
+        # A goal so large it is stuff (> ~stuff_area_fraction 0.1), cut out of the planning graph:
+        # refused at once, naming the node, its area, the rule and the parameter.
+        nodes = map_nodes(db)
+        stuff = [n for n in nodes if n[3] > 0.1]
+        check(stuff, "the small map has no node covering more than 10%% of its frame (test premise)")
+        n, fr, seg, area, _ = stuff[0]
+        r = set_goal(use_frame_segment=True, frame=fr, segment=seg)
+        want = ["goal node %d (frame %d, segment %d)" % (n, fr, seg), "covers %.1f%% of its frame" % (100 * area),
+                "stuff_area_fraction 0.1", "~stuff_area_fraction"]
+        check(not r.success and all(w in r.message for w in want),
+              "stuff goal: %s / %s (want %s)" % (r.success, r.message, want))
+        print("stuff goal refused: " + r.message)
+        # Objects (not stuff) for the goals below.
+        objects = [n for n in nodes if n[3] <= 0.1 and n[4] <= 0.6]
+        goal = [n for n in objects if n[1] == 5][0]
 
         # 2. Images stop: a zero Twist within the timeout.
-        r = set_goal(use_frame_segment=True, frame=5, segment=0)
-        check(r.success, "set_goal frame 5 segment 0: " + r.message)
+        r = set_goal(use_frame_segment=True, frame=5, segment=goal[2])
+        check(r.success, "set_goal frame 5 segment %d: %s" % (goal[2], r.message))
         for img in images[:15]:
             img.header.stamp = rospy.Time.now()
             pub.publish(img)
@@ -115,16 +138,21 @@ def test_safety(args):
         moving = [m for _, m in twists if m.linear.x != 0 or m.angular.z != 0]
         check(moving, "the navigator never drove while it had images")
         n_before = len(twists)
-        wait_for(lambda: any(m.state == "timeout" for t, m in statuses if t > last_image), timeout + 2.0,
+        # The mechanism, not its latency (timings live in ros/scripts/ros_closed_loop.py): a timeout
+        # status whose reason is the node's own measure of the gap since the last image, at least the
+        # timeout, with a zero command; and every command from then on zero.
+        wait_for(lambda: any(m.state == "timeout" for t, m in statuses if t > last_image), 60,
                  "a timeout status after the images stopped")
-        t_timeout = min(t for t, m in statuses if t > last_image and m.state == "timeout")
-        check(timeout - 0.05 <= t_timeout - last_image <= timeout + 0.3,
-              "the zero command came %.2f s after the last image (timeout %.2f s)" % (t_timeout - last_image, timeout))
-        after = [m for t, m in twists[n_before:] if t >= t_timeout - 0.05]
+        t_timeout, first = min(((t, m) for t, m in statuses if t > last_image and m.state == "timeout"),
+                               key=lambda x: x[0])
+        gap = first.reason.startswith("no image for ") and float(first.reason.split()[3])
+        check(gap and gap >= timeout and first.v == 0 and first.omega == 0,
+              "the timeout status: %s (want 'no image for X s', X >= %.2f, a zero command)" % (first.reason, timeout))
+        wait_for(lambda: any(t > t_timeout for t, _ in twists), 10, "a command after the timeout")
+        after = [m for t, m in twists[n_before:] if t >= t_timeout]
         check(after and all(m.linear.x == 0 and m.angular.z == 0 for m in after),
               "the commands after the timeout are not all zero")
-        print("image timeout: zero Twist %.3f s after the last image (timeout %.1f s)" %
-              (t_timeout - last_image, timeout))
+        print("image timeout: %s (timeout %.1f s), zero Twist after it" % (first.reason, timeout))
 
         # 3. A corrupt map in load_map: refused with the map's error, the old map kept.
         bad = os.path.join(world.dir, "corrupt.db")
@@ -135,7 +163,7 @@ def test_safety(args):
         missing = os.path.join(world.dir, "missing.db")
         r = load_map(path=missing)
         check(not r.success and "missing.db" in r.message, "missing map: %s / %s" % (r.success, r.message))
-        r = set_goal(nodes=[0])
+        r = set_goal(nodes=[objects[0][0]])
         check(r.success, "the node lost its map after a refused load: " + r.message)
         statuses.clear()
         images[0].header.stamp = rospy.Time.now()
@@ -146,7 +174,7 @@ def test_safety(args):
         print("corrupt map refused, previous map kept")
 
         # 4. Shutdown: the last command is a zero Twist.
-        set_goal(nodes=[0])
+        set_goal(nodes=[objects[0][0]])
         n_before = len(twists)
         world.stop("robohop_navigator", signal.SIGINT)
         wait_for(lambda: len(twists) > n_before, 5, "a command on shutdown")
@@ -260,13 +288,29 @@ def test_launch_files(args):
     print("launch files resolve robohop_ros and its nodes")
 
 
+# --- the package's messages and services, from the build tree ---
+
+def test_messages(args):
+    """rosmsg / rossrv find robohop_ros's types through ROS_PACKAGE_PATH (RosWorld: build/ros)."""
+    world = RosWorld(args.build)
+    r = world.run(["rosmsg", "show", "robohop_ros/NavigatorStatus"])
+    for field in ("std_msgs/Header header", "string state", "string reason", "uint32[] goals"):
+        check(field in r.stdout, "rosmsg show robohop_ros/NavigatorStatus lacks %r:\n%s" % (field, r.stdout))
+    r = world.run(["rossrv", "show", "robohop_ros/SetGoal"])
+    check("uint32[] nodes" in r.stdout and "---" in r.stdout and "bool success" in r.stdout,
+          "rossrv show robohop_ros/SetGoal:\n" + r.stdout)
+    for srv in ("LoadMap", "ResetPose"):
+        world.run(["rossrv", "show", "robohop_ros/" + srv])
+    print("rosmsg/rossrv show robohop_ros types from the build tree")
+
+
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("test", choices=["closed_loop", "safety", "bag_import", "launch_files"])
+    ap.add_argument("test", choices=["closed_loop", "safety", "bag_import", "launch_files", "messages"])
     ap.add_argument("--build", required=True)
     ap.add_argument("--robohop", required=True)
     args = ap.parse_args()
-    for tool in ("roscore", "roslaunch"):
+    for tool in ("roscore", "roslaunch") + (("rosmsg", "rossrv") if args.test == "messages" else ()):
         if subprocess.run(["which", tool], capture_output=True).returncode != 0:
             print("SKIPPED: %s not found (scripts/install_deps.sh installs Debian's ROS 1)" % tool)
             return 0
