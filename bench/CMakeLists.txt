@@ -5,7 +5,9 @@ add_executable(robohop_bench
   bench_render.cc bench_navigation.cc bench_keypoints.cc)
 target_link_libraries(robohop_bench PRIVATE
   robohop_mapping robohop_graph robohop_planning robohop_localization robohop_storage
-  robohop_simulation robohop_navigation robohop_keypoints benchmark::benchmark)
+  robohop_simulation robohop_navigation robohop_keypoints
+  robohop_cli  # cli/bench_measure.h: peak memory per fixture, as `robohop bench` measures it
+  benchmark::benchmark)
 target_compile_definitions(robohop_bench PRIVATE
   ROBOHOP_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 if(ROBOHOP_TORCH_ENABLED)  # SAM AMG: model vs our pre/post-processing time
@@ -16,4 +18,12 @@ if(ROBOHOP_TORCH_ENABLED)  # SAM AMG: model vs our pre/post-processing time
   target_link_libraries(robohop_bench PRIVATE robohop_models ${TORCH_LIBRARIES})
   add_dependencies(robohop_bench robohop_torch)
   target_compile_definitions(robohop_bench PRIVATE ROBOHOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
+
+# bench/startup.py stops on a command that exits non-zero (a failing
+# command's time measures nothing): exit 1, naming the command.
+if(ROBOHOP_BUILD_TESTS AND EXISTS /usr/bin/python3)
+  add_test(NAME bench_startup_fails_on_nonzero_exit
+           COMMAND sh -c "out=$(/usr/bin/python3 \"$1\" /bin/false --runs 1 2>&1); rc=$?; echo \"$out\"; test $rc -eq 1 && echo \"$out\" | grep -q '/bin/false --help. failed (exit status 1)'"
+                   sh ${CMAKE_CURRENT_SOURCE_DIR}/startup.py)
 endif()

@@ -12,7 +12,7 @@ namespace robohop::bench {
 // cached for the process lifetime.
 const TopologicalMap& CachedMap(int frames, int nodes_per_frame, int dim);
 
-// Peak resident set size of this process in bytes.
-double PeakRssBytes();
+// Memory: cli/bench_measure.h (CurrentRssBytes, ResetPeakRss, PeakRssBytes),
+// shared with `robohop bench`.
 
 }  // namespace robohop::bench

@@ -1,5 +1,3 @@
-#include <sys/resource.h>
-
 #include <benchmark/benchmark.h>
 
 #include "bench_common.h"
@@ -17,12 +15,6 @@ const TopologicalMap& CachedMap(int frames, int nodes_per_frame, int dim) {
     slot = std::make_unique<TopologicalMap>(MakeSyntheticMap(o));
   }
   return *slot;
-}
-
-double PeakRssBytes() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return static_cast<double>(usage.ru_maxrss) * 1024.0;
 }
 
 }  // namespace robohop::bench

@@ -1,6 +1,8 @@
 // Target: segmentation + description of a 320x180 frame on the classical
 // pipeline at >= 20 frames/s (<= 50 ms), one thread.
+#include <cstdio>
 #include <filesystem>
+#include <string>
 
 #include <benchmark/benchmark.h>
 #include "robohop/core/image_io.h"
@@ -12,11 +14,17 @@
 namespace robohop::bench {
 namespace {
 
-cv::Mat BenchFrame() {
+// The Gardens Point frame the README's row names, or (when the data is not
+// there) a rendered demo frame, which has other content and so another
+// segment count and time: *fallback then says so, and the benchmark says it
+// loudly (stderr, its label, and the counter gardens_point = 0 in --benchmark_format=json).
+cv::Mat BenchFrame(std::string* fallback) {
   const std::string gp = std::string(ROBOHOP_SHARED_DIR) + "/data/gardens_point/day_left/Image050.jpg";
   cv::Mat image;
+  fallback->clear();
   if (std::filesystem::exists(gp)) image = ReadImage(gp);
   if (image.empty()) {
+    *fallback = "DEMO FRAME, NOT GARDENS POINT (" + gp + " not found or unreadable)";
     DemoSequenceOptions demo;
     demo.frames = 2;
     image = RenderDemoSequence(demo)[0];
@@ -27,7 +35,13 @@ cv::Mat BenchFrame() {
 }
 
 void BM_SegmentAndDescribe320x180(benchmark::State& state) {
-  const cv::Mat frame = BenchFrame();
+  std::string fallback;
+  const cv::Mat frame = BenchFrame(&fallback);
+  if (!fallback.empty()) {
+    std::fprintf(stderr, "WARNING: BM_SegmentAndDescribe320x180 times a %s\n", fallback.c_str());
+    state.SetLabel(fallback);
+  }
+  state.counters["gardens_point"] = fallback.empty() ? 1 : 0;
   FrameProcessor processor{MapBuildOptions{}};
   std::size_t segments = 0;
   for (auto _ : state) {

@@ -9,6 +9,9 @@
 namespace robohop::bench {
 namespace {
 
+// Frame to frame, as `robohop plan --from-frame 0 --to-frame LAST` plans
+// (and as the README's row reads): every node of the first frame is a
+// source, every node of the last frame a target, one multi-source search.
 void BM_PlanFirstToLastFrame(benchmark::State& state) {
   const int nodes = static_cast<int>(state.range(0));
   const PlanMode mode = static_cast<PlanMode>(state.range(1));
@@ -17,12 +20,17 @@ void BM_PlanFirstToLastFrame(benchmark::State& state) {
   const auto sources = planner.NodesOfFrame(FrameId(0));
   const auto targets = planner.NodesOfFrame(FrameId(static_cast<std::uint32_t>(map.NumFrames() - 1)));
   int cost = 0;
+  bool found = false;
   for (auto _ : state) {
-    PlanResult plan = planner.Plan({sources[0]}, {targets.back()});
+    PlanResult plan = planner.Plan(sources, targets);
     cost = plan.cost;
+    found = plan.status == PlanResult::Status::kFound;
     benchmark::DoNotOptimize(plan.nodes.data());
   }
+  if (!found) state.SkipWithError("no path from the first frame to the last");
   state.counters["nodes"] = static_cast<double>(map.NumNodes());
+  state.counters["sources"] = static_cast<double>(sources.size());
+  state.counters["targets"] = static_cast<double>(targets.size());
   state.counters["cost"] = cost;
   state.SetLabel(PlanModeName(mode));
 }

@@ -15,7 +15,9 @@ Targets (issue 10, on the 2-core machine, idle): `robohop --help` at most
 "import robohop"` (--python: the folder holding the package, put on
 PYTHONPATH) at most 150 ms, shown beside `python3 -c pass` (the
 interpreter's own start); whether libtorch was mapped is reported too (the
-CTest python_import_loads_no_libtorch asserts it).
+CTest python_import_loads_no_libtorch asserts it). A command that exits
+non-zero (or dies by a signal) stops the run: startup.py names it, shows
+its stderr and exits 1 (CTest bench_startup_fails_on_nonzero_exit).
 """
 import argparse
 import json
@@ -23,28 +25,38 @@ import os
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 
 
+class CommandFailed(Exception):
+    pass
+
+
 def run_once(argv, env=None):
-    t0 = time.perf_counter()
-    proc = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
-    _, status, usage = os.wait4(proc.pid, 0)
-    wall = time.perf_counter() - t0
-    proc.returncode = os.waitstatus_to_exitcode(status)
-    return wall, usage.ru_maxrss / 1024.0, proc.returncode  # ru_maxrss is in KiB on Linux
+    with tempfile.TemporaryFile() as err:
+        t0 = time.perf_counter()
+        proc = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=err, env=env)
+        _, status, usage = os.wait4(proc.pid, 0)
+        wall = time.perf_counter() - t0
+        proc.returncode = os.waitstatus_to_exitcode(status)
+        if proc.returncode != 0:  # a failing command's time measures nothing
+            err.seek(0)
+            tail = err.read()[-2000:].decode(errors="replace").strip()
+            how = f"exit status {proc.returncode}" if proc.returncode > 0 else f"signal {-proc.returncode}"
+            raise CommandFailed(f"`{' '.join(argv)}` failed ({how}){': ' + tail if tail else ''}")
+    return wall, usage.ru_maxrss / 1024.0  # ru_maxrss is in KiB on Linux
 
 
 def measure(argv, runs, env=None):
-    walls, rss, codes = [], [], set()
+    walls, rss = [], []
     run_once(argv, env)  # warm the page cache
     for _ in range(runs):
-        w, r, c = run_once(argv, env)
+        w, r = run_once(argv, env)
         walls.append(w)
         rss.append(r)
-        codes.add(c)
     return {"command": " ".join(argv), "wall_ms": 1e3 * statistics.median(walls),
-            "wall_ms_min": 1e3 * min(walls), "peak_rss_mb": statistics.median(rss), "exit_codes": sorted(codes)}
+            "wall_ms_min": 1e3 * min(walls), "peak_rss_mb": statistics.median(rss)}
 
 
 def main():
@@ -68,6 +80,24 @@ def main():
     for d in a.python:
         if not os.path.isfile(os.path.join(d, "robohop", "__init__.py")):
             p.error(f"--python {d}: no robohop package there (robohop/__init__.py)")
+    try:
+        rows = collect(a)
+    except CommandFailed as e:
+        print(f"startup.py: {e}", file=sys.stderr)
+        return 1
+    if a.json:
+        print(json.dumps(rows, indent=1))
+        return 0
+    print(f"{'binary':<40} {'case':<7} {'wall ms (median)':>17} {'min':>7} {'peak RSS MB':>12}")
+    for r in rows:
+        torch = f"  libtorch loaded: {r['libtorch_loaded']}" if "libtorch_loaded" in r else ""
+        print(f"{r['binary']:<40} {r['case']:<7} {r['wall_ms']:>17.1f} {r['wall_ms_min']:>7.1f} "
+              f"{r['peak_rss_mb']:>12.1f}{torch}")
+    return 0
+
+
+def collect(a):
+    """Every measured row; CommandFailed when a command exits non-zero."""
     rows = []
     if a.python:
         r = measure([sys.executable, "-c", "pass"], a.runs)
@@ -91,14 +121,7 @@ def main():
             r = measure(argv, a.runs)
             r.update({"binary": b, "case": name})
             rows.append(r)
-    if a.json:
-        print(json.dumps(rows, indent=1))
-        return
-    print(f"{'binary':<40} {'case':<7} {'wall ms (median)':>17} {'min':>7} {'peak RSS MB':>12} exit")
-    for r in rows:
-        torch = f"  libtorch loaded: {r['libtorch_loaded']}" if "libtorch_loaded" in r else ""
-        print(f"{r['binary']:<40} {r['case']:<7} {r['wall_ms']:>17.1f} {r['wall_ms_min']:>7.1f} "
-              f"{r['peak_rss_mb']:>12.1f} {','.join(map(str, r['exit_codes']))}{torch}")
+    return rows
 
 
 if __name__ == "__main__":

@@ -29,7 +29,7 @@ endif()
 
 # The binary starts lean: no libtorch, Qt, GDAL, HDF5, FFmpeg or ROS library is
 # linked (they come with the plugins, on demand). Start-up time and memory:
-# bench/startup.py; the library count: bench/readme_claims.sh.
+# bench/startup.py; the library count: bench/readme_claims.py.
 if(ROBOHOP_BUILD_TESTS)
   add_test(NAME cli_binary_links_no_heavy_library
            COMMAND sh -c "out=$(ldd \"$1\") || exit 1; echo \"$out\" | grep -q libopencv_core || exit 1; echo \"$out\" | grep -E 'libtorch|libc10|Qt5|libgdal|libhdf5|libavcodec|opencv_imgcodecs|opencv_videoio|opencv_highgui|libroscpp|librosbag|librostime' && exit 1; exit 0"

@@ -1,4 +1,4 @@
-// Internal to the cli module: timing and memory measurement for `robohop
+// Internal to the cli module (and bench/bench_storage.cc): timing and memory measurement for `robohop
 // bench`, a map's in-memory size, and synthetic segment masks.
 #pragma once
 
