@@ -131,9 +131,15 @@ NavigationEpisode RunEpisode(const SeedWorld& w, int episode, const std::string&
       return a;
     });
   }
-  ep.success = ep.final_distance <= o.success_distance;
+  ScoreEpisode(o.success_distance, &ep);
+  return ep;
+}
+
+void ScoreEpisode(double success_distance, NavigationEpisode* e) {
+  NavigationEpisode& ep = *e;
+  ep.success = ep.final_distance <= success_distance;
   // Shortest: the geodesic path to the edge of the success region.
-  const double shortest = std::max(0.0, ep.start_distance - o.success_distance);
+  const double shortest = std::max(0.0, ep.start_distance - success_distance);
   ep.shortest = shortest;
   const double efficiency = shortest > 0 ? shortest / std::max(shortest, ep.path_length) : 1.0;
   ep.spl = ep.success ? efficiency : 0.0;
@@ -141,7 +147,6 @@ NavigationEpisode RunEpisode(const SeedWorld& w, int episode, const std::string&
       ep.start_distance > 0 ? std::clamp(1.0 - ep.final_distance / ep.start_distance, 0.0, 1.0)
                             : (ep.success ? 1.0 : 0.0);
   ep.soft_spl = progress * efficiency;
-  return ep;
 }
 
 }  // namespace robohop::internal

@@ -37,6 +37,39 @@ void ExpectConsistent(const NavigationEpisode& e, const NavigationEvalOptions& o
   }
 }
 
+// SPL and soft SPL of constructed episodes, worked out by hand from the
+// definitions (navigation_eval.h), success distance 1 m, start 5 m from the
+// goal, so the shortest path to the success region is 5 - 1 = 4 m:
+//  - reached (final 0.6 m) over 6 m of path: efficiency 4 / max(4, 6) = 2/3,
+//    SPL = 1 * 2/3; progress 1 - 0.6 / 5 = 0.88, soft SPL 0.88 * 2/3 = 0.58666...
+//  - stopped short (final 2 m) after 3 m: not a success, SPL 0; efficiency
+//    4 / max(4, 3) = 1 (a path shorter than the shortest is not rewarded
+//    above 1), progress 1 - 2 / 5 = 0.6, soft SPL 0.6.
+//  - walked away (final 7 m) over 10 m: SPL 0, progress 1 - 7/5 < 0 clipped
+//    to 0, soft SPL 0.
+//  - reached exactly at the edge (final 1 m) along the shortest 4 m: SPL 1,
+//    progress 1 - 1/5 = 0.8, soft SPL 0.8.
+TEST(NavigationEval, SplAndSoftSplOfHandComputedEpisodes) {
+  struct Case {
+    double final_distance, path_length;
+    bool success;
+    double spl, soft_spl;
+  };
+  for (const Case& c : {Case{0.6, 6.0, true, 2.0 / 3.0, 0.88 * 2.0 / 3.0}, Case{2.0, 3.0, false, 0.0, 0.6},
+                        Case{7.0, 10.0, false, 0.0, 0.0}, Case{1.0, 4.0, true, 1.0, 0.8}}) {
+    NavigationEpisode e;
+    e.start_distance = 5.0;
+    e.final_distance = c.final_distance;
+    e.path_length = c.path_length;
+    internal::ScoreEpisode(1.0, &e);
+    SCOPED_TRACE(::testing::Message() << "final " << c.final_distance << " path " << c.path_length);
+    EXPECT_EQ(e.success, c.success);
+    EXPECT_DOUBLE_EQ(e.shortest, 4.0);
+    EXPECT_NEAR(e.spl, c.spl, 1e-12);
+    EXPECT_NEAR(e.soft_spl, c.soft_spl, 1e-12);
+  }
+}
+
 TEST(NavigationEval, GroundTruthContinuousEpisodeSucceeds) {
   const NavigationEvalOptions o = SmallSuite("ground-truth", "continuous");
   const NavigationEvalResult r = EvaluateNavigation(o);
