@@ -1,6 +1,8 @@
 // Panorama geometry: view pixels <-> directions <-> panorama pixels.
 #include <cmath>
+#include <cstring>
 #include <numbers>
+#include <vector>
 
 #include <opencv2/imgproc.hpp>
 
@@ -68,25 +70,52 @@ cv::Mat RenderPanoView(const cv::Mat& pano, const PanoView& view) {
   Require(!pano.empty(), "RenderPanoView: the panorama is empty");
   Require(view.width > 0 && view.height > 0 && view.fov_deg > 0 && view.fov_deg < 180,
           "RenderPanoView: the view needs a positive size and a field of view in (0, 180)");
-  // Two wrapped columns on each side (bilinear reads x and x + 1 across the
-  // seam), two replicated rows at the poles.
+  // Reads only the panorama pixels the view needs (issue 24: padding the
+  // whole panorama per view took seconds on 4096 x 2048 and minutes on
+  // 12000 x 6000). cv::remap's bilinear read of (x, y) takes columns
+  // floor(x), floor(x) + 1 and rows floor(y), floor(y) + 1 (fixed point,
+  // 1/32 pixel). Rows clamp at the poles (BORDER_REPLICATE); a read across
+  // the seam (column -1 or W) wraps: those pixels are read from a two-column
+  // strip [column W - 1 | column 0]. The coordinates are those the earlier
+  // version used on a panorama padded by kPad wrapped columns and replicated
+  // rows, shifted back exactly (float subtraction of small integers), so
+  // every pixel is the same as before.
   constexpr int kPad = 2;
-  cv::Mat wrapped, padded;
-  cv::copyMakeBorder(pano, wrapped, 0, 0, kPad, kPad, cv::BORDER_WRAP);
-  cv::copyMakeBorder(wrapped, padded, kPad, kPad, 0, 0, cv::BORDER_REPLICATE);
-  cv::Mat map_x(view.height, view.width, CV_32F), map_y(view.height, view.width, CV_32F);
   const cv::Size size = pano.size();
+  const int w = size.width;
+  cv::Mat map_x(view.height, view.width, CV_32F), map_y(view.height, view.width, CV_32F);
+  std::vector<cv::Point> seam;  // view pixels whose read crosses the seam
+  std::vector<cv::Point2f> seam_at;
   for (int j = 0; j < view.height; ++j) {
     float* mx = map_x.ptr<float>(j);
     float* my = map_y.ptr<float>(j);
     for (int i = 0; i < view.width; ++i) {
       const cv::Point2d p = LonLatToPanoPixel(ViewPixelToLonLat(view, {i + 0.5, j + 0.5}), size);
-      mx[i] = static_cast<float>(p.x - 0.5 + kPad);
-      my[i] = static_cast<float>(p.y - 0.5 + kPad);
+      const float padded_x = static_cast<float>(p.x - 0.5 + kPad);
+      const float padded_y = static_cast<float>(p.y - 0.5 + kPad);
+      mx[i] = padded_x - static_cast<float>(kPad);
+      my[i] = padded_y - static_cast<float>(kPad);
+      // The column remap reads first, as it computes it.
+      const int column = (cvRound(padded_x * cv::INTER_TAB_SIZE) >> cv::INTER_BITS) - kPad;
+      if (column == -1 || column == w - 1) {
+        seam.emplace_back(i, j);
+        // Strip column 0 is panorama column W - 1 (padded column 1, or W + 1).
+        seam_at.emplace_back(padded_x - static_cast<float>(column == -1 ? 1 : w + 1), my[i]);
+      }
     }
   }
   cv::Mat out;
-  cv::remap(padded, out, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  cv::remap(pano, out, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  if (!seam.empty()) {
+    cv::Mat strip;
+    cv::hconcat(pano.col(w - 1), pano.col(0), strip);
+    const cv::Mat at(1, static_cast<int>(seam_at.size()), CV_32FC2, seam_at.data());
+    cv::Mat values;
+    cv::remap(strip, values, at, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    const std::size_t bytes = out.elemSize();
+    for (std::size_t k = 0; k < seam.size(); ++k)
+      std::memcpy(out.ptr(seam[k].y, seam[k].x), values.ptr(0, static_cast<int>(k)), bytes);
+  }
   return out;
 }
 

@@ -1,12 +1,15 @@
 #include "robohop/pano/pano.h"
 
+#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
 
 #include <gtest/gtest.h>
+#include <opencv2/core/mat.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "robohop/core/error.h"
 #include "robohop/core/image_io.h"
@@ -106,6 +109,96 @@ TEST(PanoRender, WrapsAroundTheSeamContinuously) {
   double max_diff = 0;
   cv::minMaxLoc(diff.reshape(1), nullptr, &max_diff);
   EXPECT_LE(max_diff, 1.0);
+}
+
+// The rendering before issue 24 (the whole panorama padded per view), kept
+// as the oracle of RenderPanoView's output.
+cv::Mat RenderPanoViewByPadding(const cv::Mat& pano, const PanoView& view) {
+  constexpr int kPad = 2;
+  cv::Mat wrapped, padded;
+  cv::copyMakeBorder(pano, wrapped, 0, 0, kPad, kPad, cv::BORDER_WRAP);
+  cv::copyMakeBorder(wrapped, padded, kPad, kPad, 0, 0, cv::BORDER_REPLICATE);
+  cv::Mat map_x(view.height, view.width, CV_32F), map_y(view.height, view.width, CV_32F);
+  for (int j = 0; j < view.height; ++j)
+    for (int i = 0; i < view.width; ++i) {
+      const cv::Point2d p = LonLatToPanoPixel(ViewPixelToLonLat(view, {i + 0.5, j + 0.5}), pano.size());
+      map_x.at<float>(j, i) = static_cast<float>(p.x - 0.5 + kPad);
+      map_y.at<float>(j, i) = static_cast<float>(p.y - 0.5 + kPad);
+    }
+  cv::Mat out;
+  cv::remap(padded, out, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  return out;
+}
+
+// Issue 24 item 14: the view is read straight from the panorama; every pixel
+// is as the padded rendering gave it, across the seam, at the poles, for
+// any size and type.
+TEST(PanoRender, SameImageAsPaddingThePanorama) {
+  cv::RNG rng(7);
+  struct Case {
+    cv::Size pano;
+    int type;
+  };
+  for (const Case& c : {Case{{64, 32}, CV_8UC3}, Case{{97, 41}, CV_8UC1}, Case{{50, 25}, CV_32FC1},
+                        Case{{3, 2}, CV_8UC3}, Case{{1, 1}, CV_8UC1}, Case{{256, 128}, CV_16UC3}}) {
+    cv::Mat pano(c.pano, c.type);
+    rng.fill(pano, cv::RNG::UNIFORM, 0, 255);
+    for (double yaw : {0.0, 0.3, 90.0, 179.9, 359.7})
+      for (double pitch : {-80.0, 0.0, 33.0, 80.0})
+        for (double fov : {20.0, 90.0, 170.0}) {
+          PanoView v;
+          v.yaw_deg = yaw;
+          v.pitch_deg = pitch;
+          v.fov_deg = fov;
+          v.width = 37;
+          v.height = 23;
+          SCOPED_TRACE(::testing::Message() << c.pano << " type " << c.type << " yaw " << yaw
+                                            << " pitch " << pitch << " fov " << fov);
+          const cv::Mat got = RenderPanoView(pano, v), want = RenderPanoViewByPadding(pano, v);
+          ASSERT_EQ(got.size(), want.size());
+          ASSERT_EQ(got.type(), want.type());
+          EXPECT_EQ(cv::norm(got, want, cv::NORM_INF), 0.0);
+        }
+  }
+}
+
+// Counts the bytes of every cv::Mat allocated meanwhile.
+class CountingAllocator : public cv::MatAllocator {
+ public:
+  CountingAllocator() : std_(cv::Mat::getDefaultAllocator()) { cv::Mat::setDefaultAllocator(this); }
+  ~CountingAllocator() override { cv::Mat::setDefaultAllocator(std_); }
+  cv::UMatData* allocate(int dims, const int* sizes, int type, void* data, size_t* step,
+                         cv::AccessFlag flags, cv::UMatUsageFlags usage) const override {
+    cv::UMatData* u = std_->allocate(dims, sizes, type, data, step, flags, usage);
+    if (u != nullptr && data == nullptr) bytes += u->size;
+    return u;
+  }
+  bool allocate(cv::UMatData* u, cv::AccessFlag flags, cv::UMatUsageFlags usage) const override {
+    return std_->allocate(u, flags, usage);
+  }
+  void deallocate(cv::UMatData* u) const override { std_->deallocate(u); }
+  mutable std::atomic<std::size_t> bytes{0};  // remap may allocate from its threads
+
+ private:
+  cv::MatAllocator* std_;
+};
+
+// Issue 24 item 14: rendering a view allocates memory for the view (its
+// maps and image), not a copy of the panorama.
+TEST(PanoRender, AllocatesForTheViewNotThePanorama) {
+  const cv::Mat pano(2048, 4096, CV_8UC3, cv::Scalar(10, 20, 30));  // 25 MB
+  PanoView v;  // across the seam
+  v.width = 160;
+  v.height = 120;
+  std::size_t bytes = 0;
+  {
+    CountingAllocator counting;
+    const cv::Mat view = RenderPanoView(pano, v);
+    bytes = counting.bytes;
+    EXPECT_EQ(view.at<cv::Vec3b>(60, 80), cv::Vec3b(10, 20, 30));
+  }
+  EXPECT_GT(bytes, 0u);
+  EXPECT_LT(bytes, pano.total() * pano.elemSize() / 16) << bytes << " bytes allocated";
 }
 
 TEST(PanoRender, ViewPixelsComeFromTheirDirection) {
