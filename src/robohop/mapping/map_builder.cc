@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <cmath>
 #include <exception>
+#include <limits>
 #include <mutex>
 #include <thread>
 
@@ -11,6 +13,7 @@
 
 #include "robohop/core/error.h"
 #include "robohop/core/image_io.h"
+#include "robohop/core/limits.h"
 #include "robohop/description/photometric.h"
 #include "robohop/graph/edges.h"
 #include "robohop/models/factory.h"
@@ -20,16 +23,35 @@
 namespace robohop {
 
 cv::Size ProcessingSize(cv::Size source, int processing_width) {
-  if (processing_width <= 0 || processing_width == source.width) return source;
-  const int h = std::max(1, static_cast<int>(std::lround(
-                                static_cast<double>(source.height) * processing_width / source.width)));
-  return {processing_width, h};
+  if (processing_width <= 0 || processing_width == source.width || source.width <= 0) return source;
+  const double h = std::round(static_cast<double>(source.height) * processing_width / source.width);
+  const double max = std::numeric_limits<int>::max();
+  return {processing_width, static_cast<int>(std::clamp(h, 1.0, max))};
 }
+
+void RequireProcessableSize(cv::Size source, cv::Size processed, const std::string& what) {
+  const InputLimits limits;
+  const std::int64_t pixels = std::int64_t{processed.width} * processed.height;
+  if (processed.width >= 1 && processed.height >= 1 && processed.width <= limits.max_mask_side &&
+      processed.height <= limits.max_mask_side && pixels <= limits.max_mask_pixels)
+    return;
+  auto size = [](cv::Size s) { return std::to_string(s.width) + "x" + std::to_string(s.height); };
+  throw Error(what + ": a " + size(source) + " image is processed at " + size(processed) +
+              ", over the frame limits (at most " + std::to_string(limits.max_mask_side) +
+              " pixels per side and " + std::to_string(limits.max_mask_pixels) +
+              " pixels in all); crop or resize the image, or lower the processing width");
+}
+
+namespace {
+std::string ImageName(const std::string& path) { return path.empty() ? "image" : path; }
+}  // namespace
 
 FrameProcessor::FrameProcessor(const MapBuildOptions& options) : options_(options) {
   RequireValid(options_, "invalid map options");
-  segmenter_ = models::CreateSegmenterAny(options_.segmenter);
-  describer_ = models::CreateDescriberAny(options_.describer);
+  // The caller's masks / descriptors (kCallerMasks, kCallerDescriptors):
+  // nothing to load; ProcessImage / Complete say what to give instead.
+  if (options_.segmenter.method != kCallerMasks) segmenter_ = models::CreateSegmenterAny(options_.segmenter);
+  if (options_.describer.method != kCallerDescriptors) describer_ = models::CreateDescriberAny(options_.describer);
   const ClipMapOptions& c = options_.clip;
   if (!c.model_dir.empty()) {
     DescriberOptions d;
@@ -47,7 +69,9 @@ FrameProcessor::FrameProcessor(const MapBuildOptions& options) : options_(option
 
 FrameProcessor::~FrameProcessor() = default;
 
-std::string FrameProcessor::DescriptorName() const { return describer_->Name(); }
+// Precomputed descriptors are named "npy" whatever brought them (the npy
+// importer, or robohop.MapBuilder), as maps have always named them.
+std::string FrameProcessor::DescriptorName() const { return describer_ ? describer_->Name() : "npy"; }
 
 FrameObservation FrameProcessor::Process(const std::string& path, cv::Size map_size) {
   cv::Mat image = ReadImage(path);
@@ -90,6 +114,7 @@ cv::Mat FrameProcessor::PrepareImage(const cv::Mat& image_bgr, const std::string
   Require(!image_bgr.empty() && image_bgr.type() == CV_8UC3,
           path + ": expected a non-empty 8-bit colour image");
   if (processing_size.empty()) processing_size = ProcessingSize(image_bgr.size(), options_.processing_width);
+  RequireProcessableSize(image_bgr.size(), processing_size, ImageName(path));
   cv::Mat image;
   if (image_bgr.size() == processing_size) {
     image = image_bgr.clone();
@@ -105,6 +130,11 @@ cv::Mat FrameProcessor::PrepareImage(const cv::Mat& image_bgr, const std::string
 
 FrameObservation FrameProcessor::ProcessImage(const cv::Mat& image_bgr, const std::string& path,
                                               cv::Size processing_size) {
+  Require(segmenter_ != nullptr,
+          ImageName(path) + ": this map's frames were segmented by the caller (segmenter '" + kCallerMasks +
+              "': masks given to robohop.MapBuilder.add_frame), not by a segmenter robohop can run; give "
+              "this image's masks and descriptors too (Python: Localizer.localize(image, masks, descriptors), "
+              "Navigator.step(masks, descriptors)), or build the map with a segmenter");
   cv::Mat image = PrepareImage(image_bgr, path, processing_size);
   std::vector<Segment> segments = segmenter_->Segment(image, path);
   Require(!segments.empty(),
@@ -125,6 +155,11 @@ FrameObservation FrameProcessor::Complete(cv::Mat image, std::vector<Segment> se
   if (descriptors) {
     obs.descriptors = std::move(*descriptors);
   } else {
+    Require(describer_ != nullptr,
+            ImageName(path) + ": this map's descriptors came from the caller (describer '" + kCallerDescriptors +
+                "': descriptors given to robohop.MapBuilder.add_frame), not from a describer robohop can run; "
+                "give this image's descriptors too, of the map's dimension (Python: Localizer.localize(image, "
+                "masks, descriptors), Navigator.step(masks, descriptors))");
     obs.descriptors = describer_->Describe(obs.image, obs.segments, path);
   }
   Require(static_cast<std::size_t>(obs.descriptors.rows()) == obs.segments.size(),
@@ -316,6 +351,12 @@ TopologicalMap BuildMap(const std::vector<std::string>& image_paths, const MapBu
   TopologicalMap map;
   if (existing) map = *existing;
   RequireValid(options, "invalid map options");
+  Require(options.segmenter.method != kCallerMasks && options.describer.method != kCallerDescriptors,
+          std::string(existing ? "cannot append image files to a map built with " : "cannot map image files with ") +
+              (options.segmenter.method == kCallerMasks ? "segmenter '" + std::string(kCallerMasks) + "'"
+                                                        : "describer '" + std::string(kCallerDescriptors) + "'") +
+              ": the masks and descriptors of such frames come from the caller (robohop.MapBuilder.add_frame(image, "
+              "masks=..., descriptors=...)); add frames there, or build a new map with a segmenter and describer");
   // The describer alone names the descriptor (ProcessImageFiles loads the
   // segmenter and CLIP models once per worker).
   const std::string descriptor = models::CreateDescriberAny(options.describer)->Name();

@@ -84,6 +84,17 @@ struct FrameObservation {
   std::optional<FrameKeypoints> keypoints;  // when MapBuildOptions::keypoints is on
 };
 
+// Method names a map's build options record for frames whose masks or
+// descriptors the caller gave (robohop.MapBuilder.add_frame(masks=...,
+// descriptors=...)): they came from no segmenter or describer robohop can
+// run. MapBuildOptions::IsValid accepts them (they are read back from maps);
+// a FrameProcessor with them segments or describes nothing: ProcessImage
+// (the segmenter) and Complete without descriptors (the describer) throw
+// robohop::Error saying to give the query's own masks and descriptors, and
+// BuildMap (files) refuses them.
+inline constexpr const char* kCallerMasks = "caller-masks";
+inline constexpr const char* kCallerDescriptors = "caller-descriptors";
+
 // Default Eq. 1 inter-image threshold and localization match threshold for a
 // describer method: the classical values are tuned (GraphOptions,
 // LocalizerOptions); neural descriptors spread wider on the unit sphere, so
@@ -135,8 +146,19 @@ class FrameProcessor {
   Matrix stuff_labels_;              // stuff labels then thing labels, when removing
 };
 
-// The processing size for a source image of `source` size.
+// The processing size for a source image of `source` size (saturated at
+// INT_MAX, so that RequireProcessableSize can refuse it).
 cv::Size ProcessingSize(cv::Size source, int processing_width);
+
+// The frame limits on processed images: both sides within
+// InputLimits::max_mask_side and the area within max_mask_pixels (a map
+// frame and its masks must fit them to be stored and read back). Throws
+// robohop::Error naming `what` (the file, or "image" for an array) and both
+// sizes when an image of `source` size processed at `processed` size breaks
+// them (e.g. a 1x200 image is 320x64000 at processing width 320). Checked by
+// PrepareImage (so by every front end) before anything of that size is
+// allocated.
+void RequireProcessableSize(cv::Size source, cv::Size processed, const std::string& what);
 
 // Processes image files on `threads` worker threads (0: hardware threads),
 // each with its own FrameProcessor, keeping the input order; drops the

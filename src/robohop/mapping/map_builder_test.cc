@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <tuple>
 
@@ -232,6 +233,125 @@ TEST(MapBuilder, ParallelProcessingKeepsOrderAndReportsFirstError) {
     FAIL();
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("broken.png"), std::string::npos);
+  }
+}
+
+
+// Issue 24 item 10: a 1-pixel-wide image is scaled (aspect kept) to 320 x
+// 64,000 at the default processing width; it is refused, naming the file and
+// both sizes, before anything of that size is allocated (the check is on
+// sizes alone: RequireProcessableSize), in the one place every front end goes
+// through (PrepareImage, so Process and ProcessImage too).
+TEST(FrameProcessor, ProcessedSizeIsBoundedNamingTheImage) {
+  EXPECT_EQ(ProcessingSize({1, 200}, 320), cv::Size(320, 64000));
+  EXPECT_EQ(ProcessingSize({1, 1 << 30}, 8192).height, std::numeric_limits<int>::max());  // saturated
+  EXPECT_NO_THROW(RequireProcessableSize({1, 51}, {320, 16320}, "thin.png"));
+  EXPECT_NO_THROW(RequireProcessableSize({8192, 16384}, {8192, 16384}, "big.png"));  // 2^27 pixels
+  for (const cv::Size processed : {cv::Size(320, 64000), cv::Size(16385, 10), cv::Size(0, 10),
+                                   cv::Size(16384, 16384)}) {
+    try {
+      RequireProcessableSize({1, 200}, processed, "thin.png");
+      FAIL() << processed;
+    } catch (const Error& e) {
+      const std::string m = e.what();
+      EXPECT_EQ(m.rfind("thin.png: a 1x200 image is processed at ", 0), 0u) << m;
+      EXPECT_NE(m.find("16384 pixels per side"), std::string::npos) << m;
+    }
+  }
+  testing::TempDir dir;
+  const cv::Mat thin(200, 1, CV_8UC3, cv::Scalar(10, 200, 30));
+  cv::imwrite(dir.File("thin.png"), thin);
+  FrameProcessor processor(MapBuildOptions{});
+  for (int via = 0; via < 3; ++via) {
+    try {
+      if (via == 0) processor.Process(dir.File("thin.png"));
+      if (via == 1) processor.ProcessImage(thin, "");
+      if (via == 2) processor.PrepareImage(thin, "array.png");
+      FAIL() << via;
+    } catch (const Error& e) {
+      const std::string m = e.what();
+      const std::string name = via == 0 ? dir.File("thin.png") : via == 1 ? "image" : "array.png";
+      EXPECT_EQ(m.rfind(name + ": a 1x200 image is processed at 320x64000", 0), 0u) << m;
+    }
+  }
+  try {
+    BuildMap({dir.File("thin.png")}, MapBuildOptions{});
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("thin.png: a 1x200 image is processed at 320x64000"), std::string::npos)
+        << e.what();
+  }
+}
+
+// Issue 24 item 1: frames whose masks and descriptors the caller gave
+// (robohop.MapBuilder) record kCallerMasks / kCallerDescriptors; the options
+// are valid and round-trip, a processor of them segments and describes
+// nothing (saying what to give instead) but completes frames given both, and
+// image files are not mapped (nor appended) with them.
+TEST(FrameProcessor, CallersMasksAndDescriptorsAreRecordedNotRun) {
+  MapBuildOptions o;
+  o.segmenter.method = kCallerMasks;
+  o.describer.method = kCallerDescriptors;
+  std::string error;
+  EXPECT_TRUE(o.IsValid(&error)) << error;
+  EXPECT_EQ(MapBuildOptions::FromJson(o.ToJson()).ToJson(), o.ToJson());
+  MapBuildOptions bad = o;
+  bad.segmenter.min_area_fraction = 2;  // the other fields are still checked
+  EXPECT_FALSE(bad.IsValid(&error));
+  EXPECT_NE(error.find("min_area_fraction"), std::string::npos) << error;
+
+  DemoSequenceOptions demo;
+  demo.frames = 2;
+  const cv::Mat image = RenderDemoSequence(demo)[0];
+  FrameProcessor processor(o);
+  EXPECT_EQ(processor.DescriptorName(), "npy");
+  try {
+    processor.ProcessImage(image, "query.png");
+    FAIL();
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_EQ(m.rfind("query.png: this map's frames were segmented by the caller (segmenter 'caller-masks'", 0), 0u)
+        << m;
+    EXPECT_NE(m.find("Navigator.step(masks, descriptors)"), std::string::npos) << m;
+  }
+  const cv::Mat prepared = processor.PrepareImage(image, "query.png");
+  std::vector<Segment> segments = FrameProcessor(MapBuildOptions{}).ProcessImage(image, "").segments;
+  ASSERT_FALSE(segments.empty());
+  try {
+    processor.Complete(prepared, segments, std::nullopt, "query.png");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("query.png: this map's descriptors came from the caller (describer "
+                                          "'caller-descriptors'", 0), 0u) << e.what();
+  }
+  Matrix own = Matrix::Zero(static_cast<Eigen::Index>(segments.size()), 24);
+  own.col(0).setOnes();
+  const FrameObservation obs = processor.Complete(prepared, segments, own, "query.png");
+  EXPECT_EQ(obs.descriptors.cols(), 24);
+  EXPECT_EQ(obs.segments.size(), segments.size());
+
+  testing::TempDir dir;
+  cv::imwrite(dir.File("a.png"), image);
+  for (const bool masks : {true, false}) {
+    MapBuildOptions one;
+    (masks ? one.segmenter.method : one.describer.method) = masks ? kCallerMasks : kCallerDescriptors;
+    try {
+      BuildMap({dir.File("a.png")}, one);
+      FAIL();
+    } catch (const Error& e) {
+      const std::string m = e.what();
+      EXPECT_EQ(m.rfind(std::string("cannot map image files with ") + (masks ? "segmenter 'caller-masks'"
+                                                                               : "describer 'caller-descriptors'"),
+                        0), 0u) << m;
+    }
+  }
+  const TopologicalMap existing = BuildMap({dir.File("a.png")}, MapBuildOptions{});
+  try {
+    BuildMap({dir.File("a.png")}, o, {}, &existing);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("cannot append image files to a map built with segmenter 'caller-masks'", 0),
+              0u) << e.what();
   }
 }
 

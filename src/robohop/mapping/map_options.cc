@@ -44,8 +44,15 @@ bool ClipMapOptions::IsValid(std::string* error) const {
 
 bool MapBuildOptions::IsValid(std::string* error) const {
   std::string sub;
-  if (!segmenter.IsValid(&sub)) { if (error) *error = sub; return false; }
-  if (!describer.IsValid(&sub)) { if (error) *error = sub; return false; }
+  // The caller's masks / descriptors (kCallerMasks, kCallerDescriptors) are
+  // no method of the segmentation / description modules; their other fields
+  // are checked as the default method's.
+  SegmenterOptions s = segmenter;
+  if (s.method == kCallerMasks) s.method = SegmenterOptions{}.method;
+  DescriberOptions d = describer;
+  if (d.method == kCallerDescriptors) d.method = DescriberOptions{}.method;
+  if (!s.IsValid(&sub)) { if (error) *error = sub; return false; }
+  if (!d.IsValid(&sub)) { if (error) *error = sub; return false; }
   if (!graph.IsValid(&sub)) { if (error) *error = sub; return false; }
   if (!clip.IsValid(&sub)) { if (error) *error = sub; return false; }
   if (!keypoints.IsValid(&sub)) { if (error) *error = sub; return false; }
