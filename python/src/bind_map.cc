@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <mutex>
 #include <optional>
 
@@ -68,14 +69,24 @@ MapBuildOptions OptionsFromKwargs(const py::kwargs& kwargs) {
       if (!py::isinstance<py::str>(v)) throw py::type_error(key + ": expected a str, got " + TypeName(v));
       return v.cast<std::string>();
     };
+    // Checked here: NaN, infinity and ints beyond int's range do not survive
+    // the options' JSON (NaN becomes null, big ints wrap).
     auto number = [&]() {
       if (py::isinstance<py::bool_>(v) || !(py::isinstance<py::int_>(v) || py::isinstance<py::float_>(v)))
         throw py::type_error(key + ": expected a number, got " + TypeName(v));
-      return v.cast<double>();
+      const double d = v.cast<double>();
+      if (!std::isfinite(d))
+        throw py::value_error(key + ": must be a finite number, got " + std::string(py::str(v)));
+      return d;
     };
     auto integer = [&]() {
       if (py::isinstance<py::bool_>(v) || !py::isinstance<py::int_>(v))
         throw py::type_error(key + ": expected an int, got " + TypeName(v));
+      const py::int_ i = py::reinterpret_borrow<py::int_>(v);
+      if (i < py::int_(std::numeric_limits<int>::min()) || i > py::int_(std::numeric_limits<int>::max()))
+        throw py::value_error(key + ": must be a 32-bit int (in [" + std::to_string(std::numeric_limits<int>::min()) +
+                              ", " + std::to_string(std::numeric_limits<int>::max()) + "]), got " +
+                              std::string(py::str(v)));
       return v.cast<long long>();
     };
     auto flag = [&]() {
@@ -133,6 +144,11 @@ struct FrameMaker {
                         cv::Size size, const std::string& path) {
     if (masks.is_none() && !descriptors.is_none())
       throw py::value_error("descriptors: given without masks (give both, or masks alone)");
+    try {  // before the masks are resized to `size` (PrepareImage checks it again)
+      RequireProcessableSize(bgr.size(), size, "image");
+    } catch (const Error& e) {
+      throw py::value_error(e.what());
+    }
     std::vector<Segment> segments;
     std::optional<Matrix> own;
     if (!masks.is_none()) {
@@ -149,9 +165,19 @@ struct FrameMaker {
 struct PyMapBuilder {
   FrameMaker maker;
   std::vector<FrameObservation> frames;
-  std::optional<bool> own_descriptors;  // fixed by the first frame
+  std::optional<bool> own_masks, own_descriptors;  // fixed by the first frame
   cv::Size map_size;
 };
+
+// The options a builder's map records: the segmenter and describer that
+// made its frames, kCallerMasks / kCallerDescriptors for what the caller
+// gave (issue 24: they read felzenszwalb and classical).
+MapBuildOptions RecordedOptions(const PyMapBuilder& b) {
+  MapBuildOptions o = b.maker.options;
+  if (b.own_masks.value_or(false)) o.segmenter.method = kCallerMasks;
+  if (b.own_descriptors.value_or(false)) o.describer.method = kCallerDescriptors;
+  return o;
+}
 
 struct PyPlan {
   MapPtr map;
@@ -488,7 +514,12 @@ MapBuilder.build or build_map; Python does not modify them.)doc")
           "node_of",
           [](const TopologicalMap& map, long frame, long segment) {
             CheckFrame(map, frame, "frame");
-            if (segment < 0) throw py::value_error("segment: must be >= 0");
+            const auto [first, last] = map.FrameNodes(FrameId(static_cast<std::uint32_t>(frame)));
+            const long segments = static_cast<long>(last.value - first.value);
+            if (segment < 0 || segment >= segments)
+              throw py::value_error("segment: frame " + std::to_string(frame) + " has " + std::to_string(segments) +
+                                    " segments (0.." + std::to_string(segments - 1) + "), got segment " +
+                                    std::to_string(segment));
             return nav::NodeOfFrameSegment(map, static_cast<std::uint32_t>(frame), static_cast<std::uint32_t>(segment)).value;
           },
           py::arg("frame"), py::arg("segment"), "The node id of segment `segment` of `frame`.")
@@ -556,7 +587,10 @@ associate_all, width (processing width, 0 = native), resize.)doc")
                                       " (another aspect ratio; MapBuilder(resize=True) resizes it anyway)");
             }
             const cv::Size size = b.map_size.empty() ? own : b.map_size;
-            const bool own_descriptors = !descriptors.is_none();
+            const bool own_masks = !masks.is_none(), own_descriptors = !descriptors.is_none();
+            if (b.own_masks && *b.own_masks != own_masks)
+              throw py::value_error("masks: every frame of a map must be segmented the same way (all with your "
+                                    "masks, or all by the segmenter), so that its build options say how");
             if (b.own_descriptors && *b.own_descriptors != own_descriptors)
               throw py::value_error("descriptors: every frame of a map must be described the same way (all with "
                                     "your descriptors, or all by the describer)");
@@ -566,6 +600,7 @@ associate_all, width (processing width, 0 = native), resize.)doc")
                                     " differs from the first frame's " +
                                     std::to_string(b.frames.front().descriptors.cols()));
             obs.image.release();
+            b.own_masks = own_masks;
             b.own_descriptors = own_descriptors;
             b.map_size = size;
             const std::size_t k = obs.segments.size();
@@ -583,11 +618,16 @@ masks: (K, H, W) bool/uint8 masks, or an (H, W) integer label image (one
   image's size (resized with nearest neighbour like the COCO-RLE importer);
   None = the configured segmenter (Felzenszwalb by default).
 descriptors: (K, D) float32 (or float64), one row per mask, l2-normalized
-  here; None = the configured describer (classical by default) on the masks.)doc")
+  here; None = the configured describer (classical by default) on the masks.
+Every frame is segmented the same way and described the same way (masks
+given for all frames or none, descriptors likewise); the map's
+build_options record what was used: segmenter 'caller-masks' and describer
+'caller-descriptors' for your own.)doc")
       .def_property_readonly("num_frames", [](const PyMapBuilder& b) { return b.frames.size(); },
                              "Frames added so far.")
-      .def_property_readonly("options", [](const PyMapBuilder& b) { return JsonToPython(b.maker.options.ToJson()); },
-                             "The map build options, as stored in the map (dict).")
+      .def_property_readonly("options", [](const PyMapBuilder& b) { return JsonToPython(RecordedOptions(b).ToJson()); },
+                             "The map build options, as stored in the map (dict; segmenter 'caller-masks' and\n"
+                             "describer 'caller-descriptors' once frames came with your masks and descriptors).")
       .def(
           "build",
           [](PyMapBuilder& b) {
@@ -595,10 +635,11 @@ descriptors: (K, D) float32 (or float64), one row per mask, l2-normalized
             std::string name;
             if (*b.own_descriptors) name = "npy";
             else name = b.maker.processor->DescriptorName();
+            const std::string options = RecordedOptions(b).ToJson();
             py::gil_scoped_release release;
             auto map = std::make_shared<TopologicalMap>(MapOfObservations(b.frames));
             map->descriptor_name = name;
-            map->build_options_json = b.maker.options.ToJson();
+            map->build_options_json = options;
             BuildEdges(*map, b.maker.options.graph, FrameId(0), b.maker.options.keypoints);
             map->Validate();
             return map;
@@ -722,7 +763,9 @@ Localization by node retrieval (`robohop localize`): query segments'
 aggregated descriptors are matched to the map's (Eq. 2 over `layers`);
 matches above `threshold` (default per descriptor, 0.97 classical) vote for a
 map frame. Queries are segmented and described as the map's frames were
-(its build options), or bring your own masks and descriptors.)doc")
+(its build options), or bring your own masks and descriptors (a map built
+with yours, segmenter 'caller-masks' / describer 'caller-descriptors', needs
+them: robohop.Error says so).)doc")
       .def(py::init([](MapPtr map, int layers, std::optional<float> threshold, bool sequence) {
              if (!map) throw py::type_error("map: expected a robohop.Map");
              Require(map->NumFrames() > 0, "the map has no frames");
