@@ -166,9 +166,10 @@ def test_own_descriptors_map_refuses_an_image_and_says_what_to_do():
     with pytest.raises(robohop.Error, match=advice) as e:
         navigator.step(image)
     assert "step(masks, descriptors)" in str(e.value)
-    with pytest.raises(robohop.Error, match=advice) as e:
+    # The Localizer does not describe the image as classical first (the map's
+    # build options record the caller's masks and descriptors): it says so.
+    with pytest.raises(robohop.Error, match="segmented by the caller") as e:
         robohop.Localizer(m).localize(image)
-    assert f"dimension 424 but the map's nodes have {dim}" in str(e.value)
     assert "localize(image, masks, descriptors)" in str(e.value)
     assert navigator.step(*observe(poses[0])).state in ("move", "search", "done")
 
