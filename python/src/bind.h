@@ -3,10 +3,13 @@
 // conversions, and the holder types the two binding units share.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <shared_mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -32,6 +35,54 @@ using MapPtr = std::shared_ptr<TopologicalMap>;
 // Python runs while it is held (encoders are called before), so it cannot
 // deadlock with the GIL.
 std::shared_mutex& ClipMutex();
+
+// One bound object's calls that use its mutable state with the GIL released
+// (a FrameProcessor's workspace, a builder's frames, a renderer), run one at
+// a time: Python threads sharing the object wait, they never race (issue 24:
+// FelzenszwalbLabels' workspace crashed under two threads). Hold waits for
+// the lock with the GIL released (the holder may need the GIL back to
+// finish: taking the lock while holding the GIL could deadlock), and a call
+// made from inside the object's own call on the same thread (a callback)
+// raises RuntimeError instead of deadlocking.
+class ObjectLock {
+ public:
+  class Hold {
+   public:
+    Hold(ObjectLock& lock, const char* what);  // the GIL held; `what` names the object in errors
+    ~Hold();
+    Hold(const Hold&) = delete;
+    Hold& operator=(const Hold&) = delete;
+
+   private:
+    ObjectLock& lock_;
+  };
+
+ private:
+  std::mutex mutex_;
+  std::atomic<std::thread::id> owner_{};
+};
+
+// For objects that are one sequence's state and documented as not
+// thread-safe (robohop.Navigator: one episode): a call while another call on
+// the same object is in flight (another thread's, or a callback's) raises
+// RuntimeError naming the object and the rule instead of racing. Taken and
+// released with the GIL held (it is the GIL that orders the flag).
+class ExclusiveUse {
+ public:
+  class Hold {
+   public:
+    Hold(ExclusiveUse& use, const char* what);
+    ~Hold() { use_.busy_ = false; }
+    Hold(const Hold&) = delete;
+    Hold& operator=(const Hold&) = delete;
+
+   private:
+    ExclusiveUse& use_;
+  };
+
+ private:
+  bool busy_ = false;
+};
 
 // A robohop.Planner: the map it plans on and the library's planner.
 struct PyPlanner {

@@ -140,6 +140,7 @@ struct FrameMaker {
   MapBuildOptions options;
   std::unique_ptr<FrameProcessor> processor;
 
+  // Called holding the owner's ObjectLock: the processor is not thread-safe.
   FrameObservation Make(const cv::Mat& bgr, const py::object& masks, const py::object& descriptors,
                         cv::Size size, const std::string& path) {
     if (masks.is_none() && !descriptors.is_none())
@@ -167,6 +168,7 @@ struct PyMapBuilder {
   std::vector<FrameObservation> frames;
   std::optional<bool> own_masks, own_descriptors;  // fixed by the first frame
   cv::Size map_size;
+  ObjectLock lock;  // add_frame and build: the processor and the frames
 };
 
 // The options a builder's map records: the segmenter and describer that
@@ -190,6 +192,7 @@ struct PyLocalizer {
   LocalizerOptions options;
   std::unique_ptr<Localizer> localizer;
   FrameMaker maker;
+  ObjectLock lock;  // localize: the maker's processor
 };
 
 PlanMode ModeArg(const std::string& mode) {
@@ -376,6 +379,30 @@ py::array MatCopy(const cv::Mat& mat) {
 }
 
 py::object JsonToPython(const std::string& text) { return py::module_::import("json").attr("loads")(text); }
+
+ObjectLock::Hold::Hold(ObjectLock& lock, const char* what) : lock_(lock) {
+  if (lock.owner_.load() == std::this_thread::get_id())
+    throw std::runtime_error(std::string(what) + ": called from inside a call on the same object (a callback?); "
+                             "its calls run one at a time");
+  if (!lock.mutex_.try_lock()) {
+    py::gil_scoped_release release;  // the holder may need the GIL to finish
+    lock.mutex_.lock();
+  }
+  lock.owner_ = std::this_thread::get_id();
+}
+
+ObjectLock::Hold::~Hold() {
+  lock_.owner_ = std::thread::id();
+  lock_.mutex_.unlock();
+}
+
+ExclusiveUse::Hold::Hold(ExclusiveUse& use, const char* what) : use_(use) {
+  if (use.busy_)
+    throw std::runtime_error(std::string(what) + ": another call on this object is in flight (another thread's, "
+                             "or a callback's); it is one sequence's state and not thread-safe: make one per "
+                             "thread, or serialize the calls");
+  use.busy_ = true;
+}
 
 void BindMap(py::module_& m) {
   py::class_<TopologicalMap, MapPtr>(m, "Map", R"doc(
@@ -577,6 +604,7 @@ associate_all, width (processing width, 0 = native), resize.)doc")
           "add_frame",
           [](PyMapBuilder& b, const py::object& image, const py::object& masks, const py::object& descriptors,
              bool rgb, const std::string& path) {
+            const ObjectLock::Hold hold(b.lock, "MapBuilder.add_frame");
             const cv::Mat bgr = ImageArg(image, "image", rgb);
             const cv::Size own = ProcessingSize(bgr.size(), b.maker.options.processing_width);
             if (!b.map_size.empty() && own != b.map_size) {
@@ -622,7 +650,8 @@ descriptors: (K, D) float32 (or float64), one row per mask, l2-normalized
 Every frame is segmented the same way and described the same way (masks
 given for all frames or none, descriptors likewise); the map's
 build_options record what was used: segmenter 'caller-masks' and describer
-'caller-descriptors' for your own.)doc")
+'caller-descriptors' for your own. Calls from several threads run one at a
+time.)doc")
       .def_property_readonly("num_frames", [](const PyMapBuilder& b) { return b.frames.size(); },
                              "Frames added so far.")
       .def_property_readonly("options", [](const PyMapBuilder& b) { return JsonToPython(RecordedOptions(b).ToJson()); },
@@ -631,6 +660,7 @@ build_options record what was used: segmenter 'caller-masks' and describer
       .def(
           "build",
           [](PyMapBuilder& b) {
+            const ObjectLock::Hold hold(b.lock, "MapBuilder.build");
             Require(!b.frames.empty(), "no frames to map (MapBuilder.add_frame first)");
             std::string name;
             if (*b.own_descriptors) name = "npy";
@@ -765,7 +795,8 @@ matches above `threshold` (default per descriptor, 0.97 classical) vote for a
 map frame. Queries are segmented and described as the map's frames were
 (its build options), or bring your own masks and descriptors (a map built
 with yours, segmenter 'caller-masks' / describer 'caller-descriptors', needs
-them: robohop.Error says so).)doc")
+them: robohop.Error says so). Threads may share one: localize calls run one
+at a time, localize_files calls in parallel.)doc")
       .def(py::init([](MapPtr map, int layers, std::optional<float> threshold, bool sequence) {
              if (!map) throw py::type_error("map: expected a robohop.Map");
              Require(map->NumFrames() > 0, "the map has no frames");
@@ -815,6 +846,7 @@ them: robohop.Error says so).)doc")
       .def(
           "localize",
           [](PyLocalizer& l, const py::object& image, const py::object& masks, const py::object& descriptors, bool rgb) {
+            const ObjectLock::Hold hold(l.lock, "Localizer.localize");
             const cv::Mat bgr = ImageArg(image, "image", rgb);
             const cv::Size size{l.map->frames[0].width, l.map->frames[0].height};
             std::vector<FrameObservation> q;

@@ -29,6 +29,7 @@ struct PyNavigator {
   MapPtr map;
   std::shared_ptr<const nav::NavigationMap> nav;
   std::unique_ptr<nav::Navigator> navigator;
+  ExclusiveUse use;  // one episode's state: concurrent calls raise RuntimeError
 };
 
 struct PyWorld {
@@ -36,6 +37,7 @@ struct PyWorld {
   sim::CameraOptions camera;
   sim::RobotOptions robot;
   std::unique_ptr<sim::Renderer> renderer;  // made on the first render
+  ObjectLock lock;                          // render: the renderer's buffers
 };
 
 struct PyFrame {
@@ -190,7 +192,9 @@ nodes), then one step per camera frame gives a unicycle command.
         robot.drive(s.v, s.omega)
         if s.final: break                     # s.state, s.reason say why
 
-One episode's state; not thread-safe (make one per robot). Steps release the GIL.)doc")
+One episode's state; not thread-safe (make one per robot): a call while
+another call on the same Navigator is in flight raises RuntimeError. Steps
+release the GIL.)doc")
       .def(py::init([](MapPtr map, const std::string& mode, int layers, std::optional<float> start_threshold,
                        int max_unlocalized_steps, const py::object& controller) {
              nav::NavigationMapOptions o;
@@ -219,17 +223,16 @@ One episode's state; not thread-safe (make one per robot). Steps release the GIL
       .def(
           "set_goal",
           [](PyNavigator& n, const py::object& goals) {
+            const ExclusiveUse::Hold hold(n.use, "Navigator.set_goal");
             const auto g = NodeIdsArg(goals, "goals", n.map->NumNodes());
             py::gil_scoped_release release;
             n.navigator->SetGoal(g);
           },
-          py::arg("goals"),
-          "Sets the goal nodes (an int or a sequence) and starts a new episode (one search). Raises\n"
-          "robohop.Error, keeping the current goal, when no node reaches them, e.g. a segment so large it\n"
-          "is stuff (NavigationMap's stuff_area_fraction / stuff_width_fraction), naming node and rule.")
+          py::arg("goals"), "Sets the goal nodes (an int or a sequence) and starts a new episode (one search).")
       .def(
           "set_goal_text",
           [](PyNavigator& n, const std::string& text, const py::object& encoder, const py::object& exclude) {
+            const ExclusiveUse::Hold hold(n.use, "Navigator.set_goal_text");
             const Matrix e = EncoderArg(encoder, "encoder")->Encode({text});
             CheckClipDim(*n.map, e.cols(), "encoder");
             PreparedEncoder prepared({text}, e);
@@ -244,10 +247,14 @@ One episode's state; not thread-safe (make one per robot). Steps release the GIL
           "Sets the goal to the node whose CLIP vector best matches `text` (nav::NodeOfText; `encoder` a\n"
           "callable or robohop.TextEncoder, the map's CLIP vectors from the file or Map.set_clip; exclude:\n"
           "(N,) bool of nodes left out, e.g. flag_stuff's) and starts a new episode; returns the node.")
-      .def("stop", [](PyNavigator& n) { n.navigator->Stop(); }, "Ends the episode: zero commands until set_goal.")
+      .def("stop", [](PyNavigator& n) {
+             const ExclusiveUse::Hold hold(n.use, "Navigator.stop");
+             n.navigator->Stop();
+           }, "Ends the episode: zero commands until set_goal.")
       .def_property_readonly(
           "goals",
-          [](const PyNavigator& n) {
+          [](PyNavigator& n) {
+            const ExclusiveUse::Hold hold(n.use, "Navigator.goals");
             std::vector<std::int64_t> v;
             for (NodeId g : n.navigator->goals()) v.push_back(g.value);
             return OwnedArray<std::int64_t>(std::move(v));
@@ -255,7 +262,8 @@ One episode's state; not thread-safe (make one per robot). Steps release the GIL
           "(G,) int64: the goal nodes of this episode (empty before set_goal).")
       .def_property_readonly(
           "plan",
-          [](const PyNavigator& n) {
+          [](PyNavigator& n) {
+            const ExclusiveUse::Hold hold(n.use, "Navigator.plan");
             std::vector<std::int64_t> v;
             for (NodeId g : n.navigator->plan()) v.push_back(g.value);
             return OwnedArray<std::int64_t>(std::move(v));
@@ -264,6 +272,7 @@ One episode's state; not thread-safe (make one per robot). Steps release the GIL
       .def(
           "step",
           [](PyNavigator& n, const py::object& image, bool rgb) {
+            const ExclusiveUse::Hold hold(n.use, "Navigator.step");
             const cv::Mat bgr = ImageArg(image, "image", rgb);
             py::gil_scoped_release release;
             return n.navigator->Step(bgr);
@@ -274,6 +283,7 @@ One episode's state; not thread-safe (make one per robot). Steps release the GIL
       .def(
           "step",
           [](PyNavigator& n, const py::object& masks, const py::object& descriptors) {
+            const ExclusiveUse::Hold hold(n.use, "Navigator.step");
             const py::array a = py::module_::import("numpy").attr("asarray")(masks);
             if (a.ndim() < 2) throw py::value_error("masks: expected (K, H, W) masks or an (H, W) label image");
             const cv::Size size(static_cast<int>(a.shape(a.ndim() - 1)), static_cast<int>(a.shape(a.ndim() - 2)));
@@ -289,9 +299,8 @@ One episode's state; not thread-safe (make one per robot). Steps release the GIL
           },
           py::arg("masks"), py::arg("descriptors"),
           "One frame already segmented and described by your models: masks (K, H, W) bool or an (H, W)\n"
-          "label image of the map's aspect ratio, descriptors (K, D) float32 with the map's D (l2-normalized\n"
-          "here, aggregated over the frame's own Delaunay graph as the map's nodes were); another D or\n"
-          "aspect raises robohop.Error naming both. The only step for a map of your own descriptors.");
+          "label image, descriptors (K, D) float32 (l2-normalized here, aggregated over the frame's own\n"
+          "Delaunay graph as the map's nodes were).");
 
   py::module_ s = m.def_submodule("sim", R"doc(
 The navigation simulator: seeded indoor worlds (rooms, doors, textured
@@ -364,6 +373,7 @@ A generated indoor world with a camera and a robot.
       .def(
           "render",
           [](PyWorld& w, const Pose& pose) {
+            const ObjectLock::Hold hold(w.lock, "World.render");
             PyFrame f;
             py::gil_scoped_release release;
             if (!w.renderer) w.renderer = std::make_unique<sim::Renderer>(*w.world, w.camera);

@@ -1,11 +1,13 @@
 """Issue 24's Python defects, each a test written before its fix: build options
 that record the caller's masks and descriptors, Map.save / node_of messages,
-option and image-size validation."""
+option and image-size validation, shared objects under Python threads, and
+the GIL released in long calls (checked by its mechanism, not by timings)."""
 import json
 import resource
 import subprocess
 import sys
 import textwrap
+import threading
 
 import numpy as np
 import pytest
@@ -208,3 +210,181 @@ def test_map_of_a_one_pixel_wide_png_fails_naming_the_file(tmp_path):
     assert out.returncode == 1, (out.returncode, out.stderr)
     assert f"{image}: a 1x200 image is processed at 320x64000, over the frame limits" in out.stderr, out.stderr
     assert not (tmp_path / "thin.db").exists()
+
+
+def during(long_call, probe, attempts=5):
+    """Runs long_call() on a second thread and probe() on this one while
+    long_call is in flight. With a switch interval of 1000 s this thread gets
+    the GIL only when the other one gives it up (releases it in a C++ call, or
+    ends): if probe runs while long_call has not returned, long_call released
+    the GIL. Returns probe's result (or the exception it raised), or None when
+    no attempt caught long_call in flight."""
+    for _ in range(attempts):
+        done, errors = [], []
+
+        def run():
+            try:
+                long_call()
+            except BaseException as e:  # noqa: BLE001 - reported below
+                errors.append(e)
+            done.append(True)
+
+        old = sys.getswitchinterval()
+        sys.setswitchinterval(1000)
+        try:
+            t = threading.Thread(target=run)
+            t.start()  # returns once the thread gave up the GIL
+            in_flight = not done
+            try:
+                result = probe() if in_flight else None
+            except Exception as e:  # noqa: BLE001 - returned
+                result = e
+        finally:
+            sys.setswitchinterval(old)
+        t.join()
+        assert not errors, errors
+        if in_flight:
+            return result
+    return None
+
+
+# The README's "the GIL released in long calls": another thread runs while a
+# large distances_to is in flight.
+def test_the_gil_is_released_during_a_long_call():
+    syn = robohop._robohop._bench.synthetic_map(20000, nodes_per_frame=50, dim=8)
+    planner = robohop.Planner(syn)
+    goals = planner.nodes_of_frame(10000)
+    expected = planner.distances_to(goals)
+    got = []
+    assert during(lambda: got.append(planner.distances_to(goals)), lambda: "ran") == "ran"
+    assert np.array_equal(got[0], expected)
+
+
+# Item 7: one Localizer / MapBuilder / World shared by several threads gives
+# what one thread gets (it crashed: the frame processor's workspace was used
+# by two threads at once with the GIL released).
+def hammer(threads, work):
+    """Runs work(t) on `threads` threads at once; returns their results."""
+    barrier = threading.Barrier(threads)
+    results, errors = [None] * threads, []
+
+    def run(t):
+        try:
+            barrier.wait()
+            results[t] = work(t)
+        except BaseException as e:  # noqa: BLE001 - reported below
+            errors.append(e)
+
+    pool = [threading.Thread(target=run, args=(t,)) for t in range(threads)]
+    for p in pool:
+        p.start()
+    for p in pool:
+        p.join()
+    assert not errors, errors
+    return results
+
+
+@pytest.fixture(scope="module")
+def demo_map(images):
+    builder = robohop.MapBuilder()
+    for image in images:
+        builder.add_frame(image)
+    return builder.build()
+
+
+def test_one_localizer_shared_by_threads(demo_map, images):
+    loc = robohop.Localizer(demo_map)
+    expected = [loc.localize(image) for image in images]
+    results = hammer(3, lambda t: [loc.localize(images[(t + k) % len(images)]) for k in range(15)])
+    for t, got in enumerate(results):
+        assert got == [expected[(t + k) % len(images)] for k in range(15)]
+
+
+def test_one_map_builder_shared_by_threads(images):
+    one = robohop.MapBuilder()
+    for i, image in enumerate(images):
+        one.add_frame(image, path=f"frame{i}")
+    single = one.build()
+    builder = robohop.MapBuilder()
+    counts = hammer(3, lambda t: [builder.add_frame(images[(t + k) % len(images)], path=f"frame{(t + k) % len(images)}")
+                                  for k in range(6)])
+    for t, got in enumerate(counts):
+        assert got == [len(single.nodes_of_frame((t + k) % len(images))) for k in range(6)]
+    m = builder.build()
+    assert m.num_frames == 18
+    for f, path in enumerate(m.frame_paths):  # each frame's nodes as the single-threaded map's
+        i = int(path[len("frame"):])
+        ours, theirs = m.nodes_of_frame(f), single.nodes_of_frame(i)
+        assert np.array_equal(m.area[ours], single.area[theirs])
+        assert np.array_equal(m.descriptors[ours], single.descriptors[theirs])
+
+
+def test_one_world_renders_for_threads():
+    world = robohop.sim.World(seed=2, width=160, height=120)
+    poses = [tuple(p) for p in world.teach_run()["poses"][:8]]
+    expected = [world.render(p).bgr for p in poses]
+    results = hammer(3, lambda t: [world.render(poses[(t + k) % len(poses)]).bgr for k in range(16)])
+    for t, got in enumerate(results):
+        for k, image in enumerate(got):
+            assert np.array_equal(image, expected[(t + k) % len(poses)])
+
+
+def test_one_planner_shared_by_threads(demo_map):
+    planner = robohop.Planner(demo_map)
+    goals = [int(n) for n in demo_map.nodes_of_frame(5)]
+    expected = planner.distances_to(goals)
+    for got in hammer(3, lambda t: [planner.distances_to(goals) for _ in range(20)]):
+        assert all(np.array_equal(d, expected) for d in got)
+
+
+# Item 7: the Navigator is one episode's state and not thread-safe: a call
+# while another is in flight raises RuntimeError instead of racing.
+def test_concurrent_use_of_a_navigator_raises(demo_map, images):
+    nav = robohop.Navigator(demo_map)
+    nav.set_goal(int(demo_map.nodes_of_frame(5)[0]))
+    big = np.ascontiguousarray(np.tile(images[0], (4, 4, 1)))  # resized to the map's size in the step
+    result = during(lambda: nav.step(big), lambda: nav.step(images[1]))
+    assert isinstance(result, RuntimeError), result
+    assert str(result).startswith("Navigator.step: another call on this object is in flight")
+    for probe in (lambda: nav.goals, lambda: nav.stop(), lambda: nav.set_goal(0)):
+        result = during(lambda: nav.step(big), probe)
+        assert isinstance(result, RuntimeError) and "in flight" in str(result), result
+    assert nav.step(images[1]).step > 0  # usable again once the other call is done
+    # A call from inside its own call (an encoder's callback) is refused too.
+    seen = []
+
+    def encoder(text):
+        try:
+            nav.step(images[1])
+        except RuntimeError as e:
+            seen.append(str(e))
+        return np.ones(8, np.float32)
+
+    with pytest.raises(robohop.Error):  # the demo map has no CLIP vectors
+        nav.set_goal_text("a chair", encoder)
+    assert seen and seen[0].startswith("Navigator.step: another call on this object is in flight"), seen
+
+
+def test_a_callback_inside_a_locked_call_is_refused_not_deadlocked(images):
+    builder = robohop.MapBuilder()
+    seen = []
+
+    h, w = images[0].shape[:2]
+
+    class Plane:  # a mask as a sequence of rows: numpy reads it while add_frame holds the builder
+        def __len__(self):
+            return h
+
+        def __getitem__(self, row):
+            if row >= h:
+                raise IndexError(row)
+            if row == 0:
+                try:
+                    builder.add_frame(images[1], masks=np.ones((1, h, w), bool))
+                except RuntimeError as e:
+                    seen.append(str(e))
+            return [True] * w
+
+    builder.add_frame(images[0], masks=[Plane()])
+    assert seen and seen[0].startswith("MapBuilder.add_frame: called from inside a call on the same object"), seen
+    assert builder.num_frames == 1
