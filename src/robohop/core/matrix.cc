@@ -1,11 +1,21 @@
 #include "robohop/core/matrix.h"
 
+#include <cmath>
+
 namespace robohop {
 
 void NormalizeRows(Matrix& m, float eps) {
   for (Eigen::Index i = 0; i < m.rows(); ++i) {
-    const float n = m.row(i).norm();
-    if (n > eps) m.row(i) /= n; else m.row(i).setZero();
+    auto row = m.row(i);
+    // Divided by its largest magnitude first, the row's squares can neither
+    // overflow (entries of 3e38) nor underflow (entries of 1e-45).
+    const float largest = row.cwiseAbs().maxCoeff();
+    if (!std::isfinite(largest) || !(largest > eps)) {
+      row.setZero();
+      continue;
+    }
+    row /= largest;
+    row /= row.norm();
   }
 }
 

@@ -234,10 +234,12 @@ class NpyDescriber : public Describer {
             "npy: '" + path + "' has dimension " + std::to_string(m.cols()) +
                 " but earlier files had " + std::to_string(dim_));
     for (Eigen::Index i = 0; i < m.rows(); ++i) {
-      const float norm = m.row(i).norm();
-      Require(std::isfinite(norm) && norm > 0.f,
-              "npy: '" + path + "' row " + std::to_string(i) +
-                  " is zero or not finite; it cannot be l2-normalized");
+      // Any finite row that is not all zero normalizes (NormalizeRows scales
+      // by the largest magnitude first: 3e38 and 1e-45 are fine).
+      Require(m.row(i).allFinite(), "npy: '" + path + "' row " + std::to_string(i) +
+                                        " holds NaN or infinity; it cannot be l2-normalized");
+      Require((m.row(i).array() != 0.f).any(),
+              "npy: '" + path + "' row " + std::to_string(i) + " is zero; it cannot be l2-normalized");
     }
     NormalizeRows(m);
     dim_ = static_cast<int>(m.cols());

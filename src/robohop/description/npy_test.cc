@@ -1,5 +1,7 @@
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 #include <gtest/gtest.h>
 
@@ -146,6 +148,44 @@ TEST(NpyDescriber, ReadsByStemNormalizesRowsAndChecksCounts) {
   EXPECT_THROW(d->Describe(img, {Dummy()}, "wide.png"), Error);  // dim changed 3 -> 5
   WriteNpy(dir.File("zero.npy"), Matrix::Zero(1, 3));
   EXPECT_THROW(d->Describe(img, {Dummy()}, "zero.png"), Error);
+}
+
+// Issue 24 item 15: rows of 3e38 (whose squares overflow) or 1e-45 (whose
+// squares underflow) became zero vectors; they normalize like any other.
+TEST(NpyDescriber, HugeAndTinyRowsNormalizeToUnitRows) {
+  testing::TempDir dir;
+  Matrix m(3, 4);
+  m << 3e38f, -3e38f, 3e38f, 3e38f, 1e-45f, 0, -1e-45f, 1e-45f, 2e-40f, 0, 0, 0;
+  WriteNpy(dir.File("extreme.npy"), m);
+  DescriberOptions o;
+  o.method = "npy";
+  o.descriptors_dir = dir.path().string();
+  const auto d = CreateDescriber(o);
+  const cv::Mat img(4, 4, CV_8UC3, cv::Scalar(0));
+  const Matrix h = d->Describe(img, {Dummy(), Dummy(), Dummy()}, "extreme.png");
+  for (Eigen::Index i = 0; i < 3; ++i) {
+    SCOPED_TRACE(i);
+    EXPECT_NEAR(h.row(i).norm(), 1.f, 1e-6f);
+  }
+  EXPECT_NEAR(h(0, 1), -0.5f, 1e-6f);
+  EXPECT_NEAR(h(1, 2), -1.f / std::sqrt(3.f), 1e-6f);
+  EXPECT_FLOAT_EQ(h(2, 0), 1.f);
+  // The one home of the normalization, used by every describer and Python.
+  Matrix direct = m;
+  NormalizeRows(direct);
+  EXPECT_TRUE(direct.isApprox(h));
+  Matrix bad(2, 2);
+  bad << 0, 0, std::numeric_limits<float>::infinity(), 1;
+  NormalizeRows(bad);
+  EXPECT_TRUE(bad.isZero());
+  // A zero row and a non-finite one are refused, naming the file and row.
+  WriteNpy(dir.File("zerorow.npy"), Matrix::Zero(1, 4));
+  try {
+    d->Describe(img, {Dummy()}, "zerorow.png");
+    FAIL() << "expected robohop::Error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("zerorow.npy' row 0 is zero"), std::string::npos) << e.what();
+  }
 }
 
 // Issue 13, case 4: a tiny file whose header claims a huge shape is refused
