@@ -403,5 +403,50 @@ TEST_F(Cli, DrawWritesPngs) {
   EXPECT_NE(r.err.find("no/such/dir/f.png"), std::string::npos) << r.err;
 }
 
+// localize --sequence treats the query images as one sequence: their
+// segments are aggregated over inter-image (Eq. 1) edges between the
+// queries too. Checked against localizing each image alone: every image
+// still lands on its own map frame with the same segments; the
+// similarities differ (the inter edges joined the aggregation, so the
+// flag took effect); and without --sequence, several images at once give
+// exactly the per-image answers (only intra edges), as does --sequence on
+// a single image (no neighbour to join).
+TEST_F(Cli, LocalizeSequenceAgreesWithPerImageLocalize) {
+  const std::string map = MakeMap(6);  // images/f10..f15.png are frames 0..5
+  const std::vector<std::string> queries = {"f11", "f12", "f13"};
+  std::vector<nlohmann::json> alone;
+  std::string all;
+  for (const std::string& q : queries) {
+    const std::string image = tmp_.File("images/" + q + ".png");
+    all += " " + image;
+    const CliRun r = RunRobohop("localize " + map + " " + image + " --json", tmp_);
+    ASSERT_EQ(r.code, 0) << r.err;
+    alone.push_back(r.Json()["images"][0]);
+    const CliRun one = RunRobohop("localize " + map + " " + image + " --sequence --json", tmp_);
+    ASSERT_EQ(one.code, 0) << one.err;
+    EXPECT_EQ(one.Json()["images"][0], alone.back()) << q;
+  }
+  CliRun r = RunRobohop("localize " + map + all + " --json", tmp_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json together = r.Json()["images"];
+  ASSERT_EQ(together.size(), queries.size());
+  for (std::size_t i = 0; i < queries.size(); ++i) EXPECT_EQ(together[i], alone[i]) << queries[i];
+
+  r = RunRobohop("localize " + map + all + " --sequence --json", tmp_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json seq = r.Json()["images"];
+  ASSERT_EQ(seq.size(), queries.size());
+  int changed = 0;
+  for (std::size_t i = 0; i < queries.size(); ++i) {
+    EXPECT_EQ(seq[i]["path"], alone[i]["path"]);
+    EXPECT_EQ(seq[i]["segments"], alone[i]["segments"]);
+    EXPECT_EQ(alone[i]["frame"], 1 + i) << queries[i];
+    EXPECT_EQ(seq[i]["frame"], alone[i]["frame"]) << queries[i];
+    EXPECT_GT(seq[i]["votes"].get<int>(), 0) << queries[i];
+    changed += seq[i]["matches"] != alone[i]["matches"];
+  }
+  EXPECT_GT(changed, 0) << "--sequence changed no match: the query sequence's inter edges were not used";
+}
+
 }  // namespace
 }  // namespace robohop

@@ -92,8 +92,12 @@ std::vector<Subcommand> ViewerSubcommands() {
              app.add_option("--host", c->server.host,
                             "Address to bind (loopback by default; another address warns: no authentication)")
                  ->capture_default_str();
-             app.add_option("--threads", c->server.threads, "Worker threads")
+             app.add_option("--threads", c->server.threads, "Worker threads (answering complete requests)")
                  ->check(CLI::Range(1, 256))->capture_default_str();
+             app.add_option("--request-timeout", c->server.request_timeout_s,
+                            "Seconds a request may take to arrive (from its first byte), and its answer to be "
+                            "written; 408 after")
+                 ->check(CLI::Range(1, 3600))->capture_default_str();
              app.add_option("--replay", c->replay, "A `navigate --record` folder to replay in the viewer");
              app.add_option("--max-upload-mb", c->max_upload_mb, "Largest image /api/localize accepts, MiB")
                  ->capture_default_str();

@@ -75,14 +75,18 @@ std::string FrameProcessor::DescriptorName() const { return describer_ ? describ
 
 FrameObservation FrameProcessor::Process(const std::string& path, cv::Size map_size) {
   cv::Mat image = ReadImage(path);
-  const cv::Size own = ProcessingSize(image.size(), options_.processing_width);
-  if (!map_size.empty() && own != map_size && options_.size_policy == SizePolicy::kRefuse) {
-    throw Error(path + ": image is " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
-                ", which does not scale to the map's frame size " + std::to_string(map_size.width) +
-                "x" + std::to_string(map_size.height) +
-                " (images of one map must share a size; pass --resize to force it)");
-  }
+  RequireMapSize(options_, image.size(), map_size, path);
   return ProcessImage(image, path, map_size);
+}
+
+void RequireMapSize(const MapBuildOptions& options, cv::Size source, cv::Size map_size, const std::string& what,
+                    const std::string& remedy) {
+  if (map_size.empty() || options.size_policy != SizePolicy::kRefuse ||
+      ProcessingSize(source, options.processing_width) == map_size)
+    return;
+  throw Error(what + ": image is " + std::to_string(source.width) + "x" + std::to_string(source.height) +
+              ", which does not scale to the map's frame size " + std::to_string(map_size.width) + "x" +
+              std::to_string(map_size.height) + " (images of one map must share a size; " + remedy + ")");
 }
 
 namespace {

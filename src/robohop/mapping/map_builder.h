@@ -160,6 +160,16 @@ cv::Size ProcessingSize(cv::Size source, int processing_width);
 // allocated.
 void RequireProcessableSize(cv::Size source, cv::Size processed, const std::string& what);
 
+// The one rule for an image joining (or localized against) a map: under
+// SizePolicy::kRefuse, an image of `source` size must have the map's
+// processing size `map_size` at options.processing_width (so the same
+// aspect ratio, and at width 0 the same size); else throws robohop::Error
+// naming `what`, both sizes and `remedy`. A no-op when `map_size` is empty.
+// FrameProcessor::Process checks it (CLI map, localize); so does the
+// viewer's /api/localize.
+void RequireMapSize(const MapBuildOptions& options, cv::Size source, cv::Size map_size, const std::string& what,
+                    const std::string& remedy = "pass --resize to force it");
+
 // Processes image files on `threads` worker threads (0: hardware threads),
 // each with its own FrameProcessor, keeping the input order; drops the
 // images from the observations unless `keep_images`. `map_size` as in

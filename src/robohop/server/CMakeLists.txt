@@ -28,10 +28,15 @@ robohop_module(NAME server
 # installed by scripts/install_deps.sh with `npm ci --prefix web/test`;
 # skipped with a message when Node, its modules or Chromium are missing).
 if(ROBOHOP_BUILD_TESTS)
+  # serve_query_test: /api/query with the tiny test CLIP model, skipped
+  # (exit 77) when that model is absent (a build without libtorch).
   add_test(NAME serve_api_test
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/serve_api_test.py $<TARGET_FILE:robohop>
                    ${ROBOHOP_TEST_MODELS_DIR})
-  set_tests_properties(serve_api_test PROPERTIES TIMEOUT 300)
+  add_test(NAME serve_query_test
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/serve_api_test.py $<TARGET_FILE:robohop>
+                   ${ROBOHOP_TEST_MODELS_DIR} --query)
+  set_tests_properties(serve_api_test serve_query_test PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
   find_program(ROBOHOP_NODE node)
   if(ROBOHOP_NODE)
     add_test(NAME viewer_browser_test

@@ -16,17 +16,83 @@ import os
 import re
 import signal
 import socket
+import struct
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 import unittest
 import urllib.parse
+import zlib
 
 ROBOHOP = None
 MODELS = None  # the test models folder (ROBOHOP_TEST_MODELS_DIR), optional
 TMP = None
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+SKIP = 77  # the exit code CTest reads as skipped (SKIP_RETURN_CODE)
+
+
+def png(width, height):
+    """A PNG of width x height with a pattern (segments to find)."""
+    rows = b"".join(b"\0" + b"".join(bytes(((x * 37 + y * 11) % 256, (x // 8 % 2) * 200, (y // 8 % 2) * 200))
+                                     for x in range(width)) for y in range(height))
+
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xffffffff)
+
+    return (PNG_MAGIC + chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)) +
+            chunk(b"IDAT", zlib.compress(rows)) + chunk(b"IEND", b""))
+
+
+def parse_answer(answer):
+    """(status, body) of a raw HTTP answer (None, b"" when there is none)."""
+    m = re.match(rb"HTTP/1\.1 (\d{3}) ", answer)
+    if not m:
+        return None, b""
+    return int(m.group(1)), answer.split(b"\r\n\r\n", 1)[1] if b"\r\n\r\n" in answer else b""
+
+
+class Trickler:
+    """Connections that send an unfinished request, then a byte every `every` s
+    (never finishing it), until stop(); what the server answered is kept."""
+
+    def __init__(self, port, count, every=1.0):
+        self.socks = []
+        for _ in range(count):
+            s = socket.create_connection(("127.0.0.1", port), timeout=5)
+            s.sendall(b"GET /api/info HTTP/1.1\r\nHost: 127.0.0.1\r\nX-Slow: ")
+            self.socks.append(s)
+        self.answers = [b""] * count
+        self.closed = [False] * count
+        self.done = threading.Event()
+        self.thread = threading.Thread(target=self._run, args=(every,), daemon=True)
+        self.thread.start()
+
+    def _run(self, every):
+        while not self.done.wait(every):
+            for i, s in enumerate(self.socks):
+                if self.closed[i]:
+                    continue
+                try:
+                    s.sendall(b"x")
+                    s.setblocking(False)
+                    try:
+                        chunk = s.recv(65536)
+                        self.answers[i] += chunk
+                        self.closed[i] = not chunk
+                    except BlockingIOError:
+                        pass
+                    finally:
+                        s.setblocking(True)
+                except OSError:
+                    self.closed[i] = True
+
+    def stop(self):
+        self.done.set()
+        self.thread.join()
+        for s in self.socks:
+            s.close()
 
 
 def run(*args, timeout=120):
@@ -184,12 +250,34 @@ class ServeApiTest(unittest.TestCase):
 
     def test_upload_over_the_limit_is_413(self):
         big = b"\xff\xd8\xff" + b"\0" * (17 << 20)
-        try:
-            status, _, body = SERVER.request("POST", "/api/localize", body=big)
-        except (ConnectionResetError, BrokenPipeError):
-            return  # refused before the body was read: fine too
+        status, _, body = SERVER.request("POST", "/api/localize", body=big)
         self.assertEqual(status, 413)
-        self.assertIn("error", json.loads(body))
+        self.assertIn("16777216 bytes", json.loads(body)["error"])
+
+    def test_content_length_is_checked_before_the_body(self):
+        # Over the limit: 413 without waiting for the body (the client sends
+        # none; the answer must come before the server's 5 s read timeout).
+        head = "POST /api/localize HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: %s\r\n\r\n"
+        for length, want in (("17825792", 413), ("99999999999999999999999", 413), ("-1", 400), ("abc", 400),
+                             ("1 2", 400)):
+            status, body = parse_answer(SERVER.raw((head % length).encode(), timeout=4))
+            self.assertEqual(status, want, length)
+            self.assertIn("Content-Length", json.loads(body)["error"], length)
+
+    def test_an_upload_of_another_aspect_is_refused(self):
+        # The CLI's rule (FrameProcessor): an image that does not scale to the
+        # map's frame size is refused, naming both sizes, not stretched.
+        w, h = SERVER.get_json("/api/info")[2]["frame_list"][0]["width"], SERVER.get_json("/api/info")[2]["frame_list"][0]["height"]
+        for size in ((1, 3000), (1, 300), (300, 1), (w, 2 * h)):
+            status, _, body = SERVER.request("POST", "/api/localize", body=png(*size),
+                                             headers={"Content-Type": "image/png"})
+            self.assertEqual(status, 400, (size, body))
+            error = json.loads(body)["error"]
+            self.assertIn("%dx%d" % size, error)
+            self.assertIn("%dx%d" % (w, h), error)
+        status, _, body = SERVER.request("POST", "/api/localize", body=png(2 * w, 2 * h),
+                                         headers={"Content-Type": "image/png"})
+        self.assertEqual(status, 200, body)  # a scale of the map's size is fine
 
     def test_replay_of_a_recorded_run(self):
         status, _, j = SERVER.get_json("/api/replay")
@@ -237,13 +325,57 @@ class ServeApiTest(unittest.TestCase):
     def test_garbage_and_foreign_hosts(self):
         for data in (b"BLAH\r\n\r\n", b"GET\r\n\r\n", b"GET /api/info HTTP/9.9\r\n\r\n",
                      b"GET /" + b"a" * 20000 + b" HTTP/1.1\r\n\r\n", b"\x00\xff" * 100 + b"\r\n\r\n"):
-            answer = SERVER.raw(data)
-            if answer:
-                self.assertRegex(answer[:12].decode("latin-1"), r"^HTTP/1\.1 4\d\d")
-        status, _, body = SERVER.request("GET", "/api/info", headers={"Host": "evil.example:80"})
-        self.assertEqual(status, 403)
-        self.assertIn("error", json.loads(body))
+            status, body = parse_answer(SERVER.raw(data))
+            self.assertIsNotNone(status, data[:20])
+            self.assertTrue(400 <= status < 500, (data[:20], status))
+            self.assertIn("error", json.loads(body), data[:20])
+        # Only a literal loopback address, localhost or [::1] (any port):
+        # a name that merely starts like one may resolve anywhere.
+        for host in ("evil.example:80", "127.attacker.example", "127.0.0.1.nip.evil.com", "localhost.evil.com",
+                     "127.0.0.256", "127.0.0", "127.0.0.1:80x", "127.0.0.1:", "[::1].evil", "[::1]x", "::1",
+                     "127.0.0.1 .evil", "0x7f.0.0.1", "127.00000000000000000000001.0.1", ""):
+            status, _, body = SERVER.request("GET", "/api/info", headers={"Host": host})
+            self.assertEqual(status, 403, host)
+            self.assertIn("error", json.loads(body))
+        for host in ("127.0.0.1", "127.0.0.1:%d" % SERVER.port, "127.1.2.3:80", "localhost", "LocalHost:8080",
+                     "[::1]", "[::1]:%d" % SERVER.port):
+            self.assertEqual(SERVER.request("GET", "/api/info", headers={"Host": host})[0], 200, host)
         self.assertEqual(SERVER.request("GET", "/api/info")[0], 200)  # still serving
+
+    def test_header_limits(self):
+        # Each line at most 8 KiB, 64 KiB and 100 lines in all: 431 beyond.
+        def get(headers):
+            lines = "".join("%s: %s\r\n" % h for h in headers)
+            return parse_answer(SERVER.raw(("GET /api/info HTTP/1.1\r\nHost: 127.0.0.1\r\n%s"
+                                            "Connection: close\r\n\r\n" % lines).encode()))
+        self.assertEqual(get([("X-Long", "a" * 8000)])[0], 200)
+        self.assertEqual(get([("X-%d" % i, "v") for i in range(90)])[0], 200)
+        for headers in ([("X-Long", "a" * 9000)], [("X-%d" % i, "v") for i in range(1000)],
+                        [("X-%d" % i, "a" * 7000) for i in range(10)]):
+            status, body = get(headers)
+            self.assertEqual(status, 431, (len(headers), len(headers[0][1])))
+            self.assertIn("header", json.loads(body)["error"])
+        self.assertEqual(SERVER.request("GET", "/api/info")[0], 200)  # still serving
+
+    def test_pipelined_requests_are_all_answered(self):
+        requests = b"".join(b"GET /api/frames/%d HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n" % i for i in range(4))
+        requests += b"GET /api/info HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n"
+        with socket.create_connection(("127.0.0.1", SERVER.port), timeout=10) as s:
+            s.sendall(requests)
+            answer = b""
+            while True:
+                chunk = s.recv(65536)
+                if not chunk:
+                    break
+                answer += chunk
+        answers = []
+        while answer:  # status line, headers, Content-Length bytes of body; in order
+            head, rest = answer.split(b"\r\n\r\n", 1)
+            length = int(re.search(rb"\r\nContent-Length: (\d+)", head, re.I).group(1))
+            answers.append((parse_answer(head + b"\r\n\r\n")[0], json.loads(rest[:length])))
+            answer = rest[length:]
+        self.assertEqual([status for status, _ in answers], [200] * 5)
+        self.assertEqual([body.get("frame") for _, body in answers], [0, 1, 2, 3, None])
 
     def test_page_is_served(self):
         status, ctype, body = SERVER.request("GET", "/")
@@ -271,8 +403,8 @@ class ServeQueryTest(unittest.TestCase):
             raise unittest.SkipTest("no test CLIP model (%s): built with libtorch only" % clip)
         cls.map = os.path.join(TMP.name, "clip.db")
         r = run("map", os.path.join(DEMO, "images"), "-o", cls.map, "--clip-model", clip, "--threads", "1")
-        if r.returncode != 0:
-            raise unittest.SkipTest("cannot map with the test CLIP model: " + r.stderr.strip()[-300:])
+        # The model is there: a failure to map with it is our bug, not a skip.
+        assert r.returncode == 0, "cannot map with the test CLIP model: " + r.stderr.strip()[-300:]
         cls.server = Server(cls.map)
 
     @classmethod
@@ -292,6 +424,84 @@ class ServeQueryTest(unittest.TestCase):
             self.assertEqual(got, want, text)
         self.assertEqual(self.server.get_json("/api/query?text=red")[2]["kind"], "text")
         self.assertEqual(self.server.get_json("/api/query?text=red&top=0")[0], 400)
+
+
+class ServeSlowClientTest(unittest.TestCase):
+    """Clients that never finish a request hold no worker, are cut off by the
+    request deadline, and do not delay a stop; complete requests are answered."""
+
+    def test_tricklers_do_not_starve_the_server(self):
+        s = Server(MAP, "--threads", "2")
+        slow = Trickler(s.port, 20)
+        try:
+            with concurrent.futures.ThreadPoolExecutor(5) as pool:
+                statuses = list(pool.map(lambda p: s.request("GET", p, timeout=10)[0], ["/api/info"] * 5))
+            self.assertEqual(statuses, [200] * 5)
+        finally:
+            slow.stop()
+            s.stop()
+
+    def test_a_trickler_is_cut_off_by_the_request_deadline(self):
+        s = Server(MAP, "--request-timeout", "2")
+        slow = Trickler(s.port, 1, every=0.5)
+        try:
+            for _ in range(100):  # at most 10 s
+                if slow.closed[0]:
+                    break
+                time.sleep(0.1)
+            self.assertTrue(slow.closed[0], "a client trickling a byte every 0.5 s was not cut off within 10 s")
+            status, body = parse_answer(slow.answers[0])
+            self.assertEqual(status, 408, slow.answers[0][:200])
+            self.assertIn("2 s", json.loads(body)["error"])
+        finally:
+            slow.stop()
+            s.stop()
+
+    def test_a_stop_does_not_wait_for_unfinished_requests(self):
+        s = Server(MAP)  # the default request deadline (30 s)
+        slow = Trickler(s.port, 3)
+        idle = socket.create_connection(("127.0.0.1", s.port), timeout=5)
+        try:
+            self.assertEqual(s.request("GET", "/api/info")[0], 200)
+            code, err = s.stop(timeout=10)  # raises when it takes longer
+            self.assertEqual(code, 0, err)
+        finally:
+            slow.stop()
+            idle.close()
+
+    def test_a_stop_answers_the_complete_requests_received(self):
+        s = Server(MAP, "--threads", "1")
+        socks = []
+        try:
+            for i in range(60):
+                c = socket.create_connection(("127.0.0.1", s.port), timeout=20)
+                c.sendall(b"GET /api/frames/%d/figure.png HTTP/1.1\r\nHost: 127.0.0.1\r\n"
+                          b"Connection: close\r\n\r\n" % (i % 6))
+                socks.append(c)
+            time.sleep(0.1)
+            s.proc.send_signal(signal.SIGTERM)
+
+            def answer(c):
+                out = b""
+                try:
+                    while True:
+                        chunk = c.recv(65536)
+                        if not chunk:
+                            return out
+                        out += chunk
+                except OSError:
+                    return out
+
+            with concurrent.futures.ThreadPoolExecutor(60) as pool:
+                statuses = [parse_answer(a)[0] for a in pool.map(answer, socks)]
+            self.assertEqual(statuses, [200] * 60)
+            code, err = s.stop()
+            self.assertEqual(code, 0, err)
+        finally:
+            for c in socks:
+                c.close()
+            if s.proc.poll() is None:
+                s.proc.kill()
 
 
 class ServeLifecycleTest(unittest.TestCase):
@@ -333,6 +543,21 @@ class ServeLifecycleTest(unittest.TestCase):
 
 
 if __name__ == "__main__":
+    # usage: serve_api_test.py ROBOHOP [MODELS] [--query]: every test class
+    # but ServeQueryTest, or (--query) that one alone, whose requirement (the
+    # tiny test CLIP model) may be absent: then it exits 77, which CTest
+    # reports as skipped (SKIP_RETURN_CODE), with the reason printed.
     ROBOHOP = os.path.abspath(sys.argv.pop(1))
     MODELS = sys.argv.pop(1) if len(sys.argv) > 1 and not sys.argv[1].startswith("-") else None
-    unittest.main(verbosity=2)
+    query = "--query" in sys.argv
+    module = sys.modules[__name__]
+    loader = unittest.defaultTestLoader
+    classes = [ServeQueryTest] if query else [ServeApiTest, ServeSlowClientTest, ServeLifecycleTest]
+    suite = unittest.TestSuite(loader.loadTestsFromTestCase(c) for c in classes)
+    result = unittest.TextTestRunner(verbosity=2).run(suite)
+    if not result.wasSuccessful():
+        sys.exit(1)
+    if result.skipped:
+        print("SKIPPED: " + "; ".join(sorted({why for _, why in result.skipped})))
+        sys.exit(SKIP)
+    sys.exit(0)

@@ -317,6 +317,13 @@ struct ViewerApi::Impl {
     } catch (const Error& e) {
       throw HttpError(400, e.what());
     }
+    const Frame& f0 = Map().frames[0];
+    try {
+      RequireMapSize(build, image.size(), {f0.width, f0.height}, "upload",
+                     "crop it to the map's aspect ratio, or map with this camera");
+    } catch (const Error& e) {
+      throw HttpError(400, e.what());
+    }
     std::call_once(localizer_once, [&] {
       localizer = std::make_unique<Localizer>(Map(), LocalizerOptionsForMap(build, LocalizerOptions{}));
     });
@@ -324,7 +331,6 @@ struct ViewerApi::Impl {
     {
       std::lock_guard<std::mutex> lock(processor_mutex);
       if (!processor) processor = std::make_unique<FrameProcessor>(build);
-      const Frame& f0 = Map().frames[0];
       obs = processor->ProcessImage(image, "upload", {f0.width, f0.height});
     }
     obs.image.release();

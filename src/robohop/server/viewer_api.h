@@ -20,6 +20,8 @@
 //                                 400 when the map has no CLIP vectors
 //   POST /api/localize            body: a JPEG/PNG/WebP image; the
 //                                 LocalizationJson of it against the map
+//                                 (400 when it does not scale to the map's
+//                                 frame size: RequireMapSize, as `localize`)
 //   /api/replay                   a `navigate --record` folder: steps, commands
 //   /api/replay/K.png             its frame K
 // Errors are JSON {"error": "..."}: 400 malformed, 404 unknown path or id,
