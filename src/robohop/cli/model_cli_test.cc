@@ -137,6 +137,31 @@ TEST_F(ModelCli, PlanBetweenTextEndpoints) {
   EXPECT_EQ(RunRobohop("plan " + map + " --from-text green --from 0 --to 1", tmp_).code, 2);  // usage
 }
 
+// navigate --goal-text: the goal is the map's best CLIP match of the text
+// (the node `query` ranks first, the yellow block), and the loop runs on it.
+TEST_F(ModelCli, NavigateToATextGoal) {
+  ROBOHOP_REQUIRE_TEST_MODELS(dir);
+  const std::string map = Map(dir, "--remove-stuff --thing-labels red,green,blue,yellow");
+  const CliRun q = RunRobohop("query " + map + " yellow --top 1 --json", tmp_);
+  ASSERT_EQ(q.code, 0) << q.err;
+  const auto best = q.Json()["results"][0];
+  ASSERT_TRUE(Near(BoxCentre(best), Centre(kYellow))) << best.dump();
+  const CliRun r = RunRobohop("navigate " + map + " --goal-text yellow --images " + tmp_.File("images") +
+                                  " --max-steps 2 --json",
+                              tmp_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::size_t end = r.out.find_last_not_of('\n'), start = r.out.rfind('\n', end);
+  const auto j = nlohmann::json::parse(r.out.substr(start == std::string::npos ? 0 : start + 1));  // the result line
+  EXPECT_EQ(j["goal_node"], best["node"]) << j.dump();
+  EXPECT_EQ(j["frames"], 2);
+  // A text on a map without CLIP vectors, or with no CLIP model to encode it: refused, exit 1.
+  const CliRun none = RunRobohop("navigate " + map + " --goal-text yellow --images " + tmp_.File("images") +
+                                     " --clip-model " + tmp_.File("nowhere"),
+                                 tmp_);
+  EXPECT_EQ(none.code, 1) << none.err;
+  EXPECT_NE(none.err.find("nowhere"), std::string::npos) << none.err;
+}
+
 TEST_F(ModelCli, MapWithoutClipVectorsSaysHowToBuildOne) {
   const std::string map = tmp_.File("plain.db");
   ASSERT_EQ(RunRobohop("map " + Images(2) + " -o " + map + " --json", tmp_).code, 0);

@@ -1,7 +1,14 @@
 // `robohop eval navigation`, `eval yaw` and `navigate`: the JSON contract
 // (names the issue fixes), usage and input errors.
+#include <algorithm>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
 #include <random>
+#include <sstream>
+
+#include <fmt/format.h>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -11,6 +18,10 @@
 #include "robohop/cli/navigation_commands.h"
 #include "robohop/cli/cli_test_util.h"
 #include "robohop/core/error.h"
+#include "robohop/core/image_io.h"
+#include "robohop/core/rle.h"
+#include "robohop/simulation/indoor_world.h"
+#include "robohop/storage/map_store.h"
 #include "robohop/testing/testing.h"
 
 namespace robohop::cli {
@@ -133,6 +144,145 @@ TEST(NavigationCli, EvalYawJsonContract) {
     EXPECT_EQ(r.code, 2) << bad;
     EXPECT_NE(r.err.find("--controller"), std::string::npos) << bad << ": " << r.err;
   }
+}
+
+std::string ReadText(const std::string& path) {
+  std::stringstream s;
+  s << std::ifstream(path).rdbuf();
+  return s.str();
+}
+
+sim::WorldOptions SeedOne() {
+  sim::WorldOptions o;
+  o.seed = 1;
+  return o;
+}
+
+// A map of world seed 1's teach run (`sim teach` + `map`), made once, and
+// its nodes by what they show: objects (the instance most of the mask
+// covers is an object; not stuff) and stuff (more than 10% of the frame).
+struct SimMap {
+  robohop::testing::TempDir dir;
+  std::string map;
+  std::vector<std::pair<NodeId, int>> objects;  // node, instance id
+  std::vector<NodeId> stuff;
+  SimMap() {
+    map = dir.File("teach.db");
+    EXPECT_EQ(RunRobohop("sim teach --seed 1 -o " + dir.File("teach"), dir).code, 0);
+    EXPECT_EQ(RunRobohop("map " + dir.File("teach/images") + " -o " + map, dir).code, 0);
+    const TopologicalMap m = LoadMap(map);
+    const sim::World world = sim::World::Generate(SeedOne());
+    for (std::uint32_t f : {30u, 60u}) {
+      cv::Mat ids = ReadImageUnchanged(dir.File(fmt::format("teach/instances/{:05d}.png", f)));
+      ids.convertTo(ids, CV_32S);
+      const auto [first, last] = m.FrameNodes(FrameId(f));
+      for (std::uint32_t n = first.value; n < last.value; ++n) {
+        const Segment& seg = m.segments[n];
+        const double area = static_cast<double>(seg.area) / (m.frames[f].width * m.frames[f].height);
+        if (area > 0.1) stuff.push_back(NodeId(n));
+        if (area > 0.1 || seg.bbox.width > 0.6 * m.frames[f].width || area < 0.01) continue;
+        const cv::Mat mask = DecodeMask(seg.mask);
+        std::map<int, int> votes;
+        for (int r = 0; r < ids.rows; ++r)
+          for (int c = 0; c < ids.cols; ++c)
+            if (mask.at<std::uint8_t>(r, c)) ++votes[ids.at<int>(r, c)];
+        const int id = std::max_element(votes.begin(), votes.end(),
+                                        [](const auto& a, const auto& b) { return a.second < b.second; })->first;
+        for (const sim::SimObject& o : world.objects())
+          if (o.instance_id == id) objects.push_back({NodeId(n), id});
+      }
+    }
+  }
+};
+
+const SimMap& TeachMap() {
+  static const SimMap m;
+  return m;
+}
+
+// The last line of a navigate --json run: the result.
+nlohmann::json Result(const CliRun& r) {
+  const std::size_t end = r.out.find_last_not_of('\n');
+  const std::size_t start = r.out.rfind('\n', end);
+  return nlohmann::json::parse(r.out.substr(start == std::string::npos ? 0 : start + 1));
+}
+
+// Issue 24.6: a run the step limit ends says so, and how far from the goal
+// (geodesic, in the simulator) the robot ended, in text and --json.
+TEST(NavigationCli, NavigateSimSaysTheStepLimitEndedItAndTheFinalDistance) {
+  const SimMap& m = TeachMap();
+  ASSERT_FALSE(m.objects.empty());
+  const auto [goal, instance] = m.objects.front();
+  const robohop::testing::TempDir tmp;
+  const std::string args = "navigate " + m.map + " --sim --seed 1 --goal-node " + std::to_string(goal.value) +
+                           " --max-steps 4";
+  CliRun r = RunRobohop(args + " --json", tmp);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = Result(r);
+  EXPECT_EQ(j["frames"], 4);
+  EXPECT_EQ(j["reason"], "step limit");
+  EXPECT_EQ(j["max_steps"], 4);
+  EXPECT_NE(j["goal_in_world"].get<std::string>().find("(instance " + std::to_string(instance) + ")"),
+            std::string::npos)
+      << j.dump();
+  const sim::World world = sim::World::Generate(SeedOne());
+  const auto& p = j["final_pose"];
+  const double d = sim::GeodesicField::ToObject(world, instance, sim::RobotOptions{}.radius)
+                       .At({p["x"].get<double>(), p["y"].get<double>()});
+  ASSERT_TRUE(j["final_distance_m"].is_number()) << j.dump();
+  EXPECT_NEAR(j["final_distance_m"].get<double>(), d, 1e-9);
+  r = RunRobohop(args, tmp);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("final state " + j["final_state"].get<std::string>() +
+                       " (ended by the step limit, --max-steps 4), " + fmt::format("{:.2f}", d) +
+                       " m from the goal, "),
+            std::string::npos)
+      << r.out;
+}
+
+// Issue 24.2: a stuff goal is refused at once (exit 1) naming the node, its
+// area, the rule and the flag; the flag raised, it is accepted.
+TEST(NavigationCli, NavigateRefusesAStuffGoalNamingTheFlag) {
+  const SimMap& m = TeachMap();
+  ASSERT_FALSE(m.stuff.empty());
+  const robohop::testing::TempDir tmp;
+  const std::string args = "navigate " + m.map + " --sim --seed 1 --goal-node " + std::to_string(m.stuff[0].value) +
+                           " --max-steps 2";
+  CliRun r = RunRobohop(args, tmp);
+  EXPECT_EQ(r.code, 1);
+  for (const std::string part : {"goal node " + std::to_string(m.stuff[0].value) + " (frame ",
+                                 std::string("is stuff"), std::string("more than stuff_area_fraction 0.1"),
+                                 std::string("--stuff-area-fraction")})
+    EXPECT_NE(r.err.find(part), std::string::npos) << part << " in: " << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;  // refused before the first step
+  r = RunRobohop(args + " --stuff-area-fraction 1 --stuff-width-fraction 1 --json", tmp);
+  EXPECT_EQ(r.code, 0) << r.err;
+}
+
+// Issue 24.15: --record refuses a folder holding an earlier run unless
+// --overwrite, which replaces the run and keeps anything else there.
+TEST(NavigationCli, NavigateRecordRefusesToOverwriteAnEarlierRun) {
+  const SimMap& m = TeachMap();
+  ASSERT_FALSE(m.objects.empty());
+  const robohop::testing::TempDir tmp;
+  const std::string record = tmp.File("run");
+  const std::string args = "navigate " + m.map + " --sim --seed 1 --goal-node " +
+                           std::to_string(m.objects.front().first.value) + " --record " + record;
+  ASSERT_EQ(RunRobohop(args + " --max-steps 3", tmp).code, 0);
+  ASSERT_TRUE(std::filesystem::exists(record + "/frame_00002.png"));
+  const std::string before = ReadText(record + "/run.json");
+  CliRun r = RunRobohop(args + " --max-steps 1", tmp);
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("--record: " + record + " is not empty"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--overwrite"), std::string::npos) << r.err;
+  EXPECT_EQ(ReadText(record + "/run.json"), before);
+  std::ofstream(record + "/notes.txt") << "mine";
+  r = RunRobohop(args + " --max-steps 1 --overwrite --json", tmp);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(record + "/frame_00002.png"));  // the earlier run's frames are gone
+  EXPECT_TRUE(std::filesystem::exists(record + "/frame_00000.png"));
+  EXPECT_TRUE(std::filesystem::exists(record + "/notes.txt"));
+  EXPECT_EQ(nlohmann::json::parse(ReadText(record + "/run.json"))["frames"], 1);
 }
 
 TEST(NavigationCli, BadInputAndUsage) {

@@ -50,6 +50,7 @@ struct NavigateCommand {
   std::optional<int> camera;
   int max_steps = 500;
   std::string record_dir;  // first-person frames + top-down trajectory
+  bool overwrite = false;  // replace an earlier run recorded in record_dir
   nav::NavigationMapOptions navigation_map;  // layers, stuff fractions
   nav::NavigatorOptions navigator;           // mode and controllers (the tuned defaults)
   // Called with each frame's JSON line (the CLI prints it); may be empty.

@@ -1,9 +1,14 @@
 // robohop navigate: the closed loop of localize, plan, control on the
 // simulator or an image source (folder, video, camera).
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <map>
 
 #include <fmt/format.h>
+#include <opencv2/imgproc.hpp>
 
 #include "robohop/cli/flags.h"
 #include "robohop/cli/model_commands.h"
@@ -11,6 +16,7 @@
 #include "robohop/core/atomic_file.h"
 #include "robohop/core/error.h"
 #include "robohop/core/image_io.h"
+#include "robohop/core/rle.h"
 #include "robohop/core/video.h"
 #include "robohop/navigation/navigator.h"
 #include "robohop/report/report.h"
@@ -62,6 +68,85 @@ NodeId GoalOf(const NavigateCommand& c, const TopologicalMap& map) {
   return nav::NodeOfFrameSegment(map, *c.goal_frame, *c.goal_segment);
 }
 
+// As `sim teach -o` and `pano`: a non-empty --record folder is refused
+// unless --overwrite, which removes only what a recorded run holds (its
+// frames, top view and run.json) before the new run is written.
+void PrepareRecordFolder(const NavigateCommand& c) {
+  namespace fs = std::filesystem;
+  const fs::path root(c.record_dir);
+  std::error_code ec;
+  if (fs::exists(root, ec)) {
+    Require(fs::is_directory(root, ec), "--record: " + c.record_dir + " exists and is not a folder");
+    if (!fs::is_empty(root, ec)) {
+      Require(c.overwrite, "--record: " + c.record_dir +
+                               " is not empty (an earlier run?); pass --overwrite to replace its recorded run");
+      for (const auto& e : fs::directory_iterator(root, ec)) {
+        const std::string name = e.path().filename().string();
+        const bool frame = name.rfind("frame_", 0) == 0 && e.path().extension() == ".png";
+        if (frame || name == "topdown.png" || name == "run.json") {
+          fs::remove(e.path(), ec);
+          Require(!ec, "--record: cannot remove " + e.path().string() + ": " + ec.message());
+        }
+      }
+    }
+  }
+  fs::create_directories(root, ec);
+  Require(!ec, "--record: cannot create " + c.record_dir);
+}
+
+// Where the goal node is in the simulator world, from the teach run the
+// map was made of (`sim teach -o DIR`, mapped from DIR/images): the
+// instance most of its mask covers in DIR/instances/<its image>, and the
+// geodesic field to that object, or to the teach pose of its image
+// (DIR/poses.json) when the instance is no object (a wall). None, with why,
+// when the map's frame is not an image of a teach run of this world.
+struct SimGoal {
+  std::string what;  // "chair (instance 17)" or "the teach pose of frame 12 (a wall)"
+  std::optional<sim::GeodesicField> field;
+};
+SimGoal GoalInWorld(const sim::World& world, const TopologicalMap& map, NodeId goal, double robot_radius) {
+  namespace fs = std::filesystem;
+  const FrameId frame = map.nodes[goal.value].frame;
+  const fs::path image(map.frames[frame.value].source_path);
+  const fs::path root = image.parent_path().parent_path();
+  const std::string poses_path = (root / "poses.json").string();
+  std::error_code ec;
+  if (image.parent_path().filename() != "images" || !fs::is_regular_file(poses_path, ec))
+    return {"unknown: the goal's frame " + image.string() + " is not an image of a `sim teach` folder", {}};
+  Json meta;
+  try {
+    std::ifstream in(poses_path);
+    meta = Json::parse(in);
+  } catch (const std::exception& e) {
+    return {"unknown: " + poses_path + " is not a teach run's poses.json (" + e.what() + ")", {}};
+  }
+  if (!meta.contains("world") || meta["world"].value("seed", -1LL) != static_cast<long long>(world.options().seed))
+    return {"unknown: " + poses_path + " is a teach run of another world seed", {}};
+  const std::string name = "images/" + image.filename().string();
+  std::optional<sim::Pose2D> pose;
+  for (const Json& p : meta.value("poses", Json::array()))
+    if (p.value("image", "") == name) pose = sim::Pose2D{p.value("x", 0.0), p.value("y", 0.0), p.value("yaw", 0.0)};
+  const std::string ids_path = (root / "instances" / image.filename()).string();
+  cv::Mat ids = fs::is_regular_file(ids_path, ec) ? ReadImageUnchanged(ids_path) : cv::Mat();
+  if (!pose || ids.empty() || ids.channels() != 1)
+    return {"unknown: " + poses_path + " or " + ids_path + " lacks the goal's image " + name, {}};
+  const cv::Mat mask = DecodeMask(map.segments[goal.value].mask);
+  ids.convertTo(ids, CV_32S);
+  if (ids.size() != mask.size()) cv::resize(ids, ids, mask.size(), 0, 0, cv::INTER_NEAREST);
+  std::map<int, int> votes;
+  for (int r = 0; r < ids.rows; ++r)
+    for (int col = 0; col < ids.cols; ++col)
+      if (mask.at<std::uint8_t>(r, col)) ++votes[ids.at<int>(r, col)];
+  if (votes.empty()) return {"unknown: the goal's mask is empty", {}};
+  const int id = std::max_element(votes.begin(), votes.end(),
+                                  [](const auto& a, const auto& b) { return a.second < b.second; })->first;
+  for (const sim::SimObject& o : world.objects())
+    if (o.instance_id == id)
+      return {fmt::format("{} (instance {})", o.category, id), sim::GeodesicField::ToObject(world, id, robot_radius)};
+  return {fmt::format("the teach pose of frame {} (the goal segment shows {})", frame.value, world.CategoryOf(id)),
+          sim::GeodesicField::ToPoint(world, {pose->x, pose->y}, robot_radius)};
+}
+
 }  // namespace
 
 Json RunNavigate(const NavigateCommand& c) {
@@ -93,17 +178,17 @@ Json RunNavigate(const NavigateCommand& c) {
     trajectory.push_back(pose);
   }
   FrameSource source(c);
-  if (!c.record_dir.empty()) {
-    std::error_code ec;
-    std::filesystem::create_directories(c.record_dir, ec);
-    Require(!ec, "--record: cannot create " + c.record_dir);
-  }
+  if (!c.record_dir.empty()) PrepareRecordFolder(c);
   Json frames = Json::array();
   nav::NavigationStep last;
   int collisions = 0;
+  bool source_ended = false;
   for (int step = 0; step < c.max_steps; ++step) {
     const cv::Mat bgr = c.sim ? renderer->Render(pose).bgr : source.Next();
-    if (bgr.empty()) break;
+    if (bgr.empty()) {
+      source_ended = true;
+      break;
+    }
     last = navigator.Step(bgr);
     const nav::Command& cmd = last.command;
     Json line = report::NavigationStepJson(last);
@@ -133,9 +218,17 @@ Json RunNavigate(const NavigateCommand& c) {
               {"final_state", frames.empty() ? "none" : nav::ControlStateName(last.command.state)},
               {"reason", nav::StopReasonName(last.reason)}};
   if (frames.empty() && !c.sim) out["reason"] = "no frames from the source";
+  // Still driving when the loop ended: the step limit, or the source, ended it.
+  if (!frames.empty() && !last.Final()) out["reason"] = source_ended ? "the source ended" : "step limit";
+  out["max_steps"] = c.max_steps;
   if (c.sim) {
     out["final_pose"] = {{"x", pose.x}, {"y", pose.y}, {"yaw", pose.yaw}};
     out["collisions"] = collisions;
+    // The final geodesic distance to the goal (null when unknown or unreachable; goal_in_world says which).
+    const SimGoal g = GoalInWorld(*world, *map, goal, robot.radius);
+    out["goal_in_world"] = g.what;
+    const double d = g.field ? g.field->At({pose.x, pose.y}) : sim::GeodesicField::kUnreachable;
+    out["final_distance_m"] = std::isfinite(d) ? Json(d) : Json(nullptr);
     if (!c.record_dir.empty()) {
       const std::string path = (std::filesystem::path(c.record_dir) / "topdown.png").string();
       WriteImage(path, sim::DrawTopDown(*world, {teach.poses, trajectory}), "--record");
@@ -153,8 +246,22 @@ Json RunNavigate(const NavigateCommand& c) {
 }
 
 std::string FormatNavigate(const Json& r) {
-  return fmt::format("{} frames, final state {} ({})\n", r["frames"].get<int>(), r["final_state"].get<std::string>(),
-                     r["reason"].get<std::string>());
+  const std::string reason = r["reason"].get<std::string>();
+  std::string s = fmt::format("{} frames, final state {} ({})", r["frames"].get<int>(),
+                              r["final_state"].get<std::string>(),
+                              reason == "step limit"
+                                  ? fmt::format("ended by the step limit, --max-steps {}", r["max_steps"].get<int>())
+                                  : reason);
+  if (r.contains("final_distance_m")) {
+    const std::string what = r["goal_in_world"].get<std::string>();
+    if (r["final_distance_m"].is_number())
+      s += fmt::format(", {:.2f} m from the goal, {}, in the simulator", r["final_distance_m"].get<double>(), what);
+    else if (what.rfind("unknown", 0) == 0)
+      s += ", distance to the goal " + what;
+    else
+      s += ", the goal, " + what + ", cannot be reached from the final pose";
+  }
+  return s + "\n";
 }
 
 Subcommand NavigateSubcommand() {
@@ -182,7 +289,15 @@ Subcommand NavigateSubcommand() {
             app.add_option("--max-steps", c->max_steps, "Most frames")->check(CLI::Range(1, 10000000))->capture_default_str();
             app.add_option("--layers", c->navigation_map.layers, "Aggregation layers")->check(CLI::Range(0, 8))->capture_default_str();
             AddPlanningGraphFlags(app, c->navigation_map);
+            app.add_option("--stuff-area-fraction", c->navigation_map.stuff_area_fraction,
+                           "Stuff (left out of the planning graph, so no goal): nodes covering more than this "
+                           "fraction of their frame")
+                ->check(CLI::Range(1e-9, 1.0))->capture_default_str();
+            app.add_option("--stuff-width-fraction", c->navigation_map.stuff_width_fraction,
+                           "Stuff: nodes whose box is wider than this fraction of their frame")
+                ->check(CLI::Range(1e-9, 1.0))->capture_default_str();
             app.add_option("--record", c->record_dir, "Write first-person frames (and the top-down trajectory) here");
+            app.add_flag("--overwrite", c->overwrite, "Replace the run recorded earlier in the --record folder");
             AddControllerFlag(app, c->navigator);
             return [c, start, mode, &json] {
               c->navigator.mode = nav::ParseControllerMode(*mode);

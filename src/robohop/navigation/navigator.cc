@@ -379,8 +379,6 @@ void Navigator::RequireMatchable(const Observation& observation) const {
   Require(static_cast<std::size_t>(rows.rows()) == observation.segments.size(),
           "navigator: the observation has " + std::to_string(observation.segments.size()) + " segments but " +
               std::to_string(rows.rows()) + " descriptor rows (one per segment)");
-  Require(!observation.aggregated || observation.aggregated->cols() == observation.descriptors.cols(),
-          "navigator: the observation's aggregated descriptors have another dimension than its descriptors");
   const Eigen::Index map_dim = map_->node_descriptors().cols();
   if (rows.rows() > 0 && rows.cols() != map_dim)
     throw Error(DescriptorDimensionMessage("navigator", static_cast<long>(rows.cols()), static_cast<long>(map_dim),
