@@ -111,3 +111,19 @@ if(ROBOHOP_BUILD_BENCH)
     add_subdirectory(bench)
   endif()
 endif()
+
+# The install routes the README documents, each run end to end:
+# `cmake --install` to a temporary prefix (the installed binary, its plugins
+# found from that prefix, the Python package), and `pip install .` into a
+# temporary venv, offline, reusing this build (skipped, exit 77, only when
+# python3-venv is absent).
+if(ROBOHOP_BUILD_TESTS)
+  add_test(NAME install_prefix_runs
+           COMMAND sh ${PROJECT_SOURCE_DIR}/cmake/install_test.sh ${PROJECT_BINARY_DIR})
+  if(TARGET _robohop AND EXISTS /usr/bin/python3)
+    add_test(NAME pip_install_venv
+             COMMAND sh ${PROJECT_SOURCE_DIR}/cmake/pip_install_test.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+    set_tests_properties(pip_install_venv PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+  endif()
+  set_tests_properties(install_prefix_runs PROPERTIES TIMEOUT 600)
+endif()
