@@ -131,6 +131,7 @@ class Localizer:
         descriptors: Optional[npt.NDArray[np.floating]] = None,
         *,
         rgb: bool = False,
+        resize: bool = False,
     ) -> dict[str, Any]: ...
 
 class NavigationMap:

@@ -195,6 +195,16 @@ struct PyLocalizer {
   ObjectLock lock;  // localize: the maker's processor
 };
 
+// RequireMapSize (the CLI's rule for an image joining or localized against
+// a map) as a ValueError naming `image`.
+void MapSizeArg(const MapBuildOptions& options, cv::Size source, cv::Size map_size, const std::string& remedy) {
+  try {
+    RequireMapSize(options, source, map_size, "image", remedy);
+  } catch (const Error& e) {
+    throw py::value_error(e.what());
+  }
+}
+
 PlanMode ModeArg(const std::string& mode) {
   if (mode != "intra-dt" && mode != "intra-all" && mode != "da-all")
     throw py::value_error("mode: expected 'intra-dt', 'intra-all' or 'da-all', got '" + mode + "'");
@@ -606,15 +616,9 @@ associate_all, width (processing width, 0 = native), resize.)doc")
              bool rgb, const std::string& path) {
             const ObjectLock::Hold hold(b.lock, "MapBuilder.add_frame");
             const cv::Mat bgr = ImageArg(image, "image", rgb);
-            const cv::Size own = ProcessingSize(bgr.size(), b.maker.options.processing_width);
-            if (!b.map_size.empty() && own != b.map_size) {
-              if (b.maker.options.size_policy == SizePolicy::kRefuse)
-                throw py::value_error("image: processing size " + std::to_string(own.width) + "x" +
-                                      std::to_string(own.height) + " differs from the map's " +
-                                      std::to_string(b.map_size.width) + "x" + std::to_string(b.map_size.height) +
-                                      " (another aspect ratio; MapBuilder(resize=True) resizes it anyway)");
-            }
-            const cv::Size size = b.map_size.empty() ? own : b.map_size;
+            MapSizeArg(b.maker.options, bgr.size(), b.map_size, "MapBuilder(resize=True) resizes it anyway");
+            const cv::Size size =
+                b.map_size.empty() ? ProcessingSize(bgr.size(), b.maker.options.processing_width) : b.map_size;
             const bool own_masks = !masks.is_none(), own_descriptors = !descriptors.is_none();
             if (b.own_masks && *b.own_masks != own_masks)
               throw py::value_error("masks: every frame of a map must be segmented the same way (all with your "
@@ -845,10 +849,12 @@ at a time, localize_files calls in parallel.)doc")
           "'images' (path, frame (None when not localized), votes, segments, matches).")
       .def(
           "localize",
-          [](PyLocalizer& l, const py::object& image, const py::object& masks, const py::object& descriptors, bool rgb) {
+          [](PyLocalizer& l, const py::object& image, const py::object& masks, const py::object& descriptors, bool rgb,
+             bool resize) {
             const ObjectLock::Hold hold(l.lock, "Localizer.localize");
             const cv::Mat bgr = ImageArg(image, "image", rgb);
             const cv::Size size{l.map->frames[0].width, l.map->frames[0].height};
+            if (!resize) MapSizeArg(l.maker.options, bgr.size(), size, "Localizer.localize(..., resize=True) resizes it anyway");
             std::vector<FrameObservation> q;
             q.push_back(l.maker.Make(bgr, masks, descriptors, size, ""));
             std::vector<QueryLocalization> r;
@@ -859,9 +865,11 @@ at a time, localize_files calls in parallel.)doc")
             return LocalizationDict(r.at(0));
           },
           py::arg("image"), py::arg("masks") = py::none(), py::arg("descriptors") = py::none(), py::kw_only(),
-          py::arg("rgb") = false,
+          py::arg("rgb") = false, py::arg("resize") = false,
           "Localizes one image (resized to the map's size) with optional masks and descriptors as in\n"
-          "MapBuilder.add_frame; a dict as localize_files' entries.");
+          "MapBuilder.add_frame; a dict as localize_files' entries. An image of another aspect ratio\n"
+          "(another size when the map keeps native sizes) raises ValueError unless resize=True, as\n"
+          "`robohop localize` refuses it without --resize.");
 
   m.def(
       "read_image",

@@ -388,3 +388,27 @@ def test_a_callback_inside_a_locked_call_is_refused_not_deadlocked(images):
     builder.add_frame(images[0], masks=[Plane()])
     assert seen and seen[0].startswith("MapBuilder.add_frame: called from inside a call on the same object"), seen
     assert builder.num_frames == 1
+
+
+# Item 15 (Python's share): Localizer.localize stretched an image of another
+# aspect ratio to the map's size, where `robohop localize` refuses it without
+# --resize; one rule (RequireMapSize) for it and MapBuilder.add_frame.
+def test_an_image_of_another_aspect_is_refused_unless_resize(demo_map, images):
+    loc = robohop.Localizer(demo_map)
+    wide = np.ascontiguousarray(images[2][60:180])  # 320x120: the map's frames are 320x240
+    with pytest.raises(ValueError, match=r"^image: image is 320x120, which does not scale to the map's frame size "
+                                         r"320x240 \(.*Localizer\.localize\(\.\.\., resize=True\) resizes it anyway\)$"):
+        loc.localize(wide)
+    assert loc.localize(wide, resize=True)["segments"] > 0
+    twice = np.ascontiguousarray(np.repeat(np.repeat(images[2], 2, axis=0), 2, axis=1))
+    assert loc.localize(twice)["frame"] == 2  # the same aspect at another size: resized, as before
+    builder = robohop.MapBuilder()
+    builder.add_frame(images[0])
+    with pytest.raises(ValueError, match=r"^image: image is 320x120, which does not scale to the map's frame size "
+                                         r"320x240 \(.*MapBuilder\(resize=True\) resizes it anyway\)$"):
+        builder.add_frame(wide)
+    assert builder.num_frames == 1
+    resizing = robohop.MapBuilder(resize=True)
+    resizing.add_frame(images[0])
+    resizing.add_frame(wide)
+    assert resizing.build().frame_size(1) == (320, 240)
