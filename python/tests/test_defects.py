@@ -212,7 +212,7 @@ def test_map_of_a_one_pixel_wide_png_fails_naming_the_file(tmp_path):
     assert not (tmp_path / "thin.db").exists()
 
 
-def during(long_call, probe, attempts=5):
+def during(long_call, probe, attempts=20):
     """Runs long_call() on a second thread and probe() on this one while
     long_call is in flight. With a switch interval of 1000 s this thread gets
     the GIL only when the other one gives it up (releases it in a C++ call, or
