@@ -123,7 +123,7 @@ class FaultInjection : public ::testing::Test {
   // `start` is empty), answer a plan, and `rerun` (given whether the map
   // reads as `after` already) must bring it to `after`.
   void KillAtEveryPoint(const std::string& args, const std::string& start, const json& before,
-                        const json& after,
+                        const json& after, bool new_after_last_point,
                         const std::function<std::string(bool exists, bool done)>& rerun) {
     const int n = CountPoints(args, start);
     ASSERT_GT(n, 3);
@@ -140,11 +140,16 @@ class FaultInjection : public ::testing::Test {
       bool done = false;
       if (!exists) {
         EXPECT_TRUE(start.empty()) << "the map was lost";
+        EXPECT_EQ(saw_after, 0) << "a later kill left no map after an earlier one left the new";
         ++saw_none;
       } else {
         const json now = Info(Work());  // read-only first: rolls a hot journal back
         done = now == after;
         EXPECT_TRUE(now == before || done) << "a map that is neither the old nor the new one";
+        // Without an old map, a file at the path must be the whole new map.
+        EXPECT_TRUE(done || !start.empty()) << "a new map killed mid-write left a file that is not the map";
+        // The commit is one point in the sequence: killed later, never older.
+        EXPECT_TRUE(done || saw_after == 0) << "a later kill left the old map after an earlier one left the new";
         (done ? saw_after : saw_before)++;
         ExpectPlanAnswers(Work(), now.value("frames", 1));
       }
@@ -164,6 +169,16 @@ class FaultInjection : public ::testing::Test {
     }
     std::cout << "[ fault    ] outcomes: " << saw_none << " no map, " << saw_before << " old map, "
               << saw_after << " new map\n";
+    // Every scheduled kill happened (asserted above) and left one of the
+    // allowed outcomes; both sides of the commit were hit: an early kill
+    // leaves what was there before (no map, or the old one), the kill at the
+    // last point, after the commit, the new one.
+    EXPECT_EQ(saw_none + saw_before + saw_after, static_cast<int>(ks.size()));
+    EXPECT_GT(start.empty() ? saw_none : saw_before, 0) << "no kill point was before the commit";
+    EXPECT_EQ(start.empty() ? saw_before : saw_none, 0);
+    // A new file is renamed into place before AtomicFile's last fault point;
+    // an append's last point (removing its journal) precedes its commit.
+    if (new_after_last_point) EXPECT_GT(saw_after, 0) << "no kill point was after the commit";
   }
 
   static constexpr const char* kWidth = " --width 96";
@@ -173,20 +188,20 @@ class FaultInjection : public ::testing::Test {
 
 TEST_F(FaultInjection, MapKilledAtEveryWriteLeavesNoMapOrTheWholeOne) {
   const std::string args = "map " + Dir("a") + " -o " + Work() + kWidth;
-  KillAtEveryPoint(args, "", json(), old_, [&](bool exists, bool) {
+  KillAtEveryPoint(args, "", json(), old_, true, [&](bool exists, bool) {
     return exists ? args + " --overwrite" : args;  // a plain rerun when nothing was left
   });
 }
 
 TEST_F(FaultInjection, AppendKilledAtEveryWriteLeavesTheOldOrTheNewMap) {
   const std::string args = "map " + Dir("b") + " -o " + Work() + " --append";
-  KillAtEveryPoint(args, tmp_.File("old.db"), old_, new_,
+  KillAtEveryPoint(args, tmp_.File("old.db"), old_, new_, false,
                    [&](bool, bool done) { return done ? std::string() : args; });
 }
 
 TEST_F(FaultInjection, OverwriteKilledAtEveryWriteLeavesTheOldOrTheNewMap) {
   const std::string args = "map " + Dir("a") + " -o " + Work() + kWidth + " --overwrite";
-  KillAtEveryPoint(args, tmp_.File("new.db"), new_, old_,
+  KillAtEveryPoint(args, tmp_.File("new.db"), new_, old_, true,
                    [&](bool, bool done) { return done ? std::string() : args; });
 }
 
@@ -276,21 +291,27 @@ TEST_F(FaultInjection, ReadersDuringAnAppendSeeTheOldOrTheNewMapNeverAnError) {
 
 TEST_F(FaultInjection, ASecondWriterIsRefusedAtOnceAndTheFirstMapIsIntact) {
   ResetWork("");
-  Background first({"ROBOHOP_FAULT_SLEEP_MS=20"}, "map " + Dir("a") + " -o " + Work() + kWidth,
+  // The first writer stops itself (SIGSTOP) at its first storage write,
+  // holding the map's write lock, and stays stopped until SIGCONT: the
+  // others certainly run while it writes. A writer that waited for the lock
+  // would never finish meanwhile (the bound below would be hit), so one that
+  // finishes was refused at once.
+  Background first({"ROBOHOP_FAULT_STOP_AT=1"}, "map " + Dir("a") + " -o " + Work() + kWidth,
                    tmp_.File("first.txt"));
   ASSERT_GT(first.pid, 0);
-  ASSERT_TRUE(WaitForFile(Work() + ".lock")) << first.Err();
-  const auto start = std::chrono::steady_clock::now();
-  const CliRun second = Run("", "map " + Dir("b") + " -o " + Work() + kWidth);
-  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(5));
-  EXPECT_EQ(second.code, 1);
-  EXPECT_NE(second.err.find(Work()), std::string::npos) << second.err;
-  EXPECT_NE(second.err.find("pid " + std::to_string(first.pid)), std::string::npos) << second.err;
-  // The same for an appender and an overwriter while the first one writes.
-  if (first.Running()) {
-    const CliRun third = Run("", "map " + Dir("b") + " -o " + Work() + kWidth + " --overwrite");
-    if (first.Running()) EXPECT_EQ(third.code, 1) << third.err;
+  int status = 0;
+  ASSERT_EQ(waitpid(first.pid, &status, WUNTRACED), first.pid);
+  ASSERT_TRUE(WIFSTOPPED(status)) << "the first writer did not reach a storage write: " << first.Err();
+  const std::string pid = "pid " + std::to_string(first.pid);
+  for (const std::string& flags : {std::string(), std::string(" --overwrite")}) {
+    SCOPED_TRACE("second writer" + flags);
+    Background other({}, "map " + Dir("b") + " -o " + Work() + kWidth + flags, tmp_.File("other.txt"));
+    ASSERT_GT(other.pid, 0);
+    EXPECT_EQ(other.Wait(std::chrono::seconds(120)), 1) << "-2: it waited for the lock; " << other.Err();
+    EXPECT_NE(other.Err().find(Work()), std::string::npos) << other.Err();
+    EXPECT_NE(other.Err().find(pid), std::string::npos) << other.Err();
   }
+  ASSERT_EQ(kill(first.pid, SIGCONT), 0);
   EXPECT_EQ(first.Wait(), 0) << first.Err();
   EXPECT_EQ(Info(Work()), old_);
   EXPECT_EQ(Leftovers(), std::vector<std::string>{});

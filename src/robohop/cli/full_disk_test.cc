@@ -105,7 +105,10 @@ TEST_F(FullDisk, AppendFailsAndKeepsTheMapByteForByte) {
     Fill(leave_kib);
     r = RunRobohop("map " + tmp_.File("images/f1[45].png") + " -o " + OnDisk("m.db") + " --append",
                    tmp_);
-    if (r.code == 0) continue;  // it fitted: nothing to check at this size
+    if (r.code == 0) {  // it fitted: nothing to check at this size, but nothing fits in 0 KiB
+      EXPECT_NE(leave_kib, 0) << "the append succeeded on a full disk";
+      continue;
+    }
     EXPECT_EQ(r.code, 1) << r.err;
     EXPECT_TRUE(SaysDiskFull(r.err)) << r.err;
     EXPECT_EQ(ReadBytes(OnDisk("m.db")), before);

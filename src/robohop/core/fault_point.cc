@@ -17,6 +17,7 @@ namespace {
 struct Config {
   bool enabled = false;
   std::int64_t kill_at = 0;  // 0: never
+  std::int64_t stop_at = 0;  // 0: never
   int sleep_ms = 0;
   const char* count_file = nullptr;
 };
@@ -50,9 +51,10 @@ const Config& GetConfig() {
   static const Config config = [] {
     Config c;
     c.kill_at = EnvInt("ROBOHOP_FAULT_KILL_AT", 1, INT64_MAX);
+    c.stop_at = EnvInt("ROBOHOP_FAULT_STOP_AT", 1, INT64_MAX);
     c.sleep_ms = static_cast<int>(EnvInt("ROBOHOP_FAULT_SLEEP_MS", 0, 10000));
     c.count_file = std::getenv("ROBOHOP_FAULT_COUNT_FILE");
-    c.enabled = c.kill_at > 0 || c.sleep_ms > 0 || c.count_file != nullptr;
+    c.enabled = c.kill_at > 0 || c.stop_at > 0 || c.sleep_ms > 0 || c.count_file != nullptr;
     if (c.count_file != nullptr) std::atexit(WriteCount);
     return c;
   }();
@@ -68,6 +70,7 @@ void FaultPoint() {
   if (!c.enabled) return;
   const std::int64_t n = ++g_count;
   if (c.kill_at == n) raise(SIGKILL);
+  if (c.stop_at == n) raise(SIGSTOP);
   if (c.sleep_ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(c.sleep_ms));
 }
 

@@ -2,6 +2,9 @@
 // (read once per process):
 //   ROBOHOP_FAULT_KILL_AT=N      the process kills itself with SIGKILL (as
 //                                kill -9 would) at the N-th fault point (N >= 1)
+//   ROBOHOP_FAULT_STOP_AT=N      the process stops itself with SIGSTOP at the
+//                                N-th fault point (a test then acts while it
+//                                holds its locks, and sends SIGCONT)
 //   ROBOHOP_FAULT_SLEEP_MS=M     sleeps M ms (0..10000) at every fault point,
 //                                to widen race windows in tests
 //   ROBOHOP_FAULT_COUNT_FILE=F   writes the number of fault points passed to F

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <condition_variable>
 #include <cstdlib>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -227,15 +228,27 @@ TEST(LlmParserTest, HttpErrorStatusIsError) {
 }
 
 TEST(LlmParserTest, SlowServerTimesOut) {
-  FakeLlmServer server([](const httplib::Request&, httplib::Response& res) {
-    std::this_thread::sleep_for(std::chrono::seconds(1));
+  // The server answers only when the test lets it (after 60 s at the
+  // latest): the parser can only return "timed out" before that through its
+  // own 0.3 s timeout; without one it would get the answer and parse it.
+  std::mutex mu;
+  std::condition_variable cv;
+  bool release = false, answered = false;
+  FakeLlmServer server([&](const httplib::Request&, httplib::Response& res) {
+    std::unique_lock<std::mutex> lock(mu);
+    cv.wait_for(lock, std::chrono::seconds(60), [&] { return release; });
+    answered = true;
     res.set_content(ChatReply(R"({"target": "seat", "reference": "coffee shop"})"),
                     "application/json");
   });
   LlmRelationalParser parser(Options(server.BaseUrl(), 0.3));
-  const auto start = std::chrono::steady_clock::now();
   ExpectParseError(parser, "timed out");
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 0.9);
+  {
+    std::lock_guard<std::mutex> lock(mu);
+    EXPECT_FALSE(answered) << "the parser waited for the server's answer";
+    release = true;
+  }
+  cv.notify_all();
 }
 
 TEST(LlmParserTest, ClosedPortIsError) {

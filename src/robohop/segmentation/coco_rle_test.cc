@@ -1,3 +1,6 @@
+#include <sys/resource.h>
+#include <unistd.h>
+
 #include <chrono>
 #include <fstream>
 
@@ -157,17 +160,35 @@ TEST(CocoRle, MalformedFilesGiveErrorsNamingTheFile) {
   EXPECT_NE(missing.find("does not exist"), std::string::npos);
 }
 
+// Reads `path` with the address space capped at 1 GB more than the process
+// uses, and exits 0 when it is refused with "exceeds the limit" (a decode of
+// a mask of several GB would die of bad_alloc first).
+[[noreturn]] void ReadUnderAMemoryCapAndExit(const std::string& path) {
+  long pages = 0;
+  std::ifstream("/proc/self/statm") >> pages;
+  const rlim_t cap = static_cast<rlim_t>(pages) * static_cast<rlim_t>(sysconf(_SC_PAGESIZE)) + (rlim_t{1} << 30);
+  const rlimit limit{cap, cap};
+  if (setrlimit(RLIMIT_AS, &limit) != 0) std::_Exit(2);
+  try {
+    ReadCocoRleMasks(path, 20, 30);
+  } catch (const Error& e) {
+    std::_Exit(std::string(e.what()).find("exceeds the limit") != std::string::npos ? 0 : 3);
+  }
+  std::_Exit(4);
+}
+
 // Issue 13, case 4: a 65536 x 65536 mask whose three counts sum to its 2^32
 // pixels took 4.4 GB and 21 s; it is refused before decoding, naming the file.
 TEST(CocoRle, HugeMaskIsRefusedBeforeDecoding) {
   testing::TempDir dir;
   const std::string path = dir.File("bomb.json");
   Write(path, R"([{"segmentation": {"size": [65536, 65536], "counts": [4294967295, 0, 1]}}])");
-  const auto start = std::chrono::steady_clock::now();
   const std::string msg = ErrorReading(path);
-  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(1));
   EXPECT_NE(msg.find(path), std::string::npos) << msg;
   EXPECT_NE(msg.find("exceeds the limit"), std::string::npos) << msg;
+  // Before decoding: with the address space capped at 1 GB more than it
+  // uses, a process that decoded the mask (4 GB) would die of bad_alloc.
+  EXPECT_EXIT(ReadUnderAMemoryCapAndExit(path), ::testing::ExitedWithCode(0), "");
 }
 
 // Issue 13, case 5: masks of another aspect ratio were stretched silently.
