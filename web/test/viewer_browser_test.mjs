@@ -9,7 +9,8 @@
 // ROBOHOP_TIMING_STRICT=1 only).
 //
 // usage: node viewer_browser_test.mjs ROBOHOP [--screenshot PNG] [--models DIR] [--shared DIR]
-// Exit code 77 (CTest's skip) when node_modules or Chromium is missing.
+// Exit code 77 (CTest's skip) when node_modules or Chromium is missing; a
+// Chromium that is there but cannot start fails, as does a page error.
 import {spawn, execFileSync} from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
@@ -78,15 +79,24 @@ async function stop(proc) {
 
 // Milliseconds from navigation start to the first frame drawn (viewer.js
 // stamps performance.now() on <body data-first-frame-ms>), cache off.
+// A page error (or no time) fails the test: a NaN time used to pass.
 async function firstFrameMs(browser, url) {
   const page = await browser.newPage();
+  const errors = [];
+  page.on('pageerror', (e) => errors.push(e.message));
+  page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
   await page.setCacheEnabled(false);
   await page.setViewport({width: 1500, height: 1000});
   await page.goto(url);
   await page.waitForFunction(() => document.body.dataset.firstFrameMs || document.body.dataset.error,
                              {timeout: 30000});
-  const ms = await page.evaluate(() => Number(document.body.dataset.firstFrameMs));
+  const [ms, error] = await page.evaluate(() => [Number(document.body.dataset.firstFrameMs),
+                                                 document.body.dataset.error || '']);
   await page.close();
+  if (error) errors.unshift(error);
+  check(errors.length === 0 && Number.isFinite(ms),
+        `page load of ${url} drew its first frame (${Number.isFinite(ms) ? `${ms.toFixed(0)} ms` : 'no time'}` +
+        `${errors.length ? `; errors: ${errors.join('; ')}` : ''})`);
   return ms;
 }
 
@@ -94,11 +104,13 @@ const median = (xs) => [...xs].sort((a, b) => a - b)[Math.floor(xs.length / 2)];
 
 let browser;
 try {
+  // Chromium and puppeteer-core are there (checked above): a failure to
+  // start is a failure, not a skip (scripts/install_deps.sh installs both).
   try {
     browser = await puppeteer.launch({executablePath: chromium, headless: true,
                                       args: ['--no-sandbox', '--disable-gpu', '--disable-dev-shm-usage']});
   } catch (e) {
-    skip(`Chromium (${chromium}) cannot start: ${e.message.split('\n')[0]}`);
+    throw new Error(`Chromium (${chromium}) is installed but cannot start: ${e.message.split('\n')[0]}`);
   }
   // The demo map.
   const demo = path.join(tmp, 'demo');
@@ -120,7 +132,8 @@ try {
   await page.goto(url);
   await page.waitForFunction(() => document.body.dataset.firstFrameMs, {timeout: 30000});
   const demoMs = await page.evaluate(() => Number(document.body.dataset.firstFrameMs));
-  console.log(`demo map: page load to first frame drawn ${demoMs.toFixed(0)} ms`);
+  check(Number.isFinite(demoMs) && errors.length === 0,
+        `demo map: page load to first frame drawn ${demoMs.toFixed(0)} ms (${errors.join('; ') || 'no page errors'})`);
 
   const a = demoPlan[0].node, b = demoPlan[demoPlan.length - 1].node;
   const first = demoPlan[0].frame, last = demoPlan[demoPlan.length - 1].frame;
