@@ -602,7 +602,8 @@ or the built-in (or configured) segmenter and describer.
 Options are named like `robohop map`'s flags: segmenter, descriptor,
 masks_dir, descriptors_dir, segmenter_model, describer_model, device,
 min_area, felzenszwalb_k, felzenszwalb_sigma, felzenszwalb_min_size, intra,
-window, threshold (default per descriptor), fallback, close_loop,
+window, threshold (default per descriptor; with your own descriptors the
+classical default: pass one tuned for them), fallback, close_loop,
 associate_all, width (processing width, 0 = native), resize.)doc")
       .def(py::init([](const py::kwargs& kwargs) {
              auto b = std::make_unique<PyMapBuilder>();
@@ -795,8 +796,8 @@ alive; thread-safe; calls release the GIL.)doc")
   py::class_<PyLocalizer>(m, "Localizer", R"doc(
 Localization by node retrieval (`robohop localize`): query segments'
 aggregated descriptors are matched to the map's (Eq. 2 over `layers`);
-matches above `threshold` (default per descriptor, 0.97 classical) vote for a
-map frame. Queries are segmented and described as the map's frames were
+matches above `threshold` (default per descriptor, 0.97 classical, and for a
+map of your own descriptors too: pass one tuned for them) vote for a map frame. Queries are segmented and described as the map's frames were
 (its build options), or bring your own masks and descriptors (a map built
 with yours, segmenter 'caller-masks' / describer 'caller-descriptors', needs
 them: robohop.Error says so). Threads may share one: localize calls run one
