@@ -495,8 +495,9 @@ class ServeSlowClientTest(unittest.TestCase):
             with concurrent.futures.ThreadPoolExecutor(60) as pool:
                 statuses = [parse_answer(a)[0] for a in pool.map(answer, socks)]
             self.assertEqual(statuses, [200] * 60)
-            code, err = s.stop()
-            self.assertEqual(code, 0, err)
+            # Stopping already (no second signal: once the server's handlers
+            # are restored, it would end the process by default).
+            self.assertEqual(s.proc.wait(timeout=15), 0, s.proc.stderr.read())
         finally:
             for c in socks:
                 c.close()
