@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
 
 #include "robohop/core/error.h"
 #include "robohop/core/image_io.h"
@@ -216,6 +217,30 @@ TEST(ViewerApiTest, LocalizesAnUploadedFrame) {
   const ApiResponse big = small.Handle("POST", "/api/localize", {}, std::string(png.begin(), png.end()));
   EXPECT_EQ(big.status, 400);
   EXPECT_NE(big.body.find("larger than"), std::string::npos) << big.body;
+}
+
+// An upload that does not scale to the map's frame size is refused naming
+// both sizes (RequireMapSize, as `localize`), not stretched; a scale of it
+// is localized.
+TEST(ViewerApiTest, RefusesAnUploadOfAnotherAspect) {
+  const ViewerApi api(Demo().map, "demo.db", ViewerOptions{});
+  const cv::Mat& frame = Demo().images[3];
+  const Frame& f0 = Demo().map->frames[0];
+  const std::string map_size = std::to_string(f0.width) + "x" + std::to_string(f0.height);
+  cv::Mat thin, tall, twice;
+  cv::resize(frame, thin, {1, 300});
+  cv::resize(frame, tall, {frame.cols, frame.rows * 2});
+  cv::resize(frame, twice, {frame.cols * 2, frame.rows * 2});
+  for (const cv::Mat& image : {thin, tall}) {
+    const std::vector<std::uint8_t> png = EncodePng(image);
+    const ApiResponse r = api.Handle("POST", "/api/localize", {}, std::string(png.begin(), png.end()));
+    EXPECT_EQ(r.status, 400) << r.body;
+    const std::string error = Body(r)["error"];
+    EXPECT_NE(error.find(std::to_string(image.cols) + "x" + std::to_string(image.rows)), std::string::npos) << error;
+    EXPECT_NE(error.find(map_size), std::string::npos) << error;
+  }
+  const std::vector<std::uint8_t> png = EncodePng(twice);
+  EXPECT_EQ(api.Handle("POST", "/api/localize", {}, std::string(png.begin(), png.end())).status, 200);
 }
 
 TEST(ViewerApiTest, QueriesGoThroughTheHook) {
