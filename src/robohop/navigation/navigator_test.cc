@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "robohop/core/error.h"
+#include "robohop/localization/localizer.h"
 #include "robohop/navigation/test_observations.h"
 #include "robohop/mapping/map_builder.h"
 #include "robohop/simulation/demo_sequence.h"
@@ -232,6 +233,20 @@ TEST(Navigator, OwnDescriptorsMapSaysWhatToDo) {
   EXPECT_NE(m.find("dimension 424 but the map's nodes have 8; this map was built with your own 8-dim"),
             std::string::npos)
       << m;
+  // The Localizer refuses the same case with the same advice (one message).
+  FrameObservation query;
+  query.frame.width = kImage.width;
+  query.frame.height = kImage.height;
+  query.segments = obs.segments;
+  query.descriptors = obs.descriptors;
+  LocalizerOptions lo;
+  lo.layers = 0;
+  m = ErrorOf([&] { Localizer(*own, lo).Localize({query}); });
+  EXPECT_NE(m.find("the localizer: the frame's descriptors have dimension 424 but the map's nodes have 8; this map "
+                   "was built with your own 8-dim descriptors"),
+            std::string::npos)
+      << m;
+  EXPECT_NE(m.find("localize(image, masks, descriptors)"), std::string::npos) << m;
   // The caller's descriptors of the map's dimension drive as ever.
   EXPECT_EQ(n.Step(Obs({{Seg(80, 400), 4}, {Seg(20, 400), 3}})).command.state, ControlState::kMove);
 }
