@@ -13,6 +13,7 @@
 #include "robohop/cli/flags.h"
 #include "robohop/cli/model_commands.h"
 #include "robohop/cli/navigation_commands.h"
+#include "robohop/cli/run_folder.h"
 #include "robohop/core/atomic_file.h"
 #include "robohop/core/error.h"
 #include "robohop/core/image_io.h"
@@ -68,30 +69,14 @@ NodeId GoalOf(const NavigateCommand& c, const TopologicalMap& map) {
   return nav::NodeOfFrameSegment(map, *c.goal_frame, *c.goal_segment);
 }
 
-// As `sim teach -o` and `pano`: a non-empty --record folder is refused
-// unless --overwrite, which removes only what a recorded run holds (its
-// frames, top view and run.json) before the new run is written.
+// A non-empty --record folder is refused unless --overwrite, which removes
+// only what a recorded run holds (its frames, top view and run.json): the
+// rule of `sim teach -o` (PrepareRunFolder).
 void PrepareRecordFolder(const NavigateCommand& c) {
-  namespace fs = std::filesystem;
-  const fs::path root(c.record_dir);
-  std::error_code ec;
-  if (fs::exists(root, ec)) {
-    Require(fs::is_directory(root, ec), "--record: " + c.record_dir + " exists and is not a folder");
-    if (!fs::is_empty(root, ec)) {
-      Require(c.overwrite, "--record: " + c.record_dir +
-                               " is not empty (an earlier run?); pass --overwrite to replace its recorded run");
-      for (const auto& e : fs::directory_iterator(root, ec)) {
-        const std::string name = e.path().filename().string();
-        const bool frame = name.rfind("frame_", 0) == 0 && e.path().extension() == ".png";
-        if (frame || name == "topdown.png" || name == "run.json") {
-          fs::remove(e.path(), ec);
-          Require(!ec, "--record: cannot remove " + e.path().string() + ": " + ec.message());
-        }
-      }
-    }
-  }
-  fs::create_directories(root, ec);
-  Require(!ec, "--record: cannot create " + c.record_dir);
+  PrepareRunFolder(c.record_dir, "--record", c.overwrite, "recorded run", [](const std::filesystem::path& p) {
+    const std::string name = p.filename().string();
+    return (name.rfind("frame_", 0) == 0 && p.extension() == ".png") || name == "topdown.png" || name == "run.json";
+  });
 }
 
 // Where the goal node is in the simulator world, from the teach run the

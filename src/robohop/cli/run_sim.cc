@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include "robohop/cli/run_folder.h"
 #include "robohop/cli/sim_commands.h"
 #include "robohop/core/error.h"
 #include "robohop/core/image_io.h"
@@ -22,18 +23,12 @@ void Validate(const SimTeachCommand& c) {
 }
 
 // Refuses a non-empty folder unless overwrite; with overwrite removes only
-// what a teach run writes.
+// what a teach run writes (PrepareRunFolder, as `navigate --record`).
 void PrepareOutput(const SimTeachCommand& c) {
-  const fs::path root(c.output);
-  std::error_code ec;
-  if (!fs::exists(root, ec)) return;
-  Require(fs::is_directory(root, ec), "-o/--output: " + c.output + " exists and is not a folder");
-  if (fs::is_empty(root, ec)) return;
-  Require(c.overwrite, "-o/--output: " + c.output + " is not empty (pass --overwrite to replace its teach run)");
-  for (const char* name : {"images", "instances", "categories.json", "poses.json"}) {
-    fs::remove_all(root / name, ec);
-    Require(!ec, "cannot remove " + (root / name).string() + ": " + ec.message());
-  }
+  PrepareRunFolder(c.output, "-o/--output", c.overwrite, "teach run", [](const fs::path& p) {
+    const std::string name = p.filename().string();
+    return name == "images" || name == "instances" || name == "categories.json" || name == "poses.json";
+  });
 }
 
 }  // namespace
