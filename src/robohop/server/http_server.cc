@@ -59,6 +59,8 @@ bool ServerOptions::IsValid(std::string* error) const {
   if (max_header_bytes < 1024 || max_header_bytes > (std::size_t{1} << 20))
     return fail("max_header_bytes must be in [1 KiB, 1 MiB]");
   if (max_header_lines < 1 || max_header_lines > 10000) return fail("max_header_lines must be in [1, 10000]");
+  if (max_body_buffer_bytes < (std::size_t{1} << 20) || max_body_buffer_bytes > (std::size_t{16} << 30))
+    return fail("max_body_buffer_bytes must be in [1 MiB, 16 GiB]");
   return true;
 }
 
@@ -245,6 +247,7 @@ const char* Reason(int status) {
     case 413: return "Payload Too Large";
     case 414: return "URI Too Long";
     case 431: return "Request Header Fields Too Large";
+    case 503: return "Service Unavailable";
     default: return "Error";
   }
 }
@@ -269,6 +272,7 @@ struct Connection {
   bool draining = false;     // refused: reading and discarding until linger_deadline
   Clock::time_point linger_deadline;
   int requests = 0;
+  std::size_t reserved = 0;  // of Impl::body_budget, for the body in `in`
 };
 
 // The bytes of one complete request (read) and the socket (write, bounded
@@ -409,6 +413,25 @@ struct HttpServer::Impl {
   std::atomic<bool> ran{false};
   std::atomic<Clock::rep> stop_deadline{Clock::time_point::max().time_since_epoch().count()};
   std::atomic<int> live{0};  // open connections, wherever they are
+  std::size_t body_budget = 0;            // max_body_buffer_bytes, at least one largest upload
+  std::atomic<std::size_t> body_held{0};  // reserved of it
+
+  // Reserves `bytes` of the body budget for `c`'s current request (true
+  // when it fits, or nothing is needed).
+  bool Reserve(Connection& c, std::size_t bytes) {
+    if (bytes == 0 || c.reserved == bytes) return true;
+    Release(c);
+    std::size_t held = body_held.load();
+    do {
+      if (held + bytes > body_budget) return false;
+    } while (!body_held.compare_exchange_weak(held, held + bytes));
+    c.reserved = bytes;
+    return true;
+  }
+  void Release(Connection& c) {
+    body_held -= c.reserved;
+    c.reserved = 0;
+  }
 
   ~Impl() {
     if (listen_fd >= 0) ::close(listen_fd);
@@ -422,6 +445,7 @@ struct HttpServer::Impl {
   }
 
   void Close(std::unique_ptr<Connection>& c) {
+    Release(*c);
     ::close(c->fd);
     c.reset();
     --live;
@@ -444,6 +468,7 @@ struct HttpServer::Impl {
     [[maybe_unused]] const ssize_t n = ::send(c.fd, answer.data(), answer.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
     ::shutdown(c.fd, SHUT_WR);
     c.in.clear();
+    Release(c);
     c.draining = true;
     c.linger_deadline = now + kLinger;
   }
@@ -461,6 +486,14 @@ struct HttpServer::Impl {
   bool Frame(std::unique_ptr<Connection>& c, Clock::time_point now) {
     if (c->in.empty()) return true;
     c->frame = FrameRequest(c->in, limits);
+    if ((c->frame.state == Framing::kBody || c->frame.state == Framing::kComplete) &&
+        !Reserve(*c, c->frame.body_bytes)) {
+      Refuse(*c, 503,
+             "the server holds other uploads (" + std::to_string(body_budget >> 20) +
+                 " MiB in all): retry this one later",
+             now);
+      return true;
+    }
     switch (c->frame.state) {
       case Framing::kComplete:
         Dispatch(c);
@@ -672,8 +705,9 @@ struct HttpServer::Impl {
       bool closed = false;
       const bool ok = http.Process(strm, close, closed);
       c.in.erase(0, size);
+      Release(c);
       if (!ok || closed || close) return false;
-      if (!more) return true;
+      if (!more || !Reserve(c, next.body_bytes)) return true;  // the reader frames (or refuses) the rest
       c.frame = next;
     }
   }
@@ -729,6 +763,7 @@ HttpServer::HttpServer(const ViewerApi& api, const ServerOptions& options) : imp
   m.limits.max_header_lines = options.max_header_lines;
   m.limits.max_body_bytes = api.options().max_upload_bytes;
   m.limits.loopback_only = IsLoopbackHost(options.host);
+  m.body_budget = std::max(options.max_body_buffer_bytes, api.options().max_upload_bytes);
   m.limits.too_large = "POST an image's bytes (Content-Type application/octet-stream or image/*, not a form) of "
                        "at most " + std::to_string(api.options().max_upload_bytes) + " bytes";
   // httplib's own refusals (bad request line, too large): a JSON body too.

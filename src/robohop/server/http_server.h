@@ -38,6 +38,11 @@ struct ServerOptions {
   // Request line and headers in all, bytes, and header lines (431 beyond).
   std::size_t max_header_bytes = 64u << 10;  // [1 KiB, 1 MiB]
   int max_header_lines = 100;                // [1, 10000]
+  // Bodies held at once (being received or answered), bytes, in all: a
+  // request whose Content-Length does not fit beside the others is answered
+  // 503 (at least one upload of the largest size always fits).
+  // [1 MiB, 16 GiB]
+  std::size_t max_body_buffer_bytes = std::size_t{256} << 20;
 
   bool IsValid(std::string* error) const;
 };

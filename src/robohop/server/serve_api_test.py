@@ -457,6 +457,36 @@ class ServeSlowClientTest(unittest.TestCase):
             slow.stop()
             s.stop()
 
+    def test_bodies_held_at_once_are_bounded(self):
+        # 16 uploads of 16 MiB being received fill the 256 MiB body budget:
+        # a 17th is answered 503 at once; once they close, uploads work again.
+        s = Server(MAP)
+        head = b"POST /api/localize HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: 16777216\r\n\r\n"
+        socks = []
+        try:
+            for _ in range(16):
+                c = socket.create_connection(("127.0.0.1", s.port), timeout=5)
+                c.sendall(head + b"\xff" * 1000)
+                socks.append(c)
+            time.sleep(0.2)
+            status, body = parse_answer(s.raw(head, timeout=5))
+            self.assertEqual(status, 503)
+            self.assertIn("retry", json.loads(body)["error"])
+            for c in socks:
+                c.close()
+            with open(os.path.join(DEMO, "images", "frame_003.png"), "rb") as f:
+                frame = f.read()
+            for _ in range(50):  # the closes are seen within moments; at most 5 s
+                status = s.request("POST", "/api/localize", body=frame)[0]
+                if status != 503:
+                    break
+                time.sleep(0.1)
+            self.assertEqual(status, 200)
+        finally:
+            for c in socks:
+                c.close()
+            s.stop()
+
     def test_a_stop_does_not_wait_for_unfinished_requests(self):
         s = Server(MAP)  # the default request deadline (30 s)
         slow = Trickler(s.port, 3)
@@ -544,7 +574,7 @@ class ServeLifecycleTest(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    # usage: serve_api_test.py ROBOHOP [MODELS] [--query]: every test class
+    # usage: serve_api_test.py ROBOHOP [MODELS] [--query] [TEST...]: every test class
     # but ServeQueryTest, or (--query) that one alone, whose requirement (the
     # tiny test CLIP model) may be absent: then it exits 77, which CTest
     # reports as skipped (SKIP_RETURN_CODE), with the reason printed.
@@ -554,7 +584,9 @@ if __name__ == "__main__":
     module = sys.modules[__name__]
     loader = unittest.defaultTestLoader
     classes = [ServeQueryTest] if query else [ServeApiTest, ServeSlowClientTest, ServeLifecycleTest]
-    suite = unittest.TestSuite(loader.loadTestsFromTestCase(c) for c in classes)
+    names = [a for a in sys.argv[1:] if not a.startswith("-")]  # e.g. ServeApiTest.test_info
+    suite = (loader.loadTestsFromNames(names, module) if names else
+             unittest.TestSuite(loader.loadTestsFromTestCase(c) for c in classes))
     result = unittest.TextTestRunner(verbosity=2).run(suite)
     if not result.wasSuccessful():
         sys.exit(1)
