@@ -249,6 +249,45 @@ def test_bag_import(args):
         check(out["frames"] == 3 and [f["stamp"] for f in out["bag_frames"]] == [200.0, 201.0, 202.0],
               "compressed topic: %s" % out["bag_frames"])
 
+        # Issue 24 item 5: a bag-built map's frame images are read back from
+        # the bag (they were gray with no word); a moved bag is named.
+        figure = os.path.join(world.dir, "frame2.png")
+        r = world.run([args.robohop, "draw", "frame", os.path.join(world.dir, "every1.db"), "2", "-o", figure])
+        check("drawn on gray" not in r.stderr and os.path.exists(figure), "draw frame of a bag map: %s" % r.stderr)
+        moved = bag_path + ".moved"
+        os.rename(bag_path, moved)
+        gray_figure = os.path.join(world.dir, "frame2_gray.png")
+        r = world.run([args.robohop, "draw", "frame", os.path.join(world.dir, "every1.db"), "2", "-o", gray_figure])
+        check("drawn on gray" in r.stderr and bag_path + ": no such file" in r.stderr,
+              "draw frame with the bag moved away: %s" % r.stderr)
+        os.rename(moved, bag_path)
+        with open(figure, "rb") as a, open(gray_figure, "rb") as b:
+            check(a.read() != b.read(), "the frame drawn from the bag is the gray stand-in")
+
+        # Issue 24 item 15: frames of another size are refused as for folders
+        # (naming the message and both sizes), or resized with --resize; a
+        # directory given as --bag is called one.
+        sizes_bag = os.path.join(world.dir, "sizes.bag")
+        with rosbag.Bag(sizes_bag, "w") as bag:
+            for i, (sw, sh) in enumerate([(64, 48), (128, 96), (96, 48)]):
+                img = Image()
+                img.header.stamp = rospy.Time.from_sec(10.0 + i)
+                img.encoding = "rgb8"
+                img.width, img.height, img.step = sw, sh, 3 * sw
+                img.data = bytes([40 * i, 90, 200 - 40 * i]) * (sw * sh)
+                bag.write("/camera/image", img, rospy.Time.from_sec(10.0 + i))
+        db = os.path.join(world.dir, "sizes.db")
+        r = world.run([args.robohop, "map", "--bag", sizes_bag, "--topic", "/camera/image", "-o", db], check=False)
+        check(r.returncode == 1 and "message 2 (stamp 12.000000) is 96x48" in r.stderr and "64x48" in r.stderr
+              and "--resize" in r.stderr and not os.path.exists(db), "frames of another size: %s" % r.stderr)
+        r = world.run([args.robohop, "map", "--bag", sizes_bag, "--topic", "/camera/image", "-o", db, "--resize",
+                       "--json"])
+        check(json.loads(r.stdout)["frames"] == 3, "--resize: %s" % r.stdout)
+        r = world.run([args.robohop, "map", "--bag", world.dir, "--topic", "/camera/image", "-o",
+                       os.path.join(world.dir, "dir.db")], check=False)
+        check(r.returncode == 1 and "is a directory" in r.stderr, "--bag DIR: %s" % r.stderr)
+        print("bag frames read back for draw; other sizes refused; a directory named")
+
         # Errors name the bag and the topic; nothing is written.
         db = os.path.join(world.dir, "none.db")
         r = world.run([args.robohop, "map", "--bag", bag_path, "--topic", "/nope", "-o", db], check=False)

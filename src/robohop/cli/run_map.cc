@@ -5,6 +5,7 @@
 #include <map>
 
 #include <fmt/format.h>
+#include <opencv2/imgproc.hpp>
 
 #include "robohop/cli/commands.h"
 #include "robohop/core/bag.h"
@@ -46,13 +47,33 @@ Json RunMapBag(const MapCommand& c) {
   const std::vector<BagImage> images = ReadBagImages(c.bag, c.topic, c.every);
   const MapWriteLock lock(c.output);
   Require(!fs::exists(c.output) || c.overwrite, c.output + ": file exists (pass --overwrite to replace it)");
+  CheckNewMapPath(c.output, AtomicFile::Existing::kReplace);  // only a map is replaced, checked before working
+  // One size per map, as for image folders: an image that does not scale to
+  // the first one's processing size is refused (or resized with --resize).
+  const cv::Size first = images[0].bgr.size();
+  const cv::Size map_size = ProcessingSize(first, c.build.processing_width);
   std::vector<cv::Mat> mats;
-  for (const BagImage& b : images) mats.push_back(b.bgr);
+  for (const BagImage& b : images) {
+    const cv::Size own = b.bgr.size();
+    if (ProcessingSize(own, c.build.processing_width) != map_size) {
+      if (c.build.size_policy == SizePolicy::kRefuse)
+        throw Error(fmt::format("--bag {} topic {}: message {} (stamp {:.6f}) is {}x{}, which does not scale to "
+                                "the map's frame size {}x{} of message {} (stamp {:.6f}, {}x{}); images of one map "
+                                "must share a size (pass --resize to force it)",
+                                c.bag, c.topic, b.index, b.stamp_s, own.width, own.height, map_size.width,
+                                map_size.height, images[0].index, images[0].stamp_s, first.width, first.height));
+      cv::Mat resized;
+      cv::resize(b.bgr, resized, first, 0, 0, cv::INTER_AREA);
+      mats.push_back(resized);
+    } else {
+      mats.push_back(b.bgr);
+    }
+  }
   TopologicalMap map = BuildMapFromImages(mats, c.build);
   Json frames = Json::array();
   for (std::size_t i = 0; i < images.size(); ++i) {
-    // Where each frame came from: BAG:TOPIC#INDEX@STAMP.
-    map.frames[i].source_path = fmt::format("{}:{}#{}@{:.6f}", c.bag, c.topic, images[i].index, images[i].stamp_s);
+    // Where each frame came from, read back from the bag by LoadFrameImage.
+    map.frames[i].source_path = FormatBagSource({c.bag, c.topic, images[i].index, images[i].stamp_s});
     frames.push_back({{"frame", i}, {"index", images[i].index}, {"stamp", images[i].stamp_s}});
   }
   SaveNewMap(map, lock, c.overwrite ? AtomicFile::Existing::kReplace : AtomicFile::Existing::kKeep);
@@ -107,6 +128,7 @@ Json RunMap(const MapCommand& c) {
     const MapWriteLock lock(c.output);  // refused at once while another writes it
     Require(!fs::exists(c.output) || c.overwrite,
             c.output + ": file exists (pass --append to add frames, --overwrite to replace it)");
+    CheckNewMapPath(c.output, AtomicFile::Existing::kReplace);  // only a map is replaced, checked before working
     map = BuildMap(images, c.build, bar.Callback());
     bar.Finish();
     // Without --overwrite a map that appeared meanwhile (written by something

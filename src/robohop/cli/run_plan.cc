@@ -1,4 +1,6 @@
 // robohop plan / draw.
+#include <cstdio>
+
 #include <fmt/format.h>
 
 #include "robohop/cli/commands.h"
@@ -87,6 +89,17 @@ std::string FormatPlan(const Json& r) {
   return out;
 }
 
+namespace {
+// LoadFrameImage, warning on stderr when the frame's image cannot be had
+// (the figure is then drawn on gray that says why).
+cv::Mat FrameImageOrWarn(const TopologicalMap& map, std::uint32_t frame) {
+  std::string gap;
+  cv::Mat image = LoadFrameImage(map, FrameId(frame), &gap);
+  if (!gap.empty()) std::fprintf(stderr, "robohop: warning: frame %u drawn on gray: %s\n", frame, gap.c_str());
+  return image;
+}
+}  // namespace
+
 Json RunDraw(const DrawCommand& c) {
   Require(!c.output.empty(), "--output: a PNG path is required");
   const TopologicalMap map = LoadMap(c.map);
@@ -98,14 +111,14 @@ Json RunDraw(const DrawCommand& c) {
   switch (c.kind) {
     case DrawCommand::Kind::kFrame:
       check_frame(c.frame_a, "frame");
-      WriteImage(c.output, DrawFrame(map, FrameId(c.frame_a), LoadFrameImage(map, FrameId(c.frame_a))));
+      WriteImage(c.output, DrawFrame(map, FrameId(c.frame_a), FrameImageOrWarn(map, c.frame_a)));
       out["figure"] = "frame";
       break;
     case DrawCommand::Kind::kMatches:
       check_frame(c.frame_a, "frame A");
       check_frame(c.frame_b, "frame B");
-      WriteImage(c.output, DrawMatches(map, FrameId(c.frame_a), LoadFrameImage(map, FrameId(c.frame_a)),
-                                     FrameId(c.frame_b), LoadFrameImage(map, FrameId(c.frame_b))));
+      WriteImage(c.output, DrawMatches(map, FrameId(c.frame_a), FrameImageOrWarn(map, c.frame_a),
+                                     FrameId(c.frame_b), FrameImageOrWarn(map, c.frame_b)));
       out["figure"] = "matches";
       break;
     case DrawCommand::Kind::kPlan: {

@@ -25,4 +25,23 @@ struct BagImage {
 // not images, an undecodable image, or no ROS plugin (with how to get it).
 std::vector<BagImage> ReadBagImages(const std::string& path, const std::string& topic, int every);
 
+// Where a frame of `map --bag` came from, as its Frame::source_path records
+// it: "BAG:TOPIC#INDEX@STAMP" (e.g. "/data/drive.bag:/camera/image#12@3.500000").
+struct BagSource {
+  std::string bag, topic;
+  std::size_t index = 0;
+  double stamp_s = 0;
+};
+std::string FormatBagSource(const BagSource& source);
+// The BagSource of such a source_path, or false when it is not one (an
+// image file path). Topics hold no ':', '#' or '@', so the string is split
+// from the right and a bag path may hold any character.
+bool ParseBagSource(const std::string& source_path, BagSource* out);
+
+// The image of message `index` of `topic` (as ReadBagImages numbers them).
+// Reads the bag's index and decodes only that message (and at most one
+// other). Throws robohop::Error like ReadBagImages, and when the topic has
+// no message `index`.
+cv::Mat ReadBagImage(const std::string& path, const std::string& topic, std::size_t index);
+
 }  // namespace robohop

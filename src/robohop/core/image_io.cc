@@ -35,6 +35,23 @@ bool HasImageExtension(const std::string& path) {
   return false;
 }
 
+void RequireRegularFile(const std::string& path, const std::string& what) {
+  std::error_code ec;
+  const fs::file_type type = fs::status(path, ec).type();
+  const char* is = nullptr;
+  switch (type) {
+    case fs::file_type::regular: return;
+    case fs::file_type::directory: is = "is a directory, not a file"; break;
+    case fs::file_type::character: is = "is a character device, not a file"; break;
+    case fs::file_type::block: is = "is a block device, not a file"; break;
+    case fs::file_type::fifo: is = "is a FIFO, not a file"; break;
+    case fs::file_type::socket: is = "is a socket, not a file"; break;
+    case fs::file_type::not_found: is = "no such file"; break;
+    default: is = ec ? nullptr : "is not a regular file"; break;
+  }
+  throw Error(what + ": " + (is != nullptr ? std::string(is) : "cannot be read: " + ec.message()));
+}
+
 std::vector<std::string> ListImages(const std::vector<std::string>& inputs) {
   Require(!inputs.empty(), "no input images given");
   std::vector<std::string> out;

@@ -25,6 +25,12 @@ inline constexpr std::uint64_t kMaxImagePixels = std::uint64_t{1} << 28;
 // a directory with no images.
 std::vector<std::string> ListImages(const std::vector<std::string>& inputs);
 
+// Throws robohop::Error "<what>: no such file" / "is a directory, not a
+// file" / "is a character device, not a file" (block device, FIFO, socket)
+// unless `path` is (or links to) a regular file. `what` names the input as
+// the user gave it ("--bag drive.bag").
+void RequireRegularFile(const std::string& path, const std::string& what);
+
 // Whether `path` has an image file extension ListImages accepts
 // (case-insensitive).
 bool HasImageExtension(const std::string& path);

@@ -244,5 +244,20 @@ TEST(Video, NotAVideoIsAnErrorNamingTheFile) {
   EXPECT_NE(MessageOf([&] { OpenVideoFile(dir.File("none.mp4")); }).find("no such file"), std::string::npos);
 }
 
+// Issue 24 item 15: a directory or a device given as --video (or --bag) was
+// "no such file"; the message says what it is.
+TEST(Video, ADirectoryOrDeviceIsCalledWhatItIs) {
+  testing::TempDir dir;
+  const std::string folder = dir.File("clips");
+  std::filesystem::create_directory(folder);
+  std::string m = MessageOf([&] { OpenVideoFile(folder, "--video"); });
+  EXPECT_NE(m.find("--video " + folder + ": is a directory, not a file"), std::string::npos) << m;
+  m = MessageOf([&] { OpenVideoFile("/dev/null", "--video"); });
+  EXPECT_NE(m.find("--video /dev/null: is a character device, not a file"), std::string::npos) << m;
+  m = MessageOf([&] { RequireRegularFile(folder, "--bag " + folder); });
+  EXPECT_NE(m.find("--bag " + folder + ": is a directory, not a file"), std::string::npos) << m;
+  EXPECT_NO_THROW(RequireRegularFile("/proc/self/status", "x"));
+}
+
 }  // namespace
 }  // namespace robohop

@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "robohop/core/error.h"
+#include "robohop/core/image_io.h"
 #include "robohop/core/opencv_io_plugin.h"
 #include "robohop/core/plugin.h"
 
@@ -49,8 +50,7 @@ class CaptureSource : public VideoSource {
 }  // namespace
 
 std::unique_ptr<VideoSource> OpenVideoFile(const std::string& path, const std::string& option) {
-  std::error_code ec;
-  Require(std::filesystem::is_regular_file(path, ec), option + " " + path + ": no such file");
+  RequireRegularFile(path, option + " " + path);
   const internal::OpenCvIoApi& api = internal::OpenCvIo(option + " " + path);
   std::string error;
   void* capture = api.open_file(path, &error);

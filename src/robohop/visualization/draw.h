@@ -65,11 +65,15 @@ std::vector<FrameId> PlanFrames(const TopologicalMap& map, const PlanResult& pla
 std::vector<std::size_t> PlanPanels(const TopologicalMap& map, const PlanResult& plan,
                                     int max_panels);
 
-// Reads frame's source image (ReadImage) resized to the frame's size with
-// INTER_AREA; a mid-gray (128) image of the frame's size when the source path
-// is empty (generated frames), missing or unreadable. Throws robohop::Error
-// on a frame id outside the map or a frame with no size.
-cv::Mat LoadFrameImage(const TopologicalMap& map, FrameId frame);
+// Reads frame's source image resized to the frame's size with INTER_AREA:
+// an image file (ReadImage), or for a frame of `map --bag` (its source_path
+// "BAG:TOPIC#INDEX@STAMP", see core/bag.h) the message read back from the
+// bag. When it cannot be had (no source path: a generated frame; the file or
+// bag missing or unreadable) it is a mid-gray (128) image of the frame's size
+// that says why in white text (when the frame is at least 120 x 40; not for
+// generated frames), and `*gap` (if given) says why; else `*gap` is empty.
+// Throws robohop::Error on a frame id outside the map or a frame with no size.
+cv::Mat LoadFrameImage(const TopologicalMap& map, FrameId frame, std::string* gap = nullptr);
 
 
 }  // namespace robohop

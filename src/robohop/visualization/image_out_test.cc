@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include "robohop/core/bag.h"
 #include "robohop/core/error.h"
 #include "robohop/testing/testing.h"
 #include "robohop/visualization/draw.h"
@@ -34,6 +35,44 @@ TEST(LoadFrameImage, GrayForGeneratedOrMissingSources) {
     ASSERT_EQ(im.size(), cv::Size(40, 30));
     EXPECT_TRUE(AllEqual(im, {128, 128, 128})) << path;
   }
+}
+
+// Issue 24 item 5: a frame whose image cannot be had is gray without a word;
+// now `gap` says why, and a frame large enough says it in the image too.
+TEST(LoadFrameImage, SaysWhyAnImageIsMissing) {
+  std::string gap;
+  const std::string missing = "/nonexistent/robohop/img.png";
+  const cv::Mat im = LoadFrameImage(OneFrameMap(missing, {320, 240}), FrameId(0), &gap);
+  ASSERT_EQ(im.size(), cv::Size(320, 240));
+  EXPECT_NE(gap.find(missing), std::string::npos) << gap;
+  EXPECT_NE(gap.find("does not exist"), std::string::npos) << gap;
+  EXPECT_FALSE(AllEqual(im, {128, 128, 128}));  // the reason is written on it
+  EXPECT_EQ(im.at<cv::Vec3b>(230, 300), cv::Vec3b(128, 128, 128));
+  // A frame of `map --bag` is read back from its bag; a missing bag is named.
+  const std::string bag = "/nonexistent/robohop/drive.bag:/camera/image#3@12.500000";
+  LoadFrameImage(OneFrameMap(bag, {320, 240}), FrameId(0), &gap);
+  EXPECT_NE(gap.find("--bag /nonexistent/robohop/drive.bag: no such file"), std::string::npos) << gap;
+  LoadFrameImage(OneFrameMap("", {320, 240}), FrameId(0), &gap);
+  EXPECT_NE(gap.find("no source image"), std::string::npos) << gap;
+  testing::TempDir dir;
+  const std::string red = dir.File("red.png");
+  WriteImage(red, cv::Mat(48, 64, CV_8UC3, cv::Scalar(0, 0, 255)));
+  LoadFrameImage(OneFrameMap(red, {32, 24}), FrameId(0), &gap);
+  EXPECT_EQ(gap, "");
+}
+
+TEST(BagSource, FormatsAndParsesFromTheRight) {
+  const BagSource s{"/data/a:b#c@d.bag", "/camera/image", 12, 3.5};
+  const std::string text = FormatBagSource(s);
+  EXPECT_EQ(text, "/data/a:b#c@d.bag:/camera/image#12@3.500000");
+  BagSource back;
+  ASSERT_TRUE(ParseBagSource(text, &back));
+  EXPECT_EQ(back.bag, s.bag);
+  EXPECT_EQ(back.topic, s.topic);
+  EXPECT_EQ(back.index, 12u);
+  EXPECT_DOUBLE_EQ(back.stamp_s, 3.5);
+  for (const char* not_bag : {"/images/f1.png", "a@b.png", "x:/t#@1", "x:/t#1@", "x:t#1@2", "x:/t#1a@2"})
+    EXPECT_FALSE(ParseBagSource(not_bag, &back)) << not_bag;
 }
 
 TEST(LoadFrameImage, ReadsAndResizesToTheFrameSize) {
