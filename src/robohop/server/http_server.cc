@@ -239,6 +239,14 @@ Framing FrameRequest(std::string_view in, const Limits& limits) {
   return f;
 }
 
+// How many bytes of empty lines (CRLF) begin `in`: ignored before a request
+// line (RFC 9112 2.2; some clients send one after a body).
+std::size_t BlankLines(std::string_view in) {
+  std::size_t n = 0;
+  while (in.substr(n, 2) == "\r\n") n += 2;
+  return n;
+}
+
 const char* Reason(int status) {
   switch (status) {
     case 400: return "Bad Request";
@@ -484,6 +492,7 @@ struct HttpServer::Impl {
   // Frames c.in after bytes came (or a worker returned it); false when `c`
   // left the reader (dispatched, or closed).
   bool Frame(std::unique_ptr<Connection>& c, Clock::time_point now) {
+    c->in.erase(0, BlankLines(c->in));
     if (c->in.empty()) return true;
     c->frame = FrameRequest(c->in, limits);
     if ((c->frame.state == Framing::kBody || c->frame.state == Framing::kComplete) &&
@@ -697,14 +706,15 @@ struct HttpServer::Impl {
     for (;;) {
       const std::size_t size = c.frame.size();
       ++c.requests;
-      const Framing next = FrameRequest(std::string_view(c.in).substr(size), limits);
+      const std::size_t blank = BlankLines(std::string_view(c.in).substr(size));
+      const Framing next = FrameRequest(std::string_view(c.in).substr(size + blank), limits);
       const bool more = next.state == Framing::kComplete;
       const bool close = c.requests >= kKeepAliveMaxCount || (stop && !more);
       RequestStream strm(c, size, Clock::now() + seconds(options.request_timeout_s), seconds(options.read_timeout_s),
                          stop_deadline);
       bool closed = false;
       const bool ok = http.Process(strm, close, closed);
-      c.in.erase(0, size);
+      c.in.erase(0, size + blank);
       Release(c);
       if (!ok || closed || close) return false;
       if (!more || !Reserve(c, next.body_bytes)) return true;  // the reader frames (or refuses) the rest

@@ -358,7 +358,8 @@ class ServeApiTest(unittest.TestCase):
         self.assertEqual(SERVER.request("GET", "/api/info")[0], 200)  # still serving
 
     def test_pipelined_requests_are_all_answered(self):
-        requests = b"".join(b"GET /api/frames/%d HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n" % i for i in range(4))
+        # (An empty line before a request line is ignored: RFC 9112 2.2.)
+        requests = b"".join(b"\r\nGET /api/frames/%d HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n" % i for i in range(4))
         requests += b"GET /api/info HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n"
         with socket.create_connection(("127.0.0.1", SERVER.port), timeout=10) as s:
             s.sendall(requests)
