@@ -469,7 +469,7 @@ class ServeSlowClientTest(unittest.TestCase):
                 c = socket.create_connection(("127.0.0.1", s.port), timeout=5)
                 c.sendall(head + b"\xff" * 1000)
                 socks.append(c)
-            time.sleep(0.2)
+            time.sleep(0.5)  # their headers read (a loaded machine too) before the 17th comes
             status, body = parse_answer(s.raw(head, timeout=5))
             self.assertEqual(status, 503)
             self.assertIn("retry", json.loads(body)["error"])
