@@ -7,7 +7,7 @@ PACKAGES=(
   libopencv-dev libopencv-contrib-dev libeigen3-dev libsqlite3-dev
   libcli11-dev libfmt-dev libspdlog-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev libtbb-dev
-  libopenblas0-pthread zlib1g-dev libcpp-httplib-dev libicu-dev
+  libopenblas0-pthread zlib1g-dev libzip-dev libcpp-httplib-dev libicu-dev
   libjpeg62-turbo-dev libpng-dev libtiff-dev libwebp-dev
   python3-numpy python3-scipy python3-networkx python3-regex
   python3-dev python3-pybind11 pybind11-dev python3-pytest

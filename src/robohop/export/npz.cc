@@ -1,6 +1,7 @@
 // ExportNpz: the map's nodes, descriptors and edges as .npy arrays in a
-// stored zip.
+// stored zip (written by libzip through ZipWriter).
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "robohop/export/export.h"
@@ -10,16 +11,18 @@ namespace robohop {
 namespace internal {
 namespace {
 
-template <class T>
-ZipWriter::Piece Bytes(const std::vector<T>& v) {
-  return {v.data(), v.size() * sizeof(T)};
-}
-
-// Adds "<name>.npy": the header, then `data` (already in C order).
+// Adds "<name>.npy": the header, then `data` (already in C order; valid
+// until zip->Finish()).
 void AddArray(ZipWriter* zip, const std::string& name, const std::string& descr,
               const std::vector<std::uint64_t>& shape, ZipWriter::Piece data) {
-  const std::string header = NpyHeader(descr, shape);
-  zip->Add(name + ".npy", {{header.data(), header.size()}, data});
+  zip->Add(name + ".npy", {zip->Keep(NpyHeader(descr, shape)), data});
+}
+
+// Adds an array built here, kept by `zip` until it is written.
+template <class T>
+void AddArray(ZipWriter* zip, const std::string& name, const std::string& descr,
+              const std::vector<std::uint64_t>& shape, std::vector<T> data) {
+  AddArray(zip, name, descr, shape, zip->Keep(std::move(data)));
 }
 
 void AddMatrix(ZipWriter* zip, const std::string& name, const Matrix& m) {
@@ -44,9 +47,9 @@ void WriteNpz(const TopologicalMap& map, const std::string& path, bool force_zip
       xy[2 * i] = map.nodes[i].x;
       xy[2 * i + 1] = map.nodes[i].y;
     }
-    AddArray(&zip, "nodes_frame", "<u4", {n}, Bytes(frame));
-    AddArray(&zip, "nodes_segment", "<u4", {n}, Bytes(segment));
-    AddArray(&zip, "nodes_xy", "<f4", {n, 2}, Bytes(xy));
+    AddArray(&zip, "nodes_frame", "<u4", {n}, std::move(frame));
+    AddArray(&zip, "nodes_segment", "<u4", {n}, std::move(segment));
+    AddArray(&zip, "nodes_xy", "<f4", {n, 2}, std::move(xy));
   }
   {
     std::vector<std::int64_t> area(n, 0);
@@ -59,8 +62,8 @@ void WriteNpz(const TopologicalMap& map, const std::string& path, bool force_zip
       bbox[4 * i + 2] = s.bbox.width;
       bbox[4 * i + 3] = s.bbox.height;
     }
-    AddArray(&zip, "nodes_area", "<i8", {n}, Bytes(area));
-    AddArray(&zip, "nodes_bbox", "<i4", {n, 4}, Bytes(bbox));
+    AddArray(&zip, "nodes_area", "<i8", {n}, std::move(area));
+    AddArray(&zip, "nodes_bbox", "<i4", {n, 4}, std::move(bbox));
   }
   {
     std::vector<std::int32_t> size(2 * map.NumFrames());
@@ -68,7 +71,7 @@ void WriteNpz(const TopologicalMap& map, const std::string& path, bool force_zip
       size[2 * f] = map.frames[f].width;
       size[2 * f + 1] = map.frames[f].height;
     }
-    AddArray(&zip, "frames_size", "<i4", {map.NumFrames(), 2}, Bytes(size));
+    AddArray(&zip, "frames_size", "<i4", {map.NumFrames(), 2}, std::move(size));
   }
   AddMatrix(&zip, "descriptors", map.descriptors);
   if (map.clip) AddMatrix(&zip, "clip", *map.clip);
@@ -84,10 +87,10 @@ void WriteNpz(const TopologicalMap& map, const std::string& path, bool force_zip
       weight[i] = static_cast<float>(ExportEdgeWeight(edge.type));
       similarity[i] = edge.similarity;
     }
-    AddArray(&zip, "edges", "<u4", {e, 2}, Bytes(ends));
-    AddArray(&zip, "edge_type", "|u1", {e}, Bytes(type));
-    AddArray(&zip, "edge_weight", "<f4", {e}, Bytes(weight));
-    AddArray(&zip, "edge_similarity", "<f4", {e}, Bytes(similarity));
+    AddArray(&zip, "edges", "<u4", {e, 2}, std::move(ends));
+    AddArray(&zip, "edge_type", "|u1", {e}, std::move(type));
+    AddArray(&zip, "edge_weight", "<f4", {e}, std::move(weight));
+    AddArray(&zip, "edge_similarity", "<f4", {e}, std::move(similarity));
   }
   zip.Finish();
   file.Commit();

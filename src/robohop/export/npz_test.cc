@@ -117,6 +117,17 @@ std::map<std::string, NpyArray> ReadNpz(const std::string& path, bool* saw_zip64
     EXPECT_EQ(static_cast<std::uint32_t>(Le(z, offset + 14, 4)), crc) << name;
     const std::size_t lname = Le(z, offset + 26, 2), lextra = Le(z, offset + 28, 2);
     EXPECT_EQ(z.substr(offset + 30, lname), name);
+    // A local ZIP64 extended information field holds both sizes (4.5.3).
+    for (std::size_t x = offset + 30 + lname; x < offset + 30 + lname + lextra;) {
+      const auto id = Le(z, x, 2), len = Le(z, x + 2, 2);
+      if (id == 0x0001) {
+        *saw_zip64 = true;
+        EXPECT_EQ(len, 16u) << name;
+        EXPECT_EQ(Le(z, x + 4, 8), usize) << name;
+        EXPECT_EQ(Le(z, x + 12, 8), csize) << name;
+      }
+      x += 4 + len;
+    }
     const std::string data = z.substr(offset + 30 + lname + lextra, usize);
     EXPECT_EQ(data.size(), usize) << name;
     EXPECT_EQ(internal::Crc32(data.data(), data.size()), crc) << name;
@@ -205,6 +216,8 @@ TEST(ExportNpz, Zip64RecordsReadBack) {
   testing::TempDir tmp;
   TopologicalMap map = SmallMap();
   map.clip = Matrix::Constant(6, 3, 0.5f);
+  // ZIP64 local headers (libzip writes central-directory and end records
+  // in ZIP64 form only past 4 GiB of sizes or offsets).
   internal::WriteNpz(map, tmp.File("m64.npz"), /*force_zip64=*/true);
   bool zip64 = false;
   const auto arrays = ReadNpz(tmp.File("m64.npz"), &zip64);

@@ -1,176 +1,103 @@
 #include "robohop/export/zip_writer.h"
 
-#include <array>
+#include <zip.h>
+#include <zlib.h>
+
 #include <bit>
-#include <cerrno>
-#include <cstring>
-#include <filesystem>
-#include <limits>
-#include <system_error>
 
 #include "robohop/core/error.h"
 
 namespace robohop::internal {
 namespace {
 
-static_assert(std::endian::native == std::endian::little, "zip/npy output assumes little endian");
+static_assert(std::endian::native == std::endian::little, "npy output assumes little endian");
 
-using Tables = std::array<std::array<std::uint32_t, 256>, 8>;
+constexpr zip_uint16_t kDosDate = (0 << 9) | (1 << 5) | 1;  // 1980-01-01, reproducible output
 
-Tables MakeCrcTables() {
-  Tables t{};
-  for (std::uint32_t i = 0; i < 256; ++i) {
-    std::uint32_t c = i;
-    for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-    t[0][i] = c;
+std::string Quoted(const std::string& path) { return "'" + path + "'"; }
+
+// A source that reads `inner` but does not tell its size: libzip then
+// writes a ZIP64 local header (the entry might exceed 4 GiB).
+zip_int64_t SizeHidingSource(void* user, void* data, zip_uint64_t len, zip_source_cmd_t cmd) {
+  auto* inner = static_cast<zip_source_t*>(user);
+  switch (cmd) {
+    case ZIP_SOURCE_OPEN: return zip_source_open(inner);
+    case ZIP_SOURCE_READ: return zip_source_read(inner, data, len);
+    case ZIP_SOURCE_CLOSE: return zip_source_close(inner);
+    case ZIP_SOURCE_STAT: zip_stat_init(static_cast<zip_stat_t*>(data)); return sizeof(zip_stat_t);
+    case ZIP_SOURCE_ERROR: return zip_error_to_data(zip_source_error(inner), data, len);
+    case ZIP_SOURCE_FREE: zip_source_free(inner); return 0;
+    case ZIP_SOURCE_SUPPORTS:
+      return zip_source_make_command_bitmap(ZIP_SOURCE_OPEN, ZIP_SOURCE_READ, ZIP_SOURCE_CLOSE, ZIP_SOURCE_STAT,
+                                            ZIP_SOURCE_ERROR, ZIP_SOURCE_FREE, -1);
+    default: return -1;
   }
-  for (std::uint32_t i = 0; i < 256; ++i)
-    for (int s = 1; s < 8; ++s) t[s][i] = (t[s - 1][i] >> 8) ^ t[0][t[s - 1][i] & 0xFF];
-  return t;
 }
-
-// Little-endian field appenders for headers.
-void Put16(std::string* s, std::uint32_t v) {
-  s->push_back(static_cast<char>(v & 0xFF));
-  s->push_back(static_cast<char>((v >> 8) & 0xFF));
-}
-void Put32(std::string* s, std::uint32_t v) {
-  Put16(s, v & 0xFFFF);
-  Put16(s, v >> 16);
-}
-void Put64(std::string* s, std::uint64_t v) {
-  Put32(s, static_cast<std::uint32_t>(v & 0xFFFFFFFFu));
-  Put32(s, static_cast<std::uint32_t>(v >> 32));
-}
-
-constexpr std::uint32_t kMax32 = 0xFFFFFFFFu;
-constexpr std::uint32_t kDosDate = (0 << 9) | (1 << 5) | 1;  // 1980-01-01, reproducible output
 
 }  // namespace
 
 std::uint32_t Crc32(const void* data, std::size_t n, std::uint32_t crc) {
-  static const Tables t = MakeCrcTables();
-  const auto* p = static_cast<const unsigned char*>(data);
-  crc = ~crc;
-  while (n >= 8) {
-    std::uint32_t lo, hi;
-    std::memcpy(&lo, p, 4);
-    std::memcpy(&hi, p + 4, 4);
-    lo ^= crc;
-    crc = t[7][lo & 0xFF] ^ t[6][(lo >> 8) & 0xFF] ^ t[5][(lo >> 16) & 0xFF] ^ t[4][lo >> 24] ^
-          t[3][hi & 0xFF] ^ t[2][(hi >> 8) & 0xFF] ^ t[1][(hi >> 16) & 0xFF] ^ t[0][hi >> 24];
-    p += 8;
-    n -= 8;
-  }
-  while (n-- > 0) crc = t[0][(crc ^ *p++) & 0xFF] ^ (crc >> 8);
-  return ~crc;
+  return static_cast<std::uint32_t>(crc32_z(crc, static_cast<const Bytef*>(data), n));
 }
 
+struct ZipWriter::Impl {
+  AtomicFile* out;
+  bool force_zip64;
+  zip_t* archive = nullptr;
+  ~Impl() {
+    if (archive != nullptr) zip_discard(archive);
+  }
+  [[noreturn]] void Fail(const std::string& what) const {
+    throw Error("cannot write " + Quoted(out->path()) + ": " + what);
+  }
+};
+
+ZipWriter::ZipWriter(AtomicFile* out, bool force_zip64) : impl_(new Impl{out, force_zip64}) {
+  int code = 0;
+  impl_->archive = zip_open(out->partial_path().c_str(), ZIP_CREATE | ZIP_TRUNCATE, &code);
+  if (impl_->archive == nullptr) {
+    zip_error_t error;
+    zip_error_init_with_code(&error, code);
+    const std::string message = zip_error_strerror(&error);
+    zip_error_fini(&error);
+    impl_->Fail(message);
+  }
+}
+
+ZipWriter::~ZipWriter() = default;
+
 void ZipWriter::Add(const std::string& name, const std::vector<Piece>& pieces) {
-  Require(name.size() < 0xFFFF, "zip entry name too long: " + name);
-  Entry e;
-  e.name = name;
-  e.offset = out_->Position();
-  for (const Piece& p : pieces) {
-    e.crc = Crc32(p.data, p.size, e.crc);
-    e.size += p.size;
+  zip_t* za = impl_->archive;
+  Require(za != nullptr, Quoted(impl_->out->path()) + ": zip entry added after Finish()");
+  std::vector<zip_buffer_fragment_t> fragments;
+  for (const Piece& p : pieces)
+    if (p.size > 0) fragments.push_back({static_cast<zip_uint8_t*>(const_cast<void*>(p.data)), p.size});
+  zip_source_t* source = zip_source_buffer_fragment(za, fragments.data(), fragments.size(), 0);
+  if (source != nullptr && impl_->force_zip64) {
+    zip_source_t* hiding = zip_source_function(za, SizeHidingSource, source);
+    if (hiding == nullptr) zip_source_free(source);
+    source = hiding;
   }
-  const bool zip64 = force_zip64_ || e.size >= kMax32 || e.offset >= kMax32;
-  std::string h;
-  Put32(&h, 0x04034b50);
-  Put16(&h, zip64 ? 45 : 20);  // version needed
-  Put16(&h, 0);                // flags
-  Put16(&h, 0);                // method: stored
-  Put16(&h, 0);                // time
-  Put16(&h, kDosDate);
-  Put32(&h, e.crc);
-  Put32(&h, zip64 ? kMax32 : static_cast<std::uint32_t>(e.size));  // compressed size
-  Put32(&h, zip64 ? kMax32 : static_cast<std::uint32_t>(e.size));  // uncompressed size
-  Put16(&h, static_cast<std::uint32_t>(name.size()));
-  Put16(&h, zip64 ? 20 : 0);  // extra length
-  h += name;
-  if (zip64) {
-    Put16(&h, 0x0001);
-    Put16(&h, 16);
-    Put64(&h, e.size);  // uncompressed
-    Put64(&h, e.size);  // compressed
+  if (source == nullptr) impl_->Fail(zip_strerror(za));
+  const zip_int64_t index = zip_file_add(za, name.c_str(), source, ZIP_FL_ENC_UTF_8);
+  if (index < 0) {
+    zip_source_free(source);
+    impl_->Fail("entry " + Quoted(name) + ": " + zip_strerror(za));
   }
-  out_->Write(h);
-  for (const Piece& p : pieces) out_->Write(p.data, p.size);
-  entries_.push_back(std::move(e));
+  const auto i = static_cast<zip_uint64_t>(index);
+  if (zip_set_file_compression(za, i, ZIP_CM_STORE, 0) != 0 || zip_file_set_dostime(za, i, 0, kDosDate, 0) != 0 ||
+      zip_file_set_external_attributes(za, i, 0, ZIP_OPSYS_UNIX, 0100644u << 16) != 0)  // rw-r--r--
+    impl_->Fail("entry " + Quoted(name) + ": " + zip_strerror(za));
 }
 
 void ZipWriter::Finish() {
-  const std::uint64_t cd_offset = out_->Position();
-  std::string cd;
-  for (const Entry& e : entries_) {
-    const bool big_size = force_zip64_ || e.size >= kMax32;
-    const bool big_offset = force_zip64_ || e.offset >= kMax32;
-    std::string extra;
-    if (big_size) {
-      Put64(&extra, e.size);  // uncompressed
-      Put64(&extra, e.size);  // compressed
-    }
-    if (big_offset) Put64(&extra, e.offset);
-    std::string x;
-    if (!extra.empty()) {
-      Put16(&x, 0x0001);
-      Put16(&x, static_cast<std::uint32_t>(extra.size()));
-      x += extra;
-    }
-    const bool zip64 = !x.empty();
-    Put32(&cd, 0x02014b50);
-    Put16(&cd, (3 << 8) | (zip64 ? 45 : 20));  // made by: Unix, spec version
-    Put16(&cd, zip64 ? 45 : 20);                // version needed
-    Put16(&cd, 0);
-    Put16(&cd, 0);
-    Put16(&cd, 0);
-    Put16(&cd, kDosDate);
-    Put32(&cd, e.crc);
-    Put32(&cd, big_size ? kMax32 : static_cast<std::uint32_t>(e.size));
-    Put32(&cd, big_size ? kMax32 : static_cast<std::uint32_t>(e.size));
-    Put16(&cd, static_cast<std::uint32_t>(e.name.size()));
-    Put16(&cd, static_cast<std::uint32_t>(x.size()));
-    Put16(&cd, 0);                // comment length
-    Put16(&cd, 0);                // disk number start
-    Put16(&cd, 0);                // internal attributes
-    Put32(&cd, 0100644u << 16);   // external attributes: a regular file, rw-r--r--
-    Put32(&cd, big_offset ? kMax32 : static_cast<std::uint32_t>(e.offset));
-    cd += e.name;
-    cd += x;
-  }
-  out_->Write(cd);
-  const std::uint64_t cd_size = cd.size();
-  const std::uint64_t count = entries_.size();
-  const bool zip64_end =
-      force_zip64_ || count >= 0xFFFF || cd_size >= kMax32 || cd_offset >= kMax32;
-  std::string end;
-  if (zip64_end) {
-    const std::uint64_t record_offset = out_->Position();
-    Put32(&end, 0x06064b50);
-    Put64(&end, 44);  // size of the rest of this record
-    Put16(&end, (3 << 8) | 45);
-    Put16(&end, 45);
-    Put32(&end, 0);
-    Put32(&end, 0);
-    Put64(&end, count);
-    Put64(&end, count);
-    Put64(&end, cd_size);
-    Put64(&end, cd_offset);
-    Put32(&end, 0x07064b50);  // locator
-    Put32(&end, 0);
-    Put64(&end, record_offset);
-    Put32(&end, 1);
-  }
-  Put32(&end, 0x06054b50);
-  Put16(&end, 0);
-  Put16(&end, 0);
-  Put16(&end, zip64_end ? 0xFFFF : static_cast<std::uint32_t>(count));
-  Put16(&end, zip64_end ? 0xFFFF : static_cast<std::uint32_t>(count));
-  Put32(&end, zip64_end ? kMax32 : static_cast<std::uint32_t>(cd_size));
-  Put32(&end, zip64_end ? kMax32 : static_cast<std::uint32_t>(cd_offset));
-  Put16(&end, 0);
-  out_->Write(end);
+  zip_t* za = impl_->archive;
+  Require(za != nullptr, Quoted(impl_->out->path()) + ": zip archive finished twice");
+  // libzip writes a file of its own beside the partial one and renames it
+  // there; on failure it removes it, and zip_discard (~Impl) frees `za`.
+  if (zip_close(za) != 0) impl_->Fail(zip_strerror(za));
+  impl_->archive = nullptr;
+  kept_.clear();
 }
 
 std::string NpyHeader(const std::string& descr, const std::vector<std::uint64_t>& shape) {
@@ -186,7 +113,8 @@ std::string NpyHeader(const std::string& descr, const std::vector<std::uint64_t>
   const std::size_t total = (unpadded + 63) / 64 * 64;
   Require(total - 10 <= 0xFFFF, "npy header too long");
   std::string out("\x93NUMPY\x01\x00", 8);
-  Put16(&out, static_cast<std::uint32_t>(total - 10));
+  out.push_back(static_cast<char>((total - 10) & 0xFF));
+  out.push_back(static_cast<char>((total - 10) >> 8));
   out += dict;
   out.append(total - unpadded, ' ');
   out += '\n';
