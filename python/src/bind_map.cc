@@ -802,18 +802,18 @@ map of your own descriptors too: pass one tuned for them) vote for a map frame. 
 with yours, segmenter 'caller-masks' / describer 'caller-descriptors', needs
 them: robohop.Error says so). Threads may share one: localize calls run one
 at a time, localize_files calls in parallel.)doc")
-      .def(py::init([](MapPtr map, int layers, std::optional<float> threshold, bool sequence) {
+      .def(py::init([](MapPtr map, int layers, std::optional<float> threshold, bool sequence, int verify_frames) {
              if (!map) throw py::type_error("map: expected a robohop.Map");
              Require(map->NumFrames() > 0, "the map has no frames");
              Require(map->descriptors.cols() > 0, "the map was loaded without vectors (Map.load(path, vectors=True))");
              auto l = std::make_unique<PyLocalizer>();
              l->map = map;
              l->maker.options = MapBuildOptions::FromJson(map->build_options_json.empty() ? "{}" : map->build_options_json);
-             l->options.layers = layers;
-             l->options.query_sequence = sequence;
-             l->options.match_threshold = threshold ? *threshold : DefaultMatchThreshold(l->maker.options.describer.method);
-             l->options.query_graph = l->maker.options.graph;
-             l->options.query_graph.close_loop = false;
+             LocalizerOptions base;
+             base.layers = layers;
+             base.query_sequence = sequence;
+             base.verify_frames = verify_frames;
+             l->options = LocalizerOptionsForMap(l->maker.options, base, threshold);  // as `robohop localize`
              std::string error;
              if (!l->options.IsValid(&error)) throw py::value_error("invalid localizer option: " + error);
              py::gil_scoped_release release;
@@ -821,9 +821,11 @@ at a time, localize_files calls in parallel.)doc")
              return l;
            }),
            py::arg("map"), py::kw_only(), py::arg("layers") = 2, py::arg("threshold") = py::none(),
-           py::arg("sequence") = false,
+           py::arg("sequence") = false, py::arg("verify_frames") = 0,
            "Localizer(map, *, layers=2, threshold=None (per descriptor), sequence=False (queries are one\n"
-           "sequence: inter edges between them, as `localize --sequence`)).")
+           "sequence: inter edges between them, as `localize --sequence`), verify_frames=0 (on a map built\n"
+           "with keypoints, the best keypoint-verified of this many most voted frames, as\n"
+           "`localize --verify-frames`)).")
       .def_property_readonly("threshold", [](const PyLocalizer& l) { return l.options.match_threshold; },
                              "Cosine similarity a match must exceed (default per descriptor).")
       .def_property_readonly("layers", [](const PyLocalizer& l) { return l.options.layers; },

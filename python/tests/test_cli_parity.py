@@ -1,6 +1,7 @@
 """The same map gives the same plan, distances and localization from Python
-as from the CLI's --json: on `robohop demo`'s sequence and on Gardens Point
-(skipped with a message when ../shared is not beside the checkout)."""
+as from the CLI's --json, keypoint verification included: on `robohop demo`'s
+sequence and on Gardens Point (skipped with a message when ../shared is not
+beside the checkout)."""
 import numpy as np
 import pytest
 
@@ -53,6 +54,34 @@ def check_localization(cli, path, m, queries):
         k: v for k, v in expected["images"][0].items() if k != "path"}
 
 
+def check_keypoint_localization(cli, path, queries):
+    """On a map built with --keypoints, Localizer verifies frames
+    (verify_frames) and links a query sequence's segments by keypoints as
+    `robohop localize` does: both take LocalizerOptionsForMap."""
+    m = robohop.Map.load(path)
+    verified = None
+    for flags, kwargs in (((), {}), (("--sequence",), {"sequence": True}),
+                          (("--verify-frames", 3), {"verify_frames": 3})):
+        expected = cli("localize", path, *queries, *flags)
+        localizer = robohop.Localizer(m, **kwargs)
+        assert localizer.threshold == pytest.approx(expected["match_threshold"])
+        assert localizer.localize_files(queries) == expected["images"], flags
+        if not kwargs.get("sequence"):
+            one = localizer.localize(robohop.read_image(queries[0]))
+            assert {k: v for k, v in one.items() if k != "path"} == {
+                k: v for k, v in expected["images"][0].items() if k != "path"}, flags
+        if kwargs.get("verify_frames"):
+            verified = expected
+    # Verification ran (keypoint matches found), so the comparison covers it.
+    assert any(im["verified_matches"] > 0 for im in verified["images"])
+
+
+def keypoint_map(cli, folder, images):
+    path = folder / "keypoints.db"
+    cli("map", *images, "-o", path, "--keypoints", "sift", "--association", "either")
+    return path
+
+
 def test_demo_plans_distances_and_localization(cli, demo):
     folder, path, images = demo
     m = robohop.Map.load(path)
@@ -60,6 +89,14 @@ def test_demo_plans_distances_and_localization(cli, demo):
     check_plans(cli, path, m, [(0, last), (2, 7)], [(0, m.num_nodes - 1), (5, m.num_nodes // 2)])
     check_distances(cli, path, m, last)
     check_localization(cli, path, m, images[1:4])
+
+
+def test_demo_keypoint_map_localization(cli, demo, tmp_path):
+    folder, path, images = demo
+    check_keypoint_localization(cli, keypoint_map(cli, tmp_path, images[::2]), images[1:8:3])
+    # As `localize --verify-frames` on a map without keypoints: refused.
+    with pytest.raises(ValueError, match="verify_frames needs keypoints"):
+        robohop.Localizer(robohop.Map.load(path), verify_frames=3)
 
 
 def test_demo_map_from_python_equals_the_cli_map(demo):
@@ -74,3 +111,8 @@ def test_gardens_point(cli, gardens_point):
     check_plans(cli, path, m, [(0, m.num_frames - 1)], [(12, m.num_nodes - 1)])
     check_distances(cli, path, m, m.num_frames - 1)
     check_localization(cli, path, m, queries)
+
+
+def test_gardens_point_keypoint_map_localization(cli, gardens_point, tmp_path):
+    path, images, queries = gardens_point
+    check_keypoint_localization(cli, keypoint_map(cli, tmp_path, images), queries)
