@@ -50,9 +50,10 @@ struct NavigationEvalOptions {
   // Random walk: each step draws a new omega in [-max, max] with this
   // probability (1 = a fresh random (v, omega) every step, v in [0, speed]).
   double random_turn_probability = 1.0;
-  // Bumper reflex in the loop, not in the controllers (sim::BumperReflex:
-  // after a blocked translation, turn in place 3 steps the way the
-  // controller was turning and drive straight 3 steps).
+  // Bumper reflex in the loop, not in the controllers (sim::SimRobot's
+  // sim::BumperReflex: after a blocked translation, turn in place 3 steps
+  // the way the controller was turning and drive straight 3 steps). Not in
+  // the random walk, which turns after a collision on its own.
   bool bumper_recovery = true;
   // The Navigator's controllers (its mode is set per job): the classical
   // setting, and the ground-truth one (one-hot instance descriptors).
@@ -88,6 +89,7 @@ struct NavigationEpisode {
   struct Step {
     double distance_m = 0;            // geodesic to the goal object
     std::string state;                // the command's ControlState
+    double v = 0, omega = 0;          // the controller's command (before the bumper reflex)
     std::int64_t target = -1;         // discrete: the plan node tracked (-1 none)
     std::int64_t target_frame = -1;   // discrete: that node's map frame
     std::size_t plan_step = 0;        // discrete: its index in the plan

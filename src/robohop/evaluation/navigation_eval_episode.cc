@@ -7,43 +7,46 @@
 #include "robohop/core/error.h"
 #include "robohop/evaluation/navigation_eval_world.h"
 #include "robohop/navigation/navigator.h"
-#include "robohop/simulation/bumper_reflex.h"
+#include "robohop/simulation/robot.h"
 
 namespace robohop::internal {
 
 namespace {
 
-// Drives the episode with `act(step, pose) -> {v, omega, stop, state}`.
+// What the episode's driver decides at a step.
 struct Action {
   double v = 0, omega = 0;
   bool stop = false;
-  bool random = false;  // the random walk has its own collision turn
   std::string state;
 };
 
+// Drives the episode's robot (sim::SimRobot: the camera, the unicycle and,
+// with `bumper_recovery`, the reflex) from ep.start with
+// `act(robot) -> {v, omega, stop, state}` until the success region, a stop
+// or the step budget.
 template <typename Act>
 void Drive(const SeedWorld& w, const sim::GeodesicField& field, const NavigationEvalOptions& o,
-           NavigationEpisode& ep, Act&& act) {
-  sim::Pose2D pose = ep.start;
-  ep.trajectory.push_back(pose);
-  bool collided = false;
-  sim::BumperReflex reflex;
+           bool bumper_recovery, NavigationEpisode& ep, Act&& act) {
+  sim::SimRobotOptions ro;
+  ro.camera = o.camera;
+  ro.robot = o.robot;
+  ro.bumper_recovery = bumper_recovery;
+  sim::SimRobot robot(w.world, ro, ep.start);
+  ep.trajectory.push_back(robot.pose());
   for (int step = 0; step < o.max_steps; ++step) {
+    const sim::Pose2D pose = robot.pose();
     if (field.At({pose.x, pose.y}) <= o.success_distance) break;
-    Action a = act(pose, collided);
+    const Action a = act(robot);
     ep.final_state = a.state;
     if (a.stop) break;
-    if (o.bumper_recovery && !a.random) reflex.Apply(collided, o.robot.max_omega, &a.v, &a.omega);
-    const sim::StepResult r = sim::StepUnicycle(w.world, pose, a.v, a.omega, o.robot);
-    ep.path_length += std::hypot(r.pose.x - pose.x, r.pose.y - pose.y);
-    ep.collisions += r.collided;
-    collided = r.collided;
-    pose = r.pose;
+    const sim::SimRobot::Motion& m = robot.Step(a.v, a.omega);
+    ep.path_length += std::hypot(m.pose.x - pose.x, m.pose.y - pose.y);
+    ep.collisions += m.collided;
     ep.steps = step + 1;
-    ep.trajectory.push_back(pose);
+    ep.trajectory.push_back(m.pose);
   }
-  ep.end = pose;
-  ep.final_distance = field.At({pose.x, pose.y});
+  ep.end = robot.pose();
+  ep.final_distance = field.At({ep.end.x, ep.end.y});
 }
 
 }  // namespace
@@ -71,11 +74,11 @@ NavigationEpisode RunEpisode(const SeedWorld& w, int episode, const std::string&
     std::uniform_real_distribution<double> unit(0.0, 1.0);
     double omega = 0;
     int turning = 0;
-    Drive(w, field, o, ep, [&](const sim::Pose2D&, bool collided) {
+    // The random walk has its own turn after a collision: no bumper reflex.
+    Drive(w, field, o, false, ep, [&](const sim::SimRobot& robot) {
       Action a;
       a.state = "random";
-      a.random = true;
-      if (collided && turning == 0) {
+      if (robot.collided() && turning == 0) {
         turning = 2 + static_cast<int>(unit(rng) * 5);
         omega = (unit(rng) < 0.5 ? -1 : 1) * o.robot.max_omega;
       }
@@ -101,9 +104,9 @@ NavigationEpisode RunEpisode(const SeedWorld& w, int episode, const std::string&
     options.mode = nav::ParseControllerMode(mode, "mode");
     nav::Navigator navigator(m, options);
     navigator.SetGoal(goals, nav::UnreachableGoal::kAccept);  // one search; unreachable: a failed episode
-    sim::Renderer renderer(w.world, o.camera);
-    Drive(w, field, o, ep, [&](const sim::Pose2D& pose, bool) {
-      const sim::RenderedFrame& f = renderer.Render(pose);
+    Drive(w, field, o, o.bumper_recovery, ep, [&](sim::SimRobot& robot) {
+      const sim::Pose2D pose = robot.pose();
+      const sim::RenderedFrame& f = robot.Render();
       const nav::NavigationStep s =
           gt ? navigator.Step(GroundTruthObservation(f.instance_ids, w.gt_dim, o.build.segmenter.min_area_fraction))
              : navigator.Step(f.bgr);
@@ -111,6 +114,8 @@ NavigationEpisode RunEpisode(const SeedWorld& w, int episode, const std::string&
         NavigationEpisode::Step st;
         st.distance_m = field.At({pose.x, pose.y});
         st.state = nav::ControlStateName(s.command.state);
+        st.v = s.command.v;
+        st.omega = s.command.omega;
         if (s.command.target) {
           st.target = s.command.target->value;
           st.target_frame = m->map().nodes[s.command.target->value].frame.value;
