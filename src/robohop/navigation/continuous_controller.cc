@@ -11,27 +11,8 @@
 namespace robohop::nav {
 
 bool ContinuousOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (!(match_threshold >= -1 && match_threshold <= 1)) return fail("match_threshold must be in [-1, 1]");
-  if (submap_radius < 0 || submap_radius > 100000) return fail("submap_radius must be in [0, 100000]");
-  if (track_radius < 0 || track_radius > 100000) return fail("track_radius must be in [0, 100000]");
-  if (!(tau >= 0) || !std::isfinite(tau)) return fail("tau must be finite and >= 0");
-  if (!(gain > 0) || !std::isfinite(gain)) return fail("gain must be finite and > 0");
-  if (!(max_omega > 0)) return fail("max_omega must be > 0");
-  if (!(forward_speed >= 0)) return fail("forward_speed must be >= 0");
-  if (!(search_omega > 0)) return fail("search_omega must be > 0");
-  if (max_search_steps < 1 || max_search_steps > 1000000) return fail("max_search_steps must be in [1, 1e6]");
-  if (!(goal_area_fraction > 0 && goal_area_fraction <= 1)) return fail("goal_area_fraction must be in (0, 1]");
-  if (stall_steps < 0 || stall_steps > 1000000) return fail("stall_steps must be in [0, 1e6]");
-  if (!(goal_max_offset > 0 && goal_max_offset <= 1)) return fail("goal_max_offset must be in (0, 1]");
-  if (goal_align_min_matches < 0 || goal_align_min_matches > 1000)
-    return fail("goal_align_min_matches must be in [0, 1000]");
-  if (goal_align_frame_hops < -1 || goal_align_frame_hops > 1000)
-    return fail("goal_align_frame_hops must be in [-1, 1000]");
-  return true;
+  // The declared ranges (Describe); no cross-field rule.
+  return fields::CheckRanges(*this, error);
 }
 
 ContinuousController::ContinuousController(const TopologicalMap& map, const Matrix& node_descriptors,

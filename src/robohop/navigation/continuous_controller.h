@@ -36,6 +36,7 @@
 #include <vector>
 #include <string>
 
+#include "robohop/core/fields.h"
 #include "robohop/core/map.h"
 #include "robohop/navigation/command.h"
 #include "robohop/navigation/goal_distances.h"
@@ -83,6 +84,42 @@ struct ContinuousOptions {
   // Stall progress also counts track steps (off: the hop count alone; pure
   // rotation, where the robot never drives along a track).
   bool stall_counts_track_steps = true;
+
+  // Each field once (core/fields.h): the names, ranges and docs every front
+  // end derives (IsValid, JSON, --controller, Python, ROS).
+  template <class V>
+  void Describe(V& v) {
+    using fields::AtLeast, fields::Above, fields::In, fields::OpenClosed;
+    v(match_threshold, {.name = "match_threshold", .range = In(-1, 1), .unit = "cosine",
+                        .doc = "similarity a segment needs to match a node"});
+    v(submap_radius, {.name = "submap_radius", .range = In(0, 100000), .unit = "frames",
+                      .doc = "local submap: map frames either side of the localized one"});
+    v(track_radius, {.name = "track_radius", .range = In(0, 100000), .unit = "frames",
+                     .doc = "localize only within this many frames of the previous localized one (0 = whole map)"});
+    v(tau, {.name = "tau", .range = AtLeast(0), .doc = "path-length weighting exponent"});
+    v(gain, {.name = "gain", .range = Above(0), .unit = "rad/s", .doc = "omega per unit of weighted offset"});
+    v(max_omega, {.name = "max_omega", .range = Above(0), .unit = "rad/s", .doc = "|omega| clamp"});
+    v(forward_speed, {.name = "forward_speed", .range = AtLeast(0), .unit = "m/s", .doc = "v while moving"});
+    v(search_omega, {.name = "search_omega", .range = Above(0), .unit = "rad/s", .doc = "|omega| while searching"});
+    v(max_search_steps, {.name = "max_search_steps", .range = In(1, 1e6), .unit = "frames",
+                         .doc = "searching frames in a row before FAILED"});
+    v(goal_area_fraction, {.name = "goal_area_fraction", .range = OpenClosed(0, 1), .unit = "of the image",
+                           .doc = "DONE when a goal match covers at least this much of the image"});
+    v(goal_max_offset, {.name = "goal_max_offset", .range = OpenClosed(0, 1), .unit = "of W/2",
+                        .doc = "... and lies within this offset of the centre (1 = anywhere)"});
+    v(goal_lock, {.name = "goal_lock", .doc = "once a goal node is seen, its matches alone steer"});
+    v(done_on_any_zero_length, {.name = "done_on_any_zero_length",
+                                .doc = "DONE on any match of path length 0, not only a goal node's"});
+    v(goal_align_min_matches, {.name = "goal_align_min_matches", .range = In(0, 1000), .unit = "matches",
+                               .doc = "steer by the goal frame's alignment when it rests on this many (0 = off)"});
+    v(goal_align_frame_hops, {.name = "goal_align_frame_hops", .range = In(-1, 1000), .unit = "frame hops",
+                              .doc = "... only while the view localizes this near the goal's frame (-1 = anywhere)"});
+    v(goal_align_views, {.name = "goal_align_views", .doc = "the goal's views (its segment track) stand for the goal"});
+    v(stall_steps, {.name = "stall_steps", .range = In(0, 1e6), .unit = "frames",
+                    .doc = "turn in place after this many MOVE frames without progress (0 = off)"});
+    v(stall_counts_track_steps, {.name = "stall_counts_track_steps",
+                                 .doc = "stall progress also counts track steps (off: hops alone)"});
+  }
   bool IsValid(std::string* error) const;
 };
 

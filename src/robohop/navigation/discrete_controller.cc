@@ -9,26 +9,8 @@
 namespace robohop::nav {
 
 bool DiscreteOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (!(match_threshold >= -1 && match_threshold <= 1)) return fail("match_threshold must be in [-1, 1]");
-  if (!(forward_speed >= 0)) return fail("forward_speed must be >= 0");
-  if (!std::isfinite(kp) || !std::isfinite(ki) || !std::isfinite(kd)) return fail("kp, ki, kd must be finite");
-  if (!(max_omega > 0)) return fail("max_omega must be > 0");
-  if (!(search_omega > 0)) return fail("search_omega must be > 0");
-  if (max_lost_steps < 1) return fail("max_lost_steps must be >= 1");
-  if (!(hop_area_ratio > 0)) return fail("hop_area_ratio must be > 0");
-  if (!(done_max_offset > 0 && done_max_offset <= 1)) return fail("done_max_offset must be in (0, 1]");
-  if (!(done_area_ratio > 0)) return fail("done_area_ratio must be > 0");
-  if (done_frames < 1 || done_frames > 1000) return fail("done_frames must be in [1, 1000]");
-  if (lookahead < 0 || lookahead > 1000) return fail("lookahead must be in [0, 1000]");
-  if (goal_align_min_matches < 0 || goal_align_min_matches > 1000)
-    return fail("goal_align_min_matches must be in [0, 1000]");
-  if (done_frame_hops < -1 || done_frame_hops > 1000) return fail("done_frame_hops must be in [-1, 1000]");
-  if (verify_frame_hops < -1 || verify_frame_hops > 1000) return fail("verify_frame_hops must be in [-1, 1000]");
-  return true;
+  // The declared ranges (Describe); no cross-field rule.
+  return fields::CheckRanges(*this, error);
 }
 
 DiscreteController::DiscreteController(const TopologicalMap& map, const Matrix& node_descriptors,

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "robohop/core/fields.h"
 #include "robohop/core/map.h"
 #include "robohop/navigation/command.h"
 #include "robohop/navigation/localize_frame.h"
@@ -69,6 +70,40 @@ struct DiscreteOptions {
   // matches places the goal at its carried point (a frame near the view,
   // where one shift holds).
   bool goal_align_views = false;
+
+  // Each field once (core/fields.h): the names, ranges and docs every front
+  // end derives (IsValid, JSON, --controller, Python, ROS).
+  template <class V>
+  void Describe(V& v) {
+    using fields::AtLeast, fields::Above, fields::In, fields::OpenClosed;
+    v(match_threshold, {.name = "match_threshold", .range = In(-1, 1), .unit = "cosine",
+                        .doc = "similarity a segment needs to match the plan node"});
+    v(forward_speed, {.name = "forward_speed", .range = AtLeast(0), .unit = "m/s", .doc = "v while tracking"});
+    v(kp, {.name = "kp", .unit = "rad/s", .doc = "PID proportional gain on the normalized offset"});
+    v(ki, {.name = "ki", .unit = "rad/s", .doc = "PID integral gain"});
+    v(kd, {.name = "kd", .unit = "rad/s", .doc = "PID derivative gain"});
+    v(max_omega, {.name = "max_omega", .range = Above(0), .unit = "rad/s", .doc = "|omega| clamp"});
+    v(search_omega, {.name = "search_omega", .range = Above(0), .unit = "rad/s", .doc = "|omega| while lost"});
+    v(max_lost_steps, {.name = "max_lost_steps", .range = AtLeast(1), .unit = "frames",
+                       .doc = "lost frames in a row before FAILED"});
+    v(hop_area_ratio, {.name = "hop_area_ratio", .range = Above(0),
+                       .doc = "hop when the tracked / map segment area reaches this"});
+    v(done_max_offset, {.name = "done_max_offset", .range = OpenClosed(0, 1), .unit = "of W/2",
+                        .doc = "DONE only this near the centre"});
+    v(done_area_ratio, {.name = "done_area_ratio", .range = Above(0),
+                        .doc = "DONE when the last node's area ratio reaches this"});
+    v(done_frames, {.name = "done_frames", .range = In(1, 1000), .unit = "frames",
+                    .doc = "... in this many frames in a row"});
+    v(lookahead, {.name = "lookahead", .range = In(0, 1000), .unit = "plan nodes",
+                  .doc = "also match this many next plan nodes and jump to the furthest seen"});
+    v(verify_frame_hops, {.name = "verify_frame_hops", .range = In(-1, 1000), .unit = "frame hops",
+                          .doc = "refuse a match unless the view localizes this near the node's frame (-1 = off)"});
+    v(done_frame_hops, {.name = "done_frame_hops", .range = In(-1, 1000), .unit = "frame hops",
+                        .doc = "DONE only while the view localizes this near the goal's frame (-1 = off)"});
+    v(goal_align_min_matches, {.name = "goal_align_min_matches", .range = In(0, 1000), .unit = "matches",
+                               .doc = "final approach by the goal frame's alignment on this many (0 = off)"});
+    v(goal_align_views, {.name = "goal_align_views", .doc = "the final approach aligns the goal's views too"});
+  }
   bool IsValid(std::string* error) const;
 };
 

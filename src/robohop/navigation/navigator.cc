@@ -17,14 +17,10 @@
 
 namespace robohop::nav {
 
-const char* ControllerModeName(ControllerMode mode) {
-  return mode == ControllerMode::kDiscrete ? "discrete" : "continuous";
-}
+const char* ControllerModeName(ControllerMode mode) { return fields::NameOf(mode); }
 
 ControllerMode ParseControllerMode(const std::string& name, const std::string& option) {
-  if (name == "continuous") return ControllerMode::kContinuous;
-  if (name == "discrete") return ControllerMode::kDiscrete;
-  throw Error(option + ": continuous or discrete, got '" + name + "'");
+  return fields::ParseEnum<ControllerMode>(name, option);
 }
 
 const char* StopReasonName(StopReason reason) {
@@ -41,14 +37,7 @@ const char* StopReasonName(StopReason reason) {
 }
 
 bool NavigationMapOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (layers < 0 || layers > 8) return fail("layers must be in [0, 8]");
-  if (!(stuff_area_fraction > 0 && stuff_area_fraction <= 1)) return fail("stuff_area_fraction must be in (0, 1]");
-  if (!(stuff_width_fraction > 0 && stuff_width_fraction <= 1)) return fail("stuff_width_fraction must be in (0, 1]");
-  return true;
+  return fields::CheckRanges(*this, error);  // the declared ranges (Describe); no cross-field rule
 }
 
 namespace {
@@ -120,16 +109,9 @@ NavigatorOptions::NavigatorOptions() {
 }
 
 bool NavigatorOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (start_threshold && !(*start_threshold >= -1 && *start_threshold <= 1))
-    return fail("start_threshold must be in [-1, 1]");
-  if (max_unlocalized_steps < 1 || max_unlocalized_steps > 1000000)
-    return fail("max_unlocalized_steps must be in [1, 1e6]");
-  if (replan_lost_steps < 0 || replan_lost_steps > 1000000) return fail("replan_lost_steps must be in [0, 1e6]");
-  return continuous.IsValid(error) && discrete.IsValid(error);
+  // The declared ranges of every field (Describe, the controllers' too),
+  // then the controllers' own rules.
+  return fields::CheckRanges(*this, error) && continuous.IsValid(error) && discrete.IsValid(error);
 }
 
 namespace {
@@ -161,73 +143,19 @@ std::string Number(double x) {
   return m.str();
 }
 
-using OptionSetter = std::function<void(NavigatorOptions&, double)>;
-
-int WholeNumber(const std::string& name, double x) {
-  Require(std::floor(x) == x && std::abs(x) < 2e9, name + ": an integer is expected");
-  return static_cast<int>(x);
-}
-
-bool Flag(const std::string& name, double x) {
-  Require(x == 0 || x == 1, name + ": 0 or 1 (false or true) is expected");
-  return x == 1;
-}
-
-const std::map<std::string, OptionSetter>& OptionTable() {
-  static const std::map<std::string, OptionSetter> table = [] {
-    std::map<std::string, OptionSetter> t;
-#define ROBOHOP_REAL(group, field) \
-  t[#group "." #field] = [](NavigatorOptions& o, double x) { o.group.field = static_cast<decltype(o.group.field)>(x); };
-#define ROBOHOP_INT(group, field) \
-  t[#group "." #field] = [](NavigatorOptions& o, double x) { o.group.field = WholeNumber(#group "." #field, x); };
-#define ROBOHOP_FLAG(group, field) \
-  t[#group "." #field] = [](NavigatorOptions& o, double x) { o.group.field = Flag(#group "." #field, x); };
-    ROBOHOP_REAL(continuous, match_threshold) ROBOHOP_INT(continuous, submap_radius)
-    ROBOHOP_INT(continuous, track_radius) ROBOHOP_REAL(continuous, tau) ROBOHOP_REAL(continuous, gain)
-    ROBOHOP_REAL(continuous, max_omega) ROBOHOP_REAL(continuous, forward_speed)
-    ROBOHOP_REAL(continuous, search_omega) ROBOHOP_INT(continuous, max_search_steps)
-    ROBOHOP_REAL(continuous, goal_area_fraction) ROBOHOP_REAL(continuous, goal_max_offset)
-    ROBOHOP_FLAG(continuous, goal_lock) ROBOHOP_FLAG(continuous, done_on_any_zero_length)
-    ROBOHOP_INT(continuous, goal_align_min_matches) ROBOHOP_INT(continuous, goal_align_frame_hops)
-    ROBOHOP_FLAG(continuous, goal_align_views) ROBOHOP_INT(continuous, stall_steps)
-    ROBOHOP_FLAG(continuous, stall_counts_track_steps)
-    ROBOHOP_REAL(discrete, match_threshold) ROBOHOP_REAL(discrete, forward_speed) ROBOHOP_REAL(discrete, kp)
-    ROBOHOP_REAL(discrete, ki) ROBOHOP_REAL(discrete, kd) ROBOHOP_REAL(discrete, max_omega)
-    ROBOHOP_REAL(discrete, search_omega) ROBOHOP_INT(discrete, max_lost_steps)
-    ROBOHOP_REAL(discrete, hop_area_ratio) ROBOHOP_REAL(discrete, done_max_offset)
-    ROBOHOP_REAL(discrete, done_area_ratio) ROBOHOP_INT(discrete, done_frames) ROBOHOP_INT(discrete, lookahead)
-    ROBOHOP_INT(discrete, done_frame_hops) ROBOHOP_INT(discrete, verify_frame_hops)
-    ROBOHOP_INT(discrete, goal_align_min_matches) ROBOHOP_FLAG(discrete, goal_align_views)
-#undef ROBOHOP_REAL
-#undef ROBOHOP_INT
-#undef ROBOHOP_FLAG
-    t["navigator.start_threshold"] = [](NavigatorOptions& o, double x) { o.start_threshold = static_cast<float>(x); };
-    t["navigator.max_unlocalized_steps"] = [](NavigatorOptions& o, double x) {
-      o.max_unlocalized_steps = WholeNumber("navigator.max_unlocalized_steps", x);
-    };
-    t["navigator.replan_lost_steps"] = [](NavigatorOptions& o, double x) {
-      o.replan_lost_steps = WholeNumber("navigator.replan_lost_steps", x);
-    };
-    t["navigator.done_at_closest_goal_view"] = [](NavigatorOptions& o, double x) {
-      o.done_at_closest_goal_view = Flag("navigator.done_at_closest_goal_view", x);
-    };
-    return t;
-  }();
-  return table;
-}
-
 }  // namespace
 
 void SetNavigatorOption(NavigatorOptions& options, const std::string& name, double value) {
-  const auto it = OptionTable().find(name);
-  Require(it != OptionTable().end(), "unknown controller option '" + name + "'");
-  Require(std::isfinite(value), name + ": not a finite number");
-  it->second(options, value);
+  fields::SetByName(options, name, value, "controller option");
+}
+
+void SetNavigatorOption(NavigatorOptions& options, const std::string& name, const std::string& text) {
+  fields::SetByName(options, name, text, "controller option");
 }
 
 std::vector<std::string> NavigatorOptionNames() {
-  std::vector<std::string> names;
-  for (const auto& [name, setter] : OptionTable()) names.push_back(name);
+  std::vector<std::string> names = fields::Names<NavigatorOptions>();
+  std::sort(names.begin(), names.end());
   return names;
 }
 

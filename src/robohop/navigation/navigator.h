@@ -31,11 +31,13 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
+#include "robohop/core/fields.h"
 #include "robohop/core/map.h"
 #include "robohop/mapping/map_builder.h"
 #include "robohop/navigation/command.h"
@@ -52,6 +54,10 @@ class TextEncoder;
 namespace robohop::nav {
 
 enum class ControllerMode { kContinuous, kDiscrete };
+// Its names, once (core/fields.h).
+inline constexpr fields::EnumName<ControllerMode> kControllerModeNames[] = {
+    {ControllerMode::kContinuous, "continuous"}, {ControllerMode::kDiscrete, "discrete"}};
+constexpr std::span<const fields::EnumName<ControllerMode>> EnumNames(ControllerMode) { return kControllerModeNames; }
 const char* ControllerModeName(ControllerMode mode);  // "continuous" / "discrete"
 // Throws robohop::Error naming `option` for anything else.
 ControllerMode ParseControllerMode(const std::string& name, const std::string& option = "--mode");
@@ -88,6 +94,20 @@ struct NavigationMapOptions {
   // beyond one trial in 20, and in the simulator it lost a little on the
   // choosing seeds (docs/navigation.md).
   bool retriangulate = false;
+
+  // Each field once (core/fields.h): CLI flags --layers,
+  // --stuff-area-fraction, ...; Python NavigationMap(...) keywords; ROS
+  // parameters ~layers, ...; the JSON echoes.
+  template <class V>
+  void Describe(V& v) {
+    v(layers, {.name = "layers", .range = fields::In(0, 8), .doc = "Eq. 2 aggregation layers of node descriptors"});
+    v(stuff_area_fraction, {.name = "stuff_area_fraction", .range = fields::OpenClosed(0, 1), .unit = "of the image",
+                            .doc = "nodes covering more are stuff, left out of the planning graph"});
+    v(stuff_width_fraction, {.name = "stuff_width_fraction", .range = fields::OpenClosed(0, 1), .unit = "of the width",
+                             .doc = "nodes whose box is wider are stuff"});
+    v(retriangulate, {.name = "retriangulate",
+                      .doc = "planning graph: triangulate each frame's non-stuff nodes anew (else drop stuff's edges)"});
+  }
   bool IsValid(std::string* error) const;
 };
 
@@ -156,17 +176,49 @@ struct NavigatorOptions {
   // there; 0 = never (the paper: search until max_lost_steps). [0, 1e6].
   int replan_lost_steps = 0;
 
+  // Each field once (core/fields.h), the controllers' as groups
+  // "continuous.<field>" and "discrete.<field>", this struct's as
+  // "navigator.<field>" (SetNavigatorOption's names). `mode` is each front
+  // end's own --mode / mode= / ~mode.
+  template <class V>
+  void Describe(V& v) {
+    v.Group("continuous", continuous);
+    v.Group("discrete", discrete);
+    Own own{this};
+    v.Group("navigator", own);
+  }
+  // The fields of this struct itself, as a group of references (Describe's
+  // "navigator.<field>").
+  struct Own {
+    NavigatorOptions* o;
+    template <class V>
+    void Describe(V& v) {
+      v(o->start_threshold, {.name = "start_threshold", .range = fields::In(-1, 1), .unit = "cosine",
+                             .doc = "discrete: similarity to vote for the plan's start frame (none = discrete's)"});
+      v(o->max_unlocalized_steps, {.name = "max_unlocalized_steps", .range = fields::In(1, 1e6), .unit = "frames",
+                                   .doc = "discrete: frames without a plan before FAILED"});
+      v(o->done_at_closest_goal_view, {.name = "done_at_closest_goal_view",
+                                       .doc = "discrete: judge DONE against the goal's closest view"});
+      v(o->replan_lost_steps, {.name = "replan_lost_steps", .range = fields::In(0, 1e6), .unit = "frames",
+                               .doc = "discrete: plan again after this many lost frames (0 = never)"});
+    }
+  };
+
   NavigatorOptions();
   bool IsValid(std::string* error) const;
 };
 
 // One option of NavigatorOptions by name, for settings that arrive as
-// text or numbers (the ROS node's parameters, Python's `controller` dict):
-// "continuous.<field>" and "discrete.<field>" (the controllers' options),
-// "navigator.<field>" (this struct's). Integers must be whole, flags 0 or
-// 1; the ranges stay in the structs' IsValid. Throws robohop::Error naming
-// the option (unknown, not finite, not whole, not a flag).
+// text or numbers (--controller, the ROS node's parameters, Python's
+// `controller` dict): "continuous.<field>" and "discrete.<field>" (the
+// controllers' options), "navigator.<field>" (this struct's), derived from
+// the structs' Describe (fields::SetByName). Integers must be whole, flags
+// 0 or 1 (text: also true/false), an optional may be "none" (text); the
+// ranges stay in the structs' IsValid. Throws robohop::Error naming the
+// option (unknown, with the valid names; not finite, not whole, not a
+// flag), changing nothing.
 void SetNavigatorOption(NavigatorOptions& options, const std::string& name, double value);
+void SetNavigatorOption(NavigatorOptions& options, const std::string& name, const std::string& text);
 // Every name SetNavigatorOption accepts, sorted.
 std::vector<std::string> NavigatorOptionNames();
 

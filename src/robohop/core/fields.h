@@ -1,0 +1,320 @@
+// One declaration per option (issue 25): an options struct lists its fields
+// once, in a member template `Describe(visitor)` beside the struct, and
+// every use is derived from that list: range checks (CheckRanges, called by
+// the struct's IsValid beside its cross-field rules), JSON (options_json.h),
+// setting by name from text or numbers (SetByName: --controller, Python,
+// ROS parameters), the names (Names) and a listing with range, default and
+// doc (Infos).
+//
+//   struct FooOptions {
+//     double gain = 3.0;
+//     bool lock = true;
+//     Mode mode = Mode::kA;  // an enum: its names by EnumNames(Mode), below
+//     BarOptions bar;        // nested: names "bar.<field>"
+//     template <class V> void Describe(V& v) {
+//       v(gain, {.name = "gain", .range = fields::Above(0), .unit = "rad/s", .doc = "steering gain"});
+//       v(lock, {.name = "lock", .doc = "lock on the goal"});
+//       v(mode, {.name = "mode", .doc = "which one"});
+//       v.Group("bar", bar);
+//     }
+//     bool IsValid(std::string* error) const { return fields::CheckRanges(*this, error) && ...; }
+//   };
+//
+// An enum declares its names once, beside it, by a function found by ADL:
+//   constexpr std::span<const fields::EnumName<Mode>> EnumNames(Mode) { return kModeNames; }
+//
+// Members may be bool, int, float, double, std::optional<float|double>
+// (unset = none), or such an enum. The default of a field is its value in
+// a default-constructed struct (the struct's initializers and constructor).
+// Describe takes a non-const struct; the derived readers visit a copy.
+#pragma once
+
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <sstream>
+#include <span>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "robohop/core/error.h"
+
+namespace robohop::fields {
+
+// The values a number may take: [lo, hi], either end open or infinite.
+// Reals must also be finite.
+struct Range {
+  double lo = -std::numeric_limits<double>::infinity();
+  double hi = std::numeric_limits<double>::infinity();
+  bool lo_open = false, hi_open = false;
+
+  bool Contains(double x) const {
+    if (std::isnan(x)) return false;
+    if (lo_open ? !(x > lo) : !(x >= lo)) return false;
+    if (hi_open ? !(x < hi) : !(x <= hi)) return false;
+    return true;
+  }
+  bool Bounded() const { return std::isfinite(lo) || std::isfinite(hi); }
+  // "[-1, 1]", "(0, 1]", ">= 0", "> 0", "any".
+  std::string Text() const {
+    auto num = [](double x) {
+      std::ostringstream s;
+      s << x;
+      return s.str();
+    };
+    const bool has_lo = std::isfinite(lo), has_hi = std::isfinite(hi);
+    if (has_lo && has_hi)
+      return std::string(lo_open ? "(" : "[") + num(lo) + ", " + num(hi) + (hi_open ? ")" : "]");
+    if (has_lo) return std::string(lo_open ? "> " : ">= ") + num(lo);
+    if (has_hi) return std::string(hi_open ? "< " : "<= ") + num(hi);
+    return "any";
+  }
+};
+inline constexpr Range In(double lo, double hi) { return {lo, hi, false, false}; }          // [lo, hi]
+inline constexpr Range OpenClosed(double lo, double hi) { return {lo, hi, true, false}; }   // (lo, hi]
+inline constexpr Range AtLeast(double lo) { return {lo, std::numeric_limits<double>::infinity(), false, false}; }
+inline constexpr Range Above(double lo) { return {lo, std::numeric_limits<double>::infinity(), true, false}; }
+
+// What a struct says of one field.
+struct Spec {
+  const char* name = "";  // snake_case, as every front end spells it
+  Range range = {};       // numbers only
+  const char* unit = "";  // "m/s", "rad/s", "frames", ... ("" none)
+  const char* doc = "";   // one line
+};
+
+template <class E>
+struct EnumName {
+  E value;
+  const char* name;
+};
+
+template <class E>
+concept DeclaredEnum = std::is_enum_v<E> && requires(E e) { EnumNames(e); };
+
+template <DeclaredEnum E>
+std::string EnumChoices() {
+  std::string out;
+  for (const auto& n : EnumNames(E{})) out += (out.empty() ? "" : "|") + std::string(n.name);
+  return out;
+}
+template <DeclaredEnum E>
+const char* NameOf(E value) {
+  for (const auto& n : EnumNames(E{}))
+    if (n.value == value) return n.name;
+  return "unknown";
+}
+// Throws Error naming `option` and the names for anything else.
+template <DeclaredEnum E>
+E ParseEnum(const std::string& name, const std::string& option) {
+  for (const auto& n : EnumNames(E{}))
+    if (name == n.name) return n.value;
+  std::string choices;
+  const auto names = EnumNames(E{});
+  for (std::size_t i = 0; i < names.size(); ++i)
+    choices += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + std::string(names[i].name);
+  throw Error(option + ": " + choices + ", got '" + name + "'");
+}
+
+template <class T>
+struct IsOptional : std::false_type {};
+template <class T>
+struct IsOptional<std::optional<T>> : std::true_type {};
+
+// Visits every leaf field of `options` as f(full name, member, spec), with
+// nested groups' names prefixed "group.".
+template <class F>
+class Flatten {
+ public:
+  Flatten(F& f, std::string prefix) : f_(f), prefix_(std::move(prefix)) {}
+  template <class T>
+  void operator()(T& member, const Spec& spec) {
+    f_(prefix_ + spec.name, member, spec);
+  }
+  template <class S>
+  void Group(const char* name, S& nested) {
+    Flatten sub(f_, prefix_ + name + ".");
+    nested.Describe(sub);
+  }
+
+ private:
+  F& f_;
+  std::string prefix_;
+};
+
+template <class S, class F>
+void ForEachField(S& options, F&& f) {
+  Flatten<std::remove_reference_t<F>> v(f, "");
+  options.Describe(v);
+}
+
+// Every field's name ("group.field" for nested ones), in declaration order.
+template <class S>
+std::vector<std::string> Names() {
+  std::vector<std::string> names;
+  S s{};
+  ForEachField(s, [&](const std::string& name, auto&, const Spec&) { names.push_back(name); });
+  return names;
+}
+
+// A value as text: numbers as C++ streams them, flags true/false, enums by
+// name, an unset optional "none".
+template <class T>
+std::string ValueText(const T& v) {
+  if constexpr (std::is_same_v<T, bool>) {
+    return v ? "true" : "false";
+  } else if constexpr (IsOptional<T>::value) {
+    return v ? ValueText(*v) : "none";
+  } else if constexpr (std::is_enum_v<T>) {
+    return NameOf(v);
+  } else {
+    std::ostringstream s;
+    s << v;
+    return s.str();
+  }
+}
+
+template <class T>
+std::string TypeName() {
+  if constexpr (std::is_same_v<T, bool>) return "bool";
+  else if constexpr (IsOptional<T>::value) return TypeName<typename T::value_type>() + " or none";
+  else if constexpr (std::is_enum_v<T>) return EnumChoices<T>();
+  else if constexpr (std::is_integral_v<T>) return "int";
+  else return "real";
+}
+
+// The declared ranges (and finiteness of reals) of every field; false with
+// "<name> must be <range>, got <value>" for the first that breaks one.
+template <class S>
+bool CheckRanges(const S& options, std::string* error) {
+  S copy = options;
+  bool ok = true;
+  ForEachField(copy, [&](const std::string& name, auto& member, const Spec& spec) {
+    using T = std::remove_cvref_t<decltype(member)>;
+    if (!ok) return;
+    auto check = [&](double x, bool real) {
+      if ((real && !std::isfinite(x)) || !spec.range.Contains(x)) {
+        ok = false;
+        if (error) *error = name + " must be " + (real && !spec.range.Bounded() ? std::string("finite")
+                                                                                : spec.range.Text()) +
+                            ", got " + ValueText(member);
+      }
+    };
+    if constexpr (IsOptional<T>::value) {
+      if (member) check(static_cast<double>(*member), true);
+    } else if constexpr (std::is_same_v<T, bool> || std::is_enum_v<T>) {
+    } else {
+      check(static_cast<double>(member), std::is_floating_point_v<T>);
+    }
+  });
+  return ok;
+}
+
+namespace detail {
+
+template <class T>
+void SetNumber(T& member, const std::string& name, double x) {
+  Require(!std::isnan(x) && std::isfinite(x), name + ": not a finite number");
+  if constexpr (std::is_same_v<T, bool>) {
+    Require(x == 0 || x == 1, name + ": 0 or 1 (false or true) is expected");
+    member = x == 1;
+  } else if constexpr (IsOptional<T>::value) {
+    typename T::value_type v{};
+    SetNumber(v, name, x);
+    member = v;
+  } else if constexpr (std::is_enum_v<T>) {
+    throw Error(name + ": one of " + EnumChoices<T>() + " is expected, not a number");
+  } else if constexpr (std::is_integral_v<T>) {
+    Require(std::floor(x) == x && std::abs(x) < 2e9, name + ": an integer is expected");
+    member = static_cast<T>(x);
+  } else {
+    member = static_cast<T>(x);
+  }
+}
+
+template <class T>
+void SetText(T& member, const std::string& name, const std::string& text) {
+  if constexpr (std::is_enum_v<T>) {
+    member = ParseEnum<T>(text, name);
+  } else if constexpr (IsOptional<T>::value) {
+    if (text == "none") member.reset();
+    else {
+      typename T::value_type v{};
+      SetText(v, name, text);
+      member = v;
+    }
+  } else {
+    double x = 0;
+    if (text == "true") {
+      x = 1;
+    } else if (text == "false") {
+      x = 0;
+    } else {
+      std::size_t used = 0;
+      try {
+        x = std::stod(text, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      Require(!text.empty() && used == text.size(),
+              name + ": expected " + (std::is_same_v<T, bool> ? "true or false" : "a number") + ", got '" + text +
+                  "'");
+    }
+    SetNumber(member, name, x);
+  }
+}
+
+template <class S, class Apply>
+void SetNamed(S& options, const std::string& name, const std::string& what, Apply&& apply) {
+  bool found = false;
+  S copy = options;  // a refused value changes nothing
+  ForEachField(copy, [&](const std::string& n, auto& member, const Spec&) {
+    if (n != name) return;
+    found = true;
+    apply(member);
+  });
+  if (!found) {
+    std::string names;
+    for (const std::string& n : Names<S>()) names += (names.empty() ? "" : ", ") + n;
+    throw Error("unknown " + what + " '" + name + "' (the names: " + names + ")");
+  }
+  options = copy;
+}
+
+}  // namespace detail
+
+// One field by name from a number (flags 0 or 1, integers whole; enums
+// refused) or from text (numbers, true/false, enum names, "none" for an
+// optional). Throws Error naming the option (unknown, with the valid names;
+// not finite, not whole, not a flag, not a name); `what` names the kind of
+// option in the unknown-name message ("controller option"). The declared
+// ranges stay in IsValid (CheckRanges).
+template <class S>
+void SetByName(S& options, const std::string& name, double value, const std::string& what = "option") {
+  detail::SetNamed(options, name, what, [&](auto& member) { detail::SetNumber(member, name, value); });
+}
+template <class S>
+void SetByName(S& options, const std::string& name, const std::string& text, const std::string& what = "option") {
+  detail::SetNamed(options, name, what, [&](auto& member) { detail::SetText(member, name, text); });
+}
+
+// What a listing (`robohop options`, Python's help) shows of a field.
+struct Info {
+  std::string name, type, default_value, range, unit, doc;
+};
+template <class S>
+std::vector<Info> Infos(const S& defaults = S{}) {
+  std::vector<Info> out;
+  S copy = defaults;
+  ForEachField(copy, [&](const std::string& name, auto& member, const Spec& spec) {
+    using T = std::remove_cvref_t<decltype(member)>;
+    std::string range;
+    if constexpr (std::is_enum_v<T>) range = EnumChoices<T>();
+    else if constexpr (!std::is_same_v<T, bool>) range = spec.range.Text();
+    out.push_back({name, TypeName<T>(), ValueText(member), range, spec.unit, spec.doc});
+  });
+  return out;
+}
+
+}  // namespace robohop::fields
