@@ -61,6 +61,9 @@ std::vector<std::string> PathsArg(const py::handle& obj, const char* name) {
 // Map build options from keyword arguments named like the CLI's flags.
 MapBuildOptions OptionsFromKwargs(const py::kwargs& kwargs) {
   nlohmann::json j = nlohmann::json::object();
+  // A new map's models see the frame as it came (FromJson reads a record
+  // without "model_input" as a map built before it: "processed").
+  j["model_input"] = MapBuildOptions{}.model_input;
   bool threshold_given = false;
   for (const auto& item : kwargs) {
     const std::string key = py::str(item.first);

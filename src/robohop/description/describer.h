@@ -43,6 +43,18 @@ class Describer {
   // image for importers. Throws robohop::Error on bad input.
   virtual Matrix Describe(const cv::Mat& image_bgr, const std::vector<Segment>& segments,
                           const std::string& image_path) = 0;
+  // The same, given also the frame as it came (`source_bgr`: the view of
+  // `image_bgr` before it was resized to the processing size, any size with
+  // about its aspect ratio; empty: none). The neural describers resize
+  // `source_bgr` straight to their model's input size, so the model sees
+  // the frame's own detail and not the processing-size image stretched back
+  // up (issue 31); masks stay at `image_bgr`'s size. The others describe
+  // `image_bgr`, as Describe (the default).
+  virtual Matrix DescribeFrame(const cv::Mat& image_bgr, const cv::Mat& source_bgr,
+                               const std::vector<Segment>& segments, const std::string& image_path) {
+    (void)source_bgr;
+    return Describe(image_bgr, segments, image_path);
+  }
   // Descriptor dimension (0 when only known after the first Describe call).
   virtual int Dim() const = 0;
   // Stable name stored in the map, e.g. "classical-v1"; maps built with

@@ -36,6 +36,12 @@ int Percentile(const std::array<std::size_t, 256>& histogram, std::size_t total,
 }  // namespace
 
 cv::Mat NormalizePhotometry(const cv::Mat& bgr, const PhotometricNormalizationOptions& o) {
+  cv::Mat out;
+  cv::LUT(bgr, PhotometricLut(bgr, o), out);
+  return out;
+}
+
+cv::Mat PhotometricLut(const cv::Mat& bgr, const PhotometricNormalizationOptions& o) {
   RequireValid(o, "photometric normalisation");
   Require(!bgr.empty() && bgr.type() == CV_8UC3, "photometric normalisation: expected a BGR 8-bit image");
   std::array<std::array<std::size_t, 256>, 3> histograms{};
@@ -62,9 +68,7 @@ cv::Mat NormalizePhotometry(const cv::Mat& bgr, const PhotometricNormalizationOp
       const double out = std::exp(target + slope * (log_level(v) - median[c])) - o.dark_offset;
       lut.at<cv::Vec3b>(0, v)[c] = cv::saturate_cast<std::uint8_t>(std::lround(out));
     }
-  cv::Mat out;
-  cv::LUT(bgr, lut, out);
-  return out;
+  return lut;
 }
 
 }  // namespace robohop

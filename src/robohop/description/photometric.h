@@ -40,5 +40,9 @@ struct PhotometricNormalizationOptions {
 // only white-balanced. Throws robohop::Error for invalid options or another
 // image type.
 cv::Mat NormalizePhotometry(const cv::Mat& bgr, const PhotometricNormalizationOptions& options = {});
+// The per-channel lookup table (1x256, CV_8UC3) NormalizePhotometry applies
+// to `bgr`, computed from `bgr`: cv::LUT with it normalises another view of
+// the same frame (e.g. the frame at its own size) exactly as `bgr`.
+cv::Mat PhotometricLut(const cv::Mat& bgr, const PhotometricNormalizationOptions& options = {});
 
 }  // namespace robohop

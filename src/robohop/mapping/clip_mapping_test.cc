@@ -5,7 +5,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include "robohop/core/error.h"
+#include "robohop/core/rle.h"
 #include "robohop/mapping/map_builder.h"
+#include "robohop/models/segment_inputs.h"
 #include "robohop/models/runtime.h"
 #include "robohop/models/test_models.h"
 #include "robohop/testing/testing.h"
@@ -175,6 +177,120 @@ TEST(ClipMapping, AppendChecksDescriptorNameAndClipVectors) {
   EXPECT_EQ(longer.NumFrames(), 2u);
   ASSERT_TRUE(longer.clip.has_value());
   EXPECT_EQ(longer.clip->rows(), static_cast<Eigen::Index>(longer.NumNodes()));
+}
+
+// Issue 31. The tiny DINOv2 (input 70x56, 5x4 patches of 14 px) gives each
+// patch its mean RGB / 255 and its grid position (make_test_models.py): its
+// patch features of `input`, resized to the model input as the describer
+// resizes (area when shrinking, else linear).
+Matrix TinyDinoFeatures(const cv::Mat& input_any_size) {
+  cv::Mat input;
+  const bool shrink = input_any_size.cols > 70 && input_any_size.rows > 56;
+  cv::resize(input_any_size, input, {70, 56}, 0, 0, shrink ? cv::INTER_AREA : cv::INTER_LINEAR);
+  Matrix f = Matrix::Zero(20, 5);
+  for (int y = 0; y < 56; ++y)
+    for (int x = 0; x < 70; ++x) {
+      const cv::Vec3b p = input.at<cv::Vec3b>(y, x);
+      const int cell = (y / 14) * 5 + x / 14;
+      for (int c = 0; c < 3; ++c) f(cell, c) += p[2 - c] / (255.0f * 14 * 14);
+      f(cell, 3) = static_cast<float>(y / 14);
+      f(cell, 4) = static_cast<float>(x / 14);
+    }
+  return f;
+}
+
+float MinRowCosine(const Matrix& a, const Matrix& b) {
+  float m = 1;
+  for (Eigen::Index r = 0; r < a.rows(); ++r) m = std::min(m, a.row(r).normalized().dot(b.row(r).normalized()));
+  return m;
+}
+
+// A 960x540 frame mapped at processing width 48 (48x27): the model sees the
+// frame resized once, straight to its 70x56 input, not the 48x27 image
+// stretched back up; the masks stay at 48x27. Under model_input "processed"
+// (a map built before) it sees the old input.
+TEST(ModelInput, DinoSeesTheFrameResizedOnceToItsInput) {
+  ROBOHOP_REQUIRE_TEST_MODELS(dir);
+  // Red and blue cells on the patch grid (192 x 135 px each): a patch of the
+  // frame is one colour; the 48x27 image blurs them at every cell border.
+  cv::Mat frame(540, 960, CV_8UC3);
+  for (int gy = 0; gy < 4; ++gy)
+    for (int gx = 0; gx < 5; ++gx)
+      frame(cv::Rect(gx * 192, gy * 135, 192, 135))
+          .setTo((gx + gy) % 2 ? cv::Scalar(255, 40, 0) : cv::Scalar(0, 40, 255));
+  const cv::Size processed(48, 27);
+  auto rect = [&](cv::Rect r) {
+    cv::Mat m = cv::Mat::zeros(processed, CV_8U);
+    m(r).setTo(255);
+    return MakeSegment(EncodeMask(m));
+  };
+  const std::vector<Segment> segments = {rect({0, 0, 9, 6}), rect({10, 7, 9, 6}), rect({38, 20, 10, 7}),
+                                         rect({5, 3, 30, 15}), rect({0, 0, 48, 27})};
+  MapBuildOptions o;
+  o.processing_width = 48;
+  o.describer.method = "dinov2";
+  o.describer.model_dir = dir + "/dinov2_tiny";
+  ASSERT_EQ(o.model_input, "original");
+  FrameProcessor processor(o);
+  const PreparedImage prepared = processor.PrepareImage(frame, "frame.png");
+  ASSERT_EQ(prepared.image.size(), processed);
+  ASSERT_EQ(prepared.source.size(), frame.size());
+  const Matrix got = processor.Complete(prepared, segments, std::nullopt, "frame.png").descriptors;
+
+  const Matrix weights = models::PatchWeights(segments, processed, 4, 5);
+  const Matrix direct = models::PoolPatchFeatures(weights, TinyDinoFeatures(frame));
+  cv::Mat small;
+  cv::resize(frame, small, processed, 0, 0, cv::INTER_AREA);
+  const Matrix old = models::PoolPatchFeatures(weights, TinyDinoFeatures(small));
+  ASSERT_EQ(got.rows(), direct.rows());
+  EXPECT_GE(MinRowCosine(got, direct), 0.99999f);
+  EXPECT_LT(MinRowCosine(got, old), 0.999f);  // the old path is measurably another input
+  EXPECT_LT(MinRowCosine(direct, old), 0.999f);
+
+  o.model_input = "processed";
+  FrameProcessor before(o);
+  const PreparedImage p2 = before.PrepareImage(frame, "frame.png");
+  EXPECT_TRUE(p2.source.empty());
+  EXPECT_GE(MinRowCosine(before.Complete(p2, segments, std::nullopt, "frame.png").descriptors, old), 0.99999f);
+}
+
+// The option is recorded with the map; a record without it (a map built
+// before) reads as "processed"; anything else is refused by name.
+TEST(ModelInput, RecordedInTheBuildOptionsAndOldMapsReadAsProcessed) {
+  MapBuildOptions o;
+  EXPECT_NE(o.ToJson().find("\"model_input\":\"original\""), std::string::npos) << o.ToJson();
+  EXPECT_EQ(MapBuildOptions::FromJson(o.ToJson()).model_input, "original");
+  o.model_input = "processed";
+  EXPECT_EQ(MapBuildOptions::FromJson(o.ToJson()).model_input, "processed");
+  EXPECT_EQ(MapBuildOptions::FromJson("{\"describer\": {\"method\": \"dinov2\"}}").model_input, "processed");
+  o.model_input = "native";
+  std::string error;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_EQ(error, "model_input must be \"original\" or \"processed\", got \"native\"");
+}
+
+// The CLIP vectors and the classical describer: CLIP crops come from the
+// frame as it came (they differ from the processed image's), while the
+// classical descriptors are those of the processed image exactly.
+TEST(ModelInput, ClipCropsFromTheFrameClassicalFromTheProcessedImage) {
+  ROBOHOP_REQUIRE_TEST_MODELS(dir);
+  cv::Mat frame(540, 960, CV_8UC3);
+  cv::randu(frame, 0, 255);
+  cv::GaussianBlur(frame, frame, {0, 0}, 2);
+  MapBuildOptions o;
+  o.processing_width = 96;
+  o.clip.model_dir = dir + "/clip_tiny";
+  MapBuildOptions old = o;
+  old.model_input = "processed";
+  const FrameObservation a = FrameProcessor(o).ProcessImage(frame, "frame.png");
+  const FrameObservation b = FrameProcessor(old).ProcessImage(frame, "frame.png");
+  ASSERT_EQ(a.segments.size(), b.segments.size());
+  ASSERT_TRUE(a.clip && b.clip);
+  EXPECT_EQ((a.descriptors - b.descriptors).cwiseAbs().maxCoeff(), 0.0f);  // classical: unchanged
+  EXPECT_GT((*a.clip - *b.clip).cwiseAbs().maxCoeff(), 1e-3f);
+  MapBuildOptions plain;  // no model at all: nothing of the frame is kept
+  plain.processing_width = 96;
+  EXPECT_TRUE(FrameProcessor(plain).PrepareImage(frame, "frame.png").source.empty());
 }
 
 }  // namespace

@@ -65,6 +65,9 @@ FrameProcessor::FrameProcessor(const MapBuildOptions& options) : options_(option
     labels.insert(labels.end(), c.thing_labels.begin(), c.thing_labels.end());
     stuff_labels_ = models::CreateClipTextEncoder(c.model_dir, c.device)->Encode(labels);
   }
+  models_see_source_ = options_.model_input == "original" &&
+                       (models::IsModelMethod(options_.segmenter.method) ||
+                        models::IsModelMethod(options_.describer.method) || clip_ != nullptr);
 }
 
 FrameProcessor::~FrameProcessor() = default;
@@ -90,8 +93,8 @@ void RequireMapSize(const MapBuildOptions& options, cv::Size source, cv::Size ma
 }
 
 namespace {
-// Scales `bgr` so that the given percentile of its luminance becomes `level`.
-void NormalizeExposure(cv::Mat& bgr, double percentile, double level) {
+// The gain that makes the given percentile of `bgr`'s luminance `level`.
+double ExposureGain(const cv::Mat& bgr, double percentile, double level) {
   cv::Mat grey;
   cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
   std::array<std::size_t, 256> histogram{};
@@ -109,27 +112,45 @@ void NormalizeExposure(cv::Mat& bgr, double percentile, double level) {
       break;
     }
   }
-  bgr.convertTo(bgr, CV_8UC3, level / std::max(1, value));
+  return level / std::max(1, value);
 }
 }  // namespace
 
-cv::Mat FrameProcessor::PrepareImage(const cv::Mat& image_bgr, const std::string& path,
-                                     cv::Size processing_size) const {
+PreparedImage FrameProcessor::PrepareImage(const cv::Mat& image_bgr, const std::string& path,
+                                           cv::Size processing_size) const {
   Require(!image_bgr.empty() && image_bgr.type() == CV_8UC3,
           path + ": expected a non-empty 8-bit colour image");
   if (processing_size.empty()) processing_size = ProcessingSize(image_bgr.size(), options_.processing_width);
   RequireProcessableSize(image_bgr.size(), processing_size, ImageName(path));
-  cv::Mat image;
+  PreparedImage out;
+  cv::Mat& image = out.image;
   if (image_bgr.size() == processing_size) {
     image = image_bgr.clone();
   } else {
     cv::resize(image_bgr, image, processing_size, 0, 0, cv::INTER_AREA);
   }
+  // The frame as it came, for the models: normalized as `image` is (the
+  // gain and lookup table computed on `image`), into buffers of its own
+  // (never the caller's).
+  const bool source = models_see_source_ && image_bgr.size() != processing_size;
   if (options_.exposure_percentile > 0) {
-    NormalizeExposure(image, options_.exposure_percentile, options_.exposure_level);
+    const double gain = ExposureGain(image, options_.exposure_percentile, options_.exposure_level);
+    image.convertTo(image, CV_8UC3, gain);
+    if (source) image_bgr.convertTo(out.source, CV_8UC3, gain);
   }
-  if (options_.normalize_photometry) image = NormalizePhotometry(image);
-  return image;
+  if (options_.normalize_photometry) {
+    const cv::Mat lut = PhotometricLut(image);
+    cv::Mat normalized;
+    cv::LUT(image, lut, normalized);
+    image = normalized;
+    if (source) {
+      cv::Mat s;
+      cv::LUT(out.source.empty() ? image_bgr : out.source, lut, s);
+      out.source = s;
+    }
+  }
+  if (source && out.source.empty()) out.source = image_bgr.clone();
+  return out;
 }
 
 FrameObservation FrameProcessor::ProcessImage(const cv::Mat& image_bgr, const std::string& path,
@@ -139,19 +160,20 @@ FrameObservation FrameProcessor::ProcessImage(const cv::Mat& image_bgr, const st
               "': masks given to robohop.MapBuilder.add_frame), not by a segmenter robohop can run; give "
               "this image's masks and descriptors too (Python: Localizer.localize(image, masks, descriptors), "
               "Navigator.step(masks, descriptors)), or build the map with a segmenter");
-  cv::Mat image = PrepareImage(image_bgr, path, processing_size);
-  std::vector<Segment> segments = segmenter_->Segment(image, path);
+  PreparedImage prepared = PrepareImage(image_bgr, path, processing_size);
+  std::vector<Segment> segments = segmenter_->SegmentFrame(prepared.image, prepared.source, path);
   Require(!segments.empty(),
           path + ": no segments found (after dropping segments under " +
               std::to_string(options_.segmenter.min_area_fraction * 100) + "% of the image)");
-  return Complete(std::move(image), std::move(segments), std::nullopt, path);
+  return Complete(std::move(prepared), std::move(segments), std::nullopt, path);
 }
 
-FrameObservation FrameProcessor::Complete(cv::Mat image, std::vector<Segment> segments,
+FrameObservation FrameProcessor::Complete(PreparedImage prepared, std::vector<Segment> segments,
                                           std::optional<Matrix> descriptors, const std::string& path) {
-  Require(!image.empty(), path + ": no image");
+  Require(!prepared.image.empty(), path + ": no image");
+  const cv::Mat source = std::move(prepared.source);
   FrameObservation obs;
-  obs.image = std::move(image);
+  obs.image = std::move(prepared.image);
   obs.frame.source_path = path;
   obs.frame.width = obs.image.cols;
   obs.frame.height = obs.image.rows;
@@ -164,13 +186,13 @@ FrameObservation FrameProcessor::Complete(cv::Mat image, std::vector<Segment> se
                 "': descriptors given to robohop.MapBuilder.add_frame), not from a describer robohop can run; "
                 "give this image's descriptors too, of the map's dimension (Python: Localizer.localize(image, "
                 "masks, descriptors), Navigator.step(masks, descriptors))");
-    obs.descriptors = describer_->Describe(obs.image, obs.segments, path);
+    obs.descriptors = describer_->DescribeFrame(obs.image, source, obs.segments, path);
   }
   Require(static_cast<std::size_t>(obs.descriptors.rows()) == obs.segments.size(),
           path + ": " + std::to_string(obs.descriptors.rows()) + " descriptors for " +
               std::to_string(obs.segments.size()) + " segments");
   if (clip_) {
-    obs.clip = clip_->Describe(obs.image, obs.segments, path);
+    obs.clip = clip_->DescribeFrame(obs.image, source, obs.segments, path);
     if (stuff_labels_.rows() > 0) RemoveStuff(obs);
   }
   if (options_.keypoints.enabled()) obs.keypoints = keypoints::Detect(obs.image, obs.segments, options_.keypoints);

@@ -65,11 +65,22 @@ struct MapBuildOptions {
   // segments included. Off by default. The describer "classical-illum"
   // normalises the descriptor's colour alone.
   bool normalize_photometry = false;
+  // What the neural models (sam, fastsam, dinov2, dino, clip and the CLIP
+  // vectors) resize to their input size (issue 31): "original", the frame
+  // as it came (after the exposure and photometric normalization above), so
+  // that a 960x540 frame is not first shrunk to the processing size and then
+  // stretched back up to a 448x252 model input; or "processed", the image at
+  // the processing size, as maps built before it did (their build options
+  // have no "model_input": FromJson reads them as "processed", so their
+  // queries are described as their frames were). Masks, the graph and the
+  // classical describers use the processed image either way.
+  std::string model_input = "original";
 
   bool IsValid(std::string* error) const;
   // The options as JSON, stored in the map file (build_options_json).
   std::string ToJson() const;
-  // Inverse of ToJson (missing keys keep their defaults); throws
+  // Inverse of ToJson (missing keys keep their defaults, but a missing
+  // "model_input" is "processed": maps built before it); throws
   // robohop::Error on malformed JSON.
   static MapBuildOptions FromJson(const std::string& json);
 };
@@ -82,6 +93,19 @@ struct FrameObservation {
   Matrix descriptors;             // segments.size() x D, rows l2-normalized
   std::optional<Matrix> clip;     // segments.size() x C when CLIP is on
   std::optional<FrameKeypoints> keypoints;  // when MapBuildOptions::keypoints is on
+};
+
+// A frame prepared for segmentation and description (FrameProcessor::
+// PrepareImage): `image` at the processing size, with the exposure and
+// photometric normalization the options ask for (segments, the graph and
+// the classical describers are at its size); `source`, the frame as it came
+// with the same normalization, for the neural models to resize straight to
+// their own input (MapBuildOptions::model_input "original"; empty when no
+// model runs, when the options say "processed", or when the frame already
+// is at the processing size: the models then resize `image`).
+struct PreparedImage {
+  cv::Mat image;
+  cv::Mat source;
 };
 
 // Method names a map's build options record for frames whose masks or
@@ -124,15 +148,17 @@ class FrameProcessor {
   // ProcessImage's steps one by one, for segments that come from elsewhere
   // (your own SAM masks, e.g. from Python). PrepareImage: the image at the
   // processing size (empty: derived from the image and the options), with
-  // the exposure and photometric normalization the options ask for.
-  cv::Mat PrepareImage(const cv::Mat& image_bgr, const std::string& path, cv::Size processing_size = {}) const;
-  // Complete: the rest for `segments` of `image` (prepared, masks at its
+  // the exposure and photometric normalization the options ask for, and the
+  // frame as it came for the neural models (PreparedImage).
+  PreparedImage PrepareImage(const cv::Mat& image_bgr, const std::string& path,
+                             cv::Size processing_size = {}) const;
+  // Complete: the rest for `segments` of `prepared.image` (masks at its
   // size): `descriptors` (one row per segment, rows normalized) or else the
   // describer's; CLIP vectors and stuff removal, and keypoints, when the
   // options ask for them. Throws robohop::Error naming `path` when the
   // descriptors do not match the segments.
-  FrameObservation Complete(cv::Mat image, std::vector<Segment> segments, std::optional<Matrix> descriptors,
-                            const std::string& path);
+  FrameObservation Complete(PreparedImage prepared, std::vector<Segment> segments,
+                            std::optional<Matrix> descriptors, const std::string& path);
 
   std::string DescriptorName() const;
 
@@ -144,6 +170,7 @@ class FrameProcessor {
   std::unique_ptr<Describer> describer_;
   std::unique_ptr<Describer> clip_;  // CLIP image vectors, when on
   Matrix stuff_labels_;              // stuff labels then thing labels, when removing
+  bool models_see_source_ = false;   // PreparedImage::source is kept for a model
 };
 
 // The processing size for a source image of `source` size (saturated at

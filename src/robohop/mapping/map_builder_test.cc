@@ -314,7 +314,7 @@ TEST(FrameProcessor, CallersMasksAndDescriptorsAreRecordedNotRun) {
         << m;
     EXPECT_NE(m.find("Navigator.step(masks, descriptors)"), std::string::npos) << m;
   }
-  const cv::Mat prepared = processor.PrepareImage(image, "query.png");
+  const PreparedImage prepared = processor.PrepareImage(image, "query.png");
   std::vector<Segment> segments = FrameProcessor(MapBuildOptions{}).ProcessImage(image, "").segments;
   ASSERT_FALSE(segments.empty());
   try {

@@ -70,6 +70,10 @@ bool MapBuildOptions::IsValid(std::string* error) const {
     if (error) *error = "exposure_percentile must be 0 (off) or in (0, 100], got " + std::to_string(exposure_percentile);
     return false;
   }
+  if (model_input != "original" && model_input != "processed") {
+    if (error) *error = "model_input must be \"original\" or \"processed\", got \"" + model_input + "\"";
+    return false;
+  }
   if (!(exposure_level > 0 && exposure_level <= 255)) {
     if (error) *error = "exposure_level must be in (0, 255], got " + std::to_string(exposure_level);
     return false;
@@ -118,6 +122,7 @@ std::string MapBuildOptions::ToJson() const {
   j["exposure"] = {{"percentile", exposure_percentile}, {"level", exposure_level}};
   j["keypoints"] = keypoints;
   j["photometry"] = {{"normalize", normalize_photometry}};
+  j["model_input"] = model_input;
   return j.dump();
 }
 
@@ -178,6 +183,9 @@ MapBuildOptions MapBuildOptions::FromJson(const std::string& text) {
       Read(j["exposure"], "level", o.exposure_level);
     }
     if (j.contains("photometry")) Read(j["photometry"], "normalize", o.normalize_photometry);
+    // Maps built before issue 31 have none: their models saw the processed image.
+    o.model_input = "processed";
+    Read(j, "model_input", o.model_input);
   } catch (const nlohmann::json::exception& e) {
     throw Error(std::string("map build options have a wrong field: ") + e.what());
   }

@@ -68,8 +68,15 @@ class DinoDescriber : public Describer {
 
   Matrix Describe(const cv::Mat& image, const std::vector<Segment>& segments,
                   const std::string& image_path) override {
+    return DescribeFrame(image, cv::Mat(), segments, image_path);
+  }
+
+  // The model sees `source` (else `image`) resized once to its input; the
+  // masks, at `image`'s size, are pooled on the patch grid.
+  Matrix DescribeFrame(const cv::Mat& image, const cv::Mat& source, const std::vector<Segment>& segments,
+                       const std::string& image_path) override {
     Require(!image.empty() && image.type() == CV_8UC3, image_path + ": expected a BGR 8-bit image");
-    const Matrix features = PatchFeatures(image);
+    const Matrix features = PatchFeatures(ModelSource(image, source, image_path));
     return PoolPatchFeatures(PatchWeights(segments, image.size(), grid_h_, grid_w_), features);
   }
 
@@ -109,7 +116,18 @@ class ClipDescriber : public Describer {
 
   Matrix Describe(const cv::Mat& image, const std::vector<Segment>& segments,
                   const std::string& image_path) override {
-    Require(!image.empty() && image.type() == CV_8UC3, image_path + ": expected a BGR 8-bit image");
+    return DescribeFrame(image, cv::Mat(), segments, image_path);
+  }
+
+  // Each segment's crop is cut from `source` (else `image`), its mask and
+  // box scaled from `image`'s size (SegmentCrop).
+  Matrix DescribeFrame(const cv::Mat& image_bgr, const cv::Mat& source, const std::vector<Segment>& segments,
+                       const std::string& image_path) override {
+    Require(!image_bgr.empty() && image_bgr.type() == CV_8UC3, image_path + ": expected a BGR 8-bit image");
+    const cv::Mat& image = ModelSource(image_bgr, source, image_path);
+    for (std::size_t s = 0; s < segments.size(); ++s)
+      Require(segments[s].mask.width == image_bgr.cols && segments[s].mask.height == image_bgr.rows,
+              image_path + ": segment " + std::to_string(s) + ": mask size differs from the image's");
     Matrix out(static_cast<Eigen::Index>(segments.size()), folder_.feature_dim);
     for (std::size_t first = 0; first < segments.size(); first += kBatch) {
       const std::size_t last = std::min(segments.size(), first + kBatch);

@@ -3,6 +3,7 @@
 
 #include "robohop/core/error.h"
 #include "robohop/models/fastsam_decode.h"
+#include "robohop/models/segment_inputs.h"
 #include "robohop/models/segmenters.h"
 #include "robohop/models/torch_internal.h"
 #include "robohop/models/torch_plugin.h"
@@ -36,11 +37,18 @@ class TorchFastSamSegmenter : public Segmenter {
 
   std::vector<robohop::Segment> Segment(const cv::Mat& image_bgr,
                                         const std::string& image_path) override {
+    return SegmentFrame(image_bgr, cv::Mat(), image_path);
+  }
+
+  // Masks at `image_bgr`'s size; the network sees `source` (else the image)
+  // resized once into the letterbox.
+  std::vector<robohop::Segment> SegmentFrame(const cv::Mat& image_bgr, const cv::Mat& source,
+                                             const std::string& image_path) override {
     Require(!image_bgr.empty() && image_bgr.type() == CV_8UC3,
             "fastsam: image '" + image_path + "' must be a non-empty 8-bit BGR image");
     const int h = image_bgr.rows, w = image_bgr.cols;
     const fastsam::Letterbox lb = fastsam::ComputeLetterbox(h, w, size_);
-    const cv::Mat boxed = fastsam::ApplyLetterbox(image_bgr, lb);
+    const cv::Mat boxed = fastsam::ApplyLetterbox(ModelSource(image_bgr, source, image_path), lb);
     auto [preds, protos] = Run(internal::ImageToTensor(boxed, folder_, device_), false);
     std::vector<robohop::Segment> segments = fastsam::DecodeSegments(
         preds.data_ptr<float>(), static_cast<int>(preds.size(1)), static_cast<int>(preds.size(2)),

@@ -1,11 +1,13 @@
 // SAM automatic mask generation through libtorch (sam_segmenter.h).
 #include <chrono>
+#include <cmath>
 
 #include <opencv2/imgproc.hpp>
 #include <torch/script.h>
 
 #include "robohop/core/error.h"
 #include "robohop/models/sam_segmenter.h"
+#include "robohop/models/segment_inputs.h"
 #include "robohop/models/segmenters.h"
 #include "robohop/models/torch_internal.h"
 #include "robohop/models/torch_plugin.h"
@@ -51,14 +53,27 @@ class TorchSamGenerator : public SamGenerator {
 
   std::vector<robohop::Segment> Segment(const cv::Mat& image_bgr,
                                         const std::string& image_path) override {
+    return SegmentFrame(image_bgr, cv::Mat(), image_path);
+  }
+
+  std::vector<robohop::Segment> SegmentFrame(const cv::Mat& image_bgr, const cv::Mat& source,
+                                             const std::string& image_path) override {
     Require(!image_bgr.empty() && image_bgr.type() == CV_8UC3,
             "sam: image '" + image_path + "' must be a non-empty 8-bit BGR image");
-    std::vector<robohop::Segment> segments = sam::RecordsToSegments(Generate(image_bgr));
+    std::vector<robohop::Segment> segments =
+        sam::RecordsToSegments(GenerateFrom(image_bgr, ModelSource(image_bgr, source, image_path)));
     DropSmallSegments(segments, image_bgr.rows, image_bgr.cols, min_area_fraction_);
     return segments;
   }
 
   std::vector<sam::SamMaskRecord> Generate(const cv::Mat& image_bgr) override {
+    return GenerateFrom(image_bgr, image_bgr);
+  }
+
+ private:
+  // Masks at `image_bgr`'s size; the encoder sees each crop cut from
+  // `source` (the same view at any size) and resized once to its input.
+  std::vector<sam::SamMaskRecord> GenerateFrom(const cv::Mat& image_bgr, const cv::Mat& source) {
     Require(!image_bgr.empty() && image_bgr.type() == CV_8UC3,
             "sam: expected a non-empty 8-bit BGR image");
     timing_ = SamTiming{};
@@ -69,7 +84,7 @@ class TorchSamGenerator : public SamGenerator {
     std::vector<sam::MaskCandidate> candidates;
     for (const sam::CropPlan& plan : plans) {
       auto t0 = Clock::now();
-      const torch::Tensor input = Preprocess(image_bgr, plan);
+      const torch::Tensor input = Preprocess(source, plan, h, w);
       auto t1 = Clock::now();
       torch::Tensor embed = internal::Forward(encoder_, {input}).toTensor();
       internal::CheckShape(embed, embed_shape_, folder_, "image_encoder output");
@@ -91,10 +106,21 @@ class TorchSamGenerator : public SamGenerator {
     return records;
   }
 
- private:
-  torch::Tensor Preprocess(const cv::Mat& bgr, const sam::CropPlan& plan) {
+  // The crop box is in the coordinates of an h x w image; `bgr` may be
+  // another size (the frame as it came): the box is scaled to it.
+  torch::Tensor Preprocess(const cv::Mat& bgr, const sam::CropPlan& plan, int h, int w) {
     const sam::BoxXyxy& c = plan.crop_box;
-    const cv::Mat crop = bgr(cv::Rect(c.x0, c.y0, c.x1 - c.x0, c.y1 - c.y0));
+    cv::Rect box(c.x0, c.y0, c.x1 - c.x0, c.y1 - c.y0);
+    if (bgr.cols != w || bgr.rows != h) {
+      auto scale = [](int v, int from, int to) {
+        return static_cast<int>(std::lround(static_cast<double>(v) * to / from));
+      };
+      const int x0 = scale(c.x0, w, bgr.cols), x1 = std::max(x0 + 1, scale(c.x1, w, bgr.cols));
+      const int y0 = scale(c.y0, h, bgr.rows), y1 = std::max(y0 + 1, scale(c.y1, h, bgr.rows));
+      box = cv::Rect(x0, y0, x1 - x0, y1 - y0) & cv::Rect(0, 0, bgr.cols, bgr.rows);
+      Require(box.area() > 0, "sam: a crop box outside the frame");
+    }
+    const cv::Mat crop = bgr(box);
     const int rh = plan.resized[0], rw = plan.resized[1];
     cv::Mat resized;
     const bool shrink = rw < crop.cols || rh < crop.rows;

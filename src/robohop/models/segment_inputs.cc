@@ -55,25 +55,39 @@ Matrix PoolPatchFeatures(const Matrix& weights, const Matrix& features) {
 
 cv::Mat SegmentCrop(const cv::Mat& image_bgr, const Segment& segment, const CropOptions& o) {
   Require(!image_bgr.empty() && image_bgr.type() == CV_8UC3, "SegmentCrop: expected a BGR 8-bit image");
-  Require(segment.mask.height == image_bgr.rows && segment.mask.width == image_bgr.cols,
-          "SegmentCrop: mask size differs from the image's");
+  Require(segment.mask.height > 0 && segment.mask.width > 0, "SegmentCrop: empty mask");
   Require(o.size.width > 0 && o.size.height > 0, "SegmentCrop: empty output size");
+  const bool same = segment.mask.height == image_bgr.rows && segment.mask.width == image_bgr.cols;
+  const double sx = same ? 1.0 : static_cast<double>(image_bgr.cols) / segment.mask.width;
+  const double sy = same ? 1.0 : static_cast<double>(image_bgr.rows) / segment.mask.height;
   const BoundingBox& b = segment.bbox;
-  const double longer = std::max(1, std::max(b.width, b.height));
+  const double bw = b.width * sx, bh = b.height * sy;
+  const double longer = std::max(1.0, std::max(bw, bh));
   const double side = longer * (1.0 + 2.0 * o.padding);
-  const double cx = b.x + b.width / 2.0, cy = b.y + b.height / 2.0;
+  const double cx = b.x * sx + bw / 2.0, cy = b.y * sy + bh / 2.0;
   const int x0 = static_cast<int>(std::floor(cx - side / 2)), y0 = static_cast<int>(std::floor(cy - side / 2));
   const int s = std::max(1, static_cast<int>(std::lround(side)));
   cv::Mat canvas(s, s, CV_8UC3, o.fill);
   const cv::Rect region = cv::Rect(x0, y0, s, s) & cv::Rect(0, 0, image_bgr.cols, image_bgr.rows);
   if (region.area() > 0) {
-    const cv::Mat mask = DecodeMask(segment.mask);
+    cv::Mat mask = DecodeMask(segment.mask);
+    if (!same) {
+      cv::Mat scaled;
+      cv::resize(mask, scaled, image_bgr.size(), 0, 0, cv::INTER_NEAREST);
+      mask = scaled;
+    }
     image_bgr(region).copyTo(canvas(cv::Rect(region.x - x0, region.y - y0, region.width, region.height)),
                              mask(region));
   }
   cv::Mat out;
   cv::resize(canvas, out, o.size, 0, 0, s > o.size.width ? cv::INTER_AREA : cv::INTER_LINEAR);
   return out;
+}
+
+const cv::Mat& ModelSource(const cv::Mat& image, const cv::Mat& source, const std::string& what) {
+  if (source.empty()) return image;
+  Require(source.type() == CV_8UC3, what + ": the frame as it came is not an 8-bit BGR image");
+  return source;
 }
 
 }  // namespace robohop::models

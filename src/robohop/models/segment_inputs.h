@@ -9,6 +9,7 @@
 //    to the network input (CLIP per-segment embeddings).
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -36,8 +37,16 @@ struct CropOptions {
   cv::Size size{224, 224};  // output size
 };
 
-// The crop of `segment` from `image_bgr` (8UC3, mask at the image's size):
-// the bbox padded and squared around its centre, background = fill.
+// The crop of `segment` from `image_bgr` (8UC3): the bbox padded and
+// squared around its centre, background = fill. The mask may be at another
+// size than the image (masks at the processing size, the image as it came:
+// issue 31): its box and mask are then scaled to the image (per axis; the
+// mask by nearest neighbour), so the crop keeps the image's own detail.
 cv::Mat SegmentCrop(const cv::Mat& image_bgr, const Segment& segment, const CropOptions& options);
+
+// What a neural model resizes to its input: `source` (the frame as it came,
+// Describer::DescribeFrame), or `image` when `source` is empty. Throws
+// robohop::Error naming `what` when `source` is not an 8-bit BGR image.
+const cv::Mat& ModelSource(const cv::Mat& image, const cv::Mat& source, const std::string& what);
 
 }  // namespace robohop::models

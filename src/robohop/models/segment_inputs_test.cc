@@ -1,6 +1,7 @@
 #include "robohop/models/segment_inputs.h"
 
 #include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
 
 #include "robohop/core/error.h"
 #include "robohop/core/rle.h"
@@ -71,6 +72,37 @@ TEST(SegmentCrop, OutsideTheImageIsFill) {
   const cv::Mat crop = SegmentCrop(image, s, o);
   EXPECT_EQ(crop.at<cv::Vec3b>(0, 0), cv::Vec3b(1, 2, 3));
   EXPECT_EQ(crop.at<cv::Vec3b>(20, 20), cv::Vec3b(255, 255, 255));
+}
+
+// Issue 31: the mask at the processing size, the image as it came (twice
+// the size): the crop is cut from the big image with the box and mask
+// scaled, exactly the crop of the same segment masked at the big size.
+TEST(SegmentCrop, MaskAtTheProcessingSizeCutsFromTheFrameAsItCame) {
+  cv::Mat big(120, 160, CV_8UC3);
+  cv::randu(big, 0, 255);
+  cv::Mat small;
+  cv::resize(big, small, {80, 60}, 0, 0, cv::INTER_AREA);
+  CropOptions o;
+  o.fill = cv::Scalar(7, 7, 7);
+  o.size = {64, 64};
+  const cv::Mat crop = SegmentCrop(big, Rect({80, 60}, {30, 20, 20, 10}), o);
+  const cv::Mat expected = SegmentCrop(big, Rect({160, 120}, {60, 40, 40, 20}), o);
+  ASSERT_EQ(crop.size(), expected.size());
+  EXPECT_EQ(cv::norm(crop, expected, cv::NORM_INF), 0);
+  // ...and not the small image's crop stretched up.
+  EXPECT_GT(cv::norm(crop, SegmentCrop(small, Rect({80, 60}, {30, 20, 20, 10}), o), cv::NORM_L1), 1000);
+}
+
+TEST(ModelSource, TheFrameAsItCameElseTheImage) {
+  const cv::Mat image(6, 8, CV_8UC3, cv::Scalar(1, 2, 3)), source(12, 16, CV_8UC3, cv::Scalar(4, 5, 6));
+  EXPECT_EQ(ModelSource(image, source, "f").data, source.data);
+  EXPECT_EQ(ModelSource(image, cv::Mat(), "f").data, image.data);
+  try {
+    ModelSource(image, cv::Mat(12, 16, CV_8UC1), "f.png");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), "f.png: the frame as it came is not an 8-bit BGR image");
+  }
 }
 
 }  // namespace

@@ -84,6 +84,15 @@ class Segmenter {
   // robohop::Error on bad input (naming the file).
   virtual std::vector<robohop::Segment> Segment(const cv::Mat& image_bgr,
                                                 const std::string& image_path) = 0;
+  // The same, given also the frame as it came (`source_bgr`, as in
+  // Describer::DescribeFrame; empty: none): SAM and FastSAM resize
+  // `source_bgr` straight to their input size and return masks at
+  // `image_bgr`'s size. The others segment `image_bgr` (the default).
+  virtual std::vector<robohop::Segment> SegmentFrame(const cv::Mat& image_bgr, const cv::Mat& source_bgr,
+                                                     const std::string& image_path) {
+    (void)source_bgr;
+    return Segment(image_bgr, image_path);
+  }
   virtual std::string Name() const = 0;
 };
 
