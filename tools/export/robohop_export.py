@@ -153,6 +153,57 @@ def write_model_folder(out_dir, manifest, modules, copies=None, overwrite=False)
     return full
 
 
+def load_checkpoint(module, path, what):
+    """Loads the local state_dict `path` (a .pth file) into `module`, offline.
+
+    Takes a plain state_dict (the official dinov2_*_pretrain.pth and
+    dino_*_pretrain.pth files) or a training checkpoint holding one under
+    "teacher" (DINO: its "backbone." weights), "model" or "state_dict"; a
+    "module." or "backbone." prefix on every key is dropped. Every weight of
+    `module` must be there and nothing else (SystemExit naming the file, the
+    model `what` and up to five keys otherwise)."""
+    if not os.path.isfile(path):
+        raise SystemExit(f"--checkpoint {path}: no such file")
+    try:
+        state = torch.load(path, map_location="cpu")
+    except Exception as e:  # pickle, zip or torch errors alike
+        raise SystemExit(f"--checkpoint {path}: not a torch checkpoint ({type(e).__name__}: {e})")
+    for key in ("teacher", "model", "state_dict"):
+        if isinstance(state, dict) and isinstance(state.get(key), dict):
+            state = state[key]
+            if key == "teacher":
+                state = {k: v for k, v in state.items() if k.startswith(("backbone.", "module.backbone."))}
+            break
+    if not isinstance(state, dict) or not all(torch.is_tensor(v) for v in state.values()):
+        raise SystemExit(f"--checkpoint {path}: holds no state_dict of tensors")
+    for prefix in ("module.", "backbone."):
+        if state and all(k.startswith(prefix) for k in state):
+            state = {k[len(prefix):]: v for k, v in state.items()}
+    missing, unexpected = module.load_state_dict(state, strict=False)
+    if missing or unexpected:
+        def few(keys):
+            return ", ".join(keys[:5]) + (f" (+{len(keys) - 5} more)" if len(keys) > 5 else "")
+        raise SystemExit(f"--checkpoint {path}: does not fit {what}" +
+                         (f"; missing {few(missing)}" if missing else "") +
+                         (f"; unexpected {few(unexpected)}" if unexpected else ""))
+    return module
+
+
+def load_backbone(hub_repo, repo, model, checkpoint):
+    """The torch.hub model `model`: from the local clone `repo` if given,
+    else from `hub_repo` on GitHub (or torch.hub's cache); with
+    `checkpoint`, built without weights (pretrained=False: nothing is
+    downloaded) and loaded from that local state_dict."""
+    kwargs = {"pretrained": False} if checkpoint else {}
+    if repo:
+        backbone = torch.hub.load(repo, model, source="local", **kwargs)
+    else:
+        backbone = torch.hub.load(hub_repo, model, **kwargs)
+    if checkpoint:
+        load_checkpoint(backbone, checkpoint, model)
+    return backbone.eval()
+
+
 def export_vit_patches(out_dir, kind, name, wrapper, input_size, patch_size, feature_dim, layer,
                        mean=IMAGENET_MEAN, std=IMAGENET_STD, overwrite=False, extra=None):
     """Writes a dinov2/dino folder for a patch-token wrapper."""
