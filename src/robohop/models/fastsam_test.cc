@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
 
 #include "robohop/core/error.h"
 #include "robohop/models/fastsam_decode.h"
@@ -88,6 +89,22 @@ TEST(FastSam, ConfidenceAndIouOptions) {
   EXPECT_EQ(CreateFastSamSegmenter(o)->Segment(Image(), "f.png").size(), 4u);
   o.fastsam.max_detections = 1;
   EXPECT_EQ(CreateFastSamSegmenter(o)->Segment(Image(), "f.png").size(), 1u);
+}
+
+// Issue 31: given the frame as it came (4x the size), FastSAM letterboxes
+// it and still returns masks at the processing size (the stand-in's masks
+// do not depend on the pixels: those of Segment).
+TEST(FastSam, FrameAsItCameGivesMasksAtTheProcessingSize) {
+  ROBOHOP_REQUIRE_SAM_MODELS(models);
+  auto seg = CreateFastSamSegmenter(FastOpts(models));
+  const cv::Mat image = Image();
+  cv::Mat source;
+  cv::resize(image, source, {512, 256}, 0, 0, cv::INTER_LINEAR);
+  const auto a = seg->SegmentFrame(image, source, "f.png");
+  ASSERT_EQ(a.size(), 3u);
+  EXPECT_EQ(a[0].mask, EncodeMask(ExpectedMask(20, 30, 16, 16)));
+  EXPECT_EQ(a[2].mask, EncodeMask(ExpectedMask(44, 40, 12, 20)));
+  EXPECT_THROW(seg->SegmentFrame(image, cv::Mat(256, 512, CV_8UC1), "f.png"), Error);
 }
 
 std::string ErrorOf(const SegmenterOptions& o) {

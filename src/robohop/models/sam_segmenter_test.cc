@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
 
 #include "robohop/core/error.h"
 #include "robohop/models/sam_segmenter.h"
@@ -142,6 +143,33 @@ TEST(SamSegmenter, CropLayersRun) {
     EXPECT_EQ(r.segmentation.height, 192);
     EXPECT_LE(r.bbox[0] + r.bbox[2], 256);
     EXPECT_LE(r.crop_box[2] * r.crop_box[3], 256 * 192);
+  }
+}
+
+// Issue 31: given the frame as it came (3x the size), SAM cuts its crops
+// from it and still returns masks at the processing size; the stand-in's
+// masks do not depend on the pixels, so they are Segment's own. A source
+// that is no BGR image is refused naming the image.
+TEST(SamSegmenter, FrameAsItCameGivesMasksAtTheProcessingSize) {
+  ROBOHOP_REQUIRE_SAM_MODELS(models);
+  SegmenterOptions o = SamOpts(models);
+  o.sam.points_per_side = 4;
+  for (const int layers : {0, 1}) {
+    o.sam.crop_n_layers = layers;
+    auto seg = CreateSamSegmenter(o);
+    const cv::Mat image = TestImage(64, 96);
+    cv::Mat source;
+    cv::resize(image, source, {288, 192}, 0, 0, cv::INTER_LINEAR);
+    const auto a = seg->SegmentFrame(image, source, "f.png");
+    const auto b = seg->Segment(image, "f.png");
+    ASSERT_FALSE(a.empty());
+    ASSERT_EQ(a.size(), b.size()) << "crop layers " << layers;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      EXPECT_EQ(a[i].mask.height, 64);
+      EXPECT_EQ(a[i].mask.width, 96);
+      EXPECT_EQ(a[i].mask, b[i].mask);
+    }
+    EXPECT_THROW(seg->SegmentFrame(image, cv::Mat(192, 288, CV_8UC1), "f.png"), Error);
   }
 }
 
