@@ -5,6 +5,7 @@
 namespace robohop {
 
 void NormalizeRows(Matrix& m, float eps) {
+  if (m.cols() == 0) return;  // no entries: maxCoeff of an empty row is undefined
   for (Eigen::Index i = 0; i < m.rows(); ++i) {
     auto row = m.row(i);
     // Divided by its largest magnitude first, the row's squares can neither
