@@ -37,15 +37,17 @@ std::string FormatEvalYaw(const Json& result);
 // simulator also step the robot.
 struct NavigateCommand {
   std::string map;
-  // The goal (exactly one): a node, a frame + segment index, or a text
+  // The goal (exactly one): nodes (one, or a goal set, planned to as one
+  // goal as eval navigation's), a frame + segment index, or a text
   // matched against the map's CLIP vectors (with clip_model).
-  std::optional<std::uint32_t> goal_node;
+  std::vector<std::uint32_t> goal_nodes;
   std::optional<std::uint32_t> goal_frame, goal_segment;
   std::string goal_text, clip_model, device = "cpu";
-  // Sources (exactly one): simulator (seed), image folder, video, camera.
+  // Sources (exactly one): simulator (seed; the robot sim::SimRobot, with
+  // the bumper reflex, as eval navigation drives), image folder, video, camera.
   bool sim = false;
   std::uint32_t seed = 1;
-  std::optional<sim::Pose2D> start;  // simulator start (default: the teach start)
+  std::optional<sim::Pose2D> start;  // simulator start (default: the teach start; must be free space)
   std::string images, video;
   std::optional<int> camera;
   int max_steps = 500;

@@ -21,6 +21,7 @@
 #include "robohop/core/video.h"
 #include "robohop/navigation/navigator.h"
 #include "robohop/report/report.h"
+#include "robohop/simulation/robot.h"
 #include "robohop/storage/map_store.h"
 #include "robohop/visualization/draw_navigation.h"
 
@@ -52,21 +53,25 @@ class FrameSource {
   std::unique_ptr<VideoSource> video_;
 };
 
-NodeId GoalOf(const NavigateCommand& c, const TopologicalMap& map) {
-  const int goals = int(c.goal_node.has_value()) + int(c.goal_frame.has_value() || c.goal_segment.has_value()) +
+std::vector<NodeId> GoalsOf(const NavigateCommand& c, const TopologicalMap& map) {
+  const int goals = int(!c.goal_nodes.empty()) + int(c.goal_frame.has_value() || c.goal_segment.has_value()) +
                     int(!c.goal_text.empty());
   RequireUsage(goals == 1, "navigate: give exactly one of --goal-node, --goal-frame with --goal-segment, --goal-text");
-  if (c.goal_node) {
-    Require(*c.goal_node < map.NumNodes(),
-            "--goal-node: out of range (map has " + std::to_string(map.NumNodes()) + " nodes)");
-    return NodeId(*c.goal_node);
+  if (!c.goal_nodes.empty()) {
+    std::vector<NodeId> nodes;
+    for (const std::uint32_t n : c.goal_nodes) {
+      Require(n < map.NumNodes(), "--goal-node: " + std::to_string(n) + " is out of range (map has " +
+                                      std::to_string(map.NumNodes()) + " nodes)");
+      nodes.push_back(NodeId(n));
+    }
+    return nodes;
   }
   if (!c.goal_text.empty()) {
     MapClip clip = OpenMapClip(map, c.map, c.clip_model, c.device, false);
-    return nav::NodeOfText(map, *clip.encoder, c.goal_text, clip.stuff.empty() ? nullptr : &clip.stuff);
+    return {nav::NodeOfText(map, *clip.encoder, c.goal_text, clip.stuff.empty() ? nullptr : &clip.stuff)};
   }
   RequireUsage(c.goal_frame && c.goal_segment, "navigate: give --goal-frame with --goal-segment");
-  return nav::NodeOfFrameSegment(map, *c.goal_frame, *c.goal_segment);
+  return {nav::NodeOfFrameSegment(map, *c.goal_frame, *c.goal_segment)};
 }
 
 // A non-empty --record folder is refused unless --overwrite, which removes
@@ -139,28 +144,34 @@ Json RunNavigate(const NavigateCommand& c) {
   RequireUsage(sources == 1, "navigate: give exactly one of --sim, --images, --video, --camera");
   auto map = std::make_shared<const TopologicalMap>(LoadMap(c.map));
   Require(map->NumNodes() > 0, c.map + ": the map has no nodes");
-  const NodeId goal = GoalOf(c, *map);
+  const std::vector<NodeId> goals = GoalsOf(c, *map);
   nav::Navigator navigator(nav::NavigationMap::Create(map, c.navigation_map), c.navigator);
-  navigator.SetGoal({goal});
+  navigator.SetGoal(goals);
 
-  // Simulator state.
+  // Simulator: the world of --seed, its teach run, and the robot eval
+  // navigation drives (sim::SimRobot: camera at the map's frame size,
+  // unicycle, bumper reflex).
   std::optional<sim::World> world;
-  std::optional<sim::Renderer> renderer;
   sim::TeachRun teach;
-  sim::Pose2D pose;
-  sim::RobotOptions robot;
+  std::optional<sim::SimRobot> robot;
   std::vector<sim::Pose2D> trajectory;
   if (c.sim) {
     sim::WorldOptions wo;
     wo.seed = c.seed;
     world = sim::World::Generate(wo);
     teach = sim::PlanTeachRun(*world, sim::TeachOptions{});
-    sim::CameraOptions cam;
-    cam.width = navigator.map().frame_size().width;
-    cam.height = navigator.map().frame_size().height;
-    renderer.emplace(*world, cam);
-    pose = c.start ? *c.start : teach.poses.front();
-    trajectory.push_back(pose);
+    sim::SimRobotOptions ro;
+    ro.camera.width = navigator.map().frame_size().width;
+    ro.camera.height = navigator.map().frame_size().height;
+    robot.emplace(*world, ro, teach.poses.front());
+    if (c.start) {
+      try {
+        robot->Reset(*c.start);
+      } catch (const Error& e) {
+        throw Error(std::string("--start: ") + e.what() + " in world seed " + std::to_string(c.seed));
+      }
+    }
+    trajectory.push_back(robot->pose());
   }
   FrameSource source(c);
   if (!c.record_dir.empty()) PrepareRecordFolder(c);
@@ -169,7 +180,7 @@ Json RunNavigate(const NavigateCommand& c) {
   int collisions = 0;
   bool source_ended = false;
   for (int step = 0; step < c.max_steps; ++step) {
-    const cv::Mat bgr = c.sim ? renderer->Render(pose).bgr : source.Next();
+    const cv::Mat bgr = c.sim ? robot->Render().bgr : source.Next();
     if (bgr.empty()) {
       source_ended = true;
       break;
@@ -179,12 +190,18 @@ Json RunNavigate(const NavigateCommand& c) {
     Json line = report::NavigationStepJson(last);
     line["frame"] = step;
     if (c.sim) {
-      const sim::StepResult r = sim::StepUnicycle(*world, pose, cmd.v, cmd.omega, robot);
-      collisions += r.collided;
-      pose = r.pose;
-      trajectory.push_back(pose);
+      // A final command (zero) is not driven, as in eval navigation: the
+      // robot stays where it is (after a bump the reflex would turn it).
+      bool collided = false;
+      if (!last.Final()) {
+        const sim::SimRobot::Motion& m = robot->Step(cmd.v, cmd.omega);
+        collided = m.collided;
+        collisions += m.collided;
+        trajectory.push_back(m.pose);
+      }
+      const sim::Pose2D& pose = robot->pose();
       line["pose"] = {{"x", pose.x}, {"y", pose.y}, {"yaw", pose.yaw}};
-      line["collided"] = r.collided;
+      line["collided"] = collided;
     }
     if (!c.record_dir.empty()) {
       const cv::Mat vis = DrawNavigationFrame(navigator.last_image(), navigator.last_observation(), cmd,
@@ -197,7 +214,7 @@ Json RunNavigate(const NavigateCommand& c) {
     if (last.Final()) break;
   }
   Json out = {{"map", c.map},
-              {"goal_node", goal.value},
+              {"goal_node", goals.front().value},
               {"mode", nav::ControllerModeName(c.navigator.mode)},
               {"frames", frames.size()},
               {"final_state", frames.empty() ? "none" : nav::ControlStateName(last.command.state)},
@@ -205,12 +222,18 @@ Json RunNavigate(const NavigateCommand& c) {
   if (frames.empty() && !c.sim) out["reason"] = "no frames from the source";
   // Still driving when the loop ended: the step limit, or the source, ended it.
   if (!frames.empty() && !last.Final()) out["reason"] = source_ended ? "the source ended" : "step limit";
+  if (goals.size() > 1) {
+    out["goal_nodes"] = Json::array();
+    for (const NodeId n : goals) out["goal_nodes"].push_back(n.value);
+  }
   out["max_steps"] = c.max_steps;
   if (c.sim) {
+    const sim::Pose2D& pose = robot->pose();
     out["final_pose"] = {{"x", pose.x}, {"y", pose.y}, {"yaw", pose.yaw}};
     out["collisions"] = collisions;
-    // The final geodesic distance to the goal (null when unknown or unreachable; goal_in_world says which).
-    const SimGoal g = GoalInWorld(*world, *map, goal, robot.radius);
+    // The final geodesic distance to the goal, the first goal node's object
+    // (null when unknown or unreachable; goal_in_world says which).
+    const SimGoal g = GoalInWorld(*world, *map, goals.front(), robot->options().robot.radius);
     out["goal_in_world"] = g.what;
     const double d = g.field ? g.field->At({pose.x, pose.y}) : sim::GeodesicField::kUnreachable;
     out["final_distance_m"] = std::isfinite(d) ? Json(d) : Json(nullptr);
@@ -254,7 +277,10 @@ Subcommand NavigateSubcommand() {
           [](CLI::App& app, bool& json) -> std::function<int()> {
             auto c = std::make_shared<NavigateCommand>();
             app.add_option("map", c->map, "Map file")->required();
-            app.add_option("--goal-node", c->goal_node, "Goal node id");
+            app.add_option("--goal-node", c->goal_nodes,
+                           "Goal node id, or a comma list of them: one goal set, as eval navigation's (the "
+                           "simulator's goal_in_world is the first node's)")
+                ->delimiter(',')->allow_extra_args(false);
             app.add_option("--goal-frame", c->goal_frame, "Goal frame (with --goal-segment)");
             app.add_option("--goal-segment", c->goal_segment, "Goal segment index within --goal-frame");
             auto mode = std::make_shared<std::string>("continuous");
