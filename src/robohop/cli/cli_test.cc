@@ -297,6 +297,25 @@ TEST_F(Cli, AppendRefusesBuildOptionsThatDifferFromTheMaps) {
   EXPECT_EQ(r.code, 0) << r.err;
 }
 
+// Issue 31: a map built before model_input (its build options have none,
+// read as "processed") takes --append with the flags it was built with:
+// model_input is no flag, so it is the map's, not a difference.
+TEST_F(Cli, AppendToAMapBuiltBeforeModelInputTakesItsOwnFlags) {
+  const std::string map = MakeMap(4);
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(map.c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db,
+                         "UPDATE metadata SET value = json_remove(value, '$.model_input') "
+                         "WHERE key = 'build_options_json';",
+                         nullptr, nullptr, nullptr),
+            SQLITE_OK);
+  sqlite3_close(db);
+  CliRun r = RunRobohop("map " + tmp_.File("images/f12.png") + " -o " + map + " --append --width 320", tmp_);
+  EXPECT_EQ(r.code, 0) << r.err;
+  r = RunRobohop("info " + map + " --json", tmp_);
+  EXPECT_EQ(nlohmann::json::parse(r.out)["frames"], 5);
+}
+
 // Issue 14: the illumination-robust describer and the photometric
 // normalisation are chosen by flag, stored with the map (info names them),
 // used for its queries, and --append refuses the other describer.

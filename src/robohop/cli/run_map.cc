@@ -114,7 +114,10 @@ Json RunMap(const MapCommand& c) {
     // Appending uses the options the map was built with, so old and new
     // frames are processed alike.
     const MapBuildOptions build = MapBuildOptions::FromJson(existing.build_options_json);
-    if (!c.build_flags_given.empty() && c.build.ToJson() != build.ToJson()) {
+    // model_input is no flag: the map's own (a map built before it reads as "processed").
+    MapBuildOptions given_build = c.build;
+    given_build.model_input = build.model_input;
+    if (!c.build_flags_given.empty() && given_build.ToJson() != build.ToJson()) {
       std::string given;
       for (const std::string& g : c.build_flags_given) given += (given.empty() ? "" : ", ") + g;
       throw UsageError("--append processes new frames with the options " + c.output +
