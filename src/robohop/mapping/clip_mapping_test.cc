@@ -254,6 +254,33 @@ TEST(ModelInput, DinoSeesTheFrameResizedOnceToItsInput) {
   EXPECT_GE(MinRowCosine(before.Complete(p2, segments, std::nullopt, "frame.png").descriptors, old), 0.99999f);
 }
 
+// The frame kept for the models gets the processed image's exposure and
+// photometric normalization (the same gain and lookup table): shrunk to the
+// processing size it is the processed image, within rounding (a smooth
+// frame: the lookup table then commutes with the averaging).
+TEST(ModelInput, TheFrameAsItCameIsNormalizedAsTheProcessedImage) {
+  ROBOHOP_REQUIRE_TEST_MODELS(dir);
+  cv::Mat frame(540, 960, CV_8UC3);  // dark gradients: automatic exposure brightens them
+  for (int y = 0; y < frame.rows; ++y)
+    for (int x = 0; x < frame.cols; ++x)
+      frame.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<uchar>(10 + x / 12), static_cast<uchar>(20 + y / 6),
+                                            static_cast<uchar>(40 + (x + y) / 30));
+  MapBuildOptions o;
+  o.processing_width = 320;
+  o.describer.method = "dinov2";
+  o.describer.model_dir = dir + "/dinov2_tiny";
+  for (const bool photometry : {false, true}) {
+    o.exposure_percentile = 90;
+    o.normalize_photometry = photometry;
+    const PreparedImage p = FrameProcessor(o).PrepareImage(frame, "frame.png");
+    ASSERT_EQ(p.source.size(), frame.size());
+    cv::Mat shrunk;
+    cv::resize(p.source, shrunk, p.image.size(), 0, 0, cv::INTER_AREA);
+    EXPECT_LE(cv::norm(shrunk, p.image, cv::NORM_INF), 2) << "photometry " << photometry;
+    EXPECT_GT(cv::norm(p.source, frame, cv::NORM_INF), 20) << "photometry " << photometry;
+  }
+}
+
 // The option is recorded with the map; a record without it (a map built
 // before) reads as "processed"; anything else is refused by name.
 TEST(ModelInput, RecordedInTheBuildOptionsAndOldMapsReadAsProcessed) {
