@@ -6,18 +6,10 @@ import os
 import tempfile
 import unittest
 
-import importlib.util
-import sys
 
-# CTest runs this file as a script: exit 77 (its SKIP_RETURN_CODE) exactly
-# when this python has no torch at all; a torch that is there but fails to
-# import is a failure, like any failing test (unittest.main exits 1).
-if importlib.util.find_spec("torch") is None:  # pragma: no cover
-    reason = f"SKIPPED: {sys.executable} has no torch (install python3-torch)"
-    if __name__ == "__main__":
-        print(reason)
-        sys.exit(77)
-    raise unittest.SkipTest(reason)
+from torch_or_skip import require_torch
+
+require_torch(as_script=__name__ == "__main__")
 import torch  # noqa: E402
 
 import export_fastsam
