@@ -30,6 +30,7 @@ from ._robohop import (  # noqa: F401
     TextEncoder,
     build_map,
     controller_option_names,
+    controller_options,
     flag_stuff,
     parse_relational,
     rank_nodes,
@@ -49,7 +50,7 @@ _sys.modules[__name__ + ".sim"] = sim
 
 __all__ = [
     "Error", "Map", "MapBuilder", "build_map", "Planner", "PlanResult", "Localizer",
-    "NavigationMap", "Navigator", "NavigationStep", "controller_option_names", "sim", "read_image", "write_image",
+    "NavigationMap", "Navigator", "NavigationStep", "controller_option_names", "controller_options", "sim", "read_image", "write_image",
     "TextEncoder", "rank_nodes", "flag_stuff", "select_relational", "parse_relational",
     "INTRA", "INTER",
 ]

@@ -191,6 +191,9 @@ class Navigator:
 def controller_option_names() -> list[str]:
     """The names Navigator(controller={...}) accepts, sorted."""
 
+def controller_options() -> list[dict[str, str]]:
+    """Every controller option: name, type, default, range, unit, doc (as `robohop options`)."""
+
 class TextEncoder:
     """Your own CLIP text encoder: fn(str) -> (D,), or fn(list[str]) -> (N, D) when batched."""
     def __init__(self, fn: Callable[..., Any], *, batched: bool = False) -> None: ...

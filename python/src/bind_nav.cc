@@ -10,6 +10,7 @@
 
 #include "bind.h"
 #include "robohop/core/error.h"
+#include "robohop/core/fields.h"
 #include "robohop/navigation/navigator.h"
 #include "robohop/navigation/observation.h"
 #include "robohop/report/report.h"
@@ -135,6 +136,17 @@ image or wider than stuff_width_fraction of it), the map's processing options.)d
   m.def("controller_option_names", &nav::NavigatorOptionNames,
         "The names Navigator(controller={...}) accepts: 'continuous.<field>', 'discrete.<field>', "
         "'navigator.<field>' (sorted).");
+  m.def(
+      "controller_options",
+      [] {
+        py::list out;
+        for (const fields::Info& i : fields::Infos<nav::NavigatorOptions>())
+          out.append(py::dict(py::arg("name") = i.name, py::arg("type") = i.type, py::arg("default") = i.default_value,
+                              py::arg("range") = i.range, py::arg("unit") = i.unit, py::arg("doc") = i.doc));
+        return out;
+      },
+      "Every controller option as a dict: name, type, default (text), range, unit, doc (the C++ declaration; "
+      "`robohop options` prints the same).");
 
   py::class_<nav::NavigationStep>(m, "NavigationStep", "One step of the loop: the command and what it rests on.")
       .def_property_readonly("v", [](const nav::NavigationStep& s) { return s.command.v; }, "Forward speed (m/s).")

@@ -1,6 +1,7 @@
 // The ROS-free cores of the nodes, without ROS: map loading that keeps the
 // previous map, goals refused naming them, the image-timeout stop on a
 // fake clock, image conversion, controller options, and the simulator.
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <optional>
@@ -9,10 +10,12 @@
 
 #include "bridge/navigator_bridge.h"
 #include "bridge/sim_bridge.h"
+#include "robohop/core/fields.h"
 #include "robohop/core/map.h"
 #include "robohop/mapping/map_builder.h"
 #include "robohop/models/runtime.h"
 #include "robohop/models/test_models.h"
+#include "robohop/navigation/navigator.h"
 #include "robohop/storage/map_store.h"
 #include "robohop/testing/testing.h"
 
@@ -98,12 +101,12 @@ TEST(NavigatorBridge, AStuffGoalIsRefusedNamingTheRuleAndTheParameter) {
     EXPECT_NE(m.find(part), std::string::npos) << part << " in: " << m;
   EXPECT_EQ(b.status().goals, before);
   NavigatorBridgeOptions loose;
-  loose.stuff_area_fraction = 1;
-  loose.stuff_width_fraction = 1;
+  loose.navigation_map["stuff_area_fraction"] = 1;
+  loose.navigation_map["stuff_width_fraction"] = 1;
   NavigatorBridge l(loose);
   l.LoadMap(Map().path);
   EXPECT_EQ(l.SetGoalNodes({*stuff}), std::vector<std::uint32_t>{*stuff});
-  loose.stuff_area_fraction = 0;
+  loose.navigation_map["stuff_area_fraction"] = 0;
   EXPECT_NE(Message([&] { NavigatorBridge{loose}; }).find("stuff_area_fraction"), std::string::npos);
 }
 
@@ -150,6 +153,42 @@ TEST(NavigatorBridge, ControllerOptionsByNameWithTheControllersRanges) {
   o.mode = "teleport";
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_THROW(NavigatorBridge{o}, std::exception);
+}
+
+// Issue 25 acceptance (ROS side): every declared field of the controller
+// and navigation-map options is a parameter of the node under its name
+// (~continuous/tau, ~layers; the node reads exactly these lists) and the
+// bridge accepts it.
+TEST(NavigatorBridge, EveryDeclaredOptionIsANodeParameter) {
+  const std::vector<std::string> controller = ControllerOptionNames(), map = NavigationMapOptionNames();
+  auto has = [](const std::vector<std::string>& v, const std::string& x) {
+    return std::find(v.begin(), v.end(), x) != v.end();
+  };
+  for (const std::string& name : fields::Names<nav::NavigatorOptions>()) {
+    EXPECT_TRUE(has(controller, name)) << "no ROS parameter for " << name;
+    NavigatorBridgeOptions o;
+    o.controller[name] = 1;  // in every field's range, a flag and an integer
+    std::string error;
+    EXPECT_TRUE(o.IsValid(&error)) << name << ": " << error;
+  }
+  for (const std::string& name : fields::Names<nav::NavigationMapOptions>()) {
+    EXPECT_TRUE(has(map, name)) << "no ROS parameter for " << name;
+    EXPECT_EQ(ParameterName(name), name);
+    NavigatorBridgeOptions o;
+    o.navigation_map[name] = 1;
+    std::string error;
+    EXPECT_TRUE(o.IsValid(&error)) << name << ": " << error;
+  }
+  EXPECT_EQ(ParameterName("continuous.tau"), "continuous/tau");
+  NavigatorBridgeOptions bad;
+  bad.navigation_map["layerz"] = 1;
+  std::string error;
+  EXPECT_FALSE(bad.IsValid(&error));
+  EXPECT_NE(error.find("layerz"), std::string::npos) << error;
+  bad = NavigatorBridgeOptions{};
+  bad.navigation_map["layers"] = 9;
+  EXPECT_FALSE(bad.IsValid(&error));
+  EXPECT_NE(error.find("layers must be in [0, 8]"), std::string::npos) << error;
 }
 
 TEST(NavigatorBridge, ATextGoalIsTheBestClipMatch) {

@@ -9,6 +9,7 @@
 
 #include "robohop/mapping/map_clip.h"
 #include "robohop/core/error.h"
+#include "robohop/core/fields.h"
 #include "robohop/core/image_io.h"
 #include "robohop/navigation/navigator.h"
 #include "robohop/storage/map_store.h"
@@ -28,6 +29,15 @@ nav::NavigatorOptions NavigatorOptionsOf(const NavigatorBridgeOptions& o) {
   return n;
 }
 
+// The navigation map options the bridge options describe; throws naming
+// the option at fault.
+nav::NavigationMapOptions NavigationMapOptionsOf(const NavigatorBridgeOptions& o) {
+  nav::NavigationMapOptions m;
+  for (const auto& [name, value] : o.navigation_map) fields::SetByName(m, name, value, "navigation map option");
+  RequireValid(m, "invalid navigation map options");
+  return m;
+}
+
 double Seconds(std::chrono::steady_clock::duration d) { return std::chrono::duration<double>(d).count(); }
 
 }  // namespace
@@ -38,12 +48,10 @@ bool NavigatorBridgeOptions::IsValid(std::string* error) const {
     return false;
   };
   if (mode != "continuous" && mode != "discrete") return fail("mode must be continuous or discrete, not '" + mode + "'");
-  if (layers < 0 || layers > 8) return fail("layers must be in [0, 8]");
-  if (!(stuff_area_fraction > 0 && stuff_area_fraction <= 1)) return fail("stuff_area_fraction must be in (0, 1]");
-  if (!(stuff_width_fraction > 0 && stuff_width_fraction <= 1)) return fail("stuff_width_fraction must be in (0, 1]");
   if (!(image_timeout_s > 0 && image_timeout_s <= 3600)) return fail("image_timeout_s must be in (0, 3600]");
   try {
     NavigatorOptionsOf(*this);
+    NavigationMapOptionsOf(*this);
   } catch (const std::exception& e) {
     return fail(e.what());
   }
@@ -51,6 +59,15 @@ bool NavigatorBridgeOptions::IsValid(std::string* error) const {
 }
 
 std::vector<std::string> ControllerOptionNames() { return nav::NavigatorOptionNames(); }
+
+std::vector<std::string> NavigationMapOptionNames() { return fields::Names<nav::NavigationMapOptions>(); }
+
+std::string ParameterName(const std::string& option) {
+  std::string param = option;
+  for (char& c : param)
+    if (c == '.') c = '/';
+  return param;
+}
 
 struct NavigatorBridge::Impl {
   NavigatorBridgeOptions options;
@@ -84,9 +101,7 @@ NavigatorBridge::NavigatorBridge(const NavigatorBridgeOptions& options) : impl_(
   RequireValid(options, "invalid navigator options");
   impl_->options = options;
   impl_->navigator_options = NavigatorOptionsOf(options);
-  impl_->map_options.layers = options.layers;
-  impl_->map_options.stuff_area_fraction = options.stuff_area_fraction;
-  impl_->map_options.stuff_width_fraction = options.stuff_width_fraction;
+  impl_->map_options = NavigationMapOptionsOf(options);
   impl_->status.reason = "no map";
 }
 

@@ -25,12 +25,10 @@ namespace robohop::ros_bridge {
 
 struct NavigatorBridgeOptions {
   std::string mode = "continuous";  // "continuous" or "discrete"
-  int layers = 2;                   // Eq. 2 aggregation layers, [0, 8]
-  // Stuff (left out of the planning graph, so no goal): nodes covering more
-  // than this fraction of their frame, or wider than stuff_width_fraction
-  // of it (nav::NavigationMapOptions). (0, 1] each.
-  double stuff_area_fraction = 0.1;
-  double stuff_width_fraction = 0.6;
+  // nav::NavigationMapOptions by name (NavigationMapOptionNames(): layers,
+  // stuff_area_fraction, stuff_width_fraction, retriangulate; parameters
+  // ~layers, ...); unset ones keep their defaults, the ranges are its IsValid.
+  std::map<std::string, double> navigation_map;
   // Safety: a zero command when no image arrived for this long while a
   // goal is active (s), (0, 3600].
   double image_timeout_s = 1.0;
@@ -45,6 +43,11 @@ struct NavigatorBridgeOptions {
 
 // Every name NavigatorBridgeOptions::controller accepts.
 std::vector<std::string> ControllerOptionNames();
+// Every name NavigatorBridgeOptions::navigation_map accepts.
+std::vector<std::string> NavigationMapOptionNames();
+// The node's private parameter of an option name: "continuous.tau" ->
+// "continuous/tau", "layers" -> "layers" (~continuous/tau, ~layers).
+std::string ParameterName(const std::string& option);
 
 // What the status topic carries.
 struct NavigatorStatus {

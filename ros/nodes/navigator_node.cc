@@ -187,21 +187,21 @@ class NavigatorNode {
 NavigatorBridgeOptions ReadOptions(ros::NodeHandle& pnh) {
   NavigatorBridgeOptions o;
   pnh.param<std::string>("mode", o.mode, o.mode);
-  pnh.param("layers", o.layers, o.layers);
-  pnh.param("stuff_area_fraction", o.stuff_area_fraction, o.stuff_area_fraction);
-  pnh.param("stuff_width_fraction", o.stuff_width_fraction, o.stuff_width_fraction);
   pnh.param("image_timeout", o.image_timeout_s, o.image_timeout_s);
   pnh.param<std::string>("clip_model", o.clip_model, o.clip_model);
   pnh.param<std::string>("device", o.device, o.device);
-  // Controller options: ~continuous/tau, ~discrete/kp, ~navigator/max_unlocalized_steps, ...
-  for (const std::string& name : robohop::ros_bridge::ControllerOptionNames()) {
-    std::string param = name;
-    param[param.find('.')] = '/';
+  // Navigation map and controller options, every declared field:
+  // ~layers, ~stuff_area_fraction, ..., ~continuous/tau, ~discrete/kp,
+  // ~navigator/max_unlocalized_steps, ...
+  auto read = [&](const std::string& name, std::map<std::string, double>& into) {
+    const std::string param = robohop::ros_bridge::ParameterName(name);
     double value = 0;
-    if (pnh.getParam(param, value)) o.controller[name] = value;
-    else if (int i = 0; pnh.getParam(param, i)) o.controller[name] = i;
-    else if (bool b = false; pnh.getParam(param, b)) o.controller[name] = b;
-  }
+    if (pnh.getParam(param, value)) into[name] = value;
+    else if (int i = 0; pnh.getParam(param, i)) into[name] = i;
+    else if (bool b = false; pnh.getParam(param, b)) into[name] = b;
+  };
+  for (const std::string& name : robohop::ros_bridge::NavigationMapOptionNames()) read(name, o.navigation_map);
+  for (const std::string& name : robohop::ros_bridge::ControllerOptionNames()) read(name, o.controller);
   return o;
 }
 

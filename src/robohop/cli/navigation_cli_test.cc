@@ -17,6 +17,9 @@
 
 #include "robohop/cli/navigation_commands.h"
 #include "robohop/cli/cli_test_util.h"
+#include "robohop/cli/flags.h"
+#include "robohop/core/fields.h"
+#include "robohop/core/options_json.h"
 #include "robohop/core/error.h"
 #include "robohop/core/image_io.h"
 #include "robohop/core/rle.h"
@@ -294,6 +297,172 @@ TEST(NavigationCli, BadInputAndUsage) {
   NavigateCommand c;
   c.map = "/nonexistent/map.db";
   EXPECT_THROW(RunNavigate(c), Error);  // no source given
+}
+
+// Issue 25 acceptance: every declared field of the controller and
+// navigation-map options (Describe) reaches each front end under its name:
+// --controller NAME=VALUE sets it (to a value other than its default), the
+// `navigate` command has its flag (navigation map), and the --json echoes
+// of eval navigation and eval yaw list it. (Python: test_options.py; ROS:
+// bridges_test.cc.)
+
+// A valid value other than the field's default, as text.
+template <class T>
+std::string AnotherValue(const T& v, const fields::Range& range) {
+  if constexpr (std::is_same_v<T, bool>) {
+    return v ? "false" : "true";
+  } else if constexpr (fields::IsOptional<T>::value) {
+    return v ? "none" : "0.5";
+  } else if constexpr (std::is_integral_v<T>) {
+    return std::to_string(range.Contains(v + 1) ? v + 1 : v - 1);
+  } else {
+    for (double x : {v * 0.5, v + 0.01, v - 0.01, 0.5})
+      if (range.Contains(x) && x != v) return fields::ValueText(static_cast<T>(x));
+    return "unreachable";
+  }
+}
+
+template <class S>
+std::string FieldText(S options, const std::string& name) {
+  std::string out = "(no field " + name + ")";
+  fields::ForEachField(options, [&](const std::string& n, auto& member, const fields::Spec&) {
+    if (n == name) out = fields::ValueText(member);
+  });
+  return out;
+}
+
+// The value at a dotted name in a JSON object ("continuous.tau").
+const Json* JsonAt(const Json& j, const std::string& name) {
+  const Json* at = &j;
+  std::size_t from = 0;
+  for (std::size_t dot = name.find('.'); ; dot = name.find('.', from)) {
+    const std::string key = name.substr(from, dot == std::string::npos ? std::string::npos : dot - from);
+    if (!at->is_object() || !at->contains(key)) return nullptr;
+    at = &(*at)[key];
+    if (dot == std::string::npos) return at;
+    from = dot + 1;
+  }
+}
+
+std::string Kebab(std::string name) {
+  std::replace(name.begin(), name.end(), '_', '-');
+  return "--" + name;
+}
+
+TEST(OptionsFrontEnds, EveryDeclaredFieldIsReachableByItsName) {
+  // --controller: every NavigatorOptions field, parsed as the CLI parses it.
+  nav::NavigatorOptions defaults;
+  int fields_seen = 0;
+  fields::ForEachField(defaults, [&](const std::string& name, auto& member, const fields::Spec& spec) {
+    ++fields_seen;
+    const std::string value = AnotherValue(member, spec.range);
+    nav::NavigatorOptions o;
+    CLI::App app;
+    AddControllerFlag(app, o);
+    try {
+      app.parse(std::vector<std::string>{name + "=" + value, "--controller"});  // CLI11 parses in reverse
+    } catch (const CLI::Error& e) {
+      ADD_FAILURE() << "--controller " << name << "=" << value << ": " << e.what();
+      return;
+    }
+    EXPECT_EQ(FieldText(o, name), value) << "--controller " << name << "=" << value;
+    EXPECT_NE(FieldText(o, name), FieldText(nav::NavigatorOptions{}, name)) << name << ": value is the default";
+  });
+  EXPECT_EQ(fields_seen, 18 + 17 + 4);  // continuous, discrete, navigator's own (count them when adding)
+  // Navigation map options: the navigate command's flags, --kebab-name.
+  std::string help;
+  RunNavBinary("navigate --help", &help);
+  for (const std::string& name : fields::Names<nav::NavigationMapOptions>())
+    EXPECT_NE(help.find(Kebab(name) + " "), std::string::npos) << "navigate has no " << Kebab(name);
+  // The --json echoes: every field of both structs, under its name.
+  std::string out;
+  ASSERT_EQ(RunNavBinary("eval navigation --seeds 3 --episodes 1 --setting random-walk --split easy --max-steps 5 "
+                         "--threads 1 --json",
+                         &out),
+            0);
+  const Json nav_eval = Json::parse(out)["options"];
+  robohop::testing::TempDir tmp;
+  cv::Mat pano(180, 720, CV_8UC3, cv::Scalar(80, 80, 80));
+  for (int i = 0; i < 24; ++i)
+    cv::rectangle(pano, {i * 30, 60 + (i * 7) % 50, 14, 40}, cv::Scalar(40 * (i % 6), 255 - 9 * i, 30 * (i % 8)),
+                  cv::FILLED);
+  const std::string path = tmp.File("pano.png");
+  ASSERT_TRUE(cv::imwrite(path, pano));
+  ASSERT_EQ(RunNavBinary("eval yaw " + path + " --trials 1 --frames 12 --width 96 --height 72 --max-steps 3 --json",
+                         &out),
+            0);
+  const Json yaw = Json::parse(out)["options"];
+  for (const Json* echo : {&nav_eval, &yaw}) {
+    const char* what = echo == &yaw ? "eval yaw --json" : "eval navigation --json";
+    for (const std::string& name : fields::Names<nav::NavigatorOptions>())
+      EXPECT_NE(JsonAt(*echo, name), nullptr) << what << " has no " << name;
+    for (const std::string& name : fields::Names<nav::NavigationMapOptions>())
+      EXPECT_NE(JsonAt(*echo, name), nullptr) << what << " has no " << name;
+  }
+  // eval yaw's own settings are echoed (the values yaw_eval.cc sets).
+  EXPECT_TRUE(yaw["discrete"].contains("done_area_ratio"));
+  EXPECT_TRUE(yaw["discrete"].contains("done_frames"));
+  EXPECT_TRUE(yaw["continuous"].contains("stall_counts_track_steps"));
+}
+
+TEST(OptionsFrontEnds, OptionsCommandListsRangeDefaultAndDoc) {
+  std::string out;
+  ASSERT_EQ(RunNavBinary("options --json", &out), 0);
+  const Json r = Json::parse(out);
+  std::map<std::string, Json> by_name;
+  for (const Json& o : r["options"]) by_name[o["name"].get<std::string>()] = o;
+  EXPECT_EQ(by_name.size(), fields::Names<nav::NavigatorOptions>().size() +
+                                fields::Names<nav::NavigationMapOptions>().size());
+  ASSERT_TRUE(by_name.count("continuous.tau"));
+  EXPECT_EQ(by_name["continuous.tau"]["default"], "6");  // NavigatorOptions' default, not ContinuousOptions'
+  EXPECT_EQ(by_name["continuous.tau"]["range"], ">= 0");
+  EXPECT_EQ(by_name["layers"]["range"], "[0, 8]");
+  EXPECT_EQ(by_name["navigator.start_threshold"]["default"], "none");
+  EXPECT_FALSE(by_name["discrete.done_frames"]["doc"].get<std::string>().empty());
+  ASSERT_EQ(RunNavBinary("options", &out), 0);
+  EXPECT_NE(out.find("continuous.stall_counts_track_steps"), std::string::npos) << out;
+}
+
+TEST(OptionsFrontEnds, DerivedChecksSetByNameAndJsonRoundTrip) {
+  nav::NavigatorOptions o;
+  nav::SetNavigatorOption(o, "continuous.tau", "2.5");
+  nav::SetNavigatorOption(o, "continuous.goal_lock", "false");
+  nav::SetNavigatorOption(o, "navigator.start_threshold", "0.7");
+  EXPECT_EQ(o.continuous.tau, 2.5);
+  EXPECT_FALSE(o.continuous.goal_lock);
+  EXPECT_FLOAT_EQ(o.start_threshold.value_or(0), 0.7f);
+  nav::SetNavigatorOption(o, "navigator.start_threshold", "none");
+  EXPECT_FALSE(o.start_threshold.has_value());
+  EXPECT_THROW(nav::SetNavigatorOption(o, "continuous.tau", "6x"), Error);
+  try {
+    nav::SetNavigatorOption(o, "continuous.tauu", "1");
+    ADD_FAILURE() << "unknown name accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("continuous.tau,"), std::string::npos) << e.what();  // lists the names
+  }
+  // Ranges: the declared ones, named.
+  std::string error;
+  o.continuous.tau = -1;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_EQ(error, "continuous.tau must be >= 0, got -1");
+  o.continuous.tau = 2.5;
+  o.discrete.kp = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_EQ(error, "discrete.kp must be finite, got inf");
+  o.discrete.kp = 1;
+  nav::NavigationMapOptions m;
+  m.stuff_area_fraction = 0;
+  EXPECT_FALSE(m.IsValid(&error));
+  EXPECT_EQ(error, "stuff_area_fraction must be in (0, 1], got 0");
+  // JSON both ways.
+  o.continuous.stall_steps = 7;
+  nav::NavigatorOptions back;
+  fields::FromJson(fields::ToJson(o), back);
+  EXPECT_EQ(fields::ToJson(back), fields::ToJson(o));
+  EXPECT_THROW(fields::FromJson(Json{{"continuous", {{"tauu", 1}}}}, back), Error);
+  EXPECT_THROW(fields::FromJson(Json{{"continuous", {{"tau", "x"}}}}, back), Error);
+  EXPECT_EQ(nav::ParseControllerMode("discrete"), nav::ControllerMode::kDiscrete);
+  EXPECT_THROW(nav::ParseControllerMode("teleport"), Error);
 }
 
 }  // namespace

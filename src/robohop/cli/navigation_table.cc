@@ -85,7 +85,19 @@ Subcommand SimSubcommand() {
 
 }  // namespace
 
-std::vector<Subcommand> NavigationSubcommands() { return {SimSubcommand(), NavigateSubcommand()}; }
+// run_eval_navigation.cc (navigation_commands.h is being edited beside this
+// change; the declarations move there with the next edit of it).
+Json RunOptions();
+std::string FormatOptions(const Json& result);
+
+Subcommand OptionsSubcommand() {
+  return {"options", "Every navigation map and controller option: name, default, type, range, unit, doc",
+          [](CLI::App&, bool& json) -> std::function<int()> {
+            return [&json] { return Emit(RunOptions(), json, FormatOptions); };
+          }};
+}
+
+std::vector<Subcommand> NavigationSubcommands() { return {SimSubcommand(), NavigateSubcommand(), OptionsSubcommand()}; }
 
 std::vector<NestedAction> AddNavigationEvals(CLI::App& eval, bool& json) {
   return AddEvalNavigationKinds(eval, json);

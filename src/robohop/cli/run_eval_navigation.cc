@@ -6,6 +6,7 @@
 #include "robohop/cli/flags.h"
 #include "robohop/cli/navigation_commands.h"
 #include "robohop/core/error.h"
+#include "robohop/core/options_json.h"
 #include "robohop/core/image_io.h"
 
 namespace robohop::cli {
@@ -14,24 +15,14 @@ namespace {
 
 Json PoseJson(const sim::Pose2D& p) { return {{"x", p.x}, {"y", p.y}, {"yaw", p.yaw}}; }
 
-Json ContinuousJson(const nav::ContinuousOptions& c) {
-  return {{"match_threshold", c.match_threshold}, {"submap_radius", c.submap_radius},
-          {"track_radius", c.track_radius},       {"tau", c.tau},
-          {"gain", c.gain},                       {"max_omega", c.max_omega},
-          {"forward_speed", c.forward_speed},     {"search_omega", c.search_omega},
-          {"max_search_steps", c.max_search_steps}, {"goal_area_fraction", c.goal_area_fraction},
-          {"goal_max_offset", c.goal_max_offset}, {"goal_lock", c.goal_lock},
-          {"stall_steps", c.stall_steps}, {"goal_align_min_matches", c.goal_align_min_matches},
-          {"goal_align_frame_hops", c.goal_align_frame_hops}, {"goal_align_views", c.goal_align_views}};
-}
-
-Json DiscreteJson(const nav::DiscreteOptions& d) {
-  return {{"match_threshold", d.match_threshold}, {"forward_speed", d.forward_speed}, {"kp", d.kp},
-          {"ki", d.ki}, {"kd", d.kd}, {"max_omega", d.max_omega}, {"search_omega", d.search_omega},
-          {"max_lost_steps", d.max_lost_steps}, {"hop_area_ratio", d.hop_area_ratio},
-          {"done_max_offset", d.done_max_offset}, {"lookahead", d.lookahead},
-          {"verify_frame_hops", d.verify_frame_hops}, {"done_frame_hops", d.done_frame_hops},
-          {"goal_align_min_matches", d.goal_align_min_matches}, {"goal_align_views", d.goal_align_views}};
+// The navigation map's and the navigator's options, every declared field
+// (core/options_json.h): layers, stuff_*, retriangulate, then "continuous",
+// "discrete" and "navigator" objects; `suffix` is added to each key.
+void AddNavigationOptions(Json& out, const nav::NavigationMapOptions* map, const nav::NavigatorOptions& navigator,
+                          const std::string& suffix = "") {
+  Json all = map ? fields::ToJson(*map) : Json::object();
+  all.update(fields::ToJson(navigator));  // (a named object: items() of a temporary would dangle)
+  for (const auto& [key, value] : all.items()) out[key + suffix] = value;
 }
 
 }  // namespace
@@ -87,15 +78,11 @@ Json RunEvalNavigation(const EvalNavigationCommand& c) {
                     {"success_distance", o.success_distance},
                     {"threads", o.threads},
                     {"output", o.output_dir},
-                    {"layers", o.navigation_map.layers},
-                    {"retriangulate", o.navigation_map.retriangulate},
                     {"camera", {{"width", o.camera.width}, {"height", o.camera.height}, {"hfov_deg", o.camera.hfov_deg}}},
                     {"robot", {{"radius", o.robot.radius}, {"dt", o.robot.dt}, {"max_v", o.robot.max_v},
-                               {"max_omega", o.robot.max_omega}}},
-                    {"continuous", ContinuousJson(o.navigator.continuous)},
-                    {"discrete", DiscreteJson(o.navigator.discrete)},
-                    {"continuous_ground_truth", ContinuousJson(o.navigator_ground_truth.continuous)},
-                    {"discrete_ground_truth", DiscreteJson(o.navigator_ground_truth.discrete)}};
+                               {"max_omega", o.robot.max_omega}}}};
+  AddNavigationOptions(out["options"], &o.navigation_map, o.navigator);
+  AddNavigationOptions(out["options"], nullptr, o.navigator_ground_truth, "_ground_truth");
   return out;
 }
 
@@ -150,12 +137,45 @@ Json RunEvalYaw(const EvalYawCommand& c) {
   out["options"] = {{"frames", o.split.frames}, {"fov_deg", o.split.fov_deg}, {"width", o.split.width},
                     {"height", o.split.height}, {"trials", o.trials}, {"seed", o.seed}, {"modes", o.modes},
                     {"max_steps", o.max_steps}, {"dt", o.dt}, {"tolerance", o.tolerance},
-                    {"layers", o.navigation_map.layers}, {"retriangulate", o.navigation_map.retriangulate},
-                    {"continuous", ContinuousJson(o.navigator.continuous)},
-                    {"discrete", DiscreteJson(o.navigator.discrete)},
                     {"keypoints", o.build.keypoints.method}, {"keypoint_model", o.build.keypoints.model},
                     {"association", AssociationName(o.build.graph.association)}};
+  AddNavigationOptions(out["options"], &o.navigation_map, o.navigator);
   return out;
+}
+
+namespace {
+
+template <class S>
+void AddInfos(Json& out, const std::string& group, const std::string& set_by, const S& defaults = S{}) {
+  for (const fields::Info& i : fields::Infos(defaults))
+    out.push_back({{"name", i.name}, {"group", group}, {"set_by", set_by}, {"type", i.type},
+                   {"default", i.default_value}, {"range", i.range}, {"unit", i.unit}, {"doc", i.doc}});
+}
+
+}  // namespace
+
+Json RunOptions() {
+  Json options = Json::array();
+  AddInfos<nav::NavigationMapOptions>(options, "navigation map", "--NAME (kebab-case) on navigate, eval navigation, eval yaw");
+  AddInfos<nav::NavigatorOptions>(options, "controller", "--controller NAME=VALUE");
+  return {{"options", options}};
+}
+
+std::string FormatOptions(const Json& r) {
+  std::string s;
+  std::string group;
+  for (const Json& o : r["options"]) {
+    if (o["group"] != group) {
+      group = o["group"].get<std::string>();
+      s += fmt::format("{}{} options ({}):\n", s.empty() ? "" : "\n", group, o["set_by"].get<std::string>());
+    }
+    std::string range = o["range"].get<std::string>();
+    const std::string unit = o["unit"].get<std::string>();
+    if (!unit.empty()) range += (range.empty() ? "" : " ") + unit;
+    s += fmt::format("  {:<36} {:>6} {:<8} {:<24} {}\n", o["name"].get<std::string>(), o["default"].get<std::string>(),
+                     o["type"].get<std::string>(), range, o["doc"].get<std::string>());
+  }
+  return s;
 }
 
 std::string FormatEvalYaw(const Json& r) {

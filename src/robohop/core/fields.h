@@ -185,7 +185,8 @@ std::string TypeName() {
 }
 
 // The declared ranges (and finiteness of reals) of every field; false with
-// "<name> must be <range>, got <value>" for the first that breaks one.
+// "<name> must be in [-1, 1], got 2" (or "must be > 0", "must be finite")
+// for the first that breaks one.
 template <class S>
 bool CheckRanges(const S& options, std::string* error) {
   S copy = options;
@@ -196,9 +197,12 @@ bool CheckRanges(const S& options, std::string* error) {
     auto check = [&](double x, bool real) {
       if ((real && !std::isfinite(x)) || !spec.range.Contains(x)) {
         ok = false;
-        if (error) *error = name + " must be " + (real && !spec.range.Bounded() ? std::string("finite")
-                                                                                : spec.range.Text()) +
-                            ", got " + ValueText(member);
+        const bool interval = std::isfinite(spec.range.lo) && std::isfinite(spec.range.hi);
+        if (error)
+          *error = name + " must be " +
+                   (real && !spec.range.Bounded() ? std::string("finite")
+                                                  : (interval ? "in " : "") + spec.range.Text()) +
+                   ", got " + ValueText(member);
       }
     };
     if constexpr (IsOptional<T>::value) {
@@ -311,6 +315,8 @@ std::vector<Info> Infos(const S& defaults = S{}) {
     using T = std::remove_cvref_t<decltype(member)>;
     std::string range;
     if constexpr (std::is_enum_v<T>) range = EnumChoices<T>();
+    else if constexpr (IsOptional<T>::value || std::is_floating_point_v<T>)
+      range = spec.range.Bounded() ? spec.range.Text() : "finite";
     else if constexpr (!std::is_same_v<T, bool>) range = spec.range.Text();
     out.push_back({name, TypeName<T>(), ValueText(member), range, spec.unit, spec.doc});
   });
