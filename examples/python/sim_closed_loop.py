@@ -1,5 +1,5 @@
 """A closed loop in robohop's simulator, in Python: teach (render a run and
-map it), then repeat (render, Navigator.step, unicycle) until the goal object
+map it), then repeat (render, Navigator.step, sim.Robot.step) until the goal object
 is within 1 m.
 
     PYTHONPATH=build/python /usr/bin/python3 examples/python/sim_closed_loop.py --seed 1 [--top-down out.png]
@@ -53,24 +53,18 @@ def main():
     goals = [int(n) for i in range(goal_frame - 2, last + 1) for n in m.nodes_of_frame(i - first)
              if (world.render(poses[i]).instance_ids[m.mask(int(n))] == goal_object).mean() >= 0.5]
 
-    # Repeat.
+    # Repeat, with the robot eval navigation drives (its bumper reflex included).
     navigator = robohop.Navigator(m)
     navigator.set_goal(goals)
-    pose, trajectory = poses[start], [poses[start]]
-    collided, recovery, turn = False, 0, 1.0
+    robot = world.robot(poses[start])
+    pose, trajectory = robot.pose, [robot.pose]
     for _ in range(args.max_steps):
         if field(pose) <= 1.0:
             break
-        step = navigator.step(world.render(pose).bgr)
+        step = navigator.step(robot.render().bgr)
         if step.final:
             break
-        v, omega = step.v, step.omega
-        if collided:  # bumper reflex: turn 3 steps the way it was turning, then 3 straight
-            recovery, turn = 6, (1.0 if omega >= 0 else -1.0) if recovery == 0 else turn
-        if recovery > 0:
-            v, omega = (0.0, 1.5 * turn) if recovery > 3 else (v, 0.0)
-            recovery -= 1
-        pose, collided = world.step(pose, v, omega)
+        pose, _ = robot.step(step.v, step.omega)
         trajectory.append(pose)
     print(f"goal {world.category_of(goal_object)} (instance {goal_object}): {len(trajectory) - 1} steps, "
           f"{field(trajectory[0]):.2f} m -> {field(pose):.2f} m, {'reached' if field(pose) <= 1.0 else 'not reached'}")

@@ -16,6 +16,7 @@
 #include "robohop/report/report.h"
 #include "robohop/simulation/demo_sequence.h"
 #include "robohop/simulation/indoor_world.h"
+#include "robohop/simulation/robot.h"
 
 namespace robohop::python {
 
@@ -43,6 +44,21 @@ struct PyWorld {
 
 struct PyFrame {
   cv::Mat bgr, ids, depth;
+};
+
+PyFrame CopyFrame(const sim::RenderedFrame& r) {
+  PyFrame f;
+  f.bgr = r.bgr.clone();
+  f.ids = r.instance_ids.clone();
+  f.depth = r.depth.clone();
+  return f;
+}
+
+// robohop.sim.Robot: the simulated robot (sim::SimRobot) on a World's world.
+struct PyRobot {
+  std::shared_ptr<sim::World> world;  // kept alive with the robot
+  std::unique_ptr<sim::SimRobot> robot;
+  ExclusiveUse use;  // one robot's state: concurrent calls raise RuntimeError
 };
 
 using Pose = std::tuple<double, double, double>;
@@ -389,10 +405,7 @@ A generated indoor world with a camera and a robot.
             PyFrame f;
             py::gil_scoped_release release;
             if (!w.renderer) w.renderer = std::make_unique<sim::Renderer>(*w.world, w.camera);
-            const sim::RenderedFrame& r = w.renderer->Render(ToPose(pose));
-            f.bgr = r.bgr.clone();
-            f.ids = r.instance_ids.clone();
-            f.depth = r.depth.clone();
+            f = CopyFrame(w.renderer->Render(ToPose(pose)));
             return f;
           },
           py::arg("pose"), "Renders what the camera sees at pose (x, y, yaw): a sim.Frame.")
@@ -404,7 +417,24 @@ A generated indoor world with a camera and a robot.
           },
           py::arg("pose"), py::arg("v"), py::arg("omega"),
           "One unicycle step of dt with (v, omega) clamped: ((x, y, yaw), collided). A blocked translation\n"
-          "stops at contact (collided True; the rotation is still applied).")
+          "stops at contact (collided True; the rotation is still applied). The bare unicycle: the robot\n"
+          "eval navigation drives, with its bumper reflex, is World.robot(pose).")
+      .def(
+          "robot",
+          [](const PyWorld& w, const Pose& pose, bool bumper_recovery) {
+            sim::SimRobotOptions o;
+            o.camera = w.camera;
+            o.robot = w.robot;
+            o.bumper_recovery = bumper_recovery;
+            auto r = std::make_unique<PyRobot>();
+            r->world = w.world;
+            r->robot = std::make_unique<sim::SimRobot>(*w.world, o, ToPose(pose));
+            r->robot->Reset(ToPose(pose));  // raises robohop.Error naming a pose that is not free space
+            return r;
+          },
+          py::arg("pose"), py::kw_only(), py::arg("bumper_recovery") = true,
+          "The simulated robot at pose (x, y, yaw): a sim.Robot with this world's camera and unicycle and\n"
+          "the bumper reflex (bumper_recovery=False: without it).")
       .def("is_free", [](const PyWorld& w, double x, double y) { return w.world->IsFree(x, y, w.robot.radius); },
            py::arg("x"), py::arg("y"), "Whether the robot's disc fits at (x, y).")
       .def("category_of", [](const PyWorld& w, int id) { return w.world->CategoryOf(id); }, py::arg("instance_id"),
@@ -482,6 +512,59 @@ A generated indoor world with a camera and a robot.
           },
           py::arg("trajectories") = std::vector<std::vector<Pose>>{}, py::kw_only(), py::arg("pixels_per_m") = 40.0,
           py::arg("goal_instance") = 0, "(H, W, 3) uint8 BGR top view with trajectories drawn on it.");
+
+  py::class_<PyRobot>(s, "Robot", R"doc(
+The simulated robot (World.robot(pose)): the world's camera on its unicycle
+base, through the bumper reflex (after a blocked step: turn 3 steps the way
+the command turned, then 3 straight), one step of the world's dt per
+command. The robot `eval navigation`, `navigate --sim` and the ROS
+simulator node drive: the same commands from the same pose give the same
+trajectory. One robot's state: not for concurrent use.
+
+    robot = world.robot(tuple(world.teach_run()["poses"][0]))
+    s = navigator.step(robot.render().bgr)
+    if not s.final:
+        pose, collided = robot.step(s.v, s.omega))doc")
+      .def(
+          "render",
+          [](PyRobot& r) {
+            const ExclusiveUse::Hold hold(r.use, "sim.Robot");
+            PyFrame f;
+            py::gil_scoped_release release;
+            f = CopyFrame(r.robot->Render());
+            return f;
+          },
+          "What the camera sees at the robot's pose: a sim.Frame.")
+      .def(
+          "step",
+          [](PyRobot& r, double v, double omega) {
+            const ExclusiveUse::Hold hold(r.use, "sim.Robot");
+            const sim::SimRobot::Motion& m = r.robot->Step(v, omega);
+            return py::make_tuple(FromPose(m.pose), m.collided);
+          },
+          py::arg("v"), py::arg("omega"),
+          "Drives one step of dt with (v, omega) through the bumper reflex: ((x, y, yaw), collided).\n"
+          "Raises robohop.Error on a non-finite command (the robot does not move).")
+      .def(
+          "reset",
+          [](PyRobot& r, const Pose& pose) {
+            const ExclusiveUse::Hold hold(r.use, "sim.Robot");
+            r.robot->Reset(ToPose(pose));
+          },
+          py::arg("pose"),
+          "Moves the robot to pose and forgets any bumper recovery; raises robohop.Error naming a pose\n"
+          "that is not free space.")
+      .def_property_readonly("pose", [](const PyRobot& r) { return FromPose(r.robot->pose()); },
+                             "(x, y, yaw) now.")
+      .def_property_readonly("collided", [](const PyRobot& r) { return r.robot->collided(); },
+                             "Whether the last step's translation was blocked.")
+      .def_property_readonly(
+          "command", [](const PyRobot& r) { return py::make_tuple(r.robot->last().v, r.robot->last().omega); },
+          "The (v, omega) the last step applied: through the bumper reflex, clamped to the limits.")
+      .def_property_readonly("steps", [](const PyRobot& r) { return r.robot->steps(); },
+                             "Steps since the robot was made or reset.")
+      .def_property_readonly("bumper_recovery", [](const PyRobot& r) { return r.robot->options().bumper_recovery; },
+                             "Whether the bumper reflex is on.");
 
   s.def(
       "demo_sequence",

@@ -62,24 +62,17 @@ def test_closed_loop_in_the_simulator_reaches_the_goal():
     navigator = robohop.Navigator(m, mode="continuous")
     assert navigator.step(frame(first).bgr).state == "idle"
     navigator.set_goal(goals)
-    pose, collided, recovery, turn = poses[start], False, 0, 1.0
+    robot = world.robot(poses[start])  # with the bumper reflex, as eval navigation
+    pose = robot.pose
     start_distance = field(pose)
     for _ in range(150):
         if field(pose) <= 1.0:
             break
-        s = navigator.step(world.render(pose).rgb, rgb=True)
+        s = navigator.step(robot.render().rgb, rgb=True)
         assert not s.final or s.state == "done", (s.state, s.reason)
         if s.final:
             break
-        v, omega = s.v, s.omega
-        if collided:  # bumper reflex, as eval navigation: turn 3 steps, then 3 straight
-            if recovery == 0:
-                turn = 1.0 if omega >= 0 else -1.0
-            recovery = 6
-        if recovery > 0:
-            v, omega = (0.0, turn * 1.5) if recovery > 3 else (v, 0.0)
-            recovery -= 1
-        pose, collided = world.step(pose, v, omega)
+        pose, _ = robot.step(s.v, s.omega)
     assert start_distance >= 2.5
     assert field(pose) <= 1.0, f"ended {field(pose):.2f} m from the goal object (started {start_distance:.2f} m)"
 
@@ -226,3 +219,37 @@ def test_world_arrays_and_motion():
     assert not collided and np.hypot(x - pose[0], y - pose[1]) == pytest.approx(0.5 * world.dt, rel=1e-3)
     with pytest.raises(robohop.Error):
         world.step(pose, float("nan"), 0.0)
+
+
+def test_robot_is_the_unicycle_through_the_bumper_reflex():
+    world = sim.World(seed=3, width=64, height=48)
+    start = tuple(world.teach_run()["poses"][0])
+    robot, bare = world.robot(start), world.robot(start, bumper_recovery=False)
+    assert robot.bumper_recovery and not bare.bumper_recovery
+    assert np.array_equal(robot.render().bgr, world.render(start).bgr)
+    # Drive straight on until a wall or object blocks the translation.
+    pose = start
+    for _ in range(400):
+        pose, collided = robot.step(0.5, 0.0)
+        assert (pose, collided) == bare.step(0.5, 0.0)  # the same until a bump
+        if collided:
+            break
+    assert collided, "never bumped into anything"
+    # After the bump the reflex turns in place 3 steps (full rate, the way the command turned: left for
+    # omega >= 0), then drives straight (3 steps, unless it bumps again); the bare unicycle keeps pushing.
+    for i in range(4):
+        before = robot.pose
+        pose, _ = robot.step(0.5, 0.0)
+        if i < 3:
+            assert robot.command == (0.0, 1.5) and pose[:2] == before[:2], i
+        else:
+            assert robot.command == (0.5, 0.0), i
+    bare_pose, bare_collided = bare.step(0.5, 0.0)
+    assert bare.command == (0.5, 0.0) and bare_collided and bare_pose != pose
+    assert robot.steps == bare.steps + 3
+    with pytest.raises(robohop.Error, match="not free space"):
+        robot.reset((-1000.0, -1000.0, 0.0))
+    with pytest.raises(robohop.Error):
+        robot.step(float("inf"), 0.0)
+    robot.reset(start)
+    assert robot.pose == start and robot.steps == 0 and not robot.collided

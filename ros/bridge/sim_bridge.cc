@@ -3,36 +3,36 @@
 
 #include <cmath>
 #include <map>
-
-#include <fmt/format.h>
+#include <memory>
+#include <string>
 
 #include "robohop/core/error.h"
-#include "robohop/simulation/bumper_reflex.h"
 #include "robohop/simulation/indoor_world.h"
+#include "robohop/simulation/robot.h"
 
 namespace robohop::ros_bridge {
 
-bool SimBridgeOptions::IsValid(std::string* error) const {
-  sim::CameraOptions camera;
-  camera.width = width, camera.height = height, camera.hfov_deg = hfov_deg;
-  if (!camera.IsValid(error)) return false;
-  sim::RobotOptions robot;
-  robot.dt = dt_s;
-  return robot.IsValid(error);
+namespace {
+
+// The robot `eval navigation` drives, with the node's camera and step.
+sim::SimRobotOptions RobotOptionsOf(const SimBridgeOptions& o) {
+  sim::SimRobotOptions robot;
+  robot.camera.width = o.width, robot.camera.height = o.height, robot.camera.hfov_deg = o.hfov_deg;
+  robot.robot.dt = o.dt_s;
+  robot.bumper_recovery = o.bumper_recovery;
+  return robot;
 }
+
+}  // namespace
+
+bool SimBridgeOptions::IsValid(std::string* error) const { return RobotOptionsOf(*this).IsValid(error); }
 
 struct SimBridge::Impl {
   SimBridgeOptions options;
   sim::World world;
   sim::TeachRun teach;
   std::vector<SimPose> teach_poses;
-  std::unique_ptr<sim::Renderer> renderer;
-  sim::RobotOptions robot;
-  sim::BumperReflex reflex;
-  sim::Pose2D pose;
-  bool collided = false;
-  double v = 0, omega = 0;
-  std::uint64_t steps = 0;
+  std::unique_ptr<sim::SimRobot> robot;  // on `world`
   int goal_instance = 0;
   std::map<int, sim::GeodesicField> fields;
 };
@@ -46,41 +46,24 @@ SimBridge::SimBridge(const SimBridgeOptions& options) : impl_(std::make_unique<I
   d.world = sim::World::Generate(wo);
   d.teach = sim::PlanTeachRun(d.world, sim::TeachOptions{});
   for (const sim::Pose2D& p : d.teach.poses) d.teach_poses.push_back({p.x, p.y, p.yaw});
-  sim::CameraOptions camera;
-  camera.width = options.width, camera.height = options.height, camera.hfov_deg = options.hfov_deg;
-  d.renderer = std::make_unique<sim::Renderer>(d.world, camera);
-  d.robot.dt = options.dt_s;
-  d.pose = d.teach.poses.front();
+  d.robot = std::make_unique<sim::SimRobot>(d.world, RobotOptionsOf(options), d.teach.poses.front());
 }
 
 SimBridge::~SimBridge() = default;
 
-const cv::Mat& SimBridge::Render() { return impl_->renderer->Render(impl_->pose).bgr; }
+const cv::Mat& SimBridge::Render() { return impl_->robot->Render().bgr; }
 
 bool SimBridge::Step(double v, double omega) {
-  Impl& d = *impl_;
   Require(std::isfinite(v) && std::isfinite(omega), "cmd_vel: not a finite command");
-  if (d.options.bumper_recovery) d.reflex.Apply(d.collided, d.robot.max_omega, &v, &omega);
-  const sim::StepResult r = sim::StepUnicycle(d.world, d.pose, v, omega, d.robot);
-  d.v = std::clamp(v, -d.robot.max_v, d.robot.max_v);
-  d.omega = std::clamp(omega, -d.robot.max_omega, d.robot.max_omega);
-  d.pose = r.pose;
-  d.collided = r.collided;
-  ++d.steps;
-  return r.collided;
+  return impl_->robot->Step(v, omega).collided;
 }
 
 void SimBridge::Reset(const SimPose& p) {
-  Impl& d = *impl_;
-  Require(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.yaw), "reset: pose is not finite");
-  Require(d.world.IsFree(p.x, p.y, d.robot.radius),
-          fmt::format("reset: pose ({:.2f}, {:.2f}) is not free space for a robot of radius {} m", p.x, p.y,
-                      d.robot.radius));
-  d.pose = {p.x, p.y, p.yaw};
-  d.reflex.Reset();
-  d.collided = false;
-  d.v = d.omega = 0;
-  d.steps = 0;
+  try {
+    impl_->robot->Reset({p.x, p.y, p.yaw});
+  } catch (const Error& e) {
+    throw Error(std::string("reset: ") + e.what());
+  }
 }
 
 void SimBridge::SetGoalInstance(int id) {
@@ -91,20 +74,25 @@ void SimBridge::SetGoalInstance(int id) {
   }
   Require(d.world.FindObject(id) != nullptr, "goal instance " + std::to_string(id) + " is not an object of world seed " +
                                                   std::to_string(d.options.seed));
-  if (!d.fields.count(id)) d.fields.emplace(id, sim::GeodesicField::ToObject(d.world, id, d.robot.radius));
+  if (!d.fields.count(id))
+    d.fields.emplace(id, sim::GeodesicField::ToObject(d.world, id, d.robot->options().robot.radius));
   d.goal_instance = id;
 }
 
 double SimBridge::GoalDistance() const {
   const Impl& d = *impl_;
   if (d.goal_instance == 0) return -1;
-  return d.fields.at(d.goal_instance).At({d.pose.x, d.pose.y});
+  const sim::Pose2D& pose = d.robot->pose();
+  return d.fields.at(d.goal_instance).At({pose.x, pose.y});
 }
 
-SimPose SimBridge::pose() const { return {impl_->pose.x, impl_->pose.y, impl_->pose.yaw}; }
-double SimBridge::v() const { return impl_->v; }
-double SimBridge::omega() const { return impl_->omega; }
-std::uint64_t SimBridge::steps() const { return impl_->steps; }
+SimPose SimBridge::pose() const {
+  const sim::Pose2D& p = impl_->robot->pose();
+  return {p.x, p.y, p.yaw};
+}
+double SimBridge::v() const { return impl_->robot->last().v; }
+double SimBridge::omega() const { return impl_->robot->last().omega; }
+std::uint64_t SimBridge::steps() const { return impl_->robot->steps(); }
 const std::vector<SimPose>& SimBridge::teach_poses() const { return impl_->teach_poses; }
 const SimBridgeOptions& SimBridge::options() const { return impl_->options; }
 
