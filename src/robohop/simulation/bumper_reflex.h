@@ -2,8 +2,9 @@
 // a blocked translation the base turns in place kTurnSteps steps (at full
 // rate, the way the command was turning) and then drives straight
 // kStraightSteps steps; blocked again while recovering, it turns further
-// the same way. `eval navigation` and the ROS simulator node apply it to
-// every command, so both drive the same robot.
+// the same way. sim::SimRobot (robot.h) applies it to every command: the
+// robot that `navigate --sim`, `eval navigation`, the ROS simulator node and
+// Python drive.
 #pragma once
 
 namespace robohop::sim {
