@@ -72,7 +72,9 @@ std::shared_ptr<const NavigationMap> NavigationMap::Create(std::shared_ptr<const
   Require(map->NumNodes() > 0, "navigation map: the map has no nodes");
   Require(static_cast<std::size_t>(node_descriptors.rows()) == map->NumNodes(),
           "navigation map: node descriptor rows != map nodes");
-  Require(layers >= 0 && layers <= 8, "navigation map: layers must be in [0, 8]");
+  NavigationMapOptions declared;  // the declared range of layers (Describe)
+  declared.layers = layers;
+  RequireValid(declared, "navigation map");
   std::shared_ptr<NavigationMap> out(new NavigationMap());
   out->build_ = BuildOptionsOf(*map, build);
   out->node_descriptors_ = std::move(node_descriptors);
