@@ -218,25 +218,9 @@ void AddControllerFlag(CLI::App& app, nav::NavigatorOptions& options) {
              if (eq == std::string::npos || eq == 0 || eq + 1 == setting.size())
                throw CLI::ValidationError("--controller", "expected NAME=VALUE, got '" + setting + "'");
              const std::string name = setting.substr(0, eq), text = setting.substr(eq + 1);
-             double value = 0;
-             if (text == "true") {
-               value = 1;
-             } else if (text == "false") {
-               value = 0;
-             } else {
-               std::size_t used = 0;
-               try {
-                 value = std::stod(text, &used);
-               } catch (const std::exception&) {
-                 used = 0;
-               }
-               if (used != text.size())
-                 throw CLI::ValidationError("--controller", name + ": expected a number, true or false, got '" +
-                                                                text + "'");
-             }
              std::string error;
              try {
-               nav::SetNavigatorOption(options, name, value);
+               nav::SetNavigatorOption(options, name, text);  // parses text as declared
              } catch (const Error& e) {
                throw CLI::ValidationError("--controller", e.what());
              }
