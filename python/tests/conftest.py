@@ -54,3 +54,20 @@ def gardens_point(tmp_path_factory, cli):
     d = tmp_path_factory.mktemp("gp")
     cli("map", *images, "-o", d / "gp.db")
     return d / "gp.db", images, queries
+
+
+@pytest.fixture(scope="module")
+def images():
+    """The demo sequence's first 6 frames, as arrays."""
+    import robohop
+    return robohop.sim.demo_sequence(6)
+
+
+@pytest.fixture(scope="module")
+def small_map(images):
+    """A map of `images` built in Python with the default (classical) options."""
+    import robohop
+    builder = robohop.MapBuilder()
+    for image in images:
+        builder.add_frame(image)
+    return builder.build()

@@ -18,11 +18,6 @@ from conftest import cli_path
 DIM = 24
 
 
-@pytest.fixture(scope="module")
-def images():
-    return robohop.sim.demo_sequence(6)
-
-
 def grid_labels(h, w, i):
     """12 blocks of a 3 x 4 grid, shifted by 8 px per frame (as test_map)."""
     return (np.arange(h)[:, None] * 3 // h) * 4 + ((np.arange(w)[None, :] + 8 * i) % w) * 4 // w
@@ -284,16 +279,8 @@ def hammer(threads, work):
     return results
 
 
-@pytest.fixture(scope="module")
-def demo_map(images):
-    builder = robohop.MapBuilder()
-    for image in images:
-        builder.add_frame(image)
-    return builder.build()
-
-
-def test_one_localizer_shared_by_threads(demo_map, images):
-    loc = robohop.Localizer(demo_map)
+def test_one_localizer_shared_by_threads(small_map, images):
+    loc = robohop.Localizer(small_map)
     expected = [loc.localize(image) for image in images]
     results = hammer(3, lambda t: [loc.localize(images[(t + k) % len(images)]) for k in range(15)])
     for t, got in enumerate(results):
@@ -329,9 +316,9 @@ def test_one_world_renders_for_threads():
             assert np.array_equal(image, expected[(t + k) % len(poses)])
 
 
-def test_one_planner_shared_by_threads(demo_map):
-    planner = robohop.Planner(demo_map)
-    goals = [int(n) for n in demo_map.nodes_of_frame(5)]
+def test_one_planner_shared_by_threads(small_map):
+    planner = robohop.Planner(small_map)
+    goals = [int(n) for n in small_map.nodes_of_frame(5)]
     expected = planner.distances_to(goals)
     for got in hammer(3, lambda t: [planner.distances_to(goals) for _ in range(20)]):
         assert all(np.array_equal(d, expected) for d in got)
@@ -339,9 +326,9 @@ def test_one_planner_shared_by_threads(demo_map):
 
 # Item 7: the Navigator is one episode's state and not thread-safe: a call
 # while another is in flight raises RuntimeError instead of racing.
-def test_concurrent_use_of_a_navigator_raises(demo_map, images):
-    nav = robohop.Navigator(demo_map)
-    nav.set_goal(int(demo_map.nodes_of_frame(5)[0]))
+def test_concurrent_use_of_a_navigator_raises(small_map, images):
+    nav = robohop.Navigator(small_map)
+    nav.set_goal(int(small_map.nodes_of_frame(5)[0]))
     big = np.ascontiguousarray(np.tile(images[0], (4, 4, 1)))  # resized to the map's size in the step
     result = during(lambda: nav.step(big), lambda: nav.step(images[1]))
     assert isinstance(result, RuntimeError), result
@@ -393,8 +380,8 @@ def test_a_callback_inside_a_locked_call_is_refused_not_deadlocked(images):
 # Item 15 (Python's share): Localizer.localize stretched an image of another
 # aspect ratio to the map's size, where `robohop localize` refuses it without
 # --resize; one rule (RequireMapSize) for it and MapBuilder.add_frame.
-def test_an_image_of_another_aspect_is_refused_unless_resize(demo_map, images):
-    loc = robohop.Localizer(demo_map)
+def test_an_image_of_another_aspect_is_refused_unless_resize(small_map, images):
+    loc = robohop.Localizer(small_map)
     wide = np.ascontiguousarray(images[2][60:180])  # 320x120: the map's frames are 320x240
     with pytest.raises(ValueError, match=r"^image: image is 320x120, which does not scale to the map's frame size "
                                          r"320x240 \(.*Localizer\.localize\(\.\.\., resize=True\) resizes it anyway\)$"):

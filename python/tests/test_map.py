@@ -9,19 +9,6 @@ import pytest
 import robohop
 
 
-@pytest.fixture(scope="module")
-def images():
-    return robohop.sim.demo_sequence(6)
-
-
-@pytest.fixture(scope="module")
-def small_map(images):
-    builder = robohop.MapBuilder()
-    for image in images:
-        builder.add_frame(image)
-    return builder.build()
-
-
 def test_error_is_a_runtime_error_with_the_library_message(tmp_path):
     assert issubclass(robohop.Error, RuntimeError)
     missing = tmp_path / "missing.db"
