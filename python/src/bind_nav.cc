@@ -1,6 +1,7 @@
 // The `robohop._robohop` extension, second part: the Navigator (the closed
 // loop of localize, plan and control, nav::Navigator) and the simulator
 // (`robohop.sim`: seeded indoor worlds, renderer, unicycle, geodesics).
+#include <algorithm>
 #include <cmath>
 #include <mutex>
 #include <optional>
@@ -80,6 +81,57 @@ std::shared_ptr<const nav::NavigationMap> MakeNavigationMap(const MapPtr& map, c
   return nav::NavigationMap::Create(map, o);
 }
 
+// A Python option value as the number fields::SetByName takes: bool, int
+// or float (TypeError naming `where` for anything else).
+double OptionNumber(const py::handle& value, const std::string& where) {
+  if (!py::isinstance<py::bool_>(value) && !py::isinstance<py::int_>(value) && !py::isinstance<py::float_>(value))
+    throw py::type_error(where + ": expected a number or bool");
+  return value.cast<double>();
+}
+
+// NavigationMap(map, **options): each keyword is a declared field of
+// nav::NavigationMapOptions (its Describe), set by name (fields::SetByName);
+// the others keep the struct's defaults. An unknown name is a TypeError
+// listing the valid ones; a bad value a ValueError naming the option.
+nav::NavigationMapOptions NavigationMapOptionsOf(const py::kwargs& options) {
+  nav::NavigationMapOptions o;
+  const std::vector<std::string> names = fields::Names<nav::NavigationMapOptions>();
+  for (const auto& [key, value] : options) {
+    const std::string name = key.cast<std::string>();
+    if (std::find(names.begin(), names.end(), name) == names.end()) {
+      std::string valid;
+      for (const std::string& n : names) valid += (valid.empty() ? "" : ", ") + n;
+      throw py::type_error("NavigationMap: unknown option '" + name + "' (the navigation map options: " + valid +
+                           "; robohop options lists them)");
+    }
+    const double x = OptionNumber(value, name);
+    try {
+      fields::SetByName(o, name, x, "navigation map option");
+    } catch (const Error& e) {
+      throw py::value_error(std::string("invalid navigation map option: ") + e.what());
+    }
+  }
+  return o;
+}
+
+// NavigationMap's docstring, from the declaration: the signature with each
+// option's default, then one line per option (doc, range, unit).
+const std::string& NavigationMapDoc() {
+  static const std::string doc = [] {
+    std::string sig = "NavigationMap(map, *", lines;
+    for (const fields::Info& i : fields::Infos<nav::NavigationMapOptions>()) {
+      const std::string value = i.type == "bool" ? (i.default_value == "true" ? "True" : "False") : i.default_value;
+      sig += ", " + i.name + "=" + value;
+      lines += "\n  " + i.name + " (" + i.type + (i.range.empty() ? "" : ", " + i.range) +
+               (i.unit.empty() ? "" : ", " + i.unit) + "): " + i.doc;
+    }
+    return sig + ")\nThe keywords are the navigation map options (nav::NavigationMapOptions, `robohop options`);\n"
+                 "an unknown one raises TypeError listing them, a value out of range ValueError:" +
+           lines;
+  }();
+  return doc;
+}
+
 std::unique_ptr<PyNavigator> MakeNavigator(MapPtr map, std::shared_ptr<const nav::NavigationMap> nav_map,
                                            const std::string& mode, std::optional<float> start_threshold,
                                            int max_unlocalized_steps, const py::object& controller) {
@@ -95,10 +147,9 @@ std::unique_ptr<PyNavigator> MakeNavigator(MapPtr map, std::shared_ptr<const nav
     for (const auto& [key, value] : controller.cast<py::dict>()) {
       if (!py::isinstance<py::str>(key)) throw py::type_error("controller: option names must be str");
       const std::string name = key.cast<std::string>();
-      if (!py::isinstance<py::bool_>(value) && !py::isinstance<py::int_>(value) && !py::isinstance<py::float_>(value))
-        throw py::type_error("controller['" + name + "']: expected a number or bool");
+      const double x = OptionNumber(value, "controller['" + name + "']");
       try {
-        nav::SetNavigatorOption(o, name, value.cast<double>());
+        nav::SetNavigatorOption(o, name, x);
       } catch (const Error& e) {
         throw py::value_error(std::string("controller: ") + e.what());
       }
@@ -122,22 +173,10 @@ What navigation needs of a map, computed once and shareable by any number of
 Navigators: node descriptors aggregated over `layers` (Eq. 2), the planning
 graph without stuff (nodes covering more than stuff_area_fraction of their
 image or wider than stuff_width_fraction of it), the map's processing options.)doc")
-      .def(py::init([](MapPtr map, int layers, double stuff_area_fraction, double stuff_width_fraction,
-                       bool retriangulate) {
-             nav::NavigationMapOptions o;
-             o.layers = layers;
-             o.stuff_area_fraction = stuff_area_fraction;
-             o.stuff_width_fraction = stuff_width_fraction;
-             o.retriangulate = retriangulate;
-             return PyNavigationMap{map, MakeNavigationMap(map, o)};
+      .def(py::init([](MapPtr map, const py::kwargs& options) {
+             return PyNavigationMap{map, MakeNavigationMap(map, NavigationMapOptionsOf(options))};
            }),
-           py::arg("map"), py::kw_only(), py::arg("layers") = nav::NavigationMapOptions{}.layers,
-           py::arg("stuff_area_fraction") = nav::NavigationMapOptions{}.stuff_area_fraction,
-           py::arg("stuff_width_fraction") = nav::NavigationMapOptions{}.stuff_width_fraction,
-           py::arg("retriangulate") = nav::NavigationMapOptions{}.retriangulate,
-           "NavigationMap(map, *, layers=2, stuff_area_fraction=0.1, stuff_width_fraction=0.6,\n"
-           "retriangulate=False). retriangulate: the planning graph's intra edges are each frame's Delaunay\n"
-           "over its nodes that are not stuff (else the map's own, stuff's edges dropped).")
+           py::arg("map"), NavigationMapDoc().c_str())
       .def_property_readonly("map", [](const PyNavigationMap& n) { return n.map; }, "The robohop.Map it was made of.")
       .def_property_readonly("layers", [](const PyNavigationMap& n) { return n.nav->layers(); },
                              "Eq. 2 aggregation layers of the node descriptors.")
