@@ -471,7 +471,7 @@ async function main() {
   const info = state.info;
   $('map-name').textContent = info.map;
   $('map-stats').textContent = `${info.frames} frames, ${info.nodes} nodes, ${info.intra_edges} intra and ` +
-      `${info.inter_edges} inter edges, ${info.descriptor}`;
+      `${info.inter_edges} inter edges, ${info.descriptor_name}`;
   $('frame-count').textContent = info.frames - 1;
   if (info.frames === 0) return;
   // The first frame before the strip: its thumbnails would queue up ahead.

@@ -11,6 +11,8 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "robohop/cli/cli_test_util.h"
+#include "robohop/report/report.h"
+#include "robohop/server/viewer_api.h"
 #include "robohop/simulation/demo_sequence.h"
 #include "robohop/storage/map_store.h"
 #include "robohop/testing/testing.h"
@@ -232,6 +234,41 @@ TEST_F(Cli, ImageWithNoSegments) {
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("a.png"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("no segments"), std::string::npos) << r.err;
+}
+
+// One map summary (issue 25): `map --json`, `info --json` and the viewer's
+// /api/info answer with the same keys and values, report::MapSummaryJson's.
+TEST_F(Cli, MapInfoAndViewerReportTheSameMapSummary) {
+  DemoSequenceOptions demo;
+  demo.frames = 4;
+  const auto images = RenderDemoSequence(demo);
+  std::filesystem::create_directories(tmp_.path() / "images");
+  for (std::size_t i = 0; i < images.size(); ++i)
+    cv::imwrite(tmp_.File("images/f" + std::to_string(10 + i) + ".png"), images[i]);
+  const std::string path = tmp_.File("s.db");
+  CliRun r = RunRobohop("map " + tmp_.File("images") + " -o " + path + " --json", tmp_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json mapped = nlohmann::json::parse(r.out);
+  r = RunRobohop("info " + path + " --json", tmp_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json info = nlohmann::json::parse(r.out);
+  auto map = std::make_shared<const TopologicalMap>(OpenMapStore(path, OpenMode::kReadOnly)->Load());
+  const server::ViewerApi api(map, "s.db", {});
+  const server::ApiResponse answer = api.Handle("GET", "/api/info", {});
+  ASSERT_EQ(answer.status, 200) << answer.body;
+  const nlohmann::json viewer = nlohmann::json::parse(answer.body);
+  nlohmann::json summary = report::MapSummaryJson(report::Summarize(*map));
+  ASSERT_GT(summary["frames"].get<int>(), 0);
+  ASSERT_GT(summary["nodes"].get<int>(), 0);
+  for (const auto& [key, value] : summary.items()) {
+    EXPECT_EQ(mapped[key], value) << "map --json: " << key;
+    EXPECT_EQ(info[key], value) << "info --json: " << key;
+    EXPECT_EQ(viewer[key], value) << "/api/info: " << key;
+  }
+  EXPECT_EQ(info["schema_version"], kMapSchemaVersion);  // info reads it from the file
+  // The viewer's old names, kept for one release.
+  EXPECT_EQ(viewer["descriptor"], viewer["descriptor_name"]);
+  EXPECT_EQ(viewer["clip"], viewer["has_clip"]);
 }
 
 TEST_F(Cli, JsonContractAndPipedOutputHasNoProgressBar) {

@@ -12,6 +12,7 @@
 #include "robohop/core/error.h"
 #include "robohop/core/image_io.h"
 #include "robohop/core/progress.h"
+#include "robohop/report/report.h"
 #include "robohop/storage/map_store.h"
 
 namespace robohop::cli {
@@ -28,14 +29,11 @@ MapStoreOptions WriterStoreOptions() {
   return options;
 }
 
-// The result of map (also with --bag): counts of the map written.
-Json MapSummary(const TopologicalMap& map, std::size_t old_frames, const std::string& output) {
-  Json out;
+// The result of map (also with --bag): the summary of the map written
+// (report::MapSummaryJson, the keys of `info`), the frames added and its path.
+Json MapResult(const TopologicalMap& map, std::size_t old_frames, const std::string& output) {
+  Json out = report::MapSummaryJson(report::Summarize(map));
   out["added_frames"] = map.NumFrames() - old_frames;
-  out["frames"] = map.NumFrames();
-  out["nodes"] = map.NumNodes();
-  out["intra_edges"] = map.CountEdges(EdgeType::kIntra);
-  out["inter_edges"] = map.CountEdges(EdgeType::kInter);
   out["map"] = output;
   return out;
 }
@@ -77,7 +75,7 @@ Json RunMapBag(const MapCommand& c) {
     frames.push_back({{"frame", i}, {"index", images[i].index}, {"stamp", images[i].stamp_s}});
   }
   SaveNewMap(map, lock, c.overwrite ? AtomicFile::Existing::kReplace : AtomicFile::Existing::kKeep);
-  Json out = MapSummary(map, 0, c.output);
+  Json out = MapResult(map, 0, c.output);
   out["bag"] = c.bag;
   out["topic"] = c.topic;
   out["every"] = c.every;
@@ -138,7 +136,7 @@ Json RunMap(const MapCommand& c) {
     // other than robohop) is kept, and this run fails saying so.
     SaveNewMap(map, lock, c.overwrite ? AtomicFile::Existing::kReplace : AtomicFile::Existing::kKeep);
   }
-  return MapSummary(map, old_frames, c.output);
+  return MapResult(map, old_frames, c.output);
 }
 
 std::string FormatMap(const Json& r) {
@@ -176,25 +174,14 @@ Json RunInfo(const InfoCommand& c) {
     if (intra[i] + inter[i] == 0) ++isolated;
     if (inter[i] == 0) ++without_inter;
   }
-  Json out;
+  // The summary's keys (report::MapSummaryJson), then the degree statistics.
+  Json out = report::MapSummaryJson(report::Summarize(map, store->SchemaVersion()));  // the file's version
   out["map"] = c.map;
-  out["schema_version"] = store->SchemaVersion();  // the file's, not this build's
-  out["frames"] = map.NumFrames();
-  out["nodes"] = map.NumNodes();
-  out["intra_edges"] = map.CountEdges(EdgeType::kIntra);
-  out["inter_edges"] = map.CountEdges(EdgeType::kInter);
-  out["descriptor_dim"] = map.descriptors.cols();
-  out["descriptor_name"] = map.descriptor_name;
-  out["has_clip"] = map.clip.has_value();
-  out["frame_size"] = map.frames.empty() ? Json::array({0, 0})
-                                         : Json::array({map.frames[0].width, map.frames[0].height});
   out["nodes_per_frame"] = Stats(per_frame);
   out["intra_degree"] = Stats(intra);
   out["inter_degree"] = Stats(inter);
   out["isolated_nodes"] = isolated;
   out["nodes_without_inter_edges"] = without_inter;
-  out["build_options"] = map.build_options_json.empty() ? Json::object()
-                                                        : Json::parse(map.build_options_json);
   return out;
 }
 

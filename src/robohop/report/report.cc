@@ -1,5 +1,7 @@
 #include "robohop/report/report.h"
 
+#include "robohop/core/error.h"
+
 namespace robohop::report {
 
 Json PlanJson(const TopologicalMap& map, const PlanResult& plan, PlanMode mode) {
@@ -60,6 +62,46 @@ Json NavigationStepJson(const nav::NavigationStep& s) {
     out["target_node"] = c.target->value;
     out["plan_step"] = c.plan_step;
   }
+  return out;
+}
+
+MapSummary Summarize(const TopologicalMap& map, std::optional<int> schema_version) {
+  MapSummary s;
+  s.frames = map.NumFrames();
+  s.nodes = map.NumNodes();
+  s.intra_edges = map.CountEdges(EdgeType::kIntra);
+  s.inter_edges = map.CountEdges(EdgeType::kInter);
+  s.descriptor_name = map.descriptor_name;
+  s.descriptor_dim = static_cast<long>(map.descriptors.cols());
+  s.has_clip = map.clip.has_value();
+  s.clip_dim = map.clip ? static_cast<long>(map.clip->cols()) : 0;
+  s.keypoints = !map.keypoints.empty();
+  if (!map.frames.empty()) {
+    s.frame_width = map.frames[0].width;
+    s.frame_height = map.frames[0].height;
+  }
+  s.schema_version = schema_version;
+  if (!map.build_options_json.empty()) {
+    s.build_options = Json::parse(map.build_options_json, nullptr, /*allow_exceptions=*/false);
+    Require(!s.build_options.is_discarded(), "the map's recorded build options are not JSON");
+  }
+  return s;
+}
+
+Json MapSummaryJson(const MapSummary& s) {
+  Json out;
+  out["frames"] = s.frames;
+  out["nodes"] = s.nodes;
+  out["intra_edges"] = s.intra_edges;
+  out["inter_edges"] = s.inter_edges;
+  out["descriptor_name"] = s.descriptor_name;
+  out["descriptor_dim"] = s.descriptor_dim;
+  out["has_clip"] = s.has_clip;
+  out["clip_dim"] = s.clip_dim;
+  out["keypoints"] = s.keypoints;
+  out["frame_size"] = Json::array({s.frame_width, s.frame_height});
+  if (s.schema_version) out["schema_version"] = *s.schema_version;
+  out["build_options"] = s.build_options;
   return out;
 }
 

@@ -3,6 +3,10 @@
 // typed result, so that all of them report the same fields.
 #pragma once
 
+#include <cstddef>
+#include <optional>
+#include <string>
+
 #include <nlohmann/json.hpp>
 
 #include "robohop/core/map.h"
@@ -27,5 +31,33 @@ Json LocalizationJson(const QueryLocalization& localization);
 // "path_length" (-1 unknown), "localized_frame"?, "target_node"?,
 // "plan_step"? (discrete)}.
 Json NavigationStepJson(const nav::NavigationStep& step);
+
+// What a map holds, in one set of keys for `robohop info`, `robohop map`,
+// the viewer's /api/info and Python's Map.summary(): counts, descriptor and
+// CLIP vectors, keypoints, frame size, the file's schema version (where
+// known) and the options it was built with.
+struct MapSummary {
+  std::size_t frames = 0;
+  std::size_t nodes = 0;
+  std::size_t intra_edges = 0;
+  std::size_t inter_edges = 0;
+  std::string descriptor_name;      // e.g. "classical-v1", "npy"
+  long descriptor_dim = 0;          // 0: the map has no descriptors
+  bool has_clip = false;
+  long clip_dim = 0;                // 0 without CLIP vectors
+  bool keypoints = false;           // frames carry keypoints (built with --keypoints)
+  int frame_width = 0;              // the first frame's (one size per map); 0x0 when empty
+  int frame_height = 0;
+  std::optional<int> schema_version;  // the file's, when read from one
+  Json build_options = Json::object();  // as recorded in the map ({} when none)
+};
+
+// Throws robohop::Error when the map's recorded build options are not JSON.
+MapSummary Summarize(const TopologicalMap& map, std::optional<int> schema_version = std::nullopt);
+
+// {"frames", "nodes", "intra_edges", "inter_edges", "descriptor_name",
+// "descriptor_dim", "has_clip", "clip_dim", "keypoints", "frame_size": [w, h],
+// "schema_version"? (only when known), "build_options"}.
+Json MapSummaryJson(const MapSummary& summary);
 
 }  // namespace robohop::report

@@ -93,5 +93,35 @@ TEST(Report, NavigationStepJsonSaysStateReasonAndCommand) {
   EXPECT_FALSE(j.contains("target_node"));
 }
 
+TEST(Report, MapSummaryCountsTheMapAndWritesOneSetOfKeys) {
+  TopologicalMap map = TwoFrames();
+  map.descriptor_name = "test-v1";
+  map.clip = Matrix::Zero(4, 3);
+  map.build_options_json = R"({"width": 10})";
+  const MapSummary s = Summarize(map, 2);
+  EXPECT_EQ(s.frames, 2u);
+  EXPECT_EQ(s.nodes, 4u);
+  EXPECT_EQ(s.intra_edges, 2u);
+  EXPECT_EQ(s.inter_edges, 1u);
+  EXPECT_EQ(s.descriptor_dim, 4);
+  EXPECT_EQ(s.clip_dim, 3);
+  const Json j = MapSummaryJson(s);
+  EXPECT_EQ(j["descriptor_name"], "test-v1");
+  EXPECT_EQ(j["has_clip"], true);
+  EXPECT_EQ(j["clip_dim"], 3);
+  EXPECT_EQ(j["keypoints"], false);
+  EXPECT_EQ(j["frame_size"], Json::array({10, 10}));
+  EXPECT_EQ(j["schema_version"], 2);
+  EXPECT_EQ(j["build_options"]["width"], 10);
+  // Without a file the schema version is unknown and left out, not guessed.
+  EXPECT_FALSE(MapSummaryJson(Summarize(map)).contains("schema_version"));
+}
+
+TEST(Report, MapSummaryOfRecordedOptionsThatAreNotJsonIsRefused) {
+  TopologicalMap map = TwoFrames();
+  map.build_options_json = "{not json";
+  EXPECT_THROW(Summarize(map), Error);
+}
+
 }  // namespace
 }  // namespace robohop::report

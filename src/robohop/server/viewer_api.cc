@@ -178,21 +178,20 @@ struct ViewerApi::Impl {
       frames.push_back({{"frame", f.id.value}, {"width", f.width}, {"height", f.height},
                         {"first_node", first.value}, {"nodes", end.value - first.value}});
     }
-    Json j = {{"map", name},
-              {"frames", m.NumFrames()},
-              {"nodes", m.NumNodes()},
-              {"intra_edges", m.CountEdges(EdgeType::kIntra)},
-              {"inter_edges", m.CountEdges(EdgeType::kInter)},
-              {"descriptor", m.descriptor_name},
-              {"descriptor_dim", m.descriptors.cols()},
-              {"clip", m.clip.has_value()},
-              {"query", static_cast<bool>(hooks.query)},
-              {"query_unavailable", hooks.query ? "" : hooks.query_unavailable},
-              {"localize", m.descriptors.cols() > 0},
-              {"replay_steps", replay_frames.size()},
-              {"modes", {"intra-dt", "intra-all", "da-all"}},
-              {"max_upload_bytes", options.max_upload_bytes},
-              {"frame_list", frames}};
+    // The map summary's keys (report::MapSummaryJson, as `robohop info`),
+    // then what this server offers. "descriptor" and "clip" are the old
+    // names of descriptor_name and has_clip, kept for one release.
+    Json j = report::MapSummaryJson(report::Summarize(m));
+    j["map"] = name;
+    j["descriptor"] = m.descriptor_name;
+    j["clip"] = m.clip.has_value();
+    j["query"] = static_cast<bool>(hooks.query);
+    j["query_unavailable"] = hooks.query ? "" : hooks.query_unavailable;
+    j["localize"] = m.descriptors.cols() > 0;
+    j["replay_steps"] = replay_frames.size();
+    j["modes"] = {"intra-dt", "intra-all", "da-all"};
+    j["max_upload_bytes"] = options.max_upload_bytes;
+    j["frame_list"] = frames;
     return JsonResponse(j);
   }
 

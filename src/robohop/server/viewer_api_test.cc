@@ -53,6 +53,12 @@ TEST(ViewerApiTest, InfoCountsTheMap) {
   EXPECT_EQ(j["nodes"], m.NumNodes());
   EXPECT_EQ(j["intra_edges"], m.CountEdges(EdgeType::kIntra));
   EXPECT_EQ(j["inter_edges"], m.CountEdges(EdgeType::kInter));
+  EXPECT_EQ(j["has_clip"], false);
+  EXPECT_EQ(j["descriptor_name"], m.descriptor_name);
+  EXPECT_EQ(j["descriptor_dim"], m.descriptors.cols());
+  EXPECT_EQ(j["frame_size"], Json::array({m.frames[0].width, m.frames[0].height}));
+  // "descriptor" and "clip": the old names, kept for one release.
+  EXPECT_EQ(j["descriptor"], m.descriptor_name);
   EXPECT_EQ(j["clip"], false);
   EXPECT_EQ(j["query"], false);
   ASSERT_EQ(j["frame_list"].size(), m.NumFrames());
