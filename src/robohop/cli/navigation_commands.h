@@ -32,6 +32,12 @@ struct EvalYawCommand {
 Json RunEvalYaw(const EvalYawCommand& command);
 std::string FormatEvalYaw(const Json& result);
 
+// robohop options: every declared navigation map and controller option
+// (core/fields.h Infos): {"options": [{"name", "group", "set_by", "type",
+// "default", "range", "unit", "doc"}, ...]} (run_eval_navigation.cc).
+Json RunOptions();
+std::string FormatOptions(const Json& result);
+
 // robohop navigate MAP: per frame, observe (simulator render or the next
 // image), localize/plan/control, print (frame, state, v, omega); in the
 // simulator also step the robot.

@@ -85,11 +85,6 @@ Subcommand SimSubcommand() {
 
 }  // namespace
 
-// run_eval_navigation.cc (navigation_commands.h is being edited beside this
-// change; the declarations move there with the next edit of it).
-Json RunOptions();
-std::string FormatOptions(const Json& result);
-
 Subcommand OptionsSubcommand() {
   return {"options", "Every navigation map and controller option: name, default, type, range, unit, doc",
           [](CLI::App&, bool& json) -> std::function<int()> {
