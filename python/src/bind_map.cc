@@ -587,6 +587,14 @@ MapBuilder.build or build_map; Python does not modify them.)doc")
             return map.build_options_json.empty() ? py::object(py::dict()) : JsonToPython(map.build_options_json);
           },
           "The options the map was built with, as a dict (what `robohop info` prints).")
+      .def(
+          "summary",
+          [](const TopologicalMap& map) {
+            return JsonToPython(report::MapSummaryJson(report::Summarize(map)).dump());
+          },
+          "What the map holds, as a dict with the keys of `robohop info --json` and the viewer's /api/info\n"
+          "(frames, nodes, intra_edges, inter_edges, descriptor_name, descriptor_dim, has_clip, clip_dim,\n"
+          "keypoints, frame_size, build_options); schema_version only comes from `robohop info`, which reads the file.")
       .def("validate", &TopologicalMap::Validate, "Raises robohop.Error describing the first inconsistency.")
       .def("__repr__", [](const TopologicalMap& map) {
         return "<robohop.Map: " + std::to_string(map.NumFrames()) + " frames, " + std::to_string(map.NumNodes()) +

@@ -203,3 +203,25 @@ def test_node_ids_in_every_form_give_the_same_search(small_map):
         planner.distances_to(())
     with pytest.raises(ValueError, match="goals: expected a 1-D sequence"):
         planner.distances_to(np.zeros((2, 2), np.int64))
+
+
+def test_summary_is_what_robohop_info_reports(small_map, tmp_path):
+    # One map summary (issue 25): Map.summary() has the keys and values of `robohop info --json`.
+    import subprocess
+    from conftest import cli_path
+    summary = small_map.summary()
+    assert summary["frames"] == small_map.num_frames and summary["nodes"] == small_map.num_nodes
+    assert summary["descriptor_name"] == small_map.descriptor_name
+    assert summary["has_clip"] is False and summary["clip_dim"] == 0
+    assert summary["frame_size"] == list(small_map.frame_size(0))
+    assert summary["build_options"] == small_map.build_options
+    assert "schema_version" not in summary
+    if cli_path() is None:
+        pytest.skip("the robohop CLI is not built (ROBOHOP_BIN)")
+    path = tmp_path / "s.db"
+    small_map.save(path)
+    info = subprocess.run([cli_path(), "info", path, "--json"], capture_output=True, text=True, timeout=60)
+    assert info.returncode == 0, info.stderr
+    info = json.loads(info.stdout)
+    for key, value in summary.items():
+        assert info[key] == value, key
