@@ -199,7 +199,9 @@ std::string FormatInfo(const Json& r) {
       r["frame_size"][0].get<int>(), r["frame_size"][1].get<int>(), r["nodes"].get<std::size_t>(),
       r["intra_edges"].get<std::size_t>(), r["inter_edges"].get<std::size_t>(),
       r["descriptor_name"].get<std::string>(), r["descriptor_dim"].get<long>(),
-      r["has_clip"].get<bool>() ? ", with CLIP vectors" : "", s("nodes_per_frame"), s("intra_degree"),
+      (r["has_clip"].get<bool>() ? fmt::format(", with CLIP vectors ({} dims)", r["clip_dim"].get<long>()) : "") +
+          (r["keypoints"].get<bool>() ? ", with keypoints" : ""),
+      s("nodes_per_frame"), s("intra_degree"),
       s("inter_degree"), r["isolated_nodes"].get<std::size_t>(),
       r["nodes_without_inter_edges"].get<std::size_t>(), DumpJson(r["build_options"]));
   return out;
