@@ -24,9 +24,15 @@ def run_cli(*args, timeout=120):
 
 
 @pytest.fixture(scope="session")
-def cli():
+def cli_bin():
+    """The robohop CLI's path, for tests that run it themselves (skipped when it is not built)."""
     if cli_path() is None:
         pytest.skip("the robohop CLI is not built (ROBOHOP_BIN)")
+    return cli_path()
+
+
+@pytest.fixture(scope="session")
+def cli(cli_bin):
     return run_cli
 
 

@@ -13,7 +13,6 @@ import numpy as np
 import pytest
 
 import robohop
-from conftest import cli_path
 
 DIM = 24
 
@@ -92,22 +91,20 @@ def test_a_map_of_the_callers_descriptors_is_not_redescribed(own_map, images):
         nav.step(images[1])
 
 
-def test_the_cli_reads_the_callers_options_back(own_map, images, tmp_path):
-    if cli_path() is None:
-        pytest.skip("the robohop CLI is not built (ROBOHOP_BIN)")
+def test_the_cli_reads_the_callers_options_back(own_map, images, tmp_path, cli_bin):
     m, _, _ = own_map
     path = tmp_path / "own.db"
     m.save(path)
     image = tmp_path / "query.png"
     robohop.write_image(image, images[1])
-    info = subprocess.run([cli_path(), "info", path, "--json"], capture_output=True, text=True, timeout=60)
+    info = subprocess.run([cli_bin, "info", path, "--json"], capture_output=True, text=True, timeout=60)
     assert info.returncode == 0, info.stderr
     options = json.loads(info.stdout)["build_options"]
     assert (options["segmenter"]["method"], options["describer"]["method"]) == ("caller-masks", "caller-descriptors")
-    loc = subprocess.run([cli_path(), "localize", path, image], capture_output=True, text=True, timeout=60)
+    loc = subprocess.run([cli_bin, "localize", path, image], capture_output=True, text=True, timeout=60)
     assert loc.returncode == 1, loc.stderr
     assert f"{image}: this map's frames were segmented by the caller (segmenter 'caller-masks'" in loc.stderr
-    append = subprocess.run([cli_path(), "map", image, "-o", path, "--append"], capture_output=True, text=True,
+    append = subprocess.run([cli_bin, "map", image, "-o", path, "--append"], capture_output=True, text=True,
                             timeout=60)
     assert append.returncode == 1, append.stderr
     assert "cannot append image files to a map built with segmenter 'caller-masks'" in append.stderr
@@ -190,9 +187,7 @@ def test_a_one_pixel_wide_array_is_refused_before_allocating():
 
 # Item 10 (CLI): `robohop map` on an 800-byte 1x200 PNG fails at once naming
 # the file, within an address space far under the 8 GB it took.
-def test_map_of_a_one_pixel_wide_png_fails_naming_the_file(tmp_path):
-    if cli_path() is None:
-        pytest.skip("the robohop CLI is not built (ROBOHOP_BIN)")
+def test_map_of_a_one_pixel_wide_png_fails_naming_the_file(tmp_path, cli_bin):
     image = tmp_path / "thin.png"
     robohop.write_image(image, np.full((200, 1, 3), 90, np.uint8))
     assert image.stat().st_size < 1000
@@ -200,7 +195,7 @@ def test_map_of_a_one_pixel_wide_png_fails_naming_the_file(tmp_path):
     def limit():
         resource.setrlimit(resource.RLIMIT_AS, (2 << 30, 2 << 30))
 
-    out = subprocess.run([cli_path(), "map", image, "-o", tmp_path / "thin.db"], capture_output=True, text=True,
+    out = subprocess.run([cli_bin, "map", image, "-o", tmp_path / "thin.db"], capture_output=True, text=True,
                          timeout=120, preexec_fn=limit)
     assert out.returncode == 1, (out.returncode, out.stderr)
     assert f"{image}: a 1x200 image is processed at 320x64000, over the frame limits" in out.stderr, out.stderr
