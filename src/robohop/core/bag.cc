@@ -87,11 +87,11 @@ cv::Mat ReadBagImage(const std::string& path, const std::string& topic, std::siz
   const std::string what = "--bag " + path;
   RequireRegularFile(path, what);
   const internal::RosbagApi& api = Rosbag(what);
-  // Every `every`-th message is handed over: with every = index the wanted
-  // one is the second, with every = INT_MAX message 0 is the only one.
-  const int every = index == 0 || index > static_cast<std::size_t>(INT_MAX) ? INT_MAX : static_cast<int>(index);
   Require(index <= static_cast<std::size_t>(INT_MAX), what + ": topic " + topic + " has no message " +
                                                           std::to_string(index));
+  // Every `every`-th message is handed over: with every = index the wanted
+  // one is the second, with every = INT_MAX message 0 is the only one.
+  const int every = index == 0 ? INT_MAX : static_cast<int>(index);
   cv::Mat image;
   std::string error;
   const bool ok = api.read_images(path, topic, every, [&](internal::BagImageMessage&& m) {

@@ -39,8 +39,8 @@ std::string FormatBagSource(const BagSource& source);
 bool ParseBagSource(const std::string& source_path, BagSource* out);
 
 // The image of message `index` of `topic` (as ReadBagImages numbers them).
-// Reads the bag's index and decodes only that message (and at most one
-// other). Throws robohop::Error like ReadBagImages, and when the topic has
+// Reads the bag's index and decodes only that message (the plugin hands
+// over at most one other, message 0, which is not decoded). Throws robohop::Error like ReadBagImages, and when the topic has
 // no message `index`.
 cv::Mat ReadBagImage(const std::string& path, const std::string& topic, std::size_t index);
 
