@@ -371,18 +371,28 @@ void BuildEdges(TopologicalMap& map, const GraphOptions& options, FrameId first_
   map.edges.insert(map.edges.end(), inter.begin(), inter.end());
 }
 
+namespace {
+// Frames are segmented and described here, so the caller's methods
+// (kCallerMasks, kCallerDescriptors) are refused before any work; `refusal`
+// opens the message ("cannot map image files with ").
+void RequireRunnableMethods(const MapBuildOptions& options, const std::string& refusal) {
+  Require(options.segmenter.method != kCallerMasks && options.describer.method != kCallerDescriptors,
+          refusal +
+              (options.segmenter.method == kCallerMasks ? "segmenter '" + std::string(kCallerMasks) + "'"
+                                                        : "describer '" + std::string(kCallerDescriptors) + "'") +
+              ": the masks and descriptors of such frames come from the caller (robohop.MapBuilder.add_frame(image, "
+              "masks=..., descriptors=...)); add frames there, or build a new map with a segmenter and describer");
+}
+}  // namespace
+
 TopologicalMap BuildMap(const std::vector<std::string>& image_paths, const MapBuildOptions& options,
                         const ProgressCallback& progress, const TopologicalMap* existing) {
   Require(!image_paths.empty(), "no images to map");
   TopologicalMap map;
   if (existing) map = *existing;
   RequireValid(options, "invalid map options");
-  Require(options.segmenter.method != kCallerMasks && options.describer.method != kCallerDescriptors,
-          std::string(existing ? "cannot append image files to a map built with " : "cannot map image files with ") +
-              (options.segmenter.method == kCallerMasks ? "segmenter '" + std::string(kCallerMasks) + "'"
-                                                        : "describer '" + std::string(kCallerDescriptors) + "'") +
-              ": the masks and descriptors of such frames come from the caller (robohop.MapBuilder.add_frame(image, "
-              "masks=..., descriptors=...)); add frames there, or build a new map with a segmenter and describer");
+  RequireRunnableMethods(options, existing ? "cannot append image files to a map built with "
+                                            : "cannot map image files with ");
   // The describer alone names the descriptor (ProcessImageFiles loads the
   // segmenter and CLIP models once per worker).
   const std::string descriptor = models::CreateDescriberAny(options.describer)->Name();
@@ -412,6 +422,7 @@ TopologicalMap BuildMap(const std::vector<std::string>& image_paths, const MapBu
 
 TopologicalMap BuildMapFromImages(const std::vector<cv::Mat>& images, const MapBuildOptions& options) {
   Require(!images.empty(), "no images to map");
+  RequireRunnableMethods(options, "cannot map images with ");
   TopologicalMap map;
   FrameProcessor processor(options);
   map.descriptor_name = processor.DescriptorName();

@@ -115,7 +115,7 @@ struct PreparedImage {
 // a FrameProcessor with them segments or describes nothing: ProcessImage
 // (the segmenter) and Complete without descriptors (the describer) throw
 // robohop::Error saying to give the query's own masks and descriptors, and
-// BuildMap (files) refuses them.
+// BuildMap (files) and BuildMapFromImages refuse them.
 inline constexpr const char* kCallerMasks = "caller-masks";
 inline constexpr const char* kCallerDescriptors = "caller-descriptors";
 

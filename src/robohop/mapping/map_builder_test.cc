@@ -355,5 +355,27 @@ TEST(FrameProcessor, CallersMasksAndDescriptorsAreRecordedNotRun) {
   }
 }
 
+// Review: in-memory images (`robohop map --bag`: BuildMapFromImages) are
+// refused with the caller's methods up front as image files are, not at
+// the first frame with a message about Python's query calls.
+TEST(FrameProcessor, CallersMethodsAreRefusedForInMemoryImagesToo) {
+  DemoSequenceOptions demo;
+  demo.frames = 2;
+  const std::vector<cv::Mat> images = RenderDemoSequence(demo);
+  for (const bool masks : {true, false}) {
+    MapBuildOptions one;
+    (masks ? one.segmenter.method : one.describer.method) = masks ? kCallerMasks : kCallerDescriptors;
+    try {
+      BuildMapFromImages(images, one);
+      FAIL();
+    } catch (const Error& e) {
+      const std::string m = e.what();
+      EXPECT_EQ(m.rfind(std::string("cannot map images with ") + (masks ? "segmenter 'caller-masks'"
+                                                                         : "describer 'caller-descriptors'"),
+                        0), 0u) << m;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace robohop
