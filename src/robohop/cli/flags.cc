@@ -207,6 +207,13 @@ void AddPlanningGraphFlags(CLI::App& app, nav::NavigationMapOptions& options) {
                  "Planning graph: triangulate each frame's nodes other than stuff anew (true), or drop "
                  "stuff's edges from the map's (false)")
       ->capture_default_str();
+  app.add_option("--stuff-area-fraction", options.stuff_area_fraction,
+                 "Stuff (left out of the planning graph, so no goal): nodes covering more than this "
+                 "fraction of their frame")
+      ->check(CLI::Range(1e-9, 1.0))->capture_default_str();
+  app.add_option("--stuff-width-fraction", options.stuff_width_fraction,
+                 "Stuff: nodes whose box is wider than this fraction of their frame")
+      ->check(CLI::Range(1e-9, 1.0))->capture_default_str();
 }
 
 void AddControllerFlag(CLI::App& app, nav::NavigatorOptions& options) {

@@ -32,7 +32,8 @@ void AddKeypointFlags(CLI::App& app, MapBuildOptions& build);
 // The options among `options` the user gave, as typed: "--width 64".
 std::vector<std::string> GivenOptions(const std::vector<CLI::Option*>& options);
 void AddThreadsFlag(CLI::App& app, int& threads);
-// The planning graph's flags of NavigationMapOptions (--retriangulate).
+// The planning graph's flags of NavigationMapOptions: --retriangulate, and the stuff
+// rule --stuff-area-fraction / --stuff-width-fraction (navigate, eval navigation, eval yaw).
 void AddPlanningGraphFlags(CLI::App& app, nav::NavigationMapOptions& options);
 // --controller NAME=VALUE (repeatable, or a comma list): any controller
 // option by name (nav::SetNavigatorOption: "continuous.tau=6",

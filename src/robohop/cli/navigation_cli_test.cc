@@ -369,11 +369,14 @@ TEST(OptionsFrontEnds, EveryDeclaredFieldIsReachableByItsName) {
     EXPECT_NE(FieldText(o, name), FieldText(nav::NavigatorOptions{}, name)) << name << ": value is the default";
   });
   EXPECT_EQ(fields_seen, 18 + 17 + 4);  // continuous, discrete, navigator's own (count them when adding)
-  // Navigation map options: the navigate command's flags, --kebab-name.
-  std::string help;
-  RunNavBinary("navigate --help", &help);
-  for (const std::string& name : fields::Names<nav::NavigationMapOptions>())
-    EXPECT_NE(help.find(Kebab(name) + " "), std::string::npos) << "navigate has no " << Kebab(name);
+  // Navigation map options: the flags, --kebab-name, of every command that
+  // makes a navigation map (what `robohop options` says sets them).
+  for (const std::string command : {"navigate", "eval navigation", "eval yaw"}) {
+    std::string help;
+    RunNavBinary(command + " --help", &help);
+    for (const std::string& name : fields::Names<nav::NavigationMapOptions>())
+      EXPECT_NE(help.find(Kebab(name) + " "), std::string::npos) << command << " has no " << Kebab(name);
+  }
   // The --json echoes: every field of both structs, under its name.
   std::string out;
   ASSERT_EQ(RunNavBinary("eval navigation --seeds 3 --episodes 1 --setting random-walk --split easy --max-steps 5 "

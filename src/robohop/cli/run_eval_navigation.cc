@@ -320,6 +320,8 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
       ->capture_default_str();
   w->add_flag("--trace", y->eval.trace, "JSON: every step of every trial (heading, state, matches, false matches)");
   AddPlanningGraphFlags(*w, y->eval.navigation_map);
+  w->add_option("--layers", y->eval.navigation_map.layers, "Aggregation layers of the map's node descriptors (Eq. 2)")
+      ->check(CLI::Range(0, 8))->capture_default_str();
   AddKeypointFlags(*w, y->eval.build);  // the map's inter-image association (--keypoints, --association)
   SetsField(w->add_option("--tolerance", y->eval.tolerance, "Success: goal within this fraction of the width of the centre")
       ->check(CLI::Range(0.001, 0.5))->capture_default_str(), "tolerance");

@@ -299,14 +299,7 @@ Subcommand NavigateSubcommand() {
             app.add_option("--camera", c->camera, "Camera index (OpenCV)");
             app.add_option("--max-steps", c->max_steps, "Most frames")->check(CLI::Range(1, 10000000))->capture_default_str();
             app.add_option("--layers", c->navigation_map.layers, "Aggregation layers")->check(CLI::Range(0, 8))->capture_default_str();
-            AddPlanningGraphFlags(app, c->navigation_map);
-            app.add_option("--stuff-area-fraction", c->navigation_map.stuff_area_fraction,
-                           "Stuff (left out of the planning graph, so no goal): nodes covering more than this "
-                           "fraction of their frame")
-                ->check(CLI::Range(1e-9, 1.0))->capture_default_str();
-            app.add_option("--stuff-width-fraction", c->navigation_map.stuff_width_fraction,
-                           "Stuff: nodes whose box is wider than this fraction of their frame")
-                ->check(CLI::Range(1e-9, 1.0))->capture_default_str();
+            AddPlanningGraphFlags(app, c->navigation_map);  // --retriangulate, --stuff-*-fraction
             app.add_option("--record", c->record_dir, "Write first-person frames (and the top-down trajectory) here");
             app.add_flag("--overwrite", c->overwrite, "Replace the run recorded earlier in the --record folder");
             AddControllerFlag(app, c->navigator);
