@@ -230,10 +230,11 @@ Framing FrameRequest(std::string_view in, const Limits& limits) {
   if (!content_length.empty()) {
     const std::size_t first = content_length.find_first_not_of('0');
     const std::string_view digits = first == std::string_view::npos ? "0" : content_length.substr(first);
-    if (digits.size() > 15 || std::stoull(std::string(digits)) > limits.max_body_bytes)
+    // At most 15 digits: std::stoull cannot overflow.
+    if (digits.size() <= 15) f.body_bytes = std::stoull(std::string(digits));
+    if (digits.size() > 15 || f.body_bytes > limits.max_body_bytes)
       return Refused(413, "Content-Length " + std::string(content_length.substr(0, 40)) + " is over the limit: " +
                               limits.too_large);
-    f.body_bytes = std::stoull(std::string(digits));
   }
   f.state = in.size() >= f.size() ? Framing::kComplete : Framing::kBody;
   return f;
