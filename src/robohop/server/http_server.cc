@@ -146,6 +146,7 @@ struct Framing {
   std::size_t header_bytes = 0;  // request line and headers, through the blank line
   std::size_t body_bytes = 0;    // Content-Length (0 without)
   bool expect_continue = false;
+  std::size_t line_start = 0;    // kIncomplete: where the unfinished line begins
   int status = 0;                // kRefused: the answer's status and message
   std::string message;
   std::size_t size() const { return header_bytes + body_bytes; }
@@ -192,7 +193,10 @@ Framing FrameRequest(std::string_view in, const Limits& limits) {
       return Refused(431, "a request header line is over " + KiB(kMaxRequestLineBytes));
     if (end > limits.max_header_bytes)
       return Refused(431, "the request line and headers are over " + KiB(limits.max_header_bytes) + " in all");
-    if (eol == std::string_view::npos) return f;  // incomplete
+    if (eol == std::string_view::npos) {  // incomplete
+      f.line_start = pos;
+      return f;
+    }
     if (pos > 0 && eol == pos) {                // the blank line: the headers are complete
       f.header_bytes = eol + 2;
       break;
@@ -524,6 +528,20 @@ struct HttpServer::Impl {
     return true;
   }
 
+  // Whether the bytes of c.in after `old` can change its framing: its body
+  // is all there, or (headers incomplete) a line ended or the unfinished
+  // line or the headers passed a limit of FrameRequest. Else framing anew
+  // gives the same answer: not rescanning the headers after each byte keeps
+  // a client that sends them a byte at a time from costing quadratic time.
+  bool MayReframe(const Connection& c, std::size_t old) const {
+    const Framing& f = c.frame;
+    if (f.state == Framing::kBody) return c.in.size() >= f.size();
+    if (f.state != Framing::kIncomplete) return true;
+    const std::size_t line = std::min(f.line_start, old);
+    return c.in.find("\r\n", old > line ? old - 1 : line) != std::string::npos ||
+           c.in.size() - line > kMaxRequestLineBytes || c.in.size() > limits.max_header_bytes;
+  }
+
   // Reads what `c` has sent (up to kReadPerWake); false when it left the
   // reader.
   bool Read(std::unique_ptr<Connection>& c, Clock::time_point now) {
@@ -545,10 +563,9 @@ struct HttpServer::Impl {
       if (c->draining) continue;
       if (c->in.empty()) c->request_deadline = now + seconds(options.request_timeout_s);
       c->read_deadline = now + seconds(options.read_timeout_s);
+      const std::size_t old = c->in.size();
       c->in.append(buf, static_cast<std::size_t>(n));
-      // Before the headers are complete, frame after every read (the
-      // limits); after, once the body is all there.
-      if (c->frame.state != Framing::kBody || c->in.size() >= c->frame.size()) {
+      if (MayReframe(*c, old)) {
         if (!Frame(c, now)) return false;
         if (c->draining) continue;
       }
