@@ -205,10 +205,9 @@ def test_node_ids_in_every_form_give_the_same_search(small_map):
         planner.distances_to(np.zeros((2, 2), np.int64))
 
 
-def test_summary_is_what_robohop_info_reports(small_map, tmp_path):
+def test_summary_is_what_robohop_info_reports(small_map, tmp_path, request):
     # One map summary (issue 25): Map.summary() has the keys and values of `robohop info --json`.
     import subprocess
-    from conftest import cli_path
     summary = small_map.summary()
     assert summary["frames"] == small_map.num_frames and summary["nodes"] == small_map.num_nodes
     assert summary["descriptor_name"] == small_map.descriptor_name
@@ -216,11 +215,10 @@ def test_summary_is_what_robohop_info_reports(small_map, tmp_path):
     assert summary["frame_size"] == list(small_map.frame_size(0))
     assert summary["build_options"] == small_map.build_options
     assert "schema_version" not in summary
-    if cli_path() is None:
-        pytest.skip("the robohop CLI is not built (ROBOHOP_BIN)")
+    cli_bin = request.getfixturevalue("cli_bin")  # the CLI part (skipped when it is not built)
     path = tmp_path / "s.db"
     small_map.save(path)
-    info = subprocess.run([cli_path(), "info", path, "--json"], capture_output=True, text=True, timeout=60)
+    info = subprocess.run([cli_bin, "info", path, "--json"], capture_output=True, text=True, timeout=60)
     assert info.returncode == 0, info.stderr
     info = json.loads(info.stdout)
     for key, value in summary.items():
