@@ -22,6 +22,7 @@
 
 #include "robohop/core/atomic_file.h"
 #include "robohop/core/error.h"
+#include "robohop/core/file_type.h"
 #include "robohop/core/opencv_io_plugin.h"
 
 namespace robohop {
@@ -38,18 +39,10 @@ bool HasImageExtension(const std::string& path) {
 void RequireRegularFile(const std::string& path, const std::string& what) {
   std::error_code ec;
   const fs::file_type type = fs::status(path, ec).type();
-  const char* is = nullptr;
-  switch (type) {
-    case fs::file_type::regular: return;
-    case fs::file_type::directory: is = "is a directory, not a file"; break;
-    case fs::file_type::character: is = "is a character device, not a file"; break;
-    case fs::file_type::block: is = "is a block device, not a file"; break;
-    case fs::file_type::fifo: is = "is a FIFO, not a file"; break;
-    case fs::file_type::socket: is = "is a socket, not a file"; break;
-    case fs::file_type::not_found: is = "no such file"; break;
-    default: is = ec ? nullptr : "is not a regular file"; break;
-  }
-  throw Error(what + ": " + (is != nullptr ? std::string(is) : "cannot be read: " + ec.message()));
+  if (type == fs::file_type::regular) return;
+  if (type == fs::file_type::not_found) throw Error(what + ": no such file");
+  if (const char* name = FileTypeName(type)) throw Error(what + ": is " + name + ", not a file");
+  throw Error(what + ": " + (ec ? "cannot be read: " + ec.message() : std::string("is not a regular file")));
 }
 
 std::vector<std::string> ListImages(const std::vector<std::string>& inputs) {

@@ -1,7 +1,6 @@
 #include "robohop/storage/map_store.h"
 
 #include <signal.h>
-#include <sys/stat.h>
 
 #include <cerrno>
 #include <cstdlib>
@@ -11,6 +10,7 @@
 
 #include "robohop/core/error.h"
 #include "robohop/core/fault_point.h"
+#include "robohop/core/file_type.h"
 #include "robohop/storage/map_store_internal.h"
 #include "robohop/storage/sqlite_database.h"
 
@@ -85,23 +85,18 @@ TopologicalMap LoadMap(const std::string& path, const MapParts& parts) {
 
 void CheckNewMapPath(const std::string& path, AtomicFile::Existing existing) {
   const std::string quoted = "'" + path + "'";
-  struct stat st {};
-  if (lstat(path.c_str(), &st) != 0) {
-    const int err = errno;
-    if (err == ENOENT) return;  // nothing there: a new file
-    throw Error("cannot write a map at " + quoted + ": " + std::strerror(err));
+  std::error_code ec;
+  const fs::file_type type = fs::symlink_status(path, ec).type();  // lstat
+  if (ec) {
+    if (ec.value() == ENOENT) return;  // nothing there: a new file
+    throw Error("cannot write a map at " + quoted + ": " + std::strerror(ec.value()));
   }
   const char* rule = "; robohop replaces only a regular file that is a robohop map (remove it, "
                      "or choose another path)";
-  const char* what = nullptr;
-  if (S_ISLNK(st.st_mode)) what = "a symbolic link";
-  else if (S_ISDIR(st.st_mode)) what = "a directory";
-  else if (S_ISCHR(st.st_mode)) what = "a character device";
-  else if (S_ISBLK(st.st_mode)) what = "a block device";
-  else if (S_ISFIFO(st.st_mode)) what = "a FIFO";
-  else if (S_ISSOCK(st.st_mode)) what = "a socket";
-  else if (!S_ISREG(st.st_mode)) what = "not a regular file";
-  if (what != nullptr) throw Error(quoted + " is " + what + rule);
+  if (type != fs::file_type::regular) {
+    const char* name = FileTypeName(type);
+    throw Error(quoted + " is " + (name != nullptr ? name : "not a regular file") + rule);
+  }
   if (!storage_internal::HasMapHeader(path))
     throw Error(quoted + " is not a robohop map (no SQLite header with robohop's application_id)" + rule);
   Require(existing == AtomicFile::Existing::kReplace,
