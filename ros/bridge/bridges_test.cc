@@ -251,6 +251,10 @@ TEST(SimBridge, StepsTheUnicycleResetsAndMeasuresTheGoalDistance) {
   EXPECT_LT(sim.GoalDistance(), 0);
   EXPECT_NE(Message([&] { sim.SetGoalInstance(99999); }).find("99999"), std::string::npos);
   EXPECT_NE(Message([&] { sim.Reset({-1000, -1000, 0}); }).find("not free"), std::string::npos);
+  // A non-finite cmd_vel is refused, naming the topic, and the robot does not move.
+  EXPECT_EQ(Message([&] { sim.Step(std::nan(""), 0); }).rfind("cmd_vel: ", 0), 0u);
+  EXPECT_EQ(sim.pose().x, p.x);
+  EXPECT_EQ(sim.steps(), 1u);
   sim.Reset(start);
   EXPECT_EQ(sim.steps(), 0u);
   EXPECT_EQ(sim.pose().x, start.x);

@@ -54,8 +54,11 @@ SimBridge::~SimBridge() = default;
 const cv::Mat& SimBridge::Render() { return impl_->robot->Render().bgr; }
 
 bool SimBridge::Step(double v, double omega) {
-  Require(std::isfinite(v) && std::isfinite(omega), "cmd_vel: not a finite command");
-  return impl_->robot->Step(v, omega).collided;
+  try {
+    return impl_->robot->Step(v, omega).collided;  // refuses a non-finite command, not moving
+  } catch (const Error& e) {
+    throw Error(std::string("cmd_vel: ") + e.what());
+  }
 }
 
 void SimBridge::Reset(const SimPose& p) {
