@@ -452,6 +452,15 @@ struct HttpServer::Impl {
       if (fd >= 0) ::close(fd);
   }
 
+  // Stop(), from any thread (the reader's too, when its sockets fail): the
+  // answers being written get kStopGrace more.
+  void RequestStop() {
+    if (!stop.exchange(true)) {
+      stop_deadline = (Clock::now() + kStopGrace).time_since_epoch().count();
+      Wake();
+    }
+  }
+
   void Wake() {
     const char b = 1;
     [[maybe_unused]] const ssize_t n = ::write(wake[1], &b, 1);  // full: a wake is pending anyway
@@ -694,7 +703,7 @@ struct HttpServer::Impl {
       if (n < 0) {
         if (errno == EINTR) continue;
         ok = false;  // cannot wait on our sockets: stop
-        stop = true;
+        RequestStop();
         continue;
       }
       now = Clock::now();
@@ -706,7 +715,7 @@ struct HttpServer::Impl {
       if (accepting && fds[1].revents) {
         if (fds[1].revents & (POLLERR | POLLNVAL)) {
           ok = false;
-          stop = true;
+          RequestStop();
         } else {
           Accept(conns, now, &accept_resume);
         }
@@ -844,13 +853,7 @@ bool HttpServer::Run() {
   return ok;
 }
 
-void HttpServer::Stop() {
-  Impl& m = *impl_;
-  if (!m.stop.exchange(true)) {
-    m.stop_deadline = (Clock::now() + kStopGrace).time_since_epoch().count();
-    m.Wake();
-  }
-}
+void HttpServer::Stop() { impl_->RequestStop(); }
 
 bool HttpServer::IsRunning() const { return impl_->running; }
 
