@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "robohop/core/atomic_file.h"
@@ -37,17 +38,12 @@ class ZipWriter {
   ZipWriter& operator=(const ZipWriter&) = delete;
 
   void Add(const std::string& name, const std::vector<Piece>& pieces);
-  // `bytes`, kept until Finish(), as a piece.
-  template <class T>
-  Piece Keep(std::vector<T> bytes) {
-    auto kept = std::make_shared<std::vector<T>>(std::move(bytes));
+  // `bytes` (a std::vector or std::string), kept until Finish(), as a piece.
+  template <class Contiguous>
+  Piece Keep(Contiguous bytes) {
+    auto kept = std::make_shared<const Contiguous>(std::move(bytes));
     kept_.push_back(kept);
-    return {kept->data(), kept->size() * sizeof(T)};
-  }
-  Piece Keep(std::string bytes) {
-    auto kept = std::make_shared<std::string>(std::move(bytes));
-    kept_.push_back(kept);
-    return {kept->data(), kept->size()};
+    return {kept->data(), kept->size() * sizeof(typename Contiguous::value_type)};
   }
   // Writes the archive (entries, central directory, end records); call once,
   // last. Throws robohop::Error naming the file on failure.
