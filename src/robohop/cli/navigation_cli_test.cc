@@ -210,6 +210,28 @@ nlohmann::json Result(const CliRun& r) {
   return nlohmann::json::parse(r.out.substr(start == std::string::npos ? 0 : start + 1));
 }
 
+// A teach run's poses.json that is JSON but not of the shape `sim teach`
+// writes (a pose that is no object) leaves the goal's place in the world
+// unknown, saying so; the run itself still succeeds (each test is its own
+// process: the fixture's folder is this test's to spoil).
+TEST(NavigationCli, NavigateSimGoalInWorldUnknownForAMalformedPosesJson) {
+  const SimMap& m = TeachMap();
+  ASSERT_FALSE(m.objects.empty());
+  {
+    std::ofstream out(m.dir.File("teach/poses.json"));
+    out << R"({"world": {"seed": 1}, "poses": [1, "x"]})";
+  }
+  const robohop::testing::TempDir tmp;
+  const CliRun r = RunRobohop("navigate " + m.map + " --sim --seed 1 --goal-node " +
+                                  std::to_string(m.objects.front().first.value) + " --max-steps 1 --json",
+                              tmp);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = Result(r);
+  EXPECT_EQ(j["goal_in_world"].get<std::string>().rfind("unknown: ", 0), 0u) << j.dump();
+  EXPECT_NE(j["goal_in_world"].get<std::string>().find("poses.json"), std::string::npos) << j.dump();
+  EXPECT_TRUE(j["final_distance_m"].is_null()) << j.dump();
+}
+
 // Issue 24.6: a run the step limit ends says so, and how far from the goal
 // (geodesic, in the simulator) the robot ended, in text and --json.
 TEST(NavigationCli, NavigateSimSaysTheStepLimitEndedItAndTheFinalDistance) {

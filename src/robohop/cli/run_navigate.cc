@@ -103,19 +103,21 @@ SimGoal GoalInWorld(const sim::World& world, const TopologicalMap& map, NodeId g
   std::error_code ec;
   if (image.parent_path().filename() != "images" || !fs::is_regular_file(poses_path, ec))
     return {"unknown: the goal's frame " + image.string() + " is not an image of a `sim teach` folder", {}};
-  Json meta;
+  const std::string name = "images/" + image.filename().string();
+  std::optional<sim::Pose2D> pose;
+  // Outside input, read whole before use: any shape but the one `sim teach`
+  // writes (JSON or type errors) leaves the goal unknown, saying why.
   try {
     std::ifstream in(poses_path);
-    meta = Json::parse(in);
+    const Json meta = Json::parse(in);
+    if (!meta.is_object() || !meta.contains("world") ||
+        meta["world"].value("seed", -1LL) != static_cast<long long>(world.options().seed))
+      return {"unknown: " + poses_path + " is a teach run of another world seed", {}};
+    for (const Json& p : meta.value("poses", Json::array()))
+      if (p.value("image", "") == name) pose = sim::Pose2D{p.value("x", 0.0), p.value("y", 0.0), p.value("yaw", 0.0)};
   } catch (const std::exception& e) {
     return {"unknown: " + poses_path + " is not a teach run's poses.json (" + e.what() + ")", {}};
   }
-  if (!meta.contains("world") || meta["world"].value("seed", -1LL) != static_cast<long long>(world.options().seed))
-    return {"unknown: " + poses_path + " is a teach run of another world seed", {}};
-  const std::string name = "images/" + image.filename().string();
-  std::optional<sim::Pose2D> pose;
-  for (const Json& p : meta.value("poses", Json::array()))
-    if (p.value("image", "") == name) pose = sim::Pose2D{p.value("x", 0.0), p.value("y", 0.0), p.value("yaw", 0.0)};
   const std::string ids_path = (root / "instances" / image.filename()).string();
   cv::Mat ids = fs::is_regular_file(ids_path, ec) ? ReadImageUnchanged(ids_path) : cv::Mat();
   if (!pose || ids.empty() || ids.channels() != 1)
