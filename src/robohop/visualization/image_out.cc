@@ -38,17 +38,21 @@ cv::Mat LoadFrameImage(const TopologicalMap& map, FrameId frame, std::string* ga
   std::string why;
   cv::Mat image;
   BagSource bag;
+  // One stat of the source path (none when it cannot be read: "does not exist").
+  namespace fs = std::filesystem;
   std::error_code ec;
+  const fs::file_type type = f.source_path.empty() ? fs::file_type::none : fs::status(f.source_path, ec).type();
+  const bool exists = type != fs::file_type::none && type != fs::file_type::not_found;
   if (f.source_path.empty()) {
     why = "frame " + std::to_string(frame.value) + " has no source image (generated)";
-  } else if (ParseBagSource(f.source_path, &bag) && !std::filesystem::exists(f.source_path, ec)) {
+  } else if (!exists && ParseBagSource(f.source_path, &bag)) {
     try {
       image = ReadBagImage(bag.bag, bag.topic, bag.index);
     } catch (const Error& e) {
       why = e.what();
     }
-  } else if (!std::filesystem::is_regular_file(f.source_path, ec)) {
-    why = "'" + f.source_path + "' " + (std::filesystem::exists(f.source_path, ec) ? "is not a file" : "does not exist");
+  } else if (type != fs::file_type::regular) {
+    why = "'" + f.source_path + "' " + (exists ? "is not a file" : "does not exist");
   } else {
     try {
       image = ReadImage(f.source_path);
