@@ -53,12 +53,22 @@ if(ROBOHOP_BUILD_TESTS)
   # One CTest entry for the pytest suite (python/tests), against the build
   # tree's package and CLI. pytest exits 5 when it collects no test, which
   # CTest counts as a failure like any non-zero status.
+  # The tests on Gardens Point (../shared/data) are an entry of their own,
+  # which exits 77 (reported as skipped) when they skip for want of the data.
+  set(_pytest_env PYTHONPATH=${PROJECT_BINARY_DIR}/python PYTHONDONTWRITEBYTECODE=1
+                  ROBOHOP_BIN=$<TARGET_FILE:robohop> ROBOHOP_SOURCE_DIR=${PROJECT_SOURCE_DIR})
   add_test(NAME python_tests
-           COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${PROJECT_BINARY_DIR}/python PYTHONDONTWRITEBYTECODE=1
-                   ROBOHOP_BIN=$<TARGET_FILE:robohop> ROBOHOP_SOURCE_DIR=${PROJECT_SOURCE_DIR}
-                   ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests
+           COMMAND ${CMAKE_COMMAND} -E env ${_pytest_env}
+                   ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider -k "not gardens_point"
+                   ${CMAKE_CURRENT_SOURCE_DIR}/tests
            WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
   set_tests_properties(python_tests PROPERTIES TIMEOUT 300)
+  add_test(NAME python_gardens_point_tests
+           COMMAND ${CMAKE_COMMAND} -E env ${_pytest_env} ROBOHOP_PYTEST_SKIP_EXIT=77
+                   ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider -k gardens_point
+                   ${CMAKE_CURRENT_SOURCE_DIR}/tests
+           WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
+  set_tests_properties(python_gardens_point_tests PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
   # Importing the package must not load libtorch (nor numpy): checked in
   # the importing process's /proc/self/maps. (Its wall time is measured by
   # bench/startup.py --python, not tested.)

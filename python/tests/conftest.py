@@ -77,3 +77,14 @@ def small_map(images):
     for image in images:
         builder.add_frame(image)
     return builder.build()
+
+
+def pytest_sessionfinish(session, exitstatus):
+    """With ROBOHOP_PYTEST_SKIP_EXIT=77 (the CTest entry of the tests that need
+    ../shared), a run whose tests were skipped and none failed exits 77, which
+    that entry's SKIP_RETURN_CODE makes CTest report as skipped, not passed."""
+    code = os.environ.get("ROBOHOP_PYTEST_SKIP_EXIT")
+    reporter = session.config.pluginmanager.get_plugin("terminalreporter")
+    skipped = reporter.stats.get("skipped") if reporter is not None else None
+    if code and exitstatus == 0 and skipped:
+        session.exitstatus = int(code)
