@@ -232,6 +232,24 @@ TEST(NavigationCli, NavigateSimGoalInWorldUnknownForAMalformedPosesJson) {
   EXPECT_TRUE(j["final_distance_m"].is_null()) << j.dump();
 }
 
+// The same for the goal image's instance PNG that is no image.
+TEST(NavigationCli, NavigateSimGoalInWorldUnknownForACorruptInstanceImage) {
+  const SimMap& m = TeachMap();
+  ASSERT_FALSE(m.objects.empty());
+  const NodeId goal = m.objects.front().first;
+  const std::uint32_t frame = LoadMap(m.map).nodes[goal.value].frame.value;
+  const std::string ids = m.dir.File(fmt::format("teach/instances/{:05d}.png", frame));
+  ASSERT_TRUE(std::filesystem::exists(ids)) << ids;
+  std::ofstream(ids, std::ios::trunc) << "not a png";
+  const robohop::testing::TempDir tmp;
+  const CliRun r = RunRobohop(
+      "navigate " + m.map + " --sim --seed 1 --goal-node " + std::to_string(goal.value) + " --max-steps 1 --json", tmp);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = Result(r);
+  EXPECT_EQ(j["goal_in_world"].get<std::string>().rfind("unknown: ", 0), 0u) << j.dump();
+  EXPECT_TRUE(j["final_distance_m"].is_null()) << j.dump();
+}
+
 // Issue 24.6: a run the step limit ends says so, and how far from the goal
 // (geodesic, in the simulator) the robot ended, in text and --json.
 TEST(NavigationCli, NavigateSimSaysTheStepLimitEndedItAndTheFinalDistance) {

@@ -119,7 +119,12 @@ SimGoal GoalInWorld(const sim::World& world, const TopologicalMap& map, NodeId g
     return {"unknown: " + poses_path + " is not a teach run's poses.json (" + e.what() + ")", {}};
   }
   const std::string ids_path = (root / "instances" / image.filename()).string();
-  cv::Mat ids = fs::is_regular_file(ids_path, ec) ? ReadImageUnchanged(ids_path) : cv::Mat();
+  cv::Mat ids;
+  try {
+    if (fs::is_regular_file(ids_path, ec)) ids = ReadImageUnchanged(ids_path);
+  } catch (const Error& e) {
+    return {std::string("unknown: ") + e.what(), {}};
+  }
   if (!pose || ids.empty() || ids.channels() != 1)
     return {"unknown: " + poses_path + " or " + ids_path + " lacks the goal's image " + name, {}};
   const cv::Mat mask = DecodeMask(map.segments[goal.value].mask);
