@@ -111,7 +111,7 @@ def test_safety(args):
         # refused at once, naming the node, its area, the rule and the parameter.
         nodes = map_nodes(db)
         stuff = [n for n in nodes if n[3] > 0.1]
-        check(stuff, "the small map has no node covering more than 10%% of its frame (test premise)")
+        check(stuff, "the small map has no node covering more than 10% of its frame (test premise)")
         n, fr, seg, area, _ = stuff[0]
         r = set_goal(use_frame_segment=True, frame=fr, segment=seg)
         want = ["goal node %d (frame %d, segment %d)" % (n, fr, seg), "covers %.1f%% of its frame" % (100 * area),
