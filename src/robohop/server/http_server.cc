@@ -445,6 +445,12 @@ struct HttpServer::Impl {
     body_held -= c.reserved;
     c.reserved = 0;
   }
+  // Gives back the capacity of c.in that held a body once its reservation
+  // is released: else each connection kept open after an upload holds that
+  // much memory outside the body budget.
+  void Shrink(Connection& c) const {
+    if (c.in.capacity() > limits.max_header_bytes + kReadChunk) std::string(c.in).swap(c.in);
+  }
 
   ~Impl() {
     if (listen_fd >= 0) ::close(listen_fd);
@@ -491,6 +497,7 @@ struct HttpServer::Impl {
     ::shutdown(c.fd, SHUT_WR);
     c.in.clear();
     Release(c);
+    Shrink(c);
     c.draining = true;
     c.linger_deadline = now + kLinger;
   }
@@ -743,6 +750,7 @@ struct HttpServer::Impl {
       const bool ok = http.Process(strm, close, closed);
       c.in.erase(0, size + blank);
       Release(c);
+      Shrink(c);
       if (!ok || closed || close) return false;
       if (!more || !Reserve(c, next.body_bytes)) return true;  // the reader frames (or refuses) the rest
       c.frame = next;
