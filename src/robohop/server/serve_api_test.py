@@ -102,9 +102,9 @@ def run(*args, timeout=120):
 class Server:
     """`robohop serve ...` on a free loopback port, stopped by stop()."""
 
-    def __init__(self, *args):
+    def __init__(self, *args, env=None):
         self.proc = subprocess.Popen([ROBOHOP, "serve", *args, "--port", "0"], stdout=subprocess.PIPE,
-                                     stderr=subprocess.PIPE, text=True)
+                                     stderr=subprocess.PIPE, text=True, env=env)
         line = self.proc.stdout.readline()  # "robohop: serving MAP at http://127.0.0.1:PORT/ ..."
         m = re.search(r"http://([^/]+):(\d+)/", line)
         if not m:
@@ -483,6 +483,40 @@ class ServeSlowClientTest(unittest.TestCase):
                     break
                 time.sleep(0.1)
             self.assertEqual(status, 200)
+        finally:
+            for c in socks:
+                c.close()
+            s.stop()
+
+    def test_connections_kept_open_after_an_upload_do_not_hold_its_memory(self):
+        # 24 connections, each kept open (a next request begun) after a
+        # 15 MiB upload: what they hold is the server's to give back, not the
+        # 360 MiB they sent. (glibc's mmap threshold fixed at 1 MiB, so the
+        # memory given back leaves the process: its own caching is no count.)
+        s = Server(MAP, env=dict(os.environ, MALLOC_MMAP_THRESHOLD_="1048576"))
+
+        def resident_mib():
+            with open("/proc/%d/status" % s.proc.pid) as f:
+                return int(next(l for l in f if l.startswith("VmRSS")).split()[1]) / 1024
+
+        body = b"\xff" * (15 << 20)
+        socks = []
+        try:
+            before = resident_mib()
+            for _ in range(24):
+                c = socket.create_connection(("127.0.0.1", s.port), timeout=20)
+                c.sendall(b"POST /api/localize HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: %d\r\n\r\n" %
+                          len(body) + body)
+                head = b""
+                while b"\r\n\r\n" not in head:
+                    chunk = c.recv(65536)
+                    self.assertTrue(chunk, "closed before answering: %r" % head)
+                    head += chunk
+                self.assertEqual(parse_answer(head)[0], 400)  # not an image
+                c.sendall(b"GET /api/info HTTP/1.1\r\n")  # held until the request deadline (30 s)
+                socks.append(c)
+            grown = resident_mib() - before
+            self.assertLess(grown, 64, "24 connections held %.0f MiB after their uploads were answered" % grown)
         finally:
             for c in socks:
                 c.close()
