@@ -532,6 +532,9 @@ struct HttpServer::Impl {
         Refuse(*c, c->frame.status, c->frame.message, now);
         return true;
       case Framing::kBody:
+        // The budget counts the body's bytes: let the buffer hold them (and
+        // one read past them) without doubling its capacity as they come.
+        c->in.reserve(c->frame.size() + kReadChunk);
         if (c->frame.expect_continue && !c->continue_sent) {
           [[maybe_unused]] const ssize_t n =
               ::send(c->fd, kContinue.data(), kContinue.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
