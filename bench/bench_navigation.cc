@@ -13,18 +13,18 @@ namespace robohop::bench {
 namespace {
 
 struct NavFixture {
-  sim::World world = sim::World::Generate(sim::WorldOptions{});
-  sim::TeachRun teach = sim::PlanTeachRun(world, sim::TeachOptions{});
+  simulation::World world = simulation::World::Generate(simulation::WorldOptions{});
+  simulation::TeachRun teach = simulation::PlanTeachRun(world, simulation::TeachOptions{});
   std::vector<cv::Mat> images;
-  std::shared_ptr<const nav::NavigationMap> map;
+  std::shared_ptr<const navigation::NavigationMap> map;
   std::vector<NodeId> goals;
 
   NavFixture() {
-    sim::Renderer renderer(world, sim::CameraOptions{});
+    simulation::Renderer renderer(world, simulation::CameraOptions{});
     for (const auto& p : teach.poses) images.push_back(renderer.Render(p).bgr.clone());
     const MapBuildOptions build;
-    map = nav::NavigationMap::Create(std::make_shared<const TopologicalMap>(BuildMapFromImages(images, build)),
-                                     nav::NavigationMapOptions{}, build);
+    map = navigation::NavigationMap::Create(std::make_shared<const TopologicalMap>(BuildMapFromImages(images, build)),
+                                     navigation::NavigationMapOptions{}, build);
     const FrameId last(static_cast<std::uint32_t>(map->map().NumFrames() - 1));
     goals = map->planner().NodesOfFrame(last);
   }
@@ -38,19 +38,19 @@ NavFixture& Fixture() {
 // The timed per-frame step of the Navigator (segment, describe, aggregate,
 // localize, control) on teach frames in a scrambled order; an episode that
 // ends (done, failed) starts again (a search from the goal, untimed).
-void RunSteps(benchmark::State& state, nav::ControllerMode mode) {
+void RunSteps(benchmark::State& state, navigation::ControllerMode mode) {
   NavFixture& f = Fixture();
-  nav::NavigatorOptions opt;
+  navigation::NavigatorOptions opt;
   opt.mode = mode;
   opt.continuous.max_search_steps = 1000000;
   opt.discrete.max_lost_steps = 1000000;
   opt.max_unlocalized_steps = 1000000;
-  nav::Navigator navigator(f.map, opt);
+  navigation::Navigator navigator(f.map, opt);
   navigator.SetGoal(f.goals);
   std::size_t i = 0;
   for (auto _ : state) {
     const cv::Mat& image = f.images[(i++ * 7) % f.images.size()];
-    const nav::NavigationStep s = navigator.Step(image);
+    const navigation::NavigationStep s = navigator.Step(image);
     benchmark::DoNotOptimize(s.command.omega);
     if (s.Final()) {
       state.PauseTiming();
@@ -62,10 +62,10 @@ void RunSteps(benchmark::State& state, nav::ControllerMode mode) {
   state.counters["Hz"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
-void BM_NavigationStepContinuous(benchmark::State& state) { RunSteps(state, nav::ControllerMode::kContinuous); }
+void BM_NavigationStepContinuous(benchmark::State& state) { RunSteps(state, navigation::ControllerMode::kContinuous); }
 BENCHMARK(BM_NavigationStepContinuous)->Unit(benchmark::kMillisecond);
 
-void BM_NavigationStepDiscrete(benchmark::State& state) { RunSteps(state, nav::ControllerMode::kDiscrete); }
+void BM_NavigationStepDiscrete(benchmark::State& state) { RunSteps(state, navigation::ControllerMode::kDiscrete); }
 BENCHMARK(BM_NavigationStepDiscrete)->Unit(benchmark::kMillisecond);
 
 }  // namespace

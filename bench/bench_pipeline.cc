@@ -25,9 +25,9 @@ cv::Mat BenchFrame(std::string* fallback) {
   if (std::filesystem::exists(gp)) image = ReadImage(gp);
   if (image.empty()) {
     *fallback = "DEMO FRAME, NOT GARDENS POINT (" + gp + " not found or unreadable)";
-    DemoSequenceOptions demo;
+    simulation::DemoSequenceOptions demo;
     demo.frames = 2;
-    image = RenderDemoSequence(demo)[0];
+    image = simulation::RenderDemoSequence(demo)[0];
   }
   cv::Mat small;
   cv::resize(image, small, cv::Size(320, 180), 0, 0, cv::INTER_AREA);

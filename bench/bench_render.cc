@@ -8,26 +8,26 @@
 namespace robohop::bench {
 namespace {
 
-const sim::World& BenchWorld() {
-  static const sim::World world = [] {
-    sim::WorldOptions options;
+const simulation::World& BenchWorld() {
+  static const simulation::World world = [] {
+    simulation::WorldOptions options;
     options.seed = 3;
     options.min_objects = options.max_objects = 60;  // the densest default world
-    return sim::World::Generate(options);
+    return simulation::World::Generate(options);
   }();
   return world;
 }
 
 void BM_RenderFrame(benchmark::State& state) {
-  const sim::World& world = BenchWorld();
-  sim::CameraOptions camera;
+  const simulation::World& world = BenchWorld();
+  simulation::CameraOptions camera;
   camera.width = static_cast<int>(state.range(0));
   camera.height = static_cast<int>(state.range(1));
-  sim::Renderer renderer(world, camera);
-  const sim::TeachRun run = sim::PlanTeachRun(world, sim::TeachOptions{});
+  simulation::Renderer renderer(world, camera);
+  const simulation::TeachRun run = simulation::PlanTeachRun(world, simulation::TeachOptions{});
   std::size_t k = 0;
   for (auto _ : state) {
-    const sim::RenderedFrame& f = renderer.Render(run.poses[k++ % run.poses.size()]);
+    const simulation::RenderedFrame& f = renderer.Render(run.poses[k++ % run.poses.size()]);
     benchmark::DoNotOptimize(f.bgr.data);
   }
   state.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()),
@@ -37,18 +37,18 @@ void BM_RenderFrame(benchmark::State& state) {
 BENCHMARK(BM_RenderFrame)->Args({320, 240})->Args({640, 480})->Unit(benchmark::kMillisecond);
 
 void BM_PlanTeachRun(benchmark::State& state) {
-  const sim::World& world = BenchWorld();
+  const simulation::World& world = BenchWorld();
   std::size_t poses = 0;
-  for (auto _ : state) poses = sim::PlanTeachRun(world, sim::TeachOptions{}).poses.size();
+  for (auto _ : state) poses = simulation::PlanTeachRun(world, simulation::TeachOptions{}).poses.size();
   state.counters["poses"] = static_cast<double>(poses);
 }
 BENCHMARK(BM_PlanTeachRun)->Unit(benchmark::kMillisecond);
 
 void BM_GeodesicFieldToObject(benchmark::State& state) {
-  const sim::World& world = BenchWorld();
+  const simulation::World& world = BenchWorld();
   const int id = world.objects().front().instance_id;
   for (auto _ : state) {
-    const sim::GeodesicField field = sim::GeodesicField::ToObject(world, id, 0.2);
+    const simulation::GeodesicField field = simulation::GeodesicField::ToObject(world, id, 0.2);
     benchmark::DoNotOptimize(field.At(world.objects().back().center));
   }
 }
@@ -57,9 +57,9 @@ BENCHMARK(BM_GeodesicFieldToObject)->Unit(benchmark::kMillisecond);
 void BM_GenerateWorld(benchmark::State& state) {
   std::uint32_t seed = 1;
   for (auto _ : state) {
-    sim::WorldOptions options;
+    simulation::WorldOptions options;
     options.seed = seed++;
-    benchmark::DoNotOptimize(sim::World::Generate(options).objects().size());
+    benchmark::DoNotOptimize(simulation::World::Generate(options).objects().size());
   }
 }
 BENCHMARK(BM_GenerateWorld)->Unit(benchmark::kMillisecond);

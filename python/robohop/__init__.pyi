@@ -138,7 +138,7 @@ class Localizer:
 class NavigationMap:
     def __init__(self, map: Map, *, layers: int = 2, stuff_area_fraction: float = 0.1,
                  stuff_width_fraction: float = 0.6, retriangulate: bool = False) -> None:
-        """The keywords are the navigation map options as declared (nav::NavigationMapOptions,
+        """The keywords are the navigation map options as declared (navigation::NavigationMapOptions,
         `robohop options`; test_options.py holds this stub to them): layers [0, 8], Eq. 2
         aggregation layers; stuff_area_fraction, stuff_width_fraction (0, 1], nodes covering more
         of their image, or wider, are stuff (left out of the planning graph); retriangulate, the

@@ -560,7 +560,7 @@ MapBuilder.build or build_map; Python does not modify them.)doc")
               throw py::value_error("segment: frame " + std::to_string(frame) + " has " + std::to_string(segments) +
                                     " segments (0.." + std::to_string(segments - 1) + "), got segment " +
                                     std::to_string(segment));
-            return nav::NodeOfFrameSegment(map, static_cast<std::uint32_t>(frame), static_cast<std::uint32_t>(segment)).value;
+            return navigation::NodeOfFrameSegment(map, static_cast<std::uint32_t>(frame), static_cast<std::uint32_t>(segment)).value;
           },
           py::arg("frame"), py::arg("segment"), "The node id of segment `segment` of `frame`.")
       .def(

@@ -1,5 +1,5 @@
 // The `robohop._robohop` extension, second part: the Navigator (the closed
-// loop of localize, plan and control, nav::Navigator) and the simulator
+// loop of localize, plan and control, navigation::Navigator) and the simulator
 // (`robohop.sim`: seeded indoor worlds, renderer, unicycle, geodesics).
 #include <algorithm>
 #include <cmath>
@@ -25,21 +25,21 @@ namespace {
 
 struct PyNavigationMap {
   MapPtr map;
-  std::shared_ptr<const nav::NavigationMap> nav;
+  std::shared_ptr<const navigation::NavigationMap> nav;
 };
 
 struct PyNavigator {
   MapPtr map;
-  std::shared_ptr<const nav::NavigationMap> nav;
-  std::unique_ptr<nav::Navigator> navigator;
+  std::shared_ptr<const navigation::NavigationMap> nav;
+  std::unique_ptr<navigation::Navigator> navigator;
   ExclusiveUse use;  // one episode's state: concurrent calls raise RuntimeError
 };
 
 struct PyWorld {
-  std::shared_ptr<sim::World> world;
-  sim::CameraOptions camera;
-  sim::RobotOptions robot;
-  std::unique_ptr<sim::Renderer> renderer;  // made on the first render
+  std::shared_ptr<simulation::World> world;
+  simulation::CameraOptions camera;
+  simulation::RobotOptions robot;
+  std::unique_ptr<simulation::Renderer> renderer;  // made on the first render
   ObjectLock lock;                          // render: the renderer's buffers
 };
 
@@ -47,7 +47,7 @@ struct PyFrame {
   cv::Mat bgr, ids, depth;
 };
 
-PyFrame CopyFrame(const sim::RenderedFrame& r) {
+PyFrame CopyFrame(const simulation::RenderedFrame& r) {
   PyFrame f;
   f.bgr = r.bgr.clone();
   f.ids = r.instance_ids.clone();
@@ -55,17 +55,17 @@ PyFrame CopyFrame(const sim::RenderedFrame& r) {
   return f;
 }
 
-// robohop.sim.Robot: the simulated robot (sim::SimRobot) on a World's world.
+// robohop.sim.Robot: the simulated robot (simulation::SimRobot) on a World's world.
 struct PyRobot {
-  std::shared_ptr<sim::World> world;  // kept alive with the robot
-  std::unique_ptr<sim::SimRobot> robot;
+  std::shared_ptr<simulation::World> world;  // kept alive with the robot
+  std::unique_ptr<simulation::SimRobot> robot;
   ExclusiveUse use;  // one robot's state: concurrent calls raise RuntimeError
 };
 
 using Pose = std::tuple<double, double, double>;
 
-sim::Pose2D ToPose(const Pose& p) { return {std::get<0>(p), std::get<1>(p), std::get<2>(p)}; }
-Pose FromPose(const sim::Pose2D& p) { return {p.x, p.y, p.yaw}; }
+simulation::Pose2D ToPose(const Pose& p) { return {std::get<0>(p), std::get<1>(p), std::get<2>(p)}; }
+Pose FromPose(const simulation::Pose2D& p) { return {p.x, p.y, p.yaw}; }
 
 template <typename Options>
 void CheckOptions(const Options& o, const char* what) {
@@ -73,12 +73,12 @@ void CheckOptions(const Options& o, const char* what) {
   if (!o.IsValid(&error)) throw py::value_error(std::string(what) + ": " + error);
 }
 
-std::shared_ptr<const nav::NavigationMap> MakeNavigationMap(const MapPtr& map, const nav::NavigationMapOptions& o) {
+std::shared_ptr<const navigation::NavigationMap> MakeNavigationMap(const MapPtr& map, const navigation::NavigationMapOptions& o) {
   if (!map) throw py::type_error("map: expected a robohop.Map");
   Require(map->descriptors.cols() > 0, "the map was loaded without vectors (Map.load(path, vectors=True))");
   CheckOptions(o, "invalid navigation map option");
   py::gil_scoped_release release;
-  return nav::NavigationMap::Create(map, o);
+  return navigation::NavigationMap::Create(map, o);
 }
 
 // A Python option value as the number fields::SetByName takes: bool, int
@@ -90,12 +90,12 @@ double OptionNumber(const py::handle& value, const std::string& where) {
 }
 
 // NavigationMap(map, **options): each keyword is a declared field of
-// nav::NavigationMapOptions (its Describe), set by name (fields::SetByName);
+// navigation::NavigationMapOptions (its Describe), set by name (fields::SetByName);
 // the others keep the struct's defaults. An unknown name is a TypeError
 // listing the valid ones; a bad value a ValueError naming the option.
-nav::NavigationMapOptions NavigationMapOptionsOf(const py::kwargs& options) {
-  nav::NavigationMapOptions o;
-  const std::vector<std::string> names = fields::Names<nav::NavigationMapOptions>();
+navigation::NavigationMapOptions NavigationMapOptionsOf(const py::kwargs& options) {
+  navigation::NavigationMapOptions o;
+  const std::vector<std::string> names = fields::Names<navigation::NavigationMapOptions>();
   for (const auto& [key, value] : options) {
     const std::string name = key.cast<std::string>();
     if (std::find(names.begin(), names.end(), name) == names.end()) {
@@ -119,26 +119,26 @@ nav::NavigationMapOptions NavigationMapOptionsOf(const py::kwargs& options) {
 const std::string& NavigationMapDoc() {
   static const std::string doc = [] {
     std::string sig = "NavigationMap(map, *", lines;
-    for (const fields::Info& i : fields::Infos<nav::NavigationMapOptions>()) {
+    for (const fields::Info& i : fields::Infos<navigation::NavigationMapOptions>()) {
       const std::string value = i.type == "bool" ? (i.default_value == "true" ? "True" : "False") : i.default_value;
       sig += ", " + i.name + "=" + value;
       lines += "\n  " + i.name + " (" + i.type + (i.range.empty() ? "" : ", " + i.range) +
                (i.unit.empty() ? "" : ", " + i.unit) + "): " + i.doc;
     }
-    return sig + ")\nThe keywords are the navigation map options (nav::NavigationMapOptions, `robohop options`);\n"
+    return sig + ")\nThe keywords are the navigation map options (navigation::NavigationMapOptions, `robohop options`);\n"
                  "an unknown one raises TypeError listing them, a value out of range ValueError:" +
            lines;
   }();
   return doc;
 }
 
-std::unique_ptr<PyNavigator> MakeNavigator(MapPtr map, std::shared_ptr<const nav::NavigationMap> nav_map,
+std::unique_ptr<PyNavigator> MakeNavigator(MapPtr map, std::shared_ptr<const navigation::NavigationMap> nav_map,
                                            const std::string& mode, std::optional<float> start_threshold,
                                            int max_unlocalized_steps, const py::object& controller) {
   if (mode != "continuous" && mode != "discrete")
     throw py::value_error("mode: expected 'continuous' or 'discrete', got '" + mode + "'");
-  nav::NavigatorOptions o;
-  o.mode = nav::ParseControllerMode(mode, "mode");
+  navigation::NavigatorOptions o;
+  o.mode = navigation::ParseControllerMode(mode, "mode");
   o.start_threshold = start_threshold;
   o.max_unlocalized_steps = max_unlocalized_steps;
   if (!controller.is_none()) {
@@ -149,7 +149,7 @@ std::unique_ptr<PyNavigator> MakeNavigator(MapPtr map, std::shared_ptr<const nav
       const std::string name = key.cast<std::string>();
       const double x = OptionNumber(value, "controller['" + name + "']");
       try {
-        nav::SetNavigatorOption(o, name, x);
+        navigation::SetNavigatorOption(o, name, x);
       } catch (const Error& e) {
         throw py::value_error(std::string("controller: ") + e.what());
       }
@@ -159,7 +159,7 @@ std::unique_ptr<PyNavigator> MakeNavigator(MapPtr map, std::shared_ptr<const nav
   auto n = std::make_unique<PyNavigator>();
   n->map = std::move(map);
   n->nav = std::move(nav_map);
-  n->navigator = std::make_unique<nav::Navigator>(n->nav, o);
+  n->navigator = std::make_unique<navigation::Navigator>(n->nav, o);
   return n;
 }
 
@@ -188,14 +188,14 @@ image or wider than stuff_width_fraction of it), the map's processing options.)d
           },
           "(N,) bool: nodes left out of planning as stuff.");
 
-  m.def("controller_option_names", &nav::NavigatorOptionNames,
+  m.def("controller_option_names", &navigation::NavigatorOptionNames,
         "The names Navigator(controller={...}) accepts: 'continuous.<field>', 'discrete.<field>', "
         "'navigator.<field>' (sorted).");
   m.def(
       "controller_options",
       [] {
         py::list out;
-        for (const fields::Info& i : fields::Infos<nav::NavigatorOptions>())
+        for (const fields::Info& i : fields::Infos<navigation::NavigatorOptions>())
           out.append(py::dict(py::arg("name") = i.name, py::arg("type") = i.type, py::arg("default") = i.default_value,
                               py::arg("range") = i.range, py::arg("unit") = i.unit, py::arg("doc") = i.doc));
         return out;
@@ -203,53 +203,53 @@ image or wider than stuff_width_fraction of it), the map's processing options.)d
       "Every controller option as a dict: name, type, default (text), range, unit, doc (the C++ declaration; "
       "`robohop options` prints the same).");
 
-  py::class_<nav::NavigationStep>(m, "NavigationStep", "One step of the loop: the command and what it rests on.")
-      .def_property_readonly("v", [](const nav::NavigationStep& s) { return s.command.v; }, "Forward speed (m/s).")
-      .def_property_readonly("omega", [](const nav::NavigationStep& s) { return s.command.omega; },
+  py::class_<navigation::NavigationStep>(m, "NavigationStep", "One step of the loop: the command and what it rests on.")
+      .def_property_readonly("v", [](const navigation::NavigationStep& s) { return s.command.v; }, "Forward speed (m/s).")
+      .def_property_readonly("omega", [](const navigation::NavigationStep& s) { return s.command.omega; },
                              "Turn rate (rad/s, counter-clockwise positive).")
-      .def_property_readonly("state", [](const nav::NavigationStep& s) { return nav::ControlStateName(s.command.state); },
+      .def_property_readonly("state", [](const navigation::NavigationStep& s) { return navigation::ControlStateName(s.command.state); },
                              "'lost', 'track', 'hop', 'search', 'move', 'done', 'failed', 'stopped' or 'idle'.")
-      .def_property_readonly("reason", [](const nav::NavigationStep& s) { return nav::StopReasonName(s.reason); },
+      .def_property_readonly("reason", [](const navigation::NavigationStep& s) { return navigation::StopReasonName(s.reason); },
                              "Why the command is zero ('none' while driving, 'goal reached', 'goal unreachable', ...).")
-      .def_property_readonly("final", &nav::NavigationStep::Final, "True when the command is zero from now on.")
-      .def_property_readonly("step", [](const nav::NavigationStep& s) { return s.step; },
+      .def_property_readonly("final", &navigation::NavigationStep::Final, "True when the command is zero from now on.")
+      .def_property_readonly("step", [](const navigation::NavigationStep& s) { return s.step; },
                              "Frames since the goal was set (this one included).")
-      .def_property_readonly("matches", [](const nav::NavigationStep& s) { return s.command.matches.size(); },
+      .def_property_readonly("matches", [](const navigation::NavigationStep& s) { return s.command.matches.size(); },
                              "Number of observed segments matched to map nodes for this command.")
       .def_property_readonly(
           "matched_nodes",
-          [](const nav::NavigationStep& s) {
+          [](const navigation::NavigationStep& s) {
             std::vector<std::int64_t> v;
             for (const auto& mt : s.command.matches) v.push_back(mt.node.value);
             return OwnedArray<std::int64_t>(std::move(v));
           },
           "(M,) int64: the map node of each match.")
-      .def_property_readonly("path_length", [](const nav::NavigationStep& s) { return s.path_length; },
+      .def_property_readonly("path_length", [](const navigation::NavigationStep& s) { return s.path_length; },
                              "Hops left to the goal; -1 unknown.")
       .def_property_readonly(
           "localized_frame",
-          [](const nav::NavigationStep& s) {
+          [](const navigation::NavigationStep& s) {
             return OptionalId(s.command.localized_frame ? std::optional<std::uint32_t>(s.command.localized_frame->value)
                                                         : std::nullopt);
           },
           "The map frame the observation localized to, or None.")
       .def_property_readonly(
           "target_node",
-          [](const nav::NavigationStep& s) {
+          [](const navigation::NavigationStep& s) {
             return OptionalId(s.command.target ? std::optional<std::uint32_t>(s.command.target->value) : std::nullopt);
           },
           "Discrete mode: the plan node tracked, or None.")
-      .def("to_dict", [](const nav::NavigationStep& s) { return JsonToPython(report::NavigationStepJson(s).dump()); },
+      .def("to_dict", [](const navigation::NavigationStep& s) { return JsonToPython(report::NavigationStepJson(s).dump()); },
            "The step as `robohop navigate --json` prints it (report::NavigationStepJson), as a dict.")
-      .def("to_json", [](const nav::NavigationStep& s) { return report::NavigationStepJson(s).dump(); },
+      .def("to_json", [](const navigation::NavigationStep& s) { return report::NavigationStepJson(s).dump(); },
            "The step as `robohop navigate --json` prints it, as a JSON string.")
-      .def("__repr__", [](const nav::NavigationStep& s) {
-        return "<robohop.NavigationStep " + std::to_string(s.step) + ": " + nav::ControlStateName(s.command.state) +
+      .def("__repr__", [](const navigation::NavigationStep& s) {
+        return "<robohop.NavigationStep " + std::to_string(s.step) + ": " + navigation::ControlStateName(s.command.state) +
                " v=" + std::to_string(s.command.v) + " omega=" + std::to_string(s.command.omega) + ">";
       });
 
   py::class_<PyNavigator>(m, "Navigator", R"doc(
-The closed loop of RoboHop navigation (nav::Navigator): set a goal (map
+The closed loop of RoboHop navigation (navigation::Navigator): set a goal (map
 nodes), then one step per camera frame gives a unicycle command.
 
     navigator = robohop.Navigator(m, mode="discrete")
@@ -264,28 +264,28 @@ another call on the same Navigator is in flight raises RuntimeError. Steps
 release the GIL.)doc")
       .def(py::init([](MapPtr map, const std::string& mode, int layers, std::optional<float> start_threshold,
                        int max_unlocalized_steps, const py::object& controller) {
-             nav::NavigationMapOptions o;
+             navigation::NavigationMapOptions o;
              o.layers = layers;
              auto nav_map = MakeNavigationMap(map, o);
              return MakeNavigator(map, nav_map, mode, start_threshold, max_unlocalized_steps, controller);
            }),
            py::arg("map"), py::arg("mode") = "continuous", py::kw_only(),
-           py::arg("layers") = nav::NavigationMapOptions{}.layers, py::arg("start_threshold") = py::none(),
-           py::arg("max_unlocalized_steps") = nav::NavigatorOptions{}.max_unlocalized_steps,
+           py::arg("layers") = navigation::NavigationMapOptions{}.layers, py::arg("start_threshold") = py::none(),
+           py::arg("max_unlocalized_steps") = navigation::NavigatorOptions{}.max_unlocalized_steps,
            py::arg("controller") = py::none())
       .def(py::init([](const PyNavigationMap& nav_map, const std::string& mode, std::optional<float> start_threshold,
                        int max_unlocalized_steps, const py::object& controller) {
              return MakeNavigator(nav_map.map, nav_map.nav, mode, start_threshold, max_unlocalized_steps, controller);
            }),
            py::arg("map"), py::arg("mode") = "continuous", py::kw_only(), py::arg("start_threshold") = py::none(),
-           py::arg("max_unlocalized_steps") = nav::NavigatorOptions{}.max_unlocalized_steps,
+           py::arg("max_unlocalized_steps") = navigation::NavigatorOptions{}.max_unlocalized_steps,
            py::arg("controller") = py::none(),
            "Navigator(map: Map | NavigationMap, mode='continuous'|'discrete', *, layers=2 (Map only),\n"
            "start_threshold=None, max_unlocalized_steps=80, controller=None)\n"
            "controller: a dict of controller options by name, e.g. {'continuous.tau': 6,\n"
            "'discrete.done_frames': 2, 'continuous.goal_lock': False} (robohop.controller_option_names()\n"
            "lists them; their ranges are the controllers' own and a bad one raises ValueError naming it).")
-      .def_property_readonly("mode", [](const PyNavigator& n) { return nav::ControllerModeName(n.navigator->options().mode); },
+      .def_property_readonly("mode", [](const PyNavigator& n) { return navigation::ControllerModeName(n.navigator->options().mode); },
                              "The controller: 'continuous' or 'discrete'.")
       .def(
           "set_goal",
@@ -306,12 +306,12 @@ release the GIL.)doc")
             const std::vector<bool> ex = ExcludeArg(exclude, "exclude", n.map->NumNodes());
             py::gil_scoped_release release;
             std::shared_lock lock(ClipMutex());
-            const NodeId goal = nav::NodeOfText(*n.map, prepared, text, ex.empty() ? nullptr : &ex);
+            const NodeId goal = navigation::NodeOfText(*n.map, prepared, text, ex.empty() ? nullptr : &ex);
             n.navigator->SetGoal({goal});
             return goal.value;
           },
           py::arg("text"), py::arg("encoder"), py::kw_only(), py::arg("exclude") = py::none(),
-          "Sets the goal to the node whose CLIP vector best matches `text` (nav::NodeOfText; `encoder` a\n"
+          "Sets the goal to the node whose CLIP vector best matches `text` (navigation::NodeOfText; `encoder` a\n"
           "callable or robohop.TextEncoder, the map's CLIP vectors from the file or Map.set_clip; exclude:\n"
           "(N,) bool of nodes left out, e.g. flag_stuff's) and starts a new episode; returns the node.")
       .def("stop", [](PyNavigator& n) {
@@ -360,8 +360,8 @@ release the GIL.)doc")
             frame.segments = MasksArg(a, "masks", size, size);
             frame.descriptors = DescriptorsArg(descriptors, "descriptors", static_cast<long>(frame.segments.size()));
             py::gil_scoped_release release;
-            const nav::Observation obs =
-                nav::MakeObservation(std::move(frame), n.nav->build_options().graph, n.nav->layers());
+            const navigation::Observation obs =
+                navigation::MakeObservation(std::move(frame), n.nav->build_options().graph, n.nav->layers());
             return n.navigator->Step(obs);
           },
           py::arg("masks"), py::arg("descriptors"),
@@ -390,10 +390,10 @@ yaw counter-clockwise from +x. Poses are (x, y, yaw) tuples.)doc");
       .def_property_readonly("depth", [](const PyFrame& f) { return MatCopy(f.depth); },
                              "(H, W) float32: metres along the optical axis.");
 
-  py::class_<sim::GeodesicField>(s, "GeodesicField", "Geodesic distances (m) on the occupancy grid to a goal.")
-      .def("at", [](const sim::GeodesicField& g, double x, double y) { return g.At({x, y}); }, py::arg("x"), py::arg("y"),
+  py::class_<simulation::GeodesicField>(s, "GeodesicField", "Geodesic distances (m) on the occupancy grid to a goal.")
+      .def("at", [](const simulation::GeodesicField& g, double x, double y) { return g.At({x, y}); }, py::arg("x"), py::arg("y"),
            "Distance (m) from (x, y); inf where unreachable.")
-      .def("__call__", [](const sim::GeodesicField& g, const Pose& p) { return g.At({std::get<0>(p), std::get<1>(p)}); },
+      .def("__call__", [](const simulation::GeodesicField& g, const Pose& p) { return g.At({std::get<0>(p), std::get<1>(p)}); },
            py::arg("pose"), "Distance (m) from a pose (x, y, yaw).");
 
   py::class_<PyWorld>(s, "World", R"doc(
@@ -405,7 +405,7 @@ A generated indoor world with a camera and a robot.
       .def(py::init([](std::uint32_t seed, int rooms, int min_objects, int max_objects, int width, int height,
                        double hfov_deg, double camera_height_m, double robot_radius, double dt, double max_v,
                        double max_omega) {
-             sim::WorldOptions wo;
+             simulation::WorldOptions wo;
              wo.seed = seed;
              wo.rooms = rooms;
              wo.min_objects = min_objects;
@@ -423,7 +423,7 @@ A generated indoor world with a camera and a robot.
              w->robot.max_omega = max_omega;
              CheckOptions(w->robot, "invalid robot option");
              py::gil_scoped_release release;
-             w->world = std::make_shared<sim::World>(sim::World::Generate(wo));
+             w->world = std::make_shared<simulation::World>(simulation::World::Generate(wo));
              return w;
            }),
            py::arg("seed") = 1, py::kw_only(), py::arg("rooms") = 4, py::arg("min_objects") = 20,
@@ -443,7 +443,7 @@ A generated indoor world with a camera and a robot.
             const ObjectLock::Hold hold(w.lock, "World.render");
             PyFrame f;
             py::gil_scoped_release release;
-            if (!w.renderer) w.renderer = std::make_unique<sim::Renderer>(*w.world, w.camera);
+            if (!w.renderer) w.renderer = std::make_unique<simulation::Renderer>(*w.world, w.camera);
             f = CopyFrame(w.renderer->Render(ToPose(pose)));
             return f;
           },
@@ -451,7 +451,7 @@ A generated indoor world with a camera and a robot.
       .def(
           "step",
           [](const PyWorld& w, const Pose& pose, double v, double omega) {
-            const sim::StepResult r = sim::StepUnicycle(*w.world, ToPose(pose), v, omega, w.robot);
+            const simulation::StepResult r = simulation::StepUnicycle(*w.world, ToPose(pose), v, omega, w.robot);
             return py::make_tuple(FromPose(r.pose), r.collided);
           },
           py::arg("pose"), py::arg("v"), py::arg("omega"),
@@ -461,13 +461,13 @@ A generated indoor world with a camera and a robot.
       .def(
           "robot",
           [](const PyWorld& w, const Pose& pose, bool bumper_recovery) {
-            sim::SimRobotOptions o;
+            simulation::SimRobotOptions o;
             o.camera = w.camera;
             o.robot = w.robot;
             o.bumper_recovery = bumper_recovery;
             auto r = std::make_unique<PyRobot>();
             r->world = w.world;
-            r->robot = std::make_unique<sim::SimRobot>(*w.world, o, ToPose(pose));
+            r->robot = std::make_unique<simulation::SimRobot>(*w.world, o, ToPose(pose));
             r->robot->Reset(ToPose(pose));  // raises robohop.Error naming a pose that is not free space
             return r;
           },
@@ -484,7 +484,7 @@ A generated indoor world with a camera and a robot.
           "objects",
           [](const PyWorld& w) {
             py::list out;
-            for (const sim::SimObject& o : w.world->objects()) {
+            for (const simulation::SimObject& o : w.world->objects()) {
               py::dict d;
               d["instance_id"] = o.instance_id;
               d["category"] = o.category;
@@ -500,19 +500,19 @@ A generated indoor world with a camera and a robot.
       .def(
           "teach_run",
           [](const PyWorld& w, int waypoints, double step_m) {
-            sim::TeachOptions o;
+            simulation::TeachOptions o;
             o.waypoints = waypoints;
             o.step_m = step_m;
             o.robot_radius = w.robot.radius;
             CheckOptions(o, "invalid teach option");
-            sim::TeachRun run;
+            simulation::TeachRun run;
             {
               py::gil_scoped_release release;
-              run = sim::PlanTeachRun(*w.world, o);
+              run = simulation::PlanTeachRun(*w.world, o);
             }
             py::array_t<double> poses({static_cast<py::ssize_t>(run.poses.size()), py::ssize_t{3}});
             double* p = poses.mutable_data();
-            for (const sim::Pose2D& q : run.poses) {
+            for (const simulation::Pose2D& q : run.poses) {
               *p++ = q.x;
               *p++ = q.y;
               *p++ = q.yaw;
@@ -528,26 +528,26 @@ A generated indoor world with a camera and a robot.
           "geodesic_to_object",
           [](const PyWorld& w, int instance_id) {
             py::gil_scoped_release release;
-            return sim::GeodesicField::ToObject(*w.world, instance_id, w.robot.radius);
+            return simulation::GeodesicField::ToObject(*w.world, instance_id, w.robot.radius);
           },
           py::arg("instance_id"), "Geodesic field to an object (0 on free cells touching it).")
       .def(
           "geodesic_to_point",
           [](const PyWorld& w, double x, double y) {
             py::gil_scoped_release release;
-            return sim::GeodesicField::ToPoint(*w.world, {x, y}, w.robot.radius);
+            return simulation::GeodesicField::ToPoint(*w.world, {x, y}, w.robot.radius);
           },
           py::arg("x"), py::arg("y"), "Geodesic field to the point (x, y).")
       .def(
           "top_down",
           [](const PyWorld& w, const std::vector<std::vector<Pose>>& trajectories, double pixels_per_m,
              int goal_instance) {
-            std::vector<std::vector<sim::Pose2D>> t;
+            std::vector<std::vector<simulation::Pose2D>> t;
             for (const auto& traj : trajectories) {
               t.emplace_back();
               for (const Pose& p : traj) t.back().push_back(ToPose(p));
             }
-            return MatCopy(sim::DrawTopDown(*w.world, t, pixels_per_m, goal_instance));
+            return MatCopy(simulation::DrawTopDown(*w.world, t, pixels_per_m, goal_instance));
           },
           py::arg("trajectories") = std::vector<std::vector<Pose>>{}, py::kw_only(), py::arg("pixels_per_m") = 40.0,
           py::arg("goal_instance") = 0, "(H, W, 3) uint8 BGR top view with trajectories drawn on it.");
@@ -578,7 +578,7 @@ trajectory. One robot's state: not for concurrent use.
           "step",
           [](PyRobot& r, double v, double omega) {
             const ExclusiveUse::Hold hold(r.use, "sim.Robot");
-            const sim::SimRobot::Motion& m = r.robot->Step(v, omega);
+            const simulation::SimRobot::Motion& m = r.robot->Step(v, omega);
             return py::make_tuple(FromPose(m.pose), m.collided);
           },
           py::arg("v"), py::arg("omega"),
@@ -608,7 +608,7 @@ trajectory. One robot's state: not for concurrent use.
   s.def(
       "demo_sequence",
       [](int frames, std::uint32_t seed, int width, int height) {
-        DemoSequenceOptions o;
+        simulation::DemoSequenceOptions o;
         o.frames = frames;
         o.seed = seed;
         o.width = width;
@@ -617,7 +617,7 @@ trajectory. One robot's state: not for concurrent use.
         std::vector<cv::Mat> images;
         {
           py::gil_scoped_release release;
-          images = RenderDemoSequence(o);
+          images = simulation::RenderDemoSequence(o);
         }
         py::list out;
         for (const cv::Mat& im : images) out.append(MatCopy(im));

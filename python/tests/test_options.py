@@ -48,7 +48,7 @@ def test_every_declared_option_is_reachable_from_python(cli):
 
 def test_navigation_map_keywords_are_the_declared_options(cli):
     """NavigationMap(m, **options) takes its keywords from the declaration
-    (nav::NavigationMapOptions::Describe): each declared name is accepted and
+    (navigation::NavigationMapOptions::Describe): each declared name is accepted and
     takes effect, a value outside the declared range is a ValueError naming
     it, an unknown name a TypeError listing the valid ones, and help() shows
     every name with its default and doc."""

@@ -164,14 +164,14 @@ TEST(NavigatorBridge, EveryDeclaredOptionIsANodeParameter) {
   auto has = [](const std::vector<std::string>& v, const std::string& x) {
     return std::find(v.begin(), v.end(), x) != v.end();
   };
-  for (const std::string& name : fields::Names<nav::NavigatorOptions>()) {
+  for (const std::string& name : fields::Names<navigation::NavigatorOptions>()) {
     EXPECT_TRUE(has(controller, name)) << "no ROS parameter for " << name;
     NavigatorBridgeOptions o;
     o.controller[name] = 1;  // in every field's range, a flag and an integer
     std::string error;
     EXPECT_TRUE(o.IsValid(&error)) << name << ": " << error;
   }
-  for (const std::string& name : fields::Names<nav::NavigationMapOptions>()) {
+  for (const std::string& name : fields::Names<navigation::NavigationMapOptions>()) {
     EXPECT_TRUE(has(map, name)) << "no ROS parameter for " << name;
     EXPECT_EQ(ParameterName(name), name);
     NavigatorBridgeOptions o;

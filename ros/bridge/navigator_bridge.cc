@@ -21,18 +21,18 @@ namespace {
 
 // The Navigator options the bridge options describe; throws naming the
 // option at fault.
-nav::NavigatorOptions NavigatorOptionsOf(const NavigatorBridgeOptions& o) {
-  nav::NavigatorOptions n;
-  n.mode = nav::ParseControllerMode(o.mode, "mode");
-  for (const auto& [name, value] : o.controller) nav::SetNavigatorOption(n, name, value);
+navigation::NavigatorOptions NavigatorOptionsOf(const NavigatorBridgeOptions& o) {
+  navigation::NavigatorOptions n;
+  n.mode = navigation::ParseControllerMode(o.mode, "mode");
+  for (const auto& [name, value] : o.controller) navigation::SetNavigatorOption(n, name, value);
   RequireValid(n, "invalid controller options");
   return n;
 }
 
 // The navigation map options the bridge options describe; throws naming
 // the option at fault.
-nav::NavigationMapOptions NavigationMapOptionsOf(const NavigatorBridgeOptions& o) {
-  nav::NavigationMapOptions m;
+navigation::NavigationMapOptions NavigationMapOptionsOf(const NavigatorBridgeOptions& o) {
+  navigation::NavigationMapOptions m;
   for (const auto& [name, value] : o.navigation_map) fields::SetByName(m, name, value, "navigation map option");
   RequireValid(m, "invalid navigation map options");
   return m;
@@ -58,9 +58,9 @@ bool NavigatorBridgeOptions::IsValid(std::string* error) const {
   return true;
 }
 
-std::vector<std::string> ControllerOptionNames() { return nav::NavigatorOptionNames(); }
+std::vector<std::string> ControllerOptionNames() { return navigation::NavigatorOptionNames(); }
 
-std::vector<std::string> NavigationMapOptionNames() { return fields::Names<nav::NavigationMapOptions>(); }
+std::vector<std::string> NavigationMapOptionNames() { return fields::Names<navigation::NavigationMapOptions>(); }
 
 std::string ParameterName(const std::string& option) {
   std::string param = option;
@@ -71,12 +71,12 @@ std::string ParameterName(const std::string& option) {
 
 struct NavigatorBridge::Impl {
   NavigatorBridgeOptions options;
-  nav::NavigatorOptions navigator_options;
-  nav::NavigationMapOptions map_options;
+  navigation::NavigatorOptions navigator_options;
+  navigation::NavigationMapOptions map_options;
   std::string map_path;
-  std::unique_ptr<nav::Navigator> navigator;
+  std::unique_ptr<navigation::Navigator> navigator;
   NavigatorStatus status;
-  nav::Command last_command;
+  navigation::Command last_command;
   bool active = false;        // a goal is set and the Navigator has not finished
   double last_image_s = 0;    // when the last image (or the goal) came
   bool timed_out = false;
@@ -111,14 +111,14 @@ std::string NavigatorBridge::LoadMap(const std::string& path) {
   // Everything is built aside and swapped in only when it all worked.
   auto map = std::make_shared<const TopologicalMap>(robohop::LoadMap(path));
   Require(map->NumNodes() > 0, path + ": the map has no nodes");
-  auto navigator = std::make_unique<nav::Navigator>(nav::NavigationMap::Create(map, impl_->map_options),
+  auto navigator = std::make_unique<navigation::Navigator>(navigation::NavigationMap::Create(map, impl_->map_options),
                                                     impl_->navigator_options);
   impl_->navigator = std::move(navigator);
   impl_->map_path = path;
   impl_->active = false;
   impl_->status = NavigatorStatus{};
   impl_->status.map = path;
-  impl_->last_command = nav::Command{};
+  impl_->last_command = navigation::Command{};
   return fmt::format("{}: {} frames, {} nodes", path, map->NumFrames(), map->NumNodes());
 }
 
@@ -139,7 +139,7 @@ std::vector<std::uint32_t> NavigatorBridge::SetGoalNodes(const std::vector<std::
 
 std::vector<std::uint32_t> NavigatorBridge::SetGoalFrameSegment(std::uint32_t frame, std::uint32_t segment) {
   impl_->Require_map();
-  return impl_->Goal({nav::NodeOfFrameSegment(impl_->navigator->map().map(), frame, segment)});
+  return impl_->Goal({navigation::NodeOfFrameSegment(impl_->navigator->map().map(), frame, segment)});
 }
 
 std::vector<std::uint32_t> NavigatorBridge::SetGoalText(const std::string& text) {
@@ -147,7 +147,7 @@ std::vector<std::uint32_t> NavigatorBridge::SetGoalText(const std::string& text)
   Require(!text.empty(), "empty goal text");
   const TopologicalMap& map = impl_->navigator->map().map();
   MapClip clip = OpenMapClip(map, impl_->map_path, impl_->options.clip_model, impl_->options.device, false);
-  return impl_->Goal({nav::NodeOfText(map, *clip.encoder, text, clip.stuff.empty() ? nullptr : &clip.stuff)});
+  return impl_->Goal({navigation::NodeOfText(map, *clip.encoder, text, clip.stuff.empty() ? nullptr : &clip.stuff)});
 }
 
 void NavigatorBridge::Stop() {
@@ -170,12 +170,12 @@ BridgeCommand NavigatorBridge::OnImage(const cv::Mat& bgr, double now_s) {
     return out;
   }
   const auto t0 = std::chrono::steady_clock::now();
-  const nav::NavigationStep s = d.navigator->Step(bgr);
+  const navigation::NavigationStep s = d.navigator->Step(bgr);
   const double step_s = Seconds(std::chrono::steady_clock::now() - t0);
   d.last_command = s.command;
   NavigatorStatus& st = d.status;
-  st.state = nav::ControlStateName(s.command.state);
-  st.reason = nav::StopReasonName(s.reason);
+  st.state = navigation::ControlStateName(s.command.state);
+  st.reason = navigation::StopReasonName(s.reason);
   st.localized_frame = -1;
   if (s.command.localized_frame) st.localized_frame = static_cast<int>(s.command.localized_frame->value);
   else if (s.command.target) st.localized_frame = static_cast<int>(d.navigator->map().map().nodes[s.command.target->value].frame.value);
@@ -207,7 +207,7 @@ std::optional<BridgeCommand> NavigatorBridge::CheckImageTimeout(double now_s) {
 cv::Mat NavigatorBridge::Annotated() const {
   const Impl& d = *impl_;
   if (!d.navigator || d.navigator->last_image().empty()) return {};
-  const nav::GoalDistances* g = d.navigator->goal_distances();
+  const navigation::GoalDistances* g = d.navigator->goal_distances();
   return DrawNavigationFrame(d.navigator->last_image(), d.navigator->last_observation(), d.last_command,
                              g ? g->MaxFinite() : 1, d.navigator->goals());
 }

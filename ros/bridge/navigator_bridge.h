@@ -3,7 +3,7 @@
 // sight, so that the ROS 1 node (ros/nodes/navigator_node.cc) and a ROS 2
 // port are thin adapters over the same calls (docs/ROS.md says exactly what
 // a port needs). It holds no navigation logic of its own: it owns one
-// nav::Navigator (src/robohop/navigation/navigator.h), converts images,
+// navigation::Navigator (src/robohop/navigation/navigator.h), converts images,
 // names states, and adds the one safety rule the Navigator cannot know
 // about: no image within image_timeout_s gives a zero command.
 //
@@ -25,7 +25,7 @@ namespace robohop::ros_bridge {
 
 struct NavigatorBridgeOptions {
   std::string mode = "continuous";  // "continuous" or "discrete"
-  // nav::NavigationMapOptions by name (NavigationMapOptionNames(): layers,
+  // navigation::NavigationMapOptions by name (NavigationMapOptionNames(): layers,
   // stuff_area_fraction, stuff_width_fraction, retriangulate; parameters
   // ~layers, ...); unset ones keep their defaults, the ranges are its IsValid.
   std::map<std::string, double> navigation_map;

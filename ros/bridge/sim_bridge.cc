@@ -15,8 +15,8 @@ namespace robohop::ros_bridge {
 namespace {
 
 // The robot `eval navigation` drives, with the node's camera and step.
-sim::SimRobotOptions RobotOptionsOf(const SimBridgeOptions& o) {
-  sim::SimRobotOptions robot;
+simulation::SimRobotOptions RobotOptionsOf(const SimBridgeOptions& o) {
+  simulation::SimRobotOptions robot;
   robot.camera.width = o.width, robot.camera.height = o.height, robot.camera.hfov_deg = o.hfov_deg;
   robot.robot.dt = o.dt_s;
   robot.bumper_recovery = o.bumper_recovery;
@@ -29,24 +29,24 @@ bool SimBridgeOptions::IsValid(std::string* error) const { return RobotOptionsOf
 
 struct SimBridge::Impl {
   SimBridgeOptions options;
-  sim::World world;
-  sim::TeachRun teach;
+  simulation::World world;
+  simulation::TeachRun teach;
   std::vector<SimPose> teach_poses;
-  std::unique_ptr<sim::SimRobot> robot;  // on `world`
+  std::unique_ptr<simulation::SimRobot> robot;  // on `world`
   int goal_instance = 0;
-  std::map<int, sim::GeodesicField> fields;
+  std::map<int, simulation::GeodesicField> fields;
 };
 
 SimBridge::SimBridge(const SimBridgeOptions& options) : impl_(std::make_unique<Impl>()) {
   RequireValid(options, "invalid simulator options");
   Impl& d = *impl_;
   d.options = options;
-  sim::WorldOptions wo;
+  simulation::WorldOptions wo;
   wo.seed = options.seed;
-  d.world = sim::World::Generate(wo);
-  d.teach = sim::PlanTeachRun(d.world, sim::TeachOptions{});
-  for (const sim::Pose2D& p : d.teach.poses) d.teach_poses.push_back({p.x, p.y, p.yaw});
-  d.robot = std::make_unique<sim::SimRobot>(d.world, RobotOptionsOf(options), d.teach.poses.front());
+  d.world = simulation::World::Generate(wo);
+  d.teach = simulation::PlanTeachRun(d.world, simulation::TeachOptions{});
+  for (const simulation::Pose2D& p : d.teach.poses) d.teach_poses.push_back({p.x, p.y, p.yaw});
+  d.robot = std::make_unique<simulation::SimRobot>(d.world, RobotOptionsOf(options), d.teach.poses.front());
 }
 
 SimBridge::~SimBridge() = default;
@@ -78,19 +78,19 @@ void SimBridge::SetGoalInstance(int id) {
   Require(d.world.FindObject(id) != nullptr, "goal instance " + std::to_string(id) + " is not an object of world seed " +
                                                   std::to_string(d.options.seed));
   if (!d.fields.count(id))
-    d.fields.emplace(id, sim::GeodesicField::ToObject(d.world, id, d.robot->options().robot.radius));
+    d.fields.emplace(id, simulation::GeodesicField::ToObject(d.world, id, d.robot->options().robot.radius));
   d.goal_instance = id;
 }
 
 double SimBridge::GoalDistance() const {
   const Impl& d = *impl_;
   if (d.goal_instance == 0) return -1;
-  const sim::Pose2D& pose = d.robot->pose();
+  const simulation::Pose2D& pose = d.robot->pose();
   return d.fields.at(d.goal_instance).At({pose.x, pose.y});
 }
 
 SimPose SimBridge::pose() const {
-  const sim::Pose2D& p = impl_->robot->pose();
+  const simulation::Pose2D& p = impl_->robot->pose();
   return {p.x, p.y, p.yaw};
 }
 double SimBridge::v() const { return impl_->robot->last().v; }

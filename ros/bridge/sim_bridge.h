@@ -1,6 +1,6 @@
 // The ROS-free core of the robohop_sim node: robohop's simulator as a
-// robot. A seeded world (sim::World::Generate), its teach run, and the
-// robot `eval navigation` and `navigate --sim` drive (sim::SimRobot: a
+// robot. A seeded world (simulation::World::Generate), its teach run, and the
+// robot `eval navigation` and `navigate --sim` drive (simulation::SimRobot: a
 // camera, the unicycle with collisions, the bumper reflex), one fixed step
 // of dt_s per Step(). For the
 // evaluation of episodes it also gives the geodesic distance to a goal

@@ -25,9 +25,9 @@ class Cli : public ::testing::Test {
  protected:
   // A small map of the demo sequence, built once per test.
   std::string MakeMap(int frames = 6) {
-    DemoSequenceOptions demo;
+    simulation::DemoSequenceOptions demo;
     demo.frames = frames;
-    const auto images = RenderDemoSequence(demo);
+    const auto images = simulation::RenderDemoSequence(demo);
     std::filesystem::create_directories(tmp_.path() / "images");
     for (std::size_t i = 0; i < images.size(); ++i)
       cv::imwrite(tmp_.File("images/f" + std::to_string(10 + i) + ".png"), images[i]);
@@ -239,9 +239,9 @@ TEST_F(Cli, ImageWithNoSegments) {
 // One map summary (issue 25): `map --json`, `info --json` and the viewer's
 // /api/info answer with the same keys and values, report::MapSummaryJson's.
 TEST_F(Cli, MapInfoAndViewerReportTheSameMapSummary) {
-  DemoSequenceOptions demo;
+  simulation::DemoSequenceOptions demo;
   demo.frames = 4;
-  const auto images = RenderDemoSequence(demo);
+  const auto images = simulation::RenderDemoSequence(demo);
   std::filesystem::create_directories(tmp_.path() / "images");
   for (std::size_t i = 0; i < images.size(); ++i)
     cv::imwrite(tmp_.File("images/f" + std::to_string(10 + i) + ".png"), images[i]);
@@ -301,9 +301,9 @@ TEST_F(Cli, JsonContractAndPipedOutputHasNoProgressBar) {
 
 TEST_F(Cli, AppendAddsFrames) {
   const std::string map = MakeMap(4);
-  DemoSequenceOptions demo;
+  simulation::DemoSequenceOptions demo;
   demo.frames = 6;
-  const auto images = RenderDemoSequence(demo);
+  const auto images = simulation::RenderDemoSequence(demo);
   std::filesystem::create_directories(tmp_.path() / "more");
   cv::imwrite(tmp_.File("more/g1.png"), images[4]);
   cv::imwrite(tmp_.File("more/g2.png"), images[5]);
@@ -357,9 +357,9 @@ TEST_F(Cli, AppendToAMapBuiltBeforeModelInputTakesItsOwnFlags) {
 // normalisation are chosen by flag, stored with the map (info names them),
 // used for its queries, and --append refuses the other describer.
 TEST_F(Cli, IlluminationOptionsAreStoredWithTheMap) {
-  DemoSequenceOptions demo;
+  simulation::DemoSequenceOptions demo;
   demo.frames = 3;
-  const auto images = RenderDemoSequence(demo);
+  const auto images = simulation::RenderDemoSequence(demo);
   std::filesystem::create_directories(tmp_.path() / "images");
   for (std::size_t i = 0; i < images.size(); ++i)
     cv::imwrite(tmp_.File("images/f" + std::to_string(10 + i) + ".png"), images[i]);

@@ -38,12 +38,12 @@ constexpr int kMaxKillPoints = 16;
 class FaultInjection : public ::testing::Test {
  protected:
   void SetUp() override {
-    DemoSequenceOptions demo;
+    simulation::DemoSequenceOptions demo;
     demo.frames = 5;
     demo.width = 96;
     demo.height = 72;
     demo.objects = 6;
-    const auto images = RenderDemoSequence(demo);
+    const auto images = simulation::RenderDemoSequence(demo);
     for (const char* sub : {"a", "b", "work"}) fs::create_directories(tmp_.path() / sub);
     for (std::size_t i = 0; i < images.size(); ++i)
       cv::imwrite(tmp_.File((i < 3 ? "a/f" : "b/f") + std::to_string(i) + ".png"), images[i]);

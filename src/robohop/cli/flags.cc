@@ -202,7 +202,7 @@ void AddKeypointFlags(CLI::App& app, MapBuildOptions& b) {
             "GraphOptions.association");
 }
 
-void AddPlanningGraphFlags(CLI::App& app, nav::NavigationMapOptions& options) {
+void AddPlanningGraphFlags(CLI::App& app, navigation::NavigationMapOptions& options) {
   app.add_option("--retriangulate", options.retriangulate,
                  "Planning graph: triangulate each frame's nodes other than stuff anew (true), or drop "
                  "stuff's edges from the map's (false)")
@@ -216,7 +216,7 @@ void AddPlanningGraphFlags(CLI::App& app, nav::NavigationMapOptions& options) {
       ->check(CLI::Range(1e-9, 1.0))->capture_default_str();
 }
 
-void AddControllerFlag(CLI::App& app, nav::NavigatorOptions& options) {
+void AddControllerFlag(CLI::App& app, navigation::NavigatorOptions& options) {
   app.add_option_function<std::vector<std::string>>(
          "--controller",
          [&options](const std::vector<std::string>& settings) {
@@ -227,7 +227,7 @@ void AddControllerFlag(CLI::App& app, nav::NavigatorOptions& options) {
              const std::string name = setting.substr(0, eq), text = setting.substr(eq + 1);
              std::string error;
              try {
-               nav::SetNavigatorOption(options, name, text);  // parses text as declared
+               navigation::SetNavigatorOption(options, name, text);  // parses text as declared
              } catch (const Error& e) {
                throw CLI::ValidationError("--controller", e.what());
              }

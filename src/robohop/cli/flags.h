@@ -5,7 +5,7 @@
 
 #include "robohop/cli/commands.h"
 
-namespace robohop::nav {
+namespace robohop::navigation {
 struct NavigationMapOptions;
 struct NavigatorOptions;
 }
@@ -34,13 +34,13 @@ std::vector<std::string> GivenOptions(const std::vector<CLI::Option*>& options);
 void AddThreadsFlag(CLI::App& app, int& threads);
 // The planning graph's flags of NavigationMapOptions: --retriangulate, and the stuff
 // rule --stuff-area-fraction / --stuff-width-fraction (navigate, eval navigation, eval yaw).
-void AddPlanningGraphFlags(CLI::App& app, nav::NavigationMapOptions& options);
+void AddPlanningGraphFlags(CLI::App& app, navigation::NavigationMapOptions& options);
 // --controller NAME=VALUE (repeatable, or a comma list): any controller
-// option by name (nav::SetNavigatorOption: "continuous.tau=6",
+// option by name (navigation::SetNavigatorOption: "continuous.tau=6",
 // "discrete.done_frames=2", "continuous.goal_lock=false"), applied after
 // the command's own flags. An unknown name, a bad value or one out of the
 // option's range (its IsValid) is a usage error naming --controller.
-void AddControllerFlag(CLI::App& app, nav::NavigatorOptions& options);
+void AddControllerFlag(CLI::App& app, navigation::NavigatorOptions& options);
 void AddEndpointFlags(CLI::App& app, PlanEndpoints& ends);
 void AddModeFlag(CLI::App& app, PlanMode& mode);
 

@@ -47,9 +47,9 @@ class FullDisk : public ::testing::Test {
                    << "); full-disk cases not run";
     }
     mounted_ = true;
-    DemoSequenceOptions demo;
+    simulation::DemoSequenceOptions demo;
     demo.frames = 6;
-    const auto images = RenderDemoSequence(demo);
+    const auto images = simulation::RenderDemoSequence(demo);
     fs::create_directories(tmp_.path() / "images");
     for (std::size_t i = 0; i < images.size(); ++i) {
       cv::imwrite(tmp_.File("images/f" + std::to_string(10 + i) + ".png"), images[i]);

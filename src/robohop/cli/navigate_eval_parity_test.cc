@@ -1,5 +1,5 @@
 // Issue 25, one simulated robot: `navigate --sim` drives the robot that
-// `eval navigation` drives (sim::SimRobot: camera, unicycle, bumper reflex).
+// `eval navigation` drives (simulation::SimRobot: camera, unicycle, bumper reflex).
 // On the same episode (world seed, the map eval navigation made, its goal
 // set and start, the controller) the two entry points give the same
 // commands and the same poses, step for step, bumps included.
@@ -40,7 +40,7 @@ NavigationEvalOptions OneEpisode(const std::string& mode) {
   return o;
 }
 
-bool SamePose(const nlohmann::json& got, const sim::Pose2D& want) {
+bool SamePose(const nlohmann::json& got, const simulation::Pose2D& want) {
   return got.at("x").get<double>() == want.x && got.at("y").get<double>() == want.y &&
          got.at("yaw").get<double>() == want.yaw;
 }
@@ -79,7 +79,7 @@ TEST(NavigateSim, DrivesTheRobotOfEvalNavigationStepForStep) {
       const nlohmann::json& l = lines[i];
       // After the command: where eval navigation's robot was after it (a
       // final command is not driven in either).
-      const sim::Pose2D& want = e.trajectory[std::min(i + 1, e.trajectory.size() - 1)];
+      const simulation::Pose2D& want = e.trajectory[std::min(i + 1, e.trajectory.size() - 1)];
       if (l["state"].get<std::string>() != e.trace[i].state || l["v"].get<double>() != e.trace[i].v ||
           l["omega"].get<double>() != e.trace[i].omega || !SamePose(l["pose"], want)) {
         ADD_FAILURE() << "step " << i << " differs (the first that does): navigate " << l.dump()

@@ -155,8 +155,8 @@ std::string ReadText(const std::string& path) {
   return s.str();
 }
 
-sim::WorldOptions SeedOne() {
-  sim::WorldOptions o;
+simulation::WorldOptions SeedOne() {
+  simulation::WorldOptions o;
   o.seed = 1;
   return o;
 }
@@ -174,7 +174,7 @@ struct SimMap {
     EXPECT_EQ(RunRobohop("sim teach --seed 1 -o " + dir.File("teach"), dir).code, 0);
     EXPECT_EQ(RunRobohop("map " + dir.File("teach/images") + " -o " + map, dir).code, 0);
     const TopologicalMap m = LoadMap(map);
-    const sim::World world = sim::World::Generate(SeedOne());
+    const simulation::World world = simulation::World::Generate(SeedOne());
     for (std::uint32_t f : {30u, 60u}) {
       cv::Mat ids = ReadImageUnchanged(dir.File(fmt::format("teach/instances/{:05d}.png", f)));
       ids.convertTo(ids, CV_32S);
@@ -191,7 +191,7 @@ struct SimMap {
             if (mask.at<std::uint8_t>(r, c)) ++votes[ids.at<int>(r, c)];
         const int id = std::max_element(votes.begin(), votes.end(),
                                         [](const auto& a, const auto& b) { return a.second < b.second; })->first;
-        for (const sim::SimObject& o : world.objects())
+        for (const simulation::SimObject& o : world.objects())
           if (o.instance_id == id) objects.push_back({NodeId(n), id});
       }
     }
@@ -268,9 +268,9 @@ TEST(NavigationCli, NavigateSimSaysTheStepLimitEndedItAndTheFinalDistance) {
   EXPECT_NE(j["goal_in_world"].get<std::string>().find("(instance " + std::to_string(instance) + ")"),
             std::string::npos)
       << j.dump();
-  const sim::World world = sim::World::Generate(SeedOne());
+  const simulation::World world = simulation::World::Generate(SeedOne());
   const auto& p = j["final_pose"];
-  const double d = sim::GeodesicField::ToObject(world, instance, sim::RobotOptions{}.radius)
+  const double d = simulation::GeodesicField::ToObject(world, instance, simulation::RobotOptions{}.radius)
                        .At({p["x"].get<double>(), p["y"].get<double>()});
   ASSERT_TRUE(j["final_distance_m"].is_number()) << j.dump();
   EXPECT_NEAR(j["final_distance_m"].get<double>(), d, 1e-9);
@@ -391,12 +391,12 @@ std::string Kebab(std::string name) {
 
 TEST(OptionsFrontEnds, EveryDeclaredFieldIsReachableByItsName) {
   // --controller: every NavigatorOptions field, parsed as the CLI parses it.
-  nav::NavigatorOptions defaults;
+  navigation::NavigatorOptions defaults;
   int fields_seen = 0;
   fields::ForEachField(defaults, [&](const std::string& name, auto& member, const fields::Spec& spec) {
     ++fields_seen;
     const std::string value = AnotherValue(member, spec.range);
-    nav::NavigatorOptions o;
+    navigation::NavigatorOptions o;
     CLI::App app;
     AddControllerFlag(app, o);
     try {
@@ -406,7 +406,7 @@ TEST(OptionsFrontEnds, EveryDeclaredFieldIsReachableByItsName) {
       return;
     }
     EXPECT_EQ(FieldText(o, name), value) << "--controller " << name << "=" << value;
-    EXPECT_NE(FieldText(o, name), FieldText(nav::NavigatorOptions{}, name)) << name << ": value is the default";
+    EXPECT_NE(FieldText(o, name), FieldText(navigation::NavigatorOptions{}, name)) << name << ": value is the default";
   });
   EXPECT_EQ(fields_seen, 18 + 17 + 4);  // continuous, discrete, navigator's own (count them when adding)
   // Navigation map options: the flags, --kebab-name, of every command that
@@ -414,7 +414,7 @@ TEST(OptionsFrontEnds, EveryDeclaredFieldIsReachableByItsName) {
   for (const std::string command : {"navigate", "eval navigation", "eval yaw"}) {
     std::string help;
     RunNavBinary(command + " --help", &help);
-    for (const std::string& name : fields::Names<nav::NavigationMapOptions>())
+    for (const std::string& name : fields::Names<navigation::NavigationMapOptions>())
       EXPECT_NE(help.find(Kebab(name) + " "), std::string::npos) << command << " has no " << Kebab(name);
   }
   // The --json echoes: every field of both structs, under its name.
@@ -437,9 +437,9 @@ TEST(OptionsFrontEnds, EveryDeclaredFieldIsReachableByItsName) {
   const Json yaw = Json::parse(out)["options"];
   for (const Json* echo : {&nav_eval, &yaw}) {
     const char* what = echo == &yaw ? "eval yaw --json" : "eval navigation --json";
-    for (const std::string& name : fields::Names<nav::NavigatorOptions>())
+    for (const std::string& name : fields::Names<navigation::NavigatorOptions>())
       EXPECT_NE(JsonAt(*echo, name), nullptr) << what << " has no " << name;
-    for (const std::string& name : fields::Names<nav::NavigationMapOptions>())
+    for (const std::string& name : fields::Names<navigation::NavigationMapOptions>())
       EXPECT_NE(JsonAt(*echo, name), nullptr) << what << " has no " << name;
   }
   // eval yaw's own settings are echoed (the values yaw_eval.cc sets).
@@ -454,8 +454,8 @@ TEST(OptionsFrontEnds, OptionsCommandListsRangeDefaultAndDoc) {
   const Json r = Json::parse(out);
   std::map<std::string, Json> by_name;
   for (const Json& o : r["options"]) by_name[o["name"].get<std::string>()] = o;
-  EXPECT_EQ(by_name.size(), fields::Names<nav::NavigatorOptions>().size() +
-                                fields::Names<nav::NavigationMapOptions>().size());
+  EXPECT_EQ(by_name.size(), fields::Names<navigation::NavigatorOptions>().size() +
+                                fields::Names<navigation::NavigationMapOptions>().size());
   ASSERT_TRUE(by_name.count("continuous.tau"));
   EXPECT_EQ(by_name["continuous.tau"]["default"], "6");  // NavigatorOptions' default, not ContinuousOptions'
   EXPECT_EQ(by_name["continuous.tau"]["range"], ">= 0");
@@ -467,18 +467,18 @@ TEST(OptionsFrontEnds, OptionsCommandListsRangeDefaultAndDoc) {
 }
 
 TEST(OptionsFrontEnds, DerivedChecksSetByNameAndJsonRoundTrip) {
-  nav::NavigatorOptions o;
-  nav::SetNavigatorOption(o, "continuous.tau", "2.5");
-  nav::SetNavigatorOption(o, "continuous.goal_lock", "false");
-  nav::SetNavigatorOption(o, "navigator.start_threshold", "0.7");
+  navigation::NavigatorOptions o;
+  navigation::SetNavigatorOption(o, "continuous.tau", "2.5");
+  navigation::SetNavigatorOption(o, "continuous.goal_lock", "false");
+  navigation::SetNavigatorOption(o, "navigator.start_threshold", "0.7");
   EXPECT_EQ(o.continuous.tau, 2.5);
   EXPECT_FALSE(o.continuous.goal_lock);
   EXPECT_FLOAT_EQ(o.start_threshold.value_or(0), 0.7f);
-  nav::SetNavigatorOption(o, "navigator.start_threshold", "none");
+  navigation::SetNavigatorOption(o, "navigator.start_threshold", "none");
   EXPECT_FALSE(o.start_threshold.has_value());
-  EXPECT_THROW(nav::SetNavigatorOption(o, "continuous.tau", "6x"), Error);
+  EXPECT_THROW(navigation::SetNavigatorOption(o, "continuous.tau", "6x"), Error);
   try {
-    nav::SetNavigatorOption(o, "continuous.tauu", "1");
+    navigation::SetNavigatorOption(o, "continuous.tauu", "1");
     ADD_FAILURE() << "unknown name accepted";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("continuous.tau,"), std::string::npos) << e.what();  // lists the names
@@ -493,19 +493,19 @@ TEST(OptionsFrontEnds, DerivedChecksSetByNameAndJsonRoundTrip) {
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_EQ(error, "discrete.kp must be finite, got inf");
   o.discrete.kp = 1;
-  nav::NavigationMapOptions m;
+  navigation::NavigationMapOptions m;
   m.stuff_area_fraction = 0;
   EXPECT_FALSE(m.IsValid(&error));
   EXPECT_EQ(error, "stuff_area_fraction must be in (0, 1], got 0");
   // JSON both ways.
   o.continuous.stall_steps = 7;
-  nav::NavigatorOptions back;
+  navigation::NavigatorOptions back;
   fields::FromJson(fields::ToJson(o), back);
   EXPECT_EQ(fields::ToJson(back), fields::ToJson(o));
   EXPECT_THROW(fields::FromJson(Json{{"continuous", {{"tauu", 1}}}}, back), Error);
   EXPECT_THROW(fields::FromJson(Json{{"continuous", {{"tau", "x"}}}}, back), Error);
-  EXPECT_EQ(nav::ParseControllerMode("discrete"), nav::ControllerMode::kDiscrete);
-  EXPECT_THROW(nav::ParseControllerMode("teleport"), Error);
+  EXPECT_EQ(navigation::ParseControllerMode("discrete"), navigation::ControllerMode::kDiscrete);
+  EXPECT_THROW(navigation::ParseControllerMode("teleport"), Error);
 }
 
 }  // namespace

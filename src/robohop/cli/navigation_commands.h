@@ -49,18 +49,18 @@ struct NavigateCommand {
   std::vector<std::uint32_t> goal_nodes;
   std::optional<std::uint32_t> goal_frame, goal_segment;
   std::string goal_text, clip_model, device = "cpu";
-  // Sources (exactly one): simulator (seed; the robot sim::SimRobot, with
+  // Sources (exactly one): simulator (seed; the robot simulation::SimRobot, with
   // the bumper reflex, as eval navigation drives), image folder, video, camera.
   bool sim = false;
   std::uint32_t seed = 1;
-  std::optional<sim::Pose2D> start;  // simulator start (default: the teach start; must be free space)
+  std::optional<simulation::Pose2D> start;  // simulator start (default: the teach start; must be free space)
   std::string images, video;
   std::optional<int> camera;
   int max_steps = 500;
   std::string record_dir;  // first-person frames + top-down trajectory
   bool overwrite = false;  // replace an earlier run recorded in record_dir
-  nav::NavigationMapOptions navigation_map;  // layers, stuff fractions
-  nav::NavigatorOptions navigator;           // mode and controllers (the tuned defaults)
+  navigation::NavigationMapOptions navigation_map;  // layers, stuff fractions
+  navigation::NavigatorOptions navigator;           // mode and controllers (the tuned defaults)
   // Called with each frame's JSON line (the CLI prints it); may be empty.
   std::function<void(const Json&)> on_frame;
 };

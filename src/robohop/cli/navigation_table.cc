@@ -8,14 +8,14 @@ namespace robohop::cli {
 
 namespace {
 
-void AddWorldFlags(CLI::App& app, sim::WorldOptions& w) {
+void AddWorldFlags(CLI::App& app, simulation::WorldOptions& w) {
   app.add_option("--seed", w.seed, "World seed (same seed, same world, same images)")->capture_default_str();
   app.add_option("--rooms", w.rooms, "Rooms")->check(CLI::Range(1, 16))->capture_default_str();
   app.add_option("--min-objects", w.min_objects, "Fewest objects")->check(CLI::Range(1, 200))->capture_default_str();
   app.add_option("--max-objects", w.max_objects, "Most objects")->check(CLI::Range(1, 200))->capture_default_str();
 }
 
-void AddTeachFlags(CLI::App& app, sim::TeachOptions& t) {
+void AddTeachFlags(CLI::App& app, simulation::TeachOptions& t) {
   app.add_option("--waypoints", t.waypoints, "Far-apart points visited in order")
       ->check(CLI::Range(2, 64))->capture_default_str();
   app.add_option("--step", t.step_m, "Distance between teach images (m)")
@@ -47,7 +47,7 @@ Subcommand SimSubcommand() {
             auto relight = std::make_shared<SimRelightCommand>();
             auto* r = app.add_subcommand("relight", "Apply a seeded synthetic illumination change (exposure, "
                                                     "gamma, colour cast, noise, blur) to images");
-            sim::IlluminationChange& ch = relight->change;
+            simulation::IlluminationChange& ch = relight->change;
             r->add_option("inputs", relight->inputs, "Image files or folders")->required();
             r->add_option("-o,--output", relight->output, "Folder to write <stem>.png into")->required();
             r->add_flag("--overwrite", relight->overwrite, "Replace images already in the folder");

@@ -135,9 +135,9 @@ TEST(EvalAssociationCli, JsonContractOnAKnownAnswer) {
 
 TEST(EvalLocalizationCli, ThresholdSweepTableJsonAndHeatmap) {
   testing::TempDir tmp;
-  DemoSequenceOptions demo;
+  simulation::DemoSequenceOptions demo;
   demo.frames = 12;
-  const auto images = RenderDemoSequence(demo);
+  const auto images = simulation::RenderDemoSequence(demo);
   fs::create_directories(tmp.path() / "map");
   fs::create_directories(tmp.path() / "query");
   for (std::size_t i = 0; i < images.size(); ++i)

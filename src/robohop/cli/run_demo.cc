@@ -55,7 +55,7 @@ std::pair<NodeId, int> BestObjectNode(const TopologicalMap& map, FrameId frame,
 }  // namespace
 
 Json RunDemo(const DemoCommand& c) {
-  DemoSequenceOptions demo;
+  simulation::DemoSequenceOptions demo;
   demo.frames = c.frames;
   demo.seed = c.seed;
   RequireValid(demo, "invalid option");
@@ -65,7 +65,7 @@ Json RunDemo(const DemoCommand& c) {
   fs::create_directories(image_dir, ec);
   Require(!ec, c.output_dir + ": cannot create directory: " + ec.message());
 
-  const std::vector<cv::Mat> images = RenderDemoSequence(demo);
+  const std::vector<cv::Mat> images = simulation::RenderDemoSequence(demo);
   std::vector<std::string> paths;
   for (std::size_t i = 0; i < images.size(); ++i) {
     paths.push_back((image_dir / fmt::format("frame_{:03d}.png", i)).string());
@@ -82,7 +82,7 @@ Json RunDemo(const DemoCommand& c) {
   // Plan from the segment that best covers the most visible object of the
   // first frame to the one covering the most visible other object of the
   // last frame (the renderer's instance masks say which is which).
-  const std::vector<cv::Mat> instances = RenderDemoInstanceMasks(demo);
+  const std::vector<cv::Mat> instances = simulation::RenderDemoInstanceMasks(demo);
   const FrameId last(static_cast<std::uint32_t>(map.NumFrames() - 1));
   const auto [start_node, start_object] = BestObjectNode(map, FrameId(0), instances.front(), -1);
   const auto [goal_node, goal_object] = BestObjectNode(map, last, instances.back(), start_object);

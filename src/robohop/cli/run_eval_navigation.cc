@@ -13,12 +13,12 @@ namespace robohop::cli {
 
 namespace {
 
-Json PoseJson(const sim::Pose2D& p) { return {{"x", p.x}, {"y", p.y}, {"yaw", p.yaw}}; }
+Json PoseJson(const simulation::Pose2D& p) { return {{"x", p.x}, {"y", p.y}, {"yaw", p.yaw}}; }
 
 // The navigation map's and the navigator's options, every declared field
 // (core/options_json.h): layers, stuff_*, retriangulate, then "continuous",
 // "discrete" and "navigator" objects; `suffix` is added to each key.
-void AddNavigationOptions(Json& out, const nav::NavigationMapOptions* map, const nav::NavigatorOptions& navigator,
+void AddNavigationOptions(Json& out, const navigation::NavigationMapOptions* map, const navigation::NavigatorOptions& navigator,
                           const std::string& suffix = "") {
   Json all = map ? fields::ToJson(*map) : Json::object();
   all.update(fields::ToJson(navigator));  // (a named object: items() of a temporary would dangle)
@@ -56,7 +56,7 @@ Json RunEvalNavigation(const EvalNavigationCommand& c) {
       Json steps = Json::array();
       for (std::size_t i = 0; i < e.trace.size(); ++i) {
         const NavigationEpisode::Step& st = e.trace[i];
-        const sim::Pose2D& p = e.trajectory[std::min(i, e.trajectory.size() - 1)];
+        const simulation::Pose2D& p = e.trajectory[std::min(i, e.trajectory.size() - 1)];
         steps.push_back({{"pose", PoseJson(p)}, {"distance_m", st.distance_m}, {"state", st.state},
                          {"target", st.target}, {"target_frame", st.target_frame}, {"plan_step", st.plan_step}, {"plan_size", st.plan_size},
                          {"area_ratio", st.area_ratio}, {"localized_frame", st.localized_frame},
@@ -156,8 +156,8 @@ void AddInfos(Json& out, const std::string& group, const std::string& set_by, co
 
 Json RunOptions() {
   Json options = Json::array();
-  AddInfos<nav::NavigationMapOptions>(options, "navigation map", "--NAME (kebab-case) on navigate, eval navigation, eval yaw");
-  AddInfos<nav::NavigatorOptions>(options, "controller", "--controller NAME=VALUE");
+  AddInfos<navigation::NavigationMapOptions>(options, "navigation map", "--NAME (kebab-case) on navigate, eval navigation, eval yaw");
+  AddInfos<navigation::NavigatorOptions>(options, "controller", "--controller NAME=VALUE");
   return {{"options", options}};
 }
 
@@ -238,8 +238,8 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
       ->check(CLI::Range(1, 1000000))->capture_default_str(), "max_steps");
   SetsField(n->add_option("--success-distance", c->eval.success_distance, "Success radius around the goal object (m)")
       ->check(CLI::PositiveNumber)->capture_default_str(), "success_distance");
-  nav::ContinuousOptions& ct = c->eval.navigator.continuous;
-  nav::DiscreteOptions& dt = c->eval.navigator.discrete;
+  navigation::ContinuousOptions& ct = c->eval.navigator.continuous;
+  navigation::DiscreteOptions& dt = c->eval.navigator.discrete;
   SetsField(n->add_option("--tau", ct.tau, "Continuous: path-length weighting exponent (classical and ground truth)")->capture_default_str(), "tau");
   n->add_option("--gain", ct.gain, "Continuous: omega gain")->capture_default_str();
   SetsField(n->add_option("--submap-radius", ct.submap_radius, "Continuous: submap frames either side")->capture_default_str(), "submap_radius");
@@ -332,11 +332,11 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
                             c->eval.modes = Expand(*modes, {"continuous", "discrete"});
                             c->eval.splits = Expand(*splits, {"easy", "hard", "full"});
                             c->eval.settings = Expand(*settings, {"classical", "ground-truth", "random-walk"});
-                            nav::NavigatorOptions& classical = c->eval.navigator;
-                            nav::NavigatorOptions& truth = c->eval.navigator_ground_truth;
+                            navigation::NavigatorOptions& classical = c->eval.navigator;
+                            navigation::NavigatorOptions& truth = c->eval.navigator_ground_truth;
                             // The controller flags steer both perception settings.
-                            const nav::ContinuousOptions& ct = classical.continuous;
-                            nav::ContinuousOptions& gt = truth.continuous;
+                            const navigation::ContinuousOptions& ct = classical.continuous;
+                            navigation::ContinuousOptions& gt = truth.continuous;
                             gt.tau = ct.tau;
                             gt.gain = ct.gain;
                             gt.submap_radius = ct.submap_radius;

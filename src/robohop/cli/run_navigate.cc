@@ -68,10 +68,10 @@ std::vector<NodeId> GoalsOf(const NavigateCommand& c, const TopologicalMap& map)
   }
   if (!c.goal_text.empty()) {
     MapClip clip = OpenMapClip(map, c.map, c.clip_model, c.device, false);
-    return {nav::NodeOfText(map, *clip.encoder, c.goal_text, clip.stuff.empty() ? nullptr : &clip.stuff)};
+    return {navigation::NodeOfText(map, *clip.encoder, c.goal_text, clip.stuff.empty() ? nullptr : &clip.stuff)};
   }
   RequireUsage(c.goal_frame && c.goal_segment, "navigate: give --goal-frame with --goal-segment");
-  return {nav::NodeOfFrameSegment(map, *c.goal_frame, *c.goal_segment)};
+  return {navigation::NodeOfFrameSegment(map, *c.goal_frame, *c.goal_segment)};
 }
 
 // A non-empty --record folder is refused unless --overwrite, which removes
@@ -92,9 +92,9 @@ void PrepareRecordFolder(const NavigateCommand& c) {
 // when the map's frame is not an image of a teach run of this world.
 struct SimGoal {
   std::string what;  // "chair (instance 17)" or "the teach pose of frame 12 (a wall)"
-  std::optional<sim::GeodesicField> field;
+  std::optional<simulation::GeodesicField> field;
 };
-SimGoal GoalInWorld(const sim::World& world, const TopologicalMap& map, NodeId goal, double robot_radius) {
+SimGoal GoalInWorld(const simulation::World& world, const TopologicalMap& map, NodeId goal, double robot_radius) {
   namespace fs = std::filesystem;
   const FrameId frame = map.nodes[goal.value].frame;
   const fs::path image(map.frames[frame.value].source_path);
@@ -104,7 +104,7 @@ SimGoal GoalInWorld(const sim::World& world, const TopologicalMap& map, NodeId g
   if (image.parent_path().filename() != "images" || !fs::is_regular_file(poses_path, ec))
     return {"unknown: the goal's frame " + image.string() + " is not an image of a `sim teach` folder", {}};
   const std::string name = "images/" + image.filename().string();
-  std::optional<sim::Pose2D> pose;
+  std::optional<simulation::Pose2D> pose;
   // Outside input, read whole before use: any shape but the one `sim teach`
   // writes (JSON or type errors) leaves the goal unknown, saying why.
   try {
@@ -114,7 +114,7 @@ SimGoal GoalInWorld(const sim::World& world, const TopologicalMap& map, NodeId g
         meta["world"].value("seed", -1LL) != static_cast<long long>(world.options().seed))
       return {"unknown: " + poses_path + " is a teach run of another world seed", {}};
     for (const Json& p : meta.value("poses", Json::array()))
-      if (p.value("image", "") == name) pose = sim::Pose2D{p.value("x", 0.0), p.value("y", 0.0), p.value("yaw", 0.0)};
+      if (p.value("image", "") == name) pose = simulation::Pose2D{p.value("x", 0.0), p.value("y", 0.0), p.value("yaw", 0.0)};
   } catch (const std::exception& e) {
     return {"unknown: " + poses_path + " is not a teach run's poses.json (" + e.what() + ")", {}};
   }
@@ -137,11 +137,11 @@ SimGoal GoalInWorld(const sim::World& world, const TopologicalMap& map, NodeId g
   if (votes.empty()) return {"unknown: the goal's mask is empty", {}};
   const int id = std::max_element(votes.begin(), votes.end(),
                                   [](const auto& a, const auto& b) { return a.second < b.second; })->first;
-  for (const sim::SimObject& o : world.objects())
+  for (const simulation::SimObject& o : world.objects())
     if (o.instance_id == id)
-      return {fmt::format("{} (instance {})", o.category, id), sim::GeodesicField::ToObject(world, id, robot_radius)};
+      return {fmt::format("{} (instance {})", o.category, id), simulation::GeodesicField::ToObject(world, id, robot_radius)};
   return {fmt::format("the teach pose of frame {} (the goal segment shows {})", frame.value, world.CategoryOf(id)),
-          sim::GeodesicField::ToPoint(world, {pose->x, pose->y}, robot_radius)};
+          simulation::GeodesicField::ToPoint(world, {pose->x, pose->y}, robot_radius)};
 }
 
 }  // namespace
@@ -152,22 +152,22 @@ Json RunNavigate(const NavigateCommand& c) {
   auto map = std::make_shared<const TopologicalMap>(LoadMap(c.map));
   Require(map->NumNodes() > 0, c.map + ": the map has no nodes");
   const std::vector<NodeId> goals = GoalsOf(c, *map);
-  nav::Navigator navigator(nav::NavigationMap::Create(map, c.navigation_map), c.navigator);
+  navigation::Navigator navigator(navigation::NavigationMap::Create(map, c.navigation_map), c.navigator);
   navigator.SetGoal(goals);
 
   // Simulator: the world of --seed, its teach run, and the robot eval
-  // navigation drives (sim::SimRobot: camera at the map's frame size,
+  // navigation drives (simulation::SimRobot: camera at the map's frame size,
   // unicycle, bumper reflex).
-  std::optional<sim::World> world;
-  sim::TeachRun teach;
-  std::optional<sim::SimRobot> robot;
-  std::vector<sim::Pose2D> trajectory;
+  std::optional<simulation::World> world;
+  simulation::TeachRun teach;
+  std::optional<simulation::SimRobot> robot;
+  std::vector<simulation::Pose2D> trajectory;
   if (c.sim) {
-    sim::WorldOptions wo;
+    simulation::WorldOptions wo;
     wo.seed = c.seed;
-    world = sim::World::Generate(wo);
-    teach = sim::PlanTeachRun(*world, sim::TeachOptions{});
-    sim::SimRobotOptions ro;
+    world = simulation::World::Generate(wo);
+    teach = simulation::PlanTeachRun(*world, simulation::TeachOptions{});
+    simulation::SimRobotOptions ro;
     ro.camera.width = navigator.map().frame_size().width;
     ro.camera.height = navigator.map().frame_size().height;
     robot.emplace(*world, ro, teach.poses.front());
@@ -183,7 +183,7 @@ Json RunNavigate(const NavigateCommand& c) {
   FrameSource source(c);
   if (!c.record_dir.empty()) PrepareRecordFolder(c);
   Json frames = Json::array();
-  nav::NavigationStep last;
+  navigation::NavigationStep last;
   int collisions = 0;
   bool source_ended = false;
   for (int step = 0; step < c.max_steps; ++step) {
@@ -193,7 +193,7 @@ Json RunNavigate(const NavigateCommand& c) {
       break;
     }
     last = navigator.Step(bgr);
-    const nav::Command& cmd = last.command;
+    const navigation::Command& cmd = last.command;
     Json line = report::NavigationStepJson(last);
     line["frame"] = step;
     if (c.sim) {
@@ -201,12 +201,12 @@ Json RunNavigate(const NavigateCommand& c) {
       // robot stays where it is (after a bump the reflex would turn it).
       bool collided = false;
       if (!last.Final()) {
-        const sim::SimRobot::Motion& m = robot->Step(cmd.v, cmd.omega);
+        const simulation::SimRobot::Motion& m = robot->Step(cmd.v, cmd.omega);
         collided = m.collided;
         collisions += m.collided;
         trajectory.push_back(m.pose);
       }
-      const sim::Pose2D& pose = robot->pose();
+      const simulation::Pose2D& pose = robot->pose();
       line["pose"] = {{"x", pose.x}, {"y", pose.y}, {"yaw", pose.yaw}};
       line["collided"] = collided;
     }
@@ -222,10 +222,10 @@ Json RunNavigate(const NavigateCommand& c) {
   }
   Json out = {{"map", c.map},
               {"goal_node", goals.front().value},
-              {"mode", nav::ControllerModeName(c.navigator.mode)},
+              {"mode", navigation::ControllerModeName(c.navigator.mode)},
               {"frames", frames.size()},
-              {"final_state", frames.empty() ? "none" : nav::ControlStateName(last.command.state)},
-              {"reason", nav::StopReasonName(last.reason)}};
+              {"final_state", frames.empty() ? "none" : navigation::ControlStateName(last.command.state)},
+              {"reason", navigation::StopReasonName(last.reason)}};
   if (frames.empty() && !c.sim) out["reason"] = "no frames from the source";
   // Still driving when the loop ended: the step limit, or the source, ended it.
   if (!frames.empty() && !last.Final()) out["reason"] = source_ended ? "the source ended" : "step limit";
@@ -235,18 +235,18 @@ Json RunNavigate(const NavigateCommand& c) {
   }
   out["max_steps"] = c.max_steps;
   if (c.sim) {
-    const sim::Pose2D& pose = robot->pose();
+    const simulation::Pose2D& pose = robot->pose();
     out["final_pose"] = {{"x", pose.x}, {"y", pose.y}, {"yaw", pose.yaw}};
     out["collisions"] = collisions;
     // The final geodesic distance to the goal, the first goal node's object
     // (null when unknown or unreachable; goal_in_world says which).
     const SimGoal g = GoalInWorld(*world, *map, goals.front(), robot->options().robot.radius);
     out["goal_in_world"] = g.what;
-    const double d = g.field ? g.field->At({pose.x, pose.y}) : sim::GeodesicField::kUnreachable;
+    const double d = g.field ? g.field->At({pose.x, pose.y}) : simulation::GeodesicField::kUnreachable;
     out["final_distance_m"] = std::isfinite(d) ? Json(d) : Json(nullptr);
     if (!c.record_dir.empty()) {
       const std::string path = (std::filesystem::path(c.record_dir) / "topdown.png").string();
-      WriteImage(path, sim::DrawTopDown(*world, {teach.poses, trajectory}), "--record");
+      WriteImage(path, simulation::DrawTopDown(*world, {teach.poses, trajectory}), "--record");
       out["topdown"] = path;
     }
   }
@@ -311,8 +311,8 @@ Subcommand NavigateSubcommand() {
             app.add_flag("--overwrite", c->overwrite, "Replace the run recorded earlier in the --record folder");
             AddControllerFlag(app, c->navigator);
             return [c, start, mode, &json] {
-              c->navigator.mode = nav::ParseControllerMode(*mode);
-              if (start->size() == 3) c->start = sim::Pose2D{(*start)[0], (*start)[1], (*start)[2]};
+              c->navigator.mode = navigation::ParseControllerMode(*mode);
+              if (start->size() == 3) c->start = simulation::Pose2D{(*start)[0], (*start)[1], (*start)[2]};
               c->on_frame = [&json](const Json& line) {
                 if (json) std::cout << DumpJson(line) << "\n";
                 else

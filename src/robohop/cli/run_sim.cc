@@ -36,13 +36,13 @@ void PrepareOutput(const SimTeachCommand& c) {
 Json RunSimTeach(const SimTeachCommand& c) {
   Validate(c);
   PrepareOutput(c);
-  const sim::World world = sim::World::Generate(c.world);
-  const sim::TeachRun run = sim::PlanTeachRun(world, c.teach);
+  const simulation::World world = simulation::World::Generate(c.world);
+  const simulation::TeachRun run = simulation::PlanTeachRun(world, c.teach);
   ProgressBar bar("rendering", run.poses.size(), c.progress ? -1 : 0);
-  sim::WriteTeachRun(world, run, c.camera, c.output, bar.Callback());
+  simulation::WriteTeachRun(world, run, c.camera, c.output, bar.Callback());
   bar.Finish();
   std::set<std::string> categories;
-  for (const sim::SimObject& o : world.objects()) categories.insert(o.category);
+  for (const simulation::SimObject& o : world.objects()) categories.insert(o.category);
   return {{"output", c.output},
           {"seed", c.world.seed},
           {"rooms", c.world.rooms},
@@ -69,13 +69,13 @@ std::string FormatSimTeach(const Json& r) {
 Json RunSimTopDown(const SimTopDownCommand& c) {
   RequireValid(c.world, "sim topdown");
   Require(!c.output.empty(), "-o/--output: a PNG path is required");
-  const sim::World world = sim::World::Generate(c.world);
-  std::vector<std::vector<sim::Pose2D>> paths;
+  const simulation::World world = simulation::World::Generate(c.world);
+  std::vector<std::vector<simulation::Pose2D>> paths;
   if (c.teach_path) {
     RequireValid(c.teach, "sim topdown");
-    paths.push_back(sim::PlanTeachRun(world, c.teach).poses);
+    paths.push_back(simulation::PlanTeachRun(world, c.teach).poses);
   }
-  const cv::Mat image = sim::DrawTopDown(world, paths, c.pixels_per_m);
+  const cv::Mat image = simulation::DrawTopDown(world, paths, c.pixels_per_m);
   WriteImage(c.output, image, "--output");
   return {{"output", c.output}, {"seed", c.world.seed}, {"width", image.cols},
           {"height", image.rows}, {"objects", world.objects().size()}};
@@ -100,12 +100,12 @@ Json RunSimRelight(const SimRelightCommand& c) {
   }
   ProgressBar bar("relighting", images.size(), c.progress ? -1 : 0);
   for (std::size_t i = 0; i < images.size(); ++i) {
-    WriteImage(outputs[i], sim::ApplyIllumination(ReadImage(images[i]), c.change, static_cast<std::uint32_t>(i)),
+    WriteImage(outputs[i], simulation::ApplyIllumination(ReadImage(images[i]), c.change, static_cast<std::uint32_t>(i)),
                "--output");
     bar.Update(i + 1);
   }
   bar.Finish();
-  const sim::IlluminationChange& x = c.change;
+  const simulation::IlluminationChange& x = c.change;
   return {{"output", c.output},
           {"images", images.size()},
           {"change",

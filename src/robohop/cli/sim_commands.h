@@ -23,9 +23,9 @@ namespace robohop::cli {
 using Json = nlohmann::json;
 
 struct SimTeachCommand {
-  sim::WorldOptions world;    // seed, rooms, min/max objects
-  sim::CameraOptions camera;  // width, height, hfov
-  sim::TeachOptions teach;    // waypoints, step_m
+  simulation::WorldOptions world;    // seed, rooms, min/max objects
+  simulation::CameraOptions camera;  // width, height, hfov
+  simulation::TeachOptions teach;    // waypoints, step_m
   std::string output;         // data set folder
   bool overwrite = false;     // replace a non-empty output folder's run
   bool progress = true;
@@ -37,11 +37,11 @@ Json RunSimTeach(const SimTeachCommand& command);
 std::string FormatSimTeach(const Json& result);
 
 struct SimTopDownCommand {
-  sim::WorldOptions world;
+  simulation::WorldOptions world;
   std::string output;          // PNG
   double pixels_per_m = 40;
   bool teach_path = false;     // also draw the teach run's path
-  sim::TeachOptions teach;
+  simulation::TeachOptions teach;
 };
 // Returns {"output", "seed", "width", "height", "objects"}.
 Json RunSimTopDown(const SimTopDownCommand& command);
@@ -49,7 +49,7 @@ std::string FormatSimTopDown(const Json& result);
 
 struct SimRelightCommand {
   std::vector<std::string> inputs;  // image files and/or folders
-  sim::IlluminationChange change;
+  simulation::IlluminationChange change;
   std::string output;               // folder: <stem>.png per input image
   bool overwrite = false;           // replace images already in the folder
   bool progress = true;

@@ -2,8 +2,8 @@ robohop_module(NAME core
   SOURCES rle.cc types.cc map.cc matrix.cc image_io.cc progress.cc atomic_file.cc plugin.cc video.cc bag.cc fault_point.cc
           limits.cc
   DEPS opencv_core opencv_imgproc Eigen3::Eigen PNG::PNG JPEG::JPEG TIFF::TIFF PkgConfig::WEBP ${CMAKE_DL_LIBS}
-  TESTS error_test.cc rle_test.cc types_test.cc map_test.cc image_io_test.cc matrix_test.cc
-  TEST_DEPS ZLIB::ZLIB)
+  TESTS error_test.cc rle_test.cc types_test.cc map_test.cc image_io_test.cc matrix_test.cc fields_test.cc
+  TEST_DEPS ZLIB::ZLIB nlohmann_json::nlohmann_json)
 # Only plugin.cc carries the (absolute) plugin folders, so that the other
 # files compile the same in every clone (ccache).
 set_source_files_properties(plugin.cc PROPERTIES COMPILE_DEFINITIONS

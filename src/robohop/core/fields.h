@@ -24,7 +24,9 @@
 //   constexpr std::span<const fields::EnumName<Mode>> EnumNames(Mode) { return kModeNames; }
 //
 // Members may be bool, int, float, double, std::optional<float|double>
-// (unset = none), or such an enum. The default of a field is its value in
+// (unset = none), such an enum, std::string (its valid values, if not any
+// text, in Spec::choices: "cpu|cuda") or std::vector<std::string> (a list;
+// as text, comma-separated). The default of a field is its value in
 // a default-constructed struct (the struct's initializers and constructor).
 // Describe takes a non-const struct; the derived readers visit a copy.
 #pragma once
@@ -82,7 +84,44 @@ struct Spec {
   Range range = {};       // numbers only
   const char* unit = "";  // "m/s", "rad/s", "frames", ... ("" none)
   const char* doc = "";   // one line
+  // Strings only: the values it may take, "|"-separated ("cpu|cuda"); ""
+  // any text (a path, a label).
+  const char* choices = "";
+  // The name front ends knew it by before it was declared (snake_case,
+  // "min_area" for segmenter.min_area_fraction): the CLI keeps the flag
+  // --min-area and Python the keyword min_area beside the declared name.
+  const char* alias = "";
 };
+
+// The "|"-separated words of Spec::choices.
+inline std::vector<std::string> SplitChoices(const char* choices) {
+  std::vector<std::string> out;
+  std::string word;
+  for (const char* c = choices; *c; ++c) {
+    if (*c == '|') {
+      out.push_back(word);
+      word.clear();
+    } else {
+      word += *c;
+    }
+  }
+  if (!word.empty() || !out.empty()) out.push_back(word);
+  return out;
+}
+// "a, b or c".
+inline std::string ChoicesText(const char* choices) {
+  const std::vector<std::string> words = SplitChoices(choices);
+  std::string out;
+  for (std::size_t i = 0; i < words.size(); ++i)
+    out += (i == 0 ? "" : i + 1 == words.size() ? " or " : ", ") + words[i];
+  return out;
+}
+inline bool IsChoice(const std::string& value, const char* choices) {
+  if (!*choices) return true;
+  for (const std::string& w : SplitChoices(choices))
+    if (w == value) return true;
+  return false;
+}
 
 template <class E>
 struct EnumName {
@@ -121,6 +160,10 @@ template <class T>
 struct IsOptional : std::false_type {};
 template <class T>
 struct IsOptional<std::optional<T>> : std::true_type {};
+template <class T>
+inline constexpr bool kIsText = std::is_same_v<T, std::string>;
+template <class T>
+inline constexpr bool kIsTextList = std::is_same_v<T, std::vector<std::string>>;
 
 // Visits every leaf field of `options` as f(full name, member, spec), with
 // nested groups' names prefixed "group.".
@@ -159,10 +202,16 @@ std::vector<std::string> Names() {
 }
 
 // A value as text: numbers as C++ streams them, flags true/false, enums by
-// name, an unset optional "none".
+// name, an unset optional "none", a string as it is, a list comma-separated.
 template <class T>
 std::string ValueText(const T& v) {
-  if constexpr (std::is_same_v<T, bool>) {
+  if constexpr (kIsText<T>) {
+    return v;
+  } else if constexpr (kIsTextList<T>) {
+    std::string out;
+    for (const std::string& x : v) out += (out.empty() ? "" : ",") + x;
+    return out;
+  } else if constexpr (std::is_same_v<T, bool>) {
     return v ? "true" : "false";
   } else if constexpr (IsOptional<T>::value) {
     return v ? ValueText(*v) : "none";
@@ -177,16 +226,18 @@ std::string ValueText(const T& v) {
 
 template <class T>
 std::string TypeName() {
-  if constexpr (std::is_same_v<T, bool>) return "bool";
+  if constexpr (kIsText<T>) return "text";
+  else if constexpr (kIsTextList<T>) return "list";
+  else if constexpr (std::is_same_v<T, bool>) return "bool";
   else if constexpr (IsOptional<T>::value) return TypeName<typename T::value_type>() + " or none";
   else if constexpr (std::is_enum_v<T>) return EnumChoices<T>();
   else if constexpr (std::is_integral_v<T>) return "int";
   else return "real";
 }
 
-// The declared ranges (and finiteness of reals) of every field; false with
-// "<name> must be in [-1, 1], got 2" (or "must be > 0", "must be finite")
-// for the first that breaks one.
+// The declared ranges (and finiteness of reals) and choices of every field;
+// false with "<name> must be in [-1, 1], got 2" (or "must be > 0", "must be
+// finite", "must be cpu or cuda, got 'gpu'") for the first that breaks one.
 template <class S>
 bool CheckRanges(const S& options, std::string* error) {
   S copy = options;
@@ -205,7 +256,13 @@ bool CheckRanges(const S& options, std::string* error) {
                    ", got " + ValueText(member);
       }
     };
-    if constexpr (IsOptional<T>::value) {
+    if constexpr (kIsText<T>) {
+      if (!IsChoice(member, spec.choices)) {
+        ok = false;
+        if (error) *error = name + " must be " + ChoicesText(spec.choices) + ", got '" + member + "'";
+      }
+    } else if constexpr (kIsTextList<T>) {
+    } else if constexpr (IsOptional<T>::value) {
       if (member) check(static_cast<double>(*member), true);
     } else if constexpr (std::is_same_v<T, bool> || std::is_enum_v<T>) {
     } else {
@@ -215,12 +272,48 @@ bool CheckRanges(const S& options, std::string* error) {
   return ok;
 }
 
+// One field as a struct of its own (CheckField).
+template <class T>
+struct OneField {
+  T& member;
+  const Spec& spec;
+  template <class V>
+  void Describe(V& v) {
+    v(member, spec);
+  }
+};
+
+// The declared range or choices of one field (its full name): false with
+// the rule it breaks and its value, "must be in [0, 1), got 2" (no name:
+// front ends prefix the flag or keyword the user gave). Throws Error for a
+// name that is no field.
+template <class S>
+bool CheckField(const S& options, const std::string& field, std::string* error) {
+  S copy = options;
+  bool found = false;
+  std::string message;
+  ForEachField(copy, [&](const std::string& name, auto& member, const Spec& spec) {
+    if (name != field) return;
+    found = true;
+    OneField<std::remove_reference_t<decltype(member)>> one{member, spec};
+    std::string e;
+    if (!CheckRanges(one, &e)) message = e.substr(std::string(spec.name).size() + 1);
+  });
+  Require(found, "no option '" + field + "'");
+  if (!message.empty() && error) *error = message;
+  return message.empty();
+}
+
 namespace detail {
 
 template <class T>
 void SetNumber(T& member, const std::string& name, double x) {
-  Require(!std::isnan(x) && std::isfinite(x), name + ": not a finite number");
-  if constexpr (std::is_same_v<T, bool>) {
+  if constexpr (!kIsText<T> && !kIsTextList<T>)
+    Require(!std::isnan(x) && std::isfinite(x), name + ": not a finite number");
+  if constexpr (kIsText<T> || kIsTextList<T>) {
+    (void)member;
+    throw Error(name + ": text is expected, not a number");
+  } else if constexpr (std::is_same_v<T, bool>) {
     Require(x == 0 || x == 1, name + ": 0 or 1 (false or true) is expected");
     member = x == 1;
   } else if constexpr (IsOptional<T>::value) {
@@ -239,7 +332,21 @@ void SetNumber(T& member, const std::string& name, double x) {
 
 template <class T>
 void SetText(T& member, const std::string& name, const std::string& text) {
-  if constexpr (std::is_enum_v<T>) {
+  if constexpr (kIsText<T>) {
+    member = text;
+  } else if constexpr (kIsTextList<T>) {
+    member.clear();
+    std::string word;
+    for (char c : text) {
+      if (c == ',') {
+        member.push_back(word);
+        word.clear();
+      } else {
+        word += c;
+      }
+    }
+    if (!text.empty()) member.push_back(word);
+  } else if constexpr (std::is_enum_v<T>) {
     member = ParseEnum<T>(text, name);
   } else if constexpr (IsOptional<T>::value) {
     if (text == "none") member.reset();
@@ -314,7 +421,9 @@ std::vector<Info> Infos(const S& defaults = S{}) {
   ForEachField(copy, [&](const std::string& name, auto& member, const Spec& spec) {
     using T = std::remove_cvref_t<decltype(member)>;
     std::string range;
-    if constexpr (std::is_enum_v<T>) range = EnumChoices<T>();
+    if constexpr (kIsText<T>) range = spec.choices;
+    else if constexpr (kIsTextList<T>) range = "";
+    else if constexpr (std::is_enum_v<T>) range = EnumChoices<T>();
     else if constexpr (IsOptional<T>::value || std::is_floating_point_v<T>)
       range = spec.range.Bounded() ? spec.range.Text() : "finite";
     else if constexpr (!std::is_same_v<T, bool>) range = spec.range.Text();

@@ -52,7 +52,18 @@ class JsonReader {
     if (it == in_.end()) return;  // missing: the default
     const std::string name = prefix_ + spec.name;
     const J& j = *it;
-    if constexpr (IsOptional<T>::value) {
+    if constexpr (kIsText<T>) {
+      Require(j.is_string(), name + ": a string is expected");
+      member = j.template get<std::string>();
+    } else if constexpr (kIsTextList<T>) {
+      Require(j.is_array(), name + ": a list of strings is expected");
+      T list;
+      for (const J& x : j) {
+        Require(x.is_string(), name + ": a list of strings is expected");
+        list.push_back(x.template get<std::string>());
+      }
+      member = std::move(list);
+    } else if constexpr (IsOptional<T>::value) {
       if (j.is_null()) {
         member.reset();
         return;

@@ -235,10 +235,10 @@ TEST(AssociationPipeline, SmallSegmentsAreNotEvaluated) {
 
 TEST(AssociationPipeline, DemoSequenceSmokeTest) {
   testing::TempDir tmp;
-  DemoSequenceOptions demo;
+  simulation::DemoSequenceOptions demo;
   demo.frames = 8;
-  const auto images = RenderDemoSequence(demo);
-  const auto ids = RenderDemoInstanceMasks(demo);
+  const auto images = simulation::RenderDemoSequence(demo);
+  const auto ids = simulation::RenderDemoInstanceMasks(demo);
   fs::create_directories(tmp.path() / "images");
   fs::create_directories(tmp.path() / "instances");
   for (std::size_t i = 0; i < images.size(); ++i) {

@@ -23,9 +23,9 @@ std::vector<FrameObservation> Process(const std::vector<cv::Mat>& images, const 
 class DemoEval : public ::testing::Test {
  protected:
   void SetUp() override {
-    DemoSequenceOptions demo;
+    simulation::DemoSequenceOptions demo;
     demo.frames = 40;
-    const auto images = RenderDemoSequence(demo);
+    const auto images = simulation::RenderDemoSequence(demo);
     std::vector<cv::Mat> even, odd;
     for (std::size_t i = 0; i < images.size(); ++i) (i % 2 ? odd : even).push_back(images[i]);
     map_ = Process(even, options_.build);

@@ -128,7 +128,7 @@ void WriteOutputs(const NavigationEvalResult& r, const NavigationEvalOptions& o,
                        e.collisions, e.success ? 1 : 0, e.spl, e.soft_spl, e.final_state);
     if (e.success) continue;
     const auto& w = *std::find_if(worlds.begin(), worlds.end(), [&](const auto& p) { return p->seed == e.seed; });
-    const cv::Mat fig = sim::DrawTopDown(w->world, {w->teach.poses, e.trajectory}, 40, e.goal_instance);
+    const cv::Mat fig = simulation::DrawTopDown(w->world, {w->teach.poses, e.trajectory}, 40, e.goal_instance);
     const std::string png = (fs::path(o.output_dir) / "failures" /
                              fmt::format("seed{}_ep{}_{}_{}_{}.png", e.seed, e.episode, e.setting, e.mode, e.split))
                                 .string();

@@ -37,28 +37,28 @@ struct NavigationEvalOptions {
   std::string output_dir;         // per-episode JSON/CSV and failure figures ("" = none)
   bool trace = false;             // keep every step of every episode (NavigationEpisode::trace)
 
-  sim::WorldOptions world;    // seed replaced by each of `seeds`
-  sim::CameraOptions camera;  // 320 x 240, 120 deg by default
-  sim::RobotOptions robot;
-  sim::TeachOptions teach;
+  simulation::WorldOptions world;    // seed replaced by each of `seeds`
+  simulation::CameraOptions camera;  // 320 x 240, 120 deg by default
+  simulation::RobotOptions robot;
+  simulation::TeachOptions teach;
   MapBuildOptions build;      // classical setting (processing width = camera width)
   // Classical: aggregation layers of map and observations, and the stuff
   // (nodes larger/wider than these image fractions) left out of path
   // lengths and plans; ground truth isolates its floor and ceiling
   // instances instead.
-  nav::NavigationMapOptions navigation_map;
+  navigation::NavigationMapOptions navigation_map;
   // Random walk: each step draws a new omega in [-max, max] with this
   // probability (1 = a fresh random (v, omega) every step, v in [0, speed]).
   double random_turn_probability = 1.0;
-  // Bumper reflex in the loop, not in the controllers (sim::SimRobot's
-  // sim::BumperReflex: after a blocked translation, turn in place 3 steps
+  // Bumper reflex in the loop, not in the controllers (simulation::SimRobot's
+  // simulation::BumperReflex: after a blocked translation, turn in place 3 steps
   // the way the controller was turning and drive straight 3 steps). Not in
   // the random walk, which turns after a collision on its own.
   bool bumper_recovery = true;
   // The Navigator's controllers (its mode is set per job): the classical
   // setting, and the ground-truth one (one-hot instance descriptors).
-  nav::NavigatorOptions navigator;
-  nav::NavigatorOptions navigator_ground_truth;
+  navigation::NavigatorOptions navigator;
+  navigation::NavigatorOptions navigator_ground_truth;
 
   NavigationEvalOptions();
   bool IsValid(std::string* error) const;
@@ -73,7 +73,7 @@ struct NavigationEpisode {
   std::uint32_t goal_frame = 0;
   std::size_t goal_nodes = 0;
   std::vector<std::uint32_t> goal_node_ids;  // the goal set given to the Navigator (map node ids)
-  sim::Pose2D start, end;
+  simulation::Pose2D start, end;
   double start_distance = 0;  // geodesic to the goal object (m)
   double shortest = 0;        // start_distance - success_distance (to the success region)
   double final_distance = 0;
@@ -83,7 +83,7 @@ struct NavigationEpisode {
   bool success = false;
   double spl = 0, soft_spl = 0;
   std::string final_state;    // controller state at the end ("" random walk)
-  std::vector<sim::Pose2D> trajectory;
+  std::vector<simulation::Pose2D> trajectory;
   // With NavigationEvalOptions::trace, one entry per command (not the random
   // walk): what the controller saw and decided at trajectory[i].
   struct Step {

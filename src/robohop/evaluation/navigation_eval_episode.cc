@@ -20,26 +20,26 @@ struct Action {
   std::string state;
 };
 
-// Drives the episode's robot (sim::SimRobot: the camera, the unicycle and,
+// Drives the episode's robot (simulation::SimRobot: the camera, the unicycle and,
 // with `bumper_recovery`, the reflex) from ep.start with
 // `act(robot) -> {v, omega, stop, state}` until the success region, a stop
 // or the step budget.
 template <typename Act>
-void Drive(const SeedWorld& w, const sim::GeodesicField& field, const NavigationEvalOptions& o,
+void Drive(const SeedWorld& w, const simulation::GeodesicField& field, const NavigationEvalOptions& o,
            bool bumper_recovery, NavigationEpisode& ep, Act&& act) {
-  sim::SimRobotOptions ro;
+  simulation::SimRobotOptions ro;
   ro.camera = o.camera;
   ro.robot = o.robot;
   ro.bumper_recovery = bumper_recovery;
-  sim::SimRobot robot(w.world, ro, ep.start);
+  simulation::SimRobot robot(w.world, ro, ep.start);
   ep.trajectory.push_back(robot.pose());
   for (int step = 0; step < o.max_steps; ++step) {
-    const sim::Pose2D pose = robot.pose();
+    const simulation::Pose2D pose = robot.pose();
     if (field.At({pose.x, pose.y}) <= o.success_distance) break;
     const Action a = act(robot);
     ep.final_state = a.state;
     if (a.stop) break;
-    const sim::SimRobot::Motion& m = robot.Step(a.v, a.omega);
+    const simulation::SimRobot::Motion& m = robot.Step(a.v, a.omega);
     ep.path_length += std::hypot(m.pose.x - pose.x, m.pose.y - pose.y);
     ep.collisions += m.collided;
     ep.steps = step + 1;
@@ -65,7 +65,7 @@ NavigationEpisode RunEpisode(const SeedWorld& w, int episode, const std::string&
   ep.goal_category = w.world.CategoryOf(goal.instance);
   ep.goal_frame = goal.frame;
   ep.start = w.teach.poses[StartIndex(w.teach, goal.frame, split)];
-  const sim::GeodesicField& field = w.fields.at(goal.instance);
+  const simulation::GeodesicField& field = w.fields.at(goal.instance);
   ep.start_distance = field.At({ep.start.x, ep.start.y});
 
   if (setting == "random-walk") {
@@ -75,7 +75,7 @@ NavigationEpisode RunEpisode(const SeedWorld& w, int episode, const std::string&
     double omega = 0;
     int turning = 0;
     // The random walk has its own turn after a collision: no bumper reflex.
-    Drive(w, field, o, false, ep, [&](const sim::SimRobot& robot) {
+    Drive(w, field, o, false, ep, [&](const simulation::SimRobot& robot) {
       Action a;
       a.state = "random";
       if (robot.collided() && turning == 0) {
@@ -95,25 +95,25 @@ NavigationEpisode RunEpisode(const SeedWorld& w, int episode, const std::string&
     });
   } else {
     const bool gt = setting == "ground-truth";
-    const std::shared_ptr<const nav::NavigationMap>& m = gt ? w.ground_truth : w.classical;
+    const std::shared_ptr<const navigation::NavigationMap>& m = gt ? w.ground_truth : w.classical;
     const std::vector<NodeId> goals = GoalNodes(w, m->map(), goal);
     ep.goal_nodes = goals.size();
     for (const NodeId n : goals) ep.goal_node_ids.push_back(n.value);
     Require(!goals.empty(), "navigation eval: no goal nodes for seed " + std::to_string(w.seed));
-    nav::NavigatorOptions options = gt ? o.navigator_ground_truth : o.navigator;
-    options.mode = nav::ParseControllerMode(mode, "mode");
-    nav::Navigator navigator(m, options);
-    navigator.SetGoal(goals, nav::UnreachableGoal::kAccept);  // one search; unreachable: a failed episode
-    Drive(w, field, o, o.bumper_recovery, ep, [&](sim::SimRobot& robot) {
-      const sim::Pose2D pose = robot.pose();
-      const sim::RenderedFrame& f = robot.Render();
-      const nav::NavigationStep s =
+    navigation::NavigatorOptions options = gt ? o.navigator_ground_truth : o.navigator;
+    options.mode = navigation::ParseControllerMode(mode, "mode");
+    navigation::Navigator navigator(m, options);
+    navigator.SetGoal(goals, navigation::UnreachableGoal::kAccept);  // one search; unreachable: a failed episode
+    Drive(w, field, o, o.bumper_recovery, ep, [&](simulation::SimRobot& robot) {
+      const simulation::Pose2D pose = robot.pose();
+      const simulation::RenderedFrame& f = robot.Render();
+      const navigation::NavigationStep s =
           gt ? navigator.Step(GroundTruthObservation(f.instance_ids, w.gt_dim, o.build.segmenter.min_area_fraction))
              : navigator.Step(f.bgr);
       if (o.trace) {
         NavigationEpisode::Step st;
         st.distance_m = field.At({pose.x, pose.y});
-        st.state = nav::ControlStateName(s.command.state);
+        st.state = navigation::ControlStateName(s.command.state);
         st.v = s.command.v;
         st.omega = s.command.omega;
         if (s.command.target) {
@@ -131,7 +131,7 @@ NavigationEpisode RunEpisode(const SeedWorld& w, int episode, const std::string&
       Action a;
       a.v = s.command.v;
       a.omega = s.command.omega;
-      a.state = nav::ControlStateName(s.command.state);
+      a.state = navigation::ControlStateName(s.command.state);
       a.stop = s.Final();
       return a;
     });

@@ -98,7 +98,7 @@ TEST(NavigationEval, GroundTruthObservationIsOneHotPerInstance) {
   ids(cv::Rect(0, 0, 10, 10)).setTo(5);
   ids(cv::Rect(30, 10, 10, 10)).setTo(7);
   ids.at<int>(19, 39) = 9;  // one pixel: under the area threshold
-  const nav::Observation obs = internal::GroundTruthObservation(ids, 10, 0.01);
+  const navigation::Observation obs = internal::GroundTruthObservation(ids, 10, 0.01);
   ASSERT_EQ(obs.segments.size(), 3u);  // ids 1, 5, 7
   EXPECT_EQ(obs.segments[1].area, 100);
   EXPECT_NEAR(obs.segments[2].centroid_x, 34.5, 0.1);

@@ -17,8 +17,8 @@ Matrix WithContext(const Matrix& one_hot, const Matrix& context) {
   return out;
 }
 
-nav::Observation GroundTruthObservation(const cv::Mat& ids, int dim, double min_area_fraction) {
-  nav::Observation obs;
+navigation::Observation GroundTruthObservation(const cv::Mat& ids, int dim, double min_area_fraction) {
+  navigation::Observation obs;
   obs.image_size = ids.size();
   std::vector<std::int64_t> counts(static_cast<std::size_t>(std::max(dim, 0)), 0);  // per-step: dense
   for (int r = 0; r < ids.rows; ++r) {
@@ -49,7 +49,7 @@ nav::Observation GroundTruthObservation(const cv::Mat& ids, int dim, double min_
   return obs;
 }
 
-std::size_t StartIndex(const sim::TeachRun& teach, std::uint32_t goal_frame, const std::string& split) {
+std::size_t StartIndex(const simulation::TeachRun& teach, std::uint32_t goal_frame, const std::string& split) {
   if (split == "full") return 0;
   const double before = split == "easy" ? 3.0 : 5.0;
   const double target = teach.path_m[goal_frame] - before;
@@ -63,14 +63,14 @@ namespace {
 void BuildClassical(SeedWorld& w, const std::vector<cv::Mat>& images, const NavigationEvalOptions& o) {
   MapBuildOptions build = o.build;
   build.processing_width = o.camera.width;
-  w.classical = nav::NavigationMap::Create(std::make_shared<const TopologicalMap>(BuildMapFromImages(images, build)),
+  w.classical = navigation::NavigationMap::Create(std::make_shared<const TopologicalMap>(BuildMapFromImages(images, build)),
                                            o.navigation_map, build);
 }
 
 void BuildGroundTruth(SeedWorld& w, const NavigationEvalOptions& o) {
   std::vector<FrameObservation> frames;
   for (std::size_t i = 0; i < w.teach_ids.size(); ++i) {
-    nav::Observation obs = GroundTruthObservation(w.teach_ids[i], w.gt_dim, o.build.segmenter.min_area_fraction);
+    navigation::Observation obs = GroundTruthObservation(w.teach_ids[i], w.gt_dim, o.build.segmenter.min_area_fraction);
     FrameObservation f;
     f.frame.id = FrameId(static_cast<std::uint32_t>(i));
     f.frame.width = obs.image_size.width;
@@ -95,7 +95,7 @@ void BuildGroundTruth(SeedWorld& w, const NavigationEvalOptions& o) {
     stuff[i] = category == "floor" || category == "ceiling";
   }
   // Observations are made by GroundTruthObservation, not from images.
-  w.ground_truth = nav::NavigationMap::Create(std::move(map), std::move(node_descriptors), stuff, 1, std::nullopt,
+  w.ground_truth = navigation::NavigationMap::Create(std::move(map), std::move(node_descriptors), stuff, 1, std::nullopt,
                                               o.navigation_map.retriangulate);
 }
 
@@ -119,18 +119,18 @@ void ChooseGoals(SeedWorld& w, const NavigationEvalOptions& o) {
       }
     }
     for (const auto& [id, s] : stats) {
-      if (id <= 0 || s.first < min_area || sim::World::IsStuff(w.world.CategoryOf(id))) continue;
+      if (id <= 0 || s.first < min_area || simulation::World::IsStuff(w.world.CategoryOf(id))) continue;
       const double cx = s.second / s.first;
       if (std::abs(cx - o.camera.width / 2.0) > 0.3 * o.camera.width) continue;
       auto it = w.fields.find(id);
       if (it == w.fields.end())
-        it = w.fields.emplace(id, sim::GeodesicField::ToObject(w.world, id, o.robot.radius)).first;
-      const sim::Pose2D& p = w.teach.poses[f];
+        it = w.fields.emplace(id, simulation::GeodesicField::ToObject(w.world, id, o.robot.radius)).first;
+      const simulation::Pose2D& p = w.teach.poses[f];
       if (it->second.At({p.x, p.y}) > 0.9) continue;
       // Every split must start clearly outside the success region.
       bool far = true;
       for (const char* split : {"easy", "hard", "full"}) {
-        const sim::Pose2D& s = w.teach.poses[StartIndex(w.teach, static_cast<std::uint32_t>(f), split)];
+        const simulation::Pose2D& s = w.teach.poses[StartIndex(w.teach, static_cast<std::uint32_t>(f), split)];
         far = far && it->second.At({s.x, s.y}) >= o.success_distance + 1.5;
       }
       if (far) candidates.push_back({id, static_cast<std::uint32_t>(f)});
@@ -172,15 +172,15 @@ std::unique_ptr<SeedWorld> PrepareSeed(std::uint32_t seed, const NavigationEvalO
                                        bool ground_truth) {
   auto w = std::make_unique<SeedWorld>();
   w->seed = seed;
-  sim::WorldOptions wo = o.world;
+  simulation::WorldOptions wo = o.world;
   wo.seed = seed;
-  w->world = sim::World::Generate(wo);
-  w->teach = sim::PlanTeachRun(w->world, o.teach);
+  w->world = simulation::World::Generate(wo);
+  w->teach = simulation::PlanTeachRun(w->world, o.teach);
   for (const auto& [id, category] : w->world.Categories()) w->gt_dim = std::max(w->gt_dim, id + 1);
-  sim::Renderer renderer(w->world, o.camera);
+  simulation::Renderer renderer(w->world, o.camera);
   std::vector<cv::Mat> images;
-  for (const sim::Pose2D& p : w->teach.poses) {
-    const sim::RenderedFrame& f = renderer.Render(p);
+  for (const simulation::Pose2D& p : w->teach.poses) {
+    const simulation::RenderedFrame& f = renderer.Render(p);
     images.push_back(f.bgr.clone());
     w->teach_ids.push_back(f.instance_ids.clone());
   }

@@ -22,14 +22,14 @@ struct GoalChoice {
 
 struct SeedWorld {
   std::uint32_t seed = 0;
-  sim::World world;
-  sim::TeachRun teach;
+  simulation::World world;
+  simulation::TeachRun teach;
   std::vector<cv::Mat> teach_ids;  // CV_32S instance ids per teach frame
   int gt_dim = 0;                  // one-hot size: largest instance id + 1
   // What the Navigators of each setting share (null when not prepared).
-  std::shared_ptr<const nav::NavigationMap> classical, ground_truth;
+  std::shared_ptr<const navigation::NavigationMap> classical, ground_truth;
   std::vector<GoalChoice> goals;   // one per episode
-  std::map<int, sim::GeodesicField> fields;  // per goal instance
+  std::map<int, simulation::GeodesicField> fields;  // per goal instance
 };
 
 // Generates, renders and maps one seed (the settings that need a map).
@@ -47,7 +47,7 @@ std::unique_ptr<SeedWorld> PrepareSeed(std::uint32_t seed, const NavigationEvalO
 // (localization).
 constexpr float kGroundTruthContextWeight = 0.3f;
 Matrix WithContext(const Matrix& one_hot, const Matrix& context);
-nav::Observation GroundTruthObservation(const cv::Mat& ids, int dim, double min_area_fraction);
+navigation::Observation GroundTruthObservation(const cv::Mat& ids, int dim, double min_area_fraction);
 
 // Goal nodes: map nodes of frames [frame - 2, frame + 2] whose mask is at
 // least half `instance` in the teach frame's instance image.
@@ -55,7 +55,7 @@ std::vector<NodeId> GoalNodes(const SeedWorld& w, const TopologicalMap& map, con
 
 // Teach pose index an episode of `split` starts from: 3 m (easy) or 5 m
 // (hard) of path before the goal frame, or 0 (full).
-std::size_t StartIndex(const sim::TeachRun& teach, std::uint32_t goal_frame, const std::string& split);
+std::size_t StartIndex(const simulation::TeachRun& teach, std::uint32_t goal_frame, const std::string& split);
 
 // Success, shortest, SPL and soft SPL of an episode from its start_distance,
 // final_distance and path_length (the definitions in navigation_eval.h).

@@ -20,10 +20,10 @@ YawEvalOptions::YawEvalOptions() {
   split.height = 240;
   build.graph.close_loop = true;
   // The controllers' own defaults, not the simulator-tuned ones ...
-  navigator.continuous = nav::ContinuousOptions{};
-  navigator.discrete = nav::DiscreteOptions{};
-  nav::DiscreteOptions& discrete = navigator.discrete;
-  nav::ContinuousOptions& continuous = navigator.continuous;
+  navigator.continuous = navigation::ContinuousOptions{};
+  navigator.discrete = navigation::DiscreteOptions{};
+  navigation::DiscreteOptions& discrete = navigator.discrete;
+  navigation::ContinuousOptions& continuous = navigator.continuous;
   // ... for pure rotation: areas barely change, so hops happen as soon as
   // the node is fully in view, and the goal must end up centred.
   discrete.hop_area_ratio = 0.7;
@@ -153,7 +153,7 @@ YawEvalResult EvaluateYaw(const cv::Mat& pano, const YawEvalOptions& options) {
   const std::vector<PanoView> views = PanoViews(options.split);
   std::vector<cv::Mat> images;
   for (const PanoView& v : views) images.push_back(RenderPanoView(pano, v));
-  const std::shared_ptr<const nav::NavigationMap> nav_map = nav::NavigationMap::Create(
+  const std::shared_ptr<const navigation::NavigationMap> nav_map = navigation::NavigationMap::Create(
       std::make_shared<const TopologicalMap>(BuildMapFromImages(images, build)), options.navigation_map, build);
   const TopologicalMap& map = nav_map->map();
   result.map_frames = map.NumFrames();
@@ -176,25 +176,25 @@ YawEvalResult EvaluateYaw(const cv::Mat& pano, const YawEvalOptions& options) {
       const LonLat goal_dir = ViewPixelToLonLat(views[trial.goal_frame],
                                                 {map.nodes[goal.value].x, map.nodes[goal.value].y});
       trial.goal_lon_deg = goal_dir.lon_deg;
-      nav::NavigatorOptions navigator_options = options.navigator;
-      navigator_options.mode = nav::ParseControllerMode(mode, "mode");
-      nav::Navigator navigator(nav_map, navigator_options);
-      navigator.SetGoal({goal}, nav::UnreachableGoal::kAccept);  // an unreachable goal is a failed trial
+      navigation::NavigatorOptions navigator_options = options.navigator;
+      navigator_options.mode = navigation::ParseControllerMode(mode, "mode");
+      navigation::Navigator navigator(nav_map, navigator_options);
+      navigator.SetGoal({goal}, navigation::UnreachableGoal::kAccept);  // an unreachable goal is a failed trial
       double heading = trial.start_heading_deg;
-      nav::ControlState state = nav::ControlState::kSearch;
+      navigation::ControlState state = navigation::ControlState::kSearch;
       for (int step = 0; step < options.max_steps; ++step) {
-        const nav::NavigationStep s = navigator.Step(RenderPanoView(pano, ViewAt(options.split, heading)));
-        const nav::Command& cmd = s.command;
+        const navigation::NavigationStep s = navigator.Step(RenderPanoView(pano, ViewAt(options.split, heading)));
+        const navigation::Command& cmd = s.command;
         state = cmd.state;
         trial.steps = step + 1;
         if (options.trace) {
           const PanoView here = ViewAt(options.split, heading);
           const auto gp = LonLatToViewPixel(here, goal_dir);
-          YawTrial::Step st{WrapDegrees(heading), cmd.omega, nav::ControlStateName(cmd.state),
+          YawTrial::Step st{WrapDegrees(heading), cmd.omega, navigation::ControlStateName(cmd.state),
                             static_cast<int>(cmd.matches.size()), cmd.min_path_length,
                             gp ? gp->x - size.width / 2.0 : 1e9};
-          const nav::Observation& obs = navigator.last_observation();
-          for (const nav::SegmentMatch& m : cmd.matches) {
+          const navigation::Observation& obs = navigator.last_observation();
+          for (const navigation::SegmentMatch& m : cmd.matches) {
             const Node& node = map.nodes[m.node.value];
             const auto truth = LonLatToViewPixel(here, ViewPixelToLonLat(views[node.frame.value], {node.x, node.y}));
             const double seen_x = m.segment < obs.segments.size() ? obs.segments[m.segment].centroid_x : -1e9;
@@ -208,7 +208,7 @@ YawEvalResult EvaluateYaw(const cv::Mat& pano, const YawEvalOptions& options) {
         heading -= cmd.omega * options.dt * 180.0 / M_PI;
       }
       trial.final_heading_deg = WrapDegrees(heading);
-      trial.final_state = nav::ControlStateName(state);
+      trial.final_state = navigation::ControlStateName(state);
       const auto px = LonLatToViewPixel(ViewAt(options.split, heading), goal_dir);
       trial.final_offset_px = px ? px->x - size.width / 2.0 : size.width;
       trial.success = px && std::abs(trial.final_offset_px) <= options.tolerance * size.width;

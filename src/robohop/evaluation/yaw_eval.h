@@ -34,7 +34,7 @@ struct YawEvalOptions {
   MapBuildOptions build;   // classical pipeline; graph.close_loop is forced on
   // Aggregation layers for map and views, and the large segments ("stuff")
   // left out of the path lengths.
-  nav::NavigationMapOptions navigation_map;
+  navigation::NavigationMapOptions navigation_map;
   int trials = 20;         // per mode, [1, 100000]
   std::uint32_t seed = 1;
   std::vector<std::string> modes = {"continuous", "discrete"};
@@ -43,7 +43,7 @@ struct YawEvalOptions {
   double tolerance = 0.05; // of the image width, (0, 0.5]
   bool trace = false;      // keep every step of every trial (YawTrial::trace)
   // The controllers (mode set per trial); pure-rotation settings below.
-  nav::NavigatorOptions navigator;
+  navigation::NavigatorOptions navigator;
   YawEvalOptions();
   bool IsValid(std::string* error) const;
 };

@@ -39,9 +39,9 @@ TEST(LocalizerOptions, DefaultsValidAndRangesChecked) {
 // Map the even frames of a rendered sequence, localize the odd ones: each
 // must land within one frame of its true neighbours.
 TEST(Localizer, LocalizesInterleavedFramesOfADemoSequence) {
-  DemoSequenceOptions demo;
+  simulation::DemoSequenceOptions demo;
   demo.frames = 24;
-  const std::vector<cv::Mat> images = RenderDemoSequence(demo);
+  const std::vector<cv::Mat> images = simulation::RenderDemoSequence(demo);
   std::vector<cv::Mat> map_images, query_images;
   for (std::size_t i = 0; i < images.size(); ++i) (i % 2 ? query_images : map_images).push_back(images[i]);
   MapBuildOptions options;
@@ -62,9 +62,9 @@ TEST(Localizer, LocalizesInterleavedFramesOfADemoSequence) {
 }
 
 TEST(Localizer, IdenticalImageLocalizesToItself) {
-  DemoSequenceOptions demo;
+  simulation::DemoSequenceOptions demo;
   demo.frames = 8;
-  const std::vector<cv::Mat> images = RenderDemoSequence(demo);
+  const std::vector<cv::Mat> images = simulation::RenderDemoSequence(demo);
   MapBuildOptions options;
   const TopologicalMap map = BuildMapFromImages(images, options);
   FrameProcessor processor(options);

@@ -21,10 +21,10 @@ namespace robohop {
 namespace {
 
 std::vector<std::string> WriteDemo(const testing::TempDir& dir, int frames) {
-  DemoSequenceOptions demo;
+  simulation::DemoSequenceOptions demo;
   demo.frames = frames;
   std::vector<std::string> paths;
-  const auto images = RenderDemoSequence(demo);
+  const auto images = simulation::RenderDemoSequence(demo);
   for (std::size_t i = 0; i < images.size(); ++i) {
     paths.push_back(dir.File("frame_" + std::to_string(100 + i) + ".png"));
     cv::imwrite(paths.back(), images[i]);
@@ -58,9 +58,9 @@ TEST(MapBuildOptions, DefaultsValidAndJsonRoundTrip) {
 // values, as a shorter exposure gives) is segmented and described like the
 // original; without it, it is not.
 TEST(FrameProcessor, AutomaticExposureUndoesADarkening) {
-  DemoSequenceOptions demo;
+  simulation::DemoSequenceOptions demo;
   demo.frames = 2;
-  const cv::Mat image = RenderDemoSequence(demo)[0];
+  const cv::Mat image = simulation::RenderDemoSequence(demo)[0];
   cv::Mat dark;
   image.convertTo(dark, CV_8UC3, 0.3);
   struct Comparison {
@@ -95,9 +95,9 @@ TEST(FrameProcessor, AutomaticExposureUndoesADarkening) {
 // exposure, a colour cast and a gamma change is segmented and described like
 // the original; the option is stored with the map, off for old maps.
 TEST(FrameProcessor, PhotometricNormalizationUndoesACastAndGamma) {
-  DemoSequenceOptions demo;
+  simulation::DemoSequenceOptions demo;
   demo.frames = 2;
-  const cv::Mat image = RenderDemoSequence(demo)[0];
+  const cv::Mat image = simulation::RenderDemoSequence(demo)[0];
   const cv::Mat changed = testing::ChangeGainsAndGamma(image, {0.5, 0.4, 0.25}, 1.5);  // B, G, R gains
   auto best_similarity = [&](const MapBuildOptions& options) {
     FrameProcessor processor(options);
@@ -300,9 +300,9 @@ TEST(FrameProcessor, CallersMasksAndDescriptorsAreRecordedNotRun) {
   EXPECT_FALSE(bad.IsValid(&error));
   EXPECT_NE(error.find("min_area_fraction"), std::string::npos) << error;
 
-  DemoSequenceOptions demo;
+  simulation::DemoSequenceOptions demo;
   demo.frames = 2;
-  const cv::Mat image = RenderDemoSequence(demo)[0];
+  const cv::Mat image = simulation::RenderDemoSequence(demo)[0];
   FrameProcessor processor(o);
   EXPECT_EQ(processor.DescriptorName(), "npy");
   try {
@@ -359,9 +359,9 @@ TEST(FrameProcessor, CallersMasksAndDescriptorsAreRecordedNotRun) {
 // refused with the caller's methods up front as image files are, not at
 // the first frame with a message about Python's query calls.
 TEST(FrameProcessor, CallersMethodsAreRefusedForInMemoryImagesToo) {
-  DemoSequenceOptions demo;
+  simulation::DemoSequenceOptions demo;
   demo.frames = 2;
-  const std::vector<cv::Mat> images = RenderDemoSequence(demo);
+  const std::vector<cv::Mat> images = simulation::RenderDemoSequence(demo);
   for (const bool masks : {true, false}) {
     MapBuildOptions one;
     (masks ? one.segmenter.method : one.describer.method) = masks ? kCallerMasks : kCallerDescriptors;

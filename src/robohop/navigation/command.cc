@@ -1,6 +1,6 @@
 #include "robohop/navigation/command.h"
 
-namespace robohop::nav {
+namespace robohop::navigation {
 
 const char* ControlStateName(ControlState state) {
   switch (state) {
@@ -17,4 +17,4 @@ const char* ControlStateName(ControlState state) {
   return "unknown";
 }
 
-}  // namespace robohop::nav
+}  // namespace robohop::navigation

@@ -10,7 +10,7 @@
 
 #include "robohop/core/ids.h"
 
-namespace robohop::nav {
+namespace robohop::navigation {
 
 enum class ControlState {
   kLost,    // discrete: the plan node is not seen; rotating in place to search
@@ -49,4 +49,4 @@ struct Command {
   int min_path_length = -1;              // continuous: over the matches, -1 none
 };
 
-}  // namespace robohop::nav
+}  // namespace robohop::navigation

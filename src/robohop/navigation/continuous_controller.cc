@@ -8,7 +8,7 @@
 #include "robohop/localization/localizer.h"
 #include "robohop/navigation/localize_frame.h"
 
-namespace robohop::nav {
+namespace robohop::navigation {
 
 bool ContinuousOptions::IsValid(std::string* error) const {
   // The declared ranges (Describe); no cross-field rule.
@@ -202,4 +202,4 @@ Command& ContinuousController::MoveTowards(double offset, Command& cmd) {
   return cmd;
 }
 
-}  // namespace robohop::nav
+}  // namespace robohop::navigation

@@ -43,7 +43,7 @@
 #include "robohop/navigation/localize_frame.h"
 #include "robohop/navigation/observation.h"
 
-namespace robohop::nav {
+namespace robohop::navigation {
 
 struct ContinuousOptions {
   float match_threshold = 0.9f;  // [-1, 1]
@@ -171,4 +171,4 @@ class ContinuousController {
   std::vector<std::vector<std::uint32_t>> frame_neighbours_;  // ... and goal_align_frame_hops >= 0
 };
 
-}  // namespace robohop::nav
+}  // namespace robohop::navigation

@@ -10,7 +10,7 @@
 #include "robohop/navigation/localize_frame.h"
 #include "robohop/planning/planner.h"
 
-namespace robohop::nav {
+namespace robohop::navigation {
 namespace {
 
 using namespace testing;  // Seg, OneHot, Obs, kDim, kImage (test_observations.h)
@@ -622,4 +622,4 @@ TEST(DiscreteController, FinalApproachByTheGoalsVerifiedViews) {
 }
 
 }  // namespace
-}  // namespace robohop::nav
+}  // namespace robohop::navigation

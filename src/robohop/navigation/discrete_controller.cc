@@ -6,7 +6,7 @@
 #include "robohop/core/error.h"
 #include "robohop/navigation/localize_frame.h"
 
-namespace robohop::nav {
+namespace robohop::navigation {
 
 bool DiscreteOptions::IsValid(std::string* error) const {
   // The declared ranges (Describe); no cross-field rule.
@@ -151,4 +151,4 @@ Command DiscreteController::Step(const Observation& obs) {
   return cmd;
 }
 
-}  // namespace robohop::nav
+}  // namespace robohop::navigation

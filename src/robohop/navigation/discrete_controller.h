@@ -24,7 +24,7 @@
 #include "robohop/navigation/localize_frame.h"
 #include "robohop/navigation/observation.h"
 
-namespace robohop::nav {
+namespace robohop::navigation {
 
 struct DiscreteOptions {
   float match_threshold = 0.9f;  // cosine similarity to accept a match, [-1, 1]
@@ -153,4 +153,4 @@ class DiscreteController {
   std::vector<GoalView> goal_views_;  // with goal_align_min_matches > 0: the last node (and its views)
 };
 
-}  // namespace robohop::nav
+}  // namespace robohop::navigation

@@ -5,7 +5,7 @@
 #include "robohop/core/error.h"
 #include "robohop/graph/edges.h"
 
-namespace robohop::nav {
+namespace robohop::navigation {
 
 GoalDistances::GoalDistances(const Planner& planner, const std::vector<NodeId>& goals)
     : GoalDistances(
@@ -67,4 +67,4 @@ TopologicalMap PlanningGraphWithout(const TopologicalMap& map, const std::vector
   return g;
 }
 
-}  // namespace robohop::nav
+}  // namespace robohop::navigation

@@ -12,7 +12,7 @@
 #include "robohop/core/map.h"
 #include "robohop/planning/planner.h"
 
-namespace robohop::nav {
+namespace robohop::navigation {
 
 class GoalDistances {
  public:
@@ -71,4 +71,4 @@ std::vector<bool> FlagLargeSegments(const TopologicalMap& map, double max_area_f
 TopologicalMap PlanningGraphWithout(const TopologicalMap& map, const std::vector<bool>& flags,
                                     bool retriangulate = false);
 
-}  // namespace robohop::nav
+}  // namespace robohop::navigation

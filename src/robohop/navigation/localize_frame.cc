@@ -9,7 +9,7 @@
 #include "robohop/localization/localizer.h"
 #include "robohop/localization/retrieval.h"
 
-namespace robohop::nav {
+namespace robohop::navigation {
 
 std::optional<FrameId> LocalizeFrame(const TopologicalMap& map, const Matrix& node_descriptors,
                                      const Observation& observation, float threshold) {
@@ -249,4 +249,4 @@ std::vector<NodeId> PlanFromObservation(const TopologicalMap& map, const Matrix&
   return frame ? PlanFromFrame(planner, *frame, goals) : std::vector<NodeId>{};
 }
 
-}  // namespace robohop::nav
+}  // namespace robohop::navigation

@@ -11,7 +11,7 @@
 #include "robohop/navigation/observation.h"
 #include "robohop/planning/planner.h"
 
-namespace robohop::nav {
+namespace robohop::navigation {
 
 // The voted map frame (ties: larger similarity sum), none when no segment
 // matches above `threshold`. `node_descriptors`: NumNodes rows, normalized.
@@ -107,4 +107,4 @@ std::vector<NodeId> PlanFromObservation(const TopologicalMap& map, const Matrix&
                                         const Planner& planner, const Observation& observation,
                                         float threshold, const std::vector<NodeId>& goals);
 
-}  // namespace robohop::nav
+}  // namespace robohop::navigation

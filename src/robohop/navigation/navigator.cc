@@ -15,7 +15,7 @@
 #include "robohop/queries/text_encoder.h"
 #include "robohop/queries/text_query.h"
 
-namespace robohop::nav {
+namespace robohop::navigation {
 
 const char* ControllerModeName(ControllerMode mode) { return fields::NameOf(mode); }
 
@@ -360,4 +360,4 @@ NavigationStep Navigator::Step(const Observation& observation) {
   return s;
 }
 
-}  // namespace robohop::nav
+}  // namespace robohop::navigation

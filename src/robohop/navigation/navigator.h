@@ -3,11 +3,11 @@
 // front end (the CLI's `navigate`, `eval navigation`, `eval yaw`, Python,
 // ROS) drives a robot through a Navigator; none re-implements the loop.
 //
-//   auto nav_map = nav::NavigationMap::Create(std::make_shared<TopologicalMap>(LoadMap(path)));
-//   nav::Navigator navigator(nav_map, nav::NavigatorOptions{});
+//   auto nav_map = navigation::NavigationMap::Create(std::make_shared<TopologicalMap>(LoadMap(path)));
+//   navigation::Navigator navigator(nav_map, navigation::NavigatorOptions{});
 //   navigator.SetGoal({goal_node});
 //   while (robot.ok()) {
-//     const nav::NavigationStep s = navigator.Step(robot.Image());  // BGR
+//     const navigation::NavigationStep s = navigator.Step(robot.Image());  // BGR
 //     robot.Drive(s.command.v, s.command.omega);                    // m/s, rad/s
 //     if (s.Final()) break;                                         // done or failed (reason says why)
 //   }
@@ -51,7 +51,7 @@ namespace robohop {
 class TextEncoder;
 }
 
-namespace robohop::nav {
+namespace robohop::navigation {
 
 enum class ControllerMode { kContinuous, kDiscrete };
 // Its names, once (core/fields.h).
@@ -328,4 +328,4 @@ class Navigator {
   Observation last_observation_;
 };
 
-}  // namespace robohop::nav
+}  // namespace robohop::navigation

@@ -16,7 +16,7 @@
 #include "robohop/mapping/map_builder.h"
 #include "robohop/simulation/demo_sequence.h"
 
-namespace robohop::nav {
+namespace robohop::navigation {
 namespace {
 
 using namespace testing;  // Seg, OneHot, Obs, kDim, kImage (test_observations.h)
@@ -387,9 +387,9 @@ TEST(Navigator, GoalHelpersNameWhatIsOutOfRange) {
 // Images in, commands out: a classical map of the demo sequence, and the
 // Navigator fed the sequence's own frames localizes on them.
 TEST(Navigator, ImagesInCommandsOut) {
-  DemoSequenceOptions demo;
+  simulation::DemoSequenceOptions demo;
   demo.frames = 6;
-  const std::vector<cv::Mat> images = RenderDemoSequence(demo);
+  const std::vector<cv::Mat> images = simulation::RenderDemoSequence(demo);
   MapBuildOptions build;
   build.processing_width = images.front().cols;
   auto map = std::make_shared<const TopologicalMap>(BuildMapFromImages(images, build));
@@ -423,4 +423,4 @@ TEST(Navigator, ImagesInCommandsOut) {
 }
 
 }  // namespace
-}  // namespace robohop::nav
+}  // namespace robohop::navigation

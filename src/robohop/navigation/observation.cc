@@ -2,7 +2,7 @@
 
 #include "robohop/localization/localizer.h"
 
-namespace robohop::nav {
+namespace robohop::navigation {
 
 Observation MakeObservation(FrameObservation frame, const GraphOptions& graph, int layers) {
   Observation obs;
@@ -37,4 +37,4 @@ double AreaFraction(const Segment& segment, cv::Size image_size) {
   return static_cast<double>(segment.area) / std::max(1, image_size.area());
 }
 
-}  // namespace robohop::nav
+}  // namespace robohop::navigation

@@ -17,7 +17,7 @@
 #include "robohop/graph/graph_options.h"
 #include "robohop/mapping/map_builder.h"
 
-namespace robohop::nav {
+namespace robohop::navigation {
 
 struct Observation {
   std::vector<Segment> segments;
@@ -42,4 +42,4 @@ double NormalizedOffset(const TopologicalMap& map, NodeId node);
 // Segment area as a fraction of the image area.
 double AreaFraction(const Segment& segment, cv::Size image_size);
 
-}  // namespace robohop::nav
+}  // namespace robohop::navigation

@@ -11,7 +11,7 @@
 #include "robohop/core/types.h"
 #include "robohop/navigation/observation.h"
 
-namespace robohop::nav::testing {
+namespace robohop::navigation::testing {
 
 inline constexpr int kDim = 8;
 inline const cv::Size kImage(100, 80);
@@ -44,4 +44,4 @@ inline Observation Obs(const std::vector<std::pair<Segment, int>>& segs) {
   return o;
 }
 
-}  // namespace robohop::nav::testing
+}  // namespace robohop::navigation::testing

@@ -48,11 +48,11 @@ Json LocalizationJson(const QueryLocalization& r) {
           {"matches", matches}};
 }
 
-Json NavigationStepJson(const nav::NavigationStep& s) {
-  const nav::Command& c = s.command;
+Json NavigationStepJson(const navigation::NavigationStep& s) {
+  const navigation::Command& c = s.command;
   Json out = {{"step", s.step},
-              {"state", nav::ControlStateName(c.state)},
-              {"reason", nav::StopReasonName(s.reason)},
+              {"state", navigation::ControlStateName(c.state)},
+              {"reason", navigation::StopReasonName(s.reason)},
               {"v", c.v},
               {"omega", c.omega},
               {"matches", c.matches.size()},

@@ -30,7 +30,7 @@ Json LocalizationJson(const QueryLocalization& localization);
 // {"step", "state", "reason", "v", "omega", "matches" (count),
 // "path_length" (-1 unknown), "localized_frame"?, "target_node"?,
 // "plan_step"? (discrete)}.
-Json NavigationStepJson(const nav::NavigationStep& step);
+Json NavigationStepJson(const navigation::NavigationStep& step);
 
 // What a map holds, in one set of keys for `robohop info`, `robohop map`,
 // the viewer's /api/info and Python's Map.summary(): counts, descriptor and

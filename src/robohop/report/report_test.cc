@@ -64,9 +64,9 @@ TEST(Report, LocalizationJsonHasNullFrameWhenNotLocalized) {
 }
 
 TEST(Report, NavigationStepJsonSaysStateReasonAndCommand) {
-  nav::NavigationStep s;
+  navigation::NavigationStep s;
   s.step = 12;
-  s.command.state = nav::ControlState::kTrack;
+  s.command.state = navigation::ControlState::kTrack;
   s.command.v = 0.4;
   s.command.omega = -0.2;
   s.command.target = NodeId(17);
@@ -82,9 +82,9 @@ TEST(Report, NavigationStepJsonSaysStateReasonAndCommand) {
   EXPECT_EQ(j["path_length"], 5);
   EXPECT_EQ(j["target_node"], 17);
   EXPECT_FALSE(j.contains("localized_frame"));
-  s.command = nav::Command{};
-  s.command.state = nav::ControlState::kFailed;
-  s.reason = nav::StopReason::kUnreachable;
+  s.command = navigation::Command{};
+  s.command.state = navigation::ControlState::kFailed;
+  s.reason = navigation::StopReason::kUnreachable;
   s.command.localized_frame = FrameId(2);
   j = NavigationStepJson(s);
   EXPECT_EQ(j["state"], "failed");

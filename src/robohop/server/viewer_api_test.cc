@@ -29,10 +29,10 @@ struct DemoMap {
 
 const DemoMap& Demo() {
   static const DemoMap demo = [] {
-    DemoSequenceOptions o;
+    simulation::DemoSequenceOptions o;
     o.frames = 5;
     DemoMap d;
-    d.images = RenderDemoSequence(o);
+    d.images = simulation::RenderDemoSequence(o);
     d.map = std::make_shared<const TopologicalMap>(BuildMapFromImages(d.images, MapBuildOptions{}));
     return d;
   }();

@@ -1,6 +1,6 @@
 #include "robohop/simulation/bumper_reflex.h"
 
-namespace robohop::sim {
+namespace robohop::simulation {
 
 void BumperReflex::Apply(bool collided, double max_omega, double* v, double* omega) {
   if (collided) {  // (again while recovering: turn further the same way)
@@ -14,4 +14,4 @@ void BumperReflex::Apply(bool collided, double max_omega, double* v, double* ome
   }
 }
 
-}  // namespace robohop::sim
+}  // namespace robohop::simulation

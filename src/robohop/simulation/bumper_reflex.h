@@ -2,12 +2,12 @@
 // a blocked translation the base turns in place kTurnSteps steps (at full
 // rate, the way the command was turning) and then drives straight
 // kStraightSteps steps; blocked again while recovering, it turns further
-// the same way. sim::SimRobot (robot.h) applies it to every command: the
+// the same way. simulation::SimRobot (robot.h) applies it to every command: the
 // robot that `navigate --sim`, `eval navigation`, the ROS simulator node and
 // Python drive.
 #pragma once
 
-namespace robohop::sim {
+namespace robohop::simulation {
 
 class BumperReflex {
  public:
@@ -25,4 +25,4 @@ class BumperReflex {
   double sign_ = 1;
 };
 
-}  // namespace robohop::sim
+}  // namespace robohop::simulation

@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-namespace robohop::sim {
+namespace robohop::simulation {
 namespace {
 
 TEST(BumperReflex, PassesCommandsThroughUntilABump) {
@@ -48,4 +48,4 @@ TEST(BumperReflex, ABumpWhileRecoveringKeepsTheTurnDirectionAndResetForgets) {
 }
 
 }  // namespace
-}  // namespace robohop::sim
+}  // namespace robohop::simulation

@@ -9,7 +9,7 @@
 
 #include "robohop/simulation/demo_scene.h"
 
-namespace robohop::demo {
+namespace robohop::simulation::demo {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -261,4 +261,4 @@ void RenderFrame(const Scene& scene, const Camera& camera, cv::Mat* bgr, cv::Mat
   }
 }
 
-}  // namespace robohop::demo
+}  // namespace robohop::simulation::demo

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <random>
 
-namespace robohop::demo {
+namespace robohop::simulation::demo {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -200,4 +200,4 @@ double Fbm(double x, double y, std::uint32_t seed) {
           ValueNoise(4.07 * x, 4.07 * y, seed + 31)) / 7.0;
 }
 
-}  // namespace robohop::demo
+}  // namespace robohop::simulation::demo

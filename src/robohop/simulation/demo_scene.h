@@ -12,7 +12,7 @@
 
 #include "robohop/simulation/demo_sequence.h"
 
-namespace robohop::demo {
+namespace robohop::simulation::demo {
 
 inline constexpr double kFloorY = 1.3;       // floor plane Y (camera at Y = 0)
 inline constexpr double kWallZ = 9.5;        // back wall plane Z
@@ -67,4 +67,4 @@ double HashUnit(std::int64_t ix, std::int64_t iy, std::uint32_t seed);  // [0, 1
 double ValueNoise(double x, double y, std::uint32_t seed);            // [0, 1)
 double Fbm(double x, double y, std::uint32_t seed);                   // [0, 1), 3 octaves
 
-}  // namespace robohop::demo
+}  // namespace robohop::simulation::demo

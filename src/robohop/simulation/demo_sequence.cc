@@ -3,7 +3,7 @@
 #include "robohop/core/error.h"
 #include "robohop/simulation/demo_scene.h"
 
-namespace robohop {
+namespace robohop::simulation {
 namespace {
 
 bool Fail(std::string* error, const std::string& message) {
@@ -19,12 +19,12 @@ void RequireValid(const DemoSequenceOptions& options) {
 // Renders every frame's image or (instance_masks) its instance-id mask.
 std::vector<cv::Mat> RenderFrames(const DemoSequenceOptions& options, bool instance_masks) {
   RequireValid(options);
-  const demo::Scene scene = demo::MakeScene(options);
+  const simulation::demo::Scene scene = simulation::demo::MakeScene(options);
   std::vector<cv::Mat> out(options.frames);
   for (int i = 0; i < options.frames; ++i) {
     cv::Mat* image = instance_masks ? nullptr : &out[i];
     cv::Mat* mask = instance_masks ? &out[i] : nullptr;
-    demo::RenderFrame(scene, demo::MakeCamera(options, i), image, mask);
+    simulation::demo::RenderFrame(scene, simulation::demo::MakeCamera(options, i), image, mask);
   }
   return out;
 }
@@ -56,4 +56,4 @@ std::vector<cv::Mat> RenderDemoInstanceMasks(const DemoSequenceOptions& options)
   return RenderFrames(options, /*instance_masks=*/true);
 }
 
-}  // namespace robohop
+}  // namespace robohop::simulation

@@ -12,7 +12,7 @@
 
 #include <opencv2/core.hpp>
 
-namespace robohop {
+namespace robohop::simulation {
 
 struct DemoSequenceOptions {
   int frames = 24;        // number of images, [2, 100000]
@@ -40,4 +40,4 @@ std::vector<cv::Mat> RenderDemoSequence(const DemoSequenceOptions& options);
 // options.
 std::vector<cv::Mat> RenderDemoInstanceMasks(const DemoSequenceOptions& options);
 
-}  // namespace robohop
+}  // namespace robohop::simulation

@@ -8,7 +8,7 @@
 
 #include "robohop/core/error.h"
 
-namespace robohop {
+namespace robohop::simulation {
 namespace {
 
 double MeanAbsDiff(const cv::Mat& a, const cv::Mat& b) {
@@ -227,4 +227,4 @@ TEST(DemoInstanceMasks, ObjectsGrowAsTheCameraApproaches) {
 }
 
 }  // namespace
-}  // namespace robohop
+}  // namespace robohop::simulation

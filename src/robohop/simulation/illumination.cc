@@ -10,7 +10,7 @@
 #include "robohop/core/error.h"
 #include "robohop/simulation/sim_random.h"
 
-namespace robohop::sim {
+namespace robohop::simulation {
 
 bool IlluminationChange::IsValid(std::string* error) const {
   auto fail = [&](const std::string& m) {
@@ -65,4 +65,4 @@ cv::Mat ApplyIllumination(const cv::Mat& bgr, const IlluminationChange& c, std::
   return out;
 }
 
-}  // namespace robohop::sim
+}  // namespace robohop::simulation

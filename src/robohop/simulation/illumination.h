@@ -8,7 +8,7 @@
 
 #include <opencv2/core.hpp>
 
-namespace robohop::sim {
+namespace robohop::simulation {
 
 struct IlluminationChange {
   double exposure = 1.0;     // multiplies linear intensity; < 1 darkens, (0, 4]
@@ -29,4 +29,4 @@ struct IlluminationChange {
 // platform. Throws robohop::Error for invalid options or another image type.
 cv::Mat ApplyIllumination(const cv::Mat& bgr, const IlluminationChange& change, std::uint32_t image_index);
 
-}  // namespace robohop::sim
+}  // namespace robohop::simulation

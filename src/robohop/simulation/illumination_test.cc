@@ -7,7 +7,7 @@
 
 #include "robohop/core/error.h"
 
-namespace robohop::sim {
+namespace robohop::simulation {
 namespace {
 
 cv::Mat Gradient() {
@@ -89,4 +89,4 @@ TEST(Illumination, InvalidChangesAreRefusedNamingTheField) {
 }
 
 }  // namespace
-}  // namespace robohop::sim
+}  // namespace robohop::simulation

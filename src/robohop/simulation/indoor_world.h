@@ -17,7 +17,7 @@
 
 #include "robohop/core/progress.h"
 
-namespace robohop::sim {
+namespace robohop::simulation {
 
 struct WorldOptions {
   std::uint32_t seed = 1;
@@ -246,4 +246,4 @@ void WriteTeachRun(const World& world, const TeachRun& run, const CameraOptions&
 cv::Mat DrawTopDown(const World& world, const std::vector<std::vector<Pose2D>>& trajectories,
                     double pixels_per_m = 40, int goal_instance = 0);
 
-}  // namespace robohop::sim
+}  // namespace robohop::simulation

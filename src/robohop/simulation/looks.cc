@@ -4,7 +4,7 @@
 
 #include "robohop/simulation/sim_random.h"
 
-namespace robohop::sim {
+namespace robohop::simulation {
 
 cv::Vec3b HsvToBgr(double hue, double saturation, double value) {
   hue = std::fmod(std::fmod(hue, 360.0) + 360.0, 360.0);
@@ -49,4 +49,4 @@ World::Look RandomWallLook(std::mt19937& rng) {
   return look;
 }
 
-}  // namespace robohop::sim
+}  // namespace robohop::simulation

@@ -9,7 +9,7 @@
 #include "robohop/simulation/indoor_world.h"
 #include "robohop/simulation/sim_random.h"
 
-namespace robohop::sim {
+namespace robohop::simulation {
 namespace {
 
 Pose2D Arc(const Pose2D& p, double v, double omega, double dt) {
@@ -202,4 +202,4 @@ std::vector<cv::Point2d> GeodesicField::PathFrom(cv::Point2d p) const {
   return path;
 }
 
-}  // namespace robohop::sim
+}  // namespace robohop::simulation

@@ -7,7 +7,7 @@
 #include "robohop/simulation/indoor_world.h"
 #include "robohop/simulation/sim_test_scenes.h"
 
-namespace robohop::sim {
+namespace robohop::simulation {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -125,4 +125,4 @@ TEST(Geodesic, DistanceToAnObjectIsZeroBesideIt) {
 }
 
 }  // namespace
-}  // namespace robohop::sim
+}  // namespace robohop::simulation

@@ -13,7 +13,7 @@
 #include "robohop/simulation/indoor_world.h"
 #include "robohop/simulation/sim_random.h"
 
-namespace robohop::sim {
+namespace robohop::simulation {
 namespace {
 
 constexpr double kNear = 1e-3;
@@ -221,4 +221,4 @@ const RenderedFrame& Renderer::Render(const Pose2D& pose) {
   return frame_;
 }
 
-}  // namespace robohop::sim
+}  // namespace robohop::simulation

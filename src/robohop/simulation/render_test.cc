@@ -8,7 +8,7 @@
 #include "robohop/simulation/indoor_world.h"
 #include "robohop/simulation/sim_test_scenes.h"
 
-namespace robohop::sim {
+namespace robohop::simulation {
 namespace {
 
 using testing::Box;
@@ -190,4 +190,4 @@ TEST(Render, ObjectsHaveDistinctLooks) {
 }
 
 }  // namespace
-}  // namespace robohop::sim
+}  // namespace robohop::simulation

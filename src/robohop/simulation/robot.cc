@@ -8,7 +8,7 @@
 
 #include "robohop/core/error.h"
 
-namespace robohop::sim {
+namespace robohop::simulation {
 
 bool SimRobotOptions::IsValid(std::string* error) const { return camera.IsValid(error) && robot.IsValid(error); }
 
@@ -54,4 +54,4 @@ void SimRobot::Reset(const Pose2D& p) {
   steps_ = 0;
 }
 
-}  // namespace robohop::sim
+}  // namespace robohop::simulation

@@ -5,9 +5,9 @@
 // (ros/bridge/sim_bridge.h) and Python's robohop.sim.Robot, so the same
 // commands from the same pose give the same trajectory in all of them.
 //
-//   sim::SimRobot robot(world, sim::SimRobotOptions{}, teach.poses.front());
+//   simulation::SimRobot robot(world, simulation::SimRobotOptions{}, teach.poses.front());
 //   for (...) {
-//     const nav::NavigationStep s = navigator.Step(robot.Render().bgr);
+//     const navigation::NavigationStep s = navigator.Step(robot.Render().bgr);
 //     if (s.Final()) break;              // a final command is not driven
 //     robot.Step(s.command.v, s.command.omega);
 //   }
@@ -19,7 +19,7 @@
 #include "robohop/simulation/bumper_reflex.h"
 #include "robohop/simulation/indoor_world.h"
 
-namespace robohop::sim {
+namespace robohop::simulation {
 
 // What the robot is (the world is given to it).
 struct SimRobotOptions {
@@ -73,4 +73,4 @@ class SimRobot {
   std::uint64_t steps_ = 0;
 };
 
-}  // namespace robohop::sim
+}  // namespace robohop::simulation

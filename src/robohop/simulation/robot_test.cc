@@ -10,7 +10,7 @@
 #include "robohop/core/error.h"
 #include "robohop/simulation/sim_test_scenes.h"
 
-namespace robohop::sim {
+namespace robohop::simulation {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -123,4 +123,4 @@ TEST(SimRobot, RefusesANonFiniteCommandAndBadOptions) {
 }
 
 }  // namespace
-}  // namespace robohop::sim
+}  // namespace robohop::simulation

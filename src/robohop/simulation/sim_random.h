@@ -9,7 +9,7 @@
 
 #include "robohop/simulation/indoor_world.h"
 
-namespace robohop::sim {
+namespace robohop::simulation {
 
 // Uniform in [a, b).
 inline double Uniform(std::mt19937& rng, double a, double b) {
@@ -63,4 +63,4 @@ inline double PatternMix(const World::Look& look, double u, double v, int salt) 
   }
 }
 
-}  // namespace robohop::sim
+}  // namespace robohop::simulation

@@ -3,7 +3,7 @@
 
 #include "robohop/simulation/indoor_world.h"
 
-namespace robohop::sim::testing {
+namespace robohop::simulation::testing {
 
 inline SimObject Box(const char* category, double cx, double cy, double hx, double hy, double bottom,
                      double top) {
@@ -30,4 +30,4 @@ inline World OneRoom(double x0, double y0, double w, double h, std::vector<SimOb
   return World::FromLayout(layout);
 }
 
-}  // namespace robohop::sim::testing
+}  // namespace robohop::simulation::testing

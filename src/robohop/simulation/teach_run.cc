@@ -9,7 +9,7 @@
 #include "robohop/simulation/indoor_world.h"
 #include "robohop/simulation/sim_random.h"
 
-namespace robohop::sim {
+namespace robohop::simulation {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -182,4 +182,4 @@ TeachRun PlanTeachRun(const World& world, const TeachOptions& options) {
   return run;
 }
 
-}  // namespace robohop::sim
+}  // namespace robohop::simulation

@@ -12,7 +12,7 @@
 #include "robohop/simulation/indoor_world.h"
 #include "robohop/testing/testing.h"
 
-namespace robohop::sim {
+namespace robohop::simulation {
 namespace {
 
 World SeedWorld(std::uint32_t seed) {
@@ -156,4 +156,4 @@ TEST(Teach, TopDownDrawsTheWorldAndPath) {
 }
 
 }  // namespace
-}  // namespace robohop::sim
+}  // namespace robohop::simulation

@@ -11,7 +11,7 @@
 #include "robohop/core/image_io.h"
 #include "robohop/simulation/indoor_world.h"
 
-namespace robohop::sim {
+namespace robohop::simulation {
 namespace fs = std::filesystem;
 namespace {
 
@@ -82,4 +82,4 @@ void WriteTeachRun(const World& world, const TeachRun& run, const CameraOptions&
   WriteJson(root / "poses.json", meta);
 }
 
-}  // namespace robohop::sim
+}  // namespace robohop::simulation

@@ -10,7 +10,7 @@
 #include "robohop/core/error.h"
 #include "robohop/simulation/indoor_world.h"
 
-namespace robohop::sim {
+namespace robohop::simulation {
 
 cv::Mat DrawTopDown(const World& world, const std::vector<std::vector<Pose2D>>& trajectories,
                     double pixels_per_m, int goal_instance) {
@@ -65,4 +65,4 @@ cv::Mat DrawTopDown(const World& world, const std::vector<std::vector<Pose2D>>& 
   return image;
 }
 
-}  // namespace robohop::sim
+}  // namespace robohop::simulation

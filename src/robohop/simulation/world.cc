@@ -9,7 +9,7 @@
 #include "robohop/simulation/indoor_world.h"
 #include "robohop/simulation/sim_random.h"
 
-namespace robohop::sim {
+namespace robohop::simulation {
 namespace {
 
 constexpr double kEps = 1e-9;
@@ -256,4 +256,4 @@ cv::Mat World::Occupancy(double radius) const {
   return grid;
 }
 
-}  // namespace robohop::sim
+}  // namespace robohop::simulation

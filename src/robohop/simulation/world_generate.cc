@@ -10,7 +10,7 @@
 #include "robohop/simulation/indoor_world.h"
 #include "robohop/simulation/sim_random.h"
 
-namespace robohop::sim {
+namespace robohop::simulation {
 namespace {
 
 constexpr double kClearance = 0.8;  // free gap between obstacles / walls (m)
@@ -250,4 +250,4 @@ World World::Generate(const WorldOptions& options) {
   return w;
 }
 
-}  // namespace robohop::sim
+}  // namespace robohop::simulation

@@ -9,7 +9,7 @@
 #include "robohop/simulation/indoor_world.h"
 #include "robohop/simulation/sim_test_scenes.h"
 
-namespace robohop::sim {
+namespace robohop::simulation {
 namespace {
 
 TEST(World, DefaultOptionsAreValidAndBadOnesNamed) {
@@ -148,4 +148,4 @@ TEST(World, OccupancyGridMatchesIsFree) {
 }
 
 }  // namespace
-}  // namespace robohop::sim
+}  // namespace robohop::simulation

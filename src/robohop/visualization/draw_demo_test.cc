@@ -122,13 +122,13 @@ PlanResult FollowAndHop(const DemoMap& d) {
 }
 
 TEST(VisualizationDemo, RendersTheFiguresOfTheDemoSequence) {
-  DemoSequenceOptions options;
+  simulation::DemoSequenceOptions options;
   if (const char* w = std::getenv("ROBOHOP_VIS_DEMO_WIDTH")) {
     options.width = std::atoi(w);
     options.height = options.width * 3 / 4;
   }
-  const auto images = RenderDemoSequence(options);
-  const DemoMap d = BuildDemoMap(RenderDemoInstanceMasks(options));
+  const auto images = simulation::RenderDemoSequence(options);
+  const DemoMap d = BuildDemoMap(simulation::RenderDemoInstanceMasks(options));
   ASSERT_GT(d.map.CountEdges(EdgeType::kInter), 20u);
   const PlanResult plan = FollowAndHop(d);
   ASSERT_GE(plan.cost, 1);

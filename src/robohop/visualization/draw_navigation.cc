@@ -9,12 +9,12 @@
 
 namespace robohop {
 
-cv::Mat DrawNavigationFrame(const cv::Mat& bgr, const nav::Observation& obs, const nav::Command& cmd,
+cv::Mat DrawNavigationFrame(const cv::Mat& bgr, const navigation::Observation& obs, const navigation::Command& cmd,
                             int max_length, const std::vector<NodeId>& goals) {
   cv::Mat out = bgr.clone();
   cv::Mat overlay = out.clone();
   std::vector<cv::Point> rings;
-  for (const nav::SegmentMatch& m : cmd.matches) {
+  for (const navigation::SegmentMatch& m : cmd.matches) {
     if (m.segment >= obs.segments.size()) continue;
     const Segment& s = obs.segments[m.segment];
     const double t = m.path_length < 0 ? 0.0 : std::min(1.0, m.path_length / std::max(1.0, double(max_length)));
@@ -30,7 +30,7 @@ cv::Mat DrawNavigationFrame(const cv::Mat& bgr, const nav::Observation& obs, con
     cv::circle(out, c, 12, {255, 255, 255}, 3, cv::LINE_AA);
     cv::circle(out, c, 12, {255, 0, 255}, 1, cv::LINE_AA);
   }
-  cv::putText(out, fmt::format("{} v={:.2f} w={:+.2f}", nav::ControlStateName(cmd.state), cmd.v, cmd.omega),
+  cv::putText(out, fmt::format("{} v={:.2f} w={:+.2f}", navigation::ControlStateName(cmd.state), cmd.v, cmd.omega),
               {4, 14}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {255, 255, 255}, 1, cv::LINE_AA);
   return out;
 }

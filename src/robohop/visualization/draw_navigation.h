@@ -17,7 +17,7 @@ namespace robohop {
 // `bgr` is the frame the observation was made from (processing size);
 // `max_path_length` scales the colours (the goal field's largest finite
 // length); `goals` are the goal nodes. Returns a new BGR image.
-cv::Mat DrawNavigationFrame(const cv::Mat& bgr, const nav::Observation& observation, const nav::Command& command,
+cv::Mat DrawNavigationFrame(const cv::Mat& bgr, const navigation::Observation& observation, const navigation::Command& command,
                             int max_path_length, const std::vector<NodeId>& goals = {});
 
 }  // namespace robohop

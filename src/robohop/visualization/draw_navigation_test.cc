@@ -7,8 +7,8 @@
 namespace robohop {
 namespace {
 
-nav::Observation TwoSquares() {
-  nav::Observation obs;
+navigation::Observation TwoSquares() {
+  navigation::Observation obs;
   obs.image_size = {80, 60};
   for (int x : {10, 50}) {
     cv::Mat m = cv::Mat::zeros(60, 80, CV_8U);
@@ -20,10 +20,10 @@ nav::Observation TwoSquares() {
 
 TEST(DrawNavigationFrame, ColoursMatchesByPathLengthAndRingsTheGoal) {
   const cv::Mat grey(60, 80, CV_8UC3, cv::Scalar(128, 128, 128));
-  const nav::Observation obs = TwoSquares();
-  nav::Command cmd;
-  cmd.state = nav::ControlState::kMove;
-  nav::SegmentMatch near, far;
+  const navigation::Observation obs = TwoSquares();
+  navigation::Command cmd;
+  cmd.state = navigation::ControlState::kMove;
+  navigation::SegmentMatch near, far;
   near.segment = 0, near.node = NodeId(7), near.path_length = 0;
   far.segment = 1, far.node = NodeId(9), far.path_length = 10;
   cmd.matches = {near, far};

@@ -1,0 +1,94 @@
+#include "robohop/core/fields.h"
+
+#include <gtest/gtest.h>
+
+#include "robohop/core/options_json.h"
+
+namespace robohop::fields {
+namespace {
+
+enum class Mode { kA, kB };
+constexpr EnumName<Mode> kModeNames[] = {{Mode::kA, "a"}, {Mode::kB, "b"}, {Mode::kB, "b-alias"}};
+constexpr std::span<const EnumName<Mode>> EnumNames(Mode) { return kModeNames; }
+
+struct Inner {
+  std::string device = "cpu";
+  std::vector<std::string> labels{"floor", "wall"};
+  template <class V>
+  void Describe(V& v) {
+    v(device, {.name = "device", .doc = "where", .choices = "cpu|cuda"});
+    v(labels, {.name = "labels", .doc = "labels"});
+  }
+};
+
+struct Outer {
+  double gain = 3.0;
+  int count = 2;
+  Mode mode = Mode::kA;
+  std::string path;
+  Inner inner;
+  template <class V>
+  void Describe(V& v) {
+    v(gain, {.name = "gain", .range = Above(0), .unit = "rad/s", .doc = "gain", .alias = "k"});
+    v(count, {.name = "count", .range = In(1, 8), .doc = "count"});
+    v(mode, {.name = "mode", .doc = "mode"});
+    v(path, {.name = "path", .doc = "a path"});
+    v.Group("inner", inner);
+  }
+};
+
+TEST(Fields, StringsAndListsAreFieldsWithTheirChoicesChecked) {
+  Outer o;
+  EXPECT_EQ(Names<Outer>(), (std::vector<std::string>{"gain", "count", "mode", "path", "inner.device",
+                                                      "inner.labels"}));
+  std::string error;
+  EXPECT_TRUE(CheckRanges(o, &error)) << error;
+  SetByName(o, "inner.device", std::string("gpu"));
+  EXPECT_FALSE(CheckRanges(o, &error));
+  EXPECT_EQ(error, "inner.device must be cpu or cuda, got 'gpu'");
+  SetByName(o, "inner.device", std::string("cuda"));
+  SetByName(o, "inner.labels", std::string("sky,road"));
+  EXPECT_EQ(o.inner.labels, (std::vector<std::string>{"sky", "road"}));
+  SetByName(o, "path", std::string("/tmp/x y"));
+  EXPECT_EQ(o.path, "/tmp/x y");
+  EXPECT_THROW(SetByName(o, "path", 3.0), Error);
+  EXPECT_TRUE(CheckRanges(o, &error)) << error;
+  SetByName(o, "mode", std::string("b-alias"));
+  EXPECT_EQ(o.mode, Mode::kB);
+  EXPECT_STREQ(NameOf(o.mode), "b");
+}
+
+TEST(Fields, CheckFieldGivesTheRuleWithoutTheName) {
+  Outer o;
+  o.count = 9;
+  std::string error;
+  EXPECT_TRUE(CheckField(o, "gain", &error));
+  EXPECT_FALSE(CheckField(o, "count", &error));
+  EXPECT_EQ(error, "must be in [1, 8], got 9");
+  o.inner.device = "tpu";
+  EXPECT_FALSE(CheckField(o, "inner.device", &error));
+  EXPECT_EQ(error, "must be cpu or cuda, got 'tpu'");
+  EXPECT_THROW(CheckField(o, "nope", &error), Error);
+}
+
+TEST(Fields, InfosListChoicesAndJsonRoundTripsStringsAndLists) {
+  Outer o;
+  o.inner.labels = {"a", "b,c"};
+  o.path = "p";
+  const std::vector<Info> infos = Infos(o);
+  ASSERT_EQ(infos.size(), 6u);
+  EXPECT_EQ(infos[4].range, "cpu|cuda");
+  EXPECT_EQ(infos[4].type, "text");
+  EXPECT_EQ(infos[5].type, "list");
+  const nlohmann::json j = ToJson(o);
+  EXPECT_EQ(j["inner"]["labels"], nlohmann::json::array({"a", "b,c"}));
+  Outer back;
+  FromJson(j, back);
+  EXPECT_EQ(back.inner.labels, o.inner.labels);
+  EXPECT_EQ(back.path, "p");
+  EXPECT_THROW(FromJson(nlohmann::json{{"path", 1}}, back), Error);
+  EXPECT_THROW(FromJson(nlohmann::json{{"inner", {{"labels", {1, 2}}}}}, back), Error);
+}
+
+}  // namespace
+}  // namespace robohop::fields
