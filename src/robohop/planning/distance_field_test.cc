@@ -9,7 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "robohop/core/error.h"
-#include "robohop/graph/test_maps.h"
+#include "robohop/testing/test_maps.h"
 #include "robohop/planning/planner.h"
 
 namespace robohop {

@@ -8,7 +8,7 @@
 
 #include "robohop/core/error.h"
 #include "robohop/graph/edges.h"
-#include "robohop/graph/test_maps.h"
+#include "robohop/testing/test_maps.h"
 #include "robohop/planning/planner.h"
 
 namespace robohop {

@@ -7,16 +7,16 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "robohop/storage/map_store.h"
-#include "robohop/storage/test_maps.h"
+#include "robohop/testing/test_maps.h"
 #include "robohop/testing/testing.h"
 
 namespace robohop {
 namespace {
 namespace fs = std::filesystem;
-using storage_testing::ExecuteRawSql;
-using storage_testing::ExpectErrorContaining;
-using storage_testing::MakeTestMap;
-using storage_testing::ReadFileBytes;
+using testing::ExecuteRawSql;
+using testing::ExpectErrorContaining;
+using testing::MakeTestMap;
+using testing::ReadFileBytes;
 
 void WriteFile(const std::string& path, const std::string& bytes) {
   std::ofstream out(path, std::ios::binary);

@@ -20,20 +20,20 @@
 #include <sqlite3.h>
 
 #include "robohop/core/error.h"
-#include "robohop/storage/test_maps.h"
+#include "robohop/testing/test_maps.h"
 #include "robohop/testing/testing.h"
 
 namespace robohop {
 namespace {
 namespace fs = std::filesystem;
-using storage_testing::ExecuteRawSql;
-using storage_testing::ExpectErrorContaining;
-using storage_testing::ExpectMapsEqual;
-using storage_testing::MakeTestMap;
-using storage_testing::PrefixMap;
-using storage_testing::QueryRawText;
-using storage_testing::ReadFileBytes;
-using storage_testing::TestMapOptions;
+using testing::ExecuteRawSql;
+using testing::ExpectErrorContaining;
+using testing::ExpectMapsEqual;
+using testing::MakeTestMap;
+using testing::PrefixMap;
+using testing::QueryRawText;
+using testing::ReadFileBytes;
+using testing::TestMapOptions;
 
 // The pid of a process that has exited (and been reaped).
 pid_t DeadPid() {

@@ -14,7 +14,7 @@
 #include "robohop/simulation/demo_sequence.h"
 #include "robohop/testing/testing.h"
 #include "robohop/visualization/draw.h"
-#include "robohop/visualization/test_maps.h"
+#include "robohop/testing/test_maps.h"
 
 namespace robohop {
 namespace {

@@ -3,7 +3,7 @@
 
 #include "robohop/core/error.h"
 #include "robohop/visualization/draw.h"
-#include "robohop/visualization/test_maps.h"
+#include "robohop/testing/test_maps.h"
 
 namespace robohop {
 namespace {

@@ -1,18 +1,43 @@
-// Test-only helpers of the storage tests: small synthetic maps with real RLE
-// masks, prefixes of them (the state after saving the first frames), a
-// field-by-field comparison, and raw SQL on a map file.
+// Test-only helpers: small synthetic maps for the module tests (graph,
+// planning, storage, visualization, ...). Not part of the library.
+//  - RandomMap: nodes at random positions with random descriptors, no
+//    masks, no edges (graph and planning tests);
+//  - AddFrame / AddSegment / AddRect / AddDisc / FinishMap: a map built by
+//    hand from masks (visualization tests), GradientImage a test image;
+//  - MakeTestMap: a valid map with real RLE masks, edges, optional CLIP
+//    vectors and keypoints, PrefixMap, ExpectMapsEqual, and raw SQL on a map
+//    file (storage tests).
 #pragma once
 
 #include <cstdint>
 #include <initializer_list>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
+#include <opencv2/core.hpp>
 
 #include "robohop/core/error.h"
 #include "robohop/core/map.h"
 
-namespace robohop::storage_testing {
+namespace robohop::testing {
+
+// A map with frames of the given sizes, nodes at uniform random pixel
+// positions in [0, 640) x [0, 480), and random l2-normalized descriptors of
+// `dims` columns (0: no descriptor columns). No masks, no edges.
+TopologicalMap RandomMap(const std::vector<int>& frame_sizes, int dims, std::uint32_t seed);
+
+// Appends a frame of `size` (source_path empty: a generated frame).
+FrameId AddFrame(TopologicalMap& map, cv::Size size);
+// Appends a node for `mask` (CV_8U, non-zero inside) to the last frame.
+NodeId AddSegment(TopologicalMap& map, const cv::Mat& mask);
+// A node for a filled rectangle / disc (clipped to the last frame).
+NodeId AddRect(TopologicalMap& map, cv::Rect rect);
+NodeId AddDisc(TopologicalMap& map, cv::Point centre, int radius);
+// Gives every node a unit descriptor so that the map validates.
+void FinishMap(TopologicalMap& map);
+// A textured BGR test image (smooth gradients, deterministic).
+cv::Mat GradientImage(cv::Size size);
 
 struct TestMapOptions {
   int frames = 4;           // >= 1
@@ -27,8 +52,9 @@ struct TestMapOptions {
   std::uint32_t seed = 7;
 };
 
-// A valid map whose edges are ordered as an incremental builder adds them:
-// for each frame, its intra edges, then inter edges to the previous frame.
+// A valid map with real RLE masks whose edges are ordered as an incremental
+// builder adds them: for each frame, its intra edges, then inter edges to
+// the previous frame.
 TopologicalMap MakeTestMap(const TestMapOptions& options);
 
 // The map restricted to frames [0, frames): what was saved before appending.
@@ -60,4 +86,4 @@ void ExpectErrorContaining(F&& f, std::initializer_list<std::string> parts) {
 // The whole file as bytes.
 std::string ReadFileBytes(const std::string& path);
 
-}  // namespace robohop::storage_testing
+}  // namespace robohop::testing

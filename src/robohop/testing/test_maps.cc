@@ -1,14 +1,90 @@
-#include "robohop/storage/test_maps.h"
+// Test-only map helpers (test_maps.h).
+#include "robohop/testing/test_maps.h"
 
 #include <fstream>
 #include <random>
 #include <sstream>
 
-#include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 #include <sqlite3.h>
 
-namespace robohop::storage_testing {
+namespace robohop::testing {
+
+
+TopologicalMap RandomMap(const std::vector<int>& frame_sizes, int dims,
+                                std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> ux(0.f, 640.f), uy(0.f, 480.f);
+  std::normal_distribution<float> gauss(0.f, 1.f);
+  TopologicalMap map;
+  for (std::size_t f = 0; f < frame_sizes.size(); ++f) {
+    map.frames.push_back(Frame{FrameId(static_cast<std::uint32_t>(f)), "", 640, 480});
+    for (int k = 0; k < frame_sizes[f]; ++k) {
+      Node n;
+      n.id = NodeId(static_cast<std::uint32_t>(map.nodes.size()));
+      n.frame = FrameId(static_cast<std::uint32_t>(f));
+      n.segment_index = static_cast<std::uint32_t>(k);
+      n.x = ux(rng);
+      n.y = uy(rng);
+      map.nodes.push_back(n);
+      map.segments.emplace_back();
+    }
+  }
+  map.descriptors.resize(static_cast<Eigen::Index>(map.nodes.size()), dims);
+  for (Eigen::Index i = 0; i < map.descriptors.rows(); ++i)
+    for (Eigen::Index j = 0; j < dims; ++j) map.descriptors(i, j) = gauss(rng);
+  NormalizeRows(map.descriptors);
+  return map;
+}
+
+
+FrameId AddFrame(TopologicalMap& map, cv::Size size) {
+  const FrameId id(static_cast<std::uint32_t>(map.frames.size()));
+  map.frames.push_back({id, "", size.width, size.height});
+  return id;
+}
+
+NodeId AddSegment(TopologicalMap& map, const cv::Mat& mask) {
+  const FrameId frame(static_cast<std::uint32_t>(map.frames.size() - 1));
+  const NodeId id(static_cast<std::uint32_t>(map.nodes.size()));
+  std::uint32_t index = 0;
+  for (const Node& n : map.nodes) index += n.frame == frame;
+  Segment s = MakeSegment(EncodeMask(mask));
+  map.nodes.push_back({id, frame, index, s.centroid_x, s.centroid_y});
+  map.segments.push_back(std::move(s));
+  return id;
+}
+
+NodeId AddRect(TopologicalMap& map, cv::Rect rect) {
+  const Frame& f = map.frames.back();
+  cv::Mat mask = cv::Mat::zeros(f.height, f.width, CV_8U);
+  mask(rect & cv::Rect(0, 0, f.width, f.height)).setTo(255);
+  return AddSegment(map, mask);
+}
+
+NodeId AddDisc(TopologicalMap& map, cv::Point centre, int radius) {
+  const Frame& f = map.frames.back();
+  cv::Mat mask = cv::Mat::zeros(f.height, f.width, CV_8U);
+  cv::circle(mask, centre, radius, cv::Scalar(255), cv::FILLED);
+  return AddSegment(map, mask);
+}
+
+void FinishMap(TopologicalMap& map) {
+  map.descriptors = Matrix::Zero(static_cast<Eigen::Index>(map.nodes.size()), 4);
+  map.descriptors.col(0).setOnes();
+  map.descriptor_name = "test";
+  map.Validate();
+}
+
+cv::Mat GradientImage(cv::Size size) {
+  cv::Mat im(size, CV_8UC3);
+  for (int y = 0; y < size.height; ++y)
+    for (int x = 0; x < size.width; ++x)
+      im.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<std::uint8_t>(40 + 150 * x / size.width),
+                                         static_cast<std::uint8_t>(60 + 120 * y / size.height), 90);
+  return im;
+}
+
 
 TopologicalMap MakeTestMap(const TestMapOptions& o) {
   std::mt19937 rng(o.seed);
@@ -171,4 +247,4 @@ std::string ReadFileBytes(const std::string& path) {
   return out.str();
 }
 
-}  // namespace robohop::storage_testing
+}  // namespace robohop::testing
