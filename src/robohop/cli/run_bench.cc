@@ -101,8 +101,7 @@ Json RunBench(const BenchCommand& c) {
   } else {
     report.Add("load_input", Measure([&] { map = LoadMap(c.map); }, 0, 1));
     // Maps that record no build options (synthetic ones) used the defaults.
-    if (!map.build_options_json.empty())
-      graph = MapBuildOptions::FromJson(map.build_options_json).graph;
+    graph = BuildOptionsOf(map).graph;
     out["source"] = c.map;
   }
   report.SetNodes(map.NumNodes());

@@ -21,7 +21,7 @@ namespace fs = std::filesystem;
 Json RunLocalize(const LocalizeCommand& c) {
   const TopologicalMap map = LoadMap(c.map);
   Require(map.NumFrames() > 0, c.map + ": the map has no frames");
-  MapBuildOptions build = MapBuildOptions::FromJson(map.build_options_json);
+  MapBuildOptions build = BuildOptionsOf(map);
   if (c.resize) build.size_policy = SizePolicy::kResize;
   // Checked before the images are processed.
   const LocalizerOptions lo = LocalizerOptionsForMap(build, c.localizer, c.threshold);

@@ -111,7 +111,7 @@ Json RunMap(const MapCommand& c) {
     old_frames = existing.NumFrames();
     // Appending uses the options the map was built with, so old and new
     // frames are processed alike.
-    const MapBuildOptions build = MapBuildOptions::FromJson(existing.build_options_json);
+    const MapBuildOptions build = BuildOptionsOf(existing);
     // model_input is no flag: the map's own (a map built before it reads as "processed").
     MapBuildOptions given_build = c.build;
     given_build.model_input = build.model_input;

@@ -109,11 +109,16 @@ nlohmann::json ToJson(const S& options) {
   return out;
 }
 
+// What FromJson does with a key that names no field: refuse it (user
+// input), or ignore it (a file written by a newer version).
+enum class UnknownKeys { kRefuse, kIgnore };
+
 // Keys missing from `j` keep their value in `options`; a key that names no
-// field, or a value of the wrong kind, throws Error naming it (prefixed by
-// `what`). Ranges stay in IsValid.
+// field (unless `unknown` is kIgnore), or a value of the wrong kind, throws
+// Error naming it (prefixed by `what`). Ranges stay in IsValid.
 template <class S>
-void FromJson(const nlohmann::json& j, S& options, const std::string& what = "options") {
+void FromJson(const nlohmann::json& j, S& options, const std::string& what = "options",
+              UnknownKeys unknown = UnknownKeys::kRefuse) {
   Require(j.is_object(), what + ": a JSON object is expected");
   S copy = options;
   // Unknown keys: every key must name a field or a group.
@@ -126,7 +131,7 @@ void FromJson(const nlohmann::json& j, S& options, const std::string& what = "op
       if (it->is_object() && value.is_object()) self(self, value, *it, prefix + key + ".");
     }
   };
-  check_keys(check_keys, j, known, "");
+  if (unknown == UnknownKeys::kRefuse) check_keys(check_keys, j, known, "");
   try {
     detail::JsonReader<nlohmann::json> r(j, "");
     copy.Describe(r);

@@ -11,17 +11,11 @@ bool DescriberOptions::IsValid(std::string* error) const {
     if (error) *error = m;
     return false;
   };
+  if (!fields::CheckRanges(*this, error)) return false;  // the declared choices (Describe)
   const bool model = method == "dinov2" || method == "dino" || method == "clip";
-  if (method != "classical" && method != "classical-illum" && method != "npy" && !model)
-    return fail("DescriberOptions.method: unknown method \"" + method +
-                "\"; valid: \"classical\", \"classical-illum\", \"npy\", \"dinov2\", \"dino\", \"clip\"");
   if (model && model_dir.empty())
-    return fail("DescriberOptions.model_dir must be set for method \"" + method +
-                "\" (a model folder written by tools/export/)");
-  if (model && device != "cpu" && device != "cuda")
-    return fail("DescriberOptions.device must be \"cpu\" or \"cuda\", got \"" + device + "\"");
-  if (method == "npy" && descriptors_dir.empty())
-    return fail("DescriberOptions.descriptors_dir must be set for method \"npy\"");
+    return fail("model_dir must be set for method \"" + method + "\" (a model folder written by tools/export/)");
+  if (method == "npy" && descriptors_dir.empty()) return fail("descriptors_dir must be set for method \"npy\"");
   return true;
 }
 

@@ -12,6 +12,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "robohop/core/fields.h"
 #include "robohop/core/limits.h"
 #include "robohop/core/matrix.h"
 #include "robohop/core/types.h"
@@ -33,6 +34,24 @@ struct DescriberOptions {
   // array of shape (segments, dim) in the same order as the segments.
   std::string descriptors_dir;
 
+  // The fields, once (core/fields.h); aliases are the names the CLI and
+  // Python knew them by before (--descriptor, --describer-model,
+  // --descriptors). `device` has none: the front ends' --device / device=
+  // sets the segmenter's, the describer's and CLIP's at once.
+  template <class V>
+  void Describe(V& v) {
+    v(method, {.name = "method", .doc = "describer: classical (built in), classical-illum (its colour from a "
+                                        "photometrically normalised image), npy (precomputed), or the libtorch "
+                                        "models dinov2, dino, clip",
+               .choices = "classical|classical-illum|npy|dinov2|dino|clip", .alias = "descriptor"});
+    v(model_dir, {.name = "model_dir", .doc = "dinov2/dino/clip: model folder (model.json + TorchScript, tools/export/)",
+                  .alias = "describer_model"});
+    v(device, {.name = "device", .doc = "dinov2/dino/clip: the device the model runs on", .choices = "cpu|cuda"});
+    v(descriptors_dir, {.name = "descriptors_dir", .doc = "npy: folder of <image stem>.npy per-segment descriptors",
+                        .alias = "descriptors"});
+  }
+  // The declared choices (Describe), then: the models need model_dir, npy
+  // descriptors_dir. Says which field broke which rule.
   bool IsValid(std::string* error) const;
 };
 

@@ -121,7 +121,7 @@ TEST(KeypointEdges, AssociationNamesRoundTrip) {
     ParseAssociation("sift", "--association");
     ADD_FAILURE() << "no error";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("--association: 'sift'"), std::string::npos) << e.what();
+    EXPECT_EQ(std::string(e.what()), "--association: descriptor, keypoints, either or both, got 'sift'");
   }
 }
 

@@ -15,29 +15,7 @@
 namespace robohop::keypoints {
 
 bool KeypointOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (method != "none" && method != "sift" && method != "rootsift" && method != "orb")
-    return fail("KeypointOptions.method must be none, sift, rootsift or orb, got '" + method + "'");
-  if (max_keypoints < 16 || max_keypoints > 100000)
-    return fail("KeypointOptions.max_keypoints must be in [16, 100000], got " + std::to_string(max_keypoints));
-  if (!(ratio > 0 && ratio <= 1))
-    return fail("KeypointOptions.ratio must be in (0, 1], got " + std::to_string(ratio));
-  if (model != "fundamental" && model != "homography" && model != "none")
-    return fail("KeypointOptions.model must be fundamental, homography or none, got '" + model + "'");
-  if (!(ransac_px > 0 && ransac_px <= 100))
-    return fail("KeypointOptions.ransac_px must be in (0, 100], got " + std::to_string(ransac_px));
-  if (!(ransac_confidence > 0 && ransac_confidence < 1))
-    return fail("KeypointOptions.ransac_confidence must be in (0, 1), got " + std::to_string(ransac_confidence));
-  if (min_inliers < 4 || min_inliers > 100000)
-    return fail("KeypointOptions.min_inliers must be in [4, 100000], got " + std::to_string(min_inliers));
-  if (min_shared < 1 || min_shared > 100000)
-    return fail("KeypointOptions.min_shared must be in [1, 100000], got " + std::to_string(min_shared));
-  if (!(min_score >= 0 && min_score <= 1))
-    return fail("KeypointOptions.min_score must be in [0, 1], got " + std::to_string(min_score));
-  return true;
+  return fields::CheckRanges(*this, error);  // the declared ranges and choices (Describe); no cross-field rule
 }
 
 namespace {

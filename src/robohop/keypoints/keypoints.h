@@ -20,6 +20,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "robohop/core/fields.h"
 #include "robohop/core/types.h"
 
 namespace robohop::keypoints {
@@ -53,6 +54,38 @@ struct KeypointOptions {
   double min_score = 0.1;
 
   bool enabled() const { return method != "none"; }
+
+  // The fields, once (core/fields.h); aliases are the names the CLI and
+  // Python knew them by before (--keypoints, --keypoint-ratio,
+  // --min-link-score).
+  template <class V>
+  void Describe(V& v) {
+    using fields::In, fields::OpenClosed;
+    v(method, {.name = "method", .doc = "local features per frame: none, sift, rootsift or orb (for graph."
+                                        "association and keypoint verification)",
+               .choices = "none|sift|rootsift|orb", .alias = "keypoints"});
+    v(max_keypoints, {.name = "max_keypoints", .range = In(16, 100000), .unit = "keypoints",
+                      .doc = "strongest keypoints kept per image", .alias = "max_keypoints"});
+    v(ratio, {.name = "ratio", .range = OpenClosed(0, 1), .doc = "matching: Lowe's ratio test",
+              .alias = "keypoint_ratio"});
+    v(mutual, {.name = "mutual", .doc = "matching: keep only mutual nearest neighbours"});
+    v(model, {.name = "model", .doc = "verification: fundamental (8-point RANSAC), homography (4-point) or none",
+              .choices = "fundamental|homography|none", .alias = "keypoint_model"});
+    v(ransac_px, {.name = "ransac_px", .range = OpenClosed(0, 100), .unit = "px",
+                  .doc = "verification: RANSAC inlier threshold", .alias = "ransac_px"});
+    v(ransac_confidence, {.name = "ransac_confidence", .range = {.lo = 0, .hi = 1, .lo_open = true, .hi_open = true},
+                          .doc = "verification: RANSAC confidence"});
+    v(min_inliers, {.name = "min_inliers", .range = In(4, 100000), .unit = "matches",
+                    .doc = "verification: a frame pair with fewer verified matches shares none",
+                    .alias = "min_inliers"});
+    v(min_shared, {.name = "min_shared", .range = In(1, 100000), .unit = "matches",
+                   .doc = "links: fewest verified matches two segments share", .alias = "min_shared"});
+    v(min_score, {.name = "min_score", .range = In(0, 1),
+                  .doc = "links: fewest shared matches per keypoint of the sparser segment",
+                  .alias = "min_link_score"});
+  }
+  // The declared ranges and choices (Describe); says which field broke
+  // which rule.
   bool IsValid(std::string* error) const;
 };
 

@@ -33,11 +33,11 @@ TEST(Keypoints, OptionsNameTheFieldAtFault) {
   KeypointOptions o;
   o.method = "surf";
   EXPECT_FALSE(o.IsValid(&error));
-  EXPECT_NE(error.find("KeypointOptions.method"), std::string::npos);
+  EXPECT_EQ(error, "method must be none, sift, rootsift or orb, got 'surf'");
   o = {};
   o.ratio = 0;
   EXPECT_FALSE(o.IsValid(&error));
-  EXPECT_NE(error.find("KeypointOptions.ratio"), std::string::npos);
+  EXPECT_EQ(error, "ratio must be in (0, 1], got 0");
   o = {};
   o.model = "affine";
   EXPECT_FALSE(o.IsValid(&error));

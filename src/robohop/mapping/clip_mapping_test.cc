@@ -69,8 +69,8 @@ TEST(MapBuildOptionsJson, ValidatesClipAndModelFields) {
   std::string error;
   o.clip.stuff = "remove";
   EXPECT_FALSE(o.IsValid(&error));
-  // The field, which the CLI turns into its flag (--clip-model).
-  EXPECT_NE(error.find("ClipMapOptions.model_dir"), std::string::npos) << error;
+  // The field by its declared name (the CLI's flag derives from it).
+  EXPECT_EQ(error, "clip.model_dir must be set for stuff \"remove\"");
   o.clip.model_dir = "/x";
   o.clip.stuff = "maybe";
   EXPECT_FALSE(o.IsValid(&error));
@@ -81,13 +81,13 @@ TEST(MapBuildOptionsJson, ValidatesClipAndModelFields) {
   MapBuildOptions m;
   m.describer.method = "dinov2";
   EXPECT_FALSE(m.IsValid(&error));
-  EXPECT_NE(error.find("DescriberOptions.model_dir"), std::string::npos) << error;
+  EXPECT_EQ(error, "describer.model_dir must be set for method \"dinov2\" (a model folder written by tools/export/)");
   m.describer.method = "classical";
   m.segmenter.method = "sam";
   m.segmenter.model_dir = "/s";
   m.segmenter.sam.points_per_side = 0;
   EXPECT_FALSE(m.IsValid(&error));
-  EXPECT_NE(error.find("SamOptions.points_per_side"), std::string::npos) << error;
+  EXPECT_EQ(error, "segmenter.sam.points_per_side must be in [1, 256], got 0");
   m.segmenter.sam.points_per_side = 32;
   m.segmenter.sam.box_nms_thresh = 0;
   EXPECT_FALSE(m.IsValid(&error));
@@ -96,7 +96,7 @@ TEST(MapBuildOptionsJson, ValidatesClipAndModelFields) {
   m.segmenter.method = "fastsam";
   m.segmenter.fastsam.image_size = 100;
   EXPECT_FALSE(m.IsValid(&error));
-  EXPECT_NE(error.find("FastSamOptions.image_size"), std::string::npos) << error;
+  EXPECT_EQ(error, "segmenter.fastsam.image_size must be a multiple of 32, got 100");
 }
 
 TEST(DefaultThresholds, PerDescriber) {
@@ -293,7 +293,7 @@ TEST(ModelInput, RecordedInTheBuildOptionsAndOldMapsReadAsProcessed) {
   o.model_input = "native";
   std::string error;
   EXPECT_FALSE(o.IsValid(&error));
-  EXPECT_EQ(error, "model_input must be \"original\" or \"processed\", got \"native\"");
+  EXPECT_EQ(error, "model_input must be original or processed, got 'native'");
 }
 
 // The CLIP vectors and the classical describer: CLIP crops come from the

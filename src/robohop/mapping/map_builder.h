@@ -3,13 +3,16 @@
 // the segments become nodes; intra- and inter-image edges join them.
 #pragma once
 
+#include <array>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
+#include "robohop/core/fields.h"
 #include "robohop/core/map.h"
 #include "robohop/core/progress.h"
 #include "robohop/description/describer.h"
@@ -24,6 +27,9 @@ enum class SizePolicy {
   kRefuse,  // throw robohop::Error naming the image and both sizes (default)
   kResize,  // resize it to the map's processing size anyway
 };
+inline constexpr std::array<fields::EnumName<SizePolicy>, 2> kSizePolicyNames{
+    {{SizePolicy::kRefuse, "refuse"}, {SizePolicy::kResize, "resize"}}};
+constexpr std::span<const fields::EnumName<SizePolicy>> EnumNames(SizePolicy) { return kSizePolicyNames; }
 
 // Per-node CLIP vectors (TopologicalMap::clip) and the paper's stuff
 // removal ("Querying the Map with Open Vocabulary": segments whose CLIP
@@ -38,6 +44,24 @@ struct ClipMapOptions {
   std::vector<std::string> stuff_labels{"floor", "ceiling", "wall"};
   std::vector<std::string> thing_labels{"object"};
 
+  // The fields, once (core/fields.h); aliases are the names the CLI knew
+  // them by before (--clip-model, --stuff-labels). `device` has none: the
+  // front ends' --device sets the segmenter's, the describer's and CLIP's at
+  // once; `stuff` none: the CLI's --remove-stuff / --flag-stuff set it.
+  template <class V>
+  void Describe(V& v) {
+    v(model_dir, {.name = "model_dir", .doc = "CLIP model folder: store a CLIP vector per node (for query, plan "
+                                              "--from-text); empty: none",
+                  .alias = "clip_model"});
+    v(device, {.name = "device", .doc = "the device the CLIP model runs on", .choices = "cpu|cuda"});
+    v(stuff, {.name = "stuff", .doc = "segments whose CLIP vector best matches a stuff label: kept (off), dropped "
+                                      "before edges (remove) or kept but skipped by queries (flag); needs model_dir",
+              .choices = "off|remove|flag"});
+    v(stuff_labels, {.name = "stuff_labels", .doc = "stuff labels", .alias = "stuff_labels"});
+    v(thing_labels, {.name = "thing_labels", .doc = "thing labels competing with them", .alias = "thing_labels"});
+  }
+  // The declared choices (Describe), then: stuff other than "off" needs
+  // model_dir and valid labels (StuffOptions).
   bool IsValid(std::string* error) const;
 };
 
@@ -76,14 +100,60 @@ struct MapBuildOptions {
   // classical describers use the processed image either way.
   std::string model_input = "original";
 
+  // Every field, once (core/fields.h), flattened as "segmenter.sam.
+  // points_per_side", "graph.inter_window", "processing_width", ...: the
+  // JSON stored in maps, the CLI's flags and Python's keywords derive from
+  // it. Aliases are the names the CLI and Python knew a field by before
+  // ("width"); each is unique among the flattened names.
+  template <class V>
+  void Describe(V& v) {
+    using fields::In, fields::OpenClosed;
+    v.Group("segmenter", segmenter);
+    v.Group("describer", describer);
+    v.Group("graph", graph);
+    v.Group("clip", clip);
+    v.Group("keypoints", keypoints);
+    v(processing_width, {.name = "processing_width", .range = In(0, 8192), .unit = "px",
+                         .doc = "images are resized to this width before segmentation (0 = native size)",
+                         .alias = "width"});
+    v(size_policy, {.name = "size_policy",
+                    .doc = "an image whose size differs from the map's first: refused, or resized anyway"});
+    v(exposure_percentile, {.name = "exposure_percentile", .range = In(0, 100), .unit = "percent",
+                            .doc = "automatic exposure: scale each image so that this percentile of its luminance "
+                                   "becomes exposure_level (0 = off)"});
+    v(exposure_level, {.name = "exposure_level", .range = OpenClosed(0, 255), .unit = "grey level",
+                       .doc = "automatic exposure: the target luminance"});
+    v(normalize_photometry, {.name = "normalize_photometry",
+                             .doc = "normalise each image's exposure, white balance and gamma before segmentation "
+                                    "and description"});
+    v(model_input, {.name = "model_input",
+                    .doc = "what the neural models resize to their input: the frame as it came (original) or the "
+                           "image at the processing size (processed)",
+                    .choices = "original|processed"});
+  }
+  // The declared ranges and choices of every field (named by their
+  // flattened names, "segmenter.min_area_fraction must be in [0, 1), got
+  // 2"), then each struct's cross-field rules (named alike) and the
+  // association's need of keypoints. The segmenter kCallerMasks and the
+  // describer kCallerDescriptors (read back from maps) are accepted.
   bool IsValid(std::string* error) const;
-  // The options as JSON, stored in the map file (build_options_json).
+  // The options as JSON (fields::ToJson of Describe), stored in the map
+  // file (build_options_json).
   std::string ToJson() const;
-  // Inverse of ToJson (missing keys keep their defaults, but a missing
-  // "model_input" is "processed": maps built before it); throws
-  // robohop::Error on malformed JSON.
+  // Inverse of ToJson, for a map's stored options: missing keys keep their
+  // defaults, but a missing "model_input" is "processed" (maps built before
+  // it); the layout maps stored before the declaration ("exposure":
+  // {"percentile", "level"}, "photometry": {"normalize"}) is read too; keys
+  // it does not know (a map written by a newer version) are ignored. Throws
+  // robohop::Error on malformed JSON or a value of the wrong kind.
   static MapBuildOptions FromJson(const std::string& json);
 };
+
+// The options `map` was built with (its build_options_json, FromJson); a
+// map that records none (built in memory) has the defaults. Throws
+// robohop::Error naming the map's build options when they are malformed.
+// (The map keeps them as JSON text: core/ cannot hold mapping's type.)
+MapBuildOptions BuildOptionsOf(const TopologicalMap& map);
 
 // The result of processing one image: its frame, segments and descriptors.
 struct FrameObservation {

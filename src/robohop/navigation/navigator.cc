@@ -44,7 +44,7 @@ namespace {
 
 MapBuildOptions BuildOptionsOf(const TopologicalMap& map, const std::optional<MapBuildOptions>& build) {
   if (build) return *build;
-  return MapBuildOptions::FromJson(map.build_options_json.empty() ? "{}" : map.build_options_json);
+  return robohop::BuildOptionsOf(map);
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "robohop/core/fields.h"
 #include "robohop/core/limits.h"
 #include "robohop/core/types.h"
 
@@ -31,6 +32,38 @@ struct SamOptions {
   double crop_overlap_ratio = 512.0 / 1500.0;  // [0, 1)
   int crop_n_points_downscale_factor = 1;      // [1, 16]
   int min_mask_region_area = 0;         // remove holes/islands under this (px), >= 0
+
+  // The fields, once (core/fields.h): names, ranges, docs; aliases are the
+  // CLI's names before (--sam-points-per-side).
+  template <class V>
+  void Describe(V& v) {
+    using fields::AtLeast, fields::In, fields::OpenClosed;
+    v(points_per_side, {.name = "points_per_side", .range = In(1, 256), .unit = "points",
+                        .doc = "SAM: prompt grid of points_per_side^2 points", .alias = "sam_points_per_side"});
+    v(points_per_batch, {.name = "points_per_batch", .range = In(1, 4096), .unit = "prompts",
+                         .doc = "SAM: prompts decoded together", .alias = "sam_points_per_batch"});
+    v(pred_iou_thresh, {.name = "pred_iou_thresh", .range = In(0, 1),
+                        .doc = "SAM: keep masks with predicted IoU >= this", .alias = "sam_pred_iou_thresh"});
+    v(stability_score_thresh, {.name = "stability_score_thresh", .range = In(0, 1),
+                               .doc = "SAM: keep masks with stability score >= this",
+                               .alias = "sam_stability_thresh"});
+    v(stability_score_offset, {.name = "stability_score_offset", .range = AtLeast(0), .unit = "logit",
+                               .doc = "SAM: logit offset of the stability score"});
+    v(mask_threshold, {.name = "mask_threshold", .unit = "logit", .doc = "SAM: logit threshold of a mask"});
+    v(box_nms_thresh, {.name = "box_nms_thresh", .range = OpenClosed(0, 1), .unit = "IoU",
+                       .doc = "SAM: NMS IoU over mask boxes", .alias = "sam_box_nms"});
+    v(crop_n_layers, {.name = "crop_n_layers", .range = In(0, 4), .unit = "layers",
+                      .doc = "SAM: extra crop layers", .alias = "sam_crop_layers"});
+    v(crop_nms_thresh, {.name = "crop_nms_thresh", .range = OpenClosed(0, 1), .unit = "IoU",
+                        .doc = "SAM: NMS IoU between crops"});
+    v(crop_overlap_ratio, {.name = "crop_overlap_ratio", .range = {.lo = 0, .hi = 1, .hi_open = true},
+                           .unit = "fraction", .doc = "SAM: overlap of neighbouring crops"});
+    v(crop_n_points_downscale_factor, {.name = "crop_n_points_downscale_factor", .range = In(1, 16),
+                                       .doc = "SAM: points per side shrink by this factor per crop layer"});
+    v(min_mask_region_area, {.name = "min_mask_region_area", .range = AtLeast(0), .unit = "px",
+                             .doc = "SAM: remove mask holes/islands under this area (0 = off)",
+                             .alias = "sam_min_region_area"});
+  }
 };
 
 // FastSAM (YOLOv8-seg) decoding; defaults as the RoboHop authors'
@@ -40,6 +73,21 @@ struct FastSamOptions {
   double iou = 0.9;         // NMS IoU, (0, 1]
   int image_size = 640;     // network input (longest side, multiple of 32), [32, 4096]
   int max_detections = 300; // [1, 10000]
+
+  // The fields, once (core/fields.h). image_size must also be a multiple of
+  // 32 (SegmenterOptions::IsValid).
+  template <class V>
+  void Describe(V& v) {
+    using fields::In, fields::OpenClosed;
+    v(confidence, {.name = "confidence", .range = In(0, 1), .doc = "FastSAM: confidence threshold",
+                   .alias = "fastsam_conf"});
+    v(iou, {.name = "iou", .range = OpenClosed(0, 1), .unit = "IoU", .doc = "FastSAM: NMS IoU threshold",
+            .alias = "fastsam_iou"});
+    v(image_size, {.name = "image_size", .range = In(32, 4096), .unit = "px",
+                   .doc = "FastSAM: network input, longest side (a multiple of 32)", .alias = "fastsam_imgsz"});
+    v(max_detections, {.name = "max_detections", .range = In(1, 10000), .unit = "detections",
+                       .doc = "FastSAM: most detections kept"});
+  }
 };
 
 struct SegmenterOptions {
@@ -71,7 +119,42 @@ struct SegmenterOptions {
   // "predicted_iou", "stability_score", ...} (SAM output_mode="coco_rle").
   std::string masks_dir;
 
-  // Returns false and says which field broke which rule.
+  // The fields, once (core/fields.h); aliases are the names the CLI and
+  // Python knew them by before ("segmenter", "min_area", "masks"). `device`
+  // has none: the front ends' --device / device= sets the segmenter's, the
+  // describer's and CLIP's at once.
+  template <class V>
+  void Describe(V& v) {
+    using fields::Above, fields::AtLeast, fields::In;
+    v(method, {.name = "method", .doc = "segmenter: felzenszwalb (built in), coco-rle (precomputed masks), "
+                                        "or the libtorch models sam, fastsam",
+               .choices = "felzenszwalb|coco-rle|sam|fastsam", .alias = "segmenter"});
+    v(model_dir, {.name = "model_dir", .doc = "sam/fastsam: model folder (model.json + TorchScript, tools/export/)",
+                  .alias = "segmenter_model"});
+    v(device, {.name = "device", .doc = "sam/fastsam: the device the model runs on", .choices = "cpu|cuda"});
+    v.Group("sam", sam);
+    v.Group("fastsam", fastsam);
+    v(min_area_fraction, {.name = "min_area_fraction", .range = {.lo = 0, .hi = 1, .hi_open = true},
+                          .unit = "of the image area", .doc = "segments under this fraction of the image are dropped",
+                          .alias = "min_area"});
+    v(felzenszwalb_k, {.name = "felzenszwalb_k", .range = Above(0),
+                       .doc = "Felzenszwalb: scale parameter k (larger = bigger regions)", .alias = "felzenszwalb_k"});
+    v(felzenszwalb_sigma, {.name = "felzenszwalb_sigma", .range = AtLeast(0), .unit = "px",
+                           .doc = "Felzenszwalb: Gaussian pre-smoothing sigma", .alias = "felzenszwalb_sigma"});
+    v(felzenszwalb_min_size, {.name = "felzenszwalb_min_size", .range = AtLeast(1), .unit = "px",
+                              .doc = "Felzenszwalb: minimum component size before merging",
+                              .alias = "felzenszwalb_min_size"});
+    v(felzenszwalb_sliver_fraction, {.name = "felzenszwalb_sliver_fraction", .range = In(0, 1),
+                                     .unit = "of the area",
+                                     .doc = "Felzenszwalb: components with less interior than this are merged "
+                                            "(0 = off)"});
+    v(masks_dir, {.name = "masks_dir", .doc = "coco-rle: folder of <image stem>.json SAM mask files",
+                  .alias = "masks"});
+  }
+  // The declared ranges and choices (Describe), then: sam/fastsam need
+  // model_dir, coco-rle masks_dir, fastsam.image_size a multiple of 32.
+  // Returns false and says which field (its name in Describe, e.g.
+  // "sam.points_per_side") broke which rule.
   bool IsValid(std::string* error) const;
 };
 
