@@ -129,7 +129,7 @@ TEST(BenchAndExport, SavedMapExportsWithPlanIds) {
   p.map = c.save_map;
   p.endpoints.from_node = synthetic["inputs"]["source_node"].get<std::uint32_t>();
   p.endpoints.to_node = synthetic["inputs"]["target_node"].get<std::uint32_t>();
-  const Json plan = RunPlan(p);
+  const Json plan = ResultJson(RunPlan(p));
   ASSERT_EQ(plan["status"], "found");
   EXPECT_EQ(plan["cost"], Op(synthetic, "plan_intra-dt")["result"]["cost"]);
   int cost = 0;

@@ -4,6 +4,7 @@
 // Tests call the typed functions directly.
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -77,8 +78,20 @@ struct PlanCommand {
   PlanMode mode = PlanMode::kIntraDt;
   std::string draw_path;  // optional PNG of the plan
 };
-// Returns {"status": "found"|"unreachable", "cost", "nodes", "edges", ...}.
-Json RunPlan(const PlanCommand& command);
+// What `robohop plan` found, typed: the plan (its status gives the exit
+// code: 0 found, 3 unreachable) on the map it was planned on.
+struct PlanReport {
+  std::string map;  // the map file
+  PlanMode mode = PlanMode::kIntraDt;
+  std::shared_ptr<const TopologicalMap> graph;  // the map as loaded (the plan's node ids)
+  PlanResult plan;
+  Json text_matches;   // null unless an endpoint was a text ({"from"?, "to"?})
+  std::string figure;  // the PNG drawn ("" none)
+};
+PlanReport RunPlan(const PlanCommand& command);
+// {"status": "found"|"unreachable", "mode", "cost", "hops", "nodes", "edges",
+// "tracks" (report::PlanJson), "map", "text_matches"?, "figure"?}.
+Json ResultJson(const PlanReport& report);
 
 struct LocalizeCommand {
   std::string map;
@@ -129,7 +142,8 @@ Json RunDemo(const DemoCommand& command);
 // Text renderings of the results above.
 std::string FormatMap(const Json& result);
 std::string FormatInfo(const Json& result);
-std::string FormatPlan(const Json& result);
+std::string FormatPlan(const Json& result);  // a plan's ResultJson (also a demo's "plan")
+std::string FormatPlan(const PlanReport& report);
 std::string FormatLocalize(const Json& result);
 std::string FormatDraw(const Json& result);
 std::string FormatEvalLocalization(const Json& result);

@@ -5,12 +5,44 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include "robohop/cli/cli_test_util.h"
 #include "robohop/cli/commands.h"
 #include "robohop/core/error.h"
+#include "robohop/storage/map_store.h"
+#include "robohop/testing/test_maps.h"
 #include "robohop/testing/testing.h"
 
 namespace robohop::cli {
 namespace {
+
+// plan's result is typed: its status (not a JSON string) gives the exit
+// code, 0 found and 3 unreachable, and the JSON says the same.
+TEST(Plan, TypedStatusGivesTheExitCode) {
+  testing::TempDir tmp;
+  TopologicalMap map = testing::MakeTestMap({});  // 4 frames, inter edges to the previous frame
+  std::erase_if(map.edges, [&](const Edge& e) {   // cut frames 0-1 off from frames 2-3
+    const std::uint32_t fa = map.nodes[e.source.value].frame.value, fb = map.nodes[e.target.value].frame.value;
+    return e.type == EdgeType::kInter && std::min(fa, fb) < 2 && std::max(fa, fb) >= 2;
+  });
+  const std::string path = tmp.File("cut.robohop");
+  SaveNewMap(map, path);
+  PlanCommand p;
+  p.map = path;
+  p.endpoints.from_frame = 0;
+  p.endpoints.to_frame = 1;
+  const PlanReport found = RunPlan(p);
+  EXPECT_EQ(found.plan.status, PlanResult::Status::kFound);
+  EXPECT_EQ(ResultJson(found)["status"], "found");
+  p.endpoints.to_frame = 3;
+  const PlanReport cut = RunPlan(p);
+  EXPECT_EQ(cut.plan.status, PlanResult::Status::kUnreachable);
+  EXPECT_EQ(ResultJson(cut)["status"], "unreachable");
+  EXPECT_EQ(FormatPlan(cut), "no path: the goal is unreachable from the start\n");
+  EXPECT_EQ(RunRobohop("plan " + path + " --from-frame 0 --to-frame 1", tmp).code, 0);
+  const CliRun r = RunRobohop("plan " + path + " --from-frame 0 --to-frame 3 --json", tmp);
+  EXPECT_EQ(r.code, 3) << r.err;
+  EXPECT_EQ(r.Json()["status"], "unreachable");
+}
 
 TEST(Demo, RunsEndToEnd) {
   testing::TempDir tmp;
@@ -55,7 +87,7 @@ TEST(GardensPoint, MapInfoPlanDrawLocalize) {
   p.endpoints.from_frame = 0;
   p.endpoints.to_frame = 199;
   p.draw_path = tmp.File("plan.png");
-  const Json plan = RunPlan(p);
+  const Json plan = ResultJson(RunPlan(p));
   ASSERT_EQ(plan["status"], "found");
   EXPECT_EQ(plan["nodes"][0]["frame"], 0);
   EXPECT_EQ(plan["nodes"].back()["frame"], 199);

@@ -14,6 +14,11 @@ int Emit(const Json& result, bool json, std::string (*format)(const Json&)) {
   return 0;
 }
 
+int EmitText(const std::string& text) {
+  std::cout << text;
+  return 0;
+}
+
 std::vector<Subcommand> CoreSubcommands() {
   return {
       {"demo", "Render a synthetic sequence, map it, plan across it and draw the plan (no downloads)",
@@ -57,9 +62,9 @@ std::vector<Subcommand> CoreSubcommands() {
          AddModeFlag(app, c->mode);
          app.add_option("--draw", c->draw_path, "Also draw the plan to this PNG");
          return [c, &json] {
-           const Json r = RunPlan(*c);
+           const PlanReport r = RunPlan(*c);
            Emit(r, json, FormatPlan);
-           return r["status"] == "found" ? 0 : 3;
+           return r.plan.status == PlanResult::Status::kFound ? 0 : 3;
          };
        }},
       {"localize", "Localize images in a map by segment retrieval and frame voting",

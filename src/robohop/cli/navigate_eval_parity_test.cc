@@ -29,9 +29,9 @@ NavigationEvalOptions OneEpisode(const std::string& mode) {
   NavigationEvalOptions o;
   o.seeds = {kSeed};
   o.episodes = 1;
-  o.settings = {"classical"};
-  o.modes = {mode};
-  o.splits = {"easy"};
+  o.settings = {NavigationSetting::kClassical};
+  o.modes = {fields::ParseEnum<navigation::ControllerMode>(mode, "mode")};
+  o.splits = {NavigationSplit::kEasy};
   o.max_steps = 150;
   o.threads = 1;
   o.trace = true;

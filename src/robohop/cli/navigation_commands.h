@@ -19,18 +19,36 @@ struct EvalNavigationCommand {
   NavigationEvalOptions eval;
   bool list_episodes = true;  // include the per-episode array in the JSON
 };
-// {"success_rate", "spl", "soft_spl", "episodes": [...], "summaries": [...],
-//  "options": {...}, "seconds", ...}.
-Json RunEvalNavigation(const EvalNavigationCommand& command);
-std::string FormatEvalNavigation(const Json& result);
+// What `robohop eval navigation` found, typed: the suite's result and the
+// options it ran under.
+struct EvalNavigationReport {
+  NavigationEvalOptions options;
+  NavigationEvalResult result;
+  bool list_episodes = true;  // the per-episode array in the JSON
+};
+EvalNavigationReport RunEvalNavigation(const EvalNavigationCommand& command);
+// {"success_rate", "spl", "soft_spl", "seconds", "seconds_per_step",
+//  "summaries": [...], "episodes": [...] ([] without list_episodes),
+//  "options": {...}}; settings, modes and splits by their declared names.
+Json ResultJson(const EvalNavigationReport& report);
+std::string FormatEvalNavigation(const EvalNavigationReport& report);
 
 struct EvalYawCommand {
   std::string panorama;
   YawEvalOptions eval;
 };
-// {"success_rate", "trials": [...], "success_rate_per_mode", "options", ...}.
-Json RunEvalYaw(const EvalYawCommand& command);
-std::string FormatEvalYaw(const Json& result);
+// What `robohop eval yaw` found, typed: the result on the panorama and the
+// options it ran under.
+struct EvalYawReport {
+  std::string panorama;
+  YawEvalOptions options;
+  YawEvalResult result;
+};
+EvalYawReport RunEvalYaw(const EvalYawCommand& command);
+// {"panorama", "success_rate", "success_rate_per_mode": {mode: rate},
+//  "map": {...}, "trials": [...], "seconds", "options": {...}}.
+Json ResultJson(const EvalYawReport& report);
+std::string FormatEvalYaw(const EvalYawReport& report);
 
 // robohop options: every declared navigation map and controller option
 // (core/fields.h Infos): {"options": [{"name", "group", "set_by", "type",

@@ -1,5 +1,6 @@
 // robohop eval navigation and robohop eval yaw.
 #include <algorithm>
+#include <map>
 
 #include <fmt/format.h>
 
@@ -15,6 +16,14 @@ namespace {
 
 Json PoseJson(const simulation::Pose2D& p) { return {{"x", p.x}, {"y", p.y}, {"yaw", p.yaw}}; }
 
+// An enum list by its declared names (core/fields.h).
+template <class E>
+Json NamesJson(const std::vector<E>& values) {
+  Json out = Json::array();
+  for (const E v : values) out.push_back(fields::NameOf(v));
+  return out;
+}
+
 // The navigation map's and the navigator's options, every declared field
 // (core/options_json.h): layers, stuff_*, retriangulate, then "continuous",
 // "discrete" and "navigator" objects; `suffix` is added to each key.
@@ -27,9 +36,13 @@ void AddNavigationOptions(Json& out, const navigation::NavigationMapOptions* map
 
 }  // namespace
 
-Json RunEvalNavigation(const EvalNavigationCommand& c) {
-  const NavigationEvalOptions& o = c.eval;
-  const NavigationEvalResult r = EvaluateNavigation(o);
+EvalNavigationReport RunEvalNavigation(const EvalNavigationCommand& c) {
+  return {c.eval, EvaluateNavigation(c.eval), c.list_episodes};
+}
+
+Json ResultJson(const EvalNavigationReport& report) {
+  const NavigationEvalOptions& o = report.options;
+  const NavigationEvalResult& r = report.result;
   Json out;
   out["success_rate"] = r.success_rate;
   out["spl"] = r.spl;
@@ -38,14 +51,15 @@ Json RunEvalNavigation(const EvalNavigationCommand& c) {
   out["seconds_per_step"] = r.seconds_per_step;
   Json summaries = Json::array();
   for (const NavigationSummary& s : r.summaries)
-    summaries.push_back({{"setting", s.setting}, {"mode", s.mode}, {"split", s.split}, {"episodes", s.episodes},
+    summaries.push_back({{"setting", fields::NameOf(s.setting)}, {"mode", EpisodeModeName(s.mode)},
+                         {"split", fields::NameOf(s.split)}, {"episodes", s.episodes},
                          {"success_rate", s.success_rate}, {"spl", s.spl}, {"soft_spl", s.soft_spl},
                          {"collisions", s.collisions}, {"steps", s.steps}});
   out["summaries"] = summaries;
   Json episodes = Json::array();
   for (const NavigationEpisode& e : r.episodes) {
-    Json j = {{"seed", e.seed}, {"episode", e.episode}, {"setting", e.setting}, {"mode", e.mode},
-              {"split", e.split}, {"goal_instance", e.goal_instance}, {"goal_category", e.goal_category},
+    Json j = {{"seed", e.seed}, {"episode", e.episode}, {"setting", fields::NameOf(e.setting)},
+              {"mode", EpisodeModeName(e.mode)}, {"split", fields::NameOf(e.split)}, {"goal_instance", e.goal_instance}, {"goal_category", e.goal_category},
               {"goal_frame", e.goal_frame}, {"goal_nodes", e.goal_nodes}, {"goal_node_ids", e.goal_node_ids},
               {"start", PoseJson(e.start)},
               {"end", PoseJson(e.end)}, {"start_distance", e.start_distance}, {"shortest", e.shortest},
@@ -66,14 +80,14 @@ Json RunEvalNavigation(const EvalNavigationCommand& c) {
     }
     episodes.push_back(std::move(j));
   }
-  out["episodes"] = c.list_episodes ? episodes : Json::array();
+  out["episodes"] = report.list_episodes ? episodes : Json::array();
   Json seeds = Json::array();
   for (auto s : o.seeds) seeds.push_back(s);
   out["options"] = {{"seeds", seeds},
                     {"episodes", o.episodes},
-                    {"modes", o.modes},
-                    {"splits", o.splits},
-                    {"settings", o.settings},
+                    {"modes", NamesJson(o.modes)},
+                    {"splits", NamesJson(o.splits)},
+                    {"settings", NamesJson(o.settings)},
                     {"max_steps", o.max_steps},
                     {"success_distance", o.success_distance},
                     {"threads", o.threads},
@@ -86,28 +100,31 @@ Json RunEvalNavigation(const EvalNavigationCommand& c) {
   return out;
 }
 
-std::string FormatEvalNavigation(const Json& r) {
+std::string FormatEvalNavigation(const EvalNavigationReport& report) {
+  const NavigationEvalResult& r = report.result;
   std::string s = fmt::format("{:<13} {:<10} {:<5} {:>4} {:>6} {:>6} {:>8} {:>10} {:>7}\n", "setting", "mode",
                               "split", "n", "SR", "SPL", "softSPL", "collisions", "steps");
-  for (const Json& g : r["summaries"])
+  for (const NavigationSummary& g : r.summaries)
     s += fmt::format("{:<13} {:<10} {:<5} {:>4} {:>6.2f} {:>6.3f} {:>8.3f} {:>10.1f} {:>7.1f}\n",
-                     g["setting"].get<std::string>(), g["mode"].get<std::string>(), g["split"].get<std::string>(),
-                     g["episodes"].get<int>(), g["success_rate"].get<double>(), g["spl"].get<double>(),
-                     g["soft_spl"].get<double>(), g["collisions"].get<double>(), g["steps"].get<double>());
+                     fields::NameOf(g.setting), EpisodeModeName(g.mode), fields::NameOf(g.split), g.episodes,
+                     g.success_rate, g.spl, g.soft_spl, g.collisions, g.steps);
   s += fmt::format("all: SR {:.3f}, SPL {:.3f}, soft SPL {:.3f} over {} episodes in {:.1f} s ({:.1f} ms/step)\n",
-                   r["success_rate"].get<double>(), r["spl"].get<double>(), r["soft_spl"].get<double>(),
-                   r["episodes"].size(), r["seconds"].get<double>(), 1e3 * r["seconds_per_step"].get<double>());
+                   r.success_rate, r.spl, r.soft_spl, r.episodes.size(), r.seconds, 1e3 * r.seconds_per_step);
   return s;
 }
 
-Json RunEvalYaw(const EvalYawCommand& c) {
+EvalYawReport RunEvalYaw(const EvalYawCommand& c) {
   const cv::Mat pano = ReadImage(c.panorama);
-  const YawEvalResult r = EvaluateYaw(pano, c.eval);
+  return {c.panorama, c.eval, EvaluateYaw(pano, c.eval)};
+}
+
+Json ResultJson(const EvalYawReport& report) {
+  const YawEvalResult& r = report.result;
   Json out;
-  out["panorama"] = c.panorama;
+  out["panorama"] = report.panorama;
   out["success_rate"] = r.success_rate;
   Json per_mode = Json::object();
-  for (const auto& [mode, sr] : r.success_rate_per_mode) per_mode[mode] = sr;
+  for (const auto& [mode, sr] : r.success_rate_per_mode) per_mode[fields::NameOf(mode)] = sr;
   out["success_rate_per_mode"] = per_mode;
   out["map"] = {{"frames", r.map_frames},
                 {"nodes", r.map_nodes},
@@ -115,12 +132,12 @@ Json RunEvalYaw(const EvalYawCommand& c) {
                 {"largest_track", {{"nodes", r.largest_track.nodes}, {"frames", r.largest_track.frames}}}};
   Json trials = Json::array();
   for (const YawTrial& t : r.trials)
-    trials.push_back({{"mode", t.mode}, {"start_heading_deg", t.start_heading_deg},
+    trials.push_back({{"mode", fields::NameOf(t.mode)}, {"start_heading_deg", t.start_heading_deg},
                       {"final_heading_deg", t.final_heading_deg}, {"goal_frame", t.goal_frame},
                       {"goal_node", t.goal_node}, {"goal_lon_deg", t.goal_lon_deg}, {"steps", t.steps},
                       {"final_state", t.final_state}, {"final_offset_px", t.final_offset_px},
                       {"success", t.success}});
-  if (c.eval.trace) {
+  if (report.options.trace) {
     for (std::size_t i = 0; i < r.trials.size(); ++i) {
       Json steps = Json::array();
       for (const YawTrial::Step& st : r.trials[i].trace)
@@ -133,9 +150,9 @@ Json RunEvalYaw(const EvalYawCommand& c) {
   }
   out["trials"] = trials;
   out["seconds"] = r.seconds;
-  const YawEvalOptions& o = c.eval;
+  const YawEvalOptions& o = report.options;
   out["options"] = {{"frames", o.split.frames}, {"fov_deg", o.split.fov_deg}, {"width", o.split.width},
-                    {"height", o.split.height}, {"trials", o.trials}, {"seed", o.seed}, {"modes", o.modes},
+                    {"height", o.split.height}, {"trials", o.trials}, {"seed", o.seed}, {"modes", NamesJson(o.modes)},
                     {"max_steps", o.max_steps}, {"dt", o.dt}, {"tolerance", o.tolerance},
                     {"keypoints", o.build.keypoints.method}, {"keypoint_model", o.build.keypoints.model},
                     {"association", AssociationName(o.build.graph.association)}};
@@ -178,15 +195,17 @@ std::string FormatOptions(const Json& r) {
   return s;
 }
 
-std::string FormatEvalYaw(const Json& r) {
+std::string FormatEvalYaw(const EvalYawReport& report) {
+  const YawEvalResult& r = report.result;
   std::string s = fmt::format("{}: map of {} frames, {} nodes; largest segment track {} nodes over {} frames\n",
-                              r["panorama"].get<std::string>(), r["map"]["frames"].get<int>(),
-                              r["map"]["nodes"].get<int>(), r["map"]["largest_track"]["nodes"].get<int>(),
-                              r["map"]["largest_track"]["frames"].get<int>());
-  for (const auto& [mode, sr] : r["success_rate_per_mode"].items())
-    s += fmt::format("  {:<11} success {:.1f}%\n", mode, 100 * sr.get<double>());
-  s += fmt::format("  all         success {:.1f}% of {} trials ({:.1f} s)\n", 100 * r["success_rate"].get<double>(),
-                   r["trials"].size(), r["seconds"].get<double>());
+                              report.panorama, r.map_frames, r.map_nodes, r.largest_track.nodes,
+                              r.largest_track.frames);
+  // By mode name, as the JSON object's keys (a mode given twice once).
+  std::map<std::string, double> per_mode;
+  for (const auto& [mode, sr] : r.success_rate_per_mode) per_mode[fields::NameOf(mode)] = sr;
+  for (const auto& [mode, sr] : per_mode) s += fmt::format("  {:<11} success {:.1f}%\n", mode, 100 * sr);
+  s += fmt::format("  all         success {:.1f}% of {} trials ({:.1f} s)\n", 100 * r.success_rate, r.trials.size(),
+                   r.seconds);
   return s;
 }
 
@@ -196,15 +215,20 @@ namespace robohop::cli {
 
 namespace {
 
-// "both"/"all" and comma lists expanded.
-std::vector<std::string> Expand(const std::vector<std::string>& items, const std::vector<std::string>& all) {
-  std::vector<std::string> out;
+// The enum values of `items` (declared names, core/fields.h), "both"/"all"
+// expanded to every value, each once in the order first given; throws naming
+// `flag` for another name.
+template <class E>
+std::vector<E> Expand(const std::vector<std::string>& items, const std::string& flag) {
+  std::vector<E> out;
+  auto add = [&](E v) {
+    if (std::find(out.begin(), out.end(), v) == out.end()) out.push_back(v);
+  };
   for (const std::string& item : items) {
     if (item == "all" || item == "both") {
-      for (const auto& a : all)
-        if (std::find(out.begin(), out.end(), a) == out.end()) out.push_back(a);
-    } else if (std::find(out.begin(), out.end(), item) == out.end()) {
-      out.push_back(item);
+      for (const auto& n : EnumNames(E{})) add(n.value);
+    } else {
+      add(fields::ParseEnum<E>(item, flag));
     }
   }
   return out;
@@ -284,6 +308,7 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
   AddControllerFlag(*n, c->eval.navigator);  // the classical setting's (the ground truth takes the copies below)
 
   auto y = std::make_shared<EvalYawCommand>();
+  auto yaw_modes = std::make_shared<std::vector<std::string>>(std::vector<std::string>{"continuous", "discrete"});
   auto* w = eval.add_subcommand("yaw", "Pure rotation on a panorama: turn to bring a goal segment to the "
                                        "image centre");
   w->add_option("panorama", y->panorama, "Equirectangular panorama image")->required();
@@ -295,7 +320,7 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
       ->capture_default_str();
   w->add_option("--width", y->eval.split.width, "View width")->check(CLI::Range(16, 8192))->capture_default_str();
   w->add_option("--height", y->eval.split.height, "View height")->check(CLI::Range(16, 8192))->capture_default_str();
-  w->add_option("--mode", y->eval.modes, "continuous and/or discrete (comma list)")
+  w->add_option("--mode", *yaw_modes, "continuous and/or discrete (comma list)")
       ->delimiter(',')->check(CLI::IsMember({"continuous", "discrete"}))->capture_default_str();
   w->add_option("--max-steps", y->eval.max_steps, "Step budget per trial")->check(CLI::Range(1, 100000))
       ->capture_default_str();
@@ -329,9 +354,9 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
 
   NestedAction nav_action{n, [c, seeds, modes, splits, settings, &json] {
                             c->eval.seeds = ParseSeedList(*seeds);
-                            c->eval.modes = Expand(*modes, {"continuous", "discrete"});
-                            c->eval.splits = Expand(*splits, {"easy", "hard", "full"});
-                            c->eval.settings = Expand(*settings, {"classical", "ground-truth", "random-walk"});
+                            c->eval.modes = Expand<navigation::ControllerMode>(*modes, "--mode");
+                            c->eval.splits = Expand<NavigationSplit>(*splits, "--split");
+                            c->eval.settings = Expand<NavigationSetting>(*settings, "--setting");
                             navigation::NavigatorOptions& classical = c->eval.navigator;
                             navigation::NavigatorOptions& truth = c->eval.navigator_ground_truth;
                             // The controller flags steer both perception settings.
@@ -348,7 +373,10 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
                             truth.replan_lost_steps = classical.replan_lost_steps;
                             return Emit(RunEvalNavigation(*c), json, FormatEvalNavigation);
                           }};
-  NestedAction yaw_action{w, [y, &json] { return Emit(RunEvalYaw(*y), json, FormatEvalYaw); }};
+  NestedAction yaw_action{w, [y, yaw_modes, &json] {
+                            y->eval.modes = Expand<navigation::ControllerMode>(*yaw_modes, "--mode");
+                            return Emit(RunEvalYaw(*y), json, FormatEvalYaw);
+                          }};
   return {nav_action, yaw_action};
 }
 

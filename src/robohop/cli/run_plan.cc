@@ -40,28 +40,38 @@ PlanResult PlanBetween(const TopologicalMap& map, const Planner& planner, const 
   return planner.Plan(sources, targets);
 }
 
-Json RunPlan(const PlanCommand& c) {
+PlanReport RunPlan(const PlanCommand& c) {
   // The graph alone, unless a figure (masks), text endpoints (CLIP vectors)
   // or DA-All (which associates the descriptors) need more.
   MapParts parts;
   parts.masks = !c.draw_path.empty();
   parts.vectors = !c.endpoints.from_text.empty() || !c.endpoints.to_text.empty() || c.mode == PlanMode::kDaAll;
-  const TopologicalMap map = LoadMap(c.map, parts);
+  PlanReport out;
+  out.map = c.map;
+  out.mode = c.mode;
+  out.graph = std::make_shared<const TopologicalMap>(LoadMap(c.map, parts));
+  const TopologicalMap& map = *out.graph;
   const Planner planner(map, c.mode);
-  Json matches;
-  const PlanEndpoints ends = ResolveTextEndpoints(map, c.map, c.endpoints, &matches);
-  const PlanResult plan = PlanBetween(map, planner, ends);
-  Json out = report::PlanJson(map, plan, c.mode);
-  out["map"] = c.map;
-  if (!matches.is_null()) out["text_matches"] = matches;
-  if (!c.draw_path.empty() && plan.status == PlanResult::Status::kFound) {
+  const PlanEndpoints ends = ResolveTextEndpoints(map, c.map, c.endpoints, &out.text_matches);
+  out.plan = PlanBetween(map, planner, ends);
+  if (!c.draw_path.empty() && out.plan.status == PlanResult::Status::kFound) {
     std::vector<cv::Mat> images;
-    for (FrameId f : PlanFrames(map, plan)) images.push_back(LoadFrameImage(map, f));
-    WriteImage(c.draw_path, DrawPlan(map, plan, images));
-    out["figure"] = c.draw_path;
+    for (FrameId f : PlanFrames(map, out.plan)) images.push_back(LoadFrameImage(map, f));
+    WriteImage(c.draw_path, DrawPlan(map, out.plan, images));
+    out.figure = c.draw_path;
   }
   return out;
 }
+
+Json ResultJson(const PlanReport& r) {
+  Json out = report::PlanJson(*r.graph, r.plan, r.mode);
+  out["map"] = r.map;
+  if (!r.text_matches.is_null()) out["text_matches"] = r.text_matches;
+  if (!r.figure.empty()) out["figure"] = r.figure;
+  return out;
+}
+
+std::string FormatPlan(const PlanReport& r) { return FormatPlan(ResultJson(r)); }
 
 std::string FormatPlan(const Json& r) {
   if (r["status"] == "unreachable") return "no path: the goal is unreachable from the start\n";

@@ -28,6 +28,13 @@ struct Subcommand {
 
 // Prints `result` as JSON (json = true) or through `format`; returns 0.
 int Emit(const Json& result, bool json, std::string (*format)(const Json&));
+// A typed result R (a command's report): --json prints ResultJson(result),
+// declared beside R; the text comes from `format(result)`. Returns 0.
+int EmitText(const std::string& text);
+template <class R>
+int Emit(const R& result, bool json, std::string (*format)(const R&)) {
+  return json ? Emit(ResultJson(result), true, nullptr) : EmitText(format(result));
+}
 
 std::vector<Subcommand> CoreSubcommands();
 std::vector<Subcommand> NavigationSubcommands();

@@ -17,6 +17,10 @@
 
 namespace robohop {
 
+const char* EpisodeModeName(const std::optional<navigation::ControllerMode>& mode) {
+  return mode ? fields::NameOf(*mode) : "random";
+}
+
 NavigationEvalOptions::NavigationEvalOptions() {
   // Ground truth: the same instance scores >= 0.957, another <= 0.083.
   navigator_ground_truth.continuous.match_threshold = 0.9f;
@@ -28,19 +32,19 @@ bool NavigationEvalOptions::IsValid(std::string* error) const {
     if (error) *error = m;
     return false;
   };
-  auto members = [&](const std::vector<std::string>& v, std::initializer_list<const char*> allowed,
-                     const char* what) {
+  // Each value one of the enum's declared names (core/fields.h).
+  auto members = [&]<class E>(const std::vector<E>& v, const char* what) {
     if (v.empty()) return fail(std::string(what) + " must not be empty");
-    for (const auto& s : v)
-      if (std::find(allowed.begin(), allowed.end(), s) == allowed.end())
-        return fail(std::string(what) + ": unknown value '" + s + "'");
+    for (const E s : v)
+      if (std::string(fields::NameOf(s)) == "unknown")
+        return fail(std::string(what) + ": unknown value " + std::to_string(static_cast<int>(s)));
     return true;
   };
   if (seeds.empty()) return fail("seeds must not be empty");
   if (episodes < 1 || episodes > 10000) return fail("episodes must be in [1, 10000]");
-  if (!members(modes, {"continuous", "discrete"}, "modes")) return false;
-  if (!members(splits, {"easy", "hard", "full"}, "splits")) return false;
-  if (!members(settings, {"classical", "ground-truth", "random-walk"}, "settings")) return false;
+  if (!members(modes, "modes")) return false;
+  if (!members(splits, "splits")) return false;
+  if (!members(settings, "settings")) return false;
   if (max_steps < 1 || max_steps > 1000000) return fail("max_steps must be in [1, 1e6]");
   if (!(success_distance > 0)) return fail("success_distance must be > 0");
   if (threads < 0) return fail("threads must be >= 0");
@@ -107,7 +111,9 @@ void ParallelFor(std::size_t n, int threads, F&& f) {
 struct Job {
   std::size_t seed_index;
   int episode;
-  std::string setting, mode, split;
+  NavigationSetting setting;
+  navigation::ControllerMode mode;
+  NavigationSplit split;
 };
 
 void WriteOutputs(const NavigationEvalResult& r, const NavigationEvalOptions& o,
@@ -122,15 +128,18 @@ void WriteOutputs(const NavigationEvalResult& r, const NavigationEvalOptions& o,
   csv << "seed,episode,setting,mode,split,goal_instance,goal_category,goal_frame,goal_nodes,start_distance,"
          "final_distance,path_length,steps,collisions,success,spl,soft_spl,final_state\n";
   for (const NavigationEpisode& e : r.episodes) {
+    const char* setting = fields::NameOf(e.setting);
+    const char* mode = EpisodeModeName(e.mode);
+    const char* split = fields::NameOf(e.split);
     csv << fmt::format("{},{},{},{},{},{},{},{},{},{:.3f},{:.3f},{:.3f},{},{},{},{:.4f},{:.4f},{}\n", e.seed,
-                       e.episode, e.setting, e.mode, e.split, e.goal_instance, e.goal_category, e.goal_frame,
+                       e.episode, setting, mode, split, e.goal_instance, e.goal_category, e.goal_frame,
                        e.goal_nodes, e.start_distance, e.final_distance, e.path_length, e.steps,
                        e.collisions, e.success ? 1 : 0, e.spl, e.soft_spl, e.final_state);
     if (e.success) continue;
     const auto& w = *std::find_if(worlds.begin(), worlds.end(), [&](const auto& p) { return p->seed == e.seed; });
     const cv::Mat fig = simulation::DrawTopDown(w->world, {w->teach.poses, e.trajectory}, 40, e.goal_instance);
     const std::string png = (fs::path(o.output_dir) / "failures" /
-                             fmt::format("seed{}_ep{}_{}_{}_{}.png", e.seed, e.episode, e.setting, e.mode, e.split))
+                             fmt::format("seed{}_ep{}_{}_{}_{}.png", e.seed, e.episode, setting, mode, split))
                                 .string();
     WriteImage(png, fig, "--output");
   }
@@ -141,16 +150,16 @@ void WriteOutputs(const NavigationEvalResult& r, const NavigationEvalOptions& o,
 NavigationEvalResult EvaluateNavigation(const NavigationEvalOptions& o) {
   RequireValid(o, "invalid navigation evaluation options");
   const auto t0 = std::chrono::steady_clock::now();
-  auto has = [&](const char* s) { return std::find(o.settings.begin(), o.settings.end(), s) != o.settings.end(); };
+  auto has = [&](NavigationSetting s) { return std::find(o.settings.begin(), o.settings.end(), s) != o.settings.end(); };
   std::vector<std::unique_ptr<internal::SeedWorld>> worlds(o.seeds.size());
   ParallelFor(o.seeds.size(), o.threads, [&](std::size_t i) {
-    worlds[i] = internal::PrepareSeed(o.seeds[i], o, has("classical"), has("ground-truth"));
+    worlds[i] = internal::PrepareSeed(o.seeds[i], o, has(NavigationSetting::kClassical), has(NavigationSetting::kGroundTruth));
   });
   std::vector<Job> jobs;
-  for (const std::string& setting : o.settings)
-    for (const std::string& mode : o.modes) {
-      if (setting == "random-walk" && mode != o.modes.front()) continue;  // no modes for it
-      for (const std::string& split : o.splits)
+  for (const NavigationSetting setting : o.settings)
+    for (const navigation::ControllerMode mode : o.modes) {
+      if (setting == NavigationSetting::kRandomWalk && mode != o.modes.front()) continue;  // no modes for it
+      for (const NavigationSplit split : o.splits)
         for (std::size_t s = 0; s < o.seeds.size(); ++s)
           for (int e = 0; e < o.episodes; ++e) jobs.push_back({s, e, setting, mode, split});
     }
@@ -160,8 +169,9 @@ NavigationEvalResult EvaluateNavigation(const NavigationEvalOptions& o) {
     const Job& j = jobs[i];
     r.episodes[i] = internal::RunEpisode(*worlds[j.seed_index], j.episode, j.setting, j.mode, j.split, o);
   });
-  std::map<std::tuple<std::string, std::string, std::string>, NavigationSummary> groups;
-  std::vector<std::tuple<std::string, std::string, std::string>> order;
+  using Key = std::tuple<NavigationSetting, std::optional<navigation::ControllerMode>, NavigationSplit>;
+  std::map<Key, NavigationSummary> groups;
+  std::vector<Key> order;
   long steps = 0;
   for (const NavigationEpisode& e : r.episodes) {
     const auto key = std::make_tuple(e.setting, e.mode, e.split);

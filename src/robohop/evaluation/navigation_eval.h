@@ -16,21 +16,52 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
+#include "robohop/core/fields.h"
 #include "robohop/mapping/map_builder.h"
 #include "robohop/navigation/navigator.h"
 #include "robohop/simulation/indoor_world.h"
 
 namespace robohop {
 
+// What an episode perceives (its map and observations): the classical
+// pipeline, ground-truth segments and associations, or no perception at
+// all (the random walk). Names, once: "classical", "ground-truth",
+// "random-walk" (the CLI's --setting, the JSON and CSV).
+enum class NavigationSetting { kClassical, kGroundTruth, kRandomWalk };
+inline constexpr fields::EnumName<NavigationSetting> kNavigationSettingNames[] = {
+    {NavigationSetting::kClassical, "classical"},
+    {NavigationSetting::kGroundTruth, "ground-truth"},
+    {NavigationSetting::kRandomWalk, "random-walk"}};
+constexpr std::span<const fields::EnumName<NavigationSetting>> EnumNames(NavigationSetting) {
+  return kNavigationSettingNames;
+}
+
+// Where an episode starts: 3 m (easy) or 5 m (hard) of teach path before
+// the goal frame, or at the teach start (full). Names "easy", "hard", "full".
+enum class NavigationSplit { kEasy, kHard, kFull };
+inline constexpr fields::EnumName<NavigationSplit> kNavigationSplitNames[] = {
+    {NavigationSplit::kEasy, "easy"}, {NavigationSplit::kHard, "hard"}, {NavigationSplit::kFull, "full"}};
+constexpr std::span<const fields::EnumName<NavigationSplit>> EnumNames(NavigationSplit) {
+  return kNavigationSplitNames;
+}
+
+// An episode's mode as reported: the controller mode's name, "random" for
+// the random walk (no controller).
+const char* EpisodeModeName(const std::optional<navigation::ControllerMode>& mode);
+
 struct NavigationEvalOptions {
   std::vector<std::uint32_t> seeds = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10};
   int episodes = 10;  // per seed, [1, 10000]
-  std::vector<std::string> modes = {"continuous", "discrete"};
-  std::vector<std::string> splits = {"easy", "hard", "full"};
-  std::vector<std::string> settings = {"classical", "ground-truth", "random-walk"};
+  std::vector<navigation::ControllerMode> modes = {navigation::ControllerMode::kContinuous,
+                                                   navigation::ControllerMode::kDiscrete};
+  std::vector<NavigationSplit> splits = {NavigationSplit::kEasy, NavigationSplit::kHard, NavigationSplit::kFull};
+  std::vector<NavigationSetting> settings = {NavigationSetting::kClassical, NavigationSetting::kGroundTruth,
+                                             NavigationSetting::kRandomWalk};
   int max_steps = 500;            // [1, 1e6]
   double success_distance = 1.0;  // m, > 0
   int threads = 0;                // 0: hardware threads
@@ -67,7 +98,9 @@ struct NavigationEvalOptions {
 struct NavigationEpisode {
   std::uint32_t seed = 0;
   int episode = 0;
-  std::string setting, mode, split;  // mode "random" for the random walk
+  NavigationSetting setting = NavigationSetting::kClassical;
+  std::optional<navigation::ControllerMode> mode;  // none for the random walk (EpisodeModeName: "random")
+  NavigationSplit split = NavigationSplit::kEasy;
   int goal_instance = 0;
   std::string goal_category;
   std::uint32_t goal_frame = 0;
@@ -103,7 +136,9 @@ struct NavigationEpisode {
 };
 
 struct NavigationSummary {
-  std::string setting, mode, split;
+  NavigationSetting setting = NavigationSetting::kClassical;
+  std::optional<navigation::ControllerMode> mode;  // none for the random walk
+  NavigationSplit split = NavigationSplit::kEasy;
   int episodes = 0;
   double success_rate = 0, spl = 0, soft_spl = 0;
   double collisions = 0, steps = 0;  // means per episode

@@ -1,6 +1,7 @@
 // One closed-loop episode of the navigation suite.
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <optional>
 #include <random>
 
@@ -51,14 +52,14 @@ void Drive(const SeedWorld& w, const simulation::GeodesicField& field, const Nav
 
 }  // namespace
 
-NavigationEpisode RunEpisode(const SeedWorld& w, int episode, const std::string& setting,
-                             const std::string& mode, const std::string& split,
+NavigationEpisode RunEpisode(const SeedWorld& w, int episode, NavigationSetting setting,
+                             navigation::ControllerMode mode, NavigationSplit split,
                              const NavigationEvalOptions& o) {
   NavigationEpisode ep;
   ep.seed = w.seed;
   ep.episode = episode;
   ep.setting = setting;
-  ep.mode = setting == "random-walk" ? "random" : mode;
+  if (setting != NavigationSetting::kRandomWalk) ep.mode = mode;
   ep.split = split;
   const GoalChoice& goal = w.goals[episode];
   ep.goal_instance = goal.instance;
@@ -68,9 +69,10 @@ NavigationEpisode RunEpisode(const SeedWorld& w, int episode, const std::string&
   const simulation::GeodesicField& field = w.fields.at(goal.instance);
   ep.start_distance = field.At({ep.start.x, ep.start.y});
 
-  if (setting == "random-walk") {
+  if (setting == NavigationSetting::kRandomWalk) {
+    // (The seed adds the length of the split's name, as it always has.)
     std::mt19937 rng(w.seed * 31u + static_cast<std::uint32_t>(episode) * 1009u +
-                     static_cast<std::uint32_t>(split.size()));
+                     static_cast<std::uint32_t>(std::strlen(fields::NameOf(split))));
     std::uniform_real_distribution<double> unit(0.0, 1.0);
     double omega = 0;
     int turning = 0;
@@ -94,14 +96,14 @@ NavigationEpisode RunEpisode(const SeedWorld& w, int episode, const std::string&
       return a;
     });
   } else {
-    const bool gt = setting == "ground-truth";
+    const bool gt = setting == NavigationSetting::kGroundTruth;
     const std::shared_ptr<const navigation::NavigationMap>& m = gt ? w.ground_truth : w.classical;
     const std::vector<NodeId> goals = GoalNodes(w, m->map(), goal);
     ep.goal_nodes = goals.size();
     for (const NodeId n : goals) ep.goal_node_ids.push_back(n.value);
     Require(!goals.empty(), "navigation eval: no goal nodes for seed " + std::to_string(w.seed));
     navigation::NavigatorOptions options = gt ? o.navigator_ground_truth : o.navigator;
-    options.mode = navigation::ParseControllerMode(mode, "mode");
+    options.mode = mode;
     navigation::Navigator navigator(m, options);
     navigator.SetGoal(goals, navigation::UnreachableGoal::kAccept);  // one search; unreachable: a failed episode
     Drive(w, field, o, o.bumper_recovery, ep, [&](simulation::SimRobot& robot) {

@@ -16,9 +16,9 @@ NavigationEvalOptions SmallSuite(const std::string& setting, const std::string& 
   o.world.rooms = 2;
   o.world.min_objects = 12;
   o.world.max_objects = 16;
-  o.settings = {setting};
-  o.modes = {mode};
-  o.splits = {"easy"};
+  o.settings = {fields::ParseEnum<NavigationSetting>(setting, "setting")};
+  o.modes = {fields::ParseEnum<navigation::ControllerMode>(mode, "mode")};
+  o.splits = {NavigationSplit::kEasy};
   o.max_steps = 150;
   o.threads = 1;
   return o;
@@ -113,11 +113,35 @@ TEST(NavigationEval, SeedListsAndBadOptions) {
   EXPECT_THROW(ParseSeedList("a"), Error);
   EXPECT_THROW(ParseSeedList(""), Error);
   NavigationEvalOptions o;
-  o.splits = {"medium"};
+  o.splits = {};
   std::string error;
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_NE(error.find("splits"), std::string::npos);
   EXPECT_THROW(EvaluateNavigation(o), Error);
+  o = NavigationEvalOptions{};
+  o.settings = {static_cast<NavigationSetting>(7)};
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("settings: unknown value"), std::string::npos) << error;
+}
+
+// Settings, splits and modes are enums whose declared names are the ones
+// the JSON, the CSV and the CLI have always used.
+TEST(NavigationEval, SettingSplitAndModeNamesAreTheReportedOnes) {
+  EXPECT_STREQ(fields::NameOf(NavigationSetting::kClassical), "classical");
+  EXPECT_STREQ(fields::NameOf(NavigationSetting::kGroundTruth), "ground-truth");
+  EXPECT_STREQ(fields::NameOf(NavigationSetting::kRandomWalk), "random-walk");
+  EXPECT_STREQ(fields::NameOf(NavigationSplit::kEasy), "easy");
+  EXPECT_STREQ(fields::NameOf(NavigationSplit::kHard), "hard");
+  EXPECT_STREQ(fields::NameOf(NavigationSplit::kFull), "full");
+  EXPECT_STREQ(EpisodeModeName(navigation::ControllerMode::kDiscrete), "discrete");
+  EXPECT_STREQ(EpisodeModeName(std::nullopt), "random");
+  EXPECT_EQ(fields::ParseEnum<NavigationSplit>("hard", "--split"), NavigationSplit::kHard);
+  try {
+    fields::ParseEnum<NavigationSplit>("medium", "--split");
+    ADD_FAILURE() << "medium accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), "--split: easy, hard or full, got 'medium'");
+  }
 }
 
 }  // namespace

@@ -49,9 +49,9 @@ navigation::Observation GroundTruthObservation(const cv::Mat& ids, int dim, doub
   return obs;
 }
 
-std::size_t StartIndex(const simulation::TeachRun& teach, std::uint32_t goal_frame, const std::string& split) {
-  if (split == "full") return 0;
-  const double before = split == "easy" ? 3.0 : 5.0;
+std::size_t StartIndex(const simulation::TeachRun& teach, std::uint32_t goal_frame, NavigationSplit split) {
+  if (split == NavigationSplit::kFull) return 0;
+  const double before = split == NavigationSplit::kEasy ? 3.0 : 5.0;
   const double target = teach.path_m[goal_frame] - before;
   std::size_t s = 0;
   while (s + 1 < goal_frame && teach.path_m[s + 1] <= target) ++s;
@@ -129,7 +129,7 @@ void ChooseGoals(SeedWorld& w, const NavigationEvalOptions& o) {
       if (it->second.At({p.x, p.y}) > 0.9) continue;
       // Every split must start clearly outside the success region.
       bool far = true;
-      for (const char* split : {"easy", "hard", "full"}) {
+      for (const NavigationSplit split : {NavigationSplit::kEasy, NavigationSplit::kHard, NavigationSplit::kFull}) {
         const simulation::Pose2D& s = w.teach.poses[StartIndex(w.teach, static_cast<std::uint32_t>(f), split)];
         far = far && it->second.At({s.x, s.y}) >= o.success_distance + 1.5;
       }

@@ -55,15 +55,15 @@ std::vector<NodeId> GoalNodes(const SeedWorld& w, const TopologicalMap& map, con
 
 // Teach pose index an episode of `split` starts from: 3 m (easy) or 5 m
 // (hard) of path before the goal frame, or 0 (full).
-std::size_t StartIndex(const simulation::TeachRun& teach, std::uint32_t goal_frame, const std::string& split);
+std::size_t StartIndex(const simulation::TeachRun& teach, std::uint32_t goal_frame, NavigationSplit split);
 
 // Success, shortest, SPL and soft SPL of an episode from its start_distance,
 // final_distance and path_length (the definitions in navigation_eval.h).
 void ScoreEpisode(double success_distance, NavigationEpisode* ep);
 
 // Runs one episode (a job of the suite).
-NavigationEpisode RunEpisode(const SeedWorld& w, int episode, const std::string& setting,
-                             const std::string& mode, const std::string& split,
+NavigationEpisode RunEpisode(const SeedWorld& w, int episode, NavigationSetting setting,
+                             navigation::ControllerMode mode, NavigationSplit split,
                              const NavigationEvalOptions& options);
 
 }  // namespace robohop::internal

@@ -77,8 +77,10 @@ bool YawEvalOptions::IsValid(std::string* error) const {
   if (!navigation_map.IsValid(error)) return false;
   if (trials < 1 || trials > 100000) return fail("trials must be in [1, 100000]");
   if (modes.empty()) return fail("modes must not be empty");
-  for (const auto& m : modes)
-    if (m != "continuous" && m != "discrete") return fail("mode must be continuous or discrete, got " + m);
+  for (const navigation::ControllerMode m : modes)
+    if (std::string(fields::NameOf(m)) == "unknown")
+      return fail("mode must be " + fields::EnumChoices<navigation::ControllerMode>() + ", got " +
+                  std::to_string(static_cast<int>(m)));
   if (max_steps < 1 || max_steps > 100000) return fail("max_steps must be in [1, 100000]");
   if (!(dt > 0 && dt <= 10)) return fail("dt must be in (0, 10]");
   if (!(tolerance > 0 && tolerance <= 0.5)) return fail("tolerance must be in (0, 0.5]");
@@ -164,7 +166,7 @@ YawEvalResult EvaluateYaw(const cv::Mat& pano, const YawEvalOptions& options) {
 
   std::mt19937 rng(options.seed);
   std::size_t successes = 0;
-  for (const std::string& mode : options.modes) {
+  for (const navigation::ControllerMode mode : options.modes) {
     std::size_t mode_successes = 0;
     for (int t = 0; t < options.trials; ++t) {
       YawTrial trial;
@@ -177,7 +179,7 @@ YawEvalResult EvaluateYaw(const cv::Mat& pano, const YawEvalOptions& options) {
                                                 {map.nodes[goal.value].x, map.nodes[goal.value].y});
       trial.goal_lon_deg = goal_dir.lon_deg;
       navigation::NavigatorOptions navigator_options = options.navigator;
-      navigator_options.mode = navigation::ParseControllerMode(mode, "mode");
+      navigator_options.mode = mode;
       navigation::Navigator navigator(nav_map, navigator_options);
       navigator.SetGoal({goal}, navigation::UnreachableGoal::kAccept);  // an unreachable goal is a failed trial
       double heading = trial.start_heading_deg;

@@ -37,7 +37,8 @@ struct YawEvalOptions {
   navigation::NavigationMapOptions navigation_map;
   int trials = 20;         // per mode, [1, 100000]
   std::uint32_t seed = 1;
-  std::vector<std::string> modes = {"continuous", "discrete"};
+  std::vector<navigation::ControllerMode> modes = {navigation::ControllerMode::kContinuous,
+                                                   navigation::ControllerMode::kDiscrete};
   int max_steps = 100;     // [1, 100000]
   double dt = 0.2;         // seconds per step, (0, 10]
   double tolerance = 0.05; // of the image width, (0, 0.5]
@@ -49,7 +50,7 @@ struct YawEvalOptions {
 };
 
 struct YawTrial {
-  std::string mode;
+  navigation::ControllerMode mode = navigation::ControllerMode::kContinuous;
   double start_heading_deg = 0;
   double final_heading_deg = 0;
   std::uint32_t goal_frame = 0;
@@ -77,7 +78,7 @@ struct YawEvalResult {
   std::size_t map_frames = 0, map_nodes = 0, map_edges = 0;
   TrackExtent largest_track;  // of the planning graph (LargestSegmentTrack)
   double success_rate = 0;  // over all trials of all modes
-  std::vector<std::pair<std::string, double>> success_rate_per_mode;
+  std::vector<std::pair<navigation::ControllerMode, double>> success_rate_per_mode;
   std::vector<YawTrial> trials;
   double seconds = 0;
 };

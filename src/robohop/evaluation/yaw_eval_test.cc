@@ -98,10 +98,13 @@ TEST(YawEval, TurnsToTheGoalOnASyntheticPanorama) {
 
 TEST(YawEval, RejectsBadOptions) {
   YawEvalOptions opt;
-  opt.modes = {"sideways"};
+  opt.modes = {static_cast<navigation::ControllerMode>(7)};
   std::string error;
   EXPECT_FALSE(opt.IsValid(&error));
-  EXPECT_NE(error.find("mode"), std::string::npos);
+  EXPECT_NE(error.find("mode must be continuous|discrete"), std::string::npos) << error;
+  opt.modes = {};
+  EXPECT_FALSE(opt.IsValid(&error));
+  EXPECT_NE(error.find("modes must not be empty"), std::string::npos) << error;
   EXPECT_THROW(EvaluateYaw(SyntheticPanorama(), opt), Error);
   EXPECT_THROW(EvaluateYaw(cv::Mat(), YawEvalOptions()), Error);
 }
