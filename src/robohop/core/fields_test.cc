@@ -90,5 +90,23 @@ TEST(Fields, InfosListChoicesAndJsonRoundTripsStringsAndLists) {
   EXPECT_THROW(FromJson(nlohmann::json{{"inner", {{"labels", {1, 2}}}}}, back), Error);
 }
 
+// Unknown keys: refused by default (user input), ignored on request (a file
+// written by a newer version); wrong kinds of value are refused either way.
+TEST(Fields, FromJsonRefusesOrIgnoresUnknownKeys) {
+  const nlohmann::json j = {{"count", 4}, {"later", 1}, {"inner", {{"device", "cuda"}, {"new", true}}}};
+  Outer o;
+  try {
+    FromJson(j, o, "opts");
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), "opts: unknown option 'inner.new'");
+  }
+  EXPECT_EQ(o.count, 2);  // a refused JSON changes nothing
+  FromJson(j, o, "opts", UnknownKeys::kIgnore);
+  EXPECT_EQ(o.count, 4);
+  EXPECT_EQ(o.inner.device, "cuda");
+  EXPECT_THROW(FromJson(nlohmann::json{{"count", "4"}, {"later", 1}}, o, "opts", UnknownKeys::kIgnore), Error);
+}
+
 }  // namespace
 }  // namespace robohop::fields

@@ -32,7 +32,10 @@ TEST(DescriberOptions, BadFieldsAreNamed) {
   o.device = "tpu";
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_NE(error.find("device"), std::string::npos) << error;
-  o.method = "npy";
+  o.method = "npy";  // the device is checked whatever the method
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_EQ(error, "device must be cpu or cuda, got 'tpu'");
+  o.device = "cpu";
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_NE(error.find("descriptors_dir"), std::string::npos);
 }
