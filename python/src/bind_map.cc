@@ -9,11 +9,11 @@
 #include <mutex>
 #include <optional>
 
-#include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 #include <pybind11/stl.h>
 
 #include "bind.h"
+#include "bind_options.h"
 #include "robohop/core/error.h"
 #include "robohop/core/image_io.h"
 #include "robohop/core/rle.h"
@@ -58,80 +58,61 @@ std::vector<std::string> PathsArg(const py::handle& obj, const char* name) {
   return out;
 }
 
-// Map build options from keyword arguments named like the CLI's flags.
-MapBuildOptions OptionsFromKwargs(const py::kwargs& kwargs) {
-  nlohmann::json j = nlohmann::json::object();
-  // A new map's models see the frame as it came (FromJson reads a record
-  // without "model_input" as a map built before it: "processed").
-  j["model_input"] = MapBuildOptions{}.model_input;
-  bool threshold_given = false;
-  for (const auto& item : kwargs) {
-    const std::string key = py::str(item.first);
-    const py::handle v = item.second;
-    auto text = [&]() {
-      if (!py::isinstance<py::str>(v)) throw py::type_error(key + ": expected a str, got " + TypeName(v));
-      return v.cast<std::string>();
-    };
-    // Checked here: NaN, infinity and ints beyond int's range do not survive
-    // the options' JSON (NaN becomes null, big ints wrap).
-    auto number = [&]() {
-      if (py::isinstance<py::bool_>(v) || !(py::isinstance<py::int_>(v) || py::isinstance<py::float_>(v)))
-        throw py::type_error(key + ": expected a number, got " + TypeName(v));
-      const double d = v.cast<double>();
-      if (!std::isfinite(d))
-        throw py::value_error(key + ": must be a finite number, got " + std::string(py::str(v)));
-      return d;
-    };
-    auto integer = [&]() {
-      if (py::isinstance<py::bool_>(v) || !py::isinstance<py::int_>(v))
-        throw py::type_error(key + ": expected an int, got " + TypeName(v));
-      const py::int_ i = py::reinterpret_borrow<py::int_>(v);
-      if (i < py::int_(std::numeric_limits<int>::min()) || i > py::int_(std::numeric_limits<int>::max()))
-        throw py::value_error(key + ": must be a 32-bit int (in [" + std::to_string(std::numeric_limits<int>::min()) +
-                              ", " + std::to_string(std::numeric_limits<int>::max()) + "]), got " +
-                              std::string(py::str(v)));
-      return v.cast<long long>();
-    };
-    auto flag = [&]() {
-      if (!py::isinstance<py::bool_>(v)) throw py::type_error(key + ": expected a bool, got " + TypeName(v));
-      return v.cast<bool>();
-    };
-    if (key == "segmenter") j["segmenter"]["method"] = text();
-    else if (key == "descriptor") j["describer"]["method"] = text();
-    else if (key == "masks_dir") j["segmenter"]["masks_dir"] = text();
-    else if (key == "descriptors_dir") j["describer"]["descriptors_dir"] = text();
-    else if (key == "segmenter_model") j["segmenter"]["model_dir"] = text();
-    else if (key == "describer_model") j["describer"]["model_dir"] = text();
-    else if (key == "device") j["segmenter"]["device"] = j["describer"]["device"] = text();
-    else if (key == "min_area") j["segmenter"]["min_area_fraction"] = number();
-    else if (key == "felzenszwalb_k") j["segmenter"]["felzenszwalb_k"] = number();
-    else if (key == "felzenszwalb_sigma") j["segmenter"]["felzenszwalb_sigma"] = number();
-    else if (key == "felzenszwalb_min_size") j["segmenter"]["felzenszwalb_min_size"] = integer();
-    else if (key == "intra") j["graph"]["intra_mode"] = text();
-    else if (key == "window") j["graph"]["inter_window"] = integer();
-    else if (key == "threshold") { j["graph"]["inter_threshold"] = number(); threshold_given = true; }
-    else if (key == "fallback") j["graph"]["fallback_edge"] = flag();
-    else if (key == "close_loop") j["graph"]["close_loop"] = flag();
-    else if (key == "associate_all") j["graph"]["associate_all"] = flag();
-    else if (key == "association") j["graph"]["association"] = text();
-    else if (key == "keypoints") j["keypoints"]["method"] = text();
-    else if (key == "keypoint_model") j["keypoints"]["model"] = text();
-    else if (key == "max_keypoints") j["keypoints"]["max_keypoints"] = integer();
-    else if (key == "width") j["processing_width"] = integer();
-    else if (key == "resize") j["size_policy"] = flag() ? "resize" : "refuse";
-    else
-      throw py::type_error("unexpected option '" + key +
-                           "' (options: segmenter, descriptor, masks_dir, descriptors_dir, segmenter_model, "
-                           "describer_model, device, min_area, felzenszwalb_k, felzenszwalb_sigma, "
-                           "felzenszwalb_min_size, intra, window, threshold, fallback, close_loop, "
-                           "associate_all, association, keypoints, keypoint_model, max_keypoints, width, resize)");
-  }
-  MapBuildOptions o = MapBuildOptions::FromJson(j.dump());
+// What Python's map build keywords add to MapBuildOptions' declaration (its
+// Describe, bind_options.h), for the keywords it took before: masks_dir and
+// descriptors_dir (their declared aliases are the CLI's --masks and
+// --descriptors), device (all three devices, as the CLI's --device) and
+// resize=True (size_policy='resize', as --resize).
+const PyExtras<MapBuildOptions>& MapExtras() {
+  static const PyExtras<MapBuildOptions> extras = [] {
+    PyExtras<MapBuildOptions> e;
+    e.aliases = {{"masks_dir", "segmenter.masks_dir"}, {"descriptors_dir", "describer.descriptors_dir"}};
+    const MapBuildOptions d;
+    e.setters.push_back(
+        {{"device", {}, "segmenter.device describer.device clip.device",
+          {"device", "text", d.segmenter.device, "cpu|cuda", "", "the device all the models run on (sets segmenter_device, "
+           "describer_device and clip_device)"}, "'" + d.segmenter.device + "'"},
+         [](MapBuildOptions& o, const py::handle& v, const std::string& keyword) {
+           for (const char* field : {"segmenter.device", "describer.device", "clip.device"})
+             SetField(o, field, v, keyword);
+         }});
+    e.setters.push_back(
+        {{"resize", {}, "size_policy",
+          {"resize", "bool", "false", "", "", "True: size_policy='resize' (images of another size are resized)"}, "False"},
+         [](MapBuildOptions& o, const py::handle& v, const std::string& keyword) {
+           bool resize = false;
+           options_detail::FromPython(resize, v, keyword);
+           o.size_policy = resize ? SizePolicy::kResize : SizePolicy::kRefuse;
+         }});
+    return e;
+  }();
+  return extras;
+}
+
+const std::vector<PyOption>& MapOptions() {
+  static const std::vector<PyOption> options = PyOptions<MapBuildOptions>(Naming::kKeyword, MapExtras());
+  return options;
+}
+
+// Map build options from keyword arguments (MapBuilder, build_map): the
+// declared fields by keyword or alias, and MapExtras'.
+MapBuildOptions OptionsFromKwargs(const py::kwargs& kwargs, const std::string& what) {
+  MapBuildOptions o;
+  const std::vector<std::string> set = SetFromKwargs(o, kwargs, what, MapExtras());
   // As `robohop map`: the Eq. 1 threshold defaults per descriptor.
-  if (!threshold_given) o.graph.inter_threshold = DefaultInterThreshold(o.describer.method);
+  if (std::find(set.begin(), set.end(), "graph.inter_threshold") == set.end())
+    o.graph.inter_threshold = DefaultInterThreshold(o.describer.method);
   std::string error;
-  if (!o.IsValid(&error)) throw py::value_error("invalid map option: " + error);
+  if (!o.IsValid(&error)) throw py::value_error("invalid map option: " + InKeywords<MapBuildOptions>(error));
   return o;
+}
+
+// The keywords' part of MapBuilder's and build_map's docstrings.
+const std::string& MapOptionsHelp() {
+  static const std::string help =
+      "\nThe options (robohop.map_options() lists them; the CLI's `robohop map` flags, --NAME in kebab-case):" +
+      OptionsHelp(MapOptions());
+  return help;
 }
 
 // One frame from arrays, through FrameProcessor: the image prepared as the
@@ -601,27 +582,29 @@ MapBuilder.build or build_map; Python does not modify them.)doc")
                " nodes, " + std::to_string(map.edges.size()) + " edges, descriptor '" + map.descriptor_name + "'>";
       });
 
-  py::class_<PyMapBuilder>(m, "MapBuilder", R"doc(
+  static const std::string builder_doc = R"doc(
 Builds a map from images in memory, with your own segments and descriptors
 or the built-in (or configured) segmenter and describer.
 
-    builder = robohop.MapBuilder(width=320, threshold=0.9)
+    builder = robohop.MapBuilder(processing_width=320, threshold=0.9)
     for image, masks, desc in frames:
         builder.add_frame(image, masks=masks, descriptors=desc)
     m = builder.build()
 
-Options are named like `robohop map`'s flags: segmenter, descriptor,
-masks_dir, descriptors_dir, segmenter_model, describer_model, device,
-min_area, felzenszwalb_k, felzenszwalb_sigma, felzenszwalb_min_size, intra,
-window, threshold (default per descriptor; with your own descriptors the
-classical default: pass one tuned for them), fallback, close_loop,
-associate_all, width (processing width, 0 = native), resize.)doc")
+Options are keywords: each map build option by its declared name with '.'
+-> '_' (segmenter_min_area_fraction, `robohop map --segmenter-min-area-fraction`)
+or its older name (min_area, `--min-area`); an unknown one raises TypeError
+listing them, a value of the wrong type TypeError, one out of its range or
+choices ValueError, naming the keyword as given. graph_inter_threshold
+(threshold) defaults per descriptor (with your own descriptors the classical
+default: pass one tuned for them).)doc" + MapOptionsHelp();
+  py::class_<PyMapBuilder>(m, "MapBuilder", builder_doc.c_str())
       .def(py::init([](const py::kwargs& kwargs) {
              auto b = std::make_unique<PyMapBuilder>();
-             b->maker.options = OptionsFromKwargs(kwargs);
+             b->maker.options = OptionsFromKwargs(kwargs, "MapBuilder");
              return b;
            }),
-           "MapBuilder(**options): see the class docstring for the options.")
+           "MapBuilder(**options): see the class docstring for the options (robohop.map_options()).")
       .def(
           "add_frame",
           [](PyMapBuilder& b, const py::object& image, const py::object& masks, const py::object& descriptors,
@@ -697,13 +680,20 @@ time.)doc")
       "build_map",
       [](const py::object& paths, const py::kwargs& kwargs) {
         const std::vector<std::string> inputs = PathsArg(paths, "paths");
-        const MapBuildOptions options = OptionsFromKwargs(kwargs);
+        const MapBuildOptions options = OptionsFromKwargs(kwargs, "build_map");
         py::gil_scoped_release release;
         return std::make_shared<TopologicalMap>(BuildMap(ListImages(inputs), options));
       },
       py::arg("paths"),
       "build_map(paths, **options) -> Map: `robohop map PATHS...` in-process: image files and folders\n"
-      "(a folder's images sorted by name), options as MapBuilder's. Runs on all hardware threads.");
+      "(a folder's images sorted by name), options as MapBuilder's (robohop.map_options()). Runs on all\n"
+      "hardware threads.");
+  m.def(
+      "map_options", [] { return OptionDicts(MapOptions()); },
+      "Every keyword of MapBuilder and build_map as a dict: name (the keyword: the declared name with '.'\n"
+      "-> '_'), aliases (older keywords it takes too), field (the declared name, the key of\n"
+      "Map.build_options), type, default (text), range (or choices), unit, doc; then device and resize,\n"
+      "which set the fields named in `field`. From the C++ declaration (MapBuildOptions::Describe).");
 
   py::class_<PyPlan>(m, "PlanResult", "A shortest segment-level path: tracks (runs of inter edges) joined by hops.")
       .def_property_readonly("status", [](const PyPlan& p) { return p.result.status == PlanResult::Status::kFound ? "found" : "unreachable"; },
