@@ -1,7 +1,7 @@
 # Type stubs of the robohop package (the _robohop extension re-exported).
 from os import PathLike
 from types import ModuleType
-from typing import Any, Callable, Iterable, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Iterable, Optional, Sequence, Tuple, TypedDict, Union, Unpack
 
 import numpy as np
 import numpy.typing as npt
@@ -73,9 +73,114 @@ class Map:
     def summary(self) -> dict[str, Any]: ...
     def validate(self) -> None: ...
 
+class _MapOptions(TypedDict, total=False):
+    """The keywords of MapBuilder and build_map: each map build option by its declared name with
+    '.' -> '_' (robohop.map_options() lists them with type, default, range and doc), then the older
+    names they take too, then device and resize (test_options.py holds this stub to them)."""
+    segmenter_method: str
+    segmenter_model_dir: str
+    segmenter_device: str
+    segmenter_sam_points_per_side: int
+    segmenter_sam_points_per_batch: int
+    segmenter_sam_pred_iou_thresh: float
+    segmenter_sam_stability_score_thresh: float
+    segmenter_sam_stability_score_offset: float
+    segmenter_sam_mask_threshold: float
+    segmenter_sam_box_nms_thresh: float
+    segmenter_sam_crop_n_layers: int
+    segmenter_sam_crop_nms_thresh: float
+    segmenter_sam_crop_overlap_ratio: float
+    segmenter_sam_crop_n_points_downscale_factor: int
+    segmenter_sam_min_mask_region_area: int
+    segmenter_fastsam_confidence: float
+    segmenter_fastsam_iou: float
+    segmenter_fastsam_image_size: int
+    segmenter_fastsam_max_detections: int
+    segmenter_min_area_fraction: float
+    segmenter_felzenszwalb_k: float
+    segmenter_felzenszwalb_sigma: float
+    segmenter_felzenszwalb_min_size: int
+    segmenter_felzenszwalb_sliver_fraction: float
+    segmenter_masks_dir: str
+    describer_method: str
+    describer_model_dir: str
+    describer_device: str
+    describer_descriptors_dir: str
+    graph_intra_mode: str
+    graph_inter_window: int
+    graph_inter_threshold: float
+    graph_fallback_edge: bool
+    graph_close_loop: bool
+    graph_associate_all: bool
+    graph_association: str
+    clip_model_dir: str
+    clip_device: str
+    clip_stuff: str
+    clip_stuff_labels: list[str]
+    clip_thing_labels: list[str]
+    keypoints_method: str
+    keypoints_max_keypoints: int
+    keypoints_ratio: float
+    keypoints_mutual: bool
+    keypoints_model: str
+    keypoints_ransac_px: float
+    keypoints_ransac_confidence: float
+    keypoints_min_inliers: int
+    keypoints_min_shared: int
+    keypoints_min_score: float
+    processing_width: int
+    size_policy: str
+    exposure_percentile: float
+    exposure_level: float
+    normalize_photometry: bool
+    model_input: str
+    device: str
+    resize: bool
+    segmenter: str  # segmenter_method
+    segmenter_model: str  # segmenter_model_dir
+    sam_points_per_side: int  # segmenter_sam_points_per_side
+    sam_points_per_batch: int  # segmenter_sam_points_per_batch
+    sam_pred_iou_thresh: float  # segmenter_sam_pred_iou_thresh
+    sam_stability_thresh: float  # segmenter_sam_stability_score_thresh
+    sam_box_nms: float  # segmenter_sam_box_nms_thresh
+    sam_crop_layers: int  # segmenter_sam_crop_n_layers
+    sam_min_region_area: int  # segmenter_sam_min_mask_region_area
+    fastsam_conf: float  # segmenter_fastsam_confidence
+    fastsam_iou: float  # segmenter_fastsam_iou
+    fastsam_imgsz: int  # segmenter_fastsam_image_size
+    min_area: float  # segmenter_min_area_fraction
+    felzenszwalb_k: float  # segmenter_felzenszwalb_k
+    felzenszwalb_sigma: float  # segmenter_felzenszwalb_sigma
+    felzenszwalb_min_size: int  # segmenter_felzenszwalb_min_size
+    masks: str  # segmenter_masks_dir
+    masks_dir: str  # segmenter_masks_dir
+    descriptor: str  # describer_method
+    describer_model: str  # describer_model_dir
+    descriptors: str  # describer_descriptors_dir
+    descriptors_dir: str  # describer_descriptors_dir
+    intra: str  # graph_intra_mode
+    window: int  # graph_inter_window
+    threshold: float  # graph_inter_threshold
+    fallback: bool  # graph_fallback_edge
+    close_loop: bool  # graph_close_loop
+    associate_all: bool  # graph_associate_all
+    association: str  # graph_association
+    clip_model: str  # clip_model_dir
+    stuff_labels: list[str]  # clip_stuff_labels
+    thing_labels: list[str]  # clip_thing_labels
+    keypoints: str  # keypoints_method
+    max_keypoints: int  # keypoints_max_keypoints
+    keypoint_ratio: float  # keypoints_ratio
+    keypoint_model: str  # keypoints_model
+    ransac_px: float  # keypoints_ransac_px
+    min_inliers: int  # keypoints_min_inliers
+    min_shared: int  # keypoints_min_shared
+    min_link_score: float  # keypoints_min_score
+    width: int  # processing_width
+
 class MapBuilder:
     """Builds a map from images in memory; options named like `robohop map`'s flags."""
-    def __init__(self, **options: Any) -> None: ...
+    def __init__(self, **options: Unpack[_MapOptions]) -> None: ...
     def add_frame(
         self,
         image: _Image,
@@ -91,7 +196,9 @@ class MapBuilder:
     def options(self) -> dict[str, Any]: ...
     def build(self) -> Map: ...
 
-def build_map(paths: Union[_Path, Iterable[_Path]], **options: Any) -> Map: ...
+def build_map(paths: Union[_Path, Iterable[_Path]], **options: Unpack[_MapOptions]) -> Map: ...
+def map_options() -> list[dict[str, Any]]:
+    """Every keyword of MapBuilder and build_map: name, aliases, field, type, default, range, unit, doc."""
 
 class PlanResult:
     @property
@@ -178,9 +285,13 @@ class NavigationStep:
     def to_json(self) -> str: ...
 
 class Navigator:
-    def __init__(self, map: Union[Map, NavigationMap], mode: str = "continuous", *, layers: int = 2,
+    def __init__(self, map: Union[Map, NavigationMap], mode: str = "continuous", *,
                  start_threshold: Optional[float] = None, max_unlocalized_steps: int = 80,
-                 controller: Optional[dict[str, Union[float, int, bool]]] = None) -> None: ...
+                 controller: Optional[dict[str, Union[float, int, bool, None]]] = None,
+                 layers: int = 2, stuff_area_fraction: float = 0.1, stuff_width_fraction: float = 0.6,
+                 retriangulate: bool = False) -> None:
+        """With a Map, the keywords after controller are NavigationMap's (the navigation map options as
+        declared); with a NavigationMap they are its own and passing them raises TypeError."""
     @property
     def mode(self) -> str: ...
     def set_goal(self, goals: _Nodes) -> None: ...
@@ -198,8 +309,8 @@ class Navigator:
 def controller_option_names() -> list[str]:
     """The names Navigator(controller={...}) accepts, sorted."""
 
-def controller_options() -> list[dict[str, str]]:
-    """Every controller option: name, type, default, range, unit, doc (as `robohop options`)."""
+def controller_options() -> list[dict[str, Any]]:
+    """Every controller option: name, aliases, field, type, default, range, unit, doc (as `robohop options`)."""
 
 class TextEncoder:
     """Your own CLIP text encoder: fn(str) -> (D,), or fn(list[str]) -> (N, D) when batched."""
@@ -211,6 +322,29 @@ class TextEncoder:
     def batched(self) -> bool: ...
     @property
     def fn(self) -> Callable[..., Any]: ...
+
+class QueryAnswer:
+    """robohop.query's answer, as `robohop query`: to_dict() is its `query --json` object."""
+    kind: str
+    query: str
+    parser: Optional[str]
+    warning: Optional[str]
+    results: list[Tuple[int, float]]
+    target: Optional[str]
+    reference: Optional[str]
+    target_candidates: list[Tuple[int, float]]
+    reference_candidates: list[Tuple[int, float]]
+    found: bool
+    chosen_target: Optional[int]
+    chosen_reference: Optional[int]
+    path_cost: int
+    path: npt.NDArray[np.int64]
+    def to_dict(self) -> dict[str, Any]: ...
+
+def query(map: Map, text: str, encoder: _Encoder, *, top: int = 5, candidates: int = 3, plain: bool = False,
+          include_stuff: bool = False, llm_url: str = "", llm_model: str = "gpt-4o-mini",
+          llm_timeout_s: float = 20.0, map_name: str = "") -> QueryAnswer:
+    """`robohop query` with your encoder: a plain text ranked, or a relational sentence searched."""
 
 def rank_nodes(map: Map, query: Union[str, _Embedding], encoder: Optional[_Encoder] = None, *, top_k: int = 5,
                exclude: Optional[npt.NDArray[np.bool_]] = None

@@ -10,6 +10,7 @@
 #include <pybind11/stl.h>
 
 #include "bind.h"
+#include "bind_options.h"
 #include "robohop/core/error.h"
 #include "robohop/core/fields.h"
 #include "robohop/navigation/navigator.h"
@@ -81,54 +82,50 @@ std::shared_ptr<const navigation::NavigationMap> MakeNavigationMap(const MapPtr&
   return navigation::NavigationMap::Create(map, o);
 }
 
-// A Python option value as the number fields::SetByName takes: bool, int
-// or float (TypeError naming `where` for anything else).
-double OptionNumber(const py::handle& value, const std::string& where) {
-  if (!py::isinstance<py::bool_>(value) && !py::isinstance<py::int_>(value) && !py::isinstance<py::float_>(value))
-    throw py::type_error(where + ": expected a number or bool");
-  return value.cast<double>();
-}
-
-// NavigationMap(map, **options): each keyword is a declared field of
-// navigation::NavigationMapOptions (its Describe), set by name (fields::SetByName);
-// the others keep the struct's defaults. An unknown name is a TypeError
-// listing the valid ones; a bad value a ValueError naming the option.
-navigation::NavigationMapOptions NavigationMapOptionsOf(const py::kwargs& options) {
+// NavigationMap(map, **options) and Navigator(map, **options): each keyword
+// a declared field of navigation::NavigationMapOptions (its Describe),
+// through the one helper (bind_options.h); the others keep the struct's
+// defaults. An unknown name is a TypeError listing the valid ones, a value
+// of the wrong type a TypeError, out of range a ValueError, naming it.
+navigation::NavigationMapOptions NavigationMapOptionsOf(const py::kwargs& options, const std::string& what) {
   navigation::NavigationMapOptions o;
-  const std::vector<std::string> names = fields::Names<navigation::NavigationMapOptions>();
-  for (const auto& [key, value] : options) {
-    const std::string name = key.cast<std::string>();
-    if (std::find(names.begin(), names.end(), name) == names.end()) {
-      std::string valid;
-      for (const std::string& n : names) valid += (valid.empty() ? "" : ", ") + n;
-      throw py::type_error("NavigationMap: unknown option '" + name + "' (the navigation map options: " + valid +
-                           "; robohop options lists them)");
-    }
-    const double x = OptionNumber(value, name);
-    try {
-      fields::SetByName(o, name, x, "navigation map option");
-    } catch (const Error& e) {
-      throw py::value_error(std::string("invalid navigation map option: ") + e.what());
-    }
-  }
+  SetFromKwargs(o, options, what);
   return o;
 }
 
-// NavigationMap's docstring, from the declaration: the signature with each
-// option's default, then one line per option (doc, range, unit).
+// The navigation map options' help() lines, from the declaration.
+const std::string& NavigationMapOptionsHelp() {
+  static const std::string help = OptionsHelp(PyOptions<navigation::NavigationMapOptions>(Naming::kKeyword));
+  return help;
+}
+
+// NavigationMap's docstring: the signature with each option's default, then
+// one line per option (doc, range, unit).
 const std::string& NavigationMapDoc() {
   static const std::string doc = [] {
-    std::string sig = "NavigationMap(map, *", lines;
-    for (const fields::Info& i : fields::Infos<navigation::NavigationMapOptions>()) {
-      const std::string value = i.type == "bool" ? (i.default_value == "true" ? "True" : "False") : i.default_value;
-      sig += ", " + i.name + "=" + value;
-      lines += "\n  " + i.name + " (" + i.type + (i.range.empty() ? "" : ", " + i.range) +
-               (i.unit.empty() ? "" : ", " + i.unit) + "): " + i.doc;
-    }
+    std::string sig = "NavigationMap(map, *";
+    for (const PyOption& o : PyOptions<navigation::NavigationMapOptions>(Naming::kKeyword))
+      sig += ", " + o.name + "=" + o.python_default;
     return sig + ")\nThe keywords are the navigation map options (navigation::NavigationMapOptions, `robohop options`);\n"
                  "an unknown one raises TypeError listing them, a value out of range ValueError:" +
-           lines;
+           NavigationMapOptionsHelp();
   }();
+  return doc;
+}
+
+// Navigator's docstring; with a Map, the navigation map options are its
+// keywords too (from the declaration).
+const std::string& NavigatorDoc() {
+  static const std::string doc =
+      "Navigator(map: Map | NavigationMap, mode='continuous'|'discrete', *, start_threshold=None,\n"
+      "max_unlocalized_steps=80, controller=None, **navigation_map_options)\n"
+      "controller: a dict of controller options by name, e.g. {'continuous.tau': 6,\n"
+      "'discrete.done_frames': 2, 'continuous.goal_lock': False} (robohop.controller_option_names()\n"
+      "lists them; a value of the wrong type raises TypeError, one out of the controllers' ranges\n"
+      "ValueError, naming it).\n"
+      "With a Map, the other keywords are the navigation map options (as NavigationMap's; with a\n"
+      "NavigationMap they are its own):" +
+      NavigationMapOptionsHelp();
   return doc;
 }
 
@@ -141,20 +138,8 @@ std::unique_ptr<PyNavigator> MakeNavigator(MapPtr map, std::shared_ptr<const nav
   o.mode = navigation::ParseControllerMode(mode, "mode");
   o.start_threshold = start_threshold;
   o.max_unlocalized_steps = max_unlocalized_steps;
-  if (!controller.is_none()) {
-    if (!py::isinstance<py::dict>(controller))
-      throw py::type_error("controller: expected a dict of option name -> number or bool");
-    for (const auto& [key, value] : controller.cast<py::dict>()) {
-      if (!py::isinstance<py::str>(key)) throw py::type_error("controller: option names must be str");
-      const std::string name = key.cast<std::string>();
-      const double x = OptionNumber(value, "controller['" + name + "']");
-      try {
-        navigation::SetNavigatorOption(o, name, x);
-      } catch (const Error& e) {
-        throw py::value_error(std::string("controller: ") + e.what());
-      }
-    }
-  }
+  // The controller options by their declared names (SetNavigatorOption's).
+  if (!controller.is_none()) SetFromDict(o, controller, "controller");
   CheckOptions(o, "invalid navigator option");
   auto n = std::make_unique<PyNavigator>();
   n->map = std::move(map);
@@ -174,7 +159,7 @@ Navigators: node descriptors aggregated over `layers` (Eq. 2), the planning
 graph without stuff (nodes covering more than stuff_area_fraction of their
 image or wider than stuff_width_fraction of it), the map's processing options.)doc")
       .def(py::init([](MapPtr map, const py::kwargs& options) {
-             return PyNavigationMap{map, MakeNavigationMap(map, NavigationMapOptionsOf(options))};
+             return PyNavigationMap{map, MakeNavigationMap(map, NavigationMapOptionsOf(options, "NavigationMap"))};
            }),
            py::arg("map"), NavigationMapDoc().c_str())
       .def_property_readonly("map", [](const PyNavigationMap& n) { return n.map; }, "The robohop.Map it was made of.")
@@ -193,14 +178,9 @@ image or wider than stuff_width_fraction of it), the map's processing options.)d
         "'navigator.<field>' (sorted).");
   m.def(
       "controller_options",
-      [] {
-        py::list out;
-        for (const fields::Info& i : fields::Infos<navigation::NavigatorOptions>())
-          out.append(py::dict(py::arg("name") = i.name, py::arg("type") = i.type, py::arg("default") = i.default_value,
-                              py::arg("range") = i.range, py::arg("unit") = i.unit, py::arg("doc") = i.doc));
-        return out;
-      },
-      "Every controller option as a dict: name, type, default (text), range, unit, doc (the C++ declaration; "
+      [] { return OptionDicts(PyOptions<navigation::NavigatorOptions>(Naming::kField)); },
+      "Every controller option as a dict: name (the declared name, the key of Navigator(controller=)), alias,\n"
+      "field, type, default (text), range, unit, doc (the C++ declaration; "
       "`robohop options` prints the same).");
 
   py::class_<navigation::NavigationStep>(m, "NavigationStep", "One step of the loop: the command and what it rests on.")
@@ -262,29 +242,26 @@ nodes), then one step per camera frame gives a unicycle command.
 One episode's state; not thread-safe (make one per robot): a call while
 another call on the same Navigator is in flight raises RuntimeError. Steps
 release the GIL.)doc")
-      .def(py::init([](MapPtr map, const std::string& mode, int layers, std::optional<float> start_threshold,
-                       int max_unlocalized_steps, const py::object& controller) {
-             navigation::NavigationMapOptions o;
-             o.layers = layers;
-             auto nav_map = MakeNavigationMap(map, o);
-             return MakeNavigator(map, nav_map, mode, start_threshold, max_unlocalized_steps, controller);
-           }),
-           py::arg("map"), py::arg("mode") = "continuous", py::kw_only(),
-           py::arg("layers") = navigation::NavigationMapOptions{}.layers, py::arg("start_threshold") = py::none(),
-           py::arg("max_unlocalized_steps") = navigation::NavigatorOptions{}.max_unlocalized_steps,
-           py::arg("controller") = py::none())
-      .def(py::init([](const PyNavigationMap& nav_map, const std::string& mode, std::optional<float> start_threshold,
-                       int max_unlocalized_steps, const py::object& controller) {
-             return MakeNavigator(nav_map.map, nav_map.nav, mode, start_threshold, max_unlocalized_steps, controller);
+      .def(py::init([](const py::object& map, const std::string& mode, std::optional<float> start_threshold,
+                       int max_unlocalized_steps, const py::object& controller, const py::kwargs& options) {
+             if (py::isinstance<PyNavigationMap>(map)) {
+               if (!options.empty())
+                 throw py::type_error("Navigator: " + std::string(py::str(options.begin()->first)) +
+                                      ": a NavigationMap's options are its own (NavigationMap(m, ...)); give the "
+                                      "Map to set them here");
+               const PyNavigationMap& nav_map = map.cast<const PyNavigationMap&>();
+               return MakeNavigator(nav_map.map, nav_map.nav, mode, start_threshold, max_unlocalized_steps, controller);
+             }
+             if (!py::isinstance<TopologicalMap>(map))
+               throw py::type_error("map: expected a robohop.Map or robohop.NavigationMap, got " +
+                                    std::string(py::str(py::type::of(map).attr("__name__"))));
+             const MapPtr m = map.cast<MapPtr>();
+             auto nav_map = MakeNavigationMap(m, NavigationMapOptionsOf(options, "Navigator"));
+             return MakeNavigator(m, nav_map, mode, start_threshold, max_unlocalized_steps, controller);
            }),
            py::arg("map"), py::arg("mode") = "continuous", py::kw_only(), py::arg("start_threshold") = py::none(),
            py::arg("max_unlocalized_steps") = navigation::NavigatorOptions{}.max_unlocalized_steps,
-           py::arg("controller") = py::none(),
-           "Navigator(map: Map | NavigationMap, mode='continuous'|'discrete', *, layers=2 (Map only),\n"
-           "start_threshold=None, max_unlocalized_steps=80, controller=None)\n"
-           "controller: a dict of controller options by name, e.g. {'continuous.tau': 6,\n"
-           "'discrete.done_frames': 2, 'continuous.goal_lock': False} (robohop.controller_option_names()\n"
-           "lists them; their ranges are the controllers' own and a bad one raises ValueError naming it).")
+           py::arg("controller") = py::none(), NavigatorDoc().c_str())
       .def_property_readonly("mode", [](const PyNavigator& n) { return navigation::ControllerModeName(n.navigator->options().mode); },
                              "The controller: 'continuous' or 'discrete'.")
       .def(

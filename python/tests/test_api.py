@@ -16,8 +16,9 @@ def stub_names(path):
     out = {}
     for node in tree.body:
         if isinstance(node, ast.ClassDef):
-            out[node.name] = {n.name for n in node.body
-                              if isinstance(n, (ast.FunctionDef, ast.AnnAssign)) and not n.name.startswith("_")}
+            members = [n.name if isinstance(n, ast.FunctionDef) else n.target.id for n in node.body
+                       if isinstance(n, ast.FunctionDef) or (isinstance(n, ast.AnnAssign) and isinstance(n.target, ast.Name))]
+            out[node.name] = {name for name in members if not name.startswith("_")}
         elif isinstance(node, ast.FunctionDef):
             out[node.name] = None
         elif isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):

@@ -146,7 +146,7 @@ def test_map_options_name_the_option_and_the_rule():
     for value in (2 ** 40, -2 ** 31 - 1, 2 ** 100):
         with pytest.raises(ValueError, match=rf"^window: must be a 32-bit int .*, got {value}$"):
             robohop.MapBuilder(window=value)
-    with pytest.raises(ValueError, match="inter_threshold must be in"):
+    with pytest.raises(ValueError, match=r"^threshold: must be in \[-1, 1\], got 2.0$"):
         robohop.MapBuilder(threshold=2.0)
 
 

@@ -156,7 +156,7 @@ def test_wrong_arguments_raise_type_and_value_errors(small_map, images):
         robohop.MapBuilder(nonsense=1)
     with pytest.raises(TypeError, match="window"):
         robohop.MapBuilder(window="3")
-    with pytest.raises(ValueError, match="inter_window"):
+    with pytest.raises(ValueError, match="^window: must be >= 1, got 0$"):
         robohop.MapBuilder(window=0)
     with pytest.raises(robohop.Error):
         robohop.MapBuilder().build()

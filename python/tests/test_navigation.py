@@ -121,7 +121,7 @@ def test_step_with_own_masks_and_descriptors():
     assert a.state == b.state == "move" and a.v > 0 and b.v == 0
     with pytest.raises(ValueError, match="continuous.speeed"):
         robohop.Navigator(m, controller={"continuous.speeed": 1})
-    with pytest.raises(ValueError, match="discrete.done_frames: an integer"):
+    with pytest.raises(TypeError, match=r"^controller\['discrete.done_frames'\]: expected an int, got float$"):
         robohop.Navigator(m, controller={"discrete.done_frames": 2.5})
     with pytest.raises(ValueError, match="forward_speed"):
         robohop.Navigator(m, controller={"continuous.forward_speed": -1})

@@ -61,8 +61,12 @@ def test_navigation_map_keywords_are_the_declared_options(cli):
         robohop.NavigationMap(m, **{o["name"]: another_value(o)})
         if o["type"] in ("int", "real") and o["range"].startswith(("[", "(")):
             hi = float(o["range"].strip("[]()").split(",")[1])
-            with pytest.raises(ValueError, match=o["name"]):
-                robohop.NavigationMap(m, **{o["name"]: hi + 1})
+            above = int(hi) + 1 if o["type"] == "int" else hi + 1
+            with pytest.raises(ValueError, match=rf"^{o['name']}: must be in .*, got {above}$"):
+                robohop.NavigationMap(m, **{o["name"]: above})
+            if o["type"] == "int":  # Python types are checked: a float is no int
+                with pytest.raises(TypeError, match=rf"^{o['name']}: expected an int, got float$"):
+                    robohop.NavigationMap(m, **{o["name"]: float(o["default"])})
     with pytest.raises(TypeError, match="unknown option 'layerz'") as refused:
         robohop.NavigationMap(m, layerz=1)
     assert all(n in str(refused.value) for n in names)
@@ -89,3 +93,198 @@ def test_navigation_map_stub_names_every_declared_option(cli):
     for o in declared_map:
         want = {"bool": lambda t: t == "true", "int": int}.get(o["type"], float)(o["default"])
         assert stub_defaults[o["name"]] == want, o["name"]
+    # Navigator(map, ...) takes them too (after its own keywords), with the same defaults.
+    cls = next(n for n in stub.body if isinstance(n, ast.ClassDef) and n.name == "Navigator")
+    init = next(n for n in cls.body if isinstance(n, ast.FunctionDef) and n.name == "__init__")
+    navigator = {a.arg: ast.literal_eval(d) for a, d in zip(init.args.kwonlyargs, init.args.kw_defaults)}
+    assert list(navigator)[:3] == ["start_threshold", "max_unlocalized_steps", "controller"]
+    assert {k: v for k, v in navigator.items() if k in stub_defaults} == stub_defaults
+    assert list(navigator)[3:] == list(stub_defaults)
+
+
+# Map build options (MapBuildOptions::Describe): robohop.map_options() lists
+# the keywords of MapBuilder and build_map, derived from the declaration.
+
+SETTERS = {"device", "resize"}  # keywords that set other fields (device: three; resize: size_policy)
+# Cross-field rules a changed value needs (MapBuildOptions::IsValid).
+COMPANIONS = {
+    "segmenter_method": {"segmenter_masks_dir": "masks"},  # coco-rle needs its folder
+    "graph_association": {"keypoints_method": "sift"},     # keypoint association needs keypoints
+    "clip_stuff": {"clip_model_dir": "clip"},               # stuff removal needs CLIP
+}
+# Values that need a model or files the test does not have: build_map accepts
+# the keyword (the options are checked first) and fails building (robohop.Error).
+NEEDS_MODEL = {"segmenter_method", "clip_model_dir", "clip_stuff"}
+
+
+def another_map_value(o):
+    """A valid value other than the default, as Python passes it, and what
+    Map.build_options records for it."""
+    t, d, r = o["type"], o["default"], o["range"]
+    if "|" in t or (t == "text" and "|" in r):
+        v = next(c for c in r.split("|") if c != d)
+        return v, v
+    if t == "text":
+        return "x", "x"
+    if t == "list":
+        return ["a", "b"], ["a", "b"]
+    if t == "bool":
+        return d != "true", d != "true"
+    if t == "int":
+        d = int(d)
+        hi = float(r.split(",")[1].strip(" ])")) if r.startswith(("[", "(")) else float("inf")
+        v = 2 * d if 0 < 2 * d <= hi else (d + 1 if d + 1 <= hi else d - 1)
+        return v, v
+    d = float(d)
+    return d * 0.5 if d != 0 else 0.01, pytest.approx(d * 0.5 if d != 0 else 0.01, rel=1e-6)
+
+
+def recorded(options, field):
+    for key in field.split("."):
+        options = options[key]
+    return options
+
+
+def test_map_options_list_every_declared_build_option_once():
+    options = robohop.map_options()
+    names = [o["name"] for o in options]
+    aliases = [a for o in options for a in o["aliases"]]
+    assert len(names) >= 55 and len(set(names + aliases)) == len(names) + len(aliases)
+    fields = [o["field"] for o in options if o["name"] not in SETTERS]
+    assert names[:len(fields)] == [f.replace(".", "_") for f in fields]  # the declared names, '.' -> '_'
+    assert {o["name"] for o in options[len(fields):]} == SETTERS
+    assert all(o["doc"] and o["type"] for o in options)
+    # Every field the map records is declared: the build options' JSON has no key without a keyword.
+    def leaves(d, prefix=""):
+        return [p for k, v in d.items() for p in (leaves(v, prefix + k + ".") if isinstance(v, dict) else [prefix + k])]
+    assert sorted(leaves(robohop.MapBuilder().options)) == sorted(fields)
+    # Today's keywords (before the declaration) are all still taken.
+    for old in ("segmenter", "descriptor", "masks_dir", "descriptors_dir", "segmenter_model", "describer_model",
+                "device", "min_area", "felzenszwalb_k", "felzenszwalb_sigma", "felzenszwalb_min_size", "intra",
+                "window", "threshold", "fallback", "close_loop", "associate_all", "association", "keypoints",
+                "keypoint_model", "max_keypoints", "width", "resize"):
+        assert old in names + aliases, old
+    doc = robohop.MapBuilder.__doc__
+    for o in options:
+        assert o["name"] in doc and o["doc"] in doc and all(a in doc for a in o["aliases"])
+
+
+def test_every_map_option_keyword_sets_its_field(images, tmp_path):
+    """Each name and alias of map_options() is a keyword of MapBuilder and
+    build_map that changes its field, as the built map's build_options say."""
+    paths = []
+    for i, image in enumerate(images[:2]):
+        paths.append(str(tmp_path / f"frame_{i}.png"))
+        robohop.write_image(paths[-1], image)
+    for o in robohop.map_options():
+        if o["name"] in SETTERS:
+            continue
+        value, want = another_map_value(o)
+        default = recorded(robohop.MapBuilder().options, o["field"])
+        assert want != default, o["name"]
+        for keyword in [o["name"]] + o["aliases"]:
+            kwargs = {keyword: value, **COMPANIONS.get(o["name"], {})}
+            assert recorded(robohop.MapBuilder(**kwargs).options, o["field"]) == want, keyword
+            if o["name"] in NEEDS_MODEL:
+                with pytest.raises(robohop.Error):
+                    robohop.build_map(paths, **kwargs)
+                continue
+            m = robohop.build_map(paths, **kwargs)
+            assert recorded(m.build_options, o["field"]) == want, keyword
+            assert m.summary()["build_options"] == m.build_options
+    # The setters: device sets the three devices, resize=True the size policy.
+    m = robohop.build_map(paths, device="cuda", resize=True)
+    assert [recorded(m.build_options, f) for f in ("segmenter.device", "describer.device", "clip.device")] == \
+        ["cuda"] * 3
+    assert m.build_options["size_policy"] == "resize"
+    # A field's own keyword wins over the setter.
+    assert robohop.MapBuilder(device="cuda", segmenter_device="cpu").options["segmenter"]["device"] == "cpu"
+    # The Eq. 1 threshold defaults per descriptor unless given (by either name).
+    neural = dict(descriptor="dinov2", describer_model="model")
+    assert robohop.MapBuilder(**neural).options["graph"]["inter_threshold"] == pytest.approx(0.80)
+    assert robohop.MapBuilder(**neural, threshold=0.9).options["graph"]["inter_threshold"] == pytest.approx(0.9)
+    assert robohop.MapBuilder(**neural, graph_inter_threshold=0.9).options["graph"]["inter_threshold"] == \
+        pytest.approx(0.9)
+
+
+def test_bad_map_option_values_name_the_keyword_as_given():
+    with pytest.raises(ValueError, match=r"^min_area: must be in \[0, 1\), got 2.0$"):
+        robohop.MapBuilder(min_area=2.0)
+    with pytest.raises(ValueError, match=r"^segmenter_min_area_fraction: must be in \[0, 1\), got 2$"):
+        robohop.build_map([], segmenter_min_area_fraction=2)
+    with pytest.raises(ValueError, match=r"^descriptor: must be classical, .* or clip, got 'sift'$"):
+        robohop.MapBuilder(descriptor="sift")
+    with pytest.raises(ValueError, match=r"^graph_intra_mode: must be delaunay, .*, got 'x'$"):
+        robohop.MapBuilder(graph_intra_mode="x")
+    with pytest.raises(ValueError, match=r"^device: must be cpu or cuda, got 'gpu'$"):
+        robohop.MapBuilder(device="gpu")
+    with pytest.raises(TypeError, match=r"^window: expected an int, got str$"):
+        robohop.MapBuilder(window="3")
+    with pytest.raises(TypeError, match=r"^graph_inter_window: expected an int, got float$"):
+        robohop.MapBuilder(graph_inter_window=3.0)
+    with pytest.raises(TypeError, match=r"^close_loop: expected a bool, got int$"):
+        robohop.MapBuilder(close_loop=1)
+    with pytest.raises(TypeError, match=r"^stuff_labels: expected a list of str, got str$"):
+        robohop.MapBuilder(stuff_labels="floor")
+    with pytest.raises(TypeError, match=r"^masks_dir: expected a str, got int$"):
+        robohop.MapBuilder(masks_dir=3)
+    with pytest.raises(TypeError, match=r"min_area and segmenter_min_area_fraction are the same option"):
+        robohop.MapBuilder(min_area=0.1, segmenter_min_area_fraction=0.2)
+    # A cross-field rule (IsValid) names the fields by their keywords.
+    with pytest.raises(ValueError, match="graph_association 'keypoints' needs keypoints_method"):
+        robohop.MapBuilder(association="keypoints")
+    # Out of each declared range, by name and by alias.
+    for o in robohop.map_options():
+        if o["type"] in ("int", "real") and o["range"].startswith(("[", "(")):
+            hi = float(o["range"].split(",")[1].strip(" ])"))
+            above = int(hi) + 1 if o["type"] == "int" else hi + 1
+            for keyword in [o["name"]] + o["aliases"]:
+                with pytest.raises(ValueError, match=rf"^{keyword}: must be in .*, got {above}$"):
+                    robohop.MapBuilder(**{keyword: above})
+    # An unknown keyword lists every name and alias.
+    for call in (robohop.MapBuilder, lambda **kw: robohop.build_map([], **kw)):
+        with pytest.raises(TypeError, match="unknown option 'min_areaa'") as refused:
+            call(min_areaa=0.1)
+        assert all(o["name"] in str(refused.value) and all(a in str(refused.value) for a in o["aliases"])
+                   for o in robohop.map_options())
+
+
+def test_map_builder_stub_names_every_map_option():
+    """The type stub's _MapOptions (MapBuilder's and build_map's **options)
+    has every keyword and alias of map_options(), typed as declared."""
+    import ast
+    import pathlib
+
+    stub = ast.parse((pathlib.Path(robohop.__file__).parent / "__init__.pyi").read_text())
+    cls = next(n for n in stub.body if isinstance(n, ast.ClassDef) and n.name == "_MapOptions")
+    typed = {n.target.id: ast.unparse(n.annotation) for n in cls.body if isinstance(n, ast.AnnAssign)}
+    python_type = {"text": "str", "list": "list[str]", "bool": "bool", "int": "int", "real": "float"}
+    want = {}
+    for o in robohop.map_options():
+        for keyword in [o["name"]] + o["aliases"]:
+            want[keyword] = python_type.get(o["type"], "str")  # enums: their names, str
+    assert typed == want
+
+
+def test_navigator_takes_the_navigation_map_options_of_a_map(cli):
+    """Navigator(map, **options): with a Map, its keywords beyond mode,
+    start_threshold, max_unlocalized_steps and controller are the declared
+    navigation map options (layers was a hand-written keyword); with a
+    NavigationMap they are refused (the NavigationMap has its own)."""
+    m = own_descriptor_map()[4]
+    declared_map = [o for o in declared(cli) if o["group"] == "navigation map"]
+    for o in declared_map:
+        robohop.Navigator(m, **{o["name"]: another_value(o)})
+    with pytest.raises(ValueError, match=r"^layers: must be in \[0, 8\], got 9$"):
+        robohop.Navigator(m, layers=9)
+    with pytest.raises(TypeError, match="unknown option 'layerz'"):
+        robohop.Navigator(m, layerz=1)
+    with pytest.raises(TypeError, match="layers: a NavigationMap's options are its own"):
+        robohop.Navigator(robohop.NavigationMap(m), layers=1)
+    with pytest.raises(TypeError, match="map: expected a robohop.Map or robohop.NavigationMap, got int"):
+        robohop.Navigator(3)
+    # The controller dict: values typed as declared, by the key as given.
+    with pytest.raises(TypeError, match=r"^controller\['continuous.goal_lock'\]: expected a bool, got int$"):
+        robohop.Navigator(m, controller={"continuous.goal_lock": 1})
+    robohop.Navigator(m, controller={"navigator.start_threshold": None})  # an optional: None unsets it
+    assert all("aliases" in o and "field" in o for o in robohop.controller_options())
