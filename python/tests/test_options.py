@@ -2,7 +2,12 @@
 navigation-map option (the C++ structs' Describe, listed by `robohop options
 --json`) is reachable from Python under the same name: the controller's as
 Navigator(controller={name: value}) and controller_option_names(), the
-navigation map's as NavigationMap(m, name=value) keywords."""
+navigation map's as NavigationMap(m, name=value) (and Navigator(m, name=value))
+keywords, the map build options' as MapBuilder / build_map keywords
+(robohop.map_options(): the declared name with '.' -> '_', and the alias, as
+`robohop map`'s flags)."""
+import re
+
 import pytest
 
 import robohop
@@ -288,3 +293,18 @@ def test_navigator_takes_the_navigation_map_options_of_a_map(cli):
         robohop.Navigator(m, controller={"continuous.goal_lock": 1})
     robohop.Navigator(m, controller={"navigator.start_threshold": None})  # an optional: None unsets it
     assert all("aliases" in o and "field" in o for o in robohop.controller_options())
+
+
+def test_map_option_keywords_are_the_cli_flags(cli_bin):
+    """Python's map keywords are `robohop map`'s flags in snake_case: each
+    declared name and alias is a --kebab-case flag (issue 25: one name per
+    option in every front end), but for Python's own older keywords."""
+    import subprocess
+
+    help_text = subprocess.run([cli_bin, "map", "--help"], capture_output=True, text=True, timeout=60).stdout
+    flags = set(re.findall(r"(?<![\w-])--([a-z][a-z0-9-]*)", help_text))
+    python_only = {"masks_dir", "descriptors_dir"}  # the CLI's --masks and --descriptors
+    for o in robohop.map_options():
+        for keyword in [o["name"]] + o["aliases"]:
+            if keyword not in python_only:
+                assert keyword.replace("_", "-") in flags, keyword
