@@ -56,7 +56,8 @@ if(ROBOHOP_BUILD_TESTS)
   # The tests on Gardens Point (../shared/data) are an entry of their own,
   # which exits 77 (reported as skipped) when they skip for want of the data.
   set(_pytest_env PYTHONPATH=${PROJECT_BINARY_DIR}/python PYTHONDONTWRITEBYTECODE=1
-                  ROBOHOP_BIN=$<TARGET_FILE:robohop> ROBOHOP_SOURCE_DIR=${PROJECT_SOURCE_DIR})
+                  ROBOHOP_BIN=$<TARGET_FILE:robohop> ROBOHOP_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+                  ROBOHOP_TEST_MODELS_DIR=${PROJECT_BINARY_DIR}/test_models)
   add_test(NAME python_tests
            COMMAND ${CMAKE_COMMAND} -E env ${_pytest_env}
                    ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider -k "not gardens_point"

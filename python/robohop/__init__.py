@@ -27,6 +27,7 @@ from ._robohop import (  # noqa: F401
     Navigator,
     PlanResult,
     Planner,
+    QueryAnswer,
     TextEncoder,
     build_map,
     controller_option_names,
@@ -34,6 +35,7 @@ from ._robohop import (  # noqa: F401
     flag_stuff,
     map_options,
     parse_relational,
+    query,
     rank_nodes,
     read_image,
     select_relational,
@@ -52,7 +54,7 @@ _sys.modules[__name__ + ".sim"] = sim
 __all__ = [
     "Error", "Map", "MapBuilder", "build_map", "map_options", "Planner", "PlanResult", "Localizer",
     "NavigationMap", "Navigator", "NavigationStep", "controller_option_names", "controller_options", "sim", "read_image", "write_image",
-    "TextEncoder", "rank_nodes", "flag_stuff", "select_relational", "parse_relational",
+    "TextEncoder", "query", "QueryAnswer", "rank_nodes", "flag_stuff", "select_relational", "parse_relational",
     "INTRA", "INTER",
 ]
 

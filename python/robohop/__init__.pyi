@@ -323,6 +323,29 @@ class TextEncoder:
     @property
     def fn(self) -> Callable[..., Any]: ...
 
+class QueryAnswer:
+    """robohop.query's answer, as `robohop query`: to_dict() is its `query --json` object."""
+    kind: str
+    query: str
+    parser: Optional[str]
+    warning: Optional[str]
+    results: list[Tuple[int, float]]
+    target: Optional[str]
+    reference: Optional[str]
+    target_candidates: list[Tuple[int, float]]
+    reference_candidates: list[Tuple[int, float]]
+    found: bool
+    chosen_target: Optional[int]
+    chosen_reference: Optional[int]
+    path_cost: int
+    path: npt.NDArray[np.int64]
+    def to_dict(self) -> dict[str, Any]: ...
+
+def query(map: Map, text: str, encoder: _Encoder, *, top: int = 5, candidates: int = 3, plain: bool = False,
+          include_stuff: bool = False, llm_url: str = "", llm_model: str = "gpt-4o-mini",
+          llm_timeout_s: float = 20.0, map_name: str = "") -> QueryAnswer:
+    """`robohop query` with your encoder: a plain text ranked, or a relational sentence searched."""
+
 def rank_nodes(map: Map, query: Union[str, _Embedding], encoder: Optional[_Encoder] = None, *, top_k: int = 5,
                exclude: Optional[npt.NDArray[np.bool_]] = None
                ) -> Tuple[npt.NDArray[np.int64], npt.NDArray[np.float32]]:

@@ -1,7 +1,9 @@
 // The `robohop._robohop` extension, third part: open-vocabulary queries with
 // the user's own text encoder (a Python callable, e.g. their PyTorch CLIP)
-// over the library's queries module: RankNodes, FlagStuff, SelectRelational,
-// ParseRelational. Nothing is ranked or planned here; the library does it.
+// over the library's queries module: the query answerer (AnswerQuery, as
+// `robohop query`; its JSON report::QueryJson), RankNodes, FlagStuff,
+// SelectRelational, ParseRelational. Nothing is ranked or planned here; the
+// library does it.
 #include <algorithm>
 #include <mutex>
 #include <optional>
@@ -10,9 +12,12 @@
 
 #include "bind.h"
 #include "robohop/core/error.h"
+#include "robohop/mapping/map_clip.h"
+#include "robohop/queries/answer.h"
 #include "robohop/queries/relational.h"
 #include "robohop/queries/stuff.h"
 #include "robohop/queries/text_query.h"
+#include "robohop/report/query.h"
 
 namespace robohop::python {
 
@@ -66,6 +71,48 @@ py::list ScoreList(const std::vector<NodeScore>& scores) {
 }
 
 py::object IdOrNone(NodeId id) { return id.valid() ? py::object(py::int_(id.value)) : py::none(); }
+
+// robohop.QueryAnswer: the library's typed answer and the map it is about.
+struct PyQueryAnswer {
+  MapPtr map;
+  QueryAnswer answer;
+  bool relational() const { return answer.kind == QueryKind::kRelational; }
+};
+
+// AnswerQuery with the user's encoder: the query's texts and the map's stuff
+// labels (when it flags stuff, as OpenMapClip) are encoded first, with the
+// GIL held, then the library answers with the GIL released.
+PyQueryAnswer Query(const MapPtr& map, const py::object& encoder_arg,
+                    const QueryRequest& request, bool include_stuff, const std::string& map_name) {
+  if (!map) throw py::type_error("map: expected a robohop.Map");
+  std::string error;
+  if (!request.IsValid(&error)) throw py::value_error(error);
+  const std::shared_ptr<PyTextEncoder> encoder = EncoderArg(encoder_arg, "encoder");
+  Require(map->clip.has_value(), "the map has no CLIP vectors (Map.set_clip, or build it with --clip-model)");
+  QueryParse parse;
+  {
+    py::gil_scoped_release release;  // an LLM request may take seconds
+    parse = ParseQuery(request);
+  }
+  std::vector<std::string> texts = QueryTexts(request, parse);
+  const std::optional<StuffOptions> stuff = include_stuff ? std::nullopt : MapStuffRule(*map);
+  if (stuff) {
+    texts.insert(texts.end(), stuff->labels.begin(), stuff->labels.end());
+    texts.insert(texts.end(), stuff->thing_labels.begin(), stuff->thing_labels.end());
+  }
+  Matrix e = encoder->Encode(texts);
+  CheckClipDim(*map, e.cols(), "encoder");
+  PreparedEncoder prepared(texts, std::move(e));
+  PyQueryAnswer out{map, {}};
+  {
+    py::gil_scoped_release release;
+    std::shared_lock lock(ClipMutex());
+    const std::vector<bool> flags = stuff ? FlagStuff(*map, prepared, *stuff) : std::vector<bool>{};
+    out.answer = AnswerQuery(*map, prepared, flags.empty() ? nullptr : &flags, request, parse);
+  }
+  out.answer.map = map_name;
+  return out;
+}
 
 }  // namespace
 
@@ -309,6 +356,92 @@ score). planner: a robohop.Planner on this map (default: a new intra-dt one
 per call). Keys: found, target, reference (node ids or None), path_cost,
 path ((K,) int64, target .. reference), target_candidates and
 reference_candidates ([(node, score)], best first).)doc");
+
+  py::class_<PyQueryAnswer>(m, "QueryAnswer", R"doc(
+The answer of robohop.query, as `robohop query` gives it: kind "text" (the
+ranked nodes, `results`) or "relational" (target and reference candidates,
+the chosen target near a reference, the path between them). to_dict() is the
+CLI's `query --json` object.)doc")
+      .def_property_readonly("kind", [](const PyQueryAnswer& a) { return fields::NameOf(a.answer.kind); },
+                             "\"text\" or \"relational\".")
+      .def_property_readonly("query", [](const PyQueryAnswer& a) { return a.answer.query; }, "The query text.")
+      .def_property_readonly("parser", [](const PyQueryAnswer& a) -> py::object {
+        return a.relational() ? py::object(py::str(fields::NameOf(a.answer.parser))) : py::none();
+      }, "Relational: \"built-in\" or \"llm\"; None for a text query.")
+      .def_property_readonly("warning", [](const PyQueryAnswer& a) -> py::object {
+        return a.answer.warning.empty() ? py::none() : py::object(py::str(a.answer.warning));
+      }, "Why an LLM parse fell back (None when it did not).")
+      .def_property_readonly("results", [](const PyQueryAnswer& a) { return ScoreList(a.answer.results); },
+                             "Text: [(node, score)], best first ([] for a relational query).")
+      .def_property_readonly("target", [](const PyQueryAnswer& a) -> py::object {
+        return a.relational() ? py::object(py::str(a.answer.relational.target)) : py::none();
+      }, "Relational: the target text (None for a text query).")
+      .def_property_readonly("reference", [](const PyQueryAnswer& a) -> py::object {
+        return a.relational() ? py::object(py::str(a.answer.relational.reference)) : py::none();
+      }, "Relational: the reference text (None for a text query).")
+      .def_property_readonly("target_candidates", [](const PyQueryAnswer& a) {
+        return ScoreList(a.answer.search.target_candidates);
+      }, "Relational: [(node, score)], best first.")
+      .def_property_readonly("reference_candidates", [](const PyQueryAnswer& a) {
+        return ScoreList(a.answer.search.reference_candidates);
+      }, "Relational: [(node, score)], best first.")
+      .def_property_readonly("found", [](const PyQueryAnswer& a) { return a.answer.search.found; },
+                             "Relational: whether a target candidate reaches a reference candidate.")
+      .def_property_readonly("chosen_target", [](const PyQueryAnswer& a) { return IdOrNone(a.answer.search.target); },
+                             "Relational: the chosen target node (None when not found).")
+      .def_property_readonly("chosen_reference", [](const PyQueryAnswer& a) {
+        return IdOrNone(a.answer.search.reference);
+      }, "Relational: the reference node its path ends at (None when not found).")
+      .def_property_readonly("path_cost", [](const PyQueryAnswer& a) { return a.answer.search.path_cost; },
+                             "Relational: intra-image hops from the chosen target to its reference.")
+      .def_property_readonly("path", [](const PyQueryAnswer& a) {
+        std::vector<std::int64_t> path;
+        for (NodeId n : a.answer.search.path) path.push_back(n.value);
+        return OwnedArray<std::int64_t>(std::move(path));
+      }, "Relational: (K,) int64 node ids, chosen target .. reference.")
+      .def("to_dict", [](const PyQueryAnswer& a) {
+        return JsonToPython(report::QueryJson(*a.map, a.answer).dump());
+      }, "The answer as `robohop query --json` writes it (\"map\": map_name; \"clip_model\": \"\", your encoder).")
+      .def("__repr__", [](const PyQueryAnswer& a) {
+        const QueryAnswer& q = a.answer;
+        if (!a.relational())
+          return "<robohop.QueryAnswer text \"" + q.query + "\": " + std::to_string(q.results.size()) + " nodes>";
+        return "<robohop.QueryAnswer relational target \"" + q.relational.target + "\" reference \"" +
+               q.relational.reference + "\"" +
+               (q.search.found ? ": node " + std::to_string(q.search.target.value) : ": not found") + ">";
+      });
+
+  m.def(
+      "query",
+      [](const MapPtr& map, const std::string& text, const py::object& encoder, int top, int candidates, bool plain,
+         bool include_stuff, const std::string& llm_url, const std::string& llm_model, double llm_timeout_s,
+         const std::string& map_name) {
+        QueryRequest r;
+        r.text = text;
+        r.top = top;
+        r.candidates = candidates;
+        r.plain = plain;
+        r.llm_url = llm_url;
+        r.llm_model = llm_model;
+        r.llm_timeout_s = llm_timeout_s;
+        return Query(map, encoder, r, include_stuff, map_name);
+      },
+      py::arg("map"), py::arg("text"), py::arg("encoder"), py::kw_only(), py::arg("top") = QueryRequest{}.top,
+      py::arg("candidates") = QueryRequest{}.candidates, py::arg("plain") = false, py::arg("include_stuff") = false,
+      py::arg("llm_url") = "", py::arg("llm_model") = QueryRequest{}.llm_model,
+      py::arg("llm_timeout_s") = QueryRequest{}.llm_timeout_s, py::arg("map_name") = "",
+      R"doc(query(map, text, encoder, *, top=5, candidates=3, plain=False, include_stuff=False,
+      llm_url="", llm_model="gpt-4o-mini", llm_timeout_s=20.0, map_name="") -> QueryAnswer
+
+`robohop query` with your own text encoder (a callable or robohop.TextEncoder):
+a plain text ranks the map's nodes by CLIP cosine (top of them); a relational
+sentence ("the closest red box to the blue box") is parsed (built-in parser,
+or llm_url, an OpenAI-compatible endpoint, falling back to it with a
+warning), takes `candidates` nodes of target and reference each and picks the
+target joined to a reference by the shortest path. plain: never relational.
+Nodes the map flags as stuff (built with --flag-stuff) are skipped unless
+include_stuff, flagged with your encoder as the CLI does with its own.
+map_name: reported as "map" by to_dict().)doc");
 
   m.def(
       "parse_relational",

@@ -270,3 +270,104 @@ def test_set_clip_while_other_threads_query(clip_map):
     assert not errors
     m.set_clip(vectors)
     assert robohop.rank_nodes(m, vectors[5], top_k=1)[0][0] == 5
+
+
+def tiny_clip_models():
+    """The tiny test models folder (tools/export/make_test_models.py, written at
+    build time; CTest passes ROBOHOP_TEST_MODELS_DIR), skipped with the reason
+    when this build could not write them (no torch: a SKIPPED file)."""
+    import os
+    d = os.environ.get("ROBOHOP_TEST_MODELS_DIR")
+    if not d:
+        pytest.skip("ROBOHOP_TEST_MODELS_DIR is not set (CTest's python_tests sets it)")
+    skipped = os.path.join(d, "SKIPPED")
+    if os.path.exists(skipped):
+        pytest.skip("tiny test models not written: " + open(skipped).read().strip())
+    assert os.path.exists(os.path.join(d, "clip_tiny", "model.json")), d + " holds neither the test models nor SKIPPED"
+    return d
+
+
+def tiny_clip_encoder():
+    """clip_tiny's text side in numpy: the sum of the WORDS vectors of the
+    text's words (make_test_models.py), what its TorchScript encoder computes."""
+    import re
+    import sys
+    from conftest import SOURCE_DIR
+    sys.path.insert(0, str(SOURCE_DIR / "tools" / "export"))
+    from make_test_models import WORDS
+
+    def encode(text):
+        v = np.zeros(3, np.float32)
+        for w in re.findall(r"[a-z]+", text.lower()):
+            if w in WORDS:
+                v += np.asarray(WORDS[w], np.float32)
+        return v
+    return encode
+
+
+def test_query_to_dict_is_the_cli_query_json(cli, tmp_path):
+    """robohop.query with the user's own encoder is `robohop query`: the same
+    library answerer (queries/answer.h) and JSON writer (report::QueryJson), so
+    to_dict() equals `query --json` key for key, for text and relational
+    queries, stuff flagged with the caller's encoder, --plain and
+    --include-stuff. Only "clip_model" differs: the CLI names its model
+    folder, Python's encoder has none (""). ("map" is map_name.)"""
+    models = tiny_clip_models()
+    images = tmp_path / "images"
+    images.mkdir()
+    image = np.full((120, 160, 3), 255, np.uint8)  # BGR: white wall, five blocks
+    for (x, y), bgr in zip(((4, 20), (40, 76), (72, 20), (100, 76), (132, 20)),
+                           ((0, 0, 255), (0, 255, 0), (0, 255, 255), (0, 0, 255), (255, 0, 0))):
+        image[y:y + 24, x:x + 24] = bgr
+    for f in range(3):
+        robohop.write_image(images / f"f{10 + f}.png", image)
+    path = tmp_path / "m.db"
+    cli("map", images, "-o", path, "--width", 160, "--describer", "dinov2", "--describer-model",
+        f"{models}/dinov2_tiny", "--clip-model", f"{models}/clip_tiny", "--flag-stuff",
+        "--thing-labels", "red,green,blue,yellow", "--threads", 1)
+    m = robohop.Map.load(path)
+    encode = tiny_clip_encoder()
+    cases = [("yellow", {"top": 3}, []), ("white", {"top": 2}, []), ("white", {"top": 2, "include_stuff": True},
+             ["--include-stuff"]), ("the closest red box to the blue box", {}, []),
+             ("the closest red box to the blue box", {"plain": True, "top": 4}, ["--plain"])]
+    kinds = set()
+    for text, kwargs, flags in cases:
+        top = kwargs.get("top", 5)
+        want = cli("query", path, text, "--top", top, *flags)
+        got = robohop.query(m, text, encode, map_name=str(path), **kwargs)
+        d = got.to_dict()
+        assert want.pop("clip_model") != "" and d.pop("clip_model") == ""
+        assert d == want, text
+        kinds.add(got.kind)
+        assert got.kind == want["kind"] and got.query == text
+        if got.kind == "text":
+            assert [n for n, _ in got.results] == [r["node"] for r in want["results"]]
+            assert got.parser is None and got.target is None
+        else:
+            assert (got.parser, got.target, got.reference) == ("built-in", "red box", "blue box")
+            assert got.found and got.chosen_target == want["chosen"]["target"]["node"]
+            assert got.chosen_reference == want["chosen"]["reference"]["node"]
+            assert got.path.tolist() == want["path"] and got.path_cost == want["path_cost"]
+            assert [n for n, _ in got.target_candidates] == [r["node"] for r in want["target_candidates"]]
+    assert kinds == {"text", "relational"}
+    # The wall is flagged stuff: "white" finds it only with include_stuff.
+    assert robohop.query(m, "white", encode, top=1, include_stuff=True).results[0][1] > 0.99
+    assert robohop.query(m, "white", encode, top=1).results[0][1] < 0.99
+
+
+def test_query_refusals_name_the_argument(clip_map):
+    m, _ = clip_map
+    enc = Table({"chair": np.ones(DIM, np.float32)})
+    with pytest.raises(ValueError, match="top must be >= 1, got 0"):
+        robohop.query(m, "chair", enc, top=0)
+    with pytest.raises(ValueError, match="candidates must be >= 1, got 0"):
+        robohop.query(m, "chair", enc, candidates=0)
+    with pytest.raises(ValueError, match="text must not be empty"):
+        robohop.query(m, "", enc)
+    with pytest.raises(TypeError, match="encoder: expected a callable"):
+        robohop.query(m, "chair", None)
+    with pytest.raises(ValueError, match="encoder: 6-dimensional|encoder: .*dimensions"):
+        robohop.query(m, "chair", lambda t: np.ones(3, np.float32))
+    a = robohop.query(m, "chair", enc, top=2)
+    assert a.kind == "text" and len(a.results) == 2 and a.to_dict()["map"] == ""
+    assert "robohop.QueryAnswer text" in repr(a)

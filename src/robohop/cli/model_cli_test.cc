@@ -12,8 +12,11 @@
 #include <opencv2/imgproc.hpp>
 
 #include "robohop/cli/cli_test_util.h"
+#include "robohop/mapping/map_clip.h"
 #include "robohop/models/runtime.h"
 #include "robohop/models/test_models.h"
+#include "robohop/server/viewer_api.h"
+#include "robohop/storage/map_store.h"
 #include "robohop/testing/testing.h"
 
 namespace robohop {
@@ -114,6 +117,32 @@ TEST_F(ModelCli, LlmFailureFallsBackToTheBuiltInParserWithAWarning) {
   EXPECT_EQ(j["parser"], "built-in");
   EXPECT_NE(j["warning"].get<std::string>().find("LLM parse failed"), std::string::npos) << j.dump();
   EXPECT_TRUE(Near(BoxCentre(j["chosen"]["target"]), Centre(kRed2))) << j.dump();
+}
+
+// One query answerer (queries' AnswerQuery, report::QueryJson): `query
+// --json` and the viewer's /api/query (ViewerApi without sockets, on the
+// map's MapClip as `serve` opens it) give the same JSON object, every key,
+// for a text and a relational query on a map that flags stuff (so both skip
+// the wall). Python's QueryAnswer.to_dict() is compared with the CLI in
+// python/tests/test_queries.py.
+TEST_F(ModelCli, QueryJsonIsTheSameFromTheCliAndTheViewer) {
+  ROBOHOP_REQUIRE_TEST_MODELS(dir);
+  const std::string map = Map(dir, "--flag-stuff --thing-labels red,green,blue,yellow");
+  auto loaded = std::make_shared<const TopologicalMap>(LoadMap(map));
+  server::ViewerHooks hooks;
+  hooks.clip = std::make_shared<MapClip>(OpenMapClip(*loaded, map, "", "cpu", false));
+  ASSERT_FALSE(hooks.clip->stuff.empty());  // the wall is flagged
+  hooks.query_map = map;
+  const server::ViewerApi api(loaded, "m.db", {}, hooks);
+  for (const auto& [text, top] : {std::pair<std::string, int>{"yellow", 3}, {"white", 2},
+                                  {"the closest red box to the blue box", 5}}) {
+    const CliRun r = RunRobohop("query " + map + " \"" + text + "\" --top " + std::to_string(top) + " --json", tmp_);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const server::ApiResponse viewer = api.Handle("GET", "/api/query", {{"text", text}, {"top", std::to_string(top)}});
+    ASSERT_EQ(viewer.status, 200) << viewer.body;
+    EXPECT_EQ(nlohmann::json::parse(viewer.body), r.Json()) << text;
+    EXPECT_EQ(r.Json()["kind"], text.find("closest") == std::string::npos ? "text" : "relational") << text;
+  }
 }
 
 TEST_F(ModelCli, PlanBetweenTextEndpoints) {

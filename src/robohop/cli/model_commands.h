@@ -9,40 +9,28 @@
 
 #include "robohop/cli/commands.h"
 #include "robohop/mapping/map_clip.h"
+#include "robohop/queries/answer.h"
 #include "robohop/queries/text_encoder.h"
 
 namespace robohop::cli {
 
-// robohop query MAP TEXT: a plain text ranks the map's nodes by CLIP
-// text-image cosine ("kind": "text", "results": [{rank, node, frame,
-// segment, score, x, y, bbox, area, image}]); a relational sentence ("the
-// closest seat to the coffee shop") is parsed into target and reference
-// (built-in parser, or --llm with a fallback to it), takes the top-3 nodes of
-// each and picks the target of the pair joined by the shortest path
-// ("kind": "relational", "parser", "target", "reference",
-// "target_candidates", "reference_candidates", "chosen", "path"). Nodes the
-// map flagged as stuff (map --flag-stuff) are skipped unless include_stuff.
-// Throws robohop::Error when the map has no CLIP vectors (naming the map and
+// robohop query MAP TEXT: the library's query answerer (queries/answer.h:
+// plain text ranked by CLIP text-image cosine, or a relational sentence, "the
+// closest seat to the coffee shop", parsed by the built-in parser or --llm
+// with a fallback to it and searched as target near reference) on the map's
+// CLIP text encoder (OpenMapClip; nodes the map flagged as stuff skipped
+// unless include_stuff), its JSON written by report::QueryJson. The request
+// fields (text, top, candidates, plain, llm_*) are QueryRequest's. Throws
+// robohop::Error when the map has no CLIP vectors (naming the map and
 // --clip-model), the CLIP model's width differs from the map's, ...
-struct QueryCommand {
+struct QueryCommand : QueryRequest {
   std::string map;
-  std::string text;
-  int top = 5;                  // plain queries: results shown, >= 1
-  int candidates = 3;           // relational: candidates per side, >= 1
   std::string clip_model;       // "" = the one recorded in the map
   std::string device = "cpu";
-  std::string llm_url;          // "" = built-in parser only
-  std::string llm_model = "gpt-4o-mini";
-  double llm_timeout_s = 20;
-  bool plain = false;           // never parse as relational
   bool include_stuff = false;
   std::string draw_path;        // PNG of the matched segments
 };
 Json RunQuery(const QueryCommand& command);
-// RunQuery's JSON for a map already loaded with its CLIP context (the
-// viewer's /api/query); ignores command.map except to name it, and
-// draw_path. Throws as RunQuery.
-Json AnswerQuery(const TopologicalMap& map, const MapClip& clip, const QueryCommand& command);
 std::string FormatQuery(const Json& result);
 
 // robohop tokenize: CLIP BPE ids (start and end tokens included, no padding)

@@ -9,12 +9,9 @@
 #include "robohop/cli/model_commands.h"
 #include "robohop/core/error.h"
 #include "robohop/core/rle.h"
-#include "robohop/llm/llm_parser.h"
-#include "robohop/models/clip_text_encoder.h"
-#include "robohop/models/runtime.h"
-#include "robohop/queries/relational.h"
-#include "robohop/queries/stuff.h"
+#include "robohop/queries/answer.h"
 #include "robohop/queries/text_query.h"
+#include "robohop/report/query.h"
 #include "robohop/storage/map_store.h"
 #include "robohop/visualization/draw.h"
 
@@ -27,34 +24,11 @@ Vector Embed(TextEncoder& encoder, const std::string& text) {
   return m.row(0).transpose();
 }
 
-Json NodeJson(const TopologicalMap& map, NodeId id, float score) {
-  const Node& n = map.nodes[id.value];
-  const Segment& s = map.segments[id.value];
-  return {{"node", id.value},
-          {"frame", n.frame.value},
-          {"segment", n.segment_index},
-          {"score", score},
-          {"x", n.x},
-          {"y", n.y},
-          {"bbox", {s.bbox.x, s.bbox.y, s.bbox.width, s.bbox.height}},
-          {"area", s.area},
-          {"image", map.frames[n.frame.value].source_path}};
-}
-
-Json ScoresJson(const TopologicalMap& map, const std::vector<NodeScore>& scores) {
-  Json out = Json::array();
-  for (std::size_t i = 0; i < scores.size(); ++i) {
-    Json j = NodeJson(map, scores[i].node, scores[i].score);
-    j["rank"] = i + 1;
-    out.push_back(j);
-  }
-  return out;
-}
+using DrawGroups = std::vector<std::pair<std::vector<NodeId>, cv::Scalar>>;
 
 // Panels (one per distinct frame, at most 4) of the frames holding `groups`'
 // nodes, each group's segments tinted and outlined in its colour.
-cv::Mat DrawMatched(const TopologicalMap& map,
-                    const std::vector<std::pair<std::vector<NodeId>, cv::Scalar>>& groups) {
+cv::Mat DrawMatched(const TopologicalMap& map, const DrawGroups& groups) {
   std::vector<FrameId> frames;
   for (const auto& [nodes, colour] : groups)
     for (NodeId id : nodes) {
@@ -97,105 +71,29 @@ std::vector<NodeId> Ids(const std::vector<NodeScore>& scores) {
   return ids;
 }
 
-struct Parsed {
-  std::optional<RelationalQuery> query;
-  std::string parser = "built-in";
-  std::string warning;
-};
-
-Parsed Parse(const QueryCommand& c) {
-  Parsed p;
-  if (c.plain) return p;
-  if (c.llm_url.empty()) {
-    p.query = ParseRelational(c.text);
-    return p;
-  }
-  LlmOptions lo;
-  lo.url = c.llm_url;
-  lo.model = c.llm_model;
-  lo.timeout_s = c.llm_timeout_s;
-  const LlmRelationalParser parser(lo);
-  auto fallback = [](const std::string& s) -> std::optional<LlmRelationalParse> {
-    const auto q = ParseRelational(s);
-    if (!q) return std::nullopt;
-    return LlmRelationalParse{q->target, q->reference};
-  };
-  try {
-    const LlmRelationalParse r = ParseWithFallback(parser, c.text, fallback, &p.warning);
-    p.query = RelationalQuery{r.target, r.reference};
-    p.parser = p.warning.empty() ? "llm" : "built-in";
-  } catch (const Error& e) {
-    p.warning = std::string(e.what()) + "; treated as a plain text query";
-  }
-  return p;
-}
-
-void CheckQuery(const QueryCommand& c) {
-  Require(!c.text.empty(), "query: TEXT must not be empty");
-  Require(c.top >= 1, "--top must be >= 1");
-  Require(c.candidates >= 1, "--candidates must be >= 1");
-}
-
-// The query's JSON and the groups of nodes its figure shows.
-Json Answer(const TopologicalMap& map, const MapClip& clip, const QueryCommand& c, const Parsed& parsed,
-            std::vector<std::pair<std::vector<NodeId>, cv::Scalar>>& draw) {
-  const std::vector<bool>* exclude = clip.stuff.empty() ? nullptr : &clip.stuff;
-  Json out;
-  out["map"] = c.map;
-  out["query"] = c.text;
-  out["clip_model"] = clip.model_dir;
-  if (!parsed.warning.empty()) out["warning"] = parsed.warning;
-  if (!parsed.query) {
-    const auto scores = RankNodes(map, Embed(*clip.encoder, c.text), c.top, exclude);
-    out["kind"] = "text";
-    out["results"] = ScoresJson(map, scores);
-    draw.push_back({Ids(scores), cv::Scalar(0, 200, 0)});
-  } else {
-    const RelationalQuery& q = *parsed.query;
-    const Matrix e = clip.encoder->Encode({q.target, q.reference});
-    const Planner planner(map, PlanMode::kIntraDt);
-    const RelationalResult r = SelectRelational(map, planner, e.row(0).transpose(), e.row(1).transpose(),
-                                                c.candidates, exclude);
-    out["kind"] = "relational";
-    out["parser"] = parsed.parser;
-    out["target"] = q.target;
-    out["reference"] = q.reference;
-    out["target_candidates"] = ScoresJson(map, r.target_candidates);
-    out["reference_candidates"] = ScoresJson(map, r.reference_candidates);
-    out["found"] = r.found;
-    if (r.found) {
-      out["chosen"] = {{"target", NodeJson(map, r.target, 0)}, {"reference", NodeJson(map, r.reference, 0)}};
-      out["chosen"]["target"].erase("score");
-      out["chosen"]["reference"].erase("score");
-      out["path_cost"] = r.path_cost;
-      Json path = Json::array();
-      for (NodeId id : r.path) path.push_back(id.value);
-      out["path"] = path;
-      draw.push_back({Ids(r.reference_candidates), cv::Scalar(0, 140, 255)});
-      draw.push_back({Ids(r.target_candidates), cv::Scalar(0, 200, 0)});
-      draw.push_back({{r.target}, cv::Scalar(255, 0, 255)});
-    }
-  }
-  return out;
+// The figure's node groups: the ranking (green); or, when a target was
+// found, the reference candidates (orange), the target candidates (green)
+// and the chosen target (magenta).
+DrawGroups Groups(const QueryAnswer& a) {
+  if (a.kind == QueryKind::kText) return {{Ids(a.results), cv::Scalar(0, 200, 0)}};
+  if (!a.search.found) return {};
+  return {{Ids(a.search.reference_candidates), cv::Scalar(0, 140, 255)},
+          {Ids(a.search.target_candidates), cv::Scalar(0, 200, 0)},
+          {{a.search.target}, cv::Scalar(255, 0, 255)}};
 }
 
 }  // namespace
 
-Json AnswerQuery(const TopologicalMap& map, const MapClip& clip, const QueryCommand& c) {
-  CheckQuery(c);
-  std::vector<std::pair<std::vector<NodeId>, cv::Scalar>> draw;
-  return Answer(map, clip, c, Parse(c), draw);
-}
-
 Json RunQuery(const QueryCommand& c) {
-  CheckQuery(c);
+  const QueryParse parsed = ParseQuery(c);  // before loading anything: bad input and LLM errors show early
   const TopologicalMap map = LoadMap(c.map);
-  const Parsed parsed = Parse(c);  // before loading models: LLM errors show early
   MapClip clip = OpenMapClip(map, c.map, c.clip_model, c.device, c.include_stuff);
-  std::vector<std::pair<std::vector<NodeId>, cv::Scalar>> draw;
-  Json out = Answer(map, clip, c, parsed, draw);
+  QueryAnswer answer = AnswerQuery(map, *clip.encoder, clip.stuff.empty() ? nullptr : &clip.stuff, c, parsed);
+  answer.map = c.map;
+  answer.clip_model = clip.model_dir;
+  Json out = report::QueryJson(map, answer);
   if (!c.draw_path.empty()) {
-    WriteImage(c.draw_path, DrawMatched(map, draw));
+    WriteImage(c.draw_path, DrawMatched(map, Groups(answer)));
     out["figure"] = c.draw_path;
   }
   return out;
@@ -255,7 +153,7 @@ PlanEndpoints ResolveTextEndpoints(const TopologicalMap& map, const std::string&
     Require(!best.empty(), fmt::format("--{}-text \"{}\": the map has no eligible node", side, text));
     node = best[0].node.value;
     if (matches) {
-      (*matches)[side] = NodeJson(map, best[0].node, best[0].score);
+      (*matches)[side] = report::QueryNodeJson(map, best[0].node, best[0].score);
       (*matches)[side]["text"] = text;
     }
   };

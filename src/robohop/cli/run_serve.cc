@@ -3,14 +3,13 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
-#include <mutex>
 
 #include <fmt/format.h>
 
 #include "robohop/cli/flags.h"
-#include "robohop/cli/model_commands.h"
 #include "robohop/cli/subcommand.h"
 #include "robohop/core/error.h"
+#include "robohop/mapping/map_clip.h"
 #include "robohop/server/http_server.h"
 #include "robohop/storage/map_store.h"
 
@@ -28,24 +27,15 @@ struct ServeCommand {
   double max_upload_mb = 16;
 };
 
-// The query hook: `query --json` answers from one CLIP context, one query at
-// a time (the text encoder is not shared between threads).
+// What the viewer takes from here: the replay folder, and the map's CLIP
+// text side for /api/query (answered as `query --json`).
 server::ViewerHooks Hooks(const std::shared_ptr<const TopologicalMap>& map, const ServeCommand& c) {
   server::ViewerHooks hooks;
   hooks.replay_dir = c.replay;
   if (!map->clip) return hooks;
   try {
-    auto clip = std::make_shared<MapClip>(OpenMapClip(*map, c.map, c.clip_model, c.device, false));
-    auto mutex = std::make_shared<std::mutex>();
-    const std::string name = c.map;
-    hooks.query = [map, clip, mutex, name](const std::string& text, int top) {
-      QueryCommand q;
-      q.map = name;
-      q.text = text;
-      q.top = top;
-      std::lock_guard<std::mutex> lock(*mutex);
-      return AnswerQuery(*map, *clip, q);
-    };
+    hooks.clip = std::make_shared<MapClip>(OpenMapClip(*map, c.map, c.clip_model, c.device, false));
+    hooks.query_map = c.map;
   } catch (const Error& e) {
     hooks.query_unavailable = e.what();
     std::fprintf(stderr, "robohop: warning: text queries are off: %s\n", e.what());

@@ -8,14 +8,31 @@
 
 namespace robohop {
 
+namespace {
+
+MapBuildOptions RecordedOptions(const TopologicalMap& map) {
+  return BuildOptionsOf(map);
+}
+
+std::optional<StuffOptions> StuffRule(const MapBuildOptions& build) {
+  if (build.clip.stuff != "flag") return std::nullopt;
+  StuffOptions so;
+  so.labels = build.clip.stuff_labels;
+  so.thing_labels = build.clip.thing_labels;
+  return so;
+}
+
+}  // namespace
+
+std::optional<StuffOptions> MapStuffRule(const TopologicalMap& map) { return StuffRule(RecordedOptions(map)); }
+
 MapClip OpenMapClip(const TopologicalMap& map, const std::string& map_path, const std::string& clip_model,
                     const std::string& device, bool include_stuff) {
   Require(models::TorchEnabled(), "CLIP queries: " + models::TorchDisabledMessage());
   Require(map.clip.has_value(),
           map_path + " has no CLIP vectors: build it with `robohop map IMAGES -o " + map_path +
               " --clip-model DIR` (a CLIP model folder, see tools/export/export_clip.py)");
-  const MapBuildOptions build = map.build_options_json.empty() ? MapBuildOptions{}
-                                                               : MapBuildOptions::FromJson(map.build_options_json);
+  const MapBuildOptions build = RecordedOptions(map);
   MapClip c;
   c.model_dir = clip_model.empty() ? build.clip.model_dir : clip_model;
   Require(!c.model_dir.empty(), map_path + ": the map records no CLIP model folder; pass --clip-model DIR");
@@ -24,12 +41,8 @@ MapClip OpenMapClip(const TopologicalMap& map, const std::string& map_path, cons
           c.model_dir + ": CLIP text embeddings have " + std::to_string(c.encoder->Dim()) +
               " dimensions, the map's CLIP vectors " + std::to_string(map.clip->cols()) +
               " (was the map built with another CLIP model?)");
-  if (build.clip.stuff == "flag" && !include_stuff) {
-    StuffOptions so;
-    so.labels = build.clip.stuff_labels;
-    so.thing_labels = build.clip.thing_labels;
-    c.stuff = FlagStuff(map, *c.encoder, so);
-  }
+  if (const std::optional<StuffOptions> rule = StuffRule(build); rule && !include_stuff)
+    c.stuff = FlagStuff(map, *c.encoder, *rule);
   return c;
 }
 

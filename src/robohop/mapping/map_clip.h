@@ -6,10 +6,12 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "robohop/core/map.h"
+#include "robohop/queries/stuff.h"
 #include "robohop/queries/text_encoder.h"
 
 namespace robohop {
@@ -26,6 +28,13 @@ struct MapClip {
 // `map_path` when the map has no CLIP vectors or records no folder, when
 // libtorch is unavailable, or when the encoder's width differs from the
 // map's CLIP vectors.
+// The stuff rule the map was built with when it flags stuff (`map
+// --flag-stuff`: labels and thing labels as recorded), nullopt otherwise.
+// FlagStuff(map, encoder, *rule) gives MapClip::stuff with any encoder of
+// the map's CLIP width (Python's own, too). Throws robohop::Error when the
+// recorded build options do not parse.
+std::optional<StuffOptions> MapStuffRule(const TopologicalMap& map);
+
 MapClip OpenMapClip(const TopologicalMap& map, const std::string& map_path, const std::string& clip_model,
                     const std::string& device, bool include_stuff);
 

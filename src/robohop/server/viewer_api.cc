@@ -18,7 +18,10 @@
 #include "robohop/core/rle.h"
 #include "robohop/localization/localizer.h"
 #include "robohop/mapping/map_builder.h"
+#include "robohop/mapping/map_clip.h"
 #include "robohop/planning/planner.h"
+#include "robohop/queries/answer.h"
+#include "robohop/report/query.h"
 #include "robohop/report/report.h"
 #include "robohop/server/web_assets.h"
 #include "robohop/visualization/draw.h"
@@ -136,6 +139,9 @@ struct ViewerApi::Impl {
   mutable std::mutex processor_mutex;
   mutable std::unique_ptr<FrameProcessor> processor;
 
+  // The text encoder of /api/query, used by one request at a time.
+  mutable std::mutex query_mutex;
+
   // Frame PNGs by (frame, kind), while under options.png_cache_bytes.
   mutable std::mutex cache_mutex;
   mutable std::unordered_map<std::uint64_t, std::shared_ptr<const std::vector<std::uint8_t>>> png_cache;
@@ -185,8 +191,8 @@ struct ViewerApi::Impl {
     j["map"] = name;
     j["descriptor"] = m.descriptor_name;
     j["clip"] = m.clip.has_value();
-    j["query"] = static_cast<bool>(hooks.query);
-    j["query_unavailable"] = hooks.query ? "" : hooks.query_unavailable;
+    j["query"] = static_cast<bool>(hooks.clip);
+    j["query_unavailable"] = hooks.clip ? "" : hooks.query_unavailable;
     j["localize"] = m.descriptors.cols() > 0;
     j["replay_steps"] = replay_frames.size();
     j["modes"] = {"intra-dt", "intra-all", "da-all"};
@@ -289,7 +295,7 @@ struct ViewerApi::Impl {
   }
 
   ApiResponse Query(const std::map<std::string, std::string>& params) const {
-    if (!hooks.query) throw HttpError(400, "queries are unavailable: " + hooks.query_unavailable);
+    if (!hooks.clip) throw HttpError(400, "queries are unavailable: " + hooks.query_unavailable);
     const std::string* text = Param(params, "text");
     if (text == nullptr || text->empty()) throw HttpError(400, "give text=... (the query)");
     if (text->size() > 1000) throw HttpError(400, "text: at most 1000 bytes");
@@ -300,7 +306,18 @@ struct ViewerApi::Impl {
         throw HttpError(400, fmt::format("top must be in [1, {}]", options.max_query_top));
       top = static_cast<int>(v);
     }
-    return JsonResponse(hooks.query(*text, top));
+    QueryRequest request;
+    request.text = *text;
+    request.top = top;
+    const MapClip& clip = *hooks.clip;
+    QueryAnswer answer;
+    {
+      std::lock_guard<std::mutex> lock(query_mutex);
+      answer = AnswerQuery(Map(), *clip.encoder, clip.stuff.empty() ? nullptr : &clip.stuff, request);
+    }
+    answer.map = hooks.query_map;
+    answer.clip_model = clip.model_dir;
+    return JsonResponse(report::QueryJson(Map(), answer));
   }
 
   ApiResponse Localize(const std::string& body) const {

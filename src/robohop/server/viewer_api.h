@@ -16,7 +16,8 @@
 //   /api/plan?from=N|from_frame=F&to=M|to_frame=G[&mode=intra-dt|intra-all|da-all]
 //                                 report::PlanJson (as `plan --json`) + "frames"
 //   /api/plan.png?...             `draw plan` (DrawPlan) of the same plan
-//   /api/query?text=T[&top=5]     the query hook's JSON (`query --json`);
+//   /api/query?text=T[&top=5]     queries' AnswerQuery written by
+//                                 report::QueryJson (as `query --json`);
 //                                 400 when the map has no CLIP vectors
 //   POST /api/localize            body: a JPEG/PNG/WebP image; the
 //                                 LocalizationJson of it against the map
@@ -36,6 +37,10 @@
 #include <nlohmann/json.hpp>
 
 #include "robohop/core/map.h"
+
+namespace robohop {
+struct MapClip;  // mapping/map_clip.h
+}
 
 namespace robohop::server {
 
@@ -61,12 +66,14 @@ struct ViewerOptions {
   bool IsValid(std::string* error) const;
 };
 
-// Front-end hooks the API cannot make itself (they live above it).
+// What the API takes from its front end (opened there: models, folders).
 struct ViewerHooks {
-  // /api/query: returns the `query --json` result for (text, top), or
-  // throws robohop::Error (shown as 400). Empty: queries say why they are
-  // unavailable (`query_unavailable`).
-  std::function<Json(const std::string& text, int top)> query;
+  // /api/query: the map's CLIP text side (OpenMapClip, with the map's stuff
+  // flags; its encoder serves one query at a time), and the map as `robohop
+  // query` names it (the answer's "map"). Null: queries say why they are
+  // unavailable (`query_unavailable`). Errors of a query are 400s.
+  std::shared_ptr<MapClip> clip;
+  std::string query_map;
   std::string query_unavailable = "this map has no CLIP vectors (build it with `robohop map ... --clip-model DIR`)";
   // A `navigate --record` folder to replay ("" = none). Its frame_NNNNN.png
   // files are listed once when the API is made; its run.json (written by

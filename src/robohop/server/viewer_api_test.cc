@@ -2,6 +2,7 @@
 // against the library (planner, report, masks), and the refusals.
 #include "robohop/server/viewer_api.h"
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -12,7 +13,11 @@
 #include "robohop/core/image_io.h"
 #include "robohop/core/rle.h"
 #include "robohop/mapping/map_builder.h"
+#include "robohop/mapping/map_clip.h"
 #include "robohop/planning/planner.h"
+#include "robohop/queries/answer.h"
+#include "robohop/queries/fake_text_encoder.h"
+#include "robohop/report/query.h"
 #include "robohop/report/report.h"
 #include "robohop/simulation/demo_sequence.h"
 #include "robohop/testing/testing.h"
@@ -249,23 +254,53 @@ TEST(ViewerApiTest, RefusesAnUploadOfAnotherAspect) {
   EXPECT_EQ(api.Handle("POST", "/api/localize", {}, std::string(png.begin(), png.end())).status, 200);
 }
 
-TEST(ViewerApiTest, QueriesGoThroughTheHook) {
+// /api/query is queries' AnswerQuery written by report::QueryJson, on the
+// MapClip the front end gives (here a fake encoder and stuff flags): the
+// same object as computed directly, both kinds, and the refusals.
+TEST(ViewerApiTest, QueriesAreTheLibrarysAnswerAsJson) {
+  auto map = std::make_shared<TopologicalMap>(*Demo().map);
+  Matrix clip(static_cast<Eigen::Index>(map->NumNodes()), 3);
+  for (Eigen::Index i = 0; i < clip.rows(); ++i) clip.row(i) << std::cos(0.37f * i), std::sin(0.37f * i), 0.5f;
+  map->clip = clip;
+  auto encoder = std::make_unique<testing::FakeTextEncoder>(3);
+  encoder->Add("red", {1, 0, 0.5f});
+  encoder->Add("blue", {0, 1, 0.5f});
+  auto mc = std::make_shared<MapClip>();
+  mc->encoder = std::move(encoder);
+  mc->stuff.assign(map->NumNodes(), false);
+  mc->stuff[0] = true;
+  mc->model_dir = "models/clip_tiny";
   ViewerHooks hooks;
-  hooks.query = [](const std::string& text, int top) { return Json{{"query", text}, {"top", top}}; };
-  const ViewerApi api(Demo().map, "demo.db", {}, hooks);
-  const Json j = Body(api.Handle("GET", "/api/query", {{"text", "the chair"}, {"top", "7"}}));
-  EXPECT_EQ(j["query"], "the chair");
-  EXPECT_EQ(j["top"], 7);
-  EXPECT_EQ(api.Handle("GET", "/api/query", {{"text", "x"}, {"top", "0"}}).status, 400);
-  EXPECT_EQ(api.Handle("GET", "/api/query", {{"text", "x"}, {"top", "101"}}).status, 400);
-  EXPECT_EQ(api.Handle("GET", "/api/query", {{"text", "x"}, {"top", "100"}}).status, 200);
+  hooks.clip = mc;
+  hooks.query_map = "maps/demo.db";
+  const ViewerApi api(map, "demo.db", {}, hooks);
+  EXPECT_EQ(Body(api.Handle("GET", "/api/info", {}))["query"], true);
+  testing::FakeTextEncoder direct(3);
+  direct.Add("red", {1, 0, 0.5f});
+  direct.Add("blue", {0, 1, 0.5f});
+  for (const auto& [text, top] : {std::pair<std::string, int>{"red", 7}, {"the closest red to the blue", 5}}) {
+    const ApiResponse r = api.Handle("GET", "/api/query", {{"text", text}, {"top", std::to_string(top)}});
+    ASSERT_EQ(r.status, 200) << r.body;
+    QueryRequest request;
+    request.text = text;
+    request.top = top;
+    QueryAnswer want = AnswerQuery(*map, direct, &mc->stuff, request);
+    want.map = "maps/demo.db";
+    want.clip_model = "models/clip_tiny";
+    EXPECT_EQ(Body(r), report::QueryJson(*map, want)) << text;
+  }
+  const Json text = Body(api.Handle("GET", "/api/query", {{"text", "red"}, {"top", "7"}}));
+  EXPECT_EQ(text["kind"], "text");
+  EXPECT_EQ(text["results"].size(), 7u);
+  for (const Json& x : text["results"]) EXPECT_NE(x["node"], 0);  // flagged stuff
+  EXPECT_EQ(Body(api.Handle("GET", "/api/query", {{"text", "the closest red to the blue"}}))["kind"], "relational");
+  EXPECT_EQ(api.Handle("GET", "/api/query", {{"text", "red"}, {"top", "0"}}).status, 400);
+  EXPECT_EQ(api.Handle("GET", "/api/query", {{"text", "red"}, {"top", "101"}}).status, 400);
+  EXPECT_EQ(api.Handle("GET", "/api/query", {{"text", "red"}, {"top", "100"}}).status, 200);
   EXPECT_EQ(api.Handle("GET", "/api/query", {}).status, 400);
-  ViewerHooks failing;
-  failing.query = [](const std::string&, int) -> Json { throw robohop::Error("the encoder failed"); };
-  const ViewerApi api2(Demo().map, "demo.db", {}, failing);
-  const ApiResponse r = api2.Handle("GET", "/api/query", {{"text", "x"}});
-  EXPECT_EQ(r.status, 400);
-  EXPECT_EQ(Body(r)["error"], "the encoder failed");
+  const ApiResponse unknown = api.Handle("GET", "/api/query", {{"text", "sofa"}});  // the encoder fails
+  EXPECT_EQ(unknown.status, 400);
+  EXPECT_EQ(Body(unknown)["error"], "fake encoder: unknown text 'sofa'");
 }
 
 TEST(ViewerApiTest, ReplaysARecordedRunByStepOnly) {
