@@ -372,7 +372,7 @@ TEST_F(Cli, IlluminationOptionsAreStoredWithTheMap) {
   const nlohmann::json info = nlohmann::json::parse(r.out);
   EXPECT_EQ(info["descriptor_name"], "classical-illum-v1");
   EXPECT_EQ(info["build_options"]["describer"]["method"], "classical-illum");
-  EXPECT_EQ(info["build_options"]["photometry"]["normalize"], true);
+  EXPECT_EQ(info["build_options"]["normalize_photometry"], true);  // the declared layout (issue 25)
   r = RunRobohop("localize " + map + " " + tmp_.File("images/f11.png") + " --json", tmp_);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(nlohmann::json::parse(r.out)["images"][0]["frame"], 1);  // described as the map was
@@ -438,10 +438,11 @@ TEST_F(Cli, KeypointMapsAssociateStoreAndVerify) {
   EXPECT_NE(r.err.find("--association 'keypoints' needs --keypoints"), std::string::npos) << r.err;
   r = RunRobohop("map " + tmp_.File("images") + " -o " + tmp_.File("n.db") + " --association all", tmp_);
   EXPECT_EQ(r.code, 2) << r.err;
-  EXPECT_NE(r.err.find("--association: 'all'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--association: descriptor, keypoints, either or both, got 'all'"), std::string::npos)
+      << r.err;
   r = RunRobohop("map " + tmp_.File("images") + " -o " + tmp_.File("n.db") + " --keypoints sift --min-inliers 2", tmp_);
   EXPECT_EQ(r.code, 2) << r.err;
-  EXPECT_NE(r.err.find("--min-inliers must be in [4, 100000]"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--min-inliers: must be in [4, 100000], got 2"), std::string::npos) << r.err;
   EXPECT_FALSE(std::filesystem::exists(tmp_.File("n.db")));
 }
 
