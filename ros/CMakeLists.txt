@@ -109,7 +109,8 @@ install(FILES ${ros_srvs} DESTINATION ${CMAKE_INSTALL_DATADIR}/${ros_pkg}/srv)
 add_library(robohop_ros_bridge STATIC bridge/navigator_bridge.cc bridge/sim_bridge.cc)
 target_include_directories(robohop_ros_bridge PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(robohop_ros_bridge PUBLIC opencv_core
-  PRIVATE robohop_navigation robohop_simulation robohop_storage robohop_visualization robohop_mapping fmt::fmt)
+  PRIVATE robohop_navigation robohop_report robohop_simulation robohop_storage robohop_visualization robohop_mapping
+          fmt::fmt)
 
 # --- ROS translation units (C++17) ---
 set(ros_extra_includes ${ROSBAG_INCLUDE_DIR} ${PLUGINLIB_INCLUDE_DIR} ${CLASS_LOADER_INCLUDE_DIR}
@@ -147,7 +148,7 @@ add_dependencies(robohop robohop_rosbag)
 # --- tests: the bridges without ROS; then each ROS test starts its own roscore ---
 if(ROBOHOP_BUILD_TESTS)
   add_executable(robohop_ros_bridge_test bridge/bridges_test.cc)
-  target_link_libraries(robohop_ros_bridge_test PRIVATE robohop_ros_bridge robohop_mapping robohop_storage
+  target_link_libraries(robohop_ros_bridge_test PRIVATE robohop_ros_bridge robohop_mapping robohop_storage robohop_report
                         robohop_testing GTest::gtest GTest::gtest_main)
   target_compile_definitions(robohop_ros_bridge_test PRIVATE ROBOHOP_TEST_MODELS_DIR="${PROJECT_BINARY_DIR}/test_models")
   add_dependencies(robohop_ros_bridge_test robohop_test_models)

@@ -16,6 +16,7 @@
 #include "robohop/models/runtime.h"
 #include "robohop/models/test_models.h"
 #include "robohop/navigation/navigator.h"
+#include "robohop/report/report.h"
 #include "robohop/storage/map_store.h"
 #include "robohop/testing/testing.h"
 
@@ -108,6 +109,41 @@ TEST(NavigatorBridge, AStuffGoalIsRefusedNamingTheRuleAndTheParameter) {
   EXPECT_EQ(l.SetGoalNodes({*stuff}), std::vector<std::uint32_t>{*stuff});
   loose.navigation_map["stuff_area_fraction"] = 0;
   EXPECT_NE(Message([&] { NavigatorBridge{loose}; }).find("stuff_area_fraction"), std::string::npos);
+}
+
+// The status is the report module's typed step (report.h), in both modes:
+// a Navigator of the same map and options, fed the same images, reports the
+// same state, reason, localized frame (in discrete mode the tracked plan
+// node's frame), matches, path length, step and finality.
+TEST(NavigatorBridge, TheStatusIsTheReportsStep) {
+  const auto map = std::make_shared<const TopologicalMap>(LoadMap(Map().path));
+  for (const char* mode : {"continuous", "discrete"}) {
+    SCOPED_TRACE(mode);
+    NavigatorBridgeOptions o;
+    o.mode = mode;
+    NavigatorBridge b(o);
+    b.LoadMap(Map().path);
+    b.SetGoalFrameSegment(5, 0);
+    navigation::NavigatorOptions no;
+    no.mode = fields::ParseEnum<navigation::ControllerMode>(mode, "mode");
+    navigation::Navigator n(navigation::NavigationMap::Create(map, navigation::NavigationMapOptions{}), no);
+    n.SetGoal({navigation::NodeOfFrameSegment(*map, 5, 0)});
+    bool localized = false;
+    for (std::size_t i = 0; i < Map().images.size(); ++i) {
+      const NavigatorStatus st = b.OnImage(Map().images[i], static_cast<double>(i)).status;
+      const report::NavigationStepReport r = report::ReportNavigationStep(n.Step(Map().images[i]), map.get());
+      EXPECT_EQ(st.state, r.state);
+      EXPECT_EQ(st.reason, r.reason);
+      EXPECT_EQ(st.localized_frame, r.localized_frame ? static_cast<int>(*r.localized_frame) : -1);
+      EXPECT_EQ(st.matches, static_cast<int>(r.matches));
+      EXPECT_EQ(st.path_length, r.path_length);
+      EXPECT_EQ(st.step, r.step);
+      EXPECT_EQ(st.final, r.final);
+      localized = localized || st.localized_frame >= 0;
+      if (r.final) break;
+    }
+    EXPECT_TRUE(localized) << "never localized: the comparison says little";
+  }
 }
 
 TEST(NavigatorBridge, NoImageWithinTheTimeoutGivesAZeroCommand) {

@@ -12,6 +12,7 @@
 #include "robohop/core/fields.h"
 #include "robohop/core/image_io.h"
 #include "robohop/navigation/navigator.h"
+#include "robohop/report/report.h"
 #include "robohop/storage/map_store.h"
 #include "robohop/visualization/draw_navigation.h"
 
@@ -173,16 +174,17 @@ BridgeCommand NavigatorBridge::OnImage(const cv::Mat& bgr, double now_s) {
   const navigation::NavigationStep s = d.navigator->Step(bgr);
   const double step_s = Seconds(std::chrono::steady_clock::now() - t0);
   d.last_command = s.command;
+  // The status is the report module's typed step (the fields navigate
+  // --json prints, by the same rules).
+  const report::NavigationStepReport r = report::ReportNavigationStep(s, &d.navigator->map().map());
   NavigatorStatus& st = d.status;
-  st.state = navigation::ControlStateName(s.command.state);
-  st.reason = navigation::StopReasonName(s.reason);
-  st.localized_frame = -1;
-  if (s.command.localized_frame) st.localized_frame = static_cast<int>(s.command.localized_frame->value);
-  else if (s.command.target) st.localized_frame = static_cast<int>(d.navigator->map().map().nodes[s.command.target->value].frame.value);
-  st.matches = static_cast<int>(s.command.matches.size());
-  st.path_length = s.path_length;
-  st.step = s.step;
-  st.final = s.Final();
+  st.state = r.state;
+  st.reason = r.reason;
+  st.localized_frame = r.localized_frame ? static_cast<int>(*r.localized_frame) : -1;
+  st.matches = static_cast<int>(r.matches);
+  st.path_length = r.path_length;
+  st.step = r.step;
+  st.final = r.final;
   st.step_time_s = step_s;
   if (st.final) d.active = false;
   out.v = s.command.v;

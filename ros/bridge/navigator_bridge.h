@@ -53,7 +53,9 @@ std::string ParameterName(const std::string& option);
 struct NavigatorStatus {
   std::string state = "idle";  // lost, track, hop, search, move, done, failed, stopped, idle, timeout
   std::string reason = "no goal";  // why the command is zero ("none" while driving)
-  int localized_frame = -1;        // -1 not localized
+  // The map frame localized in, -1 none: the continuous vote, in discrete
+  // mode the tracked plan node's frame (report::NavigationStepReport).
+  int localized_frame = -1;
   int matches = 0;
   int path_length = -1;            // hops left, -1 unknown
   std::uint64_t step = 0;          // frames since the goal was set

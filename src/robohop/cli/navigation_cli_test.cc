@@ -283,6 +283,32 @@ TEST(NavigationCli, NavigateSimSaysTheStepLimitEndedItAndTheFinalDistance) {
       << r.out;
 }
 
+// navigate --json's lines are the report module's typed step, as the ROS
+// status: in discrete mode the localized frame is the frame of the plan
+// node tracked (before, the lines had none in discrete mode while the ROS
+// status had it).
+TEST(NavigationCli, NavigateDiscreteLinesLocalizeAtTheTrackedNodesFrame) {
+  const SimMap& m = TeachMap();
+  ASSERT_FALSE(m.objects.empty());
+  const robohop::testing::TempDir tmp;
+  const CliRun r = RunRobohop("navigate " + m.map + " --sim --seed 1 --mode discrete --goal-node " +
+                                  std::to_string(m.objects.front().first.value) + " --max-steps 20 --json",
+                              tmp);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const TopologicalMap map = LoadMap(m.map);
+  std::istringstream lines(r.out);
+  int tracked = 0;
+  for (std::string line; std::getline(lines, line);) {
+    const nlohmann::json j = nlohmann::json::parse(line);
+    if (!j.contains("frame") || !j.contains("target_node")) continue;
+    ++tracked;
+    ASSERT_TRUE(j.contains("localized_frame")) << line;
+    EXPECT_EQ(j["localized_frame"].get<std::uint32_t>(),
+              map.nodes[j["target_node"].get<std::uint32_t>()].frame.value) << line;
+  }
+  EXPECT_GT(tracked, 0) << r.out;
+}
+
 // Issue 24.2: a stuff goal is refused at once (exit 1) naming the node, its
 // area, the rule and the flag; the flag raised, it is accepted.
 TEST(NavigationCli, NavigateRefusesAStuffGoalNamingTheFlag) {

@@ -194,7 +194,9 @@ Json RunNavigate(const NavigateCommand& c) {
     }
     last = navigator.Step(bgr);
     const navigation::Command& cmd = last.command;
-    Json line = report::NavigationStepJson(last);
+    // The step as every front end reports it (the ROS status too): in
+    // discrete mode the localized frame is the tracked plan node's.
+    Json line = report::NavigationStepJson(report::ReportNavigationStep(last, &navigator.map().map()));
     line["frame"] = step;
     if (c.sim) {
       // A final command (zero) is not driven, as in eval navigation: the

@@ -48,22 +48,41 @@ Json LocalizationJson(const QueryLocalization& r) {
           {"matches", matches}};
 }
 
-Json NavigationStepJson(const navigation::NavigationStep& s) {
+NavigationStepReport ReportNavigationStep(const navigation::NavigationStep& s, const TopologicalMap* map) {
   const navigation::Command& c = s.command;
-  Json out = {{"step", s.step},
-              {"state", navigation::ControlStateName(c.state)},
-              {"reason", navigation::StopReasonName(s.reason)},
-              {"v", c.v},
-              {"omega", c.omega},
-              {"matches", c.matches.size()},
-              {"path_length", s.path_length}};
-  if (c.localized_frame) out["localized_frame"] = c.localized_frame->value;
+  NavigationStepReport r;
+  r.step = s.step;
+  r.state = navigation::ControlStateName(c.state);
+  r.reason = navigation::StopReasonName(s.reason);
+  r.v = c.v;
+  r.omega = c.omega;
+  r.matches = c.matches.size();
+  r.path_length = s.path_length;
+  r.final = s.Final();
   if (c.target) {
-    out["target_node"] = c.target->value;
-    out["plan_step"] = c.plan_step;
+    r.target_node = c.target->value;
+    r.plan_step = c.plan_step;
+  }
+  if (c.localized_frame)
+    r.localized_frame = c.localized_frame->value;
+  else if (c.target && map && c.target->value < map->NumNodes())
+    r.localized_frame = map->nodes[c.target->value].frame.value;
+  return r;
+}
+
+Json NavigationStepJson(const NavigationStepReport& r) {
+  Json out = {{"step", r.step},         {"state", r.state},     {"reason", r.reason},
+              {"v", r.v},               {"omega", r.omega},     {"matches", r.matches},
+              {"path_length", r.path_length}};
+  if (r.localized_frame) out["localized_frame"] = *r.localized_frame;
+  if (r.target_node) {
+    out["target_node"] = *r.target_node;
+    out["plan_step"] = r.plan_step;
   }
   return out;
 }
+
+Json NavigationStepJson(const navigation::NavigationStep& s) { return NavigationStepJson(ReportNavigationStep(s)); }
 
 MapSummary Summarize(const TopologicalMap& map, std::optional<int> schema_version) {
   MapSummary s;

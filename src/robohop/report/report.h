@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <string>
 
@@ -27,9 +28,33 @@ Json PlanJson(const TopologicalMap& map, const PlanResult& plan, PlanMode mode);
 // "matches": [{segment, node, frame, similarity}]}.
 Json LocalizationJson(const QueryLocalization& localization);
 
+// A Navigator step as the front ends report it (NavigationStepJson: the
+// CLI's navigate --json, Python's to_dict; the ROS node's status message),
+// each field by one rule.
+struct NavigationStepReport {
+  std::size_t step = 0;  // frames since the goal was set
+  std::string state;     // navigation::ControlStateName
+  std::string reason;    // navigation::StopReasonName ("none" while it drives)
+  double v = 0, omega = 0;
+  std::size_t matches = 0;  // matches the command rests on
+  int path_length = -1;     // hops left, -1 unknown
+  bool final = false;       // the command is zero from now on (NavigationStep::Final)
+  // The map frame the step localizes in: the continuous controller's voted
+  // frame; in discrete mode the frame of the plan node tracked (known only
+  // when the map is given). None: not localized.
+  std::optional<std::uint32_t> localized_frame;
+  std::optional<std::uint32_t> target_node;  // discrete: the plan node tracked
+  std::size_t plan_step = 0;                  // discrete: its index in the plan
+};
+// `map`: the Navigator's map (for the tracked node's frame), or null.
+NavigationStepReport ReportNavigationStep(const navigation::NavigationStep& step, const TopologicalMap* map = nullptr);
+
 // {"step", "state", "reason", "v", "omega", "matches" (count),
 // "path_length" (-1 unknown), "localized_frame"?, "target_node"?,
 // "plan_step"? (discrete)}.
+Json NavigationStepJson(const NavigationStepReport& report);
+// The same of ReportNavigationStep(step) (no map: a discrete step's
+// localized_frame unknown).
 Json NavigationStepJson(const navigation::NavigationStep& step);
 
 // What a map holds, in one set of keys for `robohop info`, `robohop map`,

@@ -93,6 +93,37 @@ TEST(Report, NavigationStepJsonSaysStateReasonAndCommand) {
   EXPECT_FALSE(j.contains("target_node"));
 }
 
+// The typed step is the one rule the JSON and the ROS status share: the
+// localized frame is the continuous vote, else (discrete) the tracked plan
+// node's frame when the map is given.
+TEST(Report, NavigationStepReportHasOneLocalizedFrameRule) {
+  const TopologicalMap map = TwoFrames();
+  navigation::NavigationStep s;
+  s.step = 4;
+  s.command.state = navigation::ControlState::kTrack;
+  s.command.target = NodeId(3);  // frame 1
+  s.command.plan_step = 2;
+  NavigationStepReport r = ReportNavigationStep(s, &map);
+  EXPECT_EQ(r.localized_frame, std::optional<std::uint32_t>(1));
+  EXPECT_EQ(r.target_node, std::optional<std::uint32_t>(3));
+  EXPECT_EQ(r.plan_step, 2u);
+  EXPECT_EQ(r.state, "track");
+  EXPECT_FALSE(r.final);
+  EXPECT_EQ(NavigationStepJson(r)["localized_frame"], 1);
+  EXPECT_FALSE(ReportNavigationStep(s).localized_frame);  // no map: unknown
+  s.command.localized_frame = FrameId(0);                  // the vote wins
+  EXPECT_EQ(ReportNavigationStep(s, &map).localized_frame, std::optional<std::uint32_t>(0));
+  s.command = navigation::Command{};
+  s.command.state = navigation::ControlState::kDone;
+  s.reason = navigation::StopReason::kGoalReached;
+  r = ReportNavigationStep(s, &map);
+  EXPECT_FALSE(r.localized_frame);
+  EXPECT_FALSE(r.target_node);
+  EXPECT_TRUE(r.final);
+  EXPECT_EQ(r.reason, "goal reached");
+  EXPECT_EQ(NavigationStepJson(r), NavigationStepJson(s));
+}
+
 TEST(Report, MapSummaryCountsTheMapAndWritesOneSetOfKeys) {
   TopologicalMap map = TwoFrames();
   map.descriptor_name = "test-v1";
