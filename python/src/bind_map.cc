@@ -809,7 +809,7 @@ at a time, localize_files calls in parallel.)doc")
              Require(map->descriptors.cols() > 0, "the map was loaded without vectors (Map.load(path, vectors=True))");
              auto l = std::make_unique<PyLocalizer>();
              l->map = map;
-             l->maker.options = MapBuildOptions::FromJson(map->build_options_json.empty() ? "{}" : map->build_options_json);
+             l->maker.options = BuildOptionsOf(*map);
              LocalizerOptions base;
              base.layers = layers;
              base.query_sequence = sequence;

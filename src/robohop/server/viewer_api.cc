@@ -450,7 +450,7 @@ ViewerApi::ViewerApi(std::shared_ptr<const TopologicalMap> map, std::string map_
   impl_->options = options;
   impl_->hooks = std::move(hooks);
   const TopologicalMap& m = *impl_->map;
-  impl_->build = m.build_options_json.empty() ? MapBuildOptions{} : MapBuildOptions::FromJson(m.build_options_json);
+  impl_->build = BuildOptionsOf(m);
   impl_->intra.resize(m.NumNodes());
   impl_->inter.resize(m.NumNodes());
   for (const Edge& e : m.edges) {
