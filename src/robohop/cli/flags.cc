@@ -61,159 +61,154 @@ std::string NameFlags(const CLI::App& app, const std::string& message, bool* nam
   return out;
 }
 
-// The rules of these options (ranges, valid names) live in the structs'
-// IsValid; the commands check them before any work, and NameFlags turns the
-// fields those messages name into these flags.
+std::string DerivedFlagName(const std::string& prefix, const std::string& field) {
+  std::string name = "--" + (prefix.empty() ? "" : prefix + "-") + field;
+  std::replace(name.begin(), name.end(), '.', '-');
+  std::replace(name.begin(), name.end(), '_', '-');
+  return name;
+}
+
+namespace detail {
+
+void ThrowFlagError(const std::string& flag, const std::string& field, const std::string& message) {
+  const std::string named = field + ": ";
+  throw CLI::ValidationError(flag, message.rfind(named, 0) == 0 ? message.substr(named.size()) : message);
+}
+
+namespace {
+
+bool Contains(const std::vector<std::string>& v, const std::string& x) {
+  return std::find(v.begin(), v.end(), x) != v.end();
+}
+
+// CLI11's type names (MakeNumbersStrict reads INT and FLOAT), or the
+// choices: "INT", "FLOAT", "FLOAT|none", "BOOL", "TEXT", "LIST", "cpu|cuda".
+std::string FlagType(const fields::Info& info) {
+  std::string type = info.type;
+  const std::string none = " or none";
+  const bool optional = type.size() > none.size() && type.compare(type.size() - none.size(), none.size(), none) == 0;
+  if (optional) type.resize(type.size() - none.size());
+  if (type == "int") type = "INT";
+  else if (type == "real") type = "FLOAT";
+  else if (type == "bool") type = "BOOL";
+  else if (type == "list") type = "LIST";
+  else if (type == "text") type = info.range.empty() ? "TEXT" : info.range;
+  return optional ? type + "|none" : type;
+}
+
+// The doc line with the range (numbers) and unit: "nodes covering more are
+// stuff ((0, 1] of the image)".
+std::string FlagDoc(const fields::Info& info) {
+  std::string rule = info.range == FlagType(info) || info.range == "any" ? "" : info.range;
+  if (!info.unit.empty()) rule += (rule.empty() ? "" : " ") + info.unit;
+  return info.doc + (rule.empty() ? "" : " (" + rule + ")");
+}
+
+}  // namespace
+
+void AddFieldFlags(CLI::App& app, const DeclaredFlags& how, const FieldFlag& f,
+                   std::function<void(const std::string&, const std::string&)> set,
+                   std::vector<CLI::Option*>* added) {
+  if (Contains(how.skip, f.field) || (!how.only.empty() && !Contains(how.only, f.field))) return;
+  const std::string derived = DerivedFlagName(how.prefix, f.field);
+  std::vector<std::string> aliases;
+  if (!f.alias.empty()) aliases.push_back(DerivedFlagName("", f.alias));
+  for (const FlagAlias& a : how.aliases)
+    if (a.field == f.field && !Contains(aliases, a.flag)) aliases.push_back(a.flag);
+  // A bare switch keeps today's name: the first alias, else the derived one.
+  const std::string bare = f.is_bool && Contains(how.switches, f.field) ? (aliases.empty() ? derived : aliases[0]) : "";
+  const std::string type = FlagType(f.info);
+  auto add = [&](const std::string& flag, const std::string& description) {
+    CLI::Option* o = nullptr;
+    if (flag == bare) {
+      o = app.add_flag_function(flag, [set, flag](std::int64_t n) { set(flag, n > 0 ? "true" : "false"); },
+                                description);
+    } else if (f.is_list) {
+      o = app.add_option_function<std::vector<std::string>>(
+                 flag,
+                 [set, flag](const std::vector<std::string>& items) {
+                   std::string text;
+                   for (const std::string& item : items) text += (text.empty() ? "" : ",") + item;
+                   set(flag, text);
+                 },
+                 description)
+              ->delimiter(',');
+    } else {
+      o = app.add_option_function<std::string>(flag, [set, flag](const std::string& text) { set(flag, text); },
+                                               description);
+    }
+    if (flag != bare) o->type_name(type)->default_str(f.info.default_value);
+    added->push_back(o);
+  };
+  add(derived, FlagDoc(f.info));
+  CLI::Option* named = added->back();
+  for (const std::string& alias : aliases) {
+    if (app.get_option_no_throw(alias) != nullptr) continue;
+    add(alias, "Alias of " + derived + (alias == bare ? " true" : "") + ": " + f.info.doc);
+    if (alias == aliases[0]) named = added->back();
+  }
+  if (how.name_fields) SetsField(named, how.prefix.empty() ? f.field : how.prefix + "." + f.field);
+}
+
+}  // namespace detail
+
+// Every field of MapBuildOptions by its derived flag (--segmenter-min-area-fraction)
+// and today's name (Spec::alias: --min-area), and the shortcuts that set
+// several fields or one value of an enum: --device, --remove-stuff,
+// --flag-stuff, --no-fallback, --resize. The declared ranges are checked as
+// each flag is parsed; the cross-field rules (IsValid) when the command
+// runs, NameFlags naming the flags of the fields they name.
 std::vector<CLI::Option*> AddBuildFlags(CLI::App& app, MapBuildOptions& b) {
   const std::size_t first = app.get_options().size();
-  SetsField(app.add_option("--segmenter", b.segmenter.method,
-                 "Segmenter: felzenszwalb (built in), coco-rle, or the libtorch models sam, fastsam")
-      ->capture_default_str(), "SegmenterOptions.method");
-  SetsField(app.add_option("--segmenter-model", b.segmenter.model_dir,
-                 "sam/fastsam: model folder (model.json + TorchScript, see tools/export/)"), "SegmenterOptions.model_dir");
-  SetsField(app.add_option("--masks", b.segmenter.masks_dir,
-                 "coco-rle: folder of <image stem>.json SAM mask files"), "SegmenterOptions.masks_dir");
-  SetsField(app.add_option("--min-area", b.segmenter.min_area_fraction,
-                 "Drop segments under this fraction of the image")->capture_default_str(), "SegmenterOptions.min_area_fraction");
-  SetsField(app.add_option("--felzenszwalb-k", b.segmenter.felzenszwalb_k, "Felzenszwalb scale k")->capture_default_str(), "SegmenterOptions.felzenszwalb_k");
-  SetsField(app.add_option("--descriptor,--describer", b.describer.method,
-                 "Descriptor: classical (built in), classical-illum (classical with its colour from a "
-                 "photometrically normalised image: robust to exposure, colour casts, gamma), npy, or "
-                 "the libtorch models dinov2, dino, clip")
-      ->capture_default_str(), "DescriberOptions.method");
-  SetsField(app.add_option("--describer-model", b.describer.model_dir,
-                 "dinov2/dino/clip: model folder (model.json + TorchScript, see tools/export/)"), "DescriberOptions.model_dir");
-  SetsField(app.add_option("--clip-model", b.clip.model_dir,
-                 "CLIP model folder: store a CLIP vector per node (for query, plan --from-text)"), "ClipMapOptions.model_dir");
-  app.add_option_function<std::string>(
-         "--device",
-         [&b](const std::string& v) {
-           b.segmenter.device = v;
-           b.describer.device = v;
-           b.clip.device = v;
-         },
-         "Device the models run on: cpu or cuda")
-      ->check(CLI::IsMember({"cpu", "cuda"}))->default_str("cpu");
+  AddDeviceFlag(
+      app,
+      [&b](const std::string& v) {
+        b.segmenter.device = v;
+        b.describer.device = v;
+        b.clip.device = v;
+      },
+      "Device the models run on: --segmenter-device, --describer-device and --clip-device", b.segmenter.device);
   app.add_flag_function("--remove-stuff", [&b](std::int64_t) { b.clip.stuff = "remove"; },
-                        "Drop segments whose CLIP vector best matches a stuff label (needs --clip-model)");
+                        "--clip-stuff remove: drop segments whose CLIP vector best matches a stuff label (needs "
+                        "--clip-model)");
   app.add_flag_function("--flag-stuff", [&b](std::int64_t) { b.clip.stuff = "flag"; },
-                        "Keep stuff segments but skip them in queries (needs --clip-model)");
-  app.add_option("--stuff-labels", b.clip.stuff_labels, "Stuff labels (default: floor ceiling wall)")
-      ->delimiter(',');
-  app.add_option("--thing-labels", b.clip.thing_labels, "Thing labels competing with them (default: object)")
-      ->delimiter(',');
-  SamOptions& sam = b.segmenter.sam;
-  SetsField(app.add_option("--sam-points-per-side", sam.points_per_side, "SAM: prompt grid points per side")->capture_default_str(), "SamOptions.points_per_side");
-  SetsField(app.add_option("--sam-points-per-batch", sam.points_per_batch, "SAM: prompts decoded together")->capture_default_str(), "SamOptions.points_per_batch");
-  SetsField(app.add_option("--sam-pred-iou-thresh", sam.pred_iou_thresh, "SAM: predicted IoU threshold")->capture_default_str(), "SamOptions.pred_iou_thresh");
-  SetsField(app.add_option("--sam-stability-thresh", sam.stability_score_thresh, "SAM: stability score threshold")->capture_default_str(), "SamOptions.stability_score_thresh");
-  SetsField(app.add_option("--sam-box-nms", sam.box_nms_thresh, "SAM: box NMS IoU threshold")->capture_default_str(), "SamOptions.box_nms_thresh");
-  SetsField(app.add_option("--sam-crop-layers", sam.crop_n_layers, "SAM: extra crop layers")->capture_default_str(), "SamOptions.crop_n_layers");
-  SetsField(app.add_option("--sam-min-region-area", sam.min_mask_region_area,
-                 "SAM: remove mask holes/islands under this many pixels")->capture_default_str(), "SamOptions.min_mask_region_area");
-  SetsField(app.add_option("--fastsam-conf", b.segmenter.fastsam.confidence, "FastSAM: confidence threshold")->capture_default_str(), "FastSamOptions.confidence");
-  SetsField(app.add_option("--fastsam-iou", b.segmenter.fastsam.iou, "FastSAM: NMS IoU threshold")->capture_default_str(), "FastSamOptions.iou");
-  SetsField(app.add_option("--fastsam-imgsz", b.segmenter.fastsam.image_size, "FastSAM: network input size")->capture_default_str(), "FastSamOptions.image_size");
-  SetsField(app.add_option("--descriptors", b.describer.descriptors_dir,
-                 "npy: folder of <image stem>.npy per-segment descriptors"), "DescriberOptions.descriptors_dir");
-  app.add_option_function<std::string>(
-         "--intra", [&b](const std::string& v) { b.graph.intra_mode = ParseIntraMode(v); },
-         "Intra-image edges: delaunay or complete")
-      ->check(CLI::IsMember({"delaunay", "complete", "intra-dt", "intra-all"}))
-      ->default_str("delaunay");
-  SetsField(app.add_option("--window", b.graph.inter_window, "Inter-image edges join frames t and t+1..t+window")->capture_default_str(), "inter_window");
-  CLI::Option* threshold =
-      SetsField(app.add_option("--threshold", b.graph.inter_threshold,
-                     "Eq. 1 similarity threshold theta (default per descriptor: classical 0.95, "
-                     "dinov2/dino 0.80, clip 0.90)"), "inter_threshold");
-  app.parse_complete_callback([&b, threshold] {
-    if (threshold->count() == 0) b.graph.inter_threshold = DefaultInterThreshold(b.describer.method);
+                        "--clip-stuff flag: keep stuff segments but skip them in queries (needs --clip-model)");
+  app.add_flag_function("--no-fallback", [&b](std::int64_t) { b.graph.fallback_edge = false; },
+                        "--graph-fallback-edge false: do not keep the best pair when two consecutive frames get no "
+                        "inter edge");
+  app.add_flag_function("--resize", [&b](std::int64_t) { b.size_policy = SizePolicy::kResize; },
+                        "--size-policy resize: resize images whose size differs from the first image's instead of "
+                        "refusing them");
+  AddDeclaredFlags(app, b,
+                   {.aliases = {{"describer.method", "--describer"}},
+                    .switches = {"graph.close_loop", "normalize_photometry"},
+                    .name_fields = true});
+  // Eq. 1's threshold when neither --graph-inter-threshold nor --threshold
+  // is given: the describer's (DefaultInterThreshold).
+  const CLI::Option* derived = app.get_option_no_throw(DerivedFlagName("", "graph.inter_threshold"));
+  const CLI::Option* alias = app.get_option_no_throw("--threshold");
+  app.parse_complete_callback([&b, derived, alias] {
+    if (derived->count() == 0 && (alias == nullptr || alias->count() == 0))
+      b.graph.inter_threshold = DefaultInterThreshold(b.describer.method);
   });
-  app.add_flag("!--no-fallback", b.graph.fallback_edge,
-               "Do not keep the best pair when two consecutive frames get no inter edge");
-  app.add_flag("--close-loop", b.graph.close_loop,
-               "Associate the last frames with the first (panoramas split into frames)");
-  SetsField(app.add_option("--width", b.processing_width, "Processing width in pixels (0: native size)")->capture_default_str(), "processing_width");
-  SetsField(app.add_option("--exposure-percentile", b.exposure_percentile,
-                           "Automatic exposure: scale each image so that this percentile of its luminance "
-                           "becomes --exposure-level (0: off)")
-                ->capture_default_str(),
-            "exposure_percentile");
-  SetsField(app.add_option("--exposure-level", b.exposure_level, "Automatic exposure: the target luminance")
-                ->capture_default_str(),
-            "exposure_level");
-  AddKeypointFlags(app, b);
-  app.add_flag("--normalize-photometry", b.normalize_photometry,
-               "Normalise each image's exposure, white balance and gamma before segmentation and "
-               "description (the per-channel median and the contrast spread to fixed targets)");
-  app.add_flag_function(
-      "--resize", [&b](std::int64_t) { b.size_policy = SizePolicy::kResize; },
-      "Resize images whose size differs from the first image's instead of refusing them");
   const std::vector<CLI::Option*> all = app.get_options();
   return {all.begin() + static_cast<std::ptrdiff_t>(first), all.end()};
 }
 
+// The keypoint flags (KeypointOptions: --keypoints-method or --keypoints,
+// --max-keypoints, ...) and --association (graph.association).
 void AddKeypointFlags(CLI::App& app, MapBuildOptions& b) {
-  keypoints::KeypointOptions& kp = b.keypoints;
-  SetsField(app.add_option("--keypoints", kp.method,
-                           "Local features per frame: none, sift, rootsift or orb (stored in the map; for "
-                           "--association and keypoint verification)")
-                ->capture_default_str(),
-            "KeypointOptions.method");
-  SetsField(app.add_option("--max-keypoints", kp.max_keypoints, "Keypoints kept per image")->capture_default_str(),
-            "KeypointOptions.max_keypoints");
-  SetsField(app.add_option("--keypoint-ratio", kp.ratio, "Keypoint matching: Lowe's ratio test")->capture_default_str(),
-            "KeypointOptions.ratio");
-  SetsField(app.add_option("--keypoint-model", kp.model,
-                           "Keypoint verification: fundamental, homography or none")
-                ->capture_default_str(),
-            "KeypointOptions.model");
-  SetsField(app.add_option("--ransac-px", kp.ransac_px, "Keypoint verification: RANSAC inlier threshold (pixels)")
-                ->capture_default_str(),
-            "KeypointOptions.ransac_px");
-  SetsField(app.add_option("--min-inliers", kp.min_inliers, "Keypoint verification: fewest verified matches of a frame pair")
-                ->capture_default_str(),
-            "KeypointOptions.min_inliers");
-  SetsField(app.add_option("--min-shared", kp.min_shared, "Keypoint links: fewest verified matches two segments share")
-                ->capture_default_str(),
-            "KeypointOptions.min_shared");
-  SetsField(app.add_option("--min-link-score", kp.min_score,
-                           "Keypoint links: fewest shared matches per keypoint of the sparser segment")
-                ->capture_default_str(),
-            "KeypointOptions.min_score");
-  SetsField(app.add_option_function<std::string>(
-                   "--association",
-                   [&b](const std::string& v) { b.graph.association = ParseAssociation(v, "--association"); },
-                   "Inter-image edges: descriptor (Eq. 1), keypoints (segments sharing verified keypoint matches), "
-                   "either (the union) or both (Eq. 1 edges the keypoints confirm); all but descriptor need "
-                   "--keypoints")
-                ->default_str("descriptor")
-                ->check(CLI::Validator(  // the names' one home is ParseAssociation
-                    [](std::string& v) {
-                      const std::string option = "--association";
-                      try {
-                        ParseAssociation(v, option);
-                      } catch (const Error& e) {  // CLI11 names the option itself
-                        return std::string(e.what()).substr(option.size() + 2);
-                      }
-                      return std::string();
-                    },
-                    "descriptor|keypoints|either|both")),
-            "GraphOptions.association");
+  AddDeclaredFlags(app, b.keypoints, {.prefix = "keypoints", .name_fields = true});
+  AddDeclaredFlags(app, b.graph, {.prefix = "graph", .only = {"association"}, .name_fields = true});
 }
 
-void AddPlanningGraphFlags(CLI::App& app, navigation::NavigationMapOptions& options) {
-  app.add_option("--retriangulate", options.retriangulate,
-                 "Planning graph: triangulate each frame's nodes other than stuff anew (true), or drop "
-                 "stuff's edges from the map's (false)")
-      ->capture_default_str();
-  app.add_option("--stuff-area-fraction", options.stuff_area_fraction,
-                 "Stuff (left out of the planning graph, so no goal): nodes covering more than this "
-                 "fraction of their frame")
-      ->check(CLI::Range(1e-9, 1.0))->capture_default_str();
-  app.add_option("--stuff-width-fraction", options.stuff_width_fraction,
-                 "Stuff: nodes whose box is wider than this fraction of their frame")
-      ->check(CLI::Range(1e-9, 1.0))->capture_default_str();
+void AddNavigationMapFlags(CLI::App& app, navigation::NavigationMapOptions& options) {
+  AddDeclaredFlags(app, options);
+}
+
+void AddNavigatorFlags(CLI::App& app, navigation::NavigatorOptions& options, const std::vector<FlagAlias>& aliases) {
+  AddDeclaredFlags(app, options, {.aliases = aliases});
+  AddControllerFlag(app, options);
 }
 
 void AddControllerFlag(CLI::App& app, navigation::NavigatorOptions& options) {
@@ -258,6 +253,32 @@ void AddThreadsFlag(CLI::App& app, int& threads) {
       ->check(CLI::Range(0, 256))->capture_default_str();
 }
 
+namespace {
+// The devices a model may run on: the choices of the declared device field.
+// TODO(A's declaration): read them from SegmenterOptions' Spec.
+std::string DeviceChoices() { return "cpu|cuda"; }
+}  // namespace
+
+CLI::Option* AddDeviceFlag(CLI::App& app, std::function<void(const std::string&)> set, const std::string& description,
+                           const std::string& default_device) {
+  const std::string choices = DeviceChoices();
+  return app
+      .add_option_function<std::string>(
+          "--device",
+          [set, choices](const std::string& v) {
+            if (!fields::IsChoice(v, choices.c_str()))
+              throw CLI::ValidationError("--device", "must be " + fields::ChoicesText(choices.c_str()) + ", got '" + v + "'");
+            set(v);
+          },
+          description)
+      ->type_name(choices)
+      ->default_str(default_device);
+}
+
+CLI::Option* AddDeviceFlag(CLI::App& app, std::string& device, const std::string& description) {
+  return AddDeviceFlag(app, [&device](const std::string& v) { device = v; }, description, device);
+}
+
 void AddEndpointFlags(CLI::App& app, PlanEndpoints& e) {
   app.add_option_function<std::uint32_t>("--from", [&e](std::uint32_t v) { e.from_node = v; },
                                          "Start node id");
@@ -271,8 +292,7 @@ void AddEndpointFlags(CLI::App& app, PlanEndpoints& e) {
   app.add_option("--to-text", e.to_text, "End at the node best matching this text (CLIP)");
   app.add_option("--clip-model", e.clip_model,
                  "CLIP model folder for --from-text/--to-text (default: the map's)");
-  app.add_option("--device", e.device, "Device for the CLIP text encoder: cpu or cuda")
-      ->check(CLI::IsMember({"cpu", "cuda"}))->capture_default_str();
+  AddDeviceFlag(app, e.device, "Device for the CLIP text encoder");
 }
 
 void AddModeFlag(CLI::App& app, PlanMode& mode) {
@@ -315,9 +335,13 @@ void MakeNumbersStrict(CLI::App& app) {
     const bool integer = type.find("INT") != std::string::npos;
     const bool real = type.find("FLOAT") != std::string::npos;
     if (!integer && !real) continue;
+    const bool none = type.find("|none") != std::string::npos;  // an optional (AddDeclaredFlags)
     o->check(CLI::Validator(
-        [integer](std::string& value) { return integer ? CheckDecimal(value) : CheckFinite(value); }, "",
-        "strict number"));
+        [integer, none](std::string& value) {
+          if (none && value == "none") return std::string();
+          return integer ? CheckDecimal(value) : CheckFinite(value);
+        },
+        "", "strict number"));
   }
   for (CLI::App* sub : app.get_subcommands({})) MakeNumbersStrict(*sub);
 }

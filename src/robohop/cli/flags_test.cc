@@ -1,5 +1,7 @@
 #include "robohop/cli/flags.h"
 
+#include <optional>
+
 #include <gtest/gtest.h>
 
 namespace robohop::cli {
@@ -39,6 +41,108 @@ TEST(NameFlags, QualifiedFieldNames) {
   EXPECT_TRUE(named);
   EXPECT_EQ(NameFlags(app, "SegmenterOptions.masks_directory", &named), "SegmenterOptions.masks_directory");
   EXPECT_FALSE(named);
+}
+
+// A struct declared as the library's options are (core/fields.h).
+struct DemoInner {
+  int hops = 1;
+  template <class V>
+  void Describe(V& v) {
+    v(hops, {.name = "frame_hops", .range = fields::In(-1, 10), .unit = "hops", .doc = "how near"});
+  }
+};
+struct DemoOptions {
+  double min_area_fraction = 0.1;
+  bool close_loop = false;
+  bool lock = true;
+  std::string device = "cpu";
+  std::vector<std::string> labels = {"floor"};
+  std::optional<double> start;
+  DemoInner inner;
+  template <class V>
+  void Describe(V& v) {
+    v(min_area_fraction, {.name = "min_area_fraction", .range = {0, 1, false, true}, .unit = "of the image",
+                          .doc = "drop smaller segments", .alias = "min_area"});
+    v(close_loop, {.name = "close_loop", .doc = "join the ends"});
+    v(lock, {.name = "lock", .doc = "lock on"});
+    v(device, {.name = "device", .doc = "where", .choices = "cpu|cuda"});
+    v(labels, {.name = "labels", .doc = "words"});
+    v(start, {.name = "start", .range = fields::In(-1, 1), .doc = "first"});
+    v.Group("inner", inner);
+  }
+};
+
+// Parses `args` (in order) into a fresh app that AddDeclaredFlags fills;
+// the CLI11 message of a refusal, "" when parsed.
+std::string ParseDemo(DemoOptions& o, std::vector<std::string> args, const DeclaredFlags& how = {},
+                      std::string* help = nullptr) {
+  CLI::App app;
+  int taken = 0;
+  app.add_option("--taken", taken);
+  AddDeclaredFlags(app, o, how);
+  if (help) *help = app.help();
+  std::reverse(args.begin(), args.end());  // CLI11 parses a vector from its back
+  try {
+    app.parse(args);
+  } catch (const CLI::ParseError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(DeclaredFlags, OneFlagPerFieldByItsDeclaredName) {
+  EXPECT_EQ(DerivedFlagName("", "segmenter.min_area_fraction"), "--segmenter-min-area-fraction");
+  EXPECT_EQ(DerivedFlagName("keypoints", "max_keypoints"), "--keypoints-max-keypoints");
+  DemoOptions o;
+  EXPECT_EQ(ParseDemo(o, {"--min-area-fraction", "0.25", "--close-loop", "true", "--lock", "false", "--device",
+                          "cuda", "--labels", "a,b", "--start", "0.5", "--inner-frame-hops", "-1"}),
+            "");
+  EXPECT_EQ(o.min_area_fraction, 0.25);
+  EXPECT_TRUE(o.close_loop);
+  EXPECT_FALSE(o.lock);
+  EXPECT_EQ(o.device, "cuda");
+  EXPECT_EQ(o.labels, (std::vector<std::string>{"a", "b"}));
+  EXPECT_EQ(o.start, 0.5);
+  EXPECT_EQ(o.inner.hops, -1);
+  EXPECT_EQ(ParseDemo(o, {"--start", "none", "--labels", "x", "y"}), "");
+  EXPECT_FALSE(o.start.has_value());
+  EXPECT_EQ(o.labels, (std::vector<std::string>{"x", "y"}));
+  DemoOptions p;  // the alias (Spec::alias) sets the same field
+  EXPECT_EQ(ParseDemo(p, {"--min-area", "0.5"}), "");
+  EXPECT_EQ(p.min_area_fraction, 0.5);
+}
+
+TEST(DeclaredFlags, AValueOutOfItsRangeIsRefusedNamingTheFlagAsTyped) {
+  DemoOptions o;
+  EXPECT_EQ(ParseDemo(o, {"--min-area", "2"}), "--min-area: must be in [0, 1), got 2");
+  EXPECT_EQ(ParseDemo(o, {"--min-area-fraction", "1"}), "--min-area-fraction: must be in [0, 1), got 1");
+  EXPECT_EQ(ParseDemo(o, {"--inner-frame-hops", "11"}), "--inner-frame-hops: must be in [-1, 10], got 11");
+  EXPECT_EQ(ParseDemo(o, {"--device", "gpu"}), "--device: must be cpu or cuda, got 'gpu'");
+  EXPECT_EQ(ParseDemo(o, {"--lock", "maybe"}), "--lock: expected true or false, got 'maybe'");
+  EXPECT_EQ(ParseDemo(o, {"--start", "x"}), "--start: expected a number, got 'x'");
+  EXPECT_EQ(o.min_area_fraction, 0.1);  // nothing changed
+  EXPECT_EQ(o.device, "cpu");
+}
+
+TEST(DeclaredFlags, SwitchesAliasesSkipsAndHelp) {
+  DemoOptions o;
+  const DeclaredFlags how{.aliases = {{"inner.frame_hops", "--hops"}, {"lock", "--taken"}},
+                          .switches = {"close_loop"},
+                          .skip = {"device"}};
+  std::string help;
+  EXPECT_EQ(ParseDemo(o, {"--close-loop", "--hops", "4"}, how, &help), "");  // a bare switch, a command's alias
+  EXPECT_TRUE(o.close_loop);
+  EXPECT_EQ(o.inner.hops, 4);
+  EXPECT_NE(ParseDemo(o, {"--device", "cuda"}, how), "");  // skipped: set by a hand-written flag
+  EXPECT_EQ(o.device, "cpu");
+  EXPECT_NE(ParseDemo(o, {"--taken", "false"}, how), "");  // taken: the app's own --taken (an int) stays
+  EXPECT_TRUE(o.lock);
+  // --help: type, default, range and unit, doc; an alias says whose.
+  EXPECT_NE(help.find("--min-area-fraction FLOAT=0.1"), std::string::npos) << help;
+  EXPECT_NE(help.find("drop smaller segments ([0, 1) of the image)"), std::string::npos) << help;
+  EXPECT_NE(help.find("--start FLOAT|none=none"), std::string::npos) << help;
+  EXPECT_NE(help.find("Alias of --inner-frame-hops"), std::string::npos) << help;
+  EXPECT_NE(help.find("--lock BOOL=true"), std::string::npos) << help;
 }
 
 }  // namespace

@@ -19,8 +19,7 @@ std::vector<Subcommand> ModelSubcommands() {
          app.add_option("--candidates", c->candidates, "Relational queries: candidates per side")
              ->check(CLI::Range(1, 1000))->capture_default_str();
          app.add_option("--clip-model", c->clip_model, "CLIP model folder (default: the one the map was built with)");
-         app.add_option("--device", c->device, "cpu or cuda")->check(CLI::IsMember({"cpu", "cuda"}))
-             ->capture_default_str();
+         AddDeviceFlag(app, c->device, "Device for the CLIP text encoder");
          SetsField(app.add_option("--llm", c->llm_url,
                         "Parse relational queries with an OpenAI-compatible chat-completions endpoint "
                         "(key from ROBOHOP_LLM_API_KEY); falls back to the built-in parser"), "LlmOptions.url");

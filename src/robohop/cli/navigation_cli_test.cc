@@ -23,6 +23,7 @@
 #include "robohop/core/error.h"
 #include "robohop/core/image_io.h"
 #include "robohop/core/rle.h"
+#include "robohop/mapping/map_builder.h"
 #include "robohop/simulation/indoor_world.h"
 #include "robohop/storage/map_store.h"
 #include "robohop/testing/testing.h"
@@ -374,8 +375,19 @@ TEST(NavigationCli, BadInputAndUsage) {
 
 // A valid value other than the field's default, as text.
 template <class T>
-std::string AnotherValue(const T& v, const fields::Range& range) {
-  if constexpr (std::is_same_v<T, bool>) {
+std::string AnotherValue(const T& v, const fields::Spec& spec) {
+  const fields::Range& range = spec.range;
+  if constexpr (fields::kIsText<T>) {
+    for (const std::string& c : fields::SplitChoices(spec.choices))
+      if (c != v) return c;
+    return v + "x";
+  } else if constexpr (fields::kIsTextList<T>) {
+    return v.size() == 2 && v[0] == "a" ? "b,c" : "a,b";
+  } else if constexpr (std::is_enum_v<T>) {
+    for (const auto& n : EnumNames(T{}))
+      if (n.value != v) return n.name;
+    return "unreachable";
+  } else if constexpr (std::is_same_v<T, bool>) {
     return v ? "false" : "true";
   } else if constexpr (fields::IsOptional<T>::value) {
     return v ? "none" : "0.5";
@@ -415,13 +427,86 @@ std::string Kebab(std::string name) {
   return "--" + name;
 }
 
+// Each declared field of S, given by its derived flag (DerivedFlagName) a
+// value other than its default on an app that `add` fills as the commands
+// do, is set to that value. Returns the number of fields.
+template <class S, class Add>
+int ExpectEveryFieldSetByItsFlag(const std::string& what, Add add, const S& defaults = S{}) {
+  int n = 0;
+  S walk = defaults;
+  fields::ForEachField(walk, [&](const std::string& name, auto& member, const fields::Spec& spec) {
+    ++n;
+    const std::string value = AnotherValue(member, spec);
+    const std::string flag = DerivedFlagName("", name);
+    S o = defaults;
+    CLI::App app;
+    add(app, o);
+    const CLI::Option* option = app.get_option_no_throw(flag);
+    if (option == nullptr) {
+      ADD_FAILURE() << what << ": no flag " << flag << " for " << name;
+      return;
+    }
+    const bool bare = option->get_type_size() == 0;  // a switch: sets true
+    if (bare && value != "true") {
+      ADD_FAILURE() << what << ": " << flag << " is a switch but its field's default is not false";
+      return;
+    }
+    try {
+      app.parse(bare ? std::vector<std::string>{flag} : std::vector<std::string>{value, flag});  // parsed from the back
+    } catch (const CLI::Error& e) {
+      ADD_FAILURE() << what << ": " << flag << " " << value << ": " << e.what();
+      return;
+    }
+    EXPECT_EQ(FieldText(o, name), value) << what << ": " << flag << " " << value;
+    EXPECT_NE(FieldText(o, name), FieldText(defaults, name)) << name << ": value is the default";
+  });
+  return n;
+}
+
 TEST(OptionsFrontEnds, EveryDeclaredFieldIsReachableByItsName) {
+  // The derived flags (--continuous-tau, --layers, ...) of navigate, eval
+  // navigation and eval yaw: AddNavigatorFlags and AddNavigationMapFlags
+  // set each field, and each command's --help lists every one.
+  EXPECT_EQ(ExpectEveryFieldSetByItsFlag<navigation::NavigatorOptions>(
+                "controller flags", [](CLI::App& app, navigation::NavigatorOptions& o) { AddNavigatorFlags(app, o); }),
+            18 + 17 + 4);
+  EXPECT_EQ(ExpectEveryFieldSetByItsFlag<navigation::NavigationMapOptions>(
+                "navigation map flags",
+                [](CLI::App& app, navigation::NavigationMapOptions& o) { AddNavigationMapFlags(app, o); }),
+            4);
+  for (const std::string command : {"navigate", "eval navigation", "eval yaw"}) {
+    std::string help;
+    RunNavBinary(command + " --help", &help);
+    for (const std::string& name : fields::Names<navigation::NavigatorOptions>())
+      EXPECT_NE(help.find(DerivedFlagName("", name) + " "), std::string::npos)
+          << command << " has no " << DerivedFlagName("", name);
+  }
+  // Map build options: AddBuildFlags (map, eval localization, eval
+  // association) sets every field by its derived flag, and those commands
+  // list each derived flag and today's name (Spec::alias).
+  EXPECT_EQ(ExpectEveryFieldSetByItsFlag<MapBuildOptions>("map build flags",
+                                                          [](CLI::App& app, MapBuildOptions& o) { AddBuildFlags(app, o); }),
+            static_cast<int>(fields::Names<MapBuildOptions>().size()));
+  EXPECT_GT(fields::Names<MapBuildOptions>().size(), 60u);
+  std::vector<std::string> build_flags;
+  MapBuildOptions walk;
+  fields::ForEachField(walk, [&](const std::string& name, auto&, const fields::Spec& spec) {
+    build_flags.push_back(DerivedFlagName("", name));
+    if (*spec.alias) build_flags.push_back(DerivedFlagName("", spec.alias));
+  });
+  for (const std::string command : {"map", "eval localization", "eval association"}) {
+    std::string help;
+    RunNavBinary(command + " --help", &help);
+    for (const std::string& flag : build_flags)
+      EXPECT_TRUE(help.find(flag + " ") != std::string::npos || help.find(flag + "\n") != std::string::npos)
+          << command << " has no " << flag;
+  }
   // --controller: every NavigatorOptions field, parsed as the CLI parses it.
   navigation::NavigatorOptions defaults;
   int fields_seen = 0;
   fields::ForEachField(defaults, [&](const std::string& name, auto& member, const fields::Spec& spec) {
     ++fields_seen;
-    const std::string value = AnotherValue(member, spec.range);
+    const std::string value = AnotherValue(member, spec);
     navigation::NavigatorOptions o;
     CLI::App app;
     AddControllerFlag(app, o);

@@ -1,6 +1,7 @@
 // robohop eval navigation and robohop eval yaw.
 #include <algorithm>
 #include <map>
+#include <span>
 
 #include <fmt/format.h>
 
@@ -234,6 +235,33 @@ std::vector<E> Expand(const std::vector<std::string>& items, const std::string& 
   return out;
 }
 
+// The controller fields the ground-truth setting takes from the classical
+// one (the rest keep its own defaults: its match thresholds).
+constexpr const char* kBothSettings[] = {
+    "continuous.tau",         "continuous.gain",           "continuous.submap_radius",
+    "continuous.stall_steps", "discrete.lookahead",        "discrete.hop_area_ratio",
+    "discrete.done_area_ratio", "navigator.done_at_closest_goal_view", "navigator.replan_lost_steps"};
+
+std::string JoinNames(std::span<const char* const> names) {
+  std::string out;
+  for (const char* n : names) out += (out.empty() ? "" : ", ") + DerivedFlagName("", n);
+  return out;
+}
+
+// The fields `names` of `to` set to `from`'s.
+template <class S>
+void CopyFields(const S& from, S& to, std::span<const char* const> names) {
+  S source = from;
+  fields::ForEachField(source, [&](const std::string& name, auto& value, const fields::Spec&) {
+    if (std::find(names.begin(), names.end(), name) == names.end()) return;
+    using T = std::remove_cvref_t<decltype(value)>;
+    fields::ForEachField(to, [&](const std::string& n, auto& target, const fields::Spec&) {
+      if constexpr (std::is_same_v<std::remove_cvref_t<decltype(target)>, T>)
+        if (n == name) target = value;
+    });
+  });
+}
+
 }  // namespace
 
 std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
@@ -249,7 +277,7 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
   n->add_option("--episodes", c->eval.episodes, "Episodes (goal objects) per seed")
       ->check(CLI::Range(1, 10000))->capture_default_str();
   n->add_option("--mode", *modes, "continuous, discrete or both (repeatable, comma list)")
-      ->delimiter(',')->check(CLI::IsMember({"continuous", "discrete", "both"}))->capture_default_str();
+      ->delimiter(',')->check(EnumNameCheck<navigation::ControllerMode>({"both"}))->capture_default_str();
   n->add_option("--split", *splits, "easy (3 m), hard (5 m), full (teach start) or all")
       ->delimiter(',')->check(CLI::IsMember({"easy", "hard", "full", "all"}))->capture_default_str();
   n->add_option("--setting", *settings, "classical, ground-truth, random-walk or all")
@@ -262,50 +290,40 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
       ->check(CLI::Range(1, 1000000))->capture_default_str(), "max_steps");
   SetsField(n->add_option("--success-distance", c->eval.success_distance, "Success radius around the goal object (m)")
       ->check(CLI::PositiveNumber)->capture_default_str(), "success_distance");
-  navigation::ContinuousOptions& ct = c->eval.navigator.continuous;
-  navigation::DiscreteOptions& dt = c->eval.navigator.discrete;
-  SetsField(n->add_option("--tau", ct.tau, "Continuous: path-length weighting exponent (classical and ground truth)")->capture_default_str(), "tau");
-  n->add_option("--gain", ct.gain, "Continuous: omega gain")->capture_default_str();
-  SetsField(n->add_option("--submap-radius", ct.submap_radius, "Continuous: submap frames either side")->capture_default_str(), "submap_radius");
-  SetsField(n->add_option("--stall-steps", ct.stall_steps, "Continuous: turn after this many frames without progress (0 off)")
-      ->capture_default_str(), "stall_steps");
-  SetsField(n->add_option_function<float>(
-                   "--match-threshold",
-                   [c](float t) { c->eval.navigator.continuous.match_threshold = c->eval.navigator.discrete.match_threshold = t; },
-                   "Classical: match similarity (both modes)")
-                ->check(CLI::Range(-1.0, 1.0))
-                ->default_str(fmt::format("{}", ct.match_threshold)),
-            "match_threshold");
-  n->add_option("--lookahead", dt.lookahead, "Discrete: plan nodes matched ahead")->capture_default_str();
-  n->add_option("--verify-frame-hops", dt.verify_frame_hops,
-                "Discrete: refuse a match unless the view localizes within this many frame hops of the node's frame (-1 off)")
-      ->check(CLI::Range(-1, 1000))->capture_default_str();
-  n->add_option("--goal-align-min-matches", dt.goal_align_min_matches,
-                "Discrete: final approach by the goal frame's alignment when it rests on this many matches (0 off)")
-      ->check(CLI::Range(0, 1000))->capture_default_str();
-  n->add_option("--done-frame-hops", dt.done_frame_hops,
-                "Discrete: done only while the view localizes within this many frame hops of the goal's frame (-1 off)")
-      ->check(CLI::Range(-1, 1000))->capture_default_str();
-  n->add_option("--done-at-closest-goal-view", c->eval.navigator.done_at_closest_goal_view,
-                "Discrete: judge done against the goal's closest map view on its track (true/false)")
-      ->capture_default_str();
-  n->add_option("--replan-lost-steps", c->eval.navigator.replan_lost_steps,
-                "Discrete: plan again from where the view localizes after this many lost frames in a row (0 never)")
-      ->capture_default_str();
-  n->add_option("--done-area-ratio", dt.done_area_ratio, "Discrete: done at this tracked/reference area")
-      ->capture_default_str();
-  n->add_option("--hop-area-ratio", dt.hop_area_ratio, "Discrete: hop at this tracked/reference area")
-      ->capture_default_str();
-  AddPlanningGraphFlags(*n, c->eval.navigation_map);
-  SetsField(n->add_option("--layers", c->eval.navigation_map.layers, "Classical: aggregation layers")->check(CLI::Range(0, 8))
-      ->capture_default_str(), "layers");
+  n->add_option_function<std::string>(
+       "--match-threshold",
+       [c](const std::string& t) {
+         for (const char* field : {"continuous.match_threshold", "discrete.match_threshold"})
+           SetDeclaredField(c->eval.navigator, field, "--match-threshold", t);
+       },
+       "Classical: match similarity of both controllers (--continuous-match-threshold and "
+       "--discrete-match-threshold)")
+      ->type_name("FLOAT")
+      ->default_str(fmt::format("{}", c->eval.navigator.continuous.match_threshold));
+  // The classical setting's controller (the ground truth takes kBothSettings
+  // from it, below); today's names of some fields kept beside the derived ones.
+  AddNavigatorFlags(*n, c->eval.navigator,
+                    {{"continuous.tau", "--tau"},
+                     {"continuous.gain", "--gain"},
+                     {"continuous.submap_radius", "--submap-radius"},
+                     {"continuous.stall_steps", "--stall-steps"},
+                     {"discrete.lookahead", "--lookahead"},
+                     {"discrete.verify_frame_hops", "--verify-frame-hops"},
+                     {"discrete.goal_align_min_matches", "--goal-align-min-matches"},
+                     {"discrete.done_frame_hops", "--done-frame-hops"},
+                     {"navigator.done_at_closest_goal_view", "--done-at-closest-goal-view"},
+                     {"navigator.replan_lost_steps", "--replan-lost-steps"},
+                     {"discrete.done_area_ratio", "--done-area-ratio"},
+                     {"discrete.hop_area_ratio", "--hop-area-ratio"}});
+  AddNavigationMapFlags(*n, c->eval.navigation_map);  // --layers, --stuff-*-fraction, --retriangulate
+  n->footer(std::string("The ground-truth setting takes these controller fields from the classical one (the flags "
+                        "above): ") + JoinNames(kBothSettings) + "; --controller sets the classical setting's alone.");
   n->add_option("--width", c->eval.camera.width, "Camera (and processing) width")->check(CLI::Range(16, 4096))
       ->capture_default_str();
   n->add_option("--height", c->eval.camera.height, "Camera height")->check(CLI::Range(16, 4096))->capture_default_str();
   n->add_flag("!--no-episodes", c->list_episodes, "Leave the per-episode array out of the JSON");
   n->add_flag("--trace", c->eval.trace,
               "JSON: every step of every episode (distance to the goal, state, plan node, area ratio, matches)");
-  AddControllerFlag(*n, c->eval.navigator);  // the classical setting's (the ground truth takes the copies below)
 
   auto y = std::make_shared<EvalYawCommand>();
   auto yaw_modes = std::make_shared<std::vector<std::string>>(std::vector<std::string>{"continuous", "discrete"});
@@ -321,56 +339,28 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
   w->add_option("--width", y->eval.split.width, "View width")->check(CLI::Range(16, 8192))->capture_default_str();
   w->add_option("--height", y->eval.split.height, "View height")->check(CLI::Range(16, 8192))->capture_default_str();
   w->add_option("--mode", *yaw_modes, "continuous and/or discrete (comma list)")
-      ->delimiter(',')->check(CLI::IsMember({"continuous", "discrete"}))->capture_default_str();
+      ->delimiter(',')->check(EnumNameCheck<navigation::ControllerMode>())->capture_default_str();
   w->add_option("--max-steps", y->eval.max_steps, "Step budget per trial")->check(CLI::Range(1, 100000))
       ->capture_default_str();
-  w->add_option("--verify-frame-hops", y->eval.navigator.discrete.verify_frame_hops,
-                "Discrete: refuse a match unless the view localizes within this many frame hops of the node's frame (-1 off)")
-      ->check(CLI::Range(-1, 1000))->capture_default_str();
-  w->add_option("--goal-align-min-matches", y->eval.navigator.discrete.goal_align_min_matches,
-                "Discrete: final approach by the goal frame's alignment when it rests on this many matches (0 off)")
-      ->check(CLI::Range(0, 1000))->capture_default_str();
-  w->add_option("--goal-frame-align", y->eval.navigator.continuous.goal_align_min_matches,
-                "Continuous: steer by the goal frame's alignment when it rests on this many matches (0 off)")
-      ->check(CLI::Range(0, 1000))->capture_default_str();
-  w->add_option("--goal-frame-align-hops", y->eval.navigator.continuous.goal_align_frame_hops,
-                "Continuous: ... only while the view localizes within this many frame hops of the goal's frame (-1 anywhere)")
-      ->check(CLI::Range(-1, 1000))->capture_default_str();
-  w->add_option("--goal-frame-views", y->eval.navigator.continuous.goal_align_views,
-                "Continuous: the goal's track, each edge confirmed by its frames' alignment, stands for the goal "
-                "in that alignment and in done")
-      ->capture_default_str();
-  w->add_option("--goal-align-views", y->eval.navigator.discrete.goal_align_views,
-                "Discrete: the final approach aligns the goal's verified track too (the frame that aligns best)")
-      ->capture_default_str();
+  AddNavigatorFlags(*w, y->eval.navigator,  // today's names of some fields kept beside the derived ones
+                    {{"discrete.verify_frame_hops", "--verify-frame-hops"},
+                     {"discrete.goal_align_min_matches", "--goal-align-min-matches"},
+                     {"continuous.goal_align_min_matches", "--goal-frame-align"},
+                     {"continuous.goal_align_frame_hops", "--goal-frame-align-hops"},
+                     {"continuous.goal_align_views", "--goal-frame-views"},
+                     {"discrete.goal_align_views", "--goal-align-views"}});
   w->add_flag("--trace", y->eval.trace, "JSON: every step of every trial (heading, state, matches, false matches)");
-  AddPlanningGraphFlags(*w, y->eval.navigation_map);
-  w->add_option("--layers", y->eval.navigation_map.layers, "Aggregation layers of the map's node descriptors (Eq. 2)")
-      ->check(CLI::Range(0, 8))->capture_default_str();
+  AddNavigationMapFlags(*w, y->eval.navigation_map);  // --layers, --stuff-*-fraction, --retriangulate
   AddKeypointFlags(*w, y->eval.build);  // the map's inter-image association (--keypoints, --association)
   SetsField(w->add_option("--tolerance", y->eval.tolerance, "Success: goal within this fraction of the width of the centre")
       ->check(CLI::Range(0.001, 0.5))->capture_default_str(), "tolerance");
-  AddControllerFlag(*w, y->eval.navigator);
 
   NestedAction nav_action{n, [c, seeds, modes, splits, settings, &json] {
                             c->eval.seeds = ParseSeedList(*seeds);
                             c->eval.modes = Expand<navigation::ControllerMode>(*modes, "--mode");
                             c->eval.splits = Expand<NavigationSplit>(*splits, "--split");
                             c->eval.settings = Expand<NavigationSetting>(*settings, "--setting");
-                            navigation::NavigatorOptions& classical = c->eval.navigator;
-                            navigation::NavigatorOptions& truth = c->eval.navigator_ground_truth;
-                            // The controller flags steer both perception settings.
-                            const navigation::ContinuousOptions& ct = classical.continuous;
-                            navigation::ContinuousOptions& gt = truth.continuous;
-                            gt.tau = ct.tau;
-                            gt.gain = ct.gain;
-                            gt.submap_radius = ct.submap_radius;
-                            gt.stall_steps = ct.stall_steps;
-                            truth.discrete.lookahead = classical.discrete.lookahead;
-                            truth.discrete.hop_area_ratio = classical.discrete.hop_area_ratio;
-                            truth.discrete.done_area_ratio = classical.discrete.done_area_ratio;
-                            truth.done_at_closest_goal_view = classical.done_at_closest_goal_view;
-                            truth.replan_lost_steps = classical.replan_lost_steps;
+                            CopyFields(c->eval.navigator, c->eval.navigator_ground_truth, kBothSettings);
                             return Emit(RunEvalNavigation(*c), json, FormatEvalNavigation);
                           }};
   NestedAction yaw_action{w, [y, yaw_modes, &json] {

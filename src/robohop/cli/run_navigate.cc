@@ -292,12 +292,10 @@ Subcommand NavigateSubcommand() {
                 ->delimiter(',')->allow_extra_args(false);
             app.add_option("--goal-frame", c->goal_frame, "Goal frame (with --goal-segment)");
             app.add_option("--goal-segment", c->goal_segment, "Goal segment index within --goal-frame");
-            auto mode = std::make_shared<std::string>("continuous");
             app.add_option("--goal-text", c->goal_text, "Goal: the best CLIP match of this text (a map with CLIP vectors)");
             app.add_option("--clip-model", c->clip_model, "CLIP model folder for --goal-text (default: the map's)");
-            app.add_option("--device", c->device, "cpu or cuda (--goal-text)")->capture_default_str();
-            app.add_option("--mode", *mode, "continuous or discrete")
-                ->check(CLI::IsMember({"continuous", "discrete"}))->capture_default_str();
+            AddDeviceFlag(app, c->device, "Device for the CLIP text encoder (--goal-text)");
+            AddEnumFlag(app, "--mode", c->navigator.mode, "Controller");
             app.add_flag("--sim", c->sim, "Run in the simulator (world of --seed; map from `sim teach` + `map`)");
             app.add_option("--seed", c->seed, "Simulator world seed")->capture_default_str();
             auto start = std::make_shared<std::vector<double>>();
@@ -307,13 +305,11 @@ Subcommand NavigateSubcommand() {
             app.add_option("--video", c->video, "Video file");
             app.add_option("--camera", c->camera, "Camera index (OpenCV)");
             app.add_option("--max-steps", c->max_steps, "Most frames")->check(CLI::Range(1, 10000000))->capture_default_str();
-            app.add_option("--layers", c->navigation_map.layers, "Aggregation layers")->check(CLI::Range(0, 8))->capture_default_str();
-            AddPlanningGraphFlags(app, c->navigation_map);  // --retriangulate, --stuff-*-fraction
+            AddNavigationMapFlags(app, c->navigation_map);  // --layers, --stuff-*-fraction, --retriangulate
             app.add_option("--record", c->record_dir, "Write first-person frames (and the top-down trajectory) here");
             app.add_flag("--overwrite", c->overwrite, "Replace the run recorded earlier in the --record folder");
-            AddControllerFlag(app, c->navigator);
-            return [c, start, mode, &json] {
-              c->navigator.mode = navigation::ParseControllerMode(*mode);
+            AddNavigatorFlags(app, c->navigator);  // --continuous-*, --discrete-*, --navigator-*, --controller
+            return [c, start, &json] {
               if (start->size() == 3) c->start = simulation::Pose2D{(*start)[0], (*start)[1], (*start)[2]};
               c->on_frame = [&json](const Json& line) {
                 if (json) std::cout << DumpJson(line) << "\n";

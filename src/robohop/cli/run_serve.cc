@@ -92,7 +92,7 @@ std::vector<Subcommand> ViewerSubcommands() {
              app.add_option("--max-upload-mb", c->max_upload_mb, "Largest image /api/localize accepts, MiB")
                  ->capture_default_str();
              app.add_option("--clip-model", c->clip_model, "CLIP model folder for text queries (default: the map's)");
-             app.add_option("--device", c->device, "cpu or cuda (text queries)")->capture_default_str();
+             AddDeviceFlag(app, c->device, "Device for the CLIP text encoder (text queries)");
              return [c, &json] { return RunServe(*c, json); };
            }}};
 }
