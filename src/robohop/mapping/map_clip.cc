@@ -10,10 +10,6 @@ namespace robohop {
 
 namespace {
 
-MapBuildOptions RecordedOptions(const TopologicalMap& map) {
-  return BuildOptionsOf(map);
-}
-
 std::optional<StuffOptions> StuffRule(const MapBuildOptions& build) {
   if (build.clip.stuff != "flag") return std::nullopt;
   StuffOptions so;
@@ -24,7 +20,7 @@ std::optional<StuffOptions> StuffRule(const MapBuildOptions& build) {
 
 }  // namespace
 
-std::optional<StuffOptions> MapStuffRule(const TopologicalMap& map) { return StuffRule(RecordedOptions(map)); }
+std::optional<StuffOptions> MapStuffRule(const TopologicalMap& map) { return StuffRule(BuildOptionsOf(map)); }
 
 MapClip OpenMapClip(const TopologicalMap& map, const std::string& map_path, const std::string& clip_model,
                     const std::string& device, bool include_stuff) {
@@ -32,7 +28,7 @@ MapClip OpenMapClip(const TopologicalMap& map, const std::string& map_path, cons
   Require(map.clip.has_value(),
           map_path + " has no CLIP vectors: build it with `robohop map IMAGES -o " + map_path +
               " --clip-model DIR` (a CLIP model folder, see tools/export/export_clip.py)");
-  const MapBuildOptions build = RecordedOptions(map);
+  const MapBuildOptions build = BuildOptionsOf(map);
   MapClip c;
   c.model_dir = clip_model.empty() ? build.clip.model_dir : clip_model;
   Require(!c.model_dir.empty(), map_path + ": the map records no CLIP model folder; pass --clip-model DIR");
