@@ -7,6 +7,7 @@
 
 #include "robohop/cli/cli_test_util.h"
 #include "robohop/cli/commands.h"
+#include "robohop/cli/navigation_commands.h"
 #include "robohop/core/error.h"
 #include "robohop/storage/map_store.h"
 #include "robohop/testing/test_maps.h"
@@ -42,6 +43,43 @@ TEST(Plan, TypedStatusGivesTheExitCode) {
   const CliRun r = RunRobohop("plan " + path + " --from-frame 0 --to-frame 3 --json", tmp);
   EXPECT_EQ(r.code, 3) << r.err;
   EXPECT_EQ(r.Json()["status"], "unreachable");
+}
+
+// eval navigation's typed report: the JSON names settings, modes and
+// splits as always ("random" for the random walk's mode), --no-episodes
+// leaves the array out of the JSON only, and the text counts the episodes
+// run (it said 0 with --no-episodes when it read the JSON back).
+TEST(EvalNavigationReport, JsonNamesAndTextCountFromTheTypedResult) {
+  EvalNavigationReport r;
+  r.list_episodes = false;
+  r.result.episodes.resize(3);
+  r.result.episodes[0].setting = NavigationSetting::kRandomWalk;
+  r.result.episodes[1].mode = navigation::ControllerMode::kDiscrete;
+  r.result.episodes[1].split = NavigationSplit::kFull;
+  NavigationSummary g;
+  g.setting = NavigationSetting::kGroundTruth;
+  g.mode = navigation::ControllerMode::kContinuous;
+  g.split = NavigationSplit::kHard;
+  g.episodes = 3;
+  r.result.summaries = {g, NavigationSummary{}};
+  r.result.summaries[1].setting = NavigationSetting::kRandomWalk;
+  Json j = ResultJson(r);
+  EXPECT_EQ(j["episodes"], Json::array());
+  EXPECT_EQ(j["summaries"][0]["setting"], "ground-truth");
+  EXPECT_EQ(j["summaries"][0]["mode"], "continuous");
+  EXPECT_EQ(j["summaries"][0]["split"], "hard");
+  EXPECT_EQ(j["summaries"][1]["mode"], "random");
+  EXPECT_EQ(j["options"]["modes"], Json({"continuous", "discrete"}));
+  EXPECT_EQ(j["options"]["splits"], Json({"easy", "hard", "full"}));
+  EXPECT_EQ(j["options"]["settings"], Json({"classical", "ground-truth", "random-walk"}));
+  EXPECT_NE(FormatEvalNavigation(r).find("over 3 episodes"), std::string::npos) << FormatEvalNavigation(r);
+  r.list_episodes = true;
+  j = ResultJson(r);
+  ASSERT_EQ(j["episodes"].size(), 3u);
+  EXPECT_EQ(j["episodes"][0]["mode"], "random");
+  EXPECT_EQ(j["episodes"][0]["setting"], "random-walk");
+  EXPECT_EQ(j["episodes"][1]["mode"], "discrete");
+  EXPECT_EQ(j["episodes"][1]["split"], "full");
 }
 
 TEST(Demo, RunsEndToEnd) {
