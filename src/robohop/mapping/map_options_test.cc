@@ -374,6 +374,23 @@ TEST(MapOptions, DefaultsAndPerDescriberThresholdsUnchanged) {
             R"("mask_threshold":0.0,"min_mask_region_area":0,"points_per_batch":64,"points_per_side":32,)"
             R"("pred_iou_thresh":0.88,"stability_score_offset":1.0,"stability_score_thresh":0.95}},)"
             R"("size_policy":"refuse"})");
+  // The defaults as the build before the declaration stored them.
+  const std::string old_defaults =
+      R"({"clip":{"device":"cpu","model_dir":"","stuff":"off","stuff_labels":["floor","ceiling","wall"],"thin)"
+      R"(g_labels":["object"]},"describer":{"descriptors_dir":"","device":"cpu","method":"classical","model_d)"
+      R"(ir":""},"exposure":{"level":200.0,"percentile":0.0},"graph":{"associate_all":false,"association":"de)"
+      R"(scriptor","close_loop":false,"fallback_edge":true,"inter_threshold":0.949999988079071,"inter_window")"
+      R"(:3,"intra_mode":"delaunay"},"keypoints":{"max_keypoints":1000,"method":"none","min_inliers":15,"min_)"
+      R"(score":0.1,"min_shared":3,"model":"fundamental","mutual":true,"ransac_confidence":0.999,"ransac_px":)"
+      R"(3.0,"ratio":0.800000011920929},"model_input":"original","photometry":{"normalize":false},"processing)"
+      R"(_width":320,"segmenter":{"device":"cpu","fastsam":{"confidence":0.5,"image_size":640,"iou":0.9,"max_)"
+      R"(detections":300},"felzenszwalb_k":300.0,"felzenszwalb_min_size":50,"felzenszwalb_sigma":0.8,"masks_d)"
+      R"(ir":"","method":"felzenszwalb","min_area_fraction":0.002,"model_dir":"","sam":{"box_nms_thresh":0.7,)"
+      R"("crop_n_layers":0,"crop_n_points_downscale_factor":1,"crop_nms_thresh":0.7,"crop_overlap_ratio":0.34)"
+      R"(13333333333333,"mask_threshold":0.0,"min_mask_region_area":0,"points_per_batch":64,"points_per_side")"
+      R"(:32,"pred_iou_thresh":0.88,"stability_score_offset":1.0,"stability_score_thresh":0.95}},"size_policy)"
+      R"(":"refuse"})";
+  ExpectSameFields(MapBuildOptions::FromJson(old_defaults), MapBuildOptions{});
   EXPECT_FLOAT_EQ(DefaultInterThreshold("classical"), 0.95f);
   EXPECT_FLOAT_EQ(DefaultInterThreshold("dinov2"), 0.80f);
   EXPECT_FLOAT_EQ(DefaultInterThreshold("dino"), 0.80f);
