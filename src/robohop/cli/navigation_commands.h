@@ -12,6 +12,7 @@
 #include "robohop/cli/subcommand.h"
 #include "robohop/evaluation/navigation_eval.h"
 #include "robohop/evaluation/yaw_eval.h"
+#include "robohop/report/report.h"
 
 namespace robohop::cli {
 
@@ -82,8 +83,46 @@ struct NavigateCommand {
   // Called with each frame's JSON line (the CLI prints it); may be empty.
   std::function<void(const Json&)> on_frame;
 };
-Json RunNavigate(const NavigateCommand& command);
-std::string FormatNavigate(const Json& result);
+// One frame of a navigate run: the Navigator's step as the report module
+// writes it, and in the simulator the robot's pose after it.
+struct NavigateFrame {
+  int frame = 0;
+  report::NavigationStepReport step;
+  std::optional<simulation::Pose2D> pose;  // simulator only
+  bool collided = false;                   // simulator: this step's motion was blocked
+};
+// The step's JSON (report::NavigationStepJson) with "frame" and, in the
+// simulator, "pose" {x, y, yaw} and "collided": one line of --json.
+Json FrameJson(const NavigateFrame& frame);
+
+// What `robohop navigate` did, typed.
+struct NavigateReport {
+  std::string map;
+  std::vector<std::uint32_t> goals;  // the goal set (one node, or several)
+  navigation::ControllerMode mode = navigation::ControllerMode::kContinuous;
+  std::vector<NavigateFrame> frames;
+  std::string final_state = "none";  // the last command's state ("none" without frames)
+  // Why it ended: the Navigator's stop reason, "step limit", "the source
+  // ended" or "no frames from the source".
+  std::string reason;
+  int max_steps = 0;
+  bool sim = false;
+  // Simulator only: the final pose and collisions, the goal's place in the
+  // world (goal_in_world says what it is, or why it is unknown) and the
+  // final geodesic distance to it (none: unknown or unreachable).
+  simulation::Pose2D final_pose;
+  int collisions = 0;
+  std::string goal_in_world;
+  std::optional<double> final_distance_m;
+  std::string topdown;  // the top-down figure written with --record ("" none)
+};
+NavigateReport RunNavigate(const NavigateCommand& command);
+// {"map", "goal_node", "goal_nodes"? (a set), "mode", "frames" (count),
+//  "final_state", "reason", "max_steps", "commands": [FrameJson...], and in
+//  the simulator "final_pose", "collisions", "goal_in_world",
+//  "final_distance_m" (null unknown), "topdown"?}; --record's run.json.
+Json ResultJson(const NavigateReport& report);
+std::string FormatNavigate(const NavigateReport& report);
 
 // Table entries (navigation_table.cc): `navigate`, and the `navigation`
 // and `yaw` kinds of `eval`.

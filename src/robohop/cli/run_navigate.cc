@@ -146,7 +146,17 @@ SimGoal GoalInWorld(const simulation::World& world, const TopologicalMap& map, N
 
 }  // namespace
 
-Json RunNavigate(const NavigateCommand& c) {
+Json FrameJson(const NavigateFrame& f) {
+  Json line = report::NavigationStepJson(f.step);
+  line["frame"] = f.frame;
+  if (f.pose) {
+    line["pose"] = {{"x", f.pose->x}, {"y", f.pose->y}, {"yaw", f.pose->yaw}};
+    line["collided"] = f.collided;
+  }
+  return line;
+}
+
+NavigateReport RunNavigate(const NavigateCommand& c) {
   const int sources = int(c.sim) + int(!c.images.empty()) + int(!c.video.empty()) + int(c.camera.has_value());
   RequireUsage(sources == 1, "navigate: give exactly one of --sim, --images, --video, --camera");
   auto map = std::make_shared<const TopologicalMap>(LoadMap(c.map));
@@ -182,7 +192,7 @@ Json RunNavigate(const NavigateCommand& c) {
   }
   FrameSource source(c);
   if (!c.record_dir.empty()) PrepareRecordFolder(c);
-  Json frames = Json::array();
+  NavigateReport out;
   navigation::NavigationStep last;
   int collisions = 0;
   bool source_ended = false;
@@ -196,8 +206,7 @@ Json RunNavigate(const NavigateCommand& c) {
     const navigation::Command& cmd = last.command;
     // The step as every front end reports it (the ROS status too): in
     // discrete mode the localized frame is the tracked plan node's.
-    Json line = report::NavigationStepJson(report::ReportNavigationStep(last, &navigator.map().map()));
-    line["frame"] = step;
+    NavigateFrame frame{step, report::ReportNavigationStep(last, &navigator.map().map())};
     if (c.sim) {
       // A final command (zero) is not driven, as in eval navigation: the
       // robot stays where it is (after a bump the reflex would turn it).
@@ -208,9 +217,8 @@ Json RunNavigate(const NavigateCommand& c) {
         collisions += m.collided;
         trajectory.push_back(m.pose);
       }
-      const simulation::Pose2D& pose = robot->pose();
-      line["pose"] = {{"x", pose.x}, {"y", pose.y}, {"yaw", pose.yaw}};
-      line["collided"] = collided;
+      frame.pose = robot->pose();
+      frame.collided = collided;
     }
     if (!c.record_dir.empty()) {
       const cv::Mat vis = DrawNavigationFrame(navigator.last_image(), navigator.last_observation(), cmd,
@@ -218,61 +226,76 @@ Json RunNavigate(const NavigateCommand& c) {
       WriteImage((std::filesystem::path(c.record_dir) / fmt::format("frame_{:05d}.png", step)).string(), vis,
                  "--record");
     }
-    if (c.on_frame) c.on_frame(line);
-    frames.push_back(line);
+    if (c.on_frame) c.on_frame(FrameJson(frame));
+    out.frames.push_back(std::move(frame));
     if (last.Final()) break;
   }
-  Json out = {{"map", c.map},
-              {"goal_node", goals.front().value},
-              {"mode", navigation::ControllerModeName(c.navigator.mode)},
-              {"frames", frames.size()},
-              {"final_state", frames.empty() ? "none" : navigation::ControlStateName(last.command.state)},
-              {"reason", navigation::StopReasonName(last.reason)}};
-  if (frames.empty() && !c.sim) out["reason"] = "no frames from the source";
+  out.map = c.map;
+  for (const NodeId n : goals) out.goals.push_back(n.value);
+  out.mode = c.navigator.mode;
+  if (!out.frames.empty()) out.final_state = navigation::ControlStateName(last.command.state);
+  out.reason = navigation::StopReasonName(last.reason);
+  if (out.frames.empty() && !c.sim) out.reason = "no frames from the source";
   // Still driving when the loop ended: the step limit, or the source, ended it.
-  if (!frames.empty() && !last.Final()) out["reason"] = source_ended ? "the source ended" : "step limit";
-  if (goals.size() > 1) {
-    out["goal_nodes"] = Json::array();
-    for (const NodeId n : goals) out["goal_nodes"].push_back(n.value);
-  }
-  out["max_steps"] = c.max_steps;
+  if (!out.frames.empty() && !last.Final()) out.reason = source_ended ? "the source ended" : "step limit";
+  out.max_steps = c.max_steps;
+  out.sim = c.sim;
   if (c.sim) {
     const simulation::Pose2D& pose = robot->pose();
-    out["final_pose"] = {{"x", pose.x}, {"y", pose.y}, {"yaw", pose.yaw}};
-    out["collisions"] = collisions;
+    out.final_pose = pose;
+    out.collisions = collisions;
     // The final geodesic distance to the goal, the first goal node's object
-    // (null when unknown or unreachable; goal_in_world says which).
+    // (none when unknown or unreachable; goal_in_world says which).
     const SimGoal g = GoalInWorld(*world, *map, goals.front(), robot->options().robot.radius);
-    out["goal_in_world"] = g.what;
+    out.goal_in_world = g.what;
     const double d = g.field ? g.field->At({pose.x, pose.y}) : simulation::GeodesicField::kUnreachable;
-    out["final_distance_m"] = std::isfinite(d) ? Json(d) : Json(nullptr);
+    if (std::isfinite(d)) out.final_distance_m = d;
     if (!c.record_dir.empty()) {
-      const std::string path = (std::filesystem::path(c.record_dir) / "topdown.png").string();
-      WriteImage(path, simulation::DrawTopDown(*world, {teach.poses, trajectory}), "--record");
-      out["topdown"] = path;
+      out.topdown = (std::filesystem::path(c.record_dir) / "topdown.png").string();
+      WriteImage(out.topdown, simulation::DrawTopDown(*world, {teach.poses, trajectory}), "--record");
     }
   }
-  out["commands"] = frames;
   if (!c.record_dir.empty()) {
     // The run beside its frames, for `serve --replay` (one file, whole or absent).
     AtomicFile run((std::filesystem::path(c.record_dir) / "run.json").string());
-    run.Write(DumpJson(out, 1) + "\n");
+    run.Write(DumpJson(ResultJson(out), 1) + "\n");
     run.Commit();
   }
   return out;
 }
 
-std::string FormatNavigate(const Json& r) {
-  const std::string reason = r["reason"].get<std::string>();
-  std::string s = fmt::format("{} frames, final state {} ({})", r["frames"].get<int>(),
-                              r["final_state"].get<std::string>(),
+Json ResultJson(const NavigateReport& r) {
+  Json out = {{"map", r.map},
+              {"goal_node", r.goals.front()},
+              {"mode", fields::NameOf(r.mode)},
+              {"frames", r.frames.size()},
+              {"final_state", r.final_state},
+              {"reason", r.reason},
+              {"max_steps", r.max_steps}};
+  if (r.goals.size() > 1) out["goal_nodes"] = r.goals;
+  if (r.sim) {
+    out["final_pose"] = {{"x", r.final_pose.x}, {"y", r.final_pose.y}, {"yaw", r.final_pose.yaw}};
+    out["collisions"] = r.collisions;
+    out["goal_in_world"] = r.goal_in_world;
+    out["final_distance_m"] = r.final_distance_m ? Json(*r.final_distance_m) : Json(nullptr);
+    if (!r.topdown.empty()) out["topdown"] = r.topdown;
+  }
+  Json commands = Json::array();
+  for (const NavigateFrame& f : r.frames) commands.push_back(FrameJson(f));
+  out["commands"] = std::move(commands);
+  return out;
+}
+
+std::string FormatNavigate(const NavigateReport& r) {
+  const std::string& reason = r.reason;
+  std::string s = fmt::format("{} frames, final state {} ({})", r.frames.size(), r.final_state,
                               reason == "step limit"
-                                  ? fmt::format("ended by the step limit, --max-steps {}", r["max_steps"].get<int>())
+                                  ? fmt::format("ended by the step limit, --max-steps {}", r.max_steps)
                                   : reason);
-  if (r.contains("final_distance_m")) {
-    const std::string what = r["goal_in_world"].get<std::string>();
-    if (r["final_distance_m"].is_number())
-      s += fmt::format(", {:.2f} m from the goal, {}, in the simulator", r["final_distance_m"].get<double>(), what);
+  if (r.sim) {
+    const std::string& what = r.goal_in_world;
+    if (r.final_distance_m)
+      s += fmt::format(", {:.2f} m from the goal, {}, in the simulator", *r.final_distance_m, what);
     else if (what.rfind("unknown", 0) == 0)
       s += ", distance to the goal " + what;
     else
@@ -319,10 +342,14 @@ Subcommand NavigateSubcommand() {
                                            line["v"].get<double>(), line["omega"].get<double>(),
                                            line["matches"].get<int>(), line["path_length"].get<int>());
               };
-              Json r = RunNavigate(*c);
-              r.erase("commands");  // already printed line by line
-              if (json) std::cout << DumpJson(r) << "\n";
-              else std::cout << FormatNavigate(r);
+              const NavigateReport r = RunNavigate(*c);
+              if (json) {
+                Json j = ResultJson(r);
+                j.erase("commands");  // already printed line by line
+                std::cout << DumpJson(j) << "\n";
+              } else {
+                std::cout << FormatNavigate(r);
+              }
               return 0;
             };
           }};
