@@ -44,7 +44,8 @@ struct DescriberOptions {
                                         "photometrically normalised image), npy (precomputed), or the libtorch "
                                         "models dinov2, dino, clip",
                .choices = "classical|classical-illum|npy|dinov2|dino|clip", .alias = "descriptor"});
-    v(model_dir, {.name = "model_dir", .doc = "dinov2/dino/clip: model folder (model.json + TorchScript, tools/export/)",
+    v(model_dir, {.name = "model_dir",
+                  .doc = "dinov2/dino/clip: model folder (model.json + TorchScript, tools/export/)",
                   .alias = "describer_model"});
     v(device, {.name = "device", .doc = "dinov2/dino/clip: the device the model runs on", .choices = "cpu|cuda"});
     v(descriptors_dir, {.name = "descriptors_dir", .doc = "npy: folder of <image stem>.npy per-segment descriptors",

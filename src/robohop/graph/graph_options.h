@@ -15,10 +15,11 @@ enum class IntraMode {
 };
 // Their names (core/fields.h): the first of a value is its own, the paper's
 // "intra-dt" / "intra-all" are read as the same.
-inline constexpr std::array<fields::EnumName<IntraMode>, 4> kIntraModeNames{{{IntraMode::kDelaunay, "delaunay"},
-                                                                             {IntraMode::kComplete, "complete"},
-                                                                             {IntraMode::kDelaunay, "intra-dt"},
-                                                                             {IntraMode::kComplete, "intra-all"}}};
+inline constexpr std::array<fields::EnumName<IntraMode>, 4> kIntraModeNames{
+    {{IntraMode::kDelaunay, "delaunay"},
+     {IntraMode::kComplete, "complete"},
+     {IntraMode::kDelaunay, "intra-dt"},
+     {IntraMode::kComplete, "intra-all"}}};
 constexpr std::span<const fields::EnumName<IntraMode>> EnumNames(IntraMode) { return kIntraModeNames; }
 
 // How inter-image edges are found between two frames of the window.
@@ -28,10 +29,11 @@ enum class Association {
   kEither,      // an edge when either finds it (the union)
   kBoth,        // an Eq. 1 edge only when its two segments are keypoint-linked too
 };
-inline constexpr std::array<fields::EnumName<Association>, 4> kAssociationNames{{{Association::kDescriptor, "descriptor"},
-                                                                                 {Association::kKeypoints, "keypoints"},
-                                                                                 {Association::kEither, "either"},
-                                                                                 {Association::kBoth, "both"}}};
+inline constexpr std::array<fields::EnumName<Association>, 4> kAssociationNames{
+    {{Association::kDescriptor, "descriptor"},
+     {Association::kKeypoints, "keypoints"},
+     {Association::kEither, "either"},
+     {Association::kBoth, "both"}}};
 constexpr std::span<const fields::EnumName<Association>> EnumNames(Association) { return kAssociationNames; }
 
 struct GraphOptions {

@@ -144,7 +144,21 @@ TEST(MapOptions, JsonRoundTripsANonDefaultValueOfEveryField) {
 // 9db149a's map_options.cc for these non-default options, captured from
 // that build): read field by field as they were given.
 TEST(MapOptions, TheLayoutOldMapsStoredReadsFieldByField) {
-  const std::string old_json = R"json({"clip":{"device":"cuda","model_dir":"/models/clip","stuff":"flag","stuff_labels":["sky","road"],"thing_labels":["car","tree"]},"describer":{"descriptors_dir":"/data/desc","device":"cuda","method":"npy","model_dir":"/models/dino"},"exposure":{"level":180.0,"percentile":90.0},"graph":{"associate_all":true,"association":"either","close_loop":true,"fallback_edge":false,"inter_threshold":0.5,"inter_window":5,"intra_mode":"complete"},"keypoints":{"max_keypoints":500,"method":"orb","min_inliers":8,"min_score":0.25,"min_shared":2,"model":"homography","mutual":false,"ransac_confidence":0.99,"ransac_px":2.5,"ratio":0.75},"model_input":"processed","photometry":{"normalize":true},"processing_width":640,"segmenter":{"device":"cuda","fastsam":{"confidence":0.25,"image_size":320,"iou":0.5,"max_detections":50},"felzenszwalb_k":500.0,"felzenszwalb_min_size":20,"felzenszwalb_sigma":1.5,"masks_dir":"/data/masks","method":"coco-rle","min_area_fraction":0.01,"model_dir":"/models/sam","sam":{"box_nms_thresh":0.5,"crop_n_layers":2,"crop_n_points_downscale_factor":4,"crop_nms_thresh":0.625,"crop_overlap_ratio":0.125,"mask_threshold":0.25,"min_mask_region_area":100,"points_per_batch":32,"points_per_side":16,"pred_iou_thresh":0.5,"stability_score_offset":2.0,"stability_score_thresh":0.75}},"size_policy":"resize"})json";
+  const std::string old_json =
+      R"({"clip":{"device":"cuda","model_dir":"/models/clip","stuff":"flag","stuff_labels":["sky","road"],"th)"
+      R"(ing_labels":["car","tree"]},"describer":{"descriptors_dir":"/data/desc","device":"cuda","method":"np)"
+      R"(y","model_dir":"/models/dino"},"exposure":{"level":180.0,"percentile":90.0},"graph":{"associate_all")"
+      R"(:true,"association":"either","close_loop":true,"fallback_edge":false,"inter_threshold":0.5,"inter_wi)"
+      R"(ndow":5,"intra_mode":"complete"},"keypoints":{"max_keypoints":500,"method":"orb","min_inliers":8,"mi)"
+      R"(n_score":0.25,"min_shared":2,"model":"homography","mutual":false,"ransac_confidence":0.99,"ransac_px)"
+      R"(":2.5,"ratio":0.75},"model_input":"processed","photometry":{"normalize":true},"processing_width":640)"
+      R"(,"segmenter":{"device":"cuda","fastsam":{"confidence":0.25,"image_size":320,"iou":0.5,"max_detection)"
+      R"(s":50},"felzenszwalb_k":500.0,"felzenszwalb_min_size":20,"felzenszwalb_sigma":1.5,"masks_dir":"/data)"
+      R"(/masks","method":"coco-rle","min_area_fraction":0.01,"model_dir":"/models/sam","sam":{"box_nms_thres)"
+      R"(h":0.5,"crop_n_layers":2,"crop_n_points_downscale_factor":4,"crop_nms_thresh":0.625,"crop_overlap_ra)"
+      R"(tio":0.125,"mask_threshold":0.25,"min_mask_region_area":100,"points_per_batch":32,"points_per_side":)"
+      R"(16,"pred_iou_thresh":0.5,"stability_score_offset":2.0,"stability_score_thresh":0.75}},"size_policy":)"
+      R"("resize"})";
   MapBuildOptions o;
   o.segmenter.method = "coco-rle";
   o.segmenter.model_dir = "/models/sam";
@@ -300,9 +314,8 @@ TEST(MapOptions, BuildOptionsOfAMap) {
     BuildOptionsOf(map);
     ADD_FAILURE() << "no error";
   } catch (const Error& e) {
-    EXPECT_EQ(std::string(e.what()).rfind("the map's recorded build options (build_options_json) are not valid JSON", 0),
-              0u)
-        << e.what();
+    const std::string expected = "the map's recorded build options (build_options_json) are not valid JSON";
+    EXPECT_EQ(std::string(e.what()).rfind(expected, 0), 0u) << e.what();
   }
 }
 
