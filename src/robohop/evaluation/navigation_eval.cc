@@ -1,6 +1,7 @@
 // The navigation suite: seeds x episodes x settings x modes x splits.
 #include "robohop/evaluation/navigation_eval.h"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <filesystem>
@@ -36,7 +37,7 @@ bool NavigationEvalOptions::IsValid(std::string* error) const {
   auto members = [&]<class E>(const std::vector<E>& v, const char* what) {
     if (v.empty()) return fail(std::string(what) + " must not be empty");
     for (const E s : v)
-      if (std::string(fields::NameOf(s)) == "unknown")
+      if (std::none_of(EnumNames(s).begin(), EnumNames(s).end(), [&](const auto& n) { return n.value == s; }))
         return fail(std::string(what) + ": unknown value " + std::to_string(static_cast<int>(s)));
     return true;
   };

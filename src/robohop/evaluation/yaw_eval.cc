@@ -1,6 +1,7 @@
 // Pure-rotation goal turning on a panorama (see yaw_eval.h).
 #include "robohop/evaluation/yaw_eval.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <random>
@@ -78,7 +79,7 @@ bool YawEvalOptions::IsValid(std::string* error) const {
   if (trials < 1 || trials > 100000) return fail("trials must be in [1, 100000]");
   if (modes.empty()) return fail("modes must not be empty");
   for (const navigation::ControllerMode m : modes)
-    if (std::string(fields::NameOf(m)) == "unknown")
+    if (std::none_of(EnumNames(m).begin(), EnumNames(m).end(), [&](const auto& n) { return n.value == m; }))
       return fail("mode must be " + fields::EnumChoices<navigation::ControllerMode>() + ", got " +
                   std::to_string(static_cast<int>(m)));
   if (max_steps < 1 || max_steps > 100000) return fail("max_steps must be in [1, 100000]");
