@@ -210,17 +210,13 @@ std::vector<Segment> DecodeSegments(const float* preds, int channels, int n, con
   return out;
 }
 
+// The declared ranges (FastSamOptions::Describe), then the one rule beside
+// them (SegmenterOptions::IsValid has it too): a multiple of 32.
 void CheckFastSamOptions(const FastSamOptions& o) {
-  auto bad = [](const std::string& field, const std::string& rule, double v) {
-    throw Error("SegmenterOptions.fastsam." + field + " must be " + rule + ", got " +
-                std::to_string(v));
-  };
-  if (!(o.confidence >= 0 && o.confidence <= 1)) bad("confidence", "in [0, 1]", o.confidence);
-  if (!(o.iou > 0 && o.iou <= 1)) bad("iou", "in (0, 1]", o.iou);
-  if (!(o.image_size >= 32 && o.image_size <= 4096 && o.image_size % 32 == 0))
-    bad("image_size", "a multiple of 32 in [32, 4096]", o.image_size);
-  if (!(o.max_detections >= 1 && o.max_detections <= 10000))
-    bad("max_detections", "in [1, 10000]", o.max_detections);
+  std::string error;
+  Require(fields::CheckRanges(o, &error), "segmenter.fastsam." + error);
+  Require(o.image_size % 32 == 0,
+          "segmenter.fastsam.image_size must be a multiple of 32, got " + std::to_string(o.image_size));
 }
 
 }  // namespace robohop::models::fastsam

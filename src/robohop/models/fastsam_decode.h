@@ -58,7 +58,7 @@ std::vector<Segment> DecodeSegments(const float* preds, int channels, int n, con
                                     int nm, int mh, int mw, const Letterbox& lb, int image_h,
                                     int image_w, const FastSamOptions& options);
 
-// Throws robohop::Error naming the SegmenterOptions.fastsam field.
+// Throws robohop::Error naming the segmenter.fastsam field.
 void CheckFastSamOptions(const FastSamOptions& options);
 
 }  // namespace robohop::models::fastsam

@@ -22,7 +22,7 @@ class TorchFastSamSegmenter : public Segmenter {
     Require(folder_.input_width == size_ && size_ % 32 == 0 && size_ >= 32,
             folder_.dir + ": FastSAM input_size must be square and a multiple of 32");
     Require(options_.image_size == size_,
-            "SegmenterOptions.fastsam.image_size " + std::to_string(options_.image_size) +
+            "segmenter.fastsam.image_size " + std::to_string(options_.image_size) +
                 " differs from the input_size " + std::to_string(size_) + " of " + folder_.dir +
                 " (TorchScript exports are fixed-size: pass " + std::to_string(size_) +
                 " or re-export with --imgsz " + std::to_string(options_.image_size) + ")");

@@ -9,39 +9,15 @@
 namespace robohop::models::sam {
 namespace {
 
-void RequireRange(bool ok, const std::string& field, const std::string& rule, double value) {
-  Require(ok, "SegmenterOptions.sam." + field + " must be " + rule + ", got " +
-                  std::to_string(value));
-}
-
 std::array<int, 4> Xywh(const BoxXyxy& b) { return {b.x0, b.y0, b.x1 - b.x0, b.y1 - b.y0}; }
 
 }  // namespace
 
+// The declared ranges (SamOptions::Describe), named as the map build
+// options name them.
 void CheckSamOptions(const SamOptions& o) {
-  RequireRange(o.points_per_side >= 1 && o.points_per_side <= 256, "points_per_side", "in [1, 256]",
-               o.points_per_side);
-  RequireRange(o.points_per_batch >= 1 && o.points_per_batch <= 4096, "points_per_batch",
-               "in [1, 4096]", o.points_per_batch);
-  RequireRange(o.pred_iou_thresh >= 0 && o.pred_iou_thresh <= 1, "pred_iou_thresh", "in [0, 1]",
-               o.pred_iou_thresh);
-  RequireRange(o.stability_score_thresh >= 0 && o.stability_score_thresh <= 1,
-               "stability_score_thresh", "in [0, 1]", o.stability_score_thresh);
-  RequireRange(o.stability_score_offset >= 0 && std::isfinite(o.stability_score_offset),
-               "stability_score_offset", ">= 0", o.stability_score_offset);
-  RequireRange(std::isfinite(o.mask_threshold), "mask_threshold", "finite", o.mask_threshold);
-  RequireRange(o.box_nms_thresh > 0 && o.box_nms_thresh <= 1, "box_nms_thresh", "in (0, 1]",
-               o.box_nms_thresh);
-  RequireRange(o.crop_n_layers >= 0 && o.crop_n_layers <= 4, "crop_n_layers", "in [0, 4]",
-               o.crop_n_layers);
-  RequireRange(o.crop_nms_thresh > 0 && o.crop_nms_thresh <= 1, "crop_nms_thresh", "in (0, 1]",
-               o.crop_nms_thresh);
-  RequireRange(o.crop_overlap_ratio >= 0 && o.crop_overlap_ratio < 1, "crop_overlap_ratio",
-               "in [0, 1)", o.crop_overlap_ratio);
-  RequireRange(o.crop_n_points_downscale_factor >= 1 && o.crop_n_points_downscale_factor <= 16,
-               "crop_n_points_downscale_factor", "in [1, 16]", o.crop_n_points_downscale_factor);
-  RequireRange(o.min_mask_region_area >= 0, "min_mask_region_area", ">= 0",
-               o.min_mask_region_area);
+  std::string error;
+  Require(fields::CheckRanges(o, &error), "segmenter.sam." + error);
 }
 
 std::vector<CropPlan> PlanCrops(int image_h, int image_w, const SamOptions& options,
