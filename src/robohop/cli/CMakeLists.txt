@@ -1,5 +1,5 @@
 robohop_module(NAME cli
-  SOURCES core_table.cc navigation_table.cc model_table.cc run_map.cc run_plan.cc run_localize.cc run_demo.cc flags.cc
+  SOURCES core_table.cc navigation_table.cc model_table.cc run_map.cc run_plan.cc run_localize.cc run_demo.cc flags.cc declared_flags.cc
           run_bench.cc run_export.cc bench_measure.cc run_pano.cc run_association.cc
           run_query.cc run_tokenize.cc run_sim.cc run_navigate.cc run_eval_navigation.cc run_serve.cc
   DEPS robohop_core robohop_mapping robohop_storage robohop_planning robohop_localization

@@ -72,8 +72,9 @@ std::vector<Subcommand> CoreSubcommands() {
          auto c = std::make_shared<LocalizeCommand>();
          app.add_option("map", c->map, "Map file")->required();
          app.add_option("images", c->images, "Query image files or folders")->required();
-         app.add_option("--layers", c->localizer.layers, "Aggregation layers (Eq. 2)")
-             ->check(CLI::Range(0, 8))->capture_default_str();
+         SetsField(app.add_option("--layers", c->localizer.layers, "Aggregation layers (Eq. 2), in [0, 8]")
+                       ->capture_default_str(),
+                   "layers");  // the range: LocalizerOptions::IsValid
          app.add_option("--threshold", c->threshold,
                         "Match similarity threshold (default: per descriptor; 0.97 for classical-v1)")
              ->check(CLI::Range(-1.0, 1.0));
@@ -172,8 +173,9 @@ std::vector<Subcommand> CoreSubcommands() {
          loc->add_option("--query-images", c->query_images, "Query image folder or files")->required();
          loc->add_option("--radius", c->eval.radius, "Localization radius in frames")
              ->check(CLI::Range(0, 100000))->capture_default_str();
-         loc->add_option("--layers", c->eval.layers, "Layer counts to evaluate")
-             ->delimiter(',')->check(CLI::Range(0, 8))->capture_default_str();
+         SetsField(loc->add_option("--layers", c->eval.layers, "Layer counts to evaluate, each in [0, 8]")
+                       ->delimiter(',')->capture_default_str(),
+                   "layers");  // the range: LocalizationEvalOptions::IsValid
          auto inter = std::make_shared<std::string>("both");
          loc->add_option("--inter", *inter, "Inter-image edges: on, off or both")
              ->check(CLI::IsMember({"on", "off", "both"}))->capture_default_str();

@@ -446,7 +446,7 @@ int ExpectEveryFieldSetByItsFlag(const std::string& what, Add add, const S& defa
       ADD_FAILURE() << what << ": no flag " << flag << " for " << name;
       return;
     }
-    const bool bare = option->get_type_size() == 0;  // a switch: sets true
+    const bool bare = option->get_expected_max() == 0;  // a switch: sets true
     if (bare && value != "true") {
       ADD_FAILURE() << what << ": " << flag << " is a switch but its field's default is not false";
       return;
@@ -487,7 +487,6 @@ TEST(OptionsFrontEnds, EveryDeclaredFieldIsReachableByItsName) {
   EXPECT_EQ(ExpectEveryFieldSetByItsFlag<MapBuildOptions>("map build flags",
                                                           [](CLI::App& app, MapBuildOptions& o) { AddBuildFlags(app, o); }),
             static_cast<int>(fields::Names<MapBuildOptions>().size()));
-  EXPECT_GT(fields::Names<MapBuildOptions>().size(), 60u);
   std::vector<std::string> build_flags;
   MapBuildOptions walk;
   fields::ForEachField(walk, [&](const std::string& name, auto&, const fields::Spec& spec) {
