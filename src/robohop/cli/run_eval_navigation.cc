@@ -175,7 +175,9 @@ void AddInfos(Json& out, const std::string& group, const std::string& set_by, co
 Json RunOptions() {
   Json options = Json::array();
   AddInfos<navigation::NavigationMapOptions>(options, "navigation map", "--NAME (kebab-case) on navigate, eval navigation, eval yaw");
-  AddInfos<navigation::NavigatorOptions>(options, "controller", "--controller NAME=VALUE");
+  AddInfos<navigation::NavigatorOptions>(options, "controller",
+                                        "--GROUP-NAME (kebab-case: --continuous-tau) or --controller NAME=VALUE on "
+                                        "navigate, eval navigation, eval yaw");
   return {{"options", options}};
 }
 
