@@ -34,6 +34,7 @@ from ._robohop import (  # noqa: F401
     controller_options,
     flag_stuff,
     map_options,
+    localizer_options,
     parse_relational,
     query,
     rank_nodes,
@@ -52,7 +53,7 @@ except ImportError:  # pragma: no cover
 _sys.modules[__name__ + ".sim"] = sim
 
 __all__ = [
-    "Error", "Map", "MapBuilder", "build_map", "map_options", "Planner", "PlanResult", "Localizer",
+    "Error", "Map", "MapBuilder", "build_map", "map_options", "localizer_options", "Planner", "PlanResult", "Localizer",
     "NavigationMap", "Navigator", "NavigationStep", "controller_option_names", "controller_options", "sim", "read_image", "write_image",
     "TextEncoder", "query", "QueryAnswer", "rank_nodes", "flag_stuff", "select_relational", "parse_relational",
     "INTRA", "INTER",

@@ -199,6 +199,8 @@ class MapBuilder:
 def build_map(paths: Union[_Path, Iterable[_Path]], **options: Unpack[_MapOptions]) -> Map: ...
 def map_options() -> list[dict[str, Any]]:
     """Every keyword of MapBuilder and build_map: name, aliases, field, type, default, range, unit, doc."""
+def localizer_options() -> list[dict[str, Any]]:
+    """Every keyword of Localizer, as map_options()."""
 
 class PlanResult:
     @property
@@ -226,7 +228,13 @@ class Planner:
     def nodes_of_frame(self, frame: int) -> npt.NDArray[np.int64]: ...
 
 class Localizer:
-    def __init__(self, map: Map, *, layers: int = 2, threshold: Optional[float] = None, sequence: bool = False, verify_frames: int = 0) -> None: ...
+    def __init__(self, map: Map, *, layers: int = 2, match_threshold: Optional[float] = None,
+                 query_sequence: bool = False, verify_frames: int = 0, threshold: Optional[float] = None,
+                 sequence: bool = False) -> None:
+        """The keywords are the localizer options as declared (LocalizerOptions::Describe, the
+        names of `robohop localize`'s flags): layers [0, 8]; match_threshold (or threshold) [-1, 1],
+        None: the map's descriptor's default; query_sequence (or sequence); verify_frames [0, 100]
+        (a map with keypoints). An unknown keyword raises TypeError listing them."""
     @property
     def threshold(self) -> float: ...
     @property

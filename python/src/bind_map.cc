@@ -695,6 +695,11 @@ time.)doc")
       "Map.build_options), type, default (text), range (or choices), unit, doc; then device and resize,\n"
       "which set the fields named in `field`. From the C++ declaration (MapBuildOptions::Describe).");
 
+  m.def(
+      "localizer_options", [] { return OptionDicts(PyOptions<LocalizerOptions>(Naming::kKeyword)); },
+      "Every keyword of Localizer as a dict (as map_options()): from the C++ declaration\n"
+      "(LocalizerOptions::Describe); the names are `robohop localize`'s flags.");
+
   py::class_<PyPlan>(m, "PlanResult", "A shortest segment-level path: tracks (runs of inter edges) joined by hops.")
       .def_property_readonly("status", [](const PyPlan& p) { return p.result.status == PlanResult::Status::kFound ? "found" : "unreachable"; },
                              "'found' or 'unreachable'.")
@@ -803,30 +808,40 @@ map of your own descriptors too: pass one tuned for them) vote for a map frame. 
 with yours, segmenter 'caller-masks' / describer 'caller-descriptors', needs
 them: robohop.Error says so). Threads may share one: localize calls run one
 at a time, localize_files calls in parallel.)doc")
-      .def(py::init([](MapPtr map, int layers, std::optional<float> threshold, bool sequence, int verify_frames) {
+      .def(py::init([](MapPtr map, const py::kwargs& kwargs) {
              if (!map) throw py::type_error("map: expected a robohop.Map");
              Require(map->NumFrames() > 0, "the map has no frames");
              Require(map->descriptors.cols() > 0, "the map was loaded without vectors (Map.load(path, vectors=True))");
+             // The declared localizer options (LocalizerOptions::Describe);
+             // threshold=None (or left out) is the map's descriptor's default.
+             py::kwargs given;
+             for (const auto& [key, value] : kwargs) {
+               const std::string k = py::str(key);
+               if ((k == "threshold" || k == "match_threshold") && value.is_none()) continue;
+               given[key] = value;
+             }
+             LocalizerOptions base;
+             const std::vector<std::string> set = SetFromKwargs(base, given, "Localizer");
+             const bool threshold_given =
+                 std::find(set.begin(), set.end(), "match_threshold") != set.end();
              auto l = std::make_unique<PyLocalizer>();
              l->map = map;
              l->maker.options = BuildOptionsOf(*map);
-             LocalizerOptions base;
-             base.layers = layers;
-             base.query_sequence = sequence;
-             base.verify_frames = verify_frames;
-             l->options = LocalizerOptionsForMap(l->maker.options, base, threshold);  // as `robohop localize`
+             l->options = LocalizerOptionsForMap(l->maker.options, base,  // as `robohop localize`
+                                                 threshold_given ? std::optional<float>(base.match_threshold)
+                                                                 : std::nullopt);
              std::string error;
-             if (!l->options.IsValid(&error)) throw py::value_error("invalid localizer option: " + error);
+             if (!l->options.IsValid(&error))
+               throw py::value_error("invalid localizer option: " + InKeywords<LocalizerOptions>(error));
              py::gil_scoped_release release;
              l->localizer = std::make_unique<Localizer>(*map, l->options);
              return l;
            }),
-           py::arg("map"), py::kw_only(), py::arg("layers") = 2, py::arg("threshold") = py::none(),
-           py::arg("sequence") = false, py::arg("verify_frames") = 0,
-           "Localizer(map, *, layers=2, threshold=None (per descriptor), sequence=False (queries are one\n"
-           "sequence: inter edges between them, as `localize --sequence`), verify_frames=0 (on a map built\n"
-           "with keypoints, the best keypoint-verified of this many most voted frames, as\n"
-           "`localize --verify-frames`)).")
+           py::arg("map"),
+           ("Localizer(map, **options): the localizer options as declared (LocalizerOptions; the names are\n"
+            "`robohop localize`'s flags; threshold=None is the map's descriptor's default):" +
+            OptionsHelp(PyOptions<LocalizerOptions>(Naming::kKeyword)))
+               .c_str())
       .def_property_readonly("threshold", [](const PyLocalizer& l) { return l.options.match_threshold; },
                              "Cosine similarity a match must exceed (default per descriptor).")
       .def_property_readonly("layers", [](const PyLocalizer& l) { return l.options.layers; },

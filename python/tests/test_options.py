@@ -308,3 +308,29 @@ def test_map_option_keywords_are_the_cli_flags(cli_bin):
         for keyword in [o["name"]] + o["aliases"]:
             if keyword not in python_only:
                 assert keyword.replace("_", "-") in flags, keyword
+
+
+def test_localizer_takes_every_declared_localizer_option(small_map):
+    """Localizer's keywords are LocalizerOptions::Describe's names and
+    aliases (robohop.localizer_options()), each changing its option."""
+    options = robohop.localizer_options()
+    names = [o["name"] for o in options]
+    assert names == ["layers", "match_threshold", "query_sequence", "verify_frames"]
+    assert [o["aliases"] for o in options] == [[], ["threshold"], ["sequence"], []]
+    doc = robohop.Localizer.__init__.__doc__
+    assert all(o["name"] in doc and o["doc"] in doc for o in options)
+    m = small_map
+    assert robohop.Localizer(m, layers=1).layers == 1
+    assert robohop.Localizer(m, match_threshold=0.5).threshold == pytest.approx(0.5)
+    assert robohop.Localizer(m, threshold=0.25).threshold == pytest.approx(0.25)
+    assert robohop.Localizer(m, threshold=None).threshold == pytest.approx(0.97)  # the descriptor's default
+    robohop.Localizer(m, query_sequence=True)
+    robohop.Localizer(m, sequence=False)
+    with pytest.raises(ValueError, match=r"^layers: must be in \[0, 8\], got 9$"):
+        robohop.Localizer(m, layers=9)
+    with pytest.raises(ValueError, match=r"^threshold: must be in \[-1, 1\], got 2.0$"):
+        robohop.Localizer(m, threshold=2.0)
+    with pytest.raises(TypeError, match=r"unknown option 'radius' \(the options: layers, match_threshold"):
+        robohop.Localizer(m, radius=3)
+    with pytest.raises(ValueError, match="verify_frames needs keypoints"):
+        robohop.Localizer(m, verify_frames=2)

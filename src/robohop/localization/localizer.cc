@@ -12,13 +12,13 @@
 namespace robohop {
 
 bool LocalizerOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) { if (error) *error = m; return false; };
-  if (layers < 0 || layers > 8) return fail("layers must be in [0, 8], got " + std::to_string(layers));
-  if (!(match_threshold >= -1.f && match_threshold <= 1.f))
-    return fail("match_threshold must be in [-1, 1], got " + std::to_string(match_threshold));
-  if (verify_frames < 0 || verify_frames > 100)
-    return fail("verify_frames must be 0 (off) or in [1, 100], got " + std::to_string(verify_frames));
-  if (verify_frames > 0 && !keypoints.enabled()) return fail("verify_frames needs keypoints: a map built with --keypoints sift, rootsift or orb (KeypointOptions.method is none)");
+  if (!fields::CheckRanges(*this, error)) return false;
+  if (verify_frames > 0 && !keypoints.enabled()) {
+    if (error)
+      *error = "verify_frames needs keypoints: a map built with --keypoints sift, rootsift or orb "
+               "(its keypoints.method is none)";
+    return false;
+  }
   return query_graph.IsValid(error) && keypoints.IsValid(error);
 }
 

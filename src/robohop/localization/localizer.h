@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "robohop/core/fields.h"
 #include "robohop/core/map.h"
 #include "robohop/graph/graph_options.h"
 #include "robohop/mapping/map_builder.h"
@@ -39,6 +40,26 @@ struct LocalizerOptions {
   // [1, 100]; needs a map and queries with keypoints (`keypoints`).
   int verify_frames = 0;
 
+  // The fields a front end sets, once (core/fields.h). query_graph and
+  // keypoints are not among them: they are the map's own (its build
+  // options; LocalizerOptionsForMap), so that queries are associated and
+  // matched as the map's frames were.
+  template <class V>
+  void Describe(V& v) {
+    v(layers, {.name = "layers", .range = fields::In(0, 8), .unit = "layers",
+               .doc = "Eq. 2 aggregation layers on the map and on each query"});
+    v(match_threshold, {.name = "match_threshold", .range = fields::In(-1, 1), .unit = "cosine",
+                        .doc = "a query segment matches when its best node is more similar than this "
+                               "(default per descriptor: classical 0.97, dinov2/dino 0.85, clip 0.92)",
+                        .alias = "threshold"});
+    v(query_sequence, {.name = "query_sequence",
+                       .doc = "the queries are one sequence: aggregate over it with inter-image edges",
+                       .alias = "sequence"});
+    v(verify_frames, {.name = "verify_frames", .range = fields::In(0, 100), .unit = "frames",
+                      .doc = "keypoint-verify this many most voted frames (0: off; needs a map with keypoints)"});
+  }
+  // The declared ranges, then: verify_frames needs keypoints; query_graph
+  // and keypoints valid.
   bool IsValid(std::string* error) const;
 };
 
