@@ -15,16 +15,35 @@
 
 #include <opencv2/core.hpp>
 
+#include "robohop/core/fields.h"
 #include "robohop/core/progress.h"
 
 namespace robohop::simulation {
 
+// The options of each struct below are declared once, in its Describe
+// (core/fields.h): the CLI's flags, Python's keywords and the ROS sim
+// node's parameters derive from it, and IsValid checks the declared ranges
+// (fields::CheckRanges) beside the struct's cross-field rules.
 struct WorldOptions {
   std::uint32_t seed = 1;
   int rooms = 4;            // rooms joined by doors / corridors, [1, 16]
   int min_objects = 20;     // objects placed in total, [1, 200]
   int max_objects = 60;     // [min_objects, 200]
   double cell_size = 0.05;  // occupancy grid resolution in metres, [0.01, 0.5]
+
+  template <class V>
+  void Describe(V& v) {
+    v(seed, {.name = "seed", .doc = "world seed (same seed, same world, same images)"});
+    v(rooms, {.name = "rooms", .range = fields::In(1, 16), .unit = "rooms",
+              .doc = "rooms joined by doors / corridors"});
+    v(min_objects, {.name = "min_objects", .range = fields::In(1, 200), .unit = "objects",
+                    .doc = "fewest objects placed in total"});
+    v(max_objects, {.name = "max_objects", .range = fields::In(1, 200), .unit = "objects",
+                    .doc = "most objects placed in total (>= min_objects)"});
+    v(cell_size, {.name = "cell_size", .range = fields::In(0.01, 0.5), .unit = "m",
+                  .doc = "occupancy grid resolution"});
+  }
+  // Also: max_objects >= min_objects.
   bool IsValid(std::string* error) const;
 };
 
@@ -134,6 +153,17 @@ struct CameraOptions {
   int width = 320, height = 240;  // [16, 4096]
   double hfov_deg = 120;          // pinhole, (1, 170)
   double height_m = 1.0;          // camera height above the floor, (0, wall height)
+
+  template <class V>
+  void Describe(V& v) {
+    v(width, {.name = "width", .range = fields::In(16, 4096), .unit = "px", .doc = "image width"});
+    v(height, {.name = "height", .range = fields::In(16, 4096), .unit = "px", .doc = "image height"});
+    v(hfov_deg, {.name = "hfov_deg", .range = {1, 170, true, true}, .unit = "deg",
+                 .doc = "horizontal field of view (pinhole)", .alias = "hfov"});
+    v(height_m, {.name = "height_m", .range = {0, World::kWallHeight, true, true}, .unit = "m",
+                 .doc = "camera height above the floor (below the walls' top)", .alias = "camera_height_m"});
+  }
+  // Messages name "camera <field>".
   bool IsValid(std::string* error) const;
 };
 
@@ -167,6 +197,16 @@ struct RobotOptions {
   double dt = 0.2;           // seconds per step, (0, 10]
   double max_v = 0.5;        // |v| clamp (m/s)
   double max_omega = 1.5;    // |omega| clamp (rad/s)
+
+  template <class V>
+  void Describe(V& v) {
+    v(radius, {.name = "radius", .range = fields::OpenClosed(0, 1), .unit = "m",
+               .doc = "the robot's collision disc radius", .alias = "robot_radius"});
+    v(dt, {.name = "dt", .range = fields::OpenClosed(0, 10), .unit = "s", .doc = "seconds per step"});
+    v(max_v, {.name = "max_v", .range = fields::AtLeast(0), .unit = "m/s", .doc = "|v| clamp"});
+    v(max_omega, {.name = "max_omega", .range = fields::AtLeast(0), .unit = "rad/s", .doc = "|omega| clamp"});
+  }
+  // Messages name "robot <field>".
   bool IsValid(std::string* error) const;
 };
 
@@ -217,6 +257,17 @@ struct TeachOptions {
   int waypoints = 4;       // far-apart navigable points visited in order, [2, 64]
   double step_m = 0.25;    // distance between teach images along the path, (0, 5]
   double robot_radius = 0.2;
+
+  template <class V>
+  void Describe(V& v) {
+    v(waypoints, {.name = "waypoints", .range = fields::In(2, 64), .unit = "points",
+                  .doc = "far-apart navigable points visited in order"});
+    v(step_m, {.name = "step_m", .range = fields::OpenClosed(0, 5), .unit = "m",
+               .doc = "distance between teach images along the path", .alias = "step"});
+    v(robot_radius, {.name = "robot_radius", .range = fields::OpenClosed(0, 1), .unit = "m",
+                     .doc = "the robot's radius the path keeps clear of walls and objects"});
+  }
+  // Messages name "teach <field>".
   bool IsValid(std::string* error) const;
 };
 

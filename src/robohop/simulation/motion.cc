@@ -32,13 +32,9 @@ constexpr int kDc[8] = {1, -1, 0, 0, 1, -1, 1, -1};
 }  // namespace
 
 bool RobotOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) { if (error) *error = m; return false; };
-  if (!(radius > 0 && radius <= 1)) return fail("robot radius must be in (0, 1]");
-  if (!(dt > 0 && dt <= 10)) return fail("robot dt must be in (0, 10]");
-  if (!(max_v >= 0 && std::isfinite(max_v))) return fail("robot max_v must be finite and >= 0");
-  if (!(max_omega >= 0 && std::isfinite(max_omega)))
-    return fail("robot max_omega must be finite and >= 0");
-  return true;
+  if (fields::CheckRanges(*this, error)) return true;
+  if (error) *error = "robot " + *error;
+  return false;
 }
 
 StepResult StepUnicycle(const World& world, const Pose2D& pose, double v, double omega,

@@ -62,13 +62,10 @@ double Falloff(double t) { return 1.0 / (1.0 + 0.04 * t); }
 }  // namespace
 
 bool CameraOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) { if (error) *error = m; return false; };
-  if (width < 16 || width > 4096) return fail("camera width must be in [16, 4096]");
-  if (height < 16 || height > 4096) return fail("camera height must be in [16, 4096]");
-  if (!(hfov_deg > 1 && hfov_deg < 170)) return fail("camera hfov_deg must be in (1, 170)");
-  if (!(height_m > 0 && height_m < World::kWallHeight))
-    return fail("camera height_m must be in (0, " + std::to_string(World::kWallHeight) + ")");
-  return true;
+  // The declared ranges (height_m below the walls' top, World::kWallHeight).
+  if (fields::CheckRanges(*this, error)) return true;
+  if (error) *error = "camera " + *error;
+  return false;
 }
 
 Renderer::Renderer(const World& world, const CameraOptions& camera) : world_(world), camera_(camera) {

@@ -26,6 +26,14 @@ struct SimRobotOptions {
   CameraOptions camera;         // the camera on the robot (320 x 240, 120 deg)
   RobotOptions robot;           // the unicycle base: radius, dt, |v| and |omega| limits
   bool bumper_recovery = true;  // BumperReflex on every command (false: the bare unicycle)
+
+  template <class V>
+  void Describe(V& v) {
+    v.Group("camera", camera);
+    v.Group("robot", robot);
+    v(bumper_recovery, {.name = "bumper_recovery",
+                        .doc = "the bumper reflex on every command (false: the bare unicycle)"});
+  }
   bool IsValid(std::string* error) const;
 };
 

@@ -72,11 +72,9 @@ double WrapAngle(double a) { return std::remainder(a, 2 * kPi); }
 }  // namespace
 
 bool TeachOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) { if (error) *error = m; return false; };
-  if (waypoints < 2 || waypoints > 64) return fail("teach waypoints must be in [2, 64]");
-  if (!(step_m > 0 && step_m <= 5)) return fail("teach step_m must be in (0, 5]");
-  if (!(robot_radius > 0 && robot_radius <= 1)) return fail("teach robot_radius must be in (0, 1]");
-  return true;
+  if (fields::CheckRanges(*this, error)) return true;
+  if (error) *error = "teach " + *error;
+  return false;
 }
 
 TeachRun PlanTeachRun(const World& world, const TeachOptions& options) {

@@ -178,12 +178,12 @@ World World::FromLayout(const Layout& layout) {
 }
 
 bool WorldOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) { if (error) *error = m; return false; };
-  if (rooms < 1 || rooms > 16) return fail("rooms must be in [1, 16]");
-  if (min_objects < 1 || min_objects > 200) return fail("min_objects must be in [1, 200]");
-  if (max_objects < min_objects || max_objects > 200)
-    return fail("max_objects must be in [min_objects, 200]");
-  if (!(cell_size >= 0.01 && cell_size <= 0.5)) return fail("cell_size must be in [0.01, 0.5]");
+  if (!fields::CheckRanges(*this, error)) return false;
+  if (max_objects < min_objects) {
+    if (error) *error = "max_objects must be in [min_objects, 200], got " + std::to_string(max_objects) +
+                        " < min_objects " + std::to_string(min_objects);
+    return false;
+  }
   return true;
 }
 

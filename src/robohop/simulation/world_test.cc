@@ -1,7 +1,10 @@
 // Generated and hand-built worlds: options, object counts and categories,
 // ids, walls derived from free space, non-overlapping placement.
 #include <map>
+#include <limits>
 #include <set>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -11,6 +14,48 @@
 
 namespace robohop::simulation {
 namespace {
+
+// The simulator's options are declared once (core/fields.h): the names the
+// front ends derive, and IsValid's ranges at both ends of each as before.
+TEST(World, OptionsDeclareEveryFieldWithTodaysRanges) {
+  EXPECT_EQ(fields::Names<WorldOptions>(),
+            (std::vector<std::string>{"seed", "rooms", "min_objects", "max_objects", "cell_size"}));
+  EXPECT_EQ(fields::Names<CameraOptions>(), (std::vector<std::string>{"width", "height", "hfov_deg", "height_m"}));
+  EXPECT_EQ(fields::Names<RobotOptions>(), (std::vector<std::string>{"radius", "dt", "max_v", "max_omega"}));
+  EXPECT_EQ(fields::Names<TeachOptions>(), (std::vector<std::string>{"waypoints", "step_m", "robot_radius"}));
+  auto valid = [](auto options, auto set) {
+    set(options);
+    std::string error;
+    return options.IsValid(&error);
+  };
+  EXPECT_TRUE(valid(WorldOptions{}, [](auto& o) { o.rooms = 16; }));
+  EXPECT_FALSE(valid(WorldOptions{}, [](auto& o) { o.rooms = 17; }));
+  EXPECT_TRUE(valid(WorldOptions{}, [](auto& o) { o.min_objects = o.max_objects = 200; }));
+  EXPECT_FALSE(valid(WorldOptions{}, [](auto& o) { o.max_objects = 201; }));
+  EXPECT_FALSE(valid(WorldOptions{}, [](auto& o) { o.min_objects = 0; }));
+  EXPECT_TRUE(valid(WorldOptions{}, [](auto& o) { o.cell_size = 0.01; }));
+  EXPECT_FALSE(valid(WorldOptions{}, [](auto& o) { o.cell_size = 0.51; }));
+  EXPECT_TRUE(valid(CameraOptions{}, [](auto& o) { o.width = 16, o.height = 4096; }));
+  EXPECT_FALSE(valid(CameraOptions{}, [](auto& o) { o.height = 15; }));
+  EXPECT_FALSE(valid(CameraOptions{}, [](auto& o) { o.hfov_deg = 170; }));
+  EXPECT_FALSE(valid(CameraOptions{}, [](auto& o) { o.hfov_deg = 1; }));
+  EXPECT_TRUE(valid(CameraOptions{}, [](auto& o) { o.height_m = World::kWallHeight - 0.01; }));
+  EXPECT_FALSE(valid(CameraOptions{}, [](auto& o) { o.height_m = World::kWallHeight; }));
+  EXPECT_FALSE(valid(CameraOptions{}, [](auto& o) { o.height_m = 0; }));
+  EXPECT_TRUE(valid(RobotOptions{}, [](auto& o) { o.radius = 1, o.dt = 10, o.max_v = 0, o.max_omega = 0; }));
+  EXPECT_FALSE(valid(RobotOptions{}, [](auto& o) { o.radius = 0; }));
+  EXPECT_FALSE(valid(RobotOptions{}, [](auto& o) { o.dt = 10.5; }));
+  EXPECT_FALSE(valid(RobotOptions{}, [](auto& o) { o.max_v = -0.1; }));
+  EXPECT_FALSE(valid(RobotOptions{}, [](auto& o) { o.max_omega = std::numeric_limits<double>::infinity(); }));
+  EXPECT_TRUE(valid(TeachOptions{}, [](auto& o) { o.waypoints = 64, o.step_m = 5, o.robot_radius = 1; }));
+  EXPECT_FALSE(valid(TeachOptions{}, [](auto& o) { o.waypoints = 1; }));
+  EXPECT_FALSE(valid(TeachOptions{}, [](auto& o) { o.step_m = 0; }));
+  std::string error;
+  CameraOptions camera;
+  camera.width = 8;
+  EXPECT_FALSE(camera.IsValid(&error));
+  EXPECT_EQ(error, "camera width must be in [16, 4096], got 8");
+}
 
 TEST(World, DefaultOptionsAreValidAndBadOnesNamed) {
   std::string error;
