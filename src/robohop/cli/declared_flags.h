@@ -39,15 +39,15 @@ std::string NameFlags(const CLI::App& app, const std::string& message, bool* nam
 // or are bare switches (set true) under today's name for the fields in
 // `switches`. Lists take a comma list (or several values).
 struct FlagAlias {
-  std::string field;  // declared name: "continuous.tau"
-  std::string flag;   // "--tau"
+  std::string field = {};  // declared name: "continuous.tau"
+  std::string flag = {};   // "--tau"
 };
 struct DeclaredFlags {
-  std::string prefix;                 // "" or a group: "keypoints" -> --keypoints-<field>
-  std::vector<FlagAlias> aliases;     // beside Spec::alias
-  std::vector<std::string> switches;  // bool fields (declared names) whose today's flag is a bare switch
-  std::vector<std::string> skip;      // fields set by hand-written flags only
-  std::vector<std::string> only;      // when not empty: these fields alone
+  std::string prefix = {};                 // "" or a group: "keypoints" -> --keypoints-<field>
+  std::vector<FlagAlias> aliases = {};     // beside Spec::alias
+  std::vector<std::string> switches = {};  // bool fields (declared names) whose today's flag is a bare switch
+  std::vector<std::string> skip = {};      // fields set by hand-written flags only
+  std::vector<std::string> only = {};      // when not empty: these fields alone
   // The struct's IsValid has cross-field rules (checked when the command
   // runs) whose messages name fields ("segmenter.masks_dir must be set"):
   // NameFlags names today's flag of each instead (SetsField).

@@ -14,19 +14,17 @@ std::vector<Subcommand> ModelSubcommands() {
          auto c = std::make_shared<QueryCommand>();
          app.add_option("map", c->map, "Map file (built with --clip-model)")->required();
          app.add_option("text", c->text, "What to find")->required();
-         app.add_option("--top", c->top, "Plain queries: number of nodes listed")
-             ->check(CLI::Range(1, 100000))->capture_default_str();
-         app.add_option("--candidates", c->candidates, "Relational queries: candidates per side")
-             ->check(CLI::Range(1, 1000))->capture_default_str();
          app.add_option("--clip-model", c->clip_model, "CLIP model folder (default: the one the map was built with)");
          AddDeviceFlag(app, c->device, "Device for the CLIP text encoder");
-         SetsField(app.add_option("--llm", c->llm_url,
-                        "Parse relational queries with an OpenAI-compatible chat-completions endpoint "
-                        "(key from ROBOHOP_LLM_API_KEY); falls back to the built-in parser"), "LlmOptions.url");
-         SetsField(app.add_option("--llm-model", c->llm_model, "Model name sent to --llm")->capture_default_str(), "LlmOptions.model");
-         SetsField(app.add_option("--llm-timeout", c->llm_timeout_s, "Seconds before --llm gives up")
-             ->check(CLI::Range(0.1, 600.0))->capture_default_str(), "LlmOptions.timeout_s");
-         app.add_flag("--plain", c->plain, "Never treat the text as a relational query");
+         // The request's options as declared (queries/answer.h): --top,
+         // --candidates, --plain, --llm-url (--llm), --llm-model,
+         // --llm-timeout-s (--llm-timeout).
+         QueryRequest& request = *c;
+         AddDeclaredFlags(app, request, {.switches = {"plain"}});
+         // The LLM client's own rules (LlmOptions::IsValid) name its fields.
+         SetsField(app.get_option("--llm"), "LlmOptions.url");
+         SetsField(app.get_option("--llm-model"), "LlmOptions.model");
+         SetsField(app.get_option("--llm-timeout"), "LlmOptions.timeout_s");
          app.add_flag("--include-stuff", c->include_stuff, "Also match nodes the map flagged as stuff");
          app.add_option("--draw", c->draw_path, "Draw the matched segments to this PNG");
          return [c, &json] { return Emit(RunQuery(*c), json, FormatQuery); };
