@@ -500,6 +500,28 @@ TEST(OptionsFrontEnds, EveryDeclaredFieldIsReachableByItsName) {
       EXPECT_TRUE(help.find(flag + " ") != std::string::npos || help.find(flag + "\n") != std::string::npos)
           << command << " has no " << flag;
   }
+  // The simulator's options (simulation/indoor_world.h): sim teach takes
+  // every field of the world, camera and teach options, sim topdown the
+  // world's and the teach run's, each by its derived flag and today's name.
+  auto sim_flags = [](auto options) {
+    std::vector<std::string> flags;
+    fields::ForEachField(options, [&](const std::string& name, auto&, const fields::Spec& spec) {
+      flags.push_back(DerivedFlagName("", name));
+      if (*spec.alias) flags.push_back(DerivedFlagName("", spec.alias));
+    });
+    return flags;
+  };
+  for (const std::string command : {"sim teach", "sim topdown"}) {
+    std::vector<std::string> flags = sim_flags(simulation::WorldOptions{});
+    for (const std::string& f : sim_flags(simulation::TeachOptions{})) flags.push_back(f);
+    if (command == "sim teach")
+      for (const std::string& f : sim_flags(simulation::CameraOptions{})) flags.push_back(f);
+    std::string help;
+    RunNavBinary(command + " --help", &help);
+    for (const std::string& flag : flags)
+      EXPECT_TRUE(help.find(flag + " ") != std::string::npos || help.find(flag + "\n") != std::string::npos)
+          << command << " has no " << flag;
+  }
   // --controller: every NavigatorOptions field, parsed as the CLI parses it.
   navigation::NavigatorOptions defaults;
   int fields_seen = 0;

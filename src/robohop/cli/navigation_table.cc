@@ -1,4 +1,5 @@
 // Navigation subcommands: sim, navigate, eval navigation|yaw.
+#include "robohop/cli/declared_flags.h"
 #include "robohop/cli/flags.h"
 #include "robohop/cli/navigation_commands.h"
 #include "robohop/cli/sim_commands.h"
@@ -8,19 +9,14 @@ namespace robohop::cli {
 
 namespace {
 
-void AddWorldFlags(CLI::App& app, simulation::WorldOptions& w) {
-  app.add_option("--seed", w.seed, "World seed (same seed, same world, same images)")->capture_default_str();
-  app.add_option("--rooms", w.rooms, "Rooms")->check(CLI::Range(1, 16))->capture_default_str();
-  app.add_option("--min-objects", w.min_objects, "Fewest objects")->check(CLI::Range(1, 200))->capture_default_str();
-  app.add_option("--max-objects", w.max_objects, "Most objects")->check(CLI::Range(1, 200))->capture_default_str();
-}
+// The simulator's flags, derived from the declarations (simulation/
+// indoor_world.h): --seed, --rooms, --min-objects, --max-objects,
+// --cell-size; --waypoints, --step-m (today's --step), --robot-radius; the
+// ranges are the declared ones (a value out of range is a usage error
+// naming the flag).
+void AddWorldFlags(CLI::App& app, simulation::WorldOptions& w) { AddDeclaredFlags(app, w); }
 
-void AddTeachFlags(CLI::App& app, simulation::TeachOptions& t) {
-  app.add_option("--waypoints", t.waypoints, "Far-apart points visited in order")
-      ->check(CLI::Range(2, 64))->capture_default_str();
-  app.add_option("--step", t.step_m, "Distance between teach images (m)")
-      ->check(CLI::Range(0.01, 5.0))->capture_default_str();
-}
+void AddTeachFlags(CLI::App& app, simulation::TeachOptions& t) { AddDeclaredFlags(app, t); }
 
 Subcommand SimSubcommand() {
   return {"sim", "Navigation simulator: render a teach run of a generated indoor world, or draw it from above",
@@ -32,10 +28,8 @@ Subcommand SimSubcommand() {
                                                   "categories.json and poses.json");
             AddWorldFlags(*t, teach->world);
             AddTeachFlags(*t, teach->teach);
-            t->add_option("--width", teach->camera.width, "Image width")->check(CLI::Range(16, 4096))->capture_default_str();
-            t->add_option("--height", teach->camera.height, "Image height")->check(CLI::Range(16, 4096))->capture_default_str();
-            t->add_option("--hfov", teach->camera.hfov_deg, "Horizontal field of view (deg)")
-                ->check(CLI::Range(1.0, 169.0))->capture_default_str();
+            // --width, --height, --hfov-deg (today's --hfov), --height-m (--camera-height-m).
+            AddDeclaredFlags(*t, teach->camera);
             t->add_option("-o,--output", teach->output, "Data set folder to write")->required();
             t->add_flag("--overwrite", teach->overwrite, "Replace the teach run in a non-empty folder");
             auto* d = app.add_subcommand("topdown", "Draw a generated world from above to PNG");

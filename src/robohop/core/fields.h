@@ -323,7 +323,10 @@ void SetNumber(T& member, const std::string& name, double x) {
   } else if constexpr (std::is_enum_v<T>) {
     throw Error(name + ": one of " + EnumChoices<T>() + " is expected, not a number");
   } else if constexpr (std::is_integral_v<T>) {
-    Require(std::floor(x) == x && std::abs(x) < 2e9, name + ": an integer is expected");
+    Require(std::floor(x) == x, name + ": an integer is expected");
+    constexpr auto lo = std::numeric_limits<T>::min(), hi = std::numeric_limits<T>::max();
+    Require(x >= static_cast<double>(lo) && x <= static_cast<double>(hi),
+            name + ": an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "] is expected");
     member = static_cast<T>(x);
   } else {
     member = static_cast<T>(x);
