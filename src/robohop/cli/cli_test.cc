@@ -11,6 +11,8 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "robohop/cli/cli_test_util.h"
+#include "robohop/cli/declared_flags.h"
+#include "robohop/localization/localizer.h"
 #include "robohop/report/report.h"
 #include "robohop/server/viewer_api.h"
 #include "robohop/simulation/demo_sequence.h"
@@ -131,6 +133,33 @@ TEST_F(Cli, InfoReportsTheFilesSchemaVersion) {
   r = RunRobohop("info " + map + " --json", tmp_);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(nlohmann::json::parse(r.out)["schema_version"], 1);
+}
+
+// Issue 25: localize takes every declared LocalizerOptions field by its
+// derived flag and its alias (--threshold, the switch --sequence); a value
+// given reaches the localizer, one out of range is refused at parse.
+TEST_F(Cli, LocalizeTakesEveryDeclaredLocalizerOption) {
+  const std::string map = MakeMap(3);
+  CliRun r = RunRobohop("localize --help", tmp_);
+  LocalizerOptions walk;
+  int seen = 0;
+  fields::ForEachField(walk, [&](const std::string& name, auto&, const fields::Spec& spec) {
+    ++seen;
+    EXPECT_NE(r.out.find(cli::DerivedFlagName("", name) + " "), std::string::npos) << cli::DerivedFlagName("", name);
+    if (*spec.alias) {
+      EXPECT_NE(r.out.find(cli::DerivedFlagName("", spec.alias) + " "), std::string::npos) << spec.alias;
+    }
+  });
+  EXPECT_EQ(seen, 4);
+  r = RunRobohop("localize " + map + " " + tmp_.File("images") + " --match-threshold 0.5 --layers 1 --json", tmp_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NEAR(r.Json()["match_threshold"].get<double>(), 0.5, 1e-6);
+  r = RunRobohop("localize " + map + " " + tmp_.File("images") + " --json", tmp_);  // the descriptor's default
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NEAR(r.Json()["match_threshold"].get<double>(), 0.97, 1e-6);
+  r = RunRobohop("localize " + map + " " + tmp_.File("images") + " --threshold 1.5", tmp_);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--threshold: must be in [-1, 1], got 1.5"), std::string::npos) << r.err;
 }
 
 TEST_F(Cli, OptionOutOfRangeNamesTheOption) {

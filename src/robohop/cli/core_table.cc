@@ -72,20 +72,18 @@ std::vector<Subcommand> CoreSubcommands() {
          auto c = std::make_shared<LocalizeCommand>();
          app.add_option("map", c->map, "Map file")->required();
          app.add_option("images", c->images, "Query image files or folders")->required();
-         SetsField(app.add_option("--layers", c->localizer.layers, "Aggregation layers (Eq. 2), in [0, 8]")
-                       ->capture_default_str(),
-                   "layers");  // the range: LocalizerOptions::IsValid
-         app.add_option("--threshold", c->threshold,
-                        "Match similarity threshold (default: per descriptor; 0.97 for classical-v1)")
-             ->check(CLI::Range(-1.0, 1.0));
-         app.add_flag("--sequence", c->localizer.query_sequence,
-                      "Treat the query images as a sequence (aggregate over inter-image edges too)");
+         // LocalizerOptions as declared: --layers, --match-threshold (alias
+         // --threshold), --query-sequence (the switch --sequence),
+         // --verify-frames; the rules needing the map (verify_frames needs
+         // keypoints) when it runs, naming these flags.
+         AddDeclaredFlags(app, c->localizer, {.switches = {"query_sequence"}, .name_fields = true});
          app.add_flag("--resize", c->resize, "Resize images of another size to the map's frame size");
-         SetsField(app.add_option("--verify-frames", c->localizer.verify_frames,
-                                  "Keypoint verification of the this many most voted frames (0: off; needs a map "
-                                  "built with --keypoints)")
-                       ->capture_default_str(),
-                   "verify_frames");
+         // The threshold given, else the map's descriptor's (LocalizerOptionsForMap).
+         const CLI::Option* derived = app.get_option("--match-threshold");
+         const CLI::Option* alias = app.get_option("--threshold");
+         app.parse_complete_callback([c, derived, alias] {
+           if (derived->count() > 0 || alias->count() > 0) c->threshold = c->localizer.match_threshold;
+         });
          AddThreadsFlag(app, c->threads);
          return [c, &json] {
            c->progress = !json;
