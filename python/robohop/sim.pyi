@@ -1,5 +1,5 @@
 # Type stubs of robohop.sim (the simulator).
-from typing import Any, Sequence, Tuple
+from typing import Any, Sequence, Tuple, TypedDict, Unpack
 
 import numpy as np
 import numpy.typing as npt
@@ -20,10 +20,46 @@ class GeodesicField:
     def at(self, x: float, y: float) -> float: ...
     def __call__(self, pose: Pose) -> float: ...
 
+# sim.World's keywords: the declared fields of simulation::WorldOptions,
+# CameraOptions, RobotOptions and bumper_recovery (simulation::SimWorldOptions;
+# world_options() lists them), with the
+# aliases camera_height_m (height_m), robot_radius (radius), hfov (hfov_deg).
+class _WorldOptions(TypedDict, total=False):
+    rooms: int
+    min_objects: int
+    max_objects: int
+    cell_size: float
+    width: int
+    height: int
+    hfov_deg: float
+    hfov: float
+    height_m: float
+    camera_height_m: float
+    radius: float
+    robot_radius: float
+    dt: float
+    max_v: float
+    max_omega: float
+    bumper_recovery: bool
+
+# World.robot's keywords: simulation::SimRobotOptions (robot_options()).
+class _RobotOptions(TypedDict, total=False):
+    camera_width: int
+    camera_height: int
+    camera_hfov_deg: float
+    hfov: float
+    camera_height_m: float
+    robot_radius: float
+    robot_dt: float
+    robot_max_v: float
+    robot_max_omega: float
+    bumper_recovery: bool
+
+def world_options() -> list[dict[str, Any]]: ...
+def robot_options() -> list[dict[str, Any]]: ...
+
 class World:
-    def __init__(self, seed: int = 1, *, rooms: int = 4, min_objects: int = 20, max_objects: int = 60,
-                 width: int = 320, height: int = 240, hfov_deg: float = 120.0, camera_height_m: float = 1.0,
-                 robot_radius: float = 0.2, dt: float = 0.2, max_v: float = 0.5, max_omega: float = 1.5) -> None: ...
+    def __init__(self, seed: int = 1, **options: Unpack[_WorldOptions]) -> None: ...
     @property
     def seed(self) -> int: ...
     @property
@@ -32,7 +68,7 @@ class World:
     def robot_radius(self) -> float: ...
     def render(self, pose: Pose) -> Frame: ...
     def step(self, pose: Pose, v: float, omega: float) -> Tuple[Pose, bool]: ...
-    def robot(self, pose: Pose, *, bumper_recovery: bool = True) -> Robot: ...
+    def robot(self, pose: Pose, **options: Unpack[_RobotOptions]) -> Robot: ...
     def is_free(self, x: float, y: float) -> bool: ...
     def category_of(self, instance_id: int) -> str: ...
     @property

@@ -40,6 +40,7 @@ struct PyWorld {
   std::shared_ptr<simulation::World> world;
   simulation::CameraOptions camera;
   simulation::RobotOptions robot;
+  bool bumper_recovery = true;  // its robots' default (World.robot)
   std::unique_ptr<simulation::Renderer> renderer;  // made on the first render
   ObjectLock lock;                          // render: the renderer's buffers
 };
@@ -67,6 +68,20 @@ using Pose = std::tuple<double, double, double>;
 
 simulation::Pose2D ToPose(const Pose& p) { return {std::get<0>(p), std::get<1>(p), std::get<2>(p)}; }
 Pose FromPose(const simulation::Pose2D& p) { return {p.x, p.y, p.yaw}; }
+
+// sim.World's keywords: simulation::SimWorldOptions, the declared fields of
+// the world, its camera, its unicycle and bumper_recovery by their own names
+// (height_m or camera_height_m, radius or robot_radius: the aliases).
+const std::vector<PyOption>& WorldKeywords() {
+  static const std::vector<PyOption> options = PyOptions<simulation::SimWorldOptions>(Naming::kKeyword);
+  return options;
+}
+// World.robot's keywords: SimRobotOptions' (bumper_recovery; camera_* and
+// robot_* default to the world's camera and unicycle).
+const std::vector<PyOption>& RobotKeywords() {
+  static const std::vector<PyOption> options = PyOptions<simulation::SimRobotOptions>(Naming::kKeyword);
+  return options;
+}
 
 template <typename Options>
 void CheckOptions(const Options& o, const char* what) {
@@ -373,42 +388,38 @@ yaw counter-clockwise from +x. Poses are (x, y, yaw) tuples.)doc");
       .def("__call__", [](const simulation::GeodesicField& g, const Pose& p) { return g.At({std::get<0>(p), std::get<1>(p)}); },
            py::arg("pose"), "Distance (m) from a pose (x, y, yaw).");
 
+  s.def(
+      "world_options", [] { return OptionDicts(WorldKeywords()); },
+      "sim.World's keywords, as declared: dicts of name, aliases, field, type, default, range, unit, doc.");
+  s.def(
+      "robot_options", [] { return OptionDicts(RobotKeywords()); },
+      "World.robot's keywords, as declared (simulation::SimRobotOptions): dicts as world_options().");
   py::class_<PyWorld>(s, "World", R"doc(
 A generated indoor world with a camera and a robot.
 
     world = robohop.sim.World(seed=3)
     frame = world.render((x, y, yaw))          # .rgb, .bgr, .instance_ids, .depth
     pose, collided = world.step(pose, v, omega)  # one unicycle step of dt)doc")
-      .def(py::init([](std::uint32_t seed, int rooms, int min_objects, int max_objects, int width, int height,
-                       double hfov_deg, double camera_height_m, double robot_radius, double dt, double max_v,
-                       double max_omega) {
-             simulation::WorldOptions wo;
-             wo.seed = seed;
-             wo.rooms = rooms;
-             wo.min_objects = min_objects;
-             wo.max_objects = max_objects;
-             CheckOptions(wo, "invalid world option");
+      .def(py::init([](const py::object& seed, const py::kwargs& options) {
+             simulation::SimWorldOptions o;
+             SetField(o, "seed", seed, "seed");
+             SetFromKwargs(o, options, "sim.World");
+             CheckOptions(o.world, "invalid world option");
+             CheckOptions(o.robot.camera, "invalid camera option");
+             CheckOptions(o.robot.robot, "invalid robot option");
              auto w = std::make_unique<PyWorld>();
-             w->camera.width = width;
-             w->camera.height = height;
-             w->camera.hfov_deg = hfov_deg;
-             w->camera.height_m = camera_height_m;
-             CheckOptions(w->camera, "invalid camera option");
-             w->robot.radius = robot_radius;
-             w->robot.dt = dt;
-             w->robot.max_v = max_v;
-             w->robot.max_omega = max_omega;
-             CheckOptions(w->robot, "invalid robot option");
+             w->camera = o.robot.camera;
+             w->robot = o.robot.robot;
+             w->bumper_recovery = o.robot.bumper_recovery;
              py::gil_scoped_release release;
-             w->world = std::make_shared<simulation::World>(simulation::World::Generate(wo));
+             w->world = std::make_shared<simulation::World>(simulation::World::Generate(o.world));
              return w;
            }),
-           py::arg("seed") = 1, py::kw_only(), py::arg("rooms") = 4, py::arg("min_objects") = 20,
-           py::arg("max_objects") = 60, py::arg("width") = 320, py::arg("height") = 240, py::arg("hfov_deg") = 120.0,
-           py::arg("camera_height_m") = 1.0, py::arg("robot_radius") = 0.2, py::arg("dt") = 0.2,
-           py::arg("max_v") = 0.5, py::arg("max_omega") = 1.5,
-           "World(seed=1, *, rooms, min/max_objects (the world), width, height, hfov_deg, camera_height_m\n"
-           "(the camera), robot_radius, dt, max_v, max_omega (the unicycle)).")
+           py::arg("seed") = 1,
+           ("World(seed=1, **options): the world's, its camera's, its unicycle's options and its robots'\n"
+            "bumper_recovery as declared (simulation::SimWorldOptions; robohop.sim.world_options()):" +
+            OptionsHelp(WorldKeywords()))
+               .c_str())
       .def_property_readonly("seed", [](const PyWorld& w) { return w.world->options().seed; },
                              "The world's seed (same seed, same world).")
       .def_property_readonly("dt", [](const PyWorld& w) { return w.robot.dt; }, "Seconds per step.")
@@ -437,20 +448,26 @@ A generated indoor world with a camera and a robot.
           "eval navigation drives, with its bumper reflex, is World.robot(pose).")
       .def(
           "robot",
-          [](const PyWorld& w, const Pose& pose, bool bumper_recovery) {
+          [](const PyWorld& w, const Pose& pose, const py::kwargs& options) {
             simulation::SimRobotOptions o;
             o.camera = w.camera;
             o.robot = w.robot;
-            o.bumper_recovery = bumper_recovery;
+            o.bumper_recovery = w.bumper_recovery;
+            SetFromKwargs(o, options, "World.robot");
+            CheckOptions(o, "invalid simulated robot option");
             auto r = std::make_unique<PyRobot>();
             r->world = w.world;
             r->robot = std::make_unique<simulation::SimRobot>(*w.world, o, ToPose(pose));
             r->robot->Reset(ToPose(pose));  // raises robohop.Error naming a pose that is not free space
             return r;
           },
-          py::arg("pose"), py::kw_only(), py::arg("bumper_recovery") = true,
-          "The simulated robot at pose (x, y, yaw): a sim.Robot with this world's camera and unicycle and\n"
-          "the bumper reflex (bumper_recovery=False: without it).")
+          py::arg("pose"),
+          ("robot(pose, **options): the simulated robot at pose (x, y, yaw): a sim.Robot with this world's\n"
+           "camera and unicycle and the bumper reflex (bumper_recovery=False: without it); the options as\n"
+           "declared (simulation::SimRobotOptions; each defaults to the world's;\n"
+           "robohop.sim.robot_options()):" +
+           OptionsHelp(RobotKeywords()))
+              .c_str())
       .def("is_free", [](const PyWorld& w, double x, double y) { return w.world->IsFree(x, y, w.robot.radius); },
            py::arg("x"), py::arg("y"), "Whether the robot's disc fits at (x, y).")
       .def("category_of", [](const PyWorld& w, int id) { return w.world->CategoryOf(id); }, py::arg("instance_id"),

@@ -334,3 +334,71 @@ def test_localizer_takes_every_declared_localizer_option(small_map):
         robohop.Localizer(m, radius=3)
     with pytest.raises(ValueError, match="verify_frames needs keypoints"):
         robohop.Localizer(m, verify_frames=2)
+
+
+# A valid value other than the default for each declared simulator option.
+WORLD_VALUES = {"seed": 2, "rooms": 3, "min_objects": 10, "max_objects": 30, "cell_size": 0.1, "width": 64,
+                "height": 48, "hfov_deg": 90.0, "height_m": 1.2, "radius": 0.15, "dt": 0.1, "max_v": 0.4,
+                "max_omega": 1.0, "bumper_recovery": False}
+
+
+def test_sim_world_takes_every_declared_world_camera_and_robot_option():
+    """sim.World's keywords are the declared fields of WorldOptions,
+    CameraOptions, RobotOptions and SimRobotOptions' bumper_recovery
+    (simulation::SimWorldOptions, sim.world_options()), today's keywords
+    (camera_height_m, robot_radius) as aliases; each is taken; a value out of
+    range names the keyword; an unknown keyword lists the names."""
+    sim = robohop.sim
+    options = sim.world_options()
+    names = [o["name"] for o in options]
+    assert names == list(WORLD_VALUES)
+    aliases = {o["name"]: o["aliases"] for o in options}
+    assert aliases["height_m"] == ["camera_height_m"] and aliases["radius"] == ["robot_radius"]
+    assert aliases["hfov_deg"] == ["hfov"]
+    doc = sim.World.__init__.__doc__
+    assert all(o["name"] in doc and o["doc"] in doc for o in options)
+    for name, value in WORLD_VALUES.items():
+        sim.World(**{name: value})
+    w = sim.World(3, width=64, height=48, camera_height_m=1.2, robot_radius=0.15, dt=0.1)
+    assert w.seed == 3 and w.dt == pytest.approx(0.1) and w.robot_radius == pytest.approx(0.15)
+    assert sim.World(seed=4).seed == 4
+    pose = tuple(w.teach_run()["poses"][0])
+    assert sim.World(3, bumper_recovery=False).robot(pose).bumper_recovery is False  # its robots' default
+    assert w.render(pose).bgr.shape == (48, 64, 3)
+    with pytest.raises(ValueError, match=r"^rooms: must be in \[1, 16\], got 17$"):
+        sim.World(rooms=17)
+    with pytest.raises(ValueError, match=r"^camera_height_m: must be in \(0, 2.6\), got 3.0$"):
+        sim.World(camera_height_m=3.0)
+    with pytest.raises(ValueError, match=r"^seed: must be a 32-bit int"):
+        sim.World(-1)
+    with pytest.raises(ValueError, match=r"max_objects must be in \[min_objects, 200\]"):
+        sim.World(min_objects=50, max_objects=40)
+    with pytest.raises(TypeError, match=r"unknown option 'fov' \(the options: seed, rooms, min_objects"):
+        sim.World(fov=90)
+    with pytest.raises(TypeError, match=r"radius and robot_radius are the same option"):
+        sim.World(radius=0.1, robot_radius=0.1)
+
+
+def test_sim_robot_takes_every_declared_sim_robot_option():
+    """World.robot's keywords are SimRobotOptions' declared fields
+    (sim.robot_options(): camera_*, robot_*, bumper_recovery), defaulting to
+    the world's camera and unicycle."""
+    sim = robohop.sim
+    options = sim.robot_options()
+    assert [o["name"] for o in options] == [
+        "camera_width", "camera_height", "camera_hfov_deg", "camera_height_m", "robot_radius", "robot_dt",
+        "robot_max_v", "robot_max_omega", "bumper_recovery"]
+    assert sim.World.robot.__doc__ and "bumper_recovery" in sim.World.robot.__doc__
+    w = sim.World(3, width=64, height=48)
+    pose = tuple(w.teach_run()["poses"][0])
+    assert w.robot(pose).bumper_recovery is True
+    assert w.robot(pose, bumper_recovery=False).bumper_recovery is False
+    assert w.robot(pose).render().bgr.shape == (48, 64, 3)  # the world's camera
+    assert w.robot(pose, camera_width=80).render().bgr.shape == (48, 80, 3)
+    for name, value in [("camera_hfov_deg", 90.0), ("camera_height_m", 1.2), ("robot_radius", 0.15),
+                        ("robot_dt", 0.1), ("robot_max_v", 0.4), ("robot_max_omega", 1.0), ("camera_height", 32)]:
+        w.robot(pose, **{name: value})
+    with pytest.raises(ValueError, match=r"^robot_dt: must be in \(0, 10\], got 0.0$"):
+        w.robot(pose, robot_dt=0.0)
+    with pytest.raises(TypeError, match=r"unknown option 'bumper' \(the options: camera_width"):
+        w.robot(pose, bumper=True)

@@ -37,6 +37,40 @@ struct SimRobotOptions {
   bool IsValid(std::string* error) const;
 };
 
+// A simulated robot in its world as one flat set of options, each field by
+// its own declared name: the world's (seed, rooms, min_objects,
+// max_objects, cell_size), the camera's (width, height, hfov_deg,
+// height_m), the unicycle's (radius, dt, max_v, max_omega) and
+// bumper_recovery. Python's sim.World keywords and the ROS sim node's
+// parameters (~seed, ~dt, ~width, ...) are these names.
+struct SimWorldOptions {
+  WorldOptions world;
+  SimRobotOptions robot;
+
+  template <class V>
+  void Describe(V& v) {
+    Flat<V> flat{v};
+    world.Describe(flat);
+    robot.Describe(flat);
+  }
+  bool IsValid(std::string* error) const { return world.IsValid(error) && robot.IsValid(error); }
+
+ private:
+  // A visitor that describes nested groups' fields without their prefix.
+  template <class V>
+  struct Flat {
+    V& v;
+    template <class T>
+    void operator()(T& member, const fields::Spec& spec) {
+      v(member, spec);
+    }
+    template <class S>
+    void Group(const char*, S& nested) {
+      nested.Describe(*this);
+    }
+  };
+};
+
 class SimRobot {
  public:
   // At `start` (not checked: a start that is not free space does not
