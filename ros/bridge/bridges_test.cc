@@ -17,6 +17,7 @@
 #include "robohop/models/test_models.h"
 #include "robohop/navigation/navigator.h"
 #include "robohop/report/report.h"
+#include "robohop/simulation/robot.h"
 #include "robohop/storage/map_store.h"
 #include "robohop/testing/testing.h"
 
@@ -274,6 +275,41 @@ TEST(ImageFromRaw, ConvertsEncodingsAndRefusesShortOrUnknownData) {
             std::string::npos);
   EXPECT_NE(Message([&] { ImageFromRaw("bgr8", 2, 1, 3, rgb.data(), rgb.size(), "/camera"); }).find("step"),
             std::string::npos);
+}
+
+// The sim node's parameters are the simulator's declared options
+// (simulation::SimWorldOptions), today's ~seed, ~dt, ~width, ~height,
+// ~hfov_deg and ~bumper_recovery among them; ranges are its IsValid.
+TEST(SimBridge, EveryDeclaredOptionIsANodeParameter) {
+  const std::vector<std::string> names = SimOptionNames();
+  EXPECT_EQ(names, fields::Names<simulation::SimWorldOptions>());
+  for (const char* today : {"seed", "dt", "width", "height", "hfov_deg", "bumper_recovery"})
+    EXPECT_NE(std::find(names.begin(), names.end(), today), names.end()) << "no parameter ~" << today;
+  simulation::SimWorldOptions defaults;
+  fields::ForEachField(defaults, [&](const std::string& name, auto& member, const fields::Spec&) {
+    SimBridgeOptions o;
+    o.options[name] = static_cast<double>(member);  // the default, by name
+    std::string error;
+    EXPECT_TRUE(o.IsValid(&error)) << name << ": " << error;
+  });
+  SimBridgeOptions o;
+  o.options = {{"seed", 3}, {"width", 64}, {"height", 48}, {"hfov_deg", 90}, {"dt", 0.1}, {"bumper_recovery", 0}};
+  SimBridge sim(o);
+  EXPECT_EQ(sim.Render().size(), cv::Size(64, 48));
+  const SimPose start = sim.pose();
+  sim.Step(0.5, 0);
+  EXPECT_LE(std::hypot(sim.pose().x - start.x, sim.pose().y - start.y), 0.05 + 1e-9);  // 0.5 m/s x 0.1 s
+  SimBridgeOptions bad;
+  bad.options["hfov"] = 90;
+  std::string error;
+  EXPECT_FALSE(bad.IsValid(&error));
+  EXPECT_NE(error.find("unknown simulator option 'hfov' (the names: seed, rooms"), std::string::npos) << error;
+  bad.options = {{"hfov_deg", 170}};
+  EXPECT_FALSE(bad.IsValid(&error));
+  EXPECT_NE(error.find("camera hfov_deg must be in (1, 170)"), std::string::npos) << error;
+  bad.options = {{"seed", -1}};
+  EXPECT_FALSE(bad.IsValid(&error));
+  EXPECT_NE(error.find("seed"), std::string::npos) << error;
 }
 
 TEST(SimBridge, StepsTheUnicycleResetsAndMeasuresTheGoalDistance) {

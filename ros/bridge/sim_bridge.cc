@@ -7,6 +7,7 @@
 #include <string>
 
 #include "robohop/core/error.h"
+#include "robohop/core/fields.h"
 #include "robohop/simulation/indoor_world.h"
 #include "robohop/simulation/robot.h"
 
@@ -14,21 +15,30 @@ namespace robohop::ros_bridge {
 
 namespace {
 
-// The robot `eval navigation` drives, with the node's camera and step.
-simulation::SimRobotOptions RobotOptionsOf(const SimBridgeOptions& o) {
-  simulation::SimRobotOptions robot;
-  robot.camera.width = o.width, robot.camera.height = o.height, robot.camera.hfov_deg = o.hfov_deg;
-  robot.robot.dt = o.dt_s;
-  robot.bumper_recovery = o.bumper_recovery;
-  return robot;
+// The simulator's options from their names (fields::SetByName: unknown,
+// non-integer or non-flag values refused naming the option).
+simulation::SimWorldOptions OptionsOf(const SimBridgeOptions& o) {
+  simulation::SimWorldOptions options;
+  for (const auto& [name, value] : o.options) fields::SetByName(options, name, value, "simulator option");
+  return options;
 }
 
 }  // namespace
 
-bool SimBridgeOptions::IsValid(std::string* error) const { return RobotOptionsOf(*this).IsValid(error); }
+std::vector<std::string> SimOptionNames() { return fields::Names<simulation::SimWorldOptions>(); }
+
+bool SimBridgeOptions::IsValid(std::string* error) const {
+  try {
+    return OptionsOf(*this).IsValid(error);
+  } catch (const Error& e) {
+    if (error) *error = e.what();
+    return false;
+  }
+}
 
 struct SimBridge::Impl {
   SimBridgeOptions options;
+  simulation::SimWorldOptions sim;  // options, typed
   simulation::World world;
   simulation::TeachRun teach;
   std::vector<SimPose> teach_poses;
@@ -41,12 +51,11 @@ SimBridge::SimBridge(const SimBridgeOptions& options) : impl_(std::make_unique<I
   RequireValid(options, "invalid simulator options");
   Impl& d = *impl_;
   d.options = options;
-  simulation::WorldOptions wo;
-  wo.seed = options.seed;
-  d.world = simulation::World::Generate(wo);
+  d.sim = OptionsOf(options);
+  d.world = simulation::World::Generate(d.sim.world);
   d.teach = simulation::PlanTeachRun(d.world, simulation::TeachOptions{});
   for (const simulation::Pose2D& p : d.teach.poses) d.teach_poses.push_back({p.x, p.y, p.yaw});
-  d.robot = std::make_unique<simulation::SimRobot>(d.world, RobotOptionsOf(options), d.teach.poses.front());
+  d.robot = std::make_unique<simulation::SimRobot>(d.world, d.sim.robot, d.teach.poses.front());
 }
 
 SimBridge::~SimBridge() = default;
@@ -76,7 +85,7 @@ void SimBridge::SetGoalInstance(int id) {
     return;
   }
   Require(d.world.FindObject(id) != nullptr, "goal instance " + std::to_string(id) + " is not an object of world seed " +
-                                                  std::to_string(d.options.seed));
+                                                  std::to_string(d.sim.world.seed));
   if (!d.fields.count(id))
     d.fields.emplace(id, simulation::GeodesicField::ToObject(d.world, id, d.robot->options().robot.radius));
   d.goal_instance = id;

@@ -2,7 +2,7 @@
 // robot. A seeded world (simulation::World::Generate), its teach run, and the
 // robot `eval navigation` and `navigate --sim` drive (simulation::SimRobot: a
 // camera, the unicycle with collisions, the bumper reflex), one fixed step
-// of dt_s per Step(). For the
+// of dt per Step(). For the
 // evaluation of episodes it also gives the geodesic distance to a goal
 // object, as `eval navigation` measures success.
 //
@@ -10,6 +10,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -18,14 +19,20 @@
 
 namespace robohop::ros_bridge {
 
+// simulation::SimWorldOptions by name (SimOptionNames(): seed, rooms,
+// min_objects, max_objects, cell_size, width, height, hfov_deg, height_m,
+// radius, dt, max_v, max_omega, bumper_recovery; the node's parameters
+// ~seed, ~dt, ~width, ...); unset ones keep their defaults (world seed 1,
+// 320 x 240 at 120 deg, 0.2 s per step, the bumper reflex `eval navigation`
+// applies), the ranges are its IsValid. One declaration: the simulator's.
 struct SimBridgeOptions {
-  std::uint32_t seed = 1;       // world seed
-  double dt_s = 0.2;            // simulated seconds per step, (0, 10]
-  int width = 320, height = 240;  // camera image
-  double hfov_deg = 120;
-  bool bumper_recovery = true;  // the reflex `eval navigation` applies
+  std::map<std::string, double> options;
+  // Throws nothing; names the option at fault.
   bool IsValid(std::string* error) const;
 };
+
+// Every name SimBridgeOptions::options accepts, in declaration order.
+std::vector<std::string> SimOptionNames();
 
 struct SimPose {
   double x = 0, y = 0, yaw = 0;  // m, m, rad (world frame: x right, y up, yaw counter-clockwise)
@@ -40,7 +47,7 @@ class SimBridge {
 
   // The camera image at the current pose (BGR 8-bit, valid until the next call).
   const cv::Mat& Render();
-  // Drives one step of dt_s with the command (clamped to the robot's
+  // Drives one step of dt with the command (clamped to the robot's
   // limits, through the bumper reflex); returns whether it collided.
   bool Step(double v, double omega);
   // Moves the robot (throws naming the pose when it is not free space) and

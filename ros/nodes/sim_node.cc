@@ -189,15 +189,15 @@ class SimNode {
 int main(int argc, char** argv) {
   robohop::ros_nodes::InitNode(argc, argv, "robohop_sim");
   ros::NodeHandle nh, pnh("~");
+  // The simulator's options, every declared field by its name (~seed,
+  // ~dt, ~width, ~height, ~hfov_deg, ~bumper_recovery, ~rooms, ~radius, ...).
   SimBridgeOptions o;
-  int seed = 1;
-  pnh.param("seed", seed, 1);
-  o.seed = static_cast<std::uint32_t>(seed);
-  pnh.param("dt", o.dt_s, o.dt_s);
-  pnh.param("width", o.width, o.width);
-  pnh.param("height", o.height, o.height);
-  pnh.param("hfov_deg", o.hfov_deg, o.hfov_deg);
-  pnh.param("bumper_recovery", o.bumper_recovery, o.bumper_recovery);
+  for (const std::string& name : robohop::ros_bridge::SimOptionNames()) {
+    double value = 0;
+    if (pnh.getParam(name, value)) o.options[name] = value;
+    else if (int i = 0; pnh.getParam(name, i)) o.options[name] = i;
+    else if (bool b = false; pnh.getParam(name, b)) o.options[name] = b;
+  }
   std::unique_ptr<SimNode> node;
   try {
     node = std::make_unique<SimNode>(nh, pnh, o);

@@ -39,7 +39,7 @@ int main(int argc, char** argv) {
   if (!(dt > 0) || !(start > 0)) return usage("--dt and --start must be > 0");
   try {
     robohop::ros_bridge::SimBridgeOptions o;
-    o.seed = static_cast<std::uint32_t>(seed);
+    o.options["seed"] = static_cast<double>(seed);
     robohop::ros_bridge::SimBridge sim(o);
     rosbag::Bag bag(out, rosbag::bagmode::Write);
     const auto& poses = sim.teach_poses();
