@@ -113,6 +113,11 @@ void AddFieldFlags(CLI::App& app, const DeclaredFlags& how, const FieldFlag& f,
   // A bare switch keeps today's name: the first alias, else the derived one.
   const std::string bare = f.is_bool && Contains(how.switches, f.field) ? (aliases.empty() ? derived : aliases[0]) : "";
   const std::string type = FlagType(f.info);
+  // --help lists a nested struct's flags under a heading of their own
+  // ("segmenter options", "continuous options"), the rest under Options.
+  const std::string full = how.prefix.empty() ? f.field : how.prefix + "." + f.field;
+  const std::size_t dot = full.find('.');
+  const std::string group = dot == std::string::npos ? "" : full.substr(0, dot) + " options";
   auto add = [&](const std::string& flag, const std::string& description) {
     CLI::Option* o = nullptr;
     if (flag == bare) {
@@ -133,6 +138,7 @@ void AddFieldFlags(CLI::App& app, const DeclaredFlags& how, const FieldFlag& f,
                                                description);
     }
     if (flag != bare) o->type_name(type)->default_str(f.info.default_value);
+    if (!group.empty()) o->group(group);
     added->push_back(o);
   };
   add(derived, FlagDoc(f.info));
