@@ -12,19 +12,7 @@ namespace {
 
 using testing::Ids;
 
-// The map of relational_test.cc: frame 0 chain 0-1-2-3, inter 3-4, frame 1
-// chain 4-5-6, frame 2 nodes 7, 8. CLIP x = "chair", y = "window".
-TopologicalMap Map() {
-  const float z9 = std::sqrt(1.f - 0.81f);
-  TopologicalMap map = testing::MapWithClip(
-      {4, 3, 2}, {{1, 0, 0}, {0, 0, 1}, {0, 0, 1}, {0, 0, 1}, {0, 0, 1}, {0.9f, 0, z9},
-                  {0, 1, 0}, {0, 0.8f, 0.6f}, {0.5f, 0.5f, std::sqrt(0.5f)}});
-  map.edges = {MakeEdge(NodeId(0), NodeId(1), EdgeType::kIntra), MakeEdge(NodeId(1), NodeId(2), EdgeType::kIntra),
-               MakeEdge(NodeId(2), NodeId(3), EdgeType::kIntra), MakeEdge(NodeId(3), NodeId(4), EdgeType::kInter, 0.9f),
-               MakeEdge(NodeId(4), NodeId(5), EdgeType::kIntra), MakeEdge(NodeId(5), NodeId(6), EdgeType::kIntra)};
-  map.Validate();
-  return map;
-}
+TopologicalMap Map() { return testing::RelationalMap(); }
 
 testing::FakeTextEncoder Encoder() {
   testing::FakeTextEncoder e(3);

@@ -1,6 +1,8 @@
 // Test-only TextEncoder: returns given vectors for known strings.
 #pragma once
 
+#include <cmath>
+
 #include <map>
 #include <string>
 #include <vector>
@@ -76,6 +78,23 @@ inline TopologicalMap MapWithClip(const std::vector<int>& nodes_per_frame,
       for (Eigen::Index c = 0; c < clip.cols(); ++c) clip(i, c) = clip_rows.at(i).at(c);
     map.clip = clip;
   }
+  return map;
+}
+
+// The relational search's map: frame 0: 0-1-2-3 (intra chain); frame 1:
+// 4-5-6 (intra chain); inter 3-4; frame 2: nodes 7 and 8, isolated. CLIP
+// axes: x = target ("chair"), y = reference ("window"). Target top-3: 0
+// (1.0), 5 (0.9), 8 (0.5); reference top-3: 6 (1.0), 7 (0.8), 8 (0.5).
+// Node 0 is the best target but 5 hops from 6; node 5 is one hop from 6;
+// node 8 is a reference candidate itself but reaches no other.
+inline TopologicalMap RelationalMap() {
+  const float z9 = std::sqrt(1.f - 0.81f);
+  TopologicalMap map = MapWithClip({4, 3, 2}, {{1, 0, 0}, {0, 0, 1}, {0, 0, 1}, {0, 0, 1}, {0, 0, 1}, {0.9f, 0, z9},
+                                               {0, 1, 0}, {0, 0.8f, 0.6f}, {0.5f, 0.5f, std::sqrt(0.5f)}});
+  map.edges = {MakeEdge(NodeId(0), NodeId(1), EdgeType::kIntra), MakeEdge(NodeId(1), NodeId(2), EdgeType::kIntra),
+               MakeEdge(NodeId(2), NodeId(3), EdgeType::kIntra), MakeEdge(NodeId(3), NodeId(4), EdgeType::kInter, 0.9f),
+               MakeEdge(NodeId(4), NodeId(5), EdgeType::kIntra), MakeEdge(NodeId(5), NodeId(6), EdgeType::kIntra)};
+  map.Validate();
   return map;
 }
 
