@@ -502,7 +502,8 @@ TEST(OptionsFrontEnds, EveryDeclaredFieldIsReachableByItsName) {
   }
   // The simulator's options (simulation/indoor_world.h): sim teach takes
   // every field of the world, camera and teach options, sim topdown the
-  // world's and the teach run's, each by its derived flag and today's name.
+  // world's and the teach run's, eval navigation the camera's and the
+  // unicycle's, each by its derived flag and today's name.
   auto sim_flags = [](auto options) {
     std::vector<std::string> flags;
     fields::ForEachField(options, [&](const std::string& name, auto&, const fields::Spec& spec) {
@@ -511,11 +512,17 @@ TEST(OptionsFrontEnds, EveryDeclaredFieldIsReachableByItsName) {
     });
     return flags;
   };
-  for (const std::string command : {"sim teach", "sim topdown"}) {
-    std::vector<std::string> flags = sim_flags(simulation::WorldOptions{});
-    for (const std::string& f : sim_flags(simulation::TeachOptions{})) flags.push_back(f);
-    if (command == "sim teach")
+  for (const std::string command : {"sim teach", "sim topdown", "eval navigation"}) {
+    std::vector<std::string> flags;
+    if (command != "eval navigation") {
+      flags = sim_flags(simulation::WorldOptions{});
+      for (const std::string& f : sim_flags(simulation::TeachOptions{})) flags.push_back(f);
+    }
+    if (command != "sim topdown")
       for (const std::string& f : sim_flags(simulation::CameraOptions{})) flags.push_back(f);
+    if (command == "eval navigation")  // the unicycle's, --robot-<field>
+      for (const std::string& name : fields::Names<simulation::RobotOptions>())
+        flags.push_back(DerivedFlagName("robot", name));
     std::string help;
     RunNavBinary(command + " --help", &help);
     for (const std::string& flag : flags)

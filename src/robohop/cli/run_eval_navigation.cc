@@ -320,9 +320,11 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
   AddNavigationMapFlags(*n, c->eval.navigation_map);  // --layers, --stuff-*-fraction, --retriangulate
   n->footer(std::string("The ground-truth setting takes these controller fields from the classical one (the flags "
                         "above): ") + JoinNames(kBothSettings) + "; --controller sets the classical setting's alone.");
-  n->add_option("--width", c->eval.camera.width, "Camera (and processing) width")->check(CLI::Range(16, 4096))
-      ->capture_default_str();
-  n->add_option("--height", c->eval.camera.height, "Camera height")->check(CLI::Range(16, 4096))->capture_default_str();
+  // The simulated robot, from its declarations: the camera's --width (also
+  // the processing width), --height, --hfov-deg, --height-m, and the
+  // unicycle's --robot-radius, --robot-dt, --robot-max-v, --robot-max-omega.
+  AddDeclaredFlags(*n, c->eval.camera);
+  AddDeclaredFlags(*n, c->eval.robot, {.prefix = "robot"});
   n->add_flag("!--no-episodes", c->list_episodes, "Leave the per-episode array out of the JSON");
   n->add_flag("--trace", c->eval.trace,
               "JSON: every step of every episode (distance to the goal, state, plan node, area ratio, matches)");
