@@ -214,7 +214,7 @@ std::vector<Segment> DecodeSegments(const float* preds, int channels, int n, con
 // them (SegmenterOptions::IsValid has it too): a multiple of 32.
 void CheckFastSamOptions(const FastSamOptions& o) {
   std::string error;
-  Require(fields::CheckRanges(o, &error), "segmenter.fastsam." + error);
+  if (!fields::CheckRanges(o, &error)) throw Error("segmenter.fastsam." + error);
   Require(o.image_size % 32 == 0,
           "segmenter.fastsam.image_size must be a multiple of 32, got " + std::to_string(o.image_size));
 }

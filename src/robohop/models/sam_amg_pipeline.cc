@@ -17,7 +17,7 @@ std::array<int, 4> Xywh(const BoxXyxy& b) { return {b.x0, b.y0, b.x1 - b.x0, b.y
 // options name them.
 void CheckSamOptions(const SamOptions& o) {
   std::string error;
-  Require(fields::CheckRanges(o, &error), "segmenter.sam." + error);
+  if (!fields::CheckRanges(o, &error)) throw Error("segmenter.sam." + error);
 }
 
 std::vector<CropPlan> PlanCrops(int image_h, int image_w, const SamOptions& options,
