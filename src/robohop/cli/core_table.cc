@@ -149,16 +149,10 @@ std::vector<Subcommand> CoreSubcommands() {
          auto c = std::make_shared<PanoCommand>();
          app.add_option("panorama", c->panorama, "Equirectangular panorama image")->required();
          app.add_option("-o,--output", c->output_dir, "Folder for frame_000.png ... and pano.json")->required();
-         app.add_option("--frames", c->split.frames, "Number of frames N (yaw 360 i / N)")
-             ->check(CLI::Range(1, 3600))->capture_default_str();
-         app.add_option("--fov", c->split.fov_deg, "Horizontal field of view of each frame (degrees)")
-             ->check(CLI::Range(1.0, 170.0))->capture_default_str();
-         app.add_option("--width", c->split.width, "Frame width in pixels")->check(CLI::Range(16, 8192))->capture_default_str();
-         app.add_option("--height", c->split.height, "Frame height in pixels")->check(CLI::Range(16, 8192))->capture_default_str();
-         app.add_option("--pitch", c->split.pitch_deg, "Pitch of every frame (degrees, up positive)")
-             ->check(CLI::Range(-80.0, 80.0))->capture_default_str();
-         app.add_option("--first-yaw", c->split.first_yaw_deg, "Yaw of frame 0 (degrees; 0 = the panorama's left edge)")
-             ->capture_default_str();
+         // PanoSplitOptions as declared: --frames, --fov-deg (alias --fov),
+         // --width, --height, --pitch-deg (alias --pitch), --first-yaw-deg
+         // (alias --first-yaw); ranges checked at parse, naming the flag.
+         AddDeclaredFlags(app, c->split);
          app.add_flag("--overwrite", c->overwrite, "Replace the frames of an earlier split in the folder");
          return [c, &json] { return Emit(RunPano(*c), json, FormatPano); };
        }},

@@ -24,6 +24,7 @@
 #include "robohop/core/image_io.h"
 #include "robohop/core/rle.h"
 #include "robohop/mapping/map_builder.h"
+#include "robohop/pano/pano.h"
 #include "robohop/simulation/indoor_world.h"
 #include "robohop/storage/map_store.h"
 #include "robohop/testing/testing.h"
@@ -528,6 +529,47 @@ TEST(OptionsFrontEnds, EveryDeclaredFieldIsReachableByItsName) {
     for (const std::string& flag : flags)
       EXPECT_TRUE(help.find(flag + " ") != std::string::npos || help.find(flag + "\n") != std::string::npos)
           << command << " has no " << flag;
+  }
+  // `pano`: every PanoSplitOptions field by its derived flag (and today's
+  // name, Spec::alias, in --help), each given a value other than its
+  // default in one run; the split written (pano.json) has each. A value out
+  // of range is refused at parse naming the flag (exit 2).
+  {
+    std::string help;
+    RunNavBinary("pano --help", &help);
+    std::string args;
+    PanoSplitOptions walk;
+    int n = 0;
+    fields::ForEachField(walk, [&](const std::string& name, auto& member, const fields::Spec& spec) {
+      ++n;
+      std::vector<std::string> flags{DerivedFlagName("", name)};
+      if (*spec.alias) flags.push_back(DerivedFlagName("", spec.alias));
+      for (const std::string& flag : flags)
+        EXPECT_TRUE(help.find(flag + " ") != std::string::npos) << "pano has no " << flag;
+      args += " " + DerivedFlagName("", name) + " " + AnotherValue(member, spec);
+    });
+    EXPECT_EQ(n, 6);
+    robohop::testing::TempDir tmp;
+    cv::Mat image(64, 128, CV_8UC3, cv::Scalar(80, 120, 160));
+    cv::rectangle(image, {20, 10, 30, 30}, cv::Scalar(200, 40, 40), cv::FILLED);
+    ASSERT_TRUE(cv::imwrite(tmp.File("pano.png"), image));
+    const CliRun r = RunRobohop("pano " + tmp.File("pano.png") + " -o " + tmp.File("split") + args + " --json", tmp);
+    ASSERT_EQ(r.code, 0) << args << ": " << r.err;
+    const PanoSplit split = ReadPanoSplit(tmp.File("split/pano.json"));
+    ASSERT_FALSE(split.views.empty());
+    PanoSplitOptions got;
+    got.frames = static_cast<int>(split.views.size());
+    got.fov_deg = split.views[0].fov_deg;
+    got.width = split.views[0].width;
+    got.height = split.views[0].height;
+    got.pitch_deg = split.views[0].pitch_deg;
+    got.first_yaw_deg = split.views[0].yaw_deg;
+    fields::ForEachField(walk, [&](const std::string& name, auto& member, const fields::Spec& spec) {
+      EXPECT_EQ(FieldText(got, name), AnotherValue(member, spec)) << "pano " << DerivedFlagName("", name);
+    });
+    const CliRun bad = RunRobohop("pano " + tmp.File("pano.png") + " -o " + tmp.File("bad") + " --fov 180", tmp);
+    EXPECT_EQ(bad.code, 2);
+    EXPECT_NE(bad.err.find("--fov: must be in [1, 170], got 180"), std::string::npos) << bad.err;
   }
   // --controller: every NavigatorOptions field, parsed as the CLI parses it.
   navigation::NavigatorOptions defaults;

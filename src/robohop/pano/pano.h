@@ -20,6 +20,8 @@
 
 #include <opencv2/core.hpp>
 
+#include "robohop/core/fields.h"
+
 namespace robohop {
 
 struct LonLat {
@@ -53,14 +55,30 @@ cv::Point2d LonLatToPanoPixel(LonLat direction, cv::Size pano);
 LonLat PanoPixelToLonLat(cv::Point2d pixel, cv::Size pano);
 
 struct PanoSplitOptions {
-  int frames = 12;            // number of views N, [1, 3600]
-  double fov_deg = 90;        // horizontal field of view, [1, 170]
-  int width = 320;            // view width in pixels, [16, 8192]
-  int height = 240;           // view height in pixels, [16, 8192]
-  double pitch_deg = 0;       // [-80, 80]
+  int frames = 12;            // number of views N
+  double fov_deg = 90;        // horizontal field of view
+  int width = 320;            // view width in pixels
+  int height = 240;           // view height in pixels
+  double pitch_deg = 0;       // up positive
   double first_yaw_deg = 0;   // yaw of view 0; view i at first + 360 i / N
 
-  // Returns false and names the field at fault.
+  // The fields, once (core/fields.h): ranges, units, doc; the CLI's `pano`
+  // flags are derived (--frames, --fov-deg alias --fov, ...).
+  template <class V>
+  void Describe(V& v) {
+    v(frames, {.name = "frames", .range = fields::In(1, 3600), .unit = "frames",
+               .doc = "number of frames N (frame i at yaw first_yaw_deg + 360 i / N)"});
+    v(fov_deg, {.name = "fov_deg", .range = fields::In(1, 170), .unit = "deg",
+                .doc = "horizontal field of view of each frame", .alias = "fov"});
+    v(width, {.name = "width", .range = fields::In(16, 8192), .unit = "px", .doc = "frame width"});
+    v(height, {.name = "height", .range = fields::In(16, 8192), .unit = "px", .doc = "frame height"});
+    v(pitch_deg, {.name = "pitch_deg", .range = fields::In(-80, 80), .unit = "deg",
+                  .doc = "pitch of every frame (up positive)", .alias = "pitch"});
+    v(first_yaw_deg, {.name = "first_yaw_deg", .unit = "deg",
+                      .doc = "yaw of frame 0 (0 = the panorama's left edge)", .alias = "first_yaw"});
+  }
+  // The declared ranges (CheckRanges); false with "pano option <field> must
+  // be in [1, 170], got 180".
   bool IsValid(std::string* error) const;
 };
 

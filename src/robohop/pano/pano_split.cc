@@ -15,14 +15,9 @@ namespace robohop {
 namespace fs = std::filesystem;
 
 bool PanoSplitOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) { if (error) *error = m; return false; };
-  if (frames < 1 || frames > 3600) return fail("pano option frames must be in [1, 3600], got " + std::to_string(frames));
-  if (!(fov_deg >= 1 && fov_deg <= 170)) return fail("pano option fov_deg must be in [1, 170], got " + std::to_string(fov_deg));
-  if (width < 16 || width > 8192) return fail("pano option width must be in [16, 8192], got " + std::to_string(width));
-  if (height < 16 || height > 8192) return fail("pano option height must be in [16, 8192], got " + std::to_string(height));
-  if (!(pitch_deg >= -80 && pitch_deg <= 80)) return fail("pano option pitch_deg must be in [-80, 80], got " + std::to_string(pitch_deg));
-  if (!std::isfinite(first_yaw_deg)) return fail("pano option first_yaw_deg must be finite");
-  return true;
+  if (fields::CheckRanges(*this, error)) return true;
+  if (error) *error = "pano option " + *error;
+  return false;
 }
 
 std::vector<PanoView> PanoViews(const PanoSplitOptions& o) {
