@@ -163,8 +163,8 @@ std::vector<Subcommand> CoreSubcommands() {
          auto* loc = app.add_subcommand("localization", "Segment- and image-level Recall@1 of a query sequence");
          loc->add_option("--map-images", c->map_images, "Map image folder or files")->required();
          loc->add_option("--query-images", c->query_images, "Query image folder or files")->required();
-         loc->add_option("--radius", c->eval.radius, "Localization radius in frames")
-             ->check(CLI::Range(0, 100000))->capture_default_str();
+         // --radius and --verify-frames: LocalizationEvalOptions::Describe.
+         AddDeclaredFlags(*loc, c->eval, {.name_fields = true});
          SetsField(loc->add_option("--layers", c->eval.layers, "Layer counts to evaluate, each in [0, 8]")
                        ->delimiter(',')->capture_default_str(),
                    "layers");  // the range: LocalizationEvalOptions::IsValid
@@ -182,11 +182,6 @@ std::vector<Subcommand> CoreSubcommands() {
                    return std::string();
                  },
                  "none|THETA"));
-         SetsField(loc->add_option("--verify-frames", c->eval.verify_frames,
-                                   "Keypoint verification of each query's most voted map frames (0: off; needs "
-                                   "--keypoints)")
-                       ->capture_default_str(),
-                   "verify_frames");
          loc->add_option("--plot", c->plot, "Write the grid as a heatmap PNG (layers x thresholds)");
          loc->add_option("--plot-metric", c->plot_metric, "Heatmap of segment or image Recall@1")
              ->check(CLI::IsMember({"segment", "image"}))->capture_default_str();
@@ -197,11 +192,9 @@ std::vector<Subcommand> CoreSubcommands() {
                                        "Top-1 object instance / category accuracy of segment matching "
                                        "against ground-truth instance masks (paper Table I)");
          as->add_option("dataset", a->dataset, "Folder with images/, instances/ and categories.json")->required();
-         as->add_option("--min-iou", a->eval.min_iou, "Assign a segment to its best instance at this IoU")
-             ->check(CLI::Range(0.0, 1.0))->capture_default_str();
-         as->add_option("--min-segment-area", a->eval.min_area_fraction,
-                        "Do not evaluate segments under this fraction of the image")
-             ->check(CLI::Range(0.0, 0.999))->capture_default_str();
+         // --min-iou, --min-area-fraction and --min-segment-area (today's
+         // name): AssociationEvalOptions::Describe.
+         AddDeclaredFlags(*as, a->eval);
          as->add_option("--compare-npy", a->compare_npy,
                         "Also evaluate the .npy descriptors of this folder on the same segments (repeatable)");
          as->add_flag("--matches", a->matches, "List every evaluated segment's match (--json)");

@@ -1,12 +1,14 @@
 // `robohop eval navigation`, `eval yaw` and `navigate`: the JSON contract
 // (names the issue fixes), usage and input errors.
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <random>
 #include <sstream>
+#include <type_traits>
 
 #include <fmt/format.h>
 
@@ -23,6 +25,8 @@
 #include "robohop/core/error.h"
 #include "robohop/core/image_io.h"
 #include "robohop/core/rle.h"
+#include "robohop/evaluation/association_eval.h"
+#include "robohop/evaluation/localization_eval.h"
 #include "robohop/mapping/map_builder.h"
 #include "robohop/pano/pano.h"
 #include "robohop/simulation/indoor_world.h"
@@ -464,6 +468,37 @@ int ExpectEveryFieldSetByItsFlag(const std::string& what, Add add, const S& defa
   return n;
 }
 
+// An evaluation command's declared options S (evaluation/*.h): `add` (the
+// command's AddDeclaredFlags call) sets each field by its derived flag, the
+// command's --help lists each derived flag and alias, and a value just out
+// of each bounded field's range, given to `command` (with `args`, the
+// required ones), is a usage error (exit 2) naming the flag.
+template <class S, class Add>
+void ExpectEvalFlags(const std::string& command, const std::string& args, Add add, int expected_fields) {
+  EXPECT_EQ(ExpectEveryFieldSetByItsFlag<S>(command + " flags", add), expected_fields) << command;
+  std::string help;
+  RunNavBinary(command + " --help", &help);
+  S walk;
+  fields::ForEachField(walk, [&](const std::string& name, auto& member, const fields::Spec& spec) {
+    std::vector<std::string> flags{DerivedFlagName("", name)};
+    if (*spec.alias) flags.push_back(DerivedFlagName("", spec.alias));
+    for (const std::string& flag : flags) {
+      EXPECT_TRUE(help.find(flag + " ") != std::string::npos || help.find(flag + "\n") != std::string::npos)
+          << command << " has no " << flag;
+      using T = std::remove_cvref_t<decltype(member)>;
+      if constexpr (std::is_arithmetic_v<T> && !std::is_same_v<T, bool>) {
+        if (!spec.range.Bounded()) continue;
+        const double bad = std::isfinite(spec.range.lo) ? spec.range.lo - 1 : spec.range.hi + 1;
+        const robohop::testing::TempDir tmp;
+        const CliRun r =
+            RunRobohop(command + " " + args + " " + flag + " " + fields::ValueText(static_cast<T>(bad)), tmp);
+        EXPECT_EQ(r.code, 2) << command << " " << flag << " " << bad << ": " << r.err;
+        EXPECT_NE(r.err.find(flag + ": must be"), std::string::npos) << command << " " << flag << ": " << r.err;
+      }
+    }
+  });
+}
+
 TEST(OptionsFrontEnds, EveryDeclaredFieldIsReachableByItsName) {
   // The derived flags (--continuous-tau, --layers, ...) of navigate, eval
   // navigation and eval yaw: AddNavigatorFlags and AddNavigationMapFlags
@@ -501,6 +536,12 @@ TEST(OptionsFrontEnds, EveryDeclaredFieldIsReachableByItsName) {
       EXPECT_TRUE(help.find(flag + " ") != std::string::npos || help.find(flag + "\n") != std::string::npos)
           << command << " has no " << flag;
   }
+  // The evaluation commands' own options (evaluation/*.h).
+  ExpectEvalFlags<LocalizationEvalOptions>(
+      "eval localization", "--map-images m --query-images q",
+      [](CLI::App& app, LocalizationEvalOptions& o) { AddDeclaredFlags(app, o, {.name_fields = true}); }, 2);
+  ExpectEvalFlags<AssociationEvalOptions>(
+      "eval association", "dataset", [](CLI::App& app, AssociationEvalOptions& o) { AddDeclaredFlags(app, o); }, 2);
   // The simulator's options (simulation/indoor_world.h): sim teach takes
   // every field of the world, camera and teach options, sim topdown the
   // world's and the teach run's, eval navigation the camera's and the

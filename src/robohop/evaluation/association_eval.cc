@@ -24,14 +24,10 @@ namespace robohop {
 namespace fs = std::filesystem;
 
 bool AssociationEvalOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) { if (error) *error = m; return false; };
   if (!build.IsValid(error)) return false;
   for (const DescriberOptions& d : extra_describers)
     if (!d.IsValid(error)) return false;
-  if (!(min_iou >= 0 && min_iou <= 1)) return fail("min_iou must be in [0, 1], got " + std::to_string(min_iou));
-  if (!(min_area_fraction >= 0 && min_area_fraction < 1))
-    return fail("min_area_fraction must be in [0, 1), got " + std::to_string(min_area_fraction));
-  return true;
+  return fields::CheckRanges(*this, error);
 }
 
 cv::Mat ReadInstanceMask(const std::string& path) {

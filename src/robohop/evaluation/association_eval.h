@@ -28,6 +28,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "robohop/core/fields.h"
 #include "robohop/core/progress.h"
 #include "robohop/description/describer.h"
 #include "robohop/mapping/map_builder.h"
@@ -48,6 +49,20 @@ struct AssociationEvalOptions {
   // paper's 0.2%). [0, 1).
   double min_area_fraction = 0.002;
 
+  // The scalar fields, once (core/fields.h); the CLI's --min-iou and
+  // --min-segment-area (the alias) derive from it. `build` is declared by
+  // MapBuildOptions and derived on its own (the CLI's AddBuildFlags), and
+  // extra_describers (a list of structs; the CLI's --compare-npy) is checked
+  // by IsValid, so neither is listed here.
+  template <class V>
+  void Describe(V& v) {
+    v(min_iou, {.name = "min_iou", .range = fields::In(0, 1), .unit = "IoU",
+                .doc = "assign a segment to its best ground-truth instance at this IoU"});
+    v(min_area_fraction, {.name = "min_area_fraction", .range = {.lo = 0, .hi = 1, .hi_open = true},
+                          .unit = "of the image area", .doc = "do not evaluate segments under this fraction of the image",
+                          .alias = "min_segment_area"});
+  }
+  // build's and each extra describer's checks, then the declared ranges.
   bool IsValid(std::string* error) const;
 };
 

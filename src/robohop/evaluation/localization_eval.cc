@@ -16,7 +16,7 @@ namespace robohop {
 bool LocalizationEvalOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& m) { if (error) *error = m; return false; };
   if (!build.IsValid(error)) return false;
-  if (radius < 0) return fail("radius must be >= 0, got " + std::to_string(radius));
+  if (!fields::CheckRanges(*this, error)) return false;
   if (layers.empty()) return fail("layers must name at least one layer count");
   for (int l : layers)
     if (l < 0 || l > 8) return fail("layers must be in [0, 8], got " + std::to_string(l));
@@ -25,8 +25,6 @@ bool LocalizationEvalOptions::IsValid(std::string* error) const {
   for (const auto& t : inter_thresholds)
     if (t && !(std::isfinite(*t) && *t >= -1.f && *t <= 1.f))
       return fail("inter_thresholds must be in [-1, 1], got " + std::to_string(*t));
-  if (verify_frames < 0 || verify_frames > 100)
-    return fail("verify_frames must be 0 (off) or in [1, 100], got " + std::to_string(verify_frames));
   if (verify_frames > 0 && !build.keypoints.enabled())
     return fail("verify_frames needs keypoints (--keypoints sift, rootsift or orb)");
   return true;

@@ -7,6 +7,7 @@
 #include <optional>
 #include <vector>
 
+#include "robohop/core/fields.h"
 #include "robohop/mapping/map_builder.h"
 
 namespace robohop {
@@ -34,6 +35,22 @@ struct LocalizationEvalOptions {
   // build.keypoints.
   int verify_frames = 0;
 
+  // The scalar fields, once (core/fields.h); the CLI's --radius and
+  // --verify-frames derive from it. `build` is declared by MapBuildOptions
+  // and derived on its own (the CLI's AddBuildFlags, unprefixed), so it is no
+  // group here; layers, inter and inter_thresholds (lists of ints, bools and
+  // optional thetas) are checked by IsValid.
+  template <class V>
+  void Describe(V& v) {
+    v(radius, {.name = "radius", .range = fields::AtLeast(0), .unit = "frames",
+               .doc = "a query segment is correct when its best map node lies within this many frames"});
+    v(verify_frames, {.name = "verify_frames", .range = fields::In(0, 100), .unit = "frames",
+                      .doc = "keypoint verification of each query's most voted map frames (0: off; needs "
+                             "--keypoints)"});
+  }
+  // build's own checks, the declared ranges, then: layers each in [0, 8] and
+  // at least one; a setting (inter or inter_thresholds); each threshold in
+  // [-1, 1]; verify_frames needs build.keypoints.
   bool IsValid(std::string* error) const;
 };
 
