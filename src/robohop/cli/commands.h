@@ -19,6 +19,7 @@
 #include "robohop/mapping/map_builder.h"
 #include "robohop/pano/pano.h"
 #include "robohop/planning/planner.h"
+#include "robohop/simulation/demo_sequence.h"
 
 namespace robohop::cli {
 
@@ -134,8 +135,7 @@ Json RunEvalLocalization(const EvalLocalizationCommand& command);
 
 struct DemoCommand {
   std::string output_dir = "robohop_demo";
-  int frames = 24;
-  std::uint32_t seed = 1;
+  simulation::DemoSequenceOptions demo;  // --frames, --width, --height, --objects, --seed (declared)
 };
 Json RunDemo(const DemoCommand& command);
 

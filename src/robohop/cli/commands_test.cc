@@ -86,7 +86,7 @@ TEST(Demo, RunsEndToEnd) {
   testing::TempDir tmp;
   DemoCommand c;
   c.output_dir = tmp.File("demo");
-  c.frames = 12;
+  c.demo.frames = 12;
   const Json r = RunDemo(c);
   EXPECT_EQ(r["map"]["frames"], 12);
   EXPECT_EQ(r["plan"]["status"], "found");
@@ -100,7 +100,7 @@ TEST(Demo, RunsEndToEnd) {
 
 TEST(Demo, InvalidFramesRejected) {
   DemoCommand c;
-  c.frames = 1;
+  c.demo.frames = 1;
   EXPECT_THROW(RunDemo(c), Error);
 }
 

@@ -25,8 +25,10 @@ std::vector<Subcommand> CoreSubcommands() {
        [](CLI::App& app, bool& json) {
          auto c = std::make_shared<DemoCommand>();
          app.add_option("-o,--output", c->output_dir, "Output folder")->capture_default_str();
-         app.add_option("--frames", c->frames, "Number of frames")->check(CLI::Range(2, 10000))->capture_default_str();
-         app.add_option("--seed", c->seed, "Scene seed")->capture_default_str();
+         // DemoSequenceOptions as declared: --frames, --seed (today's),
+         // --width, --height, --objects; ranges checked at parse, naming the
+         // flag, frames * width * height <= 1e9 when it runs.
+         AddDeclaredFlags(app, c->demo);
          return [c, &json] { return Emit(RunDemo(*c), json, FormatDemo); };
        }},
       {"map", "Build a map file from images (folders or files, in order) or a ROS bag's image topic",

@@ -29,6 +29,7 @@
 #include "robohop/evaluation/localization_eval.h"
 #include "robohop/mapping/map_builder.h"
 #include "robohop/pano/pano.h"
+#include "robohop/simulation/demo_sequence.h"
 #include "robohop/simulation/indoor_world.h"
 #include "robohop/storage/map_store.h"
 #include "robohop/testing/testing.h"
@@ -611,6 +612,36 @@ TEST(OptionsFrontEnds, EveryDeclaredFieldIsReachableByItsName) {
     const CliRun bad = RunRobohop("pano " + tmp.File("pano.png") + " -o " + tmp.File("bad") + " --fov 180", tmp);
     EXPECT_EQ(bad.code, 2);
     EXPECT_NE(bad.err.find("--fov: must be in [1, 170], got 180"), std::string::npos) << bad.err;
+  }
+  // `demo`: every DemoSequenceOptions field by its derived flag, each given
+  // a value other than its default in one run; the images written are the
+  // sequence of those options, pixel for pixel. Out of range: exit 2, named.
+  {
+    std::string help;
+    RunNavBinary("demo --help", &help);
+    std::string args;
+    simulation::DemoSequenceOptions walk, expected;
+    int n = 0;
+    fields::ForEachField(walk, [&](const std::string& name, auto& member, const fields::Spec& spec) {
+      ++n;
+      EXPECT_TRUE(help.find(DerivedFlagName("", name) + " ") != std::string::npos) << "demo has no " << name;
+      args += " " + DerivedFlagName("", name) + " " + AnotherValue(member, spec);
+      fields::SetByName(expected, name, AnotherValue(member, spec));
+    });
+    EXPECT_EQ(n, 5);
+    robohop::testing::TempDir tmp;
+    const CliRun r = RunRobohop("demo -o " + tmp.File("demo") + args + " --json", tmp);
+    ASSERT_EQ(r.code, 0) << args << ": " << r.err;
+    const std::vector<cv::Mat> images = simulation::RenderDemoSequence(expected);
+    EXPECT_EQ(r.Json()["map"]["frames"], images.size());
+    for (std::size_t i : {std::size_t{0}, images.size() - 1}) {
+      const cv::Mat written = cv::imread(tmp.File(fmt::format("demo/images/frame_{:03d}.png", i)));
+      ASSERT_EQ(written.size(), images[i].size()) << args;
+      EXPECT_EQ(cv::norm(written, images[i], cv::NORM_INF), 0) << "demo" << args << ": frame " << i;
+    }
+    const CliRun bad = RunRobohop("demo -o " + tmp.File("bad") + " --objects 0", tmp);
+    EXPECT_EQ(bad.code, 2);
+    EXPECT_NE(bad.err.find("--objects: must be in [1, 256], got 0"), std::string::npos) << bad.err;
   }
   // --controller: every NavigatorOptions field, parsed as the CLI parses it.
   navigation::NavigatorOptions defaults;

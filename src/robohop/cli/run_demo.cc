@@ -55,9 +55,7 @@ std::pair<NodeId, int> BestObjectNode(const TopologicalMap& map, FrameId frame,
 }  // namespace
 
 Json RunDemo(const DemoCommand& c) {
-  simulation::DemoSequenceOptions demo;
-  demo.frames = c.frames;
-  demo.seed = c.seed;
+  const simulation::DemoSequenceOptions& demo = c.demo;
   RequireValid(demo, "invalid option");
   const fs::path dir(c.output_dir);
   const fs::path image_dir = dir / "images";

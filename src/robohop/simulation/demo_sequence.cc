@@ -32,14 +32,7 @@ std::vector<cv::Mat> RenderFrames(const DemoSequenceOptions& options, bool insta
 }  // namespace
 
 bool DemoSequenceOptions::IsValid(std::string* error) const {
-  auto range = [&](const char* field, int value, int lo, int hi) {
-    return Fail(error, std::string(field) + " must be in [" + std::to_string(lo) + ", " +
-                           std::to_string(hi) + "], got " + std::to_string(value));
-  };
-  if (frames < 2 || frames > 100000) return range("frames", frames, 2, 100000);
-  if (width < 64 || width > 8192) return range("width", width, 64, 8192);
-  if (height < 48 || height > 8192) return range("height", height, 48, 8192);
-  if (objects < 1 || objects > 256) return range("objects", objects, 1, 256);
+  if (!fields::CheckRanges(*this, error)) return false;
   const double pixels = static_cast<double>(frames) * width * height;
   if (pixels > 1e9) {
     return Fail(error, "frames * width * height must be <= 1e9 pixels, got " +

@@ -12,17 +12,29 @@
 
 #include <opencv2/core.hpp>
 
+#include "robohop/core/fields.h"
+
 namespace robohop::simulation {
 
 struct DemoSequenceOptions {
-  int frames = 24;        // number of images, [2, 100000]
-  int width = 320;        // pixels, [64, 8192]
-  int height = 240;       // pixels, [48, 8192]
-  int objects = 14;       // textured objects in the scene, [1, 256]
+  int frames = 24;        // number of images
+  int width = 320;        // pixels
+  int height = 240;       // pixels
+  int objects = 14;       // textured objects in the scene
   std::uint32_t seed = 1; // scene layout, colours and patterns
-  // Also: frames * width * height <= 1e9 pixels (about 3 GB of images).
 
-  // Returns false and says which field broke which rule.
+  // The fields, once (core/fields.h); `robohop demo`'s flags are derived.
+  template <class V>
+  void Describe(V& v) {
+    v(frames, {.name = "frames", .range = fields::In(2, 100000), .unit = "frames", .doc = "number of images"});
+    v(width, {.name = "width", .range = fields::In(64, 8192), .unit = "px", .doc = "image width"});
+    v(height, {.name = "height", .range = fields::In(48, 8192), .unit = "px", .doc = "image height"});
+    v(objects, {.name = "objects", .range = fields::In(1, 256), .doc = "textured objects in the scene"});
+    v(seed, {.name = "seed", .doc = "scene layout, colours and patterns"});
+  }
+  // The declared ranges (CheckRanges), then frames * width * height <= 1e9
+  // pixels (about 3 GB of images). Returns false and says which field broke
+  // which rule.
   bool IsValid(std::string* error) const;
 };
 
