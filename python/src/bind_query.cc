@@ -421,15 +421,15 @@ CLI's `query --json` object.)doc")
         r.top = top;
         r.candidates = candidates;
         r.plain = plain;
-        r.llm_url = llm_url;
-        r.llm_model = llm_model;
-        r.llm_timeout_s = llm_timeout_s;
+        r.llm.url = llm_url;
+        r.llm.model = llm_model;
+        r.llm.timeout_s = llm_timeout_s;
         return Query(map, encoder, r, include_stuff, map_name);
       },
       py::arg("map"), py::arg("text"), py::arg("encoder"), py::kw_only(), py::arg("top") = QueryRequest{}.top,
       py::arg("candidates") = QueryRequest{}.candidates, py::arg("plain") = false, py::arg("include_stuff") = false,
-      py::arg("llm_url") = "", py::arg("llm_model") = QueryRequest{}.llm_model,
-      py::arg("llm_timeout_s") = QueryRequest{}.llm_timeout_s, py::arg("map_name") = "",
+      py::arg("llm_url") = "", py::arg("llm_model") = QueryRequest{}.llm.model,
+      py::arg("llm_timeout_s") = QueryRequest{}.llm.timeout_s, py::arg("map_name") = "",
       R"doc(query(map, text, encoder, *, top=5, candidates=3, plain=False, include_stuff=False,
       llm_url="", llm_model="gpt-4o-mini", llm_timeout_s=20.0, map_name="") -> QueryAnswer
 

@@ -20,7 +20,7 @@ namespace robohop::cli {
 // with a fallback to it and searched as target near reference) on the map's
 // CLIP text encoder (OpenMapClip; nodes the map flagged as stuff skipped
 // unless include_stuff), its JSON written by report::QueryJson. The request
-// fields (text, top, candidates, plain, llm_*) are QueryRequest's. Throws
+// fields (text, top, candidates, plain, llm.*) are QueryRequest's. Throws
 // robohop::Error when the map has no CLIP vectors (naming the map and
 // --clip-model), the CLIP model's width differs from the map's, ...
 struct QueryCommand : QueryRequest {

@@ -17,10 +17,12 @@ std::vector<Subcommand> ModelSubcommands() {
          app.add_option("--clip-model", c->clip_model, "CLIP model folder (default: the one the map was built with)");
          AddDeviceFlag(app, c->device, "Device for the CLIP text encoder");
          // The request's options as declared (queries/answer.h): --top,
-         // --candidates, --plain, --llm-url (--llm), --llm-model,
-         // --llm-timeout-s (--llm-timeout).
+         // --candidates, --plain and its group llm (LlmOptions): --llm-url
+         // (--llm), --llm-model, --llm-timeout-s (--llm-timeout),
+         // --llm-api-key-env.
          QueryRequest& request = *c;
-         AddDeclaredFlags(app, request, {.switches = {"plain"}});
+         AddDeclaredFlags(app, request,
+                          {.aliases = {{"llm.url", "--llm"}, {"llm.timeout_s", "--llm-timeout"}}, .switches = {"plain"}});
          // The LLM client's own rules (LlmOptions::IsValid) name its fields.
          SetsField(app.get_option("--llm"), "LlmOptions.url");
          SetsField(app.get_option("--llm-model"), "LlmOptions.model");

@@ -29,6 +29,7 @@
 #include "robohop/evaluation/localization_eval.h"
 #include "robohop/mapping/map_builder.h"
 #include "robohop/pano/pano.h"
+#include "robohop/queries/answer.h"
 #include "robohop/simulation/demo_sequence.h"
 #include "robohop/simulation/indoor_world.h"
 #include "robohop/storage/map_store.h"
@@ -642,6 +643,29 @@ TEST(OptionsFrontEnds, EveryDeclaredFieldIsReachableByItsName) {
     const CliRun bad = RunRobohop("demo -o " + tmp.File("bad") + " --objects 0", tmp);
     EXPECT_EQ(bad.code, 2);
     EXPECT_NE(bad.err.find("--objects: must be in [1, 256], got 0"), std::string::npos) << bad.err;
+  }
+  // `query`: QueryRequest with its group llm (LlmOptions, one declaration):
+  // every field by its derived flag as model_table.cc adds them, listed in
+  // query --help with today's --llm and --llm-timeout; the LLM timeout's
+  // range (0, 3600] refused at parse naming the flag.
+  {
+    EXPECT_EQ(ExpectEveryFieldSetByItsFlag<QueryRequest>(
+                  "query flags",
+                  [](CLI::App& app, QueryRequest& o) {
+                    AddDeclaredFlags(app, o, {.aliases = {{"llm.url", "--llm"}, {"llm.timeout_s", "--llm-timeout"}},
+                                              .switches = {"plain"}});
+                  }),
+              3 + 4);
+    std::string help;
+    RunNavBinary("query --help", &help);
+    std::vector<std::string> flags{"--llm", "--llm-timeout"};
+    for (const std::string& name : fields::Names<QueryRequest>()) flags.push_back(DerivedFlagName("", name));
+    for (const std::string& flag : flags)
+      EXPECT_TRUE(help.find(flag + " ") != std::string::npos) << "query has no " << flag;
+    robohop::testing::TempDir tmp;
+    const CliRun bad = RunRobohop("query m.db chair --llm-timeout 5000", tmp);
+    EXPECT_EQ(bad.code, 2);
+    EXPECT_NE(bad.err.find("--llm-timeout: must be in (0, 3600], got 5000"), std::string::npos) << bad.err;
   }
   // --controller: every NavigatorOptions field, parsed as the CLI parses it.
   navigation::NavigatorOptions defaults;

@@ -144,10 +144,8 @@ bool LlmOptions::IsValid(std::string* error) const {
     return fail("LlmOptions.url '" + url + "' " + why);
   }
   if (Trim(model).empty()) return fail("LlmOptions.model is empty");
-  if (!std::isfinite(timeout_s) || timeout_s <= 0) {
-    return fail("LlmOptions.timeout_s must be > 0 seconds (got " + std::to_string(timeout_s) + ")");
-  }
-  if (timeout_s > 3600) return fail("LlmOptions.timeout_s must be at most 3600 seconds");
+  std::string range;
+  if (!fields::CheckRanges(*this, &range)) return fail("LlmOptions." + range);
   return true;
 }
 

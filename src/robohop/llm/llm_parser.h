@@ -8,6 +8,8 @@
 #include <optional>
 #include <string>
 
+#include "robohop/core/fields.h"
+
 namespace robohop {
 
 // The parsed query: both fields trimmed, lower-case, non-empty, <= 200 chars.
@@ -25,7 +27,20 @@ struct LlmOptions {
   // when set and non-empty. Empty name: never send a key.
   std::string api_key_env = "ROBOHOP_LLM_API_KEY";
 
-  // False with *error naming the field at fault (url, model, timeout_s).
+  // The fields, once (core/fields.h); `query` takes them as the group llm
+  // of QueryRequest (--llm-url, --llm-model, ...).
+  template <class V>
+  void Describe(V& v) {
+    v(url, {.name = "url", .doc = "OpenAI-compatible endpoint parsing relational queries (\"\": built-in)"});
+    v(model, {.name = "model", .doc = "the LLM's model name"});
+    v(timeout_s, {.name = "timeout_s", .range = fields::OpenClosed(0, 3600), .unit = "s",
+                  .doc = "LLM request timeout (connection, read and write)"});
+    v(api_key_env, {.name = "api_key_env",
+                    .doc = "environment variable holding the API key (sent as a bearer token; \"\": none)"});
+  }
+  // The declared range (CheckRanges: "LlmOptions.timeout_s must be in (0,
+  // 3600], got 0"), then a url that parses and a model that is not blank;
+  // false with *error naming the field at fault (url, model, timeout_s).
   bool IsValid(std::string* error) const;
 };
 

@@ -27,15 +27,11 @@ QueryParse ParseQuery(const QueryRequest& request) {
   RequireValid(request);
   QueryParse p;
   if (request.plain) return p;
-  if (request.llm_url.empty()) {
+  if (request.llm.url.empty()) {
     p.relational = ParseRelational(request.text);
     return p;
   }
-  LlmOptions lo;
-  lo.url = request.llm_url;
-  lo.model = request.llm_model;
-  lo.timeout_s = request.llm_timeout_s;
-  const LlmRelationalParser parser(lo);
+  const LlmRelationalParser parser(request.llm);
   auto fallback = [](const std::string& s) -> std::optional<LlmRelationalParse> {
     const auto q = ParseRelational(s);
     if (!q) return std::nullopt;

@@ -13,6 +13,7 @@
 
 #include "robohop/core/fields.h"
 #include "robohop/core/map.h"
+#include "robohop/llm/llm_parser.h"
 #include "robohop/queries/relational.h"
 #include "robohop/queries/text_encoder.h"
 #include "robohop/queries/text_query.h"
@@ -36,9 +37,9 @@ struct QueryRequest {
   int top = 5;                  // plain queries: results, >= 1
   int candidates = 3;           // relational: candidates per side, >= 1
   bool plain = false;           // never parse as relational
-  std::string llm_url;          // "" = built-in parser only (llm/llm_parser.h LlmOptions::url)
-  std::string llm_model = "gpt-4o-mini";
-  double llm_timeout_s = 20;
+  // The LLM parser of relational queries (llm/llm_parser.h): url "" = the
+  // built-in parser only; names llm.url, llm.model, llm.timeout_s, ...
+  LlmOptions llm;
 
   template <class V>
   void Describe(V& v) {
@@ -46,11 +47,7 @@ struct QueryRequest {
     v(candidates, {.name = "candidates", .range = fields::AtLeast(1),
                    .doc = "relational queries: CLIP candidates of the target and of the reference"});
     v(plain, {.name = "plain", .doc = "never parse the text as a relational query"});
-    v(llm_url, {.name = "llm_url", .doc = "OpenAI-compatible endpoint parsing relational queries (\"\": built-in)",
-                .alias = "llm"});
-    v(llm_model, {.name = "llm_model", .doc = "the LLM's model name"});
-    v(llm_timeout_s, {.name = "llm_timeout_s", .range = fields::Above(0), .unit = "s", .doc = "LLM request timeout",
-                      .alias = "llm_timeout"});
+    v.Group("llm", llm);
   }
   // False with *error naming the field (text, top, candidates, ...).
   bool IsValid(std::string* error) const;

@@ -69,8 +69,8 @@ TEST(AnswerQuery, PlainRequestAndExcludedNodes) {
 
 TEST(AnswerQuery, UnreachableLlmFallsBackWithAWarning) {
   QueryRequest r = Request("the closest chair to the window");
-  r.llm_url = "http://127.0.0.1:1/v1";
-  r.llm_timeout_s = 2;
+  r.llm.url = "http://127.0.0.1:1/v1";
+  r.llm.timeout_s = 2;
   const QueryParse p = ParseQuery(r);
   ASSERT_TRUE(p.relational);
   EXPECT_EQ(p.parser, QueryParser::kBuiltIn);
@@ -100,7 +100,7 @@ TEST(AnswerQuery, InvalidRequestsNameTheField) {
   candidates.candidates = 0;
   EXPECT_EQ(message(candidates), "query: candidates must be >= 1, got 0");
   QueryRequest llm = Request("the closest chair to the window");
-  llm.llm_url = "not a url";
+  llm.llm.url = "not a url";
   EXPECT_THROW(ParseQuery(llm), Error);
   EXPECT_TRUE(e.calls.empty());
 }
