@@ -27,6 +27,8 @@
 #include "robohop/core/rle.h"
 #include "robohop/evaluation/association_eval.h"
 #include "robohop/evaluation/localization_eval.h"
+#include "robohop/evaluation/navigation_eval.h"
+#include "robohop/evaluation/yaw_eval.h"
 #include "robohop/mapping/map_builder.h"
 #include "robohop/pano/pano.h"
 #include "robohop/queries/answer.h"
@@ -544,6 +546,18 @@ TEST(OptionsFrontEnds, EveryDeclaredFieldIsReachableByItsName) {
       [](CLI::App& app, LocalizationEvalOptions& o) { AddDeclaredFlags(app, o, {.name_fields = true}); }, 2);
   ExpectEvalFlags<AssociationEvalOptions>(
       "eval association", "dataset", [](CLI::App& app, AssociationEvalOptions& o) { AddDeclaredFlags(app, o); }, 2);
+  ExpectEvalFlags<YawEvalOptions>(
+      "eval yaw", "pano.png",
+      [](CLI::App& app, YawEvalOptions& o) {
+        AddDeclaredFlags(app, o, {.switches = {"trace"}, .name_fields = true});
+      },
+      6);
+  ExpectEvalFlags<NavigationEvalOptions>(
+      "eval navigation", "--seeds 1",
+      [](CLI::App& app, NavigationEvalOptions& o) {
+        AddDeclaredFlags(app, o, {.switches = {"trace"}, .name_fields = true});
+      },
+      7);
   // The simulator's options (simulation/indoor_world.h): sim teach takes
   // every field of the world, camera and teach options, sim topdown the
   // world's and the teach run's, eval navigation the camera's and the

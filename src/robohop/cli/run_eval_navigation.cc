@@ -276,8 +276,10 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
                                 "Closed-loop navigation in the simulator: SR, SPL, soft SPL per setting, "
                                 "mode and split");
   n->add_option("--seeds", *seeds, "World seeds: N, A-B or a comma list")->capture_default_str();
-  n->add_option("--episodes", c->eval.episodes, "Episodes (goal objects) per seed")
-      ->check(CLI::Range(1, 10000))->capture_default_str();
+  // --episodes, --max-steps, --success-distance, --output-dir (and today's
+  // --output), --trace (a switch), --random-turn-probability,
+  // --bumper-recovery: NavigationEvalOptions::Describe.
+  AddDeclaredFlags(*n, c->eval, {.switches = {"trace"}, .name_fields = true});
   n->add_option("--mode", *modes, "continuous, discrete or both (repeatable, comma list)")
       ->delimiter(',')->check(EnumNameCheck<navigation::ControllerMode>({"both"}))->capture_default_str();
   n->add_option("--split", *splits, "easy (3 m), hard (5 m), full (teach start) or all")
@@ -285,13 +287,8 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
   n->add_option("--setting", *settings, "classical, ground-truth, random-walk or all")
       ->delimiter(',')->check(CLI::IsMember({"classical", "ground-truth", "random-walk", "all"}))
       ->capture_default_str();
-  n->add_option("--output", c->eval.output_dir, "Write episodes.csv, episodes.json and failures/*.png here");
   n->add_option("--threads", c->eval.threads, "Worker threads (0: all hardware threads)")
       ->check(CLI::Range(0, 1024))->capture_default_str();
-  SetsField(n->add_option("--max-steps", c->eval.max_steps, "Step budget per episode")
-      ->check(CLI::Range(1, 1000000))->capture_default_str(), "max_steps");
-  SetsField(n->add_option("--success-distance", c->eval.success_distance, "Success radius around the goal object (m)")
-      ->check(CLI::PositiveNumber)->capture_default_str(), "success_distance");
   n->add_option_function<std::string>(
        "--match-threshold",
        [c](const std::string& t) {
@@ -326,16 +323,15 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
   AddDeclaredFlags(*n, c->eval.camera);
   AddDeclaredFlags(*n, c->eval.robot, {.prefix = "robot"});
   n->add_flag("!--no-episodes", c->list_episodes, "Leave the per-episode array out of the JSON");
-  n->add_flag("--trace", c->eval.trace,
-              "JSON: every step of every episode (distance to the goal, state, plan node, area ratio, matches)");
 
   auto y = std::make_shared<EvalYawCommand>();
   auto yaw_modes = std::make_shared<std::vector<std::string>>(std::vector<std::string>{"continuous", "discrete"});
   auto* w = eval.add_subcommand("yaw", "Pure rotation on a panorama: turn to bring a goal segment to the "
                                        "image centre");
   w->add_option("panorama", y->panorama, "Equirectangular panorama image")->required();
-  SetsField(w->add_option("--trials", y->eval.trials, "Trials per mode")->check(CLI::Range(1, 100000))->capture_default_str(), "trials");
-  w->add_option("--seed", y->eval.seed, "Seed of goals and start headings")->capture_default_str();
+  // --trials, --seed, --max-steps, --dt, --tolerance, --trace (a switch):
+  // YawEvalOptions::Describe.
+  AddDeclaredFlags(*w, y->eval, {.switches = {"trace"}, .name_fields = true});
   w->add_option("--frames", y->eval.split.frames, "Map views over the full turn")
       ->check(CLI::Range(2, 3600))->capture_default_str();
   w->add_option("--fov", y->eval.split.fov_deg, "View field of view (deg)")->check(CLI::Range(1.0, 170.0))
@@ -344,8 +340,6 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
   w->add_option("--height", y->eval.split.height, "View height")->check(CLI::Range(16, 8192))->capture_default_str();
   w->add_option("--mode", *yaw_modes, "continuous and/or discrete (comma list)")
       ->delimiter(',')->check(EnumNameCheck<navigation::ControllerMode>())->capture_default_str();
-  w->add_option("--max-steps", y->eval.max_steps, "Step budget per trial")->check(CLI::Range(1, 100000))
-      ->capture_default_str();
   AddNavigatorFlags(*w, y->eval.navigator,  // today's names of some fields kept beside the derived ones
                     {{"discrete.verify_frame_hops", "--verify-frame-hops"},
                      {"discrete.goal_align_min_matches", "--goal-align-min-matches"},
@@ -353,11 +347,8 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
                      {"continuous.goal_align_frame_hops", "--goal-frame-align-hops"},
                      {"continuous.goal_align_views", "--goal-frame-views"},
                      {"discrete.goal_align_views", "--goal-align-views"}});
-  w->add_flag("--trace", y->eval.trace, "JSON: every step of every trial (heading, state, matches, false matches)");
   AddNavigationMapFlags(*w, y->eval.navigation_map);  // --layers, --stuff-*-fraction, --retriangulate
   AddKeypointFlags(*w, y->eval.build);  // the map's inter-image association (--keypoints, --association)
-  SetsField(w->add_option("--tolerance", y->eval.tolerance, "Success: goal within this fraction of the width of the centre")
-      ->check(CLI::Range(0.001, 0.5))->capture_default_str(), "tolerance");
 
   NestedAction nav_action{n, [c, seeds, modes, splits, settings, &json] {
                             c->eval.seeds = ParseSeedList(*seeds);

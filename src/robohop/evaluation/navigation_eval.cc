@@ -41,16 +41,12 @@ bool NavigationEvalOptions::IsValid(std::string* error) const {
         return fail(std::string(what) + ": unknown value " + std::to_string(static_cast<int>(s)));
     return true;
   };
+  if (!fields::CheckRanges(*this, error)) return false;
   if (seeds.empty()) return fail("seeds must not be empty");
-  if (episodes < 1 || episodes > 10000) return fail("episodes must be in [1, 10000]");
   if (!members(modes, "modes")) return false;
   if (!members(splits, "splits")) return false;
   if (!members(settings, "settings")) return false;
-  if (max_steps < 1 || max_steps > 1000000) return fail("max_steps must be in [1, 1e6]");
-  if (!(success_distance > 0)) return fail("success_distance must be > 0");
   if (threads < 0) return fail("threads must be >= 0");
-  if (!(random_turn_probability >= 0 && random_turn_probability <= 1))
-    return fail("random_turn_probability must be in [0, 1]");
   return world.IsValid(error) && camera.IsValid(error) && robot.IsValid(error) && teach.IsValid(error) &&
          build.IsValid(error) && navigation_map.IsValid(error) && navigator.IsValid(error) &&
          navigator_ground_truth.IsValid(error);

@@ -92,6 +92,34 @@ struct NavigationEvalOptions {
   navigation::NavigatorOptions navigator_ground_truth;
 
   NavigationEvalOptions();
+  // The scalar fields, once (core/fields.h); eval navigation's --episodes,
+  // --max-steps, --success-distance, --output-dir (today's --output),
+  // --trace (a switch), --random-turn-probability and --bumper-recovery
+  // derive from it. Not listed: seeds, modes, splits and settings (lists,
+  // checked by IsValid; the CLI's --seeds, --mode, --split, --setting),
+  // threads (how it runs, not what; the CLI's --threads), and the nested
+  // options, which eval navigation derives on their own (AddNavigatorFlags,
+  // AddNavigationMapFlags, the camera's and the robot's AddDeclaredFlags)
+  // or sets itself (world, teach, build, navigator_ground_truth).
+  template <class V>
+  void Describe(V& v) {
+    using fields::Above, fields::In;
+    v(episodes, {.name = "episodes", .range = In(1, 10000), .doc = "episodes (goal objects) per seed"});
+    v(max_steps, {.name = "max_steps", .range = In(1, 1000000), .unit = "steps", .doc = "step budget per episode"});
+    v(success_distance, {.name = "success_distance", .range = Above(0), .unit = "m",
+                         .doc = "success radius around the goal object"});
+    v(output_dir, {.name = "output_dir", .doc = "write episodes.csv, episodes.json and failures/*.png here",
+                   .alias = "output"});
+    v(trace, {.name = "trace",
+              .doc = "JSON: every step of every episode (distance to the goal, state, plan node, area ratio, "
+                     "matches)"});
+    v(random_turn_probability, {.name = "random_turn_probability", .range = In(0, 1),
+                                .doc = "random walk: the probability of a new random turn each step"});
+    v(bumper_recovery, {.name = "bumper_recovery",
+                        .doc = "after a blocked translation, turn in place 3 steps and drive straight 3 steps"});
+  }
+  // The declared ranges, then: seeds, modes, splits and settings not empty
+  // (each a declared name); threads >= 0; the nested options valid.
   bool IsValid(std::string* error) const;
 };
 

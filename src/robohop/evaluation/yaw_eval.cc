@@ -76,15 +76,12 @@ bool YawEvalOptions::IsValid(std::string* error) const {
   if (!split.IsValid(error)) return false;
   if (!build.IsValid(error)) return false;
   if (!navigation_map.IsValid(error)) return false;
-  if (trials < 1 || trials > 100000) return fail("trials must be in [1, 100000]");
+  if (!fields::CheckRanges(*this, error)) return false;
   if (modes.empty()) return fail("modes must not be empty");
   for (const navigation::ControllerMode m : modes)
     if (std::none_of(EnumNames(m).begin(), EnumNames(m).end(), [&](const auto& n) { return n.value == m; }))
       return fail("mode must be " + fields::EnumChoices<navigation::ControllerMode>() + ", got " +
                   std::to_string(static_cast<int>(m)));
-  if (max_steps < 1 || max_steps > 100000) return fail("max_steps must be in [1, 100000]");
-  if (!(dt > 0 && dt <= 10)) return fail("dt must be in (0, 10]");
-  if (!(tolerance > 0 && tolerance <= 0.5)) return fail("tolerance must be in (0, 0.5]");
   return navigator.IsValid(error);
 }
 

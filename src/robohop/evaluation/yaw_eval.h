@@ -18,6 +18,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "robohop/core/fields.h"
 #include "robohop/mapping/map_builder.h"
 #include "robohop/navigation/navigator.h"
 #include "robohop/pano/pano.h"
@@ -46,6 +47,26 @@ struct YawEvalOptions {
   // The controllers (mode set per trial); pure-rotation settings below.
   navigation::NavigatorOptions navigator;
   YawEvalOptions();
+  // The scalar fields, once (core/fields.h); eval yaw's --trials, --seed,
+  // --max-steps, --dt, --tolerance and --trace derive from it. The nested
+  // options are not listed: eval yaw derives `navigator` and
+  // `navigation_map` on their own (AddNavigatorFlags, AddNavigationMapFlags,
+  // unprefixed), sets `build`'s keypoint fields alone and `split` by its own
+  // flags (other ranges than pano's: at least 2 views); `modes` (a list of
+  // enums) is checked by IsValid.
+  template <class V>
+  void Describe(V& v) {
+    using fields::In, fields::OpenClosed;
+    v(trials, {.name = "trials", .range = In(1, 100000), .doc = "trials per mode"});
+    v(seed, {.name = "seed", .doc = "seed of the goals and start headings"});
+    v(max_steps, {.name = "max_steps", .range = In(1, 100000), .unit = "steps", .doc = "step budget per trial"});
+    v(dt, {.name = "dt", .range = OpenClosed(0, 10), .unit = "s", .doc = "seconds per step"});
+    v(tolerance, {.name = "tolerance", .range = OpenClosed(0, 0.5), .unit = "of the image width",
+                  .doc = "success: the goal within this fraction of the width of the centre"});
+    v(trace, {.name = "trace", .doc = "JSON: every step of every trial (heading, state, matches, false matches)"});
+  }
+  // split's, build's and navigation_map's checks, the declared ranges, then:
+  // modes not empty and each a ControllerMode; navigator valid.
   bool IsValid(std::string* error) const;
 };
 
