@@ -137,12 +137,11 @@ void FromPython(T& member, const py::handle& v, const std::string& where) {
     if (!py::isinstance<py::str>(v))
       throw py::type_error(where + ": expected a str (" + choices + "), got " + PyTypeName(v));
     const std::string name = v.cast<std::string>();
-    for (const auto& n : EnumNames(T{}))
-      if (name == n.name) {
-        member = n.value;
-        return;
-      }
-    throw py::value_error(where + ": must be " + choices + ", got " + PyQuote(name));
+    try {
+      member = fields::ParseEnum<T>(name, where);  // the declared names (and their aliases)
+    } catch (const Error&) {
+      throw py::value_error(where + ": must be " + choices + ", got " + PyQuote(name));
+    }
   } else if constexpr (std::is_integral_v<T>) {
     if (py::isinstance<py::bool_>(v) || !PyIndex_Check(v.ptr()))  // int, numpy integers
       throw py::type_error(where + ": expected an int, got " + PyTypeName(v));
