@@ -50,12 +50,17 @@ Segment MakeSegment(RleMask mask) {
 }
 
 const char* EdgeTypeName(EdgeType type) {
-  return type == EdgeType::kIntra ? "intra" : "inter";
+  switch (type) {
+    case EdgeType::kIntra: return "intra";
+    case EdgeType::kInter: return "inter";
+    case EdgeType::kCrossSession: return "cross-session";
+  }
+  return "unknown";
 }
 
-Edge MakeEdge(NodeId a, NodeId b, EdgeType type, float similarity) {
+Edge MakeEdge(NodeId a, NodeId b, EdgeType type, float similarity, std::uint32_t inliers) {
   if (b < a) std::swap(a, b);
-  return Edge{a, b, type, similarity};
+  return Edge{a, b, type, similarity, inliers};
 }
 
 void FrameKeypoints::Validate(int width, int height, std::size_t segments, const std::string& what) const {

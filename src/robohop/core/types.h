@@ -18,6 +18,9 @@ struct Frame {
   std::string source_path;  // where the image was read from ("" if generated)
   int width = 0;            // pixels
   int height = 0;           // pixels
+  // Index into TopologicalMap::sessions of the traversal this frame belongs
+  // to (0 in a map of one session). A session's frames are contiguous.
+  std::uint32_t session = 0;
 };
 
 // Axis-aligned pixel box, inclusive-exclusive: [x, x+width) x [y, y+height).
@@ -50,22 +53,30 @@ struct Node {
 };
 
 enum class EdgeType : std::uint8_t {
-  kIntra = 0,  // between segments of one image (Delaunay / complete)
-  kInter = 1,  // between segments of two images (descriptor association)
+  kIntra = 0,         // between segments of one image (Delaunay / complete)
+  kInter = 1,         // between segments of two images of one session (Eq. 1)
+  kCrossSession = 2,  // between segments of two sessions (verified link, sessions/)
 };
 
-const char* EdgeTypeName(EdgeType type);  // "intra" / "inter"
+// "intra" / "inter" / "cross-session".
+const char* EdgeTypeName(EdgeType type);
+// Inter-image and cross-session edges join two images (planning cost 0).
+inline bool JoinsImages(EdgeType type) { return type != EdgeType::kIntra; }
 
 // An undirected edge in canonical form: source < target.
 struct Edge {
   NodeId source;
   NodeId target;
   EdgeType type = EdgeType::kIntra;
-  float similarity = 0.f;  // descriptor dot product (inter), 0 for intra
+  float similarity = 0.f;  // descriptor dot product (inter, cross-session), 0 for intra
+  // Cross-session edges: the verified matches (keypoint inliers, or segment
+  // matches agreeing with the frames' shift) of the frame pair that carried
+  // the link; 0 for the other types.
+  std::uint32_t inliers = 0;
 };
 
 // Canonical constructor: orders the endpoints so that source < target.
-Edge MakeEdge(NodeId a, NodeId b, EdgeType type, float similarity = 0.f);
+Edge MakeEdge(NodeId a, NodeId b, EdgeType type, float similarity = 0.f, std::uint32_t inliers = 0);
 
 // Local features of one frame (keypoints/keypoints.h detects and matches
 // them): positions at the frame's processing size, one descriptor of
