@@ -15,12 +15,12 @@ namespace robohop {
 // One traversal of a multi-session map (one `robohop map` run, or one input
 // of `robohop merge`). Its frames are contiguous in TopologicalMap::frames.
 struct Session {
-  std::string id;       // stable: 32 lower-case hex digits, never changed by a merge
-  std::string name;     // the user's name for it ("day_left", "night"), may be ""
-  std::string created;  // ISO 8601 UTC, "2026-12-22T06:30:00Z"; "" when unknown
-  std::string source;   // where its images came from (folder, list, bag), may be ""
-  std::string build_options_json;  // the options it was built with (mapping/ reads them)
-  std::string descriptor_name;     // e.g. "classical-v1"
+  std::string id{};       // stable: 32 lower-case hex digits, never changed by a merge
+  std::string name{};     // the user's name for it ("day_left", "night"), may be ""
+  std::string created{};  // ISO 8601 UTC, "2026-12-22T06:30:00Z"; "" when unknown
+  std::string source{};   // where its images came from (folder, list, bag), may be ""
+  std::string build_options_json{};  // the options it was built with (mapping/ reads them)
+  std::string descriptor_name{};     // e.g. "classical-v1"
   std::int64_t descriptor_dim = 0;
 };
 
