@@ -3,6 +3,8 @@
 #include <signal.h>
 
 #include <cerrno>
+#include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -65,7 +67,85 @@ void RemoveStalePartials(const std::string& path) {
   }
 }
 
+// FNV-1a, 128 bits (offset basis and prime of the FNV specification).
+class Fnv128 {
+ public:
+  void Bytes(const void* data, std::size_t n) {
+    const auto* p = static_cast<const unsigned char*>(data);
+    for (std::size_t i = 0; i < n; ++i) {
+      h_ ^= p[i];
+      h_ *= kPrime;
+    }
+  }
+  void Int(std::uint64_t v) {
+    unsigned char le[8];
+    for (int i = 0; i < 8; ++i) le[i] = static_cast<unsigned char>(v >> (8 * i));
+    Bytes(le, sizeof le);
+  }
+  void Text(const std::string& s) {  // length first: no two sequences of texts hash alike by concatenation
+    Int(s.size());
+    Bytes(s.data(), s.size());
+  }
+  std::string Hex() const {
+    char out[33];
+    std::snprintf(out, sizeof out, "%016llx%016llx", static_cast<unsigned long long>(h_ >> 64),
+                  static_cast<unsigned long long>(h_ & ~std::uint64_t{0}));
+    return out;
+  }
+
+ private:
+  using U128 = unsigned __int128;
+  static constexpr U128 kPrime = (U128{1} << 88) | 0x13B;  // 2^88 + 2^8 + 0x3b
+  U128 h_ = (U128{0x6c62272e07bb0142ULL} << 64) | 0x62b821756295c58dULL;
+};
+
+// "day_left" for ".../day_left.db" and for its SaveNewMap partial file
+// ".../day_left.db.partial-<pid>-<n>".
+std::string MapStem(const std::string& map_path) {
+  std::string name = fs::path(map_path).filename().string();
+  const std::size_t partial = name.rfind(".partial-");
+  if (partial != std::string::npos && partial > 0) {
+    const std::string rest = name.substr(partial + 9);
+    const std::size_t dash = rest.find('-');
+    if (dash != std::string::npos && dash > 0 && dash + 1 < rest.size() &&
+        rest.find_first_not_of("0123456789") == dash &&
+        rest.find_first_not_of("0123456789", dash + 1) == std::string::npos)
+      name.resize(partial);
+  }
+  return fs::path(name).stem().string();
+}
+
 }  // namespace
+
+namespace storage_internal {
+Session ImplicitSession(const std::vector<Frame>& frames, std::size_t nodes, const std::string& descriptor_name,
+                        std::int64_t descriptor_dim, const std::string& build_options_json,
+                        const std::string& map_path) {
+  Fnv128 h;
+  h.Text("robohop implicit session 1");
+  h.Text(descriptor_name);
+  h.Text(build_options_json);
+  h.Int(frames.size());
+  for (const Frame& f : frames) {
+    h.Text(f.source_path);
+    h.Int(static_cast<std::uint64_t>(f.width));
+    h.Int(static_cast<std::uint64_t>(f.height));
+  }
+  h.Int(nodes);
+  Session s;
+  s.id = h.Hex();
+  s.name = MapStem(map_path);
+  s.build_options_json = build_options_json;
+  s.descriptor_name = descriptor_name;
+  s.descriptor_dim = descriptor_dim;
+  return s;
+}
+}  // namespace storage_internal
+
+Session ImplicitSession(const TopologicalMap& map, const std::string& map_path) {
+  return storage_internal::ImplicitSession(map.frames, map.NumNodes(), map.descriptor_name, map.descriptors.cols(),
+                                           map.build_options_json, map_path);
+}
 
 bool MapStoreOptions::IsValid(std::string* error) const {
   if (busy_timeout_ms <= 0) {

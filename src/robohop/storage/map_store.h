@@ -1,7 +1,9 @@
 // Map files: one SQLite database per map (like COLMAP's), behind an
 // interface. Tables: metadata (schema version, options, descriptor name,
-// a completeness flag), frames, segments (RLE blobs), descriptors (typed
-// blobs with dtype and dimension, checked on read), clip, edges.
+// a completeness flag), sessions, frames (each in one session), segments
+// (RLE blobs), descriptors (typed blobs with dtype and dimension, checked on
+// read), clip, edges (intra, inter, cross-session with inliers), keypoints,
+// stale node marks.
 #pragma once
 
 #include <functional>
@@ -15,7 +17,10 @@
 namespace robohop {
 
 // Schema version written by this build; maps with a newer one are refused.
-inline constexpr int kMapSchemaVersion = 2;
+// 2 added the keypoints table; 3 the sessions (a sessions table, a session
+// per frame, cross-session edges with inliers, stale node marks). Older
+// files are read as they are and migrated when opened read-write.
+inline constexpr int kMapSchemaVersion = 3;
 
 // What Load reads. Commands that need only the graph (plan, info) leave out
 // the masks (segments keep their geometry: bbox, area, centroid; the mask
@@ -32,12 +37,20 @@ class MapStore {
   virtual ~MapStore() = default;
   // Loads and validates the whole map. Throws robohop::Error naming the file
   // when it is not a robohop map, is corrupt, is incomplete, or has a newer
-  // schema. Edges come back in the order they were first stored. O(file size).
+  // schema. Edges come back in the order they were first stored. `sessions`
+  // always holds at least one record: a file written before schema 3 loads
+  // as its ImplicitSession. O(file size).
   virtual TopologicalMap Load(const MapParts& parts) = 0;
   TopologicalMap Load() { return Load(MapParts{}); }
   // Writes `map` in one transaction. Rows of frames >= `first_new_frame` and
   // every edge not yet stored are inserted; frames below it must already be
-  // stored unchanged (appending never recomputes old frames). On any error
+  // stored unchanged (appending never recomputes old frames). Sessions: a
+  // map without records (`sessions` empty) is stored as one session, the
+  // file's own record when it has one, else its ImplicitSession; a map with
+  // records must begin with the stored ones (same ids; their other fields
+  // are rewritten), later ones are added. Every record needs a 32-hex-digit
+  // id, build options that are empty or JSON, and the map's descriptor name
+  // and dimension. Stale marks are replaced by the map's. On any error
   // the transaction rolls back and the file is left as before.
   virtual void Save(const TopologicalMap& map, FrameId first_new_frame) = 0;
   // Number of frames stored (0 for a new file).
@@ -98,6 +111,18 @@ struct MapStoreOptions {
 std::unique_ptr<MapStore> OpenMapStore(const std::string& path, OpenMode mode);
 std::unique_ptr<MapStore> OpenMapStore(const std::string& path, OpenMode mode,
                                        const MapStoreOptions& options);
+
+// The session record of a map that has none (a file written before schema
+// 3, or a map made in memory, `sessions` empty, when first stored): id = the
+// FNV-1a 128-bit hash (32 hex digits) of the map's descriptor name, build
+// options JSON, frames (source path, width, height, in order) and node
+// count, so a read-only load, every later load and the migration of the
+// same file give the same id (the migration stores it, so frames appended
+// later do not change it); name = the stem of the map file's name
+// ("day_left" for "runs/day_left.db"; a SaveNewMap partial file's name is
+// that of the map it becomes); created and source "" (unknown); the map's
+// build options, descriptor name and dimension (descriptors.cols()).
+Session ImplicitSession(const TopologicalMap& map, const std::string& map_path);
 
 // Convenience: OpenMapStore(path, kReadOnly)->Load(parts).
 TopologicalMap LoadMap(const std::string& path, const MapParts& parts = {});

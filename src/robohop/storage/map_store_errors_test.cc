@@ -145,7 +145,37 @@ INSTANTIATE_TEST_SUITE_P(
                "descriptors would need 9 x 65536 floats, more than the file's"},
         Damage{"BadDescriptorDimMetadata",
                "UPDATE metadata SET value = 'eight' WHERE key = 'descriptor_dim'",
-               "metadata 'descriptor_dim' = 'eight'"}),
+               "metadata 'descriptor_dim' = 'eight'"},
+        // Issue 26: session rows.
+        Damage{"MissingSessionsTable", "DROP TABLE sessions", "is not a robohop map (table 'sessions' is missing)"},
+        Damage{"NoSessionRecord", "DELETE FROM sessions",
+               "is corrupt: it has no session records (schema 3 stores at least one)"},
+        Damage{"SessionIdNotHex", "UPDATE sessions SET id = 'Day-Left' WHERE session = 0",
+               "is corrupt: session 0 ('map') has id 'Day-Left', not 32 lower-case hex digits"},
+        Damage{"SessionNumbersWithAGap", "UPDATE sessions SET session = 1 WHERE session = 0",
+               "is corrupt: session 0 is missing (next stored session is 1)"},
+        Damage{"SessionOfOtherDescriptors", "UPDATE sessions SET descriptor_dim = 16",
+               "is corrupt: session 0 ('map') has descriptors 'test-descriptor' of dim 16 but the map's are "
+               "'test-descriptor' of dim 8"},
+        Damage{"SessionDescriptorDimOutOfRange", "UPDATE sessions SET descriptor_dim = -1",
+               "is corrupt: session 0 descriptor_dim is -1, out of range"},
+        Damage{"SessionBuildOptionsNotJson", "UPDATE sessions SET build_options_json = '{nope'",
+               "is corrupt: session 0 ('map') has build options that are not valid JSON"},
+        Damage{"FrameOfAMissingSession", "UPDATE frames SET session = 1 WHERE frame_id = 2",
+               "is corrupt: frame 2 belongs to session 1 but the file has 1 sessions"},
+        Damage{"FramesOfASessionNotContiguous",
+               "INSERT INTO sessions SELECT 1, 'ffffffffffffffffffffffffffffffff', 'b', '', '', '', descriptor_name, "
+               "descriptor_dim FROM sessions; UPDATE frames SET session = 1 WHERE frame_id = 0",
+               "is inconsistent: map: the frames of a session are not contiguous at frame 1"},
+        Damage{"InterEdgeAcrossSessions",
+               "INSERT INTO sessions SELECT 1, 'ffffffffffffffffffffffffffffffff', 'b', '', '', '', descriptor_name, "
+               "descriptor_dim FROM sessions; UPDATE frames SET session = 1 WHERE frame_id = 2",
+               "has a type that contradicts its frames or sessions"},
+        Damage{"CrossSessionEdgeWithinASession", "UPDATE edges SET type = 2 WHERE type = 1",
+               "has a type that contradicts its frames or sessions"},
+        Damage{"NegativeInliers", "UPDATE edges SET inliers = -1 WHERE rowid = 1", "edge 0 inliers is -1, out of range"},
+        Damage{"StaleMarkOfASessionNotInTheMap", "INSERT INTO stale_nodes VALUES(2, 0, 5)",
+               "is inconsistent: map: stale mark 0 (node 2) is out of range or out of order"}),
     [](const ::testing::TestParamInfo<Damage>& info) { return info.param.name; });
 
 }  // namespace

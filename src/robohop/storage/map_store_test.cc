@@ -202,20 +202,198 @@ TEST(MapStore, KeypointsRoundTripAndAppend) {
   EXPECT_TRUE(LoadMap(plain).keypoints.empty());
 }
 
+// A schema-3 file rewritten as robohop wrote schema 2 (its tables as they
+// were: no sessions or stale_nodes table, no frames.session or
+// edges.inliers column, edge types 0-1), or schema 1 (also no keypoints).
+void MakeOldSchema(const std::string& path, int version) {
+  ExecuteRawSql(path,
+                "DROP TABLE sessions; DROP TABLE stale_nodes; ALTER TABLE frames DROP COLUMN session; "
+                "CREATE TABLE edges_old(source INTEGER NOT NULL REFERENCES segments(node_id), "
+                "target INTEGER NOT NULL REFERENCES segments(node_id), "
+                "type INTEGER NOT NULL CHECK(type IN (0, 1)), similarity REAL NOT NULL, "
+                "PRIMARY KEY(source, target, type)); "
+                "INSERT INTO edges_old SELECT source, target, type, similarity FROM edges ORDER BY rowid; "
+                "DROP TABLE edges; ALTER TABLE edges_old RENAME TO edges; PRAGMA user_version = 2;");
+  if (version == 1) ExecuteRawSql(path, "DROP TABLE keypoints; PRAGMA user_version = 1;");
+}
+
 TEST(MapStore, ASchemaOneMapIsReadWithoutKeypointsAndMigratedWhenWritten) {
   testing::TempDir dir;
   const std::string path = dir.File("old.db");
   const TopologicalMap map = MakeTestMap({.frames = 3, .nodes_per_frame = 2});
   SaveNewMap(map, path);
-  ExecuteRawSql(path, "DROP TABLE keypoints; PRAGMA user_version = 1;");  // as robohop 1 wrote it
+  MakeOldSchema(path, 1);  // as robohop 1 wrote it
   const std::string before = ReadFileBytes(path);
   ExpectMapsEqual(map, LoadMap(path));
   EXPECT_EQ(OpenMapStore(path, OpenMode::kReadOnly)->SchemaVersion(), 1);  // read as it is
   EXPECT_EQ(ReadFileBytes(path), before);  // reading changes nothing
   EXPECT_EQ(OpenMapStore(path, OpenMode::kReadWrite)->SchemaVersion(), kMapSchemaVersion);
-  EXPECT_EQ(QueryRawText(path, "PRAGMA user_version"), "2");
+  EXPECT_EQ(QueryRawText(path, "PRAGMA user_version"), "3");
   EXPECT_EQ(QueryRawText(path, "SELECT count(*) FROM keypoints"), "0");
   ExpectMapsEqual(map, LoadMap(path));
+}
+
+// Issue 26: a map written before sessions loads as one session whose id is
+// derived from the file's content (ImplicitSession): the same on every
+// read-only load, stored by the migration, kept by later appends.
+class OldSchemaSessions : public ::testing::TestWithParam<int> {};
+
+TEST_P(OldSchemaSessions, LoadAsOneSessionWithTheSameIdOnEveryLoadAndAfterMigration) {
+  testing::TempDir dir;
+  const std::string path = dir.File("day_left.db");
+  const TopologicalMap full = MakeTestMap({.frames = 4, .nodes_per_frame = 2, .clip_dim = 3});
+  const TopologicalMap map = PrefixMap(full, 3);
+  SaveNewMap(map, path);
+  MakeOldSchema(path, GetParam());
+  const std::string before = ReadFileBytes(path);
+  const TopologicalMap first = LoadMap(path);
+  ASSERT_EQ(first.sessions.size(), 1u);
+  const Session& s = first.sessions[0];
+  EXPECT_EQ(s.id.size(), 32u);
+  EXPECT_EQ(s.id.find_first_not_of("0123456789abcdef"), std::string::npos);
+  EXPECT_EQ(s.id, ImplicitSession(map, path).id);
+  EXPECT_EQ(s.name, "day_left");
+  EXPECT_EQ(s.created, "");
+  EXPECT_EQ(s.source, "");
+  EXPECT_EQ(s.build_options_json, map.build_options_json);
+  EXPECT_EQ(s.descriptor_name, map.descriptor_name);
+  EXPECT_EQ(s.descriptor_dim, 8);
+  EXPECT_TRUE(first.stale_nodes.empty());
+  for (const Frame& f : first.frames) EXPECT_EQ(f.session, 0u);
+  ExpectMapsEqual(map, first);
+  // Every read-only load, of the graph alone too, gives the same id and changes nothing.
+  EXPECT_EQ(LoadMap(path).sessions.at(0).id, s.id);
+  EXPECT_EQ(LoadMap(path, MapParts{.masks = false, .vectors = false}).sessions.at(0).id, s.id);
+  EXPECT_EQ(ReadFileBytes(path), before);
+  // A copy under another name is the same session under another name.
+  fs::copy_file(path, dir.File("copy.db"));
+  EXPECT_EQ(LoadMap(dir.File("copy.db")).sessions.at(0).id, s.id);
+  EXPECT_EQ(LoadMap(dir.File("copy.db")).sessions.at(0).name, "copy");
+  // The migration stores that record; appending keeps it.
+  {
+    const auto store = OpenMapStore(path, OpenMode::kReadWrite);
+    EXPECT_EQ(QueryRawText(path, "PRAGMA user_version"), "3");
+    EXPECT_EQ(QueryRawText(path, "SELECT id FROM sessions WHERE session = 0"), s.id);
+    EXPECT_EQ(QueryRawText(path, "SELECT name FROM sessions WHERE session = 0"), "day_left");
+    ExpectMapsEqual(first, store->Load());
+    store->Save(full, FrameId(3));
+  }
+  const TopologicalMap appended = LoadMap(path);
+  ASSERT_EQ(appended.sessions.size(), 1u);
+  EXPECT_EQ(appended.sessions[0].id, s.id);
+  ExpectMapsEqual(full, appended);
+  EXPECT_EQ(QueryRawText(path, "SELECT count(*) FROM sessions"), "1");
+}
+
+INSTANTIATE_TEST_SUITE_P(Schema, OldSchemaSessions, ::testing::Values(1, 2),
+                         [](const ::testing::TestParamInfo<int>& info) { return "V" + std::to_string(info.param); });
+
+TEST(MapStore, AMultiSessionMapRoundTripsWithCrossSessionEdgesInliersAndStaleMarks) {
+  testing::TempDir dir;
+  const std::string path = dir.File("merged.db");
+  TopologicalMap map = MakeTestMap({.frames = 6, .nodes_per_frame = 3, .clip_dim = 2, .keypoints_per_frame = 4,
+                                    .sessions = 3});
+  map.stale_nodes = {StaleNode{NodeId(1), 0, 1}, StaleNode{NodeId(4), 1, 2}, StaleNode{NodeId(5), 0, 2}};
+  ASSERT_NO_THROW(map.Validate());
+  ASSERT_EQ(map.CountEdges(EdgeType::kCrossSession), 6u);  // frames 1-2 and 3-4
+  SaveNewMap(map, path);
+  const TopologicalMap loaded = LoadMap(path);
+  ExpectMapsEqual(map, loaded);
+  EXPECT_EQ(loaded.KeyOf(NodeId(7)), (NodeKey{1, 1}));
+  EXPECT_EQ(QueryRawText(path, "SELECT count(*) FROM sessions"), "3");
+  EXPECT_EQ(QueryRawText(path, "SELECT group_concat(session, ',') FROM (SELECT session FROM frames ORDER BY frame_id)"),
+            "0,0,1,1,2,2");
+  EXPECT_EQ(QueryRawText(path, "SELECT group_concat(inliers, ',') FROM (SELECT inliers FROM edges WHERE type = 2 "
+                               "ORDER BY rowid)"),
+            "10,11,12,10,11,12");
+  EXPECT_EQ(QueryRawText(path, "SELECT count(*) FROM edges WHERE type <> 2 AND inliers <> 0"), "0");
+  EXPECT_EQ(QueryRawText(path, "SELECT count(*) FROM stale_nodes"), "3");
+  // The graph alone keeps sessions, keys, edge types and marks.
+  const TopologicalMap graph = LoadMap(path, MapParts{.masks = false, .vectors = false});
+  ASSERT_EQ(graph.sessions.size(), 3u);
+  EXPECT_EQ(graph.sessions[2].id, map.sessions[2].id);
+  EXPECT_EQ(graph.frames[3].session, 1u);
+  EXPECT_EQ(graph.CountEdges(EdgeType::kCrossSession), 6u);
+  EXPECT_EQ(graph.stale_nodes.size(), 3u);
+}
+
+TEST(MapStore, AppendingContinuesTheStoredSessionsAndAddsNewOnes) {
+  testing::TempDir dir;
+  const std::string path = dir.File("map.db");
+  TopologicalMap full = MakeTestMap({.frames = 6, .nodes_per_frame = 2, .sessions = 3});
+  // Frames 0-2 first (sessions 0 and 1; the third record is not stored yet).
+  TopologicalMap start = PrefixMap(full, 3);
+  start.sessions.resize(2);
+  SaveNewMap(start, path);
+  EXPECT_EQ(QueryRawText(path, "SELECT count(*) FROM sessions"), "2");
+  full.stale_nodes = {StaleNode{NodeId(0), 0, 2}};
+  full.sessions[1].name = "renamed";  // a stored record's other fields are rewritten
+  OpenMapStore(path, OpenMode::kReadWrite)->Save(full, FrameId(3));
+  ExpectMapsEqual(full, LoadMap(path));
+  // Marks are replaced by the map's.
+  full.stale_nodes.clear();
+  OpenMapStore(path, OpenMode::kReadWrite)->Save(full, FrameId(6));
+  EXPECT_TRUE(LoadMap(path).stale_nodes.empty());
+  // Stored sessions cannot be replaced, reordered or dropped.
+  const std::string before = ReadFileBytes(path);
+  TopologicalMap other = full;
+  other.sessions[1].id = NewSessionId();
+  ExpectErrorContaining([&] { OpenMapStore(path, OpenMode::kReadWrite)->Save(other, FrameId(6)); },
+                        {"cannot save to", "map.db", "its session 1 is " + full.sessions[1].id,
+                         "has " + other.sessions[1].id});
+  EXPECT_EQ(ReadFileBytes(path), before);
+  // A file of two sessions (the second without frames yet) and a map without records.
+  const std::string two = dir.File("two.db");
+  TopologicalMap first_two = PrefixMap(full, 2);
+  first_two.sessions.resize(2);
+  SaveNewMap(first_two, two);
+  TopologicalMap none = PrefixMap(full, 2);
+  none.sessions.clear();
+  ExpectErrorContaining([&] { OpenMapStore(two, OpenMode::kReadWrite)->Save(none, FrameId(2)); },
+                        {"two.db", "stores 2 sessions but the map to save has no session records"});
+  EXPECT_EQ(ReadFileBytes(path), before);
+}
+
+TEST(MapStore, AMapWithoutSessionRecordsIsStoredAsOneImplicitSession) {
+  testing::TempDir dir;
+  const std::string path = dir.File("built.db");
+  const TopologicalMap map = MakeTestMap({.frames = 3});
+  ASSERT_TRUE(map.sessions.empty());
+  SaveNewMap(map, path);  // through a partial file: named after the map
+  const TopologicalMap loaded = LoadMap(path);
+  ASSERT_EQ(loaded.sessions.size(), 1u);
+  const Session expected = ImplicitSession(map, path);
+  EXPECT_EQ(loaded.sessions[0].id, expected.id);
+  EXPECT_EQ(loaded.sessions[0].name, "built");
+  EXPECT_EQ(expected.name, "built");
+  EXPECT_EQ(ImplicitSession(map, path + ".partial-123-4").name, "built");
+  EXPECT_EQ(ImplicitSession(map, dir.File("a.b.partial-x")).name, "a.b");  // not a partial name
+  // Appending a map without records continues it.
+  const TopologicalMap more = MakeTestMap({.frames = 3});
+  OpenMapStore(path, OpenMode::kReadWrite)->Save(more, FrameId(3));
+  EXPECT_EQ(LoadMap(path).sessions.at(0).id, expected.id);
+  // The id follows the content: another map has another.
+  EXPECT_NE(ImplicitSession(MakeTestMap({.frames = 4}), path).id, expected.id);
+  EXPECT_NE(ImplicitSession(MakeTestMap({.frames = 3, .seed = 8}), path).id, expected.id);
+}
+
+TEST(MapStore, SessionRecordsThatBreakTheRulesAreNotSaved) {
+  testing::TempDir dir;
+  const std::string path = dir.File("map.db");
+  const TopologicalMap good = MakeTestMap({.frames = 4, .sessions = 2});
+  TopologicalMap map = good;
+  map.sessions[1].id = "not-hex";
+  ExpectErrorContaining([&] { SaveNewMap(map, path); },
+                        {"cannot save to", "session 1 ('session-1') has id 'not-hex', not 32 lower-case hex digits"});
+  map = good;
+  map.sessions[0].descriptor_dim = 16;
+  ExpectErrorContaining([&] { SaveNewMap(map, path); },
+                        {"session 0 ('session-0') has descriptors 'test-descriptor' of dim 16 but the map's are "
+                         "'test-descriptor' of dim 8"});
+  map = good;
+  map.sessions[1].build_options_json = "{nope";
+  ExpectErrorContaining([&] { SaveNewMap(map, path); }, {"session 1", "build options that are not valid JSON"});
+  EXPECT_FALSE(fs::exists(path));
 }
 
 TEST(MapStore, KeypointRowsThatDisagreeWithTheirCountsAreCorrupt) {

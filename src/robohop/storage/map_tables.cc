@@ -2,6 +2,8 @@
 
 #include <cstdint>
 
+#include <nlohmann/json.hpp>
+
 #include "robohop/core/error.h"
 
 namespace robohop::storage_internal {
@@ -24,15 +26,108 @@ void CheckNextId(const Database& db, std::int64_t stored, std::size_t expected,
 
 bool IsEmptyMask(const RleMask& m) { return m.height == 0 && m.width == 0 && m.counts.empty(); }
 
+constexpr std::int64_t kMaxDescriptorDim = 1 << 16;  // as the metadata's (sqlite_map_store.cc)
+
+std::string SessionName(const std::vector<Session>& sessions, std::size_t i) {
+  return "session " + std::to_string(i) + (sessions[i].name.empty() ? "" : " ('" + sessions[i].name + "')");
+}
+
+
 }  // namespace
 
 void ThrowCorrupt(const Database& db, const std::string& what) {
   throw Error(FileName(db.path()) + " is corrupt: " + what);
 }
 
-void ReadFrames(Database& db, TopologicalMap& map, const InputLimits& limits) {
-  Statement s(db, "SELECT frame_id, source_path, width, height FROM frames ORDER BY frame_id",
-              "reading frames");
+void ReadSessions(Database& db, TopologicalMap& map) {
+  Statement s(db,
+              "SELECT session, id, name, created, source, build_options_json, descriptor_name, descriptor_dim "
+              "FROM sessions ORDER BY session",
+              "reading sessions");
+  while (s.Step()) {
+    const std::size_t i = map.sessions.size();
+    const std::string what = "session " + std::to_string(i);
+    CheckNextId(db, s.ColumnInt(0), i, what, "session");
+    Session r;
+    r.id = s.ColumnText(1);
+    r.name = s.ColumnText(2);
+    r.created = s.ColumnText(3);
+    r.source = s.ColumnText(4);
+    r.build_options_json = s.ColumnText(5);
+    r.descriptor_name = s.ColumnText(6);
+    r.descriptor_dim = Checked(db, s.ColumnInt(7), 0, kMaxDescriptorDim, what + " descriptor_dim");
+    map.sessions.push_back(std::move(r));
+  }
+}
+
+std::string SessionRecordError(const std::vector<Session>& sessions, const std::string& descriptor_name,
+                               std::int64_t descriptor_dim) {
+  for (std::size_t i = 0; i < sessions.size(); ++i) {
+    const Session& r = sessions[i];
+    if (r.id.size() != 32 || r.id.find_first_not_of("0123456789abcdef") != std::string::npos)
+      return SessionName(sessions, i) + " has id '" + r.id + "', not 32 lower-case hex digits";
+    if (!r.build_options_json.empty() && !nlohmann::json::accept(r.build_options_json))
+      return SessionName(sessions, i) + " has build options that are not valid JSON";
+    if (r.descriptor_name != descriptor_name || r.descriptor_dim != descriptor_dim)
+      return SessionName(sessions, i) + " has descriptors '" + r.descriptor_name + "' of dim " +
+             std::to_string(r.descriptor_dim) + " but the map's are '" + descriptor_name + "' of dim " +
+             std::to_string(descriptor_dim) + " (every session of a map has the map's descriptors)";
+  }
+  return "";
+}
+
+void WriteSessions(Database& db, const std::vector<Session>& sessions) {
+  Statement s(db,
+              "INSERT OR REPLACE INTO sessions(session, id, name, created, source, build_options_json, "
+              "descriptor_name, descriptor_dim) VALUES(?,?,?,?,?,?,?,?)",
+              "writing sessions");
+  for (std::size_t i = 0; i < sessions.size(); ++i) {
+    const Session& r = sessions[i];
+    s.BindInt(1, static_cast<std::int64_t>(i));
+    s.BindText(2, r.id);
+    s.BindText(3, r.name);
+    s.BindText(4, r.created);
+    s.BindText(5, r.source);
+    s.BindText(6, r.build_options_json);
+    s.BindText(7, r.descriptor_name);
+    s.BindInt(8, r.descriptor_dim);
+    s.Step();
+    s.Reset();
+  }
+}
+
+void ReadStaleNodes(Database& db, TopologicalMap& map) {
+  Statement s(db, "SELECT node_id, last_seen_session, stale_in_session FROM stale_nodes ORDER BY node_id",
+              "reading stale nodes");
+  while (s.Step()) {
+    const std::string what = "stale mark " + std::to_string(map.stale_nodes.size());
+    const auto node = Checked(db, s.ColumnInt(0), 0, UINT32_MAX - 1, what + " node");
+    const auto last_seen = Checked(db, s.ColumnInt(1), 0, UINT32_MAX, what + " last_seen_session");
+    const auto stale_in = Checked(db, s.ColumnInt(2), 0, UINT32_MAX, what + " stale_in_session");
+    map.stale_nodes.push_back(StaleNode{NodeId(static_cast<std::uint32_t>(node)),
+                                        static_cast<std::uint32_t>(last_seen),
+                                        static_cast<std::uint32_t>(stale_in)});
+  }
+}
+
+void WriteStaleNodes(Database& db, const TopologicalMap& map) {
+  db.Execute("DELETE FROM stale_nodes", "writing stale nodes");
+  Statement s(db, "INSERT INTO stale_nodes(node_id, last_seen_session, stale_in_session) VALUES(?,?,?)",
+              "writing stale nodes");
+  for (const StaleNode& m : map.stale_nodes) {
+    s.BindInt(1, m.node.value);
+    s.BindInt(2, m.last_seen_session);
+    s.BindInt(3, m.stale_in_session);
+    s.Step();
+    s.Reset();
+  }
+}
+
+void ReadFrames(Database& db, TopologicalMap& map, const InputLimits& limits, bool with_session) {
+  const char* sql = with_session
+                        ? "SELECT frame_id, source_path, width, height, session FROM frames ORDER BY frame_id"
+                        : "SELECT frame_id, source_path, width, height, 0 FROM frames ORDER BY frame_id";
+  Statement s(db, sql, "reading frames");
   while (s.Step()) {
     const std::size_t i = map.frames.size();
     const std::string what = "frame " + std::to_string(i);
@@ -43,8 +138,12 @@ void ReadFrames(Database& db, TopologicalMap& map, const InputLimits& limits) {
       ThrowCorrupt(db, what + " is " + std::to_string(width) + "x" + std::to_string(height) +
                            ", more than the limit of " + std::to_string(limits.max_mask_pixels) +
                            " pixels (InputLimits.max_mask_pixels)");
+    const std::int64_t session = s.ColumnInt(4);
+    if (session < 0 || session >= static_cast<std::int64_t>(map.NumSessions()))
+      ThrowCorrupt(db, what + " belongs to session " + std::to_string(session) + " but the file has " +
+                           std::to_string(map.NumSessions()) + " sessions");
     map.frames.push_back({FrameId(static_cast<std::uint32_t>(i)), s.ColumnText(1), int(width),
-                          int(height)});
+                          int(height), static_cast<std::uint32_t>(session)});
   }
 }
 
@@ -143,29 +242,31 @@ Matrix ReadVectors(Database& db, const std::string& table, std::int64_t dim, std
   return m;
 }
 
-void ReadEdges(Database& db, TopologicalMap& map) {
-  Statement s(db, "SELECT source, target, type, similarity FROM edges ORDER BY rowid",
-              "reading edges");
+void ReadEdges(Database& db, TopologicalMap& map, bool with_inliers) {
+  const char* sql = with_inliers ? "SELECT source, target, type, similarity, inliers FROM edges ORDER BY rowid"
+                                 : "SELECT source, target, type, similarity, 0 FROM edges ORDER BY rowid";
+  Statement s(db, sql, "reading edges");
   while (s.Step()) {
     const std::string what = "edge " + std::to_string(map.edges.size());
     const auto source = Checked(db, s.ColumnInt(0), 0, UINT32_MAX - 1, what + " source");
     const auto target = Checked(db, s.ColumnInt(1), 0, UINT32_MAX - 1, what + " target");
-    const auto type = Checked(db, s.ColumnInt(2), 0, 1, what + " type");
+    const auto type = Checked(db, s.ColumnInt(2), 0, with_inliers ? 2 : 1, what + " type");
+    const auto inliers = Checked(db, s.ColumnInt(4), 0, UINT32_MAX, what + " inliers");
     map.edges.push_back(Edge{NodeId(static_cast<std::uint32_t>(source)),
-                             NodeId(static_cast<std::uint32_t>(target)),
-                             type == 0 ? EdgeType::kIntra : EdgeType::kInter,
-                             float(s.ColumnReal(3))});
+                             NodeId(static_cast<std::uint32_t>(target)), static_cast<EdgeType>(type),
+                             float(s.ColumnReal(3)), static_cast<std::uint32_t>(inliers)});
   }
 }
 
 void WriteFrames(Database& db, const TopologicalMap& map, std::size_t first_frame) {
-  Statement s(db, "INSERT INTO frames(frame_id, source_path, width, height) VALUES(?,?,?,?)",
+  Statement s(db, "INSERT INTO frames(frame_id, source_path, width, height, session) VALUES(?,?,?,?,?)",
               "writing frames");
   for (std::size_t i = first_frame; i < map.NumFrames(); ++i) {
     s.BindInt(1, static_cast<std::int64_t>(i));
     s.BindText(2, map.frames[i].source_path);
     s.BindInt(3, map.frames[i].width);
     s.BindInt(4, map.frames[i].height);
+    s.BindInt(5, map.frames[i].session);
     s.Step();
     s.Reset();
   }
@@ -217,13 +318,14 @@ void WriteVectors(Database& db, const std::string& table, const Matrix& m, std::
 
 void WriteEdges(Database& db, const TopologicalMap& map) {
   // Stored edges are skipped by the primary key (their similarity is kept).
-  Statement s(db, "INSERT OR IGNORE INTO edges(source, target, type, similarity) VALUES(?,?,?,?)",
+  Statement s(db, "INSERT OR IGNORE INTO edges(source, target, type, similarity, inliers) VALUES(?,?,?,?,?)",
               "writing edges");
   for (const Edge& e : map.edges) {
     s.BindInt(1, e.source.value);
     s.BindInt(2, e.target.value);
     s.BindInt(3, static_cast<int>(e.type));
     s.BindReal(4, e.similarity);
+    s.BindInt(5, e.inliers);
     s.Step();
     s.Reset();
   }

@@ -1,17 +1,32 @@
 // The SQLite implementation of MapStore. One file per map; schema version
-// kMapSchemaVersion (= 2; version 1 had no keypoints table, and is migrated
-// by adding it when opened read-write, read as a map without keypoints when
-// opened read-only):
+// kMapSchemaVersion (= 3). Version 1 had no keypoints table; version 2 no
+// sessions (no sessions and stale_nodes tables, no frames.session and
+// edges.inliers columns, edge types 0-1 only). Older files are read as they
+// are when opened read-only (without keypoints; as one session, their
+// ImplicitSession, with no stale marks) and migrated in one transaction when
+// opened read-write: 1 -> 2 adds the empty keypoints table; 2 -> 3 adds the
+// sessions table holding the file's ImplicitSession (the record a read-only
+// load gives it, computed from the file before anything changes), the
+// stale_nodes table, frames.session (0) and edges.inliers (0, the edges
+// table rebuilt in rowid order for its new type check).
 //
 //   PRAGMA application_id = 0x52484F50 ('RHOP'): marks the file as a map.
 //   PRAGMA user_version   = kMapSchemaVersion: newer versions are refused,
-//                           older ones would be migrated here (none yet).
+//                           older ones are migrated as above.
 //   PRAGMA page_size      = 16384 (see kPageSize).
 //   metadata(key TEXT PRIMARY KEY, value TEXT)
 //       descriptor_name, descriptor_dim, clip_dim (absent: no CLIP vectors),
-//       build_options_json, created_by ("robohop <version>"), complete ("1"
-//       once a Save has committed; a file without it is not loaded).
-//   frames(frame_id INTEGER PRIMARY KEY, source_path TEXT, width INT, height INT)
+//       build_options_json (the first session's), created_by ("robohop
+//       <version>"), complete ("1" once a Save has committed; a file without
+//       it is not loaded).
+//   sessions(session INTEGER PRIMARY KEY (0, 1, ... in frame order),
+//       id TEXT UNIQUE (32 lower-case hex digits), name TEXT, created TEXT
+//       (ISO 8601 UTC or ""), source TEXT, build_options_json TEXT (empty or
+//       JSON), descriptor_name TEXT, descriptor_dim INT (both the map's));
+//       at least one row.
+//   frames(frame_id INTEGER PRIMARY KEY, source_path TEXT, width INT, height INT,
+//       session INT (a sessions row; nondecreasing in frame_id: a session's
+//       frames are contiguous))
 //   segments(node_id INTEGER PRIMARY KEY, frame_id INT REFERENCES frames,
 //       segment_index INT, x REAL, y REAL            -- the Node
 //       bbox_x, bbox_y, bbox_w, bbox_h INT, area INT, centroid_x REAL,
@@ -23,12 +38,15 @@
 //       dtype TEXT ('f32'), dim INT, data BLOB)      -- dim little-endian floats
 //   clip(same columns as descriptors), rows only when the map has CLIP vectors
 //   edges(source INT, target INT REFERENCES segments, type INT (0 intra,
-//       1 inter), similarity REAL, PRIMARY KEY(source, target, type));
-//       loaded in rowid (= insertion) order.
+//       1 inter, 2 cross-session), similarity REAL, inliers INT (the verified
+//       matches of a cross-session edge, else 0), PRIMARY KEY(source, target,
+//       type)); loaded in rowid (= insertion) order.
 //   keypoints(frame_id INTEGER PRIMARY KEY REFERENCES frames, count INT,
 //       descriptor_bytes INT, xy BLOB (count x 2 little-endian floats),
 //       segment BLOB (count little-endian int32, -1: none), descriptors
 //       BLOB (count x descriptor_bytes)); a row per frame, or none.
+//   stale_nodes(node_id INTEGER PRIMARY KEY REFERENCES segments,
+//       last_seen_session INT, stale_in_session INT (sessions rows)).
 //
 // Journal mode: rollback journal (journal_mode=DELETE, synchronous=FULL)
 // rather than WAL. A map is written in a few large append-only transactions,
@@ -45,6 +63,7 @@
 #include <cstring>
 #include <filesystem>
 #include <map>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -82,10 +101,27 @@ CREATE TABLE keypoints(frame_id INTEGER PRIMARY KEY NOT NULL REFERENCES frames(f
   descriptors BLOB NOT NULL);
 )sql";
 
+constexpr const char* kCreateSessions = R"sql(
+CREATE TABLE sessions(session INTEGER PRIMARY KEY NOT NULL, id TEXT NOT NULL UNIQUE, name TEXT NOT NULL,
+  created TEXT NOT NULL, source TEXT NOT NULL, build_options_json TEXT NOT NULL, descriptor_name TEXT NOT NULL,
+  descriptor_dim INTEGER NOT NULL);
+CREATE TABLE stale_nodes(node_id INTEGER PRIMARY KEY NOT NULL REFERENCES segments(node_id),
+  last_seen_session INTEGER NOT NULL, stale_in_session INTEGER NOT NULL);
+)sql";
+
+// The edges table of schema 3, named `name`.
+std::string CreateEdges(const std::string& name) {
+  return "CREATE TABLE " + name + R"sql((source INTEGER NOT NULL REFERENCES segments(node_id),
+  target INTEGER NOT NULL REFERENCES segments(node_id),
+  type INTEGER NOT NULL CHECK(type IN (0, 1, 2)), similarity REAL NOT NULL,
+  inliers INTEGER NOT NULL DEFAULT 0, PRIMARY KEY(source, target, type));
+)sql";
+}
+
 constexpr const char* kCreateSchema = R"sql(
 CREATE TABLE metadata(key TEXT PRIMARY KEY NOT NULL, value TEXT NOT NULL);
 CREATE TABLE frames(frame_id INTEGER PRIMARY KEY NOT NULL, source_path TEXT NOT NULL,
-                    width INTEGER NOT NULL, height INTEGER NOT NULL);
+                    width INTEGER NOT NULL, height INTEGER NOT NULL, session INTEGER NOT NULL DEFAULT 0);
 CREATE TABLE segments(node_id INTEGER PRIMARY KEY NOT NULL,
   frame_id INTEGER NOT NULL REFERENCES frames(frame_id), segment_index INTEGER NOT NULL,
   x REAL NOT NULL, y REAL NOT NULL,
@@ -97,10 +133,6 @@ CREATE TABLE descriptors(node_id INTEGER PRIMARY KEY NOT NULL REFERENCES segment
   dtype TEXT NOT NULL, dim INTEGER NOT NULL, data BLOB NOT NULL);
 CREATE TABLE clip(node_id INTEGER PRIMARY KEY NOT NULL REFERENCES segments(node_id),
   dtype TEXT NOT NULL, dim INTEGER NOT NULL, data BLOB NOT NULL);
-CREATE TABLE edges(source INTEGER NOT NULL REFERENCES segments(node_id),
-  target INTEGER NOT NULL REFERENCES segments(node_id),
-  type INTEGER NOT NULL CHECK(type IN (0, 1)), similarity REAL NOT NULL,
-  PRIMARY KEY(source, target, type));
 )sql";
 
 // Checks the path before SQLite sees it: read-only never creates a file.
@@ -151,7 +183,9 @@ class SqliteMapStore final : public MapStore {
 
   void CreateSchemaIfEmpty();
   void CheckIsRobohopMap();
+  void MigrateToSchema3();
   Metadata ReadMetadata();
+  std::vector<Session> SessionsToSave(const TopologicalMap& map);
   void CheckAppendable(const TopologicalMap& map, std::size_t stored_frames,
                        std::size_t stored_nodes);
   void SaveMetadata(const TopologicalMap& map);
@@ -159,7 +193,9 @@ class SqliteMapStore final : public MapStore {
   std::unique_ptr<MapWriteLock> lock_;  // before db_: held while it is open
   Database db_;
   InputLimits limits_;
-  bool has_keypoints_table_ = false;  // schema 1 files opened read-only have none
+  // The schema of the tables as opened: the file's for a read-only open,
+  // kMapSchemaVersion once a read-write open migrated it.
+  int schema_ = kMapSchemaVersion;
 };
 
 void SqliteMapStore::CreateSchemaIfEmpty() {
@@ -171,7 +207,9 @@ void SqliteMapStore::CreateSchemaIfEmpty() {
       db_.QueryInt("PRAGMA user_version", "reading the header") != 0)
     return;  // a foreign or already initialized database: CheckIsRobohopMap decides
   db_.Execute(kCreateSchema, "creating the tables");
+  db_.Execute(CreateEdges("edges"), "creating the tables");
   db_.Execute(kCreateKeypoints, "creating the tables");
+  db_.Execute(kCreateSessions, "creating the tables");
   db_.Execute("PRAGMA application_id = " + std::to_string(kApplicationId) +
                   "; PRAGMA user_version = " + std::to_string(kMapSchemaVersion),
               "writing the header");
@@ -202,18 +240,44 @@ void SqliteMapStore::CheckIsRobohopMap() {
   };
   for (const char* table : kTables)
     Require(found(table), File() + " is not a robohop map (table '" + table + "' is missing)");
-  if (version >= 2) {
+  schema_ = static_cast<int>(version);
+  if (version >= 2)
     Require(found("keypoints"), File() + " is not a robohop map (table 'keypoints' is missing)");
-    has_keypoints_table_ = true;
-  } else if (!db_.read_only()) {  // schema 1 -> 2: add the (empty) keypoints table
+  if (version >= 3)
+    for (const char* table : {"sessions", "stale_nodes"})
+      Require(found(table), File() + " is not a robohop map (table '" + table + "' is missing)");
+  if (version < kMapSchemaVersion && !db_.read_only()) {
     Transaction tx(db_, /*write=*/true);
-    if (db_.QueryInt("PRAGMA user_version", "reading the header") == 1) {
-      db_.Execute(kCreateKeypoints, "migrating to schema 2");
-      db_.Execute("PRAGMA user_version = 2", "migrating to schema 2");
-    }
+    // Re-read under the write lock: another writer may have migrated it.
+    const std::int64_t now = db_.QueryInt("PRAGMA user_version", "reading the header");
+    if (now == 1) db_.Execute(kCreateKeypoints, "migrating to schema 2");  // 1 -> 2: the (empty) keypoints table
+    if (now <= 2) MigrateToSchema3();
+    db_.Execute("PRAGMA user_version = " + std::to_string(kMapSchemaVersion), "migrating to schema 3");
     tx.Commit();
-    has_keypoints_table_ = true;
+    schema_ = kMapSchemaVersion;
   }
+}
+
+void SqliteMapStore::MigrateToSchema3() {
+  // The record a read-only load gives the file (Load), from its content before
+  // anything changes.
+  TopologicalMap old;
+  tables::ReadFrames(db_, old, limits_, /*with_session=*/false);
+  const auto nodes = static_cast<std::size_t>(db_.QueryInt("SELECT count(*) FROM segments", "counting nodes"));
+  const Metadata meta = ReadMetadata();
+  const auto text = [&](const char* key) { return meta.count(key) ? meta.at(key) : std::string(); };
+  const std::int64_t dim = meta.count("descriptor_dim") ? MetadataDim(meta, "descriptor_dim") : 0;
+  const Session implicit = storage_internal::ImplicitSession(old.frames, nodes, text("descriptor_name"), dim,
+                                                             text("build_options_json"), db_.path());
+  const char* what = "migrating to schema 3";
+  db_.Execute(kCreateSessions, what);
+  db_.Execute("ALTER TABLE frames ADD COLUMN session INTEGER NOT NULL DEFAULT 0", what);
+  db_.Execute(CreateEdges("edges_schema3"), what);
+  db_.Execute("INSERT INTO edges_schema3(source, target, type, similarity) "
+              "SELECT source, target, type, similarity FROM edges ORDER BY rowid",
+              what);
+  db_.Execute("DROP TABLE edges; ALTER TABLE edges_schema3 RENAME TO edges", what);
+  tables::WriteSessions(db_, {implicit});
 }
 
 Metadata SqliteMapStore::ReadMetadata() {
@@ -248,7 +312,12 @@ TopologicalMap SqliteMapStore::Load(const MapParts& parts) {
     map.build_options_json = meta.at("build_options_json");
     if (!map.build_options_json.empty() && !nlohmann::json::accept(map.build_options_json))
       Corrupt("metadata 'build_options_json' is not valid JSON");
-    tables::ReadFrames(db_, map, limits_);
+    const bool sessions = schema_ >= 3;
+    if (sessions) {
+      tables::ReadSessions(db_, map);
+      if (map.sessions.empty()) Corrupt("it has no session records (schema 3 stores at least one)");
+    }
+    tables::ReadFrames(db_, map, limits_, sessions);
     tables::ReadSegments(db_, map, limits_, parts.masks);
     if (parts.vectors) {
       map.descriptors =
@@ -260,8 +329,15 @@ TopologicalMap SqliteMapStore::Load(const MapParts& parts) {
     } else {
       map.descriptors = Matrix(static_cast<Eigen::Index>(map.NumNodes()), 0);  // graph only
     }
-    tables::ReadEdges(db_, map);
-    if (parts.vectors && has_keypoints_table_) tables::ReadKeypoints(db_, map);
+    tables::ReadEdges(db_, map, sessions);
+    if (parts.vectors && schema_ >= 2) tables::ReadKeypoints(db_, map);
+    if (sessions) tables::ReadStaleNodes(db_, map);
+    const std::int64_t dim = MetadataDim(meta, "descriptor_dim");
+    if (!sessions)  // written before schema 3: one session, the record its migration will store
+      map.sessions = {storage_internal::ImplicitSession(map.frames, map.NumNodes(), map.descriptor_name, dim,
+                                                        map.build_options_json, db_.path())};
+    const std::string bad = tables::SessionRecordError(map.sessions, map.descriptor_name, dim);
+    if (!bad.empty()) Corrupt(bad);
     tx.Commit();
   }
   try {
@@ -298,14 +374,41 @@ void SqliteMapStore::Save(const TopologicalMap& map, FrameId first_new_frame) {
                 std::to_string(first_node) + " in its first " + std::to_string(stored_frames) +
                 " frames");
   CheckAppendable(map, stored_frames, stored_nodes);
+  tables::WriteSessions(db_, SessionsToSave(map));
   tables::WriteFrames(db_, map, first_new_frame.value);
   tables::WriteSegments(db_, map, first_node);
   tables::WriteVectors(db_, "descriptors", map.descriptors, first_node);
   if (map.clip) tables::WriteVectors(db_, "clip", *map.clip, first_node);
   tables::WriteEdges(db_, map);
   tables::WriteKeypoints(db_, map, first_new_frame.value);
+  tables::WriteStaleNodes(db_, map);
   SaveMetadata(map);
   tx.Commit();
+}
+
+std::vector<Session> SqliteMapStore::SessionsToSave(const TopologicalMap& map) {
+  TopologicalMap stored;
+  tables::ReadSessions(db_, stored);
+  const std::size_t kept = stored.sessions.size();
+  std::vector<Session> records = map.sessions;
+  if (records.empty()) {  // one session without a record: the file's, or a new one
+    if (kept > 1)
+      throw Error("cannot save to " + File() + ": it stores " + std::to_string(kept) +
+                  " sessions but the map to save has no session records");
+    records = kept == 1 ? stored.sessions : std::vector<Session>{ImplicitSession(map, db_.path())};
+  } else {
+    if (records.size() < kept)
+      throw Error("cannot save to " + File() + ": it stores " + std::to_string(kept) +
+                  " sessions but the map to save has " + std::to_string(records.size()));
+    for (std::size_t i = 0; i < kept; ++i)
+      if (records[i].id != stored.sessions[i].id)
+        throw Error("cannot save to " + File() + ": its session " + std::to_string(i) + " is " +
+                    stored.sessions[i].id + " but the map to save has " + records[i].id +
+                    " there (stored sessions are kept in their order; new ones follow them)");
+  }
+  const std::string bad = tables::SessionRecordError(records, map.descriptor_name, map.descriptors.cols());
+  if (!bad.empty()) throw Error("cannot save to " + File() + ": " + bad);
+  return records;
 }
 
 void SqliteMapStore::CheckAppendable(const TopologicalMap& map, std::size_t stored_frames,

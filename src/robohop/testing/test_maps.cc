@@ -1,6 +1,7 @@
 // Test-only map helpers (test_maps.h).
 #include "robohop/testing/test_maps.h"
 
+#include <cstdio>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -101,8 +102,25 @@ TopologicalMap MakeTestMap(const TestMapOptions& o) {
     map.clip = Matrix(n, o.clip_dim);
     for (int i = 0; i < map.clip->size(); ++i) map.clip->data()[i] = gauss(rng);
   }
+  for (int s = 0; s < o.sessions; ++s) {
+    Session r;
+    char id[33];
+    std::snprintf(id, sizeof id, "%08x%08x%08x%08x", o.seed, unsigned(s), unsigned(rng()), unsigned(rng()));
+    r.id = id;
+    r.name = "session-" + std::to_string(s);
+    r.created = "2026-12-22T06:3" + std::to_string(s % 10) + ":00Z";
+    r.source = "frames/session " + std::to_string(s);
+    r.build_options_json = map.build_options_json;
+    r.descriptor_name = map.descriptor_name;
+    r.descriptor_dim = o.descriptor_dim;
+    map.sessions.push_back(std::move(r));
+  }
+  const auto session_of = [&](int f) {
+    return o.sessions > 0 ? static_cast<std::uint32_t>(f * o.sessions / o.frames) : 0u;
+  };
   for (int f = 0; f < o.frames; ++f) {
-    map.frames.push_back({FrameId(f), "frames/im é " + std::to_string(f) + ".png", o.width, o.height});
+    map.frames.push_back(
+        {FrameId(f), "frames/im é " + std::to_string(f) + ".png", o.width, o.height, session_of(f)});
     const int first = f * o.nodes_per_frame;
     for (int k = 0; k < o.nodes_per_frame; ++k) {
       cv::Mat mask(o.height, o.width, CV_8UC1, cv::Scalar(0));
@@ -130,10 +148,12 @@ TopologicalMap MakeTestMap(const TestMapOptions& o) {
       map.keypoints.push_back(std::move(kp));
     }
     if (f == 0) continue;
+    const bool cross = session_of(f) != session_of(f - 1);
     for (int k = 0; k < o.nodes_per_frame; ++k) {
       const int a = first - o.nodes_per_frame + k, b = first + (k * 2) % o.nodes_per_frame;
       const float sim = map.descriptors.row(a).dot(map.descriptors.row(b));
-      map.edges.push_back(MakeEdge(NodeId(b), NodeId(a), EdgeType::kInter, sim));
+      map.edges.push_back(cross ? MakeEdge(NodeId(b), NodeId(a), EdgeType::kCrossSession, sim, 10 + k)
+                                : MakeEdge(NodeId(b), NodeId(a), EdgeType::kInter, sim));
     }
   }
   return map;
@@ -151,12 +171,39 @@ TopologicalMap PrefixMap(const TopologicalMap& map, std::size_t frames) {
   p.edges.clear();
   for (const Edge& e : map.edges)
     if (e.target.value < nodes) p.edges.push_back(e);
+  p.stale_nodes.clear();
+  for (const StaleNode& m : map.stale_nodes)
+    if (m.node.value < nodes) p.stale_nodes.push_back(m);
   return p;
 }
 
 void ExpectMapsEqual(const TopologicalMap& a, const TopologicalMap& b) {
   EXPECT_EQ(a.descriptor_name, b.descriptor_name);
   EXPECT_EQ(a.build_options_json, b.build_options_json);
+  // A map without session records is stored as one session (storage writes
+  // one for it): `actual` may then hold that one record.
+  if (a.sessions.empty()) {
+    EXPECT_LE(b.sessions.size(), 1u);
+  } else {
+    ASSERT_EQ(a.sessions.size(), b.sessions.size());
+    for (std::size_t i = 0; i < a.sessions.size(); ++i) {
+      SCOPED_TRACE("session " + std::to_string(i));
+      const Session &x = a.sessions[i], &y = b.sessions[i];
+      EXPECT_EQ(x.id, y.id);
+      EXPECT_EQ(x.name, y.name);
+      EXPECT_EQ(x.created, y.created);
+      EXPECT_EQ(x.source, y.source);
+      EXPECT_EQ(x.build_options_json, y.build_options_json);
+      EXPECT_EQ(x.descriptor_name, y.descriptor_name);
+      EXPECT_EQ(x.descriptor_dim, y.descriptor_dim);
+    }
+  }
+  ASSERT_EQ(a.stale_nodes.size(), b.stale_nodes.size());
+  for (std::size_t i = 0; i < a.stale_nodes.size(); ++i) {
+    EXPECT_EQ(a.stale_nodes[i].node, b.stale_nodes[i].node);
+    EXPECT_EQ(a.stale_nodes[i].last_seen_session, b.stale_nodes[i].last_seen_session);
+    EXPECT_EQ(a.stale_nodes[i].stale_in_session, b.stale_nodes[i].stale_in_session);
+  }
   ASSERT_EQ(a.frames.size(), b.frames.size());
   for (std::size_t i = 0; i < a.frames.size(); ++i) {
     SCOPED_TRACE("frame " + std::to_string(i));
@@ -164,6 +211,7 @@ void ExpectMapsEqual(const TopologicalMap& a, const TopologicalMap& b) {
     EXPECT_EQ(a.frames[i].source_path, b.frames[i].source_path);
     EXPECT_EQ(a.frames[i].width, b.frames[i].width);
     EXPECT_EQ(a.frames[i].height, b.frames[i].height);
+    EXPECT_EQ(a.frames[i].session, b.frames[i].session);
   }
   ASSERT_EQ(a.nodes.size(), b.nodes.size());
   ASSERT_EQ(a.segments.size(), b.segments.size());
@@ -209,6 +257,7 @@ void ExpectMapsEqual(const TopologicalMap& a, const TopologicalMap& b) {
     EXPECT_EQ(a.edges[i].target, b.edges[i].target);
     EXPECT_EQ(a.edges[i].type, b.edges[i].type);
     EXPECT_EQ(a.edges[i].similarity, b.edges[i].similarity);
+    EXPECT_EQ(a.edges[i].inliers, b.edges[i].inliers);
   }
 }
 

@@ -49,6 +49,12 @@ struct TestMapOptions {
   // > 0: keypoints on every frame but the second (which gets none), with
   // 32-byte descriptors and segment indices -1 .. nodes_per_frame - 1.
   int keypoints_per_frame = 0;
+  // > 0: the frames split into this many contiguous sessions (frame f in
+  // session f * sessions / frames) with records (ids from the seed, names
+  // "session-<s>", the map's descriptors and build options); the edges
+  // between the last frame of one and the first of the next are
+  // cross-session, with inliers 10 + k. 0: no session records.
+  int sessions = 0;
   std::uint32_t seed = 7;
 };
 
