@@ -29,6 +29,8 @@ class _WorldOptions(TypedDict, total=False):
     min_objects: int
     max_objects: int
     cell_size: float
+    change: float
+    change_seed: int
     width: int
     height: int
     hfov_deg: float

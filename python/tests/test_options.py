@@ -337,7 +337,8 @@ def test_localizer_takes_every_declared_localizer_option(small_map):
 
 
 # A valid value other than the default for each declared simulator option.
-WORLD_VALUES = {"seed": 2, "rooms": 3, "min_objects": 10, "max_objects": 30, "cell_size": 0.1, "width": 64,
+WORLD_VALUES = {"seed": 2, "rooms": 3, "min_objects": 10, "max_objects": 30, "cell_size": 0.1, "change": 0.3,
+                "change_seed": 2, "width": 64,
                 "height": 48, "hfov_deg": 90.0, "height_m": 1.2, "radius": 0.15, "dt": 0.1, "max_v": 0.4,
                 "max_omega": 1.0, "bumper_recovery": False}
 

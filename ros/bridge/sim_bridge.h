@@ -20,7 +20,7 @@
 namespace robohop::ros_bridge {
 
 // simulation::SimWorldOptions by name (SimOptionNames(): seed, rooms,
-// min_objects, max_objects, cell_size, width, height, hfov_deg, height_m,
+// min_objects, max_objects, cell_size, change, change_seed, width, height, hfov_deg, height_m,
 // radius, dt, max_v, max_omega, bumper_recovery; the node's parameters
 // ~seed, ~dt, ~width, ...); unset ones keep their defaults (world seed 1,
 // 320 x 240 at 120 deg, 0.2 s per step, the bumper reflex `eval navigation`

@@ -1,5 +1,6 @@
 // robohop sim teach | topdown.
 #include <filesystem>
+#include <map>
 #include <set>
 
 #include <fmt/format.h>
@@ -43,7 +44,16 @@ Json RunSimTeach(const SimTeachCommand& c) {
   bar.Finish();
   std::set<std::string> categories;
   for (const simulation::SimObject& o : world.objects()) categories.insert(o.category);
+  Json changes = Json::array();
+  for (const simulation::ObjectChange& ch : world.changes()) {
+    Json j = {{"kind", simulation::ObjectChangeName(ch.kind)}, {"instance_id", ch.instance_id}};
+    if (ch.new_instance_id) j["new_instance_id"] = ch.new_instance_id;
+    changes.push_back(std::move(j));
+  }
   return {{"output", c.output},
+          {"change", c.world.change},
+          {"change_seed", c.world.change_seed},
+          {"changes", changes},
           {"seed", c.world.seed},
           {"rooms", c.world.rooms},
           {"objects", world.objects().size()},
@@ -57,11 +67,18 @@ Json RunSimTeach(const SimTeachCommand& c) {
 }
 
 std::string FormatSimTeach(const Json& r) {
+  std::string changed;
+  if (!r["changes"].empty()) {
+    std::map<std::string, int> kinds;
+    for (const Json& ch : r["changes"]) ++kinds[ch["kind"].get<std::string>()];
+    changed = fmt::format(", after {} objects changed ({} moved, {} removed, {} replaced)", r["changes"].size(),
+                          kinds["moved"], kinds["removed"], kinds["replaced"]);
+  }
   return fmt::format(
-      "teach run of world seed {} ({} rooms, {} objects of {} categories): {} images at {}x{} "
+      "teach run of world seed {} ({} rooms, {} objects of {} categories{}): {} images at {}x{} "
       "(hfov {} deg) along {:.1f} m through {} waypoints, written to {}\n",
       r["seed"].get<std::uint32_t>(), r["rooms"].get<int>(), r["objects"].get<std::size_t>(),
-      r["categories"].get<std::size_t>(), r["images"].get<std::size_t>(), r["width"].get<int>(),
+      r["categories"].get<std::size_t>(), changed, r["images"].get<std::size_t>(), r["width"].get<int>(),
       r["height"].get<int>(), r["hfov_deg"].get<double>(), r["path_m"].get<double>(),
       r["waypoints"].get<std::size_t>(), r["output"].get<std::string>());
 }

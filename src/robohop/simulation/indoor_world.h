@@ -30,6 +30,13 @@ struct WorldOptions {
   int min_objects = 20;     // objects placed in total, [1, 200]
   int max_objects = 60;     // [min_objects, 200]
   double cell_size = 0.05;  // occupancy grid resolution in metres, [0.01, 0.5]
+  // The same world after a change (limitation (b) of the paper): this
+  // fraction of its objects, round(change x objects) of them chosen by
+  // change_seed, each moved elsewhere, removed, or replaced by another
+  // object in its place (World::changes() lists them). 0: the world itself,
+  // unchanged. [0, 1].
+  double change = 0;
+  std::uint32_t change_seed = 1;
 
   template <class V>
   void Describe(V& v) {
@@ -42,6 +49,10 @@ struct WorldOptions {
                     .doc = "most objects placed in total (>= min_objects)"});
     v(cell_size, {.name = "cell_size", .range = fields::In(0.01, 0.5), .unit = "m",
                   .doc = "occupancy grid resolution"});
+    v(change, {.name = "change", .range = fields::In(0, 1), .unit = "of the objects",
+               .doc = "the same world after this fraction of its objects was moved, removed or replaced (0: "
+                      "unchanged)"});
+    v(change_seed, {.name = "change_seed", .doc = "which objects change, and how (with change > 0)"});
   }
   // Also: max_objects >= min_objects.
   bool IsValid(std::string* error) const;
@@ -64,6 +75,17 @@ struct SimObject {
   double bottom = 0, top = 1;  // vertical extent above the floor (m)
   bool blocks_motion = true;   // paintings on walls do not
 };
+
+// One object a changed world (WorldOptions::change) changed. Ids are the
+// instance ids: a kept or moved object keeps its id in the changed world, a
+// removed one's is gone, a replacement gets a new one.
+struct ObjectChange {
+  enum class Kind { kMoved, kRemoved, kReplaced };
+  Kind kind = Kind::kMoved;
+  int instance_id = 0;      // the object of the unchanged world
+  int new_instance_id = 0;  // kReplaced: the object standing in its place now (else 0)
+};
+const char* ObjectChangeName(ObjectChange::Kind kind);  // "moved", "removed", "replaced"
 
 class World {
  public:
@@ -93,13 +115,20 @@ class World {
                                        // look of the first room they touch
     std::vector<SimObject> objects;
     std::vector<Look> object_looks;
+    // Empty (ids in order after the walls), or one instance id per object,
+    // increasing, above the walls' (a changed world keeps its objects' ids).
+    std::vector<int> object_ids;
     std::uint32_t seed = 1;            // for the looks
     double cell_size = 0.05;
   };
   static World FromLayout(const Layout& layout);
 
-  // Throws robohop::Error on invalid options.
+  // Throws robohop::Error on invalid options. With options.change > 0: the
+  // world of the same options without the change, then the change applied
+  // (changes()); its objects keep their instance ids.
   static World Generate(const WorldOptions& options);
+  // What options.change changed, in the order chosen (empty when unchanged).
+  const std::vector<ObjectChange>& changes() const { return changes_; }
 
   const WorldOptions& options() const { return options_; }
   const std::vector<SimObject>& objects() const { return objects_; }
@@ -143,6 +172,7 @@ class World {
   std::vector<Wall> walls_;
   std::vector<std::pair<int, std::string>> categories_;  // sorted by id
   std::vector<Look> looks_;  // indexed by instance id
+  std::vector<ObjectChange> changes_;
   std::vector<cv::Rect2d> rooms_, passages_;
   cv::Point2d origin_;
   cv::Size2d extent_;
@@ -279,7 +309,11 @@ struct TeachRun {
 };
 
 // Chooses far-apart waypoints (seeded by the world's seed) and drives the
-// shortest grid paths between them, smoothed, sampled every step_m.
+// shortest grid paths between them, smoothed, sampled every step_m. In a
+// changed world (WorldOptions::change > 0) the robot drives the unchanged
+// world's route again: the same waypoints (each moved to the nearest free
+// point when an object now stands on it), each leg planned anew in the
+// changed world, so it goes around what moved and through what was removed.
 TeachRun PlanTeachRun(const World& world, const TeachOptions& options);
 
 // Writes DIR/images/%05d.png, DIR/instances/%05d.png (16-bit ids),

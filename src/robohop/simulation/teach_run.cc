@@ -69,6 +69,64 @@ std::vector<Candidate> Candidates(const World& world, std::mt19937& rng, double 
 
 double WrapAngle(double a) { return std::remainder(a, 2 * kPi); }
 
+// The nearest point to `p` at a cell centre that is free for `clearance`
+// (p itself when free), searched in square rings up to 3 m; p when none.
+cv::Point2d NearestFree(const World& world, cv::Point2d p, double clearance) {
+  if (world.IsFree(p.x, p.y, clearance)) return p;
+  const double cell = world.options().cell_size;
+  const int rings = static_cast<int>(std::ceil(3.0 / cell));
+  for (int r = 1; r <= rings; ++r) {
+    double best = GeodesicField::kUnreachable;
+    cv::Point2d found;
+    for (int dy = -r; dy <= r; ++dy)
+      for (int dx = -r; dx <= r; ++dx) {
+        if (std::max(std::abs(dx), std::abs(dy)) != r) continue;
+        const cv::Point2d q(p.x + dx * cell, p.y + dy * cell);
+        const double d = std::hypot(dx, dy);
+        if (d < best && world.IsFree(q.x, q.y, clearance)) best = d, found = q;
+      }
+    if (std::isfinite(best)) return found;
+  }
+  return p;
+}
+
+// Grid path from `from` to `to` at `clearance`, string-pulled, ending at
+// `to`; empty when there is none.
+std::vector<cv::Point2d> Leg(const World& world, const GeodesicField& to_field, cv::Point2d from, cv::Point2d to,
+                             double clearance) {
+  const std::vector<cv::Point2d> grid = to_field.PathFrom(from);
+  if (grid.size() < 2) return {};
+  std::vector<cv::Point2d> leg = StringPull(world, grid, clearance);
+  leg.back() = to;
+  return leg;
+}
+
+// The unchanged world's route driven again in a changed one: the same
+// waypoints (the nearest free point where an object now stands), each leg
+// planned anew; a leg without a path at the route's clearance is tried at
+// the robot's radius, then left out.
+std::vector<cv::Point2d> Replan(const World& world, const std::vector<cv::Point2d>& waypoints, double clearance,
+                                double radius, std::vector<cv::Point2d>* visited) {
+  std::vector<cv::Point2d> polyline;
+  for (const cv::Point2d& w : waypoints) {
+    const cv::Point2d p = NearestFree(world, w, clearance);
+    if (polyline.empty()) {
+      polyline.push_back(p);
+      visited->push_back(p);
+      continue;
+    }
+    std::vector<cv::Point2d> leg;
+    for (const double c : {clearance, radius}) {
+      leg = Leg(world, GeodesicField::ToPoint(world, p, c), polyline.back(), p, c);
+      if (!leg.empty()) break;
+    }
+    if (leg.empty()) continue;
+    polyline.insert(polyline.end(), leg.begin() + 1, leg.end());
+    visited->push_back(p);
+  }
+  return polyline;
+}
+
 }  // namespace
 
 bool TeachOptions::IsValid(std::string* error) const {
@@ -77,8 +135,13 @@ bool TeachOptions::IsValid(std::string* error) const {
   return false;
 }
 
-TeachRun PlanTeachRun(const World& world, const TeachOptions& options) {
-  RequireValid(options, "teach options");
+namespace {
+
+// The route through the world: its waypoints (run->waypoints) and the
+// polyline driven; `clearance` the one planned with.
+std::vector<cv::Point2d> PlanRoute(const World& world, const TeachOptions& options, TeachRun* out_run,
+                                   double* out_clearance) {
+  TeachRun& run = *out_run;
   std::mt19937 rng(world.options().seed * 747796405u + 2891336453u);
   // Plan with extra clearance when the world allows it.
   double clearance = options.robot_radius + kExtraClearance;
@@ -88,9 +151,8 @@ TeachRun PlanTeachRun(const World& world, const TeachOptions& options) {
     candidates = Candidates(world, rng, clearance);
   }
   Require(candidates.size() >= 2, "teach run: the world has too little free space for the robot");
+  *out_clearance = clearance;
 
-  TeachRun run;
-  run.options = options;
   std::vector<bool> visited(world.rooms().size(), false);
   // Start far from a random candidate (an end of the floor plan), then visit
   // the nearest unvisited room each time, at its point farthest from here:
@@ -144,6 +206,26 @@ TeachRun PlanTeachRun(const World& world, const TeachOptions& options) {
     field = std::move(next);
     visited[static_cast<std::size_t>(candidates[current].room)] = true;
     run.waypoints.push_back(candidates[current].p);
+  }
+  return polyline;
+}
+
+}  // namespace
+
+TeachRun PlanTeachRun(const World& world, const TeachOptions& options) {
+  RequireValid(options, "teach options");
+  TeachRun run;
+  run.options = options;
+  double clearance = 0;
+  std::vector<cv::Point2d> polyline;
+  if (world.options().change > 0) {
+    WorldOptions unchanged = world.options();
+    unchanged.change = 0;
+    TeachRun before;
+    PlanRoute(World::Generate(unchanged), options, &before, &clearance);
+    polyline = Replan(world, before.waypoints, clearance, options.robot_radius, &run.waypoints);
+  } else {
+    polyline = PlanRoute(world, options, &run, &clearance);
   }
   Require(polyline.size() >= 2, "teach run: no second waypoint is reachable from the first");
 

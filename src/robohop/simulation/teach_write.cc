@@ -73,6 +73,7 @@ void WriteTeachRun(const World& world, const TeachRun& run, const CameraOptions&
   nlohmann::json meta = {
       {"world", {{"seed", w.seed}, {"rooms", w.rooms}, {"min_objects", w.min_objects},
                  {"max_objects", w.max_objects}, {"cell_size", w.cell_size},
+                 {"change", w.change}, {"change_seed", w.change_seed},
                  {"objects", world.objects().size()}}},
       {"camera", {{"width", camera.width}, {"height", camera.height},
                   {"hfov_deg", camera.hfov_deg}, {"height_m", camera.height_m}}},

@@ -79,6 +79,8 @@ World World::FromLayout(const Layout& layout) {
           "world layout: cell_size must be in [0.01, 0.5]");
   Require(layout.object_looks.empty() || layout.object_looks.size() == layout.objects.size(),
           "world layout: object_looks must be empty or one per object");
+  Require(layout.object_ids.empty() || layout.object_ids.size() == layout.objects.size(),
+          "world layout: object_ids must be empty or one per object");
   World w;
   w.options_.cell_size = layout.cell_size;
   w.options_.seed = layout.seed;
@@ -160,8 +162,15 @@ World World::FromLayout(const Layout& layout) {
             "world layout: object " + std::to_string(k) +
                 " needs a positive size, top > bottom and a non-stuff category");
     if (o.cylinder) o.half_extent.y = o.half_extent.x;
+    if (!layout.object_ids.empty()) {
+      Require(layout.object_ids[k] >= next_id,
+              "world layout: object_ids must increase and lie above the walls' ids, object " + std::to_string(k) +
+                  " has " + std::to_string(layout.object_ids[k]));
+      next_id = layout.object_ids[k];
+    }
     o.instance_id = next_id++;
     w.categories_.push_back({o.instance_id, o.category});
+    w.looks_.resize(static_cast<std::size_t>(o.instance_id));  // ids left out keep a default look
     w.looks_.push_back(layout.object_looks.empty() ? RandomObjectLook(rng)
                                                    : layout.object_looks[k]);
     w.objects_.push_back(o);

@@ -2,9 +2,11 @@
 // corridors along a snake through the grid (plus a few extra doors), and
 // 20-60 objects of 13 categories placed without overlap, keeping door
 // passages free and at least kClearance between obstacles so every room
-// stays reachable.
+// stays reachable. A change (WorldOptions::change) then moves, removes or
+// replaces some of the objects under the same placement rules.
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "robohop/core/error.h"
 #include "robohop/simulation/indoor_world.h"
@@ -64,6 +66,11 @@ class Placer {
     }
   }
 
+  // An object already standing (the placement rules keep clear of it).
+  void Add(const SimObject& o) { placed_.push_back(o); }
+  // Places only farther than `distance` from `p` (none: distance 0).
+  void Avoid(cv::Point2d p, double distance) { avoid_ = p, avoid_distance_ = distance; }
+
   // Tries to place an object of `kind` (sized like `like` when given).
   bool Place(std::mt19937& rng, const Kind& kind, const SimObject* like, SimObject* out) {
     for (int attempt = 0; attempt < 60; ++attempt) {
@@ -112,6 +119,7 @@ class Placer {
 
  private:
   bool Fits(const SimObject& o, const cv::Rect2d& room, int backing) const {
+    if (cv::norm(o.center - avoid_) <= avoid_distance_) return false;
     if (o.center.x - o.half_extent.x < room.x - 1e-9 ||
         o.center.x + o.half_extent.x > room.x + room.width + 1e-9 ||
         o.center.y - o.half_extent.y < room.y - 1e-9 ||
@@ -141,6 +149,8 @@ class Placer {
   const std::vector<cv::Rect2d>& rooms_;
   std::vector<cv::Rect2d> keep_out_;
   std::vector<SimObject> placed_;
+  cv::Point2d avoid_;
+  double avoid_distance_ = 0;
 };
 
 int PickKind(std::mt19937& rng) {
@@ -154,7 +164,120 @@ int PickKind(std::mt19937& rng) {
   return 0;
 }
 
+int KindOf(const std::string& category) {
+  for (int i = 0; i < kKindCount; ++i)
+    if (category == kKinds[i].name) return i;
+  throw Error("world change: no kind of object is called " + category);
+}
+
+constexpr double kMinMove = 1.0;  // m, a moved object's centre goes at least this far
+
+// The change of WorldOptions::change applied to `layout` (whose objects have
+// the instance ids `ids`): round(change x objects) objects, chosen by
+// change_seed, each moved (placed anew by the generator's rules, at least
+// kMinMove away; removed when nowhere fits), removed, or replaced (another
+// kind of the same placement, wall-backed or hanging as it was, with a new
+// look, within its footprint; a painting by another painting). Kept and
+// moved objects keep their ids, replacements get new ones after the largest.
+std::vector<ObjectChange> ApplyChange(const WorldOptions& options, World::Layout& layout, std::vector<int>& ids) {
+  std::mt19937 rng(options.change_seed * 2654435761u + options.seed * 40503u + 977u);
+  const int n = static_cast<int>(layout.objects.size());
+  const int count = std::min(n, static_cast<int>(std::lround(options.change * n)));
+  std::vector<int> order(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) order[static_cast<std::size_t>(i)] = i;
+  for (int i = 0; i < count; ++i)  // the first `count` of a seeded shuffle
+    std::swap(order[static_cast<std::size_t>(i)], order[static_cast<std::size_t>(UniformInt(rng, i, n - 1))]);
+  std::vector<ObjectChange> changes;
+  std::vector<bool> chosen(static_cast<std::size_t>(n), false);
+  for (int i = 0; i < count; ++i) {
+    ObjectChange c;
+    c.kind = static_cast<ObjectChange::Kind>(UniformInt(rng, 0, 2));
+    c.instance_id = ids[static_cast<std::size_t>(order[static_cast<std::size_t>(i)])];
+    changes.push_back(c);
+    chosen[static_cast<std::size_t>(order[static_cast<std::size_t>(i)])] = true;
+  }
+  // What stays where it was, and the replacements in place of theirs, stand
+  // first; the moved objects are placed among them.
+  Placer placer(layout.rooms, layout.passages);
+  for (int k = 0; k < n; ++k)
+    if (!chosen[static_cast<std::size_t>(k)]) placer.Add(layout.objects[static_cast<std::size_t>(k)]);
+  World::Layout out = layout;
+  out.objects.clear();
+  out.object_looks.clear();
+  std::vector<int> out_ids;
+  std::vector<SimObject> replacements;
+  std::vector<World::Look> replacement_looks;
+  int next_id = *std::max_element(ids.begin(), ids.end()) + 1;
+  auto index_of = [&](int id) {
+    return static_cast<std::size_t>(std::find(ids.begin(), ids.end(), id) - ids.begin());
+  };
+  for (ObjectChange& c : changes) {
+    if (c.kind != ObjectChange::Kind::kReplaced) continue;
+    const SimObject& old = layout.objects[index_of(c.instance_id)];
+    const Kind& was = kKinds[KindOf(old.category)];
+    std::vector<int> like;
+    for (int k = 0; k < kKindCount; ++k)
+      if (kKinds[k].name != std::string(was.name) && kKinds[k].wall_backed == was.wall_backed &&
+          kKinds[k].hangs == was.hangs)
+        like.push_back(k);
+    const Kind& kind = like.empty() ? was : kKinds[like[static_cast<std::size_t>(UniformInt(rng, 0, static_cast<int>(like.size()) - 1))]];
+    SimObject o = old;
+    o.category = kind.name;
+    o.cylinder = kind.cylinder;
+    if (!kind.wall_backed) {  // free-standing: the new kind's size, within the old footprint
+      const double hx = Uniform(rng, kind.hx0, kind.hx1);
+      const double hy = kind.cylinder || kind.hy1 == 0 ? hx : Uniform(rng, kind.hy0, kind.hy1);
+      o.half_extent = {std::min(hx, old.half_extent.x), std::min(hy, old.half_extent.y)};
+      if (o.cylinder) o.half_extent.x = o.half_extent.y = std::min(o.half_extent.x, o.half_extent.y);
+    }
+    o.bottom = Uniform(rng, kind.bottom0, kind.bottom1);
+    o.top = o.bottom + Uniform(rng, kind.height0, kind.height1);
+    c.new_instance_id = next_id++;
+    placer.Add(o);
+    replacements.push_back(o);
+    replacement_looks.push_back(RandomObjectLook(rng));
+  }
+  std::vector<std::optional<SimObject>> moved(static_cast<std::size_t>(n));
+  for (ObjectChange& c : changes) {
+    if (c.kind != ObjectChange::Kind::kMoved) continue;
+    const SimObject& old = layout.objects[index_of(c.instance_id)];
+    placer.Avoid(old.center, kMinMove);
+    SimObject o;
+    if (placer.Place(rng, kKinds[KindOf(old.category)], &old, &o)) {
+      moved[index_of(c.instance_id)] = o;
+    } else {
+      c.kind = ObjectChange::Kind::kRemoved;  // nowhere else fits
+    }
+  }
+  for (int k = 0; k < n; ++k) {
+    const std::size_t i = static_cast<std::size_t>(k);
+    if (chosen[i] && !moved[i]) continue;  // removed or replaced
+    out.objects.push_back(moved[i] ? *moved[i] : layout.objects[i]);
+    out.object_looks.push_back(layout.object_looks[i]);
+    out_ids.push_back(ids[i]);
+  }
+  int id = *std::max_element(ids.begin(), ids.end()) + 1;
+  for (std::size_t r = 0; r < replacements.size(); ++r) {
+    out.objects.push_back(replacements[r]);
+    out.object_looks.push_back(replacement_looks[r]);
+    out_ids.push_back(id++);
+  }
+  out.object_ids = out_ids;
+  layout = std::move(out);
+  ids = std::move(out_ids);
+  return changes;
+}
+
 }  // namespace
+
+const char* ObjectChangeName(ObjectChange::Kind kind) {
+  switch (kind) {
+    case ObjectChange::Kind::kMoved: return "moved";
+    case ObjectChange::Kind::kRemoved: return "removed";
+    case ObjectChange::Kind::kReplaced: return "replaced";
+  }
+  return "unknown";
+}
 
 World World::Generate(const WorldOptions& options) {
   RequireValid(options, "world options");
@@ -246,6 +369,13 @@ World World::Generate(const WorldOptions& options) {
               std::to_string(options.min_objects) + " objects fit in " + std::to_string(n) +
               " rooms; use more rooms or fewer objects");
   World w = FromLayout(layout);
+  if (options.change > 0 && !layout.objects.empty()) {
+    std::vector<int> ids;
+    for (const SimObject& o : w.objects()) ids.push_back(o.instance_id);
+    std::vector<ObjectChange> changes = ApplyChange(options, layout, ids);
+    w = FromLayout(layout);
+    w.changes_ = std::move(changes);
+  }
   w.options_ = options;
   return w;
 }

@@ -19,7 +19,8 @@ namespace {
 // front ends derive, and IsValid's ranges at both ends of each as before.
 TEST(World, OptionsDeclareEveryFieldWithTodaysRanges) {
   EXPECT_EQ(fields::Names<WorldOptions>(),
-            (std::vector<std::string>{"seed", "rooms", "min_objects", "max_objects", "cell_size"}));
+            (std::vector<std::string>{"seed", "rooms", "min_objects", "max_objects", "cell_size", "change",
+                                      "change_seed"}));
   EXPECT_EQ(fields::Names<CameraOptions>(), (std::vector<std::string>{"width", "height", "hfov_deg", "height_m"}));
   EXPECT_EQ(fields::Names<RobotOptions>(), (std::vector<std::string>{"radius", "dt", "max_v", "max_omega"}));
   EXPECT_EQ(fields::Names<TeachOptions>(), (std::vector<std::string>{"waypoints", "step_m", "robot_radius"}));
