@@ -202,6 +202,9 @@ std::vector<Edge> BuildInterEdges(const TopologicalMap& map, const GraphOptions&
   std::vector<Edge> out;
   std::vector<float> buffer;
   auto associate = [&](std::int64_t t, std::int64_t tp, bool fallback) {
+    // Window (and loop-closing) edges stay within a session: the links
+    // between sessions are cross-session edges, verified (sessions/).
+    if (map.frames[static_cast<std::size_t>(t)].session != map.frames[static_cast<std::size_t>(tp)].session) return;
     AssociatePair(map, offsets, t, tp, options, keypoints, fallback, &buffer, &out);
   };
   for (std::int64_t tp = std::max<std::int64_t>(first_frame.value, 1); tp < num_frames; ++tp)

@@ -115,5 +115,25 @@ TEST(Edges, BuiltMapValidates) {
   EXPECT_GT(map.CountEdges(EdgeType::kInter), 0u);
 }
 
+// Issue 26: window edges (the fallback and loop closing too) stay within a
+// session; the map of two sessions validates.
+TEST(Edges, WindowEdgesStayWithinASession) {
+  TopologicalMap map = RandomMap({8, 9, 7, 10, 6}, 16, 5);
+  map.sessions = {Session{.id = NewSessionId(), .name = "a"}, Session{.id = NewSessionId(), .name = "b"}};
+  for (std::size_t f = 2; f < map.NumFrames(); ++f) map.frames[f].session = 1;
+  map.edges = BuildIntraEdges(map, IntraMode::kDelaunay);
+  GraphOptions o;
+  o.inter_threshold = -1.f;  // every pair of nodes would link
+  o.close_loop = true;
+  o.inter_window = 3;
+  const auto inter = BuildInterEdges(map, o);
+  ASSERT_FALSE(inter.empty());
+  for (const Edge& e : inter)
+    EXPECT_EQ(map.frames[map.nodes[e.source.value].frame.value].session,
+              map.frames[map.nodes[e.target.value].frame.value].session);
+  map.edges.insert(map.edges.end(), inter.begin(), inter.end());
+  EXPECT_NO_THROW(map.Validate());
+}
+
 }  // namespace
 }  // namespace robohop

@@ -4,7 +4,9 @@
 #include <array>
 #include <atomic>
 #include <cmath>
+#include <ctime>
 #include <exception>
+#include <filesystem>
 #include <limits>
 #include <mutex>
 #include <thread>
@@ -324,9 +326,11 @@ void AppendObservations(TopologicalMap& map, std::vector<FrameObservation> obser
   Matrix desc(static_cast<Eigen::Index>(total), dim);
   if (map.descriptors.rows() > 0) desc.topRows(map.descriptors.rows()) = map.descriptors;
   Eigen::Index row = map.descriptors.rows();
+  const auto session = static_cast<std::uint32_t>(map.NumSessions() - 1);  // appends continue the last
   for (auto& o : observations) {
     Frame frame = o.frame;
     frame.id = FrameId(static_cast<std::uint32_t>(map.frames.size()));
+    frame.session = session;
     map.frames.push_back(frame);
     for (std::size_t s = 0; s < o.segments.size(); ++s) {
       Node n;
@@ -385,6 +389,39 @@ void RequireRunnableMethods(const MapBuildOptions& options, const std::string& r
 }
 }  // namespace
 
+namespace {
+// Where image files came from: their folder, or their distinct folders
+// joined by "; " (in first-seen order).
+std::string ImageSource(const std::vector<std::string>& paths) {
+  std::vector<std::string> folders;
+  for (const std::string& p : paths) {
+    std::string folder = std::filesystem::path(p).parent_path().string();
+    if (std::find(folders.begin(), folders.end(), folder) == folders.end()) folders.push_back(std::move(folder));
+  }
+  std::string out;
+  for (const std::string& f : folders) out += (out.empty() ? "" : "; ") + f;
+  return out;
+}
+}  // namespace
+
+Session NewMapSession(const MapBuildOptions& options, const std::string& source, const std::string& default_name,
+                      const std::string& descriptor_name, std::int64_t descriptor_dim) {
+  Session s;
+  s.id = NewSessionId();
+  s.name = options.session_name.empty() ? default_name : options.session_name;
+  const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  char created[32];
+  std::strftime(created, sizeof created, "%Y-%m-%dT%H:%M:%SZ", &utc);
+  s.created = created;
+  s.source = source;
+  s.build_options_json = options.ToJson();
+  s.descriptor_name = descriptor_name;
+  s.descriptor_dim = descriptor_dim;
+  return s;
+}
+
 TopologicalMap BuildMap(const std::vector<std::string>& image_paths, const MapBuildOptions& options,
                         const ProgressCallback& progress, const TopologicalMap* existing) {
   Require(!image_paths.empty(), "no images to map");
@@ -415,12 +452,18 @@ TopologicalMap BuildMap(const std::vector<std::string>& image_paths, const MapBu
   std::vector<FrameObservation> observations =
       ProcessImageFiles(image_paths, options, processing_size, progress);
   AppendObservations(map, std::move(observations));
+  if (map.sessions.empty() && first_new.value == 0) {  // a new map: its one session
+    const std::string source = ImageSource(image_paths);
+    const std::string folder = std::filesystem::path(image_paths.front()).parent_path().filename().string();
+    map.sessions = {NewMapSession(options, source, folder, map.descriptor_name, map.descriptors.cols())};
+  }
   BuildEdges(map, options.graph, first_new, options.keypoints);
   map.Validate();
   return map;
 }
 
-TopologicalMap BuildMapFromImages(const std::vector<cv::Mat>& images, const MapBuildOptions& options) {
+TopologicalMap BuildMapFromImages(const std::vector<cv::Mat>& images, const MapBuildOptions& options,
+                                  const std::string& source) {
   Require(!images.empty(), "no images to map");
   RequireRunnableMethods(options, "cannot map images with ");
   TopologicalMap map;
@@ -434,6 +477,7 @@ TopologicalMap BuildMapFromImages(const std::vector<cv::Mat>& images, const MapB
     observations.push_back(std::move(obs));
   }
   AppendObservations(map, std::move(observations));
+  map.sessions = {NewMapSession(options, source, "", map.descriptor_name, map.descriptors.cols())};
   BuildEdges(map, options.graph, FrameId(0), options.keypoints);
   map.Validate();
   return map;

@@ -99,6 +99,10 @@ struct MapBuildOptions {
   // queries are described as their frames were). Masks, the graph and the
   // classical describers use the processed image either way.
   std::string model_input = "original";
+  // The name of the session a new map starts (Session::name, issue 26);
+  // empty: the name of the folder holding the images ("day_left" for
+  // day_left/0001.png). A map's later appends continue its last session.
+  std::string session_name;
 
   // Every field, once (core/fields.h), flattened as "segmenter.sam.
   // points_per_side", "graph.inter_window", "processing_width", ...: the
@@ -130,6 +134,9 @@ struct MapBuildOptions {
                     .doc = "what the neural models resize to their input: the frame as it came (original) or the "
                            "image at the processing size (processed)",
                     .choices = "original|processed"});
+    v(session_name, {.name = "session_name",
+                     .doc = "the name of the session a new map starts (empty: the images' folder name); appends "
+                            "continue the map's last session"});
   }
   // The declared ranges and choices of every field (named by their
   // flattened names, "segmenter.min_area_fraction must be in [0, 1), got
@@ -154,6 +161,17 @@ struct MapBuildOptions {
 // robohop::Error naming the map's build options when they are malformed.
 // (The map keeps them as JSON text: core/ cannot hold mapping's type.)
 MapBuildOptions BuildOptionsOf(const TopologicalMap& map);
+// The options session `session` of `map` was built with (its record's
+// build_options_json; the map's, BuildOptionsOf, when it has no record or
+// the record none). Appends continue the last session with its own.
+MapBuildOptions BuildOptionsOf(const TopologicalMap& map, std::uint32_t session);
+
+// The record of the session a new map starts (issue 26): a fresh id
+// (NewSessionId), created now (UTC, ISO 8601 "2026-12-22T06:30:00Z"),
+// `source` (where its images came from), options.session_name or else
+// `default_name`, options.ToJson(), the descriptor name and dimension.
+Session NewMapSession(const MapBuildOptions& options, const std::string& source, const std::string& default_name,
+                      const std::string& descriptor_name, std::int64_t descriptor_dim);
 
 // The result of processing one image: its frame, segments and descriptors.
 struct FrameObservation {
@@ -278,20 +296,27 @@ std::vector<FrameObservation> ProcessImageFiles(const std::vector<std::string>& 
                                                 const ProgressCallback& progress = {},
                                                 int threads = 0, bool keep_images = false);
 
-// Appends observations as frames and nodes to `map` (no edges).
+// Appends observations as frames and nodes to `map` (no edges), in its last
+// session (NumSessions() - 1).
 void AppendObservations(TopologicalMap& map, std::vector<FrameObservation> observations);
 
 // Builds a map from image files, or extends `existing` (new frames appended
-// after its last frame; old frames and edges are kept as they are and only
-// edges touching new frames are computed). Reports progress per image; a
-// callback returning false cancels with robohop::Error("cancelled").
+// after its last frame, in its last session; old frames and edges are kept
+// as they are and only edges touching new frames are computed). A new map
+// (or an `existing` without frames and session records) gets one session,
+// NewMapSession: its source the images' folder (their distinct folders
+// joined by "; " when they come from several), its default name that
+// folder's name. Reports progress per image; a callback returning false
+// cancels with robohop::Error("cancelled").
 TopologicalMap BuildMap(const std::vector<std::string>& image_paths,
                         const MapBuildOptions& options, const ProgressCallback& progress = {},
                         const TopologicalMap* existing = nullptr);
 
-// Builds a map from images in memory (used by `robohop demo` and tests).
+// Builds a map from images in memory (used by `robohop demo` and tests),
+// one session (NewMapSession) whose source is `source` (e.g. a bag and
+// topic) and default name "".
 TopologicalMap BuildMapFromImages(const std::vector<cv::Mat>& images,
-                                  const MapBuildOptions& options);
+                                  const MapBuildOptions& options, const std::string& source = "");
 
 // A map (frames, nodes, descriptors; no edges) holding copies of the
 // observations' geometry and descriptors (not their images).

@@ -165,6 +165,61 @@ TEST(MapBuilder, AppendingEqualsBuildingAtOnce) {
   EXPECT_EQ(EdgeSet(appended), EdgeSet(full));
 }
 
+// Issue 26: a new map is one session (fresh id, created now, the images'
+// folder as source and default name, the options and descriptor); appending
+// continues the map's last session.
+TEST(MapBuilder, ANewMapIsOneSessionAndAppendsContinueTheLast) {
+  testing::TempDir dir;
+  const auto paths = WriteDemo(dir, 4);
+  MapBuildOptions options;
+  const TopologicalMap head = BuildMap({paths.begin(), paths.begin() + 3}, options);
+  ASSERT_EQ(head.sessions.size(), 1u);
+  const Session& s = head.sessions[0];
+  EXPECT_EQ(s.id.size(), 32u);
+  EXPECT_EQ(s.id.find_first_not_of("0123456789abcdef"), std::string::npos);
+  EXPECT_EQ(s.name, dir.path().filename().string());
+  EXPECT_EQ(s.source, dir.path().string());
+  ASSERT_EQ(s.created.size(), 20u);  // 2026-12-22T06:30:00Z
+  EXPECT_EQ(s.created[10], 'T');
+  EXPECT_EQ(s.created.back(), 'Z');
+  EXPECT_EQ(s.build_options_json, options.ToJson());
+  EXPECT_EQ(s.build_options_json, head.build_options_json);
+  EXPECT_EQ(s.descriptor_name, head.descriptor_name);
+  EXPECT_EQ(s.descriptor_dim, head.descriptors.cols());
+  EXPECT_NE(BuildMap({paths[0]}, options).sessions.at(0).id, s.id);  // fresh every time
+  options.session_name = "day_left";
+  EXPECT_EQ(BuildMap({paths[0]}, options).sessions.at(0).name, "day_left");
+  EXPECT_EQ(BuildMapFromImages({cv::imread(paths[0])}, options, "bag.bag /camera").sessions.at(0).source,
+            "bag.bag /camera");
+  EXPECT_EQ(BuildOptionsOf(head, 0).ToJson(), BuildOptionsOf(head).ToJson());
+
+  // Appending to a map of two sessions continues the second, with its options.
+  TopologicalMap two = head;
+  two.frames[2].session = 1;
+  Session second = s;
+  second.id = NewSessionId();
+  second.name = "night";
+  MapBuildOptions night;
+  night.graph.inter_window = 2;
+  second.build_options_json = night.ToJson();
+  two.sessions.push_back(second);
+  two.edges.erase(std::remove_if(two.edges.begin(), two.edges.end(),
+                                 [&](const Edge& e) {
+                                   return e.type == EdgeType::kInter && two.nodes[e.target.value].frame == FrameId(2);
+                                 }),
+                  two.edges.end());
+  ASSERT_NO_THROW(two.Validate());
+  EXPECT_EQ(BuildOptionsOf(two, 1).graph.inter_window, 2);
+  EXPECT_EQ(BuildOptionsOf(two, 0).graph.inter_window, options.graph.inter_window);
+  const TopologicalMap appended = BuildMap({paths[3]}, BuildOptionsOf(two, 1), {}, &two);
+  ASSERT_EQ(appended.sessions.size(), 2u);
+  EXPECT_EQ(appended.sessions[1].id, second.id);
+  EXPECT_EQ(appended.frames[3].session, 1u);
+  EXPECT_EQ(appended.KeyOf(appended.FrameNodes(FrameId(3)).first),
+            (NodeKey{1, static_cast<std::uint32_t>(appended.FrameNodes(FrameId(3)).first.value -
+                                                   appended.SessionNodes(1).first.value)}));
+}
+
 TEST(MapBuilder, AppendingToAClosedLoopIsRefused) {
   testing::TempDir dir;
   const auto paths = WriteDemo(dir, 6);

@@ -117,4 +117,11 @@ MapBuildOptions BuildOptionsOf(const TopologicalMap& map) {
   return ParseBuildOptions(map.build_options_json, "the map's recorded build options (build_options_json)");
 }
 
+MapBuildOptions BuildOptionsOf(const TopologicalMap& map, std::uint32_t session) {
+  if (session >= map.sessions.size() || map.sessions[session].build_options_json.empty()) return BuildOptionsOf(map);
+  return ParseBuildOptions(map.sessions[session].build_options_json,
+                           "the recorded build options of session " + std::to_string(session) + " ('" +
+                               map.sessions[session].name + "')");
+}
+
 }  // namespace robohop

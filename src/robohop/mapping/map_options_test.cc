@@ -64,9 +64,9 @@ T OtherValue(const T& v, const std::string& name, const fields::Spec& spec) {
 
 TEST(MapOptions, EveryFieldIsDeclaredWithADoc) {
   // 12 SAM + 4 FastSAM + 9 segmenter + 4 describer + 7 graph + 5 clip +
-  // 10 keypoints + 6 top-level fields.
+  // 10 keypoints + 7 top-level fields (session_name: issue 26).
   const std::vector<std::string> names = fields::Names<MapBuildOptions>();
-  EXPECT_EQ(names.size(), 57u);
+  EXPECT_EQ(names.size(), 58u);
   const std::set<std::string> unique(names.begin(), names.end());
   EXPECT_EQ(unique.size(), names.size());
   for (const char* n : {"segmenter.felzenszwalb_sigma", "segmenter.felzenszwalb_min_size",
@@ -386,7 +386,7 @@ TEST(MapOptions, DefaultsAndPerDescriberThresholdsUnchanged) {
             R"("crop_n_points_downscale_factor":1,"crop_nms_thresh":0.7,"crop_overlap_ratio":0.3413333333333333,)"
             R"("mask_threshold":0.0,"min_mask_region_area":0,"points_per_batch":64,"points_per_side":32,)"
             R"("pred_iou_thresh":0.88,"stability_score_offset":1.0,"stability_score_thresh":0.95}},)"
-            R"("size_policy":"refuse"})");
+            R"("session_name":"","size_policy":"refuse"})");
   // The defaults as the build before the declaration stored them.
   const std::string old_defaults =
       R"({"clip":{"device":"cpu","model_dir":"","stuff":"off","stuff_labels":["floor","ceiling","wall"],"thin)"
