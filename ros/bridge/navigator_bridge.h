@@ -26,7 +26,7 @@ namespace robohop::ros_bridge {
 struct NavigatorBridgeOptions {
   std::string mode = "continuous";  // "continuous" or "discrete"
   // navigation::NavigationMapOptions by name (NavigationMapOptionNames(): layers,
-  // stuff_area_fraction, stuff_width_fraction, retriangulate; parameters
+  // stuff_area_fraction, stuff_width_fraction, retriangulate, drop_stale; parameters
   // ~layers, ...); unset ones keep their defaults, the ranges are its IsValid.
   std::map<std::string, double> navigation_map;
   // Safety: a zero command when no image arrived for this long while a

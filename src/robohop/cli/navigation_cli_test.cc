@@ -513,7 +513,7 @@ TEST(OptionsFrontEnds, EveryDeclaredFieldIsReachableByItsName) {
   EXPECT_EQ(ExpectEveryFieldSetByItsFlag<navigation::NavigationMapOptions>(
                 "navigation map flags",
                 [](CLI::App& app, navigation::NavigationMapOptions& o) { AddNavigationMapFlags(app, o); }),
-            4);
+            5);
   for (const std::string command : {"navigate", "eval navigation", "eval yaw"}) {
     std::string help;
     RunNavBinary(command + " --help", &help);

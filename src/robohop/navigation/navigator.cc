@@ -59,7 +59,8 @@ std::shared_ptr<const NavigationMap> NavigationMap::Create(std::shared_ptr<const
   loc.layers = options.layers;
   Matrix node_h = Localizer(*map, loc).MapDescriptors();
   const std::vector<bool> stuff = FlagLargeSegments(*map, options.stuff_area_fraction, options.stuff_width_fraction);
-  auto out = Create(std::move(map), std::move(node_h), stuff, options.layers, build, options.retriangulate);
+  auto out = Create(std::move(map), std::move(node_h), stuff, options.layers, build, options.retriangulate,
+                    options.drop_stale);
   std::const_pointer_cast<NavigationMap>(out)->options_ = options;  // made here, not yet shared
   return out;
 }
@@ -67,7 +68,7 @@ std::shared_ptr<const NavigationMap> NavigationMap::Create(std::shared_ptr<const
 std::shared_ptr<const NavigationMap> NavigationMap::Create(std::shared_ptr<const TopologicalMap> map,
                                                            Matrix node_descriptors, const std::vector<bool>& stuff,
                                                            int layers, const std::optional<MapBuildOptions>& build,
-                                                           bool retriangulate) {
+                                                           bool retriangulate, bool drop_stale) {
   Require(map != nullptr, "navigation map: no map");
   Require(map->NumNodes() > 0, "navigation map: the map has no nodes");
   Require(static_cast<std::size_t>(node_descriptors.rows()) == map->NumNodes(),
@@ -79,7 +80,12 @@ std::shared_ptr<const NavigationMap> NavigationMap::Create(std::shared_ptr<const
   out->build_ = BuildOptionsOf(*map, build);
   out->node_descriptors_ = std::move(node_descriptors);
   out->stuff_ = stuff;
-  out->graph_ = PlanningGraphWithout(*map, stuff,
+  out->dropped_stale_.assign(map->NumNodes(), false);
+  std::vector<bool> left_out = stuff;
+  if (drop_stale)
+    for (const StaleNode& m : map->stale_nodes)
+      if (m.node.value < left_out.size()) left_out[m.node.value] = out->dropped_stale_[m.node.value] = true;
+  out->graph_ = PlanningGraphWithout(*map, left_out,
                                      retriangulate && out->build_.graph.intra_mode == IntraMode::kDelaunay);
   out->planner_ = std::make_unique<Planner>(out->graph_, PlanMode::kIntraDt);
   out->layers_ = layers;
@@ -210,7 +216,12 @@ std::string Navigator::UnreachableMessage(const std::vector<NodeId>& goals) cons
          std::to_string(n.segment_index) + ") ";
     const double area = static_cast<double>(seg.area) / std::max(1, f.width * f.height);
     const double width = static_cast<double>(seg.bbox.width) / std::max(1, f.width);
-    if (!map_->stuff()[g.value]) {
+    if (map_->dropped_stale()[g.value]) {
+      const StaleNode* mark = map.StaleMark(g);
+      m += "is stale: session " + std::to_string(mark ? mark->stale_in_session : 0) +
+           " saw its place without it, and drop_stale leaves stale nodes out of the planning graph (navigate "
+           "--drop-stale false, the ROS node's ~drop_stale, Python NavigationMap(m, drop_stale=False) keeps them)";
+    } else if (!map_->stuff()[g.value]) {
       m += "covers " + Percent(area) +
            " of its frame and is not stuff, but no path joins it to the rest of the map (when its neighbours "
            "are all stuff, whose edges the planning graph drops, retriangulate (navigate --retriangulate true) "

@@ -94,6 +94,13 @@ struct NavigationMapOptions {
   // beyond one trial in 20, and in the simulator it lost a little on the
   // choosing seeds (docs/navigation.md).
   bool retriangulate = false;
+  // Multi-session maps: leave the nodes marked stale (TopologicalMap::
+  // stale_nodes: an older session saw them, a newer one saw their place
+  // without them; sessions/stale.h) out of the planning graph, as stuff.
+  // A map without marks plans the same either way. On by default: chosen
+  // in the simulator on seeds 101+ (eval navigation --change,
+  // docs/navigation.md).
+  bool drop_stale = true;
 
   // Each field once (core/fields.h): CLI flags --layers,
   // --stuff-area-fraction, ...; Python NavigationMap(...) keywords; ROS
@@ -107,6 +114,8 @@ struct NavigationMapOptions {
                              .doc = "nodes whose box is wider are stuff"});
     v(retriangulate, {.name = "retriangulate",
                       .doc = "planning graph: triangulate each frame's non-stuff nodes anew (else drop stuff's edges)"});
+    v(drop_stale, {.name = "drop_stale",
+                   .doc = "planning graph: leave out the nodes a newer session marked stale (multi-session maps)"});
   }
   bool IsValid(std::string* error) const;
 };
@@ -122,11 +131,12 @@ class NavigationMap {
                                                      const std::optional<MapBuildOptions>& build = {});
   // With the caller's node descriptors (NumNodes rows, normalized) and stuff
   // flags (one per node; e.g. ground-truth instances).
-  // `retriangulate` as NavigationMapOptions::retriangulate.
+  // `retriangulate` and `drop_stale` as NavigationMapOptions'.
   static std::shared_ptr<const NavigationMap> Create(std::shared_ptr<const TopologicalMap> map,
                                                      Matrix node_descriptors, const std::vector<bool>& stuff,
                                                      int layers, const std::optional<MapBuildOptions>& build = {},
-                                                     bool retriangulate = NavigationMapOptions{}.retriangulate);
+                                                     bool retriangulate = NavigationMapOptions{}.retriangulate,
+                                                     bool drop_stale = NavigationMapOptions{}.drop_stale);
 
   const TopologicalMap& map() const { return *map_; }
   const std::shared_ptr<const TopologicalMap>& shared_map() const { return map_; }
@@ -134,6 +144,9 @@ class NavigationMap {
   const TopologicalMap& planning_graph() const { return graph_; }
   const Planner& planner() const { return *planner_; }
   const std::vector<bool>& stuff() const { return stuff_; }
+  // The nodes left out of the planning graph for being stale (drop_stale;
+  // all false otherwise), one flag per node.
+  const std::vector<bool>& dropped_stale() const { return dropped_stale_; }
   const MapBuildOptions& build_options() const { return build_; }
   int layers() const { return layers_; }
   cv::Size frame_size() const;  // the map's processing size (its first frame)
@@ -146,6 +159,7 @@ class NavigationMap {
   std::shared_ptr<const TopologicalMap> map_;
   Matrix node_descriptors_;
   std::vector<bool> stuff_;
+  std::vector<bool> dropped_stale_;
   TopologicalMap graph_;  // nodes and edges only
   std::unique_ptr<Planner> planner_;
   MapBuildOptions build_;

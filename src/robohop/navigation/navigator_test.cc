@@ -182,6 +182,38 @@ TEST(Navigator, StuffGoalRefusedNamingNodeAreaRuleAndOption) {
   EXPECT_NO_THROW(n.SetGoal({NodeId(5)}));
 }
 
+// Issue 26: nodes a newer session marked stale are left out of the planning
+// graph with drop_stale (the default), kept without; a stale goal is
+// refused naming the mark and the option.
+TEST(Navigator, StaleNodesLeaveThePlanningGraphWithDropStale) {
+  auto chain = std::make_shared<TopologicalMap>(*Chain(3, true));
+  chain->stale_nodes = {StaleNode{NodeId(3), 0, 0}};  // node 3 joins frame 1 to frame 2
+  NavigationMapOptions o;
+  o.layers = 0;
+  ASSERT_TRUE(o.drop_stale);
+  const auto dropped = NavigationMap::Create(chain, o);
+  EXPECT_TRUE(dropped->dropped_stale()[3]);
+  EXPECT_FALSE(dropped->stuff()[3]);  // not stuff: the controllers still see it
+  for (const Edge& e : dropped->planning_graph().edges) EXPECT_TRUE(e.source != NodeId(3) && e.target != NodeId(3));
+  Navigator n(dropped);
+  n.SetGoal({NodeId(5)});
+  EXPECT_FALSE(n.goal_distances()->Reachable(NodeId(0)));  // the way on went through node 3
+  const std::string m = ErrorOf([&] { n.SetGoal({NodeId(3)}); });
+  for (const char* part : {"goal node 3 (frame 1, segment 1)", "is stale", "drop_stale", "--drop-stale false"})
+    EXPECT_NE(m.find(part), std::string::npos) << part << " in: " << m;
+  o.drop_stale = false;
+  const auto kept = NavigationMap::Create(chain, o);
+  EXPECT_FALSE(kept->dropped_stale()[3]);
+  EXPECT_EQ(kept->planning_graph().edges.size(), NavMap(Chain(3, true))->planning_graph().edges.size());
+  Navigator k(kept);
+  k.SetGoal({NodeId(5)});
+  EXPECT_TRUE(k.goal_distances()->Reachable(NodeId(0)));
+  // A map without marks plans the same either way.
+  o.drop_stale = true;
+  EXPECT_EQ(NavigationMap::Create(Chain(3, true), o)->planning_graph().edges.size(),
+            kept->planning_graph().edges.size());
+}
+
 // Issue 24.13: descriptors of another dimension than the map's nodes' and
 // segments in a frame of another aspect are refused before any product,
 // naming both dimensions / sizes; in both modes, with or without a goal.
