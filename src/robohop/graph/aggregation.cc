@@ -120,7 +120,7 @@ std::vector<Matrix> AggregateLayers(const Matrix& h0, const std::vector<Edge>& e
       throw Error("Aggregate: edge (" + std::to_string(e.source.value) + ", " +
                   std::to_string(e.target.value) + ") is out of range (" + std::to_string(n) +
                   " nodes)");
-    if (e.source == e.target) continue;
+    if (e.source == e.target || e.type == EdgeType::kCrossSession) continue;
     ++outer[e.source.value + 1];
     ++outer[e.target.value + 1];
   }
@@ -132,7 +132,7 @@ std::vector<Matrix> AggregateLayers(const Matrix& h0, const std::vector<Edge>& e
   std::vector<int> cursor(outer.begin(), outer.end() - 1);
   for (Eigen::Index i = 0; i < n; ++i) inner[cursor[i]++] = static_cast<int>(i);
   for (const Edge& e : edges) {
-    if (e.source == e.target) continue;
+    if (e.source == e.target || e.type == EdgeType::kCrossSession) continue;
     inner[cursor[e.source.value]++] = static_cast<int>(e.target.value);
     inner[cursor[e.target.value]++] = static_cast<int>(e.source.value);
   }

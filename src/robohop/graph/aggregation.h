@@ -10,7 +10,12 @@
 namespace robohop {
 
 // Returns H^0 .. H^layers (layers + 1 matrices). `edges` are undirected
-// (both types are used; weights are not). A is binary: an endpoint pair
+// (intra- and inter-image edges are used; weights are not). Cross-session
+// edges (EdgeType::kCrossSession) are not: each session's nodes aggregate
+// over their own traversal, so that linking or merging sessions never
+// changes a session's descriptors (a query localizes in a merged map as in
+// its sessions alone, and links do not feed on earlier links). A is binary:
+// an endpoint pair
 // listed several times (in either order, with either type) counts once, and
 // a self loop merges with I. Rows are NOT re-normalized (Eq. 2 exactly);
 // normalize before cosine retrieval. Sparse: O(layers * (N + E) * D).

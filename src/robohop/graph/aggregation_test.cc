@@ -102,5 +102,17 @@ TEST(AggregateLayers, EqualsAggregateWithoutH0) {
   EXPECT_THROW(AggregateLayers(h0, {MakeEdge(NodeId(0), NodeId(40), EdgeType::kIntra)}, 1), Error);
 }
 
+// Issue 26: a session's nodes aggregate over their own traversal only.
+TEST(Aggregate, CrossSessionEdgesTakeNoPart) {
+  Matrix h0 = Matrix::Random(4, 5);
+  NormalizeRows(h0);
+  const std::vector<Edge> own = {MakeEdge(NodeId(0), NodeId(1), EdgeType::kIntra),
+                                 MakeEdge(NodeId(2), NodeId(3), EdgeType::kIntra)};
+  std::vector<Edge> linked = own;
+  linked.push_back(MakeEdge(NodeId(1), NodeId(2), EdgeType::kCrossSession, 0.9f, 20));
+  const auto a = Aggregate(h0, own, 2), b = Aggregate(h0, linked, 2);
+  for (int l = 0; l <= 2; ++l) EXPECT_EQ(a[l], b[l]) << "layer " << l;
+}
+
 }  // namespace
 }  // namespace robohop

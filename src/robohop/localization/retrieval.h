@@ -18,6 +18,12 @@ struct RetrievalHit {
 // stays O(Q * block). Throws robohop::Error on a dimension mismatch.
 // O(Q * N * D).
 std::vector<RetrievalHit> RetrieveBest(const Matrix& queries, const Matrix& database);
+// The same against rows [first, end) of `database` only, without a copy
+// (sessions/: a session's nodes against the earlier sessions'); hits index
+// rows of `database`. Throws robohop::Error on a dimension mismatch or a
+// range outside the database. O(Q * (end - first) * D).
+std::vector<RetrievalHit> RetrieveBest(const Matrix& queries, const Matrix& database, Eigen::Index first,
+                                       Eigen::Index end);
 
 // Rows of `m` scaled to unit norm, as a copy.
 Matrix Normalized(const Matrix& m);

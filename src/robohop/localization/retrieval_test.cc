@@ -48,5 +48,18 @@ TEST(Retrieval, EmptyDatabaseGivesNoHit) {
   EXPECT_EQ(hits[0].index, -1);
 }
 
+TEST(Retrieval, ARowRangeSearchesOnlyThoseRows) {
+  const Matrix db = Matrix::Identity(6, 6);
+  const Matrix q = db.topRows(4);
+  const auto hits = RetrieveBest(q, db, 2, 4);  // rows 2 and 3 only
+  ASSERT_EQ(hits.size(), 4u);
+  EXPECT_EQ(hits[2].index, 2);
+  EXPECT_EQ(hits[3].index, 3);
+  EXPECT_TRUE(hits[0].index == 2 || hits[0].index == 3);  // row 0 is orthogonal to both
+  EXPECT_FLOAT_EQ(hits[0].similarity, 0.f);
+  EXPECT_EQ(RetrieveBest(q, db, 3, 3)[0].index, -1);
+  EXPECT_THROW(RetrieveBest(q, db, 2, 7), Error);
+}
+
 }  // namespace
 }  // namespace robohop

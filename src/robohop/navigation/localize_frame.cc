@@ -28,7 +28,7 @@ std::optional<FrameId> LocalizeFrame(const TopologicalMap& map, const Matrix& no
 std::vector<std::vector<std::uint32_t>> FrameNeighbours(const TopologicalMap& map) {
   std::vector<std::vector<std::uint32_t>> out(map.NumFrames());
   for (const Edge& e : map.edges) {
-    if (e.type != EdgeType::kInter) continue;
+    if (!JoinsImages(e.type)) continue;
     const std::uint32_t a = map.nodes[e.source.value].frame.value, b = map.nodes[e.target.value].frame.value;
     if (a == b) continue;
     out[a].push_back(b);
@@ -60,59 +60,6 @@ std::vector<int> FrameHopsFrom(const std::vector<std::vector<std::uint32_t>>& ne
   return hops;
 }
 
-namespace {
-
-// The shift most of `shifts` agree on within `tolerance`, averaged over
-// them (1-D consensus, O(m^2)).
-FrameAlignment Consensus(const std::vector<double>& shifts, double tolerance) {
-  FrameAlignment out;
-  for (double candidate : shifts) {
-    int agree = 0;
-    double sum = 0;
-    for (double x : shifts)
-      if (std::abs(x - candidate) <= tolerance) {
-        ++agree;
-        sum += x;
-      }
-    if (agree > out.matches) {
-      out.matches = agree;
-      out.shift = sum / agree;
-    }
-  }
-  return out;
-}
-
-// Rules out the rows (or columns) of `sims` whose nodes, from `first` on,
-// are flagged in `exclude` (null: none).
-void Exclude(Matrix& sims, bool rows, std::uint32_t first, const std::vector<bool>* exclude) {
-  if (!exclude) return;
-  for (Eigen::Index i = 0; i < (rows ? sims.rows() : sims.cols()); ++i) {
-    const std::size_t node = first + static_cast<std::size_t>(i);
-    if (node >= exclude->size() || !(*exclude)[node]) continue;
-    if (rows) sims.row(i).setConstant(-2.f);
-    else sims.col(i).setConstant(-2.f);
-  }
-}
-
-// Over the mutual best matches of `sims` (rows: one side, columns: frame
-// nodes from `first`) at >= threshold, row offset - column offset.
-std::vector<double> MutualShifts(Matrix& sims, const std::vector<double>& row_offsets, const TopologicalMap& map,
-                                 std::uint32_t first, float threshold, const std::vector<bool>* exclude) {
-  Exclude(sims, /*rows=*/false, first, exclude);
-  std::vector<double> shifts;
-  for (Eigen::Index q = 0; q < sims.rows(); ++q) {
-    Eigen::Index n = 0, back = 0;
-    const float s = sims.row(q).maxCoeff(&n);
-    if (s < threshold) continue;
-    sims.col(n).maxCoeff(&back);
-    if (back != q) continue;
-    shifts.push_back(row_offsets[q] - NormalizedOffset(map, NodeId(first + static_cast<std::uint32_t>(n))));
-  }
-  return shifts;
-}
-
-}  // namespace
-
 FrameAlignment AlignFrame(const TopologicalMap& map, const Matrix& node_descriptors,
                           const Observation& observation, FrameId frame, float threshold,
                           double tolerance, const std::vector<bool>* exclude) {
@@ -121,26 +68,12 @@ FrameAlignment AlignFrame(const TopologicalMap& map, const Matrix& node_descript
   const auto [first, last] = map.FrameNodes(frame);
   if (last.value <= first.value) return {};
   Matrix sims = rows * node_descriptors.middleRows(first.value, last.value - first.value).transpose();
-  std::vector<double> offsets(static_cast<std::size_t>(rows.rows()));
-  for (std::size_t q = 0; q < offsets.size(); ++q)
-    offsets[q] = NormalizedOffset(observation.segments[q], observation.image_size);
-  return Consensus(MutualShifts(sims, offsets, map, first.value, threshold, exclude), tolerance);
-}
-
-FrameAlignment AlignFrames(const TopologicalMap& map, const Matrix& node_descriptors, FrameId from, FrameId to,
-                           float threshold, double tolerance, const std::vector<bool>* exclude) {
-  if (from.value >= map.NumFrames() || to.value >= map.NumFrames()) return {};
-  const auto [first_from, last_from] = map.FrameNodes(from);
-  const auto [first, last] = map.FrameNodes(to);
-  if (last.value <= first.value || last_from.value <= first_from.value) return {};
-  // Rows: the nodes of `to` (where the content lies), columns: `from`.
-  Matrix sims = node_descriptors.middleRows(first.value, last.value - first.value) *
-                node_descriptors.middleRows(first_from.value, last_from.value - first_from.value).transpose();
-  Exclude(sims, /*rows=*/true, first.value, exclude);
-  std::vector<double> offsets(last.value - first.value);
-  for (std::size_t r = 0; r < offsets.size(); ++r)
-    offsets[r] = NormalizedOffset(map, NodeId(first.value + static_cast<std::uint32_t>(r)));
-  return Consensus(MutualShifts(sims, offsets, map, first_from.value, threshold, exclude), tolerance);
+  ExcludeNodes(sims, /*rows=*/false, first.value, exclude);
+  std::vector<double> shifts;
+  for (const MutualMatch& m : MutualBestMatches(sims, threshold))
+    shifts.push_back(NormalizedOffset(observation.segments[static_cast<std::size_t>(m.row)], observation.image_size) -
+                     NormalizedOffset(map, NodeId(first.value + static_cast<std::uint32_t>(m.col))));
+  return ShiftConsensus(shifts, tolerance);
 }
 
 std::vector<GoalView> GoalViews(const TopologicalMap& map, const Matrix& node_descriptors,
@@ -149,7 +82,7 @@ std::vector<GoalView> GoalViews(const TopologicalMap& map, const Matrix& node_de
   std::vector<std::vector<std::uint32_t>> next(map.NumNodes());
   auto excluded = [&](std::uint32_t n) { return exclude && n < exclude->size() && (*exclude)[n]; };
   for (const Edge& e : map.edges)
-    if (e.type == EdgeType::kInter && e.source.value < map.NumNodes() && e.target.value < map.NumNodes() &&
+    if (JoinsImages(e.type) && e.source.value < map.NumNodes() && e.target.value < map.NumNodes() &&
         !excluded(e.source.value) && !excluded(e.target.value)) {
       next[e.source.value].push_back(e.target.value);
       next[e.target.value].push_back(e.source.value);
@@ -217,7 +150,7 @@ NodeId ClosestGoalView(const TopologicalMap& map, const TopologicalMap& graph, c
   if (!goal(node.value)) return node;
   std::vector<std::vector<std::uint32_t>> next(map.NumNodes());
   for (const Edge& e : graph.edges)
-    if (e.type == EdgeType::kInter && goal(e.source.value) && goal(e.target.value)) {
+    if (JoinsImages(e.type) && goal(e.source.value) && goal(e.target.value)) {
       next[e.source.value].push_back(e.target.value);
       next[e.target.value].push_back(e.source.value);
     }

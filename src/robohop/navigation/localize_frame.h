@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "robohop/core/map.h"
+#include "robohop/localization/alignment.h"
 #include "robohop/navigation/observation.h"
 #include "robohop/planning/planner.h"
 
@@ -39,19 +40,15 @@ std::vector<int> FrameHopsFrom(const std::vector<std::vector<std::uint32_t>>& ne
 // flagged in `exclude` (one flag per map node; e.g. NavigationMap::stuff())
 // take no part: floor, ceiling and walls look alike and sit at the same
 // place in every view, so their matches agree on no shift at all.
-inline constexpr double kAlignTolerance = 0.1;  // half widths, AlignFrame's consensus window
-struct FrameAlignment {
-  double shift = 0;  // half widths
-  int matches = 0;   // mutual best matches that agree on it
-};
+// FrameAlignment, kAlignTolerance and AlignFrames (the same between two map
+// frames: where the content of `from` lies in `to`) live in
+// localization/alignment.h (sessions/ verifies frame pairs with them).
+using robohop::AlignFrames;
+using robohop::FrameAlignment;
+using robohop::kAlignTolerance;
 FrameAlignment AlignFrame(const TopologicalMap& map, const Matrix& node_descriptors,
                           const Observation& observation, FrameId frame, float threshold,
                           double tolerance = kAlignTolerance, const std::vector<bool>* exclude = nullptr);
-// The same between two map frames: where the content of `from` lies in
-// `to` (offset in `to` - offset in `from`).
-FrameAlignment AlignFrames(const TopologicalMap& map, const Matrix& node_descriptors, FrameId from, FrameId to,
-                           float threshold, double tolerance = kAlignTolerance,
-                           const std::vector<bool>* exclude = nullptr);
 
 // The goal's views: the goal nodes, and the nodes joined to a view through
 // an inter-image edge that the two frames' alignment confirms. The goal's

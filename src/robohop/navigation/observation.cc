@@ -27,12 +27,6 @@ double NormalizedOffset(const Segment& segment, cv::Size image_size) {
   return (segment.centroid_x - half) / half;
 }
 
-double NormalizedOffset(const TopologicalMap& map, NodeId node) {
-  const Node& n = map.nodes[node.value];
-  const double half = std::max(1, map.frames[n.frame.value].width) / 2.0;
-  return (n.x - half) / half;
-}
-
 double AreaFraction(const Segment& segment, cv::Size image_size) {
   return static_cast<double>(segment.area) / std::max(1, image_size.area());
 }

@@ -15,6 +15,7 @@
 #include "robohop/core/matrix.h"
 #include "robohop/core/types.h"
 #include "robohop/graph/graph_options.h"
+#include "robohop/localization/alignment.h"
 #include "robohop/mapping/map_builder.h"
 
 namespace robohop::navigation {
@@ -37,8 +38,8 @@ Observation MakeObservation(FrameObservation frame, const GraphOptions& graph, i
 // Horizontal offset of a segment's centroid from the image centre, in units
 // of half the image width: -1 at the left edge, +1 at the right edge.
 double NormalizedOffset(const Segment& segment, cv::Size image_size);
-// The same for a map node's centroid in its own frame.
-double NormalizedOffset(const TopologicalMap& map, NodeId node);
+// The same for a map node's centroid in its own frame (localization/alignment.h).
+using robohop::NormalizedOffset;
 // Segment area as a fraction of the image area.
 double AreaFraction(const Segment& segment, cv::Size image_size);
 

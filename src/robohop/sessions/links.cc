@@ -1,0 +1,229 @@
+#include "robohop/sessions/links.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <exception>
+#include <mutex>
+#include <set>
+#include <thread>
+#include <utility>
+
+#include "robohop/core/error.h"
+#include "robohop/graph/aggregation.h"
+#include "robohop/graph/edges.h"
+#include "robohop/keypoints/keypoints.h"
+#include "robohop/localization/localizer.h"
+#include "robohop/localization/retrieval.h"
+#include "robohop/localization/verification.h"
+#include "robohop/mapping/map_builder.h"
+
+namespace robohop::sessions {
+
+bool LinkOptions::IsValid(std::string* error) const { return fields::CheckRanges(*this, error); }
+
+namespace {
+
+// "session 1 ('day_right')" as messages name a session.
+std::string SessionName(const TopologicalMap& map, std::uint32_t s) {
+  std::string out = "session " + std::to_string(s);
+  if (s < map.sessions.size() && !map.sessions[s].name.empty()) out += " ('" + map.sessions[s].name + "')";
+  return out;
+}
+
+// What one frame of the linked session gave.
+struct FrameLinks {
+  std::vector<FramePairLink> pairs;
+  std::vector<Edge> edges;
+};
+
+struct Context {
+  const TopologicalMap& map;
+  const LinkOptions& options;
+  const Matrix& match_h;                 // normalized rows, NumNodes
+  std::vector<bool> keypoints;           // per session: holds keypoints usable with the linked session's
+  keypoints::KeypointOptions kp;         // the linked session's, min_inliers = options.min_inliers
+  float match_threshold = 0.f;
+};
+
+bool UseKeypoints(const Context& c, std::uint32_t earlier, std::uint32_t linked) {
+  if (c.options.verification == LinkVerification::kShift) return false;
+  return c.keypoints[earlier] && c.keypoints[linked];
+}
+
+// Segment matching and verification of one candidate pair (a earlier, b linked).
+void LinkPair(const Context& c, FramePairLink& pair, std::vector<Edge>& edges) {
+  const TopologicalMap& map = c.map;
+  std::vector<NodePairMatch> matches = MatchFrameNodes(map, c.match_h, pair.a, pair.b, c.match_threshold);
+  if (c.options.distinct_ratio < 1.0) {
+    auto distance = [](float s) { return std::sqrt(std::max(0.0, 2.0 - 2.0 * static_cast<double>(s))); };
+    std::erase_if(matches, [&](const NodePairMatch& m) {
+      return m.rival > -2.f && distance(m.similarity) > c.options.distinct_ratio * distance(m.rival);
+    });
+  }
+  pair.matches = static_cast<std::uint32_t>(matches.size());
+  std::vector<std::size_t> kept;
+  const std::uint32_t sa = map.frames[pair.a.value].session, sb = map.frames[pair.b.value].session;
+  if (UseKeypoints(c, sa, sb)) {
+    pair.keypoints = true;
+    const FrameKeypoints& ka = map.keypoints[pair.a.value];
+    const FrameKeypoints& kb = map.keypoints[pair.b.value];
+    const keypoints::FrameMatches m = keypoints::MatchFrames(ka, kb, c.kp);
+    pair.inliers = static_cast<std::uint32_t>(m.matches.size());
+    if (pair.inliers < static_cast<std::uint32_t>(c.options.min_inliers) || matches.empty()) return;
+    std::set<std::pair<int, int>> linked;
+    for (const keypoints::SegmentLink& l : keypoints::LinkSegments(ka, kb, m, c.kp)) linked.emplace(l.a, l.b);
+    const std::uint32_t first_a = map.FrameNodes(pair.a).first.value, first_b = map.FrameNodes(pair.b).first.value;
+    for (std::size_t i = 0; i < matches.size(); ++i)
+      if (linked.count({static_cast<int>(matches[i].from.value - first_a),
+                        static_cast<int>(matches[i].to.value - first_b)}))
+        kept.push_back(i);
+  } else {
+    std::vector<double> shifts;
+    for (const NodePairMatch& m : matches) shifts.push_back(m.shift);
+    const FrameAlignment a = ShiftConsensus(shifts, c.options.shift_tolerance, &kept);
+    pair.inliers = static_cast<std::uint32_t>(a.matches);
+    if (a.matches < c.options.min_matches) kept.clear();
+  }
+  if (kept.empty()) return;
+  pair.verified = true;
+  double sum = 0;
+  for (std::size_t i : kept) {
+    const NodePairMatch& m = matches[i];
+    const float similarity = map.descriptors.row(m.from.value).dot(map.descriptors.row(m.to.value));
+    sum += similarity;
+    edges.push_back(MakeEdge(m.from, m.to, EdgeType::kCrossSession, similarity, pair.inliers));
+  }
+  pair.edges = static_cast<std::uint32_t>(kept.size());
+  pair.score = static_cast<float>(sum / static_cast<double>(kept.size()));
+}
+
+}  // namespace
+
+LinkResult LinkSession(const TopologicalMap& map, std::uint32_t session, const LinkOptions& options,
+                       const ProgressCallback& progress) {
+  RequireValid(options, "link options");
+  Require(session < map.NumSessions(), "link: session " + std::to_string(session) + " is out of range (the map has " +
+                                           std::to_string(map.NumSessions()) + " sessions)");
+  Require(map.descriptors.rows() == static_cast<Eigen::Index>(map.NumNodes()),
+          "link: the map's descriptors have " + std::to_string(map.descriptors.rows()) + " rows for " +
+              std::to_string(map.NumNodes()) + " nodes");
+  LinkResult result;
+  const auto [first_frame, end_frame] = map.SessionFrames(session);
+  const auto [first_node, end_node] = map.SessionNodes(session);
+  result.frames = end_frame.value - first_frame.value;
+  if (session == 0 || result.frames == 0 || first_node.value == 0) return result;
+
+  // The sessions must hold one kind of descriptor (a merge refuses others;
+  // a map put together by hand may not have).
+  const Session* linked_record = session < map.sessions.size() ? &map.sessions[session] : nullptr;
+  for (std::uint32_t s = 0; s < session && linked_record; ++s) {
+    const Session& r = map.sessions[s];
+    Require(r.descriptor_name.empty() || linked_record->descriptor_name.empty() ||
+                r.descriptor_name == linked_record->descriptor_name,
+            "link: " + SessionName(map, s) + " has descriptor '" + r.descriptor_name + "' but " +
+                SessionName(map, session) + " has '" + linked_record->descriptor_name + "'");
+    Require(r.descriptor_dim == 0 || linked_record->descriptor_dim == 0 ||
+                r.descriptor_dim == linked_record->descriptor_dim,
+            "link: " + SessionName(map, s) + " has " + std::to_string(r.descriptor_dim) + "-dim descriptors but " +
+                SessionName(map, session) + " has " + std::to_string(linked_record->descriptor_dim) + "-dim");
+  }
+
+  const MapBuildOptions build = BuildOptionsOf(map, session);
+  const float vote_threshold = options.vote_threshold ? static_cast<float>(*options.vote_threshold)
+                                                      : DefaultMatchThreshold(build.describer.method);
+
+  // Descriptors: Eq. 2 over each session's own edges (AggregateLayers leaves
+  // the cross-session ones out), rows normalized as the Localizer's.
+  std::vector<Matrix> aggregated;
+  const int top = std::max(options.layers, options.match_layers);
+  if (top > 0) aggregated = AggregateLayers(map.descriptors, map.edges, top);
+  std::vector<bool> normalized(aggregated.size(), false);
+  auto layer = [&](int l) -> const Matrix& {
+    if (l == 0) return map.descriptors;
+    if (!normalized[l - 1]) NormalizeRows(aggregated[l - 1]);
+    normalized[l - 1] = true;
+    return aggregated[l - 1];
+  };
+  const Matrix& vote_h = layer(options.layers);
+
+  Context c{map, options, layer(options.match_layers), {}, build.keypoints, 0.f};
+  c.kp.min_inliers = options.min_inliers;
+  c.match_threshold = options.match_threshold ? static_cast<float>(*options.match_threshold)
+                                              : DefaultInterThreshold(build.describer.method);
+  c.keypoints.assign(session + 1, false);
+  const bool map_keypoints = map.keypoints.size() == map.NumFrames();
+  for (std::uint32_t s = 0; s <= session; ++s) {
+    const keypoints::KeypointOptions k = BuildOptionsOf(map, s).keypoints;
+    c.keypoints[s] = map_keypoints && k.enabled() && k.method == build.keypoints.method;
+    if (options.verification == LinkVerification::kKeypoints)
+      Require(c.keypoints[s], "link: verification keypoints needs keypoints in every session, but " +
+                                  SessionName(map, s) +
+                                  (map_keypoints && k.enabled() ? " holds other keypoints than " : " holds none, as ") +
+                                  (s == session ? "itself" : SessionName(map, session)) +
+                                  " (build both with the same --keypoints, or use verification shift)");
+  }
+
+  // Retrieval: every node of the session against every earlier node, once.
+  const Matrix queries = vote_h.middleRows(first_node.value, end_node.value - first_node.value);
+  const std::vector<RetrievalHit> hits = RetrieveBest(queries, vote_h, 0, first_node.value);
+
+  std::vector<FrameLinks> per_frame(result.frames);
+  std::vector<std::exception_ptr> errors(result.frames);
+  std::atomic<std::size_t> next{0}, done{0};
+  std::atomic<bool> cancelled{false};
+  std::mutex progress_mutex;
+  auto worker = [&] {
+    for (std::size_t i; (i = next++) < result.frames && !cancelled;) {
+      try {
+        const FrameId b(first_frame.value + static_cast<std::uint32_t>(i));
+        const auto [fb, lb] = map.FrameNodes(b);
+        std::vector<NodeMatch> votes;
+        for (std::uint32_t n = fb.value; n < lb.value; ++n) {
+          const RetrievalHit& hit = hits[n - first_node.value];
+          if (hit.index < 0 || hit.similarity <= vote_threshold) continue;
+          const NodeId node(static_cast<std::uint32_t>(hit.index));
+          votes.push_back({n - fb.value, node, map.nodes[node.value].frame, hit.similarity});
+        }
+        FrameLinks& out = per_frame[i];
+        for (FrameId a : TopVotedFrames(votes, static_cast<std::size_t>(options.candidate_frames))) {
+          FramePairLink pair;
+          pair.a = a;
+          pair.b = b;
+          pair.votes = static_cast<std::uint32_t>(
+              std::count_if(votes.begin(), votes.end(), [&](const NodeMatch& m) { return m.frame == a; }));
+          LinkPair(c, pair, out.edges);
+          out.pairs.push_back(pair);
+        }
+      } catch (...) {
+        errors[i] = std::current_exception();
+        cancelled = true;
+      }
+      const std::size_t d = ++done;
+      if (progress) {
+        std::lock_guard<std::mutex> lock(progress_mutex);
+        if (!progress(d, result.frames)) cancelled = true;
+      }
+    }
+  };
+  const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+  const std::size_t count =
+      std::clamp<std::size_t>(options.threads > 0 ? static_cast<std::size_t>(options.threads) : hw, 1, result.frames);
+  std::vector<std::thread> pool;
+  for (std::size_t t = 1; t < count; ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
+  Require(!cancelled, "linking cancelled");
+
+  for (FrameLinks& f : per_frame) {
+    if (!f.edges.empty()) ++result.frames_linked;
+    result.pairs.insert(result.pairs.end(), f.pairs.begin(), f.pairs.end());
+    result.edges.insert(result.edges.end(), f.edges.begin(), f.edges.end());
+  }
+  CanonicalizeEdges(&result.edges);
+  return result;
+}
+
+}  // namespace robohop::sessions

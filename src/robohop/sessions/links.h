@@ -1,0 +1,163 @@
+// Links across sessions (issue 26, item 3): the nodes of one traversal of a
+// multi-session map joined to the nodes of the traversals before it by
+// cross-session edges (EdgeType::kCrossSession), found the way RoboHop
+// localizes (Sec. III-C) and then verified:
+//  1. retrieval: every node of the new session's frame votes, with its
+//     Eq. 2 aggregated descriptor (the Localizer's), for the frame of its
+//     best node in the earlier sessions above `vote_threshold`; the
+//     `candidate_frames` most voted frames are the frame's candidates;
+//  2. segment matching in each candidate pair: mutual nearest neighbours
+//     above `match_threshold` (Eq. 1's, on h^0 by default) that pass a
+//     ratio test against their best rival (`distinct_ratio`);
+//  3. verification: keypoints + RANSAC (keypoints::MatchFrames) when both
+//     frames' sessions hold keypoints of one method, and then the matches
+//     whose segments share verified keypoints (keypoints::LinkSegments) are
+//     kept; otherwise the frames' consensus shift (localization/
+//     alignment.h), and the matches agreeing with it are kept. A pair is
+//     verified when at least `min_inliers` keypoint matches survive RANSAC
+//     (keypoints) or `min_matches` matches agree on the shift (shift), and
+//     at least one match is kept.
+// Only verified pairs give edges, each with its similarity (h^0 . h^0) and
+// the pair's inliers.
+//
+//   LinkResult r = sessions::LinkSession(map, 1, LinkOptions{});
+//   map.edges.insert(map.edges.end(), r.edges.begin(), r.edges.end());
+//
+// Deterministic: no randomness but RANSAC's, which OpenCV seeds itself, so
+// the same map and options give the same result whatever the threads.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "robohop/core/fields.h"
+#include "robohop/core/map.h"
+#include "robohop/core/progress.h"
+#include "robohop/localization/alignment.h"
+
+namespace robohop::sessions {
+
+// How a candidate frame pair is verified.
+enum class LinkVerification {
+  kAuto,       // keypoints when both frames' sessions hold keypoints of one method, else the shift
+  kKeypoints,  // keypoints + RANSAC; refused when a session holds none
+  kShift,      // the frames' consensus shift
+};
+inline constexpr std::array<fields::EnumName<LinkVerification>, 3> kLinkVerificationNames{
+    {{LinkVerification::kAuto, "auto"},
+     {LinkVerification::kKeypoints, "keypoints"},
+     {LinkVerification::kShift, "shift"}}};
+constexpr std::span<const fields::EnumName<LinkVerification>> EnumNames(LinkVerification) {
+  return kLinkVerificationNames;
+}
+
+struct LinkOptions {
+  // Retrieval: the most voted frames of the earlier sessions examined per
+  // frame of the new one.
+  int candidate_frames = 5;
+  // Eq. 2 layers of the descriptors that vote (the Localizer's default).
+  int layers = 2;
+  // A node votes when its best node is more similar than this; unset: the
+  // map's describer's localization threshold (DefaultMatchThreshold).
+  std::optional<double> vote_threshold;
+  // Segment matching: Eq. 2 layers of the descriptors matched (0: h^0, as
+  // Eq. 1), and the similarity a mutual match needs; unset: the map's
+  // describer's Eq. 1 threshold (DefaultInterThreshold).
+  int match_layers = 0;
+  std::optional<double> match_threshold;
+  // Distinctiveness (Lowe's ratio test on descriptor distances, d =
+  // sqrt(2 - 2 cos)): a match is kept when its distance is at most this
+  // times its best rival's (either node's nearest other node of the other
+  // frame). Repeated texture (floor tiles, facades, foliage) matches many
+  // segments alike, and those matches agree on a shift in unrelated places
+  // too. 1: off.
+  double distinct_ratio = 1.0;
+  LinkVerification verification = LinkVerification::kAuto;
+  // Shift verification: fewest matches agreeing on the shift, and the
+  // consensus window (half widths, localization/alignment.h).
+  int min_matches = 4;
+  double shift_tolerance = kAlignTolerance;
+  // Keypoint verification: fewest matches surviving RANSAC (the map's other
+  // keypoint options are the session's own).
+  int min_inliers = 15;
+  // Worker threads (0: one per core). The result does not depend on it.
+  int threads = 0;
+
+  template <class V>
+  void Describe(V& v) {
+    using fields::In;
+    v(candidate_frames, {.name = "candidate_frames", .range = In(1, 100), .unit = "frames",
+                         .doc = "retrieval: the most voted frames of the earlier sessions examined per new frame"});
+    v(layers, {.name = "layers", .range = In(0, 8), .unit = "layers",
+               .doc = "retrieval: Eq. 2 aggregation layers of the voting descriptors"});
+    v(vote_threshold, {.name = "vote_threshold", .range = In(-1, 1), .unit = "cosine",
+                       .doc = "retrieval: a node votes when its best node is more similar (default: the "
+                              "describer's localization threshold)"});
+    v(match_layers, {.name = "match_layers", .range = In(0, 8), .unit = "layers",
+                     .doc = "segment matching: Eq. 2 layers of the matched descriptors (0: h^0, as Eq. 1)"});
+    v(match_threshold, {.name = "match_threshold", .range = In(-1, 1), .unit = "cosine",
+                        .doc = "segment matching: a mutual nearest neighbour needs this similarity (default: the "
+                               "describer's Eq. 1 threshold)"});
+    v(distinct_ratio, {.name = "distinct_ratio", .range = fields::OpenClosed(0, 1),
+                       .doc = "segment matching: a match's descriptor distance at most this times its best "
+                              "rival's (1: off)"});
+    v(verification, {.name = "verification",
+                     .doc = "auto (keypoints when both sessions have them, else the shift), keypoints or shift"});
+    v(min_matches, {.name = "min_matches", .range = In(1, 10000), .unit = "matches",
+                    .doc = "shift verification: fewest segment matches agreeing on the frames' shift"});
+    v(shift_tolerance, {.name = "shift_tolerance", .range = {.lo = 0, .hi = 2, .lo_open = true}, .unit = "half widths",
+                        .doc = "shift verification: the consensus window"});
+    v(min_inliers, {.name = "min_inliers", .range = In(4, 100000), .unit = "matches",
+                    .doc = "keypoint verification: fewest keypoint matches surviving RANSAC"});
+    v(threads, {.name = "threads", .range = In(0, 1024), .doc = "worker threads (0: one per core)"});
+  }
+  // The declared ranges and choices (fields::CheckRanges), naming the
+  // field ("candidate_frames must be in [1, 100], got 0"). No rule joins two
+  // fields; what depends on the map (keypoints) LinkSession checks.
+  bool IsValid(std::string* error) const;
+};
+
+// One candidate frame pair examined.
+struct FramePairLink {
+  FrameId a;  // the frame of an earlier session
+  FrameId b;  // the frame of the session linked
+  std::uint32_t votes = 0;    // b's nodes voting for a
+  std::uint32_t matches = 0;  // mutual segment matches above match_threshold
+  // Keypoint matches surviving RANSAC (keypoints) or matches agreeing on the
+  // shift (shift).
+  std::uint32_t inliers = 0;
+  std::uint32_t edges = 0;   // edges it gave (0 unless verified)
+  float score = 0.f;         // mean similarity of the kept matches (0: none)
+  bool keypoints = false;    // verified by keypoints (else by the shift)
+  bool verified = false;
+};
+
+struct LinkResult {
+  // kCrossSession, canonical, sorted by (source, target), one per node pair
+  // (the highest similarity kept when two pairs give it); `inliers` is the
+  // pair's.
+  std::vector<Edge> edges;
+  // Every candidate pair examined, by b then by rank (most votes first).
+  std::vector<FramePairLink> pairs;
+  std::size_t frames = 0;          // frames of the session linked
+  std::size_t frames_linked = 0;   // of which at least one edge joins
+};
+
+// Links the nodes of session `session` of `map` to the nodes of every
+// earlier session (0 .. session - 1); session 0 gets nothing. The map's
+// cross-session edges take no part (Eq. 2 aggregation leaves them out).
+// `progress` gets (frames done, frames of the session), called from one
+// thread at a time; false cancels (robohop::Error "linking cancelled").
+// Throws robohop::Error on invalid options (naming the field), a session
+// out of range, sessions whose descriptors differ (naming both), or
+// verification keypoints when a session holds no keypoints. O(frames x
+// (earlier nodes x D + candidate_frames x pair matching)).
+LinkResult LinkSession(const TopologicalMap& map, std::uint32_t session, const LinkOptions& options,
+                       const ProgressCallback& progress = {});
+
+}  // namespace robohop::sessions
