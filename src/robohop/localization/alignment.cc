@@ -77,12 +77,7 @@ std::vector<NodePairMatch> MatchFrameNodes(const TopologicalMap& map, const Matr
   for (const MutualMatch& m : MutualBestMatches(sims, threshold)) {
     const NodeId t(first.value + static_cast<std::uint32_t>(m.row));
     const NodeId f(first_from.value + static_cast<std::uint32_t>(m.col));
-    float rival = -2.f;
-    for (Eigen::Index c = 0; c < sims.cols(); ++c)
-      if (c != m.col) rival = std::max(rival, sims(m.row, c));
-    for (Eigen::Index r = 0; r < sims.rows(); ++r)
-      if (r != m.row) rival = std::max(rival, sims(r, m.col));
-    out.push_back({f, t, m.similarity, NormalizedOffset(map, t) - NormalizedOffset(map, f), rival});
+    out.push_back({f, t, m.similarity, NormalizedOffset(map, t) - NormalizedOffset(map, f)});
   }
   return out;
 }

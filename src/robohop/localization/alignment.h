@@ -51,14 +51,11 @@ FrameAlignment ShiftConsensus(const std::vector<double>& shifts, double toleranc
 // The mutual best matches between the nodes of two map frames, by
 // `node_descriptors` (NumNodes rows, normalized), at >= threshold; nodes
 // flagged in `exclude` take no part. Each with its shift: offset in `to` -
-// offset in `from` (NormalizedOffset), and its best rival: the highest
-// similarity of either node to another node of the other frame (-2 when
-// there is none), for a distinctiveness test. Sorted by the `to` node.
+// offset in `from` (NormalizedOffset). Sorted by the `to` node.
 struct NodePairMatch {
   NodeId from, to;
   float similarity = 0.f;
-  double shift = 0;    // half widths
-  float rival = -2.f;  // cosine
+  double shift = 0;  // half widths
 };
 std::vector<NodePairMatch> MatchFrameNodes(const TopologicalMap& map, const Matrix& node_descriptors, FrameId from,
                                            FrameId to, float threshold, const std::vector<bool>* exclude = nullptr);

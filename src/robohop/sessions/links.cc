@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <atomic>
-#include <cmath>
 #include <exception>
 #include <mutex>
 #include <set>
@@ -23,6 +22,9 @@ namespace robohop::sessions {
 bool LinkOptions::IsValid(std::string* error) const { return fields::CheckRanges(*this, error); }
 
 namespace {
+
+// The default match_threshold lies this far below Eq. 1's (LinkOptions).
+constexpr float kLinkThresholdBelowEq1 = 0.02f;
 
 // "session 1 ('day_right')" as messages name a session.
 std::string SessionName(const TopologicalMap& map, std::uint32_t s) {
@@ -55,12 +57,6 @@ bool UseKeypoints(const Context& c, std::uint32_t earlier, std::uint32_t linked)
 void LinkPair(const Context& c, FramePairLink& pair, std::vector<Edge>& edges) {
   const TopologicalMap& map = c.map;
   std::vector<NodePairMatch> matches = MatchFrameNodes(map, c.match_h, pair.a, pair.b, c.match_threshold);
-  if (c.options.distinct_ratio < 1.0) {
-    auto distance = [](float s) { return std::sqrt(std::max(0.0, 2.0 - 2.0 * static_cast<double>(s))); };
-    std::erase_if(matches, [&](const NodePairMatch& m) {
-      return m.rival > -2.f && distance(m.similarity) > c.options.distinct_ratio * distance(m.rival);
-    });
-  }
   pair.matches = static_cast<std::uint32_t>(matches.size());
   std::vector<std::size_t> kept;
   const std::uint32_t sa = map.frames[pair.a.value].session, sb = map.frames[pair.b.value].session;
@@ -70,14 +66,31 @@ void LinkPair(const Context& c, FramePairLink& pair, std::vector<Edge>& edges) {
     const FrameKeypoints& kb = map.keypoints[pair.b.value];
     const keypoints::FrameMatches m = keypoints::MatchFrames(ka, kb, c.kp);
     pair.inliers = static_cast<std::uint32_t>(m.matches.size());
-    if (pair.inliers < static_cast<std::uint32_t>(c.options.min_inliers) || matches.empty()) return;
-    std::set<std::pair<int, int>> linked;
-    for (const keypoints::SegmentLink& l : keypoints::LinkSegments(ka, kb, m, c.kp)) linked.emplace(l.a, l.b);
+    if (pair.inliers < static_cast<std::uint32_t>(c.options.min_inliers)) return;
     const std::uint32_t first_a = map.FrameNodes(pair.a).first.value, first_b = map.FrameNodes(pair.b).first.value;
-    for (std::size_t i = 0; i < matches.size(); ++i)
-      if (linked.count({static_cast<int>(matches[i].from.value - first_a),
-                        static_cast<int>(matches[i].to.value - first_b)}))
-        kept.push_back(i);
+    if (c.options.keypoint_edges == KeypointEdges::kShift) {
+      std::vector<double> shifts;
+      for (const NodePairMatch& x : matches) shifts.push_back(x.shift);
+      ShiftConsensus(shifts, c.options.shift_tolerance, &kept);
+    } else {
+      const std::vector<keypoints::SegmentLink> links = keypoints::LinkSegments(ka, kb, m, c.kp);
+      if (c.options.keypoint_edges == KeypointEdges::kLinks) {
+        matches.clear();
+        for (const keypoints::SegmentLink& l : links) {
+          const NodeId from(first_a + static_cast<std::uint32_t>(l.a)), to(first_b + static_cast<std::uint32_t>(l.b));
+          matches.push_back({from, to, c.match_h.row(from.value).dot(c.match_h.row(to.value)),
+                             NormalizedOffset(map, to) - NormalizedOffset(map, from)});
+          kept.push_back(matches.size() - 1);
+        }
+      } else {
+        std::set<std::pair<int, int>> linked;
+        for (const keypoints::SegmentLink& l : links) linked.emplace(l.a, l.b);
+        for (std::size_t i = 0; i < matches.size(); ++i)
+          if (linked.count({static_cast<int>(matches[i].from.value - first_a),
+                            static_cast<int>(matches[i].to.value - first_b)}))
+            kept.push_back(i);
+      }
+    }
   } else {
     std::vector<double> shifts;
     for (const NodePairMatch& m : matches) shifts.push_back(m.shift);
@@ -150,7 +163,7 @@ LinkResult LinkSession(const TopologicalMap& map, std::uint32_t session, const L
   Context c{map, options, layer(options.match_layers), {}, build.keypoints, 0.f};
   c.kp.min_inliers = options.min_inliers;
   c.match_threshold = options.match_threshold ? static_cast<float>(*options.match_threshold)
-                                              : DefaultInterThreshold(build.describer.method);
+                                              : DefaultInterThreshold(build.describer.method) - kLinkThresholdBelowEq1;
   c.keypoints.assign(session + 1, false);
   const bool map_keypoints = map.keypoints.size() == map.NumFrames();
   for (std::uint32_t s = 0; s <= session; ++s) {

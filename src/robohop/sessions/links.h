@@ -7,16 +7,15 @@
 //     best node in the earlier sessions above `vote_threshold`; the
 //     `candidate_frames` most voted frames are the frame's candidates;
 //  2. segment matching in each candidate pair: mutual nearest neighbours
-//     above `match_threshold` (Eq. 1's, on h^0 by default) that pass a
-//     ratio test against their best rival (`distinct_ratio`);
+//     above `match_threshold` (on h^0 by default);
 //  3. verification: keypoints + RANSAC (keypoints::MatchFrames) when both
-//     frames' sessions hold keypoints of one method, and then the matches
-//     whose segments share verified keypoints (keypoints::LinkSegments) are
-//     kept; otherwise the frames' consensus shift (localization/
-//     alignment.h), and the matches agreeing with it are kept. A pair is
-//     verified when at least `min_inliers` keypoint matches survive RANSAC
-//     (keypoints) or `min_matches` matches agree on the shift (shift), and
-//     at least one match is kept.
+//     frames' sessions hold keypoints of one method: a pair is verified
+//     when at least `min_inliers` keypoint matches survive RANSAC, and its
+//     edges are the segment matches agreeing on the frames' shift (or, by
+//     `keypoint_edges`, those keypoints::LinkSegments confirms, or its
+//     links); otherwise the frames' consensus shift (localization/
+//     alignment.h): verified when at least `min_matches` matches agree on
+//     it, the edges those matches.
 // Only verified pairs give edges, each with its similarity (h^0 . h^0) and
 // the pair's inliers.
 //
@@ -56,6 +55,16 @@ constexpr std::span<const fields::EnumName<LinkVerification>> EnumNames(LinkVeri
   return kLinkVerificationNames;
 }
 
+// Which segment matches of a keypoint-verified pair become edges.
+enum class KeypointEdges {
+  kShift,      // the matches agreeing on the frames' shift (RANSAC verified the pair)
+  kConfirmed,  // the matches whose segments keypoints::LinkSegments links
+  kLinks,      // the LinkSegments links themselves, matched or not
+};
+inline constexpr std::array<fields::EnumName<KeypointEdges>, 3> kKeypointEdgesNames{
+    {{KeypointEdges::kShift, "shift"}, {KeypointEdges::kConfirmed, "confirmed"}, {KeypointEdges::kLinks, "links"}}};
+constexpr std::span<const fields::EnumName<KeypointEdges>> EnumNames(KeypointEdges) { return kKeypointEdgesNames; }
+
 struct LinkOptions {
   // Retrieval: the most voted frames of the earlier sessions examined per
   // frame of the new one.
@@ -66,25 +75,26 @@ struct LinkOptions {
   // map's describer's localization threshold (DefaultMatchThreshold).
   std::optional<double> vote_threshold;
   // Segment matching: Eq. 2 layers of the descriptors matched (0: h^0, as
-  // Eq. 1), and the similarity a mutual match needs; unset: the map's
-  // describer's Eq. 1 threshold (DefaultInterThreshold).
+  // Eq. 1), and the similarity a mutual match needs; unset: 0.02 below the
+  // map's describer's Eq. 1 threshold (DefaultInterThreshold: 0.93 for
+  // classical), as another traversal sees a place under another light and
+  // from a little aside (tuned on Gardens Point day_right frames 0-99
+  // against day_left: at Eq. 1's 0.95, 59% of the frames linked; at 0.93,
+  // 94% at precision 0.995).
   int match_layers = 0;
   std::optional<double> match_threshold;
-  // Distinctiveness (Lowe's ratio test on descriptor distances, d =
-  // sqrt(2 - 2 cos)): a match is kept when its distance is at most this
-  // times its best rival's (either node's nearest other node of the other
-  // frame). Repeated texture (floor tiles, facades, foliage) matches many
-  // segments alike, and those matches agree on a shift in unrelated places
-  // too. 1: off.
-  double distinct_ratio = 1.0;
   LinkVerification verification = LinkVerification::kAuto;
   // Shift verification: fewest matches agreeing on the shift, and the
   // consensus window (half widths, localization/alignment.h).
   int min_matches = 4;
   double shift_tolerance = kAlignTolerance;
   // Keypoint verification: fewest matches surviving RANSAC (the map's other
-  // keypoint options are the session's own).
-  int min_inliers = 15;
+  // keypoint options are the session's own). Below the keypoint module's
+  // 15: RANSAC between two traversals keeps fewer (SIFT on Gardens Point
+  // day_right frames 0-99 against day_left: 15 links 73% of the frames, 12
+  // links 86% at precision 0.999).
+  int min_inliers = 12;
+  KeypointEdges keypoint_edges = KeypointEdges::kShift;
   // Worker threads (0: one per core). The result does not depend on it.
   int threads = 0;
 
@@ -101,11 +111,8 @@ struct LinkOptions {
     v(match_layers, {.name = "match_layers", .range = In(0, 8), .unit = "layers",
                      .doc = "segment matching: Eq. 2 layers of the matched descriptors (0: h^0, as Eq. 1)"});
     v(match_threshold, {.name = "match_threshold", .range = In(-1, 1), .unit = "cosine",
-                        .doc = "segment matching: a mutual nearest neighbour needs this similarity (default: the "
-                               "describer's Eq. 1 threshold)"});
-    v(distinct_ratio, {.name = "distinct_ratio", .range = fields::OpenClosed(0, 1),
-                       .doc = "segment matching: a match's descriptor distance at most this times its best "
-                              "rival's (1: off)"});
+                        .doc = "segment matching: a mutual nearest neighbour needs this similarity (default: 0.02 "
+                               "below the describer's Eq. 1 threshold)"});
     v(verification, {.name = "verification",
                      .doc = "auto (keypoints when both sessions have them, else the shift), keypoints or shift"});
     v(min_matches, {.name = "min_matches", .range = In(1, 10000), .unit = "matches",
@@ -114,6 +121,9 @@ struct LinkOptions {
                         .doc = "shift verification: the consensus window"});
     v(min_inliers, {.name = "min_inliers", .range = In(4, 100000), .unit = "matches",
                     .doc = "keypoint verification: fewest keypoint matches surviving RANSAC"});
+    v(keypoint_edges, {.name = "keypoint_edges",
+                       .doc = "keypoint verification: the edges of a verified pair: the matches agreeing on the "
+                              "shift, the matches keypoint links confirm, or the keypoint links"});
     v(threads, {.name = "threads", .range = In(0, 1024), .doc = "worker threads (0: one per core)"});
   }
   // The declared ranges and choices (fields::CheckRanges), naming the
