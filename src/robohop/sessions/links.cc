@@ -170,11 +170,11 @@ LinkResult LinkSession(const TopologicalMap& map, std::uint32_t session, const L
     const keypoints::KeypointOptions k = BuildOptionsOf(map, s).keypoints;
     c.keypoints[s] = map_keypoints && k.enabled() && k.method == build.keypoints.method;
     if (options.verification == LinkVerification::kKeypoints)
-      Require(c.keypoints[s], "link: verification keypoints needs keypoints in every session, but " +
+      Require(c.keypoints[s], "link: verification keypoints needs keypoints of one method in every session, but " +
                                   SessionName(map, s) +
-                                  (map_keypoints && k.enabled() ? " holds other keypoints than " : " holds none, as ") +
-                                  (s == session ? "itself" : SessionName(map, session)) +
-                                  " (build both with the same --keypoints, or use verification shift)");
+                                  (map_keypoints && k.enabled() ? " holds another method's than " + SessionName(map, session)
+                                                                : std::string(" holds none")) +
+                                  " (build the maps with the same --keypoints, or use verification shift)");
   }
 
   // Retrieval: every node of the session against every earlier node, once.
