@@ -13,7 +13,8 @@ namespace {
 
 keypoints::KeypointOptions Method(int which) {
   keypoints::KeypointOptions o;
-  o.method = which == 0 ? "sift" : which == 1 ? "rootsift" : "orb";
+  using keypoints::KeypointMethod;
+  o.method = which == 0 ? KeypointMethod::kSift : which == 1 ? KeypointMethod::kRootSift : KeypointMethod::kOrb;
   return o;
 }
 
@@ -23,7 +24,7 @@ void BM_DetectKeypoints(benchmark::State& state) {
   const cv::Mat image = keypoints::testing::View(keypoints::testing::Texture(480, 240, 1, 1500), 0, 320);
   std::size_t n = 0;
   for (auto _ : state) n = keypoints::Detect(image, {}, o).size();
-  state.SetLabel(o.method);
+  state.SetLabel(fields::NameOf(o.method));
   state.counters["keypoints"] = static_cast<double>(n);
 }
 BENCHMARK(BM_DetectKeypoints)->Arg(0)->Arg(2)->Unit(benchmark::kMillisecond);
@@ -36,7 +37,7 @@ void BM_MatchFrames(benchmark::State& state) {
   const FrameKeypoints b = keypoints::Detect(keypoints::testing::View(scene, 40, 320), {}, o);
   std::size_t verified = 0;
   for (auto _ : state) verified = keypoints::MatchFrames(a, b, o).matches.size();
-  state.SetLabel(o.method);
+  state.SetLabel(fields::NameOf(o.method));
   state.counters["keypoints"] = static_cast<double>(a.size());
   state.counters["verified"] = static_cast<double>(verified);
 }

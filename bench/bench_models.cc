@@ -99,7 +99,7 @@ BENCHMARK(BM_DinoV2S14_Ours)->Unit(benchmark::kMillisecond)->UseRealTime();
 void BM_DinoV2S14_Describe(benchmark::State& state) {
   ROBOHOP_BENCH_FOLDER(folder, "dinov2_vits14_random", "dinov2");
   DescriberOptions o;
-  o.method = "dinov2";
+  o.method = DescriberMethod::kDinov2;
   o.model_dir = folder.dir;
   auto d = CreateDinoDescriber(o);
   const Frame& f = TestFrame();

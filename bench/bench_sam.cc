@@ -43,7 +43,7 @@ void BM_SamAmgVitBDecoder1024Points(benchmark::State& state) {
     return;
   }
   SegmenterOptions o;
-  o.method = "sam";
+  o.method = SegmenterMethod::kSam;
   o.model_dir = folder;
   o.sam.points_per_side = 32;
   o.sam.points_per_batch = static_cast<int>(state.range(1));

@@ -70,8 +70,9 @@ const PyExtras<MapBuildOptions>& MapExtras() {
     const MapBuildOptions d;
     e.setters.push_back(
         {{"device", {}, "segmenter.device describer.device clip.device",
-          {"device", "text", d.segmenter.device, "cpu|cuda", "", "the device all the models run on (sets segmenter_device, "
-           "describer_device and clip_device)"}, "'" + d.segmenter.device + "'"},
+          {"device", fields::TypeName<Device>(), fields::NameOf(d.segmenter.device), fields::EnumChoices<Device>(), "",
+           "the device all the models run on (sets segmenter_device, describer_device and clip_device)"},
+          options_detail::PyLiteral(d.segmenter.device)},
          [](MapBuildOptions& o, const py::handle& v, const std::string& keyword) {
            for (const char* field : {"segmenter.device", "describer.device", "clip.device"})
              SetField(o, field, v, keyword);
@@ -156,12 +157,13 @@ struct PyMapBuilder {
 };
 
 // The options a builder's map records: the segmenter and describer that
-// made its frames, kCallerMasks / kCallerDescriptors for what the caller
-// gave (issue 24: they read felzenszwalb and classical).
+// made its frames, SegmenterMethod::kCallerMasks /
+// DescriberMethod::kCallerDescriptors for what the caller gave (issue 24:
+// they read felzenszwalb and classical).
 MapBuildOptions RecordedOptions(const PyMapBuilder& b) {
   MapBuildOptions o = b.maker.options;
-  if (b.own_masks.value_or(false)) o.segmenter.method = kCallerMasks;
-  if (b.own_descriptors.value_or(false)) o.describer.method = kCallerDescriptors;
+  if (b.own_masks.value_or(false)) o.segmenter.method = SegmenterMethod::kCallerMasks;
+  if (b.own_descriptors.value_or(false)) o.describer.method = DescriberMethod::kCallerDescriptors;
   return o;
 }
 

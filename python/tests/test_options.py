@@ -254,6 +254,52 @@ def test_bad_map_option_values_name_the_keyword_as_given():
                    for o in robohop.map_options())
 
 
+# What a method needs beside it (MapBuildOptions::IsValid); the options are
+# checked when MapBuilder is made, the models loaded only when frames come.
+METHOD_COMPANIONS = {
+    "coco-rle": {"masks_dir": "masks"}, "sam": {"segmenter_model": "m"}, "fastsam": {"segmenter_model": "m"},
+    "npy": {"descriptors_dir": "d"}, "dinov2": {"describer_model": "m"}, "dino": {"describer_model": "m"},
+    "clip": {"describer_model": "m"},
+}
+
+
+METHODS_AND_DEVICES = {"segmenter.method", "describer.method", "keypoints.method", "keypoints.model",
+                       "segmenter.device", "describer.device", "clip.device"}
+
+
+def test_every_declared_name_of_every_enum_option_round_trips():
+    """Methods, devices and modes are enums whose names are declared once
+    (issue 25): map_options() lists them (its type and range), each is taken
+    by the keyword and every alias and recorded by that name in the options'
+    JSON (what map files store), and any other name is refused listing them."""
+    enums = [o for o in robohop.map_options() if "|" in o["type"]]
+    fields = {o["field"] for o in enums}
+    assert METHODS_AND_DEVICES | {"graph.intra_mode", "graph.association", "size_policy"} <= fields
+    for o in enums:
+        assert o["range"] == o["type"], o["name"]
+        names = o["range"].split("|")
+        assert "caller-masks" not in names and "caller-descriptors" not in names  # recorded, never chosen
+        for name in names:
+            for keyword in [o["name"]] + o["aliases"]:
+                kwargs = {keyword: name, **METHOD_COMPANIONS.get(name if "method" in o["field"] else "", {})}
+                if o["field"] == "graph.association" and name != "descriptor":
+                    kwargs["keypoints"] = "sift"
+                options = robohop.MapBuilder(**kwargs).options
+                for field in o["field"].split():  # device (a setter): all three
+                    got = recorded(options, field)
+                    # The methods and devices have no aliases; another enum's alias
+                    # (graph_intra_mode intra-dt) records its value's own name.
+                    assert got == name if field in METHODS_AND_DEVICES else got in names, (keyword, name, got)
+        choices = ", ".join(names[:-1]) + " or " + names[-1]
+        for keyword in [o["name"]] + o["aliases"]:
+            with pytest.raises(ValueError, match=rf"^{keyword}: must be {re.escape(choices)}, got 'nope'$"):
+                robohop.MapBuilder(**{keyword: "nope"})
+    # A name only maps record is no choice.
+    with pytest.raises(ValueError, match=r"^segmenter: must be felzenszwalb, coco-rle, sam or fastsam, "
+                                         r"got 'caller-masks'$"):
+        robohop.MapBuilder(segmenter="caller-masks")
+
+
 def test_map_builder_stub_names_every_map_option():
     """The type stub's _MapOptions (MapBuilder's and build_map's **options)
     has every keyword and alias of map_options(), typed as declared."""

@@ -190,6 +190,15 @@ TEST(NavigatorBridge, ControllerOptionsByNameWithTheControllersRanges) {
   o.mode = "teleport";
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_THROW(NavigatorBridge{o}, std::exception);
+  // ~device: a name of robohop::Device, the others refused with the choices.
+  o = NavigatorBridgeOptions{};
+  for (const auto& n : kDeviceNames) {
+    o.device = n.name;
+    EXPECT_TRUE(o.IsValid(&error)) << n.name << ": " << error;
+  }
+  o.device = "gpu";
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_EQ(error, "device: cpu or cuda, got 'gpu'");
 }
 
 // Issue 25 acceptance (ROS side): every declared field of the controller

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "robohop/mapping/map_clip.h"
+#include "robohop/core/device.h"
 #include "robohop/core/error.h"
 #include "robohop/core/fields.h"
 #include "robohop/core/image_io.h"
@@ -51,6 +52,7 @@ bool NavigatorBridgeOptions::IsValid(std::string* error) const {
   if (mode != "continuous" && mode != "discrete") return fail("mode must be continuous or discrete, not '" + mode + "'");
   if (!(image_timeout_s > 0 && image_timeout_s <= 3600)) return fail("image_timeout_s must be in (0, 3600]");
   try {
+    fields::ParseEnum<Device>(device, "device");
     NavigatorOptionsOf(*this);
     NavigationMapOptionsOf(*this);
   } catch (const std::exception& e) {
@@ -147,7 +149,8 @@ std::vector<std::uint32_t> NavigatorBridge::SetGoalText(const std::string& text)
   impl_->Require_map();
   Require(!text.empty(), "empty goal text");
   const TopologicalMap& map = impl_->navigator->map().map();
-  MapClip clip = OpenMapClip(map, impl_->map_path, impl_->options.clip_model, impl_->options.device, false);
+  MapClip clip = OpenMapClip(map, impl_->map_path, impl_->options.clip_model,
+                             fields::ParseEnum<Device>(impl_->options.device, "device"), false);
   return impl_->Goal({navigation::NodeOfText(map, *clip.encoder, text, clip.stuff.empty() ? nullptr : &clip.stuff)});
 }
 

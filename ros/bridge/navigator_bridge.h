@@ -36,6 +36,8 @@ struct NavigatorBridgeOptions {
   // (ControllerOptionNames()); their ranges are the controllers' IsValid.
   std::map<std::string, double> controller;
   std::string clip_model;  // CLIP folder for text goals ("" = the map's)
+  // The device of the CLIP text encoder, a name of robohop::Device
+  // (core/device.h: cpu, cuda; this header is C++17 and holds the name).
   std::string device = "cpu";
   // Throws nothing; names the field at fault.
   bool IsValid(std::string* error) const;

@@ -70,7 +70,7 @@ struct PlanEndpoints {
   std::optional<std::uint32_t> from_node, to_node, from_frame, to_frame;
   std::string from_text, to_text;
   std::string clip_model;
-  std::string device = "cpu";
+  Device device = Device::kCpu;
 };
 
 struct PlanCommand {

@@ -19,7 +19,7 @@ std::vector<CLI::Option*> AddBuildFlags(CLI::App& app, MapBuildOptions& b) {
   const std::size_t first = app.get_options().size();
   AddDeviceFlag(
       app,
-      [&b](const std::string& v) {
+      [&b](Device v) {
         b.segmenter.device = v;
         b.describer.device = v;
         b.clip.device = v;
@@ -110,37 +110,27 @@ void AddThreadsFlag(CLI::App& app, int& threads) {
       ->check(CLI::Range(0, 256))->capture_default_str();
 }
 
-namespace {
-// The devices a model may run on: the choices of the declared device field
-// (SegmenterOptions::device; the describer's and CLIP's declare the same).
-std::string DeviceChoices() {
-  std::string choices;
-  SegmenterOptions s;
-  fields::ForEachField(s, [&](const std::string& name, auto&, const fields::Spec& spec) {
-    if (name == "device") choices = spec.choices;
-  });
-  return choices;
-}
-}  // namespace
-
-CLI::Option* AddDeviceFlag(CLI::App& app, std::function<void(const std::string&)> set, const std::string& description,
-                           const std::string& default_device) {
-  const std::string choices = DeviceChoices();
+CLI::Option* AddDeviceFlag(CLI::App& app, std::function<void(Device)> set, const std::string& description,
+                           Device default_device) {
   return app
       .add_option_function<std::string>(
           "--device",
-          [set, choices](const std::string& v) {
-            if (!fields::IsChoice(v, choices.c_str()))
-              throw CLI::ValidationError("--device", "must be " + fields::ChoicesText(choices.c_str()) + ", got '" + v + "'");
-            set(v);
+          [set](const std::string& v) {
+            Device device = Device::kCpu;
+            try {
+              device = fields::ParseEnum<Device>(v, "--device");
+            } catch (const Error& e) {
+              detail::ThrowFlagError("--device", "--device", e.what());
+            }
+            set(device);
           },
           description)
-      ->type_name(choices)
-      ->default_str(default_device);
+      ->type_name(fields::EnumChoices<Device>())
+      ->default_str(fields::NameOf(default_device));
 }
 
-CLI::Option* AddDeviceFlag(CLI::App& app, std::string& device, const std::string& description) {
-  return AddDeviceFlag(app, [&device](const std::string& v) { device = v; }, description, device);
+CLI::Option* AddDeviceFlag(CLI::App& app, Device& device, const std::string& description) {
+  return AddDeviceFlag(app, [&device](Device v) { device = v; }, description, device);
 }
 
 void AddEndpointFlags(CLI::App& app, PlanEndpoints& e) {

@@ -17,11 +17,12 @@ struct NavigatorOptions;
 
 namespace robohop::cli {
 
-// --device NAME: the devices models run on (cpu or cuda, the choices of the
-// declared device fields); `set` receives it (map: all three models').
-CLI::Option* AddDeviceFlag(CLI::App& app, std::function<void(const std::string&)> set, const std::string& description,
-                           const std::string& default_device = "cpu");
-CLI::Option* AddDeviceFlag(CLI::App& app, std::string& device, const std::string& description);
+// --device NAME: the device models run on (the names of Device,
+// core/device.h: cpu or cuda; another is a usage error listing them); `set`
+// receives it (map: all three models').
+CLI::Option* AddDeviceFlag(CLI::App& app, std::function<void(Device)> set, const std::string& description,
+                           Device default_device = Device::kCpu);
+CLI::Option* AddDeviceFlag(CLI::App& app, Device& device, const std::string& description);
 
 // Returns the options it added (map --append checks which were given).
 std::vector<CLI::Option*> AddBuildFlags(CLI::App& app, MapBuildOptions& build);

@@ -1,6 +1,8 @@
 #include "robohop/cli/flags.h"
 
+#include <algorithm>
 #include <optional>
+#include <type_traits>
 
 #include <gtest/gtest.h>
 
@@ -143,6 +145,129 @@ TEST(DeclaredFlags, SwitchesAliasesSkipsAndHelp) {
   EXPECT_NE(help.find("--start FLOAT|none=none"), std::string::npos) << help;
   EXPECT_NE(help.find("Alias of --inner-frame-hops"), std::string::npos) << help;
   EXPECT_NE(help.find("--lock BOOL=true"), std::string::npos) << help;
+}
+
+// `robohop map`'s flags (AddBuildFlags) parsing `args`: the CLI11 message
+// of a refusal, "" when parsed.
+std::string ParseBuild(MapBuildOptions& b, std::vector<std::string> args, std::string* help = nullptr) {
+  CLI::App app;
+  AddBuildFlags(app, b);
+  if (help) *help = app.help();
+  std::reverse(args.begin(), args.end());
+  try {
+    app.parse(args);
+  } catch (const CLI::ParseError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// A field of `b` as text (enums by name).
+std::string FieldText(const MapBuildOptions& b, const std::string& field) {
+  for (const fields::Info& info : fields::Infos(b))
+    if (info.name == field) return info.default_value;
+  return "no field " + field;
+}
+
+// Issue 25: methods, devices and modes are enums whose names are declared
+// once. Every enum field of MapBuildOptions takes each declared name by its
+// derived flag, refuses a name only maps record (caller-masks) as a choice,
+// and refuses any other name listing the choices.
+TEST(BuildFlags, EveryDeclaredNameOfEveryEnumFieldParsesAndOthersAreRefusedWithTheChoices) {
+  MapBuildOptions defaults;
+  const MapBuildOptions fresh;
+  int enums = 0;
+  fields::ForEachField(defaults, [&](const std::string& field, auto& member, const fields::Spec&) {
+    using T = std::remove_cvref_t<decltype(member)>;
+    if constexpr (std::is_enum_v<T>) {
+      ++enums;
+      const std::string flag = DerivedFlagName("", field);
+      const std::string choices = fields::ChoicesText(fields::EnumChoices<T>().c_str());
+      for (const auto& n : EnumNames(T{})) {
+        MapBuildOptions b;
+        const std::string message = ParseBuild(b, {flag, n.name});
+        if (n.choice) {
+          EXPECT_EQ(message, "") << flag << " " << n.name;
+          EXPECT_EQ(FieldText(b, field), fields::NameOf(n.value)) << flag;  // an alias: its value's name
+        } else {
+          EXPECT_EQ(message, flag + ": must be " + choices + ", got '" + n.name + "'");
+        }
+      }
+      MapBuildOptions b;
+      EXPECT_EQ(ParseBuild(b, {flag, "nope"}), flag + ": " + choices + ", got 'nope'");
+      EXPECT_EQ(FieldText(b, field), FieldText(fresh, field));  // a refused name changes nothing
+    }
+  });
+  // Three devices, the segmenter's, describer's and keypoints' methods, the
+  // verification model, the intra mode, the association, the size policy.
+  EXPECT_GE(enums, 9);
+}
+
+// Today's names of the method and device flags take the same names.
+TEST(BuildFlags, TodaysMethodAndDeviceFlagsTakeTheDeclaredNames) {
+  for (const auto& n : kSegmenterMethodNames) {
+    MapBuildOptions b;
+    EXPECT_EQ(ParseBuild(b, {"--segmenter", n.name}) == "", n.choice) << n.name;
+    if (n.choice) EXPECT_EQ(b.segmenter.method, n.value);
+  }
+  for (const auto& n : kDescriberMethodNames) {
+    for (const char* flag : {"--descriptor", "--describer"}) {
+      MapBuildOptions b;
+      EXPECT_EQ(ParseBuild(b, {flag, n.name}) == "", n.choice) << flag << " " << n.name;
+      if (n.choice) EXPECT_EQ(b.describer.method, n.value);
+    }
+  }
+  for (const auto& n : keypoints::kKeypointMethodNames) {
+    MapBuildOptions b;
+    EXPECT_EQ(ParseBuild(b, {"--keypoints", n.name}), "") << n.name;
+    EXPECT_EQ(b.keypoints.method, n.value);
+  }
+  for (const auto& n : keypoints::kVerificationModelNames) {
+    MapBuildOptions b;
+    EXPECT_EQ(ParseBuild(b, {"--keypoint-model", n.name}), "") << n.name;
+    EXPECT_EQ(b.keypoints.model, n.value);
+  }
+  for (const auto& n : kDeviceNames) {  // --device: all three models'
+    MapBuildOptions b;
+    EXPECT_EQ(ParseBuild(b, {"--device", n.name}), "") << n.name;
+    EXPECT_EQ(b.segmenter.device, n.value);
+    EXPECT_EQ(b.describer.device, n.value);
+    EXPECT_EQ(b.clip.device, n.value);
+  }
+  MapBuildOptions b;
+  std::string help;
+  EXPECT_EQ(ParseBuild(b, {"--device", "gpu"}, &help), "--device: cpu or cuda, got 'gpu'");
+  EXPECT_EQ(b.segmenter.device, Device::kCpu);
+  EXPECT_EQ(ParseBuild(b, {"--segmenter", "sam2"}), "--segmenter: felzenszwalb, coco-rle, sam or fastsam, got 'sam2'");
+  EXPECT_EQ(ParseBuild(b, {"--descriptor", "resnet"}),
+            "--descriptor: classical, classical-illum, npy, dinov2, dino or clip, got 'resnet'");
+  // --help lists the choices (not caller-masks) and the default.
+  EXPECT_NE(help.find("--device cpu|cuda=cpu"), std::string::npos) << help;
+  EXPECT_NE(help.find("--segmenter-method felzenszwalb|coco-rle|sam|fastsam=felzenszwalb"), std::string::npos)
+      << help;
+  EXPECT_NE(help.find("--keypoints-model fundamental|homography|none=fundamental"), std::string::npos) << help;
+}
+
+// The one --device of plan, navigate, query, serve (AddDeviceFlag).
+TEST(DeviceFlag, TakesTheDeclaredNamesAndRefusesOthersWithTheChoices) {
+  for (const auto& n : kDeviceNames) {
+    CLI::App app;
+    Device device = Device::kCpu;
+    AddDeviceFlag(app, device, "where");
+    app.parse(std::vector<std::string>{n.name, "--device"});
+    EXPECT_EQ(device, n.value);
+  }
+  CLI::App app;
+  Device device = Device::kCuda;
+  AddDeviceFlag(app, device, "where");
+  EXPECT_NE(app.help().find("--device cpu|cuda=cuda"), std::string::npos) << app.help();
+  try {
+    app.parse(std::vector<std::string>{"tpu", "--device"});
+    ADD_FAILURE() << "tpu accepted";
+  } catch (const CLI::ParseError& e) {
+    EXPECT_EQ(std::string(e.what()), "--device: cpu or cuda, got 'tpu'");
+  }
+  EXPECT_EQ(device, Device::kCuda);
 }
 
 }  // namespace

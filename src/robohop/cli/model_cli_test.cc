@@ -130,7 +130,7 @@ TEST_F(ModelCli, QueryJsonIsTheSameFromTheCliAndTheViewer) {
   const std::string map = Map(dir, "--flag-stuff --thing-labels red,green,blue,yellow");
   auto loaded = std::make_shared<const TopologicalMap>(LoadMap(map));
   server::ViewerHooks hooks;
-  hooks.clip = std::make_shared<MapClip>(OpenMapClip(*loaded, map, "", "cpu", false));
+  hooks.clip = std::make_shared<MapClip>(OpenMapClip(*loaded, map, "", Device::kCpu, false));
   ASSERT_FALSE(hooks.clip->stuff.empty());  // the wall is flagged
   hooks.query_map = map;
   const server::ViewerApi api(loaded, "m.db", {}, hooks);

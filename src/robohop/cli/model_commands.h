@@ -26,7 +26,7 @@ namespace robohop::cli {
 struct QueryCommand : QueryRequest {
   std::string map;
   std::string clip_model;       // "" = the one recorded in the map
-  std::string device = "cpu";
+  Device device = Device::kCpu;
   bool include_stuff = false;
   std::string draw_path;        // PNG of the matched segments
 };

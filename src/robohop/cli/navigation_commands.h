@@ -67,7 +67,8 @@ struct NavigateCommand {
   // matched against the map's CLIP vectors (with clip_model).
   std::vector<std::uint32_t> goal_nodes;
   std::optional<std::uint32_t> goal_frame, goal_segment;
-  std::string goal_text, clip_model, device = "cpu";
+  std::string goal_text, clip_model;
+  Device device = Device::kCpu;
   // Sources (exactly one): simulator (seed; the robot simulation::SimRobot, with
   // the bumper reflex, as eval navigation drives), image folder, video, camera.
   bool sim = false;

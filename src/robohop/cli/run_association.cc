@@ -13,7 +13,7 @@ Json RunEvalAssociation(const EvalAssociationCommand& c) {
   AssociationEvalOptions options = c.eval;
   for (const std::string& dir : c.compare_npy) {
     DescriberOptions d;
-    d.method = "npy";
+    d.method = DescriberMethod::kNpy;
     d.descriptors_dir = dir;
     options.extra_describers.push_back(d);
   }

@@ -155,7 +155,8 @@ Json ResultJson(const EvalYawReport& report) {
   out["options"] = {{"frames", o.split.frames}, {"fov_deg", o.split.fov_deg}, {"width", o.split.width},
                     {"height", o.split.height}, {"trials", o.trials}, {"seed", o.seed}, {"modes", NamesJson(o.modes)},
                     {"max_steps", o.max_steps}, {"dt", o.dt}, {"tolerance", o.tolerance},
-                    {"keypoints", o.build.keypoints.method}, {"keypoint_model", o.build.keypoints.model},
+                    {"keypoints", fields::NameOf(o.build.keypoints.method)},
+                    {"keypoint_model", fields::NameOf(o.build.keypoints.model)},
                     {"association", AssociationName(o.build.graph.association)}};
   AddNavigationOptions(out["options"], &o.navigation_map, o.navigator);
   return out;

@@ -110,7 +110,7 @@ Json RunEvalLocalization(const EvalLocalizationCommand& c) {
   out["query_images"] = query_paths.size();
   out["descriptor"] = AssociationDescriptorName(c.eval.build.describer);
   out["association"] = AssociationName(c.eval.build.graph.association);
-  out["keypoints"] = c.eval.build.keypoints.method;
+  out["keypoints"] = fields::NameOf(c.eval.build.keypoints.method);
   out["verify_frames"] = c.eval.verify_frames;
   Json arr = Json::array();
   for (const auto& r : rows)

@@ -23,7 +23,7 @@ struct ServeCommand {
   server::ViewerOptions viewer;
   std::string replay;      // a `navigate --record` folder
   std::string clip_model;  // "" = the map's
-  std::string device = "cpu";
+  Device device = Device::kCpu;
   double max_upload_mb = 16;
 };
 

@@ -24,9 +24,10 @@
 //   constexpr std::span<const fields::EnumName<Mode>> EnumNames(Mode) { return kModeNames; }
 //
 // Members may be bool, int, float, double, std::optional<float|double>
-// (unset = none), such an enum, std::string (its valid values, if not any
-// text, in Spec::choices: "cpu|cuda") or std::vector<std::string> (a list;
-// as text, comma-separated). The default of a field is its value in
+// (unset = none), such an enum (a closed set of names: methods, devices,
+// modes), std::string (any text, or its valid values in Spec::choices when
+// the set is open) or std::vector<std::string> (a list; as text,
+// comma-separated). The default of a field is its value in
 // a default-constructed struct (the struct's initializers and constructor).
 // Describe takes a non-const struct; the derived readers visit a copy.
 #pragma once
@@ -84,8 +85,9 @@ struct Spec {
   Range range = {};       // numbers only
   const char* unit = "";  // "m/s", "rad/s", "frames", ... ("" none)
   const char* doc = "";   // one line
-  // Strings only: the values it may take, "|"-separated ("cpu|cuda"); ""
-  // any text (a path, a label).
+  // Strings only: the values it may take, "|"-separated ("off|remove|flag");
+  // "" any text (a path, a label). A closed set of names is better an enum
+  // (its names in EnumNames: the devices, the methods).
   const char* choices = "";
   // The name front ends knew it by before it was declared (snake_case,
   // "min_area" for segmenter.min_area_fraction): the CLI keeps the flag
@@ -127,15 +129,22 @@ template <class E>
 struct EnumName {
   E value;
   const char* name;
+  // false: a value records hold but no user chooses (the map's
+  // "caller-masks": masks the caller gave, no segmenter). ParseEnum reads
+  // it (a file's record), CheckRanges refuses it (a front end's value),
+  // EnumChoices and the listings leave it out.
+  bool choice = true;
 };
 
 template <class E>
 concept DeclaredEnum = std::is_enum_v<E> && requires(E e) { EnumNames(e); };
 
+// The names a user may choose, "|"-separated ("cpu|cuda").
 template <DeclaredEnum E>
 std::string EnumChoices() {
   std::string out;
-  for (const auto& n : EnumNames(E{})) out += (out.empty() ? "" : "|") + std::string(n.name);
+  for (const auto& n : EnumNames(E{}))
+    if (n.choice) out += (out.empty() ? "" : "|") + std::string(n.name);
   return out;
 }
 template <DeclaredEnum E>
@@ -144,16 +153,20 @@ const char* NameOf(E value) {
     if (n.value == value) return n.name;
   return "unknown";
 }
-// Throws Error naming `option` and the names for anything else.
+// Whether a user may choose `value` (EnumName::choice of its first name).
+template <DeclaredEnum E>
+bool IsEnumChoice(E value) {
+  for (const auto& n : EnumNames(E{}))
+    if (n.value == value) return n.choice;
+  return false;
+}
+// Any declared name (choices and recorded-only ones); throws Error naming
+// `option` and the choices for anything else.
 template <DeclaredEnum E>
 E ParseEnum(const std::string& name, const std::string& option) {
   for (const auto& n : EnumNames(E{}))
     if (name == n.name) return n.value;
-  std::string choices;
-  const auto names = EnumNames(E{});
-  for (std::size_t i = 0; i < names.size(); ++i)
-    choices += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + std::string(names[i].name);
-  throw Error(option + ": " + choices + ", got '" + name + "'");
+  throw Error(option + ": " + ChoicesText(EnumChoices<E>().c_str()) + ", got '" + name + "'");
 }
 
 template <class T>
@@ -264,7 +277,13 @@ bool CheckRanges(const S& options, std::string* error) {
     } else if constexpr (kIsTextList<T>) {
     } else if constexpr (IsOptional<T>::value) {
       if (member) check(static_cast<double>(*member), true);
-    } else if constexpr (std::is_same_v<T, bool> || std::is_enum_v<T>) {
+    } else if constexpr (std::is_enum_v<T>) {
+      if (!IsEnumChoice(member)) {
+        ok = false;
+        if (error)
+          *error = name + " must be " + ChoicesText(EnumChoices<T>().c_str()) + ", got '" + NameOf(member) + "'";
+      }
+    } else if constexpr (std::is_same_v<T, bool>) {
     } else {
       check(static_cast<double>(member), std::is_floating_point_v<T>);
     }

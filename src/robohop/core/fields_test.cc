@@ -108,5 +108,39 @@ TEST(Fields, FromJsonRefusesOrIgnoresUnknownKeys) {
   EXPECT_THROW(FromJson(nlohmann::json{{"count", "4"}, {"later", 1}}, o, "opts", UnknownKeys::kIgnore), Error);
 }
 
+// A name only records hold (EnumName::choice false, the map's
+// "caller-masks"): read from JSON and by name, written back, but no choice:
+// left out of the choices and refused by CheckRanges.
+enum class Kind { kOwn, kGiven };
+constexpr EnumName<Kind> kKindNames[] = {{Kind::kOwn, "own"}, {Kind::kGiven, "given", false}};
+constexpr std::span<const EnumName<Kind>> EnumNames(Kind) { return kKindNames; }
+struct Recorded {
+  Kind kind = Kind::kOwn;
+  template <class V>
+  void Describe(V& v) {
+    v(kind, {.name = "kind", .doc = "whose"});
+  }
+};
+
+TEST(Fields, ANameOnlyRecordsHoldIsReadAndWrittenButNoChoice) {
+  EXPECT_EQ(EnumChoices<Kind>(), "own");
+  EXPECT_EQ(Infos(Recorded{})[0].range, "own");
+  Recorded r;
+  FromJson(nlohmann::json{{"kind", "given"}}, r);
+  EXPECT_EQ(r.kind, Kind::kGiven);
+  EXPECT_EQ(ToJson(r), (nlohmann::json{{"kind", "given"}}));
+  std::string error;
+  EXPECT_FALSE(CheckRanges(r, &error));
+  EXPECT_EQ(error, "kind must be own, got 'given'");
+  EXPECT_FALSE(CheckField(r, "kind", &error));
+  EXPECT_EQ(error, "must be own, got 'given'");
+  try {
+    ParseEnum<Kind>("theirs", "--kind");
+    ADD_FAILURE() << "theirs accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), "--kind: own, got 'theirs'");  // the choices only
+  }
+}
+
 }  // namespace
 }  // namespace robohop::fields

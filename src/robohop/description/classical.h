@@ -1,6 +1,6 @@
 // The built-in classical segment describer ("classical-v1"), exposed with
 // its tuning knobs for tools/tune_classical.cc and tests; map building uses
-// the defaults through CreateDescriber({.method = "classical"}).
+// the defaults through CreateDescriber({.method = DescriberMethod::kClassical}).
 //
 // Per segment, four blocks, each l2-normalized, weighted and concatenated,
 // then the whole l2-normalized (so a dot product is a weighted sum of the

@@ -164,8 +164,8 @@ TEST(ClassicalDescriber, IlluminationVariantIsInvariantToChannelGainsAndGamma) {
     const Matrix a = d.Describe(img, segs, "day.png"), b = d.Describe(changed, segs, "changed.png");
     return static_cast<double>((a.array() * b.array()).rowwise().sum().minCoeff());
   };
-  const auto classical = CreateDescriber({.method = "classical"});
-  const auto illum = CreateDescriber({.method = "classical-illum"});
+  const auto classical = CreateDescriber({.method = DescriberMethod::kClassical});
+  const auto illum = CreateDescriber({.method = DescriberMethod::kClassicalIllum});
   // A darker exposure with a colour cast: the variant's colour block is
   // invariant, its texture blocks nearly (8-bit quantization).
   const cv::Mat cast = change(img, {0.45, 0.35, 0.25}, 1.0);
@@ -179,9 +179,9 @@ TEST(ClassicalDescriber, IlluminationVariantIsInvariantToChannelGainsAndGamma) {
 }
 
 TEST(ClassicalDescriber, IlluminationVariantIsSelectedByNameAndNamedApart) {
-  const auto illum = CreateDescriber({.method = "classical-illum"});
+  const auto illum = CreateDescriber({.method = DescriberMethod::kClassicalIllum});
   EXPECT_EQ(illum->Name(), "classical-illum-v1");
-  EXPECT_EQ(illum->Dim(), CreateDescriber({.method = "classical"})->Dim());
+  EXPECT_EQ(illum->Dim(), CreateDescriber({.method = DescriberMethod::kClassical})->Dim());
   EXPECT_EQ(CreateClassicalDescriber(IlluminationRobustClassicalOptions())->Name(), "classical-illum-v1");
   ClassicalDescriberOptions tuned = IlluminationRobustClassicalOptions();
   tuned.photometry.target_median = 90;

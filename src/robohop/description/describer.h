@@ -7,11 +7,13 @@
 #pragma once
 
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
+#include "robohop/core/device.h"
 #include "robohop/core/fields.h"
 #include "robohop/core/limits.h"
 #include "robohop/core/matrix.h"
@@ -19,17 +21,38 @@
 
 namespace robohop {
 
+// The describers: classical (built in, stored as "classical-v1"),
+// classical-illum (the same on a photometrically normalised image,
+// "classical-illum-v1"; classical.h), npy (precomputed), the libtorch models
+// dinov2, dino (dense patch features pooled in each mask) and clip (CLIP
+// image embedding of each segment's masked crop) in robohop/models; and
+// caller-descriptors, which no one chooses: a map's record of frames whose
+// descriptors the caller gave (Python's MapBuilder.add_frame(descriptors=)),
+// read back from maps and never run. (The name a describer stores in the
+// map, Describer::Name(), is another thing: "classical-v1", "dinov2_vits14".)
+enum class DescriberMethod { kClassical, kClassicalIllum, kNpy, kDinov2, kDino, kClip, kCallerDescriptors };
+inline constexpr fields::EnumName<DescriberMethod> kDescriberMethodNames[] = {
+    {DescriberMethod::kClassical, "classical"},
+    {DescriberMethod::kClassicalIllum, "classical-illum"},
+    {DescriberMethod::kNpy, "npy"},
+    {DescriberMethod::kDinov2, "dinov2"},
+    {DescriberMethod::kDino, "dino"},
+    {DescriberMethod::kClip, "clip"},
+    {DescriberMethod::kCallerDescriptors, "caller-descriptors", false}};
+constexpr std::span<const fields::EnumName<DescriberMethod>> EnumNames(DescriberMethod) {
+  return kDescriberMethodNames;
+}
+// dinov2, dino and clip: libtorch models with a model folder.
+constexpr bool IsModelMethod(DescriberMethod m) {
+  return m == DescriberMethod::kDinov2 || m == DescriberMethod::kDino || m == DescriberMethod::kClip;
+}
+
 struct DescriberOptions {
-  // "classical" (built in, "classical-v1"), "classical-illum" (the same on
-  // a photometrically normalised image, "classical-illum-v1"; classical.h),
-  // "npy" (precomputed), or the libtorch models
-  // "dinov2", "dino" (dense patch features pooled in each mask) and "clip"
-  // (CLIP image embedding of each segment's masked crop) in robohop/models.
-  std::string method = "classical";
+  DescriberMethod method = DescriberMethod::kClassical;
   // dinov2 / dino / clip: model folder (model.json + TorchScript files) and
-  // device ("cpu" or "cuda").
+  // the device the model runs on.
   std::string model_dir;
-  std::string device = "cpu";
+  Device device = Device::kCpu;
   // npy: folder with one `<image stem>.npy` per image, a float32/float64
   // array of shape (segments, dim) in the same order as the segments.
   std::string descriptors_dir;
@@ -43,11 +66,11 @@ struct DescriberOptions {
     v(method, {.name = "method", .doc = "describer: classical (built in), classical-illum (its colour from a "
                                         "photometrically normalised image), npy (precomputed), or the libtorch "
                                         "models dinov2, dino, clip",
-               .choices = "classical|classical-illum|npy|dinov2|dino|clip", .alias = "descriptor"});
+               .alias = "descriptor"});
     v(model_dir, {.name = "model_dir",
                   .doc = "dinov2/dino/clip: model folder (model.json + TorchScript, tools/export/)",
                   .alias = "describer_model"});
-    v(device, {.name = "device", .doc = "dinov2/dino/clip: the device the model runs on", .choices = "cpu|cuda"});
+    v(device, {.name = "device", .doc = "dinov2/dino/clip: the device the model runs on"});
     v(descriptors_dir, {.name = "descriptors_dir", .doc = "npy: folder of <image stem>.npy per-segment descriptors",
                         .alias = "descriptors"});
   }

@@ -120,7 +120,7 @@ TEST(NpyDescriber, ReadsByStemNormalizesRowsAndChecksCounts) {
   m << 3, 0, 4, 0, -2, 0;
   WriteNpy(dir.File("Image007.npy"), m);
   DescriberOptions o;
-  o.method = "npy";
+  o.method = DescriberMethod::kNpy;
   o.descriptors_dir = dir.path().string();
   const auto d = CreateDescriber(o);
   const cv::Mat img(4, 4, CV_8UC3, cv::Scalar(0));
@@ -158,7 +158,7 @@ TEST(NpyDescriber, HugeAndTinyRowsNormalizeToUnitRows) {
   m << 3e38f, -3e38f, 3e38f, 3e38f, 1e-45f, 0, -1e-45f, 1e-45f, 2e-40f, 0, 0, 0;
   WriteNpy(dir.File("extreme.npy"), m);
   DescriberOptions o;
-  o.method = "npy";
+  o.method = DescriberMethod::kNpy;
   o.descriptors_dir = dir.path().string();
   const auto d = CreateDescriber(o);
   const cv::Mat img(4, 4, CV_8UC3, cv::Scalar(0));

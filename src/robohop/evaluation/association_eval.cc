@@ -64,7 +64,7 @@ std::map<int, std::string> ReadCategories(const std::string& path) {
 }
 
 std::string AssociationDescriptorName(const DescriberOptions& options) {
-  if (options.method == "npy")
+  if (options.method == DescriberMethod::kNpy)
     return "npy:" + fs::path(options.descriptors_dir).lexically_normal().filename().string();
   return CreateDescriber(options)->Name();
 }

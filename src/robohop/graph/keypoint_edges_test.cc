@@ -31,7 +31,7 @@ TopologicalMap SwappedDescriptorMap() {
   const int width = 260;
   const keypoints::KeypointOptions kp = [] {
     keypoints::KeypointOptions o;
-    o.method = "sift";
+    o.method = keypoints::KeypointMethod::kSift;
     return o;
   }();
   TopologicalMap map;
@@ -68,7 +68,7 @@ std::set<Pair> Edges(const TopologicalMap& map, Association association, bool fa
   g.association = association;
   g.fallback_edge = fallback;
   keypoints::KeypointOptions kp;
-  kp.method = "sift";
+  kp.method = keypoints::KeypointMethod::kSift;
   return Pairs(BuildInterEdges(map, g, FrameId(0), kp));
 }
 
@@ -91,7 +91,7 @@ TEST(KeypointEdges, EachAssociationModeJoinsWhatItShould) {
   GraphOptions g;
   g.association = Association::kKeypoints;
   keypoints::KeypointOptions kp;
-  kp.method = "sift";
+  kp.method = keypoints::KeypointMethod::kSift;
   for (const Edge& e : BuildInterEdges(map, g, FrameId(0), kp))
     EXPECT_FLOAT_EQ(e.similarity, map.descriptors.row(e.source.value).dot(map.descriptors.row(e.target.value)));
 }
@@ -102,7 +102,7 @@ TEST(KeypointEdges, KeypointAssociationNeedsKeypoints) {
   g.association = Association::kKeypoints;
   EXPECT_THROW(BuildInterEdges(map, g), Error);  // no keypoint method
   keypoints::KeypointOptions kp;
-  kp.method = "sift";
+  kp.method = keypoints::KeypointMethod::kSift;
   map.keypoints.clear();
   try {
     BuildInterEdges(map, g, FrameId(0), kp);

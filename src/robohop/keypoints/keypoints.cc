@@ -20,7 +20,7 @@ bool KeypointOptions::IsValid(std::string* error) const {
 
 namespace {
 
-int DescriptorBytesOf(const std::string& method) { return method == "orb" ? 32 : 128; }
+int DescriptorBytesOf(KeypointMethod method) { return method == KeypointMethod::kOrb ? 32 : 128; }
 
 // Label image: the index of the smallest segment holding each pixel, -1 for
 // none. Painted from the run lengths (column-major), largest segment first.
@@ -51,13 +51,13 @@ cv::Mat SegmentLabels(const std::vector<Segment>& segments, cv::Size size) {
 
 // The descriptors as OpenCV rows in the method's matching space: bytes
 // (ORB, Hamming), floats (SIFT, L2) or Hellinger-mapped floats (RootSIFT).
-cv::Mat MatchingRows(const FrameKeypoints& k, const std::string& method) {
+cv::Mat MatchingRows(const FrameKeypoints& k, KeypointMethod method) {
   const cv::Mat bytes(static_cast<int>(k.size()), k.descriptor_bytes, CV_8U,
                       const_cast<std::uint8_t*>(k.descriptors.data()));
-  if (method == "orb") return bytes;
+  if (method == KeypointMethod::kOrb) return bytes;
   cv::Mat rows;
   bytes.convertTo(rows, CV_32F);
-  if (method == "rootsift") {
+  if (method == KeypointMethod::kRootSift) {
     for (int i = 0; i < rows.rows; ++i) {
       cv::Mat row = rows.row(i);
       const double l1 = cv::norm(row, cv::NORM_L1);
@@ -84,7 +84,7 @@ FrameKeypoints Detect(const cv::Mat& image_bgr, const std::vector<Segment>& segm
   else
     grey = image_bgr;
   cv::Ptr<cv::Feature2D> detector;
-  if (options.method == "orb")
+  if (options.method == KeypointMethod::kOrb)
     detector = cv::ORB::create(options.max_keypoints);
   else
     detector = cv::SIFT::create(options.max_keypoints, 3, 0.04, 10, 1.6, CV_8U);
@@ -123,12 +123,12 @@ FrameMatches MatchFrames(const FrameKeypoints& a, const FrameKeypoints& b, const
   const int expected = DescriptorBytesOf(options.method);
   Require(a.descriptor_bytes == expected && b.descriptor_bytes == expected,
           "keypoints: descriptors of " + std::to_string(a.descriptor_bytes) + " and " +
-              std::to_string(b.descriptor_bytes) + " bytes cannot be matched as " + options.method + " (" +
+              std::to_string(b.descriptor_bytes) + " bytes cannot be matched as " + fields::NameOf(options.method) + " (" +
               std::to_string(expected) + " bytes)");
   Require(a.descriptors.size() == a.size() * expected && b.descriptors.size() == b.size() * expected,
           "keypoints: descriptor bytes do not match the keypoint counts");
   const cv::Mat da = MatchingRows(a, options.method), db = MatchingRows(b, options.method);
-  cv::BFMatcher matcher(options.method == "orb" ? cv::NORM_HAMMING : cv::NORM_L2);
+  cv::BFMatcher matcher(options.method == KeypointMethod::kOrb ? cv::NORM_HAMMING : cv::NORM_L2);
   std::vector<std::vector<cv::DMatch>> knn;
   matcher.knnMatch(da, db, knn, 2);
   std::vector<int> back;
@@ -147,7 +147,7 @@ FrameMatches MatchFrames(const FrameKeypoints& a, const FrameKeypoints& b, const
   }
   out.tentative = static_cast<int>(tentative.size());
   if (out.tentative < options.min_inliers) return out;
-  if (options.model == "none") {
+  if (options.model == VerificationModel::kNone) {
     out.matches = std::move(tentative);
     return out;
   }
@@ -158,7 +158,7 @@ FrameMatches MatchFrames(const FrameKeypoints& a, const FrameKeypoints& b, const
   }
   std::vector<std::uint8_t> inlier;
   cv::Mat model;
-  if (options.model == "homography")
+  if (options.model == VerificationModel::kHomography)
     model = cv::findHomography(pa, pb, cv::RANSAC, options.ransac_px, inlier, 2000, options.ransac_confidence);
   else
     model = cv::findFundamentalMat(pa, pb, cv::FM_RANSAC, options.ransac_px, options.ransac_confidence, inlier);

@@ -14,6 +14,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -25,22 +26,39 @@
 
 namespace robohop::keypoints {
 
+// The local features: none (no keypoints), sift, rootsift (SIFT detected
+// and stored, matched with the Hellinger kernel: L1-normalised square roots)
+// or orb (binary, Hamming; the fast one).
+enum class KeypointMethod { kNone, kSift, kRootSift, kOrb };
+inline constexpr fields::EnumName<KeypointMethod> kKeypointMethodNames[] = {{KeypointMethod::kNone, "none"},
+                                                                            {KeypointMethod::kSift, "sift"},
+                                                                            {KeypointMethod::kRootSift, "rootsift"},
+                                                                            {KeypointMethod::kOrb, "orb"}};
+constexpr std::span<const fields::EnumName<KeypointMethod>> EnumNames(KeypointMethod) { return kKeypointMethodNames; }
+
+// Geometric verification of tentative matches: fundamental (any rigid
+// scene, 8-point RANSAC), homography (pure rotation or a plane, 4-point
+// RANSAC) or none.
+enum class VerificationModel { kFundamental, kHomography, kNone };
+inline constexpr fields::EnumName<VerificationModel> kVerificationModelNames[] = {
+    {VerificationModel::kFundamental, "fundamental"},
+    {VerificationModel::kHomography, "homography"},
+    {VerificationModel::kNone, "none"}};
+constexpr std::span<const fields::EnumName<VerificationModel>> EnumNames(VerificationModel) {
+  return kVerificationModelNames;
+}
+
 struct KeypointOptions {
-  // "none" (no keypoints), "sift", "rootsift" (SIFT detected and stored,
-  // matched with the Hellinger kernel: L1-normalised square roots) or "orb"
-  // (binary, Hamming; the fast one).
-  std::string method = "none";
+  KeypointMethod method = KeypointMethod::kNone;
   int max_keypoints = 1000;  // strongest kept per image, [16, 100000]
   // Matching: a -> b nearest neighbour kept when its distance is below
   // `ratio` times the second nearest's (Lowe), (0, 1]; and, with `mutual`,
   // only when b's nearest neighbour in a is that keypoint again.
   float ratio = 0.8f;
   bool mutual = true;
-  // Geometric verification of the tentative matches: "fundamental" (any
-  // rigid scene, 8-point RANSAC), "homography" (pure rotation or a plane,
-  // 4-point RANSAC) or "none". Inlier threshold in pixels (0, 100]; RANSAC
-  // confidence (0, 1).
-  std::string model = "fundamental";
+  // Geometric verification of the tentative matches (VerificationModel).
+  // Inlier threshold in pixels (0, 100]; RANSAC confidence (0, 1).
+  VerificationModel model = VerificationModel::kFundamental;
   double ransac_px = 3.0;
   double ransac_confidence = 0.999;
   // A frame pair with fewer verified matches shares none, [4, 100000] (the
@@ -53,7 +71,7 @@ struct KeypointOptions {
   int min_shared = 3;
   double min_score = 0.1;
 
-  bool enabled() const { return method != "none"; }
+  bool enabled() const { return method != KeypointMethod::kNone; }
 
   // The fields, once (core/fields.h); aliases are the names the CLI and
   // Python knew them by before (--keypoints, --keypoint-ratio,
@@ -63,14 +81,14 @@ struct KeypointOptions {
     using fields::In, fields::OpenClosed;
     v(method, {.name = "method", .doc = "local features per frame: none, sift, rootsift or orb (for graph."
                                         "association and keypoint verification)",
-               .choices = "none|sift|rootsift|orb", .alias = "keypoints"});
+               .alias = "keypoints"});
     v(max_keypoints, {.name = "max_keypoints", .range = In(16, 100000), .unit = "keypoints",
                       .doc = "strongest keypoints kept per image", .alias = "max_keypoints"});
     v(ratio, {.name = "ratio", .range = OpenClosed(0, 1), .doc = "matching: Lowe's ratio test",
               .alias = "keypoint_ratio"});
     v(mutual, {.name = "mutual", .doc = "matching: keep only mutual nearest neighbours"});
     v(model, {.name = "model", .doc = "verification: fundamental (8-point RANSAC), homography (4-point) or none",
-              .choices = "fundamental|homography|none", .alias = "keypoint_model"});
+              .alias = "keypoint_model"});
     v(ransac_px, {.name = "ransac_px", .range = OpenClosed(0, 100), .unit = "px",
                   .doc = "verification: RANSAC inlier threshold", .alias = "ransac_px"});
     v(ransac_confidence, {.name = "ransac_confidence", .range = {.lo = 0, .hi = 1, .lo_open = true, .hi_open = true},

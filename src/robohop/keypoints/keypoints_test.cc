@@ -21,26 +21,45 @@ std::vector<Segment> Halves(cv::Size size, int split) {
   return {RectSegment(size, {0, 0, split, size.height}), RectSegment(size, {split, 0, size.width - split, size.height})};
 }
 
+// The method by its declared name.
 KeypointOptions Method(const std::string& method) {
   KeypointOptions o;
-  o.method = method;
+  o.method = fields::ParseEnum<KeypointMethod>(method, "method");
   return o;
+}
+
+// The names of the methods and verification models are declared once: each
+// reads back as itself, another name is refused listing the choices.
+TEST(Keypoints, EveryDeclaredMethodAndModelNameRoundTripsAndOthersAreRefused) {
+  for (const auto& n : kKeypointMethodNames) {
+    EXPECT_EQ(fields::ParseEnum<KeypointMethod>(n.name, "--keypoints"), n.value) << n.name;
+    EXPECT_STREQ(fields::NameOf(n.value), n.name);
+  }
+  for (const auto& n : kVerificationModelNames) {
+    EXPECT_EQ(fields::ParseEnum<VerificationModel>(n.name, "--keypoint-model"), n.value) << n.name;
+    EXPECT_STREQ(fields::NameOf(n.value), n.name);
+  }
+  try {
+    fields::ParseEnum<KeypointMethod>("surf", "--keypoints");
+    ADD_FAILURE() << "surf accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), "--keypoints: none, sift, rootsift or orb, got 'surf'");
+  }
+  try {
+    fields::ParseEnum<VerificationModel>("affine", "--keypoint-model");
+    ADD_FAILURE() << "affine accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), "--keypoint-model: fundamental, homography or none, got 'affine'");
+  }
 }
 
 TEST(Keypoints, OptionsNameTheFieldAtFault) {
   std::string error;
   EXPECT_TRUE(KeypointOptions{}.IsValid(&error));
   KeypointOptions o;
-  o.method = "surf";
-  EXPECT_FALSE(o.IsValid(&error));
-  EXPECT_EQ(error, "method must be none, sift, rootsift or orb, got 'surf'");
-  o = {};
   o.ratio = 0;
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_EQ(error, "ratio must be in (0, 1], got 0");
-  o = {};
-  o.model = "affine";
-  EXPECT_FALSE(o.IsValid(&error));
   o = {};
   o.min_inliers = 3;
   EXPECT_FALSE(o.IsValid(&error));
@@ -98,7 +117,7 @@ TEST(Keypoints, MatchesOfAShiftedViewAreVerifiedAndConsistentWithTheShift) {
   for (const std::string method : {"sift", "rootsift", "orb"}) {
     for (const std::string model : {"fundamental", "homography"}) {
       KeypointOptions o = Method(method);
-      o.model = model;
+      o.model = fields::ParseEnum<VerificationModel>(model, "model");
       const FrameKeypoints ka = Detect(a, {}, o), kb = Detect(b, {}, o);
       const FrameMatches m = MatchFrames(ka, kb, o);
       ASSERT_TRUE(m.verified()) << method << " " << model;
@@ -139,9 +158,9 @@ TEST(Keypoints, GeometricVerificationRejectsAMisplacedCopy) {
   b(pasted).setTo(cv::Scalar(128, 128, 128));
   a(source).copyTo(b(pasted));
   KeypointOptions unverified = Method("sift");
-  unverified.model = "none";
+  unverified.model = VerificationModel::kNone;
   KeypointOptions verified = Method("sift");
-  verified.model = "homography";
+  verified.model = VerificationModel::kHomography;
   const FrameKeypoints ka = Detect(a, {}, verified), kb = Detect(b, {}, verified);
   auto misplaced = [&](const FrameMatches& m) {
     int n = 0;

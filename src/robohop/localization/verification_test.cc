@@ -16,7 +16,7 @@ using keypoints::testing::View;
 
 keypoints::KeypointOptions Sift() {
   keypoints::KeypointOptions o;
-  o.method = "sift";
+  o.method = keypoints::KeypointMethod::kSift;
   return o;
 }
 
@@ -115,7 +115,7 @@ TEST(Verification, TheLocalizerVerifiesItsTopFramesWhenAsked) {
   TopologicalMap without = map;
   without.keypoints.clear();
   EXPECT_THROW(Localizer(without, o), Error);
-  o.keypoints.method = "none";
+  o.keypoints.method = keypoints::KeypointMethod::kNone;
   std::string error;
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_NE(error.find("verify_frames"), std::string::npos);

@@ -25,7 +25,7 @@ cv::Mat Scene() {
 MapBuildOptions ModelOptions(const std::string& dir) {
   MapBuildOptions o;
   o.processing_width = 160;
-  o.describer.method = "dinov2";
+  o.describer.method = DescriberMethod::kDinov2;
   o.describer.model_dir = dir + "/dinov2_tiny";
   o.clip.model_dir = dir + "/clip_tiny";
   return o;
@@ -33,14 +33,14 @@ MapBuildOptions ModelOptions(const std::string& dir) {
 
 TEST(MapBuildOptionsJson, RoundTripsModelAndClipFields) {
   MapBuildOptions o;
-  o.segmenter.method = "sam";
+  o.segmenter.method = SegmenterMethod::kSam;
   o.segmenter.model_dir = "/m/sam";
-  o.segmenter.device = "cuda";
+  o.segmenter.device = Device::kCuda;
   o.segmenter.sam.points_per_side = 16;
   o.segmenter.sam.pred_iou_thresh = 0.8;
   o.segmenter.sam.crop_n_layers = 1;
   o.segmenter.fastsam.confidence = 0.3;
-  o.describer.method = "clip";
+  o.describer.method = DescriberMethod::kClip;
   o.describer.model_dir = "/m/clip";
   o.clip.model_dir = "/m/clip";
   o.clip.stuff = "flag";
@@ -50,7 +50,7 @@ TEST(MapBuildOptionsJson, RoundTripsModelAndClipFields) {
   const MapBuildOptions r = MapBuildOptions::FromJson(o.ToJson());
   EXPECT_EQ(r.ToJson(), o.ToJson());
   EXPECT_EQ(r.segmenter.model_dir, "/m/sam");
-  EXPECT_EQ(r.segmenter.device, "cuda");
+  EXPECT_EQ(r.segmenter.device, Device::kCuda);
   EXPECT_EQ(r.segmenter.sam.points_per_side, 16);
   EXPECT_EQ(r.segmenter.sam.crop_n_layers, 1);
   EXPECT_DOUBLE_EQ(r.segmenter.fastsam.confidence, 0.3);
@@ -79,11 +79,11 @@ TEST(MapBuildOptionsJson, ValidatesClipAndModelFields) {
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_NE(error.find("labels"), std::string::npos) << error;
   MapBuildOptions m;
-  m.describer.method = "dinov2";
+  m.describer.method = DescriberMethod::kDinov2;
   EXPECT_FALSE(m.IsValid(&error));
   EXPECT_EQ(error, "describer.model_dir must be set for method \"dinov2\" (a model folder written by tools/export/)");
-  m.describer.method = "classical";
-  m.segmenter.method = "sam";
+  m.describer.method = DescriberMethod::kClassical;
+  m.segmenter.method = SegmenterMethod::kSam;
   m.segmenter.model_dir = "/s";
   m.segmenter.sam.points_per_side = 0;
   EXPECT_FALSE(m.IsValid(&error));
@@ -93,16 +93,16 @@ TEST(MapBuildOptionsJson, ValidatesClipAndModelFields) {
   EXPECT_FALSE(m.IsValid(&error));
   m.segmenter.sam.box_nms_thresh = 0.7;
   EXPECT_TRUE(m.IsValid(&error)) << error;
-  m.segmenter.method = "fastsam";
+  m.segmenter.method = SegmenterMethod::kFastSam;
   m.segmenter.fastsam.image_size = 100;
   EXPECT_FALSE(m.IsValid(&error));
   EXPECT_EQ(error, "segmenter.fastsam.image_size must be a multiple of 32, got 100");
 }
 
 TEST(DefaultThresholds, PerDescriber) {
-  EXPECT_FLOAT_EQ(DefaultInterThreshold("classical"), GraphOptions{}.inter_threshold);
-  EXPECT_LT(DefaultInterThreshold("dinov2"), DefaultInterThreshold("classical"));
-  EXPECT_LT(DefaultMatchThreshold("clip"), DefaultMatchThreshold("classical"));
+  EXPECT_FLOAT_EQ(DefaultInterThreshold(DescriberMethod::kClassical), GraphOptions{}.inter_threshold);
+  EXPECT_LT(DefaultInterThreshold(DescriberMethod::kDinov2), DefaultInterThreshold(DescriberMethod::kClassical));
+  EXPECT_LT(DefaultMatchThreshold(DescriberMethod::kClip), DefaultMatchThreshold(DescriberMethod::kClassical));
 }
 
 TEST(ClipMapping, FillsClipVectorsAndDinoDescriptors) {
@@ -228,7 +228,7 @@ TEST(ModelInput, DinoSeesTheFrameResizedOnceToItsInput) {
                                          rect({5, 3, 30, 15}), rect({0, 0, 48, 27})};
   MapBuildOptions o;
   o.processing_width = 48;
-  o.describer.method = "dinov2";
+  o.describer.method = DescriberMethod::kDinov2;
   o.describer.model_dir = dir + "/dinov2_tiny";
   ASSERT_EQ(o.model_input, "original");
   FrameProcessor processor(o);
@@ -267,7 +267,7 @@ TEST(ModelInput, TheFrameAsItCameIsNormalizedAsTheProcessedImage) {
                                             static_cast<uchar>(40 + (x + y) / 30));
   MapBuildOptions o;
   o.processing_width = 320;
-  o.describer.method = "dinov2";
+  o.describer.method = DescriberMethod::kDinov2;
   o.describer.model_dir = dir + "/dinov2_tiny";
   for (const bool photometry : {false, true}) {
     o.exposure_percentile = 90;

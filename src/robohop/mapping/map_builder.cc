@@ -50,14 +50,17 @@ std::string ImageName(const std::string& path) { return path.empty() ? "image" :
 
 FrameProcessor::FrameProcessor(const MapBuildOptions& options) : options_(options) {
   RequireValid(options_, "invalid map options");
-  // The caller's masks / descriptors (kCallerMasks, kCallerDescriptors):
-  // nothing to load; ProcessImage / Complete say what to give instead.
-  if (options_.segmenter.method != kCallerMasks) segmenter_ = models::CreateSegmenterAny(options_.segmenter);
-  if (options_.describer.method != kCallerDescriptors) describer_ = models::CreateDescriberAny(options_.describer);
+  // The caller's masks / descriptors (SegmenterMethod::kCallerMasks,
+  // DescriberMethod::kCallerDescriptors): nothing to load; ProcessImage /
+  // Complete say what to give instead.
+  if (options_.segmenter.method != SegmenterMethod::kCallerMasks)
+    segmenter_ = models::CreateSegmenterAny(options_.segmenter);
+  if (options_.describer.method != DescriberMethod::kCallerDescriptors)
+    describer_ = models::CreateDescriberAny(options_.describer);
   const ClipMapOptions& c = options_.clip;
   if (!c.model_dir.empty()) {
     DescriberOptions d;
-    d.method = "clip";
+    d.method = DescriberMethod::kClip;
     d.model_dir = c.model_dir;
     d.device = c.device;
     clip_ = models::CreateDescriberAny(d);
@@ -68,8 +71,8 @@ FrameProcessor::FrameProcessor(const MapBuildOptions& options) : options_(option
     stuff_labels_ = models::CreateClipTextEncoder(c.model_dir, c.device)->Encode(labels);
   }
   models_see_source_ = options_.model_input == "original" &&
-                       (models::IsModelMethod(options_.segmenter.method) ||
-                        models::IsModelMethod(options_.describer.method) || clip_ != nullptr);
+                       (IsModelMethod(options_.segmenter.method) || IsModelMethod(options_.describer.method) ||
+                        clip_ != nullptr);
 }
 
 FrameProcessor::~FrameProcessor() = default;
@@ -158,7 +161,7 @@ PreparedImage FrameProcessor::PrepareImage(const cv::Mat& image_bgr, const std::
 FrameObservation FrameProcessor::ProcessImage(const cv::Mat& image_bgr, const std::string& path,
                                               cv::Size processing_size) {
   Require(segmenter_ != nullptr,
-          ImageName(path) + ": this map's frames were segmented by the caller (segmenter '" + kCallerMasks +
+          ImageName(path) + ": this map's frames were segmented by the caller (segmenter '" + fields::NameOf(SegmenterMethod::kCallerMasks) +
               "': masks given to robohop.MapBuilder.add_frame), not by a segmenter robohop can run; give "
               "this image's masks and descriptors too (Python: Localizer.localize(image, masks, descriptors), "
               "Navigator.step(masks, descriptors)), or build the map with a segmenter");
@@ -184,7 +187,7 @@ FrameObservation FrameProcessor::Complete(PreparedImage prepared, std::vector<Se
     obs.descriptors = std::move(*descriptors);
   } else {
     Require(describer_ != nullptr,
-            ImageName(path) + ": this map's descriptors came from the caller (describer '" + kCallerDescriptors +
+            ImageName(path) + ": this map's descriptors came from the caller (describer '" + fields::NameOf(DescriberMethod::kCallerDescriptors) +
                 "': descriptors given to robohop.MapBuilder.add_frame), not from a describer robohop can run; "
                 "give this image's descriptors too, of the map's dimension (Python: Localizer.localize(image, "
                 "masks, descriptors), Navigator.step(masks, descriptors))");
@@ -377,13 +380,15 @@ void BuildEdges(TopologicalMap& map, const GraphOptions& options, FrameId first_
 
 namespace {
 // Frames are segmented and described here, so the caller's methods
-// (kCallerMasks, kCallerDescriptors) are refused before any work; `refusal`
-// opens the message ("cannot map image files with ").
+// (SegmenterMethod::kCallerMasks, DescriberMethod::kCallerDescriptors) are
+// refused before any work; `refusal` opens the message ("cannot map image
+// files with ").
 void RequireRunnableMethods(const MapBuildOptions& options, const std::string& refusal) {
-  Require(options.segmenter.method != kCallerMasks && options.describer.method != kCallerDescriptors,
+  const bool masks = options.segmenter.method == SegmenterMethod::kCallerMasks;
+  Require(!masks && options.describer.method != DescriberMethod::kCallerDescriptors,
           refusal +
-              (options.segmenter.method == kCallerMasks ? "segmenter '" + std::string(kCallerMasks) + "'"
-                                                        : "describer '" + std::string(kCallerDescriptors) + "'") +
+              (masks ? std::string("segmenter '") + fields::NameOf(options.segmenter.method) + "'"
+                     : std::string("describer '") + fields::NameOf(options.describer.method) + "'") +
               ": the masks and descriptors of such frames come from the caller (robohop.MapBuilder.add_frame(image, "
               "masks=..., descriptors=...)); add frames there, or build a new map with a segmenter and describer");
 }

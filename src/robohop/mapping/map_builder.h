@@ -35,8 +35,8 @@ constexpr std::span<const fields::EnumName<SizePolicy>> EnumNames(SizePolicy) { 
 // removal ("Querying the Map with Open Vocabulary": segments whose CLIP
 // vector best matches a stuff label are dropped before object queries).
 struct ClipMapOptions {
-  std::string model_dir;      // a "clip" model folder; empty: no CLIP vectors
-  std::string device = "cpu"; // "cpu" or "cuda"
+  std::string model_dir;        // a "clip" model folder; empty: no CLIP vectors
+  Device device = Device::kCpu;  // the device the CLIP model runs on
   // "off": keep every segment; "remove": drop stuff segments before edges
   // are built; "flag": keep them (queries skip them, recomputing the flags
   // with the same labels). Needs model_dir unless "off".
@@ -53,7 +53,7 @@ struct ClipMapOptions {
     v(model_dir, {.name = "model_dir", .doc = "CLIP model folder: store a CLIP vector per node (for query, plan "
                                               "--from-text); empty: none",
                   .alias = "clip_model"});
-    v(device, {.name = "device", .doc = "the device the CLIP model runs on", .choices = "cpu|cuda"});
+    v(device, {.name = "device", .doc = "the device the CLIP model runs on"});
     v(stuff, {.name = "stuff", .doc = "segments whose CLIP vector best matches a stuff label: kept (off), dropped "
                                       "before edges (remove) or kept but skipped by queries (flag); needs model_dir",
               .choices = "off|remove|flag"});
@@ -141,8 +141,9 @@ struct MapBuildOptions {
   // The declared ranges and choices of every field (named by their
   // flattened names, "segmenter.min_area_fraction must be in [0, 1), got
   // 2"), then each struct's cross-field rules (named alike) and the
-  // association's need of keypoints. The segmenter kCallerMasks and the
-  // describer kCallerDescriptors (read back from maps) are accepted.
+  // association's need of keypoints. The segmenter
+  // SegmenterMethod::kCallerMasks and the describer
+  // DescriberMethod::kCallerDescriptors (read back from maps) are accepted.
   bool IsValid(std::string* error) const;
   // The options as JSON (fields::ToJson of Describe), stored in the map
   // file (build_options_json).
@@ -196,23 +197,23 @@ struct PreparedImage {
   cv::Mat source;
 };
 
-// Method names a map's build options record for frames whose masks or
+// The methods a map's build options record for frames whose masks or
 // descriptors the caller gave (robohop.MapBuilder.add_frame(masks=...,
-// descriptors=...)): they came from no segmenter or describer robohop can
-// run. MapBuildOptions::IsValid accepts them (they are read back from maps);
-// a FrameProcessor with them segments or describes nothing: ProcessImage
-// (the segmenter) and Complete without descriptors (the describer) throw
-// robohop::Error saying to give the query's own masks and descriptors, and
-// BuildMap (files) and BuildMapFromImages refuse them.
-inline constexpr const char* kCallerMasks = "caller-masks";
-inline constexpr const char* kCallerDescriptors = "caller-descriptors";
+// descriptors=...)), SegmenterMethod::kCallerMasks ("caller-masks") and
+// DescriberMethod::kCallerDescriptors ("caller-descriptors"), came from no
+// segmenter or describer robohop can run. MapBuildOptions::IsValid accepts
+// them (they are read back from maps); a FrameProcessor with them segments
+// or describes nothing: ProcessImage (the segmenter) and Complete without
+// descriptors (the describer) throw robohop::Error saying to give the
+// query's own masks and descriptors, and BuildMap (files) and
+// BuildMapFromImages refuse them.
 
 // Default Eq. 1 inter-image threshold and localization match threshold for a
 // describer method: the classical values are tuned (GraphOptions,
 // LocalizerOptions); neural descriptors spread wider on the unit sphere, so
 // they get lower ones (dinov2/dino 0.80 / 0.85, clip 0.90 / 0.92).
-float DefaultInterThreshold(const std::string& describer_method);
-float DefaultMatchThreshold(const std::string& describer_method);
+float DefaultInterThreshold(DescriberMethod describer_method);
+float DefaultMatchThreshold(DescriberMethod describer_method);
 
 // Segments and describes single images (one per call), adds CLIP vectors and
 // drops stuff segments when the options ask for it. Segmenters and

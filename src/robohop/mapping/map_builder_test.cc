@@ -121,10 +121,10 @@ TEST(MapBuilder, IlluminationDescriberIsStoredWithTheMap) {
   testing::TempDir dir;
   const auto paths = WriteDemo(dir, 3);
   MapBuildOptions illum;
-  illum.describer.method = "classical-illum";
+  illum.describer.method = DescriberMethod::kClassicalIllum;
   const TopologicalMap map = BuildMap({paths[0], paths[1]}, illum);
   EXPECT_EQ(map.descriptor_name, "classical-illum-v1");
-  EXPECT_EQ(MapBuildOptions::FromJson(map.build_options_json).describer.method, "classical-illum");
+  EXPECT_EQ(MapBuildOptions::FromJson(map.build_options_json).describer.method, DescriberMethod::kClassicalIllum);
   try {
     BuildMap({paths[2]}, MapBuildOptions{}, {}, &map);
     ADD_FAILURE() << "appended classical-v1 frames to a classical-illum-v1 map";
@@ -260,7 +260,7 @@ TEST(MapBuilder, ImageWithNoSegmentsIsAnError) {
   cv::imwrite(dir.File("empty.png"), cv::Mat(60, 80, CV_8UC3, cv::Scalar(9, 9, 9)));
   std::ofstream(dir.File("empty.json")) << "[]";
   MapBuildOptions o;
-  o.segmenter.method = "coco-rle";
+  o.segmenter.method = SegmenterMethod::kCocoRle;
   o.segmenter.masks_dir = dir.path().string();
   try {
     BuildMap({dir.File("empty.png")}, o);
@@ -339,14 +339,15 @@ TEST(FrameProcessor, ProcessedSizeIsBoundedNamingTheImage) {
 }
 
 // Issue 24 item 1: frames whose masks and descriptors the caller gave
-// (robohop.MapBuilder) record kCallerMasks / kCallerDescriptors; the options
-// are valid and round-trip, a processor of them segments and describes
+// (robohop.MapBuilder) record SegmenterMethod::kCallerMasks /
+// DescriberMethod::kCallerDescriptors; the options are valid and
+// round-trip, a processor of them segments and describes
 // nothing (saying what to give instead) but completes frames given both, and
 // image files are not mapped (nor appended) with them.
 TEST(FrameProcessor, CallersMasksAndDescriptorsAreRecordedNotRun) {
   MapBuildOptions o;
-  o.segmenter.method = kCallerMasks;
-  o.describer.method = kCallerDescriptors;
+  o.segmenter.method = SegmenterMethod::kCallerMasks;
+  o.describer.method = DescriberMethod::kCallerDescriptors;
   std::string error;
   EXPECT_TRUE(o.IsValid(&error)) << error;
   EXPECT_EQ(MapBuildOptions::FromJson(o.ToJson()).ToJson(), o.ToJson());
@@ -389,7 +390,8 @@ TEST(FrameProcessor, CallersMasksAndDescriptorsAreRecordedNotRun) {
   cv::imwrite(dir.File("a.png"), image);
   for (const bool masks : {true, false}) {
     MapBuildOptions one;
-    (masks ? one.segmenter.method : one.describer.method) = masks ? kCallerMasks : kCallerDescriptors;
+    if (masks) one.segmenter.method = SegmenterMethod::kCallerMasks;
+    else one.describer.method = DescriberMethod::kCallerDescriptors;
     try {
       BuildMap({dir.File("a.png")}, one);
       FAIL();
@@ -419,7 +421,8 @@ TEST(FrameProcessor, CallersMethodsAreRefusedForInMemoryImagesToo) {
   const std::vector<cv::Mat> images = simulation::RenderDemoSequence(demo);
   for (const bool masks : {true, false}) {
     MapBuildOptions one;
-    (masks ? one.segmenter.method : one.describer.method) = masks ? kCallerMasks : kCallerDescriptors;
+    if (masks) one.segmenter.method = SegmenterMethod::kCallerMasks;
+    else one.describer.method = DescriberMethod::kCallerDescriptors;
     try {
       BuildMapFromImages(images, one);
       FAIL();

@@ -23,7 +23,7 @@ std::optional<StuffOptions> StuffRule(const MapBuildOptions& build) {
 std::optional<StuffOptions> MapStuffRule(const TopologicalMap& map) { return StuffRule(BuildOptionsOf(map)); }
 
 MapClip OpenMapClip(const TopologicalMap& map, const std::string& map_path, const std::string& clip_model,
-                    const std::string& device, bool include_stuff) {
+                    Device device, bool include_stuff) {
   Require(models::TorchEnabled(), "CLIP queries: " + models::TorchDisabledMessage());
   Require(map.clip.has_value(),
           map_path + " has no CLIP vectors: build it with `robohop map IMAGES -o " + map_path +

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "robohop/core/device.h"
 #include "robohop/core/map.h"
 #include "robohop/queries/stuff.h"
 #include "robohop/queries/text_encoder.h"
@@ -36,6 +37,6 @@ struct MapClip {
 std::optional<StuffOptions> MapStuffRule(const TopologicalMap& map);
 
 MapClip OpenMapClip(const TopologicalMap& map, const std::string& map_path, const std::string& clip_model,
-                    const std::string& device, bool include_stuff);
+                    Device device, bool include_stuff);
 
 }  // namespace robohop

@@ -25,12 +25,13 @@ bool ClipMapOptions::IsValid(std::string* error) const {
 }
 
 bool MapBuildOptions::IsValid(std::string* error) const {
-  // The caller's masks / descriptors (kCallerMasks, kCallerDescriptors) are
-  // no method of the segmentation / description modules; their other fields
-  // are checked as the default method's.
+  // The caller's masks / descriptors (SegmenterMethod::kCallerMasks,
+  // DescriberMethod::kCallerDescriptors) are no choice of the segmentation /
+  // description modules; their other fields are checked as the default
+  // method's.
   MapBuildOptions o = *this;
-  if (o.segmenter.method == kCallerMasks) o.segmenter.method = SegmenterOptions{}.method;
-  if (o.describer.method == kCallerDescriptors) o.describer.method = DescriberOptions{}.method;
+  if (o.segmenter.method == SegmenterMethod::kCallerMasks) o.segmenter.method = SegmenterOptions{}.method;
+  if (o.describer.method == DescriberMethod::kCallerDescriptors) o.describer.method = DescriberOptions{}.method;
   // Every declared range and choice, named as the tree flattens them.
   if (!fields::CheckRanges(o, error)) return false;
   // Then each part's cross-field rules, their fields named alike.
@@ -44,21 +45,25 @@ bool MapBuildOptions::IsValid(std::string* error) const {
   if (!o.graph.IsValid(&sub)) return fail("graph." + sub);
   if (!o.clip.IsValid(&sub)) return fail("clip." + sub);
   if (!o.keypoints.IsValid(&sub)) return fail("keypoints." + sub);
-  if (graph.association != Association::kDescriptor && !keypoints.enabled())
-    return fail(std::string("graph.association '") + AssociationName(graph.association) +
-                "' needs keypoints.method sift, rootsift or orb");
+  if (graph.association != Association::kDescriptor && !keypoints.enabled()) {
+    std::string methods;  // the declared keypoint methods but none
+    for (const auto& n : keypoints::kKeypointMethodNames)
+      if (n.value != keypoints::KeypointMethod::kNone) methods += (methods.empty() ? "" : "|") + std::string(n.name);
+    return fail(std::string("graph.association '") + AssociationName(graph.association) + "' needs keypoints.method " +
+                fields::ChoicesText(methods.c_str()));
+  }
   return true;
 }
 
-float DefaultInterThreshold(const std::string& method) {
-  if (method == "dinov2" || method == "dino") return 0.80f;
-  if (method == "clip") return 0.90f;
+float DefaultInterThreshold(DescriberMethod method) {
+  if (method == DescriberMethod::kDinov2 || method == DescriberMethod::kDino) return 0.80f;
+  if (method == DescriberMethod::kClip) return 0.90f;
   return GraphOptions{}.inter_threshold;
 }
 
-float DefaultMatchThreshold(const std::string& method) {
-  if (method == "dinov2" || method == "dino") return 0.85f;
-  if (method == "clip") return 0.92f;
+float DefaultMatchThreshold(DescriberMethod method) {
+  if (method == DescriberMethod::kDinov2 || method == DescriberMethod::kDino) return 0.85f;
+  if (method == DescriberMethod::kClip) return 0.92f;
   return 0.97f;  // LocalizerOptions::match_threshold, tuned for classical-v1
 }
 

@@ -160,9 +160,9 @@ TEST(MapOptions, TheLayoutOldMapsStoredReadsFieldByField) {
       R"(16,"pred_iou_thresh":0.5,"stability_score_offset":2.0,"stability_score_thresh":0.75}},"size_policy":)"
       R"("resize"})";
   MapBuildOptions o;
-  o.segmenter.method = "coco-rle";
+  o.segmenter.method = SegmenterMethod::kCocoRle;
   o.segmenter.model_dir = "/models/sam";
-  o.segmenter.device = "cuda";
+  o.segmenter.device = Device::kCuda;
   o.segmenter.sam.points_per_side = 16;
   o.segmenter.sam.points_per_batch = 32;
   o.segmenter.sam.pred_iou_thresh = 0.5;
@@ -185,9 +185,9 @@ TEST(MapOptions, TheLayoutOldMapsStoredReadsFieldByField) {
   o.segmenter.felzenszwalb_min_size = 20;
   // felzenszwalb_sliver_fraction: not stored then (the default).
   o.segmenter.masks_dir = "/data/masks";
-  o.describer.method = "npy";
+  o.describer.method = DescriberMethod::kNpy;
   o.describer.model_dir = "/models/dino";
-  o.describer.device = "cuda";
+  o.describer.device = Device::kCuda;
   o.describer.descriptors_dir = "/data/desc";
   o.graph.intra_mode = IntraMode::kComplete;
   o.graph.inter_window = 5;
@@ -197,7 +197,7 @@ TEST(MapOptions, TheLayoutOldMapsStoredReadsFieldByField) {
   o.graph.associate_all = true;
   o.graph.association = Association::kEither;
   o.clip.model_dir = "/models/clip";
-  o.clip.device = "cuda";
+  o.clip.device = Device::kCuda;
   o.clip.stuff = "flag";
   o.clip.stuff_labels = {"sky", "road"};
   o.clip.thing_labels = {"car", "tree"};
@@ -205,11 +205,11 @@ TEST(MapOptions, TheLayoutOldMapsStoredReadsFieldByField) {
   o.size_policy = SizePolicy::kResize;
   o.exposure_percentile = 90;
   o.exposure_level = 180;
-  o.keypoints.method = "orb";
+  o.keypoints.method = keypoints::KeypointMethod::kOrb;
   o.keypoints.max_keypoints = 500;
   o.keypoints.ratio = 0.75f;
   o.keypoints.mutual = false;
-  o.keypoints.model = "homography";
+  o.keypoints.model = keypoints::VerificationModel::kHomography;
   o.keypoints.ransac_px = 2.5;
   o.keypoints.ransac_confidence = 0.99;
   o.keypoints.min_inliers = 8;
@@ -265,7 +265,7 @@ TEST(MapOptions, OldMapFilesRecordsRead) {
       R"("min_mask_region_area":0,"points_per_batch":64,"points_per_side":32,"pred_iou_thresh":0.88,)"
       R"("stability_score_offset":1.0,"stability_score_thresh":0.95}},"size_policy":"refuse"})";
   expected.processing_width = 96;
-  expected.keypoints.method = "sift";
+  expected.keypoints.method = keypoints::KeypointMethod::kSift;
   expected.keypoints.max_keypoints = 16;
   expected.graph.association = Association::kEither;
   read = MapBuildOptions::FromJson(with_keypoints);
@@ -334,13 +334,18 @@ TEST(MapOptions, IsValidNamesTheFlattenedField) {
   o.segmenter.sam.crop_overlap_ratio = 1;
   EXPECT_EQ(error_of(o), "segmenter.sam.crop_overlap_ratio must be in [0, 1), got 1");
   o = {};
-  o.segmenter.method = "coco-rle";
+  o.segmenter.method = SegmenterMethod::kCocoRle;
   EXPECT_EQ(error_of(o), "segmenter.masks_dir must be set for method \"coco-rle\"");
   o = {};
-  o.segmenter.method = "sam2";
-  EXPECT_EQ(error_of(o), "segmenter.method must be felzenszwalb, coco-rle, sam or fastsam, got 'sam2'");
+  try {  // a method is a declared name: another one is refused as the map's options are read
+    MapBuildOptions::FromJson(R"({"segmenter": {"method": "sam2"}})");
+    ADD_FAILURE() << "sam2 read";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "map build options: segmenter.method: felzenszwalb, coco-rle, sam or fastsam, got 'sam2'");
+  }
   o = {};
-  o.describer.method = "npy";
+  o.describer.method = DescriberMethod::kNpy;
   EXPECT_EQ(error_of(o), "describer.descriptors_dir must be set for method \"npy\"");
   o = {};
   o.graph.inter_window = 0;
@@ -362,8 +367,8 @@ TEST(MapOptions, IsValidNamesTheFlattenedField) {
   EXPECT_EQ(error_of(o), "segmenter.sam.mask_threshold must be finite, got inf");
   // The caller's masks and descriptors are no choice, but maps record them.
   o = {};
-  o.segmenter.method = kCallerMasks;
-  o.describer.method = kCallerDescriptors;
+  o.segmenter.method = SegmenterMethod::kCallerMasks;
+  o.describer.method = DescriberMethod::kCallerDescriptors;
   std::string error;
   EXPECT_TRUE(o.IsValid(&error)) << error;
 }
@@ -404,13 +409,13 @@ TEST(MapOptions, DefaultsAndPerDescriberThresholdsUnchanged) {
       R"(:32,"pred_iou_thresh":0.88,"stability_score_offset":1.0,"stability_score_thresh":0.95}},"size_policy)"
       R"(":"refuse"})";
   ExpectSameFields(MapBuildOptions::FromJson(old_defaults), MapBuildOptions{});
-  EXPECT_FLOAT_EQ(DefaultInterThreshold("classical"), 0.95f);
-  EXPECT_FLOAT_EQ(DefaultInterThreshold("dinov2"), 0.80f);
-  EXPECT_FLOAT_EQ(DefaultInterThreshold("dino"), 0.80f);
-  EXPECT_FLOAT_EQ(DefaultInterThreshold("clip"), 0.90f);
-  EXPECT_FLOAT_EQ(DefaultMatchThreshold("classical"), 0.97f);
-  EXPECT_FLOAT_EQ(DefaultMatchThreshold("dinov2"), 0.85f);
-  EXPECT_FLOAT_EQ(DefaultMatchThreshold("clip"), 0.92f);
+  EXPECT_FLOAT_EQ(DefaultInterThreshold(DescriberMethod::kClassical), 0.95f);
+  EXPECT_FLOAT_EQ(DefaultInterThreshold(DescriberMethod::kDinov2), 0.80f);
+  EXPECT_FLOAT_EQ(DefaultInterThreshold(DescriberMethod::kDino), 0.80f);
+  EXPECT_FLOAT_EQ(DefaultInterThreshold(DescriberMethod::kClip), 0.90f);
+  EXPECT_FLOAT_EQ(DefaultMatchThreshold(DescriberMethod::kClassical), 0.97f);
+  EXPECT_FLOAT_EQ(DefaultMatchThreshold(DescriberMethod::kDinov2), 0.85f);
+  EXPECT_FLOAT_EQ(DefaultMatchThreshold(DescriberMethod::kClip), 0.92f);
 }
 
 }  // namespace

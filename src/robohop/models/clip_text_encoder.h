@@ -8,11 +8,11 @@
 #include <memory>
 #include <string>
 
+#include "robohop/core/device.h"
 #include "robohop/queries/text_encoder.h"
 
 namespace robohop::models {
 
-std::unique_ptr<TextEncoder> CreateClipTextEncoder(const std::string& model_dir,
-                                                   const std::string& device = "cpu");
+std::unique_ptr<TextEncoder> CreateClipTextEncoder(const std::string& model_dir, Device device = Device::kCpu);
 
 }  // namespace robohop::models

@@ -33,7 +33,7 @@ std::string ErrorOf(const std::function<void()>& f) {
 
 DescriberOptions Options(const std::string& method, const std::string& dir) {
   DescriberOptions o;
-  o.method = method;
+  o.method = fields::ParseEnum<DescriberMethod>(method, "method");
   o.model_dir = dir;
   return o;
 }
@@ -135,10 +135,11 @@ TEST(ModelLoading, CudaRequestedWithoutCuda) {
   ROBOHOP_REQUIRE_TEST_MODELS(dir);
   if (CudaAvailable()) GTEST_SKIP() << "this machine has CUDA";
   DescriberOptions o = Options("clip", dir + "/clip_tiny");
-  o.device = "cuda";
+  o.device = Device::kCuda;
   const std::string e = ErrorOf([&] { CreateDescriberAny(o); });
   EXPECT_NE(e.find("--device cuda: no CUDA device"), std::string::npos) << e;
-  EXPECT_THROW(CheckDevice("gpu"), robohop::Error);
+  EXPECT_THROW(CheckDevice(Device::kCuda), robohop::Error);
+  EXPECT_NO_THROW(CheckDevice(Device::kCpu));
 }
 
 TEST(ClipDescriber, EmbedsTheMaskedCropOfEachSegment) {

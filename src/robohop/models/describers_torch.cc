@@ -57,7 +57,7 @@ cv::Mat ResizeTo(const cv::Mat& image, int width, int height) {
 class DinoDescriber : public Describer {
  public:
   explicit DinoDescriber(const DescriberOptions& o)
-      : folder_(OpenModelFolder(o.model_dir, o.method)), device_(internal::ResolveDevice(o.device)) {
+      : folder_(OpenModelFolder(o.model_dir, fields::NameOf(o.method))), device_(internal::ResolveDevice(o.device)) {
     module_ = internal::LoadScript(folder_, "model", device_);
     grid_h_ = folder_.input_height / folder_.patch_size;
     grid_w_ = folder_.input_width / folder_.patch_size;
@@ -157,7 +157,7 @@ class ClipDescriber : public Describer {
 
 class ClipTextEncoder : public TextEncoder {
  public:
-  ClipTextEncoder(const std::string& dir, const std::string& device)
+  ClipTextEncoder(const std::string& dir, Device device)
       : folder_(OpenModelFolder(dir, "clip")),
         device_(internal::ResolveDevice(device)),
         tokenizer_(text::ClipTokenizer::FromVocabFile(folder_.File("vocab"))) {
@@ -201,8 +201,9 @@ class ClipTextEncoder : public TextEncoder {
 namespace torch_backend {
 
 std::unique_ptr<Describer> CreateDinoDescriber(const DescriberOptions& options) {
-  Require(options.method == "dinov2" || options.method == "dino",
-          "CreateDinoDescriber: method must be dinov2 or dino, got '" + options.method + "'");
+  Require(options.method == DescriberMethod::kDinov2 || options.method == DescriberMethod::kDino,
+          std::string("CreateDinoDescriber: method must be dinov2 or dino, got '") + fields::NameOf(options.method) +
+              "'");
   return std::make_unique<DinoDescriber>(options);
 }
 
@@ -211,7 +212,7 @@ std::unique_ptr<Describer> CreateClipDescriber(const DescriberOptions& options) 
 }
 
 std::unique_ptr<TextEncoder> CreateClipTextEncoder(const std::string& model_dir,
-                                                   const std::string& device) {
+                                                   Device device) {
   return std::make_unique<ClipTextEncoder>(model_dir, device);
 }
 

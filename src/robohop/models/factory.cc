@@ -7,27 +7,35 @@
 
 namespace robohop::models {
 
-bool IsModelMethod(const std::string& m) {
-  return m == "sam" || m == "fastsam" || m == "dinov2" || m == "dino" || m == "clip";
-}
-
 std::unique_ptr<Segmenter> CreateSegmenterAny(const SegmenterOptions& options) {
   RequireValid(options, "invalid segmenter options");
   if (!IsModelMethod(options.method)) return CreateSegmenter(options);
-  Require(TorchEnabled(), "segmenter '" + options.method + "': " + TorchDisabledMessage());
-  if (options.method == "sam") return CreateSamSegmenter(options);
-  Require(options.method == "fastsam", "unknown segmenter '" + options.method + "'");
-  return CreateFastSamSegmenter(options);
+  Require(TorchEnabled(), std::string("segmenter '") + fields::NameOf(options.method) + "': " + TorchDisabledMessage());
+  switch (options.method) {
+    case SegmenterMethod::kSam:
+      return CreateSamSegmenter(options);
+    case SegmenterMethod::kFastSam:
+      return CreateFastSamSegmenter(options);
+    default:
+      break;
+  }
+  throw Error(std::string("segmenter '") + fields::NameOf(options.method) + "' is no libtorch model");
 }
 
 std::unique_ptr<Describer> CreateDescriberAny(const DescriberOptions& options) {
   RequireValid(options, "invalid describer options");
   if (!IsModelMethod(options.method)) return CreateDescriber(options);
-  Require(TorchEnabled(), "describer '" + options.method + "': " + TorchDisabledMessage());
-  if (options.method == "clip") return CreateClipDescriber(options);
-  Require(options.method == "dinov2" || options.method == "dino",
-          "unknown describer '" + options.method + "'");
-  return CreateDinoDescriber(options);
+  Require(TorchEnabled(), std::string("describer '") + fields::NameOf(options.method) + "': " + TorchDisabledMessage());
+  switch (options.method) {
+    case DescriberMethod::kClip:
+      return CreateClipDescriber(options);
+    case DescriberMethod::kDinov2:
+    case DescriberMethod::kDino:
+      return CreateDinoDescriber(options);
+    default:
+      break;
+  }
+  throw Error(std::string("describer '") + fields::NameOf(options.method) + "' is no libtorch model");
 }
 
 }  // namespace robohop::models

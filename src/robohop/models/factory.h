@@ -16,7 +16,4 @@ namespace robohop::models {
 std::unique_ptr<Segmenter> CreateSegmenterAny(const SegmenterOptions& options);
 std::unique_ptr<Describer> CreateDescriberAny(const DescriberOptions& options);
 
-// True for the methods that need a model folder (sam, fastsam, dinov2, dino, clip).
-bool IsModelMethod(const std::string& method);
-
 }  // namespace robohop::models

@@ -17,7 +17,7 @@ namespace {
 
 SegmenterOptions FastOpts(const std::string& models, const std::string& name = "fastsam_tiny") {
   SegmenterOptions o;
-  o.method = "fastsam";
+  o.method = SegmenterMethod::kFastSam;
   o.model_dir = models + "/" + name;
   o.fastsam.image_size = 64;
   o.min_area_fraction = 0;

@@ -21,7 +21,7 @@ namespace fs = std::filesystem;
 
 SegmenterOptions SamOpts(const std::string& models, const std::string& name = "sam_tiny") {
   SegmenterOptions o;
-  o.method = "sam";
+  o.method = SegmenterMethod::kSam;
   o.model_dir = models + "/" + name;
   o.sam.points_per_side = 8;
   o.min_area_fraction = 0;
@@ -212,9 +212,6 @@ TEST(SamSegmenter, LoadingErrors) {
   o = SamOpts(models);
   o.sam.points_per_side = 0;
   EXPECT_NE(ErrorOf(o).find("points_per_side"), std::string::npos);
-  o = SamOpts(models);
-  o.device = "tpu";
-  EXPECT_NE(ErrorOf(o).find("--device"), std::string::npos);
 }
 
 }  // namespace

@@ -9,12 +9,13 @@
 #include <opencv2/core.hpp>
 #include <torch/script.h>
 
+#include "robohop/core/device.h"
 #include "robohop/models/model_folder.h"
 
 namespace robohop::models::internal {
 
-// "cpu" / "cuda" -> torch::Device (CheckDevice first).
-torch::Device ResolveDevice(const std::string& device);
+// Device -> torch::Device (CheckDevice first).
+torch::Device ResolveDevice(Device device);
 
 // Loads the TorchScript file of `role`, in eval mode, on `device`. Throws
 // robohop::Error naming the file when it is not TorchScript.

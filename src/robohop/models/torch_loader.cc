@@ -75,9 +75,8 @@ std::string TorchDisabledMessage() {
   return l.api != nullptr ? std::string("the libtorch backend is available") : l.error;
 }
 
-void CheckDevice(const std::string& device, const std::string& option) {
-  Require(device == "cpu" || device == "cuda", option + " must be 'cpu' or 'cuda', got '" + device + "'");
-  Api(option + " " + device).check_device(device, option);
+void CheckDevice(Device device, const std::string& option) {
+  Api(option + " " + fields::NameOf(device)).check_device(device, option);
 }
 
 std::unique_ptr<SamGenerator> CreateSamGenerator(const SegmenterOptions& options) {
@@ -90,12 +89,12 @@ std::unique_ptr<Segmenter> CreateFastSamSegmenter(const SegmenterOptions& option
   return Api("segmenter 'fastsam'").create_fastsam_segmenter(options);
 }
 std::unique_ptr<Describer> CreateDinoDescriber(const DescriberOptions& options) {
-  return Api("describer '" + options.method + "'").create_dino_describer(options);
+  return Api(std::string("describer '") + fields::NameOf(options.method) + "'").create_dino_describer(options);
 }
 std::unique_ptr<Describer> CreateClipDescriber(const DescriberOptions& options) {
   return Api("describer 'clip'").create_clip_describer(options);
 }
-std::unique_ptr<TextEncoder> CreateClipTextEncoder(const std::string& model_dir, const std::string& device) {
+std::unique_ptr<TextEncoder> CreateClipTextEncoder(const std::string& model_dir, Device device) {
   return Api("CLIP text encoder").create_clip_text_encoder(model_dir, device);
 }
 

@@ -13,20 +13,17 @@ namespace {
 TEST(TorchPlugin, LoadsInABuildWithLibtorch) {
 #ifdef ROBOHOP_TORCH_PLUGIN_BUILT
   EXPECT_TRUE(TorchEnabled()) << TorchDisabledMessage();
-  EXPECT_NO_THROW(CheckDevice("cpu"));
+  EXPECT_NO_THROW(CheckDevice(Device::kCpu));
 #else
   EXPECT_FALSE(TorchEnabled());
   EXPECT_NE(TorchDisabledMessage().find("built without libtorch"), std::string::npos) << TorchDisabledMessage();
   SegmenterOptions o;
-  o.method = "sam";
+  o.method = SegmenterMethod::kSam;
   EXPECT_THROW(CreateSamSegmenter(o), Error);
+  EXPECT_THROW(CheckDevice(Device::kCpu), Error);
 #endif
-  try {
-    CheckDevice("gpu");
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("'cpu' or 'cuda'"), std::string::npos) << e.what();
-  }
+  // A device is a Device (core/device.h): its names are checked where a
+  // front end reads them (fields::ParseEnum), not here.
 }
 
 }  // namespace

@@ -22,10 +22,8 @@ bool CudaAvailable() {
   }
 }
 
-void CheckDevice(const std::string& device, const std::string& option) {
-  Require(device == "cpu" || device == "cuda",
-          option + " must be 'cpu' or 'cuda', got '" + device + "'");
-  Require(device != "cuda" || CudaAvailable(),
+void CheckDevice(Device device, const std::string& option) {
+  Require(device != Device::kCuda || CudaAvailable(),
           option + " cuda: no CUDA device is available to libtorch (this libtorch was built "
                    "without CUDA or no GPU/driver is present); use " +
               option + " cpu, or build against a CUDA libtorch with -DCMAKE_PREFIX_PATH");
@@ -35,9 +33,15 @@ void CheckDevice(const std::string& device, const std::string& option) {
 
 namespace internal {
 
-torch::Device ResolveDevice(const std::string& device) {
+torch::Device ResolveDevice(Device device) {
   torch_backend::CheckDevice(device, "--device");
-  return device == "cuda" ? torch::Device(torch::kCUDA) : torch::Device(torch::kCPU);
+  switch (device) {
+    case Device::kCuda:
+      return torch::Device(torch::kCUDA);
+    case Device::kCpu:
+      break;
+  }
+  return torch::Device(torch::kCPU);
 }
 
 torch::jit::Module LoadScript(const ModelFolder& folder, const std::string& role,

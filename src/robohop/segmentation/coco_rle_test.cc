@@ -103,7 +103,7 @@ TEST(CocoRle, SegmenterFindsFileByStemAndDropsSmall) {
   large(cv::Rect(0, 0, 10, 10)).setTo(255);
   Write(dir.File("Image042.json"), json::array({Record(small, true), Record(large, false)}).dump());
   SegmenterOptions o;
-  o.method = "coco-rle";
+  o.method = SegmenterMethod::kCocoRle;
   o.masks_dir = dir.path().string();
   const auto seg = CreateSegmenter(o);
   const cv::Mat image(20, 30, CV_8UC3, cv::Scalar(1, 2, 3));

@@ -16,23 +16,32 @@ bool SegmenterOptions::IsValid(std::string* error) const {
   // are checked whatever the method, so a bad value given for the other
   // method is not silently ignored.
   if (!fields::CheckRanges(*this, error)) return false;
-  const bool model = method == "sam" || method == "fastsam";
-  if (model && model_dir.empty())
-    return fail("model_dir must be set for method \"" + method + "\" (a model folder written by tools/export/)");
+  if (IsModelMethod(method) && model_dir.empty())
+    return fail(std::string("model_dir must be set for method \"") + fields::NameOf(method) +
+                "\" (a model folder written by tools/export/)");
   if (fastsam.image_size % 32 != 0)
     return fail("fastsam.image_size must be a multiple of 32, got " + std::to_string(fastsam.image_size));
-  if (method == "coco-rle" && masks_dir.empty()) return fail("masks_dir must be set for method \"coco-rle\"");
+  if (method == SegmenterMethod::kCocoRle && masks_dir.empty())
+    return fail("masks_dir must be set for method \"coco-rle\"");
   return true;
 }
 
 std::unique_ptr<Segmenter> CreateSegmenter(const SegmenterOptions& options) {
   std::string error;
   Require(options.IsValid(&error), error);
-  Require(options.method != "sam" && options.method != "fastsam",
-          "segmenter \"" + options.method +
-              "\" is a libtorch model: create it with robohop::models::CreateSegmenterAny");
-  if (options.method == "felzenszwalb") return internal::MakeFelzenszwalbSegmenter(options);
-  return internal::MakeCocoRleSegmenter(options);
+  switch (options.method) {
+    case SegmenterMethod::kFelzenszwalb:
+      return internal::MakeFelzenszwalbSegmenter(options);
+    case SegmenterMethod::kCocoRle:
+      return internal::MakeCocoRleSegmenter(options);
+    case SegmenterMethod::kSam:
+    case SegmenterMethod::kFastSam:
+      throw Error(std::string("segmenter \"") + fields::NameOf(options.method) +
+                  "\" is a libtorch model: create it with robohop::models::CreateSegmenterAny");
+    case SegmenterMethod::kCallerMasks:
+      break;  // refused by IsValid (no one chooses it)
+  }
+  throw Error("segmenter \"caller-masks\" runs no segmenter: give the frame's masks");
 }
 
 // Empty segments (area 0, e.g. a tiny mask lost when resizing) are always

@@ -6,16 +6,36 @@
 #pragma once
 
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
+#include "robohop/core/device.h"
 #include "robohop/core/fields.h"
 #include "robohop/core/limits.h"
 #include "robohop/core/types.h"
 
 namespace robohop {
+
+// The segmenters: felzenszwalb (built in, classical), coco-rle (precomputed
+// masks), the libtorch models sam and fastsam (robohop/models); and
+// caller-masks, which no one chooses: a map's record of frames whose masks
+// the caller gave (mapping's FrameProcessor::Complete, Python's
+// MapBuilder.add_frame(masks=)), read back from maps and never run.
+enum class SegmenterMethod { kFelzenszwalb, kCocoRle, kSam, kFastSam, kCallerMasks };
+inline constexpr fields::EnumName<SegmenterMethod> kSegmenterMethodNames[] = {
+    {SegmenterMethod::kFelzenszwalb, "felzenszwalb"},
+    {SegmenterMethod::kCocoRle, "coco-rle"},
+    {SegmenterMethod::kSam, "sam"},
+    {SegmenterMethod::kFastSam, "fastsam"},
+    {SegmenterMethod::kCallerMasks, "caller-masks", false}};
+constexpr std::span<const fields::EnumName<SegmenterMethod>> EnumNames(SegmenterMethod) {
+  return kSegmenterMethodNames;
+}
+// sam and fastsam: libtorch models with a model folder.
+constexpr bool IsModelMethod(SegmenterMethod m) { return m == SegmenterMethod::kSam || m == SegmenterMethod::kFastSam; }
 
 // SAM automatic mask generation (segment-anything's
 // SamAutomaticMaskGenerator), same defaults and meaning.
@@ -91,13 +111,11 @@ struct FastSamOptions {
 };
 
 struct SegmenterOptions {
-  // "felzenszwalb" (built in, classical), "coco-rle" (precomputed masks),
-  // or the libtorch models "sam" and "fastsam" (robohop/models).
-  std::string method = "felzenszwalb";
+  SegmenterMethod method = SegmenterMethod::kFelzenszwalb;
   // sam / fastsam: model folder (model.json + TorchScript files, written by
-  // tools/export/) and the device to run it on ("cpu" or "cuda").
+  // tools/export/) and the device to run it on.
   std::string model_dir;
-  std::string device = "cpu";
+  Device device = Device::kCpu;
   SamOptions sam;
   FastSamOptions fastsam;
   // Segments smaller than this fraction of the image area are dropped
@@ -128,10 +146,10 @@ struct SegmenterOptions {
     using fields::Above, fields::AtLeast, fields::In;
     v(method, {.name = "method", .doc = "segmenter: felzenszwalb (built in), coco-rle (precomputed masks), "
                                         "or the libtorch models sam, fastsam",
-               .choices = "felzenszwalb|coco-rle|sam|fastsam", .alias = "segmenter"});
+               .alias = "segmenter"});
     v(model_dir, {.name = "model_dir", .doc = "sam/fastsam: model folder (model.json + TorchScript, tools/export/)",
                   .alias = "segmenter_model"});
-    v(device, {.name = "device", .doc = "sam/fastsam: the device the model runs on", .choices = "cpu|cuda"});
+    v(device, {.name = "device", .doc = "sam/fastsam: the device the model runs on"});
     v.Group("sam", sam);
     v.Group("fastsam", fastsam);
     v(min_area_fraction, {.name = "min_area_fraction", .range = {.lo = 0, .hi = 1, .hi_open = true},

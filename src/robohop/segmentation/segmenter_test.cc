@@ -18,18 +18,34 @@ TEST(SegmenterOptions, DefaultsAreValid) {
   std::string error;
   EXPECT_TRUE(SegmenterOptions{}.IsValid(&error)) << error;
   SegmenterOptions coco;
-  coco.method = "coco-rle";
+  coco.method = SegmenterMethod::kCocoRle;
   coco.masks_dir = "/some/dir";
   EXPECT_TRUE(coco.IsValid(&error)) << error;
 }
 
+// The methods' names are declared once (kSegmenterMethodNames): each reads
+// back as itself, another name is refused listing the choices, and
+// caller-masks (a map's record) is read but no choice.
+TEST(SegmenterMethod, EveryDeclaredNameRoundTripsAndOthersAreRefusedWithTheChoices) {
+  for (const auto& n : kSegmenterMethodNames) {
+    EXPECT_EQ(fields::ParseEnum<SegmenterMethod>(n.name, "--segmenter"), n.value) << n.name;
+    EXPECT_STREQ(fields::NameOf(n.value), n.name);
+  }
+  EXPECT_EQ(fields::EnumChoices<SegmenterMethod>(), "felzenszwalb|coco-rle|sam|fastsam");
+  try {
+    fields::ParseEnum<SegmenterMethod>("sam9", "--segmenter");
+    ADD_FAILURE() << "sam9 accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), "--segmenter: felzenszwalb, coco-rle, sam or fastsam, got 'sam9'");
+  }
+  SegmenterOptions o;
+  o.method = SegmenterMethod::kCallerMasks;
+  EXPECT_EQ(ErrorOf(o), "method must be felzenszwalb, coco-rle, sam or fastsam, got 'caller-masks'");
+  EXPECT_THROW(CreateSegmenter(o), Error);
+}
+
 TEST(SegmenterOptions, EachBadFieldIsNamed) {
   SegmenterOptions o;
-  o.method = "sam9";
-  EXPECT_NE(ErrorOf(o).find("method"), std::string::npos);
-  EXPECT_NE(ErrorOf(o).find("felzenszwalb"), std::string::npos);
-  EXPECT_NE(ErrorOf(o).find("coco-rle"), std::string::npos);
-  o = {};
   o.min_area_fraction = -0.1;
   EXPECT_NE(ErrorOf(o).find("min_area_fraction"), std::string::npos);
   o.min_area_fraction = 1.0;
@@ -47,26 +63,24 @@ TEST(SegmenterOptions, EachBadFieldIsNamed) {
   o.felzenszwalb_sliver_fraction = 1.5;
   EXPECT_NE(ErrorOf(o).find("felzenszwalb_sliver_fraction"), std::string::npos);
   o = {};
-  o.method = "coco-rle";
+  o.method = SegmenterMethod::kCocoRle;
   EXPECT_NE(ErrorOf(o).find("masks_dir"), std::string::npos);
 }
 
-TEST(CreateSegmenter, DispatchesOnMethodAndRejectsUnknown) {
+TEST(CreateSegmenter, DispatchesOnMethodAndSendsModelsToTheModelFactory) {
   EXPECT_EQ(CreateSegmenter({})->Name(), "felzenszwalb");
   SegmenterOptions coco;
-  coco.method = "coco-rle";
+  coco.method = SegmenterMethod::kCocoRle;
   coco.masks_dir = "/tmp";
   EXPECT_EQ(CreateSegmenter(coco)->Name(), "coco-rle");
-  SegmenterOptions bad;
-  bad.method = "nope";
+  SegmenterOptions sam;
+  sam.method = SegmenterMethod::kSam;
+  sam.model_dir = "/models/sam";
   try {
-    CreateSegmenter(bad);
+    CreateSegmenter(sam);
     FAIL() << "expected robohop::Error";
   } catch (const Error& e) {
-    const std::string msg = e.what();
-    EXPECT_NE(msg.find("method"), std::string::npos) << msg;
-    EXPECT_NE(msg.find("nope"), std::string::npos) << msg;
-    EXPECT_NE(msg.find("felzenszwalb"), std::string::npos) << msg;
+    EXPECT_NE(std::string(e.what()).find("CreateSegmenterAny"), std::string::npos) << e.what();
   }
 }
 
