@@ -83,6 +83,10 @@ std::string PyLiteral(const T& v) {
     std::string out;
     for (const std::string& x : v) out += (out.empty() ? "" : ", ") + PyQuote(x);
     return "[" + out + "]";
+  } else if constexpr (fields::kIsList<T>) {
+    std::string out;
+    for (const auto& x : v) out += (out.empty() ? "" : ", ") + PyLiteral(static_cast<typename fields::ListOf<T>::element>(x));
+    return "[" + out + "]";
   } else if constexpr (std::is_same_v<T, bool>) {
     return v ? "True" : "False";
   } else if constexpr (fields::IsOptional<T>::value) {
@@ -119,6 +123,16 @@ void FromPython(T& member, const py::handle& v, const std::string& where) {
       if (!py::isinstance<py::str>(item))
         throw py::type_error(where + ": expected a list of str, got an item of type " + PyTypeName(item));
       out.push_back(item.cast<std::string>());
+    }
+    member = std::move(out);
+  } else if constexpr (fields::kIsList<T>) {  // each item as a field of its own
+    if (!py::isinstance<py::list>(v) && !py::isinstance<py::tuple>(v))
+      throw py::type_error(where + ": expected a list, got " + PyTypeName(v));
+    T out;
+    for (const py::handle item : v) {
+      typename fields::ListOf<T>::element x{};
+      FromPython(x, item, where);
+      out.push_back(x);
     }
     member = std::move(out);
   } else if constexpr (std::is_same_v<T, bool>) {

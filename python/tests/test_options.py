@@ -449,3 +449,30 @@ def test_sim_robot_takes_every_declared_sim_robot_option():
         w.robot(pose, robot_dt=0.0)
     with pytest.raises(TypeError, match=r"unknown option 'bumper' \(the options: camera_width"):
         w.robot(pose, bumper=True)
+
+
+def test_demo_sequence_takes_every_declared_demo_option():
+    """sim.demo_sequence's keywords are the declared fields of
+    simulation::DemoSequenceOptions (the flags of `robohop demo`), frames
+    also positional; each is taken and changes the images; a value out of
+    range names the keyword; an unknown keyword lists the names; help()
+    shows each name and doc line."""
+    sim = robohop.sim
+    doc = sim.demo_sequence.__doc__
+    for name in ("frames", "width", "height", "objects", "seed"):
+        assert f"{name}=" in doc, name
+    base = sim.demo_sequence(3, width=96, height=64)
+    assert len(base) == 3 and base[0].shape == (64, 96, 3)
+    assert len(sim.demo_sequence(frames=2, width=96, height=64)) == 2
+    assert len(sim.demo_sequence()) == 24  # the declared default
+    for name, value in {"objects": 3, "seed": 7}.items():
+        other = sim.demo_sequence(3, width=96, height=64, **{name: value})
+        assert any((a != b).any() for a, b in zip(base, other)), name
+    with pytest.raises(ValueError, match=r"^objects: must be in \[1, 256\], got 0$"):
+        sim.demo_sequence(2, objects=0)
+    with pytest.raises(ValueError, match=r"^frames: must be in \[2, 100000\], got 1$"):
+        sim.demo_sequence(1)
+    with pytest.raises(TypeError, match=r"unknown option 'fov' \(the options: frames, width, height, objects, seed"):
+        sim.demo_sequence(2, fov=90)
+    with pytest.raises(TypeError, match=r"^width: expected an int"):
+        sim.demo_sequence(2, width="wide")

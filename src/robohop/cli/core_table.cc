@@ -5,6 +5,7 @@
 #include "robohop/cli/flags.h"
 #include "robohop/cli/subcommand.h"
 #include "robohop/core/error.h"
+#include "robohop/export/export.h"
 
 namespace robohop::cli {
 
@@ -37,8 +38,7 @@ std::vector<Subcommand> CoreSubcommands() {
          app.add_option("inputs", c->inputs, "Image files or folders");
          app.add_option("--bag", c->bag, "A ROS 1 bag: map the images of --topic (a recorded drive)");
          app.add_option("--topic", c->topic, "Image topic of --bag (sensor_msgs/Image or CompressedImage)");
-         app.add_option("--every", c->every, "With --bag: every N-th image from the first")
-             ->check(CLI::Range(1, 1000000))->capture_default_str();
+         AddDeclaredFlags(app, *c);  // --every (MapCommand::Describe)
          app.add_option("-o,--output", c->output, "Map file to write")->required();
          app.add_flag("--append", c->append, "Add the images as new frames of an existing map");
          app.add_flag("--overwrite", c->overwrite, "Replace an existing map file");
@@ -115,8 +115,13 @@ std::vector<Subcommand> CoreSubcommands() {
          plan->add_option("--pano", c->pano,
                           "Draw the plan wrapped around the panorama the frames were cut from: "
                           "DIR/pano.json of `robohop pano` (or DIR), or the panorama image");
-         plan->add_option("--pano-fov", c->pano_fov, "With a panorama image: the frames' field of view (deg)")
-             ->check(CLI::Range(1.0, 170.0))->capture_default_str();
+         // With a panorama image: the frames' field of view, PanoSplitOptions::fov_deg
+         // as declared, --pano-fov-deg (today's --pano-fov).
+         auto views = std::make_shared<PanoSplitOptions>();
+         views->fov_deg = c->pano_fov;
+         AddDeclaredFlags(*plan, *views,
+                          {.prefix = "pano", .aliases = {{"fov_deg", "--pano-fov"}}, .only = {"fov_deg"},
+                           .on_set = [c, views] { c->pano_fov = views->fov_deg; }});
          plan->callback([c] { c->kind = DrawCommand::Kind::kPlan; });
          return [c, &json] { return Emit(RunDraw(*c), json, FormatDraw); };
        }},
@@ -125,25 +130,22 @@ std::vector<Subcommand> CoreSubcommands() {
          auto c = std::make_shared<ExportCommand>();
          app.add_option("map", c->map, "Map file")->required();
          app.add_option("-o,--output", c->output, "File to write (default: the map's path with the format's extension)");
-         app.add_option("--format", c->format, "graphml, edgelist or npz (default: from the output's extension)")
-             ->check(CLI::IsMember({"graphml", "edgelist", "npz"}));
+         // ExportOptions as declared (export/export.h): --format.
+         auto options = std::make_shared<ExportOptions>();
+         AddDeclaredFlags(app, *options, {.on_set = [c, options] {
+                            c->format = options->format ? ExportFormatName(*options->format) : "";
+                          }});
          return [c, &json] { return Emit(RunExport(*c), json, FormatExport); };
        }},
       {"bench", "Time each map operation (one thread) on a synthetic map of N nodes or a map file",
        [](CLI::App& app, bool& json) {
          auto c = std::make_shared<BenchCommand>();
-         auto* nodes = app.add_option("--synthetic-nodes", c->synthetic_nodes, "Synthetic map size in nodes")
-                           ->check(CLI::Range(std::uint64_t{2}, std::uint64_t{100000000}));
+         // --synthetic-nodes, --nodes-per-frame, --dim, --seed, --min-seconds:
+         // BenchCommand::Describe.
+         CLI::Option* nodes = AddDeclaredFlags(app, *c).at(0);
          app.add_option("--map", c->map, "Benchmark this map file instead")->excludes(nodes);
-         app.add_option("--nodes-per-frame", c->nodes_per_frame, "Synthetic: segments per frame")
-             ->check(CLI::Range(1, 100000))->capture_default_str();
-         app.add_option("--dim", c->dim, "Synthetic: descriptor dimension")
-             ->check(CLI::Range(1, 65536))->capture_default_str();
-         app.add_option("--seed", c->seed, "Synthetic: random seed")->capture_default_str();
          app.add_flag("!--no-masks", c->masks, "Synthetic: no segment masks (smaller file)");
          app.add_option("--save-map", c->save_map, "Keep the map file written by save_map here");
-         app.add_option("--min-seconds", c->min_seconds, "Repeat fast operations until this long")
-             ->check(CLI::Range(0.0, 600.0))->capture_default_str();
          return [c, &json] { return Emit(RunBench(*c), json, FormatBench); };
        }},
       {"pano", "Cut an equirectangular panorama into perspective frames (horizontal wrap-around)",
@@ -165,28 +167,12 @@ std::vector<Subcommand> CoreSubcommands() {
          auto* loc = app.add_subcommand("localization", "Segment- and image-level Recall@1 of a query sequence");
          loc->add_option("--map-images", c->map_images, "Map image folder or files")->required();
          loc->add_option("--query-images", c->query_images, "Query image folder or files")->required();
-         // --radius and --verify-frames: LocalizationEvalOptions::Describe.
+         // --radius, --layers, --inter (on, off or both), --inter-thresholds
+         // (none or a theta each) and --verify-frames:
+         // LocalizationEvalOptions::Describe; --plot and --plot-metric:
+         // EvalLocalizationCommand::Describe.
          AddDeclaredFlags(*loc, c->eval, {.name_fields = true});
-         SetsField(loc->add_option("--layers", c->eval.layers, "Layer counts to evaluate, each in [0, 8]")
-                       ->delimiter(',')->capture_default_str(),
-                   "layers");  // the range: LocalizationEvalOptions::IsValid
-         auto inter = std::make_shared<std::string>("both");
-         loc->add_option("--inter", *inter, "Inter-image edges: on, off or both")
-             ->check(CLI::IsMember({"on", "off", "both"}))->capture_default_str();
-         auto thresholds = std::make_shared<std::vector<std::string>>();
-         loc->add_option("--inter-thresholds", *thresholds,
-                         "Sweep: inter-image edges by Eq. 1 at each theta, e.g. none,0.95,0.9,0.85,0.8 "
-                         "(none = no inter edges); replaces --inter")
-             ->delimiter(',')
-             ->check(CLI::Validator(
-                 [](std::string& v) {
-                   try { ParseInterThresholds({v}); } catch (const Error& e) { return std::string(e.what()); }
-                   return std::string();
-                 },
-                 "none|THETA"));
-         loc->add_option("--plot", c->plot, "Write the grid as a heatmap PNG (layers x thresholds)");
-         loc->add_option("--plot-metric", c->plot_metric, "Heatmap of segment or image Recall@1")
-             ->check(CLI::IsMember({"segment", "image"}))->capture_default_str();
+         AddDeclaredFlags(*loc, *c);
          AddBuildFlags(*loc, c->eval.build);
          AddThreadsFlag(*loc, c->threads);
          auto a = std::make_shared<EvalAssociationCommand>();
@@ -203,7 +189,7 @@ std::vector<Subcommand> CoreSubcommands() {
          AddBuildFlags(*as, a->eval.build);
          AddThreadsFlag(*as, a->threads);
          auto extra = std::make_shared<std::vector<NestedAction>>(AddNavigationEvals(app, json));
-         return [c, a, as, inter, thresholds, extra, &json] {
+         return [c, a, as, extra, &json] {
            for (const NestedAction& kind : *extra) {
              if (kind.first->parsed()) return kind.second();
            }
@@ -211,9 +197,6 @@ std::vector<Subcommand> CoreSubcommands() {
              a->progress = !json;
              return Emit(RunEvalAssociation(*a), json, FormatEvalAssociation);
            }
-           c->eval.inter = *inter == "on" ? std::vector<bool>{true}
-                         : *inter == "off" ? std::vector<bool>{false} : std::vector<bool>{false, true};
-           c->eval.inter_thresholds = ParseInterThresholds(*thresholds);
            c->progress = !json;
            return Emit(RunEvalLocalization(*c), json, FormatEvalLocalization);
          };

@@ -76,9 +76,13 @@ bool Contains(const std::vector<std::string>& v, const std::string& x) {
   return std::find(v.begin(), v.end(), x) != v.end();
 }
 
-// CLI11's type names (MakeNumbersStrict reads INT and FLOAT), or the
-// choices: "INT", "FLOAT", "FLOAT|none", "BOOL", "TEXT", "LIST", "cpu|cuda".
+// CLI11's type names (MakeNumbersStrict reads INT and FLOAT: a list is
+// LIST, its items parsed by fields::SetByName), or the choices: "INT",
+// "FLOAT", "FLOAT|none", "BOOL", "TEXT", "LIST", "cpu|cuda".
+bool IsListType(const fields::Info& info) { return info.type.rfind("list", 0) == 0; }  // "list", "list of int"
+
 std::string FlagType(const fields::Info& info) {
+  if (IsListType(info)) return "LIST";
   std::string type = info.type;
   const std::string none = " or none";
   const bool optional = type.size() > none.size() && type.compare(type.size() - none.size(), none.size(), none) == 0;
@@ -86,7 +90,6 @@ std::string FlagType(const fields::Info& info) {
   if (type == "int") type = "INT";
   else if (type == "real") type = "FLOAT";
   else if (type == "bool") type = "BOOL";
-  else if (type == "list") type = "LIST";
   else if (type == "text") type = info.range.empty() ? "TEXT" : info.range;
   return optional ? type + "|none" : type;
 }
@@ -95,6 +98,7 @@ std::string FlagType(const fields::Info& info) {
 // stuff ((0, 1] of the image)".
 std::string FlagDoc(const fields::Info& info) {
   std::string rule = info.range == FlagType(info) || info.range == "any" ? "" : info.range;
+  if (IsListType(info)) rule = "comma list" + (rule.empty() ? "" : ", each " + rule);
   if (!info.unit.empty()) rule += (rule.empty() ? "" : " ") + info.unit;
   return info.doc + (rule.empty() ? "" : " (" + rule + ")");
 }

@@ -52,6 +52,9 @@ struct DeclaredFlags {
   // runs) whose messages name fields ("segmenter.masks_dir must be set"):
   // NameFlags names today's flag of each instead (SetsField).
   bool name_fields = false;
+  // Called after each value is set (a command that keeps the value
+  // elsewhere copies it: `options` may be the flags' own, captured here).
+  std::function<void()> on_set = {};
 };
 // "--segmenter-min-area-fraction" of ("", "segmenter.min_area_fraction").
 std::string DerivedFlagName(const std::string& prefix, const std::string& field);
@@ -99,12 +102,13 @@ std::vector<CLI::Option*> AddDeclaredFlags(CLI::App& app, S& options, const Decl
   S copy = options;  // visited for the types and specs only
   fields::ForEachField(copy, [&](const std::string& name, auto& member, const fields::Spec& spec) {
     using T = std::remove_cvref_t<decltype(member)>;
-    detail::FieldFlag f{name, infos[i++], spec.alias, std::is_same_v<T, bool>, fields::kIsTextList<T>};
+    detail::FieldFlag f{name, infos[i++], spec.alias, std::is_same_v<T, bool>, fields::kIsList<T>};
     S* target = &options;
     detail::AddFieldFlags(
         app, how, f,
-        [target, name](const std::string& flag, const std::string& text) {
+        [target, name, on_set = how.on_set](const std::string& flag, const std::string& text) {
           SetDeclaredField(*target, name, flag, text);
+          if (on_set) on_set();
         },
         &added);
   });
@@ -128,21 +132,6 @@ CLI::Option* AddEnumFlag(CLI::App& app, const std::string& flag, E& value, const
           description)
       ->type_name(fields::EnumChoices<E>())
       ->default_str(fields::NameOf(value));
-}
-
-// A check that each value is a name of the declared enum E, or one of
-// `also` ("both"): "must be continuous, discrete or both, got 'x'".
-template <fields::DeclaredEnum E>
-CLI::Validator EnumNameCheck(const std::vector<std::string>& also = {}) {
-  std::string choices = fields::EnumChoices<E>();
-  for (const std::string& a : also) choices += "|" + a;
-  return CLI::Validator(
-      [choices](std::string& v) {
-        return fields::IsChoice(v, choices.c_str())
-                   ? std::string()
-                   : "must be " + fields::ChoicesText(choices.c_str()) + ", got '" + v + "'";
-      },
-      choices);
 }
 
 }  // namespace robohop::cli

@@ -106,8 +106,10 @@ std::vector<std::string> GivenOptions(const std::vector<CLI::Option*>& options) 
 }
 
 void AddThreadsFlag(CLI::App& app, int& threads) {
-  app.add_option("--threads", threads, "Worker threads for image processing (0: all cores)")
-      ->check(CLI::Range(0, 256))->capture_default_str();
+  // WorkerOptions as declared (mapping/map_builder.h), the value kept in `threads`.
+  auto workers = std::make_shared<WorkerOptions>();
+  workers->threads = threads;
+  AddDeclaredFlags(app, *workers, {.on_set = [workers, &threads] { threads = workers->threads; }});
 }
 
 CLI::Option* AddDeviceFlag(CLI::App& app, std::function<void(Device)> set, const std::string& description,
@@ -150,11 +152,7 @@ void AddEndpointFlags(CLI::App& app, PlanEndpoints& e) {
 }
 
 void AddModeFlag(CLI::App& app, PlanMode& mode) {
-  app.add_option_function<std::string>(
-         "--mode", [&mode](const std::string& v) { mode = ParsePlanMode(v); },
-         "Planning mode: intra-dt, intra-all or da-all")
-      ->check(CLI::IsMember({"intra-dt", "intra-all", "da-all"}))
-      ->default_str("intra-dt");
+  AddEnumFlag(app, "--mode", mode, "Planning mode (planning/planner.h PlanMode)");
 }
 
 namespace {

@@ -25,6 +25,9 @@
 #include "robohop/core/error.h"
 #include "robohop/core/image_io.h"
 #include "robohop/core/rle.h"
+#include "robohop/export/export.h"
+#include "robohop/cli/sim_commands.h"
+#include "robohop/server/http_server.h"
 #include "robohop/evaluation/association_eval.h"
 #include "robohop/evaluation/localization_eval.h"
 #include "robohop/evaluation/navigation_eval.h"
@@ -367,7 +370,7 @@ TEST(NavigationCli, NavigateRecordRefusesToOverwriteAnEarlierRun) {
 TEST(NavigationCli, BadInputAndUsage) {
   std::string out;
   EXPECT_EQ(RunNavBinary("eval navigation --split medium", &out), 2);           // usage
-  EXPECT_EQ(RunNavBinary("eval navigation --seeds 5-1 --json", &out), 1);      // bad input
+  EXPECT_EQ(RunNavBinary("eval navigation --seeds 5-1 --json", &out), 2);      // usage: the declared list's parse
   EXPECT_EQ(RunNavBinary("eval yaw /nonexistent/pano.png --json", &out), 1);
   EXPECT_EQ(RunNavBinary("navigate /nonexistent/map.db --goal-node 0 --sim", &out), 1);
   NavigateCommand c;
@@ -392,6 +395,13 @@ std::string AnotherValue(const T& v, const fields::Spec& spec) {
     return v + "x";
   } else if constexpr (fields::kIsTextList<T>) {
     return v.size() == 2 && v[0] == "a" ? "b,c" : "a,b";
+  } else if constexpr (fields::kIsList<T>) {  // one item, other than the first: another list
+    using E = typename fields::ListOf<T>::element;
+    return AnotherValue(v.empty() ? E{} : static_cast<E>(v[0]), spec);
+  } else if constexpr (fields::IsOptionalEnum<T>::value) {
+    for (const auto& n : EnumNames(typename T::value_type{}))
+      if (!v || n.value != *v) return n.name;
+    return "unreachable";
   } else if constexpr (std::is_enum_v<T>) {
     for (const auto& n : EnumNames(T{}))
       if (n.value != v) return n.name;
@@ -401,7 +411,9 @@ std::string AnotherValue(const T& v, const fields::Spec& spec) {
   } else if constexpr (fields::IsOptional<T>::value) {
     return v ? "none" : "0.5";
   } else if constexpr (std::is_integral_v<T>) {
-    return std::to_string(range.Contains(v + 1) ? v + 1 : v - 1);
+    if (range.Contains(static_cast<double>(v) + 1)) return std::to_string(v + 1);
+    if (range.Contains(static_cast<double>(v) - 1)) return std::to_string(v - 1);
+    return fields::ValueText(static_cast<T>(range.lo));  // a default outside the range (bench's 0: not given)
   } else {
     for (double x : {v * 0.5, v + 0.01, v - 0.01, 0.5})
       if (range.Contains(x) && x != v) return fields::ValueText(static_cast<T>(x));
@@ -543,7 +555,7 @@ TEST(OptionsFrontEnds, EveryDeclaredFieldIsReachableByItsName) {
   // The evaluation commands' own options (evaluation/*.h).
   ExpectEvalFlags<LocalizationEvalOptions>(
       "eval localization", "--map-images m --query-images q",
-      [](CLI::App& app, LocalizationEvalOptions& o) { AddDeclaredFlags(app, o, {.name_fields = true}); }, 2);
+      [](CLI::App& app, LocalizationEvalOptions& o) { AddDeclaredFlags(app, o, {.name_fields = true}); }, 5);
   ExpectEvalFlags<AssociationEvalOptions>(
       "eval association", "dataset", [](CLI::App& app, AssociationEvalOptions& o) { AddDeclaredFlags(app, o); }, 2);
   ExpectEvalFlags<YawEvalOptions>(
@@ -551,13 +563,53 @@ TEST(OptionsFrontEnds, EveryDeclaredFieldIsReachableByItsName) {
       [](CLI::App& app, YawEvalOptions& o) {
         AddDeclaredFlags(app, o, {.switches = {"trace"}, .name_fields = true});
       },
-      6);
+      7);
   ExpectEvalFlags<NavigationEvalOptions>(
       "eval navigation", "--seeds 1",
       [](CLI::App& app, NavigationEvalOptions& o) {
         AddDeclaredFlags(app, o, {.switches = {"trace"}, .name_fields = true});
       },
-      7);
+      14);
+  // The options declared for the commands that had CLI11 range checks
+  // (issue 25): the viewer's server and API, export, bench, navigate's run,
+  // sim topdown's drawing, map's --every, eval localization's plot, the
+  // worker threads of image processing, eval yaw's mapping turn.
+  auto declared = [](CLI::App& app, auto& o) { AddDeclaredFlags(app, o); };
+  ExpectEvalFlags<server::ServerOptions>("serve", "m.db", declared, 11);
+  ExpectEvalFlags<server::ViewerOptions>("serve", "m.db", declared, 4);
+  ExpectEvalFlags<ExportOptions>("export", "m.db", declared, 1);
+  ExpectEvalFlags<BenchCommand>("bench", "", declared, 5);
+  ExpectEvalFlags<NavigateCommand>("navigate", "m.db", declared, 1);
+  ExpectEvalFlags<SimTopDownCommand>("sim topdown", "-o top.png", declared, 1);
+  ExpectEvalFlags<MapCommand>("map", "-o m.db", declared, 1);
+  ExpectEvalFlags<EvalLocalizationCommand>("eval localization", "--map-images m --query-images q", declared, 2);
+  for (const auto& [command, args] : std::vector<std::pair<std::string, std::string>>{
+           {"map", "-o m.db"},
+           {"localize", "m.db q.png"},
+           {"eval localization", "--map-images m --query-images q"},
+           {"eval association", "dataset"}})
+    ExpectEvalFlags<WorkerOptions>(command, args, declared, 1);
+  ExpectEvalFlags<PanoSplitOptions>("eval yaw", "pano.png", declared, 6);
+  {
+    // draw plan: the panorama image's field of view, PanoSplitOptions::fov_deg
+    // as --pano-fov-deg and today's --pano-fov; plan --mode by PlanMode's names.
+    std::string help;
+    RunNavBinary("draw plan --help", &help);
+    EXPECT_NE(help.find("--pano-fov-deg FLOAT=90"), std::string::npos) << help;
+    EXPECT_NE(help.find("--pano-fov FLOAT=90"), std::string::npos) << help;
+    robohop::testing::TempDir tmp;
+    CliRun bad = RunRobohop("draw plan m.db -o p.png --pano-fov 180", tmp);
+    EXPECT_EQ(bad.code, 2);
+    EXPECT_NE(bad.err.find("--pano-fov: must be in [1, 170], got 180"), std::string::npos) << bad.err;
+    RunNavBinary("plan --help", &help);
+    EXPECT_NE(help.find("--mode " + fields::EnumChoices<PlanMode>() + "=intra-dt"), std::string::npos) << help;
+    bad = RunRobohop("plan m.db --mode sideways", tmp);
+    EXPECT_EQ(bad.code, 2);
+    EXPECT_NE(bad.err.find("--mode: intra-dt, intra-all or da-all, got 'sideways'"), std::string::npos) << bad.err;
+    bad = RunRobohop("export m.db --format csv", tmp);
+    EXPECT_EQ(bad.code, 2);
+    EXPECT_NE(bad.err.find("--format: graphml, edgelist or npz, got 'csv'"), std::string::npos) << bad.err;
+  }
   // The simulator's options (simulation/indoor_world.h): sim teach takes
   // every field of the world, camera and teach options, sim topdown the
   // world's and the teach run's, eval navigation the camera's and the

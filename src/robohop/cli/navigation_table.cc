@@ -36,7 +36,7 @@ Subcommand SimSubcommand() {
             AddWorldFlags(*d, top->world);
             AddTeachFlags(*d, top->teach);
             d->add_flag("--teach", top->teach_path, "Also draw the teach run's path");
-            d->add_option("--pixels-per-m", top->pixels_per_m, "Scale")->check(CLI::Range(1.0, 400.0))->capture_default_str();
+            AddDeclaredFlags(*d, *top);  // --pixels-per-m (SimTopDownCommand::Describe)
             d->add_option("-o,--output", top->output, "PNG to write")->required();
             auto relight = std::make_shared<SimRelightCommand>();
             auto* r = app.add_subcommand("relight", "Apply a seeded synthetic illumination change (exposure, "

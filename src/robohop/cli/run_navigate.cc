@@ -327,7 +327,7 @@ Subcommand NavigateSubcommand() {
             app.add_option("--images", c->images, "Image folder played in name order");
             app.add_option("--video", c->video, "Video file");
             app.add_option("--camera", c->camera, "Camera index (OpenCV)");
-            app.add_option("--max-steps", c->max_steps, "Most frames")->check(CLI::Range(1, 10000000))->capture_default_str();
+            AddDeclaredFlags(app, *c);  // --max-steps (NavigateCommand::Describe)
             AddNavigationMapFlags(app, c->navigation_map);  // --layers, --stuff-*-fraction, --retriangulate
             app.add_option("--record", c->record_dir, "Write first-person frames (and the top-down trajectory) here");
             app.add_flag("--overwrite", c->overwrite, "Replace the run recorded earlier in the --record folder");

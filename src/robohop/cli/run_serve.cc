@@ -1,4 +1,5 @@
 // robohop serve: the map viewer in the browser (server/http_server.h).
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -24,7 +25,6 @@ struct ServeCommand {
   std::string replay;      // a `navigate --record` folder
   std::string clip_model;  // "" = the map's
   Device device = Device::kCpu;
-  double max_upload_mb = 16;
 };
 
 // What the viewer takes from here: the replay folder, and the map's CLIP
@@ -46,8 +46,7 @@ server::ViewerHooks Hooks(const std::shared_ptr<const TopologicalMap>& map, cons
 // Prints the address once serving (a JSON line with `json`).
 int RunServe(ServeCommand& c, bool json) {
   RequireValid(c.server, "serve");
-  Require(c.max_upload_mb > 0 && c.max_upload_mb <= 256, "--max-upload-mb must be in (0, 256]");
-  c.viewer.max_upload_bytes = static_cast<std::size_t>(c.max_upload_mb * 1024 * 1024);
+  RequireValid(c.viewer, "serve");
   if (!server::IsLoopbackHost(c.server.host))
     std::fprintf(stderr,
                  "robohop: warning: --host %s makes the viewer reachable from other machines; it has no "
@@ -77,20 +76,29 @@ std::vector<Subcommand> ViewerSubcommands() {
            [](CLI::App& app, bool& json) -> std::function<int()> {
              auto c = std::make_shared<ServeCommand>();
              app.add_option("map", c->map, "Map file")->required();
-             app.add_option("--port", c->server.port, "TCP port (0: any free port, printed)")
-                 ->check(CLI::Range(0, 65535))->capture_default_str();
-             app.add_option("--host", c->server.host,
-                            "Address to bind (loopback by default; another address warns: no authentication)")
-                 ->capture_default_str();
-             app.add_option("--threads", c->server.threads, "Worker threads (answering complete requests)")
-                 ->check(CLI::Range(1, 256))->capture_default_str();
-             app.add_option("--request-timeout", c->server.request_timeout_s,
-                            "Seconds a request may take to arrive (from its first byte), and its answer to be "
-                            "written; 408 after")
-                 ->check(CLI::Range(1, 3600))->capture_default_str();
+             // ServerOptions and ViewerOptions as declared (server/): --host,
+             // --port, --threads, --request-timeout-s (today's
+             // --request-timeout), ..., --max-upload-bytes, --max-query-top;
+             // ranges checked at parse, naming the flag.
+             AddDeclaredFlags(app, c->server);
+             AddDeclaredFlags(app, c->viewer);
              app.add_option("--replay", c->replay, "A `navigate --record` folder to replay in the viewer");
-             app.add_option("--max-upload-mb", c->max_upload_mb, "Largest image /api/localize accepts, MiB")
-                 ->capture_default_str();
+             // --max-upload-bytes in MiB, as before (its range in bytes, the declared one).
+             app.add_option_function<double>(
+                    "--max-upload-mb",
+                    [c](double mb) {
+                      const double bytes = std::ceil(mb * 1024 * 1024);
+                      if (!(mb > 0) || !(bytes <= 1e18))
+                        throw CLI::ValidationError("--max-upload-mb", "must be > 0, got " + fmt::format("{}", mb));
+                      try {
+                        SetDeclaredField(c->viewer, "max_upload_bytes", "--max-upload-mb", fmt::format("{:.0f}", bytes));
+                      } catch (const CLI::ValidationError& e) {
+                        throw CLI::ValidationError(std::string(e.what()) + " bytes (--max-upload-bytes)");
+                      }
+                    },
+                    "Largest image /api/localize accepts, MiB (--max-upload-bytes)")
+                 ->type_name("FLOAT")
+                 ->default_str(fmt::format("{}", c->viewer.max_upload_bytes / (1024.0 * 1024)));
              app.add_option("--clip-model", c->clip_model, "CLIP model folder for text queries (default: the map's)");
              AddDeviceFlag(app, c->device, "Device for the CLIP text encoder (text queries)");
              return [c, &json] { return RunServe(*c, json); };

@@ -23,15 +23,19 @@
 // An enum declares its names once, beside it, by a function found by ADL:
 //   constexpr std::span<const fields::EnumName<Mode>> EnumNames(Mode) { return kModeNames; }
 //
-// Members may be bool, int, float, double, std::optional<float|double>
-// (unset = none), such an enum (a closed set of names: methods, devices,
+// Members may be bool, int, float, double, std::optional of a number or
+// an enum (unset = none), such an enum (a closed set of names: methods, devices,
 // modes), std::string (any text, or its valid values in Spec::choices when
 // the set is open) or std::vector<std::string> (a list; as text,
 // comma-separated). The default of a field is its value in
 // a default-constructed struct (the struct's initializers and constructor).
 // Describe takes a non-const struct; the derived readers visit a copy.
+// Lists: a std::vector of any of these (numbers, flags, enums, optional
+// numbers, strings), each item checked by the field's range or choices; as
+// text comma-separated ("0,1,2"; Spec::every and Spec::spans below).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -61,7 +65,8 @@ struct Range {
   bool Bounded() const { return std::isfinite(lo) || std::isfinite(hi); }
   // "[-1, 1]", "(0, 1]", ">= 0", "> 0", "any".
   std::string Text() const {
-    auto num = [](double x) {
+    auto num = [](double x) {  // whole numbers in full: [1, 1000000], not [1, 1e+06]
+      if (std::floor(x) == x && std::fabs(x) < 1e15) return std::to_string(static_cast<long long>(x));
       std::ostringstream s;
       s << x;
       return s.str();
@@ -93,6 +98,13 @@ struct Spec {
   // "min_area" for segmenter.min_area_fraction): the CLI keeps the flag
   // --min-area and Python the keyword min_area beside the declared name.
   const char* alias = "";
+  // Lists of enums or flags: the word that stands for every value, in
+  // declaration order (false, true for flags): "all", "both"; "" none. Such
+  // a list is a set when parsed from text: each value once, first given first.
+  const char* every = "";
+  // Lists of integers: an item "A-B" stands for A, A+1, ..., B (seeds
+  // "1-10"; at most 100000 values an item).
+  bool spans = false;
 };
 
 // The "|"-separated words of Spec::choices.
@@ -174,9 +186,23 @@ struct IsOptional : std::false_type {};
 template <class T>
 struct IsOptional<std::optional<T>> : std::true_type {};
 template <class T>
+struct IsOptionalEnum : std::false_type {};
+template <class T>
+struct IsOptionalEnum<std::optional<T>> : std::is_enum<T> {};
+template <class T>
 inline constexpr bool kIsText = std::is_same_v<T, std::string>;
 template <class T>
 inline constexpr bool kIsTextList = std::is_same_v<T, std::vector<std::string>>;
+// A list: std::vector<E>, E a number, bool, declared enum, optional number
+// or string (a text list is one too).
+template <class T>
+struct ListOf : std::false_type {};
+template <class E>
+struct ListOf<std::vector<E>> : std::true_type {
+  using element = E;
+};
+template <class T>
+inline constexpr bool kIsList = ListOf<T>::value;
 
 // Visits every leaf field of `options` as f(full name, member, spec), with
 // nested groups' names prefixed "group.".
@@ -224,6 +250,14 @@ std::string ValueText(const T& v) {
     std::string out;
     for (const std::string& x : v) out += (out.empty() ? "" : ",") + x;
     return out;
+  } else if constexpr (kIsList<T>) {
+    std::string out;
+    bool first = true;
+    for (const auto& x : v) {
+      out += (first ? "" : ",") + ValueText(static_cast<typename ListOf<T>::element>(x));
+      first = false;
+    }
+    return out;
   } else if constexpr (std::is_same_v<T, bool>) {
     return v ? "true" : "false";
   } else if constexpr (IsOptional<T>::value) {
@@ -241,6 +275,7 @@ template <class T>
 std::string TypeName() {
   if constexpr (kIsText<T>) return "text";
   else if constexpr (kIsTextList<T>) return "list";
+  else if constexpr (kIsList<T>) return "list of " + TypeName<typename ListOf<T>::element>();
   else if constexpr (std::is_same_v<T, bool>) return "bool";
   else if constexpr (IsOptional<T>::value) return TypeName<typename T::value_type>() + " or none";
   else if constexpr (std::is_enum_v<T>) return EnumChoices<T>();
@@ -258,7 +293,7 @@ bool CheckRanges(const S& options, std::string* error) {
   ForEachField(copy, [&](const std::string& name, auto& member, const Spec& spec) {
     using T = std::remove_cvref_t<decltype(member)>;
     if (!ok) return;
-    auto check = [&](double x, bool real) {
+    auto check = [&](double x, bool real, const std::string& text) {
       if ((real && !std::isfinite(x)) || !spec.range.Contains(x)) {
         ok = false;
         const bool interval = std::isfinite(spec.range.lo) && std::isfinite(spec.range.hi);
@@ -266,7 +301,7 @@ bool CheckRanges(const S& options, std::string* error) {
           *error = name + " must be " +
                    (real && !spec.range.Bounded() ? std::string("finite")
                                                   : (interval ? "in " : "") + spec.range.Text()) +
-                   ", got " + ValueText(member);
+                   ", got " + text;
       }
     };
     if constexpr (kIsText<T>) {
@@ -274,9 +309,35 @@ bool CheckRanges(const S& options, std::string* error) {
         ok = false;
         if (error) *error = name + " must be " + ChoicesText(spec.choices) + ", got '" + member + "'";
       }
-    } else if constexpr (kIsTextList<T>) {
+    } else if constexpr (kIsList<T>) {  // each item
+      using E = typename ListOf<T>::element;
+      for (const auto& item : member) {
+        const E x = item;
+        if (!ok) break;
+        if constexpr (kIsText<E>) {
+          if (!IsChoice(x, spec.choices)) {
+            ok = false;
+            if (error) *error = name + " must be " + ChoicesText(spec.choices) + ", got '" + x + "'";
+          }
+        } else if constexpr (IsOptional<E>::value && !IsOptionalEnum<E>::value) {
+          if (x) check(static_cast<double>(*x), true, ValueText(x));
+        } else if constexpr (std::is_enum_v<E>) {
+          if (!IsEnumChoice(x)) {
+            ok = false;
+            if (error) *error = name + " must be " + ChoicesText(EnumChoices<E>().c_str()) + ", got '" + NameOf(x) + "'";
+          }
+        } else if constexpr (!std::is_same_v<E, bool>) {
+          check(static_cast<double>(x), std::is_floating_point_v<E>, ValueText(x));
+        }
+      }
+    } else if constexpr (IsOptionalEnum<T>::value) {
+      if (member && !IsEnumChoice(*member)) {
+        ok = false;
+        if (error)
+          *error = name + " must be " + ChoicesText(EnumChoices<typename T::value_type>().c_str()) + ", got '" + NameOf(*member) + "'";
+      }
     } else if constexpr (IsOptional<T>::value) {
-      if (member) check(static_cast<double>(*member), true);
+      if (member) check(static_cast<double>(*member), true, ValueText(member));
     } else if constexpr (std::is_enum_v<T>) {
       if (!IsEnumChoice(member)) {
         ok = false;
@@ -285,7 +346,7 @@ bool CheckRanges(const S& options, std::string* error) {
       }
     } else if constexpr (std::is_same_v<T, bool>) {
     } else {
-      check(static_cast<double>(member), std::is_floating_point_v<T>);
+      check(static_cast<double>(member), std::is_floating_point_v<T>, ValueText(member));
     }
   });
   return ok;
@@ -332,6 +393,9 @@ void SetNumber(T& member, const std::string& name, double x) {
   if constexpr (kIsText<T> || kIsTextList<T>) {
     (void)member;
     throw Error(name + ": text is expected, not a number");
+  } else if constexpr (kIsList<T>) {
+    (void)member;
+    throw Error(name + ": a list is expected, not a number");
   } else if constexpr (std::is_same_v<T, bool>) {
     Require(x == 0 || x == 1, name + ": 0 or 1 (false or true) is expected");
     member = x == 1;
@@ -353,7 +417,7 @@ void SetNumber(T& member, const std::string& name, double x) {
 }
 
 template <class T>
-void SetText(T& member, const std::string& name, const std::string& text) {
+void SetText(T& member, const std::string& name, const std::string& text, const Spec& spec = {}) {
   if constexpr (kIsText<T>) {
     member = text;
   } else if constexpr (kIsTextList<T>) {
@@ -368,10 +432,55 @@ void SetText(T& member, const std::string& name, const std::string& text) {
       }
     }
     if (!text.empty()) member.push_back(word);
+  } else if constexpr (kIsList<T>) {
+    using E = typename ListOf<T>::element;
+    constexpr bool kSet = std::is_enum_v<E> || std::is_same_v<E, bool>;
+    T out;
+    auto add = [&](const E& x) {
+      if constexpr (kSet)
+        if (std::find(out.begin(), out.end(), x) != out.end()) return;
+      out.push_back(x);
+    };
+    for (std::size_t from = 0; !text.empty() && from <= text.size();) {
+      const std::size_t comma = std::min(text.find(',', from), text.size());
+      const std::string item = text.substr(from, comma - from);
+      from = comma + 1;
+      if constexpr (kSet) {
+        if (*spec.every && item == spec.every) {
+          if constexpr (std::is_same_v<E, bool>) {
+            add(false);
+            add(true);
+          } else {
+            for (const auto& n : EnumNames(E{}))
+              if (n.choice) add(n.value);
+          }
+          continue;
+        }
+      }
+      if constexpr (std::is_integral_v<E> && !std::is_same_v<E, bool>) {
+        const std::size_t dash = item.find('-', 1);
+        if (spec.spans && dash != std::string::npos) {
+          E a{}, b{};
+          SetText(a, name, item.substr(0, dash));
+          SetText(b, name, item.substr(dash + 1));
+          Require(a <= b && static_cast<double>(b) - static_cast<double>(a) < 100000,
+                  name + ": '" + item + "' is no span A-B with A <= B (at most 100000 values)");
+          for (E x = a;; ++x) {
+            add(x);
+            if (x == b) break;
+          }
+          continue;
+        }
+      }
+      E x{};
+      SetText(x, name, item);
+      add(x);
+    }
+    member = std::move(out);
   } else if constexpr (std::is_enum_v<T>) {
     member = ParseEnum<T>(text, name);
   } else if constexpr (IsOptional<T>::value) {
-    if (text == "none") member.reset();
+    if (text == "none" || text == "off") member.reset();
     else {
       typename T::value_type v{};
       SetText(v, name, text);
@@ -379,9 +488,10 @@ void SetText(T& member, const std::string& name, const std::string& text) {
     }
   } else {
     double x = 0;
-    if (text == "true") {
+    constexpr bool kFlag = std::is_same_v<T, bool>;
+    if (text == "true" || (kFlag && text == "on")) {
       x = 1;
-    } else if (text == "false") {
+    } else if (text == "false" || (kFlag && text == "off")) {
       x = 0;
     } else {
       std::size_t used = 0;
@@ -390,7 +500,7 @@ void SetText(T& member, const std::string& name, const std::string& text) {
       } catch (const std::exception&) {
         used = 0;
       }
-      Require(!text.empty() && used == text.size(),
+      Require(!text.empty() && used == text.size() && text.find_first_of("xX") == std::string::npos,  // decimal
               name + ": expected " + (std::is_same_v<T, bool> ? "true or false" : "a number") + ", got '" + text +
                   "'");
     }
@@ -402,10 +512,10 @@ template <class S, class Apply>
 void SetNamed(S& options, const std::string& name, const std::string& what, Apply&& apply) {
   bool found = false;
   S copy = options;  // a refused value changes nothing
-  ForEachField(copy, [&](const std::string& n, auto& member, const Spec&) {
+  ForEachField(copy, [&](const std::string& n, auto& member, const Spec& spec) {
     if (n != name) return;
     found = true;
-    apply(member);
+    apply(member, spec);
   });
   if (!found) {
     std::string names;
@@ -425,31 +535,48 @@ void SetNamed(S& options, const std::string& name, const std::string& what, Appl
 // ranges stay in IsValid (CheckRanges).
 template <class S>
 void SetByName(S& options, const std::string& name, double value, const std::string& what = "option") {
-  detail::SetNamed(options, name, what, [&](auto& member) { detail::SetNumber(member, name, value); });
+  detail::SetNamed(options, name, what, [&](auto& member, const Spec&) { detail::SetNumber(member, name, value); });
 }
 template <class S>
 void SetByName(S& options, const std::string& name, const std::string& text, const std::string& what = "option") {
-  detail::SetNamed(options, name, what, [&](auto& member) { detail::SetText(member, name, text); });
+  detail::SetNamed(options, name, what, [&](auto& member, const Spec& spec) { detail::SetText(member, name, text, spec); });
 }
 
 // What a listing (`robohop options`, Python's help) shows of a field.
 struct Info {
   std::string name, type, default_value, range, unit, doc;
 };
+// The values a field (of a list: each item) may take, as a listing shows
+// them: "[0, 8]", "finite", "cpu|cuda", "easy|hard|full|all" ("" any).
+template <class T>
+std::string RangeText(const Spec& spec) {
+  if constexpr (kIsText<T>) {
+    return spec.choices;
+  } else if constexpr (kIsList<T>) {
+    using E = typename ListOf<T>::element;
+    std::string range = std::is_same_v<E, bool> && *spec.every ? "false|true" : RangeText<E>(spec);
+    if (*spec.every) range += "|" + std::string(spec.every);
+    return range;
+  } else if constexpr (std::is_enum_v<T>) {
+    return EnumChoices<T>();
+  } else if constexpr (IsOptionalEnum<T>::value) {
+    return EnumChoices<typename T::value_type>() + "|none";
+  } else if constexpr (IsOptional<T>::value || std::is_floating_point_v<T>) {
+    return spec.range.Bounded() ? spec.range.Text() : "finite";
+  } else if constexpr (!std::is_same_v<T, bool>) {
+    return spec.range.Text();
+  } else {
+    return "";
+  }
+}
+
 template <class S>
 std::vector<Info> Infos(const S& defaults = S{}) {
   std::vector<Info> out;
   S copy = defaults;
   ForEachField(copy, [&](const std::string& name, auto& member, const Spec& spec) {
     using T = std::remove_cvref_t<decltype(member)>;
-    std::string range;
-    if constexpr (kIsText<T>) range = spec.choices;
-    else if constexpr (kIsTextList<T>) range = "";
-    else if constexpr (std::is_enum_v<T>) range = EnumChoices<T>();
-    else if constexpr (IsOptional<T>::value || std::is_floating_point_v<T>)
-      range = spec.range.Bounded() ? spec.range.Text() : "finite";
-    else if constexpr (!std::is_same_v<T, bool>) range = spec.range.Text();
-    out.push_back({name, TypeName<T>(), ValueText(member), range, spec.unit, spec.doc});
+    out.push_back({name, TypeName<T>(), ValueText(member), RangeText<T>(spec), spec.unit, spec.doc});
   });
   return out;
 }

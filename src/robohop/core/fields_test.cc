@@ -1,5 +1,8 @@
 #include "robohop/core/fields.h"
 
+#include <cstdint>
+#include <optional>
+
 #include <gtest/gtest.h>
 
 #include "robohop/core/options_json.h"
@@ -56,6 +59,103 @@ TEST(Fields, StringsAndListsAreFieldsWithTheirChoicesChecked) {
   SetByName(o, "mode", std::string("b-alias"));
   EXPECT_EQ(o.mode, Mode::kB);
   EXPECT_STREQ(NameOf(o.mode), "b");
+}
+
+// Lists of numbers, flags, enums and optional numbers (issue 25): each item
+// checked by the field's range, as text a comma list (with the field's
+// "every" word and integer spans), JSON arrays, listed with the items' rule.
+struct Lists {
+  std::vector<int> layers{0, 1, 2};
+  std::vector<std::uint32_t> seeds{1, 2};
+  std::vector<double> gains;
+  std::vector<Mode> modes{Mode::kA, Mode::kB};
+  std::vector<Mode> plain{Mode::kA};
+  std::vector<bool> inter{false, true};
+  std::vector<std::optional<float>> thetas;
+  template <class V>
+  void Describe(V& v) {
+    v(layers, {.name = "layers", .range = In(0, 8), .doc = "layers"});
+    v(seeds, {.name = "seeds", .doc = "seeds", .spans = true});
+    v(gains, {.name = "gains", .range = Above(0), .unit = "rad/s", .doc = "gains"});
+    v(modes, {.name = "modes", .doc = "modes", .every = "both"});
+    v(plain, {.name = "plain", .doc = "modes without an every word"});
+    v(inter, {.name = "inter", .doc = "inter edges", .every = "both"});
+    v(thetas, {.name = "thetas", .range = In(-1, 1), .doc = "thresholds"});
+  }
+};
+
+TEST(Fields, ListsOfNumbersFlagsAndEnumsAreCheckedItemByItem) {
+  Lists o;
+  std::string error;
+  EXPECT_TRUE(CheckRanges(o, &error)) << error;
+  // Text: comma lists; spans A-B where declared; the every word; enum and
+  // flag lists are sets (each value once, first given first).
+  SetByName(o, "layers", std::string("2,0"));
+  EXPECT_EQ(o.layers, (std::vector<int>{2, 0}));
+  SetByName(o, "seeds", std::string("1-3,7,9-10"));
+  EXPECT_EQ(o.seeds, (std::vector<std::uint32_t>{1, 2, 3, 7, 9, 10}));
+  EXPECT_THROW(SetByName(o, "seeds", std::string("5-1")), Error);
+  EXPECT_THROW(SetByName(o, "seeds", std::string("-1")), Error);  // a uint32
+  EXPECT_THROW(SetByName(o, "layers", std::string("1-2")), Error);  // no spans declared
+  EXPECT_THROW(SetByName(o, "layers", std::string("0x1")), Error);  // decimal only
+  EXPECT_THROW(SetByName(o, "layers", std::string("1,,2")), Error);
+  EXPECT_EQ(o.seeds, (std::vector<std::uint32_t>{1, 2, 3, 7, 9, 10}));  // a refused value changes nothing
+  SetByName(o, "modes", std::string("b,a,b"));
+  EXPECT_EQ(o.modes, (std::vector<Mode>{Mode::kB, Mode::kA}));
+  SetByName(o, "modes", std::string("both"));
+  EXPECT_EQ(o.modes, (std::vector<Mode>{Mode::kA, Mode::kB}));
+  EXPECT_THROW(SetByName(o, "plain", std::string("both")), Error);
+  SetByName(o, "inter", std::string("on"));
+  EXPECT_EQ(o.inter, (std::vector<bool>{true}));
+  SetByName(o, "inter", std::string("both"));
+  EXPECT_EQ(o.inter, (std::vector<bool>{false, true}));
+  SetByName(o, "thetas", std::string("none,0.9,off"));
+  ASSERT_EQ(o.thetas.size(), 3u);
+  EXPECT_FALSE(o.thetas[0].has_value());
+  EXPECT_FLOAT_EQ(o.thetas[1].value_or(0), 0.9f);
+  EXPECT_FALSE(o.thetas[2].has_value());
+  SetByName(o, "gains", std::string(""));
+  EXPECT_TRUE(o.gains.empty());
+  EXPECT_THROW(SetByName(o, "layers", 1.0), Error);  // a list is expected
+  // Ranges: each item, named by the field, the item given.
+  o.layers = {0, 9};
+  EXPECT_FALSE(CheckRanges(o, &error));
+  EXPECT_EQ(error, "layers must be in [0, 8], got 9");
+  EXPECT_FALSE(CheckField(o, "layers", &error));
+  EXPECT_EQ(error, "must be in [0, 8], got 9");
+  o.layers = {1};
+  o.gains = {1.5, 0};
+  EXPECT_FALSE(CheckRanges(o, &error));
+  EXPECT_EQ(error, "gains must be > 0, got 0");
+  o.gains = {1.5};
+  o.thetas = {std::nullopt, 1.5f};
+  EXPECT_FALSE(CheckRanges(o, &error));
+  EXPECT_EQ(error, "thetas must be in [-1, 1], got 1.5");
+  o.thetas = {std::nullopt, 0.5f};
+  EXPECT_TRUE(CheckRanges(o, &error)) << error;
+  // Text, listing and JSON.
+  EXPECT_EQ(ValueText(o.thetas), "none,0.5");
+  EXPECT_EQ(ValueText(o.modes), "a,b");
+  const std::vector<Info> infos = Infos(o);
+  EXPECT_EQ(infos[0].type, "list of int");
+  EXPECT_EQ(infos[0].range, "[0, 8]");
+  EXPECT_EQ(infos[0].default_value, "1");
+  EXPECT_EQ(infos[3].type, "list of " + EnumChoices<Mode>());
+  EXPECT_EQ(infos[3].range, EnumChoices<Mode>() + "|both");
+  EXPECT_EQ(infos[5].range, "false|true|both");
+  EXPECT_EQ(infos[6].type, "list of real or none");
+  const nlohmann::json j = ToJson(o);
+  EXPECT_EQ(j["modes"], nlohmann::json::array({"a", "b"}));
+  EXPECT_EQ(j["inter"], nlohmann::json::array({false, true}));
+  EXPECT_TRUE(j["thetas"][0].is_null());
+  EXPECT_EQ(j["seeds"], nlohmann::json::array({1, 2, 3, 7, 9, 10}));
+  Lists back;
+  FromJson(j, back);
+  EXPECT_EQ(ToJson(back), j);
+  EXPECT_EQ(back.thetas, o.thetas);
+  EXPECT_THROW(FromJson(nlohmann::json{{"layers", 3}}, back), Error);           // not a list
+  EXPECT_THROW(FromJson(nlohmann::json{{"modes", {"a", "c"}}}, back), Error);   // not a name
+  EXPECT_THROW(FromJson(nlohmann::json{{"seeds", {1, -2}}}, back), Error);      // not a uint32
 }
 
 TEST(Fields, CheckFieldGivesTheRuleWithoutTheName) {

@@ -22,12 +22,21 @@ class JsonWriter {
   explicit JsonWriter(J& out) : out_(out) {}
   template <class T>
   void operator()(T& member, const Spec& spec) {
-    if constexpr (IsOptional<T>::value) {
-      out_[spec.name] = member ? J(*member) : J(nullptr);
+    out_[spec.name] = Value(member);
+  }
+  // A list as an array of its items' values.
+  template <class T>
+  static J Value(const T& v) {
+    if constexpr (kIsList<T>) {
+      J list = J::array();
+      for (const auto& x : v) list.push_back(Value(static_cast<typename ListOf<T>::element>(x)));
+      return list;
+    } else if constexpr (IsOptional<T>::value) {
+      return v ? Value(*v) : J(nullptr);
     } else if constexpr (std::is_enum_v<T>) {
-      out_[spec.name] = NameOf(member);
+      return J(NameOf(v));
     } else {
-      out_[spec.name] = member;
+      return J(v);
     }
   }
   template <class S>
@@ -50,8 +59,10 @@ class JsonReader {
   void operator()(T& member, const Spec& spec) {
     const auto it = in_.find(spec.name);
     if (it == in_.end()) return;  // missing: the default
-    const std::string name = prefix_ + spec.name;
-    const J& j = *it;
+    Read(member, *it, prefix_ + spec.name);
+  }
+  template <class T>
+  static void Read(T& member, const J& j, const std::string& name) {
     if constexpr (kIsText<T>) {
       Require(j.is_string(), name + ": a string is expected");
       member = j.template get<std::string>();
@@ -63,14 +74,27 @@ class JsonReader {
         list.push_back(x.template get<std::string>());
       }
       member = std::move(list);
+    } else if constexpr (kIsList<T>) {
+      Require(j.is_array(), name + ": a list is expected");
+      T list;
+      for (const J& x : j) {
+        typename ListOf<T>::element item{};
+        Read(item, x, name);
+        list.push_back(item);
+      }
+      member = std::move(list);
     } else if constexpr (IsOptional<T>::value) {
       if (j.is_null()) {
         member.reset();
         return;
       }
-      Require(j.is_number(), name + ": a number or null is expected");
       typename T::value_type v{};
-      SetNumber(v, name, j.template get<double>());
+      if constexpr (IsOptionalEnum<T>::value) {
+        Read(v, j, name);
+      } else {
+        Require(j.is_number(), name + ": a number or null is expected");
+        SetNumber(v, name, j.template get<double>());
+      }
       member = v;
     } else if constexpr (std::is_enum_v<T>) {
       Require(j.is_string(), name + ": one of " + EnumChoices<T>() + " is expected");

@@ -18,13 +18,8 @@ bool LocalizationEvalOptions::IsValid(std::string* error) const {
   if (!build.IsValid(error)) return false;
   if (!fields::CheckRanges(*this, error)) return false;
   if (layers.empty()) return fail("layers must name at least one layer count");
-  for (int l : layers)
-    if (l < 0 || l > 8) return fail("layers must be in [0, 8], got " + std::to_string(l));
   if (inter.empty() && inter_thresholds.empty())
     return fail("inter must name at least one setting");
-  for (const auto& t : inter_thresholds)
-    if (t && !(std::isfinite(*t) && *t >= -1.f && *t <= 1.f))
-      return fail("inter_thresholds must be in [-1, 1], got " + std::to_string(*t));
   if (verify_frames > 0 && !build.keypoints.enabled())
     return fail("verify_frames needs keypoints (--keypoints sift, rootsift or orb)");
   return true;

@@ -35,22 +35,27 @@ struct LocalizationEvalOptions {
   // build.keypoints.
   int verify_frames = 0;
 
-  // The scalar fields, once (core/fields.h); the CLI's --radius and
+  // The fields, once (core/fields.h); the CLI's --radius, --layers,
+  // --inter (on, off or both), --inter-thresholds (none or a theta each) and
   // --verify-frames derive from it. `build` is declared by MapBuildOptions
   // and derived on its own (the CLI's AddBuildFlags, unprefixed), so it is no
-  // group here; layers, inter and inter_thresholds (lists of ints, bools and
-  // optional thetas) are checked by IsValid.
+  // group here.
   template <class V>
   void Describe(V& v) {
     v(radius, {.name = "radius", .range = fields::AtLeast(0), .unit = "frames",
                .doc = "a query segment is correct when its best map node lies within this many frames"});
+    v(layers, {.name = "layers", .range = fields::In(0, 8), .doc = "Eq. 2 aggregation layer counts to evaluate"});
+    v(inter, {.name = "inter", .doc = "inter-image edges: on, off or both (one setting each)", .every = "both"});
+    v(inter_thresholds, {.name = "inter_thresholds", .range = fields::In(-1, 1),
+                         .doc = "sweep: inter-image edges by Eq. 1 at each theta, e.g. none,0.95,0.9,0.85,0.8 "
+                                "(none = no inter edges); replaces --inter"});
     v(verify_frames, {.name = "verify_frames", .range = fields::In(0, 100), .unit = "frames",
                       .doc = "keypoint verification of each query's most voted map frames (0: off; needs "
                              "--keypoints)"});
   }
-  // build's own checks, the declared ranges, then: layers each in [0, 8] and
-  // at least one; a setting (inter or inter_thresholds); each threshold in
-  // [-1, 1]; verify_frames needs build.keypoints.
+  // build's own checks, the declared ranges (each layer count, each
+  // threshold), then: at least one layer count; a setting (inter or
+  // inter_thresholds); verify_frames needs build.keypoints.
   bool IsValid(std::string* error) const;
 };
 

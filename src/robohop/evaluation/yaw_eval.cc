@@ -77,11 +77,8 @@ bool YawEvalOptions::IsValid(std::string* error) const {
   if (!build.IsValid(error)) return false;
   if (!navigation_map.IsValid(error)) return false;
   if (!fields::CheckRanges(*this, error)) return false;
+  if (split.frames < 2) return fail("frames must be >= 2 (views of the mapping turn), got " + std::to_string(split.frames));
   if (modes.empty()) return fail("modes must not be empty");
-  for (const navigation::ControllerMode m : modes)
-    if (std::none_of(EnumNames(m).begin(), EnumNames(m).end(), [&](const auto& n) { return n.value == m; }))
-      return fail("mode must be " + fields::EnumChoices<navigation::ControllerMode>() + ", got " +
-                  std::to_string(static_cast<int>(m)));
   return navigator.IsValid(error);
 }
 

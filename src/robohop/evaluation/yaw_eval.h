@@ -47,13 +47,12 @@ struct YawEvalOptions {
   // The controllers (mode set per trial); pure-rotation settings below.
   navigation::NavigatorOptions navigator;
   YawEvalOptions();
-  // The scalar fields, once (core/fields.h); eval yaw's --trials, --seed,
-  // --max-steps, --dt, --tolerance and --trace derive from it. The nested
-  // options are not listed: eval yaw derives `navigator` and
-  // `navigation_map` on their own (AddNavigatorFlags, AddNavigationMapFlags,
-  // unprefixed), sets `build`'s keypoint fields alone and `split` by its own
-  // flags (other ranges than pano's: at least 2 views); `modes` (a list of
-  // enums) is checked by IsValid.
+  // The fields, once (core/fields.h); eval yaw's --trials, --seed,
+  // --max-steps, --dt, --tolerance, --trace and --mode (the alias; a comma
+  // list) derive from it. The nested options are not listed: eval yaw
+  // derives `navigator`, `navigation_map` and `split` (PanoSplitOptions'
+  // declaration: --frames, --fov-deg, --width, ...) on their own, unprefixed,
+  // and sets `build`'s keypoint fields alone.
   template <class V>
   void Describe(V& v) {
     using fields::In, fields::OpenClosed;
@@ -64,9 +63,11 @@ struct YawEvalOptions {
     v(tolerance, {.name = "tolerance", .range = OpenClosed(0, 0.5), .unit = "of the image width",
                   .doc = "success: the goal within this fraction of the width of the centre"});
     v(trace, {.name = "trace", .doc = "JSON: every step of every trial (heading, state, matches, false matches)"});
+    v(modes, {.name = "modes", .doc = "controllers to evaluate, each trial set for each", .alias = "mode"});
   }
-  // split's, build's and navigation_map's checks, the declared ranges, then:
-  // modes not empty and each a ControllerMode; navigator valid.
+  // split's, build's and navigation_map's checks, the declared ranges (each
+  // mode a ControllerMode), then: at least two views in the split (a turn
+  // needs two), modes not empty; navigator valid.
   bool IsValid(std::string* error) const;
 };
 

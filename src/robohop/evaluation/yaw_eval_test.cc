@@ -101,7 +101,12 @@ TEST(YawEval, RejectsBadOptions) {
   opt.modes = {static_cast<navigation::ControllerMode>(7)};
   std::string error;
   EXPECT_FALSE(opt.IsValid(&error));
-  EXPECT_NE(error.find("mode must be continuous|discrete"), std::string::npos) << error;
+  EXPECT_EQ(error, "modes must be continuous or discrete, got 'unknown'");
+  opt.modes = {navigation::ControllerMode::kDiscrete};
+  opt.split.frames = 1;  // PanoSplitOptions allows one view; a turn needs two
+  EXPECT_FALSE(opt.IsValid(&error));
+  EXPECT_EQ(error, "frames must be >= 2 (views of the mapping turn), got 1");
+  opt.split.frames = 36;
   opt.modes = {};
   EXPECT_FALSE(opt.IsValid(&error));
   EXPECT_NE(error.find("modes must not be empty"), std::string::npos) << error;

@@ -2,6 +2,7 @@
 #include "robohop/export/export.h"
 
 #include <filesystem>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -47,20 +48,12 @@ std::string XmlEscape(const std::string& s) {
 
 }  // namespace
 
-const char* ExportFormatName(ExportFormat format) {
-  switch (format) {
-    case ExportFormat::kGraphml: return "graphml";
-    case ExportFormat::kEdgelist: return "edgelist";
-    case ExportFormat::kNpz: return "npz";
-  }
-  return "?";
-}
+const char* ExportFormatName(ExportFormat format) { return fields::NameOf(format); }
 
 ExportFormat ParseExportFormat(const std::string& text) {
-  if (text == "graphml") return ExportFormat::kGraphml;
-  if (text == "edgelist") return ExportFormat::kEdgelist;
-  if (text == "npz") return ExportFormat::kNpz;
-  throw Error("--format '" + text + "': expected graphml, edgelist or npz");
+  for (const auto& n : EnumNames(ExportFormat{}))
+    if (text == n.name) return n.value;
+  throw Error("--format '" + text + "': expected " + fields::ChoicesText(fields::EnumChoices<ExportFormat>().c_str()));
 }
 
 ExportFormat ExportFormatFromPath(const std::string& path) {
@@ -93,6 +86,11 @@ void ExportGraphml(const TopologicalMap& map, const std::string& path) {
       {"n4", "node", "area", "long"},               {"n5", "node", "label", "string"},
       {"e0", "edge", "type", "string"},             {"e1", "edge", "weight", "int"},
       {"e2", "edge", "similarity", "double"},
+      // Issue 26: the node's stable key (session id, index in the session),
+      // its session's index, the verified matches of a cross-session edge.
+      {"g4", "graph", "sessions", "long"},          {"n6", "node", "session", "string"},
+      {"n7", "node", "index", "long"},              {"n8", "node", "session_index", "int"},
+      {"e3", "edge", "inliers", "long"},
   };
   for (const Key& k : kKeys)
     out.Print("  <key id=\"{}\" for=\"{}\" attr.name=\"{}\" attr.type=\"{}\"/>\n", k.id, k.domain,
@@ -102,22 +100,29 @@ void ExportGraphml(const TopologicalMap& map, const std::string& path) {
   out.Print("    <data key=\"g1\">{}</data>\n    <data key=\"g2\">{}</data>\n"
             "    <data key=\"g3\">{}</data>\n",
             map.NumFrames(), map.NumNodes(), map.edges.size());
-  for (std::size_t i = 0; i < map.NumNodes(); ++i) {
-    const Node& n = map.nodes[i];
-    const std::int64_t area = i < map.segments.size() ? map.segments[i].area : 0;
-    out.Print(
-        "    <node id=\"{}\"><data key=\"n0\">{}</data><data key=\"n1\">{}</data>"
-        "<data key=\"n2\">{}</data><data key=\"n3\">{}</data><data key=\"n4\">{}</data>"
-        "<data key=\"n5\">f{}s{}</data></node>\n",
-        n.id.value, n.frame.value, n.segment_index, n.x, n.y, area, n.frame.value,
-        n.segment_index);
+  out.Print("    <data key=\"g4\">{}</data>\n", map.NumSessions());
+  std::vector<std::string> session_ids;  // escaped once
+  for (std::uint32_t s = 0; s < map.NumSessions(); ++s) session_ids.push_back(XmlEscape(map.SessionId(s)));
+  for (std::uint32_t s = 0; s < map.NumSessions(); ++s) {
+    const auto [first, last] = map.SessionNodes(s);
+    for (std::uint32_t i = first.value; i < last.value; ++i) {
+      const Node& n = map.nodes[i];
+      const std::int64_t area = i < map.segments.size() ? map.segments[i].area : 0;
+      out.Print(
+          "    <node id=\"{}\"><data key=\"n0\">{}</data><data key=\"n1\">{}</data>"
+          "<data key=\"n2\">{}</data><data key=\"n3\">{}</data><data key=\"n4\">{}</data>"
+          "<data key=\"n5\">f{}s{}</data><data key=\"n6\">{}</data><data key=\"n7\">{}</data>"
+          "<data key=\"n8\">{}</data></node>\n",
+          n.id.value, n.frame.value, n.segment_index, n.x, n.y, area, n.frame.value,
+          n.segment_index, session_ids[s], i - first.value, s);
+    }
   }
   for (const Edge& e : map.edges) {
     out.Print(
         "    <edge source=\"{}\" target=\"{}\"><data key=\"e0\">{}</data>"
-        "<data key=\"e1\">{}</data><data key=\"e2\">{}</data></edge>\n",
+        "<data key=\"e1\">{}</data><data key=\"e2\">{}</data><data key=\"e3\">{}</data></edge>\n",
         e.source.value, e.target.value, EdgeTypeName(e.type), ExportEdgeWeight(e.type),
-        e.similarity);
+        e.similarity, e.inliers);
   }
   out.Print("  </graph>\n</graphml>\n");
   out.Flush();

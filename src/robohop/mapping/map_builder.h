@@ -286,6 +286,18 @@ void RequireProcessableSize(cv::Size source, cv::Size processed, const std::stri
 void RequireMapSize(const MapBuildOptions& options, cv::Size source, cv::Size map_size, const std::string& what,
                     const std::string& remedy = "pass --resize to force it");
 
+// The worker threads of image processing (ProcessImageFiles' `threads`),
+// declared once: the CLI's --threads of map, localize, eval localization
+// and eval association.
+struct WorkerOptions {
+  int threads = 0;
+  template <class V>
+  void Describe(V& v) {
+    v(threads, {.name = "threads", .range = fields::In(0, 256), .doc = "worker threads for image processing (0: all cores)"});
+  }
+  bool IsValid(std::string* error) const { return fields::CheckRanges(*this, error); }
+};
+
 // Processes image files on `threads` worker threads (0: hardware threads),
 // each with its own FrameProcessor, keeping the input order; drops the
 // images from the observations unless `keep_images`. `map_size` as in

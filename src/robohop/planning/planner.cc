@@ -13,23 +13,16 @@ namespace robohop {
 
 using internal::kNoVertex;
 
-const char* PlanModeName(PlanMode mode) {
-  switch (mode) {
-    case PlanMode::kIntraDt: return "intra-dt";
-    case PlanMode::kIntraAll: return "intra-all";
-    case PlanMode::kDaAll: return "da-all";
-  }
-  return "unknown";
-}
+const char* PlanModeName(PlanMode mode) { return fields::NameOf(mode); }
 
 PlanMode ParsePlanMode(const std::string& text) {
   std::string t = text;
   std::transform(t.begin(), t.end(), t.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  if (t == "intra-dt") return PlanMode::kIntraDt;
-  if (t == "intra-all") return PlanMode::kIntraAll;
-  if (t == "da-all") return PlanMode::kDaAll;
-  throw Error("plan mode: unknown value '" + text + "' (expected intra-dt, intra-all or da-all)");
+  for (const auto& n : EnumNames(PlanMode{}))
+    if (t == n.name) return n.value;
+  throw Error("plan mode: unknown value '" + text + "' (expected " +
+              fields::ChoicesText(fields::EnumChoices<PlanMode>().c_str()) + ")");
 }
 
 struct Planner::Impl {

@@ -6,9 +6,11 @@
 #include <cstdint>
 #include <limits>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
+#include "robohop/core/fields.h"
 #include "robohop/core/map.h"
 
 namespace robohop {
@@ -22,8 +24,13 @@ enum class PlanMode {
               // no threshold (recomputed from the map's descriptors)
 };
 
+// The names, once (core/fields.h): the CLI's --mode, the viewer's ?mode=.
+inline constexpr fields::EnumName<PlanMode> kPlanModeNames[] = {
+    {PlanMode::kIntraDt, "intra-dt"}, {PlanMode::kIntraAll, "intra-all"}, {PlanMode::kDaAll, "da-all"}};
+constexpr std::span<const fields::EnumName<PlanMode>> EnumNames(PlanMode) { return kPlanModeNames; }
+
 const char* PlanModeName(PlanMode mode);     // "intra-dt" / "intra-all" / "da-all"
-PlanMode ParsePlanMode(const std::string&);  // throws robohop::Error
+PlanMode ParsePlanMode(const std::string&);  // any case; throws robohop::Error
 
 struct PlanEdge {
   EdgeType type;

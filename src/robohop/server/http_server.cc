@@ -49,19 +49,7 @@ bool ServerOptions::IsValid(std::string* error) const {
     return false;
   };
   if (host.empty()) return fail("host must not be empty");
-  if (port < 0 || port > 65535) return fail("port must be in [0, 65535]");
-  if (threads < 1 || threads > 256) return fail("threads must be in [1, 256]");
-  if (read_timeout_s < 1 || read_timeout_s > 600) return fail("read_timeout_s must be in [1, 600]");
-  if (request_timeout_s < 1 || request_timeout_s > 3600) return fail("request_timeout_s must be in [1, 3600]");
-  if (keep_alive_s < 1 || keep_alive_s > 600) return fail("keep_alive_s must be in [1, 600]");
-  if (listen_backlog < 1 || listen_backlog > 65535) return fail("listen_backlog must be in [1, 65535]");
-  if (max_connections < 1 || max_connections > 1000) return fail("max_connections must be in [1, 1000]");
-  if (max_header_bytes < 1024 || max_header_bytes > (std::size_t{1} << 20))
-    return fail("max_header_bytes must be in [1 KiB, 1 MiB]");
-  if (max_header_lines < 1 || max_header_lines > 10000) return fail("max_header_lines must be in [1, 10000]");
-  if (max_body_buffer_bytes < (std::size_t{1} << 20) || max_body_buffer_bytes > (std::size_t{16} << 30))
-    return fail("max_body_buffer_bytes must be in [1 MiB, 16 GiB]");
-  return true;
+  return fields::CheckRanges(*this, error);
 }
 
 namespace {

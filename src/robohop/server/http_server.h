@@ -44,6 +44,34 @@ struct ServerOptions {
   // [1 MiB, 16 GiB]
   std::size_t max_body_buffer_bytes = std::size_t{256} << 20;
 
+  // The fields, once (core/fields.h): `robohop serve --host`, --port,
+  // --threads, --read-timeout-s, --request-timeout-s (today's
+  // --request-timeout), ... derive from it.
+  template <class V>
+  void Describe(V& v) {
+    using fields::In;
+    v(host, {.name = "host", .doc = "address to bind (loopback by default; another address warns: no authentication)"});
+    v(port, {.name = "port", .range = In(0, 65535), .doc = "TCP port (0: any free port, printed)"});
+    v(threads, {.name = "threads", .range = In(1, 256), .doc = "worker threads (answering complete requests)"});
+    v(read_timeout_s, {.name = "read_timeout_s", .range = In(1, 600), .unit = "s",
+                       .doc = "a request whose bytes pause this long, or an answer read this slowly: 408"});
+    v(request_timeout_s, {.name = "request_timeout_s", .range = In(1, 3600), .unit = "s",
+                          .doc = "time a request may take to arrive (from its first byte), and its answer to be "
+                                 "written; 408 after",
+                          .alias = "request_timeout"});
+    v(keep_alive_s, {.name = "keep_alive_s", .range = In(1, 600), .unit = "s",
+                     .doc = "connections with no request begun are closed after this"});
+    v(listen_backlog, {.name = "listen_backlog", .range = In(1, 65535), .doc = "pending connections the kernel queues"});
+    v(max_connections, {.name = "max_connections", .range = In(1, 1000),
+                        .doc = "open connections at once; more wait in the listen queue"});
+    v(max_header_bytes, {.name = "max_header_bytes", .range = In(1 << 10, 1 << 20), .unit = "bytes",
+                         .doc = "request line and headers in all (431 beyond)"});
+    v(max_header_lines, {.name = "max_header_lines", .range = In(1, 10000), .doc = "header lines (431 beyond)"});
+    v(max_body_buffer_bytes, {.name = "max_body_buffer_bytes", .range = In(1 << 20, 16.0 * (1 << 30)), .unit = "bytes",
+                              .doc = "request bodies held at once, in all (503 beyond; one upload of the largest "
+                                     "size always fits)"});
+  }
+  // The declared ranges, and a host.
   bool IsValid(std::string* error) const;
 };
 

@@ -37,18 +37,7 @@ const WebAsset* FindWebAsset(const std::string& path) {
   return nullptr;
 }
 
-bool ViewerOptions::IsValid(std::string* error) const {
-  auto fail = [&](const std::string& m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (max_upload_bytes < 1 || max_upload_bytes > (std::size_t{256} << 20))
-    return fail("max_upload_bytes must be in [1, 256 MiB]");
-  if (max_upload_pixels < 1 || max_upload_pixels > kMaxImagePixels)
-    return fail("max_upload_pixels must be in [1, " + std::to_string(kMaxImagePixels) + "]");
-  if (max_query_top < 1 || max_query_top > 1000) return fail("max_query_top must be in [1, 1000]");
-  return true;
-}
+bool ViewerOptions::IsValid(std::string* error) const { return fields::CheckRanges(*this, error); }
 
 ApiResponse ErrorResponse(int status, const std::string& message) {
   return {status, "application/json", Json{{"error", message}}.dump(-1, ' ', false, Json::error_handler_t::replace)};
@@ -182,7 +171,8 @@ struct ViewerApi::Impl {
     for (const Frame& f : m.frames) {
       const auto [first, end] = m.FrameNodes(f.id);
       frames.push_back({{"frame", f.id.value}, {"width", f.width}, {"height", f.height},
-                        {"first_node", first.value}, {"nodes", end.value - first.value}});
+                        {"first_node", first.value}, {"nodes", end.value - first.value},
+                        {"session", f.session}});  // an index into "sessions" (report::MapSummaryJson)
     }
     // The map summary's keys (report::MapSummaryJson, as `robohop info`),
     // then what this server offers. "descriptor" and "clip" are the old
@@ -215,17 +205,22 @@ struct ViewerApi::Impl {
                           {"area", s.area},
                           {"bbox", {s.bbox.x, s.bbox.y, s.bbox.width, s.bbox.height}},
                           {"intra_degree", intra[n].size()},
-                          {"inter_degree", inter[n].size()}});
+                          {"inter_degree", inter[n].size()},
+                          {"key", report::NodeKeyJson(m, NodeId(n))}});
       for (const auto& [other, sim] : intra[n])
         if (other > n) intra_edges.push_back({n, other});
       for (const auto& [other, sim] : inter[n])
         inter_edges.push_back({{"node", n}, {"neighbor", other}, {"frame", m.nodes[other].frame.value},
-                               {"similarity", sim}});
+                               {"similarity", sim},
+                               {"type", m.frames[m.nodes[other].frame.value].session == m.frames[f.value].session
+                                            ? "inter"
+                                            : "cross-session"}});
     }
     return JsonResponse({{"frame", f.value},
                          {"width", m.frames[f.value].width},
                          {"height", m.frames[f.value].height},
                          {"first_node", first.value},
+                         {"session", report::SessionRefJson(m, m.frames[f.value].session)},
                          {"segments", segments},
                          {"intra_edges", intra_edges},
                          {"inter_edges", inter_edges}});
@@ -351,7 +346,7 @@ struct ViewerApi::Impl {
     }
     obs.image.release();
     const auto results = localizer->Localize({obs});
-    Json j = report::LocalizationJson(results.at(0));
+    Json j = report::LocalizationJson(results.at(0), &Map());  // with the session it localized in
     j["width"] = image.cols;
     j["height"] = image.rows;
     return JsonResponse(j);

@@ -5,9 +5,13 @@
 //
 // Routes (GET unless stated; F = frame id, K = replay step, decimal):
 //   /, /index.html, /viewer.js, /viewer.css   the page (web_assets.h)
-//   /api/info                     map counts, frame sizes, what is available
-//   /api/frames/F                 segments (node, area, bbox, centroid,
-//                                 degrees), intra edges, inter neighbours
+//   /api/info                     map counts, sessions (report::
+//                                 MapSummaryJson), frame sizes and sessions,
+//                                 what is available
+//   /api/frames/F                 its session, segments (node, area, bbox,
+//                                 centroid, degrees, key: report::
+//                                 NodeKeyJson), intra edges, inter and
+//                                 cross-session neighbours (type)
 //   /api/frames/F/image.png       the frame's image at the map's frame size
 //   /api/frames/F/labels.png      segment labels: pixel = segment index + 1
 //                                 as R + 256 G (0 = none; smaller segments
@@ -21,6 +25,7 @@
 //                                 400 when the map has no CLIP vectors
 //   POST /api/localize            body: a JPEG/PNG/WebP image; the
 //                                 LocalizationJson of it against the map
+//                                 (with the session it localized in)
 //                                 (400 when it does not scale to the map's
 //                                 frame size: RequireMapSize, as `localize`)
 //   /api/replay                   a `navigate --record` folder: steps, commands
@@ -36,6 +41,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "robohop/core/fields.h"
+#include "robohop/core/image_io.h"
 #include "robohop/core/map.h"
 
 namespace robohop {
@@ -63,6 +70,21 @@ struct ViewerOptions {
   // /api/query: most results per query; [1, 1000].
   int max_query_top = 100;
 
+  // The fields, once (core/fields.h): `robohop serve --max-upload-bytes`
+  // (and --max-upload-mb, in MiB), --max-upload-pixels, --png-cache-bytes,
+  // --max-query-top derive from it.
+  template <class V>
+  void Describe(V& v) {
+    using fields::In;
+    v(max_upload_bytes, {.name = "max_upload_bytes", .range = In(1, 256 << 20), .unit = "bytes",
+                         .doc = "largest uploaded image /api/localize accepts"});
+    v(max_upload_pixels, {.name = "max_upload_pixels", .range = In(1, static_cast<double>(kMaxImagePixels)),
+                          .unit = "pixels", .doc = "largest decoded upload (width x height)"});
+    v(png_cache_bytes, {.name = "png_cache_bytes", .unit = "bytes",
+                        .doc = "frame PNGs kept in memory (image, labels); later frames encoded per request"});
+    v(max_query_top, {.name = "max_query_top", .range = In(1, 1000), .doc = "/api/query: most results per query"});
+  }
+  // The declared ranges.
   bool IsValid(std::string* error) const;
 };
 
