@@ -191,10 +191,15 @@ void MapSizeArg(const MapBuildOptions& options, cv::Size source, cv::Size map_si
   }
 }
 
+// PlanMode by its declared names (planning/planner.h), as the CLI's --mode.
 PlanMode ModeArg(const std::string& mode) {
-  if (mode != "intra-dt" && mode != "intra-all" && mode != "da-all")
-    throw py::value_error("mode: expected 'intra-dt', 'intra-all' or 'da-all', got '" + mode + "'");
-  return ParsePlanMode(mode);
+  const auto names = EnumNames(PlanMode{});
+  std::string expected;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (mode == names[i].name) return names[i].value;
+    expected += (i == 0 ? "'" : i + 1 == names.size() ? " or '" : ", '") + std::string(names[i].name) + "'";
+  }
+  throw py::value_error("mode: expected " + expected + ", got '" + mode + "'");
 }
 
 void CheckFrame(const TopologicalMap& map, long frame, const char* name) {

@@ -599,14 +599,19 @@ trajectory. One robot's state: not for concurrent use.
       .def_property_readonly("bumper_recovery", [](const PyRobot& r) { return r.robot->options().bumper_recovery; },
                              "Whether the bumper reflex is on.");
 
+  // demo_sequence(frames, **options): the keywords of
+  // simulation::DemoSequenceOptions as declared (seed, width, height,
+  // objects; bind_options.h), help() from the declaration.
+  static const std::string demo_doc =
+      "The images of `robohop demo`'s synthetic sequence (BGR uint8), as its PNGs hold them; the\n"
+      "options as `robohop demo` takes them (simulation::DemoSequenceOptions):" +
+      OptionsHelp(PyOptions<simulation::DemoSequenceOptions>(Naming::kKeyword));
   s.def(
       "demo_sequence",
-      [](int frames, std::uint32_t seed, int width, int height) {
+      [](const py::object& frames, const py::kwargs& options) {
         simulation::DemoSequenceOptions o;
-        o.frames = frames;
-        o.seed = seed;
-        o.width = width;
-        o.height = height;
+        if (!frames.is_none()) SetField(o, "frames", frames, "frames");
+        SetFromKwargs(o, options, "sim.demo_sequence");
         CheckOptions(o, "invalid demo option");
         std::vector<cv::Mat> images;
         {
@@ -617,8 +622,7 @@ trajectory. One robot's state: not for concurrent use.
         for (const cv::Mat& im : images) out.append(MatCopy(im));
         return out;
       },
-      py::arg("frames") = 24, py::kw_only(), py::arg("seed") = 1, py::arg("width") = 320, py::arg("height") = 240,
-      "The images of `robohop demo`'s synthetic sequence (BGR uint8), as its PNGs hold them.");
+      py::arg("frames") = py::none(), demo_doc.c_str());
 }
 
 }  // namespace robohop::python

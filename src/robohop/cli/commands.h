@@ -55,6 +55,11 @@ struct MapCommand {
   std::vector<std::string> build_flags_given;
   int threads = 0;                  // 0: all hardware threads
   bool progress = true;
+  // The command's own option, declared (core/fields.h): --every.
+  template <class V>
+  void Describe(V& v) {
+    v(every, {.name = "every", .range = fields::In(1, 1000000), .doc = "with --bag: every N-th image from the first"});
+  }
 };
 Json RunMap(const MapCommand& command);
 
@@ -130,6 +135,12 @@ struct EvalLocalizationCommand {
   bool progress = true;
   std::string plot;                    // heatmap PNG of the grid ("" = none)
   std::string plot_metric = "segment";  // "segment" or "image" Recall@1
+  // The command's own options, declared (core/fields.h): --plot, --plot-metric.
+  template <class V>
+  void Describe(V& v) {
+    v(plot, {.name = "plot", .doc = "write the grid as a heatmap PNG (layers x thresholds)"});
+    v(plot_metric, {.name = "plot_metric", .doc = "heatmap of segment or image Recall@1", .choices = "segment|image"});
+  }
 };
 Json RunEvalLocalization(const EvalLocalizationCommand& command);
 
@@ -166,6 +177,18 @@ struct BenchCommand {
   bool masks = true;                  // synthetic: 36x24 px ellipse masks (realistic file size)
   std::string save_map;               // keep the saved map file here ("" = temp file, removed)
   double min_seconds = 0.5;           // repeat fast operations until this long; median reported
+  // The numbers, declared (core/fields.h): --synthetic-nodes,
+  // --nodes-per-frame, --dim, --seed, --min-seconds.
+  template <class V>
+  void Describe(V& v) {
+    using fields::In;
+    v(synthetic_nodes, {.name = "synthetic_nodes", .range = In(2, 1e8), .unit = "nodes",
+                        .doc = "synthetic map size (rounded up to whole frames); or --map"});
+    v(nodes_per_frame, {.name = "nodes_per_frame", .range = In(1, 100000), .doc = "synthetic: segments per frame"});
+    v(dim, {.name = "dim", .range = In(1, 65536), .doc = "synthetic: descriptor dimension"});
+    v(seed, {.name = "seed", .doc = "synthetic: random seed"});
+    v(min_seconds, {.name = "min_seconds", .range = In(0, 600), .unit = "s", .doc = "repeat fast operations until this long"});
+  }
 };
 Json RunBench(const BenchCommand& command);
 std::string FormatBench(const Json& result);

@@ -83,6 +83,11 @@ struct NavigateCommand {
   navigation::NavigatorOptions navigator;           // mode and controllers (the tuned defaults)
   // Called with each frame's JSON line (the CLI prints it); may be empty.
   std::function<void(const Json&)> on_frame;
+  // The run's own option, declared (core/fields.h): --max-steps.
+  template <class V>
+  void Describe(V& v) {
+    v(max_steps, {.name = "max_steps", .range = fields::In(1, 10000000), .unit = "frames", .doc = "most frames"});
+  }
 };
 // One frame of a navigate run: the Navigator's step as the report module
 // writes it, and in the simulator the robot's pose after it.

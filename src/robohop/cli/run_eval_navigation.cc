@@ -219,25 +219,6 @@ namespace robohop::cli {
 
 namespace {
 
-// The enum values of `items` (declared names, core/fields.h), "both"/"all"
-// expanded to every value, each once in the order first given; throws naming
-// `flag` for another name.
-template <class E>
-std::vector<E> Expand(const std::vector<std::string>& items, const std::string& flag) {
-  std::vector<E> out;
-  auto add = [&](E v) {
-    if (std::find(out.begin(), out.end(), v) == out.end()) out.push_back(v);
-  };
-  for (const std::string& item : items) {
-    if (item == "all" || item == "both") {
-      for (const auto& n : EnumNames(E{})) add(n.value);
-    } else {
-      add(fields::ParseEnum<E>(item, flag));
-    }
-  }
-  return out;
-}
-
 // The controller fields the ground-truth setting takes from the classical
 // one (the rest keep its own defaults: its match thresholds).
 constexpr const char* kBothSettings[] = {
@@ -269,27 +250,15 @@ void CopyFields(const S& from, S& to, std::span<const char* const> names) {
 
 std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
   auto c = std::make_shared<EvalNavigationCommand>();
-  auto seeds = std::make_shared<std::string>("1-10");
-  auto modes = std::make_shared<std::vector<std::string>>(std::vector<std::string>{"both"});
-  auto splits = std::make_shared<std::vector<std::string>>(std::vector<std::string>{"all"});
-  auto settings = std::make_shared<std::vector<std::string>>(std::vector<std::string>{"all"});
   auto* n = eval.add_subcommand("navigation",
                                 "Closed-loop navigation in the simulator: SR, SPL, soft SPL per setting, "
                                 "mode and split");
-  n->add_option("--seeds", *seeds, "World seeds: N, A-B or a comma list")->capture_default_str();
-  // --episodes, --max-steps, --success-distance, --output-dir (and today's
+  // --seeds (N, A-B or a comma list), --episodes, --modes (today's --mode;
+  // both), --splits (--split; all), --settings (--setting; all),
+  // --max-steps, --success-distance, --threads, --output-dir (and today's
   // --output), --trace (a switch), --random-turn-probability,
   // --bumper-recovery: NavigationEvalOptions::Describe.
   AddDeclaredFlags(*n, c->eval, {.switches = {"trace"}, .name_fields = true});
-  n->add_option("--mode", *modes, "continuous, discrete or both (repeatable, comma list)")
-      ->delimiter(',')->check(EnumNameCheck<navigation::ControllerMode>({"both"}))->capture_default_str();
-  n->add_option("--split", *splits, "easy (3 m), hard (5 m), full (teach start) or all")
-      ->delimiter(',')->check(CLI::IsMember({"easy", "hard", "full", "all"}))->capture_default_str();
-  n->add_option("--setting", *settings, "classical, ground-truth, random-walk or all")
-      ->delimiter(',')->check(CLI::IsMember({"classical", "ground-truth", "random-walk", "all"}))
-      ->capture_default_str();
-  n->add_option("--threads", c->eval.threads, "Worker threads (0: all hardware threads)")
-      ->check(CLI::Range(0, 1024))->capture_default_str();
   n->add_option_function<std::string>(
        "--match-threshold",
        [c](const std::string& t) {
@@ -326,21 +295,16 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
   n->add_flag("!--no-episodes", c->list_episodes, "Leave the per-episode array out of the JSON");
 
   auto y = std::make_shared<EvalYawCommand>();
-  auto yaw_modes = std::make_shared<std::vector<std::string>>(std::vector<std::string>{"continuous", "discrete"});
   auto* w = eval.add_subcommand("yaw", "Pure rotation on a panorama: turn to bring a goal segment to the "
                                        "image centre");
   w->add_option("panorama", y->panorama, "Equirectangular panorama image")->required();
-  // --trials, --seed, --max-steps, --dt, --tolerance, --trace (a switch):
-  // YawEvalOptions::Describe.
+  // --trials, --seed, --max-steps, --dt, --tolerance, --trace (a switch),
+  // --modes (today's --mode): YawEvalOptions::Describe.
   AddDeclaredFlags(*w, y->eval, {.switches = {"trace"}, .name_fields = true});
-  w->add_option("--frames", y->eval.split.frames, "Map views over the full turn")
-      ->check(CLI::Range(2, 3600))->capture_default_str();
-  w->add_option("--fov", y->eval.split.fov_deg, "View field of view (deg)")->check(CLI::Range(1.0, 170.0))
-      ->capture_default_str();
-  w->add_option("--width", y->eval.split.width, "View width")->check(CLI::Range(16, 8192))->capture_default_str();
-  w->add_option("--height", y->eval.split.height, "View height")->check(CLI::Range(16, 8192))->capture_default_str();
-  w->add_option("--mode", *yaw_modes, "continuous and/or discrete (comma list)")
-      ->delimiter(',')->check(EnumNameCheck<navigation::ControllerMode>())->capture_default_str();
+  // The mapping turn, PanoSplitOptions as declared (pano/pano.h): --frames
+  // (at least 2: YawEvalOptions::IsValid), --fov-deg (today's --fov),
+  // --width, --height, --pitch-deg, --first-yaw-deg.
+  AddDeclaredFlags(*w, y->eval.split, {.name_fields = true});
   AddNavigatorFlags(*w, y->eval.navigator,  // today's names of some fields kept beside the derived ones
                     {{"discrete.verify_frame_hops", "--verify-frame-hops"},
                      {"discrete.goal_align_min_matches", "--goal-align-min-matches"},
@@ -351,16 +315,11 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
   AddNavigationMapFlags(*w, y->eval.navigation_map);  // --layers, --stuff-*-fraction, --retriangulate
   AddKeypointFlags(*w, y->eval.build);  // the map's inter-image association (--keypoints, --association)
 
-  NestedAction nav_action{n, [c, seeds, modes, splits, settings, &json] {
-                            c->eval.seeds = ParseSeedList(*seeds);
-                            c->eval.modes = Expand<navigation::ControllerMode>(*modes, "--mode");
-                            c->eval.splits = Expand<NavigationSplit>(*splits, "--split");
-                            c->eval.settings = Expand<NavigationSetting>(*settings, "--setting");
+  NestedAction nav_action{n, [c, &json] {
                             CopyFields(c->eval.navigator, c->eval.navigator_ground_truth, kBothSettings);
                             return Emit(RunEvalNavigation(*c), json, FormatEvalNavigation);
                           }};
-  NestedAction yaw_action{w, [y, yaw_modes, &json] {
-                            y->eval.modes = Expand<navigation::ControllerMode>(*yaw_modes, "--mode");
+  NestedAction yaw_action{w, [y, &json] {
                             return Emit(RunEvalYaw(*y), json, FormatEvalYaw);
                           }};
   return {nav_action, yaw_action};

@@ -74,20 +74,19 @@ std::string ThresholdLabel(const Json& t) {
 }  // namespace
 
 std::vector<std::optional<float>> ParseInterThresholds(const std::vector<std::string>& items) {
-  std::vector<std::optional<float>> out;
-  for (const std::string& item : items) {
-    if (item == "none" || item == "off") {
-      out.push_back(std::nullopt);
-      continue;
-    }
-    std::size_t used = 0;
-    float v = 0;
-    try { v = std::stof(item, &used); } catch (const std::exception&) { used = 0; }
-    Require(used == item.size() && std::isfinite(v) && v >= -1.f && v <= 1.f,
-            "--inter-thresholds: '" + item + "' is neither 'none' nor a threshold in [-1, 1]");
-    out.push_back(v);
+  // LocalizationEvalOptions::inter_thresholds as declared (the flag's own parse).
+  LocalizationEvalOptions o;
+  std::string text;
+  for (const std::string& item : items) text += (text.empty() ? "" : ",") + item;
+  std::string error;
+  try {
+    fields::SetByName(o, "inter_thresholds", text);
+  } catch (const Error& e) {
+    error = e.what();
   }
-  return out;
+  if (error.empty()) fields::CheckField(o, "inter_thresholds", &error);
+  Require(error.empty(), "--inter-thresholds: " + error);
+  return o.inter_thresholds;
 }
 
 Json RunEvalLocalization(const EvalLocalizationCommand& c) {

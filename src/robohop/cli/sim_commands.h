@@ -42,6 +42,11 @@ struct SimTopDownCommand {
   double pixels_per_m = 40;
   bool teach_path = false;     // also draw the teach run's path
   simulation::TeachOptions teach;
+  // The drawing's own option, declared (core/fields.h): --pixels-per-m.
+  template <class V>
+  void Describe(V& v) {
+    v(pixels_per_m, {.name = "pixels_per_m", .range = fields::In(1, 400), .unit = "px/m", .doc = "scale"});
+  }
 };
 // Returns {"output", "seed", "width", "height", "objects"}.
 Json RunSimTopDown(const SimTopDownCommand& command);

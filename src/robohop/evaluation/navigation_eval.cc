@@ -33,50 +33,21 @@ bool NavigationEvalOptions::IsValid(std::string* error) const {
     if (error) *error = m;
     return false;
   };
-  // Each value one of the enum's declared names (core/fields.h).
-  auto members = [&]<class E>(const std::vector<E>& v, const char* what) {
-    if (v.empty()) return fail(std::string(what) + " must not be empty");
-    for (const E s : v)
-      if (std::none_of(EnumNames(s).begin(), EnumNames(s).end(), [&](const auto& n) { return n.value == s; }))
-        return fail(std::string(what) + ": unknown value " + std::to_string(static_cast<int>(s)));
-    return true;
-  };
   if (!fields::CheckRanges(*this, error)) return false;
   if (seeds.empty()) return fail("seeds must not be empty");
-  if (!members(modes, "modes")) return false;
-  if (!members(splits, "splits")) return false;
-  if (!members(settings, "settings")) return false;
-  if (threads < 0) return fail("threads must be >= 0");
+  if (modes.empty()) return fail("modes must not be empty");
+  if (splits.empty()) return fail("splits must not be empty");
+  if (settings.empty()) return fail("settings must not be empty");
   return world.IsValid(error) && camera.IsValid(error) && robot.IsValid(error) && teach.IsValid(error) &&
          build.IsValid(error) && navigation_map.IsValid(error) && navigator.IsValid(error) &&
          navigator_ground_truth.IsValid(error);
 }
 
 std::vector<std::uint32_t> ParseSeedList(const std::string& text) {
-  std::vector<std::uint32_t> seeds;
-  std::size_t pos = 0;
-  while (pos <= text.size()) {
-    const std::size_t comma = std::min(text.find(',', pos), text.size());
-    const std::string item = text.substr(pos, comma - pos);
-    try {
-      std::size_t used = 0;
-      const std::size_t dash = item.find('-', 1);
-      const unsigned long a = std::stoul(item.substr(0, dash), &used);
-      Require(used == (dash == std::string::npos ? item.size() : dash), "");
-      unsigned long b = a;
-      if (dash != std::string::npos) {
-        b = std::stoul(item.substr(dash + 1), &used);
-        Require(used == item.size() - dash - 1 && b >= a && b - a < 100000, "");
-      }
-      Require(b <= 0xffffffffUL, "");
-      for (unsigned long s = a; s <= b; ++s) seeds.push_back(static_cast<std::uint32_t>(s));
-    } catch (const std::exception&) {
-      throw Error("--seeds: bad item '" + item + "' (want N, A-B or a comma list)");
-    }
-    pos = comma + 1;
-  }
-  Require(!seeds.empty(), "--seeds: empty list");
-  return seeds;
+  NavigationEvalOptions o;
+  fields::SetByName(o, "seeds", text);  // the declared syntax: N, A-B, comma lists
+  Require(!o.seeds.empty(), "seeds: empty list");
+  return o.seeds;
 }
 
 namespace {

@@ -92,22 +92,29 @@ struct NavigationEvalOptions {
   navigation::NavigatorOptions navigator_ground_truth;
 
   NavigationEvalOptions();
-  // The scalar fields, once (core/fields.h); eval navigation's --episodes,
-  // --max-steps, --success-distance, --output-dir (today's --output),
-  // --trace (a switch), --random-turn-probability and --bumper-recovery
-  // derive from it. Not listed: seeds, modes, splits and settings (lists,
-  // checked by IsValid; the CLI's --seeds, --mode, --split, --setting),
-  // threads (how it runs, not what; the CLI's --threads), and the nested
-  // options, which eval navigation derives on their own (AddNavigatorFlags,
-  // AddNavigationMapFlags, the camera's and the robot's AddDeclaredFlags)
-  // or sets itself (world, teach, build, navigator_ground_truth).
+  // The fields, once (core/fields.h); eval navigation's --seeds (N, A-B or
+  // a comma list), --episodes, --modes (today's --mode; both = every mode),
+  // --splits (--split; all), --settings (--setting; all), --max-steps,
+  // --success-distance, --threads, --output-dir (today's --output), --trace
+  // (a switch), --random-turn-probability and --bumper-recovery derive from
+  // it. Not listed: the nested options, which eval navigation derives on
+  // their own (AddNavigatorFlags, AddNavigationMapFlags, the camera's and
+  // the robot's AddDeclaredFlags) or sets itself (world, teach, build,
+  // navigator_ground_truth).
   template <class V>
   void Describe(V& v) {
     using fields::Above, fields::In;
+    v(seeds, {.name = "seeds", .doc = "world seeds: N, A-B or a comma list", .spans = true});
     v(episodes, {.name = "episodes", .range = In(1, 10000), .doc = "episodes (goal objects) per seed"});
+    v(modes, {.name = "modes", .doc = "controllers (both: each)", .alias = "mode", .every = "both"});
+    v(splits, {.name = "splits", .doc = "starts: easy (3 m), hard (5 m), full (teach start) or all", .alias = "split",
+               .every = "all"});
+    v(settings, {.name = "settings", .doc = "perception: classical, ground-truth, random-walk or all",
+                 .alias = "setting", .every = "all"});
     v(max_steps, {.name = "max_steps", .range = In(1, 1000000), .unit = "steps", .doc = "step budget per episode"});
     v(success_distance, {.name = "success_distance", .range = Above(0), .unit = "m",
                          .doc = "success radius around the goal object"});
+    v(threads, {.name = "threads", .range = In(0, 1024), .doc = "worker threads (0: all hardware threads)"});
     v(output_dir, {.name = "output_dir", .doc = "write episodes.csv, episodes.json and failures/*.png here",
                    .alias = "output"});
     v(trace, {.name = "trace",
@@ -118,8 +125,9 @@ struct NavigationEvalOptions {
     v(bumper_recovery, {.name = "bumper_recovery",
                         .doc = "after a blocked translation, turn in place 3 steps and drive straight 3 steps"});
   }
-  // The declared ranges, then: seeds, modes, splits and settings not empty
-  // (each a declared name); threads >= 0; the nested options valid.
+  // The declared ranges (each mode, split and setting a declared name;
+  // threads in [0, 1024]), then: seeds, modes, splits and settings not
+  // empty; the nested options valid.
   bool IsValid(std::string* error) const;
 };
 

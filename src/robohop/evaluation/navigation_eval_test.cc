@@ -121,7 +121,15 @@ TEST(NavigationEval, SeedListsAndBadOptions) {
   o = NavigationEvalOptions{};
   o.settings = {static_cast<NavigationSetting>(7)};
   EXPECT_FALSE(o.IsValid(&error));
-  EXPECT_NE(error.find("settings: unknown value"), std::string::npos) << error;
+  EXPECT_EQ(error, "settings must be classical, ground-truth or random-walk, got 'unknown'");
+  // The seeds' text as the CLI gives it (the declared field: spans A-B).
+  fields::SetByName(o, "seeds", std::string("2-4,9"));
+  EXPECT_EQ(o.seeds, (std::vector<std::uint32_t>{2, 3, 4, 9}));
+  fields::SetByName(o, "modes", std::string("both"));
+  EXPECT_EQ(o.modes.size(), 2u);
+  fields::SetByName(o, "splits", std::string("hard,all"));
+  EXPECT_EQ(o.splits, (std::vector<NavigationSplit>{NavigationSplit::kHard, NavigationSplit::kEasy,
+                                                    NavigationSplit::kFull}));
 }
 
 // Settings, splits and modes are enums whose declared names are the ones
