@@ -5,6 +5,7 @@
 #include <set>
 #include <sstream>
 #include <tuple>
+#include <variant>
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
@@ -31,8 +32,59 @@ BenchCommand SmallBench() {
   return c;
 }
 
+// The typed report: each operation's timing and what it computed, the map's
+// sizes and the inputs' conventions.
+TEST(Bench, TypedReportOfASyntheticMap) {
+  const BenchReport r = RunBench(SmallBench());
+  EXPECT_EQ(r.source, "synthetic");
+  EXPECT_EQ(r.threads, 1);
+  ASSERT_EQ(r.operations.size(), 11u);
+  EXPECT_EQ(r.operations.front().name, "generate");
+  EXPECT_EQ(r.operations.back().name, "load_map");
+  EXPECT_EQ(r.map.nodes, 1000u);
+  EXPECT_EQ(r.map.frames, 20u);
+  EXPECT_EQ(r.map.dim, 32);
+  EXPECT_EQ(r.inputs.source_node, 0u);
+  EXPECT_EQ(r.inputs.target_node, 999u);
+  EXPECT_EQ(r.inputs.goal_frame, 19u);
+  EXPECT_EQ(r.inputs.goal_nodes, 50u);
+  EXPECT_EQ(r.inputs.query_nodes, 50);
+  EXPECT_FALSE(r.rebuilt_edges_match_stored);  // only for a map file
+  EXPECT_TRUE(r.map_file.empty());
+  EXPECT_GT(r.peak_rss_bytes, 0.0);
+  ASSERT_NE(r.Find("build_edges"), nullptr);
+  EXPECT_EQ(r.Find("no such operation"), nullptr);
+  const auto& edges = std::get<BenchOperation::Edges>(r.Find("build_edges")->result);
+  EXPECT_EQ(edges.intra_edges, r.map.intra_edges);
+  EXPECT_EQ(edges.inter_edges, r.map.inter_edges);
+  const auto& dt = std::get<BenchOperation::Plan>(r.Find("plan_intra-dt")->result);
+  EXPECT_EQ(dt.status, PlanResult::Status::kFound);
+  EXPECT_GT(dt.path_nodes, 0u);
+  const auto& d = std::get<BenchOperation::Distances>(r.Find("distances_to_goal")->result);
+  EXPECT_EQ(d.reached, 1000u);
+  EXPECT_LE(d.source, dt.cost);
+  const auto& hits = std::get<BenchOperation::Retrieval>(r.Find("retrieval")->result).hits;
+  ASSERT_EQ(hits.size(), 50u);
+  EXPECT_EQ(hits.front(), static_cast<int>(r.inputs.query_frame) * 50);
+  EXPECT_TRUE(std::holds_alternative<std::monostate>(r.Find("save_map")->result));
+  for (const BenchOperation& op : r.operations) {
+    EXPECT_GE(op.time.runs, 1) << op.name;
+    EXPECT_EQ(op.nodes, 1000.0) << op.name;
+  }
+  // The JSON is written from it.
+  const Json j = ResultJson(r);
+  EXPECT_EQ(j["operations"].size(), r.operations.size());
+  EXPECT_EQ(Op(j, "retrieval")["result"]["hits"], hits);
+  EXPECT_EQ(Op(j, "retrieval")["result"]["queries"], 50);
+  EXPECT_EQ(Op(j, "plan_intra-dt")["result"]["status"], "found");
+  EXPECT_EQ(Op(j, "load_map")["result"], Json::object());
+  EXPECT_EQ(j["peak_rss_bytes"].get<double>(), r.peak_rss_bytes);
+  EXPECT_FALSE(j.contains("rebuilt_edges_match_stored"));
+}
+
 TEST(Bench, SyntheticMapReportsEveryOperation) {
-  const Json r = RunBench(SmallBench());
+  const BenchReport report = RunBench(SmallBench());
+  const Json r = ResultJson(report);
   for (const char* name : {"generate", "build_edges", "aggregate_2_layers", "planner_build_intra-dt",
                            "plan_intra-dt", "planner_build_intra-all", "plan_intra-all",
                            "distances_to_goal", "retrieval", "save_map", "load_map"}) {
@@ -74,7 +126,7 @@ TEST(Bench, SyntheticMapReportsEveryOperation) {
   // A 32-dim float descriptor alone is 128 bytes per node; masks add more.
   EXPECT_GT(r["map"]["file_bytes_per_node"].get<double>(), 128.0);
   EXPECT_GT(r["map"]["in_memory_bytes_per_node"].get<double>(), 128.0);
-  EXPECT_FALSE(FormatBench(r).empty());
+  EXPECT_NE(FormatBench(report).find("bench (synthetic, one thread): 20 frames, 1000 nodes"), std::string::npos);
 }
 
 TEST(Bench, RejectsBadArguments) {
@@ -97,20 +149,24 @@ TEST(BenchAndExport, SavedMapExportsWithPlanIds) {
   testing::TempDir tmp;
   BenchCommand c = SmallBench();
   c.save_map = tmp.File("m.db");
-  const Json synthetic = RunBench(c);
+  const Json synthetic = ResultJson(RunBench(c));
   EXPECT_THROW(RunBench(c), Error);  // --save-map never overwrites
 
   BenchCommand on_file;
   on_file.map = c.save_map;
   on_file.min_seconds = 0;
-  const Json real = RunBench(on_file);
+  const BenchReport real_report = RunBench(on_file);
+  EXPECT_EQ(real_report.rebuilt_edges_match_stored, std::optional<bool>(true));
+  EXPECT_EQ(real_report.source, c.save_map);
+  EXPECT_EQ(real_report.operations.front().name, "load_input");
+  const Json real = ResultJson(real_report);
   EXPECT_TRUE(real["rebuilt_edges_match_stored"].get<bool>());
   EXPECT_EQ(Op(real, "plan_intra-dt")["result"]["cost"],
             Op(synthetic, "plan_intra-dt")["result"]["cost"]);
   EXPECT_EQ(Op(real, "distances_to_goal")["result"], Op(synthetic, "distances_to_goal")["result"]);
 
-  const Json ex = RunExport({c.save_map, tmp.File("m.edgelist"), ""});
-  EXPECT_EQ(ex["format"], "edgelist");
+  const ExportReport ex = RunExport({c.save_map, tmp.File("m.edgelist"), ""});
+  EXPECT_EQ(ex.format, ExportFormat::kEdgelist);
   std::set<std::tuple<std::uint32_t, std::uint32_t, std::string, int>> edges;
   std::ifstream in(tmp.File("m.edgelist"));
   std::string line;
@@ -147,15 +203,15 @@ TEST(BenchAndExport, SavedMapExportsWithPlanIds) {
   }
 
   for (const char* name : {"m.graphml", "m.npz"}) {
-    const Json r = RunExport({c.save_map, tmp.File(name), ""});
-    EXPECT_GT(r["bytes"].get<std::size_t>(), 1000u) << name;
+    const ExportReport r = RunExport({c.save_map, tmp.File(name), ""});
+    EXPECT_GT(r.bytes, 1000u) << name;
   }
-  EXPECT_EQ(RunExport({c.save_map, tmp.File("x.out"), "npz"})["format"], "npz");
+  EXPECT_EQ(RunExport({c.save_map, tmp.File("x.out"), "npz"}).format, ExportFormat::kNpz);
   EXPECT_THROW(RunExport({c.save_map, tmp.File("x.out"), ""}), Error);
   EXPECT_THROW(RunExport({c.save_map, tmp.File("x.out"), "gexf"}), Error);
   // Without --output: the map's path with the format's extension.
-  const Json by_format = RunExport({c.save_map, "", "graphml"});
-  EXPECT_EQ(by_format["output"], tmp.File("m.graphml"));
+  const ExportReport by_format = RunExport({c.save_map, "", "graphml"});
+  EXPECT_EQ(by_format.output, tmp.File("m.graphml"));
   EXPECT_THROW(RunExport({c.save_map, "", ""}), Error);
 }
 
@@ -214,7 +270,7 @@ TEST(PeerOps, AgreesWithRobohopOnASmallMap) {
   testing::TempDir tmp;
   BenchCommand c = SmallBench();
   c.save_map = tmp.File("m.db");
-  const Json ours = RunBench(c);
+  const Json ours = ResultJson(RunBench(c));
   RunExport({c.save_map, tmp.File("m.npz"), ""});
   const std::string cmd = std::string("/usr/bin/python3 ") + ROBOHOP_SOURCE_DIR +
                           "/bench/peer/peer_ops.py " + tmp.File("m.npz") +

@@ -87,13 +87,31 @@ TEST(Demo, RunsEndToEnd) {
   DemoCommand c;
   c.output_dir = tmp.File("demo");
   c.demo.frames = 12;
-  const Json r = RunDemo(c);
-  EXPECT_EQ(r["map"]["frames"], 12);
-  EXPECT_EQ(r["plan"]["status"], "found");
-  EXPECT_EQ(r["plan"]["nodes"][0]["frame"], 0);
-  EXPECT_EQ(r["plan"]["nodes"].back()["frame"], 11);
-  for (const auto& f : r["figures"]) EXPECT_FALSE(cv::imread(f.get<std::string>()).empty()) << f;
-  EXPECT_FALSE(FormatDemo(r).empty());
+  const DemoReport r = RunDemo(c);
+  // The typed report: the map built, the plan across it, the figures.
+  EXPECT_EQ(r.images, tmp.File("demo/images"));
+  EXPECT_EQ(r.map.summary.frames, 12u);
+  EXPECT_EQ(r.map.map, tmp.File("demo/demo.db"));
+  ASSERT_TRUE(r.plan.graph);
+  EXPECT_EQ(r.plan.graph->NumNodes(), r.map.summary.nodes);
+  ASSERT_EQ(r.plan.plan.status, PlanResult::Status::kFound);
+  ASSERT_FALSE(r.plan.plan.nodes.empty());
+  EXPECT_EQ(r.plan.graph->nodes[r.plan.plan.nodes.front().value].frame.value, 0u);
+  EXPECT_EQ(r.plan.graph->nodes[r.plan.plan.nodes.back().value].frame.value, 11u);
+  EXPECT_GT(r.start_object, 0);
+  EXPECT_GT(r.goal_object, 0);
+  EXPECT_NE(r.start_object, r.goal_object);
+  ASSERT_EQ(r.figures.size(), 3u);
+  for (const std::string& f : r.figures) EXPECT_FALSE(cv::imread(f).empty()) << f;
+  // The JSON and the text are written from it.
+  const Json j = ResultJson(r);
+  EXPECT_EQ(j["map"]["frames"], 12);
+  EXPECT_EQ(j["plan"]["status"], "found");
+  EXPECT_EQ(j["plan"]["nodes"][0]["frame"], 0);
+  EXPECT_EQ(j["plan"]["nodes"].back()["frame"], 11);
+  EXPECT_EQ(j["start_object"], r.start_object);
+  EXPECT_EQ(j["figures"], r.figures);
+  EXPECT_NE(FormatDemo(r).find("rendered 12 synthetic frames into " + r.images), std::string::npos);
   // Running it again over the same folder replaces the map.
   EXPECT_NO_THROW(RunDemo(c));
 }
@@ -113,12 +131,14 @@ TEST(GardensPoint, MapInfoPlanDrawLocalize) {
   m.inputs = {shared + "/data/gardens_point/day_left"};
   m.output = tmp.File("gp.db");
   m.progress = false;
-  RunMap(m);
-  const Json info = RunInfo({m.output});
-  EXPECT_EQ(info["frames"], 200);
-  EXPECT_GT(info["nodes"].get<int>(), 200 * 10);
-  EXPECT_GT(info["inter_edges"].get<int>(), 200);
-  EXPECT_GT(info["intra_edges"].get<int>(), 200 * 10);
+  const MapReport mapped = RunMap(m);
+  EXPECT_EQ(mapped.added_frames, 200u);
+  const InfoReport info = RunInfo({m.output});
+  EXPECT_EQ(info.summary.frames, 200u);
+  EXPECT_EQ(info.summary.nodes, mapped.summary.nodes);
+  EXPECT_GT(info.summary.nodes, 200u * 10);
+  EXPECT_GT(info.summary.inter_edges, 200u);
+  EXPECT_GT(info.summary.intra_edges, 200u * 10);
 
   PlanCommand p;
   p.map = m.output;
@@ -142,13 +162,12 @@ TEST(GardensPoint, MapInfoPlanDrawLocalize) {
   for (int i : {20, 100, 180})
     l.images.push_back(shared + "/data/gardens_point/day_right/" + fmt::format("Image{:03d}.jpg", i));
   l.progress = false;
-  const Json loc = RunLocalize(l);
-  ASSERT_EQ(loc["images"].size(), 3u);
+  const LocalizeReport loc = RunLocalize(l);
+  ASSERT_EQ(loc.images.size(), 3u);
   int close = 0;
   const int truth[] = {20, 100, 180};
   for (int i = 0; i < 3; ++i)
-    if (!loc["images"][i]["frame"].is_null() &&
-        std::abs(loc["images"][i]["frame"].get<int>() - truth[i]) <= 5) ++close;
+    if (loc.images[i].frame && std::abs(static_cast<int>(loc.images[i].frame->value) - truth[i]) <= 5) ++close;
   EXPECT_GE(close, 2);
 }
 

@@ -51,6 +51,37 @@ TEST(PanoCli, WritesNumberedFramesAndJson) {
   EXPECT_NE(missing.err.find("nope.png"), std::string::npos) << missing.err;
 }
 
+// RunPano's typed report: the split as written, which the JSON and the text
+// are written from.
+TEST(PanoCli, TypedReportOfTheSplit) {
+  testing::TempDir tmp;
+  cv::Mat pano(128, 256, CV_8UC3);
+  cv::randu(pano, cv::Scalar::all(0), cv::Scalar::all(255));
+  cv::imwrite(tmp.File("p.png"), pano);
+  cli::PanoCommand c;
+  c.panorama = tmp.File("p.png");
+  c.output_dir = tmp.File("out");
+  c.split.frames = 4;
+  c.split.width = 32;
+  c.split.height = 24;
+  c.split.first_yaw_deg = 10;
+  const cli::PanoReport r = cli::RunPano(c);
+  EXPECT_EQ(r.panorama, c.panorama);
+  EXPECT_EQ(r.json, (fs::path(c.output_dir) / "pano.json").string());
+  EXPECT_EQ(r.options.width, 32);
+  EXPECT_EQ(r.split.pano_size, cv::Size(256, 128));
+  ASSERT_EQ(r.split.views.size(), 4u);
+  EXPECT_DOUBLE_EQ(r.split.views[1].yaw_deg, 100.0);
+  ASSERT_EQ(r.split.files.size(), 4u);
+  EXPECT_EQ(r.split.files[3], "frame_003.png");
+  const cli::Json j = cli::ResultJson(r);
+  EXPECT_EQ(j["frames"][3]["path"], (fs::path(c.output_dir) / "frame_003.png").string());
+  EXPECT_DOUBLE_EQ(j["frames"][1]["yaw_deg"].get<double>(), 100.0);
+  EXPECT_EQ(j["pano_width"], 256);
+  EXPECT_EQ(j["width"], 32);
+  EXPECT_NE(cli::FormatPano(r).find("4 frames of 32x24 px"), std::string::npos) << cli::FormatPano(r);
+}
+
 // The paper's PanoContext setting on the real panorama: frames, a map that
 // closes the loop, and plans drawn around the panorama.
 TEST(PanoCli, RealPanoramaMapClosesTheLoopAndPlansDraw) {
@@ -100,8 +131,8 @@ TEST(PanoCli, RealPanoramaMapClosesTheLoopAndPlansDraw) {
   EXPECT_NE(r.err.find("pano.json"), std::string::npos) << r.err;
 }
 
-TEST(EvalAssociationCli, JsonContractOnAKnownAnswer) {
-  testing::TempDir tmp;
+// tmp/set: two views of a red box (instance 1) and a blue disc (2).
+void WriteBoxAndDiscSet(const testing::TempDir& tmp) {
   fs::create_directories(tmp.path() / "set" / "images");
   fs::create_directories(tmp.path() / "set" / "instances");
   // Two views of a red box (1) and a blue disc (2), at other places.
@@ -117,6 +148,11 @@ TEST(EvalAssociationCli, JsonContractOnAKnownAnswer) {
     cv::imwrite(tmp.File("set/instances/v" + std::to_string(v) + ".png"), ids);
   }
   std::ofstream(tmp.File("set/categories.json")) << R"({"1": "box", "2": "ball"})";
+}
+
+TEST(EvalAssociationCli, JsonContractOnAKnownAnswer) {
+  testing::TempDir tmp;
+  WriteBoxAndDiscSet(tmp);
   CliRun r = RunRobohop("eval association " + tmp.File("set") + " --json", tmp);
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = r.Json();
@@ -131,6 +167,39 @@ TEST(EvalAssociationCli, JsonContractOnAKnownAnswer) {
   r = RunRobohop("eval association " + tmp.File("set"), tmp);
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("categories.json"), std::string::npos) << r.err;
+}
+
+// RunEvalAssociation's typed report: the evaluation's counts and rows,
+// which the JSON and the text are written from.
+TEST(EvalAssociationCli, TypedReportOnAKnownAnswer) {
+  testing::TempDir tmp;
+  WriteBoxAndDiscSet(tmp);
+  cli::EvalAssociationCommand c;
+  c.dataset = tmp.File("set");
+  c.matches = true;
+  c.threads = 1;
+  c.progress = false;
+  cli::EvalAssociationReport r = cli::RunEvalAssociation(c);
+  EXPECT_EQ(r.dataset, c.dataset);
+  EXPECT_TRUE(r.matches);
+  EXPECT_EQ(r.options.min_iou, c.eval.min_iou);
+  EXPECT_EQ(r.result.images, 2u);
+  EXPECT_EQ(r.result.segments, 4u);
+  EXPECT_EQ(r.result.instances, 2u);
+  EXPECT_EQ(r.result.categories, 2u);
+  ASSERT_EQ(r.result.descriptors.size(), 1u);
+  EXPECT_DOUBLE_EQ(r.result.descriptors[0].instance_accuracy, 1.0);
+  EXPECT_DOUBLE_EQ(r.result.descriptors[0].category_accuracy, 1.0);
+  EXPECT_EQ(r.result.descriptors[0].matches.size(), 4u);
+  const cli::Json j = cli::ResultJson(r);
+  EXPECT_EQ(j["dataset"], c.dataset);
+  EXPECT_EQ(j["segments"], 4);
+  EXPECT_EQ(j["descriptor"], r.result.descriptors[0].descriptor);
+  EXPECT_EQ(j["results"][0]["matches"].size(), 4u);
+  EXPECT_EQ(j["inter_edges"]["total"], r.result.edges.total);
+  EXPECT_NE(cli::FormatEvalAssociation(r).find("100.00%"), std::string::npos);
+  r.matches = false;  // the per-segment matches only when asked for
+  EXPECT_FALSE(cli::ResultJson(r)["results"][0].contains("matches"));
 }
 
 TEST(EvalLocalizationCli, ThresholdSweepTableJsonAndHeatmap) {
@@ -171,6 +240,51 @@ TEST(EvalLocalizationCli, ThresholdSweepTableJsonAndHeatmap) {
   r = RunRobohop(base + " --inter-thresholds none,1.5", tmp);
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("1.5"), std::string::npos) << r.err;
+}
+
+// RunEvalLocalization's typed report: the rows of the sweep, which the
+// JSON's results and grid and the text table are written from.
+TEST(EvalLocalizationCli, TypedReportOfASweep) {
+  testing::TempDir tmp;
+  simulation::DemoSequenceOptions demo;
+  demo.frames = 8;
+  const auto images = simulation::RenderDemoSequence(demo);
+  fs::create_directories(tmp.path() / "map");
+  fs::create_directories(tmp.path() / "query");
+  for (std::size_t i = 0; i < images.size(); ++i)
+    cv::imwrite(tmp.File((i % 2 ? "query/q" : "map/m") + std::to_string(10 + i) + ".png"), images[i]);
+  cli::EvalLocalizationCommand c;
+  c.map_images = {tmp.File("map")};
+  c.query_images = {tmp.File("query")};
+  c.eval.radius = 1;
+  c.eval.layers = {0, 2};
+  c.eval.inter_thresholds = {std::nullopt, 0.9f};
+  c.plot = tmp.File("heat.png");
+  c.threads = 1;
+  c.progress = false;
+  const cli::EvalLocalizationReport r = cli::RunEvalLocalization(c);
+  EXPECT_EQ(r.map_images, 4u);
+  EXPECT_EQ(r.query_images, 4u);
+  EXPECT_EQ(r.options.layers, c.eval.layers);
+  EXPECT_EQ(r.plot, c.plot);
+  ASSERT_EQ(r.rows.size(), 4u);  // settings x layers
+  EXPECT_EQ(r.rows[1].layers, 2);
+  EXPECT_FALSE(r.rows[1].inter_threshold);
+  EXPECT_TRUE(r.rows[2].inter);
+  ASSERT_TRUE(r.rows[2].inter_threshold);
+  EXPECT_FLOAT_EQ(*r.rows[2].inter_threshold, 0.9f);
+  for (const LocalizationEvalRow& row : r.rows) {
+    EXPECT_EQ(row.query_images, 4u);
+    EXPECT_GE(row.segment_recall_at_1, 0.0);
+    EXPECT_LE(row.segment_recall_at_1, 1.0);
+  }
+  const cli::Json j = cli::ResultJson(r);
+  EXPECT_EQ(j["results"].size(), 4u);
+  EXPECT_EQ(j["grid"]["segment_recall_at_1"][1][0].get<double>(), r.rows[1].segment_recall_at_1);
+  EXPECT_EQ(j["grid"]["image_recall_at_1"][0][1].get<double>(), r.rows[2].image_recall_at_1);
+  EXPECT_DOUBLE_EQ(j["inter_thresholds"][1].get<double>(), 0.9);
+  EXPECT_EQ(j["plot"], c.plot);
+  EXPECT_NE(cli::FormatEvalLocalization(r).find("none    0.90"), std::string::npos) << cli::FormatEvalLocalization(r);
 }
 
 TEST(PanoCli, HelpOnTheNewSubcommands) {

@@ -9,8 +9,12 @@
 
 namespace robohop::cli {
 
-Json RunEvalAssociation(const EvalAssociationCommand& c) {
-  AssociationEvalOptions options = c.eval;
+EvalAssociationReport RunEvalAssociation(const EvalAssociationCommand& c) {
+  EvalAssociationReport out;
+  out.dataset = c.dataset;
+  out.matches = c.matches;
+  AssociationEvalOptions& options = out.options;
+  options = c.eval;
   for (const std::string& dir : c.compare_npy) {
     DescriberOptions d;
     d.method = DescriberMethod::kNpy;
@@ -19,7 +23,7 @@ Json RunEvalAssociation(const EvalAssociationCommand& c) {
   }
   RequireValid(options, "invalid option");
   std::unique_ptr<ProgressBar> bar;  // made once the image count is known
-  const AssociationEvalResult r = EvaluateAssociationDataset(
+  out.result = EvaluateAssociationDataset(
       c.dataset, options,
       [&](std::size_t done, std::size_t total) {
         if (!bar) bar = std::make_unique<ProgressBar>("processing", total, c.progress ? -1 : 0);
@@ -28,8 +32,14 @@ Json RunEvalAssociation(const EvalAssociationCommand& c) {
       },
       c.threads);
   if (bar) bar->Finish();
+  return out;
+}
+
+Json ResultJson(const EvalAssociationReport& report) {
+  const AssociationEvalResult& r = report.result;
+  const AssociationEvalOptions& options = report.options;
   Json out;
-  out["dataset"] = c.dataset;
+  out["dataset"] = report.dataset;
   out["images"] = r.images;
   out["segments"] = r.segments;
   out["segments_total"] = r.segments_total;
@@ -41,12 +51,12 @@ Json RunEvalAssociation(const EvalAssociationCommand& c) {
   out["min_iou"] = options.min_iou;
   out["min_area_fraction"] = options.min_area_fraction;
   Json results = Json::array();
-  for (const auto& d : r.descriptors) {
+  for (const AssociationDescriptorResult& d : r.descriptors) {
     Json row = {{"descriptor", d.descriptor}, {"instance_accuracy", d.instance_accuracy},
                 {"category_accuracy", d.category_accuracy}, {"segments", r.segments}};
-    if (c.matches) {
+    if (report.matches) {
       Json m = Json::array();
-      for (const auto& a : d.matches)
+      for (const AssociationMatch& a : d.matches)
         m.push_back({{"image", a.image}, {"segment", a.segment}, {"instance", a.instance}, {"iou", a.iou},
                      {"match_image", a.match_image}, {"match_segment", a.match_segment},
                      {"match_instance", a.match_instance}, {"similarity", a.similarity},
@@ -56,9 +66,12 @@ Json RunEvalAssociation(const EvalAssociationCommand& c) {
     results.push_back(row);
   }
   out["results"] = results;
-  out["descriptor"] = r.descriptors.front().descriptor;
-  out["instance_accuracy"] = r.descriptors.front().instance_accuracy;
-  out["category_accuracy"] = r.descriptors.front().category_accuracy;
+  if (!r.descriptors.empty()) {  // the build's describer (always evaluated)
+    const AssociationDescriptorResult& first = r.descriptors.front();
+    out["descriptor"] = first.descriptor;
+    out["instance_accuracy"] = first.instance_accuracy;
+    out["category_accuracy"] = first.category_accuracy;
+  }
   out["build_options"] = Json::parse(options.build.ToJson());
   out["inter_edges"] = {{"association", AssociationName(options.build.graph.association)},
                         {"total", r.edges.total},
@@ -69,24 +82,23 @@ Json RunEvalAssociation(const EvalAssociationCommand& c) {
   return out;
 }
 
-std::string FormatEvalAssociation(const Json& r) {
+std::string FormatEvalAssociation(const EvalAssociationReport& report) {
+  const AssociationEvalResult& r = report.result;
+  const AssociationEvalOptions& o = report.options;
   std::string out = fmt::format(
       "{} images: {} segments evaluated ({} instances, {} categories; of {} segments, {} under {:g}% of the "
       "image, {} without an instance at IoU >= {:g})\n",
-      r["images"].get<std::size_t>(), r["segments"].get<std::size_t>(), r["instances"].get<std::size_t>(),
-      r["categories"].get<std::size_t>(), r["segments_total"].get<std::size_t>(),
-      r["segments_small"].get<std::size_t>(), 100 * r["min_area_fraction"].get<double>(),
-      r["segments_unassigned"].get<std::size_t>(), r["min_iou"].get<double>());
+      r.images, r.segments, r.instances, r.categories, r.segments_total, r.segments_small,
+      100 * o.min_area_fraction, r.segments_unassigned, o.min_iou);
   out += fmt::format("{:<24}  {:>17}  {:>17}\n", "descriptor", "instance top-1", "category top-1");
-  for (const auto& row : r["results"])
-    out += fmt::format("{:<24}  {:>16.2f}%  {:>16.2f}%\n", row["descriptor"].get<std::string>(),
-                       100 * row["instance_accuracy"].get<double>(), 100 * row["category_accuracy"].get<double>());
-  const Json& e = r["inter_edges"];
+  for (const AssociationDescriptorResult& d : r.descriptors)
+    out += fmt::format("{:<24}  {:>16.2f}%  {:>16.2f}%\n", d.descriptor, 100 * d.instance_accuracy,
+                       100 * d.category_accuracy);
+  const AssociationEvalResult::Edges& e = r.edges;
   out += fmt::format(
       "inter-image edges ({} association): {} edges, {} between evaluated segments, {:.2f}% of those join one "
       "instance ({:.3f} correct edges per evaluated segment)\n",
-      e["association"].get<std::string>(), e["total"].get<std::size_t>(), e["judged"].get<std::size_t>(),
-      100 * e["precision"].get<double>(), e["correct_per_segment"].get<double>());
+      AssociationName(o.build.graph.association), e.total, e.judged, 100 * e.precision, e.correct_per_segment);
   return out;
 }
 

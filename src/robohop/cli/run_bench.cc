@@ -24,30 +24,19 @@ namespace {
 using internal::Measure;
 using internal::Measured;
 
-class Report {
+// Records each timed operation, and the process's peak RSS after it.
+class Recorder {
  public:
-  explicit Report(std::size_t nodes) : nodes_(static_cast<double>(std::max<std::size_t>(nodes, 1))) {}
-  void Add(const std::string& name, const Measured& m, Json result = Json::object()) {
-    ops_.push_back({{"name", name},
-                    {"seconds", m.seconds},
-                    {"median_seconds", m.median_seconds},
-                    {"first_seconds", m.first_seconds},
-                    {"seconds_per_node", m.seconds / nodes_},
-                    {"runs", m.runs},
-                    {"peak_rss_delta_bytes", m.peak_rss_delta},
-                    {"peak_rss_delta_bytes_per_node", m.peak_rss_delta / nodes_},
-                    {"peak_exact", m.peak_exact},
-                    {"result", std::move(result)}});
-    peak_ = std::max(peak_, internal::PeakRssBytes());
+  explicit Recorder(BenchReport* report) : report_(report) {}
+  void Add(const std::string& name, const Measured& m, BenchOperation::Result result = {}) {
+    report_->operations.push_back({name, m, nodes_, std::move(result)});
+    report_->peak_rss_bytes = std::max(report_->peak_rss_bytes, internal::PeakRssBytes());
   }
   void SetNodes(std::size_t nodes) { nodes_ = static_cast<double>(std::max<std::size_t>(nodes, 1)); }
-  Json ops() const { return ops_; }
-  double peak() const { return peak_; }
 
  private:
-  double nodes_;
-  Json ops_ = Json::array();
-  double peak_ = 0;
+  BenchReport* report_;
+  double nodes_ = 1;
 };
 
 void AddEllipseMasks(TopologicalMap* map) {
@@ -69,15 +58,15 @@ std::vector<std::pair<std::uint32_t, std::uint32_t>> EndpointPairs(std::vector<E
 
 }  // namespace
 
-Json RunBench(const BenchCommand& c) {
+BenchReport RunBench(const BenchCommand& c) {
   const bool synthetic = c.map.empty();
   Require(synthetic != (c.synthetic_nodes == 0),
           "give exactly one of --map and --synthetic-nodes");
   Require(c.min_seconds >= 0, "--min-seconds must be >= 0");
   TopologicalMap map;
-  GraphOptions graph;
-  Report report(0);
-  Json out;
+  BenchReport out;
+  GraphOptions& graph = out.inputs.graph;
+  Recorder report(&out);
   if (synthetic) {
     Require(c.nodes_per_frame >= 1, "--nodes-per-frame must be >= 1");
     Require(c.dim >= 1, "--dim must be >= 1");
@@ -97,12 +86,12 @@ Json RunBench(const BenchCommand& c) {
                  map = MakeSyntheticMap(o);
                  if (c.masks) AddEllipseMasks(&map);
                }, 0, 1));
-    out["source"] = "synthetic";
+    out.source = "synthetic";
   } else {
     report.Add("load_input", Measure([&] { map = LoadMap(c.map); }, 0, 1));
     // Maps that record no build options (synthetic ones) used the defaults.
     graph = BuildOptionsOf(map).graph;
-    out["source"] = c.map;
+    out.source = c.map;
   }
   report.SetNodes(map.NumNodes());
   Require(map.NumFrames() >= 2, "bench: the map needs at least two frames");
@@ -120,12 +109,11 @@ Json RunBench(const BenchCommand& c) {
     std::vector<Edge> inter = BuildInterEdges(map, graph);
     built.insert(built.end(), inter.begin(), inter.end());
   }, c.min_seconds);
-  report.Add("build_edges", build,
-             {{"intra_edges", intra_count}, {"inter_edges", built.size() - intra_count}});
+  report.Add("build_edges", build, BenchOperation::Edges{intra_count, built.size() - intra_count});
   if (synthetic) {
     map.edges = std::move(built);
   } else {
-    out["rebuilt_edges_match_stored"] = EndpointPairs(built) == EndpointPairs(map.edges);
+    out.rebuilt_edges_match_stored = EndpointPairs(built) == EndpointPairs(map.edges);
     built = {};
   }
 
@@ -138,7 +126,7 @@ Json RunBench(const BenchCommand& c) {
   }, c.min_seconds);
   h2_checksum = h.back().cast<double>().sum();
   h = {};
-  report.Add("aggregate_2_layers", aggregate, {{"h2_sum", h2_checksum}});
+  report.Add("aggregate_2_layers", aggregate, BenchOperation::Aggregation{h2_checksum});
 
   const std::pair<NodeId, NodeId> first = map.FrameNodes(FrameId(0));
   const std::pair<NodeId, NodeId> last = map.FrameNodes(FrameId(last_frame));
@@ -155,10 +143,7 @@ Json RunBench(const BenchCommand& c) {
                }, c.min_seconds));
     PlanResult plan;
     const Measured m = Measure([&] { plan = planner->Plan({source}, {target}); }, c.min_seconds);
-    report.Add("plan_" + name, m,
-               {{"status", plan.status == PlanResult::Status::kFound ? "found" : "unreachable"},
-                {"cost", plan.cost},
-                {"path_nodes", plan.nodes.size()}});
+    report.Add("plan_" + name, m, BenchOperation::Plan{plan.status, plan.cost, plan.nodes.size()});
     if (mode == PlanMode::kIntraDt) dt = std::move(planner);
   }
 
@@ -175,8 +160,8 @@ Json RunBench(const BenchCommand& c) {
     dist_max = std::max(dist_max, d);
   }
   report.Add("distances_to_goal", distances,
-             {{"reached", reached}, {"sum", dist_sum}, {"max", dist_max},
-              {"source", dist[source.value] == Planner::kUnreachable ? -1 : dist[source.value]}});
+             BenchOperation::Distances{reached, dist_sum, dist_max,
+                                       dist[source.value] == Planner::kUnreachable ? -1 : dist[source.value]});
 
   const FrameId query_frame(last_frame / 2);
   const auto [q_lo, q_hi] = map.FrameNodes(query_frame);
@@ -184,9 +169,9 @@ Json RunBench(const BenchCommand& c) {
   std::vector<RetrievalHit> hits;
   const Measured retrieval =
       Measure([&] { hits = RetrieveBest(queries, map.descriptors); }, c.min_seconds);
-  Json hit_ids = Json::array();
-  for (const RetrievalHit& h : hits) hit_ids.push_back(h.index);
-  report.Add("retrieval", retrieval, {{"queries", hits.size()}, {"hits", hit_ids}});
+  BenchOperation::Retrieval retrieved;
+  for (const RetrievalHit& h : hits) retrieved.hits.push_back(h.index);
+  report.Add("retrieval", retrieval, std::move(retrieved));
 
   const bool keep = !c.save_map.empty();
   const std::string path = keep ? c.save_map
@@ -198,63 +183,123 @@ Json RunBench(const BenchCommand& c) {
   report.Add("load_map", Measure([&] { TopologicalMap back = LoadMap(path); }, 0, 1));
   if (!keep) fs::remove(path);
 
-  const double n = static_cast<double>(map.NumNodes());
-  const double mem = static_cast<double>(internal::MapMemoryBytes(map));
-  out["map"] = {{"frames", map.NumFrames()},
-                {"nodes", map.NumNodes()},
-                {"intra_edges", map.CountEdges(EdgeType::kIntra)},
-                {"inter_edges", map.CountEdges(EdgeType::kInter)},
-                {"dim", map.descriptors.cols()},
-                {"in_memory_bytes", mem},
-                {"in_memory_bytes_per_node", mem / n},
-                {"file_bytes", file_bytes},
-                {"file_bytes_per_node", file_bytes / n}};
-  if (keep) out["map_file"] = path;
-  out["inputs"] = {{"source_node", source.value},
-                   {"target_node", target.value},
-                   {"goal_frame", last_frame},
-                   {"goal_nodes", goals.size()},
-                   {"query_frame", query_frame.value},
-                   {"query_nodes", queries.rows()},
-                   {"intra_mode", IntraModeName(graph.intra_mode)},
-                   {"inter_window", graph.inter_window},
-                   {"inter_threshold", graph.inter_threshold},
-                   {"fallback_edge", graph.fallback_edge},
-                   {"close_loop", graph.close_loop},
-                   {"associate_all", graph.associate_all}};
-  out["operations"] = report.ops();
-  out["peak_rss_bytes"] = report.peak();
-  out["peak_rss_bytes_per_node"] = report.peak() / n;
-  out["threads"] = 1;
+  out.map = {map.NumFrames(),
+             map.NumNodes(),
+             map.CountEdges(EdgeType::kIntra),
+             map.CountEdges(EdgeType::kInter),
+             static_cast<long>(map.descriptors.cols()),
+             static_cast<double>(internal::MapMemoryBytes(map)),
+             file_bytes};
+  if (keep) out.map_file = path;
+  out.inputs.source_node = source.value;
+  out.inputs.target_node = target.value;
+  out.inputs.goal_frame = last_frame;
+  out.inputs.goal_nodes = goals.size();
+  out.inputs.query_frame = query_frame.value;
+  out.inputs.query_nodes = static_cast<long>(queries.rows());
   return out;
 }
 
-std::string FormatBench(const Json& r) {
-  const Json& m = r["map"];
+const BenchOperation* BenchReport::Find(const std::string& name) const {
+  for (const BenchOperation& op : operations)
+    if (op.name == name) return &op;
+  return nullptr;
+}
+
+namespace {
+
+struct ResultJsonOf {
+  Json operator()(std::monostate) const { return Json::object(); }
+  Json operator()(const BenchOperation::Edges& e) const {
+    return {{"intra_edges", e.intra_edges}, {"inter_edges", e.inter_edges}};
+  }
+  Json operator()(const BenchOperation::Aggregation& a) const { return {{"h2_sum", a.h2_sum}}; }
+  Json operator()(const BenchOperation::Plan& p) const {
+    return {{"status", p.status == PlanResult::Status::kFound ? "found" : "unreachable"},
+            {"cost", p.cost},
+            {"path_nodes", p.path_nodes}};
+  }
+  Json operator()(const BenchOperation::Distances& d) const {
+    return {{"reached", d.reached}, {"sum", d.sum}, {"max", d.max}, {"source", d.source}};
+  }
+  Json operator()(const BenchOperation::Retrieval& r) const {
+    return {{"queries", r.hits.size()}, {"hits", r.hits}};
+  }
+};
+
+}  // namespace
+
+Json ResultJson(const BenchReport& r) {
+  Json out;
+  out["source"] = r.source;
+  if (r.rebuilt_edges_match_stored) out["rebuilt_edges_match_stored"] = *r.rebuilt_edges_match_stored;
+  Json ops = Json::array();
+  for (const BenchOperation& op : r.operations) {
+    const Measured& m = op.time;
+    ops.push_back({{"name", op.name},
+                   {"seconds", m.seconds},
+                   {"median_seconds", m.median_seconds},
+                   {"first_seconds", m.first_seconds},
+                   {"seconds_per_node", m.seconds / op.nodes},
+                   {"runs", m.runs},
+                   {"peak_rss_delta_bytes", m.peak_rss_delta},
+                   {"peak_rss_delta_bytes_per_node", m.peak_rss_delta / op.nodes},
+                   {"peak_exact", m.peak_exact},
+                   {"result", std::visit(ResultJsonOf{}, op.result)}});
+  }
+  const double n = static_cast<double>(r.map.nodes);
+  const BenchReport::Inputs& in = r.inputs;
+  out["map"] = {{"frames", r.map.frames},
+                {"nodes", r.map.nodes},
+                {"intra_edges", r.map.intra_edges},
+                {"inter_edges", r.map.inter_edges},
+                {"dim", r.map.dim},
+                {"in_memory_bytes", r.map.in_memory_bytes},
+                {"in_memory_bytes_per_node", r.map.in_memory_bytes / n},
+                {"file_bytes", r.map.file_bytes},
+                {"file_bytes_per_node", r.map.file_bytes / n}};
+  if (!r.map_file.empty()) out["map_file"] = r.map_file;
+  out["inputs"] = {{"source_node", in.source_node},
+                   {"target_node", in.target_node},
+                   {"goal_frame", in.goal_frame},
+                   {"goal_nodes", in.goal_nodes},
+                   {"query_frame", in.query_frame},
+                   {"query_nodes", in.query_nodes},
+                   {"intra_mode", IntraModeName(in.graph.intra_mode)},
+                   {"inter_window", in.graph.inter_window},
+                   {"inter_threshold", in.graph.inter_threshold},
+                   {"fallback_edge", in.graph.fallback_edge},
+                   {"close_loop", in.graph.close_loop},
+                   {"associate_all", in.graph.associate_all}};
+  out["operations"] = ops;
+  out["peak_rss_bytes"] = r.peak_rss_bytes;
+  out["peak_rss_bytes_per_node"] = r.peak_rss_bytes / n;
+  out["threads"] = r.threads;
+  return out;
+}
+
+std::string FormatBench(const BenchReport& r) {
+  const BenchReport::MapSize& m = r.map;
+  const double n = static_cast<double>(m.nodes);
   std::string out = fmt::format(
-      "bench ({}, one thread): {} frames, {} nodes, {}-dim descriptors, {} intra + {} inter edges\n",
-      r["source"].get<std::string>(), m["frames"].get<std::size_t>(), m["nodes"].get<std::size_t>(),
-      m["dim"].get<long>(), m["intra_edges"].get<std::size_t>(), m["inter_edges"].get<std::size_t>());
+      "bench ({}, one thread): {} frames, {} nodes, {}-dim descriptors, {} intra + {} inter edges\n", r.source,
+      m.frames, m.nodes, m.dim, m.intra_edges, m.inter_edges);
   out += fmt::format("  {:<24} {:>11} {:>11} {:>5} {:>13} {:>10}\n", "operation", "time [ms]",
                      "ns/node", "runs", "peak +MiB", "B/node");
-  for (const Json& op : r["operations"]) {
-    const double peak = op["peak_rss_delta_bytes"].get<double>();
-    out += fmt::format("  {:<24} {:>11.3f} {:>11.1f} {:>5} {:>12.1f}{} {:>10.1f}\n",
-                       op["name"].get<std::string>(), op["seconds"].get<double>() * 1e3,
-                       op["seconds_per_node"].get<double>() * 1e9, op["runs"].get<int>(),
-                       peak / (1 << 20), op["peak_exact"].get<bool>() ? " " : "+",
-                       op["peak_rss_delta_bytes_per_node"].get<double>());
+  for (const BenchOperation& op : r.operations) {
+    const Measured& t = op.time;
+    out += fmt::format("  {:<24} {:>11.3f} {:>11.1f} {:>5} {:>12.1f}{} {:>10.1f}\n", op.name, t.seconds * 1e3,
+                       t.seconds / op.nodes * 1e9, t.runs, t.peak_rss_delta / (1 << 20),
+                       t.peak_exact ? " " : "+", t.peak_rss_delta / op.nodes);
   }
   out += fmt::format(
       "  map file {:.1f} MiB ({:.0f} B/node), in memory {:.1f} MiB ({:.0f} B/node), "
       "process peak RSS {:.1f} MiB ({:.0f} B/node)\n",
-      m["file_bytes"].get<double>() / (1 << 20), m["file_bytes_per_node"].get<double>(),
-      m["in_memory_bytes"].get<double>() / (1 << 20), m["in_memory_bytes_per_node"].get<double>(),
-      r["peak_rss_bytes"].get<double>() / (1 << 20), r["peak_rss_bytes_per_node"].get<double>());
-  if (r.contains("rebuilt_edges_match_stored"))
-    out += fmt::format("  rebuilt edges match the stored ones: {}\n",
-                       r["rebuilt_edges_match_stored"].get<bool>() ? "yes" : "no");
-  if (r.contains("map_file")) out += fmt::format("  map saved to {}\n", r["map_file"].get<std::string>());
+      m.file_bytes / (1 << 20), m.file_bytes / n, m.in_memory_bytes / (1 << 20), m.in_memory_bytes / n,
+      r.peak_rss_bytes / (1 << 20), r.peak_rss_bytes / n);
+  if (r.rebuilt_edges_match_stored)
+    out += fmt::format("  rebuilt edges match the stored ones: {}\n", *r.rebuilt_edges_match_stored ? "yes" : "no");
+  if (!r.map_file.empty()) out += fmt::format("  map saved to {}\n", r.map_file);
   return out;
 }
 

@@ -54,7 +54,7 @@ std::pair<NodeId, int> BestObjectNode(const TopologicalMap& map, FrameId frame,
 
 }  // namespace
 
-Json RunDemo(const DemoCommand& c) {
+DemoReport RunDemo(const DemoCommand& c) {
   const simulation::DemoSequenceOptions& demo = c.demo;
   RequireValid(demo, "invalid option");
   const fs::path dir(c.output_dir);
@@ -73,10 +73,15 @@ Json RunDemo(const DemoCommand& c) {
   map_cmd.inputs = {image_dir.string()};
   map_cmd.output = (dir / "demo.db").string();
   map_cmd.overwrite = fs::exists(map_cmd.output);
-  Json mapped = RunMap(map_cmd);
+  DemoReport out;
+  out.images = image_dir.string();
+  out.map = RunMap(map_cmd);
 
-  const TopologicalMap map = LoadMap(map_cmd.output);
-  const Planner planner(map, PlanMode::kIntraDt);
+  out.plan.map = map_cmd.output;
+  out.plan.mode = PlanMode::kIntraDt;
+  out.plan.graph = std::make_shared<const TopologicalMap>(LoadMap(map_cmd.output));
+  const TopologicalMap& map = *out.plan.graph;
+  const Planner planner(map, out.plan.mode);
   // Plan from the segment that best covers the most visible object of the
   // first frame to the one covering the most visible other object of the
   // last frame (the renderer's instance masks say which is which).
@@ -87,7 +92,8 @@ Json RunDemo(const DemoCommand& c) {
   PlanEndpoints ends;
   ends.from_node = start_node.value;
   ends.to_node = goal_node.value;
-  const PlanResult plan = PlanBetween(map, planner, ends);
+  out.plan.plan = PlanBetween(map, planner, ends);
+  const PlanResult& plan = out.plan.plan;
   Require(plan.status == PlanResult::Status::kFound, "demo: no plan across the sequence (a bug)");
   std::vector<cv::Mat> plan_images;
   for (FrameId f : PlanFrames(map, plan)) plan_images.push_back(LoadFrameImage(map, f));
@@ -98,26 +104,32 @@ Json RunDemo(const DemoCommand& c) {
   const std::string matches_png = (dir / "matches_000_001.png").string();
   WriteImage(matches_png, DrawMatches(map, FrameId(0), LoadFrameImage(map, FrameId(0)), FrameId(1),
                                     LoadFrameImage(map, FrameId(1))));
-  Json out;
-  out["images"] = image_dir.string();
-  out["map"] = mapped;
-  out["plan"] = report::PlanJson(map, plan, PlanMode::kIntraDt);
-  out["start_object"] = start_object;
-  out["goal_object"] = goal_object;
-  out["figures"] = {plan_png, frame_png, matches_png};
+  out.start_object = start_object;
+  out.goal_object = goal_object;
+  out.figures = {plan_png, frame_png, matches_png};
   return out;
 }
 
-std::string FormatDemo(const Json& r) {
-  std::string out = fmt::format("rendered {} synthetic frames into {}\n", r["map"]["frames"].get<std::size_t>(),
-                                r["images"].get<std::string>());
-  out += FormatMap(r["map"]);
-  out += fmt::format("planned from object {} in frame 0 to object {} in frame {}:\n",
-                     r["start_object"].get<int>(), r["goal_object"].get<int>(),
-                     r["map"]["frames"].get<std::size_t>() - 1);
-  out += FormatPlan(r["plan"]);
+Json ResultJson(const DemoReport& r) {
+  Json out;
+  out["images"] = r.images;
+  out["map"] = ResultJson(r.map);
+  out["plan"] = report::PlanJson(*r.plan.graph, r.plan.plan, r.plan.mode);
+  out["start_object"] = r.start_object;
+  out["goal_object"] = r.goal_object;
+  out["figures"] = r.figures;
+  return out;
+}
+
+std::string FormatDemo(const DemoReport& r) {
+  const std::size_t frames = r.map.summary.frames;
+  std::string out = fmt::format("rendered {} synthetic frames into {}\n", frames, r.images);
+  out += FormatMap(r.map);
+  out += fmt::format("planned from object {} in frame 0 to object {} in frame {}:\n", r.start_object,
+                     r.goal_object, frames - 1);
+  out += FormatPlan(r.plan);
   out += "figures:\n";
-  for (const auto& f : r["figures"]) out += "  " + f.get<std::string>() + "\n";
+  for (const std::string& f : r.figures) out += "  " + f + "\n";
   return out;
 }
 

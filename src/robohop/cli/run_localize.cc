@@ -18,7 +18,7 @@ namespace robohop::cli {
 
 namespace fs = std::filesystem;
 
-Json RunLocalize(const LocalizeCommand& c) {
+LocalizeReport RunLocalize(const LocalizeCommand& c) {
   const TopologicalMap map = LoadMap(c.map);
   Require(map.NumFrames() > 0, c.map + ": the map has no frames");
   MapBuildOptions build = BuildOptionsOf(map);
@@ -31,29 +31,34 @@ Json RunLocalize(const LocalizeCommand& c) {
   const auto queries = ProcessImageFiles(images, build, {map.frames[0].width, map.frames[0].height},
                                          bar.Callback(), c.threads);
   bar.Finish();
-  const auto results = Localizer(map, lo).Localize(queries);
+  LocalizeReport out;
+  out.map = c.map;
+  out.options = lo;
+  out.images = Localizer(map, lo).Localize(queries);
+  return out;
+}
+
+Json ResultJson(const LocalizeReport& r) {
   Json out;
-  out["map"] = c.map;
-  out["layers"] = lo.layers;
-  out["match_threshold"] = lo.match_threshold;
+  out["map"] = r.map;
+  out["layers"] = r.options.layers;
+  out["match_threshold"] = r.options.match_threshold;
   Json arr = Json::array();
-  for (const auto& r : results) arr.push_back(report::LocalizationJson(r));
+  for (const QueryLocalization& q : r.images) arr.push_back(report::LocalizationJson(q));
   out["images"] = arr;
   return out;
 }
 
-std::string FormatLocalize(const Json& r) {
+std::string FormatLocalize(const LocalizeReport& r) {
   std::string out;
-  for (const auto& im : r["images"]) {
-    if (im["frame"].is_null()) {
-      out += fmt::format("{}: not localized (0 of {} segments matched)\n", im["path"].get<std::string>(),
-                         im["segments"].get<int>());
+  for (const QueryLocalization& im : r.images) {
+    if (!im.frame) {
+      out += fmt::format("{}: not localized (0 of {} segments matched)\n", im.path, im.segments);
     } else {
-      out += fmt::format("{}: frame {} ({} votes; {} of {} segments matched{})\n",
-                         im["path"].get<std::string>(), im["frame"].get<std::uint32_t>(),
-                         im["votes"].get<int>(), im["matches"].size(), im["segments"].get<int>(),
-                         im["verified_matches"].get<int>() > 0
-                             ? fmt::format("; {} verified keypoint matches", im["verified_matches"].get<int>())
+      out += fmt::format("{}: frame {} ({} votes; {} of {} segments matched{})\n", im.path, im.frame->value,
+                         im.votes, im.matches.size(), im.segments,
+                         im.verified_matches > 0
+                             ? fmt::format("; {} verified keypoint matches", im.verified_matches)
                              : std::string());
     }
   }
@@ -89,7 +94,38 @@ std::vector<std::optional<float>> ParseInterThresholds(const std::vector<std::st
   return o.inter_thresholds;
 }
 
-Json RunEvalLocalization(const EvalLocalizationCommand& c) {
+namespace {
+
+// A sweep's grid: rows = layers (in the order given), columns = settings.
+struct LocalizationGrid {
+  std::vector<std::optional<float>> columns;           // each setting's inter-edge threshold
+  std::vector<std::vector<double>> segment, image;     // Recall@1 [layer][setting]
+};
+
+LocalizationGrid GridOf(const LocalizationEvalOptions& options, const std::vector<LocalizationEvalRow>& rows) {
+  const std::size_t n_layers = options.layers.size();
+  const std::size_t n_settings = rows.size() / n_layers;
+  LocalizationGrid g;
+  for (std::size_t s = 0; s < n_settings; ++s) g.columns.push_back(rows[s * n_layers].inter_threshold);
+  g.segment.resize(n_layers);
+  g.image.resize(n_layers);
+  for (std::size_t l = 0; l < n_layers; ++l)
+    for (std::size_t s = 0; s < n_settings; ++s) {
+      g.segment[l].push_back(rows[s * n_layers + l].segment_recall_at_1);
+      g.image[l].push_back(rows[s * n_layers + l].image_recall_at_1);
+    }
+  return g;
+}
+
+Json ColumnsJson(const LocalizationGrid& g) {
+  Json out = Json::array();
+  for (const std::optional<float>& t : g.columns) out.push_back(ThresholdJson(t));
+  return out;
+}
+
+}  // namespace
+
+EvalLocalizationReport RunEvalLocalization(const EvalLocalizationCommand& c) {
   RequireValid(c.eval, "invalid option");
   Require(c.plot_metric == "segment" || c.plot_metric == "image",
           "--plot-metric must be segment or image, got '" + c.plot_metric + "'");
@@ -102,42 +138,13 @@ Json RunEvalLocalization(const EvalLocalizationCommand& c) {
       query_paths, c.eval.build, {map_frames[0].frame.width, map_frames[0].frame.height},
       [&](std::size_t done, std::size_t) { bar.Update(n_map + done); return true; }, c.threads);
   bar.Finish();
-  const auto rows = EvaluateLocalization(map_frames, queries, c.eval);
-  Json out;
-  out["radius"] = c.eval.radius;
-  out["map_images"] = map_paths.size();
-  out["query_images"] = query_paths.size();
-  out["descriptor"] = AssociationDescriptorName(c.eval.build.describer);
-  out["association"] = AssociationName(c.eval.build.graph.association);
-  out["keypoints"] = fields::NameOf(c.eval.build.keypoints.method);
-  out["verify_frames"] = c.eval.verify_frames;
-  Json arr = Json::array();
-  for (const auto& r : rows)
-    arr.push_back({{"layers", r.layers}, {"inter", r.inter}, {"inter_threshold", ThresholdJson(r.inter_threshold)},
-                   {"segment_recall_at_1", r.segment_recall_at_1},
-                   {"image_recall_at_1", r.image_recall_at_1}, {"query_segments", r.query_segments},
-                   {"map_inter_edges", r.map_inter_edges}, {"query_inter_edges", r.query_inter_edges},
-                   {"verified_images", r.verified_images}});
-  out["results"] = arr;
-  // The grid: rows = layers (in the order given), columns = settings.
-  const std::size_t n_layers = c.eval.layers.size();
-  const std::size_t n_settings = rows.size() / n_layers;
-  Json columns = Json::array();
-  Json seg = Json::array(), img = Json::array();
-  for (std::size_t s = 0; s < n_settings; ++s) columns.push_back(ThresholdJson(rows[s * n_layers].inter_threshold));
-  for (std::size_t l = 0; l < n_layers; ++l) {
-    Json seg_row = Json::array(), img_row = Json::array();
-    for (std::size_t s = 0; s < n_settings; ++s) {
-      seg_row.push_back(rows[s * n_layers + l].segment_recall_at_1);
-      img_row.push_back(rows[s * n_layers + l].image_recall_at_1);
-    }
-    seg.push_back(seg_row);
-    img.push_back(img_row);
-  }
-  if (!c.eval.inter_thresholds.empty()) out["inter_thresholds"] = columns;
-  out["grid"] = {{"layers", c.eval.layers}, {"inter_thresholds", columns},
-                 {"segment_recall_at_1", seg}, {"image_recall_at_1", img}};
+  EvalLocalizationReport out;
+  out.options = c.eval;
+  out.map_images = map_paths.size();
+  out.query_images = query_paths.size();
+  out.rows = EvaluateLocalization(map_frames, queries, c.eval);
   if (!c.plot.empty()) {
+    const LocalizationGrid g = GridOf(c.eval, out.rows);
     HeatmapOptions h;
     const bool segment = c.plot_metric == "segment";
     // "day_left (200 images)" for a folder, "200 images" for a file list.
@@ -150,57 +157,81 @@ Json RunEvalLocalization(const EvalLocalizationCommand& c) {
       return fmt::format("{} images", n);
     };
     h.title = fmt::format("{} Recall@1 (radius {}, {}): map {} vs query {}", segment ? "Segment" : "Image",
-                          c.eval.radius, out["descriptor"].get<std::string>(), name(c.map_images, map_paths.size()),
-                          name(c.query_images, query_paths.size()));
+                          c.eval.radius, AssociationDescriptorName(c.eval.build.describer),
+                          name(c.map_images, map_paths.size()), name(c.query_images, query_paths.size()));
     h.x_label = "inter-image edge threshold (Eq. 1 theta; none = no inter-image edges)";
     h.y_label = "graph convolution layers";
-    for (const auto& t : columns) h.x_ticks.push_back(ThresholdLabel(t));
+    for (const std::optional<float>& t : g.columns) h.x_ticks.push_back(ThresholdLabel(ThresholdJson(t)));
     for (int l : c.eval.layers) h.y_ticks.push_back(std::to_string(l));
-    std::vector<std::vector<double>> values;
-    for (const auto& row : segment ? seg : img) values.push_back(row.get<std::vector<double>>());
     h.auto_range = true;
-    WriteImage(c.plot, DrawHeatmap(values, h));
-    out["plot"] = c.plot;
+    WriteImage(c.plot, DrawHeatmap(segment ? g.segment : g.image, h));
+    out.plot = c.plot;
   }
-  out["build_options"] = Json::parse(c.eval.build.ToJson());
   return out;
 }
 
-std::string FormatEvalLocalization(const Json& r) {
-  std::string out = fmt::format("{} map images, {} query images, radius {} frames\n",
-                                r["map_images"].get<std::size_t>(), r["query_images"].get<std::size_t>(),
-                                r["radius"].get<int>());
-  if (!r.contains("inter_thresholds")) {
+Json ResultJson(const EvalLocalizationReport& report) {
+  const LocalizationEvalOptions& o = report.options;
+  Json out;
+  out["radius"] = o.radius;
+  out["map_images"] = report.map_images;
+  out["query_images"] = report.query_images;
+  out["descriptor"] = AssociationDescriptorName(o.build.describer);
+  out["association"] = AssociationName(o.build.graph.association);
+  out["keypoints"] = fields::NameOf(o.build.keypoints.method);
+  out["verify_frames"] = o.verify_frames;
+  Json arr = Json::array();
+  for (const LocalizationEvalRow& r : report.rows)
+    arr.push_back({{"layers", r.layers}, {"inter", r.inter}, {"inter_threshold", ThresholdJson(r.inter_threshold)},
+                   {"segment_recall_at_1", r.segment_recall_at_1},
+                   {"image_recall_at_1", r.image_recall_at_1}, {"query_segments", r.query_segments},
+                   {"map_inter_edges", r.map_inter_edges}, {"query_inter_edges", r.query_inter_edges},
+                   {"verified_images", r.verified_images}});
+  out["results"] = arr;
+  const LocalizationGrid g = GridOf(o, report.rows);
+  const Json columns = ColumnsJson(g);
+  if (!o.inter_thresholds.empty()) out["inter_thresholds"] = columns;
+  out["grid"] = {{"layers", o.layers}, {"inter_thresholds", columns},
+                 {"segment_recall_at_1", g.segment}, {"image_recall_at_1", g.image}};
+  if (!report.plot.empty()) out["plot"] = report.plot;
+  out["build_options"] = Json::parse(o.build.ToJson());
+  return out;
+}
+
+std::string FormatEvalLocalization(const EvalLocalizationReport& report) {
+  const LocalizationEvalOptions& o = report.options;
+  std::string out = fmt::format("{} map images, {} query images, radius {} frames\n", report.map_images,
+                                report.query_images, o.radius);
+  if (o.inter_thresholds.empty()) {
     out += "layers  inter  segment R@1  image R@1\n";
-    for (const auto& row : r["results"])
-      out += fmt::format("{:>6}  {:>5}  {:>11.3f}  {:>9.3f}\n", row["layers"].get<int>(),
-                         row["inter"].get<bool>() ? "on" : "off", row["segment_recall_at_1"].get<double>(),
-                         row["image_recall_at_1"].get<double>());
+    for (const LocalizationEvalRow& row : report.rows)
+      out += fmt::format("{:>6}  {:>5}  {:>11.3f}  {:>9.3f}\n", row.layers, row.inter ? "on" : "off",
+                         row.segment_recall_at_1, row.image_recall_at_1);
   } else {
-    const Json& g = r["grid"];
-    auto table = [&](const char* metric, const char* title) {
+    const LocalizationGrid g = GridOf(o, report.rows);
+    auto table = [&](const std::vector<std::vector<double>>& values, const char* title) {
       out += fmt::format("{} (rows: layers; columns: inter-image edge threshold)\n", title);
       out += fmt::format("{:>6}", "layers");
-      for (const auto& t : g["inter_thresholds"]) out += fmt::format("  {:>6}", ThresholdLabel(t));
+      for (const std::optional<float>& t : g.columns) out += fmt::format("  {:>6}", ThresholdLabel(ThresholdJson(t)));
       out += "\n";
-      for (std::size_t l = 0; l < g["layers"].size(); ++l) {
-        out += fmt::format("{:>6}", g["layers"][l].get<int>());
-        for (const auto& v : g[metric][l]) out += fmt::format("  {:>6.3f}", v.get<double>());
+      for (std::size_t l = 0; l < o.layers.size(); ++l) {
+        out += fmt::format("{:>6}", o.layers[l]);
+        for (const double v : values[l]) out += fmt::format("  {:>6.3f}", v);
         out += "\n";
       }
     };
-    table("segment_recall_at_1", "segment Recall@1");
-    table("image_recall_at_1", "image Recall@1");
+    table(g.segment, "segment Recall@1");
+    table(g.image, "image Recall@1");
     out += "inter edges (map/query):";
-    const std::size_t n_layers = g["layers"].size();
-    for (std::size_t s = 0; s < g["inter_thresholds"].size(); ++s) {
-      const auto& row = r["results"][s * n_layers];
-      out += fmt::format("  {} {}/{}", ThresholdLabel(g["inter_thresholds"][s]),
-                         row["map_inter_edges"].get<std::size_t>(), row["query_inter_edges"].get<std::size_t>());
+    const std::size_t n_layers = o.layers.size();
+    for (std::size_t s = 0; s < g.columns.size(); ++s) {
+      const LocalizationEvalRow& row = report.rows[s * n_layers];
+      out += fmt::format("  {} {}/{}", ThresholdLabel(ThresholdJson(g.columns[s])), row.map_inter_edges,
+                         row.query_inter_edges);
     }
     out += "\n";
   }
-  if (r.contains("plot")) out += fmt::format("heatmap written to {}\n", r["plot"].get<std::string>());
+  if (!report.plot.empty()) out += fmt::format("heatmap written to {}\n", report.plot);
   return out;
 }
 

@@ -12,36 +12,49 @@ namespace robohop::cli {
 
 namespace fs = std::filesystem;
 
-Json RunPano(const PanoCommand& c) {
+PanoReport RunPano(const PanoCommand& c) {
   Require(!c.output_dir.empty(), "-o/--output: a folder for the frames is required");
-  const PanoSplit split = SplitPanoramaToFolder(c.panorama, c.output_dir, c.split, c.overwrite);
+  PanoReport out;
+  out.panorama = c.panorama;
+  out.output_dir = c.output_dir;
+  out.json = (fs::path(c.output_dir) / "pano.json").string();
+  out.options = c.split;
+  out.split = SplitPanoramaToFolder(c.panorama, c.output_dir, c.split, c.overwrite);
+  return out;
+}
+
+namespace {
+// Where view i was written.
+std::string FramePath(const PanoReport& r, std::size_t i) {
+  return (fs::path(r.output_dir) / r.split.files[i]).string();
+}
+}  // namespace
+
+Json ResultJson(const PanoReport& r) {
   Json out;
-  out["panorama"] = c.panorama;
-  out["output"] = c.output_dir;
-  out["json"] = (fs::path(c.output_dir) / "pano.json").string();
-  out["fov_deg"] = c.split.fov_deg;
-  out["pitch_deg"] = c.split.pitch_deg;
-  out["width"] = c.split.width;
-  out["height"] = c.split.height;
-  out["pano_width"] = split.pano_size.width;
-  out["pano_height"] = split.pano_size.height;
+  out["panorama"] = r.panorama;
+  out["output"] = r.output_dir;
+  out["json"] = r.json;
+  out["fov_deg"] = r.options.fov_deg;
+  out["pitch_deg"] = r.options.pitch_deg;
+  out["width"] = r.options.width;
+  out["height"] = r.options.height;
+  out["pano_width"] = r.split.pano_size.width;
+  out["pano_height"] = r.split.pano_size.height;
   Json frames = Json::array();
-  for (std::size_t i = 0; i < split.views.size(); ++i)
-    frames.push_back({{"path", (fs::path(c.output_dir) / split.files[i]).string()},
-                      {"yaw_deg", split.views[i].yaw_deg}});
+  for (std::size_t i = 0; i < r.split.views.size(); ++i)
+    frames.push_back({{"path", FramePath(r, i)}, {"yaw_deg", r.split.views[i].yaw_deg}});
   out["frames"] = frames;
   return out;
 }
 
-std::string FormatPano(const Json& r) {
-  const auto& frames = r["frames"];
+std::string FormatPano(const PanoReport& r) {
+  const std::size_t n = r.split.views.size();
   std::string out = fmt::format(
-      "{} frames of {}x{} px, {:g} deg field of view, {:g} deg apart, written to {} ({} .. {}) with {}\n",
-      frames.size(), r["width"].get<int>(), r["height"].get<int>(), r["fov_deg"].get<double>(),
-      360.0 / static_cast<double>(frames.size()), r["output"].get<std::string>(),
-      fs::path(frames.front()["path"].get<std::string>()).filename().string(),
-      fs::path(frames.back()["path"].get<std::string>()).filename().string(), r["json"].get<std::string>());
-  out += fmt::format("map them with: robohop map {} -o pano.db --close-loop\n", r["output"].get<std::string>());
+      "{} frames of {}x{} px, {:g} deg field of view, {:g} deg apart, written to {} ({} .. {}) with {}\n", n,
+      r.options.width, r.options.height, r.options.fov_deg, 360.0 / static_cast<double>(n), r.output_dir,
+      fs::path(FramePath(r, 0)).filename().string(), fs::path(FramePath(r, n - 1)).filename().string(), r.json);
+  out += fmt::format("map them with: robohop map {} -o pano.db --close-loop\n", r.output_dir);
   return out;
 }
 

@@ -1,4 +1,4 @@
-// robohop sim teach | topdown.
+// robohop sim teach | topdown | relight.
 #include <filesystem>
 #include <map>
 #include <set>
@@ -34,56 +34,67 @@ void PrepareOutput(const SimTeachCommand& c) {
 
 }  // namespace
 
-Json RunSimTeach(const SimTeachCommand& c) {
+SimTeachReport RunSimTeach(const SimTeachCommand& c) {
   Validate(c);
   PrepareOutput(c);
   const simulation::World world = simulation::World::Generate(c.world);
-  const simulation::TeachRun run = simulation::PlanTeachRun(world, c.teach);
-  ProgressBar bar("rendering", run.poses.size(), c.progress ? -1 : 0);
-  simulation::WriteTeachRun(world, run, c.camera, c.output, bar.Callback());
+  SimTeachReport out;
+  out.output = c.output;
+  out.world = c.world;
+  out.camera = c.camera;
+  out.run = simulation::PlanTeachRun(world, c.teach);
+  ProgressBar bar("rendering", out.run.poses.size(), c.progress ? -1 : 0);
+  simulation::WriteTeachRun(world, out.run, c.camera, c.output, bar.Callback());
   bar.Finish();
   std::set<std::string> categories;
   for (const simulation::SimObject& o : world.objects()) categories.insert(o.category);
+  out.objects = world.objects().size();
+  out.categories = categories.size();
+  out.changes = world.changes();
+  return out;
+}
+
+Json ResultJson(const SimTeachReport& r) {
   Json changes = Json::array();
-  for (const simulation::ObjectChange& ch : world.changes()) {
+  for (const simulation::ObjectChange& ch : r.changes) {
     Json j = {{"kind", simulation::ObjectChangeName(ch.kind)}, {"instance_id", ch.instance_id}};
     if (ch.new_instance_id) j["new_instance_id"] = ch.new_instance_id;
     changes.push_back(std::move(j));
   }
-  return {{"output", c.output},
-          {"change", c.world.change},
-          {"change_seed", c.world.change_seed},
+  return {{"output", r.output},
+          {"change", r.world.change},
+          {"change_seed", r.world.change_seed},
           {"changes", changes},
-          {"seed", c.world.seed},
-          {"rooms", c.world.rooms},
-          {"objects", world.objects().size()},
-          {"categories", categories.size()},
-          {"images", run.poses.size()},
-          {"path_m", run.path_m.back()},
-          {"waypoints", run.waypoints.size()},
-          {"width", c.camera.width},
-          {"height", c.camera.height},
-          {"hfov_deg", c.camera.hfov_deg}};
+          {"seed", r.world.seed},
+          {"rooms", r.world.rooms},
+          {"objects", r.objects},
+          {"categories", r.categories},
+          {"images", r.run.poses.size()},
+          {"path_m", r.run.path_m.back()},
+          {"waypoints", r.run.waypoints.size()},
+          {"width", r.camera.width},
+          {"height", r.camera.height},
+          {"hfov_deg", r.camera.hfov_deg}};
 }
 
-std::string FormatSimTeach(const Json& r) {
+std::string FormatSimTeach(const SimTeachReport& r) {
   std::string changed;
-  if (!r["changes"].empty()) {
-    std::map<std::string, int> kinds;
-    for (const Json& ch : r["changes"]) ++kinds[ch["kind"].get<std::string>()];
-    changed = fmt::format(", after {} objects changed ({} moved, {} removed, {} replaced)", r["changes"].size(),
-                          kinds["moved"], kinds["removed"], kinds["replaced"]);
+  if (!r.changes.empty()) {
+    std::map<simulation::ObjectChange::Kind, int> kinds;
+    for (const simulation::ObjectChange& ch : r.changes) ++kinds[ch.kind];
+    changed = fmt::format(", after {} objects changed ({} moved, {} removed, {} replaced)", r.changes.size(),
+                          kinds[simulation::ObjectChange::Kind::kMoved],
+                          kinds[simulation::ObjectChange::Kind::kRemoved],
+                          kinds[simulation::ObjectChange::Kind::kReplaced]);
   }
   return fmt::format(
       "teach run of world seed {} ({} rooms, {} objects of {} categories{}): {} images at {}x{} "
       "(hfov {} deg) along {:.1f} m through {} waypoints, written to {}\n",
-      r["seed"].get<std::uint32_t>(), r["rooms"].get<int>(), r["objects"].get<std::size_t>(),
-      r["categories"].get<std::size_t>(), changed, r["images"].get<std::size_t>(), r["width"].get<int>(),
-      r["height"].get<int>(), r["hfov_deg"].get<double>(), r["path_m"].get<double>(),
-      r["waypoints"].get<std::size_t>(), r["output"].get<std::string>());
+      r.world.seed, r.world.rooms, r.objects, r.categories, changed, r.run.poses.size(), r.camera.width,
+      r.camera.height, r.camera.hfov_deg, r.run.path_m.back(), r.run.waypoints.size(), r.output);
 }
 
-Json RunSimTopDown(const SimTopDownCommand& c) {
+SimTopDownReport RunSimTopDown(const SimTopDownCommand& c) {
   RequireValid(c.world, "sim topdown");
   Require(!c.output.empty(), "-o/--output: a PNG path is required");
   const simulation::World world = simulation::World::Generate(c.world);
@@ -94,44 +105,55 @@ Json RunSimTopDown(const SimTopDownCommand& c) {
   }
   const cv::Mat image = simulation::DrawTopDown(world, paths, c.pixels_per_m);
   WriteImage(c.output, image, "--output");
-  return {{"output", c.output}, {"seed", c.world.seed}, {"width", image.cols},
-          {"height", image.rows}, {"objects", world.objects().size()}};
+  return {c.output, c.world.seed, image.size(), world.objects().size()};
 }
 
-std::string FormatSimTopDown(const Json& r) {
-  return fmt::format("top view of world seed {} ({} objects), {}x{} pixels, written to {}\n",
-                     r["seed"].get<std::uint32_t>(), r["objects"].get<std::size_t>(),
-                     r["width"].get<int>(), r["height"].get<int>(), r["output"].get<std::string>());
+Json ResultJson(const SimTopDownReport& r) {
+  return {{"output", r.output}, {"seed", r.seed}, {"width", r.size.width},
+          {"height", r.size.height}, {"objects", r.objects}};
 }
 
-Json RunSimRelight(const SimRelightCommand& c) {
+std::string FormatSimTopDown(const SimTopDownReport& r) {
+  return fmt::format("top view of world seed {} ({} objects), {}x{} pixels, written to {}\n", r.seed, r.objects,
+                     r.size.width, r.size.height, r.output);
+}
+
+SimRelightReport RunSimRelight(const SimRelightCommand& c) {
   RequireValid(c.change, "sim relight");
   Require(!c.output.empty(), "-o/--output: a folder is required");
-  const std::vector<std::string> images = ListImages(c.inputs);
+  SimRelightReport out;
+  out.output = c.output;
+  out.change = c.change;
+  out.inputs = ListImages(c.inputs);
   std::filesystem::create_directories(c.output);
-  std::vector<std::string> outputs;
-  for (const std::string& in : images) {
-    const std::string out = (std::filesystem::path(c.output) / std::filesystem::path(in).stem()).string() + ".png";
-    Require(c.overwrite || !std::filesystem::exists(out), out + ": exists (pass --overwrite to replace it)");
-    outputs.push_back(out);
+  for (const std::string& in : out.inputs) {
+    const std::string written =
+        (std::filesystem::path(c.output) / std::filesystem::path(in).stem()).string() + ".png";
+    Require(c.overwrite || !std::filesystem::exists(written), written + ": exists (pass --overwrite to replace it)");
+    out.written.push_back(written);
   }
-  ProgressBar bar("relighting", images.size(), c.progress ? -1 : 0);
-  for (std::size_t i = 0; i < images.size(); ++i) {
-    WriteImage(outputs[i], simulation::ApplyIllumination(ReadImage(images[i]), c.change, static_cast<std::uint32_t>(i)),
+  ProgressBar bar("relighting", out.inputs.size(), c.progress ? -1 : 0);
+  for (std::size_t i = 0; i < out.inputs.size(); ++i) {
+    WriteImage(out.written[i],
+               simulation::ApplyIllumination(ReadImage(out.inputs[i]), c.change, static_cast<std::uint32_t>(i)),
                "--output");
     bar.Update(i + 1);
   }
   bar.Finish();
-  const simulation::IlluminationChange& x = c.change;
-  return {{"output", c.output},
-          {"images", images.size()},
+  return out;
+}
+
+Json ResultJson(const SimRelightReport& r) {
+  const simulation::IlluminationChange& x = r.change;
+  return {{"output", r.output},
+          {"images", r.inputs.size()},
           {"change",
            {{"exposure", x.exposure}, {"gamma", x.gamma}, {"gain_bgr", {x.gain_b, x.gain_g, x.gain_r}},
             {"noise_sigma", x.noise_sigma}, {"blur_sigma_px", x.blur_sigma_px}, {"seed", x.seed}}}};
 }
 
-std::string FormatSimRelight(const Json& r) {
-  return fmt::format("{} images relit into {}\n", r["images"].get<std::size_t>(), r["output"].get<std::string>());
+std::string FormatSimRelight(const SimRelightReport& r) {
+  return fmt::format("{} images relit into {}\n", r.inputs.size(), r.output);
 }
 
 }  // namespace robohop::cli

@@ -33,10 +33,10 @@ SimTeachCommand SmallTeach(const std::string& output) {
 TEST(SimCli, TeachRunIsAnAssociationDataset) {
   robohop::testing::TempDir tmp;
   const std::string out = tmp.File("teach");
-  const Json r = RunSimTeach(SmallTeach(out));
-  const std::size_t images = r["images"].get<std::size_t>();
+  const SimTeachReport r = RunSimTeach(SmallTeach(out));
+  const std::size_t images = r.run.poses.size();
   ASSERT_GE(images, 5u);
-  EXPECT_GE(r["categories"].get<std::size_t>(), 10u);
+  EXPECT_GE(r.categories, 10u);
   const auto categories = ReadCategories(out + "/categories.json");
   EXPECT_EQ(categories.at(1), "floor");
   const cv::Mat mask = ReadInstanceMask(out + "/instances/00000.png");
@@ -48,6 +48,51 @@ TEST(SimCli, TeachRunIsAnAssociationDataset) {
   ASSERT_FALSE(eval.descriptors.empty());
   // Consecutive teach images overlap, so most segments find their instance.
   EXPECT_GT(eval.descriptors[0].instance_accuracy, 0.5);
+}
+
+// The typed reports of sim teach, topdown and relight, which their JSON and
+// text are written from.
+TEST(SimCli, TypedReports) {
+  robohop::testing::TempDir tmp;
+  SimTeachCommand teach = SmallTeach(tmp.File("teach"));
+  teach.world.change = 0.3;
+  const SimTeachReport t = RunSimTeach(teach);
+  EXPECT_EQ(t.output, teach.output);
+  EXPECT_EQ(t.world.seed, 2u);
+  EXPECT_EQ(t.camera.width, 96);
+  ASSERT_GE(t.run.poses.size(), 5u);
+  EXPECT_EQ(t.run.path_m.size(), t.run.poses.size());
+  EXPECT_GT(t.objects, t.categories);
+  EXPECT_FALSE(t.changes.empty());  // a changed world lists its changes
+  const Json tj = ResultJson(t);
+  EXPECT_EQ(tj["images"], t.run.poses.size());
+  EXPECT_EQ(tj["path_m"].get<double>(), t.run.path_m.back());
+  EXPECT_EQ(tj["waypoints"], t.run.waypoints.size());
+  EXPECT_EQ(tj["changes"].size(), t.changes.size());
+  EXPECT_NE(FormatSimTeach(t).find("objects changed"), std::string::npos) << FormatSimTeach(t);
+
+  SimTopDownCommand top;
+  top.world.seed = 4;
+  top.output = tmp.File("top.png");
+  const SimTopDownReport d = RunSimTopDown(top);
+  EXPECT_EQ(d.seed, 4u);
+  EXPECT_EQ(d.size, ReadImage(top.output).size());
+  EXPECT_EQ(ResultJson(d)["width"], d.size.width);
+  EXPECT_GT(d.objects, 0u);
+
+  SimRelightCommand relight;
+  relight.inputs = {top.output};
+  relight.output = tmp.File("relit");
+  relight.change.exposure = 0.5;
+  relight.progress = false;
+  const SimRelightReport l = RunSimRelight(relight);
+  ASSERT_EQ(l.written.size(), 1u);
+  EXPECT_EQ(l.inputs, relight.inputs);
+  EXPECT_EQ(l.written[0], tmp.File("relit/top.png"));
+  EXPECT_EQ(l.change.exposure, 0.5);
+  EXPECT_EQ(ResultJson(l)["images"], 1);
+  EXPECT_EQ(ResultJson(l)["change"]["exposure"], 0.5);
+  EXPECT_EQ(FormatSimRelight(l), "1 images relit into " + relight.output + "\n");
 }
 
 TEST(SimCli, RefusesANonEmptyFolderUnlessOverwrite) {

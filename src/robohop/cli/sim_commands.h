@@ -7,7 +7,8 @@
 //                teach path)
 //   sim relight  applies a seeded synthetic illumination change (exposure,
 //                gamma, colour cast, noise, blur) to real images
-// Typed commands returning JSON, as in commands.h.
+// Typed commands returning typed reports, written as JSON (ResultJson) or
+// text (Format*), as in commands.h.
 #pragma once
 
 #include <string>
@@ -30,11 +31,26 @@ struct SimTeachCommand {
   bool overwrite = false;     // replace a non-empty output folder's run
   bool progress = true;
 };
-// Returns {"output", "seed", "rooms", "objects", "categories", "images",
-// "path_m", "waypoints", "width", "height", "hfov_deg"}. Throws
-// robohop::Error on invalid options or a non-empty output without overwrite.
-Json RunSimTeach(const SimTeachCommand& command);
-std::string FormatSimTeach(const Json& result);
+// What `robohop sim teach` wrote, typed: the world's and camera's options,
+// the teach run driven, and what the world holds.
+struct SimTeachReport {
+  std::string output;                // data set folder
+  simulation::WorldOptions world;    // seed, rooms, change, change_seed, ...
+  simulation::CameraOptions camera;  // width, height, hfov_deg
+  simulation::TeachRun run;          // one pose (image) each, path_m, waypoints
+  std::size_t objects = 0;           // the world's objects
+  std::size_t categories = 0;        // distinct categories among them
+  std::vector<simulation::ObjectChange> changes;  // a changed world's (world.change > 0)
+};
+// Throws robohop::Error on invalid options or a non-empty output without
+// overwrite.
+SimTeachReport RunSimTeach(const SimTeachCommand& command);
+// {"output", "change", "change_seed", "changes": [{"kind", "instance_id",
+// "new_instance_id"?}], "seed", "rooms", "objects", "categories", "images",
+// "path_m" (the run's length), "waypoints" (count), "width", "height",
+// "hfov_deg"}.
+Json ResultJson(const SimTeachReport& report);
+std::string FormatSimTeach(const SimTeachReport& report);
 
 struct SimTopDownCommand {
   simulation::WorldOptions world;
@@ -48,9 +64,17 @@ struct SimTopDownCommand {
     v(pixels_per_m, {.name = "pixels_per_m", .range = fields::In(1, 400), .unit = "px/m", .doc = "scale"});
   }
 };
-// Returns {"output", "seed", "width", "height", "objects"}.
-Json RunSimTopDown(const SimTopDownCommand& command);
-std::string FormatSimTopDown(const Json& result);
+// What `robohop sim topdown` drew, typed.
+struct SimTopDownReport {
+  std::string output;      // the PNG
+  std::uint32_t seed = 0;  // the world's
+  cv::Size size;           // the image's, pixels
+  std::size_t objects = 0;
+};
+SimTopDownReport RunSimTopDown(const SimTopDownCommand& command);
+// {"output", "seed", "width", "height", "objects"}.
+Json ResultJson(const SimTopDownReport& report);
+std::string FormatSimTopDown(const SimTopDownReport& report);
 
 struct SimRelightCommand {
   std::vector<std::string> inputs;  // image files and/or folders
@@ -59,10 +83,20 @@ struct SimRelightCommand {
   bool overwrite = false;           // replace images already in the folder
   bool progress = true;
 };
-// Returns {"output", "images", "change": {...}}. Throws robohop::Error on
-// invalid options, unreadable images, or an image already in the output
-// folder without overwrite.
-Json RunSimRelight(const SimRelightCommand& command);
-std::string FormatSimRelight(const Json& result);
+// What `robohop sim relight` wrote, typed: each input image and the file
+// it was relit into, under the change applied.
+struct SimRelightReport {
+  std::string output;                   // the folder
+  std::vector<std::string> inputs;      // the images read, in order
+  std::vector<std::string> written;     // written[i]: inputs[i] relit (<stem>.png)
+  simulation::IlluminationChange change;
+};
+// Throws robohop::Error on invalid options, unreadable images, or an image
+// already in the output folder without overwrite.
+SimRelightReport RunSimRelight(const SimRelightCommand& command);
+// {"output", "images" (count), "change": {"exposure", "gamma", "gain_bgr":
+// [b, g, r], "noise_sigma", "blur_sigma_px", "seed"}}.
+Json ResultJson(const SimRelightReport& report);
+std::string FormatSimRelight(const SimRelightReport& report);
 
 }  // namespace robohop::cli
