@@ -223,11 +223,9 @@ image or wider than stuff_width_fraction of it), the map's processing options.)d
                              "Hops left to the goal; -1 unknown.")
       .def_property_readonly(
           "localized_frame",
-          [](const navigation::NavigationStep& s) {
-            return OptionalId(s.command.localized_frame ? std::optional<std::uint32_t>(s.command.localized_frame->value)
-                                                        : std::nullopt);
-          },
-          "The map frame the observation localized to, or None.")
+          [](const navigation::NavigationStep& s) { return OptionalId(report::ReportNavigationStep(s).localized_frame); },
+          "The map frame the step localizes in, or None: continuous, the voted frame; discrete, the frame of the\n"
+          "plan node tracked (report::ReportNavigationStep, as to_dict(), navigate --json and the ROS status).")
       .def_property_readonly(
           "target_node",
           [](const navigation::NavigationStep& s) {
@@ -235,7 +233,8 @@ image or wider than stuff_width_fraction of it), the map's processing options.)d
           },
           "Discrete mode: the plan node tracked, or None.")
       .def("to_dict", [](const navigation::NavigationStep& s) { return JsonToPython(report::NavigationStepJson(s).dump()); },
-           "The step as `robohop navigate --json` prints it (report::NavigationStepJson), as a dict.")
+           "The step as `robohop navigate --json` prints it (report::NavigationStepJson; without the line's\n"
+           "\"frame\", and the simulator's \"pose\" and \"collided\"), as a dict.")
       .def("to_json", [](const navigation::NavigationStep& s) { return report::NavigationStepJson(s).dump(); },
            "The step as `robohop navigate --json` prints it, as a JSON string.")
       .def("__repr__", [](const navigation::NavigationStep& s) {

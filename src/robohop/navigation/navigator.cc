@@ -368,6 +368,7 @@ NavigationStep Navigator::Step(const Observation& observation) {
   } else if (s.command.target && distances_->Reachable(*s.command.target)) {
     s.path_length = distances_->At(*s.command.target);
   }
+  if (s.command.target) s.target_frame = map_->map().nodes.at(s.command.target->value).frame;
   return s;
 }
 

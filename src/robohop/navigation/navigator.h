@@ -244,6 +244,10 @@ struct NavigationStep {
   // Hops left: continuous, the smallest over the matches; discrete, along
   // the plan from its current node; -1 unknown.
   int path_length = -1;
+  // Discrete: the map frame of command.target (the plan node tracked), set
+  // by the Navigator from its map; the frame a discrete step localizes in
+  // (report::ReportNavigationStep). None without a target.
+  std::optional<FrameId> target_frame;
 
   // True when the command is zero from now on (done, failed, stopped, idle).
   bool Final() const;

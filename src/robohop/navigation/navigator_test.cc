@@ -321,6 +321,9 @@ TEST(Navigator, DiscretePlansFromTheLocalizedFrameAndTracks) {
   EXPECT_GE(s.path_length, 0);
   EXPECT_EQ(s.path_length, n.goal_distances()->At(*s.command.target));
   EXPECT_GT(s.command.v, 0);
+  // The step carries its target's frame (what the reports localize a
+  // discrete step in, without the map).
+  EXPECT_EQ(s.target_frame, n.map().map().nodes[s.command.target->value].frame);
 }
 
 // Lost for replan_lost_steps frames: a plan from where the view localizes

@@ -65,6 +65,8 @@ NavigationStepReport ReportNavigationStep(const navigation::NavigationStep& s, c
   }
   if (c.localized_frame)
     r.localized_frame = c.localized_frame->value;
+  else if (c.target && s.target_frame)
+    r.localized_frame = s.target_frame->value;
   else if (c.target && map && c.target->value < map->NumNodes())
     r.localized_frame = map->nodes[c.target->value].frame.value;
   return r;

@@ -40,21 +40,22 @@ struct NavigationStepReport {
   int path_length = -1;     // hops left, -1 unknown
   bool final = false;       // the command is zero from now on (NavigationStep::Final)
   // The map frame the step localizes in: the continuous controller's voted
-  // frame; in discrete mode the frame of the plan node tracked (known only
-  // when the map is given). None: not localized.
+  // frame; in discrete mode the frame of the plan node tracked (the step's
+  // target_frame, which the Navigator sets). None: not localized.
   std::optional<std::uint32_t> localized_frame;
   std::optional<std::uint32_t> target_node;  // discrete: the plan node tracked
   std::size_t plan_step = 0;                  // discrete: its index in the plan
 };
-// `map`: the Navigator's map (for the tracked node's frame), or null.
+// `map`: the Navigator's map, or null; only read for a step that has a
+// target but no target_frame (one not made by a Navigator).
 NavigationStepReport ReportNavigationStep(const navigation::NavigationStep& step, const TopologicalMap* map = nullptr);
 
 // {"step", "state", "reason", "v", "omega", "matches" (count),
 // "path_length" (-1 unknown), "localized_frame"?, "target_node"?,
 // "plan_step"? (discrete)}.
 Json NavigationStepJson(const NavigationStepReport& report);
-// The same of ReportNavigationStep(step) (no map: a discrete step's
-// localized_frame unknown).
+// The same of ReportNavigationStep(step) (a Navigator's discrete step
+// carries its target's frame: no map needed).
 Json NavigationStepJson(const navigation::NavigationStep& step);
 
 // What a map holds, in one set of keys for `robohop info`, `robohop map`,

@@ -95,7 +95,7 @@ TEST(Report, NavigationStepJsonSaysStateReasonAndCommand) {
 
 // The typed step is the one rule the JSON and the ROS status share: the
 // localized frame is the continuous vote, else (discrete) the tracked plan
-// node's frame when the map is given.
+// node's frame: the step's target_frame, or the map's when it is given.
 TEST(Report, NavigationStepReportHasOneLocalizedFrameRule) {
   const TopologicalMap map = TwoFrames();
   navigation::NavigationStep s;
@@ -110,7 +110,10 @@ TEST(Report, NavigationStepReportHasOneLocalizedFrameRule) {
   EXPECT_EQ(r.state, "track");
   EXPECT_FALSE(r.final);
   EXPECT_EQ(NavigationStepJson(r)["localized_frame"], 1);
-  EXPECT_FALSE(ReportNavigationStep(s).localized_frame);  // no map: unknown
+  EXPECT_FALSE(ReportNavigationStep(s).localized_frame);  // no map, no target_frame: unknown
+  s.target_frame = FrameId(1);  // what a Navigator's discrete step carries: no map needed
+  EXPECT_EQ(ReportNavigationStep(s).localized_frame, std::optional<std::uint32_t>(1));
+  EXPECT_EQ(NavigationStepJson(s)["localized_frame"], 1);
   s.command.localized_frame = FrameId(0);                  // the vote wins
   EXPECT_EQ(ReportNavigationStep(s, &map).localized_frame, std::optional<std::uint32_t>(0));
   s.command = navigation::Command{};
