@@ -71,6 +71,13 @@ class Map:
     @property
     def build_options(self) -> dict[str, Any]: ...
     def summary(self) -> dict[str, Any]: ...
+    @property
+    def sessions(self) -> list[dict[str, Any]]:
+        """The traversals: id, name, created, source, first_frame, frames, first_node, nodes,
+        descriptor_name, descriptor_dim (summary()['sessions']) and build_options."""
+    def key_of(self, node: int) -> dict[str, Any]:
+        """The node's stable key {'session': id, 'index': index in the session}."""
+    def node_of_key(self, session: str, index: int) -> int: ...
     def validate(self) -> None: ...
 
 class _MapOptions(TypedDict, total=False):
@@ -134,6 +141,7 @@ class _MapOptions(TypedDict, total=False):
     exposure_level: float
     normalize_photometry: bool
     model_input: str
+    session_name: str
     device: str
     resize: bool
     segmenter: str  # segmenter_method

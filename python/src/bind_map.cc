@@ -228,7 +228,9 @@ py::array_t<T> PerEdge(const TopologicalMap& map, F&& f) {
   return OwnedArray<T>(std::move(v));
 }
 
-py::object LocalizationDict(const QueryLocalization& q) { return JsonToPython(report::LocalizationJson(q).dump()); }
+py::object LocalizationDict(const QueryLocalization& q, const TopologicalMap& map) {
+  return JsonToPython(report::LocalizationJson(q, &map).dump());  // with the session it localized in
+}
 
 }  // namespace
 
@@ -583,6 +585,48 @@ MapBuilder.build or build_map; Python does not modify them.)doc")
           "What the map holds, as a dict with the keys of `robohop info --json` and the viewer's /api/info\n"
           "(frames, nodes, intra_edges, inter_edges, descriptor_name, descriptor_dim, has_clip, clip_dim,\n"
           "keypoints, frame_size, build_options); schema_version only comes from `robohop info`, which reads the file.")
+      .def_property_readonly(
+          "sessions",
+          [](const TopologicalMap& map) {
+            // The summary's session entries (report::MapSummaryJson), with each one's build options.
+            report::Json sessions = report::MapSummaryJson(report::Summarize(map))["sessions"];
+            for (std::size_t s = 0; s < sessions.size(); ++s) {
+              const std::string options = s < map.sessions.size() ? map.sessions[s].build_options_json : "";
+              report::Json parsed = report::Json::parse(options, nullptr, /*allow_exceptions=*/false);
+              sessions[s]["build_options"] = parsed.is_discarded() ? report::Json::object() : parsed;
+            }
+            return JsonToPython(sessions.dump());
+          },
+          "The traversals the map holds (issue 26), in frame order: a list of dicts with id (32 hex digits;\n"
+          "'' for a map made in memory), name, created, source, first_frame, frames, first_node, nodes,\n"
+          "descriptor_name, descriptor_dim (the entries of summary()['sessions']) and build_options.")
+      .def(
+          "key_of",
+          [](const TopologicalMap& map, std::int64_t node) {
+            if (node < 0 || node >= static_cast<std::int64_t>(map.NumNodes()))
+              throw py::index_error("node " + std::to_string(node) + " is out of range (the map has " +
+                                    std::to_string(map.NumNodes()) + " nodes)");
+            return JsonToPython(report::NodeKeyJson(map, NodeId(static_cast<std::uint32_t>(node))).dump());
+          },
+          py::arg("node"),
+          "The node's stable key, as plan and localize report it: {'session': its session's id, 'index': its\n"
+          "index among that session's nodes}; a merge never changes it.")
+      .def(
+          "node_of_key",
+          [](const TopologicalMap& map, const std::string& session, std::int64_t index) {
+            for (std::uint32_t s = 0; s < map.NumSessions(); ++s) {
+              if (map.SessionId(s) != session) continue;
+              const auto [first, last] = map.SessionNodes(s);
+              if (index < 0 || index >= static_cast<std::int64_t>(last.value - first.value))
+                throw py::index_error("index " + std::to_string(index) + " is out of range: session " + session +
+                                      " has " + std::to_string(last.value - first.value) + " nodes");
+              return static_cast<std::int64_t>(first.value + index);
+            }
+            throw py::key_error("no session '" + session + "' in this map");
+          },
+          py::arg("session"), py::arg("index"),
+          "The node id of a stable key (key_of's inverse): its session's id and its index in the session.\n"
+          "Raises KeyError for a session the map does not hold, IndexError for an index past its nodes.")
       .def("validate", &TopologicalMap::Validate, "Raises robohop.Error describing the first inconsistency.")
       .def("__repr__", [](const TopologicalMap& map) {
         return "<robohop.Map: " + std::to_string(map.NumFrames()) + " frames, " + std::to_string(map.NumNodes()) +
@@ -671,11 +715,14 @@ time.)doc")
             std::string name;
             if (*b.own_descriptors) name = "npy";
             else name = b.maker.processor->DescriptorName();
-            const std::string options = RecordedOptions(b).ToJson();
+            const MapBuildOptions recorded = RecordedOptions(b);
+            const std::string options = recorded.ToJson();
             py::gil_scoped_release release;
             auto map = std::make_shared<TopologicalMap>(MapOfObservations(b.frames));
             map->descriptor_name = name;
             map->build_options_json = options;
+            // One session (issue 26): a fresh id each build, named by session_name, its images from memory.
+            map->sessions = {NewMapSession(recorded, "", "", name, map->descriptors.cols())};
             BuildEdges(*map, b.maker.options.graph, FrameId(0), b.maker.options.keypoints);
             map->Validate();
             return map;
@@ -867,7 +914,7 @@ at a time, localize_files calls in parallel.)doc")
               results = l.localizer->Localize(queries);
             }
             py::list out;
-            for (const auto& r : results) out.append(LocalizationDict(r));
+            for (const auto& r : results) out.append(LocalizationDict(r, *l.map));
             return out;
           },
           py::arg("paths"), py::kw_only(), py::arg("resize") = false,
@@ -888,7 +935,7 @@ at a time, localize_files calls in parallel.)doc")
               py::gil_scoped_release release;
               r = l.localizer->Localize(q);
             }
-            return LocalizationDict(r.at(0));
+            return LocalizationDict(r.at(0), *l.map);
           },
           py::arg("image"), py::arg("masks") = py::none(), py::arg("descriptors") = py::none(), py::kw_only(),
           py::arg("rgb") = false, py::arg("resize") = false,

@@ -223,3 +223,42 @@ def test_summary_is_what_robohop_info_reports(small_map, tmp_path, request):
     info = json.loads(info.stdout)
     for key, value in summary.items():
         assert info[key] == value, key
+
+
+def test_sessions_keys_and_their_inverse(small_map, images, tmp_path):
+    # Issue 26: a map's sessions, each node's stable key and back, through save and load.
+    sessions = small_map.sessions
+    assert len(sessions) == 1
+    s = sessions[0]
+    assert len(s["id"]) == 32 and s["name"] == "" and s["source"] == ""
+    assert (s["first_frame"], s["frames"], s["first_node"], s["nodes"]) == (0, small_map.num_frames, 0,
+                                                                             small_map.num_nodes)
+    assert s["descriptor_name"] == small_map.descriptor_name and s["build_options"] == small_map.build_options
+    summary = small_map.summary()
+    assert summary["sessions"] == [{k: v for k, v in s.items() if k != "build_options"}]
+    assert summary["cross_session_edges"] == 0 and summary["stale_nodes"] == 0
+    for node in (0, small_map.num_nodes - 1):
+        key = small_map.key_of(node)
+        assert key == {"session": s["id"], "index": node}
+        assert small_map.node_of_key(key["session"], key["index"]) == node
+    with pytest.raises(IndexError, match="out of range"):
+        small_map.key_of(small_map.num_nodes)
+    with pytest.raises(KeyError, match="no session '0+' in this map"):
+        small_map.node_of_key("0" * 32, 0)
+    with pytest.raises(IndexError, match="out of range"):
+        small_map.node_of_key(s["id"], small_map.num_nodes)
+    small_map.save(tmp_path / "m.db")
+    assert robohop.Map.load(tmp_path / "m.db").sessions == sessions
+    # The plan and localization name the keys and the session.
+    plan = robohop.Planner(small_map).plan(0, small_map.num_nodes - 1).to_dict()
+    assert plan["nodes"][0]["key"] == {"session": s["id"], "index": 0}
+    assert plan["sessions"] == [{"index": 0, "id": s["id"], "name": ""}]
+    found = robohop.Localizer(small_map).localize(images[1])
+    assert found["session"] == {"index": 0, "id": s["id"], "name": ""}
+    assert all(m["key"] == small_map.key_of(m["node"]) for m in found["matches"])
+    # session_name names a new map's session; every build is a new session.
+    builder = robohop.MapBuilder(session_name="day")
+    builder.add_frame(images[0])
+    first, second = builder.build(), builder.build()
+    assert first.sessions[0]["name"] == "day"
+    assert first.sessions[0]["id"] != second.sessions[0]["id"]

@@ -71,6 +71,12 @@ class FaultInjection : public ::testing::Test {
     if (r.code != 0) return json();
     json j = r.Json();
     j.erase("map");
+    // Each `map` run starts a session with a fresh id and creation time
+    // (issue 26): maps built apart compare without them.
+    for (json& s : j["sessions"]) {
+      s.erase("id");
+      s.erase("created");
+    }
     return j;
   }
 

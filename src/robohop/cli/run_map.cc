@@ -67,7 +67,7 @@ Json RunMapBag(const MapCommand& c) {
       mats.push_back(b.bgr);
     }
   }
-  TopologicalMap map = BuildMapFromImages(mats, c.build);
+  TopologicalMap map = BuildMapFromImages(mats, c.build, c.bag + " " + c.topic);  // the session's source
   Json frames = Json::array();
   for (std::size_t i = 0; i < images.size(); ++i) {
     // Where each frame came from, read back from the bag by LoadFrameImage.
@@ -111,7 +111,8 @@ Json RunMap(const MapCommand& c) {
     old_frames = existing.NumFrames();
     // Appending uses the options the map was built with, so old and new
     // frames are processed alike.
-    const MapBuildOptions build = BuildOptionsOf(existing);
+    // (Its last session's, which the new frames continue: issue 26.)
+    const MapBuildOptions build = BuildOptionsOf(existing, static_cast<std::uint32_t>(existing.NumSessions() - 1));
     // model_input is no flag: the map's own (a map built before it reads as "processed").
     MapBuildOptions given_build = c.build;
     given_build.model_input = build.model_input;

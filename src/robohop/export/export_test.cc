@@ -192,6 +192,53 @@ TEST(ExportEdgelist, OneLinePerEdgeWithIdsTypeAndWeight) {
   EXPECT_EQ(i, map.edges.size());
 }
 
+// Issue 26: SmallMap as two sessions (frames 0-1, frame 2), the inter edge
+// 3-6 now cross-session with 9 inliers.
+TopologicalMap TwoSessionMap() {
+  TopologicalMap map = SmallMap();
+  map.frames[2].session = 1;
+  map.edges[6].type = EdgeType::kCrossSession;
+  map.edges[6].inliers = 9;
+  map.sessions = {Session{.id = "00000000000000000000000000000aaa", .name = "a"},
+                  Session{.id = "00000000000000000000000000000bbb", .name = "b"}};
+  map.Validate();
+  return map;
+}
+
+TEST(ExportGraphml, NodesCarryTheirSessionKeyAndCrossSessionEdgesTheirInliers) {
+  testing::TempDir tmp;
+  const TopologicalMap map = TwoSessionMap();
+  ExportGraphml(map, tmp.File("m.graphml"));
+  const std::string xml = ReadAll(tmp.File("m.graphml"));
+  for (const char* key : {"<key id=\"n6\" for=\"node\" attr.name=\"session\" attr.type=\"string\"/>",
+                          "<key id=\"n7\" for=\"node\" attr.name=\"index\" attr.type=\"long\"/>",
+                          "<key id=\"n8\" for=\"node\" attr.name=\"session_index\" attr.type=\"int\"/>",
+                          "<key id=\"e3\" for=\"edge\" attr.name=\"inliers\" attr.type=\"long\"/>",
+                          "<data key=\"g4\">2</data>"})
+    EXPECT_NE(xml.find(key), std::string::npos) << key;
+  EXPECT_NE(xml.find("<node id=\"4\"><data key=\"n0\">1</data>"), std::string::npos);
+  EXPECT_NE(xml.find("<data key=\"n5\">f1s2</data><data key=\"n6\">00000000000000000000000000000aaa</data>"
+                     "<data key=\"n7\">4</data><data key=\"n8\">0</data></node>"),
+            std::string::npos);
+  EXPECT_NE(xml.find("<data key=\"n5\">f2s1</data><data key=\"n6\">00000000000000000000000000000bbb</data>"
+                     "<data key=\"n7\">1</data><data key=\"n8\">1</data></node>"),
+            std::string::npos);
+  EXPECT_NE(xml.find("<edge source=\"3\" target=\"6\"><data key=\"e0\">cross-session</data>"
+                     "<data key=\"e1\">0</data><data key=\"e2\">0.921875</data><data key=\"e3\">9</data></edge>"),
+            std::string::npos);
+  // A map without session records: session "" and the index is the node id.
+  ExportGraphml(SmallMap(), tmp.File("one.graphml"));
+  EXPECT_NE(ReadAll(tmp.File("one.graphml")).find("<data key=\"n6\"></data><data key=\"n7\">6</data>"),
+            std::string::npos);
+}
+
+TEST(ExportEdgelist, CrossSessionEdgesAreTypedSo) {
+  testing::TempDir tmp;
+  ExportEdgelist(TwoSessionMap(), tmp.File("m.edgelist"));
+  const std::string text = ReadAll(tmp.File("m.edgelist"));
+  EXPECT_NE(text.find("\n3 6 cross-session 0 0.921875\n"), std::string::npos) << text;
+}
+
 TEST(Export, UnwritablePathThrowsNamingIt) {
   testing::TempDir tmp;
   const std::string path = tmp.File("missing/dir/m.npz");

@@ -1,5 +1,5 @@
-// ExportNpz: the map's nodes, descriptors and edges as .npy arrays in a
-// stored zip (written by libzip through ZipWriter).
+// ExportNpz: the map's nodes (with their session keys), descriptors and
+// edges as .npy arrays in a stored zip (written by libzip through ZipWriter).
 #include <cstdint>
 #include <utility>
 #include <vector>
@@ -73,12 +73,36 @@ void WriteNpz(const TopologicalMap& map, const std::string& path, bool force_zip
     }
     AddArray(&zip, "frames_size", "<i4", {map.NumFrames(), 2}, std::move(size));
   }
+  {
+    // Issue 26: each node's stable key (its session, nodes_session, an index
+    // into session_ids; its index in that session, nodes_index), each
+    // frame's session, and the sessions' ids ("" for a map made in memory
+    // without session records) as 32-character unicode strings.
+    const std::size_t sessions = map.NumSessions();
+    std::vector<std::uint32_t> session(n), index(n), frame_session(map.NumFrames());
+    std::vector<std::uint32_t> ids(32 * sessions, 0);  // <U32: UTF-32 code units, zero-padded
+    for (std::uint32_t s = 0; s < sessions; ++s) {
+      const auto [first, last] = map.SessionNodes(s);
+      for (std::uint32_t i = first.value; i < last.value; ++i) {
+        session[i] = s;
+        index[i] = i - first.value;
+      }
+      const std::string& id = map.SessionId(s);
+      for (std::size_t c = 0; c < id.size() && c < 32; ++c) ids[32 * s + c] = static_cast<unsigned char>(id[c]);
+    }
+    for (std::size_t f = 0; f < map.NumFrames(); ++f) frame_session[f] = map.frames[f].session;
+    AddArray(&zip, "nodes_session", "<u4", {n}, std::move(session));
+    AddArray(&zip, "nodes_index", "<u4", {n}, std::move(index));
+    AddArray(&zip, "frames_session", "<u4", {map.NumFrames()}, std::move(frame_session));
+    AddArray(&zip, "session_ids", "<U32", {sessions}, std::move(ids));
+  }
   AddMatrix(&zip, "descriptors", map.descriptors);
   if (map.clip) AddMatrix(&zip, "clip", *map.clip);
   {
     std::vector<std::uint32_t> ends(2 * e);
     std::vector<std::uint8_t> type(e);
     std::vector<float> weight(e), similarity(e);
+    std::vector<std::uint32_t> inliers(e);
     for (std::size_t i = 0; i < e; ++i) {
       const Edge& edge = map.edges[i];
       ends[2 * i] = edge.source.value;
@@ -86,11 +110,13 @@ void WriteNpz(const TopologicalMap& map, const std::string& path, bool force_zip
       type[i] = static_cast<std::uint8_t>(edge.type);
       weight[i] = static_cast<float>(ExportEdgeWeight(edge.type));
       similarity[i] = edge.similarity;
+      inliers[i] = edge.inliers;
     }
     AddArray(&zip, "edges", "<u4", {e, 2}, std::move(ends));
     AddArray(&zip, "edge_type", "|u1", {e}, std::move(type));
     AddArray(&zip, "edge_weight", "<f4", {e}, std::move(weight));
     AddArray(&zip, "edge_similarity", "<f4", {e}, std::move(similarity));
+    AddArray(&zip, "edge_inliers", "<u4", {e}, std::move(inliers));
   }
   zip.Finish();
   file.Commit();

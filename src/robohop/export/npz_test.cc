@@ -196,7 +196,7 @@ void CheckArrays(const TopologicalMap& map, const std::map<std::string, NpyArray
   for (std::size_t i = 0; i < map.edges.size(); ++i) {
     EXPECT_EQ(ends[2 * i], map.edges[i].source.value);
     EXPECT_EQ(ends[2 * i + 1], map.edges[i].target.value);
-    EXPECT_EQ(type[i], map.edges[i].type == EdgeType::kIntra ? 0 : 1);
+    EXPECT_EQ(type[i], static_cast<std::uint8_t>(map.edges[i].type));  // 0 intra, 1 inter, 2 cross-session
     EXPECT_EQ(weight[i], map.edges[i].type == EdgeType::kIntra ? 1.f : 0.f);
     EXPECT_EQ(sim[i], map.edges[i].similarity);
   }
@@ -235,6 +235,35 @@ TEST(ExportNpz, EmptyMap) {
   const auto arrays = ReadNpz(tmp.File("e.npz"), &zip64);
   EXPECT_EQ(arrays.at("descriptors").shape, "(0, 8)");
   EXPECT_EQ(arrays.at("edges").shape, "(0, 2)");
+}
+
+// Issue 26: the node keys, frame sessions, session ids and inliers.
+TEST(ExportNpz, NodeKeysSessionsAndInliers) {
+  testing::TempDir tmp;
+  TopologicalMap map = SmallMap();
+  map.frames[1].session = 1;
+  map.edges[3].type = EdgeType::kCrossSession;  // 0-3
+  map.edges[3].inliers = 21;
+  map.edges[4].type = EdgeType::kCrossSession;  // 2-5
+  map.sessions = {Session{.id = "0123456789abcdef0123456789abcdef"}, Session{.id = "ffffffffffffffffffffffffffffff01"}};
+  map.Validate();
+  ExportNpz(map, tmp.File("m.npz"));
+  bool zip64 = true;
+  const auto arrays = ReadNpz(tmp.File("m.npz"), &zip64);
+  CheckArrays(map, arrays);  // the existing arrays as they were
+  EXPECT_EQ(As<std::uint32_t>(arrays.at("nodes_session")), (std::vector<std::uint32_t>{0, 0, 0, 1, 1, 1}));
+  EXPECT_EQ(As<std::uint32_t>(arrays.at("nodes_index")), (std::vector<std::uint32_t>{0, 1, 2, 0, 1, 2}));
+  EXPECT_EQ(As<std::uint32_t>(arrays.at("frames_session")), (std::vector<std::uint32_t>{0, 1}));
+  EXPECT_EQ(As<std::uint32_t>(arrays.at("edge_inliers")), (std::vector<std::uint32_t>{0, 0, 0, 21, 0}));
+  EXPECT_EQ(As<std::uint8_t>(arrays.at("edge_type"))[3], 2);
+  const NpyArray& ids = arrays.at("session_ids");
+  EXPECT_EQ(ids.descr, "<U32");
+  EXPECT_EQ(ids.shape, "(2,)");
+  const auto units = As<std::uint32_t>(ids);
+  ASSERT_EQ(units.size(), 64u);
+  std::string second;
+  for (std::size_t c = 32; c < 64; ++c) second += static_cast<char>(units[c]);
+  EXPECT_EQ(second, "ffffffffffffffffffffffffffffff01");
 }
 
 // numpy.load, zipfile.testzip and networkx's readers on the three exports.

@@ -106,6 +106,11 @@ std::vector<QueryLocalization> Localizer::Localize(const std::vector<FrameObserv
                                                    [&](const NodeMatch& m) { return m.frame == *v.frame; }));
       }
     }
+    if (loc.frame) {
+      loc.session = map_.frames[loc.frame->value].session;
+      loc.session_id = map_.SessionId(*loc.session);
+      if (*loc.session < map_.sessions.size()) loc.session_name = map_.sessions[*loc.session].name;
+    }
     offset += q.segments.size();
     results.push_back(std::move(loc));
   }

@@ -77,6 +77,11 @@ struct QueryLocalization {
   int segments = 0;               // segments in the query image
   std::vector<NodeMatch> matches; // matches above the threshold (and keypoint-verified ones)
   int verified_matches = 0;       // keypoint matches verifying `frame` (verify_frames > 0)
+  // The session `frame` belongs to (issue 26): its index in the map's
+  // sessions, and the id and name its record gives ("" for a map without
+  // session records); unset when not localized.
+  std::optional<std::uint32_t> session;
+  std::string session_id, session_name;
 };
 
 // `base` adapted to a map built with `build` (what `localize` and the

@@ -75,5 +75,33 @@ TEST(Localizer, IdenticalImageLocalizesToItself) {
   EXPECT_GT(results[0].votes, 0);
 }
 
+// Issue 26: a query localizes in the session of its frame, by index, id and name.
+TEST(Localizer, SaysTheSessionItLocalizedIn) {
+  simulation::DemoSequenceOptions demo;
+  demo.frames = 6;
+  const std::vector<cv::Mat> images = simulation::RenderDemoSequence(demo);
+  MapBuildOptions options;
+  TopologicalMap map = BuildMapFromImages(images, options);
+  // Frames 3-5 become a second session (their window edges to 0-2 dropped).
+  map.sessions.push_back(Session{.id = NewSessionId(), .name = "second", .descriptor_name = map.descriptor_name,
+                                 .descriptor_dim = map.descriptors.cols()});
+  for (std::size_t f = 3; f < map.NumFrames(); ++f) map.frames[f].session = 1;
+  std::erase_if(map.edges, [&](const Edge& e) {
+    return map.frames[map.nodes[e.source.value].frame.value].session !=
+           map.frames[map.nodes[e.target.value].frame.value].session;
+  });
+  ASSERT_NO_THROW(map.Validate());
+  FrameProcessor processor(options);
+  const auto results =
+      Localizer(map, {}).Localize({processor.ProcessImage(images[4], "q.png"), processor.ProcessImage(images[1], "p.png")});
+  ASSERT_EQ(results[0].frame, FrameId(4));
+  EXPECT_EQ(results[0].session, 1u);
+  EXPECT_EQ(results[0].session_id, map.sessions[1].id);
+  EXPECT_EQ(results[0].session_name, "second");
+  ASSERT_EQ(results[1].frame, FrameId(1));
+  EXPECT_EQ(results[1].session, 0u);
+  EXPECT_EQ(results[1].session_id, map.sessions[0].id);
+}
+
 }  // namespace
 }  // namespace robohop

@@ -85,6 +85,9 @@ TopologicalMap RemoveNodes(const TopologicalMap& map, const std::vector<bool>& r
   out.frames = map.frames;
   out.descriptor_name = map.descriptor_name;
   out.build_options_json = map.build_options_json;
+  out.sessions = map.sessions;  // the frames keep their sessions (issue 26)
+  for (const StaleNode& m : map.stale_nodes)
+    if (new_id[m.node.value] != kGone) out.stale_nodes.push_back({NodeId(new_id[m.node.value]), m.last_seen_session, m.stale_in_session});
   out.nodes.reserve(kept.size());
   out.segments.reserve(kept.size());
   FrameId current;

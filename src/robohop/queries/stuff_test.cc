@@ -128,6 +128,25 @@ TEST(RemoveNodes, KeepsFrameLeftEmptyAndHandlesNoClip) {
   EXPECT_THROW(RemoveNodes(map, {true}), Error);
 }
 
+// Issue 26: the sessions and stale marks of a multi-session map are kept
+// (the marks renumbered with their nodes), so the result validates.
+TEST(RemoveNodes, KeepsSessionsAndRenumbersStaleMarks) {
+  TopologicalMap map = FiveNodes();
+  map.frames[1].session = 1;
+  for (Edge& e : map.edges)
+    if (e.type == EdgeType::kInter) e.type = EdgeType::kCrossSession;
+  map.sessions = {Session{.id = NewSessionId(), .name = "a"}, Session{.id = NewSessionId(), .name = "b"}};
+  map.stale_nodes = {StaleNode{NodeId(1), 0, 1}, StaleNode{NodeId(2), 0, 1}};
+  ASSERT_NO_THROW(map.Validate());
+  const TopologicalMap out = RemoveNodes(map, {false, true, false, false, false});
+  EXPECT_NO_THROW(out.Validate());
+  ASSERT_EQ(out.sessions.size(), 2u);
+  EXPECT_EQ(out.sessions[1].id, map.sessions[1].id);
+  EXPECT_EQ(out.frames[1].session, 1u);
+  ASSERT_EQ(out.stale_nodes.size(), 1u);
+  EXPECT_EQ(out.stale_nodes[0].node, NodeId(1));  // old node 2
+}
+
 TEST(RemoveNodes, StuffPipeline) {
   const TopologicalMap map = testing::MapWithClip({4}, kRows);
   testing::FakeTextEncoder enc(3);

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -19,14 +20,28 @@ namespace robohop::report {
 
 using Json = nlohmann::json;
 
+// A node's stable key (issue 26: TopologicalMap::KeyOf, never changed by a
+// merge): {"session": the session's id (32 hex digits; "" for a map made in
+// memory without session records), "index": the node's index among that
+// session's nodes}.
+Json NodeKeyJson(const TopologicalMap& map, NodeId node);
+// A session as reports name it: {"index" (into the map's sessions), "id",
+// "name"}.
+Json SessionRefJson(const TopologicalMap& map, std::uint32_t session);
+
 // {"mode", "status": "found"|"unreachable", "cost", "hops", "nodes": [{node,
-// frame, segment, x, y}], "edges": [{source, target, type, weight}],
-// "tracks": [{first_step, last_step, first_frame, last_frame}]}.
+// frame, segment, x, y, key (NodeKeyJson), session (the index of its
+// session)}], "edges": [{source, target, type ("intra", "inter",
+// "cross-session"), weight}], "tracks": [{first_step, last_step,
+// first_frame, last_frame}], "sessions": [SessionRefJson of each session the
+// plan passes through, in the order it enters them]}.
 Json PlanJson(const TopologicalMap& map, const PlanResult& plan, PlanMode mode);
 
 // {"path", "frame" (null when not localized), "votes", "segments",
-// "matches": [{segment, node, frame, similarity}]}.
-Json LocalizationJson(const QueryLocalization& localization);
+// "verified_matches", "matches": [{segment, node, frame, similarity}],
+// "session": {"index", "id", "name"} of the frame's session (null when not
+// localized)}; with the map, each match's "key" (NodeKeyJson) too.
+Json LocalizationJson(const QueryLocalization& localization, const TopologicalMap* map = nullptr);
 
 // A Navigator step as the front ends report it (NavigationStepJson: the
 // CLI's navigate --json, Python's to_dict; the ROS node's status message),
@@ -76,6 +91,19 @@ struct MapSummary {
   int frame_height = 0;
   std::optional<int> schema_version;  // the file's, when read from one
   Json build_options = Json::object();  // as recorded in the map ({} when none)
+  // Issue 26: the traversals (one for a map of one session, its record or,
+  // for a map made in memory without one, id ""), the edges between them
+  // and the nodes marked stale.
+  struct Session {
+    std::string id, name, created, source;
+    std::size_t first_frame = 0, frames = 0;  // frames [first_frame, first_frame + frames)
+    std::size_t first_node = 0, nodes = 0;    // nodes likewise
+    std::string descriptor_name;
+    long descriptor_dim = 0;
+  };
+  std::vector<Session> sessions;
+  std::size_t cross_session_edges = 0;
+  std::size_t stale_nodes = 0;
 };
 
 // Throws robohop::Error when the map's recorded build options are not JSON.
@@ -83,7 +111,10 @@ MapSummary Summarize(const TopologicalMap& map, std::optional<int> schema_versio
 
 // {"frames", "nodes", "intra_edges", "inter_edges", "descriptor_name",
 // "descriptor_dim", "has_clip", "clip_dim", "keypoints", "frame_size": [w, h],
-// "schema_version"? (only when known), "build_options"}.
+// "schema_version"? (only when known), "build_options", "sessions": [{"id",
+// "name", "created", "source", "first_frame", "frames", "first_node",
+// "nodes", "descriptor_name", "descriptor_dim"}], "cross_session_edges",
+// "stale_nodes"}.
 Json MapSummaryJson(const MapSummary& summary);
 
 }  // namespace robohop::report

@@ -157,5 +157,92 @@ TEST(Report, MapSummaryOfRecordedOptionsThatAreNotJsonIsRefused) {
   EXPECT_THROW(Summarize(map), Error);
 }
 
+// Issue 26: TwoFrames as two sessions, joined by the cross-session edge 1-2.
+TopologicalMap TwoSessions() {
+  TopologicalMap map = TwoFrames();
+  map.frames[1].session = 1;
+  map.edges[1].type = EdgeType::kCrossSession;
+  map.edges[1].inliers = 17;
+  map.sessions = {Session{.id = "0123456789abcdef0123456789abcdef", .name = "day", .created = "2026-12-22T06:30:00Z",
+                          .source = "day/", .descriptor_name = "test-v1", .descriptor_dim = 4},
+                  Session{.id = "fedcba9876543210fedcba9876543210", .name = "night", .descriptor_name = "test-v1",
+                          .descriptor_dim = 4}};
+  map.stale_nodes = {StaleNode{NodeId(0), 0, 1}};
+  map.descriptor_name = "test-v1";
+  map.Validate();
+  return map;
+}
+
+TEST(Report, PlanJsonGivesEachNodesKeyAndTheSessionsItCrosses) {
+  const TopologicalMap map = TwoSessions();
+  const Planner planner(map, PlanMode::kIntraDt);
+  const PlanResult plan = planner.Plan({NodeId(0)}, {NodeId(3)});
+  const Json j = PlanJson(map, plan, PlanMode::kIntraDt);
+  ASSERT_EQ(j["nodes"].size(), 4u);
+  EXPECT_EQ(j["nodes"][0]["node"], 0);  // the existing keys stay
+  EXPECT_EQ(j["nodes"][1]["key"], Json({{"session", "0123456789abcdef0123456789abcdef"}, {"index", 1}}));
+  EXPECT_EQ(j["nodes"][1]["session"], 0);
+  EXPECT_EQ(j["nodes"][3]["key"], Json({{"session", "fedcba9876543210fedcba9876543210"}, {"index", 1}}));
+  EXPECT_EQ(j["nodes"][3]["session"], 1);
+  EXPECT_EQ(j["edges"][1]["type"], "cross-session");
+  EXPECT_EQ(j["edges"][1]["weight"], 0);
+  ASSERT_EQ(j["sessions"].size(), 2u);
+  EXPECT_EQ(j["sessions"][0], Json({{"index", 0}, {"id", "0123456789abcdef0123456789abcdef"}, {"name", "day"}}));
+  EXPECT_EQ(j["sessions"][1]["name"], "night");
+  // A map without session records: one session, id "".
+  const Json one = PlanJson(TwoFrames(), Planner(TwoFrames(), PlanMode::kIntraDt).Plan({NodeId(0)}, {NodeId(3)}),
+                            PlanMode::kIntraDt);
+  EXPECT_EQ(one["nodes"][3]["key"], Json({{"session", ""}, {"index", 3}}));
+  EXPECT_EQ(one["sessions"].size(), 1u);
+}
+
+TEST(Report, LocalizationJsonWithTheMapSaysTheSessionAndTheMatchedKeys) {
+  const TopologicalMap map = TwoSessions();
+  QueryLocalization q;
+  q.path = "q.png";
+  Json j = LocalizationJson(q, &map);
+  EXPECT_TRUE(j["session"].is_null());
+  EXPECT_TRUE(LocalizationJson(q)["session"].is_null());
+  q.frame = FrameId(1);
+  q.session = 1;  // as the Localizer sets them
+  q.session_id = "fedcba9876543210fedcba9876543210";
+  q.session_name = "night";
+  q.matches.push_back({0, NodeId(3), FrameId(1), 0.99f});
+  EXPECT_FALSE(LocalizationJson(q)["matches"][0].contains("key"));  // keys need the map
+  j = LocalizationJson(q, &map);
+  EXPECT_EQ(j["frame"], 1);
+  EXPECT_EQ(j["session"], Json({{"index", 1}, {"id", "fedcba9876543210fedcba9876543210"}, {"name", "night"}}));
+  EXPECT_EQ(j["matches"][0]["node"], 3);
+  EXPECT_EQ(j["matches"][0]["key"], Json({{"session", "fedcba9876543210fedcba9876543210"}, {"index", 1}}));
+}
+
+TEST(Report, MapSummaryListsTheSessionsAndCrossSessionEdges) {
+  const Json j = MapSummaryJson(Summarize(TwoSessions()));
+  EXPECT_EQ(j["inter_edges"], 0);
+  EXPECT_EQ(j["intra_edges"], 2);
+  EXPECT_EQ(j["cross_session_edges"], 1);
+  EXPECT_EQ(j["stale_nodes"], 1);
+  ASSERT_EQ(j["sessions"].size(), 2u);
+  EXPECT_EQ(j["sessions"][0], Json({{"id", "0123456789abcdef0123456789abcdef"},
+                                    {"name", "day"},
+                                    {"created", "2026-12-22T06:30:00Z"},
+                                    {"source", "day/"},
+                                    {"first_frame", 0},
+                                    {"frames", 1},
+                                    {"first_node", 0},
+                                    {"nodes", 2},
+                                    {"descriptor_name", "test-v1"},
+                                    {"descriptor_dim", 4}}));
+  EXPECT_EQ(j["sessions"][1]["first_node"], 2);
+  EXPECT_EQ(j["sessions"][1]["nodes"], 2);
+  // A map without records: one session of every frame, id "".
+  const Json one = MapSummaryJson(Summarize(TwoFrames()));
+  ASSERT_EQ(one["sessions"].size(), 1u);
+  EXPECT_EQ(one["sessions"][0]["id"], "");
+  EXPECT_EQ(one["sessions"][0]["frames"], 2);
+  EXPECT_EQ(one["sessions"][0]["descriptor_dim"], 4);
+  EXPECT_EQ(one["cross_session_edges"], 0);
+}
+
 }  // namespace
 }  // namespace robohop::report
