@@ -10,7 +10,7 @@
 
 namespace robohop::cli {
 
-Json RunExport(const ExportCommand& c) {
+ExportReport RunExport(const ExportCommand& c) {
   Require(!c.output.empty() || !c.format.empty(),
           "give --output, --format or both (without --output the file is the map's path "
           "with the format's extension)");
@@ -23,21 +23,30 @@ Json RunExport(const ExportCommand& c) {
   Require(output != c.map, output + ": the export would overwrite the map file");
   const TopologicalMap map = LoadMap(c.map);
   ExportMap(map, format, output);
-  Json out;
-  out["map"] = c.map;
-  out["output"] = output;
-  out["format"] = ExportFormatName(format);
-  out["nodes"] = map.NumNodes();
-  out["edges"] = map.edges.size();
-  out["bytes"] = std::filesystem::file_size(output);
+  ExportReport out;
+  out.map = c.map;
+  out.output = output;
+  out.format = format;
+  out.nodes = map.NumNodes();
+  out.edges = map.edges.size();
+  out.bytes = std::filesystem::file_size(output);
   return out;
 }
 
-std::string FormatExport(const Json& r) {
-  return fmt::format("{}: {} nodes and {} edges written as {} to {} ({} bytes)\n",
-                     r["map"].get<std::string>(), r["nodes"].get<std::size_t>(),
-                     r["edges"].get<std::size_t>(), r["format"].get<std::string>(),
-                     r["output"].get<std::string>(), r["bytes"].get<std::uintmax_t>());
+Json ResultJson(const ExportReport& r) {
+  Json out;
+  out["map"] = r.map;
+  out["output"] = r.output;
+  out["format"] = ExportFormatName(r.format);
+  out["nodes"] = r.nodes;
+  out["edges"] = r.edges;
+  out["bytes"] = r.bytes;
+  return out;
+}
+
+std::string FormatExport(const ExportReport& r) {
+  return fmt::format("{}: {} nodes and {} edges written as {} to {} ({} bytes)\n", r.map, r.nodes, r.edges,
+                     ExportFormatName(r.format), r.output, r.bytes);
 }
 
 }  // namespace robohop::cli

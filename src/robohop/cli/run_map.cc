@@ -29,17 +29,18 @@ MapStoreOptions WriterStoreOptions() {
   return options;
 }
 
-// The result of map (also with --bag): the summary of the map written
-// (report::MapSummaryJson, the keys of `info`), the frames added and its path.
-Json MapResult(const TopologicalMap& map, std::size_t old_frames, const std::string& output) {
-  Json out = report::MapSummaryJson(report::Summarize(map));
-  out["added_frames"] = map.NumFrames() - old_frames;
-  out["map"] = output;
+// The result of map (also with --bag): the summary of the map written, the
+// frames added and its path.
+MapReport MapResult(const TopologicalMap& map, std::size_t old_frames, const std::string& output) {
+  MapReport out;
+  out.map = output;
+  out.summary = report::Summarize(map);
+  out.added_frames = map.NumFrames() - old_frames;
   return out;
 }
 
 // map --bag: the images of one topic, in time order, every N-th.
-Json RunMapBag(const MapCommand& c) {
+MapReport RunMapBag(const MapCommand& c) {
   RequireUsage(!c.topic.empty(), "map --bag: --topic is required (e.g. --topic /camera/image)");
   RequireUsage(!c.append, "map --bag: --append is not supported; map the bag into a new file");
   const std::vector<BagImage> images = ReadBagImages(c.bag, c.topic, c.every);
@@ -68,24 +69,24 @@ Json RunMapBag(const MapCommand& c) {
     }
   }
   TopologicalMap map = BuildMapFromImages(mats, c.build, c.bag + " " + c.topic);  // the session's source
-  Json frames = Json::array();
+  std::vector<MapBagFrame> frames;
   for (std::size_t i = 0; i < images.size(); ++i) {
     // Where each frame came from, read back from the bag by LoadFrameImage.
     map.frames[i].source_path = FormatBagSource({c.bag, c.topic, images[i].index, images[i].stamp_s});
-    frames.push_back({{"frame", i}, {"index", images[i].index}, {"stamp", images[i].stamp_s}});
+    frames.push_back({i, images[i].index, images[i].stamp_s});
   }
   SaveNewMap(map, lock, c.overwrite ? AtomicFile::Existing::kReplace : AtomicFile::Existing::kKeep);
-  Json out = MapResult(map, 0, c.output);
-  out["bag"] = c.bag;
-  out["topic"] = c.topic;
-  out["every"] = c.every;
-  out["bag_frames"] = frames;
+  MapReport out = MapResult(map, 0, c.output);
+  out.bag = c.bag;
+  out.topic = c.topic;
+  out.every = c.every;
+  out.bag_frames = std::move(frames);
   return out;
 }
 
 }  // namespace
 
-Json RunMap(const MapCommand& c) {
+MapReport RunMap(const MapCommand& c) {
   Require(!c.output.empty(), "--output: a map file path is required");
   RequireValid(c.build, "invalid option");
   const fs::path parent = fs::path(c.output).parent_path();
@@ -140,25 +141,54 @@ Json RunMap(const MapCommand& c) {
   return MapResult(map, old_frames, c.output);
 }
 
-std::string FormatMap(const Json& r) {
-  return fmt::format("{}: {} frames ({} added), {} nodes, {} intra-image and {} inter-image edges\n",
-                     r["map"].get<std::string>(), r["frames"].get<std::size_t>(),
-                     r["added_frames"].get<std::size_t>(), r["nodes"].get<std::size_t>(),
-                     r["intra_edges"].get<std::size_t>(), r["inter_edges"].get<std::size_t>());
+Json ResultJson(const MapReport& r) {
+  Json out = report::MapSummaryJson(r.summary);
+  out["added_frames"] = r.added_frames;
+  out["map"] = r.map;
+  if (!r.bag.empty()) {
+    out["bag"] = r.bag;
+    out["topic"] = r.topic;
+    out["every"] = r.every;
+    Json frames = Json::array();
+    for (const MapBagFrame& f : r.bag_frames)
+      frames.push_back({{"frame", f.frame}, {"index", f.index}, {"stamp", f.stamp_s}});
+    out["bag_frames"] = frames;
+  }
+  return out;
 }
 
 namespace {
-Json Stats(const std::vector<std::size_t>& v) {
-  if (v.empty()) return {{"min", 0}, {"max", 0}, {"mean", 0.0}};
-  double sum = 0;
-  for (auto x : v) sum += static_cast<double>(x);
-  return {{"min", *std::min_element(v.begin(), v.end())},
-          {"max", *std::max_element(v.begin(), v.end())},
-          {"mean", sum / static_cast<double>(v.size())}};
+std::string MapLine(const std::string& map, std::size_t frames, std::size_t added, std::size_t nodes,
+                    std::size_t intra, std::size_t inter) {
+  return fmt::format("{}: {} frames ({} added), {} nodes, {} intra-image and {} inter-image edges\n", map, frames,
+                     added, nodes, intra, inter);
 }
 }  // namespace
 
-Json RunInfo(const InfoCommand& c) {
+std::string FormatMap(const MapReport& r) {
+  return MapLine(r.map, r.summary.frames, r.added_frames, r.summary.nodes, r.summary.intra_edges,
+                 r.summary.inter_edges);
+}
+
+std::string FormatMap(const Json& r) {
+  return MapLine(r["map"].get<std::string>(), r["frames"].get<std::size_t>(), r["added_frames"].get<std::size_t>(),
+                 r["nodes"].get<std::size_t>(), r["intra_edges"].get<std::size_t>(),
+                 r["inter_edges"].get<std::size_t>());
+}
+
+namespace {
+CountStats Stats(const std::vector<std::size_t>& v) {
+  if (v.empty()) return {};
+  double sum = 0;
+  for (auto x : v) sum += static_cast<double>(x);
+  return {*std::min_element(v.begin(), v.end()), *std::max_element(v.begin(), v.end()),
+          sum / static_cast<double>(v.size())};
+}
+
+Json StatsJson(const CountStats& s) { return {{"min", s.min}, {"max", s.max}, {"mean", s.mean}}; }
+}  // namespace
+
+InfoReport RunInfo(const InfoCommand& c) {
   MapParts parts;
   parts.masks = false;  // counts, degrees and vector sizes only
   const std::unique_ptr<MapStore> store = OpenMapStore(c.map, OpenMode::kReadOnly);
@@ -175,36 +205,43 @@ Json RunInfo(const InfoCommand& c) {
     if (intra[i] + inter[i] == 0) ++isolated;
     if (inter[i] == 0) ++without_inter;
   }
-  // The summary's keys (report::MapSummaryJson), then the degree statistics.
-  Json out = report::MapSummaryJson(report::Summarize(map, store->SchemaVersion()));  // the file's version
-  out["map"] = c.map;
-  out["nodes_per_frame"] = Stats(per_frame);
-  out["intra_degree"] = Stats(intra);
-  out["inter_degree"] = Stats(inter);
-  out["isolated_nodes"] = isolated;
-  out["nodes_without_inter_edges"] = without_inter;
+  InfoReport out;
+  out.map = c.map;
+  out.summary = report::Summarize(map, store->SchemaVersion());  // the file's version
+  out.nodes_per_frame = Stats(per_frame);
+  out.intra_degree = Stats(intra);
+  out.inter_degree = Stats(inter);
+  out.isolated_nodes = isolated;
+  out.nodes_without_inter_edges = without_inter;
   return out;
 }
 
-std::string FormatInfo(const Json& r) {
-  auto s = [&](const char* k) {
-    return fmt::format("min {} / mean {:.2f} / max {}", r[k]["min"].get<std::size_t>(),
-                       r[k]["mean"].get<double>(), r[k]["max"].get<std::size_t>());
-  };
+Json ResultJson(const InfoReport& r) {
+  // The summary's keys (report::MapSummaryJson), then the degree statistics.
+  Json out = report::MapSummaryJson(r.summary);
+  out["map"] = r.map;
+  out["nodes_per_frame"] = StatsJson(r.nodes_per_frame);
+  out["intra_degree"] = StatsJson(r.intra_degree);
+  out["inter_degree"] = StatsJson(r.inter_degree);
+  out["isolated_nodes"] = r.isolated_nodes;
+  out["nodes_without_inter_edges"] = r.nodes_without_inter_edges;
+  return out;
+}
+
+std::string FormatInfo(const InfoReport& r) {
+  auto s = [](const CountStats& k) { return fmt::format("min {} / mean {:.2f} / max {}", k.min, k.mean, k.max); };
+  const report::MapSummary& m = r.summary;
   std::string out = fmt::format(
       "map              {}\nschema version   {}\nframes           {} ({}x{})\nnodes            {}\n"
       "intra edges      {}\ninter edges      {}\ndescriptor       {} ({} dims){}\n"
       "nodes per frame  {}\nintra degree     {}\ninter degree     {}\n"
       "isolated nodes   {}\nno inter edge    {} nodes\noptions          {}\n",
-      r["map"].get<std::string>(), r["schema_version"].get<int>(), r["frames"].get<std::size_t>(),
-      r["frame_size"][0].get<int>(), r["frame_size"][1].get<int>(), r["nodes"].get<std::size_t>(),
-      r["intra_edges"].get<std::size_t>(), r["inter_edges"].get<std::size_t>(),
-      r["descriptor_name"].get<std::string>(), r["descriptor_dim"].get<long>(),
-      (r["has_clip"].get<bool>() ? fmt::format(", with CLIP vectors ({} dims)", r["clip_dim"].get<long>()) : "") +
-          (r["keypoints"].get<bool>() ? ", with keypoints" : ""),
-      s("nodes_per_frame"), s("intra_degree"),
-      s("inter_degree"), r["isolated_nodes"].get<std::size_t>(),
-      r["nodes_without_inter_edges"].get<std::size_t>(), DumpJson(r["build_options"]));
+      r.map, m.schema_version ? std::to_string(*m.schema_version) : "unknown", m.frames, m.frame_width,
+      m.frame_height, m.nodes, m.intra_edges, m.inter_edges, m.descriptor_name, m.descriptor_dim,
+      (m.has_clip ? fmt::format(", with CLIP vectors ({} dims)", m.clip_dim) : "") +
+          (m.keypoints ? ", with keypoints" : ""),
+      s(r.nodes_per_frame), s(r.intra_degree), s(r.inter_degree), r.isolated_nodes, r.nodes_without_inter_edges,
+      DumpJson(m.build_options));
   return out;
 }
 

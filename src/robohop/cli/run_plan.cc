@@ -110,26 +110,26 @@ cv::Mat FrameImageOrWarn(const TopologicalMap& map, std::uint32_t frame) {
 }
 }  // namespace
 
-Json RunDraw(const DrawCommand& c) {
+DrawReport RunDraw(const DrawCommand& c) {
   Require(!c.output.empty(), "--output: a PNG path is required");
-  const TopologicalMap map = LoadMap(c.map);
+  auto loaded = std::make_shared<const TopologicalMap>(LoadMap(c.map));
+  const TopologicalMap& map = *loaded;
   auto check_frame = [&](std::uint32_t f, const char* flag) {
     Require(f < map.NumFrames(), fmt::format("{} {}: the map has frames 0..{}", flag, f, map.NumFrames() - 1));
   };
-  Json out;
-  out["output"] = c.output;
+  DrawReport out;
+  out.kind = c.kind;
+  out.output = c.output;
   switch (c.kind) {
     case DrawCommand::Kind::kFrame:
       check_frame(c.frame_a, "frame");
       WriteImage(c.output, DrawFrame(map, FrameId(c.frame_a), FrameImageOrWarn(map, c.frame_a)));
-      out["figure"] = "frame";
       break;
     case DrawCommand::Kind::kMatches:
       check_frame(c.frame_a, "frame A");
       check_frame(c.frame_b, "frame B");
       WriteImage(c.output, DrawMatches(map, FrameId(c.frame_a), FrameImageOrWarn(map, c.frame_a),
                                      FrameId(c.frame_b), FrameImageOrWarn(map, c.frame_b)));
-      out["figure"] = "matches";
       break;
     case DrawCommand::Kind::kPlan: {
       const Planner planner(map, c.mode);
@@ -137,23 +137,43 @@ Json RunDraw(const DrawCommand& c) {
       Require(plan.status == PlanResult::Status::kFound, "no path between the given endpoints");
       if (!c.pano.empty()) {
         WriteImage(c.output, DrawPanoPlanFigure(map, plan, c.mode, c.pano, c.pano_fov));
-        out["pano"] = c.pano;
       } else {
         std::vector<cv::Mat> images;
         for (FrameId f : PlanFrames(map, plan)) images.push_back(LoadFrameImage(map, f));
         WriteImage(c.output, DrawPlan(map, plan, images));
       }
-      out["figure"] = c.pano.empty() ? "plan" : "pano plan";
-      out["plan"] = report::PlanJson(map, plan, c.mode);
+      out.pano = c.pano;
+      out.graph = loaded;
+      out.mode = c.mode;
+      out.plan = plan;
       break;
     }
   }
   return out;
 }
 
-std::string FormatDraw(const Json& r) {
-  return fmt::format("{} figure written to {}\n", r["figure"].get<std::string>(),
-                     r["output"].get<std::string>());
+namespace {
+const char* FigureName(const DrawReport& r) {
+  switch (r.kind) {
+    case DrawCommand::Kind::kFrame: return "frame";
+    case DrawCommand::Kind::kMatches: return "matches";
+    case DrawCommand::Kind::kPlan: break;
+  }
+  return r.pano.empty() ? "plan" : "pano plan";
 }
+}  // namespace
+
+Json ResultJson(const DrawReport& r) {
+  Json out;
+  out["output"] = r.output;
+  out["figure"] = FigureName(r);
+  if (r.kind == DrawCommand::Kind::kPlan) {
+    if (!r.pano.empty()) out["pano"] = r.pano;
+    out["plan"] = report::PlanJson(*r.graph, r.plan, r.mode);
+  }
+  return out;
+}
+
+std::string FormatDraw(const DrawReport& r) { return fmt::format("{} figure written to {}\n", FigureName(r), r.output); }
 
 }  // namespace robohop::cli
