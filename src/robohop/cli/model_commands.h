@@ -30,8 +30,18 @@ struct QueryCommand : QueryRequest {
   bool include_stuff = false;
   std::string draw_path;        // PNG of the matched segments
 };
-Json RunQuery(const QueryCommand& command);
-std::string FormatQuery(const Json& result);
+// What `robohop query` answered, typed: the library's answer (its map and
+// clip_model as the command named them) on the map it was computed on.
+struct QueryReport {
+  std::shared_ptr<const TopologicalMap> graph;  // the map (the answer's node ids)
+  QueryAnswer answer;
+  std::string figure;  // the PNG drawn ("" none)
+};
+QueryReport RunQuery(const QueryCommand& command);
+// report::QueryJson (as the viewer's /api/query and Python's to_dict()),
+// with "figure" when one was drawn.
+Json ResultJson(const QueryReport& report);
+std::string FormatQuery(const QueryReport& report);
 
 // robohop tokenize: CLIP BPE ids (start and end tokens included, no padding)
 // of each text. vocab: the bpe_simple_vocab_16e6.txt.gz file, or taken from
@@ -41,8 +51,20 @@ struct TokenizeCommand {
   std::string vocab;
   std::string clip_model;
 };
-Json RunTokenize(const TokenizeCommand& command);
-std::string FormatTokenize(const Json& result);  // one line of ids per text
+// One text's ids.
+struct TokenizedText {
+  std::string text;
+  std::vector<int> ids;  // start token, the text's tokens, end token
+};
+// What `robohop tokenize` computed, typed.
+struct TokenizeReport {
+  std::string vocab;  // the vocabulary file used
+  std::vector<TokenizedText> texts;  // in the order given
+};
+TokenizeReport RunTokenize(const TokenizeCommand& command);
+// {"vocab", "texts": [{"text", "ids"}]}.
+Json ResultJson(const TokenizeReport& report);
+std::string FormatTokenize(const TokenizeReport& report);  // one line of ids per text
 
 // Resolves --from-text/--to-text of `ends` into node ids (the best CLIP match,
 // skipping flagged stuff); *matches (when non-null) gets {"from": {...},

@@ -84,56 +84,63 @@ DrawGroups Groups(const QueryAnswer& a) {
 
 }  // namespace
 
-Json RunQuery(const QueryCommand& c) {
+QueryReport RunQuery(const QueryCommand& c) {
   const QueryParse parsed = ParseQuery(c);  // before loading anything: bad input and LLM errors show early
-  const TopologicalMap map = LoadMap(c.map);
+  QueryReport out;
+  out.graph = std::make_shared<const TopologicalMap>(LoadMap(c.map));
+  const TopologicalMap& map = *out.graph;
   MapClip clip = OpenMapClip(map, c.map, c.clip_model, c.device, c.include_stuff);
-  QueryAnswer answer = AnswerQuery(map, *clip.encoder, clip.stuff.empty() ? nullptr : &clip.stuff, c, parsed);
-  answer.map = c.map;
-  answer.clip_model = clip.model_dir;
-  Json out = report::QueryJson(map, answer);
+  out.answer = AnswerQuery(map, *clip.encoder, clip.stuff.empty() ? nullptr : &clip.stuff, c, parsed);
+  out.answer.map = c.map;
+  out.answer.clip_model = clip.model_dir;
   if (!c.draw_path.empty()) {
-    WriteImage(c.draw_path, DrawMatched(map, Groups(answer)));
-    out["figure"] = c.draw_path;
+    WriteImage(c.draw_path, DrawMatched(map, Groups(out.answer)));
+    out.figure = c.draw_path;
   }
   return out;
 }
 
-std::string FormatQuery(const Json& r) {
+Json ResultJson(const QueryReport& r) {
+  Json out = report::QueryJson(*r.graph, r.answer);
+  if (!r.figure.empty()) out["figure"] = r.figure;
+  return out;
+}
+
+std::string FormatQuery(const QueryReport& r) {
+  const TopologicalMap& map = *r.graph;
+  const QueryAnswer& a = r.answer;
   std::string out;
-  if (r.contains("warning")) out += fmt::format("warning: {}\n", r["warning"].get<std::string>());
-  auto list = [&](const Json& items) {
-    for (const auto& x : items)
-      out += fmt::format("  {}. node {} (frame {}, segment {}) score {:.3f}\n", x["rank"].get<int>(),
-                         x["node"].get<std::uint32_t>(), x["frame"].get<std::uint32_t>(),
-                         x["segment"].get<std::uint32_t>(), x["score"].get<float>());
+  if (!a.warning.empty()) out += fmt::format("warning: {}\n", a.warning);
+  auto list = [&](const std::vector<NodeScore>& ranking) {
+    for (std::size_t i = 0; i < ranking.size(); ++i) {
+      const Node& n = map.nodes.at(ranking[i].node.value);
+      out += fmt::format("  {}. node {} (frame {}, segment {}) score {:.3f}\n", i + 1, ranking[i].node.value,
+                         n.frame.value, n.segment_index, ranking[i].score);
+    }
   };
-  if (r["kind"] == "text") {
-    out += fmt::format("\"{}\": {} best matching nodes\n", r["query"].get<std::string>(), r["results"].size());
-    list(r["results"]);
+  auto frame = [&](NodeId id) { return map.nodes.at(id.value).frame.value; };
+  if (a.kind == QueryKind::kText) {
+    out += fmt::format("\"{}\": {} best matching nodes\n", a.query, a.results.size());
+    list(a.results);
   } else {
-    out += fmt::format("relational query ({} parser): target \"{}\", reference \"{}\"\n",
-                       r["parser"].get<std::string>(), r["target"].get<std::string>(),
-                       r["reference"].get<std::string>());
+    out += fmt::format("relational query ({} parser): target \"{}\", reference \"{}\"\n", fields::NameOf(a.parser),
+                       a.relational.target, a.relational.reference);
     out += "target candidates:\n";
-    list(r["target_candidates"]);
+    list(a.search.target_candidates);
     out += "reference candidates:\n";
-    list(r["reference_candidates"]);
-    if (!r["found"].get<bool>()) {
+    list(a.search.reference_candidates);
+    if (!a.search.found) {
       out += "no target candidate reaches a reference candidate\n";
     } else {
       out += fmt::format("chosen: node {} (frame {}) near reference node {} (frame {}), {} intra-image hops\n",
-                         r["chosen"]["target"]["node"].get<std::uint32_t>(),
-                         r["chosen"]["target"]["frame"].get<std::uint32_t>(),
-                         r["chosen"]["reference"]["node"].get<std::uint32_t>(),
-                         r["chosen"]["reference"]["frame"].get<std::uint32_t>(), r["path_cost"].get<int>());
-      std::vector<std::uint32_t> path = r["path"].get<std::vector<std::uint32_t>>();
+                         a.search.target.value, frame(a.search.target), a.search.reference.value,
+                         frame(a.search.reference), a.search.path_cost);
       out += "path:";
-      for (auto id : path) out += fmt::format(" {}", id);
+      for (NodeId id : a.search.path) out += fmt::format(" {}", id.value);
       out += "\n";
     }
   }
-  if (r.contains("figure")) out += fmt::format("figure written to {}\n", r["figure"].get<std::string>());
+  if (!r.figure.empty()) out += fmt::format("figure written to {}\n", r.figure);
   return out;
 }
 
