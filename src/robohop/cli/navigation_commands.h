@@ -10,6 +10,7 @@
 
 #include "robohop/cli/commands.h"
 #include "robohop/cli/subcommand.h"
+#include "robohop/core/fields.h"
 #include "robohop/evaluation/navigation_eval.h"
 #include "robohop/evaluation/yaw_eval.h"
 #include "robohop/report/report.h"
@@ -52,10 +53,20 @@ Json ResultJson(const EvalYawReport& report);
 std::string FormatEvalYaw(const EvalYawReport& report);
 
 // robohop options: every declared navigation map and controller option
-// (core/fields.h Infos): {"options": [{"name", "group", "set_by", "type",
-// "default", "range", "unit", "doc"}, ...]} (run_eval_navigation.cc).
-Json RunOptions();
-std::string FormatOptions(const Json& result);
+// (core/fields.h Infos), by group (run_eval_navigation.cc).
+struct OptionGroup {
+  std::string group;   // "navigation map", "controller"
+  std::string set_by;  // how the front ends set them
+  std::vector<fields::Info> options;
+};
+struct OptionsReport {
+  std::vector<OptionGroup> groups;
+};
+OptionsReport RunOptions();
+// {"options": [{"name", "group", "set_by", "type", "default", "range",
+// "unit", "doc"}, ...]}, the groups one after the other.
+Json ResultJson(const OptionsReport& report);
+std::string FormatOptions(const OptionsReport& report);
 
 // robohop navigate MAP: per frame, observe (simulator render or the next
 // image), localize/plan/control, print (frame, state, v, omega); in the

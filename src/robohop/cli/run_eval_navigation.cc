@@ -165,36 +165,39 @@ Json ResultJson(const EvalYawReport& report) {
 namespace {
 
 template <class S>
-void AddInfos(Json& out, const std::string& group, const std::string& set_by, const S& defaults = S{}) {
-  for (const fields::Info& i : fields::Infos(defaults))
-    out.push_back({{"name", i.name}, {"group", group}, {"set_by", set_by}, {"type", i.type},
-                   {"default", i.default_value}, {"range", i.range}, {"unit", i.unit}, {"doc", i.doc}});
+OptionGroup Infos(const std::string& group, const std::string& set_by, const S& defaults = S{}) {
+  return {group, set_by, fields::Infos(defaults)};
 }
 
 }  // namespace
 
-Json RunOptions() {
+OptionsReport RunOptions() {
+  return {{Infos<navigation::NavigationMapOptions>("navigation map",
+                                                   "--NAME (kebab-case) on navigate, eval navigation, eval yaw"),
+           Infos<navigation::NavigatorOptions>("controller",
+                                               "--GROUP-NAME (kebab-case: --continuous-tau) or --controller "
+                                               "NAME=VALUE on navigate, eval navigation, eval yaw")}};
+}
+
+Json ResultJson(const OptionsReport& r) {
   Json options = Json::array();
-  AddInfos<navigation::NavigationMapOptions>(options, "navigation map", "--NAME (kebab-case) on navigate, eval navigation, eval yaw");
-  AddInfos<navigation::NavigatorOptions>(options, "controller",
-                                        "--GROUP-NAME (kebab-case: --continuous-tau) or --controller NAME=VALUE on "
-                                        "navigate, eval navigation, eval yaw");
+  for (const OptionGroup& g : r.groups)
+    for (const fields::Info& i : g.options)
+      options.push_back({{"name", i.name}, {"group", g.group}, {"set_by", g.set_by}, {"type", i.type},
+                         {"default", i.default_value}, {"range", i.range}, {"unit", i.unit}, {"doc", i.doc}});
   return {{"options", options}};
 }
 
-std::string FormatOptions(const Json& r) {
+std::string FormatOptions(const OptionsReport& r) {
   std::string s;
-  std::string group;
-  for (const Json& o : r["options"]) {
-    if (o["group"] != group) {
-      group = o["group"].get<std::string>();
-      s += fmt::format("{}{} options ({}):\n", s.empty() ? "" : "\n", group, o["set_by"].get<std::string>());
+  for (const OptionGroup& g : r.groups) {
+    if (g.options.empty()) continue;
+    s += fmt::format("{}{} options ({}):\n", s.empty() ? "" : "\n", g.group, g.set_by);
+    for (const fields::Info& o : g.options) {
+      std::string range = o.range;
+      if (!o.unit.empty()) range += (range.empty() ? "" : " ") + o.unit;
+      s += fmt::format("  {:<36} {:>6} {:<8} {:<24} {}\n", o.name, o.default_value, o.type, range, o.doc);
     }
-    std::string range = o["range"].get<std::string>();
-    const std::string unit = o["unit"].get<std::string>();
-    if (!unit.empty()) range += (range.empty() ? "" : " ") + unit;
-    s += fmt::format("  {:<36} {:>6} {:<8} {:<24} {}\n", o["name"].get<std::string>(), o["default"].get<std::string>(),
-                     o["type"].get<std::string>(), range, o["doc"].get<std::string>());
   }
   return s;
 }
