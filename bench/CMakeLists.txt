@@ -10,6 +10,12 @@ target_link_libraries(robohop_bench PRIVATE
   benchmark::benchmark)
 target_compile_definitions(robohop_bench PRIVATE
   ROBOHOP_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+# Links across sessions on two frame-aligned traversals (issue 26's
+# acceptance: precision and the frames linked), not timed:
+# build/bench/robohop_link_sessions day_left.db day_right.db
+# (bench/gardens_point_links.sh maps Gardens Point and runs it).
+add_executable(robohop_link_sessions link_sessions.cc)
+target_link_libraries(robohop_link_sessions PRIVATE robohop_sessions robohop_storage)
 if(ROBOHOP_TORCH_ENABLED)  # SAM AMG: model vs our pre/post-processing time
   # + DINOv2/CLIP describers; the public model API runs through the plugin,
   # the forward-pass timings call the torch runtime helpers directly.
