@@ -1,6 +1,6 @@
-# Multi-session maps (issue 26): links across sessions (links.h), stale marks (stale.h).
+# Multi-session maps (issue 26): links across sessions (links.h), stale marks (stale.h), merging maps (merge.h).
 robohop_module(NAME sessions
-  SOURCES links.cc stale.cc
+  SOURCES links.cc merge.cc stale.cc
   DEPS robohop_core robohop_graph robohop_keypoints robohop_localization robohop_mapping robohop_storage
-  TESTS links_test.cc stale_test.cc
+  TESTS links_test.cc merge_test.cc stale_test.cc
   TEST_DEPS robohop_simulation)
