@@ -1,12 +1,12 @@
 robohop_module(NAME cli
   SOURCES core_table.cc navigation_table.cc model_table.cc run_map.cc run_plan.cc run_localize.cc run_demo.cc flags.cc declared_flags.cc
           run_bench.cc run_export.cc bench_measure.cc run_pano.cc run_association.cc
-          run_query.cc run_tokenize.cc run_sim.cc run_navigate.cc run_eval_navigation.cc run_serve.cc
+          run_query.cc run_tokenize.cc run_sim.cc run_navigate.cc run_eval_navigation.cc run_serve.cc run_merge.cc
   DEPS robohop_core robohop_mapping robohop_storage robohop_planning robohop_localization
-       robohop_evaluation robohop_visualization robohop_simulation robohop_pano robohop_export robohop_models robohop_queries robohop_llm robohop_navigation robohop_report robohop_server CLI11::CLI11 fmt::fmt
+       robohop_evaluation robohop_visualization robohop_simulation robohop_pano robohop_export robohop_models robohop_queries robohop_llm robohop_navigation robohop_report robohop_server robohop_sessions CLI11::CLI11 fmt::fmt
        nlohmann_json::nlohmann_json
   TESTS cli_test.cc flags_test.cc fault_injection_test.cc full_disk_test.cc commands_test.cc bench_export_test.cc pano_eval_cli_test.cc model_cli_test.cc sim_cli_test.cc navigation_cli_test.cc
-        navigate_eval_parity_test.cc typed_results_test.cc
+        navigate_eval_parity_test.cc typed_results_test.cc merge_cli_test.cc
   TEST_DEPS SQLite::SQLite3)
 
 add_executable(robohop main.cc)

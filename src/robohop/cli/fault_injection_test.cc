@@ -3,6 +3,7 @@
 // ROBOHOP_FAULT_KILL_AT hook of core/fault_point.h, deterministic), each
 // followed by `info`, `plan` and a rerun; readers during an append; two
 // writers of one map. The map is never lost, torn or refused while intact.
+// `robohop merge` (-o and --into) likewise, its inputs never changed.
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -21,6 +22,7 @@
 
 #include "robohop/cli/cli_test_util.h"
 #include "robohop/simulation/demo_sequence.h"
+#include "robohop/testing/test_maps.h"
 #include "robohop/testing/testing.h"
 
 extern char** environ;
@@ -335,6 +337,95 @@ TEST_F(FaultInjection, ASecondAppenderIsRefusedAndTheMapGetsOneAppend) {
       << second.err;
   EXPECT_EQ(first.Wait(), 0) << first.Err();
   EXPECT_EQ(Info(Work()), new_);
+}
+
+// Issue 26: `robohop merge` killed at every storage write. Its inputs are
+// only read (their bytes never change); -o leaves no map or the whole merged
+// one, --into the old map or the merged one; readers of an --into map see
+// one or the other; a second writer is refused while it writes.
+class MergeFaultInjection : public FaultInjection {
+ protected:
+  void SetUp() override {
+    FaultInjection::SetUp();
+    ASSERT_EQ(Run("", "map " + Dir("b") + " -o " + B() + kWidth).code, 0);
+    ASSERT_EQ(Run("", "merge " + A() + " " + B() + " -o " + tmp_.File("merged.db")).code, 0);
+    merged_ = Info(tmp_.File("merged.db"));
+    ASSERT_EQ(merged_["frames"], 5);
+    bytes_a_ = testing::ReadFileBytes(A());
+    bytes_b_ = testing::ReadFileBytes(B());
+  }
+  std::string A() const { return tmp_.File("old.db"); }
+  std::string B() const { return tmp_.File("b.db"); }
+  void ExpectInputsUntouched() const {
+    EXPECT_TRUE(testing::ReadFileBytes(A()) == bytes_a_) << A() << " changed";
+    EXPECT_TRUE(testing::ReadFileBytes(B()) == bytes_b_) << B() << " changed";
+    for (const char* side : {"-journal", ".lock"}) {
+      EXPECT_FALSE(fs::exists(A() + side)) << A() << side;
+      EXPECT_FALSE(fs::exists(B() + side)) << B() << side;
+    }
+  }
+  json merged_;
+  std::string bytes_a_, bytes_b_;
+};
+
+TEST_F(MergeFaultInjection, MergeKilledAtEveryWriteLeavesItsInputsAndNoPartialOutput) {
+  const std::string args = "merge " + A() + " " + B() + " -o " + Work();
+  KillAtEveryPoint(args, "", json(), merged_, true, [&](bool exists, bool) {
+    ExpectInputsUntouched();
+    return exists ? args + " --overwrite" : args;
+  });
+  ExpectInputsUntouched();
+}
+
+TEST_F(MergeFaultInjection, MergeIntoKilledAtEveryWriteLeavesTheOldOrTheMergedMap) {
+  const std::string args = "merge --into " + Work() + " " + B();
+  KillAtEveryPoint(args, A(), old_, merged_, true, [&](bool, bool done) {
+    ExpectInputsUntouched();
+    return done ? std::string() : args;
+  });
+}
+
+TEST_F(MergeFaultInjection, ReadersDuringAMergeIntoSeeTheOldOrTheMergedMap) {
+  ResetWork(A());
+  // Every storage write sleeps 40 ms: the write phase lasts seconds, and
+  // readers run all through it (including the rename).
+  Background writer({"ROBOHOP_FAULT_SLEEP_MS=40"}, "merge --into " + Work() + " " + B(), tmp_.File("writer.txt"));
+  ASSERT_GT(writer.pid, 0);
+  ASSERT_TRUE(WaitForFile(Work() + ".lock")) << writer.Err();
+  int old_seen = 0, new_seen = 0;
+  for (int i = 0; i < 60 && (i < 3 || writer.Running()); ++i) {
+    const json now = Info(Work());
+    if (now == old_) ++old_seen;
+    else if (now == merged_) ++new_seen;
+    else ADD_FAILURE() << "reader " << i << " saw neither the old nor the merged map";
+  }
+  EXPECT_EQ(writer.Wait(), 0) << writer.Err();
+  EXPECT_GT(old_seen, 0);
+  std::cout << "[ readers  ] " << old_seen << " saw the old map, " << new_seen << " the merged one\n";
+  EXPECT_EQ(Info(Work()), merged_);
+  EXPECT_EQ(Leftovers(), std::vector<std::string>{});
+  ExpectInputsUntouched();
+}
+
+TEST_F(MergeFaultInjection, ASecondWriterIsRefusedWhileAMergeIntoWrites) {
+  ResetWork(A());
+  // The merge stops itself at its first storage write, holding the lock.
+  Background merge({"ROBOHOP_FAULT_STOP_AT=1"}, "merge --into " + Work() + " " + B(), tmp_.File("merge.txt"));
+  ASSERT_GT(merge.pid, 0);
+  int status = 0;
+  ASSERT_EQ(waitpid(merge.pid, &status, WUNTRACED), merge.pid);
+  ASSERT_TRUE(WIFSTOPPED(status)) << "the merge did not reach a storage write: " << merge.Err();
+  for (const std::string& other : {"map " + Dir("b") + " -o " + Work() + " --append",
+                                   "merge --into " + Work() + " " + B()}) {
+    SCOPED_TRACE(other);
+    const CliRun r = Run("", other);
+    EXPECT_EQ(r.code, 1) << r.err;
+    EXPECT_NE(r.err.find("pid " + std::to_string(merge.pid)), std::string::npos) << r.err;
+  }
+  ASSERT_EQ(kill(merge.pid, SIGCONT), 0);
+  EXPECT_EQ(merge.Wait(), 0) << merge.Err();
+  EXPECT_EQ(Info(Work()), merged_);
+  EXPECT_EQ(Leftovers(), std::vector<std::string>{});
 }
 
 }  // namespace

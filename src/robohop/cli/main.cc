@@ -57,7 +57,7 @@ int Main(int argc, char** argv) {
   bool json = false;
   std::function<int()> action;
   std::vector<Subcommand> table = CoreSubcommands();
-  for (auto* more : {&NavigationSubcommands, &ModelSubcommands, &ViewerSubcommands}) {
+  for (auto* more : {&NavigationSubcommands, &ModelSubcommands, &ViewerSubcommands, &SessionSubcommands}) {
     for (Subcommand& s : more()) table.push_back(std::move(s));
   }
   for (const Subcommand& s : table) {

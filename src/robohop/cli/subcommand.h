@@ -6,6 +6,7 @@
 //   navigation_table.cc  sim, navigate, eval navigation|yaw
 //   model_table.cc       query, tokenize (neural models, open vocabulary)
 //   run_serve.cc         serve (the map viewer in the browser)
+//   run_merge.cc         merge (multi-session maps, session_commands.h)
 #pragma once
 
 #include <functional>
@@ -40,6 +41,7 @@ std::vector<Subcommand> CoreSubcommands();
 std::vector<Subcommand> NavigationSubcommands();
 std::vector<Subcommand> ModelSubcommands();
 std::vector<Subcommand> ViewerSubcommands();
+std::vector<Subcommand> SessionSubcommands();
 
 // Nested `eval` kinds contributed by other areas: each adds its subcommand
 // to `eval` and pairs it with the action to run when it was the one parsed.
