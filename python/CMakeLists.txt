@@ -16,9 +16,9 @@ endif()
 message(STATUS "robohop: Python package ON (${Python_EXECUTABLE}, pybind11 ${pybind11_VERSION})")
 
 set(ROBOHOP_PYTHON_DIR ${PROJECT_BINARY_DIR}/python/robohop)
-pybind11_add_module(_robohop MODULE src/bind_map.cc src/bind_nav.cc src/bind_query.cc src/bind_bench.cc)
+pybind11_add_module(_robohop MODULE src/bind_map.cc src/bind_nav.cc src/bind_query.cc src/bind_bench.cc src/bind_sessions.cc)
 target_link_libraries(_robohop PRIVATE robohop_storage robohop_planning robohop_mapping robohop_localization
-                      robohop_navigation robohop_queries robohop_simulation robohop_report nlohmann_json::nlohmann_json)
+                      robohop_navigation robohop_queries robohop_simulation robohop_report robohop_sessions nlohmann_json::nlohmann_json)
 set_target_properties(_robohop PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${ROBOHOP_PYTHON_DIR})
 target_compile_definitions(_robohop PRIVATE ROBOHOP_VERSION="${PROJECT_VERSION}")
 # The plugins (torch, OpenCV I/O) are loaded on demand, never at import.

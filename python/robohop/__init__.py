@@ -35,6 +35,8 @@ from ._robohop import (  # noqa: F401
     flag_stuff,
     map_options,
     localizer_options,
+    merge,
+    merge_options,
     parse_relational,
     query,
     rank_nodes,
@@ -56,7 +58,7 @@ __all__ = [
     "Error", "Map", "MapBuilder", "build_map", "map_options", "localizer_options", "Planner", "PlanResult", "Localizer",
     "NavigationMap", "Navigator", "NavigationStep", "controller_option_names", "controller_options", "sim", "read_image", "write_image",
     "TextEncoder", "query", "QueryAnswer", "rank_nodes", "flag_stuff", "select_relational", "parse_relational",
-    "INTRA", "INTER",
+    "merge", "merge_options", "INTRA", "INTER",
 ]
 
 Error.__doc__ = ("robohop::Error, a RuntimeError: bad input at the library boundary (a file that cannot be read, "

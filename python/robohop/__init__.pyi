@@ -209,6 +209,10 @@ def map_options() -> list[dict[str, Any]]:
     """Every keyword of MapBuilder and build_map: name, aliases, field, type, default, range, unit, doc."""
 def localizer_options() -> list[dict[str, Any]]:
     """Every keyword of Localizer, as map_options()."""
+def merge(maps: Iterable[Union[Map, _Path]], **options: Any) -> Map:
+    """`robohop merge` in-process: the maps' sessions appended in order, each linked to those before it."""
+def merge_options() -> list[dict[str, Any]]:
+    """Every keyword of merge, as map_options()."""
 
 class PlanResult:
     @property

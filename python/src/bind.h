@@ -178,5 +178,6 @@ void BindMap(py::module_& m);
 void BindNavigation(py::module_& m);
 void BindQueries(py::module_& m);
 void BindBench(py::module_& m);
+void BindSessions(py::module_& m);  // bind_sessions.cc: merge
 
 }  // namespace robohop::python

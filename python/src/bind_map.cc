@@ -990,5 +990,6 @@ PYBIND11_MODULE(_robohop, m) {
   robohop::python::BindNavigation(m);
   robohop::python::BindQueries(m);
   robohop::python::BindBench(m);
+  robohop::python::BindSessions(m);
   m.attr("__name__") = extension_name;
 }
