@@ -2,11 +2,11 @@
 # tests). Run: build/bench/robohop_bench [--benchmark_filter=...]
 add_executable(robohop_bench
   bench_main.cc bench_pipeline.cc bench_graph.cc bench_planning.cc bench_retrieval.cc bench_storage.cc
-  bench_render.cc bench_navigation.cc bench_keypoints.cc)
+  bench_render.cc bench_navigation.cc bench_keypoints.cc bench_sessions.cc)
 target_link_libraries(robohop_bench PRIVATE
   robohop_mapping robohop_graph robohop_planning robohop_localization robohop_storage
   robohop_simulation robohop_navigation robohop_keypoints
-  robohop_cli  # cli/bench_measure.h: peak memory per fixture, as `robohop bench` measures it
+  robohop_cli  # cli/bench_measure.h: peak memory per fixture, as `robohop bench` measures it; cli::RunMerge
   benchmark::benchmark)
 target_compile_definitions(robohop_bench PRIVATE
   ROBOHOP_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
