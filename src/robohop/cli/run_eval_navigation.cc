@@ -55,12 +55,28 @@ Json ResultJson(const EvalNavigationReport& report) {
     summaries.push_back({{"setting", fields::NameOf(s.setting)}, {"mode", EpisodeModeName(s.mode)},
                          {"split", fields::NameOf(s.split)}, {"episodes", s.episodes},
                          {"success_rate", s.success_rate}, {"spl", s.spl}, {"soft_spl", s.soft_spl},
-                         {"collisions", s.collisions}, {"steps", s.steps}});
+                         {"collisions", s.collisions}, {"steps", s.steps}, {"map", fields::NameOf(s.map)}});
   out["summaries"] = summaries;
+  if (o.change > 0) {  // what merging each seed's two sessions gave
+    Json merges = Json::array();
+    for (const NavigationSeedMerge& m : r.merges) {
+      Json changes = Json::array();
+      for (const simulation::ObjectChange& ch : m.changes) {
+        Json c = {{"kind", simulation::ObjectChangeName(ch.kind)}, {"instance_id", ch.instance_id}};
+        if (ch.new_instance_id) c["new_instance_id"] = ch.new_instance_id;
+        changes.push_back(std::move(c));
+      }
+      merges.push_back({{"seed", m.seed}, {"first_frames", m.first_frames}, {"second_frames", m.second_frames},
+                        {"first_nodes", m.first_nodes}, {"second_nodes", m.second_nodes},
+                        {"cross_session_edges", m.cross_session_edges}, {"stale_nodes", m.stale_nodes},
+                        {"changes", std::move(changes)}});
+    }
+    out["merges"] = std::move(merges);
+  }
   Json episodes = Json::array();
   for (const NavigationEpisode& e : r.episodes) {
     Json j = {{"seed", e.seed}, {"episode", e.episode}, {"setting", fields::NameOf(e.setting)},
-              {"mode", EpisodeModeName(e.mode)}, {"split", fields::NameOf(e.split)}, {"goal_instance", e.goal_instance}, {"goal_category", e.goal_category},
+              {"mode", EpisodeModeName(e.mode)}, {"split", fields::NameOf(e.split)}, {"map", fields::NameOf(e.map)}, {"goal_instance", e.goal_instance}, {"goal_category", e.goal_category},
               {"goal_frame", e.goal_frame}, {"goal_nodes", e.goal_nodes}, {"goal_node_ids", e.goal_node_ids},
               {"start", PoseJson(e.start)},
               {"end", PoseJson(e.end)}, {"start_distance", e.start_distance}, {"shortest", e.shortest},
@@ -91,6 +107,8 @@ Json ResultJson(const EvalNavigationReport& report) {
                     {"settings", NamesJson(o.settings)},
                     {"max_steps", o.max_steps},
                     {"success_distance", o.success_distance},
+                    {"change", o.change},
+                    {"change_seed", o.change_seed},
                     {"threads", o.threads},
                     {"output", o.output_dir},
                     {"camera", {{"width", o.camera.width}, {"height", o.camera.height}, {"hfov_deg", o.camera.hfov_deg}}},
@@ -103,12 +121,21 @@ Json ResultJson(const EvalNavigationReport& report) {
 
 std::string FormatEvalNavigation(const EvalNavigationReport& report) {
   const NavigationEvalResult& r = report.result;
-  std::string s = fmt::format("{:<13} {:<10} {:<5} {:>4} {:>6} {:>6} {:>8} {:>10} {:>7}\n", "setting", "mode",
-                              "split", "n", "SR", "SPL", "softSPL", "collisions", "steps");
+  // With a change, a column for the map (first, second, merged).
+  const bool maps = report.options.change > 0;
+  const std::string map_head = maps ? fmt::format(" {:<6}", "map") : "";
+  std::string s = fmt::format("{:<13} {:<10} {:<5}{} {:>4} {:>6} {:>6} {:>8} {:>10} {:>7}\n", "setting", "mode",
+                              "split", map_head, "n", "SR", "SPL", "softSPL", "collisions", "steps");
   for (const NavigationSummary& g : r.summaries)
-    s += fmt::format("{:<13} {:<10} {:<5} {:>4} {:>6.2f} {:>6.3f} {:>8.3f} {:>10.1f} {:>7.1f}\n",
-                     fields::NameOf(g.setting), EpisodeModeName(g.mode), fields::NameOf(g.split), g.episodes,
-                     g.success_rate, g.spl, g.soft_spl, g.collisions, g.steps);
+    s += fmt::format("{:<13} {:<10} {:<5}{} {:>4} {:>6.2f} {:>6.3f} {:>8.3f} {:>10.1f} {:>7.1f}\n",
+                     fields::NameOf(g.setting), EpisodeModeName(g.mode), fields::NameOf(g.split),
+                     maps ? fmt::format(" {:<6}", fields::NameOf(g.map)) : "", g.episodes, g.success_rate, g.spl,
+                     g.soft_spl, g.collisions, g.steps);
+  for (const NavigationSeedMerge& m : r.merges)
+    s += fmt::format("seed {}: {} objects changed; first session {} frames, second {}; {} cross-session edges, "
+                     "{} stale nodes\n",
+                     m.seed, m.changes.size(), m.first_frames, m.second_frames, m.cross_session_edges,
+                     m.stale_nodes);
   s += fmt::format("all: SR {:.3f}, SPL {:.3f}, soft SPL {:.3f} over {} episodes in {:.1f} s ({:.1f} ms/step)\n",
                    r.success_rate, r.spl, r.soft_spl, r.episodes.size(), r.seconds, 1e3 * r.seconds_per_step);
   return s;

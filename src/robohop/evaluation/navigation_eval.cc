@@ -38,9 +38,14 @@ bool NavigationEvalOptions::IsValid(std::string* error) const {
   if (modes.empty()) return fail("modes must not be empty");
   if (splits.empty()) return fail("splits must not be empty");
   if (settings.empty()) return fail("settings must not be empty");
+  if (change > 0)
+    for (const NavigationSetting s : settings)
+      if (s != NavigationSetting::kClassical)
+        return fail(std::string("change > 0 evaluates the classical setting alone (its first, second and merged "
+                                "maps), got setting ") + fields::NameOf(s));
   return world.IsValid(error) && camera.IsValid(error) && robot.IsValid(error) && teach.IsValid(error) &&
          build.IsValid(error) && navigation_map.IsValid(error) && navigator.IsValid(error) &&
-         navigator_ground_truth.IsValid(error);
+         navigator_ground_truth.IsValid(error) && merge.IsValid(error);
 }
 
 std::vector<std::uint32_t> ParseSeedList(const std::string& text) {
@@ -82,6 +87,7 @@ struct Job {
   NavigationSetting setting;
   navigation::ControllerMode mode;
   NavigationSplit split;
+  NavigationMapKind map;
 };
 
 void WriteOutputs(const NavigationEvalResult& r, const NavigationEvalOptions& o,
@@ -94,20 +100,22 @@ void WriteOutputs(const NavigationEvalResult& r, const NavigationEvalOptions& o,
   std::ofstream csv(csv_path);
   Require(static_cast<bool>(csv), "--output: cannot write " + csv_path);
   csv << "seed,episode,setting,mode,split,goal_instance,goal_category,goal_frame,goal_nodes,start_distance,"
-         "final_distance,path_length,steps,collisions,success,spl,soft_spl,final_state\n";
+         "final_distance,path_length,steps,collisions,success,spl,soft_spl,final_state,map\n";
   for (const NavigationEpisode& e : r.episodes) {
     const char* setting = fields::NameOf(e.setting);
     const char* mode = EpisodeModeName(e.mode);
     const char* split = fields::NameOf(e.split);
-    csv << fmt::format("{},{},{},{},{},{},{},{},{},{:.3f},{:.3f},{:.3f},{},{},{},{:.4f},{:.4f},{}\n", e.seed,
+    const char* map = fields::NameOf(e.map);
+    csv << fmt::format("{},{},{},{},{},{},{},{},{},{:.3f},{:.3f},{:.3f},{},{},{},{:.4f},{:.4f},{},{}\n", e.seed,
                        e.episode, setting, mode, split, e.goal_instance, e.goal_category, e.goal_frame,
                        e.goal_nodes, e.start_distance, e.final_distance, e.path_length, e.steps,
-                       e.collisions, e.success ? 1 : 0, e.spl, e.soft_spl, e.final_state);
+                       e.collisions, e.success ? 1 : 0, e.spl, e.soft_spl, e.final_state, map);
     if (e.success) continue;
     const auto& w = *std::find_if(worlds.begin(), worlds.end(), [&](const auto& p) { return p->seed == e.seed; });
     const cv::Mat fig = simulation::DrawTopDown(w->world, {w->teach.poses, e.trajectory}, 40, e.goal_instance);
     const std::string png = (fs::path(o.output_dir) / "failures" /
-                             fmt::format("seed{}_ep{}_{}_{}_{}.png", e.seed, e.episode, setting, mode, split))
+                             fmt::format("seed{}_ep{}_{}_{}_{}{}.png", e.seed, e.episode, setting, mode, split,
+                                         e.map == NavigationMapKind::kTeach ? "" : std::string("_") + map))
                                 .string();
     WriteImage(png, fig, "--output");
   }
@@ -124,29 +132,46 @@ NavigationEvalResult EvaluateNavigation(const NavigationEvalOptions& o) {
     worlds[i] = internal::PrepareSeed(o.seeds[i], o, has(NavigationSetting::kClassical), has(NavigationSetting::kGroundTruth));
   });
   std::vector<Job> jobs;
+  std::vector<NavigationMapKind> maps{NavigationMapKind::kTeach};
+  if (o.change > 0) maps = {NavigationMapKind::kFirst, NavigationMapKind::kSecond, NavigationMapKind::kMerged};
   for (const NavigationSetting setting : o.settings)
     for (const navigation::ControllerMode mode : o.modes) {
       if (setting == NavigationSetting::kRandomWalk && mode != o.modes.front()) continue;  // no modes for it
       for (const NavigationSplit split : o.splits)
         for (std::size_t s = 0; s < o.seeds.size(); ++s)
-          for (int e = 0; e < o.episodes; ++e) jobs.push_back({s, e, setting, mode, split});
+          for (const NavigationMapKind map : maps)
+            for (int e = 0; e < o.episodes; ++e) jobs.push_back({s, e, setting, mode, split, map});
     }
   NavigationEvalResult r;
+  if (o.change > 0 && has(NavigationSetting::kClassical))
+    for (const auto& w : worlds) {
+      NavigationSeedMerge m;
+      m.seed = w->seed;
+      m.first_frames = w->classical_first->map().NumFrames();
+      m.second_frames = w->classical->map().NumFrames();
+      m.first_nodes = w->classical_first->map().NumNodes();
+      m.second_nodes = w->classical->map().NumNodes();
+      m.cross_session_edges = w->classical_merged->map().CountEdges(EdgeType::kCrossSession);
+      m.stale_nodes = w->classical_merged->map().stale_nodes.size();
+      m.changes = w->world.changes();
+      r.merges.push_back(std::move(m));
+    }
   r.episodes.resize(jobs.size());
   ParallelFor(jobs.size(), o.threads, [&](std::size_t i) {
     const Job& j = jobs[i];
-    r.episodes[i] = internal::RunEpisode(*worlds[j.seed_index], j.episode, j.setting, j.mode, j.split, o);
+    r.episodes[i] = internal::RunEpisode(*worlds[j.seed_index], j.episode, j.setting, j.mode, j.split, o, j.map);
   });
-  using Key = std::tuple<NavigationSetting, std::optional<navigation::ControllerMode>, NavigationSplit>;
+  using Key = std::tuple<NavigationSetting, std::optional<navigation::ControllerMode>, NavigationSplit,
+                         NavigationMapKind>;
   std::map<Key, NavigationSummary> groups;
   std::vector<Key> order;
   long steps = 0;
   for (const NavigationEpisode& e : r.episodes) {
-    const auto key = std::make_tuple(e.setting, e.mode, e.split);
+    const auto key = std::make_tuple(e.setting, e.mode, e.split, e.map);
     auto [it, fresh] = groups.try_emplace(key);
     if (fresh) order.push_back(key);
     NavigationSummary& g = it->second;
-    g.setting = e.setting, g.mode = e.mode, g.split = e.split;
+    g.setting = e.setting, g.mode = e.mode, g.split = e.split, g.map = e.map;
     ++g.episodes;
     g.success_rate += e.success;
     g.spl += e.spl;

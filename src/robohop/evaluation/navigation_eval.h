@@ -24,6 +24,7 @@
 #include "robohop/core/fields.h"
 #include "robohop/mapping/map_builder.h"
 #include "robohop/navigation/navigator.h"
+#include "robohop/sessions/merge.h"
 #include "robohop/simulation/indoor_world.h"
 
 namespace robohop {
@@ -50,6 +51,22 @@ constexpr std::span<const fields::EnumName<NavigationSplit>> EnumNames(Navigatio
   return kNavigationSplitNames;
 }
 
+// The map an episode navigates with: the teach run's (no change), or, with
+// NavigationEvalOptions::change, the first session's (taught in the world
+// before the change), the second session's (taught in the changed world the
+// episode runs in) or the merge of both (sessions::MergeMaps: linked, the
+// first session's nodes the second does not re-observe marked stale).
+// Names "teach", "first", "second", "merged".
+enum class NavigationMapKind { kTeach, kFirst, kSecond, kMerged };
+inline constexpr fields::EnumName<NavigationMapKind> kNavigationMapKindNames[] = {
+    {NavigationMapKind::kTeach, "teach"},
+    {NavigationMapKind::kFirst, "first"},
+    {NavigationMapKind::kSecond, "second"},
+    {NavigationMapKind::kMerged, "merged"}};
+constexpr std::span<const fields::EnumName<NavigationMapKind>> EnumNames(NavigationMapKind) {
+  return kNavigationMapKindNames;
+}
+
 // An episode's mode as reported: the controller mode's name, "random" for
 // the random walk (no controller).
 const char* EpisodeModeName(const std::optional<navigation::ControllerMode>& mode);
@@ -67,12 +84,22 @@ struct NavigationEvalOptions {
   int threads = 0;                // 0: hardware threads
   std::string output_dir;         // per-episode JSON/CSV and failure figures ("" = none)
   bool trace = false;             // keep every step of every episode (NavigationEpisode::trace)
+  // Change (issue 26): each episode runs in the world after this fraction
+  // of its objects changed (simulation::WorldOptions::change, seeded by
+  // change_seed), with three maps (NavigationMapKind): the first session,
+  // taught before the change, the second, taught after it along the same
+  // route, and their merge. 0: the world unchanged, one map. [0, 1]; the
+  // classical setting only.
+  double change = 0;
+  std::uint32_t change_seed = 1;
 
   simulation::WorldOptions world;    // seed replaced by each of `seeds`
   simulation::CameraOptions camera;  // 320 x 240, 120 deg by default
   simulation::RobotOptions robot;
   simulation::TeachOptions teach;
   MapBuildOptions build;      // classical setting (processing width = camera width)
+  // With a change: how the two sessions are merged (linked, stale marks).
+  sessions::MergeOptions merge;
   // Classical: aggregation layers of map and observations, and the stuff
   // (nodes larger/wider than these image fractions) left out of path
   // lengths and plans; ground truth isolates its floor and ceiling
@@ -124,6 +151,10 @@ struct NavigationEvalOptions {
                                 .doc = "random walk: the probability of a new random turn each step"});
     v(bumper_recovery, {.name = "bumper_recovery",
                         .doc = "after a blocked translation, turn in place 3 steps and drive straight 3 steps"});
+    v(change, {.name = "change", .range = In(0, 1), .unit = "of the objects",
+               .doc = "episodes in the world after this fraction of its objects changed, with the first "
+                      "session's, the second session's and the merged map (0: unchanged, one map)"});
+    v(change_seed, {.name = "change_seed", .doc = "which objects change, and how (with change > 0)"});
   }
   // The declared ranges (each mode, split and setting a declared name;
   // threads in [0, 1024]), then: seeds, modes, splits and settings not
@@ -137,11 +168,15 @@ struct NavigationEpisode {
   NavigationSetting setting = NavigationSetting::kClassical;
   std::optional<navigation::ControllerMode> mode;  // none for the random walk (EpisodeModeName: "random")
   NavigationSplit split = NavigationSplit::kEasy;
+  NavigationMapKind map = NavigationMapKind::kTeach;
   int goal_instance = 0;
   std::string goal_category;
   std::uint32_t goal_frame = 0;
   std::size_t goal_nodes = 0;
-  std::vector<std::uint32_t> goal_node_ids;  // the goal set given to the Navigator (map node ids)
+  // The goal set given to the Navigator (map node ids; empty when the map
+  // never saw the goal object, e.g. a first session's after it was
+  // replaced: a failed episode that does not drive).
+  std::vector<std::uint32_t> goal_node_ids;
   simulation::Pose2D start, end;
   double start_distance = 0;  // geodesic to the goal object (m)
   double shortest = 0;        // start_distance - success_distance (to the success region)
@@ -175,14 +210,26 @@ struct NavigationSummary {
   NavigationSetting setting = NavigationSetting::kClassical;
   std::optional<navigation::ControllerMode> mode;  // none for the random walk
   NavigationSplit split = NavigationSplit::kEasy;
+  NavigationMapKind map = NavigationMapKind::kTeach;
   int episodes = 0;
   double success_rate = 0, spl = 0, soft_spl = 0;
   double collisions = 0, steps = 0;  // means per episode
 };
 
+// With a change, what merging one seed's two sessions gave.
+struct NavigationSeedMerge {
+  std::uint32_t seed = 0;
+  std::size_t first_frames = 0, second_frames = 0;
+  std::size_t first_nodes = 0, second_nodes = 0;
+  std::size_t cross_session_edges = 0;
+  std::size_t stale_nodes = 0;  // first-session nodes marked stale
+  std::vector<simulation::ObjectChange> changes;  // what the change did to the world
+};
+
 struct NavigationEvalResult {
   std::vector<NavigationEpisode> episodes;
-  std::vector<NavigationSummary> summaries;  // setting x mode x split
+  std::vector<NavigationSeedMerge> merges;  // one per seed with a change, else empty
+  std::vector<NavigationSummary> summaries;  // setting x mode x split x map
   double success_rate = 0, spl = 0, soft_spl = 0;  // over all episodes
   double seconds = 0;
   double seconds_per_step = 0;  // wall time / steps of all episodes

@@ -54,13 +54,14 @@ void Drive(const SeedWorld& w, const simulation::GeodesicField& field, const Nav
 
 NavigationEpisode RunEpisode(const SeedWorld& w, int episode, NavigationSetting setting,
                              navigation::ControllerMode mode, NavigationSplit split,
-                             const NavigationEvalOptions& o) {
+                             const NavigationEvalOptions& o, NavigationMapKind map) {
   NavigationEpisode ep;
   ep.seed = w.seed;
   ep.episode = episode;
   ep.setting = setting;
   if (setting != NavigationSetting::kRandomWalk) ep.mode = mode;
   ep.split = split;
+  ep.map = map;
   const GoalChoice& goal = w.goals[episode];
   ep.goal_instance = goal.instance;
   ep.goal_category = w.world.CategoryOf(goal.instance);
@@ -97,10 +98,25 @@ NavigationEpisode RunEpisode(const SeedWorld& w, int episode, NavigationSetting 
     });
   } else {
     const bool gt = setting == NavigationSetting::kGroundTruth;
-    const std::shared_ptr<const navigation::NavigationMap>& m = gt ? w.ground_truth : w.classical;
-    const std::vector<NodeId> goals = GoalNodes(w, m->map(), goal);
+    const std::shared_ptr<const navigation::NavigationMap>& m = gt                                 ? w.ground_truth
+                                                                : map == NavigationMapKind::kFirst  ? w.classical_first
+                                                                : map == NavigationMapKind::kMerged ? w.classical_merged
+                                                                                                    : w.classical;
+    Require(m != nullptr, std::string("navigation eval: no ") + fields::NameOf(map) + " map for seed " +
+                              std::to_string(w.seed));
+    const std::vector<NodeId> goals = EpisodeGoalNodes(w, map, m->map(), goal, o);
     ep.goal_nodes = goals.size();
     for (const NodeId n : goals) ep.goal_node_ids.push_back(n.value);
+    if (goals.empty() && map == NavigationMapKind::kFirst) {
+      // The first session never saw the goal object (it replaced another):
+      // nothing to navigate to, a failure.
+      ep.final_state = "no-goal-nodes";
+      ep.end = ep.start;
+      ep.trajectory = {ep.start};
+      ep.final_distance = ep.start_distance;
+      ScoreEpisode(o.success_distance, &ep);
+      return ep;
+    }
     Require(!goals.empty(), "navigation eval: no goal nodes for seed " + std::to_string(w.seed));
     navigation::NavigatorOptions options = gt ? o.navigator_ground_truth : o.navigator;
     options.mode = mode;

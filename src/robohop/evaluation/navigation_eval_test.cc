@@ -93,6 +93,52 @@ TEST(NavigationEval, ClassicalContinuousEpisodeSucceeds) {
                                      << r.episodes[0].final_state;
 }
 
+// Issue 26: with a change, each episode runs in the changed world with the
+// first session's map (taught before the change), the second's (after it)
+// and their merge; the merge holds both sessions, linked, and its goal set
+// nodes of both; the first session's goal nodes are its own.
+TEST(NavigationEval, ChangeRunsEachEpisodeWithTheFirstSecondAndMergedMaps) {
+  NavigationEvalOptions o = SmallSuite("classical", "continuous");
+  o.camera.width = 160;
+  o.camera.height = 120;
+  o.change = 0.3;
+  const NavigationEvalResult r = EvaluateNavigation(o);
+  ASSERT_EQ(r.episodes.size(), 3u);
+  ASSERT_EQ(r.summaries.size(), 3u);
+  EXPECT_EQ(r.summaries[0].map, NavigationMapKind::kFirst);
+  EXPECT_EQ(r.summaries[1].map, NavigationMapKind::kSecond);
+  EXPECT_EQ(r.summaries[2].map, NavigationMapKind::kMerged);
+  ASSERT_EQ(r.merges.size(), 1u);
+  const NavigationSeedMerge& m = r.merges[0];
+  EXPECT_GT(m.cross_session_edges, 0u);
+  EXPECT_FALSE(m.changes.empty());
+  for (const NavigationEpisode& e : r.episodes) {
+    EXPECT_EQ(e.goal_instance, r.episodes[0].goal_instance);  // one goal, three maps
+    if (e.map == NavigationMapKind::kSecond) {
+      ExpectConsistent(e, o);
+      for (const std::uint32_t n : e.goal_node_ids) EXPECT_LT(n, m.second_nodes);
+    }
+    if (e.map == NavigationMapKind::kFirst)
+      for (const std::uint32_t n : e.goal_node_ids) EXPECT_LT(n, m.first_nodes);
+    if (e.map == NavigationMapKind::kMerged) {
+      ASSERT_FALSE(e.goal_node_ids.empty());
+      EXPECT_GE(e.goal_node_ids.back(), m.first_nodes);  // the second session's views of the goal
+      EXPECT_LT(e.goal_node_ids.back(), m.first_nodes + m.second_nodes);
+    }
+  }
+  // The episodes run in the changed world: the world of the seed with the change.
+  auto w = internal::PrepareSeed(3, o, true, false);
+  EXPECT_TRUE(w->first_world.changes().empty());
+  EXPECT_EQ(w->world.changes().size(), m.changes.size());
+  EXPECT_EQ(w->classical_merged->map().NumSessions(), 2u);
+  EXPECT_EQ(w->classical_merged->map().NumNodes(), m.first_nodes + m.second_nodes);
+  // The classical setting alone: the other settings have no merged map.
+  o.settings = {NavigationSetting::kGroundTruth};
+  std::string error;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("got setting ground-truth"), std::string::npos) << error;
+}
+
 TEST(NavigationEval, GroundTruthObservationIsOneHotPerInstance) {
   cv::Mat ids(20, 40, CV_32S, cv::Scalar(1));
   ids(cv::Rect(0, 0, 10, 10)).setTo(5);

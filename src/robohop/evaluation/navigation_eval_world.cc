@@ -2,11 +2,15 @@
 #include "robohop/evaluation/navigation_eval_world.h"
 
 #include <algorithm>
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
 
 #include "robohop/core/error.h"
 #include "robohop/core/rle.h"
 #include "robohop/localization/localizer.h"
 #include "robohop/core/matrix.h"
+#include "robohop/sessions/merge.h"
 
 namespace robohop::internal {
 
@@ -60,11 +64,42 @@ std::size_t StartIndex(const simulation::TeachRun& teach, std::uint32_t goal_fra
 
 namespace {
 
-void BuildClassical(SeedWorld& w, const std::vector<cv::Mat>& images, const NavigationEvalOptions& o) {
+MapBuildOptions ClassicalBuild(const NavigationEvalOptions& o) {
   MapBuildOptions build = o.build;
   build.processing_width = o.camera.width;
-  w.classical = navigation::NavigationMap::Create(std::make_shared<const TopologicalMap>(BuildMapFromImages(images, build)),
+  return build;
+}
+
+std::shared_ptr<const navigation::NavigationMap> BuildClassical(const std::vector<cv::Mat>& images,
+                                                                const NavigationEvalOptions& o) {
+  const MapBuildOptions build = ClassicalBuild(o);
+  return navigation::NavigationMap::Create(std::make_shared<const TopologicalMap>(BuildMapFromImages(images, build)),
                                            o.navigation_map, build);
+}
+
+// The first and second sessions merged (sessions::MergeMaps: the second
+// linked to the first, the first's nodes it does not re-observe marked
+// stale), as a navigation map.
+void BuildMerged(SeedWorld& w, const NavigationEvalOptions& o) {
+  std::vector<sessions::MergeInput> inputs;
+  inputs.push_back({w.classical_first->map(), "first"});
+  inputs.push_back({w.classical->map(), "second"});
+  sessions::MergeOptions merge = o.merge;
+  merge.link.threads = 1;  // the seeds run in parallel already
+  sessions::MergeResult merged = sessions::MergeMaps(std::move(inputs), merge);
+  w.merge_report = std::move(merged.report);
+  w.classical_merged = navigation::NavigationMap::Create(std::make_shared<const TopologicalMap>(std::move(merged.map)),
+                                                         o.navigation_map, ClassicalBuild(o));
+}
+
+void Render(const simulation::World& world, const simulation::TeachRun& teach, const simulation::CameraOptions& camera,
+            std::vector<cv::Mat>* images, std::vector<cv::Mat>* ids) {
+  simulation::Renderer renderer(world, camera);
+  for (const simulation::Pose2D& p : teach.poses) {
+    const simulation::RenderedFrame& f = renderer.Render(p);
+    images->push_back(f.bgr.clone());
+    ids->push_back(f.instance_ids.clone());
+  }
 }
 
 void BuildGroundTruth(SeedWorld& w, const NavigationEvalOptions& o) {
@@ -152,12 +187,17 @@ void ChooseGoals(SeedWorld& w, const NavigationEvalOptions& o) {
 }  // namespace
 
 std::vector<NodeId> GoalNodes(const SeedWorld& w, const TopologicalMap& map, const GoalChoice& goal) {
+  return GoalNodesOf(w.teach_ids, map, 0, goal);
+}
+
+std::vector<NodeId> GoalNodesOf(const std::vector<cv::Mat>& ids, const TopologicalMap& map, std::uint32_t first_frame,
+                                const GoalChoice& goal) {
   std::vector<NodeId> nodes;
-  const long frames = static_cast<long>(map.NumFrames());
+  const long frames = static_cast<long>(std::min<std::size_t>(ids.size(), map.NumFrames() - first_frame));
   for (long f = std::max(0L, static_cast<long>(goal.frame) - 2);
        f <= std::min(frames - 1, static_cast<long>(goal.frame) + 2); ++f) {
-    const cv::Mat is_goal = w.teach_ids[f] == goal.instance;
-    const auto [first, last] = map.FrameNodes(FrameId(static_cast<std::uint32_t>(f)));
+    const cv::Mat is_goal = ids[f] == goal.instance;
+    const auto [first, last] = map.FrameNodes(FrameId(first_frame + static_cast<std::uint32_t>(f)));
     for (std::uint32_t n = first.value; n < last.value; ++n) {
       const cv::Mat mask = DecodeMask(map.segments[n].mask);
       if (mask.size() != is_goal.size()) continue;
@@ -168,23 +208,65 @@ std::vector<NodeId> GoalNodes(const SeedWorld& w, const TopologicalMap& map, con
   return nodes;
 }
 
+std::optional<std::uint32_t> FirstSessionGoalFrame(const SeedWorld& w, const GoalChoice& goal,
+                                                   const NavigationEvalOptions& o) {
+  const simulation::Pose2D& at = w.teach.poses[goal.frame];
+  const double min_area = 0.04 * o.camera.width * o.camera.height;
+  std::optional<std::uint32_t> best, most;
+  double best_d = 0;
+  long most_pixels = 0;
+  for (std::size_t f = 0; f < w.first_ids.size(); ++f) {
+    const cv::Mat is_goal = w.first_ids[f] == goal.instance;
+    const long pixels = cv::countNonZero(is_goal);
+    if (pixels == 0) continue;
+    if (pixels > most_pixels) most_pixels = pixels, most = static_cast<std::uint32_t>(f);
+    const cv::Moments m = cv::moments(is_goal, true);
+    const double cx = m.m10 / std::max(1.0, m.m00);
+    if (pixels < min_area || std::abs(cx - o.camera.width / 2.0) > 0.3 * o.camera.width) continue;
+    const simulation::Pose2D& p = w.first_teach.poses[f];
+    const double d = std::hypot(p.x - at.x, p.y - at.y) + 0.5 * std::abs(std::remainder(p.yaw - at.yaw, 2 * CV_PI));
+    if (!best || d < best_d) best_d = d, best = static_cast<std::uint32_t>(f);
+  }
+  return best ? best : most;
+}
+
+std::vector<NodeId> EpisodeGoalNodes(const SeedWorld& w, NavigationMapKind kind, const TopologicalMap& map,
+                                     const GoalChoice& goal, const NavigationEvalOptions& o) {
+  if (kind == NavigationMapKind::kTeach || kind == NavigationMapKind::kSecond) return GoalNodes(w, map, goal);
+  std::vector<NodeId> nodes;
+  if (const std::optional<std::uint32_t> f = FirstSessionGoalFrame(w, goal, o))
+    nodes = GoalNodesOf(w.first_ids, map, 0, GoalChoice{goal.instance, *f});
+  if (kind == NavigationMapKind::kMerged) {  // the second session's frames follow the first's
+    const std::vector<NodeId> second =
+        GoalNodesOf(w.teach_ids, map, static_cast<std::uint32_t>(w.first_ids.size()), goal);
+    nodes.insert(nodes.end(), second.begin(), second.end());
+  }
+  return nodes;
+}
+
 std::unique_ptr<SeedWorld> PrepareSeed(std::uint32_t seed, const NavigationEvalOptions& o, bool classical,
                                        bool ground_truth) {
   auto w = std::make_unique<SeedWorld>();
   w->seed = seed;
   simulation::WorldOptions wo = o.world;
   wo.seed = seed;
+  std::vector<cv::Mat> images;
+  if (o.change > 0) {  // the first session taught before the change
+    wo.change = 0;
+    w->first_world = simulation::World::Generate(wo);
+    w->first_teach = simulation::PlanTeachRun(w->first_world, o.teach);
+    std::vector<cv::Mat> first_images;
+    Render(w->first_world, w->first_teach, o.camera, &first_images, &w->first_ids);
+    if (classical) w->classical_first = BuildClassical(first_images, o);
+    wo.change = o.change;
+    wo.change_seed = o.change_seed;
+  }
   w->world = simulation::World::Generate(wo);
   w->teach = simulation::PlanTeachRun(w->world, o.teach);
   for (const auto& [id, category] : w->world.Categories()) w->gt_dim = std::max(w->gt_dim, id + 1);
-  simulation::Renderer renderer(w->world, o.camera);
-  std::vector<cv::Mat> images;
-  for (const simulation::Pose2D& p : w->teach.poses) {
-    const simulation::RenderedFrame& f = renderer.Render(p);
-    images.push_back(f.bgr.clone());
-    w->teach_ids.push_back(f.instance_ids.clone());
-  }
-  if (classical) BuildClassical(*w, images, o);
+  Render(w->world, w->teach, o.camera, &images, &w->teach_ids);
+  if (classical) w->classical = BuildClassical(images, o);
+  if (classical && o.change > 0) BuildMerged(*w, o);
   if (ground_truth) BuildGroundTruth(*w, o);
   ChooseGoals(*w, o);
   return w;

@@ -5,6 +5,7 @@
 
 #include <map>
 #include <memory>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -22,12 +23,23 @@ struct GoalChoice {
 
 struct SeedWorld {
   std::uint32_t seed = 0;
+  // The world the episodes run in (with a change, the changed one), its
+  // teach run (the second session's) and the instance ids of its frames.
   simulation::World world;
   simulation::TeachRun teach;
   std::vector<cv::Mat> teach_ids;  // CV_32S instance ids per teach frame
   int gt_dim = 0;                  // one-hot size: largest instance id + 1
   // What the Navigators of each setting share (null when not prepared).
   std::shared_ptr<const navigation::NavigationMap> classical, ground_truth;
+  // With a change (NavigationEvalOptions::change > 0): the world before it,
+  // the first session's teach run in it and its frames' ids, its classical
+  // map, and the merge of the first and second sessions (the first
+  // session's node ids unchanged, the second's after them).
+  simulation::World first_world;
+  simulation::TeachRun first_teach;
+  std::vector<cv::Mat> first_ids;
+  std::shared_ptr<const navigation::NavigationMap> classical_first, classical_merged;
+  sessions::MergeReport merge_report;
   std::vector<GoalChoice> goals;   // one per episode
   std::map<int, simulation::GeodesicField> fields;  // per goal instance
 };
@@ -52,6 +64,21 @@ navigation::Observation GroundTruthObservation(const cv::Mat& ids, int dim, doub
 // Goal nodes: map nodes of frames [frame - 2, frame + 2] whose mask is at
 // least half `instance` in the teach frame's instance image.
 std::vector<NodeId> GoalNodes(const SeedWorld& w, const TopologicalMap& map, const GoalChoice& goal);
+// The same for the frames of one session: `ids` its teach frames' instance
+// images, its frame f being map frame first_frame + f.
+std::vector<NodeId> GoalNodesOf(const std::vector<cv::Mat>& ids, const TopologicalMap& map, std::uint32_t first_frame,
+                                const GoalChoice& goal);
+// The goal's frame in the first session: of the frames showing the goal
+// instance (as ChooseGoals wants it: >= 4 % of the image, near the centre;
+// else the most of it anywhere), the one whose pose is nearest the second
+// session's goal pose. None when the first session never saw it (a
+// replacement).
+std::optional<std::uint32_t> FirstSessionGoalFrame(const SeedWorld& w, const GoalChoice& goal,
+                                                   const NavigationEvalOptions& options);
+// The goal set an episode with `map` is given (GoalNodes in the map's
+// sessions: the first's, the second's, both for the merge).
+std::vector<NodeId> EpisodeGoalNodes(const SeedWorld& w, NavigationMapKind kind, const TopologicalMap& map,
+                                     const GoalChoice& goal, const NavigationEvalOptions& options);
 
 // Teach pose index an episode of `split` starts from: 3 m (easy) or 5 m
 // (hard) of path before the goal frame, or 0 (full).
@@ -64,6 +91,7 @@ void ScoreEpisode(double success_distance, NavigationEpisode* ep);
 // Runs one episode (a job of the suite).
 NavigationEpisode RunEpisode(const SeedWorld& w, int episode, NavigationSetting setting,
                              navigation::ControllerMode mode, NavigationSplit split,
-                             const NavigationEvalOptions& options);
+                             const NavigationEvalOptions& options,
+                             NavigationMapKind map = NavigationMapKind::kTeach);
 
 }  // namespace robohop::internal
