@@ -229,7 +229,10 @@ py::array_t<T> PerEdge(const TopologicalMap& map, F&& f) {
 }
 
 py::object LocalizationDict(const QueryLocalization& q, const TopologicalMap& map) {
-  return JsonToPython(report::LocalizationJson(q, &map).dump());  // with the session it localized in
+  // As `localize --json` writes it (with the session it localized in; the
+  // matches' keys are Map.key_of's).
+  (void)map;
+  return JsonToPython(report::LocalizationJson(q).dump());
 }
 
 }  // namespace

@@ -255,7 +255,7 @@ def test_sessions_keys_and_their_inverse(small_map, images, tmp_path):
     assert plan["sessions"] == [{"index": 0, "id": s["id"], "name": ""}]
     found = robohop.Localizer(small_map).localize(images[1])
     assert found["session"] == {"index": 0, "id": s["id"], "name": ""}
-    assert all(m["key"] == small_map.key_of(m["node"]) for m in found["matches"])
+    assert found["matches"] and all("key" not in m for m in found["matches"])  # as localize --json
     # session_name names a new map's session; every build is a new session.
     builder = robohop.MapBuilder(session_name="day")
     builder.add_frame(images[0])

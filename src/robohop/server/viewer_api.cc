@@ -346,7 +346,7 @@ struct ViewerApi::Impl {
     }
     obs.image.release();
     const auto results = localizer->Localize({obs});
-    Json j = report::LocalizationJson(results.at(0), &Map());  // with the session it localized in
+    Json j = report::LocalizationJson(results.at(0));  // as localize --json (with the session it localized in)
     j["width"] = image.cols;
     j["height"] = image.rows;
     return JsonResponse(j);
