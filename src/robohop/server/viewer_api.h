@@ -26,7 +26,6 @@
 //   POST /api/localize            body: a JPEG/PNG/WebP image; the
 //                                 LocalizationJson of it against the map
 //                                 (with the session it localized in)
-//                                 (with the session it localized in)
 //                                 (400 when it does not scale to the map's
 //                                 frame size: RequireMapSize, as `localize`)
 //   /api/replay                   a `navigate --record` folder: steps, commands
