@@ -216,24 +216,10 @@ TEST_F(MergeCli, EightMapsAtOnce) {
   for (std::uint32_t s = 0; s < 8; ++s) EXPECT_EQ(m.SessionFrames(s).first.value, 2 * s);
 }
 
-// A schema-3 file rewritten as robohop wrote schema 2 (as storage's
-// map_store_test.cc MakeOldSchema does): no sessions or stale_nodes table,
-// no frames.session or edges.inliers column, edge types 0-1.
-void MakeSchema2(const std::string& path) {
-  testing::ExecuteRawSql(path,
-                         "DROP TABLE sessions; DROP TABLE stale_nodes; ALTER TABLE frames DROP COLUMN session; "
-                         "CREATE TABLE edges_old(source INTEGER NOT NULL REFERENCES segments(node_id), "
-                         "target INTEGER NOT NULL REFERENCES segments(node_id), "
-                         "type INTEGER NOT NULL CHECK(type IN (0, 1)), similarity REAL NOT NULL, "
-                         "PRIMARY KEY(source, target, type)); "
-                         "INSERT INTO edges_old SELECT source, target, type, similarity FROM edges ORDER BY rowid; "
-                         "DROP TABLE edges; ALTER TABLE edges_old RENAME TO edges; PRAGMA user_version = 2;");
-}
-
 TEST_F(MergeCli, OldSingleSessionMapFilesMergeAndStayAsTheyWere) {
   const std::string a = MapOf("old_a", 0, 8), b = MapOf("old_b", 5, 13);
-  MakeSchema2(a);
-  MakeSchema2(b);
+  testing::MakeOldSchema(a, 2);
+  testing::MakeOldSchema(b, 2);
   ASSERT_EQ(Info(b)["schema_version"], 2);
   const std::string bytes_a = testing::ReadFileBytes(a), bytes_b = testing::ReadFileBytes(b);
   const CliRun r = Run("merge " + a + " " + b + " -o " + tmp_.File("ab.db") + " --json");

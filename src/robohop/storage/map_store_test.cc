@@ -27,6 +27,7 @@ namespace robohop {
 namespace {
 namespace fs = std::filesystem;
 using testing::ExecuteRawSql;
+using testing::MakeOldSchema;
 using testing::ExpectErrorContaining;
 using testing::ExpectMapsEqual;
 using testing::MakeTestMap;
@@ -200,21 +201,6 @@ TEST(MapStore, KeypointsRoundTripAndAppend) {
   ExpectErrorContaining([&] { OpenMapStore(plain, OpenMode::kReadWrite)->Save(full, FrameId(2)); },
                         {"plain.db", "stores no keypoints"});
   EXPECT_TRUE(LoadMap(plain).keypoints.empty());
-}
-
-// A schema-3 file rewritten as robohop wrote schema 2 (its tables as they
-// were: no sessions or stale_nodes table, no frames.session or
-// edges.inliers column, edge types 0-1), or schema 1 (also no keypoints).
-void MakeOldSchema(const std::string& path, int version) {
-  ExecuteRawSql(path,
-                "DROP TABLE sessions; DROP TABLE stale_nodes; ALTER TABLE frames DROP COLUMN session; "
-                "CREATE TABLE edges_old(source INTEGER NOT NULL REFERENCES segments(node_id), "
-                "target INTEGER NOT NULL REFERENCES segments(node_id), "
-                "type INTEGER NOT NULL CHECK(type IN (0, 1)), similarity REAL NOT NULL, "
-                "PRIMARY KEY(source, target, type)); "
-                "INSERT INTO edges_old SELECT source, target, type, similarity FROM edges ORDER BY rowid; "
-                "DROP TABLE edges; ALTER TABLE edges_old RENAME TO edges; PRAGMA user_version = 2;");
-  if (version == 1) ExecuteRawSql(path, "DROP TABLE keypoints; PRAGMA user_version = 1;");
 }
 
 TEST(MapStore, ASchemaOneMapIsReadWithoutKeypointsAndMigratedWhenWritten) {

@@ -261,6 +261,18 @@ void ExpectMapsEqual(const TopologicalMap& a, const TopologicalMap& b) {
   }
 }
 
+void MakeOldSchema(const std::string& path, int version) {
+  ExecuteRawSql(path,
+                "DROP TABLE sessions; DROP TABLE stale_nodes; ALTER TABLE frames DROP COLUMN session; "
+                "CREATE TABLE edges_old(source INTEGER NOT NULL REFERENCES segments(node_id), "
+                "target INTEGER NOT NULL REFERENCES segments(node_id), "
+                "type INTEGER NOT NULL CHECK(type IN (0, 1)), similarity REAL NOT NULL, "
+                "PRIMARY KEY(source, target, type)); "
+                "INSERT INTO edges_old SELECT source, target, type, similarity FROM edges ORDER BY rowid; "
+                "DROP TABLE edges; ALTER TABLE edges_old RENAME TO edges; PRAGMA user_version = 2;");
+  if (version == 1) ExecuteRawSql(path, "DROP TABLE keypoints; PRAGMA user_version = 1;");
+}
+
 void ExecuteRawSql(const std::string& path, const std::string& sql) {
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr),

@@ -73,6 +73,11 @@ void ExpectMapsEqual(const TopologicalMap& expected, const TopologicalMap& actua
 // connection; FAILs on error.
 void ExecuteRawSql(const std::string& path, const std::string& sql);
 
+// Rewrites a map file robohop wrote (schema 3) as robohop wrote schema 2
+// (no sessions or stale_nodes table, no frames.session or edges.inliers
+// column, edge types 0-1) or, for `version` 1, schema 1 (also no keypoints).
+void MakeOldSchema(const std::string& path, int version);
+
 // The first column of the first row of `sql` as text ("" when no row).
 std::string QueryRawText(const std::string& path, const std::string& sql);
 
