@@ -97,42 +97,46 @@ TEST_F(TypedResults, MapReportOfABagListsWhereEachFrameCameFrom) {
 }
 
 TEST_F(TypedResults, InfoCountsDegreesFromTheMap) {
-  const MapReport mapped = Map(3);
-  const InfoReport r = RunInfo({mapped.map});
-  EXPECT_EQ(r.map, mapped.map);
+  // Frame 0 holds nodes 0-2, frame 1 nodes 3-4; intra (0,1), (1,2), inter (1,3):
+  // intra degrees 1,2,1,0,0; inter degrees 0,1,0,1,0; node 4 isolated;
+  // nodes 0, 2, 4 without an inter edge.
+  TopologicalMap map = testing::MakeTestMap({.frames = 2, .nodes_per_frame = 1});
+  map.nodes.clear();
+  map.segments.clear();
+  for (std::uint32_t i = 0; i < 5; ++i) {
+    map.nodes.push_back({NodeId(i), FrameId(i < 3 ? 0 : 1), i < 3 ? i : i - 3, 1.f, 1.f});
+    map.segments.push_back(Segment{});
+  }
+  map.descriptors = Matrix::Identity(5, map.descriptors.cols());
+  map.clip.reset();
+  map.keypoints.clear();
+  map.edges = {MakeEdge(NodeId(0), NodeId(1), EdgeType::kIntra), MakeEdge(NodeId(1), NodeId(2), EdgeType::kIntra),
+               MakeEdge(NodeId(1), NodeId(3), EdgeType::kInter, 0.9f)};
+  const std::string path = tmp_.File("known.db");
+  SaveNewMap(map, path);
+  const InfoReport r = RunInfo({path});
+  EXPECT_EQ(r.map, path);
   EXPECT_EQ(r.summary.schema_version, kMapSchemaVersion);  // the file's
-  EXPECT_EQ(r.summary.nodes, mapped.summary.nodes);
-  // The statistics, counted here again from the map.
-  const TopologicalMap map = LoadMap(mapped.map);
-  std::vector<std::size_t> intra(map.NumNodes()), inter(map.NumNodes()), per_frame(map.NumFrames());
-  for (const Edge& e : map.edges) {
-    auto& d = e.type == EdgeType::kIntra ? intra : inter;
-    ++d[e.source.value];
-    ++d[e.target.value];
-  }
-  for (const Node& n : map.nodes) ++per_frame[n.frame.value];
-  std::size_t isolated = 0, without_inter = 0;
-  for (std::size_t i = 0; i < map.NumNodes(); ++i) {
-    isolated += intra[i] + inter[i] == 0;
-    without_inter += inter[i] == 0;
-  }
-  EXPECT_EQ(r.nodes_per_frame.min, *std::min_element(per_frame.begin(), per_frame.end()));
-  EXPECT_EQ(r.nodes_per_frame.max, *std::max_element(per_frame.begin(), per_frame.end()));
-  EXPECT_DOUBLE_EQ(r.nodes_per_frame.mean, static_cast<double>(map.NumNodes()) / 3);
-  EXPECT_EQ(r.intra_degree.max, *std::max_element(intra.begin(), intra.end()));
-  EXPECT_EQ(r.inter_degree.min, *std::min_element(inter.begin(), inter.end()));
-  EXPECT_DOUBLE_EQ(r.intra_degree.mean, 2.0 * static_cast<double>(r.summary.intra_edges) / map.NumNodes());
-  EXPECT_EQ(r.isolated_nodes, isolated);
-  EXPECT_EQ(r.nodes_without_inter_edges, without_inter);
+  EXPECT_EQ(r.summary.nodes, 5u);
+  EXPECT_EQ(r.nodes_per_frame.min, 2u);
+  EXPECT_EQ(r.nodes_per_frame.max, 3u);
+  EXPECT_DOUBLE_EQ(r.nodes_per_frame.mean, 2.5);
+  EXPECT_EQ(r.intra_degree.min, 0u);
+  EXPECT_EQ(r.intra_degree.max, 2u);
+  EXPECT_DOUBLE_EQ(r.intra_degree.mean, 0.8);
+  EXPECT_EQ(r.inter_degree.max, 1u);
+  EXPECT_DOUBLE_EQ(r.inter_degree.mean, 0.4);
+  EXPECT_EQ(r.isolated_nodes, 1u);
+  EXPECT_EQ(r.nodes_without_inter_edges, 3u);
   const Json j = ResultJson(r);
   EXPECT_EQ(j["schema_version"], kMapSchemaVersion);
-  EXPECT_EQ(j["nodes_per_frame"]["max"], r.nodes_per_frame.max);
-  EXPECT_EQ(j["inter_degree"]["mean"], r.inter_degree.mean);
-  EXPECT_EQ(j["nodes_without_inter_edges"], without_inter);
+  EXPECT_EQ(j["nodes_per_frame"]["max"], 3);
+  EXPECT_EQ(j["inter_degree"]["mean"], 0.4);
+  EXPECT_EQ(j["nodes_without_inter_edges"], 3);
   const std::string text = FormatInfo(r);
   EXPECT_NE(text.find(fmt::format("schema version   {}\n", kMapSchemaVersion)), std::string::npos) << text;
-  EXPECT_NE(text.find(fmt::format("nodes            {}\n", map.NumNodes())), std::string::npos) << text;
-  EXPECT_NE(text.find(fmt::format("isolated nodes   {}\n", isolated)), std::string::npos) << text;
+  EXPECT_NE(text.find("nodes            5\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("isolated nodes   1\n"), std::string::npos) << text;
   // An empty map's statistics are zero.
   EXPECT_EQ(ResultJson(InfoReport{})["intra_degree"], Json::parse(R"({"min": 0, "max": 0, "mean": 0.0})"));
 }
