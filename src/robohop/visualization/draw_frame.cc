@@ -123,7 +123,7 @@ cv::Mat DrawMatches(const TopologicalMap& map, FrameId a, const cv::Mat& image_a
   struct Match { std::uint32_t na, nb; float similarity; };
   std::vector<Match> matches;
   for (const Edge& e : map.edges) {
-    if (e.type != EdgeType::kInter) continue;
+    if (!JoinsImages(e.type)) continue;  // inter-image and cross-session links
     if (InRange(e.source, ra) && InRange(e.target, rb)) matches.push_back({e.source.value, e.target.value, e.similarity});
     else if (InRange(e.target, ra) && InRange(e.source, rb)) matches.push_back({e.target.value, e.source.value, e.similarity});
   }

@@ -115,6 +115,20 @@ TEST(DrawMatches, ColoursLinesFromRedToGreenBySimilarity) {
   EXPECT_EQ(Diff(out(cv::Rect(200, 0, 240, 150)), right, 225, 30), 0);
 }
 
+TEST(DrawMatches, DrawsTheLinksBetweenFramesOfTwoSessions) {
+  TopologicalMap map = TwoFrameMap();
+  map.sessions = {Session{.id = NewSessionId(), .name = "day"}, Session{.id = NewSessionId(), .name = "night"}};
+  map.frames[1].session = 1;
+  for (Edge& e : map.edges)
+    if (e.type == EdgeType::kInter) e.type = EdgeType::kCrossSession;
+  ASSERT_NO_THROW(map.Validate());
+  ASSERT_GT(map.CountEdges(EdgeType::kCrossSession), 0u);
+  const cv::Mat out = DrawMatches(map, FrameId(0), GradientImage({200, 150}), FrameId(1), GradientImage({240, 150}));
+  const float x = 0.5f * (map.nodes[0].x + map.nodes[2].x + 200.f), y = 0.5f * (map.nodes[0].y + map.nodes[2].y);
+  const cv::Vec3b strong = out.at<cv::Vec3b>(static_cast<int>(std::lround(y)), static_cast<int>(std::lround(x)));
+  EXPECT_GT(strong[1], strong[2] + 60) << strong;  // the green line of the strong link
+}
+
 TEST(DrawMatches, FramesWithoutMatchesStillDraw) {
   TopologicalMap map = TwoFrameMap();
   map.edges.clear();
