@@ -113,8 +113,24 @@ void LinkPair(const Context& c, FramePairLink& pair, std::vector<Edge>& edges) {
 
 }  // namespace
 
+LinkDescriptors ComputeLinkDescriptors(const TopologicalMap& map, const LinkOptions& options) {
+  RequireValid(options, "link options");
+  // Eq. 2 over each session's own edges (AggregateLayers leaves the
+  // cross-session ones out), rows normalized as the Localizer's.
+  LinkDescriptors d;
+  const int top = std::max(options.layers, options.match_layers);
+  if (top > 0) d.layers = AggregateLayers(map.descriptors, map.edges, top);
+  for (Matrix& m : d.layers) NormalizeRows(m);
+  return d;
+}
+
 LinkResult LinkSession(const TopologicalMap& map, std::uint32_t session, const LinkOptions& options,
                        const ProgressCallback& progress) {
+  return LinkSession(map, session, options, ComputeLinkDescriptors(map, options), progress);
+}
+
+LinkResult LinkSession(const TopologicalMap& map, std::uint32_t session, const LinkOptions& options,
+                       const LinkDescriptors& descriptors, const ProgressCallback& progress) {
   RequireValid(options, "link options");
   Require(session < map.NumSessions(), "link: session " + std::to_string(session) + " is out of range (the map has " +
                                            std::to_string(map.NumSessions()) + " sessions)");
@@ -146,21 +162,13 @@ LinkResult LinkSession(const TopologicalMap& map, std::uint32_t session, const L
   const float vote_threshold = options.vote_threshold ? static_cast<float>(*options.vote_threshold)
                                                       : DefaultMatchThreshold(build.describer.method);
 
-  // Descriptors: Eq. 2 over each session's own edges (AggregateLayers leaves
-  // the cross-session ones out), rows normalized as the Localizer's.
-  std::vector<Matrix> aggregated;
   const int top = std::max(options.layers, options.match_layers);
-  if (top > 0) aggregated = AggregateLayers(map.descriptors, map.edges, top);
-  std::vector<bool> normalized(aggregated.size(), false);
-  auto layer = [&](int l) -> const Matrix& {
-    if (l == 0) return map.descriptors;
-    if (!normalized[l - 1]) NormalizeRows(aggregated[l - 1]);
-    normalized[l - 1] = true;
-    return aggregated[l - 1];
-  };
-  const Matrix& vote_h = layer(options.layers);
+  Require(descriptors.layers.size() == static_cast<std::size_t>(top) &&
+              (top == 0 || descriptors.layers.back().rows() == map.descriptors.rows()),
+          "link: the link descriptors are not this map's (ComputeLinkDescriptors)");
+  const Matrix& vote_h = descriptors.Layer(map, options.layers);
 
-  Context c{map, options, layer(options.match_layers), {}, build.keypoints, 0.f};
+  Context c{map, options, descriptors.Layer(map, options.match_layers), {}, build.keypoints, 0.f};
   c.kp.min_inliers = options.min_inliers;
   c.match_threshold = options.match_threshold ? static_cast<float>(*options.match_threshold)
                                               : DefaultInterThreshold(build.describer.method) - kLinkThresholdBelowEq1;

@@ -170,4 +170,18 @@ struct LinkResult {
 LinkResult LinkSession(const TopologicalMap& map, std::uint32_t session, const LinkOptions& options,
                        const ProgressCallback& progress = {});
 
+// The descriptors linking votes and matches with (h^layers and
+// h^match_layers, rows normalized). Cross-session edges take no part, so
+// they stay valid while links are added: a merge computes them once for all
+// the sessions it links instead of once per session.
+struct LinkDescriptors {
+  std::vector<Matrix> layers;  // [0] = h^1, ... (normalized)
+  const Matrix& Layer(const TopologicalMap& map, int l) const { return l == 0 ? map.descriptors : layers[l - 1]; }
+};
+LinkDescriptors ComputeLinkDescriptors(const TopologicalMap& map, const LinkOptions& options);
+// As above, with descriptors ComputeLinkDescriptors(map, options) gave for
+// this map's nodes and its sessions' own edges.
+LinkResult LinkSession(const TopologicalMap& map, std::uint32_t session, const LinkOptions& options,
+                       const LinkDescriptors& descriptors, const ProgressCallback& progress = {});
+
 }  // namespace robohop::sessions

@@ -250,6 +250,9 @@ MergeResult Merger::Finish(const ProgressCallback& progress) {
   const std::size_t to_link = FramesToLink();
   std::size_t linked = 0;
   auto session_of = [&](NodeId n) { return map_.frames[map_.nodes[n.value].frame.value].session; };
+  // Once for every session: the links added below take no part in them.
+  const LinkDescriptors descriptors =
+      inputs_.size() > 1 ? ComputeLinkDescriptors(map_, options_.link) : LinkDescriptors{};
   for (std::size_t j = 1; j < inputs_.size(); ++j) {
     const Appended& a = inputs_[j];
     for (std::uint32_t s = a.first_session; s < a.first_session + a.sessions; ++s) {
@@ -259,7 +262,7 @@ MergeResult Merger::Finish(const ProgressCallback& progress) {
         const std::size_t part = total == 0 ? 0 : std::min(frames, done * frames / total);
         return !progress || progress(linked + part, to_link);
       };
-      LinkResult result = LinkSession(map_, s, options_.link, inner);
+      LinkResult result = LinkSession(map_, s, options_.link, descriptors, inner);
       linked += frames;
       if (progress && !progress(linked, to_link)) throw Error("merge: cancelled");
       report.frame_pairs_examined += result.pairs.size();
