@@ -781,7 +781,8 @@ time.)doc")
                                         EdgeTypeName(p.result.edges[i].type), p.result.edges[i].weight));
             return out;
           },
-          "[(source, target, 'intra'|'inter', weight)]: edges[i] joins nodes[i] and nodes[i + 1].")
+          "[(source, target, 'intra'|'inter'|'cross-session', weight)]: edges[i] joins nodes[i] and nodes[i + 1] "
+          "(cross-session: images of two sessions of a merged map).")
       .def_property_readonly(
           "tracks",
           [](const PyPlan& p) {

@@ -27,6 +27,9 @@ PlanMode ParsePlanMode(const std::string& text) {
 
 struct Planner::Impl {
   internal::SearchGraph graph;
+  // Per node: its frame's session (Frame::session), to type a plan's
+  // image-joining steps inter or cross-session.
+  std::vector<std::uint32_t> node_session;
   // Reusable search scratch, one per concurrent call.
   mutable std::mutex pool_mutex;
   mutable std::vector<std::unique_ptr<internal::SearchState>> pool;
@@ -78,6 +81,8 @@ Planner::Planner(const TopologicalMap& map, PlanMode mode, int da_all_window)
           "planner: the map is too large (nodes + frames must be < 2^31)");
   g.num_nodes = static_cast<std::uint32_t>(map.NumNodes());
   g.num_frames = static_cast<std::uint32_t>(map.NumFrames());
+  impl_->node_session.reserve(map.NumNodes());
+  for (const Node& n : map.nodes) impl_->node_session.push_back(map.frames[n.frame.value].session);
   switch (mode) {
     case PlanMode::kIntraDt:
       internal::BuildAdjacency({{&map.edges, true, true}}, &g);
@@ -134,7 +139,13 @@ PlanResult Planner::Plan(const std::vector<NodeId>& sources,
   for (std::size_t k = 1; k < result.nodes.size(); ++k) {
     const int w = static_cast<int>(state.Distance(result.nodes[k].value) -
                                    state.Distance(result.nodes[k - 1].value));
-    result.edges.push_back(PlanEdge{w ? EdgeType::kIntra : EdgeType::kInter, w});
+    // Weight 1 is a hop within an image; weight 0 joins two images, of one
+    // session (inter) or of two (cross-session, issue 26).
+    const std::uint32_t a = result.nodes[k - 1].value, b = result.nodes[k].value;
+    const EdgeType type = w                                                      ? EdgeType::kIntra
+                          : impl_->node_session[a] == impl_->node_session[b] ? EdgeType::kInter
+                                                                             : EdgeType::kCrossSession;
+    result.edges.push_back(PlanEdge{type, w});
   }
   std::size_t first = 0;
   for (std::size_t k = 0; k < result.edges.size(); ++k)

@@ -33,8 +33,9 @@ const char* PlanModeName(PlanMode mode);     // "intra-dt" / "intra-all" / "da-a
 PlanMode ParsePlanMode(const std::string&);  // any case; throws robohop::Error
 
 struct PlanEdge {
-  EdgeType type;
-  int weight;  // 0 inter, 1 intra
+  EdgeType type;  // kIntra (a hop), kInter (two images of one session) or
+                  // kCrossSession (images of two sessions, issue 26)
+  int weight;     // 1 intra, 0 inter and cross-session
 };
 
 // A run of consecutive plan nodes joined by inter edges: one persistent

@@ -251,5 +251,34 @@ TEST(Planner, NodesOfFrame) {
   EXPECT_EQ(planner.mode(), PlanMode::kIntraAll);
 }
 
+// A merged map (issue 26): a step between images of two sessions is typed
+// cross-session (costing 0 like an inter edge), one within a session inter,
+// in both modes that keep the map's edges.
+TEST(Planner, TypesAStepBetweenSessionsCrossSession) {
+  TopologicalMap map = testing::RandomMap({2, 2, 2}, 0, 7);
+  map.frames[2].session = 1;  // frames 0-1 the first session, frame 2 the second
+  map.sessions = {Session{.id = "0123456789abcdef0123456789abcdef", .name = "day"},
+                  Session{.id = "fedcba9876543210fedcba9876543210", .name = "night"}};
+  map.edges = {MakeEdge(NodeId(0), NodeId(1), EdgeType::kIntra), MakeEdge(NodeId(1), NodeId(2), EdgeType::kInter),
+               MakeEdge(NodeId(2), NodeId(3), EdgeType::kIntra), MakeEdge(NodeId(3), NodeId(4), EdgeType::kCrossSession),
+               MakeEdge(NodeId(4), NodeId(5), EdgeType::kIntra)};
+  for (PlanMode mode : {PlanMode::kIntraDt, PlanMode::kIntraAll}) {
+    const PlanResult r = Planner(map, mode).Plan({NodeId(0)}, {NodeId(5)});
+    ASSERT_EQ(r.status, PlanResult::Status::kFound) << PlanModeName(mode);
+    EXPECT_EQ(r.cost, 3) << PlanModeName(mode);
+    ASSERT_EQ(r.edges.size(), 5u) << PlanModeName(mode);
+    const EdgeType want[] = {EdgeType::kIntra, EdgeType::kInter, EdgeType::kIntra, EdgeType::kCrossSession,
+                             EdgeType::kIntra};
+    for (std::size_t k = 0; k < 5; ++k) {
+      EXPECT_EQ(r.edges[k].type, want[k]) << PlanModeName(mode) << " step " << k << ": "
+                                          << EdgeTypeName(r.edges[k].type);
+      EXPECT_EQ(r.edges[k].weight, want[k] == EdgeType::kIntra ? 1 : 0);
+    }
+    ASSERT_EQ(r.tracks.size(), 4u);  // hops cut tracks; the step between sessions does not
+    EXPECT_EQ(r.tracks[2].first_step, 3u);
+    EXPECT_EQ(r.tracks[2].last_step, 4u);
+  }
+}
+
 }  // namespace
 }  // namespace robohop

@@ -37,15 +37,9 @@ Json PlanJson(const TopologicalMap& map, const PlanResult& plan, PlanMode mode) 
   Json edges = Json::array();
   int hops = 0;
   for (std::size_t i = 0; i < plan.edges.size(); ++i) {
-    // The planner types every image-joining step inter; one between two
-    // sessions is a cross-session edge (issue 26).
-    EdgeType type = plan.edges[i].type;
-    if (type != EdgeType::kIntra &&
-        map.frames[map.nodes[plan.nodes[i].value].frame.value].session !=
-            map.frames[map.nodes[plan.nodes[i + 1].value].frame.value].session)
-      type = EdgeType::kCrossSession;
+    // The planner's type: intra, inter or cross-session (issue 26).
     edges.push_back({{"source", plan.nodes[i].value}, {"target", plan.nodes[i + 1].value},
-                     {"type", EdgeTypeName(type)}, {"weight", plan.edges[i].weight}});
+                     {"type", EdgeTypeName(plan.edges[i].type)}, {"weight", plan.edges[i].weight}});
     if (plan.edges[i].type == EdgeType::kIntra) ++hops;
   }
   out["edges"] = edges;
