@@ -114,8 +114,18 @@ struct ViewerApi::Impl {
   ViewerOptions options;
   ViewerHooks hooks;
   MapBuildOptions build;
-  // Per node: its intra and inter neighbours (node, similarity).
-  std::vector<std::vector<std::pair<std::uint32_t, float>>> intra, inter;
+  // Per node: its intra neighbours (node, similarity), and its neighbours
+  // in other images: inter (same session) and cross-session (issue 26).
+  struct Link {
+    std::uint32_t node;
+    float similarity;
+    EdgeType type;
+  };
+  std::vector<std::vector<std::pair<std::uint32_t, float>>> intra;
+  std::vector<std::vector<Link>> inter;
+  // The frame pairs joined by cross-session edges, ordered by frame:
+  // (frame a < frame b) -> (edges, best similarity), for /api/session_links.
+  std::map<std::pair<std::uint32_t, std::uint32_t>, std::pair<std::size_t, float>> session_links;
 
   // Planners per mode, made on first use (DA-All recomputes edges).
   mutable std::array<std::once_flag, 3> planner_once;
@@ -205,16 +215,19 @@ struct ViewerApi::Impl {
                           {"area", s.area},
                           {"bbox", {s.bbox.x, s.bbox.y, s.bbox.width, s.bbox.height}},
                           {"intra_degree", intra[n].size()},
-                          {"inter_degree", inter[n].size()},
+                          {"inter_degree", std::count_if(inter[n].begin(), inter[n].end(),
+                                                         [](const Link& l) { return l.type == EdgeType::kInter; })},
+                          {"cross_session_degree", std::count_if(inter[n].begin(), inter[n].end(), [](const Link& l) {
+                             return l.type == EdgeType::kCrossSession;
+                           })},
                           {"key", report::NodeKeyJson(m, NodeId(n))}});
       for (const auto& [other, sim] : intra[n])
         if (other > n) intra_edges.push_back({n, other});
-      for (const auto& [other, sim] : inter[n])
-        inter_edges.push_back({{"node", n}, {"neighbor", other}, {"frame", m.nodes[other].frame.value},
-                               {"similarity", sim},
-                               {"type", m.frames[m.nodes[other].frame.value].session == m.frames[f.value].session
-                                            ? "inter"
-                                            : "cross-session"}});
+      // The stored edge's type: "inter" or "cross-session".
+      for (const Link& l : inter[n])
+        inter_edges.push_back({{"node", n}, {"neighbor", l.node}, {"frame", m.nodes[l.node].frame.value},
+                               {"session", m.frames[m.nodes[l.node].frame.value].session},
+                               {"similarity", l.similarity}, {"type", EdgeTypeName(l.type)}});
     }
     return JsonResponse({{"frame", f.value},
                          {"width", m.frames[f.value].width},
@@ -224,6 +237,22 @@ struct ViewerApi::Impl {
                          {"segments", segments},
                          {"intra_edges", intra_edges},
                          {"inter_edges", inter_edges}});
+  }
+
+  // The frame pairs joined by cross-session edges (a merged map's links
+  // between its traversals): [{"a", "b", "edges", "similarity"}] by frame,
+  // "a" the earlier frame; "edges" their total.
+  ApiResponse SessionLinks() const {
+    const TopologicalMap& m = Map();
+    Json pairs = Json::array();
+    std::size_t edges = 0;
+    for (const auto& [frames, link] : session_links) {
+      pairs.push_back({{"a", frames.first}, {"b", frames.second},
+                       {"session_a", m.frames[frames.first].session}, {"session_b", m.frames[frames.second].session},
+                       {"edges", link.first}, {"similarity", link.second}});
+      edges += link.first;
+    }
+    return JsonResponse({{"sessions", m.NumSessions()}, {"edges", edges}, {"pairs", pairs}});
   }
 
   std::vector<std::uint8_t> LabelsPng(FrameId f) const {
@@ -417,6 +446,7 @@ struct ViewerApi::Impl {
     }
     if (!get) throw HttpError(405, "use GET");
     if (what == "info" && p.size() == 2) return Info();
+    if (what == "session_links" && p.size() == 2) return SessionLinks();
     if (what == "plan" && p.size() == 2) return Plan(params);
     if (what == "plan.png" && p.size() == 2) return PlanPng(params);
     if (what == "query" && p.size() == 2) return Query(params);
@@ -449,9 +479,19 @@ ViewerApi::ViewerApi(std::shared_ptr<const TopologicalMap> map, std::string map_
   impl_->intra.resize(m.NumNodes());
   impl_->inter.resize(m.NumNodes());
   for (const Edge& e : m.edges) {
-    auto& adj = e.type == EdgeType::kIntra ? impl_->intra : impl_->inter;
-    adj[e.source.value].push_back({e.target.value, e.similarity});
-    adj[e.target.value].push_back({e.source.value, e.similarity});
+    if (e.type == EdgeType::kIntra) {
+      impl_->intra[e.source.value].push_back({e.target.value, e.similarity});
+      impl_->intra[e.target.value].push_back({e.source.value, e.similarity});
+      continue;
+    }
+    impl_->inter[e.source.value].push_back({e.target.value, e.similarity, e.type});
+    impl_->inter[e.target.value].push_back({e.source.value, e.similarity, e.type});
+    if (e.type == EdgeType::kCrossSession) {
+      const std::uint32_t fa = m.nodes[e.source.value].frame.value, fb = m.nodes[e.target.value].frame.value;
+      auto& link = impl_->session_links[{std::min(fa, fb), std::max(fa, fb)}];
+      link.first += 1;
+      link.second = link.first == 1 ? e.similarity : std::max(link.second, e.similarity);
+    }
   }
   if (!impl_->hooks.replay_dir.empty()) impl_->LoadReplay(impl_->hooks.replay_dir);
 }

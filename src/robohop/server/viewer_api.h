@@ -9,9 +9,13 @@
 //                                 MapSummaryJson), frame sizes and sessions,
 //                                 what is available
 //   /api/frames/F                 its session, segments (node, area, bbox,
-//                                 centroid, degrees, key: report::
-//                                 NodeKeyJson), intra edges, inter and
-//                                 cross-session neighbours (type)
+//                                 centroid, intra/inter/cross_session
+//                                 degrees, key: report::NodeKeyJson), intra
+//                                 edges, inter and cross-session neighbours
+//                                 (the stored edge's type, their session)
+//   /api/session_links            the frame pairs joined by cross-session
+//                                 edges (a merged map's links between its
+//                                 sessions): a, b, their sessions, edges
 //   /api/frames/F/image.png       the frame's image at the map's frame size
 //   /api/frames/F/labels.png      segment labels: pixel = segment index + 1
 //                                 as R + 256 G (0 = none; smaller segments

@@ -99,6 +99,83 @@ TEST(ViewerApiTest, FrameListsItsSegmentsAndEdges) {
   }
 }
 
+// The demo map as two sessions (frames 0-2 "day", 3-4 "night"): the edges
+// between them retyped cross-session, as a merge stores its links.
+std::shared_ptr<const TopologicalMap> TwoSessionDemo() {
+  TopologicalMap m = *Demo().map;
+  for (Frame& f : m.frames) f.session = f.id.value >= 3 ? 1 : 0;
+  m.sessions = {Session{.id = "0123456789abcdef0123456789abcdef", .name = "day", .descriptor_name = m.descriptor_name,
+                        .descriptor_dim = m.descriptors.cols()},
+                Session{.id = "fedcba9876543210fedcba9876543210", .name = "night",
+                        .descriptor_name = m.descriptor_name, .descriptor_dim = m.descriptors.cols()}};
+  for (Edge& e : m.edges)
+    if (e.type == EdgeType::kInter &&
+        m.frames[m.nodes[e.source.value].frame.value].session != m.frames[m.nodes[e.target.value].frame.value].session)
+      e.type = EdgeType::kCrossSession;
+  m.Validate();
+  return std::make_shared<const TopologicalMap>(std::move(m));
+}
+
+// A merged map (issue 26): a frame's neighbours carry the stored edge's
+// type and their session, its segments their cross-session degree, and
+// /api/session_links lists the frame pairs the cross-session edges join.
+TEST(ViewerApiTest, CrossSessionEdgesAreTypedAndListedByFramePair) {
+  const auto map = TwoSessionDemo();
+  const TopologicalMap& m = *map;
+  ASSERT_GT(m.CountEdges(EdgeType::kCrossSession), 0u) << "the demo's frames 2 and 3 are associated";
+  const ViewerApi api(map, "merged.db", {});
+  const Json info = Body(api.Handle("GET", "/api/info", {}));
+  ASSERT_EQ(info["sessions"].size(), 2u);
+  EXPECT_EQ(info["sessions"][1]["name"], "night");
+  EXPECT_EQ(info["cross_session_edges"], m.CountEdges(EdgeType::kCrossSession));
+  EXPECT_EQ(info["frame_list"][3]["session"], 1);
+  std::size_t cross_seen = 0;
+  for (std::uint32_t f = 0; f < m.NumFrames(); ++f) {
+    const Json j = Body(api.Handle("GET", "/api/frames/" + std::to_string(f), {}));
+    EXPECT_EQ(j["session"]["index"], m.frames[f].session);
+    std::size_t cross_degree = 0, inter_degree = 0;
+    for (const auto& s : j["segments"]) {
+      cross_degree += s["cross_session_degree"].get<std::size_t>();
+      inter_degree += s["inter_degree"].get<std::size_t>();
+    }
+    std::size_t cross = 0, inter = 0;
+    for (const auto& e : j["inter_edges"]) {
+      const std::uint32_t other = m.nodes[e["neighbor"].get<std::uint32_t>()].frame.value;
+      EXPECT_EQ(e["session"], m.frames[other].session);
+      const bool across = m.frames[other].session != m.frames[f].session;
+      EXPECT_EQ(e["type"], across ? "cross-session" : "inter");
+      (across ? cross : inter) += 1;
+    }
+    EXPECT_EQ(cross, cross_degree);
+    EXPECT_EQ(inter, inter_degree);
+    cross_seen += cross;
+  }
+  EXPECT_EQ(cross_seen, 2 * m.CountEdges(EdgeType::kCrossSession));  // each edge from both frames
+  const Json links = Body(api.Handle("GET", "/api/session_links", {}));
+  EXPECT_EQ(links["sessions"], 2);
+  EXPECT_EQ(links["edges"], m.CountEdges(EdgeType::kCrossSession));
+  std::map<std::pair<std::uint32_t, std::uint32_t>, std::size_t> want;
+  for (const Edge& e : m.edges)
+    if (e.type == EdgeType::kCrossSession) {
+      const std::uint32_t a = m.nodes[e.source.value].frame.value, b = m.nodes[e.target.value].frame.value;
+      ++want[{std::min(a, b), std::max(a, b)}];
+    }
+  ASSERT_EQ(links["pairs"].size(), want.size());
+  std::size_t k = 0;
+  for (const auto& [frames, edges] : want) {
+    const Json& p = links["pairs"][k++];
+    EXPECT_EQ(p["a"], frames.first);
+    EXPECT_EQ(p["b"], frames.second);
+    EXPECT_EQ(p["session_a"], 0);
+    EXPECT_EQ(p["session_b"], 1);
+    EXPECT_EQ(p["edges"], edges);
+  }
+  // One session: no pairs.
+  const Json none = Body(ViewerApi(Demo().map, "demo.db", {}).Handle("GET", "/api/session_links", {}));
+  EXPECT_EQ(none["edges"], 0);
+  EXPECT_TRUE(none["pairs"].empty());
+}
+
 TEST(ViewerApiTest, LabelsAreTheMasks) {
   const ViewerApi api(Demo().map, "demo.db", {});
   const TopologicalMap& m = *Demo().map;
