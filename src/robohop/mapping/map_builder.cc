@@ -378,7 +378,6 @@ void BuildEdges(TopologicalMap& map, const GraphOptions& options, FrameId first_
   map.edges.insert(map.edges.end(), inter.begin(), inter.end());
 }
 
-namespace {
 // Frames are segmented and described here, so the caller's methods
 // (SegmenterMethod::kCallerMasks, DescriberMethod::kCallerDescriptors) are
 // refused before any work; `refusal` opens the message ("cannot map image
@@ -392,7 +391,6 @@ void RequireRunnableMethods(const MapBuildOptions& options, const std::string& r
               ": the masks and descriptors of such frames come from the caller (robohop.MapBuilder.add_frame(image, "
               "masks=..., descriptors=...)); add frames there, or build a new map with a segmenter and describer");
 }
-}  // namespace
 
 namespace {
 // Where image files came from: their folder, or their distinct folders
@@ -427,6 +425,13 @@ Session NewMapSession(const MapBuildOptions& options, const std::string& source,
   return s;
 }
 
+Session NewImageFilesSession(const MapBuildOptions& options, const std::vector<std::string>& image_paths,
+                             const std::string& descriptor_name, std::int64_t descriptor_dim) {
+  Require(!image_paths.empty(), "no images to map");
+  const std::string folder = std::filesystem::path(image_paths.front()).parent_path().filename().string();
+  return NewMapSession(options, ImageSource(image_paths), folder, descriptor_name, descriptor_dim);
+}
+
 TopologicalMap BuildMap(const std::vector<std::string>& image_paths, const MapBuildOptions& options,
                         const ProgressCallback& progress, const TopologicalMap* existing) {
   Require(!image_paths.empty(), "no images to map");
@@ -457,11 +462,8 @@ TopologicalMap BuildMap(const std::vector<std::string>& image_paths, const MapBu
   std::vector<FrameObservation> observations =
       ProcessImageFiles(image_paths, options, processing_size, progress);
   AppendObservations(map, std::move(observations));
-  if (map.sessions.empty() && first_new.value == 0) {  // a new map: its one session
-    const std::string source = ImageSource(image_paths);
-    const std::string folder = std::filesystem::path(image_paths.front()).parent_path().filename().string();
-    map.sessions = {NewMapSession(options, source, folder, map.descriptor_name, map.descriptors.cols())};
-  }
+  if (map.sessions.empty() && first_new.value == 0)  // a new map: its one session
+    map.sessions = {NewImageFilesSession(options, image_paths, map.descriptor_name, map.descriptors.cols())};
   BuildEdges(map, options.graph, first_new, options.keypoints);
   map.Validate();
   return map;

@@ -174,6 +174,14 @@ MapBuildOptions BuildOptionsOf(const TopologicalMap& map, std::uint32_t session)
 Session NewMapSession(const MapBuildOptions& options, const std::string& source, const std::string& default_name,
                       const std::string& descriptor_name, std::int64_t descriptor_dim);
 
+// The record of the session a new map of image files starts (BuildMap; a
+// sharded build's shards, mapping/shards.h): NewMapSession with `source`
+// the images' folder (their distinct folders joined by "; ", in first-seen
+// order, when they come from several) and default name the first image's
+// folder name.
+Session NewImageFilesSession(const MapBuildOptions& options, const std::vector<std::string>& image_paths,
+                             const std::string& descriptor_name, std::int64_t descriptor_dim);
+
 // The result of processing one image: its frame, segments and descriptors.
 struct FrameObservation {
   Frame frame;
@@ -207,6 +215,11 @@ struct PreparedImage {
 // descriptors (the describer) throw robohop::Error saying to give the
 // query's own masks and descriptors, and BuildMap (files) and
 // BuildMapFromImages refuse them.
+
+// Refuses (robohop::Error opening with `refusal`, e.g. "cannot map image
+// files with ") the caller's methods above, before any work: frames of image
+// files are segmented and described by robohop.
+void RequireRunnableMethods(const MapBuildOptions& options, const std::string& refusal);
 
 // Default Eq. 1 inter-image threshold and localization match threshold for a
 // describer method: the classical values are tuned (GraphOptions,

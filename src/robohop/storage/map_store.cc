@@ -12,6 +12,7 @@
 
 #include "robohop/core/error.h"
 #include "robohop/core/fault_point.h"
+#include "robohop/core/fnv.h"
 #include "robohop/core/file_type.h"
 #include "robohop/storage/map_store_internal.h"
 #include "robohop/storage/sqlite_database.h"
@@ -66,38 +67,6 @@ void RemoveStalePartials(const std::string& path) {
     }
   }
 }
-
-// FNV-1a, 128 bits (offset basis and prime of the FNV specification).
-class Fnv128 {
- public:
-  void Bytes(const void* data, std::size_t n) {
-    const auto* p = static_cast<const unsigned char*>(data);
-    for (std::size_t i = 0; i < n; ++i) {
-      h_ ^= p[i];
-      h_ *= kPrime;
-    }
-  }
-  void Int(std::uint64_t v) {
-    unsigned char le[8];
-    for (int i = 0; i < 8; ++i) le[i] = static_cast<unsigned char>(v >> (8 * i));
-    Bytes(le, sizeof le);
-  }
-  void Text(const std::string& s) {  // length first: no two sequences of texts hash alike by concatenation
-    Int(s.size());
-    Bytes(s.data(), s.size());
-  }
-  std::string Hex() const {
-    char out[33];
-    std::snprintf(out, sizeof out, "%016llx%016llx", static_cast<unsigned long long>(h_ >> 64),
-                  static_cast<unsigned long long>(h_ & ~std::uint64_t{0}));
-    return out;
-  }
-
- private:
-  using U128 = unsigned __int128;
-  static constexpr U128 kPrime = (U128{1} << 88) | 0x13B;  // 2^88 + 2^8 + 0x3b
-  U128 h_ = (U128{0x6c62272e07bb0142ULL} << 64) | 0x62b821756295c58dULL;
-};
 
 // "day_left" for ".../day_left.db" and for its SaveNewMap partial file
 // ".../day_left.db.partial-<pid>-<n>".
