@@ -2,6 +2,7 @@
 // products of l2-normalized rows), computed as one GEMM.
 #pragma once
 
+#include <cstddef>
 #include <vector>
 
 #include "robohop/core/matrix.h"
@@ -24,6 +25,17 @@ std::vector<RetrievalHit> RetrieveBest(const Matrix& queries, const Matrix& data
 // range outside the database. O(Q * (end - first) * D).
 std::vector<RetrievalHit> RetrieveBest(const Matrix& queries, const Matrix& database, Eigen::Index first,
                                        Eigen::Index end);
+
+// For every row of `queries`, the `k` most similar rows of `database` among
+// rows [first, end) (fewer when the range holds fewer), most similar first,
+// ties by the lower row; `similarities`, when given, gets theirs alike.
+// The brute-force search issue 28's retrieval index is to replace
+// (sessions/links.cc's frame-level search calls it). Throws robohop::Error
+// on a dimension mismatch or a range outside the database. O(Q * (end -
+// first) * D + Q * (end - first) * log k).
+std::vector<std::vector<int>> RetrieveTopK(const Matrix& queries, const Matrix& database, Eigen::Index first,
+                                           Eigen::Index end, std::size_t k,
+                                           std::vector<std::vector<float>>* similarities = nullptr);
 
 // Rows of `m` scaled to unit norm, as a copy.
 Matrix Normalized(const Matrix& m);

@@ -1,6 +1,9 @@
 #include "robohop/localization/retrieval.h"
 
+#include <algorithm>
 #include <random>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -59,6 +62,42 @@ TEST(Retrieval, ARowRangeSearchesOnlyThoseRows) {
   EXPECT_FLOAT_EQ(hits[0].similarity, 0.f);
   EXPECT_EQ(RetrieveBest(q, db, 3, 3)[0].index, -1);
   EXPECT_THROW(RetrieveBest(q, db, 2, 7), Error);
+}
+
+TEST(Retrieval, TopKIsTheBruteForceRankingAcrossBlocks) {
+  std::mt19937 rng(5);
+  std::normal_distribution<float> g;
+  Matrix db(5000, 8), q(3, 8);  // > two blocks of 2048
+  for (Eigen::Index i = 0; i < db.size(); ++i) db.data()[i] = g(rng);
+  for (Eigen::Index i = 0; i < q.size(); ++i) q.data()[i] = g(rng);
+  NormalizeRows(db);
+  NormalizeRows(q);
+  std::vector<std::vector<float>> sims;
+  const auto top = RetrieveTopK(q, db, 100, 4900, 7, &sims);
+  ASSERT_EQ(top.size(), 3u);
+  for (Eigen::Index r = 0; r < q.rows(); ++r) {
+    std::vector<std::pair<float, int>> all;
+    for (int i = 100; i < 4900; ++i) all.push_back({-q.row(r).dot(db.row(i)), i});
+    std::sort(all.begin(), all.end());
+    ASSERT_EQ(top[r].size(), 7u);
+    for (int j = 0; j < 7; ++j) {
+      EXPECT_EQ(top[r][j], all[j].second);
+      EXPECT_NEAR(sims[r][j], -all[j].first, 1e-5);
+    }
+    // The best of the ranking is RetrieveBest's hit.
+    EXPECT_EQ(top[r][0], RetrieveBest(q, db, 100, 4900)[r].index);
+  }
+}
+
+TEST(Retrieval, TopKTiesGoToTheLowerRowAndAShortRangeGivesWhatItHas) {
+  const Matrix db = Matrix::Ones(6, 2);  // all equal
+  const auto top = RetrieveTopK(Matrix::Ones(1, 2), db, 1, 5, 3);
+  EXPECT_EQ(top[0], (std::vector<int>{1, 2, 3}));
+  EXPECT_EQ(RetrieveTopK(Matrix::Ones(1, 2), db, 4, 6, 10)[0], (std::vector<int>{4, 5}));
+  EXPECT_TRUE(RetrieveTopK(Matrix::Ones(1, 2), db, 3, 3, 4)[0].empty());
+  EXPECT_TRUE(RetrieveTopK(Matrix::Ones(1, 2), db, 0, 6, 0)[0].empty());
+  EXPECT_THROW(RetrieveTopK(Matrix::Ones(1, 2), db, 2, 7, 1), Error);
+  EXPECT_THROW(RetrieveTopK(Matrix::Ones(1, 3), db, 0, 6, 1), Error);
 }
 
 }  // namespace

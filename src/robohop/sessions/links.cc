@@ -10,6 +10,7 @@
 
 #include "robohop/core/error.h"
 #include "robohop/graph/aggregation.h"
+#include "robohop/graph/dot_kernel.h"
 #include "robohop/graph/edges.h"
 #include "robohop/keypoints/keypoints.h"
 #include "robohop/localization/localizer.h"
@@ -121,6 +122,13 @@ LinkDescriptors ComputeLinkDescriptors(const TopologicalMap& map, const LinkOpti
   const int top = std::max(options.layers, options.match_layers);
   if (top > 0) d.layers = AggregateLayers(map.descriptors, map.edges, top);
   for (Matrix& m : d.layers) NormalizeRows(m);
+  if (options.prefilter_frames > 0) {
+    // Frame descriptors: the normalized mean of the frame's voting rows.
+    const Matrix& vote = d.Layer(map, options.layers);
+    d.frames = Matrix::Zero(static_cast<Eigen::Index>(map.NumFrames()), vote.cols());
+    for (const Node& n : map.nodes) d.frames.row(n.frame.value) += vote.row(n.id.value);
+    NormalizeRows(d.frames);
+  }
   return d;
 }
 
@@ -167,6 +175,11 @@ LinkResult LinkSession(const TopologicalMap& map, std::uint32_t session, const L
               (top == 0 || descriptors.layers.back().rows() == map.descriptors.rows()),
           "link: the link descriptors are not this map's (ComputeLinkDescriptors)");
   const Matrix& vote_h = descriptors.Layer(map, options.layers);
+  const bool prefilter = options.prefilter_frames > 0;
+  Require(!prefilter || (descriptors.frames.rows() == static_cast<Eigen::Index>(map.NumFrames()) &&
+                         descriptors.frames.cols() == vote_h.cols()),
+          "link: the link descriptors hold no frame descriptors of this map (ComputeLinkDescriptors with "
+          "prefilter_frames)");
 
   Context c{map, options, descriptors.Layer(map, options.match_layers), {}, build.keypoints, 0.f};
   c.kp.min_inliers = options.min_inliers;
@@ -185,9 +198,18 @@ LinkResult LinkSession(const TopologicalMap& map, std::uint32_t session, const L
                                   " (build the maps with the same --keypoints, or use verification shift)");
   }
 
-  // Retrieval: every node of the session against every earlier node, once.
-  const Matrix queries = vote_h.middleRows(first_node.value, end_node.value - first_node.value);
-  const std::vector<RetrievalHit> hits = RetrieveBest(queries, vote_h, 0, first_node.value);
+  // Retrieval's first stage: the session's frames against the earlier
+  // frames (prefilter), else every node of the session against every
+  // earlier node, once.
+  std::vector<RetrievalHit> hits;
+  std::vector<std::vector<int>> near;
+  if (prefilter) {
+    near = RetrieveTopK(descriptors.frames.middleRows(first_frame.value, result.frames), descriptors.frames, 0,
+                        first_frame.value, static_cast<std::size_t>(options.prefilter_frames));
+  } else {
+    const Matrix queries = vote_h.middleRows(first_node.value, end_node.value - first_node.value);
+    hits = RetrieveBest(queries, vote_h, 0, first_node.value);
+  }
 
   std::vector<FrameLinks> per_frame(result.frames);
   std::vector<std::exception_ptr> errors(result.frames);
@@ -195,13 +217,38 @@ LinkResult LinkSession(const TopologicalMap& map, std::uint32_t session, const L
   std::atomic<bool> cancelled{false};
   std::mutex progress_mutex;
   auto worker = [&] {
+    std::vector<RetrievalHit> local;
+    Matrix scores;
     for (std::size_t i; (i = next++) < result.frames && !cancelled;) {
       try {
         const FrameId b(first_frame.value + static_cast<std::uint32_t>(i));
         const auto [fb, lb] = map.FrameNodes(b);
+        const std::uint32_t nb = lb.value - fb.value;
+        if (prefilter) {
+          // Each node's best among the nodes of the frame's nearest earlier
+          // frames, taken in frame order so ties go to the lower node as
+          // RetrieveBest's do (with every earlier frame: its very hits).
+          std::vector<int> frames = near[i];
+          std::sort(frames.begin(), frames.end());
+          local.assign(nb, RetrievalHit{});
+          for (const int f : frames) {
+            const auto [fa, la] = map.FrameNodes(FrameId(static_cast<std::uint32_t>(f)));
+            const std::uint32_t na = la.value - fa.value;
+            if (na == 0 || nb == 0) continue;
+            scores.resize(nb, na);
+            internal::DotProducts(vote_h.row(fb.value).data(), nb, vote_h.row(fa.value).data(), na, vote_h.cols(),
+                                  scores.data());
+            for (std::uint32_t q = 0; q < nb; ++q) {
+              Eigen::Index j;
+              const float sim = scores.row(q).maxCoeff(&j);
+              if (local[q].index < 0 || sim > local[q].similarity)
+                local[q] = {static_cast<int>(fa.value + static_cast<std::uint32_t>(j)), sim};
+            }
+          }
+        }
         std::vector<NodeMatch> votes;
         for (std::uint32_t n = fb.value; n < lb.value; ++n) {
-          const RetrievalHit& hit = hits[n - first_node.value];
+          const RetrievalHit& hit = prefilter ? local[n - fb.value] : hits[n - first_node.value];
           if (hit.index < 0 || hit.similarity <= vote_threshold) continue;
           const NodeId node(static_cast<std::uint32_t>(hit.index));
           votes.push_back({n - fb.value, node, map.nodes[node.value].frame, hit.similarity});

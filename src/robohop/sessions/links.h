@@ -2,9 +2,13 @@
 // multi-session map joined to the nodes of the traversals before it by
 // cross-session edges (EdgeType::kCrossSession), found the way RoboHop
 // localizes (Sec. III-C) and then verified:
-//  1. retrieval: every node of the new session's frame votes, with its
-//     Eq. 2 aggregated descriptor (the Localizer's), for the frame of its
-//     best node in the earlier sessions above `vote_threshold`; the
+//  1. retrieval: first the `prefilter_frames` earlier frames most similar
+//     to the new frame by their frame descriptors (the mean of their
+//     nodes' Eq. 2 aggregated descriptors, RetrieveTopK: the one function
+//     a retrieval index replaces); then every node of the new frame votes,
+//     with its aggregated descriptor (the Localizer's), for the frame of
+//     its best node among those frames' nodes (among all earlier nodes
+//     when prefilter_frames is 0) above `vote_threshold`; the
 //     `candidate_frames` most voted frames are the frame's candidates;
 //  2. segment matching in each candidate pair: mutual nearest neighbours
 //     above `match_threshold` (on h^0 by default);
@@ -69,6 +73,15 @@ struct LinkOptions {
   // Retrieval: the most voted frames of the earlier sessions examined per
   // frame of the new one.
   int candidate_frames = 5;
+  // Retrieval's first stage: the earlier frames, most similar by frame
+  // descriptor, whose nodes a new frame's nodes vote among; 0: all earlier
+  // nodes (exhaustive: O(nodes^2) over a merge, an hour for 1M nodes).
+  // With it the votes cost O(nodes x prefilter_frames x nodes per frame)
+  // and the frame search O(frames^2 x D), frames being ~50x fewer than
+  // nodes. Tuned on Gardens Point day_right frames 0-99 against day_left's
+  // 200: 5, 10, 20, 50 link 89, 90, 93, 94% of the frames (SIFT maps: 82,
+  // 82, 85, 86%), exhaustive 94% (86%); precision 0.99-1.0 throughout.
+  int prefilter_frames = 50;
   // Eq. 2 layers of the descriptors that vote (the Localizer's default).
   int layers = 2;
   // A node votes when its best node is more similar than this; unset: the
@@ -103,6 +116,10 @@ struct LinkOptions {
     using fields::In;
     v(candidate_frames, {.name = "candidate_frames", .range = In(1, 100), .unit = "frames",
                          .doc = "retrieval: the most voted frames of the earlier sessions examined per new frame"});
+    v(prefilter_frames, {.name = "prefilter_frames", .range = In(0, 1000000), .unit = "frames",
+                         .doc = "retrieval: the earlier frames most similar by frame descriptor (mean of the "
+                                "nodes' voting descriptors) whose nodes a new frame's nodes vote among (0: all "
+                                "earlier nodes, exhaustive)"});
     v(layers, {.name = "layers", .range = In(0, 8), .unit = "layers",
                .doc = "retrieval: Eq. 2 aggregation layers of the voting descriptors"});
     v(vote_threshold, {.name = "vote_threshold", .range = In(-1, 1), .unit = "cosine",
@@ -166,16 +183,21 @@ struct LinkResult {
 // Throws robohop::Error on invalid options (naming the field), a session
 // out of range, sessions whose descriptors differ (naming both), or
 // verification keypoints when a session holds no keypoints. O(frames x
-// (earlier nodes x D + candidate_frames x pair matching)).
+// (earlier frames x D + prefilter_frames x nodes per frame^2 x D +
+// candidate_frames x pair matching)); with prefilter_frames 0, O(frames x
+// (earlier nodes x D + ...)).
 LinkResult LinkSession(const TopologicalMap& map, std::uint32_t session, const LinkOptions& options,
                        const ProgressCallback& progress = {});
 
 // The descriptors linking votes and matches with (h^layers and
-// h^match_layers, rows normalized). Cross-session edges take no part, so
+// h^match_layers, rows normalized) and, when prefilter_frames > 0, the
+// frame descriptors (per frame the normalized mean of its nodes' h^layers
+// rows; a frame without nodes: zero). Cross-session edges take no part, so
 // they stay valid while links are added: a merge computes them once for all
 // the sessions it links instead of once per session.
 struct LinkDescriptors {
   std::vector<Matrix> layers;  // [0] = h^1, ... (normalized)
+  Matrix frames;               // NumFrames rows (normalized); empty unless prefilter_frames > 0
   const Matrix& Layer(const TopologicalMap& map, int l) const { return l == 0 ? map.descriptors : layers[l - 1]; }
 };
 LinkDescriptors ComputeLinkDescriptors(const TopologicalMap& map, const LinkOptions& options);

@@ -7,6 +7,7 @@
 
 #include "robohop/core/error.h"
 #include "robohop/keypoints/test_scenes.h"
+#include "robohop/localization/retrieval.h"
 #include "robohop/mapping/map_builder.h"
 #include "robohop/simulation/demo_sequence.h"
 #include "robohop/testing/test_maps.h"
@@ -96,6 +97,10 @@ TEST(LinkOptions, DefaultsValidAndMessagesNameTheField) {
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_NE(error.find("candidate_frames"), std::string::npos) << error;
   o = LinkOptions{};
+  o.prefilter_frames = -1;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("prefilter_frames"), std::string::npos) << error;
+  o = LinkOptions{};
   o.match_threshold = 1.5;
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_NE(error.find("match_threshold"), std::string::npos) << error;
@@ -183,6 +188,35 @@ TEST(LinkSession, DeterministicWhateverTheThreads) {
   const LinkResult r = LinkSession(map, 1, one);
   ExpectEqualResults(r, LinkSession(map, 1, two));
   ExpectEqualResults(r, LinkSession(map, 1, one));
+}
+
+TEST(LinkSession, APrefilterOfEveryEarlierFrameIsTheExhaustiveSearch) {
+  const TopologicalMap map = SplitSequence(MapBuildOptions{});
+  LinkOptions exhaustive, all, two;
+  exhaustive.prefilter_frames = 0;
+  all.prefilter_frames = 12;  // the first session's frames, all of them
+  two.prefilter_frames = 2;
+  const LinkResult r = LinkSession(map, 1, exhaustive);
+  ASSERT_FALSE(r.edges.empty());
+  ExpectEqualResults(r, LinkSession(map, 1, all));
+  // With two, every candidate is one of the frame's two nearest earlier
+  // frames by frame descriptor, and the split is still linked.
+  const LinkDescriptors d = ComputeLinkDescriptors(map, two);
+  ASSERT_EQ(d.frames.rows(), static_cast<Eigen::Index>(map.NumFrames()));
+  const std::vector<std::vector<int>> near = RetrieveTopK(d.frames.bottomRows(12), d.frames, 0, 12, 2);
+  const LinkResult few = LinkSession(map, 1, two, d);
+  ASSERT_FALSE(few.pairs.empty());
+  bool at_split = false;
+  for (const FramePairLink& p : few.pairs) {
+    const std::vector<int>& n = near[p.b.value - 12];
+    EXPECT_NE(std::find(n.begin(), n.end(), static_cast<int>(p.a.value)), n.end())
+        << "frame " << p.b.value << " examined frame " << p.a.value;
+    at_split = at_split || (p.a.value == 11 && p.b.value == 12 && p.verified);
+  }
+  EXPECT_TRUE(at_split);
+  // Descriptors computed without frame descriptors are refused.
+  testing::ExpectErrorContaining([&] { LinkSession(map, 1, two, ComputeLinkDescriptors(map, exhaustive)); },
+                                 {"frame descriptors"});
 }
 
 TEST(LinkSession, ProgressCountsFramesAndCancels) {
