@@ -21,6 +21,19 @@ window.robohopViewer = state;  // for tests and the console
 
 const TRACK_COLOURS = [[255, 80, 80], [80, 200, 255], [255, 200, 40], [160, 110, 255], [60, 220, 120],
                        [255, 120, 220], [255, 150, 60], [120, 255, 240]];
+// One colour per session of a merged map (issue 26), by session index: the
+// strip, the legend, the session graph, neighbours from other sessions.
+const SESSION_COLOURS = [[66, 165, 245], [255, 112, 67], [102, 187, 106], [186, 104, 200], [255, 213, 79],
+                         [38, 198, 218], [240, 98, 146], [161, 136, 127]];
+const sessionColour = (s) => SESSION_COLOURS[s % SESSION_COLOURS.length];
+const rgb = (c, a) => a === undefined ? `rgb(${c[0]}, ${c[1]}, ${c[2]})` : `rgba(${c[0]}, ${c[1]}, ${c[2]}, ${a})`;
+// The session of frame f (an index into info.sessions; 0 for old maps).
+const sessionOf = (f) => state.info.frame_list[f]?.session ?? 0;
+function sessionName(s) {
+  const r = state.info.sessions[s];
+  return r && r.name ? r.name : `session ${s}`;
+}
+const multiSession = () => state.info.sessions.length > 1;
 
 // Golden-angle hues per segment label, as the PNG figures use.
 function labelColour(label) {
@@ -144,6 +157,19 @@ async function drawMain() {
   ctx.stroke();
   ctx.fillStyle = '#ffffff';
   for (const seg of d.json.segments) ctx.fillRect(seg.x * s - 2, seg.y * s - 2, 4, 4);
+  // Segments linked to another session: a dashed ring in that session's
+  // colour (the first one linked).
+  ctx.lineWidth = 2;
+  ctx.setLineDash([3, 2]);
+  for (const seg of d.json.segments) {
+    const cross = (d.neighbours.get(seg.node) || []).find((e) => e.type === 'cross-session');
+    if (!cross) continue;
+    ctx.strokeStyle = rgb(sessionColour(cross.session));
+    ctx.beginPath();
+    ctx.arc(seg.x * s, seg.y * s, 7, 0, 2 * Math.PI);
+    ctx.stroke();
+  }
+  ctx.setLineDash([]);
   // The plan in this frame: hops as arrows, tracks leaving to other frames marked.
   if (state.plan && state.plan.status === 'found') {
     const nodes = state.plan.nodes;
@@ -166,8 +192,11 @@ async function drawMain() {
       }
   }
   $('frame-id').textContent = f;
+  $('frame-session').textContent = multiSession() ? `session ${sessionName(sessionOf(f))}` : '';
+  $('frame-session').style.color = rgb(sessionColour(sessionOf(f)));
   for (const fig of document.querySelectorAll('#strip figure'))
     fig.classList.toggle('current', Number(fig.dataset.frame) === f);
+  drawSessionGraph();
   if (state.firstFrameDrawnMs === null) {
     state.firstFrameDrawnMs = -1;
     // Stamped when the browser is about to paint the drawn frame.
@@ -207,7 +236,16 @@ async function drawNeighbours(d) {
     const fig = document.createElement('figure');
     const cap = document.createElement('figcaption');
     const sims = edges.filter((e) => e.frame === frames[k]).map((e) => `${e.neighbor} (${e.similarity.toFixed(3)})`);
-    cap.textContent = `frame ${frames[k]}` + (sims.length ? `: ${sims.join(', ')}` : '');
+    // A frame of another session, joined by cross-session edges: framed in
+    // its session's colour, dashed, and said so.
+    const other = sessionOf(frames[k]);
+    const cross = other !== sessionOf(f) && edges.some((e) => e.frame === frames[k] && e.type === 'cross-session');
+    fig.dataset.frame = frames[k];
+    fig.dataset.session = other;
+    if (other !== sessionOf(f)) c.style.outline = `3px ${cross ? 'dashed' : 'solid'} ${rgb(sessionColour(other))}`;
+    if (cross) fig.classList.add('cross');
+    cap.textContent = `frame ${frames[k]}` + (cross ? ` (${sessionName(other)}, cross-session)` : '') +
+        (sims.length ? `: ${sims.join(', ')}` : '');
     fig.append(c, cap);
     box.append(fig);
   });
@@ -251,10 +289,15 @@ function showHover(d, node) {
   }
   const s = d.byNode.get(node);
   const inter = d.neighbours.get(node) || [];
+  const cross = s.cross_session_degree || 0;
   $('hover-info').textContent =
-      `node ${node} (frame ${state.frame}, segment ${s.segment}): area ${s.area} px, ` +
-      `degree ${s.intra_degree + s.inter_degree} (${s.intra_degree} intra, ${s.inter_degree} inter)` +
-      (inter.length ? `; inter neighbours: ${inter.map((e) => `${e.neighbor} in frame ${e.frame}`).join(', ')}` : '');
+      `node ${node} (frame ${state.frame}, segment ${s.segment}` +
+      (multiSession() ? `, session ${sessionName(sessionOf(state.frame))} index ${s.key.index}` : '') + `): ` +
+      `area ${s.area} px, degree ${s.intra_degree + s.inter_degree + cross} (${s.intra_degree} intra, ` +
+      `${s.inter_degree} inter` + (cross ? `, ${cross} cross-session` : '') + ')' +
+      (inter.length ? `; inter neighbours: ${inter.map((e) => `${e.neighbor} in frame ${e.frame}` +
+                                                           (e.type === 'cross-session' ? ` (${sessionName(e.session)})` : ''))
+                                                  .join(', ')}` : '');
 }
 
 function endpointText(e) { return e ? `${e.kind} ${e.id}` : '?'; }
@@ -322,15 +365,23 @@ function renderPlan(query) {
     fig.removeAttribute('src');
     return;
   }
+  const sessions = p.sessions || [];
+  const crossSteps = p.edges.filter((e) => e.type === 'cross-session').length;
   $('plan-status').textContent =
       `${p.mode}: cost ${p.cost} (${p.hops} hops), ${p.nodes.length} nodes in ${p.tracks.length} tracks, ` +
-      `${p.frames.length} frames`;
+      `${p.frames.length} frames` +
+      (sessions.length > 1 ? `; sessions ${sessions.map((x) => sessionName(x.index)).join(' -> ')} ` +
+                             `(${crossSteps} cross-session steps)` : '');
   p.nodes.forEach((n, i) => {
     const li = document.createElement('li');
     li.dataset.node = n.node;
-    const hop = i > 0 && p.edges[i - 1].type === 'intra';
-    li.className = hop ? 'hop' : '';
-    li.textContent = `node ${n.node} (frame ${n.frame}, segment ${n.segment})` + (hop ? ' - hop' : '');
+    li.dataset.session = n.session ?? 0;
+    const type = i > 0 ? p.edges[i - 1].type : '';
+    const hop = type === 'intra', cross = type === 'cross-session';
+    li.className = hop ? 'hop' : cross ? 'cross' : '';
+    if (multiSession()) li.style.borderLeft = `4px solid ${rgb(sessionColour(n.session ?? 0))}`;
+    li.textContent = `node ${n.node} (frame ${n.frame}, segment ${n.segment})` + (hop ? ' - hop' : '') +
+        (cross ? ` - cross-session to ${sessionName(n.session)}` : '');
     li.addEventListener('click', () => showFrame(n.frame));
     list.append(li);
   });
@@ -362,9 +413,16 @@ function buildStrip() {
     img.loading = 'lazy';
     img.alt = `frame ${f}`;
     img.src = `/api/frames/${f}/image.png`;
+    // The session's colour as a bar under the thumbnail (issue 26).
+    const session = sessionOf(f);
+    fig.dataset.session = session;
+    const bar = document.createElement('div');
+    bar.className = 'session-bar';
+    bar.style.background = rgb(sessionColour(session));
+    bar.title = sessionName(session);
     const cap = document.createElement('figcaption');
     cap.textContent = f;
-    fig.append(img, cap);
+    fig.append(img, bar, cap);
     fig.addEventListener('click', (ev) => {
       if (ev.shiftKey) setEndpoint({kind: 'frame', id: f});
       else showFrame(f);
@@ -418,7 +476,8 @@ async function localize(file) {
     state.highlights = new Map(r.matches.map((m) => [m.node, [0, 230, 255]]));
     $('localize-status').textContent = r.frame === null
         ? `${file.name}: not localized (0 of ${r.segments} segments matched)`
-        : `${file.name}: frame ${r.frame} (${r.votes} votes; ${r.matches.length} of ${r.segments} segments matched)`;
+        : `${file.name}: frame ${r.frame}` + (r.session && multiSession() ? ` in session ${sessionName(r.session.index)}` : '') +
+          ` (${r.votes} votes; ${r.matches.length} of ${r.segments} segments matched)`;
     if (r.frame !== null) showFrame(r.frame);
     else drawMain();
   } catch (e) {
@@ -466,12 +525,108 @@ async function setupReplay() {
   show(0);
 }
 
+// The summary panel: one legend row per session (its colour, name, id,
+// frames, nodes), the map's cross-session edges and stale nodes, and on a
+// map of several sessions the session graph.
+function buildSessionsPanel() {
+  const info = state.info;
+  const list = $('session-legend');
+  list.replaceChildren();
+  info.sessions.forEach((x, s) => {
+    const li = document.createElement('li');
+    li.dataset.session = s;
+    const sw = document.createElement('span');
+    sw.className = 'swatch';
+    sw.style.background = rgb(sessionColour(s));
+    const text = document.createElement('span');
+    text.className = 'session-text';
+    const last = x.first_frame + x.frames - 1;
+    text.textContent = `${sessionName(s)}: frames ${x.first_frame}..${last} (${x.frames}), ${x.nodes} nodes` +
+        (x.id ? `, id ${x.id.slice(0, 8)}` : '') + (x.created ? `, ${x.created}` : '');
+    text.title = [x.id, x.source, x.descriptor_name].filter(Boolean).join('  ');
+    li.append(sw, text);
+    li.addEventListener('click', () => showFrame(x.first_frame));
+    list.append(li);
+  });
+  $('session-summary').textContent = `${info.sessions.length} session${info.sessions.length > 1 ? 's' : ''}, ` +
+      `${info.cross_session_edges ?? 0} cross-session edges, ${info.stale_nodes ?? 0} stale nodes`;
+}
+
+// The session graph (a map of several sessions): one row per session, its
+// frames as ticks in its colour, the frame pairs joined by cross-session
+// edges as lines between the rows (wider for more edges), the current
+// frame marked. Click a tick to show that frame.
+function frameXY(f, width) {
+  const info = state.info, s = sessionOf(f), x = info.sessions[s];
+  const rowH = 28, pad = 10;
+  const k = x.frames > 1 ? (f - x.first_frame) / (x.frames - 1) : 0.5;
+  return [pad + k * (width - 2 * pad), pad + s * rowH];
+}
+
+function drawSessionGraph() {
+  const links = state.sessionLinks;
+  const canvas = $('session-graph');
+  if (!links || !multiSession()) return;
+  const info = state.info, width = canvas.width;
+  canvas.height = 20 + 28 * (info.sessions.length - 1);
+  const ctx = canvas.getContext('2d');
+  ctx.clearRect(0, 0, width, canvas.height);
+  const most = Math.max(1, ...links.pairs.map((p) => p.edges));
+  ctx.setLineDash([4, 3]);
+  for (const p of links.pairs) {
+    const [xa, ya] = frameXY(p.a, width), [xb, yb] = frameXY(p.b, width);
+    ctx.strokeStyle = 'rgba(255, 255, 255, 0.55)';
+    ctx.lineWidth = 1 + 2 * p.edges / most;
+    ctx.beginPath();
+    ctx.moveTo(xa, ya);
+    ctx.lineTo(xb, yb);
+    ctx.stroke();
+  }
+  ctx.setLineDash([]);
+  for (let f = 0; f < info.frames; ++f) {
+    const [x, y] = frameXY(f, width);
+    ctx.fillStyle = rgb(sessionColour(sessionOf(f)));
+    ctx.fillRect(x - 1.5, y - 6, 3, 12);
+  }
+  const [cx, cy] = frameXY(state.frame, width);
+  ctx.strokeStyle = '#ffd54a';
+  ctx.lineWidth = 2;
+  ctx.strokeRect(cx - 4, cy - 9, 8, 18);
+}
+
+async function setupSessionGraph() {
+  if (!multiSession()) return;
+  const links = await getJson('/api/session_links');
+  state.sessionLinks = links;
+  $('session-graph').classList.remove('hidden');
+  $('session-links').textContent = `${links.edges} cross-session edges join ${links.pairs.length} frame pairs`;
+  $('session-links').dataset.edges = links.edges;
+  $('session-links').dataset.pairs = links.pairs.length;
+  $('session-graph').addEventListener('click', (ev) => {
+    const c = $('session-graph'), r = c.getBoundingClientRect();
+    const x = (ev.clientX - r.left) * (c.width / r.width), y = (ev.clientY - r.top) * (c.height / r.height);
+    let best = null, bestD = Infinity;
+    for (let f = 0; f < state.info.frames; ++f) {
+      const [fx, fy] = frameXY(f, c.width);
+      const dd = (fx - x) ** 2 + 4 * (fy - y) ** 2;
+      if (dd < bestD) { bestD = dd; best = f; }
+    }
+    if (best !== null) showFrame(best);
+  });
+  drawSessionGraph();
+}
+
 async function main() {
   state.info = await getJson('/api/info');
   const info = state.info;
   $('map-name').textContent = info.map;
+  if (!info.sessions || info.sessions.length === 0)  // a server before sessions: one
+    info.sessions = [{name: '', id: '', first_frame: 0, frames: info.frames, nodes: info.nodes}];
   $('map-stats').textContent = `${info.frames} frames, ${info.nodes} nodes, ${info.intra_edges} intra and ` +
-      `${info.inter_edges} inter edges, ${info.descriptor_name}`;
+      `${info.inter_edges} inter edges` +
+      (info.sessions.length > 1 ? `, ${info.sessions.length} sessions, ${info.cross_session_edges} cross-session edges`
+                                : '') + `, ${info.descriptor_name}`;
+  buildSessionsPanel();
   $('frame-count').textContent = info.frames - 1;
   if (info.frames === 0) return;
   // The first frame before the strip: its thumbnails would queue up ahead.
@@ -514,6 +669,7 @@ async function main() {
     if (file) localize(file);
   });
   await first;
+  await setupSessionGraph();
   await setupReplay();
 }
 

@@ -2,7 +2,9 @@
 // viewer_browser_test). Loads the page on the demo map, clicks two segments,
 // checks that the plan panel lists the nodes of `robohop plan --json` (in two
 // modes), hovers a segment, takes a screenshot and checks it is not blank,
-// plays the replay panel, localizes an upload, queries a map with CLIP
+// plays the replay panel, localizes an upload, on a merged map of two
+// sessions checks the session legend, the strip's session colours, the
+// cross-session links and a plan across, queries a map with CLIP
 // vectors when the tiny test CLIP model was built, and
 // measures page load to first frame drawn (also on the Gardens Point map
 // when ../shared has it; the 1 s target is enforced with
@@ -259,6 +261,136 @@ try {
   check(errors.length === 0, `no errors in the page (${errors.join('; ')})`);
   await page.close();
   await stop(proc);
+
+  // A merged map (issue 26): the demo's frames 0-4 and 3-7 mapped apart
+  // (sessions "a" and "b", named after their folders) and `robohop merge`d.
+  // The legend names both sessions, the strip colours each frame by its
+  // session, the session graph draws the cross-session links, the
+  // neighbours of a linked segment show the other session's frame marked
+  // cross-session, a plan across says where it changes session, and an
+  // upload is localized in a session.
+  {
+    const dirs = {a: path.join(tmp, 'a'), b: path.join(tmp, 'b')};
+    for (const d of Object.values(dirs)) fs.mkdirSync(d);
+    for (let i = 0; i < 8; ++i) {
+      const name = `frame_00${i}.png`;
+      if (i <= 4) fs.copyFileSync(path.join(demo, 'images', name), path.join(dirs.a, name));
+      if (i >= 3) fs.copyFileSync(path.join(demo, 'images', name), path.join(dirs.b, name));
+    }
+    const mapA = path.join(tmp, 'a.db'), mapB = path.join(tmp, 'b.db'), merged = path.join(tmp, 'merged.db');
+    for (const [d, m] of [[dirs.a, mapA], [dirs.b, mapB]])
+      execFileSync(robohop, ['map', d, '-o', m, '--threads', '1'], {stdio: 'ignore', timeout: 120000});
+    robohopJson('merge', mapA, mapB, '-o', merged);
+    const info = robohopJson('info', merged);
+    check(info.sessions.length === 2 && info.cross_session_edges > 0,
+          `merged map: sessions ${info.sessions.map((x) => x.name).join(', ')}, ${info.cross_session_edges} cross-session edges`);
+    const server = await serve(merged);
+    const mpage = await browser.newPage();
+    const merrors = [];
+    mpage.on('pageerror', (e) => merrors.push(e.message));
+    mpage.on('console', (m) => { if (m.type() === 'error') merrors.push(m.text()); });
+    await mpage.setViewport({width: 1500, height: 1000});
+    await mpage.goto(server.url);
+    await mpage.waitForFunction(() => document.body.dataset.firstFrameMs, {timeout: 30000});
+    await mpage.waitForFunction((n) => document.querySelectorAll('#strip figure').length === n, {timeout: 10000},
+                                info.frames);
+
+    const legend = await mpage.evaluate(() => [...document.querySelectorAll('#session-legend li')].map((li) => ({
+      text: li.querySelector('.session-text').textContent,
+      colour: getComputedStyle(li.querySelector('.swatch')).backgroundColor,
+    })));
+    const want = info.sessions.map((x) => `${x.name}: frames ${x.first_frame}..${x.first_frame + x.frames - 1}`);
+    check(legend.length === 2 && legend.every((l, s) => l.text.startsWith(want[s])) &&
+          legend[0].colour !== legend[1].colour,
+          `legend names the sessions with their frames and two colours (${legend.map((l) => `"${l.text.slice(0, 22)}" ${l.colour}`).join(', ')})`);
+    const summary = await mpage.evaluate(() => document.getElementById('session-summary').textContent);
+    check(summary.startsWith(`2 sessions, ${info.cross_session_edges} cross-session edges`), `summary panel: "${summary}"`);
+
+    const strip = await mpage.evaluate(() => [...document.querySelectorAll('#strip figure')].map((fig) => ({
+      frame: Number(fig.dataset.frame), session: Number(fig.dataset.session),
+      colour: getComputedStyle(fig.querySelector('.session-bar')).backgroundColor,
+    })));
+    const sessionOfFrame = (f) => info.sessions.findIndex((x) => f >= x.first_frame && f < x.first_frame + x.frames);
+    const wrong = strip.filter((x) => x.session !== sessionOfFrame(x.frame) || x.colour !== legend[x.session].colour);
+    check(wrong.length === 0, `the strip colours each of the ${strip.length} frames by its session, as the legend` +
+          (wrong.length ? ` (wrong: ${JSON.stringify(wrong)})` : ''));
+
+    // The session graph: every cross-session edge, by frame pair, drawn.
+    await mpage.waitForFunction(() => document.getElementById('session-links').dataset.edges !== undefined,
+                                {timeout: 10000});
+    const graph = await mpage.evaluate((colours) => {
+      const c = document.getElementById('session-graph');
+      const px = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+      const is = (i, rgb) => px[i] === rgb[0] && px[i + 1] === rgb[1] && px[i + 2] === rgb[2] && px[i + 3] === 255;
+      let ticks0 = 0, ticks1 = 0, between = 0;
+      for (let y = 0; y < c.height; ++y)
+        for (let x = 0; x < c.width; ++x) {
+          const i = 4 * (y * c.width + x);
+          if (is(i, colours[0])) ++ticks0;
+          if (is(i, colours[1])) ++ticks1;
+          if (y > 18 && y < 30 && px[i + 3] > 0) ++between;  // between the rows (10 and 38): only links
+        }
+      const l = document.getElementById('session-links');
+      return {edges: Number(l.dataset.edges), pairs: Number(l.dataset.pairs), visible: c.offsetWidth > 0,
+              ticks0, ticks1, between, text: l.textContent};
+    }, legend.map((l) => l.colour.match(/\d+/g).map(Number)));
+    check(graph.visible && graph.edges === info.cross_session_edges && graph.pairs > 0 && graph.ticks0 > 0 &&
+          graph.ticks1 > 0 && graph.between > 0,
+          `session graph: "${graph.text}", both rows of ticks (${graph.ticks0}, ${graph.ticks1} px), links between them (${graph.between} px)`);
+
+    // A cross-session edge from the edge list; `plan` types the step cross-session.
+    const edgelist = path.join(tmp, 'merged.edges');
+    execFileSync(robohop, ['export', merged, '-o', edgelist, '--format', 'edgelist'], {stdio: 'ignore'});
+    const crossEdge = fs.readFileSync(edgelist, 'utf8').split('\n').map((l) => l.split(' '))
+                          .find((f) => f[2] === 'cross-session');
+    const [u, v] = [Number(crossEdge[0]), Number(crossEdge[1])];
+    const step = robohopJson('plan', merged, '--from', String(u), '--to', String(v));
+    check(step.nodes.length === 2 && step.edges[0].type === 'cross-session' && step.sessions.length === 2,
+          `plan --json from node ${u} to ${v} is one cross-session step`);
+    const [fu, fv] = [step.nodes[0].frame, step.nodes[1].frame];
+    await mpage.click(`#strip figure[data-frame="${fu}"]`);
+    await mpage.waitForFunction((f) => document.getElementById('frame-id').textContent === String(f), {}, fu);
+    const pu = await mpage.evaluate((n) => window.robohopViewer.pointOfNode(n), u);
+    check(pu !== null, `node ${u} has a pixel in frame ${fu}`);
+    await mpage.mouse.move(pu.x, pu.y);
+    await mpage.waitForFunction((f) => [...document.querySelectorAll('#neighbours figure.cross')]
+                                    .some((fig) => Number(fig.dataset.frame) === f), {timeout: 5000}, fv);
+    const crossCaption = await mpage.evaluate((f) => document.querySelector(`#neighbours figure.cross[data-frame="${f}"] figcaption`).textContent, fv);
+    const hoverText = await mpage.evaluate(() => document.getElementById('hover-info').textContent);
+    check(crossCaption.includes(`(${info.sessions[1].name}, cross-session)`) && hoverText.includes('cross-session'),
+          `hovering node ${u}: frame ${fv} shown as cross-session ("${crossCaption.slice(0, 40)}"), hover "${hoverText.slice(0, 80)}..."`);
+
+    // A plan between the two sessions' ends.
+    const lastFrame = info.frames - 1;
+    await mpage.keyboard.down('Shift');
+    await mpage.click('#strip figure[data-frame="0"]');
+    await mpage.click(`#strip figure[data-frame="${lastFrame}"]`);
+    await mpage.keyboard.up('Shift');
+    await mpage.waitForFunction(() => document.querySelectorAll('#plan-nodes li').length > 0, {timeout: 10000});
+    const across = robohopJson('plan', merged, '--from-frame', '0', '--to-frame', String(lastFrame));
+    const wantCross = across.edges.map((e, i) => e.type === 'cross-session' ? i + 1 : -1).filter((i) => i >= 0);
+    const planShown = await mpage.evaluate(() => ({
+      cross: [...document.querySelectorAll('#plan-nodes li')].flatMap((li, i) => li.classList.contains('cross') ? [i] : []),
+      nodes: [...document.querySelectorAll('#plan-nodes li')].map((li) => Number(li.dataset.node)),
+      status: document.getElementById('plan-status').textContent,
+    }));
+    check(wantCross.length > 0 && JSON.stringify(planShown.nodes) === JSON.stringify(across.nodes.map((n) => n.node)) &&
+          JSON.stringify(planShown.cross) === JSON.stringify(wantCross) &&
+          planShown.status.includes(`sessions ${info.sessions[0].name} -> ${info.sessions[1].name}`),
+          `plan from frame 0 to ${lastFrame}: the panel marks plan --json's ${wantCross.length} cross-session steps ("${planShown.status}")`);
+
+    // An upload of a frame only session b saw.
+    await (await mpage.$('#localize-file')).uploadFile(path.join(demo, 'images', 'frame_007.png'));
+    await mpage.waitForFunction(() => /: (frame \d+|not localized)/.test(document.getElementById('localize-status').textContent),
+                                {timeout: 30000});
+    const locText = await mpage.evaluate(() => document.getElementById('localize-status').textContent);
+    check(locText.includes(`in session ${info.sessions[1].name}`),
+          `an upload of the demo's frame 7 is localized in session ${info.sessions[1].name}: "${locText}"`);
+    if (screenshotPath) await mpage.screenshot({path: screenshotPath.replace(/\.png$/, '_merged.png')});
+    check(merrors.length === 0, `no errors in the merged map's page (${merrors.join('; ')})`);
+    await mpage.close();
+    await stop(server.proc);
+  }
 
   // The query box on a map with CLIP vectors (the tiny test CLIP model).
   const clip = modelsDir ? path.join(modelsDir, 'clip_tiny') : '';
