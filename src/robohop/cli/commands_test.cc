@@ -45,6 +45,31 @@ TEST(Plan, TypedStatusGivesTheExitCode) {
   EXPECT_EQ(r.Json()["status"], "unreachable");
 }
 
+// A plan across sessions of a merged map (issue 26): --json types the step
+// between them cross-session, and the text names the sessions it passes.
+TEST(Plan, AcrossSessionsTheTextNamesThemAndTheirSteps) {
+  TopologicalMap map = testing::RandomMap({2, 2, 2}, 0, 7);
+  map.frames[2].session = 1;
+  map.sessions = {Session{.id = "0123456789abcdef0123456789abcdef", .name = "day"},
+                  Session{.id = "fedcba9876543210fedcba9876543210", .name = ""}};
+  map.edges = {MakeEdge(NodeId(0), NodeId(1), EdgeType::kIntra), MakeEdge(NodeId(1), NodeId(2), EdgeType::kInter),
+               MakeEdge(NodeId(2), NodeId(3), EdgeType::kIntra), MakeEdge(NodeId(3), NodeId(4), EdgeType::kCrossSession),
+               MakeEdge(NodeId(4), NodeId(5), EdgeType::kIntra)};
+  PlanReport r;
+  r.map = "merged.db";
+  r.graph = std::make_shared<const TopologicalMap>(map);
+  r.plan = Planner(*r.graph, PlanMode::kIntraDt).Plan({NodeId(0)}, {NodeId(5)});
+  const Json j = ResultJson(r);
+  ASSERT_EQ(j["edges"].size(), 5u);
+  EXPECT_EQ(j["edges"][1]["type"], "inter");
+  EXPECT_EQ(j["edges"][3]["type"], "cross-session");
+  const std::string text = FormatPlan(r);
+  EXPECT_NE(text.find("  sessions: day -> session 1 (1 cross-session steps)\n"), std::string::npos) << text;
+  // One session: no such line.
+  r.plan = Planner(*r.graph, PlanMode::kIntraDt).Plan({NodeId(0)}, {NodeId(3)});
+  EXPECT_EQ(FormatPlan(r).find("sessions:"), std::string::npos) << FormatPlan(r);
+}
+
 // eval navigation's typed report: the JSON names settings, modes and
 // splits as always ("random" for the random walk's mode), --no-episodes
 // leaves the array out of the JSON only, and the text counts the episodes

@@ -95,6 +95,19 @@ std::string FormatPlan(const Json& r) {
                        last["node"].get<std::uint32_t>(), last["frame"].get<std::uint32_t>(),
                        t["last_step"].get<std::size_t>() - t["first_step"].get<std::size_t>() + 1);
   }
+  // A plan across sessions (a merged map, issue 26): the sessions in the
+  // order it passes them, and its steps between two sessions.
+  if (r.contains("sessions") && r["sessions"].size() > 1) {
+    std::string names;
+    for (const auto& s : r["sessions"]) {
+      const std::string name = s["name"].get<std::string>();
+      names += fmt::format("{}{}", names.empty() ? "" : " -> ",
+                           name.empty() ? fmt::format("session {}", s["index"].get<std::uint32_t>()) : name);
+    }
+    std::size_t cross = 0;
+    for (const auto& e : r["edges"]) cross += e["type"] == "cross-session" ? 1 : 0;
+    out += fmt::format("  sessions: {} ({} cross-session steps)\n", names, cross);
+  }
   if (r.contains("figure")) out += fmt::format("figure written to {}\n", r["figure"].get<std::string>());
   return out;
 }

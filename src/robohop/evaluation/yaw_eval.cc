@@ -122,7 +122,7 @@ TrackExtent LargestSegmentTrack(const TopologicalMap& graph) {
   DisjointSets sets{parent, size};
   sets.Reset(static_cast<int>(graph.NumNodes()));
   for (const Edge& e : graph.edges) {
-    if (e.type != EdgeType::kInter) continue;
+    if (!JoinsImages(e.type)) continue;  // inter and cross-session edges (both cost 0)
     const int a = sets.Find(static_cast<int>(e.source.value)), b = sets.Find(static_cast<int>(e.target.value));
     if (a != b) sets.Join(a, b);
   }

@@ -105,9 +105,10 @@ struct YawEvalResult {
   double seconds = 0;
 };
 
-// The largest set of nodes joined by inter-image edges of `graph` (a
-// segment track with its merges; inter edges cost nothing in planning, so
-// every node of it is as near the goal as any other): its node count and
+// The largest set of nodes joined by inter-image edges of `graph` (inter
+// and, on a merged map, cross-session: a segment track with its merges;
+// these edges cost nothing in planning, so every node of it is as near the
+// goal as any other): its node count and
 // the number of frames it spans. A segment seen in a pure-rotation turn
 // spans at most the frames whose views overlap, so a longer track is made
 // of false associations. O(edges + nodes log nodes).

@@ -79,6 +79,29 @@ TEST(YawEval, LargestSegmentTrackFollowsInterEdgesOnly) {
   EXPECT_EQ(LargestSegmentTrack(TopologicalMap{}).nodes, 0u);
 }
 
+// On a merged map (issue 26) a cross-session edge joins images too, at no
+// planning cost: it extends a track as an inter edge does.
+TEST(YawEval, LargestSegmentTrackFollowsCrossSessionEdges) {
+  TopologicalMap map;
+  for (std::uint32_t f = 0; f < 4; ++f) {
+    map.frames.push_back({FrameId(f), "", 100, 80});
+    map.frames.back().session = f < 2 ? 0 : 1;
+    for (std::uint32_t k = 0; k < 2; ++k)
+      map.nodes.push_back({NodeId(2 * f + k), FrameId(f), k, 10.f + 50 * k, 40.f});
+  }
+  map.sessions = {Session{.id = "0123456789abcdef0123456789abcdef"}, Session{.id = "fedcba9876543210fedcba9876543210"}};
+  map.edges = {MakeEdge(NodeId(0), NodeId(2), EdgeType::kInter, 0.99f),  // frames 0-1, session 0
+               MakeEdge(NodeId(4), NodeId(6), EdgeType::kInter, 0.99f),  // frames 2-3, session 1
+               MakeEdge(NodeId(1), NodeId(3), EdgeType::kInter, 0.99f)};
+  TrackExtent t = LargestSegmentTrack(map);
+  EXPECT_EQ(t.nodes, 2u);
+  EXPECT_EQ(t.frames, 2u);
+  map.edges.push_back(MakeEdge(NodeId(2), NodeId(4), EdgeType::kCrossSession, 0.99f));
+  t = LargestSegmentTrack(map);
+  EXPECT_EQ(t.nodes, 4u);
+  EXPECT_EQ(t.frames, 4u);
+}
+
 TEST(YawEval, TurnsToTheGoalOnASyntheticPanorama) {
   YawEvalOptions opt;
   opt.trials = 4;
