@@ -149,12 +149,12 @@ add_dependencies(robohop robohop_rosbag)
 if(ROBOHOP_BUILD_TESTS)
   add_executable(robohop_ros_bridge_test bridge/bridges_test.cc)
   target_link_libraries(robohop_ros_bridge_test PRIVATE robohop_ros_bridge robohop_mapping robohop_storage robohop_report
-                        robohop_testing GTest::gtest GTest::gtest_main)
+                        robohop_sessions robohop_testing GTest::gtest GTest::gtest_main)
   target_compile_definitions(robohop_ros_bridge_test PRIVATE ROBOHOP_TEST_MODELS_DIR="${PROJECT_BINARY_DIR}/test_models")
   add_dependencies(robohop_ros_bridge_test robohop_test_models)
   gtest_discover_tests(robohop_ros_bridge_test WORKING_DIRECTORY ${PROJECT_BINARY_DIR} DISCOVERY_TIMEOUT 300)
   add_custom_target(robohop_ros_all ALL DEPENDS robohop_navigator robohop_sim robohop_teach_bag robohop_rosbag)
-  foreach(t closed_loop safety bag_import launch_files messages)
+  foreach(t closed_loop merged_map safety bag_import launch_files messages)
     add_test(NAME ros_${t}
              COMMAND ${ROS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test/test_ros.py ${t}
                      --build ${PROJECT_BINARY_DIR} --robohop $<TARGET_FILE:robohop>)

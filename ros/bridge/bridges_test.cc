@@ -6,6 +6,7 @@
 #include <fstream>
 #include <optional>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "bridge/navigator_bridge.h"
@@ -17,6 +18,7 @@
 #include "robohop/models/test_models.h"
 #include "robohop/navigation/navigator.h"
 #include "robohop/report/report.h"
+#include "robohop/sessions/merge.h"
 #include "robohop/simulation/robot.h"
 #include "robohop/storage/map_store.h"
 #include "robohop/testing/testing.h"
@@ -67,6 +69,60 @@ TEST(NavigatorBridge, ARefusedMapKeepsThePreviousOne) {
   EXPECT_TRUE(b.has_map());
   EXPECT_EQ(b.status().map, Map().path);
   EXPECT_EQ(b.status().goals, std::vector<std::uint32_t>{3});
+}
+
+// A merged map (issue 26): frames 0-3 and 2-5 of the small map's images
+// mapped apart and merged (sessions 0 and 1). The bridge loads it, says its
+// sessions, plans from an image only session 0 saw to a goal only session
+// 1 saw, and each status names the session of the frame it localized in.
+TEST(NavigatorBridge, DrivesAMergedMapAndSaysTheSessionItLocalizedIn) {
+  const std::vector<cv::Mat>& images = Map().images;
+  std::vector<sessions::MergeInput> inputs;
+  inputs.push_back({BuildMapFromImages({images.begin(), images.begin() + 4}, MapBuildOptions{}), "a.db"});
+  inputs.push_back({BuildMapFromImages({images.begin() + 2, images.end()}, MapBuildOptions{}), "b.db"});
+  const sessions::MergeResult merged = sessions::MergeMaps(std::move(inputs), sessions::MergeOptions{});
+  const TopologicalMap& map = merged.map;
+  ASSERT_EQ(map.NumSessions(), 2u);
+  ASSERT_GT(map.CountEdges(EdgeType::kCrossSession), 0u) << "the two sessions are not linked (test premise)";
+  const std::string path = Map().dir.File("merged.db");
+  SaveNewMap(map, path);
+  NavigatorBridge b(NavigatorBridgeOptions{});
+  const std::string summary = b.LoadMap(path);
+  const auto name = [&](std::uint32_t s) { return map.sessions[s].name.empty() ? map.sessions[s].id : map.sessions[s].name; };
+  EXPECT_NE(summary.find(fmt::format("2 sessions ({}, {}), {} cross-session edges", name(0), name(1),
+                                     map.CountEdges(EdgeType::kCrossSession))),
+            std::string::npos)
+      << summary;
+  // The goal: an object of session 1's last frame (image 5, which session 0 never saw).
+  const FrameId last(static_cast<std::uint32_t>(map.NumFrames() - 1));
+  ASSERT_EQ(map.frames[last.value].session, 1u);
+  const auto [first, end] = map.FrameNodes(last);
+  std::optional<std::uint32_t> goal;
+  for (std::uint32_t n = first.value; n < end.value && !goal; ++n)
+    if (map.segments[n].area < 0.05 * map.frames[last.value].width * map.frames[last.value].height) goal = n;
+  ASSERT_TRUE(goal.has_value());
+  b.SetGoalNodes({*goal});
+  std::vector<NavigatorStatus> statuses;
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    statuses.push_back(b.OnImage(images[i], static_cast<double>(i)).status);
+    const NavigatorStatus& st = statuses.back();
+    if (st.localized_frame >= 0) {
+      const std::uint32_t s = map.frames[st.localized_frame].session;
+      EXPECT_EQ(st.localized_session, static_cast<int>(s)) << "image " << i;
+      EXPECT_EQ(st.localized_session_id, map.sessions[s].id) << "image " << i;
+      EXPECT_EQ(st.localized_session_name, map.sessions[s].name) << "image " << i;
+    } else {
+      EXPECT_EQ(st.localized_session, -1) << "image " << i;
+    }
+    if (st.final) break;
+  }
+  // Image 0, which only session 0 saw: localized, with a path to the goal
+  // (from session 0's nodes only over the cross-session edges).
+  EXPECT_GE(statuses[0].localized_frame, 0) << statuses[0].state << " " << statuses[0].reason;
+  EXPECT_GE(statuses[0].path_length, 0) << statuses[0].reason;
+  EXPECT_TRUE(std::any_of(statuses.begin(), statuses.end(),
+                          [](const NavigatorStatus& st) { return st.localized_session == 1; }))
+      << "never localized in session 1";
 }
 
 TEST(NavigatorBridge, GoalsThatDoNotExistAreRefusedNamingThem) {

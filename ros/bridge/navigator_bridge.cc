@@ -122,7 +122,16 @@ std::string NavigatorBridge::LoadMap(const std::string& path) {
   impl_->status = NavigatorStatus{};
   impl_->status.map = path;
   impl_->last_command = navigation::Command{};
-  return fmt::format("{}: {} frames, {} nodes", path, map->NumFrames(), map->NumNodes());
+  std::string summary = fmt::format("{}: {} frames, {} nodes", path, map->NumFrames(), map->NumNodes());
+  if (map->NumSessions() > 1) {
+    std::string names;
+    for (std::uint32_t s = 0; s < map->NumSessions(); ++s)
+      names += fmt::format("{}{}", s ? ", " : "", map->sessions[s].name.empty() ? map->SessionId(s)
+                                                                               : map->sessions[s].name);
+    summary += fmt::format(", {} sessions ({}), {} cross-session edges", map->NumSessions(), names,
+                           map->CountEdges(EdgeType::kCrossSession));
+  }
+  return summary;
 }
 
 bool NavigatorBridge::has_map() const { return impl_->navigator != nullptr; }
@@ -184,6 +193,17 @@ BridgeCommand NavigatorBridge::OnImage(const cv::Mat& bgr, double now_s) {
   st.state = r.state;
   st.reason = r.reason;
   st.localized_frame = r.localized_frame ? static_cast<int>(*r.localized_frame) : -1;
+  const TopologicalMap& map = d.navigator->map().map();
+  if (r.localized_frame && *r.localized_frame < map.NumFrames()) {
+    const std::uint32_t session = map.frames[*r.localized_frame].session;
+    st.localized_session = static_cast<int>(session);
+    st.localized_session_id = map.SessionId(session);
+    st.localized_session_name = session < map.sessions.size() ? map.sessions[session].name : std::string();
+  } else {
+    st.localized_session = -1;
+    st.localized_session_id.clear();
+    st.localized_session_name.clear();
+  }
   st.matches = static_cast<int>(r.matches);
   st.path_length = r.path_length;
   st.step = r.step;

@@ -58,6 +58,10 @@ struct NavigatorStatus {
   // The map frame localized in, -1 none: the continuous vote, in discrete
   // mode the tracked plan node's frame (report::NavigationStepReport).
   int localized_frame = -1;
+  // Its session (an index into the map's sessions: 0 on a one-session map,
+  // -1 none), with the session's stable id and name (a merged map, issue 26).
+  int localized_session = -1;
+  std::string localized_session_id, localized_session_name;
   int matches = 0;
   int path_length = -1;            // hops left, -1 unknown
   std::uint64_t step = 0;          // frames since the goal was set
@@ -82,7 +86,8 @@ class NavigatorBridge {
 
   // Loads a map file; on any error throws with the map's message and keeps
   // the previous map (and goal). A new map clears the goal. Returns a
-  // one-line summary (frames, nodes).
+  // one-line summary (frames, nodes; on a merged map its sessions and
+  // cross-session edges).
   std::string LoadMap(const std::string& path);
   bool has_map() const;
 

@@ -125,6 +125,9 @@ class NavigatorNode {
     s.state = c.status.state;
     s.reason = c.status.reason;
     s.localized_frame = c.status.localized_frame;
+    s.localized_session = c.status.localized_session;
+    s.localized_session_id = c.status.localized_session_id;
+    s.localized_session_name = c.status.localized_session_name;
     s.matches = c.status.matches;
     s.path_length = c.status.path_length;
     s.step = c.status.step;

@@ -2,7 +2,7 @@
 """robohop's ROS 1 tests (CTest ros_*): each starts its own roscore on a free
 loopback port (rosharness.RosWorld) and stops everything it started.
 
-  test_ros.py closed_loop|safety|bag_import|launch_files|messages --build BUILD --robohop BIN
+  test_ros.py closed_loop|merged_map|safety|bag_import|launch_files|messages --build BUILD --robohop BIN
 """
 import argparse
 import json
@@ -49,6 +49,69 @@ def test_closed_loop(args):
             if ep["success"]:
                 check(r["success"], "episode %d: eval navigation reaches the goal, ROS did not (%s)" %
                       (ep["episode"], r["outcome"]))
+
+
+# --- a merged map (issue 26): load it, plan and localize across its sessions ---
+
+def test_merged_map(args):
+    """Seed 1's teach bag mapped twice -- every 3rd frame, and every frame
+    (the map test_closed_loop drives on) -- and merged with the sparse map
+    first, so the full map is session 1 and its node ids shift by session
+    0's nodes (its node keys do not). load_map says the two sessions; in
+    the closed loop of seed 1's first 2 easy episodes, goals given as
+    session 1's nodes, every episode eval navigation succeeds in succeeds;
+    every status names the session of the frame it localized in."""
+    import rospy
+    with RosWorld(args.build) as world:
+        from robohop_ros.srv import LoadMap
+        ev = eval_episodes(args.robohop, "1", 2, env=world.env)
+        full, mapped = map_seed_from_bag(world, args.robohop, 1, world.dir)
+        sparse = os.path.join(world.dir, "sparse.db")
+        world.run([args.robohop, "map", "--bag", os.path.join(world.dir, "teach1.bag"), "--topic", "/camera/image",
+                   "--every", "3", "-o", sparse])
+        merged = os.path.join(world.dir, "merged.db")
+        m = json.loads(world.run([args.robohop, "merge", sparse, full, "-o", merged, "--json"]).stdout)
+        info = json.loads(world.run([args.robohop, "info", merged, "--json"]).stdout)
+        sessions = info["sessions"]
+        check(m["connected"] and len(sessions) == 2 and info["cross_session_edges"] > 0,
+              "the merged map: %d sessions, %d cross-session edges, connected %s" %
+              (len(sessions), info["cross_session_edges"], m["connected"]))
+        check(sessions[1]["nodes"] == mapped["nodes"], "session 1 is the full map")
+        offset = sessions[1]["first_node"]
+
+        def session_of(frame):
+            return [i for i, x in enumerate(sessions) if x["first_frame"] <= frame < x["first_frame"] + x["frames"]][0]
+
+        loop = ClosedLoop(world, 1, merged)
+        load_map = rospy.ServiceProxy("/robohop_navigator/load_map", LoadMap)
+        r = load_map(path=merged)
+        check(r.success and ("2 sessions (") in r.message and
+              ("%d cross-session edges" % info["cross_session_edges"]) in r.message, "load_map: " + r.message)
+        print("load_map: " + r.message)
+        for ep in ev["episodes"]:
+            goal = [g + offset for g in ep["goal_node_ids"]]
+            # The goal's key is the full map's: its index in session 1 is the eval's node id.
+            plan = json.loads(world.run([args.robohop, "plan", merged, "--from", str(goal[0]), "--to", str(goal[0]),
+                                         "--json"], check=False).stdout)
+            check(plan["nodes"][0]["key"] == {"session": sessions[1]["id"], "index": ep["goal_node_ids"][0]},
+                  "goal node %d's key: %s" % (goal[0], plan["nodes"][0]["key"]))
+            r = loop.run_episode(dict(ep, goal_node_ids=goal))
+            localized = [st for st in loop.statuses if st.localized_frame >= 0]
+            wrong = [(st.localized_frame, st.localized_session, st.localized_session_name) for st in localized
+                     if st.localized_session != session_of(st.localized_frame) or
+                     st.localized_session_id != sessions[st.localized_session]["id"] or
+                     st.localized_session_name != sessions[st.localized_session]["name"]]
+            check(localized and not wrong, "episode %d: statuses naming another session than their frame's: %s" %
+                  (ep["episode"], wrong[:5]))
+            seen = sorted(set(st.localized_session for st in localized))
+            print("episode %d: eval %s in %d steps, ROS on the merged map %s in %d steps (closest %.2f m), "
+                  "localized in sessions %s" % (ep["episode"], "success" if ep["success"] else "failure", ep["steps"],
+                                               r["outcome"], r["steps"], r["min_distance"], seen))
+            if ep["success"]:
+                check(r["success"], "episode %d: eval navigation reaches the goal, ROS on the merged map did not (%s)" %
+                      (ep["episode"], r["outcome"]))
+        check(any(ep["success"] for ep in ev["episodes"]), "eval navigation reached no goal on seed 1 (test premise)")
+        loop.close()
 
 
 # --- safety: image timeout, unknown goals, a corrupt map ---
@@ -333,7 +396,8 @@ def test_messages(args):
     """rosmsg / rossrv find robohop_ros's types through ROS_PACKAGE_PATH (RosWorld: build/ros)."""
     world = RosWorld(args.build)
     r = world.run(["rosmsg", "show", "robohop_ros/NavigatorStatus"])
-    for field in ("std_msgs/Header header", "string state", "string reason", "uint32[] goals"):
+    for field in ("std_msgs/Header header", "string state", "string reason", "uint32[] goals",
+                  "int32 localized_session", "string localized_session_id", "string localized_session_name"):
         check(field in r.stdout, "rosmsg show robohop_ros/NavigatorStatus lacks %r:\n%s" % (field, r.stdout))
     r = world.run(["rossrv", "show", "robohop_ros/SetGoal"])
     check("uint32[] nodes" in r.stdout and "---" in r.stdout and "bool success" in r.stdout,
@@ -345,7 +409,7 @@ def test_messages(args):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("test", choices=["closed_loop", "safety", "bag_import", "launch_files", "messages"])
+    ap.add_argument("test", choices=["closed_loop", "merged_map", "safety", "bag_import", "launch_files", "messages"])
     ap.add_argument("--build", required=True)
     ap.add_argument("--robohop", required=True)
     args = ap.parse_args()
