@@ -14,6 +14,7 @@
 #include "robohop/localization/localizer.h"
 #include "robohop/navigation/test_observations.h"
 #include "robohop/mapping/map_builder.h"
+#include "robohop/sessions/merge.h"
 #include "robohop/simulation/demo_sequence.h"
 
 namespace robohop::navigation {
@@ -454,6 +455,67 @@ TEST(Navigator, ImagesInCommandsOut) {
     const std::string m = e.what();
     EXPECT_NE(m.find(std::to_string(wide.cols) + " x " + std::to_string(wide.rows)), std::string::npos) << m;
     EXPECT_NE(m.find(std::to_string(images[1].cols) + " x " + std::to_string(images[1].rows)), std::string::npos) << m;
+  }
+}
+
+// A merged map (issue 26): the demo's frames 0-4 and 3-7 mapped apart and
+// merged (sessions 0 and 1, linked by cross-session edges). The Navigator
+// on it, with a goal only session 1 saw, localizes the first image (only
+// session 0 saw it) with a path to the goal (from session 0's nodes it
+// exists only over cross-session edges), localizes in session 1 (discrete:
+// the tracked plan node's frame), and the sequence ends at the goal with
+// no stop before; in both modes.
+TEST(Navigator, DrivesAMergedMapAcrossSessions) {
+  simulation::DemoSequenceOptions demo;
+  demo.frames = 8;
+  const std::vector<cv::Mat> images = simulation::RenderDemoSequence(demo);
+  MapBuildOptions build;
+  build.processing_width = images.front().cols;
+  std::vector<sessions::MergeInput> inputs;
+  inputs.push_back({BuildMapFromImages({images.begin(), images.begin() + 5}, build), "a.db"});
+  inputs.push_back({BuildMapFromImages({images.begin() + 3, images.end()}, build), "b.db"});
+  auto map = std::make_shared<const TopologicalMap>(
+      sessions::MergeMaps(std::move(inputs), sessions::MergeOptions{}).map);
+  ASSERT_EQ(map->NumSessions(), 2u);
+  ASSERT_GT(map->CountEdges(EdgeType::kCrossSession), 0u) << "the sessions are not linked (test premise)";
+  const FrameId last(static_cast<std::uint32_t>(map->NumFrames() - 1));
+  ASSERT_EQ(map->frames[last.value].session, 1u);
+  for (const ControllerMode mode : {ControllerMode::kContinuous, ControllerMode::kDiscrete}) {
+    SCOPED_TRACE(ControllerModeName(mode));
+    NavigatorOptions o;
+    o.mode = mode;
+    Navigator n(NavigationMap::Create(map, NavigationMapOptions{}, build), o);
+    const auto [first, end] = map->FrameNodes(last);
+    std::optional<NodeId> goal;  // a node of session 1's last frame that is not stuff
+    for (std::uint32_t i = first.value; i < end.value && !goal; ++i)
+      if (!n.map().stuff()[i]) goal = NodeId(i);
+    ASSERT_TRUE(goal);
+    n.SetGoal({*goal});
+    // Session 0's nodes reach the goal only over the cross-session edges.
+    bool reachable = false;
+    for (std::uint32_t i = 0; i < map->SessionNodes(0).second.value; ++i)
+      reachable = reachable || n.goal_distances()->Reachable(NodeId(i));
+    ASSERT_TRUE(reachable) << "no node of session 0 reaches the goal";
+    std::vector<std::uint32_t> sessions_seen;
+    int last_path = -1;
+    for (std::size_t k = 0; k < images.size(); ++k) {
+      const NavigationStep s = n.Step(images[k]);
+      const std::optional<FrameId> frame = mode == ControllerMode::kContinuous ? s.command.localized_frame
+                                                                               : s.target_frame;
+      if (k == 0) {
+        ASSERT_TRUE(frame) << "image 0 not localized";
+        EXPECT_GE(s.path_length, 0) << "image 0: no path to the goal in session 1";
+      }
+      if (frame) sessions_seen.push_back(map->frames[frame->value].session);
+      last_path = s.path_length;
+      if (s.Final()) {
+        EXPECT_EQ(s.reason, StopReason::kGoalReached) << "image " << k << ": " << StopReasonName(s.reason);
+        break;
+      }
+    }
+    EXPECT_EQ(last_path, 0) << "the last image (the goal's frame) is not at the goal";
+    EXPECT_NE(std::find(sessions_seen.begin(), sessions_seen.end(), 1u), sessions_seen.end())
+        << "never localized in session 1";
   }
 }
 
