@@ -23,6 +23,7 @@
 #include "robohop/export/export.h"
 #include "robohop/localization/localizer.h"
 #include "robohop/mapping/map_builder.h"
+#include "robohop/mapping/shards.h"
 #include "robohop/pano/pano.h"
 #include "robohop/planning/planner.h"
 #include "robohop/report/report.h"
@@ -51,6 +52,10 @@ inline std::string DumpJson(const Json& j, int indent = -1) {
 
 struct MapCommand {
   std::vector<std::string> inputs;  // image files and/or folders
+  std::string image_list;           // or a file naming the images, one a line (mapping/shards.h ReadImageList)
+  // "K/N" or "auto/N": build shard K of N into the folder `output`
+  // (mapping/shards.h BuildShardFile); "" builds the whole map.
+  std::string shard;
   std::string bag, topic;           // or a ROS 1 bag's image topic (core/bag.h)
   int every = 1;                    // with bag: every N-th image from the first
   std::string output;               // map file
@@ -77,9 +82,13 @@ struct MapBagFrame {
 // What `robohop map` wrote, typed: the summary of the map written, the
 // frames this run added, and with --bag the bag, topic and frame sources.
 struct MapReport {
-  std::string map;  // the map file
+  std::string map;  // the map file (with --shard: the shard file)
   report::MapSummary summary;
   std::size_t added_frames = 0;
+  // With --shard: the shard's record and whether a finished shard of the
+  // same build was found (nothing redone).
+  std::optional<ShardRecord> shard;
+  bool already_built = false;
   std::string bag, topic;  // "" unless --bag
   int every = 1;
   std::vector<MapBagFrame> bag_frames;
@@ -87,7 +96,8 @@ struct MapReport {
 MapReport RunMap(const MapCommand& command);
 // report::MapSummaryJson's keys (those of `info`), "added_frames", "map",
 // and with --bag "bag", "topic", "every", "bag_frames": [{"frame", "index",
-// "stamp"}].
+// "stamp"}]; with --shard "shard": {"index", "count", "images",
+// "first_frame", "frames", "image_list_checksum", "already_built"}.
 Json ResultJson(const MapReport& report);
 
 struct InfoCommand {

@@ -36,12 +36,19 @@ std::vector<Subcommand> CoreSubcommands() {
        [](CLI::App& app, bool& json) {
          auto c = std::make_shared<MapCommand>();
          app.add_option("inputs", c->inputs, "Image files or folders");
+         app.add_option("--image-list", c->image_list,
+                        "A text file naming the images, one path a line (blank lines and lines starting with # "
+                        "are ignored; relative paths are relative to the list file's folder)");
+         app.add_option("--shard", c->shard,
+                        "Build shard K of N (0 <= K < N; auto/N takes K from SLURM_ARRAY_TASK_ID, else "
+                        "JOB_COMPLETION_INDEX) into the folder -o as shard-KKKKK-of-NNNNN.db; a finished shard "
+                        "is not redone; join the shards with robohop merge --shards");
          app.add_option("--bag", c->bag, "A ROS 1 bag: map the images of --topic (a recorded drive)");
          app.add_option("--topic", c->topic, "Image topic of --bag (sensor_msgs/Image or CompressedImage)");
          AddDeclaredFlags(app, *c);  // --every (MapCommand::Describe)
-         app.add_option("-o,--output", c->output, "Map file to write")->required();
+         app.add_option("-o,--output", c->output, "Map file to write (with --shard: the shard folder)")->required();
          app.add_flag("--append", c->append, "Add the images as new frames of an existing map");
-         app.add_flag("--overwrite", c->overwrite, "Replace an existing map file");
+         app.add_flag("--overwrite", c->overwrite, "Replace an existing map file (with --shard: rebuild the shard)");
          const std::vector<CLI::Option*> build_flags = AddBuildFlags(app, c->build);
          AddThreadsFlag(app, c->threads);
          return [c, &json, build_flags] {

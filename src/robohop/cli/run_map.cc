@@ -84,9 +84,42 @@ MapReport RunMapBag(const MapCommand& c) {
   return out;
 }
 
+// The images of `map`: its inputs (files and folders) or its --image-list.
+std::vector<std::string> MapImages(const MapCommand& c) {
+  RequireUsage(c.inputs.empty() || c.image_list.empty(),
+               "map: give image files/folders or --image-list, not both");
+  return c.image_list.empty() ? ListImages(c.inputs) : ReadImageList(c.image_list);
+}
+
+// map --shard K/N -o DIR: shard K of the images into DIR (mapping/shards.h).
+MapReport RunMapShard(const MapCommand& c) {
+  RequireUsage(c.bag.empty(), "map --shard: a sharded build maps image files or --image-list, not --bag");
+  RequireUsage(!c.append, "map --shard: --append is not supported (a shard is built whole, or not redone)");
+  RequireUsage(!c.inputs.empty() || !c.image_list.empty(), "map --shard: give image files/folders or --image-list");
+  ShardSpec spec;
+  try {
+    spec = ParseShardSpec(c.shard, "--shard");
+  } catch (const Error& e) {
+    throw UsageError(e.what());
+  }
+  const std::vector<std::string> images = MapImages(c);
+  RequireUsage(spec.count <= images.size(), "--shard " + c.shard + ": " + std::to_string(spec.count) +
+                                                " shards need at least as many images; there are " +
+                                                std::to_string(images.size()));
+  const FrameRange range = ShardFrames(images.size(), spec);
+  ProgressBar bar("mapping shard " + ShardText(spec), range.size(), c.progress ? -1 : 0);
+  ShardFileResult built = BuildShardFile(images, c.build, spec, c.output, c.overwrite, bar.Callback(), c.threads);
+  bar.Finish();
+  MapReport out = MapResult(built.map, built.already_built ? built.map.NumFrames() : 0, built.path);
+  out.shard = built.record;
+  out.already_built = built.already_built;
+  return out;
+}
+
 }  // namespace
 
 MapReport RunMap(const MapCommand& c) {
+  if (!c.shard.empty()) return RunMapShard(c);
   Require(!c.output.empty(), "--output: a map file path is required");
   RequireValid(c.build, "invalid option");
   const fs::path parent = fs::path(c.output).parent_path();
@@ -95,10 +128,11 @@ MapReport RunMap(const MapCommand& c) {
   Require(!fs::is_directory(c.output),
           "--output " + c.output + ": is a directory, not a map file");
   RequireUsage(!(c.append && c.overwrite), "--append and --overwrite exclude each other");
-  RequireUsage(c.inputs.empty() != c.bag.empty(), "map: give image files/folders or --bag, not both or neither");
+  RequireUsage((c.inputs.empty() && c.image_list.empty()) != c.bag.empty(),
+               "map: give image files/folders (or --image-list) or --bag, not both or neither");
   if (!c.bag.empty()) return RunMapBag(c);
   RequireUsage(c.topic.empty() && c.every == 1, "map: --topic and --every go with --bag");
-  const std::vector<std::string> images = ListImages(c.inputs);
+  const std::vector<std::string> images = MapImages(c);
 
   ProgressBar bar("mapping", images.size(), c.progress ? -1 : 0);
   TopologicalMap map;
@@ -154,6 +188,16 @@ Json ResultJson(const MapReport& r) {
       frames.push_back({{"frame", f.frame}, {"index", f.index}, {"stamp", f.stamp_s}});
     out["bag_frames"] = frames;
   }
+  if (r.shard) {
+    const ShardRecord& s = *r.shard;
+    out["shard"] = {{"index", s.spec.index},
+                    {"count", s.spec.count},
+                    {"images", s.images},
+                    {"first_frame", s.first_frame},
+                    {"frames", s.frames},
+                    {"image_list_checksum", s.image_list_checksum},
+                    {"already_built", r.already_built}};
+  }
   return out;
 }
 
@@ -166,6 +210,16 @@ std::string MapLine(const std::string& map, std::size_t frames, std::size_t adde
 }  // namespace
 
 std::string FormatMap(const MapReport& r) {
+  if (r.shard) {
+    const ShardRecord& s = *r.shard;
+    const std::string frames = fmt::format("frames {} to {} of {}", s.first_frame, s.first_frame + s.frames - 1,
+                                           s.images);
+    if (r.already_built)
+      return fmt::format("shard {} already built: {} ({})\n", ShardText(s.spec), r.map, frames);
+    return fmt::format("shard {} ({}): ", ShardText(s.spec), frames) +
+           MapLine(r.map, r.summary.frames, r.added_frames, r.summary.nodes, r.summary.intra_edges,
+                   r.summary.inter_edges);
+  }
   return MapLine(r.map, r.summary.frames, r.added_frames, r.summary.nodes, r.summary.intra_edges,
                  r.summary.inter_edges);
 }

@@ -29,9 +29,37 @@ std::string SessionText(const sessions::MergedSession& s) {
   return (s.name.empty() ? "session " + std::to_string(s.session) : s.name) + " (" + s.id + ") of " + s.input_label;
 }
 
+// merge --shards: the shards of one build joined into the single-run map.
+MergeCommandReport RunMergeShards(const MergeCommand& c) {
+  RequireUsage(c.inputs.empty() && c.into.empty(),
+               "merge --shards: give only the shard folders or files (after --shards) and -o; not maps or --into");
+  RequireUsage(!c.output.empty(), "merge --shards: -o OUT.db (the joined map) is required");
+  const fs::path parent = fs::path(c.output).parent_path();
+  Require(parent.empty() || fs::is_directory(parent),
+          "-o " + c.output + ": directory " + parent.string() + " does not exist");
+  Require(!fs::is_directory(c.output), "-o " + c.output + ": is a directory, not a map file");
+  const std::vector<std::string> files = sessions::ListShardFiles(c.shards);
+  for (const std::string& f : files)
+    RequireUsage(!SameFile(f, c.output), "merge --shards: -o " + c.output + " is also a shard file");
+  const MapWriteLock lock(c.output);  // refused at once while another writes it
+  Require(!fs::exists(c.output) || c.overwrite, "-o " + c.output + ": file exists (pass --overwrite to replace it)");
+  CheckNewMapPath(c.output, AtomicFile::Existing::kReplace);  // only a map is replaced, checked before working
+  MergeCommandReport report;
+  report.map = c.output;
+  sessions::ShardJoinReport joined;
+  ProgressBar bar("joining shards", files.size(), c.progress ? -1 : 0);
+  const TopologicalMap map = sessions::JoinShardFiles(files, &joined, &report.inputs, bar.Callback());
+  bar.Finish();
+  SaveNewMap(map, lock, c.overwrite ? AtomicFile::Existing::kReplace : AtomicFile::Existing::kKeep);
+  report.shards = joined;
+  report.session = map.sessions.front();
+  return report;
+}
+
 }  // namespace
 
 MergeCommandReport RunMerge(const MergeCommand& c) {
+  if (!c.shards.empty()) return RunMergeShards(c);
   RequireUsage(c.output.empty() != c.into.empty(),
                "merge: give -o OUT.db (a new map) or --into A.db (merge into A.db), not both or neither");
   RequireUsage(c.into.empty() || !c.overwrite, "merge: --overwrite goes with -o; --into replaces its map anyway");
@@ -111,6 +139,19 @@ MergeCommandReport RunMerge(const MergeCommand& c) {
 }
 
 Json ResultJson(const MergeCommandReport& r) {
+  if (r.shards) {
+    const sessions::ShardJoinReport& j = *r.shards;
+    return {{"map", r.map},
+            {"shards", r.inputs},
+            {"shard_count", j.shards},
+            {"frames", j.frames},
+            {"nodes", j.nodes},
+            {"edges", j.edges},
+            {"boundary_edges", j.boundary_edges},
+            {"closing_edges", j.closing_edges},
+            {"frame_pairs_joined", j.frame_pairs_joined},
+            {"session", {{"id", r.session.id}, {"name", r.session.name}, {"created", r.session.created}}}};
+  }
   const sessions::MergeReport& m = r.merge;
   Json sessions = Json::array();
   for (const sessions::MergedSession& s : m.sessions)
@@ -145,6 +186,12 @@ Json ResultJson(const MergeCommandReport& r) {
 }
 
 std::string FormatMerge(const MergeCommandReport& r) {
+  if (r.shards) {
+    const sessions::ShardJoinReport& j = *r.shards;
+    return fmt::format("{}: {} shards joined, {} frames, {} nodes, {} edges ({} across shard boundaries, {} "
+                       "closing the loop)\n",
+                       r.map, j.shards, j.frames, j.nodes, j.edges, j.boundary_edges, j.closing_edges);
+  }
   const sessions::MergeReport& m = r.merge;
   std::size_t linked = 0;
   for (const sessions::MergedSession& s : m.sessions) linked += s.linked ? 1 : 0;
@@ -169,7 +216,11 @@ std::vector<Subcommand> SessionSubcommands() {
       {"merge", "Merge maps into one multi-session map (each appended session linked to the ones before it)",
        [](CLI::App& app, bool& json) {
          auto c = std::make_shared<MergeCommand>();
-         app.add_option("maps", c->inputs, "Map files, in order (the first's node ids are kept)")->required();
+         app.add_option("maps", c->inputs, "Map files, in order (the first's node ids are kept)");
+         app.add_option("--shards", c->shards,
+                        "Instead of maps: the shard folders or files of one `map --shard K/N` build, joined into "
+                        "the map one `robohop map` run of all the images writes (-o)")
+             ->expected(1, -1);
          app.add_option("-o,--output", c->output, "Map file to write");
          app.add_option("--into", c->into, "Merge the maps into this map (replaced atomically; readers keep theirs)");
          app.add_flag("--overwrite", c->overwrite, "With -o: replace an existing map file");

@@ -2,11 +2,13 @@
 // and report, as commands.h's; the table entry is in run_merge.cc.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "robohop/cli/commands.h"
 #include "robohop/sessions/merge.h"
+#include "robohop/sessions/shards.h"
 
 namespace robohop::cli {
 
@@ -17,6 +19,9 @@ struct MergeCommand {
   std::string into;                 // --into: the first map, replaced by the merge
   bool overwrite = false;
   sessions::MergeOptions merge;     // --link-*, --require-connected
+  // --shards: the shard folders or files of one sharded build (issue 27),
+  // joined into the single-run map -o (sessions/shards.h), instead of maps.
+  std::vector<std::string> shards;
   bool progress = true;             // a bar on a terminal
 };
 
@@ -27,6 +32,10 @@ struct MergeCommandReport {
   sessions::MergeReport merge;
   // merge.warnings, then one listing the disconnected sessions (when any).
   std::vector<std::string> warnings;
+  // With --shards: what the join did (`inputs` are the shard files in
+  // shard order, `merge` is empty).
+  std::optional<sessions::ShardJoinReport> shards;
+  Session session;  // with --shards: the joined map's one session
 };
 
 // Reads every input's graph first and refuses a bad one (sessions::
@@ -41,6 +50,12 @@ struct MergeCommandReport {
 // errors (neither or both of -o and --into, fewer than two maps, the output
 // among the inputs) are UsageError (exit 2); unreadable or mismatched
 // inputs robohop::Error naming the file (exit 1).
+// With --shards: the shard files (a folder gives its shard-*-of-*.db) are
+// checked (sessions::ShardCheck: one build, all N present, else
+// robohop::Error naming the missing or foreign files, exit 1), joined in
+// order and written to -o as SaveNewMap does (one session: no linking, the
+// --link-* options take no part); other maps and --into do not go with it
+// (UsageError).
 MergeCommandReport RunMerge(const MergeCommand& command);
 
 // {"map", "into", "inputs", "sessions": [{"session", "id", "name", "input",
@@ -49,7 +64,10 @@ MergeCommandReport RunMerge(const MergeCommand& command);
 // "b_id", "edges", "added"}], "added_cross_session_edges",
 // "frame_pairs_examined", "components", "largest_component_nodes",
 // "session_groups", "disconnected_sessions": [{"session", "id", "name",
-// "file"}], "connected", "warnings"}.
+// "file"}], "connected", "warnings"}. With --shards: {"map", "shards" (the
+// files in shard order), "shard_count", "frames", "nodes", "edges",
+// "boundary_edges", "closing_edges", "frame_pairs_joined", "session": {"id",
+// "name", "created"}}.
 Json ResultJson(const MergeCommandReport& report);
 std::string FormatMerge(const MergeCommandReport& report);
 
