@@ -29,6 +29,10 @@ def test_merge_appends_the_sessions_and_links_them(two_maps):
     assert m.num_edges > a.num_edges + b.num_edges
     plan = robohop.Planner(m).plan(0, m.num_nodes - 1)
     assert plan
+    # Its step between the sessions is typed cross-session, as plan --json types it.
+    types = [e[2] for e in plan.edges]
+    assert "cross-session" in types
+    assert types == [e["type"] for e in plan.to_dict()["edges"]]
 
 
 def test_merge_of_paths_equals_the_cli(two_maps, tmp_path, cli):
