@@ -851,5 +851,46 @@ TEST(OptionsFrontEnds, DerivedChecksSetByNameAndJsonRoundTrip) {
   EXPECT_THROW(navigation::ParseControllerMode("teleport"), Error);
 }
 
+// eval navigation --shard K/N, then --combine (issue 27): the joined
+// table and --json are the single run's, beside the wall times
+// ("seconds", "seconds_per_step"; the combine's are the shards' sum).
+TEST(NavigationCli, EvalNavigationShardsCombinedEqualOneRun) {
+  const robohop::testing::TempDir tmp;
+  const std::string grid = "eval navigation --seeds 3-4 --episodes 2 --setting random-walk --split easy,hard "
+                           "--max-steps 30 --threads 1";
+  const CliRun whole = RunRobohop(grid + " --json", tmp);
+  ASSERT_EQ(whole.code, 0) << whole.err;
+  const CliRun whole_text = RunRobohop(grid, tmp);
+  ASSERT_EQ(whole_text.code, 0) << whole_text.err;
+  const std::string dir = tmp.File("shards");
+  for (int k = 0; k < 3; ++k) {  // 8 episodes: shards of 2, 3, 3; shard 1 spans both seeds
+    // K from the array task's variable, as on Slurm.
+    const CliRun r = RunRobohopWithEnv("SLURM_ARRAY_TASK_ID=" + std::to_string(k),
+                                       grid + " --shard auto/3 --output-dir " + dir + " --json", tmp);
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(r.Json()["shard"]["shard"], std::to_string(k) + "/3");
+  }
+  const CliRun joined = RunRobohop("eval navigation --combine " + dir + " --json", tmp);
+  ASSERT_EQ(joined.code, 0) << joined.err;
+  Json a = whole.Json(), b = joined.Json();
+  ASSERT_EQ(b["episodes"].size(), 8u);
+  for (Json* j : {&a, &b}) j->erase("seconds"), j->erase("seconds_per_step");
+  EXPECT_EQ(a.dump(), b.dump());
+  // The table, but for the last line's time.
+  const CliRun joined_text = RunRobohop("eval navigation --combine " + dir, tmp);
+  ASSERT_EQ(joined_text.code, 0) << joined_text.err;
+  auto without_time = [](const std::string& s) { return s.substr(0, s.find(" episodes in ")); };
+  EXPECT_EQ(without_time(joined_text.out), without_time(whole_text.out));
+
+  // A grid option beside --combine: usage (2); a missing shard: bad input (1), named.
+  EXPECT_EQ(RunRobohop("eval navigation --combine " + dir + " --seeds 3", tmp).code, 2);
+  std::filesystem::remove(std::filesystem::path(dir) / "navigation-shard-00001-of-00003.json");
+  const CliRun missing = RunRobohop("eval navigation --combine " + dir, tmp);
+  EXPECT_EQ(missing.code, 1);
+  EXPECT_NE(missing.err.find("navigation-shard-00001-of-00003.json"), std::string::npos) << missing.err;
+  // --shard without --output-dir: usage.
+  EXPECT_EQ(RunRobohop(grid + " --shard 0/3", tmp).code, 2);
+}
+
 }  // namespace
 }  // namespace robohop::cli

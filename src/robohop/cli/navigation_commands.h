@@ -20,6 +20,11 @@ namespace robohop::cli {
 struct EvalNavigationCommand {
   NavigationEvalOptions eval;
   bool list_episodes = true;  // include the per-episode array in the JSON
+  // --combine: the shard files (or folders of them) of one sharded run
+  // (NavigationEvalOptions::shard), joined into the whole run's result
+  // (CombineNavigationShards) instead of running; eval.output_dir, when
+  // given, gets the whole run's episodes.csv.
+  std::vector<std::string> combine;
 };
 // What `robohop eval navigation` found, typed: the suite's result and the
 // options it ran under.

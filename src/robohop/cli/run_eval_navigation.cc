@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <map>
 #include <span>
+#include <stdexcept>
 
 #include <fmt/format.h>
 
@@ -38,7 +39,18 @@ void AddNavigationOptions(Json& out, const navigation::NavigationMapOptions* map
 }  // namespace
 
 EvalNavigationReport RunEvalNavigation(const EvalNavigationCommand& c) {
-  return {c.eval, EvaluateNavigation(c.eval), c.list_episodes};
+  if (c.combine.empty()) return {c.eval, EvaluateNavigation(c.eval), c.list_episodes};
+  NavigationCombined joined;
+  try {
+    joined = CombineNavigationShards(c.combine);
+  } catch (const Error& e) {
+    // Bad input (exit 1), as it is: its file names ("navigation-shard-...")
+    // and words ("episodes") are no flags for the CLI's field naming to rewrite.
+    throw std::runtime_error(e.what());
+  }
+  joined.options.output_dir = c.eval.output_dir;  // the combine's own (a whole run's "output")
+  if (!c.eval.output_dir.empty()) WriteNavigationEpisodesCsv(joined.result, c.eval.output_dir);
+  return {joined.options, std::move(joined.result), c.list_episodes};
 }
 
 Json ResultJson(const EvalNavigationReport& report) {
@@ -98,6 +110,9 @@ Json ResultJson(const EvalNavigationReport& report) {
     episodes.push_back(std::move(j));
   }
   out["episodes"] = report.list_episodes ? episodes : Json::array();
+  if (!r.shard.empty())  // a shard's run (its partial result file holds every episode in full)
+    out["shard"] = {{"shard", r.shard}, {"episodes", r.episodes.size()}, {"grid_episodes", r.grid_episodes},
+                    {"file", NavigationShardFileName(r.shard)}};
   Json seeds = Json::array();
   for (auto s : o.seeds) seeds.push_back(s);
   out["options"] = {{"seeds", seeds},
@@ -138,6 +153,9 @@ std::string FormatEvalNavigation(const EvalNavigationReport& report) {
                      m.stale_nodes);
   s += fmt::format("all: SR {:.3f}, SPL {:.3f}, soft SPL {:.3f} over {} episodes in {:.1f} s ({:.1f} ms/step)\n",
                    r.success_rate, r.spl, r.soft_spl, r.episodes.size(), r.seconds, 1e3 * r.seconds_per_step);
+  if (!r.shard.empty())
+    s += fmt::format("shard {}: {} of the grid's {} episodes; partial result {} (join with --combine)\n", r.shard,
+                     r.episodes.size(), r.grid_episodes, NavigationShardFileName(r.shard));
   return s;
 }
 
@@ -323,6 +341,12 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
   AddDeclaredFlags(*n, c->eval.camera);
   AddDeclaredFlags(*n, c->eval.robot, {.prefix = "robot"});
   n->add_flag("!--no-episodes", c->list_episodes, "Leave the per-episode array out of the JSON");
+  n->add_option("--combine", c->combine,
+                "Join the partial results of a sharded run (--shard K/N): its navigation-shard-*.json files or "
+                "folders of them; prints the whole run's table (--json, --no-episodes; --output-dir: "
+                "episodes.csv) and takes no grid option")
+      ->type_name("FILE_OR_DIR ...")
+      ->expected(1, -1);
 
   auto y = std::make_shared<EvalYawCommand>();
   auto* w = eval.add_subcommand("yaw", "Pure rotation on a panorama: turn to bring a goal segment to the "
@@ -345,7 +369,14 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
   AddNavigationMapFlags(*w, y->eval.navigation_map);  // --layers, --stuff-*-fraction, --retriangulate
   AddKeypointFlags(*w, y->eval.build);  // the map's inter-image association (--keypoints, --association)
 
-  NestedAction nav_action{n, [c, &json] {
+  NestedAction nav_action{n, [c, n, &json] {
+                            if (!c->combine.empty())  // the options are the shards'
+                              for (const CLI::Option* opt : n->get_options())
+                                if (opt->count() > 0 && opt->get_name() != "--combine" &&
+                                    opt->get_name() != "--json" && opt->get_name() != "--no-episodes" &&
+                                    opt->get_name() != "--output-dir" && opt->get_name() != "--output")
+                                  throw UsageError("--combine takes the shards' options; " + opt->get_name() +
+                                                   " cannot be given with it");
                             CopyFields(c->eval.navigator, c->eval.navigator_ground_truth, kBothSettings);
                             return Emit(RunEvalNavigation(*c), json, FormatEvalNavigation);
                           }};

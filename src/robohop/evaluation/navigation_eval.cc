@@ -15,6 +15,7 @@
 #include "robohop/core/error.h"
 #include "robohop/core/image_io.h"
 #include "robohop/evaluation/navigation_eval_world.h"
+#include "robohop/mapping/shards.h"
 
 namespace robohop {
 
@@ -43,6 +44,15 @@ bool NavigationEvalOptions::IsValid(std::string* error) const {
       if (s != NavigationSetting::kClassical)
         return fail(std::string("change > 0 evaluates the classical setting alone (its first, second and merged "
                                 "maps), got setting ") + fields::NameOf(s));
+  if (!shard.empty()) {
+    try {
+      ParseShardSpec(shard, "shard");
+    } catch (const Error& e) {
+      return fail(e.what());
+    }
+    if (output_dir.empty()) return fail("shard " + shard + " needs output_dir (where its partial result goes)");
+    if (change > 0) return fail("shard: sharding a run with change > 0 (its per-seed merges) is not supported yet");
+  }
   return world.IsValid(error) && camera.IsValid(error) && robot.IsValid(error) && teach.IsValid(error) &&
          build.IsValid(error) && navigation_map.IsValid(error) && navigator.IsValid(error) &&
          navigator_ground_truth.IsValid(error) && merge.IsValid(error);
@@ -90,29 +100,53 @@ struct Job {
   NavigationMapKind map;
 };
 
+// The grid in the single run's order.
+std::vector<Job> GridJobs(const NavigationEvalOptions& o) {
+  std::vector<Job> jobs;
+  std::vector<NavigationMapKind> maps{NavigationMapKind::kTeach};
+  if (o.change > 0) maps = {NavigationMapKind::kFirst, NavigationMapKind::kSecond, NavigationMapKind::kMerged};
+  for (const NavigationSetting setting : o.settings)
+    for (const navigation::ControllerMode mode : o.modes) {
+      if (setting == NavigationSetting::kRandomWalk && mode != o.modes.front()) continue;  // no modes for it
+      for (const NavigationSplit split : o.splits)
+        for (std::size_t s = 0; s < o.seeds.size(); ++s)
+          for (const NavigationMapKind map : maps)
+            for (int e = 0; e < o.episodes; ++e) jobs.push_back({s, e, setting, mode, split, map});
+    }
+  return jobs;
+}
+
+// Writes episodes.csv (a whole run's, or the combined shards': csv_file)
+// and the failed episodes' figures of those whose seed has a world in
+// `worlds` (a whole run's or a shard's).
 void WriteOutputs(const NavigationEvalResult& r, const NavigationEvalOptions& o,
-                  const std::vector<std::unique_ptr<internal::SeedWorld>>& worlds) {
+                  const std::vector<std::unique_ptr<internal::SeedWorld>>& worlds, bool csv_file) {
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(fs::path(o.output_dir) / "failures", ec);
   Require(!ec, "--output: cannot create " + o.output_dir + ": " + ec.message());
   const std::string csv_path = (fs::path(o.output_dir) / "episodes.csv").string();
-  std::ofstream csv(csv_path);
-  Require(static_cast<bool>(csv), "--output: cannot write " + csv_path);
-  csv << "seed,episode,setting,mode,split,goal_instance,goal_category,goal_frame,goal_nodes,start_distance,"
-         "final_distance,path_length,steps,collisions,success,spl,soft_spl,final_state,map\n";
+  std::ofstream csv;
+  if (csv_file) {
+    csv.open(csv_path);
+    Require(static_cast<bool>(csv), "--output: cannot write " + csv_path);
+    csv << "seed,episode,setting,mode,split,goal_instance,goal_category,goal_frame,goal_nodes,start_distance,"
+           "final_distance,path_length,steps,collisions,success,spl,soft_spl,final_state,map\n";
+  }
   for (const NavigationEpisode& e : r.episodes) {
     const char* setting = fields::NameOf(e.setting);
     const char* mode = EpisodeModeName(e.mode);
     const char* split = fields::NameOf(e.split);
     const char* map = fields::NameOf(e.map);
-    csv << fmt::format("{},{},{},{},{},{},{},{},{},{:.3f},{:.3f},{:.3f},{},{},{},{:.4f},{:.4f},{},{}\n", e.seed,
-                       e.episode, setting, mode, split, e.goal_instance, e.goal_category, e.goal_frame,
-                       e.goal_nodes, e.start_distance, e.final_distance, e.path_length, e.steps,
-                       e.collisions, e.success ? 1 : 0, e.spl, e.soft_spl, e.final_state, map);
+    if (csv_file)
+      csv << fmt::format("{},{},{},{},{},{},{},{},{},{:.3f},{:.3f},{:.3f},{},{},{},{:.4f},{:.4f},{},{}\n", e.seed,
+                         e.episode, setting, mode, split, e.goal_instance, e.goal_category, e.goal_frame,
+                         e.goal_nodes, e.start_distance, e.final_distance, e.path_length, e.steps,
+                         e.collisions, e.success ? 1 : 0, e.spl, e.soft_spl, e.final_state, map);
     if (e.success) continue;
-    const auto& w = *std::find_if(worlds.begin(), worlds.end(), [&](const auto& p) { return p->seed == e.seed; });
-    const cv::Mat fig = simulation::DrawTopDown(w->world, {w->teach.poses, e.trajectory}, 40, e.goal_instance);
+    const auto w = std::find_if(worlds.begin(), worlds.end(), [&](const auto& p) { return p && p->seed == e.seed; });
+    if (w == worlds.end()) continue;  // combined shards: each shard drew its own
+    const cv::Mat fig = simulation::DrawTopDown((*w)->world, {(*w)->teach.poses, e.trajectory}, 40, e.goal_instance);
     const std::string png = (fs::path(o.output_dir) / "failures" /
                              fmt::format("seed{}_ep{}_{}_{}_{}{}.png", e.seed, e.episode, setting, mode, split,
                                          e.map == NavigationMapKind::kTeach ? "" : std::string("_") + map))
@@ -127,22 +161,33 @@ NavigationEvalResult EvaluateNavigation(const NavigationEvalOptions& o) {
   RequireValid(o, "invalid navigation evaluation options");
   const auto t0 = std::chrono::steady_clock::now();
   auto has = [&](NavigationSetting s) { return std::find(o.settings.begin(), o.settings.end(), s) != o.settings.end(); };
+  std::vector<Job> jobs = GridJobs(o);
+  NavigationEvalResult r;
+  // A shard: its range of the seed-first order, run in the single run's order.
+  if (!o.shard.empty()) {
+    const ShardSpec spec = ParseShardSpec(o.shard, "--shard");
+    const std::vector<std::size_t> order = NavigationGridOrder(o);
+    const FrameRange range = ShardFrames(order.size(), spec);
+    r.shard = ShardText(spec);
+    r.grid_episodes = jobs.size();
+    r.grid_indices.assign(order.begin() + range.first, order.begin() + range.end);
+    std::sort(r.grid_indices.begin(), r.grid_indices.end());
+    std::vector<Job> mine;
+    for (const std::size_t i : r.grid_indices) mine.push_back(jobs[i]);
+    jobs = std::move(mine);
+  }
+  // The seed worlds the jobs need (every seed for a whole run), each as a
+  // whole run prepares it.
+  std::vector<char> needed(o.seeds.size(), 0);
+  for (const Job& j : jobs) needed[j.seed_index] = 1;
+  std::vector<std::size_t> prepare;
+  for (std::size_t i = 0; i < o.seeds.size(); ++i)
+    if (needed[i]) prepare.push_back(i);
   std::vector<std::unique_ptr<internal::SeedWorld>> worlds(o.seeds.size());
-  ParallelFor(o.seeds.size(), o.threads, [&](std::size_t i) {
+  ParallelFor(prepare.size(), o.threads, [&](std::size_t k) {
+    const std::size_t i = prepare[k];
     worlds[i] = internal::PrepareSeed(o.seeds[i], o, has(NavigationSetting::kClassical), has(NavigationSetting::kGroundTruth));
   });
-  std::vector<Job> jobs;
-  std::vector<NavigationMapKind> maps{NavigationMapKind::kTeach};
-  if (o.change > 0) maps = {NavigationMapKind::kFirst, NavigationMapKind::kSecond, NavigationMapKind::kMerged};
-  for (const NavigationSetting setting : o.settings)
-    for (const navigation::ControllerMode mode : o.modes) {
-      if (setting == NavigationSetting::kRandomWalk && mode != o.modes.front()) continue;  // no modes for it
-      for (const NavigationSplit split : o.splits)
-        for (std::size_t s = 0; s < o.seeds.size(); ++s)
-          for (const NavigationMapKind map : maps)
-            for (int e = 0; e < o.episodes; ++e) jobs.push_back({s, e, setting, mode, split, map});
-    }
-  NavigationEvalResult r;
   if (o.change > 0 && has(NavigationSetting::kClassical))
     for (const auto& w : worlds) {
       NavigationSeedMerge m;
@@ -161,6 +206,19 @@ NavigationEvalResult EvaluateNavigation(const NavigationEvalOptions& o) {
     const Job& j = jobs[i];
     r.episodes[i] = internal::RunEpisode(*worlds[j.seed_index], j.episode, j.setting, j.mode, j.split, o, j.map);
   });
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  SummarizeNavigation(&r);
+  if (!o.output_dir.empty()) {
+    WriteOutputs(r, o, worlds, /*csv_file=*/o.shard.empty());  // a shard: its figures, and its partial result
+    if (!o.shard.empty()) WriteNavigationShard(o, r, o.output_dir);
+  }
+  return r;
+}
+
+void SummarizeNavigation(NavigationEvalResult* result) {
+  NavigationEvalResult& r = *result;
+  r.summaries.clear();
+  r.success_rate = r.spl = r.soft_spl = 0;
   using Key = std::tuple<NavigationSetting, std::optional<navigation::ControllerMode>, NavigationSplit,
                          NavigationMapKind>;
   std::map<Key, NavigationSummary> groups;
@@ -191,10 +249,22 @@ NavigationEvalResult EvaluateNavigation(const NavigationEvalOptions& o) {
   }
   const double n = std::max<std::size_t>(1, r.episodes.size());
   r.success_rate /= n, r.spl /= n, r.soft_spl /= n;
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.seconds_per_step = steps > 0 ? r.seconds / steps : 0;
-  if (!o.output_dir.empty()) WriteOutputs(r, o, worlds);
-  return r;
+}
+
+std::vector<std::size_t> NavigationGridOrder(const NavigationEvalOptions& o) {
+  const std::vector<Job> jobs = GridJobs(o);
+  std::vector<std::size_t> order(jobs.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return jobs[a].seed_index < jobs[b].seed_index; });
+  return order;
+}
+
+void WriteNavigationEpisodesCsv(const NavigationEvalResult& r, const std::string& output_dir) {
+  NavigationEvalOptions o;
+  o.output_dir = output_dir;
+  WriteOutputs(r, o, {}, /*csv_file=*/true);
 }
 
 }  // namespace robohop

@@ -92,6 +92,11 @@ struct NavigationEvalOptions {
   // classical setting only.
   double change = 0;
   std::uint32_t change_seed = 1;
+  // Sharding (issue 27): "K/N" runs shard K of N of the episode grid, "auto/N"
+  // takes K from $SLURM_ARRAY_TASK_ID, else $JOB_COMPLETION_INDEX
+  // (mapping/shards.h ParseShardSpec); "" runs it all. See
+  // NavigationGridOrder and WriteNavigationShard below.
+  std::string shard;
 
   simulation::WorldOptions world;    // seed replaced by each of `seeds`
   simulation::CameraOptions camera;  // 320 x 240, 120 deg by default
@@ -155,6 +160,10 @@ struct NavigationEvalOptions {
                .doc = "episodes in the world after this fraction of its objects changed, with the first "
                       "session's, the second session's and the merged map (0: unchanged, one map)"});
     v(change_seed, {.name = "change_seed", .doc = "which objects change, and how (with change > 0)"});
+    v(shard, {.name = "shard",
+              .doc = "K/N: run shard K (0-based) of N of the episode grid and write its partial result to "
+                     "--output-dir (auto/N: K from SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX); --combine joins "
+                     "them"});
   }
   // The declared ranges (each mode, split and setting a declared name;
   // threads in [0, 1024]), then: seeds, modes, splits and settings not
@@ -233,6 +242,12 @@ struct NavigationEvalResult {
   double success_rate = 0, spl = 0, soft_spl = 0;  // over all episodes
   double seconds = 0;
   double seconds_per_step = 0;  // wall time / steps of all episodes
+  // A shard's run (NavigationEvalOptions::shard): which shard, the episodes
+  // of the whole grid, and each of `episodes`' index among them (the single
+  // run's order). Empty for a whole run.
+  std::string shard;             // "K/N"
+  std::size_t grid_episodes = 0;
+  std::vector<std::size_t> grid_indices;
 };
 
 // Throws robohop::Error on invalid options or an output folder that cannot
@@ -241,5 +256,48 @@ NavigationEvalResult EvaluateNavigation(const NavigationEvalOptions& options);
 
 // "1-10", "1,3,5-7" -> seeds; throws robohop::Error naming the item.
 std::vector<std::uint32_t> ParseSeedList(const std::string& text);
+
+// Fills r->summaries (setting x mode x split x map, in the order their first
+// episode comes) and the totals over r->episodes; seconds_per_step from
+// r->seconds. EvaluateNavigation's, and the combined shards'.
+void SummarizeNavigation(NavigationEvalResult* r);
+
+// Sharded evaluation (issue 27). The grid's episodes, in the single run's
+// order (setting, mode, split, seed, map, episode: the JSON's "episodes"),
+// are also listed seed first (seed, then the single run's order within it);
+// shard K of N runs the contiguous range [K*J/N, (K+1)*J/N) of that list
+// (J episodes), so a shard prepares few seed worlds (each seed's teach run
+// and maps, as the whole run prepares them). NavigationGridOrder gives, for
+// each position of the seed-first list, the episode's index in the single
+// run's order.
+std::vector<std::size_t> NavigationGridOrder(const NavigationEvalOptions& options);
+
+// A shard's partial result file in `dir`: "navigation-shard-KKKKK-of-NNNNN.json"
+// (K, N of result.shard), written atomically: the options (every declared
+// field of the run and its nested groups), the shard, the grid size, and each
+// episode in full with its grid index. Returns its path. Throws
+// robohop::Error naming the file when it cannot be written.
+std::string WriteNavigationShard(const NavigationEvalOptions& options, const NavigationEvalResult& result,
+                                 const std::string& dir);
+// "navigation-shard-00003-of-00007.json" for "3/7".
+std::string NavigationShardFileName(const std::string& shard);
+// `output_dir`/episodes.csv of `result` (what a whole run with output_dir
+// writes beside its failure figures): for the combined shards.
+void WriteNavigationEpisodesCsv(const NavigationEvalResult& result, const std::string& output_dir);
+
+// The shards of one run joined: the options and the result a single
+// EvaluateNavigation of the whole grid gives (episodes in its order,
+// summaries and totals computed from them as it does; seconds the shards'
+// sum, seconds_per_step from it). `paths`: shard files, or folders whose
+// navigation-shard-*.json files are read. Throws robohop::Error naming the
+// file: not a shard file, unreadable, a shard of another run (the first
+// option that differs, beside threads and output_dir), a shard given twice,
+// or, naming them, the shards missing of N.
+struct NavigationCombined {
+  NavigationEvalOptions options;  // the run's (shard cleared; threads and output_dir the first file's)
+  NavigationEvalResult result;
+  std::vector<std::string> files;  // the shard files read, in shard order
+};
+NavigationCombined CombineNavigationShards(const std::vector<std::string>& paths);
 
 }  // namespace robohop
