@@ -208,7 +208,10 @@ void Merger::Add(MergeInput input) {
   AppendVectors(in);
   if (keypoints_)
     for (FrameKeypoints& k : in.keypoints) map_.keypoints.push_back(std::move(k));
-  map_.edges.reserve(map_.edges.size() + in.edges.size());
+  // Grown geometrically: reserving the exact size per input copied every
+  // edge merged so far at each input (quadratic in the inputs).
+  if (map_.edges.size() + in.edges.size() > map_.edges.capacity())
+    map_.edges.reserve(std::max(map_.edges.size() + in.edges.size(), 2 * map_.edges.capacity()));
   for (const Edge& e : in.edges) {
     Edge out = e;
     out.source = NodeId(e.source.value + node_offset);
