@@ -170,6 +170,7 @@ struct LocalizeCommand {
 // LocalizerOptionsForMap).
 struct LocalizeReport {
   std::string map;  // the map file
+  std::size_t sessions = 1;  // the map's sessions (the text names an image's session when > 1)
   LocalizerOptions options;
   std::vector<QueryLocalization> images;  // in the order given
 };

@@ -33,6 +33,7 @@ LocalizeReport RunLocalize(const LocalizeCommand& c) {
   bar.Finish();
   LocalizeReport out;
   out.map = c.map;
+  out.sessions = map.NumSessions();
   out.options = lo;
   out.images = Localizer(map, lo).Localize(queries);
   return out;
@@ -55,8 +56,13 @@ std::string FormatLocalize(const LocalizeReport& r) {
     if (!im.frame) {
       out += fmt::format("{}: not localized (0 of {} segments matched)\n", im.path, im.segments);
     } else {
-      out += fmt::format("{}: frame {} ({} votes; {} of {} segments matched{})\n", im.path, im.frame->value,
-                         im.votes, im.matches.size(), im.segments,
+      // A merged map: the session the image localized in (its name, else its index).
+      const std::string session =
+          r.sessions > 1 && im.session
+              ? fmt::format(" in session {}", im.session_name.empty() ? std::to_string(*im.session) : im.session_name)
+              : std::string();
+      out += fmt::format("{}: frame {}{} ({} votes; {} of {} segments matched{})\n", im.path, im.frame->value,
+                         session, im.votes, im.matches.size(), im.segments,
                          im.verified_matches > 0
                              ? fmt::format("; {} verified keypoint matches", im.verified_matches)
                              : std::string());

@@ -167,6 +167,20 @@ TEST_F(TypedResults, LocalizeReportsEachImageAndTheOptionsUsed) {
   LocalizeReport none;
   none.images.push_back({.path = "x.png", .segments = 7});
   EXPECT_EQ(FormatLocalize(none), "x.png: not localized (0 of 7 segments matched)\n");
+  // A map of several sessions: the text names the one an image localized in.
+  LocalizeReport merged;
+  merged.sessions = 2;
+  QueryLocalization y;
+  y.path = "y.png";
+  y.frame = FrameId(7);
+  y.votes = 3;
+  y.segments = 4;
+  y.session = 1;
+  y.session_name = "night";
+  merged.images.push_back(y);
+  EXPECT_EQ(FormatLocalize(merged), "y.png: frame 7 in session night (3 votes; 0 of 4 segments matched)\n");
+  merged.sessions = 1;
+  EXPECT_EQ(FormatLocalize(merged), "y.png: frame 7 (3 votes; 0 of 4 segments matched)\n");
 }
 
 TEST_F(TypedResults, DrawReportsTheFigureAndThePlanDrawn) {
