@@ -126,4 +126,6 @@ if(ROBOHOP_BUILD_TESTS)
     set_tests_properties(pip_install_venv PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
   endif()
   set_tests_properties(install_prefix_runs PROPERTIES TIMEOUT 600)
+  # The Slurm and Kubernetes setups of a sharded build (deploy/README.md).
+  add_subdirectory(deploy)
 endif()

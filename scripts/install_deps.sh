@@ -10,7 +10,9 @@ PACKAGES=(
   libopenblas0-pthread zlib1g-dev libzip-dev libcpp-httplib-dev libicu-dev
   libjpeg62-turbo-dev libpng-dev libtiff-dev libwebp-dev
   python3-numpy python3-scipy python3-networkx python3-regex
-  python3-dev python3-pybind11 pybind11-dev python3-pytest
+  python3-dev python3-pybind11 pybind11-dev python3-pytest python3-yaml
+  # a single-node Slurm for the sharded-build test (deploy/slurm/test_slurm.sh)
+  slurmctld slurmd munge slurm-client
   # `pip install .` offline (pyproject.toml + setup.py) and venvs for it
   python3-pip python3-setuptools python3-wheel python3-venv
   libtorch-dev python3-torch
