@@ -6,7 +6,8 @@
 #    stops (root, Debian's slurmctld slurmd munge slurm-client; skipped,
 #    exit 77, without them): a 4-task array + afterok merge of Gardens
 #    Point day_left (a simulator teach run when the data is absent) equals
-#    one `robohop map` run; a failed task cancels the merge.
+#    one `robohop map` run; a failed task cancels the merge; resubmitted
+#    after the repair, the finished shards are kept.
 #  - kubernetes_manifests: the manifests parse (PyYAML) and agree (Indexed,
 #    completions == --shard auto/N, the shared claim); skipped without PyYAML.
 add_test(NAME slurm_script_dry_run

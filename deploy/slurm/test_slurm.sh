@@ -10,7 +10,9 @@
 #      byte; info --json's counts and build options);
 #   2. the same with one image of shard 2 corrupt: that task fails, the
 #      merge job is cancelled (DependencyNeverSatisfied), no merged map is
-#      written, and the task's log names the shard.
+#      written, and the task's log names the shard;
+#   3. the image repaired and the same submission again: the finished
+#      shards are kept, shard 2 is built, and the merged map is the one-run map.
 # Daemons are stopped and the folder removed on every exit (trap).
 # Skipped (exit 77) when not root or a Slurm/munge package is missing.
 #
@@ -201,4 +203,22 @@ for k in 0 1 3; do
   ! grep -q FAILED "$t/bad/logs/map-${ARRAY_JOB_ID}_$k.log" || fail "shard $k failed too"
 done
 echo "ok: shard 2 failed -> merge job $state ($reason), no map; $(grep -h FAILED "$log")"
+
+# 3. The image repaired, the same command again: the finished shards are
+#    kept (their files untouched), shard 2 is built, the merge runs, and the
+#    map is the one-run map (the repaired image is the original's bytes).
+cp "$(sed -n "$((victim + 1))p" "$t/images.txt")" "$t/bad/corrupt.jpg"
+before=$(stat -c '%n %Y %s' "$t"/bad/shards/shard-0000[013]-of-00004.db) || fail "shards 0, 1, 3 missing after the failed run"
+sleep 1  # a rebuilt file would get a later mtime
+"$submit" --image-list "$t/bad.txt" --shards 4 --work "$t/bad" -o "$t/bad/map.db" --robohop "$robohop" ||
+  fail "robohop-slurm.sh (rerun) failed"
+. "$t/bad/jobs.env"
+wait_jobs "$ARRAY_JOB_ID,$MERGE_JOB_ID"
+state=$(job_field "$MERGE_JOB_ID" JobState)
+[ "$state" = COMPLETED ] || { cat "$t"/bad/logs/*"$ARRAY_JOB_ID"* "$t"/bad/logs/merge-"$MERGE_JOB_ID".log; fail "merge job of the rerun: $state"; }
+[ "$(stat -c '%n %Y %s' "$t"/bad/shards/shard-0000[013]-of-00004.db)" = "$before" ] ||
+  fail "the rerun rebuilt a finished shard"
+"$robohop" export "$t/bad/map.db" --format edgelist -o "$t/rerun.edges" >/dev/null || fail "export of the rerun's map"
+cmp "$t/rerun.edges" "$t/single.edges" || fail "the rerun's map differs from the one-run map"
+echo "ok: rerun after the repair: shards 0, 1, 3 kept, shard 2 built, merged map == one run"
 echo "PASS"
