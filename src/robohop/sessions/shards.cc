@@ -232,12 +232,13 @@ void ShardJoiner::Add(TopologicalMap shard, const std::string& path) {
   const std::size_t frame_off = map_.frames.size(), node_off = map_.nodes.size();
   Require(frame_off == record->first_frame, fmt::format("{}: its frames start at {}, the shards before it end at {}",
                                                         path, record->first_frame, frame_off));
-  Require(node_off + shard.NumNodes() <= total_nodes_,
-          fmt::format("{}: {} nodes, more than the check counted (did the file change?)", path, shard.NumNodes()));
   const bool with_keypoints = !shard.keypoints.empty();
   if (next_ == 0) {
     map_.descriptor_name = shard.descriptor_name;
     map_.build_options_json = build_.options_json;
+    // The nodes announced, else an estimate from this shard (grown below
+    // when short, trimmed by Finish).
+    if (total_nodes_ == 0) total_nodes_ = shard.NumNodes() * build_.spec.count + build_.spec.count;
     map_.descriptors = Matrix(static_cast<Eigen::Index>(total_nodes_), shard.descriptors.cols());
     if (shard.clip) map_.clip = Matrix(static_cast<Eigen::Index>(total_nodes_), shard.clip->cols());
     Require(!shard.sessions.empty(), path + ": no session record");
@@ -255,6 +256,11 @@ void ShardJoiner::Add(TopologicalMap shard, const std::string& path) {
                                                                               : ": has no keypoints, the shards before it have"));
   }
   Require(!with_keypoints || shard.keypoints.size() == shard.NumFrames(), path + ": keypoints missing for some frames");
+  if (node_off + shard.NumNodes() > total_nodes_) {  // more than announced or estimated: grow
+    total_nodes_ = std::max(node_off + shard.NumNodes(), total_nodes_ + total_nodes_ / 2);
+    map_.descriptors.conservativeResize(static_cast<Eigen::Index>(total_nodes_), map_.descriptors.cols());
+    if (map_.clip) map_.clip->conservativeResize(static_cast<Eigen::Index>(total_nodes_), map_.clip->cols());
+  }
   for (Frame frame : shard.frames) {
     frame.id = FrameId(static_cast<std::uint32_t>(frame.id.value + frame_off));
     frame.session = 0;
@@ -274,6 +280,7 @@ void ShardJoiner::Add(TopologicalMap shard, const std::string& path) {
   for (FrameKeypoints& k : shard.keypoints) map_.keypoints.push_back(std::move(k));
   const auto offset = static_cast<std::uint32_t>(node_off);
   for (const Edge& e : shard.edges) {
+    Require(e.type != EdgeType::kCrossSession, path + " holds cross-session edges; a shard holds one session");
     Edge g = e;
     g.source = NodeId(e.source.value + offset);
     g.target = NodeId(e.target.value + offset);
@@ -292,9 +299,11 @@ void ShardJoiner::Add(TopologicalMap shard, const std::string& path) {
 TopologicalMap ShardJoiner::Finish(ShardJoinReport* report) {
   Require(next_ == build_.spec.count,
           fmt::format("shard join: {} of the {} shards were added", next_, build_.spec.count));
-  Require(map_.nodes.size() == total_nodes_,
-          fmt::format("shard join: the shards hold {} nodes, the check counted {} (did a file change?)",
-                      map_.nodes.size(), total_nodes_));
+  if (map_.nodes.size() != total_nodes_) {  // an estimate: trimmed to the nodes
+    const auto rows = static_cast<Eigen::Index>(map_.nodes.size());
+    map_.descriptors.conservativeResize(rows, map_.descriptors.cols());
+    if (map_.clip) map_.clip->conservativeResize(rows, map_.clip->cols());
+  }
   if (options_.graph.close_loop) {
     const std::vector<Edge> closing =
         ClosingInterEdges(map_, options_.graph, options_.keypoints, &report_.frame_pairs_joined);
@@ -317,9 +326,50 @@ TopologicalMap ShardJoiner::Finish(ShardJoinReport* report) {
   return std::move(map_);
 }
 
+namespace {
+
+// The files in shard order by their names alone, when the names are
+// ShardFileName's of one N, each K once; else empty.
+std::vector<std::string> OrderByName(const std::vector<std::string>& files) {
+  std::vector<std::string> out;
+  for (const std::string& f : files) {
+    const std::optional<ShardSpec> spec = ParseShardFileName(fs::path(f).filename().string());
+    if (!spec || spec->count != files.size()) return {};
+    if (out.empty()) out.resize(files.size());
+    if (!out[spec->index].empty()) return {};
+    out[spec->index] = f;
+  }
+  return out;
+}
+
+}  // namespace
+
 TopologicalMap JoinShardFiles(const std::vector<std::string>& inputs, ShardJoinReport* report,
                               std::vector<std::string>* ordered_files, const ProgressCallback& progress) {
   const std::vector<std::string> files = ListShardFiles(inputs);
+  // The usual case, a folder of one build's shards: each file read once, in
+  // the order of its name, checked as it is joined. Anything amiss (a
+  // record that is not its name's, another build, ...) falls back to the
+  // checks below, which read every file's graph first and name the rule.
+  if (const std::vector<std::string> by_name = OrderByName(files); !by_name.empty()) {
+    try {
+      std::optional<ShardJoiner> joiner;
+      for (std::size_t i = 0; i < by_name.size(); ++i) {
+        TopologicalMap shard = LoadMap(by_name[i]);
+        const std::optional<ShardRecord> record = ShardRecordOf(shard, by_name[i]);
+        Require(record.has_value() && record->spec.index == i && record->spec.count == by_name.size() &&
+                    shard.NumSessions() == 1,
+                by_name[i] + ": not the shard its name says");
+        if (!joiner) joiner.emplace(*record, 0);
+        joiner->Add(std::move(shard), by_name[i]);
+        if (progress && !progress(i + 1, by_name.size())) throw Error("cancelled");
+      }
+      if (ordered_files) *ordered_files = by_name;
+      return joiner->Finish(report);
+    } catch (const Error& e) {
+      if (std::string(e.what()) == "cancelled") throw;
+    }
+  }
   ShardCheck check;
   {
     MapParts graph;

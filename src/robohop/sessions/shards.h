@@ -83,11 +83,13 @@ struct ShardJoinReport {
 // is added (against the frames before it), the closing pairs by Finish.
 class ShardJoiner {
  public:
-  // `build`: ShardCheck::Build(); `total_nodes`: ShardCheck::Nodes() (the
-  // joined map's storage is allocated once).
+  // `build`: ShardCheck::Build() (or shard 0's record); `total_nodes`:
+  // ShardCheck::Nodes(), so that the joined map's storage is allocated
+  // once, or 0 (unknown: estimated from shard 0, grown when short).
   ShardJoiner(const ShardRecord& build, std::size_t total_nodes);
   // Throws robohop::Error naming `path` when `shard` is not the next one
-  // of the build or does not fit the nodes announced.
+  // of the build, holds cross-session edges, or its descriptors, CLIP
+  // vectors or keypoints differ in kind from the shards' before it.
   void Add(TopologicalMap shard, const std::string& path);
   // The joined map (validated). Throws unless all N shards were added.
   TopologicalMap Finish(ShardJoinReport* report = nullptr);
@@ -102,8 +104,11 @@ class ShardJoiner {
   ShardJoinReport report_;
 };
 
-// ListShardFiles, ShardCheck over their graphs, then each loaded in full and
-// joined (progress per shard file loaded).
+// ListShardFiles, then the join. When the files' names are ShardFileName's
+// of one N, each K once (a shard folder), each file is read once, in that
+// order, and checked as it is joined; otherwise, or when that finds
+// anything amiss, ShardCheck over every file's graph first (its messages),
+// then each loaded in full and joined. Progress per shard file joined.
 TopologicalMap JoinShardFiles(const std::vector<std::string>& inputs, ShardJoinReport* report = nullptr,
                               std::vector<std::string>* ordered_files = nullptr,
                               const ProgressCallback& progress = {});

@@ -171,6 +171,20 @@ TEST_F(ShardJoin, MissingDuplicateAndForeignShardsAreRefusedNamingThem) {
   testing::ExpectErrorContaining([&] { JoinShardFiles({dir, dir_.File("plain.db")}); },
                                  {"plain.db is not a shard file"});
   testing::ExpectErrorContaining([&] { JoinShardFiles({dir_.File("nothing")}); }, {"nothing", "no such file"});
+  // In a folder whose names look complete (read once each, in name order),
+  // a file that is not its name's shard, or of another build, is caught
+  // and named as well.
+  const fs::path named = dir_.path() / "named";
+  fs::create_directories(named);
+  for (const char* f : {"shard-00000-of-00004.db", "shard-00002-of-00004.db", "shard-00003-of-00004.db"})
+    fs::copy_file(fs::path(dir) / f, named / f);
+  fs::copy_file(fs::path(dir) / "shard-00002-of-00004.db", named / "shard-00001-of-00004.db");
+  testing::ExpectErrorContaining([&] { JoinShardFiles({named.string()}); },
+                                 {"shard 2/4 is given twice", "shard-00001-of-00004.db", "shard-00002-of-00004.db"});
+  fs::remove(named / "shard-00001-of-00004.db");
+  fs::copy_file(foreign.path, named / "shard-00001-of-00004.db");
+  testing::ExpectErrorContaining([&] { JoinShardFiles({named.string()}); },
+                                 {"shard-00001-of-00004.db is a shard of another build", "graph.inter_window"});
 }
 
 // Gardens Point day_left (issue 27's acceptance, on 40 of its frames here;

@@ -1,0 +1,145 @@
+// The join of a sharded build (issue 27): "the merge of 1M nodes in 20
+// shards takes at most twice the time of loading those shards". Synthetic
+// shards (simulation/synthetic_map.h, as bench_sessions.cc makes its
+// sessions: 50 nodes a frame, 320x180, `dim`-dimensional descriptors, their
+// inner edges) with a shard record each (mapping/shards.h), written once per
+// size, untimed. One iteration times, on the same files:
+//   load_s           LoadMap of every shard file (what any reader pays)
+//   check_load_s     LoadMap of every shard file's graph (no masks, no
+//                    vectors): the part of join_s that its checks take
+//   join_s           sessions::JoinShardFiles: the graph-only check of every
+//                    file, each loaded in full, joined, the boundary edges
+//                    computed (no file written)
+//   merge_command_s  cli::RunMerge with --shards (the join, then the joined
+//                    map written atomically)
+// and join_over_load, merge_command_over_load (the claim: join_over_load
+// <= 2), the nodes, boundary edges and peak memory added.
+//
+//   build/bench/robohop_bench --benchmark_filter=BM_JoinShards
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include <benchmark/benchmark.h>
+
+#include "bench_common.h"
+#include "robohop/cli/bench_measure.h"
+#include "robohop/cli/session_commands.h"
+#include "robohop/mapping/shards.h"
+#include "robohop/sessions/shards.h"
+#include "robohop/storage/map_store.h"
+
+namespace robohop::bench {
+namespace {
+namespace fs = std::filesystem;
+
+// Writes the `shards` shard files of one synthetic build of `nodes` nodes in
+// all into `dir` (kept between runs of the same size).
+void ShardFiles(const fs::path& dir, int shards, int nodes, int dim) {
+  fs::create_directories(dir);
+  const int frames_per_shard = std::max(1, nodes / shards / 50);
+  const auto count = static_cast<std::uint32_t>(shards);
+  for (std::uint32_t k = 0; k < count; ++k) {
+    const fs::path path = dir / ShardFileName({k, count});
+    if (fs::exists(path)) continue;
+    SyntheticMapOptions o;
+    o.nodes_per_frame = 50;
+    o.frames = frames_per_shard;
+    o.descriptor_dim = dim;
+    o.seed = 2000 + k;
+    TopologicalMap map = MakeSyntheticMap(o);
+    ShardRecord r;
+    r.spec = {k, count};
+    r.image_list_checksum = "5ca1ab1e5ca1ab1e5ca1ab1e5ca1ab1e";
+    r.images = static_cast<std::uint64_t>(frames_per_shard) * count;
+    r.first_frame = static_cast<std::uint64_t>(frames_per_shard) * k;
+    r.frames = static_cast<std::uint64_t>(frames_per_shard);
+    r.options_json = MapBuildOptions{}.ToJson();
+    map.build_options_json = WithShardRecord(r);
+    Session s;
+    s.id = "5ca1ab1e5ca1ab1e0000000000000000";
+    s.name = "synthetic";
+    s.build_options_json = map.build_options_json;
+    s.descriptor_name = map.descriptor_name;
+    s.descriptor_dim = map.descriptors.cols();
+    map.sessions = {s};
+    SaveNewMap(map, path.string());
+  }
+}
+
+double Seconds(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
+void BM_JoinShards(benchmark::State& state) {
+  namespace mem = cli::internal;
+  const int shards = static_cast<int>(state.range(0)), nodes = static_cast<int>(state.range(1));
+  const int dim = static_cast<int>(state.range(2));
+  const fs::path dir = fs::temp_directory_path() / ("robohop_bench_shards_" + std::to_string(shards) + "x" +
+                                                    std::to_string(nodes) + "x" + std::to_string(dim));
+  ShardFiles(dir / "shards", shards, nodes, dim);
+  const std::vector<std::string> files = sessions::ListShardFiles({(dir / "shards").string()});
+  cli::MergeCommand c;
+  c.shards = {(dir / "shards").string()};
+  c.output = (dir / "joined.db").string();
+  c.overwrite = true;
+  c.progress = false;
+  mem::TrimHeap();
+  const double rss_before = mem::CurrentRssBytes();
+  const bool exact = mem::ResetPeakRss();
+  const double peak_before = exact ? rss_before : mem::PeakRssBytes();
+  double load_s = 0, check_s = 0, join_s = 0, merge_s = 0;
+  sessions::ShardJoinReport report;
+  for (auto _ : state) {
+    using Clock = std::chrono::steady_clock;
+    const auto t0 = Clock::now();
+    std::size_t loaded = 0;
+    for (const std::string& f : files) loaded += LoadMap(f).NumNodes();
+    benchmark::DoNotOptimize(loaded);
+    const auto t1 = Clock::now();
+    MapParts graph;
+    graph.masks = false;
+    graph.vectors = false;
+    for (const std::string& f : files) loaded += LoadMap(f, graph).NumNodes();
+    benchmark::DoNotOptimize(loaded);
+    check_s = Seconds(t1, Clock::now());
+    const auto t1b = Clock::now();
+    {
+      const TopologicalMap joined = sessions::JoinShardFiles(files, &report);
+      benchmark::DoNotOptimize(joined.NumNodes());
+    }
+    const auto t2 = Clock::now();
+    join_s = Seconds(t1b, t2);
+    cli::RunMerge(c);
+    const auto t3 = Clock::now();
+    load_s = Seconds(t0, t1);
+    merge_s = Seconds(t2, t3);
+  }
+  const double grown = std::max(0.0, mem::PeakRssBytes() - peak_before);
+  state.counters["nodes"] = static_cast<double>(report.nodes);
+  state.counters["boundary_edges"] = static_cast<double>(report.boundary_edges);
+  state.counters["load_s"] = load_s;
+  state.counters["join_s"] = join_s;
+  state.counters["check_load_s"] = check_s;
+  state.counters["merge_command_s"] = merge_s;
+  state.counters["join_over_load"] = join_s / std::max(1e-9, load_s);
+  state.counters["merge_command_over_load"] = merge_s / std::max(1e-9, load_s);
+  state.counters["peak_rss_bytes"] = grown;
+  state.counters["peak_exact"] = exact ? 1 : 0;
+  fs::remove(c.output);
+}
+
+// {shards, nodes in all, descriptor dimension}: the issue's 1M nodes in 20
+// shards with 64- and 384-dimensional descriptors, and a 100k-node build.
+// RESULTS
+BENCHMARK(BM_JoinShards)
+    ->Args({20, 100000, 64})
+    ->Args({20, 1000000, 64})
+    ->Args({20, 1000000, 384})
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1);
+
+}  // namespace
+}  // namespace robohop::bench
