@@ -556,9 +556,12 @@ function buildSessionsPanel() {
 // frames as ticks in its colour, the frame pairs joined by cross-session
 // edges as lines between the rows (wider for more edges), the current
 // frame marked. Click a tick to show that frame.
+// Rows 28 px apart, closer (at least 6) when many sessions would make the
+// graph taller than about 300 px.
+const sessionRowHeight = () => Math.max(6, Math.min(28, 300 / Math.max(1, state.info.sessions.length - 1)));
 function frameXY(f, width) {
   const info = state.info, s = sessionOf(f), x = info.sessions[s];
-  const rowH = 28, pad = 10;
+  const rowH = sessionRowHeight(), pad = 10;
   const k = x.frames > 1 ? (f - x.first_frame) / (x.frames - 1) : 0.5;
   return [pad + k * (width - 2 * pad), pad + s * rowH];
 }
@@ -568,7 +571,8 @@ function drawSessionGraph() {
   const canvas = $('session-graph');
   if (!links || !multiSession()) return;
   const info = state.info, width = canvas.width;
-  canvas.height = 20 + 28 * (info.sessions.length - 1);
+  const rowH = sessionRowHeight(), tick = Math.min(6, rowH / 2 - 1);
+  canvas.height = Math.ceil(20 + rowH * (info.sessions.length - 1));
   const ctx = canvas.getContext('2d');
   ctx.clearRect(0, 0, width, canvas.height);
   const most = Math.max(1, ...links.pairs.map((p) => p.edges));
@@ -586,12 +590,12 @@ function drawSessionGraph() {
   for (let f = 0; f < info.frames; ++f) {
     const [x, y] = frameXY(f, width);
     ctx.fillStyle = rgb(sessionColour(sessionOf(f)));
-    ctx.fillRect(x - 1.5, y - 6, 3, 12);
+    ctx.fillRect(x - 1.5, y - tick, 3, 2 * tick);
   }
   const [cx, cy] = frameXY(state.frame, width);
   ctx.strokeStyle = '#ffd54a';
   ctx.lineWidth = 2;
-  ctx.strokeRect(cx - 4, cy - 9, 8, 18);
+  ctx.strokeRect(cx - 4, cy - tick - 3, 8, 2 * tick + 6);
 }
 
 async function setupSessionGraph() {
