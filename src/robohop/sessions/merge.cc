@@ -19,6 +19,10 @@ bool MergeOptions::IsValid(std::string* error) const {
     if (error) *error = "link: " + why;
     return false;
   }
+  if (!stale.IsValid(&why)) {
+    if (error) *error = "stale: " + why;
+    return false;
+  }
   return true;
 }
 
@@ -282,7 +286,7 @@ MergeResult Merger::Finish(const ProgressCallback& progress) {
       map_.edges.insert(map_.edges.end(), links[j].begin() + static_cast<std::ptrdiff_t>(before), links[j].end());
       // The earlier sessions' nodes this session's verified frames of their
       // place do not re-observe are stale (sessions/stale.h).
-      MarkStale(map_, s, result.pairs, StaleOptions{});
+      MarkStale(map_, s, result.pairs, options_.stale);
     }
   }
   // Each input's own edges, then its links.

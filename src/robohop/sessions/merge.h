@@ -19,12 +19,16 @@
 #include "robohop/core/map.h"
 #include "robohop/core/progress.h"
 #include "robohop/sessions/links.h"
+#include "robohop/sessions/stale.h"
 
 namespace robohop::sessions {
 
 struct MergeOptions {
   // How an appended session is linked to the sessions before it.
   LinkOptions link;
+  // Which nodes of the earlier sessions an appended session marks stale
+  // (sessions/stale.h).
+  StaleOptions stale;
   // Refuse (robohop::Error, nothing written) a merge after which some session
   // is joined to the first session by no chain of cross-session edges; off:
   // the report lists them and the front ends warn.
@@ -33,11 +37,12 @@ struct MergeOptions {
   template <class V>
   void Describe(V& v) {
     v.Group("link", link);
+    v.Group("stale", stale);
     v(require_connected, {.name = "require_connected",
                           .doc = "refuse a merge that leaves a session joined to the first one by no chain of "
                                  "cross-session edges"});
   }
-  // The declared ranges (Describe), then LinkOptions' own rules.
+  // The declared ranges (Describe), then LinkOptions' and StaleOptions' own rules.
   bool IsValid(std::string* error) const;
 };
 

@@ -45,7 +45,7 @@ TopologicalMap DemoMap(int first, int last) {
 
 std::size_t Count(const TopologicalMap& map, EdgeType type) { return map.CountEdges(type); }
 
-TEST(MergeOptions, DefaultsValidAndTheLinkGroupIsDeclared) {
+TEST(MergeOptions, DefaultsValidAndTheLinkAndStaleGroupsAreDeclared) {
   MergeOptions o;
   std::string error;
   EXPECT_TRUE(o.IsValid(&error)) << error;
@@ -56,6 +56,13 @@ TEST(MergeOptions, DefaultsValidAndTheLinkGroupIsDeclared) {
   EXPECT_FALSE(o.IsValid(&error));
   EXPECT_NE(error.find("link.candidate_frames"), std::string::npos) << error;
   ExpectErrorContaining([&] { Merger m(o); }, {"link.candidate_frames"});
+  // The stale group (sessions/stale.h), declared once there.
+  EXPECT_NE(std::find(names.begin(), names.end(), "stale.min_verified_pairs"), names.end());
+  EXPECT_NE(std::find(names.begin(), names.end(), "stale.reobserved_similarity"), names.end());
+  o = MergeOptions{};
+  o.stale.reobserved_offset = -1;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("stale.reobserved_offset"), std::string::npos) << error;
 }
 
 TEST(MergeMaps, AppendsSessionsKeepingTheFirstMapsIdsAndEveryKey) {

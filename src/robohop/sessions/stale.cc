@@ -41,8 +41,17 @@ StaleReport MarkStale(TopologicalMap& map, std::uint32_t session, std::span<cons
       last_seen[older.value] = std::max(last_seen[older.value], sn);
     }
   }
-  // Per older node: the verified pairs it was in view in.
-  std::vector<int> in_view(end_old, 0);
+  // Stuff: larger than max_area_fraction of its frame (never marked).
+  auto stuff = [&](std::uint32_t i) {
+    const Frame& frame = map.frames[map.nodes[i].frame.value];
+    return static_cast<double>(map.segments[i].area) / std::max(1, frame.width * frame.height) >
+           options.max_area_fraction;
+  };
+  // Per older node: the verified pairs it was in view in, and of those the
+  // pairs whose newer frame shows a node like it near where it is carried.
+  std::vector<int> in_view(end_old, 0), like_seen(end_old, 0);
+  const bool soft = options.reobserved_similarity < 1 &&
+                    map.descriptors.rows() == static_cast<Eigen::Index>(map.NumNodes());
   std::vector<bool> frame_counted(map.NumFrames(), false);
   for (const FramePairLink& p : pairs) {
     if (!p.verified || p.a.value >= map.NumFrames() || p.b.value >= map.NumFrames()) continue;
@@ -53,12 +62,20 @@ StaleReport MarkStale(TopologicalMap& map, std::uint32_t session, std::span<cons
     std::vector<double>& s = it->second;
     std::nth_element(s.begin(), s.begin() + static_cast<std::ptrdiff_t>(s.size() / 2), s.end());
     const double shift = s[s.size() / 2];
-    const Frame& frame = map.frames[p.a.value];
-    const double area = std::max(1, frame.width * frame.height);
     const auto [first, last] = map.FrameNodes(p.a);
+    const auto [first_b, last_b] = map.FrameNodes(p.b);
     for (std::uint32_t i = first.value; i < last.value; ++i) {
-      if (map.segments[i].area / area > options.max_area_fraction) continue;
-      if (std::abs(NormalizedOffset(map, NodeId(i)) + shift) <= 1.0 - options.margin) ++in_view[i];
+      if (stuff(i)) continue;
+      const double carried = NormalizedOffset(map, NodeId(i)) + shift;
+      if (std::abs(carried) > 1.0 - options.margin) continue;
+      ++in_view[i];
+      if (!soft || seen_now[i]) continue;
+      for (std::uint32_t j = first_b.value; j < last_b.value; ++j)
+        if (std::abs(NormalizedOffset(map, NodeId(j)) - carried) <= options.reobserved_offset &&
+            map.descriptors.row(i).dot(map.descriptors.row(j)) >= options.reobserved_similarity) {
+          ++like_seen[i];
+          break;
+        }
     }
   }
   std::vector<StaleNode> before = map.stale_nodes;
@@ -79,6 +96,10 @@ StaleReport MarkStale(TopologicalMap& map, std::uint32_t session, std::span<cons
     if (!frame_counted[f]) frame_counted[f] = true, ++report.frames;
     ++report.nodes_in_view;
     if (seen_now[i]) continue;
+    if (like_seen[i] > 0) {  // something like it where it was: segmented or described otherwise, not gone
+      ++report.like_seen;
+      continue;
+    }
     added.push_back(StaleNode{NodeId(i), last_seen[i], session});
   }
   report.marked = added.size();

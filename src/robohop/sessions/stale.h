@@ -11,7 +11,11 @@
 //  - a node in view in at least `min_verified_pairs` verified pairs, not
 //    larger than `max_area_fraction` of its frame (floor, walls and ceiling
 //    are stuff, never marked), with no cross-session edge to any node of the
-//    newer session, is marked: StaleNode{node, last seen in (the newest
+//    newer session, and such that no node of any of those newer frames
+//    lies within `reobserved_offset` of where it is carried with a
+//    similarity (h^0) of at least `reobserved_similarity` (something like
+//    it is still there: segmented or described otherwise, below the link
+//    threshold, not gone), is marked: StaleNode{node, last seen in (the newest
 //    session before the newer one that it has a cross-session edge to, else
 //    its own), stale in (the newer session)}.
 // A node marked before that the newer session does re-observe (a
@@ -46,6 +50,12 @@ struct StaleOptions {
   // Nodes covering more of their frame than this are stuff (floor, walls),
   // never marked (navigation's stuff_area_fraction).
   double max_area_fraction = 0.1;
+  // A node is not marked when a node of a verified newer frame lies within
+  // `reobserved_offset` (half widths) of where it is carried and is at
+  // least this similar (h^0 . h^0; 1: off). Chosen in the simulator on
+  // seeds 101-102 (docs/navigation.md, "Change").
+  double reobserved_similarity = 0.8;
+  double reobserved_offset = 0.2;
 
   template <class V>
   void Describe(V& v) {
@@ -57,6 +67,11 @@ struct StaleOptions {
                .doc = "a node is in view in the newer frame when its carried centroid lies this far inside"});
     v(max_area_fraction, {.name = "max_area_fraction", .range = fields::OpenClosed(0, 1), .unit = "of the image",
                           .doc = "larger nodes (floor, walls: stuff) are never marked stale"});
+    v(reobserved_similarity, {.name = "reobserved_similarity", .range = In(-1, 1), .unit = "cosine",
+                              .doc = "a node is not marked when a newer frame of its place shows a node this "
+                                     "similar near where it is carried (1: off)"});
+    v(reobserved_offset, {.name = "reobserved_offset", .range = In(0, 2), .unit = "half widths",
+                          .doc = "... within this offset of the carried centroid"});
   }
   // The declared ranges (fields::CheckRanges), naming the field.
   bool IsValid(std::string* error) const;
@@ -66,6 +81,7 @@ struct StaleReport {
   std::size_t pairs = 0;         // verified pairs between `session` and earlier sessions
   std::size_t frames = 0;        // older frames in at least min_verified_pairs of them
   std::size_t nodes_in_view = 0; // their nodes in view often enough (not stuff)
+  std::size_t like_seen = 0;     // of which not re-observed, but something like them where they were
   std::size_t marked = 0;        // of which marked stale now
   std::size_t cleared = 0;       // marks removed (re-observed by `session`)
 };
@@ -76,7 +92,7 @@ struct StaleReport {
 // between an earlier frame and a frame of `session` take no part) and the
 // cross-session edges already in `map`. Keeps map.stale_nodes sorted by
 // node. Throws robohop::Error on invalid options (naming the field) or a
-// session out of range. O(E + pairs x nodes per frame + S log S).
+// session out of range. O(E + pairs x nodes per frame^2 x D + S log S).
 StaleReport MarkStale(TopologicalMap& map, std::uint32_t session, std::span<const FramePairLink> pairs,
                       const StaleOptions& options = {});
 

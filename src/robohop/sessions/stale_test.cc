@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "robohop/core/error.h"
 
 namespace robohop::sessions {
@@ -107,6 +109,47 @@ TEST(Stale, TooFewPairsOutOfViewOrStuffAreNotMarked) {
     MarkStale(map, 1, kPairs, o);
     ASSERT_EQ(map.stale_nodes.size(), 2u);
     EXPECT_EQ(map.stale_nodes[1].node, NodeId(3));
+  }
+}
+
+// An unchanged place: node 2 is not linked (its match fell below the link
+// threshold), but a node of the newer frames at its carried place looks
+// like it (h^0 similarity 0.9): nothing is marked. Only with the
+// re-observation check off (reobserved_similarity 1), or with the like node
+// elsewhere in the frame, is it marked.
+TEST(Stale, AnUnchangedPlaceWhoseNodeMatchedBelowTheLinkThresholdGivesNoMarks) {
+  auto with_like = [](float x_in_newer) {
+    TopologicalMap map;
+    AddFrame(map, 0, {20, 50, 80});  // nodes 0-2
+    AddFrame(map, 1, {30, 60, x_in_newer});  // nodes 3-5
+    AddFrame(map, 1, {30, 60, x_in_newer});  // nodes 6-8
+    Link(map, 0, 3), Link(map, 0, 6), Link(map, 1, 4), Link(map, 1, 7);
+    Finish(map, 2);
+    map.descriptors(2, 0) = 1.f;  // node 2 and its look-alikes 5 and 8
+    map.descriptors(5, 0) = 0.9f, map.descriptors(5, 1) = std::sqrt(1 - 0.81f);
+    map.descriptors(8, 0) = 0.9f, map.descriptors(8, 1) = std::sqrt(1 - 0.81f);
+    return map;
+  };
+  const std::vector<FramePairLink> pairs = {Pair(0, 1), Pair(0, 2)};
+  {
+    TopologicalMap map = with_like(90);  // node 2 (x 80) is carried to x 90: the look-alike is there
+    const StaleReport r = MarkStale(map, 1, pairs, StaleOptions{});
+    EXPECT_EQ(r.nodes_in_view, 3u);
+    EXPECT_EQ(r.marked, 0u);
+    EXPECT_EQ(r.like_seen, 1u);
+    EXPECT_TRUE(map.stale_nodes.empty());
+  }
+  {
+    TopologicalMap map = with_like(90);
+    StaleOptions off;
+    off.reobserved_similarity = 1;
+    EXPECT_EQ(MarkStale(map, 1, pairs, off).marked, 1u);
+    ASSERT_EQ(map.stale_nodes.size(), 1u);
+    EXPECT_EQ(map.stale_nodes[0].node, NodeId(2));
+  }
+  {
+    TopologicalMap map = with_like(5);  // the look-alike stands far from node 2's place (0.85 half widths off)
+    EXPECT_EQ(MarkStale(map, 1, pairs, StaleOptions{}).marked, 1u);
   }
 }
 
