@@ -521,11 +521,11 @@ TEST(OptionsFrontEnds, EveryDeclaredFieldIsReachableByItsName) {
   // set each field, and each command's --help lists every one.
   EXPECT_EQ(ExpectEveryFieldSetByItsFlag<navigation::NavigatorOptions>(
                 "controller flags", [](CLI::App& app, navigation::NavigatorOptions& o) { AddNavigatorFlags(app, o); }),
-            18 + 17 + 4);
+            20 + 17 + 4);
   EXPECT_EQ(ExpectEveryFieldSetByItsFlag<navigation::NavigationMapOptions>(
                 "navigation map flags",
                 [](CLI::App& app, navigation::NavigationMapOptions& o) { AddNavigationMapFlags(app, o); }),
-            5);
+            7);
   for (const std::string command : {"navigate", "eval navigation", "eval yaw"}) {
     std::string help;
     RunNavBinary(command + " --help", &help);
@@ -751,7 +751,7 @@ TEST(OptionsFrontEnds, EveryDeclaredFieldIsReachableByItsName) {
     EXPECT_EQ(FieldText(o, name), value) << "--controller " << name << "=" << value;
     EXPECT_NE(FieldText(o, name), FieldText(navigation::NavigatorOptions{}, name)) << name << ": value is the default";
   });
-  EXPECT_EQ(fields_seen, 18 + 17 + 4);  // continuous, discrete, navigator's own (count them when adding)
+  EXPECT_EQ(fields_seen, 20 + 17 + 4);  // continuous, discrete, navigator's own (count them when adding)
   // Navigation map options: the flags, --kebab-name, of every command that
   // makes a navigation map (what `robohop options` says sets them).
   for (const std::string command : {"navigate", "eval navigation", "eval yaw"}) {

@@ -41,6 +41,70 @@ ContinuousController::ContinuousController(const TopologicalMap& map, const Matr
   }
   if (options_.goal_align_min_matches > 0 && options_.goal_align_frame_hops >= 0)
     frame_neighbours_ = FrameNeighbours(map_);
+  if (options_.session_links && map_.NumSessions() > 1) {
+    linked_frames_.resize(map_.NumFrames());
+    for (const Edge& e : map_.edges) {
+      if (e.type != EdgeType::kCrossSession || e.source.value >= map_.NumNodes() || e.target.value >= map_.NumNodes())
+        continue;
+      const std::uint32_t a = map_.nodes[e.source.value].frame.value, b = map_.nodes[e.target.value].frame.value;
+      linked_frames_[a].push_back(b);
+      linked_frames_[b].push_back(a);
+    }
+    for (auto& l : linked_frames_) {
+      std::sort(l.begin(), l.end());
+      l.erase(std::unique(l.begin(), l.end()), l.end());
+    }
+  }
+}
+
+std::pair<std::size_t, std::size_t> ContinuousController::SessionNodeRange(FrameId frame, long radius) const {
+  const auto [first, end] = map_.SessionFrames(map_.frames[frame.value].session);
+  const long f = static_cast<long>(frame.value);
+  return NodeRange(std::max(f - radius, static_cast<long>(first.value)),
+                   std::min(f + radius, static_cast<long>(end.value) - 1));
+}
+
+std::optional<FrameId> ContinuousController::PreferNewer(const Matrix& rows, std::optional<FrameId> best) const {
+  if (!best || linked_frames_.empty() || rows.rows() == 0) return best;
+  // A frame's support: the observed segments matching one of its nodes
+  // (not only their best node in the window: where two sessions saw one
+  // place, a segment's best node is either session's).
+  auto support = [&](std::uint32_t frame) {
+    const auto [first, last] = map_.FrameNodes(FrameId(frame));
+    if (last.value <= first.value) return 0;
+    const Matrix sims = rows * descriptors_.middleRows(first.value, last.value - first.value).transpose();
+    int n = 0;
+    for (Eigen::Index q = 0; q < sims.rows(); ++q) n += sims.row(q).maxCoeff() >= options_.match_threshold ? 1 : 0;
+    return n;
+  };
+  // Candidates: the frames of newer sessions linked to the voted frame's
+  // submap (another traversal of the place, not another place).
+  const std::uint32_t voted_session = map_.frames[best->value].session;
+  std::vector<std::uint32_t> near;
+  const auto [first, end] = map_.SessionFrames(voted_session);
+  const long f = static_cast<long>(best->value), r = options_.submap_radius;
+  for (long g = std::max(f - r, static_cast<long>(first.value)); g <= std::min(f + r, static_cast<long>(end.value) - 1);
+       ++g)
+    for (const std::uint32_t l : linked_frames_[g])
+      if (map_.frames[l].session > voted_session) near.push_back(l);
+  std::sort(near.begin(), near.end());
+  near.erase(std::unique(near.begin(), near.end()), near.end());
+  if (near.empty()) return best;
+  const int best_support = support(best->value);
+  std::optional<FrameId> out = best;
+  std::uint32_t session = voted_session;
+  int out_support = 0;
+  for (const std::uint32_t g : near) {
+    const int n = support(g);
+    if (n == 0 || n < options_.newer_session_votes * best_support) continue;
+    const std::uint32_t s = map_.frames[g].session;
+    if (s > session || (s == session && n > out_support)) {
+      session = s;
+      out = FrameId(g);
+      out_support = n;
+    }
+  }
+  return out;
 }
 
 std::pair<std::size_t, std::size_t> ContinuousController::NodeRange(long a, long b) const {
@@ -60,29 +124,55 @@ Command ContinuousController::Step(const Observation& obs) {
     return cmd;
   }
   const Matrix& rows = obs.MatchRows();
-  const long frames = static_cast<long>(map_.NumFrames());
-  // 1. Localize by voting (whole map, or near the previous frame).
-  auto [lo, hi] = (localized_ && options_.track_radius > 0)
-                      ? NodeRange(static_cast<long>(localized_->value) - options_.track_radius,
-                                  static_cast<long>(localized_->value) + options_.track_radius)
-                      : std::pair<std::size_t, std::size_t>{0, map_.NumNodes()};
-  if (rows.rows() > 0 && hi > lo) {
-    const Matrix sims = rows * descriptors_.middleRows(lo, hi - lo).transpose();
-    std::vector<NodeMatch> votes;
-    for (Eigen::Index q = 0; q < sims.rows(); ++q) {
-      Eigen::Index j = 0;
-      const float s = sims.row(q).maxCoeff(&j);
-      if (s < options_.match_threshold) continue;
-      const NodeId node(static_cast<std::uint32_t>(lo + j));
-      votes.push_back({static_cast<std::uint32_t>(q), node, map_.nodes[node.value].frame, s});
+  // 1. Localize by voting (whole map, or near the previous frame in its
+  // session, and with session_links the frames of other sessions linked to
+  // those).
+  std::vector<std::pair<std::size_t, std::size_t>> ranges;  // node ranges [lo, hi)
+  if (localized_ && options_.track_radius > 0) {
+    ranges.push_back(SessionNodeRange(*localized_, options_.track_radius));
+    if (!linked_frames_.empty()) {
+      const auto [first, end] = map_.SessionFrames(map_.frames[localized_->value].session);
+      const long f = static_cast<long>(localized_->value);
+      std::vector<std::uint32_t> linked;
+      for (long g = std::max(f - options_.track_radius, static_cast<long>(first.value));
+           g <= std::min(f + options_.track_radius, static_cast<long>(end.value) - 1); ++g)
+        linked.insert(linked.end(), linked_frames_[g].begin(), linked_frames_[g].end());
+      std::sort(linked.begin(), linked.end());
+      linked.erase(std::unique(linked.begin(), linked.end()), linked.end());
+      for (std::size_t i = 0; i < linked.size();) {  // runs of consecutive frames, one range each
+        std::size_t j = i + 1;
+        while (j < linked.size() && linked[j] == linked[j - 1] + 1) ++j;
+        ranges.push_back(NodeRange(linked[i], linked[j - 1]));
+        i = j;
+      }
     }
-    if (const auto best = VoteFrame(votes)) localized_ = best;
+  } else {
+    ranges.push_back({0, map_.NumNodes()});
+  }
+  if (rows.rows() > 0) {
+    std::vector<float> best(static_cast<std::size_t>(rows.rows()), -2.f);
+    std::vector<std::size_t> best_node(best.size(), 0);
+    for (const auto& [lo, hi] : ranges) {
+      if (hi <= lo) continue;
+      const Matrix sims = rows * descriptors_.middleRows(lo, hi - lo).transpose();
+      for (Eigen::Index q = 0; q < sims.rows(); ++q) {
+        Eigen::Index j = 0;
+        const float s = sims.row(q).maxCoeff(&j);
+        if (s > best[q]) best[q] = s, best_node[q] = lo + j;
+      }
+    }
+    std::vector<NodeMatch> votes;
+    for (std::size_t q = 0; q < best.size(); ++q) {
+      if (best[q] < options_.match_threshold) continue;
+      const NodeId node(static_cast<std::uint32_t>(best_node[q]));
+      votes.push_back({static_cast<std::uint32_t>(q), node, map_.nodes[node.value].frame, best[q]});
+    }
+    if (const auto voted = PreferNewer(rows, VoteFrame(votes))) localized_ = voted;
   }
   cmd.localized_frame = localized_;
   // 2. Match against the submap.
   if (localized_ && rows.rows() > 0) {
-    const long f = static_cast<long>(localized_->value);
-    auto [a, b] = NodeRange(f - options_.submap_radius, std::min(frames - 1, f + options_.submap_radius));
+    auto [a, b] = SessionNodeRange(*localized_, options_.submap_radius);
     const Matrix sims = rows * descriptors_.middleRows(a, b - a).transpose();
     for (Eigen::Index q = 0; q < sims.rows(); ++q) {
       Eigen::Index j = 0;

@@ -84,6 +84,21 @@ struct ContinuousOptions {
   // Stall progress also counts track steps (off: the hop count alone; pure
   // rotation, where the robot never drives along a track).
   bool stall_counts_track_steps = true;
+  // Multi-session maps (issue 26; a map of one session localizes and
+  // matches the same either way). The tracking window and the submap keep
+  // to the localized frame's session (frame ids are contiguous per
+  // session: the window of a session's last frame does not run into the
+  // next session's first). With `session_links`, the tracking window also
+  // holds the frames of the other sessions joined to its frames by
+  // cross-session edges, so the robot can move on to another traversal of
+  // the place; and a frame of a newer session, linked to the voted frame's
+  // submap, that at least `newer_session_votes` as many of the observed
+  // segments match (one of its nodes above match_threshold) as the voted
+  // frame is taken instead (the newest such session's best): where two
+  // traversals saw the place, the newer shows it as it is now. Chosen in the simulator on seeds 101+
+  // (docs/navigation.md, "Change").
+  bool session_links = true;
+  double newer_session_votes = 0.5;  // [0, 1]
 
   // Each field once (core/fields.h): the names, ranges and docs every front
   // end derives (IsValid, JSON, --controller, Python, ROS).
@@ -119,6 +134,12 @@ struct ContinuousOptions {
                     .doc = "turn in place after this many MOVE frames without progress (0 = off)"});
     v(stall_counts_track_steps, {.name = "stall_counts_track_steps",
                                  .doc = "stall progress also counts track steps (off: hops alone)"});
+    v(session_links, {.name = "session_links",
+                      .doc = "multi-session maps: the tracking window also holds the other sessions' frames "
+                             "linked to it by cross-session edges"});
+    v(newer_session_votes, {.name = "newer_session_votes", .range = In(0, 1), .unit = "of the votes",
+                            .doc = "multi-session maps, with session_links: localize in a newer session's linked "
+                                   "frame that this fraction of the segments matching the voted frame match"});
   }
   bool IsValid(std::string* error) const;
 };
@@ -144,6 +165,13 @@ class ContinuousController {
   Command& MoveTowards(double offset, Command& cmd);
   // Node id range [first, last) of frames [a, b] clamped to the map.
   std::pair<std::size_t, std::size_t> NodeRange(long a, long b) const;
+  // Node id range [first, last) of the frames within `radius` of `frame`
+  // in its session.
+  std::pair<std::size_t, std::size_t> SessionNodeRange(FrameId frame, long radius) const;
+  // Multi-session maps with session_links: the voted frame, or the frame
+  // of the newest session linked to its submap that at least
+  // newer_session_votes as many of the observed segments (`rows`) match.
+  std::optional<FrameId> PreferNewer(const Matrix& rows, std::optional<FrameId> best) const;
 
   const TopologicalMap& map_;
   const Matrix& descriptors_;
@@ -169,6 +197,9 @@ class ContinuousController {
   std::vector<double> view_correction_;  // ... with goal_align_views: per node, NaN when not a view
   const std::vector<bool>* align_exclude_ = nullptr;
   std::vector<std::vector<std::uint32_t>> frame_neighbours_;  // ... and goal_align_frame_hops >= 0
+  // Multi-session maps with session_links: per frame, the frames of other
+  // sessions joined to it by a cross-session edge (sorted; empty else).
+  std::vector<std::vector<std::uint32_t>> linked_frames_;
 };
 
 }  // namespace robohop::navigation

@@ -291,6 +291,54 @@ TEST(ContinuousController, LocalizesToTheVotedFrameAndItsSubmap) {
   EXPECT_EQ(cmd.state, ControlState::kSearch);
 }
 
+// Issue 26: two sessions of one 6-frame route, frame f of session 0 and
+// frame 6 + f of session 1 seeing one place (node class f), but the place
+// of frames 4 and 5 changed (session 1's frames 10, 11: classes 6, 7);
+// cross-session edges join frames f and 6 + f for f < 4. The tracking
+// window keeps to the localized frame's session (frame 5's window does not
+// run into frame 6, session 1's first, another place); with session_links
+// it also holds the other session's frames linked to it, and where both
+// sessions saw the place the newer one's frame is taken.
+TEST(ContinuousController, TracksWithinItsSessionAndMovesOnToTheNewerOne) {
+  TopologicalMap map = ChainMap(12, 1);
+  std::vector<int> ids = {0, 1, 2, 3, 4, 5, 0, 1, 2, 3, 6, 7};
+  for (int f = 6; f < 12; ++f) map.frames[f].session = 1;
+  map.descriptors = OneHot(ids);
+  map.sessions = {Session{.id = NewSessionId()}, Session{.id = NewSessionId()}};
+  for (std::uint32_t f = 0; f < 4; ++f) map.edges.push_back(MakeEdge(NodeId(f), NodeId(6 + f), EdgeType::kCrossSession, 1.f, 4));
+  ASSERT_NO_THROW(map.Validate());
+  const GoalDistances d(std::vector<int>(12, 1));
+  ContinuousOptions opt;
+  opt.submap_radius = 1;
+  opt.track_radius = 2;
+  for (const bool links : {false, true}) {
+    SCOPED_TRACE(links ? "session_links" : "no session_links");
+    opt.session_links = links;
+    ContinuousController c(map, map.descriptors, d, opt);
+    Command cmd = c.Step(Obs({{Seg(50, 100), 5}}));  // only frame 5 shows class 5
+    ASSERT_TRUE(cmd.localized_frame);
+    EXPECT_EQ(cmd.localized_frame->value, 5u);
+    cmd = c.Step(Obs({{Seg(50, 100), 0}}));  // class 0: frames 0 and 6, both outside frame 5's window
+    EXPECT_EQ(cmd.localized_frame->value, 5u);
+    EXPECT_TRUE(cmd.matches.empty());
+    cmd = c.Step(Obs({{Seg(40, 100), 3}, {Seg(60, 100), 4}}));  // frame 3 (and 9, linked to it), frame 4
+    ASSERT_TRUE(cmd.localized_frame);
+    if (links) {
+      EXPECT_EQ(cmd.localized_frame->value, 9u);  // session 1's view of frame 3's place
+    } else {
+      EXPECT_TRUE(cmd.localized_frame->value == 3u || cmd.localized_frame->value == 4u) << cmd.localized_frame->value;
+    }
+  }
+  // A single-session map localizes as before: frame 5's window runs on to frame 6.
+  TopologicalMap one = map;
+  for (Frame& f : one.frames) f.session = 0;
+  one.sessions.clear();
+  one.edges.clear();
+  ContinuousController c(one, one.descriptors, d, opt);
+  c.Step(Obs({{Seg(50, 100), 5}}));
+  EXPECT_EQ(c.Step(Obs({{Seg(50, 100), 0}})).localized_frame->value, 6u);
+}
+
 // Hops flat at 2 along a track whose nodes 0..3 are 3..0 inter-image
 // edges from its hop: advancing along it is progress only through the
 // track steps; without them (or standing still) the stall turn comes.

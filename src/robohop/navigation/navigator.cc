@@ -47,6 +47,46 @@ MapBuildOptions BuildOptionsOf(const TopologicalMap& map, const std::optional<Ma
   return robohop::BuildOptionsOf(map);
 }
 
+// Drops from `graph` (the planning graph of `map`) the cross-session edges
+// whose pair rests on fewer than `min_inliers` matches and, with
+// support > 0, those whose frame pair (fa, fb) has no other linked frame
+// pair (fa', fb') with |fa' - fa| <= support and |fb' - fb| <= support among
+// the edges kept by the first rule. O(E log E + pairs x (2 support + 1)^2 log).
+void KeepSupportedCrossSessionEdges(const TopologicalMap& map, TopologicalMap* graph, int min_inliers, int support) {
+  auto frame_of = [&](NodeId n) { return map.nodes[n.value].frame.value; };
+  auto pair_of = [&](const Edge& e) {
+    const std::uint32_t a = frame_of(e.source), b = frame_of(e.target);
+    return std::make_pair(std::min(a, b), std::max(a, b));
+  };
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
+  for (const Edge& e : graph->edges)
+    if (e.type == EdgeType::kCrossSession && e.inliers >= static_cast<std::uint32_t>(min_inliers))
+      pairs.push_back(pair_of(e));
+  std::sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  auto supported = [&](std::pair<std::uint32_t, std::uint32_t> p) {
+    if (support <= 0) return true;
+    for (long da = -support; da <= support; ++da)
+      for (long db = -support; db <= support; ++db) {
+        if (da == 0 && db == 0) continue;
+        const long a = static_cast<long>(p.first) + da, b = static_cast<long>(p.second) + db;
+        if (a < 0 || b < 0) continue;
+        if (std::binary_search(pairs.begin(), pairs.end(),
+                               std::make_pair(static_cast<std::uint32_t>(a), static_cast<std::uint32_t>(b))))
+          return true;
+      }
+    return false;
+  };
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> kept;
+  for (const auto& p : pairs)
+    if (supported(p)) kept.push_back(p);
+  std::erase_if(graph->edges, [&](const Edge& e) {
+    return e.type == EdgeType::kCrossSession &&
+           (e.inliers < static_cast<std::uint32_t>(min_inliers) ||
+            !std::binary_search(kept.begin(), kept.end(), pair_of(e)));
+  });
+}
+
 }  // namespace
 
 std::shared_ptr<const NavigationMap> NavigationMap::Create(std::shared_ptr<const TopologicalMap> map,
@@ -60,7 +100,7 @@ std::shared_ptr<const NavigationMap> NavigationMap::Create(std::shared_ptr<const
   Matrix node_h = Localizer(*map, loc).MapDescriptors();
   const std::vector<bool> stuff = FlagLargeSegments(*map, options.stuff_area_fraction, options.stuff_width_fraction);
   auto out = Create(std::move(map), std::move(node_h), stuff, options.layers, build, options.retriangulate,
-                    options.drop_stale);
+                    options.drop_stale, options.cross_session_min_inliers, options.cross_session_support);
   std::const_pointer_cast<NavigationMap>(out)->options_ = options;  // made here, not yet shared
   return out;
 }
@@ -68,13 +108,16 @@ std::shared_ptr<const NavigationMap> NavigationMap::Create(std::shared_ptr<const
 std::shared_ptr<const NavigationMap> NavigationMap::Create(std::shared_ptr<const TopologicalMap> map,
                                                            Matrix node_descriptors, const std::vector<bool>& stuff,
                                                            int layers, const std::optional<MapBuildOptions>& build,
-                                                           bool retriangulate, bool drop_stale) {
+                                                           bool retriangulate, bool drop_stale,
+                                                           int cross_session_min_inliers, int cross_session_support) {
   Require(map != nullptr, "navigation map: no map");
   Require(map->NumNodes() > 0, "navigation map: the map has no nodes");
   Require(static_cast<std::size_t>(node_descriptors.rows()) == map->NumNodes(),
           "navigation map: node descriptor rows != map nodes");
-  NavigationMapOptions declared;  // the declared range of layers (Describe)
+  NavigationMapOptions declared;  // the declared ranges of layers and the cross-session filters (Describe)
   declared.layers = layers;
+  declared.cross_session_min_inliers = cross_session_min_inliers;
+  declared.cross_session_support = cross_session_support;
   RequireValid(declared, "navigation map");
   std::shared_ptr<NavigationMap> out(new NavigationMap());
   out->build_ = BuildOptionsOf(*map, build);
@@ -87,6 +130,8 @@ std::shared_ptr<const NavigationMap> NavigationMap::Create(std::shared_ptr<const
       if (m.node.value < left_out.size()) left_out[m.node.value] = out->dropped_stale_[m.node.value] = true;
   out->graph_ = PlanningGraphWithout(*map, left_out,
                                      retriangulate && out->build_.graph.intra_mode == IntraMode::kDelaunay);
+  if (cross_session_min_inliers > 0 || cross_session_support > 0)
+    KeepSupportedCrossSessionEdges(*map, &out->graph_, cross_session_min_inliers, cross_session_support);
   out->planner_ = std::make_unique<Planner>(out->graph_, PlanMode::kIntraDt);
   out->layers_ = layers;
   out->map_ = std::move(map);

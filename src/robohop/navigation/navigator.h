@@ -101,6 +101,19 @@ struct NavigationMapOptions {
   // in the simulator on seeds 101+ (eval navigation --change,
   // docs/navigation.md).
   bool drop_stale = true;
+  // Multi-session maps: the cross-session edges the planning graph keeps
+  // (they cost 0, so one false edge shortcuts every path length through
+  // it): those whose frame pair rests on at least `cross_session_min_inliers`
+  // verified matches (Edge::inliers), and with `cross_session_support` > 0
+  // only those whose frame pair has a neighbour: another linked frame pair
+  // within that many frames in both sessions (traversals of one place link
+  // runs of frames; a false pair stands alone). 0, 0: every edge. A
+  // support of 1 chosen in the simulator on seeds 101-109 (false links
+  // between frames > 1.5 m apart: 116 -> 69 and 185 -> 44 on seeds 101,
+  // 102, true ones kept; docs/navigation.md, "Change"); a map of one
+  // session has no cross-session edges, so it plans the same either way.
+  int cross_session_min_inliers = 0;
+  int cross_session_support = 1;
 
   // Each field once (core/fields.h): CLI flags --layers,
   // --stuff-area-fraction, ...; Python NavigationMap(...) keywords; ROS
@@ -116,6 +129,13 @@ struct NavigationMapOptions {
                       .doc = "planning graph: triangulate each frame's non-stuff nodes anew (else drop stuff's edges)"});
     v(drop_stale, {.name = "drop_stale",
                    .doc = "planning graph: leave out the nodes a newer session marked stale (multi-session maps)"});
+    v(cross_session_min_inliers, {.name = "cross_session_min_inliers", .range = fields::In(0, 100000),
+                                  .unit = "matches",
+                                  .doc = "planning graph: keep the cross-session edges whose frame pair rests on at "
+                                         "least this many verified matches"});
+    v(cross_session_support, {.name = "cross_session_support", .range = fields::In(0, 1000), .unit = "frames",
+                              .doc = "planning graph: keep a cross-session edge only when another linked frame pair "
+                                     "lies within this many frames in both sessions (0: off)"});
   }
   bool IsValid(std::string* error) const;
 };
@@ -131,12 +151,16 @@ class NavigationMap {
                                                      const std::optional<MapBuildOptions>& build = {});
   // With the caller's node descriptors (NumNodes rows, normalized) and stuff
   // flags (one per node; e.g. ground-truth instances).
-  // `retriangulate` and `drop_stale` as NavigationMapOptions'.
+  // `retriangulate`, `drop_stale` and `cross_session_*` as NavigationMapOptions'.
   static std::shared_ptr<const NavigationMap> Create(std::shared_ptr<const TopologicalMap> map,
                                                      Matrix node_descriptors, const std::vector<bool>& stuff,
                                                      int layers, const std::optional<MapBuildOptions>& build = {},
                                                      bool retriangulate = NavigationMapOptions{}.retriangulate,
-                                                     bool drop_stale = NavigationMapOptions{}.drop_stale);
+                                                     bool drop_stale = NavigationMapOptions{}.drop_stale,
+                                                     int cross_session_min_inliers =
+                                                         NavigationMapOptions{}.cross_session_min_inliers,
+                                                     int cross_session_support =
+                                                         NavigationMapOptions{}.cross_session_support);
 
   const TopologicalMap& map() const { return *map_; }
   const std::shared_ptr<const TopologicalMap>& shared_map() const { return map_; }

@@ -215,6 +215,71 @@ TEST(Navigator, StaleNodesLeaveThePlanningGraphWithDropStale) {
             kept->planning_graph().edges.size());
 }
 
+// Issue 26: two sessions of one 8-frame chain (frame f of session 0 is
+// frame 8 + f of session 1). The planning graph keeps the cross-session
+// edges whose pair rests on cross_session_min_inliers matches and, with
+// cross_session_support, whose frame pair has a linked neighbour pair: a
+// run of true links stays, a false link standing alone goes.
+TEST(NavigationMap, CrossSessionEdgesKeptByInliersAndSupport) {
+  auto two = std::make_shared<TopologicalMap>(*Chain(8, true));
+  const TopologicalMap b = *Chain(8, true);
+  const auto frames = static_cast<std::uint32_t>(two->NumFrames()), nodes = static_cast<std::uint32_t>(two->NumNodes());
+  for (Frame f : b.frames) {
+    f.id = FrameId(f.id.value + frames);
+    f.session = 1;
+    two->frames.push_back(f);
+  }
+  for (Node n : b.nodes) {
+    n.id = NodeId(n.id.value + nodes);
+    n.frame = FrameId(n.frame.value + frames);
+    two->nodes.push_back(n);
+  }
+  two->segments.insert(two->segments.end(), b.segments.begin(), b.segments.end());
+  for (Edge e : b.edges) two->edges.push_back(MakeEdge(NodeId(e.source.value + nodes), NodeId(e.target.value + nodes), e.type, e.similarity));
+  Matrix d(two->descriptors.rows() + b.descriptors.rows(), two->descriptors.cols());
+  d << two->descriptors, b.descriptors;
+  two->descriptors = d;
+  two->sessions = {Session{.id = NewSessionId()}, Session{.id = NewSessionId()}};
+  auto cross = [&](std::uint32_t fa, std::uint32_t fb, std::uint32_t inliers) {
+    two->edges.push_back(MakeEdge(NodeId(2 * fa), NodeId(2 * fb), EdgeType::kCrossSession, 0.95f, inliers));
+  };
+  cross(0, 8, 8), cross(1, 9, 8), cross(2, 10, 8);  // a run of true links
+  cross(6, 8, 8);                                    // false, alone: frame 6 is not frame 0
+  cross(3, 11, 4);                                   // true, beside (2, 10), on few matches
+  ASSERT_NO_THROW(two->Validate());
+  auto kept = [&](int min_inliers, int support) {
+    NavigationMapOptions o;
+    o.layers = 0;
+    o.cross_session_min_inliers = min_inliers;
+    o.cross_session_support = support;
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> out;
+    for (const Edge& e : NavigationMap::Create(two, o)->planning_graph().edges)
+      if (e.type == EdgeType::kCrossSession)
+        out.push_back({two->nodes[e.source.value].frame.value, two->nodes[e.target.value].frame.value});
+    std::sort(out.begin(), out.end());
+    return out;
+  };
+  using P = std::vector<std::pair<std::uint32_t, std::uint32_t>>;
+  EXPECT_EQ(kept(0, 0), (P{{0, 8}, {1, 9}, {2, 10}, {3, 11}, {6, 8}}));
+  EXPECT_EQ(kept(6, 0), (P{{0, 8}, {1, 9}, {2, 10}, {6, 8}}));
+  EXPECT_EQ(kept(0, 1), (P{{0, 8}, {1, 9}, {2, 10}, {3, 11}}));
+  EXPECT_EQ(kept(6, 1), (P{{0, 8}, {1, 9}, {2, 10}}));
+  // The false link shortcut frame 6 to the goal's frame; without it the path is the chain's.
+  NavigationMapOptions o;
+  o.layers = 0;
+  EXPECT_EQ(o.cross_session_support, 1);  // the default
+  o.cross_session_support = 0;
+  Navigator all(NavigationMap::Create(two, o));
+  all.SetGoal({NodeId(16)});  // session 1's frame 8: session 0's frame 0
+  o.cross_session_support = 1;
+  Navigator supported(NavigationMap::Create(two, o));
+  supported.SetGoal({NodeId(16)});
+  EXPECT_LT(all.goal_distances()->At(NodeId(13)), supported.goal_distances()->At(NodeId(13)));
+  // The declared ranges, naming the field.
+  o.cross_session_support = -1;
+  EXPECT_NE(ErrorOf([&] { NavigationMap::Create(two, o); }).find("cross_session_support"), std::string::npos);
+}
+
 // Issue 24.13: descriptors of another dimension than the map's nodes' and
 // segments in a frame of another aspect are refused before any product,
 // naming both dimensions / sizes; in both modes, with or without a goal.
