@@ -81,6 +81,11 @@ Json ResultJson(const EvalNavigationReport& report) {
       merges.push_back({{"seed", m.seed}, {"first_frames", m.first_frames}, {"second_frames", m.second_frames},
                         {"first_nodes", m.first_nodes}, {"second_nodes", m.second_nodes},
                         {"cross_session_edges", m.cross_session_edges}, {"stale_nodes", m.stale_nodes},
+                        {"cross_session_edges_same_object", m.cross_session_edges_same_object},
+                        {"cross_session_edges_far", m.cross_session_edges_far},
+                        {"planning_cross_session_edges", m.planning_cross_session_edges},
+                        {"planning_cross_session_edges_far", m.planning_cross_session_edges_far},
+                        {"stale_nodes_changed", m.stale_nodes_changed}, {"changed_nodes", m.changed_nodes},
                         {"changes", std::move(changes)}});
     }
     out["merges"] = std::move(merges);
@@ -129,6 +134,7 @@ Json ResultJson(const EvalNavigationReport& report) {
                     {"camera", {{"width", o.camera.width}, {"height", o.camera.height}, {"hfov_deg", o.camera.hfov_deg}}},
                     {"robot", {{"radius", o.robot.radius}, {"dt", o.robot.dt}, {"max_v", o.robot.max_v},
                                {"max_omega", o.robot.max_omega}}}};
+  if (o.change > 0) out["options"]["merge"] = fields::ToJson(o.merge);  // how the sessions were merged
   AddNavigationOptions(out["options"], &o.navigation_map, o.navigator);
   AddNavigationOptions(out["options"], nullptr, o.navigator_ground_truth, "_ground_truth");
   return out;
@@ -147,10 +153,12 @@ std::string FormatEvalNavigation(const EvalNavigationReport& report) {
                      maps ? fmt::format(" {:<6}", fields::NameOf(g.map)) : "", g.episodes, g.success_rate, g.spl,
                      g.soft_spl, g.collisions, g.steps);
   for (const NavigationSeedMerge& m : r.merges)
-    s += fmt::format("seed {}: {} objects changed; first session {} frames, second {}; {} cross-session edges, "
-                     "{} stale nodes\n",
+    s += fmt::format("seed {}: {} objects changed; first session {} frames, second {}; {} cross-session edges "
+                     "({} on one object, {} between frames > 1.5 m apart; planning keeps {}, {} of them far), "
+                     "{} stale nodes ({} on a changed object, of {} such nodes)\n",
                      m.seed, m.changes.size(), m.first_frames, m.second_frames, m.cross_session_edges,
-                     m.stale_nodes);
+                     m.cross_session_edges_same_object, m.cross_session_edges_far, m.planning_cross_session_edges,
+                     m.planning_cross_session_edges_far, m.stale_nodes, m.stale_nodes_changed, m.changed_nodes);
   s += fmt::format("all: SR {:.3f}, SPL {:.3f}, soft SPL {:.3f} over {} episodes in {:.1f} s ({:.1f} ms/step)\n",
                    r.success_rate, r.spl, r.soft_spl, r.episodes.size(), r.seconds, 1e3 * r.seconds_per_step);
   if (!r.shard.empty())
@@ -333,6 +341,10 @@ std::vector<NestedAction> AddEvalNavigationKinds(CLI::App& eval, bool& json) {
                      {"discrete.done_area_ratio", "--done-area-ratio"},
                      {"discrete.hop_area_ratio", "--hop-area-ratio"}});
   AddNavigationMapFlags(*n, c->eval.navigation_map);  // --layers, --stuff-*-fraction, --retriangulate
+  // With --change, how the two sessions are merged (robohop merge's
+  // --link-* and the --stale-* fields); the seeds run in parallel, so each
+  // links on one thread.
+  AddDeclaredFlags(*n, c->eval.merge, {.skip = {"require_connected", "link.threads"}});
   n->footer(std::string("The ground-truth setting takes these controller fields from the classical one (the flags "
                         "above): ") + JoinNames(kBothSettings) + "; --controller sets the classical setting's alone.");
   // The simulated robot, from its declarations: the camera's --width (also

@@ -199,6 +199,7 @@ NavigationEvalResult EvaluateNavigation(const NavigationEvalOptions& o) {
       m.cross_session_edges = w->classical_merged->map().CountEdges(EdgeType::kCrossSession);
       m.stale_nodes = w->classical_merged->map().stale_nodes.size();
       m.changes = w->world.changes();
+      internal::CheckMerge(*w, o, &m);
       r.merges.push_back(std::move(m));
     }
   r.episodes.resize(jobs.size());

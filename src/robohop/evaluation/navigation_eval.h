@@ -233,6 +233,23 @@ struct NavigationSeedMerge {
   std::size_t cross_session_edges = 0;
   std::size_t stale_nodes = 0;  // first-session nodes marked stale
   std::vector<simulation::ObjectChange> changes;  // what the change did to the world
+  // Checked against the simulator's instance images (a node's object: the
+  // instance most of its mask covers in its frame) and the teach poses:
+  // cross-session edges joining one object (kept or moved) seen in both
+  // sessions, of cross_session_edges;
+  std::size_t cross_session_edges_same_object = 0;
+  // cross-session edges between frames whose teach poses lie more than
+  // 1.5 m apart (another place: a false link, or a moved object's);
+  std::size_t cross_session_edges_far = 0;
+  // the cross-session edges the planning graph keeps (navigation_map's
+  // cross_session_* filters), and of those, between frames > 1.5 m apart;
+  std::size_t planning_cross_session_edges = 0;
+  std::size_t planning_cross_session_edges_far = 0;
+  // stale nodes on an object the change moved, removed or replaced, of
+  // stale_nodes; and the first session's nodes on such objects that are not
+  // stuff (navigation_map.stuff_area_fraction): what a perfect marking would mark.
+  std::size_t stale_nodes_changed = 0;
+  std::size_t changed_nodes = 0;
 };
 
 struct NavigationEvalResult {

@@ -208,6 +208,72 @@ std::vector<NodeId> GoalNodesOf(const std::vector<cv::Mat>& ids, const Topologic
   return nodes;
 }
 
+std::vector<int> NodeInstances(const TopologicalMap& map, std::uint32_t first_frame, const std::vector<cv::Mat>& ids) {
+  std::vector<int> out(map.NumNodes(), 0);
+  std::map<int, std::int64_t> counts;
+  for (std::size_t f = 0; f < ids.size() && first_frame + f < map.NumFrames(); ++f) {
+    const cv::Mat& image = ids[f];  // CV_32S
+    const auto [first, last] = map.FrameNodes(FrameId(first_frame + static_cast<std::uint32_t>(f)));
+    for (std::uint32_t n = first.value; n < last.value; ++n) {
+      const RleMask& rle = map.segments[n].mask;
+      if (rle.height != image.rows || rle.width != image.cols) continue;
+      counts.clear();
+      // Column-major runs, zeros first: odd runs are inside.
+      std::int64_t at = 0;
+      const std::int64_t total = static_cast<std::int64_t>(image.rows) * image.cols;
+      for (std::size_t r = 0; r < rle.counts.size() && at < total; ++r) {
+        const std::int64_t end = std::min(total, at + static_cast<std::int64_t>(rle.counts[r]));
+        if (r % 2 == 1)
+          for (std::int64_t k = at; k < end; ++k)
+            ++counts[image.at<int>(static_cast<int>(k % image.rows), static_cast<int>(k / image.rows))];
+        at = end;
+      }
+      std::int64_t best = 0;
+      for (const auto& [id, c] : counts)
+        if (c > best) best = c, out[n] = id;
+    }
+  }
+  return out;
+}
+
+void CheckMerge(const SeedWorld& w, const NavigationEvalOptions& o, NavigationSeedMerge* m) {
+  if (!w.classical_merged) return;
+  const TopologicalMap& map = w.classical_merged->map();
+  const std::uint32_t second = static_cast<std::uint32_t>(w.first_ids.size());
+  std::vector<int> instance = NodeInstances(map, 0, w.first_ids);
+  const std::vector<int> later = NodeInstances(map, second, w.teach_ids);
+  for (std::size_t n = map.SessionNodes(1).first.value; n < map.NumNodes(); ++n) instance[n] = later[n];
+  auto pose_of = [&](NodeId n) {
+    const std::uint32_t f = map.nodes[n.value].frame.value;
+    return f < second ? w.first_teach.poses[f] : w.teach.poses[f - second];
+  };
+  auto far = [&](const Edge& e) {
+    const simulation::Pose2D a = pose_of(e.source), b = pose_of(e.target);
+    return std::hypot(a.x - b.x, a.y - b.y) > 1.5;
+  };
+  for (const Edge& e : map.edges) {
+    if (e.type != EdgeType::kCrossSession) continue;
+    m->cross_session_edges_far += far(e) ? 1 : 0;
+    if (instance[e.source.value] != 0 && instance[e.source.value] == instance[e.target.value])
+      ++m->cross_session_edges_same_object;
+  }
+  for (const Edge& e : w.classical_merged->planning_graph().edges) {
+    if (e.type != EdgeType::kCrossSession) continue;
+    ++m->planning_cross_session_edges;
+    m->planning_cross_session_edges_far += far(e) ? 1 : 0;
+  }
+  std::vector<int> changed;
+  for (const simulation::ObjectChange& c : m->changes) changed.push_back(c.instance_id);
+  auto is_changed = [&](NodeId n) {
+    return std::find(changed.begin(), changed.end(), instance[n.value]) != changed.end();
+  };
+  for (const StaleNode& s : map.stale_nodes) m->stale_nodes_changed += is_changed(s.node) ? 1 : 0;
+  const std::vector<bool>& stuff = w.classical_merged->stuff();
+  for (std::uint32_t n = 0; n < map.SessionNodes(1).first.value; ++n)
+    if (!stuff[n] && is_changed(NodeId(n))) ++m->changed_nodes;
+  (void)o;
+}
+
 std::optional<std::uint32_t> FirstSessionGoalFrame(const SeedWorld& w, const GoalChoice& goal,
                                                    const NavigationEvalOptions& o) {
   const simulation::Pose2D& at = w.teach.poses[goal.frame];

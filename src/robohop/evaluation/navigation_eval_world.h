@@ -80,6 +80,15 @@ std::optional<std::uint32_t> FirstSessionGoalFrame(const SeedWorld& w, const Goa
 std::vector<NodeId> EpisodeGoalNodes(const SeedWorld& w, NavigationMapKind kind, const TopologicalMap& map,
                                      const GoalChoice& goal, const NavigationEvalOptions& options);
 
+// The instance most of each node's mask covers in its frame's instance
+// image (0: none), map frame first_frame + f being ids[f]. O(pixels of the
+// masks).
+std::vector<int> NodeInstances(const TopologicalMap& map, std::uint32_t first_frame, const std::vector<cv::Mat>& ids);
+// With a change: the merged map's cross-session edges and stale marks
+// checked against the instance images and the teach poses (the
+// NavigationSeedMerge counts after `changes`).
+void CheckMerge(const SeedWorld& w, const NavigationEvalOptions& options, NavigationSeedMerge* merge);
+
 // Teach pose index an episode of `split` starts from: 3 m (easy) or 5 m
 // (hard) of path before the goal frame, or 0 (full).
 std::size_t StartIndex(const simulation::TeachRun& teach, std::uint32_t goal_frame, NavigationSplit split);
