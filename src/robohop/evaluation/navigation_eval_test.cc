@@ -112,6 +112,17 @@ TEST(NavigationEval, ChangeRunsEachEpisodeWithTheFirstSecondAndMergedMaps) {
   const NavigationSeedMerge& m = r.merges[0];
   EXPECT_GT(m.cross_session_edges, 0u);
   EXPECT_FALSE(m.changes.empty());
+  // The checks against the instance images: most links join one object
+  // seen twice; the planning graph keeps a part of them; the marks and the
+  // changed objects' nodes are counted among the first session's.
+  EXPECT_GT(2 * m.cross_session_edges_same_object, m.cross_session_edges);
+  EXPECT_LE(m.cross_session_edges_far, m.cross_session_edges);
+  EXPECT_GT(m.planning_cross_session_edges, 0u);
+  EXPECT_LE(m.planning_cross_session_edges, m.cross_session_edges);
+  EXPECT_LE(m.planning_cross_session_edges_far, m.planning_cross_session_edges);
+  EXPECT_LE(m.stale_nodes_changed, m.stale_nodes);
+  EXPECT_GT(m.changed_nodes, 0u);
+  EXPECT_LT(m.changed_nodes, m.first_nodes);
   for (const NavigationEpisode& e : r.episodes) {
     EXPECT_EQ(e.goal_instance, r.episodes[0].goal_instance);  // one goal, three maps
     if (e.map == NavigationMapKind::kSecond) {
