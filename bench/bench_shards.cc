@@ -6,18 +6,23 @@
 // size, untimed. One iteration times, on the same files:
 //   load_s           LoadMap of every shard file (what any reader pays)
 //   check_load_s     LoadMap of every shard file's graph (no masks, no
-//                    vectors): the part of join_s that its checks take
-//   join_s           sessions::JoinShardFiles: the graph-only check of every
-//                    file, each loaded in full, joined, the boundary edges
+//                    vectors): what the graph-first checks would add (a
+//                    shard folder is joined without them, each file read
+//                    once; they run only when something is amiss)
+//   join_s           sessions::JoinShardFiles of the folder: each file
+//                    loaded in full, checked, joined, the boundary edges
 //                    computed (no file written)
 //   merge_command_s  cli::RunMerge with --shards (the join, then the joined
 //                    map written atomically)
 // and join_over_load, merge_command_over_load (the claim: join_over_load
-// <= 2), the nodes, boundary edges and peak memory added.
+// <= 2), the same in CPU time (load_cpu_s, join_cpu_s, join_over_load_cpu:
+// on a shared machine wall times count the waits for a core too), the
+// nodes, boundary edges and peak memory added.
 //
 //   build/bench/robohop_bench --benchmark_filter=BM_JoinShards
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -73,6 +78,14 @@ double Seconds(std::chrono::steady_clock::time_point a, std::chrono::steady_cloc
   return std::chrono::duration<double>(b - a).count();
 }
 
+// This process's CPU time (the phases are single-threaded): on a shared
+// machine wall times also count the waits for a core.
+double CpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 void BM_JoinShards(benchmark::State& state) {
   namespace mem = cli::internal;
   const int shards = static_cast<int>(state.range(0)), nodes = static_cast<int>(state.range(1));
@@ -90,15 +103,17 @@ void BM_JoinShards(benchmark::State& state) {
   const double rss_before = mem::CurrentRssBytes();
   const bool exact = mem::ResetPeakRss();
   const double peak_before = exact ? rss_before : mem::PeakRssBytes();
-  double load_s = 0, check_s = 0, join_s = 0, merge_s = 0;
+  double load_s = 0, check_s = 0, join_s = 0, merge_s = 0, load_cpu_s = 0, join_cpu_s = 0;
   sessions::ShardJoinReport report;
   for (auto _ : state) {
     using Clock = std::chrono::steady_clock;
+    const double c0 = CpuSeconds();
     const auto t0 = Clock::now();
     std::size_t loaded = 0;
     for (const std::string& f : files) loaded += LoadMap(f).NumNodes();
     benchmark::DoNotOptimize(loaded);
     const auto t1 = Clock::now();
+    load_cpu_s = CpuSeconds() - c0;
     MapParts graph;
     graph.masks = false;
     graph.vectors = false;
@@ -106,11 +121,13 @@ void BM_JoinShards(benchmark::State& state) {
     benchmark::DoNotOptimize(loaded);
     check_s = Seconds(t1, Clock::now());
     const auto t1b = Clock::now();
+    const double c1 = CpuSeconds();
     {
       const TopologicalMap joined = sessions::JoinShardFiles(files, &report);
       benchmark::DoNotOptimize(joined.NumNodes());
     }
     const auto t2 = Clock::now();
+    join_cpu_s = CpuSeconds() - c1;
     join_s = Seconds(t1b, t2);
     cli::RunMerge(c);
     const auto t3 = Clock::now();
@@ -125,6 +142,9 @@ void BM_JoinShards(benchmark::State& state) {
   state.counters["check_load_s"] = check_s;
   state.counters["merge_command_s"] = merge_s;
   state.counters["join_over_load"] = join_s / std::max(1e-9, load_s);
+  state.counters["load_cpu_s"] = load_cpu_s;
+  state.counters["join_cpu_s"] = join_cpu_s;
+  state.counters["join_over_load_cpu"] = join_cpu_s / std::max(1e-9, load_cpu_s);
   state.counters["merge_command_over_load"] = merge_s / std::max(1e-9, load_s);
   state.counters["peak_rss_bytes"] = grown;
   state.counters["peak_exact"] = exact ? 1 : 0;
@@ -133,7 +153,16 @@ void BM_JoinShards(benchmark::State& state) {
 
 // {shards, nodes in all, descriptor dimension}: the 1M nodes in 20
 // shards with 64- and 384-dimensional descriptors, and a 100k-node build.
-// RESULTS
+// RESULTS (2026-12-22, the shared 2-core development machine at a load
+// average of 6, so wall times include waits; CPU times of the process):
+//   100k x 64:  load 0.69 s (0.45 CPU), join 0.69 s (0.48 CPU): 1.00x wall, 1.06x CPU;
+//               merge --shards with its write 3.2 s
+//   1M x 64:    load 4.1 s (2.4 CPU), join 6.3 s (4.2 CPU): 1.53x wall, 1.74x CPU
+//               (an earlier run: 6.1 s vs 6.7 s, 1.09x); with the write 33.9 s
+//   1M x 384:   load 11.4 s (7.6 CPU), join 18.6 s (12.0 CPU): 1.63x wall, 1.58x CPU;
+//               with the write 68.8 s; peak 3.7 GB added
+// The write of the joined map (SaveNewMap, as `robohop map` writes it) is
+// 6-8x the load: writing a map costs more than reading it.
 BENCHMARK(BM_JoinShards)
     ->Args({20, 100000, 64})
     ->Args({20, 1000000, 64})

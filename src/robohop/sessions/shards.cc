@@ -238,7 +238,7 @@ void ShardJoiner::Add(TopologicalMap shard, const std::string& path) {
     map_.build_options_json = build_.options_json;
     // The nodes announced, else an estimate from this shard (grown below
     // when short, trimmed by Finish).
-    if (total_nodes_ == 0) total_nodes_ = shard.NumNodes() * build_.spec.count + build_.spec.count;
+    if (total_nodes_ == 0) total_nodes_ = shard.NumNodes() * build_.spec.count;
     map_.descriptors = Matrix(static_cast<Eigen::Index>(total_nodes_), shard.descriptors.cols());
     if (shard.clip) map_.clip = Matrix(static_cast<Eigen::Index>(total_nodes_), shard.clip->cols());
     Require(!shard.sessions.empty(), path + ": no session record");
