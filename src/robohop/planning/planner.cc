@@ -85,14 +85,14 @@ Planner::Planner(const TopologicalMap& map, PlanMode mode, int da_all_window)
   for (const Node& n : map.nodes) impl_->node_session.push_back(map.frames[n.frame.value].session);
   switch (mode) {
     case PlanMode::kIntraDt:
-      internal::BuildAdjacency({{&map.edges, true, true}}, &g);
+      internal::BuildAdjacency({{&map.edges, true, true, true}}, &g);
       break;
     case PlanMode::kIntraAll:
       // Intra edges are implied by the hubs; only inter edges are stored.
       g.hubs = true;
       g.node_frame.resize(g.num_nodes);
       for (std::uint32_t i = 0; i < g.num_nodes; ++i) g.node_frame[i] = map.nodes[i].frame.value;
-      internal::BuildAdjacency({{&map.edges, false, true}}, &g);
+      internal::BuildAdjacency({{&map.edges, false, true, true}}, &g);
       break;
     case PlanMode::kDaAll: {
       Require(da_all_window >= 1, "planner: da_all_window must be >= 1 (got " +
@@ -104,8 +104,14 @@ Planner::Planner(const TopologicalMap& map, PlanMode mode, int da_all_window)
       options.inter_window = da_all_window;
       options.associate_all = true;
       options.fallback_edge = false;
+      // Recomputed within each session (BuildInterEdges never pairs frames
+      // of two sessions); the map's cross-session edges are kept as stored,
+      // cost 0 like the inter edges.
       const std::vector<Edge> inter = BuildInterEdges(map, options);
-      internal::BuildAdjacency({{&intra, true, false}, {&inter, false, true}}, &g);
+      internal::BuildAdjacency({{&intra, true, false, false},
+                                {&inter, false, true, false},
+                                {&map.edges, false, false, true}},
+                               &g);
       break;
     }
   }

@@ -20,8 +20,9 @@ enum class PlanMode {
   kIntraAll,  // any two segments of one image are one hop apart (never
               // materialized: a virtual hub per frame)
   kDaAll,     // DA-All baseline: Delaunay intra edges + an inter edge from
-              // every segment to its argmax in each frame of the window,
-              // no threshold (recomputed from the map's descriptors)
+              // every segment to its argmax in each frame of the window of
+              // its session, no threshold (recomputed from the map's
+              // descriptors), + the map's cross-session edges as stored
 };
 
 // The names, once (core/fields.h): the CLI's --mode, the viewer's ?mode=.
@@ -62,7 +63,8 @@ class Planner {
   // which must outlive the planner and not change. kIntraDt uses map.edges
   // as stored; kIntraAll its inter edges plus a virtual hub per frame;
   // kDaAll recomputes Delaunay intra edges from node centroids and DA-All
-  // inter edges (every t'-t in [1, da_all_window]) from map.descriptors.
+  // inter edges (every t'-t in [1, da_all_window], both frames of one
+  // session) from map.descriptors, and keeps the map's cross-session edges.
   // Throws robohop::Error on a malformed map (nodes not grouped by frame, an
   // edge out of range, descriptor rows != nodes for kDaAll) or
   // da_all_window < 1 with kDaAll.

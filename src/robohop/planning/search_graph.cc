@@ -15,7 +15,12 @@ void BuildAdjacency(const std::vector<EdgeList>& lists, SearchGraph* graph) {
   std::vector<std::uint32_t>& offsets = graph->offsets;
   offsets.assign(static_cast<std::size_t>(n) + 1, 0);
   auto kept = [](const EdgeList& list, const Edge& e) {
-    return e.type == EdgeType::kIntra ? list.keep_intra : list.keep_inter;
+    switch (e.type) {
+      case EdgeType::kIntra: return list.keep_intra;
+      case EdgeType::kInter: return list.keep_inter;
+      case EdgeType::kCrossSession: return list.keep_cross_session;
+    }
+    return false;
   };
   for (const EdgeList& list : lists)
     for (const Edge& e : *list.edges) {

@@ -37,11 +37,12 @@ struct SearchGraph {
 struct EdgeList {
   const std::vector<Edge>* edges;
   bool keep_intra;
-  bool keep_inter;
+  bool keep_inter;          // kInter: two images of one session
+  bool keep_cross_session;  // kCrossSession: images of two sessions
 };
 
 // Fills offsets/adjacency of `graph` (num_nodes set) from the lists:
-// intra weight 1, inter weight 0. O(N + E). Throws robohop::Error on an edge
+// intra weight 1, inter and cross-session weight 0. O(N + E). Throws robohop::Error on an edge
 // endpoint out of range.
 void BuildAdjacency(const std::vector<EdgeList>& lists, SearchGraph* graph);
 
