@@ -4,7 +4,7 @@ add_executable(robohop_bench
   bench_main.cc bench_pipeline.cc bench_graph.cc bench_planning.cc bench_retrieval.cc bench_storage.cc
   bench_render.cc bench_navigation.cc bench_keypoints.cc bench_sessions.cc bench_shards.cc)
 target_link_libraries(robohop_bench PRIVATE
-  robohop_mapping robohop_graph robohop_planning robohop_localization robohop_storage
+  robohop_mapping robohop_graph robohop_planning robohop_localization robohop_localization_index robohop_storage
   robohop_simulation robohop_navigation robohop_keypoints
   robohop_cli  # cli/bench_measure.h: peak memory per fixture, as `robohop bench` measures it; cli::RunMerge
   benchmark::benchmark)

@@ -8,6 +8,8 @@ PACKAGES=(
   libcli11-dev libfmt-dev libspdlog-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev libtbb-dev
   libopenblas0-pthread zlib1g-dev libzip-dev libcpp-httplib-dev libicu-dev
+  # the retrieval index's approximate kinds (localization/index.h; optional: exact without it)
+  libfaiss-dev liblapack-dev
   libjpeg62-turbo-dev libpng-dev libtiff-dev libwebp-dev
   python3-numpy python3-scipy python3-networkx python3-regex
   python3-dev python3-pybind11 pybind11-dev python3-pytest python3-yaml
