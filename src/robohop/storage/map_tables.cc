@@ -317,17 +317,43 @@ void WriteVectors(Database& db, const std::string& table, const Matrix& m, std::
 }
 
 void WriteEdges(Database& db, const TopologicalMap& map) {
+  // The table's CHECK(type IN (0, 1, 2)) is enforced here (the caller
+  // disables SQLite's check: it builds a temporary table for the IN list on
+  // every row, most of the time of writing millions of edges).
+  for (std::size_t i = 0; i < map.edges.size(); ++i) {
+    const auto type = static_cast<int>(map.edges[i].type);
+    if (type < 0 || type > 2)
+      throw Error("cannot save to " + FileName(db.path()) + ": edge " + std::to_string(i) + " has type " +
+                  std::to_string(type) + ", not 0 (intra), 1 (inter) or 2 (cross-session)");
+  }
   // Stored edges are skipped by the primary key (their similarity is kept).
-  Statement s(db, "INSERT OR IGNORE INTO edges(source, target, type, similarity, inliers) VALUES(?,?,?,?,?)",
-              "writing edges");
-  for (const Edge& e : map.edges) {
-    s.BindInt(1, e.source.value);
-    s.BindInt(2, e.target.value);
-    s.BindInt(3, static_cast<int>(e.type));
-    s.BindReal(4, e.similarity);
-    s.BindInt(5, e.inliers);
-    s.Step();
-    s.Reset();
+  // kBatch rows a statement: one statement's start and end cost about as
+  // much as a row; rows keep their order (their rowids: the load order).
+  constexpr std::size_t kBatch = 64;
+  const auto insert = [&](std::size_t rows) {
+    std::string sql = "INSERT OR IGNORE INTO edges(source, target, type, similarity, inliers) VALUES";
+    for (std::size_t r = 0; r < rows; ++r) sql += r == 0 ? "(?,?,?,?,?)" : ",(?,?,?,?,?)";
+    return sql;
+  };
+  Statement batch(db, insert(kBatch).c_str(), "writing edges");
+  Statement one(db, insert(1).c_str(), "writing edges");
+  const auto bind = [](Statement& s, int base, const Edge& e) {
+    s.BindInt(base + 1, e.source.value);
+    s.BindInt(base + 2, e.target.value);
+    s.BindInt(base + 3, static_cast<int>(e.type));
+    s.BindReal(base + 4, e.similarity);
+    s.BindInt(base + 5, e.inliers);
+  };
+  std::size_t i = 0;
+  for (; i + kBatch <= map.edges.size(); i += kBatch) {
+    for (std::size_t r = 0; r < kBatch; ++r) bind(batch, static_cast<int>(5 * r), map.edges[i + r]);
+    batch.Step();
+    batch.Reset();
+  }
+  for (; i < map.edges.size(); ++i) {
+    bind(one, 0, map.edges[i]);
+    one.Step();
+    one.Reset();
   }
 }
 

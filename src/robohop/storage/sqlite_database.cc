@@ -6,6 +6,7 @@
 #include <bit>
 #include <cstring>
 #include <filesystem>
+#include <mutex>
 #include <thread>
 
 #include <sqlite3.h>
@@ -48,6 +49,15 @@ void Decode(const void* bytes, std::size_t n, T* out) {
   }
 }
 
+// Process-wide settings, before SQLite's first use: no memory statistics
+// (robohop reads none; with them every sqlite3_malloc and sqlite3_free takes a
+// global mutex). Where SQLite was already initialized (by another library in
+// the process) sqlite3_config refuses and the defaults stay: only slower.
+void ConfigureSqliteOnce() {
+  static std::once_flag once;
+  std::call_once(once, [] { sqlite3_config(SQLITE_CONFIG_MEMSTATUS, 0); });
+}
+
 bool HasSideFile(const std::string& path) {
   std::error_code ec;
   return std::filesystem::exists(path + "-journal", ec) || std::filesystem::exists(path + "-wal", ec);
@@ -65,6 +75,7 @@ bool Writable(const std::string& path) {
 
 bool RollBackHotJournal(const std::string& path, int busy_timeout_ms) {
   if (!HasSideFile(path)) return false;
+  ConfigureSqliteOnce();
   InstallFaultVfsIfEnabled();
   sqlite3* db = nullptr;
   if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr) == SQLITE_OK) {
@@ -102,10 +113,15 @@ Database::Database(const std::string& path, bool read_only, int busy_timeout_ms,
                    std::function<void(const std::string&)> on_wait)
     : path_(path), read_only_(read_only), busy_timeout_ms_(busy_timeout_ms),
       on_wait_(std::move(on_wait)) {
+  ConfigureSqliteOnce();
   InstallFaultVfsIfEnabled();
   if (read_only && HasSideFile(path) && Writable(path))
     RollBackHotJournal(path, busy_timeout_ms);
-  const int flags = read_only ? SQLITE_OPEN_READONLY : (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
+  // NOMUTEX: a connection is used from one thread at a time (the header's
+  // rule), so SQLite's per-call connection mutex only costs (a lock and an
+  // unlock in every bind, step and column call: ~15% of writing a 1M-node map).
+  const int flags = SQLITE_OPEN_NOMUTEX |
+                    (read_only ? SQLITE_OPEN_READONLY : (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE));
   const int rc = sqlite3_open_v2(path.c_str(), &db_, flags, nullptr);
   if (rc != SQLITE_OK) {
     const std::string message = db_ ? sqlite3_errmsg(db_) : sqlite3_errstr(rc);

@@ -361,6 +361,27 @@ void SqliteMapStore::Save(const TopologicalMap& map, FrameId first_new_frame) {
   }
   Require(map.build_options_json.empty() || nlohmann::json::accept(map.build_options_json),
           "cannot save to " + File() + ": build_options_json is not valid JSON");
+  // SQLite's own checks of the rows, off while they are written: the rows are
+  // the validated map's (Validate above: every edge, stale mark and node
+  // refers to a node or frame of the map, edge types are 0-2; WriteEdges
+  // checks the types again) and the file's stored frames and nodes are the
+  // map's first ones (checked below), so each foreign key and the edges'
+  // CHECK(type IN (0, 1, 2)) hold; checked by SQLite they were most of the
+  // time of writing millions of edges (two lookups and a temporary table for
+  // the IN list a row). On again after the transaction (foreign_keys cannot
+  // change inside one) for anything else this connection does.
+  struct ChecksOff {
+    Database& db;
+    explicit ChecksOff(Database& d) : db(d) {
+      db.Execute("PRAGMA foreign_keys = OFF; PRAGMA ignore_check_constraints = ON", "starting a write");
+    }
+    ~ChecksOff() {
+      try {
+        db.Execute("PRAGMA ignore_check_constraints = OFF; PRAGMA foreign_keys = ON", "ending a write");
+      } catch (...) {  // no throwing from a destructor; the connection is closed after a failed Save anyway
+      }
+    }
+  } checks_off(db_);
   Transaction tx(db_, /*write=*/true);
   const std::size_t stored_frames = NumStoredFrames();
   if (stored_frames != first_new_frame.value)
