@@ -33,10 +33,11 @@ inline constexpr int kPlanMaxColumns = 4;
 cv::Mat DrawFrame(const TopologicalMap& map, FrameId frame, const cv::Mat& image);
 
 // (b) Two frames side by side (a left, b right; width = width_a + width_b,
-// height = max of the heights) with their inter edges drawn as lines between
-// centroids, coloured by similarity from red (lowest drawn) to green
-// (highest drawn), matched segments filled in a colour per match on both
-// sides, and a caption with the similarity range.
+// height = max of the heights) with their inter and cross-session edges
+// drawn as lines between centroids, coloured by similarity from red (lowest
+// drawn) to green (highest drawn), matched segments filled in a colour per
+// match on both sides, and a caption counting the links of each kind by name
+// ("2 inter edges", "3 cross-session edges") with the similarity range.
 cv::Mat DrawMatches(const TopologicalMap& map, FrameId a, const cv::Mat& image_a, FrameId b,
                     const cv::Mat& image_b);
 
@@ -47,6 +48,12 @@ cv::Mat DrawMatches(const TopologicalMap& map, FrameId a, const cv::Mat& image_a
 // (the same colour and a "track k" label in every panel the track crosses),
 // centroids marked, hops (intra steps) as arrows from the earlier to the
 // later segment, and a caption with the frame index and plan step range.
+// On a map of several sessions (issue 26) the caption names the frame's
+// session; a cross-session step (frames of two sessions) is marked in
+// magenta dashes: a box around both its segments, the border of the panel
+// it reaches ("cross-session from S" in its caption, "(from S)" / "(to S)"
+// on the labels), and a legend entry above panel 0's summary naming the
+// session pairs crossed, which counts the cross-session steps.
 // `images[i]` is the image of frame PlanFrames(map, plan)[i]. A plan that
 // was not found gives one gray panel saying so. Throws robohop::Error when
 // max_panels < 1, a plan node is out of range, or images.size() differs from
@@ -60,7 +67,8 @@ std::vector<FrameId> PlanFrames(const TopologicalMap& map, const PlanResult& pla
 
 // Which of PlanFrames(map, plan) DrawPlan shows, as increasing indices into
 // that list: all of them when they fit in `max_panels`, else the first and
-// the last, then frames where the plan hops, then evenly spaced others.
+// the last, then both frames of each cross-session step, then frames where
+// the plan hops, then evenly spaced others.
 // Throws robohop::Error when max_panels < 1.
 std::vector<std::size_t> PlanPanels(const TopologicalMap& map, const PlanResult& plan,
                                     int max_panels);

@@ -54,11 +54,12 @@ cv::Point2f Centroid(const TopologicalMap& map, std::uint32_t node, cv::Point2f 
   return {map.nodes[node].x + offset.x, map.nodes[node].y + offset.y};
 }
 
-// Bottom strip of DrawMatches: edge count and a red-to-green legend bar.
-void DrawSimilarityLegend(cv::Mat& canvas, std::size_t edges, double lo, double hi,
+// Bottom strip of DrawMatches: the links by kind and a red-to-green legend
+// bar.
+void DrawSimilarityLegend(cv::Mat& canvas, std::size_t inter, std::size_t cross_session, double lo, double hi,
                           const Style& st) {
-  const std::string count = std::to_string(edges) + (edges == 1 ? " inter edge" : " inter edges");
-  if (edges == 0) {
+  const std::string count = vis::LinkCountText(inter, cross_session);
+  if (inter + cross_session == 0) {
     vis::DrawCaption(canvas, {count}, st, false);
     return;
   }
@@ -122,10 +123,13 @@ cv::Mat DrawMatches(const TopologicalMap& map, FrameId a, const cv::Mat& image_a
 
   struct Match { std::uint32_t na, nb; float similarity; };
   std::vector<Match> matches;
+  std::size_t cross_session = 0;
   for (const Edge& e : map.edges) {
     if (!JoinsImages(e.type)) continue;  // inter-image and cross-session links
+    const std::size_t before = matches.size();
     if (InRange(e.source, ra) && InRange(e.target, rb)) matches.push_back({e.source.value, e.target.value, e.similarity});
     else if (InRange(e.target, ra) && InRange(e.source, rb)) matches.push_back({e.target.value, e.source.value, e.similarity});
+    if (matches.size() > before && e.type == EdgeType::kCrossSession) ++cross_session;
   }
   std::stable_sort(matches.begin(), matches.end(), [&](const Match& x, const Match& y) {
     return map.nodes[x.na].x < map.nodes[y.na].x;  // colours spread left to right
@@ -179,7 +183,7 @@ cv::Mat DrawMatches(const TopologicalMap& map, FrameId a, const cv::Mat& image_a
     vis::DrawDot(out, Centroid(map, m.na), vis::DistinctColor(color_of[m.na]), st.dot_radius);
     vis::DrawDot(out, Centroid(map, m.nb, shift), vis::DistinctColor(color_of[m.nb]), st.dot_radius);
   }
-  DrawSimilarityLegend(out, matches.size(), lo, hi, st);
+  DrawSimilarityLegend(out, matches.size() - cross_session, cross_session, lo, hi, st);
   return out;
 }
 

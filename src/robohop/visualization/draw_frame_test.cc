@@ -3,6 +3,7 @@
 
 #include "robohop/core/error.h"
 #include "robohop/visualization/draw.h"
+#include "robohop/visualization/draw_style.h"
 #include "robohop/testing/test_maps.h"
 
 namespace robohop {
@@ -127,6 +128,31 @@ TEST(DrawMatches, DrawsTheLinksBetweenFramesOfTwoSessions) {
   const float x = 0.5f * (map.nodes[0].x + map.nodes[2].x + 200.f), y = 0.5f * (map.nodes[0].y + map.nodes[2].y);
   const cv::Vec3b strong = out.at<cv::Vec3b>(static_cast<int>(std::lround(y)), static_cast<int>(std::lround(x)));
   EXPECT_GT(strong[1], strong[2] + 60) << strong;  // the green line of the strong link
+}
+
+// The caption counts the links by kind: cross-session links were counted
+// as "inter edges".
+TEST(DrawMatches, CaptionCountsEachKindOfLinkByName) {
+  EXPECT_EQ(vis::LinkCountText(0, 0), "0 inter edges");
+  EXPECT_EQ(vis::LinkCountText(1, 0), "1 inter edge");
+  EXPECT_EQ(vis::LinkCountText(0, 2), "2 cross-session edges");
+  EXPECT_EQ(vis::LinkCountText(3, 1), "3 inter edges, 1 cross-session edge");
+  const TopologicalMap one = TwoFrameMap();
+  TopologicalMap two = one;
+  two.sessions = {Session{.id = NewSessionId(), .name = "day"}, Session{.id = NewSessionId(), .name = "night"}};
+  two.frames[1].session = 1;
+  for (Edge& e : two.edges)
+    if (e.type == EdgeType::kInter) e.type = EdgeType::kCrossSession;
+  ASSERT_NO_THROW(two.Validate());
+  const cv::Mat left = GradientImage({200, 150}), right = GradientImage({240, 150});
+  const cv::Mat a = DrawMatches(one, FrameId(0), left, FrameId(1), right);
+  const cv::Mat b = DrawMatches(two, FrameId(0), left, FrameId(1), right);
+  // The same links, similarities and lines: only the bottom caption's words differ.
+  int above = 0, strip = 0;
+  for (int y = 0; y < a.rows; ++y)
+    for (int x = 0; x < a.cols; ++x) (y < a.rows - 30 ? above : strip) += Diff(a, b, x, y) > 0;
+  EXPECT_EQ(above, 0);
+  EXPECT_GT(strip, 50) << "the caption says inter edges for cross-session links";
 }
 
 TEST(DrawMatches, FramesWithoutMatchesStillDraw) {

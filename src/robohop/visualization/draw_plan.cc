@@ -1,6 +1,7 @@
 // DrawPlan.
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include <opencv2/imgproc.hpp>
 
@@ -49,19 +50,32 @@ struct PlanInfo {
   std::vector<std::size_t> track;  // per step
   std::vector<std::size_t> hop;    // per step: hop number (1-based), 0 when none
   std::size_t hops = 0;
+  std::vector<char> cross_in;      // per step: reached from another session (issue 26)
+  std::size_t crossings = 0;
+  std::string crossed;             // "day -> night, night -> dusk": each pair once, in plan order
 };
 
 PlanInfo Analyze(const TopologicalMap& map, const PlanResult& plan) {
   PlanInfo info;
   info.track.resize(plan.nodes.size());
   info.hop.resize(plan.nodes.size());
+  info.cross_in.resize(plan.nodes.size());
+  std::vector<std::string> pairs;
   for (std::size_t i = 1; i < plan.nodes.size(); ++i) {
     const bool hop = vis::IsHop(map, plan, i);
     info.track[i] = info.track[i - 1] + (hop ? 1 : 0);
     if (hop) info.hop[i] = ++info.hops;
+    if (!vis::IsCrossSession(map, plan, i)) continue;
+    info.cross_in[i] = 1;
+    ++info.crossings;
+    const std::string pair = vis::SessionLabel(map, map.frames[vis::FrameOfStep(map, plan, i - 1).value].session) +
+                             " -> " + vis::SessionLabel(map, map.frames[vis::FrameOfStep(map, plan, i).value].session);
+    if (std::find(pairs.begin(), pairs.end(), pair) == pairs.end()) pairs.push_back(pair);
   }
+  for (const std::string& p : pairs) info.crossed += (info.crossed.empty() ? "" : ", ") + p;
   return info;
 }
+
 
 cv::Point2f Scaled(const Node& n, double sx, double sy) {
   return {static_cast<float>(n.x * sx), static_cast<float>(n.y * sy)};
@@ -134,6 +148,22 @@ void DrawPanel(cv::Mat& canvas, const TopologicalMap& map, const PlanResult& pla
     vis::FillMask(canvas, mask, color, 0.45);
     vis::OutlineMask(canvas, mask, color, st.outline + 1, true);
   }
+  // Both ends of a cross-session step: the segment's box dashed in the
+  // cross-session colour (the legend in panel 0 says so).
+  const int dash = std::max(4, static_cast<int>(std::lround(6 * st.unit)));
+  auto crosses = [&](std::size_t i) { return info.cross_in[i] || (i < last && info.cross_in[i + 1]); };
+  std::size_t entered_from = plan.nodes.size();  // a step reached from another session, if any
+  for (std::size_t i : steps) {
+    if (info.cross_in[i] && entered_from == plan.nodes.size()) entered_from = i;
+    if (!crosses(i)) continue;
+    const BoundingBox& b = map.segments[plan.nodes[i].value].bbox;
+    const int m = st.outline + 2;
+    vis::DrawDashedRect(canvas,
+                        cv::Rect(static_cast<int>(b.x * sx) - m, static_cast<int>(b.y * sy) - m,
+                                 static_cast<int>(std::ceil(b.width * sx)) + 2 * m,
+                                 static_cast<int>(std::ceil(b.height * sy)) + 2 * m),
+                        vis::kCrossSessionColor, st.outline + 1, dash);
+  }
   std::size_t hops_here = 0;
   std::vector<std::pair<cv::Point2f, cv::Point2f>> arrows;
   for (std::size_t i : steps) {
@@ -144,20 +174,35 @@ void DrawPanel(cv::Mat& canvas, const TopologicalMap& map, const PlanResult& pla
     vis::DrawHaloLine(canvas, arrows.back().first, arrows.back().second, cv::Scalar(250, 250, 250),
                       st.outline + 1, true);
   }
-  std::vector<std::string> caption = {"frame " + std::to_string(f.value) + " | " +
-                                      StepRanges(steps)};
+  const std::uint32_t session = frame.session;
+  std::vector<std::string> caption = {"frame " + std::to_string(f.value)};
+  if (map.NumSessions() > 1) caption[0] += " | " + vis::SessionLabel(map, session);
+  caption[0] += " | " + StepRanges(steps);
   if (hops_here > 0) caption[0] += " | " + Plural(hops_here, "hop");
+  if (entered_from < plan.nodes.size())
+    caption[0] += " | cross-session from " +
+                  vis::SessionLabel(map, map.frames[vis::FrameOfStep(map, plan, entered_from - 1).value].session);
   if (panel == 0) caption[0] += " | start";
   if (panel + 1 == panels) caption[0] += " | goal";
   std::vector<std::string> summary;
   if (panel == 0) {
     summary.push_back("plan: " + Plural(plan.nodes.size(), "step") + ", " + Plural(info.hops, "hop") +
-                      ", " + Plural(info.track.back() + 1, "track") + " | " +
+                      ", " + Plural(info.track.back() + 1, "track") +
+                      (info.crossings > 0 ? ", " + Plural(info.crossings, "cross-session step") : "") + " | " +
                       std::to_string(panels) + " of " + Plural(plan_frames, "frame") + " shown");
   }
   // Captions are measured first so that labels stay clear of them.
   const int wrap = canvas.cols - 4 * st.pad;
   LabelPlacer placer(canvas.size(), vis::CaptionHeight(vis::WrapLines(caption, wrap, st).size(), st));
+  // Panel 0 of a plan that crosses sessions: the legend entry, the summary's
+  // last line(s), framed in the dashes it explains.
+  cv::Rect legend;
+  if (!summary.empty() && info.crossings > 0) {
+    const std::string entry = "dashed: cross-session | " + info.crossed;
+    const int h = vis::CaptionHeight(vis::WrapLines({entry}, wrap, st).size(), st);
+    legend = cv::Rect(0, canvas.rows - h, canvas.cols, h);
+    summary.push_back(entry);
+  }
   if (!summary.empty()) {
     const int h = vis::CaptionHeight(vis::WrapLines(summary, wrap, st).size(), st);
     placer.AddObstacle(cv::Rect(0, canvas.rows - h, canvas.cols, h));
@@ -176,6 +221,10 @@ void DrawPanel(cv::Mat& canvas, const TopologicalMap& map, const PlanResult& pla
     if (i == 0) text = "start, " + text;
     if (i == last) text = "goal, " + text;
     if (info.hop[i] > 0) text += " (hop " + std::to_string(info.hop[i]) + ")";
+    if (info.cross_in[i])
+      text += " (from " + vis::SessionLabel(map, map.frames[vis::FrameOfStep(map, plan, i - 1).value].session) + ")";
+    if (i < last && info.cross_in[i + 1])
+      text += " (to " + vis::SessionLabel(map, map.frames[vis::FrameOfStep(map, plan, i + 1).value].session) + ")";
     const BoundingBox& b = map.segments[plan.nodes[i].value].bbox;
     const cv::Rect segment(static_cast<int>(b.x * sx), static_cast<int>(b.y * sy),
                            static_cast<int>(std::ceil(b.width * sx)), static_cast<int>(std::ceil(b.height * sy)));
@@ -186,9 +235,14 @@ void DrawPanel(cv::Mat& canvas, const TopologicalMap& map, const PlanResult& pla
     const int t = std::max(2, st.outline + 1);
     cv::rectangle(canvas, cv::Rect(0, 0, canvas.cols, canvas.rows),
                   vis::DistinctColor(info.track[steps.back()], 0.85, 1.0), t);
+    // A frame reached from another session: its border dashed over the
+    // track colour.
+    if (entered_from < plan.nodes.size())
+      vis::DrawDashedRect(canvas, cv::Rect(0, 0, canvas.cols, canvas.rows), vis::kCrossSessionColor, t, 2 * dash);
   }
   vis::DrawCaption(canvas, caption, st);
   if (!summary.empty()) vis::DrawCaption(canvas, summary, st, false);
+  if (legend.area() > 0) vis::DrawDashedRect(canvas, legend, vis::kCrossSessionColor, std::max(1, st.outline), dash);
 }
 
 }  // namespace

@@ -1,3 +1,6 @@
+#include <cstdlib>
+#include <utility>
+
 #include <gtest/gtest.h>
 
 #include "robohop/core/error.h"
@@ -55,6 +58,30 @@ PlanResult HopPlan(const TopologicalMap& map, int hop_frame) {
   return plan;
 }
 
+// DriftMap with frames [from, frames) in a second session, "night" (the
+// first is "day"); the inter edges between the two typed cross-session.
+TopologicalMap TwoSessionDriftMap(int frames, int from) {
+  TopologicalMap map = DriftMap(frames);
+  map.sessions = {Session{.id = NewSessionId(), .name = "day"}, Session{.id = NewSessionId(), .name = "night"}};
+  for (int t = from; t < frames; ++t) map.frames[static_cast<std::size_t>(t)].session = 1;
+  for (Edge& e : map.edges)
+    if (e.type == EdgeType::kInter && map.frames[map.nodes[e.source.value].frame.value].session !=
+                                          map.frames[map.nodes[e.target.value].frame.value].session)
+      e.type = EdgeType::kCrossSession;
+  map.Validate();
+  return map;
+}
+
+// `plan` with its steps between sessions of `map` typed as the planner types them.
+PlanResult Typed(const TopologicalMap& map, PlanResult plan) {
+  for (std::size_t i = 0; i < plan.edges.size(); ++i)
+    if (plan.edges[i].type == EdgeType::kInter &&
+        map.frames[map.nodes[plan.nodes[i].value].frame.value].session !=
+            map.frames[map.nodes[plan.nodes[i + 1].value].frame.value].session)
+      plan.edges[i].type = EdgeType::kCrossSession;
+  return plan;
+}
+
 std::vector<cv::Mat> Images(const TopologicalMap& map, const PlanResult& plan) {
   std::vector<cv::Mat> images;
   for (FrameId f : PlanFrames(map, plan))
@@ -92,6 +119,15 @@ TEST(PlanPanels, KeepsEndsAndHopFramesThenSpreadsTheRest) {
   for (std::size_t i = 1; i < five.size(); ++i) EXPECT_GE(five[i] - five[i - 1], 3u);
   EXPECT_EQ(PlanPanels(map, plan, 1), (std::vector<std::size_t>{0}));
   EXPECT_THROW(PlanPanels(map, plan, 0), Error);
+}
+
+TEST(PlanPanels, KeepsBothFramesOfACrossSessionStep) {
+  const TopologicalMap one = DriftMap(20), two = TwoSessionDriftMap(20, 10);
+  const PlanResult plan = HopPlan(one, 5);  // frames 0-19, a hop in frame 5
+  EXPECT_EQ(PlanPanels(one, plan, 3), (std::vector<std::size_t>{0, 5, 19}));
+  // The step from frame 9 (day) to frame 10 (night) comes before the hop.
+  EXPECT_EQ(PlanPanels(two, Typed(two, plan), 4), (std::vector<std::size_t>{0, 9, 10, 19}));
+  EXPECT_EQ(PlanPanels(two, Typed(two, plan), 5), (std::vector<std::size_t>{0, 5, 9, 10, 19}));
 }
 
 TEST(DrawPlan, LaysPanelsOutInAGridOfUpToFourColumns) {
@@ -151,6 +187,48 @@ TEST(DrawPlan, DrawsTheHopAsAnArrowBetweenCentroids) {
   const cv::Mat panel1 = out(cv::Rect(160 + kPlanPanelGap, 0, 160, 120));
   const cv::Point2f mid = 0.5f * (p + q);
   EXPECT_EQ(Diff(panel1, images[1], static_cast<int>(mid.x), static_cast<int>(mid.y)), 0);
+}
+
+// Issue 26: a step between sessions is marked in magenta dashes: a box
+// around both its segments, the border of the panel it reaches, and a legend
+// entry in panel 0; the same plan on a one-session map has none.
+TEST(DrawPlan, MarksTheCrossSessionStepInDashes) {
+  const TopologicalMap one = DriftMap(6), two = TwoSessionDriftMap(6, 3);
+  const PlanResult plan = HopPlan(one, 1);  // nodes 0 2 3 5 7 9 11: frames 0 1 1 2 3 4 5
+  const PlanResult crossing = Typed(two, plan);
+  ASSERT_EQ(crossing.edges[3].type, EdgeType::kCrossSession);  // node 5 (frame 2, day) -> 7 (frame 3, night)
+  const auto images = Images(one, plan);
+  const cv::Mat a = DrawPlan(one, plan, images), b = DrawPlan(two, crossing, images);
+  ASSERT_EQ(a.size(), b.size());
+  if (std::getenv("ROBOHOP_VIS_DEMO_DIR"))
+    WriteImage(std::string(std::getenv("ROBOHOP_VIS_DEMO_DIR")) + "/vis_test_cross_session.png", b);
+  auto panel = [](const cv::Mat& m, int k) {  // 6 panels: 4 columns, 2 rows
+    return m(cv::Rect((k % 4) * (160 + kPlanPanelGap), (k / 4) * (120 + kPlanPanelGap), 160, 120));
+  };
+  auto magenta = [](const cv::Mat& m, cv::Rect r) {
+    r &= cv::Rect(0, 0, m.cols, m.rows);
+    int n = 0;
+    for (int y = r.y; y < r.y + r.height; ++y)
+      for (int x = r.x; x < r.x + r.width; ++x) n += m.at<cv::Vec3b>(y, x) == cv::Vec3b(255, 0, 255);
+    return n;
+  };
+  const cv::Rect all(0, 0, 160, 120);
+  EXPECT_EQ(magenta(a, cv::Rect(0, 0, a.cols, a.rows)), 0);
+  // Frame 3's panel, reached from day: its left border in dashes, between the captions.
+  const cv::Rect left(0, 30, 2, 60);
+  EXPECT_GT(magenta(panel(b, 3), left), 10);
+  EXPECT_LT(magenta(panel(b, 3), left), left.area()) << "not dashed";
+  // Both ends of the step: a dashed box around the disc (node 5 in frame 2, node 7 in frame 3).
+  for (const auto& [k, node] : {std::pair{2, 5}, std::pair{3, 7}}) {
+    const BoundingBox& box = two.segments[static_cast<std::size_t>(node)].bbox;
+    const cv::Rect ring(box.x - 6, box.y - 6, box.width + 12, box.height + 12);
+    const cv::Rect inner(box.x + 2, box.y + 2, box.width - 4, box.height - 4);
+    EXPECT_GT(magenta(panel(b, k), ring) - magenta(panel(b, k), inner), 20) << "panel " << k;
+  }
+  EXPECT_EQ(magenta(panel(b, 2), left), 0) << "frame 2 is not reached from another session";
+  // Panel 0: the legend entry; panels of neither end: nothing.
+  EXPECT_GT(magenta(panel(b, 0), all), 20);
+  for (int k : {1, 4, 5}) EXPECT_EQ(magenta(panel(b, k), all), 0) << "panel " << k;
 }
 
 TEST(DrawPlan, RejectsBadInputAndDrawsMissingPlans) {

@@ -26,6 +26,39 @@ cv::Scalar DistinctColor(std::size_t k, double s, double v) {
   return HsvColor(25.0 + 137.50776 * static_cast<double>(k), s, v);
 }
 
+std::string LinkCountText(std::size_t inter, std::size_t cross_session) {
+  auto count = [](std::size_t n, const char* kind) {
+    return std::to_string(n) + " " + kind + (n == 1 ? " edge" : " edges");
+  };
+  if (cross_session == 0) return count(inter, "inter");
+  return (inter > 0 ? count(inter, "inter") + ", " : std::string()) + count(cross_session, "cross-session");
+}
+
+std::string SessionLabel(const TopologicalMap& map, std::uint32_t session) {
+  if (session < map.sessions.size() && !map.sessions[session].name.empty()) return map.sessions[session].name;
+  return "session " + std::to_string(session);
+}
+
+void DrawDashedRect(cv::Mat& canvas, const cv::Rect& box, const cv::Scalar& color, int thickness, int dash) {
+  const int t = std::max(1, thickness), on = std::max(1, dash), period = on + std::max(1, dash * 2 / 3);
+  const cv::Rect clip(0, 0, canvas.cols, canvas.rows);
+  auto fill = [&](cv::Rect r) {
+    r &= clip;
+    if (r.area() > 0) canvas(r).setTo(color);
+  };
+  // Dashes start at each corner, so the corners are always drawn.
+  for (int x = 0; x < box.width; x += period) {
+    const int w = std::min(on, box.width - x);
+    fill({box.x + x, box.y, w, t});
+    fill({box.x + x, box.y + box.height - t, w, t});
+  }
+  for (int y = 0; y < box.height; y += period) {
+    const int h = std::min(on, box.height - y);
+    fill({box.x, box.y + y, t, h});
+    fill({box.x + box.width - t, box.y + y, t, h});
+  }
+}
+
 cv::Scalar RedToGreen(double t) { return HsvColor(120.0 * std::clamp(t, 0.0, 1.0), 0.85, 0.95); }
 
 cv::Scalar TextColorOn(const cv::Scalar& bg) {

@@ -2,6 +2,7 @@
 // primitives shared by the figures.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,20 @@ cv::Scalar DistinctColor(std::size_t k, double s = 0.8, double v = 0.95);
 cv::Scalar RedToGreen(double t);
 // Black or white, whichever reads better on `background`.
 cv::Scalar TextColorOn(const cv::Scalar& background);
+
+// Cross-session links and plan steps (issue 26): pure magenta, which no
+// track colour (DistinctColor at s < 1) nor the red-to-green scale takes,
+// drawn dashed.
+inline const cv::Scalar kCrossSessionColor(255, 0, 255);  // BGR
+// How many links join two frames, each kind by name: "2 inter edges",
+// "3 cross-session edges", "1 inter edge, 2 cross-session edges" (kinds
+// with none left out; "0 inter edges" when there are none at all).
+std::string LinkCountText(std::size_t inter, std::size_t cross_session);
+// A session as the figures name it: its name, else "session S".
+std::string SessionLabel(const TopologicalMap& map, std::uint32_t session);
+// The outline of `box` in dashes of `color` (`dash` px on, `dash` * 2 / 3
+// off), `thickness` px inward, not anti-aliased; clipped to the canvas.
+void DrawDashedRect(cv::Mat& canvas, const cv::Rect& box, const cv::Scalar& color, int thickness, int dash);
 
 // Sizes that scale with the canvas (line widths, radii, font).
 struct Style {
@@ -73,6 +88,9 @@ cv::Size TextSize(const std::string& text, const Style& style, int* baseline = n
 // an intra edge; each hop starts a new segment track).
 FrameId FrameOfStep(const TopologicalMap& map, const PlanResult& plan, std::size_t i);
 bool IsHop(const TopologicalMap& map, const PlanResult& plan, std::size_t i);
+// Whether step i (i >= 1) crosses sessions: its frame is of another session
+// than step i - 1's (the planner types that step kCrossSession).
+bool IsCrossSession(const TopologicalMap& map, const PlanResult& plan, std::size_t i);
 // Throws robohop::Error naming `what` when max_panels < 1.
 void RequireMaxPanels(int max_panels, const std::string& what);
 

@@ -17,6 +17,11 @@ bool IsHop(const TopologicalMap& map, const PlanResult& plan, std::size_t i) {
   return i > 0 && FrameOfStep(map, plan, i) == FrameOfStep(map, plan, i - 1);
 }
 
+bool IsCrossSession(const TopologicalMap& map, const PlanResult& plan, std::size_t i) {
+  return i > 0 && map.frames[FrameOfStep(map, plan, i).value].session !=
+                      map.frames[FrameOfStep(map, plan, i - 1).value].session;
+}
+
 void RequireMaxPanels(int max_panels, const std::string& what) {
   Require(max_panels >= 1, what + ": max_panels must be >= 1, got " + std::to_string(max_panels));
 }
@@ -55,10 +60,16 @@ std::vector<std::size_t> PlanPanels(const TopologicalMap& map, const PlanResult&
   auto take = [&](std::size_t i) { if (!chosen[i] && count < m) { chosen[i] = 1; ++count; } };
   take(0);
   take(n - 1);
-  // Frames where the plan hops, evenly thinned when they do not all fit.
-  std::vector<std::size_t> hop_frames;
   std::vector<std::size_t> index_of(map.frames.size(), 0);
   for (std::size_t i = 0; i < n; ++i) index_of[frames[i].value] = i;
+  // Both frames of each step between sessions (issue 26), in plan order.
+  for (std::size_t i = 1; i < plan.nodes.size(); ++i)
+    if (vis::IsCrossSession(map, plan, i)) {
+      take(index_of[vis::FrameOfStep(map, plan, i - 1).value]);
+      take(index_of[vis::FrameOfStep(map, plan, i).value]);
+    }
+  // Frames where the plan hops, evenly thinned when they do not all fit.
+  std::vector<std::size_t> hop_frames;
   for (std::size_t i = 1; i < plan.nodes.size(); ++i) {
     if (!vis::IsHop(map, plan, i)) continue;
     const std::size_t k = index_of[vis::FrameOfStep(map, plan, i).value];
