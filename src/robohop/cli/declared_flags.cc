@@ -1,6 +1,8 @@
 #include "robohop/cli/declared_flags.h"
 
 #include <algorithm>
+#include <iterator>
+#include <string>
 
 namespace robohop::cli {
 
@@ -32,6 +34,96 @@ void ParsedOptions(const CLI::App& app, std::vector<const CLI::Option*>* options
 }
 }  // namespace
 
+namespace {
+
+bool StartsWith(const std::string& text, std::size_t at, const char* word) {
+  return text.compare(at, std::char_traits<char>::length(word), word) == 0;
+}
+
+// A word of a message that names a file: a path ("out/x", "C:\\x") or a
+// file name with its extension ("navigation-shard-00001-of-00003.json"),
+// quoted or not (a quoted value, 'keypoints', is no file).
+bool IsFileWord(std::string word) {
+  auto punctuation = [](char c) {
+    return c == ':' || c == ',' || c == ')' || c == '(' || c == ';' || c == '\'' || c == '"';
+  };
+  while (!word.empty() && punctuation(word.back())) word.pop_back();
+  while (!word.empty() && punctuation(word.front())) word.erase(0, 1);
+  if (word.size() > 1 && word.find_first_of("/\\") != std::string::npos) return true;  // not " / "
+  const std::size_t dot = word.rfind('.');
+  if (dot == std::string::npos || dot == 0) return false;
+  static const char* const kExtensions[] = {"json", "jsonl", "db", "sqlite", "csv", "txt", "png", "jpg", "jpeg",
+                                            "ppm", "pgm", "npy", "npz", "yaml", "yml", "bin", "bag", "mp4",
+                                            "onnx", "pt", "h5", "tmp"};
+  const std::string ext = word.substr(dot + 1);
+  return std::find(std::begin(kExtensions), std::end(kExtensions), ext) != std::end(kExtensions);
+}
+
+// Whether the field that ends at `end` of `text` is the subject of a rule,
+// as the declaration layer writes them: CheckRanges' "<field> must be in
+// [0, 1], got 2", IsValid's "<field> needs ...", "<field> is empty",
+// "<field> has an unknown value", "<a> and <b> must ...", "<a> / <b>: ...",
+// "<field> '<value>' ...", "<field> <value>: ...".
+bool RuleFollows(const std::string& text, std::size_t end) {
+  std::size_t at = end;
+  for (bool more = true; more;) {  // "low_percentile and high_percentile", "gain_b, gain_g and gain_r"
+    more = false;
+    for (const char* join : {" and ", ", ", " / ", " or ", " * "}) {
+      if (!StartsWith(text, at, join)) continue;
+      std::size_t next = at + std::char_traits<char>::length(join);
+      const std::size_t word = next;
+      while (next < text.size() && (IsFieldChar(text[next]) || text[next] == '-')) ++next;  // or a flag named
+      if (next == word) continue;
+      at = next;
+      more = true;
+      break;
+    }
+  }
+  auto rule = [&](std::size_t from) {
+    for (const char* r : {" must ", " need ", " needs ", " is ", " has ", " should ", " cannot ", ": ", " '"})
+      if (StartsWith(text, from, r)) return true;
+    return false;
+  };
+  if (rule(at)) return true;
+  // "<field> <value>: <rule>", "<field> <value> needs ..." ("shard 5/3: K
+  // must be in [0, 3)", "shard 0/3 needs output_dir").
+  if (at >= text.size() || text[at] != ' ') return false;
+  std::size_t value_end = text.find(' ', at + 1);
+  if (value_end == std::string::npos || value_end == at + 1) return false;
+  if (text[value_end - 1] == ':') return true;
+  return rule(value_end);
+}
+
+// Or its object: "graph.association 'keypoints' needs keypoints.method
+// sift, rootsift or orb", "vmin must be below vmax".
+bool RuleBefore(const std::string& text, std::size_t at) {
+  for (const char* rule : {" needs ", " need ", " than ", " below ", " above ", " without "}) {
+    const std::size_t n = std::char_traits<char>::length(rule);
+    if (at >= n && text.compare(at - n, n, rule) == 0) return true;
+  }
+  return false;
+}
+
+// Whether text[0, at) names a file as a context, the way messages name the
+// file at fault: "<file>: ...", "npy: 'a b/c.npy': ..." (a quoted span is
+// one word). A path that is a value ("shard 0/3 needs ...") is no context.
+bool NamesAFileBefore(const std::string& text, std::size_t at) {
+  for (std::size_t w = 0; w < at;) {
+    std::size_t stop = text.find(' ', w);
+    if ((text[w] == '\'' || text[w] == '"')) {  // to the closing quote
+      const std::size_t close = text.find(text[w], w + 1);
+      if (close != std::string::npos && close < at) stop = text.find(' ', close);
+    }
+    if (stop == std::string::npos || stop > at) stop = at;
+    const std::string word = text.substr(w, stop - w);
+    if (!word.empty() && word.back() == ':' && IsFileWord(word)) return true;
+    w = stop + 1;
+  }
+  return false;
+}
+
+}  // namespace
+
 std::string NameFlags(const CLI::App& app, const std::string& message, bool* named) {
   if (named) *named = false;
   std::vector<const CLI::Option*> parsed;
@@ -39,14 +131,18 @@ std::string NameFlags(const CLI::App& app, const std::string& message, bool* nam
   std::string out = message;
   for (const FieldBinding& b : FieldBindings()) {
     if (std::find(parsed.begin(), parsed.end(), b.option) == parsed.end()) continue;
-    // Whole tokens only: "layers" must not rewrite "max_layers".
-    for (std::size_t at = out.find(b.field); at != std::string::npos;
-         at = out.find(b.field, at + 1)) {
+    for (std::size_t at = out.find(b.field); at != std::string::npos; at = out.find(b.field, at + 1)) {
       const std::size_t end = at + b.field.size();
-      const bool starts = at == 0 || !IsFieldChar(out[at - 1]);
-      const bool ends = end == out.size() || !IsFieldChar(out[end]) ||
+      // A word of its own ("layers", not "max_layers" nor the "shard" of
+      // "navigation-shard-00001-of-00003.json"), the subject of a rule.
+      const bool starts = at == 0 || out[at - 1] == ' ' || out[at - 1] == '(';
+      const bool ends = end == out.size() || (!IsFieldChar(out[end]) && out[end] != '-') ||
                         (out[end] == '.' && (end + 1 == out.size() || out[end + 1] == ' '));
-      if (!starts || !ends) continue;
+      if (!starts || !ends || !(RuleFollows(out, end) || RuleBefore(out, at))) continue;
+      // Not a message about a file: one that names a file first ("x.json:
+      // shard must be K/N", "npy: 'a.npy': ...") is bad input, whatever
+      // fields it names next.
+      if (NamesAFileBefore(out, at)) break;
       const std::string flag = b.option->get_name();
       out.replace(at, b.field.size(), flag);
       if (named) *named = true;

@@ -21,8 +21,14 @@ namespace robohop::cli {
 // flag they typed ("--masks"). Returns `option`.
 CLI::Option* SetsField(CLI::Option* option, const std::string& field);
 // `message` with each field bound (by SetsField) to an option of `app` or of
-// its parsed subcommands replaced by the flag's name; *named (when non-null)
-// tells whether any was.
+// its parsed subcommands replaced by the flag's name where the message names
+// that field as the declaration layer writes it: a word of its own that is
+// a rule's subject ("layers must be in [0, 8]", "a and b must ...", "url
+// 'x' is ...", "shard 5/3: K must ...") or object ("needs
+// keypoints.method"), and no file named before it. A word of a path or file
+// name ("navigation-shard-00001-of-00003.json") is never rewritten, nor is a
+// message that names a file first ("x.json: shard must be K/N": bad input,
+// not usage). *named (when non-null) tells whether any was.
 std::string NameFlags(const CLI::App& app, const std::string& message, bool* named = nullptr);
 
 // Flags derived from an options struct's declaration (core/fields.h):

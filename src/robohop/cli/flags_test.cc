@@ -1,10 +1,13 @@
 #include "robohop/cli/flags.h"
 
 #include <algorithm>
+#include <fstream>
 #include <optional>
 #include <type_traits>
 
 #include <gtest/gtest.h>
+
+#include "robohop/cli/cli_test_util.h"
 
 namespace robohop::cli {
 namespace {
@@ -24,11 +27,72 @@ TEST(NameFlags, NamesTheFlagOfAFieldInTheParsedSubcommandOnly) {
             "navigator: --layers must be in [0, 8]");
   EXPECT_TRUE(named);
   // Whole tokens only; a bound name inside another is left alone.
-  EXPECT_EQ(NameFlags(app, "max_layers and layers.", &named), "--max-layers and --layers.");
+  EXPECT_EQ(NameFlags(app, "max_layers and layers must be set", &named), "--max-layers and --layers must be set");
   EXPECT_EQ(NameFlags(app, "sublayers or layers_2", &named), "sublayers or layers_2");
   EXPECT_FALSE(named);
   EXPECT_EQ(NameFlags(app, "map file 'x.db' is corrupt", &named), "map file 'x.db' is corrupt");
   EXPECT_FALSE(named);
+}
+
+// Only where a message names the field as a rule's subject, as the
+// declaration layer writes it ("<field> must be ..."); never a word of a
+// path or file name, nor a field's name used as a word in a message about a
+// file (that stays bad input, exit 1: main.cc).
+TEST(NameFlags, LeavesFileNamesAndWordsAlone) {
+  CLI::App app;
+  CLI::App* eval = app.add_subcommand("eval");
+  std::string shard, combine;
+  int episodes = 0;
+  SetsField(eval->add_option("--shard", shard), "shard");
+  SetsField(eval->add_option("--episodes", episodes), "episodes");
+  eval->add_option("--combine", combine);
+  const char* argv[] = {"robohop", "eval", "--combine", "x"};
+  app.parse(4, const_cast<char**>(argv));
+  bool named = true;
+  for (const std::string message :
+       {"--combine: 1 of 3 shards missing: navigation-shard-00001-of-00003.json",
+        "out/navigation-shard-00001-of-00003.json: not a navigation shard file",
+        "--combine: out/shard: cannot list",
+        "navigation-shard-00001-of-00003.json: shard must be K/N, got 'x'",
+        "--combine: 'runs/my shard': shard is not K/N",
+        "--combine: shard 1 of 3 given twice: a.json and b.json",
+        "--combine: a.json has a grid of 8 episodes, b.json of 6",
+        "'shard' must be set"}) {
+    EXPECT_EQ(NameFlags(app, message, &named), message);
+    EXPECT_FALSE(named) << message;
+  }
+  // A real option's rule still names the flag.
+  EXPECT_EQ(NameFlags(app, "invalid navigation evaluation options: shard must be K/N, got 'x'", &named),
+            "invalid navigation evaluation options: --shard must be K/N, got 'x'");
+  EXPECT_TRUE(named);
+  EXPECT_EQ(NameFlags(app, "invalid options: shard 0/3 needs output_dir (where it goes)", &named),
+            "invalid options: --shard 0/3 needs output_dir (where it goes)");
+  EXPECT_EQ(NameFlags(app, "invalid options: shard 5/3: K must be in [0, 3)", &named),
+            "invalid options: --shard 5/3: K must be in [0, 3)");
+  EXPECT_EQ(NameFlags(app, "invalid option: mode 'x' needs shard, or more episodes than shard", &named),
+            "invalid option: mode 'x' needs --shard, or more episodes than --shard");
+  EXPECT_EQ(NameFlags(app, "shard and episodes must be set", &named), "--shard and --episodes must be set");
+  EXPECT_EQ(NameFlags(app, "episodes: needs a grid (shard / episodes: 0)", &named),
+            "--episodes: needs a grid (--shard / --episodes: 0)");
+}
+
+// Through the binary: a bad file whose name holds a field's name is bad
+// input (1), named as given; an option's rule broken is usage (2), naming
+// the flag as typed.
+TEST(NameFlags, AFileNamedAfterAFieldStaysBadInputAnOptionsRuleIsUsage) {
+  const robohop::testing::TempDir tmp;
+  const std::string file = tmp.File("navigation-shard-00001-of-00003.json");
+  std::ofstream(file) << "x";
+  const CliRun bad_file = RunRobohop("eval navigation --combine " + file, tmp);
+  EXPECT_EQ(bad_file.code, 1) << bad_file.err;
+  EXPECT_NE(bad_file.err.find(file + ": not a navigation shard file"), std::string::npos) << bad_file.err;
+  const CliRun bad_shard = RunRobohop("eval navigation --shard 5/3 --output-dir " + tmp.File("out"), tmp);
+  EXPECT_EQ(bad_shard.code, 2) << bad_shard.err;
+  EXPECT_NE(bad_shard.err.find("--shard 5/3: K must be in [0, 3)"), std::string::npos) << bad_shard.err;
+  const CliRun out_of_range = RunRobohop("eval navigation --episodes 0", tmp);
+  EXPECT_EQ(out_of_range.code, 2) << out_of_range.err;
+  EXPECT_NE(out_of_range.err.find("--episodes: must be in [1, 10000], got 0"), std::string::npos)
+      << out_of_range.err;
 }
 
 TEST(NameFlags, QualifiedFieldNames) {

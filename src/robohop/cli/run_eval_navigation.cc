@@ -2,7 +2,6 @@
 #include <algorithm>
 #include <map>
 #include <span>
-#include <stdexcept>
 
 #include <fmt/format.h>
 
@@ -40,14 +39,7 @@ void AddNavigationOptions(Json& out, const navigation::NavigationMapOptions* map
 
 EvalNavigationReport RunEvalNavigation(const EvalNavigationCommand& c) {
   if (c.combine.empty()) return {c.eval, EvaluateNavigation(c.eval), c.list_episodes};
-  NavigationCombined joined;
-  try {
-    joined = CombineNavigationShards(c.combine);
-  } catch (const Error& e) {
-    // Bad input (exit 1), as it is: its file names ("navigation-shard-...")
-    // and words ("episodes") are no flags for the CLI's field naming to rewrite.
-    throw std::runtime_error(e.what());
-  }
+  NavigationCombined joined = CombineNavigationShards(c.combine);
   joined.options.output_dir = c.eval.output_dir;  // the combine's own (a whole run's "output")
   if (!c.eval.output_dir.empty()) WriteNavigationEpisodesCsv(joined.result, c.eval.output_dir);
   return {joined.options, std::move(joined.result), c.list_episodes};
