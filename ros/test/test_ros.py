@@ -308,6 +308,16 @@ def test_bag_import(args):
                 check(fw == 320 and fh == 240, "frame %d is %dx%d, want the processing size 320x240" % (frame, fw, fh))
             print("--every %d: %d frames, stamps %s" % (every, len(rows), got_stamps))
 
+        # Issue 26: the session is named by the bag's file stem (the legends
+        # and the ROS status showed its id), unless --session-name says.
+        info = json.loads(world.run([args.robohop, "info", os.path.join(world.dir, "every1.db"), "--json"]).stdout)
+        check([s["name"] for s in info["sessions"]] == ["drive"], "bag map sessions: %s" % info["sessions"])
+        named = os.path.join(world.dir, "named.db")
+        world.run([args.robohop, "map", "--bag", bag_path, "--topic", "/camera/image", "--every", "4",
+                   "--session-name", "night", "-o", named])
+        info = json.loads(world.run([args.robohop, "info", named, "--json"]).stdout)
+        check([s["name"] for s in info["sessions"]] == ["night"], "--session-name: %s" % info["sessions"])
+
         out, rows = import_bag("/camera/image/compressed", 1, "compressed.db")
         check(out["frames"] == 3 and [f["stamp"] for f in out["bag_frames"]] == [200.0, 201.0, 202.0],
               "compressed topic: %s" % out["bag_frames"])

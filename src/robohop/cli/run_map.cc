@@ -69,6 +69,8 @@ MapReport RunMapBag(const MapCommand& c) {
     }
   }
   TopologicalMap map = BuildMapFromImages(mats, c.build, c.bag + " " + c.topic);  // the session's source
+  // Named by the bag's file stem, as a folder's map by the folder's name.
+  if (c.build.session_name.empty()) map.sessions.at(0).name = fs::path(c.bag).stem().string();
   std::vector<MapBagFrame> frames;
   for (std::size_t i = 0; i < images.size(); ++i) {
     // Where each frame came from, read back from the bag by LoadFrameImage.
