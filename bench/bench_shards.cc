@@ -15,7 +15,8 @@
 //   merge_command_s  cli::RunMerge with --shards (the join, then the joined
 //                    map written atomically)
 // and join_over_load, merge_command_over_load (the claim: join_over_load
-// <= 2), the same in CPU time (load_cpu_s, join_cpu_s, join_over_load_cpu:
+// <= 2), the same in CPU time (load_cpu_s, join_cpu_s, merge_command_cpu_s,
+// join_over_load_cpu, merge_command_over_load_cpu:
 // on a shared machine wall times count the waits for a core too), the
 // nodes, boundary edges and peak memory added.
 //
@@ -103,7 +104,7 @@ void BM_JoinShards(benchmark::State& state) {
   const double rss_before = mem::CurrentRssBytes();
   const bool exact = mem::ResetPeakRss();
   const double peak_before = exact ? rss_before : mem::PeakRssBytes();
-  double load_s = 0, check_s = 0, join_s = 0, merge_s = 0, load_cpu_s = 0, join_cpu_s = 0;
+  double load_s = 0, check_s = 0, join_s = 0, merge_s = 0, load_cpu_s = 0, join_cpu_s = 0, merge_cpu_s = 0;
   sessions::ShardJoinReport report;
   for (auto _ : state) {
     using Clock = std::chrono::steady_clock;
@@ -129,8 +130,10 @@ void BM_JoinShards(benchmark::State& state) {
     const auto t2 = Clock::now();
     join_cpu_s = CpuSeconds() - c1;
     join_s = Seconds(t1b, t2);
+    const double c2 = CpuSeconds();
     cli::RunMerge(c);
     const auto t3 = Clock::now();
+    merge_cpu_s = CpuSeconds() - c2;
     load_s = Seconds(t0, t1);
     merge_s = Seconds(t2, t3);
   }
@@ -146,6 +149,8 @@ void BM_JoinShards(benchmark::State& state) {
   state.counters["join_cpu_s"] = join_cpu_s;
   state.counters["join_over_load_cpu"] = join_cpu_s / std::max(1e-9, load_cpu_s);
   state.counters["merge_command_over_load"] = merge_s / std::max(1e-9, load_s);
+  state.counters["merge_command_cpu_s"] = merge_cpu_s;
+  state.counters["merge_command_over_load_cpu"] = merge_cpu_s / std::max(1e-9, load_cpu_s);
   state.counters["peak_rss_bytes"] = grown;
   state.counters["peak_exact"] = exact ? 1 : 0;
   fs::remove(c.output);
@@ -154,15 +159,20 @@ void BM_JoinShards(benchmark::State& state) {
 // {shards, nodes in all, descriptor dimension}: the issue's 1M nodes in 20
 // shards with 64- and 384-dimensional descriptors, and a 100k-node build.
 // RESULTS (2026-12-22, the shared 2-core development machine at a load
-// average of 6, so wall times include waits; CPU times of the process):
-//   100k x 64:  load 0.69 s (0.45 CPU), join 0.69 s (0.48 CPU): 1.00x wall, 1.06x CPU;
-//               merge --shards with its write 3.2 s
-//   1M x 64:    load 4.1 s (2.4 CPU), join 6.3 s (4.2 CPU): 1.53x wall, 1.74x CPU
-//               (an earlier run: 6.1 s vs 6.7 s, 1.09x); with the write 33.9 s
-//   1M x 384:   load 11.4 s (7.6 CPU), join 18.6 s (12.0 CPU): 1.63x wall, 1.58x CPU;
-//               with the write 68.8 s; peak 3.7 GB added
-// The write of the joined map (SaveNewMap, as `robohop map` writes it) is
-// 6-8x the load: writing a map costs more than reading it.
+// average of 6-7, so wall times include waits; CPU times of the process).
+// merge_command = the join again plus the joined map's write (SaveNewMap):
+//   100k x 64:  load 0.66 s (0.40 CPU), join 0.84 s (0.46 CPU): 1.28x wall, 1.14x CPU;
+//               merge command 1.8 s (0.86 CPU): 2.7x wall, 2.1x CPU
+//   1M x 64:    load 3.7 s (2.1 CPU), join 6.4 s (3.9 CPU): 1.72x wall, 1.84x CPU;
+//               merge command 13.2 s (8.9 CPU): 3.5x wall, 4.2x CPU (the write
+//               about 5.0 CPU s: 2.4x the load)
+//   1M x 384:   load 10.9 s (6.6 CPU), join 16.1 s (11.0 CPU): 1.48x wall, 1.66x CPU;
+//               merge command 41.0 s: 3.8x wall; peak 3.7 GB added
+// Before the write was made faster (storage commit bf94496: SQLite's CHECK
+// and foreign-key checks off during Save, 64-row edge inserts, no SQLite
+// mutexes): merge command 33.9 s (1M x 64; `robohop merge --shards` alone
+// 23.6 CPU s, after 9.9) and 68.8 s (1M x 384). The issue's "at most twice
+// the load" holds for the join itself, not yet with the write.
 BENCHMARK(BM_JoinShards)
     ->Args({20, 100000, 64})
     ->Args({20, 1000000, 64})
