@@ -139,7 +139,8 @@ RetrievalIndex RetrievalIndex::Build(const Matrix& data, const IndexOptions& opt
   impl->checksum = localization::DataChecksum(data);
   IndexKind kind = options.kind;
   if (kind == IndexKind::kAuto)
-    kind = HasFaiss() && data.rows() >= options.auto_threshold_nodes ? IndexKind::kFaiss : IndexKind::kExact;
+    kind = HasFaiss() && data.rows() > 0 && data.rows() >= options.auto_threshold_nodes ? IndexKind::kFaiss
+                                                                                         : IndexKind::kExact;
   impl->kind = kind;
   if (kind == IndexKind::kExact) {
     impl->rows = data;

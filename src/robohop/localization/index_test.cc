@@ -72,6 +72,7 @@ TEST(RetrievalIndex, ExactIsRetrieveBestAndRetrieveTopK) {
   EXPECT_EQ(RetrievalIndex::Build(data.topRows(3), {.kind = IndexKind::kExact}).Search(queries, 10)[0].size(), 3u);
   EXPECT_EQ(RetrievalIndex::Build(data, {.auto_threshold_nodes = 3001}).Kind(), IndexKind::kExact);
   EXPECT_EQ(RetrievalIndex::Build(Matrix(0, 32), {.kind = IndexKind::kExact}).Search(queries, 1)[0].size(), 0u);
+  EXPECT_EQ(RetrievalIndex::Build(Matrix(0, 32), {.auto_threshold_nodes = 0}).Kind(), IndexKind::kExact);
 }
 
 TEST(RetrievalIndex, FaissHnswAndIvfRecallAtOneAgainstExact) {
