@@ -264,14 +264,18 @@ class Localizer:
 
 class NavigationMap:
     def __init__(self, map: Map, *, layers: int = 2, stuff_area_fraction: float = 0.1,
-                 stuff_width_fraction: float = 0.6, retriangulate: bool = False, drop_stale: bool = True) -> None:
+                 stuff_width_fraction: float = 0.6, retriangulate: bool = False, drop_stale: bool = True,
+                 cross_session_min_inliers: int = 0, cross_session_support: int = 1) -> None:
         """The keywords are the navigation map options as declared (navigation::NavigationMapOptions,
         `robohop options`; test_options.py holds this stub to them): layers [0, 8], Eq. 2
         aggregation layers; stuff_area_fraction, stuff_width_fraction (0, 1], nodes covering more
         of their image, or wider, are stuff (left out of the planning graph); retriangulate, the
         planning graph's intra edges are each frame's Delaunay over its non-stuff nodes (else the
         map's own, stuff's edges dropped); drop_stale, nodes a newer session marked stale are left
-        out of the planning graph. An unknown keyword raises TypeError listing them."""
+        out of the planning graph; cross_session_min_inliers [0, 100000], cross_session_support
+        [0, 1000] frames, the cross-session edges the planning graph keeps (those whose frame pair
+        rests on that many verified matches, and has another linked pair within that many frames in
+        both sessions; 0: off). An unknown keyword raises TypeError listing them."""
     @property
     def map(self) -> Map: ...
     @property
@@ -310,7 +314,8 @@ class Navigator:
                  start_threshold: Optional[float] = None, max_unlocalized_steps: int = 80,
                  controller: Optional[dict[str, Union[float, int, bool, None]]] = None,
                  layers: int = 2, stuff_area_fraction: float = 0.1, stuff_width_fraction: float = 0.6,
-                 retriangulate: bool = False, drop_stale: bool = True) -> None:
+                 retriangulate: bool = False, drop_stale: bool = True, cross_session_min_inliers: int = 0,
+                 cross_session_support: int = 1) -> None:
         """With a Map, the keywords after controller are NavigationMap's (the navigation map options as
         declared); with a NavigationMap they are its own and passing them raises TypeError."""
     @property
