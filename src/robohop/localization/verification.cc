@@ -50,7 +50,10 @@ FrameVerification VerifyFrames(const TopologicalMap& map, const FrameKeypoints& 
 void RematchVerified(const FrameVerification& v, const std::function<float(std::uint32_t, NodeId)>& similarity,
                      std::vector<NodeMatch>* matches) {
   if (!v.frame) return;
-  for (const auto& [segment, node] : v.segment_nodes) {
+  for (const auto& segment_node : v.segment_nodes) {
+    // Not a structured binding: clang 14 (the sanitizer build) cannot capture one in a lambda.
+    const std::uint32_t segment = segment_node.first;
+    const NodeId node = segment_node.second;
     const NodeMatch verified{segment, node, *v.frame, similarity(segment, node)};
     auto it = std::find_if(matches->begin(), matches->end(),
                            [&](const NodeMatch& m) { return m.query_segment == segment; });
