@@ -146,8 +146,12 @@ LinkResult LinkSession(const TopologicalMap& map, std::uint32_t session, const L
           "link: the map's descriptors have " + std::to_string(map.descriptors.rows()) + " rows for " +
               std::to_string(map.NumNodes()) + " nodes");
   LinkResult result;
-  const auto [first_frame, end_frame] = map.SessionFrames(session);
-  const auto [first_node, end_node] = map.SessionNodes(session);
+  // Named pair members, not structured bindings: the workers' lambda below
+  // captures them, which clang 14 (the sanitizer build) refuses for bindings.
+  const auto session_frames = map.SessionFrames(session);
+  const auto session_nodes = map.SessionNodes(session);
+  const FrameId first_frame = session_frames.first, end_frame = session_frames.second;
+  const NodeId first_node = session_nodes.first, end_node = session_nodes.second;
   result.frames = end_frame.value - first_frame.value;
   if (session == 0 || result.frames == 0 || first_node.value == 0) return result;
 
