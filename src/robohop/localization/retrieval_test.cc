@@ -12,14 +12,19 @@
 namespace robohop {
 namespace {
 
+// `rows` x `dim` Gaussian rows scaled to unit norm, drawn from `rng`.
+Matrix RandomUnitRows(Eigen::Index rows, Eigen::Index dim, std::mt19937& rng) {
+  std::normal_distribution<float> g;
+  Matrix m(rows, dim);
+  for (Eigen::Index i = 0; i < m.size(); ++i) m.data()[i] = g(rng);
+  NormalizeRows(m);
+  return m;
+}
+
 TEST(Retrieval, MatchesBruteForceAcrossBlocks) {
   std::mt19937 rng(3);
-  std::normal_distribution<float> g;
-  Matrix db(20000, 16), q(7, 16);  // > one block of 8192
-  for (Eigen::Index i = 0; i < db.size(); ++i) db.data()[i] = g(rng);
-  for (Eigen::Index i = 0; i < q.size(); ++i) q.data()[i] = g(rng);
-  NormalizeRows(db);
-  NormalizeRows(q);
+  const Matrix db = RandomUnitRows(20000, 16, rng);  // > one block of 8192
+  const Matrix q = RandomUnitRows(7, 16, rng);
   const auto hits = RetrieveBest(q, db);
   ASSERT_EQ(hits.size(), 7u);
   for (Eigen::Index r = 0; r < q.rows(); ++r) {
@@ -66,12 +71,8 @@ TEST(Retrieval, ARowRangeSearchesOnlyThoseRows) {
 
 TEST(Retrieval, TopKIsTheBruteForceRankingAcrossBlocks) {
   std::mt19937 rng(5);
-  std::normal_distribution<float> g;
-  Matrix db(5000, 8), q(3, 8);  // > two blocks of 2048
-  for (Eigen::Index i = 0; i < db.size(); ++i) db.data()[i] = g(rng);
-  for (Eigen::Index i = 0; i < q.size(); ++i) q.data()[i] = g(rng);
-  NormalizeRows(db);
-  NormalizeRows(q);
+  const Matrix db = RandomUnitRows(5000, 8, rng);  // > two blocks of 2048
+  const Matrix q = RandomUnitRows(3, 8, rng);
   std::vector<std::vector<float>> sims;
   const auto top = RetrieveTopK(q, db, 100, 4900, 7, &sims);
   ASSERT_EQ(top.size(), 3u);
