@@ -135,8 +135,8 @@ struct MapBuildOptions {
                            "image at the processing size (processed)",
                     .choices = "original|processed"});
     v(session_name, {.name = "session_name",
-                     .doc = "the name of the session a new map starts (empty: the images' folder name); appends "
-                            "continue the map's last session"});
+                     .doc = "the name of the session a new map starts (empty: the images' folder name, or the bag's file "
+                            "stem with --bag); appends continue the map's last session"});
   }
   // The declared ranges and choices of every field (named by their
   // flattened names, "segmenter.min_area_fraction must be in [0, 1), got

@@ -5,4 +5,4 @@ robohop_module(NAME navigation
           localize_frame.cc navigator.cc
   DEPS robohop_core robohop_planning robohop_localization robohop_mapping robohop_queries
   TESTS controllers_test.cc navigator_test.cc
-  TEST_DEPS robohop_simulation robohop_sessions)
+  TEST_DEPS robohop_simulation robohop_sessions robohop_sessions_testing)

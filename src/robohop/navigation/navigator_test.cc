@@ -14,7 +14,7 @@
 #include "robohop/localization/localizer.h"
 #include "robohop/navigation/test_observations.h"
 #include "robohop/mapping/map_builder.h"
-#include "robohop/sessions/merge.h"
+#include "robohop/sessions/merged_demo.h"
 #include "robohop/simulation/demo_sequence.h"
 
 namespace robohop::navigation {
@@ -531,16 +531,10 @@ TEST(Navigator, ImagesInCommandsOut) {
 // the tracked plan node's frame), and the sequence ends at the goal with
 // no stop before; in both modes.
 TEST(Navigator, DrivesAMergedMapAcrossSessions) {
-  simulation::DemoSequenceOptions demo;
-  demo.frames = 8;
-  const std::vector<cv::Mat> images = simulation::RenderDemoSequence(demo);
-  MapBuildOptions build;
-  build.processing_width = images.front().cols;
-  std::vector<sessions::MergeInput> inputs;
-  inputs.push_back({BuildMapFromImages({images.begin(), images.begin() + 5}, build), "a.db"});
-  inputs.push_back({BuildMapFromImages({images.begin() + 3, images.end()}, build), "b.db"});
-  auto map = std::make_shared<const TopologicalMap>(
-      sessions::MergeMaps(std::move(inputs), sessions::MergeOptions{}).map);
+  sessions::MergedDemo demo = sessions::MakeMergedDemo();
+  const std::vector<cv::Mat>& images = demo.images;
+  const MapBuildOptions& build = demo.build;
+  auto map = std::make_shared<const TopologicalMap>(std::move(demo.map));
   ASSERT_EQ(map->NumSessions(), 2u);
   ASSERT_GT(map->CountEdges(EdgeType::kCrossSession), 0u) << "the sessions are not linked (test premise)";
   const FrameId last(static_cast<std::uint32_t>(map->NumFrames() - 1));

@@ -1,5 +1,5 @@
 // Plan modes on a map of two sessions (issue 26): the demo's frames 0-4 and
-// 3-7 mapped apart and merged by sessions::MergeMaps.
+// 3-7 mapped apart and merged by sessions::MergeMaps (sessions/merged_demo.h).
 #include <algorithm>
 #include <cstdlib>
 #include <set>
@@ -9,23 +9,12 @@
 
 #include "robohop/mapping/map_builder.h"
 #include "robohop/planning/planner.h"
-#include "robohop/sessions/merge.h"
-#include "robohop/simulation/demo_sequence.h"
+#include "robohop/sessions/merged_demo.h"
 
 namespace robohop {
 namespace {
 
-TopologicalMap MergedDemoMap() {
-  simulation::DemoSequenceOptions demo;
-  demo.frames = 8;
-  const std::vector<cv::Mat> images = simulation::RenderDemoSequence(demo);
-  MapBuildOptions build;
-  build.processing_width = images.front().cols;
-  std::vector<sessions::MergeInput> inputs;
-  inputs.push_back({BuildMapFromImages({images.begin(), images.begin() + 5}, build), "a.db"});
-  inputs.push_back({BuildMapFromImages({images.begin() + 3, images.end()}, build), "b.db"});
-  return sessions::MergeMaps(std::move(inputs), sessions::MergeOptions{}).map;
-}
+TopologicalMap MergedDemoMap() { return sessions::MakeMergedDemo().map; }
 
 std::vector<NodeId> NodesOfSession(const TopologicalMap& map, std::uint32_t s) {
   std::vector<NodeId> out;
