@@ -569,7 +569,7 @@ TEST(OptionsFrontEnds, EveryDeclaredFieldIsReachableByItsName) {
       [](CLI::App& app, NavigationEvalOptions& o) {
         AddDeclaredFlags(app, o, {.switches = {"trace"}, .name_fields = true});
       },
-      15);  // ... change, change_seed, shard
+      16);  // ... change, change_seed, change_maps, shard
   // The options declared for the commands that had CLI11 range checks
   // (issue 25): the viewer's server and API, export, bench, navigate's run,
   // sim topdown's drawing, map's --every, eval localization's plot, the

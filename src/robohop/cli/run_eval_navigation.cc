@@ -121,6 +121,7 @@ Json ResultJson(const EvalNavigationReport& report) {
                     {"success_distance", o.success_distance},
                     {"change", o.change},
                     {"change_seed", o.change_seed},
+                    {"change_maps", NamesJson(o.change_maps)},
                     {"threads", o.threads},
                     {"output", o.output_dir},
                     {"camera", {{"width", o.camera.width}, {"height", o.camera.height}, {"hfov_deg", o.camera.hfov_deg}}},

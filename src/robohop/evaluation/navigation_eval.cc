@@ -44,6 +44,10 @@ bool NavigationEvalOptions::IsValid(std::string* error) const {
       if (s != NavigationSetting::kClassical)
         return fail(std::string("change > 0 evaluates the classical setting alone (its first, second and merged "
                                 "maps), got setting ") + fields::NameOf(s));
+  if (change > 0 && change_maps.empty()) return fail("change_maps must not be empty");
+  for (const NavigationMapKind m : change_maps)
+    if (m == NavigationMapKind::kTeach)
+      return fail("change_maps: first, second or merged (the maps of a change), got teach");
   if (!shard.empty()) {
     try {
       ParseShardSpec(shard, "shard");
@@ -104,7 +108,11 @@ struct Job {
 std::vector<Job> GridJobs(const NavigationEvalOptions& o) {
   std::vector<Job> jobs;
   std::vector<NavigationMapKind> maps{NavigationMapKind::kTeach};
-  if (o.change > 0) maps = {NavigationMapKind::kFirst, NavigationMapKind::kSecond, NavigationMapKind::kMerged};
+  if (o.change > 0) {  // the listed maps, in the declared order, each once
+    maps.clear();
+    for (const NavigationMapKind m : {NavigationMapKind::kFirst, NavigationMapKind::kSecond, NavigationMapKind::kMerged})
+      if (std::find(o.change_maps.begin(), o.change_maps.end(), m) != o.change_maps.end()) maps.push_back(m);
+  }
   for (const NavigationSetting setting : o.settings)
     for (const navigation::ControllerMode mode : o.modes) {
       if (setting == NavigationSetting::kRandomWalk && mode != o.modes.front()) continue;  // no modes for it
@@ -190,6 +198,7 @@ NavigationEvalResult EvaluateNavigation(const NavigationEvalOptions& o) {
   });
   if (o.change > 0 && has(NavigationSetting::kClassical))
     for (const auto& w : worlds) {
+      if (!w || !w->classical_merged) continue;  // a shard's other seeds; the merged map not listed
       NavigationSeedMerge m;
       m.seed = w->seed;
       m.first_frames = w->classical_first->map().NumFrames();

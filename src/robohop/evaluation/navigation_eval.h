@@ -92,6 +92,12 @@ struct NavigationEvalOptions {
   // classical setting only.
   double change = 0;
   std::uint32_t change_seed = 1;
+  // ... and of those three maps, the ones to run (each episode once per map
+  // listed, in the declared order first, second, merged; "teach" is
+  // refused): an ablation of the merge reruns the merged map alone. The
+  // merge is built only when it is listed.
+  std::vector<NavigationMapKind> change_maps = {NavigationMapKind::kFirst, NavigationMapKind::kSecond,
+                                                NavigationMapKind::kMerged};
   // Sharding (issue 27): "K/N" runs shard K of N of the episode grid, "auto/N"
   // takes K from $SLURM_ARRAY_TASK_ID, else $JOB_COMPLETION_INDEX
   // (mapping/shards.h ParseShardSpec); "" runs it all. See
@@ -160,6 +166,9 @@ struct NavigationEvalOptions {
                .doc = "episodes in the world after this fraction of its objects changed, with the first "
                       "session's, the second session's and the merged map (0: unchanged, one map)"});
     v(change_seed, {.name = "change_seed", .doc = "which objects change, and how (with change > 0)"});
+    v(change_maps, {.name = "change_maps",
+                    .doc = "with change > 0: the maps each episode runs with (first, second, merged; a subset for "
+                           "ablations)"});
     v(shard, {.name = "shard",
               .doc = "K/N: run shard K (0-based) of N of the episode grid and write its partial result to "
                      "--output-dir (auto/N: K from SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX); --combine joins "

@@ -150,6 +150,39 @@ TEST(NavigationEval, ChangeRunsEachEpisodeWithTheFirstSecondAndMergedMaps) {
   EXPECT_NE(error.find("got setting ground-truth"), std::string::npos) << error;
 }
 
+// change_maps runs a subset of the three maps (an ablation of the merge
+// reruns the merged map alone): the episodes of the listed maps only, in
+// the declared order whatever the list's; the merge is built (and checked,
+// `merges`) only when listed; "teach" and an empty list are refused.
+TEST(NavigationEval, ChangeMapsRunsTheListedMapsAlone) {
+  NavigationEvalOptions o = SmallSuite("classical", "continuous");
+  o.camera.width = 160;
+  o.camera.height = 120;
+  o.change = 0.3;
+  o.max_steps = 20;
+  o.change_maps = {NavigationMapKind::kSecond};
+  NavigationEvalResult r = EvaluateNavigation(o);
+  ASSERT_EQ(r.episodes.size(), 1u);
+  EXPECT_EQ(r.episodes[0].map, NavigationMapKind::kSecond);
+  EXPECT_TRUE(r.merges.empty());  // no merge built
+  o.change_maps = {NavigationMapKind::kMerged, NavigationMapKind::kFirst};
+  r = EvaluateNavigation(o);
+  ASSERT_EQ(r.episodes.size(), 2u);
+  EXPECT_EQ(r.episodes[0].map, NavigationMapKind::kFirst);
+  EXPECT_EQ(r.episodes[1].map, NavigationMapKind::kMerged);
+  ASSERT_EQ(r.merges.size(), 1u);
+  EXPECT_GT(r.merges[0].cross_session_edges, 0u);
+  std::string error;
+  o.change_maps = {NavigationMapKind::kTeach};
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("got teach"), std::string::npos) << error;
+  o.change_maps.clear();
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("change_maps must not be empty"), std::string::npos) << error;
+  o.change = 0;  // without a change the list is not used
+  EXPECT_TRUE(o.IsValid(&error)) << error;
+}
+
 TEST(NavigationEval, GroundTruthObservationIsOneHotPerInstance) {
   cv::Mat ids(20, 40, CV_32S, cv::Scalar(1));
   ids(cv::Rect(0, 0, 10, 10)).setTo(5);

@@ -332,7 +332,9 @@ std::unique_ptr<SeedWorld> PrepareSeed(std::uint32_t seed, const NavigationEvalO
   for (const auto& [id, category] : w->world.Categories()) w->gt_dim = std::max(w->gt_dim, id + 1);
   Render(w->world, w->teach, o.camera, &images, &w->teach_ids);
   if (classical) w->classical = BuildClassical(images, o);
-  if (classical && o.change > 0) BuildMerged(*w, o);
+  if (classical && o.change > 0 &&
+      std::find(o.change_maps.begin(), o.change_maps.end(), NavigationMapKind::kMerged) != o.change_maps.end())
+    BuildMerged(*w, o);
   if (ground_truth) BuildGroundTruth(*w, o);
   ChooseGoals(*w, o);
   return w;
