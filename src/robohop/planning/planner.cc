@@ -27,21 +27,29 @@ PlanMode ParsePlanMode(const std::string& text) {
 
 struct Planner::Impl {
   internal::SearchGraph graph;
+  // Without hubs (Intra-DT, DA-All): the graph searched, the weight-0
+  // components of `graph` as vertices (`graph` kept to expand paths).
+  internal::ContractedGraph contracted;
+  bool use_contracted = false;
   // Per node: its frame's session (Frame::session), to type a plan's
   // image-joining steps inter or cross-session.
   std::vector<std::uint32_t> node_session;
   // Reusable search scratch, one per concurrent call.
+  struct Scratch {
+    internal::SearchState search;         // the node-level 0-1 BFS (hubs)
+    internal::ContractedState contracted;
+  };
   mutable std::mutex pool_mutex;
-  mutable std::vector<std::unique_ptr<internal::SearchState>> pool;
+  mutable std::vector<std::unique_ptr<Scratch>> pool;
 
   // Takes a scratch state from the pool for the lifetime of the lease.
   struct Lease {
     const Impl* impl;
-    std::unique_ptr<internal::SearchState> state;
+    std::unique_ptr<Scratch> state;
     explicit Lease(const Impl* i) : impl(i) {
       std::lock_guard<std::mutex> lock(impl->pool_mutex);
       if (impl->pool.empty()) {
-        state = std::make_unique<internal::SearchState>();
+        state = std::make_unique<Scratch>();
       } else {
         state = std::move(impl->pool.back());
         impl->pool.pop_back();
@@ -115,6 +123,10 @@ Planner::Planner(const TopologicalMap& map, PlanMode mode, int da_all_window)
       break;
     }
   }
+  if (!g.hubs) {
+    internal::Contract(g, &impl_->contracted);
+    impl_->use_contracted = true;
+  }
 }
 
 Planner::~Planner() = default;
@@ -124,34 +136,46 @@ PlanResult Planner::Plan(const std::vector<NodeId>& sources,
   const std::vector<std::uint32_t> src = impl_->CheckedSet(sources, "source");
   const std::vector<std::uint32_t> dst = impl_->CheckedSet(targets, "target");
   const internal::SearchGraph& g = impl_->graph;
-  std::vector<std::uint64_t> mask((g.num_nodes + 63) / 64, 0);
-  for (std::uint32_t t : dst) mask[t >> 6] |= std::uint64_t{1} << (t & 63);
   Impl::Lease lease(impl_.get());
-  internal::SearchState& state = *lease.state;
-  const std::uint32_t reached = internal::ZeroOneBfs(g, src, /*reversed=*/false, &mask, &state);
   PlanResult result;
-  if (reached == kNoVertex) {
-    result.status = PlanResult::Status::kUnreachable;
-    return result;
+  std::vector<bool> hop;  // per step: weight 1
+  if (impl_->use_contracted) {
+    std::vector<std::uint32_t> path;
+    internal::ContractedPlan(g, impl_->contracted, src, dst, &lease.state->contracted, &path, &hop);
+    if (path.empty()) {
+      result.status = PlanResult::Status::kUnreachable;
+      return result;
+    }
+    result.nodes.reserve(path.size());
+    for (std::uint32_t v : path) result.nodes.push_back(NodeId(v));
+  } else {
+    std::vector<std::uint64_t> mask((g.num_nodes + 63) / 64, 0);
+    for (std::uint32_t t : dst) mask[t >> 6] |= std::uint64_t{1} << (t & 63);
+    internal::SearchState& state = lease.state->search;
+    const std::uint32_t reached = internal::ZeroOneBfs(g, src, /*reversed=*/false, &mask, &state);
+    if (reached == kNoVertex) {
+      result.status = PlanResult::Status::kUnreachable;
+      return result;
+    }
+    // Walk the parents back; hubs are dropped (node -> hub -> node is one
+    // intra hop, weight 1).
+    for (std::uint32_t v = reached; v != kNoVertex; v = state.Parent(v))
+      if (v < g.num_nodes) result.nodes.push_back(NodeId(v));
+    std::reverse(result.nodes.begin(), result.nodes.end());
+    for (std::size_t k = 1; k < result.nodes.size(); ++k)
+      hop.push_back(state.Distance(result.nodes[k].value) != state.Distance(result.nodes[k - 1].value));
   }
   result.status = PlanResult::Status::kFound;
-  result.cost = static_cast<int>(state.Distance(reached));
-  // Walk the parents back; hubs are dropped (node -> hub -> node is one
-  // intra hop, weight 1).
-  for (std::uint32_t v = reached; v != kNoVertex; v = state.Parent(v))
-    if (v < g.num_nodes) result.nodes.push_back(NodeId(v));
-  std::reverse(result.nodes.begin(), result.nodes.end());
   result.edges.reserve(result.nodes.size());
   for (std::size_t k = 1; k < result.nodes.size(); ++k) {
-    const int w = static_cast<int>(state.Distance(result.nodes[k].value) -
-                                   state.Distance(result.nodes[k - 1].value));
     // Weight 1 is a hop within an image; weight 0 joins two images, of one
     // session (inter) or of two (cross-session, issue 26).
     const std::uint32_t a = result.nodes[k - 1].value, b = result.nodes[k].value;
-    const EdgeType type = w                                                      ? EdgeType::kIntra
+    const EdgeType type = hop[k - 1]                                          ? EdgeType::kIntra
                           : impl_->node_session[a] == impl_->node_session[b] ? EdgeType::kInter
                                                                              : EdgeType::kCrossSession;
-    result.edges.push_back(PlanEdge{type, w});
+    result.edges.push_back(PlanEdge{type, hop[k - 1] ? 1 : 0});
+    result.cost += hop[k - 1] ? 1 : 0;
   }
   std::size_t first = 0;
   for (std::size_t k = 0; k < result.edges.size(); ++k)
@@ -167,9 +191,14 @@ std::vector<int> Planner::DistancesTo(const std::vector<NodeId>& goals, int unre
   const std::vector<std::uint32_t> src = impl_->CheckedSet(goals, "goal");
   const internal::SearchGraph& g = impl_->graph;
   Impl::Lease lease(impl_.get());
-  internal::SearchState& state = *lease.state;
+  std::vector<int> out;
+  if (impl_->use_contracted) {
+    internal::ContractedDistances(impl_->contracted, src, &lease.state->contracted, unreachable, &out);
+    return out;
+  }
+  internal::SearchState& state = lease.state->search;
   internal::ZeroOneBfs(g, src, /*reversed=*/true, nullptr, &state);
-  std::vector<int> out(g.num_nodes);
+  out.resize(g.num_nodes);
   for (std::uint32_t i = 0; i < g.num_nodes; ++i) {
     const std::uint32_t d = state.Distance(i);
     out[i] = d == internal::kInfinity ? unreachable : static_cast<int>(d);
@@ -180,7 +209,12 @@ std::vector<int> Planner::DistancesTo(const std::vector<NodeId>& goals, int unre
 Planner::DistanceField Planner::DistanceFieldTo(const std::vector<NodeId>& goals) const {
   const std::vector<std::uint32_t> src = impl_->CheckedSet(goals, "goal");
   std::vector<std::uint32_t> hops, steps;
-  internal::LexicographicDistances(impl_->graph, src, &hops, &steps);
+  if (impl_->use_contracted) {
+    Impl::Lease lease(impl_.get());
+    internal::ContractedLexicographic(impl_->graph, impl_->contracted, src, &lease.state->contracted, &hops, &steps);
+  } else {
+    internal::LexicographicDistances(impl_->graph, src, &hops, &steps);
+  }
   DistanceField out;
   out.hops.resize(hops.size());
   out.track_steps.resize(steps.size());

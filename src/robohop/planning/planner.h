@@ -1,6 +1,9 @@
 // Segment-level global planning (RoboHop Sec. III-D): shortest paths with
-// inter-image edges of weight 0 and intra-image edges of weight 1, by a 0-1
-// BFS (equivalent to Dijkstra on these weights, O(N + E)).
+// inter-image edges of weight 0 and intra-image edges of weight 1. Intra-DT
+// and DA-All search the contracted graph (issue 28: each component of the
+// weight-0 edges one vertex, built once with the planner; a plain BFS, the
+// paths expanded back to nodes); Intra-All's virtual hubs a 0-1 BFS over the
+// nodes. Both equal Dijkstra on these weights, in O(N + E).
 #pragma once
 
 #include <cstdint>
@@ -74,11 +77,18 @@ class Planner {
   Planner& operator=(const Planner&) = delete;
 
   // Cheapest path from any of `sources` to any of `targets` (one
-  // multi-source search, stopping at the first target settled). Throws
-  // robohop::Error on an id out of range or an empty set. Deterministic:
-  // among equally cheap paths, the one the search (sources and neighbours
-  // in increasing id order) reaches first. Thread-safe (const, no shared
-  // scratch); O(N + E) time and about 8 bytes per node of scratch.
+  // multi-source search, stopping at the first target found). Throws
+  // robohop::Error on an id out of range or an empty set. Every step is an
+  // edge of the planning graph, typed and weighted as above; the cost is
+  // the number of hops. Deterministic: among equally cheap paths, the one
+  // the search (sources and neighbours in increasing id order) reaches
+  // first; on the contracted graph (Intra-DT, DA-All) each component on
+  // that path is crossed by the fewest inter-image steps from where the path
+  // enters it to its first node with a hop into the next component (the
+  // first target in the last). Thread-safe (const, no shared scratch);
+  // O(N + E) time (on the contracted graph: its components and their
+  // edges, plus the components on the path) and about 8 bytes per node
+  // (4 per component) of scratch.
   PlanResult Plan(const std::vector<NodeId>& sources, const std::vector<NodeId>& targets) const;
 
   // Path length (hops) from every node to the nearest node of `goals`, in one
@@ -91,8 +101,10 @@ class Planner {
   // its fewest-hop paths to `goals`: how far along its segment track the
   // node is from the goal or the next hop, progress the hop count cannot
   // see (navigation uses it to tell a robot advancing along a track from a
-  // stalled one). kUnreachable where no path exists. One Dijkstra search,
-  // O((N + E) log N).
+  // stalled one). kUnreachable where no path exists. On the contracted
+  // graph a BFS over the components, then a BFS in each from its nodes
+  // joined to the level before, O(N + E); with Intra-All's hubs one
+  // Dijkstra search, O((N + E) log N).
   struct DistanceField {
     std::vector<int> hops;
     std::vector<int> track_steps;

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <functional>
+#include <cstddef>
+#include <numeric>
 #include <queue>
 #include <utility>
 #include <string>
@@ -157,6 +159,314 @@ void LexicographicDistances(const SearchGraph& graph, const std::vector<std::uin
       (*hops)[i] = static_cast<std::uint32_t>(cost[i] >> 32);
       (*steps)[i] = static_cast<std::uint32_t>(cost[i] & 0xffffffffu);
     }
+}
+
+}  // namespace robohop::internal
+
+namespace robohop::internal {
+
+void Contract(const SearchGraph& graph, ContractedGraph* out) {
+  Require(!graph.hubs, "planner: the contracted graph has no hubs");
+  const std::uint32_t n = graph.num_nodes;
+  const std::uint32_t* offsets = graph.offsets.data();
+  const std::uint32_t* adjacency = graph.adjacency.data();
+  // Union-find in `component` itself: every root the smallest node of its
+  // set (the larger root is linked under the smaller), path halving, so
+  // parent[u] <= u throughout.
+  std::vector<std::uint32_t>& parent = out->component;
+  parent.resize(n);
+  std::iota(parent.begin(), parent.end(), 0u);
+  auto find = [&](std::uint32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (std::uint32_t u = 0; u < n; ++u)
+    for (std::uint32_t k = offsets[u], end = offsets[u + 1]; k < end; ++k) {
+      const std::uint32_t v = adjacency[k] >> 1;
+      if ((adjacency[k] & 1) || v < u) continue;  // weight 1, or seen from v
+      const std::uint32_t a = find(u), b = find(v);
+      if (a != b) parent[std::max(a, b)] = std::min(a, b);
+    }
+  // Components numbered by their smallest node, in place: at u (in id
+  // order), parent[u] is u itself (a root: a new component) or a smaller
+  // node of u's set, which holds its component already.
+  std::uint32_t count = 0;
+  for (std::uint32_t u = 0; u < n; ++u) {
+    const std::uint32_t p = parent[u];
+    parent[u] = p == u ? count++ : parent[p];
+  }
+  out->num_components = count;
+  out->member_offsets.assign(static_cast<std::size_t>(count) + 1, 0);
+  std::uint32_t* member_offsets = out->member_offsets.data();
+  const std::uint32_t* component = out->component.data();
+  for (std::uint32_t u = 0; u < n; ++u) ++member_offsets[component[u] + 1];
+  for (std::uint32_t c = 0; c < count; ++c) member_offsets[c + 1] += member_offsets[c];
+  out->members.resize(n);
+  for (std::uint32_t u = 0; u < n; ++u)  // member_offsets[c] as c's cursor, shifted back after
+    out->members[member_offsets[component[u]]++] = u;
+  for (std::uint32_t c = count; c > 0; --c) member_offsets[c] = member_offsets[c - 1];
+  member_offsets[0] = 0;
+  // Rows: the components joined to each by a weight-1 edge, distinct (a
+  // stamp per component), sorted; sized in a first pass, so the array is
+  // allocated once (fresh pages are slow to fault in on VMs).
+  std::vector<std::uint32_t> stamp(count, kNoVertex);
+  auto for_each_neighbour = [&](std::uint32_t c, auto&& visit) {
+    for (std::uint32_t p = member_offsets[c], pe = member_offsets[c + 1]; p < pe; ++p) {
+      const std::uint32_t u = out->members[p];
+      for (std::uint32_t k = offsets[u], end = offsets[u + 1]; k < end; ++k) {
+        if (!(adjacency[k] & 1)) continue;
+        const std::uint32_t d = component[adjacency[k] >> 1];
+        if (d == c || stamp[d] == c) continue;
+        stamp[d] = c;
+        visit(d);
+      }
+    }
+  };
+  out->offsets.assign(static_cast<std::size_t>(count) + 1, 0);
+  std::uint32_t* row_offsets = out->offsets.data();
+  for (std::uint32_t c = 0; c < count; ++c) {
+    std::uint32_t size = 0;
+    for_each_neighbour(c, [&](std::uint32_t) { ++size; });
+    row_offsets[c + 1] = row_offsets[c] + size;
+  }
+  std::fill(stamp.begin(), stamp.end(), kNoVertex);
+  out->adjacency.resize(row_offsets[count]);
+  std::uint32_t* rows = out->adjacency.data();
+  for (std::uint32_t c = 0; c < count; ++c) {
+    std::uint32_t* write = rows + row_offsets[c];
+    for_each_neighbour(c, [&](std::uint32_t d) { *write++ = d; });
+    std::sort(rows + row_offsets[c], write);
+  }
+}
+
+namespace {
+
+void Prepare(const ContractedGraph& g, ContractedState* s) {
+  s->mark.resize(g.num_components);
+  std::fill(s->mark.begin(), s->mark.end(), kNoVertex);
+  s->visited.assign((static_cast<std::size_t>(g.num_components) + 63) / 64, 0);
+  s->frontier.clear();
+  s->next.clear();
+}
+
+// The components of `nodes`, each once, in the order of `nodes`.
+void SeedComponents(const ContractedGraph& g, const std::vector<std::uint32_t>& nodes, std::uint32_t value,
+                    ContractedState* s) {
+  for (std::uint32_t u : nodes) {
+    const std::uint32_t c = g.component[u];
+    if (s->mark[c] != kNoVertex) continue;
+    s->mark[c] = value == kNoVertex ? c : value;  // plans: a source is its own parent
+    s->visited[c >> 6] |= std::uint64_t{1} << (c & 63);
+    s->frontier.push_back(c);
+  }
+}
+
+// One level: every unvisited neighbour of the frontier marked by `mark_of`
+// (its parent, or the level's distance) and appended to `next`. With a
+// target bitmap, returns the first target found (kNoVertex otherwise). The
+// visited test reads a bitmap (1 bit per component: 25 KB at 200k
+// components, in L1), not the marks.
+template <class MarkOf>
+std::uint32_t ExpandLevel(const ContractedGraph& g, ContractedState* s, const std::uint64_t* targets,
+                          MarkOf mark_of) {
+  const std::uint32_t* offsets = g.offsets.data();
+  const std::uint32_t* adjacency = g.adjacency.data();
+  std::uint32_t* mark = s->mark.data();
+  std::uint64_t* visited = s->visited.data();
+  const std::uint32_t* frontier = s->frontier.data();
+  const std::size_t size = s->frontier.size();
+  std::vector<std::uint32_t>& next = s->next;
+  for (std::size_t i = 0; i < size; ++i) {
+    if (i + 8 < size) __builtin_prefetch(adjacency + offsets[frontier[i + 8]]);
+    if (i + 16 < size) __builtin_prefetch(offsets + frontier[i + 16]);
+    const std::uint32_t u = frontier[i];
+    for (std::uint32_t k = offsets[u], end = offsets[u + 1]; k < end; ++k) {
+      const std::uint32_t v = adjacency[k];
+      const std::uint64_t bit = std::uint64_t{1} << (v & 63);
+      if (visited[v >> 6] & bit) continue;
+      visited[v >> 6] |= bit;
+      mark[v] = mark_of(u);
+      if (targets && ((targets[v >> 6] >> (v & 63)) & 1)) return v;
+      next.push_back(v);
+    }
+  }
+  return kNoVertex;
+}
+
+bool Has(const std::vector<std::uint64_t>& bits, std::uint32_t i) { return (bits[i >> 6] >> (i & 63)) & 1; }
+
+}  // namespace
+
+void ContractedPlan(const SearchGraph& graph, const ContractedGraph& g, const std::vector<std::uint32_t>& sources,
+                    const std::vector<std::uint32_t>& targets, ContractedState* s, std::vector<std::uint32_t>* nodes,
+                    std::vector<bool>* hop) {
+  nodes->clear();
+  hop->clear();
+  Prepare(g, s);
+  s->targets.assign((static_cast<std::size_t>(g.num_components) + 63) / 64, 0);
+  for (std::uint32_t t : targets) {
+    const std::uint32_t c = g.component[t];
+    s->targets[c >> 6] |= std::uint64_t{1} << (c & 63);
+  }
+  SeedComponents(g, sources, kNoVertex, s);
+  std::uint32_t reached = kNoVertex;
+  for (std::uint32_t c : s->frontier)
+    if (Has(s->targets, c)) {
+      reached = c;
+      break;
+    }
+  while (reached == kNoVertex && !s->frontier.empty()) {
+    reached = ExpandLevel(g, s, s->targets.data(), [](std::uint32_t u) { return u; });
+    std::swap(s->frontier, s->next);
+    s->next.clear();
+  }
+  if (reached == kNoVertex) return;
+  // The component path, source first (`order` reused).
+  std::vector<std::uint32_t>& path = s->order;
+  path.clear();
+  for (std::uint32_t c = reached;; c = s->mark[c]) {
+    path.push_back(c);
+    if (s->mark[c] == c) break;
+  }
+  std::reverse(path.begin(), path.end());
+  // Expansion: in each component, a BFS over its weight-0 edges from its
+  // entry nodes to its first exit (a node with a unit edge into the next
+  // component; the first target in the last).
+  const std::uint32_t* offsets = graph.offsets.data();
+  const std::uint32_t* adjacency = graph.adjacency.data();
+  std::vector<std::uint32_t> entries;
+  for (std::uint32_t u : sources)
+    if (g.component[u] == path[0]) entries.push_back(u);
+  std::uint32_t entered_from = kNoVertex;  // the exit of the component before
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    const std::uint32_t c = path[i], base = g.member_offsets[c];
+    // A member's index in the component (members are sorted by id).
+    const std::uint32_t* first = g.members.data() + base;
+    const std::uint32_t* end_member = g.members.data() + g.member_offsets[c + 1];
+    auto local = [&](std::uint32_t u) -> std::uint32_t& {
+      return s->local[static_cast<std::size_t>(std::lower_bound(first, end_member, u) - first)];
+    };
+    const bool last = i + 1 == path.size();
+    const std::uint32_t next_c = last ? kNoVertex : path[i + 1];
+    s->local.assign(g.NumMembers(c), kNoVertex);
+    s->queue.clear();
+    for (std::uint32_t u : entries) {
+      std::uint32_t& l = local(u);
+      if (l != kNoVertex) continue;
+      l = u;  // an entry is its own parent
+      s->queue.push_back(u);
+    }
+    std::uint32_t exit = kNoVertex, into = kNoVertex;
+    for (std::size_t head = 0; head < s->queue.size() && exit == kNoVertex; ++head) {
+      const std::uint32_t u = s->queue[head];
+      if (last) {
+        if (std::binary_search(targets.begin(), targets.end(), u)) exit = u;
+      } else {
+        for (std::uint32_t k = offsets[u], end = offsets[u + 1]; k < end; ++k)
+          if ((adjacency[k] & 1) && g.component[adjacency[k] >> 1] == next_c) {
+            exit = u;
+            into = adjacency[k] >> 1;
+            break;
+          }
+      }
+      if (exit != kNoVertex) break;
+      for (std::uint32_t k = offsets[u], end = offsets[u + 1]; k < end; ++k) {
+        if (adjacency[k] & 1) continue;
+        const std::uint32_t v = adjacency[k] >> 1;
+        std::uint32_t& l = local(v);
+        if (l != kNoVertex) continue;
+        l = u;
+        s->queue.push_back(v);
+      }
+    }
+    Require(exit != kNoVertex, "planner: internal error: a component on the plan has no exit");
+    // The walk entry -> exit, appended.
+    const std::size_t start = nodes->size();
+    for (std::uint32_t v = exit;; v = local(v)) {
+      nodes->push_back(v);
+      if (local(v) == v) break;
+    }
+    std::reverse(nodes->begin() + static_cast<std::ptrdiff_t>(start), nodes->end());
+    if (entered_from != kNoVertex) hop->push_back(true);
+    for (std::size_t k = start + 1; k < nodes->size(); ++k) hop->push_back(false);
+    entered_from = exit;
+    entries.assign(1, into);
+  }
+}
+
+void ContractedDistances(const ContractedGraph& g, const std::vector<std::uint32_t>& sources, ContractedState* s,
+                         int unreachable, std::vector<int>* out) {
+  Prepare(g, s);
+  SeedComponents(g, sources, 0, s);
+  for (std::uint32_t level = 1; !s->frontier.empty(); ++level) {
+    ExpandLevel(g, s, nullptr, [level](std::uint32_t) { return level; });
+    std::swap(s->frontier, s->next);
+    s->next.clear();
+  }
+  const std::uint32_t n = static_cast<std::uint32_t>(g.component.size());
+  out->resize(n);
+  int* o = out->data();
+  const std::uint32_t* component = g.component.data();
+  const std::uint32_t* mark = s->mark.data();
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const std::uint32_t d = mark[component[i]];
+    o[i] = d == kNoVertex ? unreachable : static_cast<int>(d);
+  }
+}
+
+void ContractedLexicographic(const SearchGraph& graph, const ContractedGraph& g,
+                             const std::vector<std::uint32_t>& sources, ContractedState* s,
+                             std::vector<std::uint32_t>* hops, std::vector<std::uint32_t>* steps) {
+  Prepare(g, s);
+  SeedComponents(g, sources, 0, s);
+  s->order.assign(s->frontier.begin(), s->frontier.end());
+  for (std::uint32_t level = 1; !s->frontier.empty(); ++level) {
+    ExpandLevel(g, s, nullptr, [level](std::uint32_t) { return level; });
+    s->order.insert(s->order.end(), s->next.begin(), s->next.end());
+    std::swap(s->frontier, s->next);
+    s->next.clear();
+  }
+  const std::uint32_t n = graph.num_nodes;
+  hops->assign(n, kInfinity);
+  steps->assign(n, kInfinity);
+  std::uint32_t* st = steps->data();
+  const std::uint32_t* offsets = graph.offsets.data();
+  const std::uint32_t* adjacency = graph.adjacency.data();
+  const std::uint32_t* mark = s->mark.data();
+  const std::uint32_t* component = g.component.data();
+  // Starts of one component: (steps, node), merged in order with the BFS FIFO.
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> starts, fifo;
+  for (std::uint32_t c : s->order) {
+    const std::uint32_t level = mark[c];
+    starts.clear();
+    if (level == 0) {
+      for (std::uint32_t u : sources)
+        if (component[u] == c) starts.push_back({0, u});
+    } else {
+      for (std::uint32_t p = g.member_offsets[c], pe = g.member_offsets[c + 1]; p < pe; ++p) {
+        const std::uint32_t u = g.members[p];
+        std::uint32_t best = kInfinity;
+        for (std::uint32_t k = offsets[u], end = offsets[u + 1]; k < end; ++k) {
+          if (!(adjacency[k] & 1)) continue;
+          const std::uint32_t v = adjacency[k] >> 1;
+          if (mark[component[v]] == level - 1) best = std::min(best, st[v]);
+        }
+        if (best != kInfinity) starts.push_back({best, u});
+      }
+      std::sort(starts.begin(), starts.end());
+    }
+    fifo.clear();
+    std::size_t a = 0, b = 0;
+    while (a < starts.size() || b < fifo.size()) {
+      const bool from_starts = b == fifo.size() || (a < starts.size() && starts[a].first <= fifo[b].first);
+      const auto [d, u] = from_starts ? starts[a++] : fifo[b++];
+      if (st[u] != kInfinity) continue;  // settled already, no later
+      st[u] = d;
+      (*hops)[u] = level;
+      for (std::uint32_t k = offsets[u], end = offsets[u + 1]; k < end; ++k)
+        if (!(adjacency[k] & 1) && st[adjacency[k] >> 1] == kInfinity) fifo.push_back({d + 1, adjacency[k] >> 1});
+    }
+  }
 }
 
 }  // namespace robohop::internal

@@ -92,4 +92,75 @@ std::uint32_t ZeroOneBfs(const SearchGraph& graph, const std::vector<std::uint32
                          bool reversed, const std::vector<std::uint64_t>* target_mask,
                          SearchState* state);
 
+// The graph plans and distances search when there are no hubs (Intra-DT,
+// DA-All): every component of the weight-0 (inter-image and cross-session)
+// edges of a SearchGraph is one vertex, the weight-1 edges between two
+// components one unit edge (deduplicated; those within a component
+// dropped). The 0-1 distance between two nodes is the BFS distance between
+// their components, and a node path is recovered by walking each component
+// on a component path over its weight-0 edges. Components are numbered by
+// their smallest node, so that a map recorded along a drive keeps its
+// neighbours close in memory; rows sorted. 8 bytes per node, 8 per
+// component and 4 per unit edge between components (both directions).
+struct ContractedGraph {
+  std::uint32_t num_components = 0;
+  std::vector<std::uint32_t> component;       // per node: its component
+  std::vector<std::uint32_t> member_offsets;  // num_components + 1
+  std::vector<std::uint32_t> members;         // nodes by component, in id order within one
+  std::vector<std::uint32_t> offsets;         // num_components + 1
+  std::vector<std::uint32_t> adjacency;       // neighbour components
+
+  std::uint32_t NumMembers(std::uint32_t c) const { return member_offsets[c + 1] - member_offsets[c]; }
+};
+
+// Union-find over the weight-0 entries of `graph` (no hubs), then the
+// component rows. O(N + E log d) for rows of d entries.
+void Contract(const SearchGraph& graph, ContractedGraph* out);
+
+// Scratch of the searches on a ContractedGraph, reusable (pooled with
+// SearchState). 4 bytes per component plus the frontiers.
+struct ContractedState {
+  std::vector<std::uint32_t> mark;      // per component: parent (plans) or distance
+  std::vector<std::uint64_t> visited;   // one bit per component
+  std::vector<std::uint32_t> frontier;  // the level being expanded
+  std::vector<std::uint32_t> next;      // the level being found
+  std::vector<std::uint32_t> order;     // every component reached, in BFS order (fields)
+  std::vector<std::uint64_t> targets;   // one bit per component
+  std::vector<std::uint32_t> local;     // per member of one component: parent (expansion)
+  std::vector<std::uint32_t> queue;     // expansion FIFO
+};
+
+// Single- or multi-pair plan: BFS from the components of `sources` (node
+// ids, sorted, distinct), stopping at the first component holding a node
+// of `targets` (sorted, distinct) found; each component found at most once,
+// neighbours in row order, sources in the given order. Returns the node
+// path (empty when no target is reachable) and, per step, whether it is a
+// hop (weight 1). The path is expanded component by component along the
+// component path: in each, a BFS over its weight-0 edges from where the
+// path entered it (the sources of the first) to its first node with a unit
+// edge into the next component (the first target in the last), and the
+// first such edge in row order. So every step is an edge of `graph`, the
+// hops are as many as the BFS levels (the 0-1 distance) and each track is
+// as short as that component path allows it greedily. O(C + E') for the
+// search, O(size + edges) of the components on the path for the expansion.
+void ContractedPlan(const SearchGraph& graph, const ContractedGraph& contracted,
+                    const std::vector<std::uint32_t>& sources, const std::vector<std::uint32_t>& targets,
+                    ContractedState* state, std::vector<std::uint32_t>* nodes, std::vector<bool>* hop);
+
+// Distance in hops from every node to the nearest of `sources` (node ids):
+// a level-synchronous BFS over the components, each node taking its
+// component's distance (kInfinity where unreachable). O(N + C + E').
+void ContractedDistances(const ContractedGraph& contracted, const std::vector<std::uint32_t>& sources,
+                         ContractedState* state, int unreachable, std::vector<int>* out);
+
+// LexicographicDistances on the contracted graph: the hops as above, then
+// the track steps component by component in BFS order, each component a
+// BFS over its weight-0 edges from its nodes with a unit edge to the level
+// before (starting at the fewest steps among those neighbours; the goals
+// at 0), the starts merged in order of their steps. Same values as
+// LexicographicDistances, O(N + E) without a heap.
+void ContractedLexicographic(const SearchGraph& graph, const ContractedGraph& contracted,
+                             const std::vector<std::uint32_t>& sources, ContractedState* state,
+                             std::vector<std::uint32_t>* hops, std::vector<std::uint32_t>* steps);
+
 }  // namespace robohop::internal
