@@ -118,6 +118,12 @@ TEST(ContractedGraph, ComponentsAreTheZeroCostComponentsNumberedBySmallestNode) 
       for (std::uint32_t k = c.offsets[a]; k < c.offsets[a + 1]; ++k) {
         if (k > c.offsets[a]) EXPECT_LT(c.adjacency[k - 1], c.adjacency[k]);
         got.insert({a, c.adjacency[k]});
+        // The link: a unit edge of the graph from a node of a to one of the neighbour.
+        const auto u = static_cast<std::uint32_t>(c.links[k] >> 32), v = static_cast<std::uint32_t>(c.links[k]);
+        EXPECT_EQ(c.component[u], a);
+        EXPECT_EQ(c.component[v], c.adjacency[k]);
+        EXPECT_TRUE(std::binary_search(g.adjacency.begin() + g.offsets[u], g.adjacency.begin() + g.offsets[u + 1],
+                                       (v << 1) | 1u));
       }
     EXPECT_EQ(got, want);
   }

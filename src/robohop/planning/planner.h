@@ -82,10 +82,11 @@ class Planner {
   // edge of the planning graph, typed and weighted as above; the cost is
   // the number of hops. Deterministic: among equally cheap paths, the one
   // the search (sources and neighbours in increasing id order) reaches
-  // first; on the contracted graph (Intra-DT, DA-All) each component on
-  // that path is crossed by the fewest inter-image steps from where the path
-  // enters it to its first node with a hop into the next component (the
-  // first target in the last). Thread-safe (const, no shared scratch);
+  // first; on the contracted graph (Intra-DT, DA-All) each hop between two
+  // components of that path is the first found between them (their nodes
+  // in id order), and each component is crossed by the fewest inter-image
+  // steps from where the path enters it to where it leaves (the first
+  // target in the last). Thread-safe (const, no shared scratch);
   // O(N + E) time (on the contracted graph: its components and their
   // edges, plus the components on the path) and about 8 bytes per node
   // (4 per component) of scratch.

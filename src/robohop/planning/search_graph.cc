@@ -231,11 +231,29 @@ void Contract(const SearchGraph& graph, ContractedGraph* out) {
   }
   std::fill(stamp.begin(), stamp.end(), kNoVertex);
   out->adjacency.resize(row_offsets[count]);
+  out->links.resize(row_offsets[count]);
   std::uint32_t* rows = out->adjacency.data();
+  std::uint64_t* links = out->links.data();
+  std::vector<std::pair<std::uint32_t, std::uint64_t>> row;
   for (std::uint32_t c = 0; c < count; ++c) {
-    std::uint32_t* write = rows + row_offsets[c];
-    for_each_neighbour(c, [&](std::uint32_t d) { *write++ = d; });
-    std::sort(rows + row_offsets[c], write);
+    row.clear();
+    std::uint32_t u = kNoVertex, v = kNoVertex;  // the edge that found d first
+    for (std::uint32_t p = member_offsets[c], pe = member_offsets[c + 1]; p < pe; ++p) {
+      u = out->members[p];
+      for (std::uint32_t k = offsets[u], end = offsets[u + 1]; k < end; ++k) {
+        if (!(adjacency[k] & 1)) continue;
+        v = adjacency[k] >> 1;
+        const std::uint32_t d = component[v];
+        if (d == c || stamp[d] == c) continue;
+        stamp[d] = c;
+        row.push_back({d, (std::uint64_t{u} << 32) | v});
+      }
+    }
+    std::sort(row.begin(), row.end());
+    for (std::size_t k = 0; k < row.size(); ++k) {
+      rows[row_offsets[c] + k] = row[k].first;
+      links[row_offsets[c] + k] = row[k].second;
+    }
   }
 }
 
@@ -329,25 +347,33 @@ void ContractedPlan(const SearchGraph& graph, const ContractedGraph& g, const st
     if (s->mark[c] == c) break;
   }
   std::reverse(path.begin(), path.end());
-  // Expansion: in each component, a BFS over its weight-0 edges from its
-  // entry nodes to its first exit (a node with a unit edge into the next
-  // component; the first target in the last).
+  // Expansion: in each component, a BFS over its weight-0 edges from where
+  // the path enters it to where it leaves (the link of the component edge
+  // to the next; the first target in the last). Only the rows of the nodes
+  // walked are read: no component lookups in the cold node-level arrays.
   const std::uint32_t* offsets = graph.offsets.data();
   const std::uint32_t* adjacency = graph.adjacency.data();
   std::vector<std::uint32_t> entries;
   for (std::uint32_t u : sources)
     if (g.component[u] == path[0]) entries.push_back(u);
-  std::uint32_t entered_from = kNoVertex;  // the exit of the component before
   for (std::size_t i = 0; i < path.size(); ++i) {
     const std::uint32_t c = path[i], base = g.member_offsets[c];
+    const bool last = i + 1 == path.size();
+    std::uint32_t exit = kNoVertex, into = kNoVertex;
+    if (!last) {  // the link to the next component (rows are sorted)
+      const std::uint32_t* row = g.adjacency.data() + g.offsets[c];
+      const std::uint32_t* row_end = g.adjacency.data() + g.offsets[c + 1];
+      const std::uint32_t* it = std::lower_bound(row, row_end, path[i + 1]);
+      const std::uint64_t link = g.links[static_cast<std::size_t>(it - g.adjacency.data())];
+      exit = static_cast<std::uint32_t>(link >> 32);
+      into = static_cast<std::uint32_t>(link);
+    }
     // A member's index in the component (members are sorted by id).
     const std::uint32_t* first = g.members.data() + base;
     const std::uint32_t* end_member = g.members.data() + g.member_offsets[c + 1];
     auto local = [&](std::uint32_t u) -> std::uint32_t& {
       return s->local[static_cast<std::size_t>(std::lower_bound(first, end_member, u) - first)];
     };
-    const bool last = i + 1 == path.size();
-    const std::uint32_t next_c = last ? kNoVertex : path[i + 1];
     s->local.assign(g.NumMembers(c), kNoVertex);
     s->queue.clear();
     for (std::uint32_t u : entries) {
@@ -356,20 +382,13 @@ void ContractedPlan(const SearchGraph& graph, const ContractedGraph& g, const st
       l = u;  // an entry is its own parent
       s->queue.push_back(u);
     }
-    std::uint32_t exit = kNoVertex, into = kNoVertex;
-    for (std::size_t head = 0; head < s->queue.size() && exit == kNoVertex; ++head) {
+    std::uint32_t reached_node = kNoVertex;
+    for (std::size_t head = 0; head < s->queue.size(); ++head) {
       const std::uint32_t u = s->queue[head];
-      if (last) {
-        if (std::binary_search(targets.begin(), targets.end(), u)) exit = u;
-      } else {
-        for (std::uint32_t k = offsets[u], end = offsets[u + 1]; k < end; ++k)
-          if ((adjacency[k] & 1) && g.component[adjacency[k] >> 1] == next_c) {
-            exit = u;
-            into = adjacency[k] >> 1;
-            break;
-          }
+      if (last ? std::binary_search(targets.begin(), targets.end(), u) : u == exit) {
+        reached_node = u;
+        break;
       }
-      if (exit != kNoVertex) break;
       for (std::uint32_t k = offsets[u], end = offsets[u + 1]; k < end; ++k) {
         if (adjacency[k] & 1) continue;
         const std::uint32_t v = adjacency[k] >> 1;
@@ -379,17 +398,16 @@ void ContractedPlan(const SearchGraph& graph, const ContractedGraph& g, const st
         s->queue.push_back(v);
       }
     }
-    Require(exit != kNoVertex, "planner: internal error: a component on the plan has no exit");
+    if (reached_node == kNoVertex) throw Error("planner: internal error: a component on the plan has no exit");
     // The walk entry -> exit, appended.
     const std::size_t start = nodes->size();
-    for (std::uint32_t v = exit;; v = local(v)) {
+    for (std::uint32_t v = reached_node;; v = local(v)) {
       nodes->push_back(v);
       if (local(v) == v) break;
     }
     std::reverse(nodes->begin() + static_cast<std::ptrdiff_t>(start), nodes->end());
-    if (entered_from != kNoVertex) hop->push_back(true);
+    if (i > 0) hop->push_back(true);
     for (std::size_t k = start + 1; k < nodes->size(); ++k) hop->push_back(false);
-    entered_from = exit;
     entries.assign(1, into);
   }
 }

@@ -101,7 +101,7 @@ std::uint32_t ZeroOneBfs(const SearchGraph& graph, const std::vector<std::uint32
 // on a component path over its weight-0 edges. Components are numbered by
 // their smallest node, so that a map recorded along a drive keeps its
 // neighbours close in memory; rows sorted. 8 bytes per node, 8 per
-// component and 4 per unit edge between components (both directions).
+// component and 12 per unit edge between components (both directions).
 struct ContractedGraph {
   std::uint32_t num_components = 0;
   std::vector<std::uint32_t> component;       // per node: its component
@@ -109,6 +109,8 @@ struct ContractedGraph {
   std::vector<std::uint32_t> members;         // nodes by component, in id order within one
   std::vector<std::uint32_t> offsets;         // num_components + 1
   std::vector<std::uint32_t> adjacency;       // neighbour components
+  std::vector<std::uint64_t> links;           // per entry: (node << 32) | node, the first
+                                              // unit edge joining the two (plans' expansion)
 
   std::uint32_t NumMembers(std::uint32_t c) const { return member_offsets[c + 1] - member_offsets[c]; }
 };
@@ -136,13 +138,13 @@ struct ContractedState {
 // neighbours in row order, sources in the given order. Returns the node
 // path (empty when no target is reachable) and, per step, whether it is a
 // hop (weight 1). The path is expanded component by component along the
-// component path: in each, a BFS over its weight-0 edges from where the
-// path entered it (the sources of the first) to its first node with a unit
-// edge into the next component (the first target in the last), and the
-// first such edge in row order. So every step is an edge of `graph`, the
-// hops are as many as the BFS levels (the 0-1 distance) and each track is
-// as short as that component path allows it greedily. O(C + E') for the
-// search, O(size + edges) of the components on the path for the expansion.
+// component path: each component edge by its link (the first unit edge
+// found between the two: members in id order, rows in CSR order), and in
+// each component a BFS over its weight-0 edges from where the path enters
+// it (the sources in the first) to where it leaves (the first target in the
+// last). So every step is an edge of `graph` and the hops are as many as
+// the BFS levels (the 0-1 distance). O(C + E') for the search, O(size +
+// edges) of the components on the path for the expansion.
 void ContractedPlan(const SearchGraph& graph, const ContractedGraph& contracted,
                     const std::vector<std::uint32_t>& sources, const std::vector<std::uint32_t>& targets,
                     ContractedState* state, std::vector<std::uint32_t>* nodes, std::vector<bool>* hop);
