@@ -132,8 +132,20 @@ TEST(ContractedGraph, ComponentsAreTheZeroCostComponentsNumberedBySmallestNode) 
 // Plans, distances and fields against the node-level searches, at three
 // densities of zero-cost edges (few: components of one or two nodes; many:
 // a few big components).
-TEST(ContractedGraph, PlansDistancesAndFieldsEqualTheNodeLevelSearches) {
-  std::mt19937 rng(28);
+void ExpectSameAsTheNodeLevelSearches(std::uint32_t seed);
+
+TEST(ContractedGraph, PlansDistancesAndFieldsEqualTheNodeLevelSearches) { ExpectSameAsTheNodeLevelSearches(28); }
+
+// The portable level expansion (the AVX-512 one is the default where the
+// CPU has it, as here on x86-64 with AVX-512).
+TEST(ContractedGraph, ThePortableBfsEqualsTheNodeLevelSearchesToo) {
+  internal::UseAvx512Bfs(false);
+  ExpectSameAsTheNodeLevelSearches(29);
+  internal::UseAvx512Bfs(true);
+}
+
+void ExpectSameAsTheNodeLevelSearches(std::uint32_t seed) {
+  std::mt19937 rng(seed);
   int found = 0, unreachable = 0, hops_seen = 0, steps_seen = 0;
   for (double density : {0.3, 1.0, 3.0})
     for (int trial = 0; trial < 250; ++trial) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <functional>
 #include <cstddef>
+#include <immintrin.h>
 #include <numeric>
 #include <queue>
 #include <utility>
@@ -311,9 +312,62 @@ std::uint32_t ExpandLevel(const ContractedGraph& g, ContractedState* s, const st
   return kNoVertex;
 }
 
+// ExpandLevel with AVX-512: a row's entries 16 at a time, their visited
+// bits gathered (the bitmap read as 32-bit words: little-endian, the same
+// bits), only the unvisited lanes handled one by one. A row's entries are
+// distinct, so a lane's bit is never set by another lane of its vector.
+template <class MarkOf>
+__attribute__((target("avx512f"))) std::uint32_t ExpandLevelAvx512(const ContractedGraph& g, ContractedState* s,
+                                                                    const std::uint64_t* targets, MarkOf mark_of) {
+  const std::uint32_t* offsets = g.offsets.data();
+  const std::uint32_t* adjacency = g.adjacency.data();
+  std::uint32_t* mark = s->mark.data();
+  std::uint32_t* visited = reinterpret_cast<std::uint32_t*>(s->visited.data());
+  const std::uint32_t* frontier = s->frontier.data();
+  const std::size_t size = s->frontier.size();
+  std::vector<std::uint32_t>& next = s->next;
+  const __m512i low5 = _mm512_set1_epi32(31), one = _mm512_set1_epi32(1);
+  for (std::size_t i = 0; i < size; ++i) {
+    if (i + 8 < size) __builtin_prefetch(adjacency + offsets[frontier[i + 8]]);
+    if (i + 16 < size) __builtin_prefetch(offsets + frontier[i + 16]);
+    const std::uint32_t u = frontier[i];
+    for (std::uint32_t k = offsets[u], end = offsets[u + 1]; k < end; k += 16) {
+      const __mmask16 lanes = end - k >= 16 ? __mmask16(0xffff) : __mmask16((1u << (end - k)) - 1);
+      const __m512i v = _mm512_maskz_loadu_epi32(lanes, adjacency + k);
+      const __m512i words = _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), lanes, _mm512_srli_epi32(v, 5),
+                                                        visited, 4);
+      const __m512i bits = _mm512_sllv_epi32(one, _mm512_and_si512(v, low5));
+      for (unsigned fresh = _mm512_mask_testn_epi32_mask(lanes, words, bits); fresh; fresh &= fresh - 1) {
+        const std::uint32_t w = adjacency[k + static_cast<std::uint32_t>(__builtin_ctz(fresh))];
+        visited[w >> 5] |= 1u << (w & 31);
+        mark[w] = mark_of(u);
+        if (targets && ((targets[w >> 6] >> (w & 63)) & 1)) return w;
+        next.push_back(w);
+      }
+    }
+  }
+  return kNoVertex;
+}
+
+bool& Avx512Allowed() {
+  static bool allowed = true;
+  return allowed;
+}
+
+template <class MarkOf>
+std::uint32_t Expand(const ContractedGraph& g, ContractedState* s, const std::uint64_t* targets, MarkOf mark_of) {
+  static const bool avx512 = __builtin_cpu_supports("avx512f");
+  return avx512 && Avx512Allowed() ? ExpandLevelAvx512(g, s, targets, mark_of) : ExpandLevel(g, s, targets, mark_of);
+}
+
 bool Has(const std::vector<std::uint64_t>& bits, std::uint32_t i) { return (bits[i >> 6] >> (i & 63)) & 1; }
 
 }  // namespace
+
+bool UseAvx512Bfs(bool allowed) {
+  Avx512Allowed() = allowed;
+  return __builtin_cpu_supports("avx512f") && allowed;
+}
 
 void ContractedPlan(const SearchGraph& graph, const ContractedGraph& g, const std::vector<std::uint32_t>& sources,
                     const std::vector<std::uint32_t>& targets, ContractedState* s, std::vector<std::uint32_t>* nodes,
@@ -334,7 +388,7 @@ void ContractedPlan(const SearchGraph& graph, const ContractedGraph& g, const st
       break;
     }
   while (reached == kNoVertex && !s->frontier.empty()) {
-    reached = ExpandLevel(g, s, s->targets.data(), [](std::uint32_t u) { return u; });
+    reached = Expand(g, s, s->targets.data(), [](std::uint32_t u) { return u; });
     std::swap(s->frontier, s->next);
     s->next.clear();
   }
@@ -356,7 +410,24 @@ void ContractedPlan(const SearchGraph& graph, const ContractedGraph& g, const st
   std::vector<std::uint32_t> entries;
   for (std::uint32_t u : sources)
     if (g.component[u] == path[0]) entries.push_back(u);
+  // The node-level arrays are cold (tens of MB at 1M nodes) and each
+  // component's walk needs the one before: the members, their row offsets
+  // and rows of the components ahead are prefetched, a stage a step.
+  auto prefetch = [&](std::size_t i, int stage) {
+    if (i >= path.size()) return;
+    const std::uint32_t p0 = g.member_offsets[path[i]], p1 = g.member_offsets[path[i] + 1];
+    if (stage == 0) {
+      __builtin_prefetch(g.members.data() + p0);
+      return;
+    }
+    for (std::uint32_t p = p0; p < p1; ++p)
+      __builtin_prefetch(stage == 1 ? static_cast<const void*>(offsets + g.members[p])
+                                    : static_cast<const void*>(adjacency + offsets[g.members[p]]));
+  };
   for (std::size_t i = 0; i < path.size(); ++i) {
+    prefetch(i + 6, 0);
+    prefetch(i + 4, 1);
+    prefetch(i + 2, 2);
     const std::uint32_t c = path[i], base = g.member_offsets[c];
     const bool last = i + 1 == path.size();
     std::uint32_t exit = kNoVertex, into = kNoVertex;
@@ -417,7 +488,7 @@ void ContractedDistances(const ContractedGraph& g, const std::vector<std::uint32
   Prepare(g, s);
   SeedComponents(g, sources, 0, s);
   for (std::uint32_t level = 1; !s->frontier.empty(); ++level) {
-    ExpandLevel(g, s, nullptr, [level](std::uint32_t) { return level; });
+    Expand(g, s, nullptr, [level](std::uint32_t) { return level; });
     std::swap(s->frontier, s->next);
     s->next.clear();
   }
@@ -439,7 +510,7 @@ void ContractedLexicographic(const SearchGraph& graph, const ContractedGraph& g,
   SeedComponents(g, sources, 0, s);
   s->order.assign(s->frontier.begin(), s->frontier.end());
   for (std::uint32_t level = 1; !s->frontier.empty(); ++level) {
-    ExpandLevel(g, s, nullptr, [level](std::uint32_t) { return level; });
+    Expand(g, s, nullptr, [level](std::uint32_t) { return level; });
     s->order.insert(s->order.end(), s->next.begin(), s->next.end());
     std::swap(s->frontier, s->next);
     s->next.clear();

@@ -155,6 +155,11 @@ void ContractedPlan(const SearchGraph& graph, const ContractedGraph& contracted,
 void ContractedDistances(const ContractedGraph& contracted, const std::vector<std::uint32_t>& sources,
                          ContractedState* state, int unreachable, std::vector<int>* out);
 
+// Whether the contracted BFS may use its AVX-512 level expansion (on CPUs
+// that have it; the default); returns whether it will. For tests of the
+// portable loop. Not thread-safe: call before searching.
+bool UseAvx512Bfs(bool allowed);
+
 // LexicographicDistances on the contracted graph: the hops as above, then
 // the track steps component by component in BFS order, each component a
 // BFS over its weight-0 edges from its nodes with a unit edge to the level
