@@ -33,3 +33,10 @@ if(ROBOHOP_BUILD_TESTS AND EXISTS /usr/bin/python3)
            COMMAND sh -c "out=$(/usr/bin/python3 \"$1\" /bin/false --runs 1 2>&1); rc=$?; echo \"$out\"; test $rc -eq 1 && echo \"$out\" | grep -q '/bin/false --help. failed (exit status 1)'"
                    sh ${CMAKE_CURRENT_SOURCE_DIR}/startup.py)
 endif()
+
+# The retrieval index at scale (issue 28; docs/SCALE.md 'Retrieval index'):
+# build time, memory, one frame's search time and recall@1 against exact
+# on a synthetic map's own query segments, one index built per method:
+# OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 build/bench/robohop_index_scale --nodes 1000000 exact auto
+add_executable(robohop_index_scale index_scale.cc)
+target_link_libraries(robohop_index_scale PRIVATE robohop_localization robohop_simulation nlohmann_json::nlohmann_json)

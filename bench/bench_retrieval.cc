@@ -60,12 +60,7 @@ const char* const kFactories[] = {"exact", "HNSW32", "IVF1024,SQ8", "IVF4096_HNS
 
 localization::IndexOptions IndexOptionsOf(int factory) {
   localization::IndexOptions o{.nprobe = 16, .ef_search = 128};
-  if (factory == 0) {
-    o.kind = localization::IndexKind::kExact;
-  } else {
-    o.kind = localization::IndexKind::kFaiss;
-    o.factory = kFactories[factory];
-  }
+  o.method = kFactories[factory];
   return o;
 }
 

@@ -6,7 +6,7 @@ robohop_module(NAME cli
        robohop_evaluation robohop_visualization robohop_simulation robohop_pano robohop_export robohop_models robohop_queries robohop_llm robohop_navigation robohop_report robohop_server robohop_sessions CLI11::CLI11 fmt::fmt
        nlohmann_json::nlohmann_json
   TESTS cli_test.cc flags_test.cc fault_injection_test.cc full_disk_test.cc commands_test.cc bench_export_test.cc pano_eval_cli_test.cc model_cli_test.cc sim_cli_test.cc navigation_cli_test.cc
-        navigate_eval_parity_test.cc typed_results_test.cc merge_cli_test.cc shard_cli_test.cc
+        navigate_eval_parity_test.cc typed_results_test.cc merge_cli_test.cc shard_cli_test.cc index_cli_test.cc
   TEST_DEPS SQLite::SQLite3)
 
 add_executable(robohop main.cc)

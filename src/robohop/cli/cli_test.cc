@@ -150,7 +150,7 @@ TEST_F(Cli, LocalizeTakesEveryDeclaredLocalizerOption) {
       EXPECT_NE(r.out.find(cli::DerivedFlagName("", spec.alias) + " "), std::string::npos) << spec.alias;
     }
   });
-  EXPECT_EQ(seen, 4);
+  EXPECT_EQ(seen, 9);  // layers, match_threshold, query_sequence, verify_frames, index.* (5)
   r = RunRobohop("localize " + map + " " + tmp_.File("images") + " --match-threshold 0.5 --layers 1 --json", tmp_);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NEAR(r.Json()["match_threshold"].get<double>(), 0.5, 1e-6);

@@ -22,6 +22,7 @@
 #include "robohop/evaluation/localization_eval.h"
 #include "robohop/export/export.h"
 #include "robohop/localization/localizer.h"
+#include "robohop/localization/stored_index.h"
 #include "robohop/mapping/map_builder.h"
 #include "robohop/mapping/shards.h"
 #include "robohop/pano/pano.h"
@@ -172,9 +173,23 @@ struct LocalizeReport {
   std::string map;  // the map file
   std::size_t sessions = 1;  // the map's sessions (the text names an image's session when > 1)
   LocalizerOptions options;
+  std::string index = "exact";  // the whole-map retrieval searched (Localizer::IndexMethod)
+  bool index_stored = false;    // the map file's stored index (robohop index)
   std::vector<QueryLocalization> images;  // in the order given
 };
 LocalizeReport RunLocalize(const LocalizeCommand& command);
+
+// robohop index MAP: the map's retrieval index built and stored in it
+// (localization/stored_index.h StoreIndex).
+struct IndexCommand {
+  std::string map;
+  std::string rows = "nodes";  // nodes (the Localizer's, at `localizer.layers`) or clip
+  localization::IndexOptions index;
+  LocalizerOptions localizer;  // layers only
+};
+localization::StoredIndexReport RunIndex(const IndexCommand& command);
+Json ResultJson(const localization::StoredIndexReport& report);
+std::string FormatIndex(const localization::StoredIndexReport& report);
 // {"map", "layers", "match_threshold", "images": [report::LocalizationJson]}.
 Json ResultJson(const LocalizeReport& report);
 

@@ -99,6 +99,19 @@ std::vector<Subcommand> CoreSubcommands() {
            return Emit(RunLocalize(*c), json, FormatLocalize);
          };
        }},
+      {"index", "Build a map's retrieval index and store it in the map file (localize, serve, Python, ROS load it)",
+       [](CLI::App& app, bool& json) {
+         auto c = std::make_shared<IndexCommand>();
+         app.add_option("map", c->map, "Map file")->required();
+         // IndexOptions as declared: --method (alias --index FACTORY),
+         // --nprobe, --ef-search, --auto-threshold-nodes; the layers of the
+         // node rows as localize's (--layers).
+         AddDeclaredFlags(app, c->index, {.skip = {"stored"}});
+         AddDeclaredFlags(app, c->localizer, {.only = {"layers"}});
+         app.add_option("--rows", c->rows, "What to index: nodes (Eq. 2 aggregated, as localize) or clip")
+             ->default_str("nodes");
+         return [c, &json] { return Emit(RunIndex(*c), json, FormatIndex); };
+       }},
       {"draw", "Draw a frame's segments and edges, inter-image matches, or a plan to PNG",
        [](CLI::App& app, bool& json) {
          auto c = std::make_shared<DrawCommand>();

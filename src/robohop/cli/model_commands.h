@@ -29,6 +29,7 @@ struct QueryCommand : QueryRequest {
   Device device = Device::kCpu;
   bool include_stuff = false;
   std::string draw_path;        // PNG of the matched segments
+  localization::IndexOptions index;  // the CLIP rows' index (--index, --nprobe, ...; issue 28)
 };
 // What `robohop query` answered, typed: the library's answer (its map and
 // clip_model as the command named them) on the map it was computed on.

@@ -29,6 +29,9 @@ std::vector<Subcommand> ModelSubcommands() {
          SetsField(app.get_option("--llm-timeout"), "LlmOptions.timeout_s");
          app.add_flag("--include-stuff", c->include_stuff, "Also match nodes the map flagged as stuff");
          app.add_option("--draw", c->draw_path, "Draw the matched segments to this PNG");
+         // The CLIP index (localization/index.h IndexOptions): --index-method
+         // (--index FACTORY), --index-nprobe (--nprobe), ...
+         AddDeclaredFlags(app, c->index, {.prefix = "index"});
          return [c, &json] { return Emit(RunQuery(*c), json, FormatQuery); };
        }},
       {"tokenize", "Print CLIP BPE token ids of texts (start and end tokens included)",

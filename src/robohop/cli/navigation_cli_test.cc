@@ -555,7 +555,7 @@ TEST(OptionsFrontEnds, EveryDeclaredFieldIsReachableByItsName) {
   // The evaluation commands' own options (evaluation/*.h).
   ExpectEvalFlags<LocalizationEvalOptions>(
       "eval localization", "--map-images m --query-images q",
-      [](CLI::App& app, LocalizationEvalOptions& o) { AddDeclaredFlags(app, o, {.name_fields = true}); }, 5);
+      [](CLI::App& app, LocalizationEvalOptions& o) { AddDeclaredFlags(app, o, {.name_fields = true}); }, 10);
   ExpectEvalFlags<AssociationEvalOptions>(
       "eval association", "dataset", [](CLI::App& app, AssociationEvalOptions& o) { AddDeclaredFlags(app, o); }, 2);
   ExpectEvalFlags<YawEvalOptions>(

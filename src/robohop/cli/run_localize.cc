@@ -1,5 +1,6 @@
 // robohop localize / eval localization.
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include <fmt/format.h>
@@ -35,8 +36,40 @@ LocalizeReport RunLocalize(const LocalizeCommand& c) {
   out.map = c.map;
   out.sessions = map.NumSessions();
   out.options = lo;
-  out.images = Localizer(map, lo).Localize(queries);
+  // The index `robohop index` stored in the map when it is current.
+  const Localizer localizer(map, lo, c.map, [](const std::string& w) {
+    std::fprintf(stderr, "robohop: warning: %s\n", w.c_str());
+  });
+  out.index = localizer.IndexMethod();
+  out.index_stored = localizer.IndexFromStore();
+  out.images = localizer.Localize(queries);
   return out;
+}
+
+localization::StoredIndexReport RunIndex(const IndexCommand& c) {
+  RequireValid(c.index, "invalid option");
+  Require(c.rows == "nodes" || c.rows == "clip", "--rows must be nodes or clip, got '" + c.rows + "'");
+  RequireValid(c.localizer, "invalid option");
+  const TopologicalMap map = LoadMap(c.map, MapParts{.masks = false});
+  Require(map.NumNodes() > 0, c.map + ": the map has no nodes");
+  const bool clip = c.rows == "clip";
+  Require(!clip || map.clip.has_value(), c.map + ": the map has no CLIP vectors (--rows clip needs a CLIP map)");
+  const int layers = clip ? 0 : c.localizer.layers;
+  const Matrix rows = clip ? localization::ClipIndexRows(map) : localization::NodeIndexRows(map, layers);
+  return localization::StoreIndex(c.map, map, clip ? localization::kClipIndexName : localization::kNodeIndexName,
+                                  layers, rows, c.index);
+}
+
+Json ResultJson(const localization::StoredIndexReport& r) {
+  return {{"map", r.map},     {"rows", r.name},     {"method", r.method}, {"nodes", r.rows}, {"dim", r.dim},
+          {"layers", r.layers}, {"bytes", r.bytes}, {"build_s", r.build_s}};
+}
+
+std::string FormatIndex(const localization::StoredIndexReport& r) {
+  return fmt::format("{}: stored the {} index of its {} {} ({}-dim{}) in {:.2f} s: {} bytes ({:.1f} per row)\n",
+                     r.map, r.method, r.rows, r.name == localization::kClipIndexName ? "CLIP vectors" : "nodes",
+                     r.dim, r.name == localization::kClipIndexName ? "" : fmt::format(", {} layers", r.layers),
+                     r.build_s, r.bytes, r.rows ? static_cast<double>(r.bytes) / static_cast<double>(r.rows) : 0.0);
 }
 
 Json ResultJson(const LocalizeReport& r) {
@@ -44,6 +77,7 @@ Json ResultJson(const LocalizeReport& r) {
   out["map"] = r.map;
   out["layers"] = r.options.layers;
   out["match_threshold"] = r.options.match_threshold;
+  out["index"] = {{"method", r.index}, {"stored", r.index_stored}};
   Json arr = Json::array();
   for (const QueryLocalization& q : r.images) arr.push_back(report::LocalizationJson(q));
   out["images"] = arr;
@@ -186,6 +220,7 @@ Json ResultJson(const EvalLocalizationReport& report) {
   out["association"] = AssociationName(o.build.graph.association);
   out["keypoints"] = fields::NameOf(o.build.keypoints.method);
   out["verify_frames"] = o.verify_frames;
+  out["index"] = {{"method", o.index.method}, {"nprobe", o.index.nprobe}, {"ef_search", o.index.ef_search}};
   Json arr = Json::array();
   for (const LocalizationEvalRow& r : report.rows)
     arr.push_back({{"layers", r.layers}, {"inter", r.inter}, {"inter_threshold", ThresholdJson(r.inter_threshold)},

@@ -1,6 +1,7 @@
 // robohop query (plain and relational CLIP queries) and the text endpoints
 // of robohop plan.
 #include <algorithm>
+#include <cstdio>
 #include <memory>
 
 #include <fmt/format.h>
@@ -89,8 +90,10 @@ QueryReport RunQuery(const QueryCommand& c) {
   QueryReport out;
   out.graph = std::make_shared<const TopologicalMap>(LoadMap(c.map));
   const TopologicalMap& map = *out.graph;
-  MapClip clip = OpenMapClip(map, c.map, c.clip_model, c.device, c.include_stuff);
-  out.answer = AnswerQuery(map, *clip.encoder, clip.stuff.empty() ? nullptr : &clip.stuff, c, parsed);
+  MapClip clip = OpenMapClip(map, c.map, c.clip_model, c.device, c.include_stuff, c.index, [](const std::string& w) {
+    std::fprintf(stderr, "robohop: warning: %s\n", w.c_str());
+  });
+  out.answer = AnswerQuery(map, *clip.encoder, clip.stuff.empty() ? nullptr : &clip.stuff, c, parsed, clip.index.get());
   out.answer.map = c.map;
   out.answer.clip_model = clip.model_dir;
   if (!c.draw_path.empty()) {
@@ -156,7 +159,7 @@ PlanEndpoints ResolveTextEndpoints(const TopologicalMap& map, const std::string&
   PlanEndpoints out = ends;
   auto resolve = [&](const std::string& text, std::optional<std::uint32_t>& node, const char* side) {
     if (text.empty()) return;
-    const auto best = RankNodes(map, Embed(*clip.encoder, text), 1, exclude);
+    const auto best = RankNodes(map, Embed(*clip.encoder, text), 1, exclude, clip.index.get());
     Require(!best.empty(), fmt::format("--{}-text \"{}\": the map has no eligible node", side, text));
     node = best[0].node.value;
     if (matches) {

@@ -32,9 +32,13 @@ struct ServeCommand {
 server::ViewerHooks Hooks(const std::shared_ptr<const TopologicalMap>& map, const ServeCommand& c) {
   server::ViewerHooks hooks;
   hooks.replay_dir = c.replay;
+  hooks.map_path = c.map;
   if (!map->clip) return hooks;
   try {
-    hooks.clip = std::make_shared<MapClip>(OpenMapClip(*map, c.map, c.clip_model, c.device, false));
+    hooks.clip = std::make_shared<MapClip>(OpenMapClip(*map, c.map, c.clip_model, c.device, false, {},
+                                                       [](const std::string& w) {
+                                                         std::fprintf(stderr, "robohop: warning: %s\n", w.c_str());
+                                                       }));
     hooks.query_map = c.map;
   } catch (const Error& e) {
     hooks.query_unavailable = e.what();

@@ -22,7 +22,7 @@ bool LocalizationEvalOptions::IsValid(std::string* error) const {
     return fail("inter must name at least one setting");
   if (verify_frames > 0 && !build.keypoints.enabled())
     return fail("verify_frames needs keypoints (--keypoints sift, rootsift or orb)");
-  return true;
+  return index.IsValid(error);
 }
 
 namespace {
@@ -87,7 +87,15 @@ std::vector<LocalizationEvalRow> EvaluateLocalization(const std::vector<FrameObs
     const std::vector<Matrix> query_h =
         AggregateGraph(qmap, query_intra, graph, options.build.keypoints, setting, max_layers, &query_inter);
     for (int layers : options.layers) {
-      const std::vector<RetrievalHit> hits = RetrieveBest(query_h[layers], map_h[layers]);
+      std::vector<RetrievalHit> hits;
+      if (localization::ResolvedMethod(options.index, map.NumNodes()) == "exact") {
+        hits = RetrieveBest(query_h[layers], map_h[layers]);
+      } else {
+        const auto top = localization::RetrievalIndex::Build(map_h[layers], options.index).Search(query_h[layers], 1);
+        hits.resize(top.size());
+        for (std::size_t q = 0; q < top.size(); ++q)
+          if (!top[q].empty()) hits[q] = top[q][0];
+      }
       LocalizationEvalRow row;
       row.layers = layers;
       row.inter = setting.inter;

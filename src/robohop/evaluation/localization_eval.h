@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "robohop/core/fields.h"
+#include "robohop/localization/index.h"
 #include "robohop/mapping/map_builder.h"
 
 namespace robohop {
@@ -34,6 +35,9 @@ struct LocalizationEvalOptions {
   // are matched to that frame's nodes. 0 (off) or [1, 100]; needs
   // build.keypoints.
   int verify_frames = 0;
+  // The map search (issue 28): exact, or a FAISS index of each layer
+  // count's map descriptors (--index FACTORY, --nprobe; localization/index.h).
+  localization::IndexOptions index;
 
   // The fields, once (core/fields.h); the CLI's --radius, --layers,
   // --inter (on, off or both), --inter-thresholds (none or a theta each) and
@@ -52,6 +56,7 @@ struct LocalizationEvalOptions {
     v(verify_frames, {.name = "verify_frames", .range = fields::In(0, 100), .unit = "frames",
                       .doc = "keypoint verification of each query's most voted map frames (0: off; needs "
                              "--keypoints)"});
+    v.Group("index", index);
   }
   // build's own checks, the declared ranges (each layer count, each
   // threshold), then: at least one layer count; a setting (inter or

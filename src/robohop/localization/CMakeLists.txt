@@ -1,19 +1,23 @@
 robohop_module(NAME localization
-  SOURCES retrieval.cc localizer.cc verification.cc alignment.cc
-  DEPS robohop_core robohop_keypoints robohop_graph robohop_mapping
-  TESTS retrieval_test.cc localizer_test.cc verification_test.cc alignment_test.cc
+  SOURCES localizer.cc verification.cc alignment.cc
+  DEPS robohop_core robohop_localization_index robohop_keypoints robohop_graph robohop_mapping robohop_storage
+  TESTS retrieval_test.cc localizer_test.cc verification_test.cc alignment_test.cc stored_index_test.cc
   TEST_DEPS robohop_simulation)
 
-# The retrieval index (index.h, issue 28): a library of its own, so that what
-# links the localization module links FAISS, BLAS and OpenMP only once it
-# uses the index. FAISS (Debian's libfaiss-dev) is optional: without it the
-# index has the exact kind alone. index.cc is the one file including it.
+# The retrieval index (index.h, issue 28) and the exact GEMM retrieval it
+# wraps (retrieval.h), and the indexes stored in map files (stored_index.h):
+# a library of its own that needs only core, graph and storage, so that
+# queries (above localization in the module order: its CLIP text ranking
+# searches the index) links it too. FAISS (Debian's libfaiss-dev) is
+# optional: without it the index has the exact kind alone. index.cc is the
+# one file including it.
 find_package(OpenMP QUIET COMPONENTS CXX)
 if(OpenMP_CXX_FOUND)
   find_package(faiss CONFIG QUIET)
 endif()
-add_library(robohop_localization_index STATIC index.cc)
-target_link_libraries(robohop_localization_index PUBLIC robohop_localization PRIVATE fmt::fmt)
+add_library(robohop_localization_index STATIC index.cc retrieval.cc stored_index.cc)
+target_include_directories(robohop_localization_index PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(robohop_localization_index PUBLIC robohop_core robohop_graph robohop_storage PRIVATE fmt::fmt)
 if(TARGET faiss)
   target_link_libraries(robohop_localization_index PRIVATE faiss)
   target_compile_definitions(robohop_localization_index PRIVATE ROBOHOP_HAVE_FAISS=1)

@@ -26,11 +26,29 @@ namespace robohop::localization {
 
 bool IndexOptions::IsValid(std::string* error) const {
   if (!fields::CheckRanges(*this, error)) return false;
-  if (kind != IndexKind::kExact && factory.empty()) {
-    if (error) *error = "factory must be set for kind " + std::string(fields::NameOf(kind)) + " (e.g. HNSW32)";
+  if (method.empty()) {
+    if (error) *error = "method must be auto, exact or a FAISS factory string (e.g. HNSW32), got ''";
     return false;
   }
   return true;
+}
+
+std::string ResolvedMethod(const IndexOptions& options, std::size_t rows) {
+  if (options.method != "auto") return options.method;
+  return RetrievalIndex::HasFaiss() && rows > 0 && rows >= static_cast<std::size_t>(options.auto_threshold_nodes)
+             ? AutoFactory(rows)
+             : "exact";
+}
+
+std::string AutoFactory(std::size_t rows) {
+  // IVF lists of Flat (exact inner product) codes: about 2 sqrt(rows)
+  // lists, a power of two, 64 to 65536 (measured on synthetic maps at 50k
+  // to 1M nodes, docs/SCALE.md 'Retrieval index': at nprobe 16, recall@1
+  // 0.95-0.97 against exact, a frame's search 5-30x faster; HNSW32 had
+  // 0.999 but built 20x slower).
+  std::size_t lists = 64;
+  while (lists < 65536 && lists * lists < 2 * rows) lists *= 2;  // the first power of two >= sqrt(2 rows)
+  return "IVF" + std::to_string(lists) + ",Flat";
 }
 
 namespace {
@@ -39,6 +57,7 @@ constexpr char kMagic[8] = {'R', 'H', 'I', 'N', 'D', 'E', 'X', '\0'};
 constexpr std::uint32_t kVersion = 1;
 constexpr std::uint32_t kExactCode = 1, kFaissCode = 2;
 constexpr std::uint64_t kMaxDim = 1 << 20;
+constexpr Eigen::Index kTrainPerList = 64;
 
 // 64-bit words, FNV-1a style, then a final mix.
 std::uint64_t Hash(const std::uint8_t* p, std::size_t n, std::uint64_t h = 1469598103934665603ull) {
@@ -137,10 +156,8 @@ RetrievalIndex RetrievalIndex::Build(const Matrix& data, const IndexOptions& opt
   impl->count = static_cast<std::size_t>(data.rows());
   impl->dim = static_cast<int>(data.cols());
   impl->checksum = localization::DataChecksum(data);
-  IndexKind kind = options.kind;
-  if (kind == IndexKind::kAuto)
-    kind = HasFaiss() && data.rows() > 0 && data.rows() >= options.auto_threshold_nodes ? IndexKind::kFaiss
-                                                                                         : IndexKind::kExact;
+  const std::string factory = ResolvedMethod(options, static_cast<std::size_t>(data.rows()));
+  const IndexKind kind = factory == "exact" ? IndexKind::kExact : IndexKind::kFaiss;
   impl->kind = kind;
   if (kind == IndexKind::kExact) {
     impl->rows = data;
@@ -148,21 +165,37 @@ RetrievalIndex RetrievalIndex::Build(const Matrix& data, const IndexOptions& opt
   }
 #if ROBOHOP_HAVE_FAISS
   Require(data.rows() >= 1, "retrieval index: a FAISS index of no rows (kind exact takes an empty matrix)");
-  impl->factory = options.factory;
+  impl->factory = factory;
   try {
-    impl->faiss.reset(faiss::index_factory(impl->dim, options.factory.c_str(), faiss::METRIC_INNER_PRODUCT));
-    if (!impl->faiss->is_trained) impl->faiss->train(data.rows(), data.data());
+    impl->faiss.reset(faiss::index_factory(impl->dim, factory.c_str(), faiss::METRIC_INNER_PRODUCT));
+    if (!impl->faiss->is_trained) {
+      // IVF's k-means on at most kTrainPerList rows a list (evenly spaced
+      // rows: a map's rows run along its frames), not on every row: k-means
+      // costs rows x lists x dim an iteration (1M rows, 4096 lists: minutes).
+      Eigen::Index train = data.rows();
+      if (faiss::IndexIVF* ivf = faiss::ivflib::try_extract_index_ivf(impl->faiss.get()))
+        train = std::min<Eigen::Index>(train, static_cast<Eigen::Index>(ivf->nlist) * kTrainPerList);
+      if (train == data.rows()) {
+        impl->faiss->train(data.rows(), data.data());
+      } else {
+        Matrix sample(train, data.cols());
+        for (Eigen::Index i = 0; i < train; ++i)
+          sample.row(i) = data.row(static_cast<Eigen::Index>(static_cast<double>(i) * data.rows() / train));
+        impl->faiss->train(train, sample.data());
+      }
+    }
     impl->faiss->add(data.rows(), data.data());
   } catch (const faiss::FaissException& e) {
-    throw Error(fmt::format("retrieval index options: factory '{}': FAISS cannot build it for {} rows of {} "
+    throw Error(fmt::format("retrieval index options: method '{}': FAISS cannot build it for {} rows of {} "
                             "columns: {}",
-                            options.factory, data.rows(), data.cols(), e.msg));
+                            factory, data.rows(), data.cols(), e.msg));
   }
   impl->SetSearchDepth(options);
   impl->faiss_bytes = impl->FaissBytes().size();
   return RetrievalIndex(std::move(impl));
 #else
-  throw Error("retrieval index options: kind faiss: this robohop was built without FAISS (libfaiss-dev)");
+  throw Error("retrieval index options: method '" + factory +
+              "': a FAISS index, and this robohop was built without FAISS (libfaiss-dev): use exact");
 #endif
 }
 
@@ -198,6 +231,14 @@ int RetrievalIndex::Dim() const { return impl_->dim; }
 IndexKind RetrievalIndex::Kind() const { return impl_->kind; }
 const std::string& RetrievalIndex::Factory() const { return impl_->factory; }
 std::uint64_t RetrievalIndex::DataChecksum() const { return impl_->checksum; }
+std::string RetrievalIndex::MethodName() const { return impl_->kind == IndexKind::kExact ? "exact" : impl_->factory; }
+
+void RetrievalIndex::SetSearchDepth(const IndexOptions& options) {
+  RequireValid(options, "retrieval index options");
+#if ROBOHOP_HAVE_FAISS
+  if (impl_->faiss) impl_->SetSearchDepth(options);
+#endif
+}
 
 std::size_t RetrievalIndex::MemoryBytes() const {
 #if ROBOHOP_HAVE_FAISS

@@ -49,7 +49,7 @@ double RecallAt1(const RetrievalIndex& index, const Matrix& queries, const std::
 
 TEST(RetrievalIndex, ExactIsRetrieveBestAndRetrieveTopK) {
   const Matrix data = Clustered(3000, 32, 40, 0.3f, 1), queries = Clustered(50, 32, 40, 0.3f, 2);
-  const RetrievalIndex index = RetrievalIndex::Build(data, {.kind = IndexKind::kExact});
+  const RetrievalIndex index = RetrievalIndex::Build(data, {.method = "exact"});
   EXPECT_EQ(index.Kind(), IndexKind::kExact);
   EXPECT_EQ(index.Size(), 3000u);
   EXPECT_EQ(index.Dim(), 32);
@@ -69,9 +69,9 @@ TEST(RetrievalIndex, ExactIsRetrieveBestAndRetrieveTopK) {
     }
   }
   // More than it holds: all of them. Auto below the threshold is exact.
-  EXPECT_EQ(RetrievalIndex::Build(data.topRows(3), {.kind = IndexKind::kExact}).Search(queries, 10)[0].size(), 3u);
+  EXPECT_EQ(RetrievalIndex::Build(data.topRows(3), {.method = "exact"}).Search(queries, 10)[0].size(), 3u);
   EXPECT_EQ(RetrievalIndex::Build(data, {.auto_threshold_nodes = 3001}).Kind(), IndexKind::kExact);
-  EXPECT_EQ(RetrievalIndex::Build(Matrix(0, 32), {.kind = IndexKind::kExact}).Search(queries, 1)[0].size(), 0u);
+  EXPECT_EQ(RetrievalIndex::Build(Matrix(0, 32), {.method = "exact"}).Search(queries, 1)[0].size(), 0u);
   EXPECT_EQ(RetrievalIndex::Build(Matrix(0, 32), {.auto_threshold_nodes = 0}).Kind(), IndexKind::kExact);
 }
 
@@ -84,7 +84,7 @@ TEST(RetrievalIndex, FaissHnswAndIvfRecallAtOneAgainstExact) {
   const auto truth = RetrieveBest(queries, data);
   for (const char* factory : {"HNSW32", "IVF256,Flat", "IVF256,SQ8", "IVF256_HNSW32,SQfp16"}) {
     const RetrievalIndex index =
-        RetrievalIndex::Build(data, {.kind = IndexKind::kFaiss, .factory = factory, .nprobe = 32, .ef_search = 512});
+        RetrievalIndex::Build(data, {.method = factory, .nprobe = 32, .ef_search = 512});
     EXPECT_EQ(index.Kind(), IndexKind::kFaiss);
     EXPECT_EQ(index.Factory(), factory);
     EXPECT_EQ(index.Size(), 20000u);
@@ -103,10 +103,10 @@ TEST(RetrievalIndex, FaissHnswAndIvfRecallAtOneAgainstExact) {
 
 TEST(RetrievalIndex, SerializedAndLoadedItSearchesAlike) {
   const Matrix data = Clustered(4000, 64, 50, 0.1f, 5), queries = Clustered(60, 64, 50, 0.1f, 6);
-  std::vector<IndexOptions> kinds = {{.kind = IndexKind::kExact}};
+  std::vector<IndexOptions> kinds = {{.method = "exact"}};
   if (RetrievalIndex::HasFaiss()) {
-    kinds.push_back({.kind = IndexKind::kFaiss, .factory = "HNSW32", .ef_search = 64});
-    kinds.push_back({.kind = IndexKind::kFaiss, .factory = "IVF64,SQ8", .nprobe = 8});
+    kinds.push_back({.method = "HNSW32", .ef_search = 64});
+    kinds.push_back({.method = "IVF64,SQ8", .nprobe = 8});
   }
   for (const IndexOptions& o : kinds) {
     const RetrievalIndex index = RetrievalIndex::Build(data, o);
@@ -120,19 +120,19 @@ TEST(RetrievalIndex, SerializedAndLoadedItSearchesAlike) {
     const auto a = index.Search(queries, 5), b = back.Search(queries, 5);
     ASSERT_EQ(a.size(), b.size());
     for (std::size_t q = 0; q < a.size(); ++q) {
-      ASSERT_EQ(a[q].size(), b[q].size()) << o.factory;
+      ASSERT_EQ(a[q].size(), b[q].size()) << o.method;
       for (std::size_t i = 0; i < a[q].size(); ++i) {
-        EXPECT_EQ(a[q][i].index, b[q][i].index) << o.factory;
-        EXPECT_EQ(a[q][i].similarity, b[q][i].similarity) << o.factory;
+        EXPECT_EQ(a[q][i].index, b[q][i].index) << o.method;
+        EXPECT_EQ(a[q][i].similarity, b[q][i].similarity) << o.method;
       }
     }
-    EXPECT_EQ(back.Serialize(), bytes) << o.factory;
+    EXPECT_EQ(back.Serialize(), bytes) << o.method;
   }
 }
 
 TEST(RetrievalIndex, CorruptForeignAndOtherMatricesBytesAreRefusedNamingTheRule) {
   const Matrix data = Clustered(500, 16, 10, 0.1f, 7);
-  const RetrievalIndex index = RetrievalIndex::Build(data, {.kind = IndexKind::kExact});
+  const RetrievalIndex index = RetrievalIndex::Build(data, {.method = "exact"});
   const std::vector<std::uint8_t> bytes = index.Serialize();
   auto load = [&](std::vector<std::uint8_t> b) {
     return ErrorOf([&] { RetrievalIndex::Load(b, {}, "idx.bin"); });
@@ -169,21 +169,21 @@ TEST(RetrievalIndex, BadOptionsAndInputsAreNamed) {
             "retrieval index options: ef_search must be in [1, 65536], got -3");
   EXPECT_EQ(ErrorOf([&] { RetrievalIndex::Build(data, {.auto_threshold_nodes = -1}); }),
             "retrieval index options: auto_threshold_nodes must be >= 0, got -1");
-  EXPECT_EQ(ErrorOf([&] { RetrievalIndex::Build(data, {.kind = IndexKind::kFaiss, .factory = ""}); }),
-            "retrieval index options: factory must be set for kind faiss (e.g. HNSW32)");
-  EXPECT_EQ(fields::Names<IndexOptions>(), (std::vector<std::string>{"kind", "factory", "nprobe", "ef_search",
-                                                            "auto_threshold_nodes"}));
+  EXPECT_EQ(ErrorOf([&] { RetrievalIndex::Build(data, {.method = ""}); }),
+            "retrieval index options: method must be auto, exact or a FAISS factory string (e.g. HNSW32), got ''");
+  EXPECT_EQ(fields::Names<IndexOptions>(), (std::vector<std::string>{"method", "nprobe", "ef_search",
+                                                                     "auto_threshold_nodes", "stored"}));
   Matrix raw = data;
   raw(7, 0) += 1.f;
-  EXPECT_NE(ErrorOf([&] { RetrievalIndex::Build(raw, {.kind = IndexKind::kExact}); })
+  EXPECT_NE(ErrorOf([&] { RetrievalIndex::Build(raw, {.method = "exact"}); })
                 .find("retrieval index: row 7 has norm"),
             std::string::npos);
-  const RetrievalIndex index = RetrievalIndex::Build(data, {.kind = IndexKind::kExact});
+  const RetrievalIndex index = RetrievalIndex::Build(data, {.method = "exact"});
   EXPECT_EQ(ErrorOf([&] { index.Search(Matrix(2, 9), 1); }), "retrieval index: queries of 9 columns for an index of 8");
   EXPECT_EQ(ErrorOf([&] { index.Search(data, 0); }), "retrieval index: k must be >= 1");
   if (!RetrievalIndex::HasFaiss()) return;
-  const std::string bad = ErrorOf([&] { RetrievalIndex::Build(data, {.kind = IndexKind::kFaiss, .factory = "HNSWx,?"}); });
-  EXPECT_EQ(bad.rfind("retrieval index options: factory 'HNSWx,?': FAISS cannot build it for 300 rows of 8 columns: ", 0),
+  const std::string bad = ErrorOf([&] { RetrievalIndex::Build(data, {.method = "HNSWx,?"}); });
+  EXPECT_EQ(bad.rfind("retrieval index options: method 'HNSWx,?': FAISS cannot build it for 300 rows of 8 columns: ", 0),
             0u)
       << bad;
 }

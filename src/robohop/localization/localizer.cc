@@ -7,6 +7,7 @@
 #include "robohop/graph/aggregation.h"
 #include "robohop/graph/edges.h"
 #include "robohop/localization/retrieval.h"
+#include "robohop/localization/stored_index.h"
 #include "robohop/localization/verification.h"
 
 namespace robohop {
@@ -19,7 +20,7 @@ bool LocalizerOptions::IsValid(std::string* error) const {
                "(its keypoints.method is none)";
     return false;
   }
-  return query_graph.IsValid(error) && keypoints.IsValid(error);
+  return query_graph.IsValid(error) && keypoints.IsValid(error) && index.IsValid(error);
 }
 
 std::vector<Matrix> AggregateQueriesAllLayers(const std::vector<FrameObservation>& queries,
@@ -51,18 +52,25 @@ std::optional<FrameId> VoteFrame(const std::vector<NodeMatch>& matches, int* vot
   return top[0];
 }
 
-Localizer::Localizer(const TopologicalMap& map, const LocalizerOptions& options)
+Localizer::Localizer(const TopologicalMap& map, const LocalizerOptions& options, const std::string& map_path,
+                     const std::function<void(const std::string&)>& warn)
     : map_(map), options_(options) {
   RequireValid(options_, "invalid localization options");
   Require(map.NumNodes() > 0, "the map has no nodes");
   Require(options_.verify_frames == 0 || map.keypoints.size() == map.NumFrames(),
           "keypoint verification needs a map built with --keypoints (this one has no keypoints)");
   // Only the top layer is kept: AggregateLayers skips the copy of H^0.
-  map_h_ = options_.layers == 0
-               ? map.descriptors
-               : std::move(AggregateLayers(map.descriptors, map.edges, options_.layers).back());
-  NormalizeRows(map_h_);
+  map_h_ = localization::NodeIndexRows(map, options_.layers);
+  // Exact search needs no index (the GEMM on map_h_, no copy of it).
+  index_ = localization::OpenApproximateIndex(
+      map_path, map, localization::kNodeIndexName, options_.layers, [&]() -> const Matrix& { return map_h_; }, options_.index, warn,
+      &index_from_store_);
 }
+
+Localizer::~Localizer() = default;
+Localizer::Localizer(Localizer&&) noexcept = default;
+
+std::string Localizer::IndexMethod() const { return index_ ? index_->MethodName() : "exact"; }
 
 std::vector<QueryLocalization> Localizer::Localize(const std::vector<FrameObservation>& queries) const {
   std::vector<QueryLocalization> results;
@@ -75,7 +83,15 @@ std::vector<QueryLocalization> Localizer::Localize(const std::vector<FrameObserv
     throw Error(DescriptorDimensionMessage("the localizer", static_cast<long>(all.cols()),
                                            static_cast<long>(map_h_.cols()), map_,
                                            "Localizer.localize(image, masks, descriptors)"));
-  const std::vector<RetrievalHit> hits = RetrieveBest(all, map_h_);
+  std::vector<RetrievalHit> hits;
+  if (index_) {
+    const auto top = index_->Search(all, 1);
+    hits.resize(top.size());
+    for (std::size_t q = 0; q < top.size(); ++q)
+      if (!top[q].empty()) hits[q] = top[q][0];
+  } else {
+    hits = RetrieveBest(all, map_h_);
+  }
   std::size_t offset = 0;
   for (const auto& q : queries) {
     QueryLocalization loc;

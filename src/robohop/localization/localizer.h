@@ -4,6 +4,8 @@
 // frame that gets the most votes.
 #pragma once
 
+#include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -11,6 +13,7 @@
 #include "robohop/core/fields.h"
 #include "robohop/core/map.h"
 #include "robohop/graph/graph_options.h"
+#include "robohop/localization/index.h"
 #include "robohop/mapping/map_builder.h"
 
 namespace robohop {
@@ -39,6 +42,10 @@ struct LocalizerOptions {
   // segments linked to its segments are matched to them. 0 (off) or
   // [1, 100]; needs a map and queries with keypoints (`keypoints`).
   int verify_frames = 0;
+  // The whole-map retrieval (localization/index.h): exact below
+  // index.auto_threshold_nodes nodes, else a FAISS index (--index FACTORY),
+  // the one the map file stores (robohop index) when it is current.
+  localization::IndexOptions index;
 
   // The fields a front end sets, once (core/fields.h). query_graph and
   // keypoints are not among them: they are the map's own (its build
@@ -57,6 +64,7 @@ struct LocalizerOptions {
                        .alias = "sequence"});
     v(verify_frames, {.name = "verify_frames", .range = fields::In(0, 100), .unit = "frames",
                       .doc = "keypoint-verify this many most voted frames (0: off; needs a map with keypoints)"});
+    v.Group("index", index);
   }
   // The declared ranges, then: verify_frames needs keypoints; query_graph
   // and keypoints valid.
@@ -93,20 +101,34 @@ LocalizerOptions LocalizerOptionsForMap(const MapBuildOptions& build, LocalizerO
 
 class Localizer {
  public:
-  // Aggregates the map's descriptors once (O(layers * (N + E) * D)).
-  // Throws robohop::Error on invalid options, an empty map, or
-  // verify_frames on a map without keypoints.
-  Localizer(const TopologicalMap& map, const LocalizerOptions& options);
+  // Aggregates the map's descriptors once (O(layers * (N + E) * D)) and
+  // makes the whole-map index of them (options.index): with `map_path` (the
+  // file `map` was loaded from) the index `robohop index` stored there when
+  // it is current (localization/stored_index.h OpenIndex; `warn` gets why
+  // not), else built. Throws robohop::Error on invalid options, an empty
+  // map, verify_frames on a map without keypoints, or a stored index that
+  // is refused (corrupt, another map's, or stale under index.stored
+  // require).
+  Localizer(const TopologicalMap& map, const LocalizerOptions& options, const std::string& map_path = "",
+            const std::function<void(const std::string&)>& warn = {});
+  ~Localizer();
+  Localizer(Localizer&&) noexcept;
 
   // Localizes processed query images (from FrameProcessor at the map's size).
   std::vector<QueryLocalization> Localize(const std::vector<FrameObservation>& queries) const;
 
   const Matrix& MapDescriptors() const { return map_h_; }  // aggregated, normalized
+  // "exact" (the GEMM of retrieval.h) or the FAISS factory searched, and
+  // whether that index came from the map file.
+  std::string IndexMethod() const;
+  bool IndexFromStore() const { return index_from_store_; }
 
  private:
   const TopologicalMap& map_;
   LocalizerOptions options_;
   Matrix map_h_;
+  std::unique_ptr<localization::RetrievalIndex> index_;  // none: exact on map_h_
+  bool index_from_store_ = false;
 };
 
 // Aggregated, row-normalized descriptors of a query: each observation's

@@ -1,6 +1,7 @@
 #include "robohop/mapping/map_clip.h"
 
 #include "robohop/core/error.h"
+#include "robohop/localization/stored_index.h"
 #include "robohop/mapping/map_builder.h"
 #include "robohop/models/clip_text_encoder.h"
 #include "robohop/models/runtime.h"
@@ -23,7 +24,8 @@ std::optional<StuffOptions> StuffRule(const MapBuildOptions& build) {
 std::optional<StuffOptions> MapStuffRule(const TopologicalMap& map) { return StuffRule(BuildOptionsOf(map)); }
 
 MapClip OpenMapClip(const TopologicalMap& map, const std::string& map_path, const std::string& clip_model,
-                    Device device, bool include_stuff) {
+                    Device device, bool include_stuff, const localization::IndexOptions& index,
+                    const std::function<void(const std::string&)>& warn) {
   Require(models::TorchEnabled(), "CLIP queries: " + models::TorchDisabledMessage());
   Require(map.clip.has_value(),
           map_path + " has no CLIP vectors: build it with `robohop map IMAGES -o " + map_path +
@@ -39,6 +41,10 @@ MapClip OpenMapClip(const TopologicalMap& map, const std::string& map_path, cons
               " (was the map built with another CLIP model?)");
   if (const std::optional<StuffOptions> rule = StuffRule(build); rule && !include_stuff)
     c.stuff = FlagStuff(map, *c.encoder, *rule);
+  Matrix rows;
+  c.index = localization::OpenApproximateIndex(
+      map_path, map, localization::kClipIndexName, 0,
+      [&]() -> const Matrix& { return rows = localization::ClipIndexRows(map); }, index, warn);
   return c;
 }
 

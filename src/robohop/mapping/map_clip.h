@@ -5,6 +5,7 @@
 // stuff.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -12,6 +13,7 @@
 
 #include "robohop/core/device.h"
 #include "robohop/core/map.h"
+#include "robohop/localization/index.h"
 #include "robohop/queries/stuff.h"
 #include "robohop/queries/text_encoder.h"
 
@@ -21,6 +23,10 @@ struct MapClip {
   std::unique_ptr<TextEncoder> encoder;
   std::vector<bool> stuff;  // flagged nodes to skip (empty: none)
   std::string model_dir;
+  // The index text queries search (RankNodes' `index`; issue 28): the one
+  // `robohop index MAP --rows clip` stored when current, else one built for
+  // a map of auto_threshold_nodes nodes or more; none below (exact).
+  std::shared_ptr<const localization::RetrievalIndex> index;
 };
 
 // Opens the encoder of `clip_model`, or of the folder the map's build options
@@ -36,7 +42,10 @@ struct MapClip {
 // recorded build options do not parse.
 std::optional<StuffOptions> MapStuffRule(const TopologicalMap& map);
 
+// The index as `index` asks (localization/stored_index.h OpenIndex "clip";
+// `warn` gets why a stored one was not used).
 MapClip OpenMapClip(const TopologicalMap& map, const std::string& map_path, const std::string& clip_model,
-                    Device device, bool include_stuff);
+                    Device device, bool include_stuff, const localization::IndexOptions& index = {},
+                    const std::function<void(const std::string&)>& warn = {});
 
 }  // namespace robohop

@@ -97,6 +97,7 @@ std::shared_ptr<const NavigationMap> NavigationMap::Create(std::shared_ptr<const
   Require(map->NumNodes() > 0, "navigation map: the map has no nodes");
   LocalizerOptions loc;
   loc.layers = options.layers;
+  loc.index.method = "exact";  // only its descriptors: no index built
   Matrix node_h = Localizer(*map, loc).MapDescriptors();
   const std::vector<bool> stuff = FlagLargeSegments(*map, options.stuff_area_fraction, options.stuff_width_fraction);
   auto out = Create(std::move(map), std::move(node_h), stuff, options.layers, build, options.retriangulate,

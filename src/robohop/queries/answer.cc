@@ -53,7 +53,8 @@ std::vector<std::string> QueryTexts(const QueryRequest& request, const QueryPars
 }
 
 QueryAnswer AnswerQuery(const TopologicalMap& map, TextEncoder& encoder, const std::vector<bool>* exclude,
-                        const QueryRequest& request, const QueryParse& parse) {
+                        const QueryRequest& request, const QueryParse& parse,
+                        const localization::RetrievalIndex* clip_index) {
   RequireValid(request);
   QueryAnswer a;
   a.query = request.text;
@@ -62,7 +63,7 @@ QueryAnswer AnswerQuery(const TopologicalMap& map, TextEncoder& encoder, const s
   if (!parse.relational) {
     Require(e.rows() == 1, "text encoder returned " + std::to_string(e.rows()) + " rows for 1 text");
     a.kind = QueryKind::kText;
-    a.results = RankNodes(map, e.row(0).transpose(), request.top, exclude);
+    a.results = RankNodes(map, e.row(0).transpose(), request.top, exclude, clip_index);
     return a;
   }
   Require(e.rows() == 2, "text encoder returned " + std::to_string(e.rows()) + " rows for 2 texts");
@@ -70,13 +71,14 @@ QueryAnswer AnswerQuery(const TopologicalMap& map, TextEncoder& encoder, const s
   a.parser = parse.parser;
   a.relational = *parse.relational;
   const Planner planner(map, PlanMode::kIntraDt);
-  a.search = SelectRelational(map, planner, e.row(0).transpose(), e.row(1).transpose(), request.candidates, exclude);
+  a.search = SelectRelational(map, planner, e.row(0).transpose(), e.row(1).transpose(), request.candidates, exclude,
+                              clip_index);
   return a;
 }
 
 QueryAnswer AnswerQuery(const TopologicalMap& map, TextEncoder& encoder, const std::vector<bool>* exclude,
-                        const QueryRequest& request) {
-  return AnswerQuery(map, encoder, exclude, request, ParseQuery(request));
+                        const QueryRequest& request, const localization::RetrievalIndex* clip_index) {
+  return AnswerQuery(map, encoder, exclude, request, ParseQuery(request), clip_index);
 }
 
 }  // namespace robohop

@@ -86,11 +86,14 @@ struct QueryAnswer {
 // (*exclude)[i] (e.g. MapClip::stuff; null = none). Relational searches plan
 // with an intra-dt Planner on `map`. Throws robohop::Error for an invalid
 // request, a map without CLIP vectors, an encoder of another width.
+// `clip_index`: the index of the map's CLIP rows the ranking searches
+// (RankNodes), none: every node.
 QueryAnswer AnswerQuery(const TopologicalMap& map, TextEncoder& encoder, const std::vector<bool>* exclude,
-                        const QueryRequest& request, const QueryParse& parse);
+                        const QueryRequest& request, const QueryParse& parse,
+                        const localization::RetrievalIndex* clip_index = nullptr);
 // ParseQuery(request), then the above.
 QueryAnswer AnswerQuery(const TopologicalMap& map, TextEncoder& encoder, const std::vector<bool>* exclude,
-                        const QueryRequest& request);
+                        const QueryRequest& request, const localization::RetrievalIndex* clip_index = nullptr);
 
 // The texts AnswerQuery encodes for `parse` of `request`, in order (so a
 // caller can encode them beforehand, e.g. Python outside its locks).

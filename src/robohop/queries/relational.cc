@@ -10,11 +10,12 @@ namespace robohop {
 RelationalResult SelectRelational(const TopologicalMap& map, const Planner& planner,
                                   const Vector& target_embedding,
                                   const Vector& reference_embedding, int top_k,
-                                  const std::vector<bool>* exclude) {
+                                  const std::vector<bool>* exclude,
+                                  const localization::RetrievalIndex* clip_index) {
   Require(top_k >= 1, "top_k must be >= 1 (got " + std::to_string(top_k) + ")");
   RelationalResult result;
-  result.target_candidates = RankNodes(map, target_embedding, top_k, exclude);
-  result.reference_candidates = RankNodes(map, reference_embedding, top_k, exclude);
+  result.target_candidates = RankNodes(map, target_embedding, top_k, exclude, clip_index);
+  result.reference_candidates = RankNodes(map, reference_embedding, top_k, exclude, clip_index);
 
   for (const NodeScore& t : result.target_candidates) {
     std::vector<NodeId> refs;

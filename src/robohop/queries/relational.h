@@ -44,7 +44,8 @@ struct RelationalResult {
 RelationalResult SelectRelational(const TopologicalMap& map, const Planner& planner,
                                   const Vector& target_embedding,
                                   const Vector& reference_embedding, int top_k = 3,
-                                  const std::vector<bool>* exclude = nullptr);
+                                  const std::vector<bool>* exclude = nullptr,
+                                  const localization::RetrievalIndex* clip_index = nullptr);
 
 // Parses a relational request in common English phrasing into target and
 // reference noun phrases (lower-case, leading verbs/articles and trailing

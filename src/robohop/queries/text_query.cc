@@ -5,11 +5,13 @@
 #include <string>
 
 #include "robohop/core/error.h"
+#include "robohop/localization/index.h"
 
 namespace robohop {
 
 std::vector<NodeScore> RankNodes(const TopologicalMap& map, const Vector& text_embedding,
-                                 int top_k, const std::vector<bool>* exclude) {
+                                 int top_k, const std::vector<bool>* exclude,
+                                 const localization::RetrievalIndex* index) {
   Require(map.clip.has_value(), "the map has no CLIP vectors (build it with a CLIP describer)");
   const Matrix& clip = *map.clip;
   Require(static_cast<std::size_t>(clip.rows()) == map.NumNodes(),
@@ -25,8 +27,20 @@ std::vector<NodeScore> RankNodes(const TopologicalMap& map, const Vector& text_e
 
   const float qnorm = text_embedding.norm();
   std::vector<NodeScore> all;
-  all.reserve(map.NumNodes());
-  if (clip.rows() > 0) {
+  if (index && index->Kind() == localization::IndexKind::kFaiss && top_k > 0 && clip.rows() > 0 && qnorm > 0.f) {
+    Require(index->Size() == map.NumNodes() && index->Dim() == clip.cols(),
+            "the CLIP index holds " + std::to_string(index->Size()) + " rows of dimension " +
+                std::to_string(index->Dim()) + ", not the map's " + std::to_string(map.NumNodes()) + " x " +
+                std::to_string(clip.cols()));
+    const std::size_t excluded =
+        exclude ? static_cast<std::size_t>(std::count(exclude->begin(), exclude->end(), true)) : 0;
+    const Matrix q = (text_embedding / qnorm).transpose();
+    for (const RetrievalHit& h : index->Search(q, static_cast<std::size_t>(top_k) + excluded)[0]) {
+      if (exclude && (*exclude)[static_cast<std::size_t>(h.index)]) continue;
+      all.push_back({NodeId(static_cast<std::uint32_t>(h.index)), std::isnan(h.similarity) ? -2.f : h.similarity});
+    }
+  } else if (clip.rows() > 0) {
+    all.reserve(map.NumNodes());
     const Vector dots = clip * text_embedding;
     for (Eigen::Index i = 0; i < clip.rows(); ++i) {
       if (exclude && (*exclude)[static_cast<std::size_t>(i)]) continue;

@@ -2,6 +2,10 @@
 // map's per-node CLIP image vectors (map.clip).
 #pragma once
 
+namespace robohop::localization {
+class RetrievalIndex;
+}
+
 #include <vector>
 
 #include "robohop/core/map.h"
@@ -21,7 +25,12 @@ struct NodeScore {
 // Throws robohop::Error when the map has no CLIP vectors, the embedding's
 // dimension differs from the map's, top_k < 0, or exclude's size differs
 // from the node count. O(N * C + N log k).
+// With `index` (a FAISS index of the normalized CLIP rows,
+// localization/stored_index.h ClipIndexRows / OpenIndex "clip"; issue 28)
+// the top_k + excluded nodes it finds are ranked instead of every node
+// (approximate; an exact-kind index is ignored: the product above is it).
 std::vector<NodeScore> RankNodes(const TopologicalMap& map, const Vector& text_embedding,
-                                 int top_k, const std::vector<bool>* exclude = nullptr);
+                                 int top_k, const std::vector<bool>* exclude = nullptr,
+                                 const localization::RetrievalIndex* index = nullptr);
 
 }  // namespace robohop

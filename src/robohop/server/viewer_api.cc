@@ -2,6 +2,7 @@
 #include "robohop/server/viewer_api.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <array>
 #include <filesystem>
 #include <fstream>
@@ -337,7 +338,8 @@ struct ViewerApi::Impl {
     QueryAnswer answer;
     {
       std::lock_guard<std::mutex> lock(query_mutex);
-      answer = AnswerQuery(Map(), *clip.encoder, clip.stuff.empty() ? nullptr : &clip.stuff, request);
+      answer = AnswerQuery(Map(), *clip.encoder, clip.stuff.empty() ? nullptr : &clip.stuff, request,
+                           clip.index.get());
     }
     answer.map = hooks.query_map;
     answer.clip_model = clip.model_dir;
@@ -365,7 +367,10 @@ struct ViewerApi::Impl {
       throw HttpError(400, e.what());
     }
     std::call_once(localizer_once, [&] {
-      localizer = std::make_unique<Localizer>(Map(), LocalizerOptionsForMap(build, LocalizerOptions{}));
+      localizer = std::make_unique<Localizer>(Map(), LocalizerOptionsForMap(build, LocalizerOptions{}),
+                                              hooks.map_path, [](const std::string& w) {
+                                                std::fprintf(stderr, "robohop: warning: %s\n", w.c_str());
+                                              });
     });
     FrameObservation obs;
     {

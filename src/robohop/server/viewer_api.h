@@ -105,6 +105,10 @@ struct ViewerHooks {
   // files are listed once when the API is made; its run.json (written by
   // navigate --record) gives the commands.
   std::string replay_dir;
+  // The map file (as given): /api/localize searches the retrieval index
+  // `robohop index` stored in it when current (Localizer's map_path;
+  // warnings to stderr). "" = built in memory.
+  std::string map_path;
 };
 
 class ViewerApi {

@@ -13,6 +13,7 @@
 #include "robohop/graph/dot_kernel.h"
 #include "robohop/graph/edges.h"
 #include "robohop/keypoints/keypoints.h"
+#include "robohop/localization/index.h"
 #include "robohop/localization/localizer.h"
 #include "robohop/localization/retrieval.h"
 #include "robohop/localization/verification.h"
@@ -208,8 +209,15 @@ LinkResult LinkSession(const TopologicalMap& map, std::uint32_t session, const L
   std::vector<RetrievalHit> hits;
   std::vector<std::vector<int>> near;
   if (prefilter) {
-    near = RetrieveTopK(descriptors.frames.middleRows(first_frame.value, result.frames), descriptors.frames, 0,
-                        first_frame.value, static_cast<std::size_t>(options.prefilter_frames));
+    // The retrieval index of the earlier frames (localization/index.h;
+    // exact, RetrieveTopK's very hits, below its auto threshold of frames).
+    const localization::RetrievalIndex index =
+        localization::RetrievalIndex::Build(descriptors.frames.topRows(first_frame.value), {});
+    const auto top = index.Search(descriptors.frames.middleRows(first_frame.value, result.frames),
+                                  static_cast<std::size_t>(options.prefilter_frames));
+    near.resize(top.size());
+    for (std::size_t i = 0; i < top.size(); ++i)
+      for (const RetrievalHit& h : top[i]) near[i].push_back(h.index);
   } else {
     const Matrix queries = vote_h.middleRows(first_node.value, end_node.value - first_node.value);
     hits = RetrieveBest(queries, vote_h, 0, first_node.value);

@@ -4,8 +4,9 @@
 // localizes (Sec. III-C) and then verified:
 //  1. retrieval: first the `prefilter_frames` earlier frames most similar
 //     to the new frame by their frame descriptors (the mean of their
-//     nodes' Eq. 2 aggregated descriptors, RetrieveTopK: the one function
-//     a retrieval index replaces); then every node of the new frame votes,
+//     nodes' Eq. 2 aggregated descriptors, searched with the retrieval
+//     index, localization/index.h: exact below its auto threshold of frames);
+//     then every node of the new frame votes,
 //     with its aggregated descriptor (the Localizer's), for the frame of
 //     its best node among those frames' nodes (among all earlier nodes
 //     when prefilter_frames is 0) above `vote_threshold`; the

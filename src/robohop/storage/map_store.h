@@ -8,7 +8,9 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "robohop/core/atomic_file.h"
 #include "robohop/core/limits.h"
@@ -31,6 +33,15 @@ struct MapParts {
   bool vectors = true;
 };
 
+// A blob stored beside the map (issue 28: the retrieval indexes `robohop
+// index` builds, localization/stored_index.h), by name, with a fingerprint
+// text saying what it was made of. The store does not read either: the
+// owner checks the fingerprint against the map it loaded.
+struct StoredIndexBlob {
+  std::string name, fingerprint;
+  std::vector<std::uint8_t> bytes;
+};
+
 // A MapStore is used from one thread at a time (one SQLite connection).
 class MapStore {
  public:
@@ -50,9 +61,19 @@ class MapStore {
   // records must begin with the stored ones (same ids; their other fields
   // are rewritten), later ones are added. Every record needs a 32-hex-digit
   // id, build options that are empty or JSON, and the map's descriptor name
-  // and dimension. Stale marks are replaced by the map's. On any error
+  // and dimension. Stale marks are replaced by the map's. Every stored
+  // index blob is dropped (what it indexed changed). On any error
   // the transaction rolls back and the file is left as before.
   virtual void Save(const TopologicalMap& map, FrameId first_new_frame) = 0;
+  // The stored blob named `name`, none when the file holds none (a file
+  // without the table: any written before issue 28 or never indexed).
+  // Throws robohop::Error naming the file when its chunks are damaged.
+  virtual std::optional<StoredIndexBlob> LoadIndexBlob(const std::string& name) = 0;
+  // Every stored blob's name, sorted.
+  virtual std::vector<std::string> IndexBlobNames() = 0;
+  // Stores `blob` in one transaction, replacing the one of its name (the
+  // map's rows are untouched). Needs a read-write store of a complete map.
+  virtual void SaveIndexBlob(const StoredIndexBlob& blob) = 0;
   // Number of frames stored (0 for a new file).
   virtual std::size_t NumStoredFrames() = 0;
   // The file's schema version: what wrote it, for a read-only open (an

@@ -47,6 +47,8 @@
 //       BLOB (count x descriptor_bytes)); a row per frame, or none.
 //   stale_nodes(node_id INTEGER PRIMARY KEY REFERENCES segments,
 //       last_seen_session INT, stale_in_session INT (sessions rows)).
+//   retrieval_indexes: optional, in any schema version (index_table.h);
+//       emptied by every Save.
 //
 // Journal mode: rollback journal (journal_mode=DELETE, synchronous=FULL)
 // rather than WAL. A map is written in a few large append-only transactions,
@@ -68,6 +70,7 @@
 #include <nlohmann/json.hpp>
 
 #include "robohop/core/error.h"
+#include "robohop/storage/index_table.h"
 #include "robohop/storage/map_store.h"
 #include "robohop/storage/map_store_internal.h"
 #include "robohop/storage/map_tables.h"
@@ -174,6 +177,23 @@ class SqliteMapStore final : public MapStore {
   }
   int SchemaVersion() override {
     return static_cast<int>(db_.QueryInt("PRAGMA user_version", "reading the header"));
+  }
+  std::optional<StoredIndexBlob> LoadIndexBlob(const std::string& name) override {
+    Transaction tx(db_, /*write=*/false);
+    return tables::ReadIndexBlob(db_, name);
+  }
+  std::vector<std::string> IndexBlobNames() override {
+    Transaction tx(db_, /*write=*/false);
+    return tables::ReadIndexBlobNames(db_);
+  }
+  void SaveIndexBlob(const StoredIndexBlob& blob) override {
+    Require(!db_.read_only(), File() + " was opened read-only; cannot store an index in it");
+    Transaction tx(db_, /*write=*/true);
+    Require(db_.QueryInt("SELECT count(*) FROM metadata WHERE key = 'complete' AND value = '1'",
+                         "reading metadata") > 0,
+            File() + " is not a complete map; cannot store an index in it");
+    tables::WriteIndexBlob(db_, blob);
+    tx.Commit();
   }
 
  private:
@@ -403,6 +423,7 @@ void SqliteMapStore::Save(const TopologicalMap& map, FrameId first_new_frame) {
   tables::WriteEdges(db_, map);
   tables::WriteKeypoints(db_, map, first_new_frame.value);
   tables::WriteStaleNodes(db_, map);
+  tables::DropIndexBlobs(db_);  // what a stored index indexed has changed
   SaveMetadata(map);
   tx.Commit();
 }
