@@ -103,27 +103,29 @@ std::vector<std::uint32_t> DecompressCounts(const std::string& text) {
 }
 
 void ValidateRle(const RleMask& rle, const std::string& what, const InputLimits& limits) {
-  Require(rle.height > 0 && rle.width > 0,
-          what + ": mask size must be positive, got " + std::to_string(rle.height) + "x" +
-              std::to_string(rle.width));
-  Require(rle.height <= limits.max_mask_side && rle.width <= limits.max_mask_side,
-          what + ": mask size " + std::to_string(rle.height) + "x" + std::to_string(rle.width) +
-              " exceeds the limit of " + std::to_string(limits.max_mask_side) +
-              " pixels per side (InputLimits.max_mask_side)");
+  // The messages are built only for a mask that breaks a rule (maps load and
+  // save millions of valid masks).
+  if (rle.height <= 0 || rle.width <= 0)
+    throw Error(what + ": mask size must be positive, got " + std::to_string(rle.height) + "x" +
+                std::to_string(rle.width));
+  if (rle.height > limits.max_mask_side || rle.width > limits.max_mask_side)
+    throw Error(what + ": mask size " + std::to_string(rle.height) + "x" + std::to_string(rle.width) +
+                " exceeds the limit of " + std::to_string(limits.max_mask_side) +
+                " pixels per side (InputLimits.max_mask_side)");
   const std::uint64_t pixels = static_cast<std::uint64_t>(rle.height) * static_cast<std::uint64_t>(rle.width);
-  Require(pixels <= static_cast<std::uint64_t>(limits.max_mask_pixels),
-          what + ": mask size " + std::to_string(rle.height) + "x" + std::to_string(rle.width) +
-              " exceeds the limit of " + std::to_string(limits.max_mask_pixels) +
-              " pixels (InputLimits.max_mask_pixels)");
+  if (pixels > static_cast<std::uint64_t>(limits.max_mask_pixels))
+    throw Error(what + ": mask size " + std::to_string(rle.height) + "x" + std::to_string(rle.width) +
+                " exceeds the limit of " + std::to_string(limits.max_mask_pixels) +
+                " pixels (InputLimits.max_mask_pixels)");
   // Stops at the first excess: a huge list of huge runs cannot overflow.
   std::uint64_t sum = 0;
   for (const std::uint32_t c : rle.counts) {
     sum += c;  // sum <= pixels + 2^32 < 2^64: no overflow
     if (sum > pixels) break;
   }
-  Require(sum == pixels,
-          what + ": RLE counts sum to " + (sum > pixels ? "more than " : std::string()) +
-              std::to_string(sum) + " but the mask has " + std::to_string(pixels) + " pixels");
+  if (sum != pixels)
+    throw Error(what + ": RLE counts sum to " + (sum > pixels ? "more than " : std::string()) +
+                std::to_string(sum) + " but the mask has " + std::to_string(pixels) + " pixels");
 }
 
 }  // namespace robohop

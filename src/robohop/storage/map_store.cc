@@ -164,8 +164,7 @@ void SaveNewMap(const TopologicalMap& map, const MapWriteLock& lock, AtomicFile:
   AtomicFile file(path, existing);
   try {
     {
-      const auto store = storage_internal::OpenUnlockedMapStore(file.partial_path(),
-                                                                OpenMode::kReadWrite, {});
+      const auto store = storage_internal::OpenPartialMapStore(file.partial_path());
       store->Save(map, FrameId(0));
     }  // closed: in rollback-journal mode the file is now self-contained
     RemoveSideFiles(file.partial_path());

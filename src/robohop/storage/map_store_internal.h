@@ -10,10 +10,12 @@
 
 namespace robohop::storage_internal {
 
-// OpenMapStore without taking the MapWriteLock: for files private to their
-// writer (SaveNewMap's partial file).
-std::unique_ptr<MapStore> OpenUnlockedMapStore(const std::string& path, OpenMode mode,
-                                               const MapStoreOptions& options);
+// A read-write store of SaveNewMap's partial file, private to its writer
+// (so without the MapWriteLock) and made durable by its fsync before the
+// rename: written without a journal on disk and without syncs, its page
+// cache spilled into the file as it fills (sqlite_map_store.cc,
+// kPartialFilePragmas). Default MapStoreOptions.
+std::unique_ptr<MapStore> OpenPartialMapStore(const std::string& path);
 
 // True when `path` starts with an SQLite header whose application_id is a
 // robohop map's (reads its first 100 bytes; false when it cannot be read).

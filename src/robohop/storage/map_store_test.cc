@@ -178,6 +178,29 @@ TEST(MapStore, AppendEqualsTheFullMap) {
   ExpectMapsEqual(more, LoadMap(path));
 }
 
+// Rows are inserted many to a statement (256, fewer where SQLite allows
+// fewer parameters) and the rest one by one: maps of node, edge and frame
+// counts that are not multiples of that, new and appended across a batch,
+// load back equal, edges in their order.
+TEST(MapStore, RowsWrittenManyAStatementLoadBackInOrderNewAndAppended) {
+  testing::TempDir dir;
+  const TopologicalMap full =
+      MakeTestMap({.frames = 23, .nodes_per_frame = 29, .clip_dim = 4, .keypoints_per_frame = 5, .sessions = 2});
+  ASSERT_GT(full.NumNodes(), 2u * 256u);
+  ASSERT_NE(full.NumNodes() % 256, 0u);
+  ASSERT_GT(full.edges.size(), 3u * 256u);
+  ASSERT_NE(full.edges.size() % 256, 0u);
+  const std::string whole = dir.File("whole.db");
+  SaveNewMap(full, whole);
+  ExpectMapsEqual(full, LoadMap(whole));
+  const std::string appended = dir.File("appended.db");
+  const TopologicalMap first = PrefixMap(full, 9);  // 261 nodes: one batch and 5 more
+  ASSERT_EQ(first.NumNodes(), 261u);
+  SaveNewMap(first, appended);
+  OpenMapStore(appended, OpenMode::kReadWrite)->Save(full, FrameId(9));
+  ExpectMapsEqual(full, LoadMap(appended));
+}
+
 TEST(MapStore, KeypointsRoundTripAndAppend) {
   testing::TempDir dir;
   const std::string path = dir.File("map.db");
@@ -441,7 +464,8 @@ TEST(MapStore, FailureMidWriteRollsBack) {
   const std::string path = dir.File("map.db");
   TopologicalMap full = MakeTestMap({.frames = 4});
   SaveNewMap(PrefixMap(full, 2), path);
-  // Frames 2-3 and most segments are written before the last mask fails.
+  // Frames 2-3 are written before the last mask fails (the masks are
+  // checked before any segment row is written).
   full.segments.back().mask.counts.back() += 1;
   const auto store = OpenMapStore(path, OpenMode::kReadWrite);
   ExpectErrorContaining([&] { store->Save(full, FrameId(2)); },

@@ -1,8 +1,10 @@
 #include "robohop/storage/map_tables.h"
 
+#include <algorithm>
 #include <cstdint>
 
 #include <nlohmann/json.hpp>
+#include <sqlite3.h>
 
 #include "robohop/core/error.h"
 
@@ -30,6 +32,45 @@ constexpr std::int64_t kMaxDescriptorDim = 1 << 16;  // as the metadata's (sqlit
 
 std::string SessionName(const std::vector<Session>& sessions, std::size_t i) {
   return "session " + std::to_string(i) + (sessions[i].name.empty() ? "" : " ('" + sessions[i].name + "')");
+}
+
+// Inserts rows [first, end) with `head` ("INSERT INTO t(a, b) VALUES") and
+// the row `row` ("(?,?)", `params` parameters), up to kInsertBatch rows a
+// statement (as many as SQLite's limit on parameters allows; the rest one a
+// statement): a statement's start and end cost about as much as a row, and
+// within one statement SQLite's cursor stays on the table's last page, so
+// rows in key order append without a search from the root (1M-node map,
+// 64-d: 4.0 CPU s for its 4.7M edges one a statement, 1.6 s 64 a statement,
+// 1.5 s 256). Rows keep their order. `bind(statement, base, i, slot)` binds
+// row i's parameters base + 1 .. base + params; `slot` (< kInsertBatch) is
+// its place in the statement, for a blob's scratch buffer that must live
+// until the statement has run.
+constexpr std::size_t kInsertBatch = 256;
+
+template <class Bind>
+void InsertRows(Database& db, const std::string& head, const std::string& row, int params, std::size_t first,
+                std::size_t end, const std::string& context, Bind bind) {
+  if (first >= end) return;
+  const int max_params = sqlite3_limit(db.handle(), SQLITE_LIMIT_VARIABLE_NUMBER, -1);
+  const std::size_t rows = std::max<std::size_t>(1, std::min<std::size_t>(kInsertBatch, max_params / params));
+  std::string sql = head;
+  for (std::size_t r = 0; r < rows; ++r) sql += (r == 0 ? "" : ",") + row;
+  std::size_t i = first;
+  if (rows > 1 && end - first >= rows) {
+    Statement batch(db, sql.c_str(), context);
+    for (; i + rows <= end; i += rows) {
+      for (std::size_t r = 0; r < rows; ++r) bind(batch, static_cast<int>(r) * params, i + r, r);
+      batch.Step();
+      batch.Reset(/*clear_bindings=*/false);  // every parameter is bound again
+    }
+  }
+  if (i == end) return;
+  Statement one(db, (head + row).c_str(), context);
+  for (; i < end; ++i) {
+    bind(one, 0, i, 0);
+    one.Step();
+    one.Reset();
+  }
 }
 
 
@@ -259,61 +300,62 @@ void ReadEdges(Database& db, TopologicalMap& map, bool with_inliers) {
 }
 
 void WriteFrames(Database& db, const TopologicalMap& map, std::size_t first_frame) {
-  Statement s(db, "INSERT INTO frames(frame_id, source_path, width, height, session) VALUES(?,?,?,?,?)",
-              "writing frames");
-  for (std::size_t i = first_frame; i < map.NumFrames(); ++i) {
-    s.BindInt(1, static_cast<std::int64_t>(i));
-    s.BindText(2, map.frames[i].source_path);
-    s.BindInt(3, map.frames[i].width);
-    s.BindInt(4, map.frames[i].height);
-    s.BindInt(5, map.frames[i].session);
-    s.Step();
-    s.Reset();
-  }
+  InsertRows(db, "INSERT INTO frames(frame_id, source_path, width, height, session) VALUES", "(?,?,?,?,?)", 5,
+             first_frame, map.NumFrames(), "writing frames", [&](Statement& s, int b, std::size_t i, std::size_t) {
+               s.BindInt(b + 1, static_cast<std::int64_t>(i));
+               s.BindText(b + 2, map.frames[i].source_path);
+               s.BindInt(b + 3, map.frames[i].width);
+               s.BindInt(b + 4, map.frames[i].height);
+               s.BindInt(b + 5, map.frames[i].session);
+             });
 }
 
 void WriteSegments(Database& db, const TopologicalMap& map, std::size_t first_node) {
-  Statement s(db,
-              "INSERT INTO segments(node_id, frame_id, segment_index, x, y, bbox_x, bbox_y, "
-              "bbox_w, bbox_h, area, centroid_x, centroid_y, predicted_iou, stability_score, "
-              "mask_height, mask_width, rle) VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)",
-              "writing segments");
-  std::vector<std::uint32_t> scratch;
+  // The message naming the node is built only for a mask that breaks a rule.
   for (std::size_t i = first_node; i < map.NumNodes(); ++i) {
-    const Node& n = map.nodes[i];
-    const Segment& seg = map.segments[i];
-    if (!IsEmptyMask(seg.mask))
-      ValidateRle(seg.mask, "cannot save to " + FileName(db.path()) + ": the mask of node " + std::to_string(i));
-    s.BindInt(1, static_cast<std::int64_t>(i));
-    s.BindInt(2, n.frame.value);
-    s.BindInt(3, n.segment_index);
-    s.BindReal(4, n.x);
-    s.BindReal(5, n.y);
-    const std::int64_t ints[] = {seg.bbox.x, seg.bbox.y, seg.bbox.width, seg.bbox.height, seg.area};
-    for (int k = 0; k < 5; ++k) s.BindInt(6 + k, ints[k]);
-    const float reals[] = {seg.centroid_x, seg.centroid_y, seg.predicted_iou, seg.stability_score};
-    for (int k = 0; k < 4; ++k) s.BindReal(11 + k, reals[k]);
-    s.BindInt(15, seg.mask.height);
-    s.BindInt(16, seg.mask.width);
-    const auto& counts = seg.mask.counts;
-    s.BindBlob(17, EncodeLittleEndian(counts.data(), counts.size(), scratch), counts.size() * 4);
-    s.Step();
-    s.Reset();
+    const RleMask& mask = map.segments[i].mask;
+    if (IsEmptyMask(mask)) continue;
+    try {
+      ValidateRle(mask, "");
+    } catch (const Error&) {
+      ValidateRle(mask, "cannot save to " + FileName(db.path()) + ": the mask of node " + std::to_string(i));
+    }
   }
+  std::vector<std::vector<std::uint32_t>> scratch(kInsertBatch);
+  InsertRows(db,
+             "INSERT INTO segments(node_id, frame_id, segment_index, x, y, bbox_x, bbox_y, "
+             "bbox_w, bbox_h, area, centroid_x, centroid_y, predicted_iou, stability_score, "
+             "mask_height, mask_width, rle) VALUES",
+             "(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)", 17, first_node, map.NumNodes(), "writing segments",
+             [&](Statement& s, int b, std::size_t i, std::size_t slot) {
+               const Node& n = map.nodes[i];
+               const Segment& seg = map.segments[i];
+               s.BindInt(b + 1, static_cast<std::int64_t>(i));
+               s.BindInt(b + 2, n.frame.value);
+               s.BindInt(b + 3, n.segment_index);
+               s.BindReal(b + 4, n.x);
+               s.BindReal(b + 5, n.y);
+               const std::int64_t ints[] = {seg.bbox.x, seg.bbox.y, seg.bbox.width, seg.bbox.height, seg.area};
+               for (int k = 0; k < 5; ++k) s.BindInt(b + 6 + k, ints[k]);
+               const float reals[] = {seg.centroid_x, seg.centroid_y, seg.predicted_iou, seg.stability_score};
+               for (int k = 0; k < 4; ++k) s.BindReal(b + 11 + k, reals[k]);
+               s.BindInt(b + 15, seg.mask.height);
+               s.BindInt(b + 16, seg.mask.width);
+               const auto& counts = seg.mask.counts;
+               s.BindBlob(b + 17, EncodeLittleEndian(counts.data(), counts.size(), scratch[slot]), counts.size() * 4);
+             });
 }
 
 void WriteVectors(Database& db, const std::string& table, const Matrix& m, std::size_t first_node) {
-  const std::string sql = "INSERT INTO " + table + "(node_id, dtype, dim, data) VALUES(?, 'f32', ?, ?)";
-  Statement s(db, sql.c_str(), "writing " + table);
   const auto dim = static_cast<std::size_t>(m.cols());
-  std::vector<float> scratch;
-  for (std::size_t i = first_node; i < static_cast<std::size_t>(m.rows()); ++i) {
-    s.BindInt(1, static_cast<std::int64_t>(i));
-    s.BindInt(2, static_cast<std::int64_t>(dim));
-    s.BindBlob(3, EncodeLittleEndian(m.data() + i * dim, dim, scratch), dim * 4);
-    s.Step();
-    s.Reset();
-  }
+  std::vector<std::vector<float>> scratch(kInsertBatch);
+  InsertRows(db, "INSERT INTO " + table + "(node_id, dtype, dim, data) VALUES", "(?,'f32',?,?)", 3, first_node,
+             static_cast<std::size_t>(m.rows()), "writing " + table,
+             [&](Statement& s, int b, std::size_t i, std::size_t slot) {
+               s.BindInt(b + 1, static_cast<std::int64_t>(i));
+               s.BindInt(b + 2, static_cast<std::int64_t>(dim));
+               s.BindBlob(b + 3, EncodeLittleEndian(m.data() + i * dim, dim, scratch[slot]), dim * 4);
+             });
 }
 
 void WriteEdges(Database& db, const TopologicalMap& map) {
@@ -326,35 +368,17 @@ void WriteEdges(Database& db, const TopologicalMap& map) {
       throw Error("cannot save to " + FileName(db.path()) + ": edge " + std::to_string(i) + " has type " +
                   std::to_string(type) + ", not 0 (intra), 1 (inter) or 2 (cross-session)");
   }
-  // Stored edges are skipped by the primary key (their similarity is kept).
-  // kBatch rows a statement: one statement's start and end cost about as
-  // much as a row; rows keep their order (their rowids: the load order).
-  constexpr std::size_t kBatch = 64;
-  const auto insert = [&](std::size_t rows) {
-    std::string sql = "INSERT OR IGNORE INTO edges(source, target, type, similarity, inliers) VALUES";
-    for (std::size_t r = 0; r < rows; ++r) sql += r == 0 ? "(?,?,?,?,?)" : ",(?,?,?,?,?)";
-    return sql;
-  };
-  Statement batch(db, insert(kBatch).c_str(), "writing edges");
-  Statement one(db, insert(1).c_str(), "writing edges");
-  const auto bind = [](Statement& s, int base, const Edge& e) {
-    s.BindInt(base + 1, e.source.value);
-    s.BindInt(base + 2, e.target.value);
-    s.BindInt(base + 3, static_cast<int>(e.type));
-    s.BindReal(base + 4, e.similarity);
-    s.BindInt(base + 5, e.inliers);
-  };
-  std::size_t i = 0;
-  for (; i + kBatch <= map.edges.size(); i += kBatch) {
-    for (std::size_t r = 0; r < kBatch; ++r) bind(batch, static_cast<int>(5 * r), map.edges[i + r]);
-    batch.Step();
-    batch.Reset();
-  }
-  for (; i < map.edges.size(); ++i) {
-    bind(one, 0, map.edges[i]);
-    one.Step();
-    one.Reset();
-  }
+  // Stored edges are skipped by the primary key (their similarity is kept);
+  // rows keep their order (their rowids: the load order).
+  InsertRows(db, "INSERT OR IGNORE INTO edges(source, target, type, similarity, inliers) VALUES", "(?,?,?,?,?)", 5,
+             0, map.edges.size(), "writing edges", [&](Statement& s, int b, std::size_t i, std::size_t) {
+               const Edge& e = map.edges[i];
+               s.BindInt(b + 1, e.source.value);
+               s.BindInt(b + 2, e.target.value);
+               s.BindInt(b + 3, static_cast<int>(e.type));
+               s.BindReal(b + 4, e.similarity);
+               s.BindInt(b + 5, e.inliers);
+             });
 }
 
 void ReadKeypoints(Database& db, TopologicalMap& map) {

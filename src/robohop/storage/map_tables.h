@@ -2,7 +2,8 @@
 // file (sessions, frames, segments, descriptors / clip, edges, stale nodes;
 // the schema is described in sqlite_map_store.cc). Read* check every row and throw robohop::Error
 // naming the file ("... is corrupt: ...") on the first bad one; Write* insert
-// rows with one prepared statement each, inside the caller's transaction.
+// rows in the caller's transaction, many rows a statement (map_tables.cc
+// InsertRows).
 #pragma once
 
 #include <cstddef>

@@ -228,9 +228,9 @@ bool Statement::Step() {
   db_.Fail(rc, context_);
 }
 
-void Statement::Reset() {
+void Statement::Reset(bool clear_bindings) {
   sqlite3_reset(stmt_);  // its return code repeats the last Step's, already reported
-  sqlite3_clear_bindings(stmt_);
+  if (clear_bindings) sqlite3_clear_bindings(stmt_);
 }
 
 std::int64_t Statement::ColumnInt(int col) const { return sqlite3_column_int64(stmt_, col); }

@@ -94,8 +94,9 @@ class Statement {
 
   // Returns true when a row is available, false when the statement is done.
   bool Step();
-  // Resets the statement and clears its bindings for the next row.
-  void Reset();
+  // Resets the statement for the next row, clearing its bindings unless
+  // `clear_bindings` is false (a caller that binds every parameter again).
+  void Reset(bool clear_bindings = true);
 
   // Columns are 0-based.
   std::int64_t ColumnInt(int col) const;

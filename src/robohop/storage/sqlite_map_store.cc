@@ -59,7 +59,11 @@
 // with no -wal/-shm side files to carry, a map can be copied at any time, and
 // a read-only open never creates side files (WAL readers need a -shm file).
 // Read-write connections run with cache_spill off (see Database), so the file
-// is only written at COMMIT, whose wait for readers is bounded.
+// is only written at COMMIT, whose wait for readers is bounded. The one
+// exception is SaveNewMap's partial file, which no reader opens and which is
+// fsynced and renamed whole or discarded (OpenPartialMapStore): its journal
+// lives in memory, nothing is synced by SQLite, and its cache spills
+// (kPartialFilePragmas).
 #include <charconv>
 #include <cstdio>
 #include <cstring>
@@ -96,6 +100,16 @@ constexpr std::int64_t kApplicationId = 0x52484F50;  // 'RHOP'
 // measured for a 10k-node map), 16 KiB ones 10 or 7 (2209 / 4550 bytes/node).
 constexpr int kPageSize = 16384;
 constexpr std::int64_t kMaxVectorDim = 1 << 16;      // sanity bound on stored dims
+// SaveNewMap's partial file: private to its writer until it is fsynced and
+// renamed over the map (AtomicFile::Commit), and discarded whole when
+// anything fails, so it needs neither a journal on disk nor syncs: the
+// rollback journal in memory (a failed Save still rolls back), no syncs, and
+// the page cache spilled into the file as it fills (no reader waits on its
+// lock) at a size of 4 MiB, which measured fastest: writing a 1M-node map
+// (64-d) took 2.5 CPU s at 1-4 MiB, 3.4 s at 64 MiB and 4.4 s holding every
+// page until COMMIT as the shared files' cache_spill = OFF does (Database).
+constexpr const char* kPartialFilePragmas =
+    "PRAGMA journal_mode = MEMORY; PRAGMA synchronous = OFF; PRAGMA cache_spill = ON; PRAGMA cache_size = -4096";
 constexpr const char* kTables[] = {"metadata", "frames", "segments", "descriptors", "clip", "edges"};
 
 constexpr const char* kCreateKeypoints = R"sql(
@@ -157,15 +171,18 @@ std::unique_ptr<MapWriteLock> LockFor(const std::string& path, OpenMode mode, bo
 
 class SqliteMapStore final : public MapStore {
  public:
-  SqliteMapStore(const std::string& path, OpenMode mode, const MapStoreOptions& options, bool lock)
-      : lock_(LockFor(CheckPath(path, mode), mode, lock)),
+  // `partial`: SaveNewMap's partial file (OpenPartialMapStore): unlocked,
+  // read-write, written with kPartialFilePragmas.
+  SqliteMapStore(const std::string& path, OpenMode mode, const MapStoreOptions& options, bool partial)
+      : lock_(LockFor(CheckPath(path, mode), mode, /*lock=*/!partial)),
         db_(path, mode == OpenMode::kReadOnly, options.busy_timeout_ms, options.on_wait),
         limits_(options.limits) {
     db_.Execute("PRAGMA foreign_keys = ON", "enabling foreign keys");
+    if (partial) db_.Execute(kPartialFilePragmas, "setting the journal mode");  // before anything is written
     const std::int64_t app_id = db_.QueryInt("PRAGMA application_id", "reading the header");
     if (!db_.read_only() && app_id == 0) CreateSchemaIfEmpty();
     CheckIsRobohopMap();
-    if (!db_.read_only())
+    if (!db_.read_only() && !partial)
       db_.Execute("PRAGMA journal_mode = DELETE; PRAGMA synchronous = FULL",
                   "setting the journal mode");
   }
@@ -509,7 +526,7 @@ void SqliteMapStore::SaveMetadata(const TopologicalMap& map) {
 std::unique_ptr<MapStore> OpenMapStore(const std::string& path, OpenMode mode,
                                        const MapStoreOptions& options) {
   RequireValid(options, "OpenMapStore('" + path + "')");
-  return std::make_unique<SqliteMapStore>(path, mode, options, /*lock=*/true);
+  return std::make_unique<SqliteMapStore>(path, mode, options, /*partial=*/false);
 }
 
 namespace storage_internal {
@@ -526,10 +543,8 @@ bool HasMapHeader(const std::string& path) {
   return app_id == kApplicationId;
 }
 
-std::unique_ptr<MapStore> OpenUnlockedMapStore(const std::string& path, OpenMode mode,
-                                               const MapStoreOptions& options) {
-  RequireValid(options, "OpenMapStore('" + path + "')");
-  return std::make_unique<SqliteMapStore>(path, mode, options, /*lock=*/false);
+std::unique_ptr<MapStore> OpenPartialMapStore(const std::string& path) {
+  return std::make_unique<SqliteMapStore>(path, OpenMode::kReadWrite, MapStoreOptions{}, /*partial=*/true);
 }
 }  // namespace storage_internal
 
