@@ -159,20 +159,22 @@ void BM_JoinShards(benchmark::State& state) {
 // {shards, nodes in all, descriptor dimension}: the issue's 1M nodes in 20
 // shards with 64- and 384-dimensional descriptors, and a 100k-node build.
 // RESULTS (2026-12-22, the shared 2-core development machine at a load
-// average of 6-7, so wall times include waits; CPU times of the process).
+// average of 10-11, so wall times include waits; CPU times of the process;
+// the binaries before and after the faster write alternately, twice each).
 // merge_command = the join again plus the joined map's write (SaveNewMap):
-//   100k x 64:  load 0.66 s (0.40 CPU), join 0.84 s (0.46 CPU): 1.28x wall, 1.14x CPU;
-//               merge command 1.8 s (0.86 CPU): 2.7x wall, 2.1x CPU
-//   1M x 64:    load 3.7 s (2.1 CPU), join 6.4 s (3.9 CPU): 1.72x wall, 1.84x CPU;
-//               merge command 13.2 s (8.9 CPU): 3.5x wall, 4.2x CPU (the write
-//               about 5.0 CPU s: 2.4x the load)
-//   1M x 384:   load 10.9 s (6.6 CPU), join 16.1 s (11.0 CPU): 1.48x wall, 1.66x CPU;
-//               merge command 41.0 s: 3.8x wall; peak 3.7 GB added
-// Before the write was made faster (storage commit bf94496: SQLite's CHECK
-// and foreign-key checks off during Save, 64-row edge inserts, no SQLite
-// mutexes): merge command 33.9 s (1M x 64; `robohop merge --shards` alone
-// 23.6 CPU s, after 9.9) and 68.8 s (1M x 384). The issue's "at most twice
-// the load" holds for the join itself, not yet with the write.
+//   1M x 64:    load 4.8, 5.3 s (3.3, 3.5 CPU), join 5.6, 5.8 s (3.7 CPU);
+//               merge command 9.2, 10.2 s (6.0, 6.2 CPU): 1.90x, 1.91x wall,
+//               1.81x, 1.78x CPU (before: 15.2-19.2 s, 9.3 CPU: 2.3-2.7x)
+//   1M x 384:   load 9.9 s (7.0 CPU), join 19.4 s (12.3 CPU); merge command
+//               29.1 s (17.9 CPU): 2.9x wall, 2.6x CPU; peak 1.9 GB added
+//               (before: 45.1 s, 27.9 CPU: 4.0x; peak 3.7 GB)
+//   100k x 64:  load 0.29, 0.31 s (0.19, 0.20 CPU), join 0.61, 0.58 s;
+//               merge command 0.83, 0.90 s (0.52 CPU): 2.8x, 2.9x
+// The write (storage: SaveNewMap's partial file with its journal in memory,
+// no SQLite syncs, a 4 MiB spilling page cache; 256 rows an INSERT; masks
+// checked without building messages) went from about 5.3 to 2.4 CPU s at
+// 1M x 64. The issue's "at most twice the load" holds for the whole
+// command at 1M x 64, not yet at 384-d or 100k (docs/SCALE.md).
 BENCHMARK(BM_JoinShards)
     ->Args({20, 100000, 64})
     ->Args({20, 1000000, 64})
