@@ -1,5 +1,7 @@
 // Closed-loop navigation in the simulator: short episodes that must succeed,
 // the metrics' definitions, and the seed list parser.
+#include <algorithm>
+
 #include <gtest/gtest.h>
 
 #include "robohop/core/error.h"
@@ -181,6 +183,46 @@ TEST(NavigationEval, ChangeMapsRunsTheListedMapsAlone) {
   EXPECT_NE(error.find("change_maps must not be empty"), std::string::npos) << error;
   o.change = 0;  // without a change the list is not used
   EXPECT_TRUE(o.IsValid(&error)) << error;
+}
+
+// The merged map's goal set: every view of the goal in the second session
+// (the world as it is), and of the first session's views those a
+// cross-session edge joins to one of them (the object seen at the same
+// place; a moved object's old views are left out). The first map's goal
+// set is its own views, unfiltered.
+TEST(NavigationEval, MergedGoalSetKeepsTheFirstSessionViewsLinkedToTheSecond) {
+  NavigationEvalOptions o = SmallSuite("classical", "continuous");
+  o.camera.width = 160;
+  o.camera.height = 120;
+  o.change = 0.3;
+  auto w = internal::PrepareSeed(3, o, true, false);
+  const TopologicalMap& merged = w->classical_merged->map();
+  const std::uint32_t second_node = merged.SessionNodes(1).first.value;
+  const std::uint32_t second_frame = static_cast<std::uint32_t>(w->first_ids.size());
+  std::size_t linked_first = 0, goals = 0;
+  for (const internal::GoalChoice& goal : w->goals) {
+    const std::vector<NodeId> nodes =
+        internal::EpisodeGoalNodes(*w, NavigationMapKind::kMerged, merged, goal, o);
+    const std::vector<NodeId> second = internal::GoalNodesOf(w->teach_ids, merged, second_frame, goal);
+    ASSERT_FALSE(second.empty());
+    for (const NodeId n : second) EXPECT_NE(std::find(nodes.begin(), nodes.end(), n), nodes.end());
+    for (const NodeId n : nodes) {
+      if (n.value >= second_node) continue;
+      ++linked_first;
+      bool linked = false;
+      for (const Edge& e : merged.edges)
+        if (e.type == EdgeType::kCrossSession &&
+            ((e.source == n && std::find(second.begin(), second.end(), e.target) != second.end()) ||
+             (e.target == n && std::find(second.begin(), second.end(), e.source) != second.end())))
+          linked = true;
+      EXPECT_TRUE(linked) << "first-session goal node " << n.value << " not linked to a second-session view";
+    }
+    const std::vector<NodeId> first =
+        internal::EpisodeGoalNodes(*w, NavigationMapKind::kFirst, w->classical_first->map(), goal, o);
+    goals += first.size();
+  }
+  EXPECT_GT(goals, 0u);  // the first map keeps its own views
+  EXPECT_GT(linked_first, 0u);  // a kept object's views in both sessions
 }
 
 TEST(NavigationEval, GroundTruthObservationIsOneHotPerInstance) {

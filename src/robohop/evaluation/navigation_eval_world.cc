@@ -305,6 +305,17 @@ std::vector<NodeId> EpisodeGoalNodes(const SeedWorld& w, NavigationMapKind kind,
   if (kind == NavigationMapKind::kMerged) {  // the second session's frames follow the first's
     const std::vector<NodeId> second =
         GoalNodesOf(w.teach_ids, map, static_cast<std::uint32_t>(w.first_ids.size()), goal);
+    // The first session's views only where a cross-session edge joins them
+    // to one of the second's: the object seen at the same place (a moved
+    // object's old views lead to where it no longer is).
+    std::vector<char> is_second(map.NumNodes(), 0), linked(map.NumNodes(), 0);
+    for (const NodeId n : second) is_second[n.value] = 1;
+    for (const Edge& e : map.edges) {
+      if (e.type != EdgeType::kCrossSession) continue;
+      if (is_second[e.target.value]) linked[e.source.value] = 1;
+      if (is_second[e.source.value]) linked[e.target.value] = 1;
+    }
+    std::erase_if(nodes, [&](NodeId n) { return !linked[n.value]; });
     nodes.insert(nodes.end(), second.begin(), second.end());
   }
   return nodes;

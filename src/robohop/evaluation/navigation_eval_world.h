@@ -76,7 +76,10 @@ std::vector<NodeId> GoalNodesOf(const std::vector<cv::Mat>& ids, const Topologic
 std::optional<std::uint32_t> FirstSessionGoalFrame(const SeedWorld& w, const GoalChoice& goal,
                                                    const NavigationEvalOptions& options);
 // The goal set an episode with `map` is given (GoalNodes in the map's
-// sessions: the first's, the second's, both for the merge).
+// sessions: the first's, the second's; for the merge the second's and
+// those of the first's that a cross-session edge joins to one of them,
+// the object seen at the same place: a moved object's old views are left
+// out).
 std::vector<NodeId> EpisodeGoalNodes(const SeedWorld& w, NavigationMapKind kind, const TopologicalMap& map,
                                      const GoalChoice& goal, const NavigationEvalOptions& options);
 
