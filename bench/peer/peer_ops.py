@@ -13,7 +13,14 @@ frame; retrieval queries = the segments of frame (F - 1) // 2.
 
 One thread: the BLAS thread count is pinned to 1 before numpy loads (set
 OPENBLAS_NUM_THREADS yourself to override). Debian packages: python3-numpy,
-python3-scipy, python3-networkx.
+python3-scipy, python3-networkx; python3-igraph for igraph's BFS on the
+contracted graph (left out without it).
+
+The contracted graph (issue 28): the graph robohop's planner searches, each
+component of the 0-weight edges one vertex and the unit edges between them
+deduplicated (same costs and distances as the map's graph). igraph's and
+scipy's BFS on it are timed with their setup (contraction, graph build)
+apart.
 """
 import argparse
 import json
@@ -29,9 +36,15 @@ import networkx as nx  # noqa: E402
 import numpy as np  # noqa: E402
 import scipy  # noqa: E402
 import scipy.sparse as sp  # noqa: E402
+import scipy.sparse.csgraph as csgraph  # noqa: E402
 from scipy.spatial import Delaunay, QhullError  # noqa: E402
 
-from timing import measure  # noqa: E402
+try:  # Debian: python3-igraph (not needed by any test; bench/peer only)
+    import igraph  # noqa: E402
+except ImportError:  # the contracted-graph rows of igraph are left out
+    igraph = None
+
+from timing import measure, measure_both  # noqa: E402
 
 
 def frame_offsets(nodes_frame, num_frames):
@@ -133,6 +146,118 @@ def aggregate_dense(h0, edges, layers=2):
     return out
 
 
+def contract(n, edges, weights):
+    """The graph robohop's planner searches (issue 28): each component of the
+    0-weight (inter-image, cross-session) edges one vertex, the unit
+    (intra-image) edges between two components one edge, deduplicated.
+    Returns (labels per node, number of components, unique pairs a < b)."""
+    zero = edges[weights == 0]
+    a0 = sp.coo_matrix((np.ones(len(zero), np.int8), (zero[:, 0], zero[:, 1])), shape=(n, n))
+    count, labels = csgraph.connected_components(a0, directed=False)
+    unit = edges[weights != 0]
+    a, b = labels[unit[:, 0]], labels[unit[:, 1]]
+    keep = a != b
+    lo, hi = np.minimum(a[keep], b[keep]).astype(np.int64), np.maximum(a[keep], b[keep]).astype(np.int64)
+    pairs = np.unique(lo * count + hi)
+    return labels, count, np.stack([pairs // count, pairs % count], 1)
+
+
+def contracted_csr(count, pairs):
+    """Symmetric scipy CSR of the contracted graph, unit weights."""
+    rows = np.concatenate([pairs[:, 0], pairs[:, 1]])
+    cols = np.concatenate([pairs[:, 1], pairs[:, 0]])
+    return sp.csr_matrix((np.ones(len(rows), np.float64), (rows, cols)), shape=(count, count))
+
+
+def bfs_path_scipy(csr, s, t):
+    """Single pair by scipy's BFS (breadth_first_order with predecessors):
+    the component path s ... t, or None."""
+    _, pred = csgraph.breadth_first_order(csr, s, directed=True, return_predecessors=True)
+    if s != t and pred[t] < 0:
+        return None
+    path = [t]
+    while path[-1] != s:
+        path.append(int(pred[path[-1]]))
+    return path[::-1]
+
+
+def distance_summary(per_node, source):
+    """reached / sum / max / source of per-node distances (inf unreachable),
+    the keys robohop bench reports."""
+    finite = np.isfinite(per_node)
+    values = per_node[finite]
+    return {"reached": int(finite.sum()), "sum": int(values.sum()), "max": int(values.max()),
+            "source": int(per_node[source]) if finite[source] else -1}
+
+
+def contracted_ops(record_op, measure_args, n, edges, weights, source, target, goals):
+    """Plan and distances-to-goal by igraph's and scipy's BFS on the
+    contracted graph, with their setup (contraction, graph build) timed
+    apart. Times are of the searches on the contracted graph alone: mapping
+    nodes to components and the distances back to nodes are left out (robohop
+    does both inside its calls)."""
+    min_seconds = measure_args
+
+    def measure(fn, seconds):  # both clocks; the CPU time recorded as cpu_seconds
+        wall, runs, result, med, first, cpu = measure_both(fn, seconds)
+        last_cpu[0] = cpu
+        return wall, runs, result, med, first
+    last_cpu = [None]
+
+    def record(name, *args, **kw):
+        record_op(name, *args, cpu_seconds=last_cpu[0], **kw)
+    s, r, (labels, count, pairs), med, first = measure(lambda: contract(n, edges, weights), min_seconds)
+    record("contract_setup", s, r, med, first, method="scipy connected_components + numpy unique",
+           components=int(count), unit_edges=int(len(pairs)))
+    cs, ct = int(labels[source]), int(labels[target])
+    goal_components = np.unique(labels[goals])
+    s, r, csr, med, first = measure(lambda: contracted_csr(count, pairs), min_seconds)
+    record("contracted_setup_scipy", s, r, med, first, method="scipy.sparse CSR (both directions)",
+           entries=int(csr.nnz))
+    s, r, path, med, first = measure(lambda: bfs_path_scipy(csr, cs, ct), min_seconds)
+    record("contracted_plan_scipy", s, r, med, first, method="scipy.sparse.csgraph.breadth_first_order",
+           cost=len(path) - 1 if path else -1, path_components=len(path) if path else 0)
+    def dijkstra_path():
+        dist, pred = csgraph.dijkstra(csr, directed=True, indices=cs, unweighted=True, return_predecessors=True)
+        if not np.isfinite(dist[ct]):
+            return None
+        path = [ct]
+        while path[-1] != cs:
+            path.append(int(pred[path[-1]]))
+        return path[::-1]
+    s, r, path, med, first = measure(dijkstra_path, min_seconds)
+    record("contracted_plan_scipy_dijkstra", s, r, med, first,
+           method="scipy.sparse.csgraph.dijkstra(unweighted, predecessors)",
+           cost=len(path) - 1 if path else -1, path_components=len(path) if path else 0)
+    s, r, d, med, first = measure(lambda: csgraph.dijkstra(csr, directed=True, indices=goal_components,
+                                                           unweighted=True, min_only=True), min_seconds)
+    record("contracted_distances_scipy", s, r, med, first,
+           method="scipy.sparse.csgraph.dijkstra(unweighted, min_only)", **distance_summary(d[labels], source))
+    if igraph is None:
+        return
+    # igraph: the same vertices and edges. For the distances to the goal set
+    # a second graph with one extra vertex joined to the goal components, so
+    # that one BFS gives every distance to the set (igraph's Python
+    # distances() runs one search per source), 1 subtracted after; the plan
+    # searches the graph without it (through it two goal components would be
+    # 2 apart).
+    s, r, g, med, first = measure(lambda: igraph.Graph(n=int(count), edges=pairs.tolist()), min_seconds)
+    record("contracted_setup_igraph", s, r, med, first, method="igraph.Graph", vertices=g.vcount(), edges=g.ecount())
+    s, r, vpath, med, first = measure(lambda: g.get_shortest_paths(cs, to=ct, output="vpath")[0], min_seconds)
+    record("contracted_plan_igraph", s, r, med, first, method="igraph get_shortest_paths (BFS)",
+           cost=len(vpath) - 1 if vpath else -1, path_components=len(vpath))
+    g = None
+    hub = np.stack([np.full(len(goal_components), count), goal_components], 1)
+    s, r, g, med, first = measure(lambda: igraph.Graph(n=int(count) + 1, edges=np.concatenate([pairs, hub]).tolist()),
+                                  min_seconds)
+    record("contracted_setup_igraph_goal_vertex", s, r, med, first,
+           method="igraph.Graph + a vertex joined to the goal set", vertices=g.vcount(), edges=g.ecount())
+    s, r, d, med, first = measure(lambda: g.distances(source=[int(count)], mode="all")[0], min_seconds)
+    per_component = np.asarray(d[:count], np.float64) - 1
+    record("contracted_distances_igraph", s, r, med, first,
+           method="igraph distances from a vertex joined to the goal set", **distance_summary(per_component[labels], source))
+
+
 def make_graph(n, edges, weights):
     g = nx.Graph()
     g.add_nodes_from(range(n))
@@ -155,16 +280,22 @@ def main():
                    help="also time nx.shortest_path up to this many nodes")
     p.add_argument("--dense-max-nodes", type=int, default=12000,
                    help="also time dense numpy aggregation up to this many nodes")
+    p.add_argument("--no-contracted", action="store_true",
+                   help="skip igraph's and scipy's BFS on the contracted graph")
+    p.add_argument("--contracted-only", action="store_true",
+                   help="only igraph's and scipy's BFS on the contracted graph (with their setup)")
     a = p.parse_args()
 
     ops = {}
 
     first = None
 
-    def record(name, seconds, runs, median=None, **result):
+    def record(name, seconds, runs, median=None, first_run=None, cpu_seconds=None, **result):
         ops[name] = {"seconds": seconds, "median_seconds": seconds if median is None else median,
-                     "first_seconds": first if median is not None else seconds,
-                     "runs": runs, "result": result}
+                     "first_seconds": first_run if first_run is not None else first if median is not None
+                     else seconds, "runs": runs, "result": result}
+        if cpu_seconds is not None:
+            ops[name]["cpu_seconds"] = cpu_seconds
 
     t0 = time.perf_counter()
     with np.load(a.npz) as f:
@@ -175,6 +306,14 @@ def main():
     offsets = frame_offsets(z["nodes_frame"], num_frames)
     edges = z["edges"].astype(np.int64)
     is_intra = z["edge_type"] == 0
+
+    source, target = 0, int(offsets[num_frames] - 1)
+    goals = list(range(int(offsets[num_frames - 1]), int(offsets[num_frames])))
+    if not a.no_contracted:
+        contracted_ops(record, a.min_seconds, n, edges, z["edge_weight"], source, target, np.asarray(goals))
+    if a.contracted_only:
+        print_result(a, z, n, num_frames, edges, ops)
+        return
 
     s, r, (intra, inter), med, first = measure(lambda: build_edges(
         z, offsets, a.window, a.threshold, not a.no_fallback, a.close_loop), a.min_seconds)
@@ -197,11 +336,9 @@ def main():
                h2_sum=float(h[-1].sum(dtype=np.float64)))
         del h
 
+
     s, r, g, med, first = measure(lambda: make_graph(n, edges, z["edge_weight"]), a.min_seconds)
     record("graph_build", s, r, med, nodes=g.number_of_nodes(), edges=g.number_of_edges())
-
-    source, target = 0, int(offsets[num_frames] - 1)
-    goals = list(range(int(offsets[num_frames - 1]), int(offsets[num_frames])))
 
     # Single pair: Dijkstra stopping at the target. nx.astar_path without a
     # heuristic is exactly that, with parent pointers; nx.shortest_path (the
@@ -248,10 +385,14 @@ def main():
     s, r, hits, med, first = measure(lambda: (queries @ h0.T).argmax(1), a.min_seconds)
     record("retrieval", s, r, med, queries=len(queries), hits=hits.tolist())
 
+    print_result(a, z, n, num_frames, edges, ops)
+
+
+def print_result(a, z, n, num_frames, edges, ops):
     print(json.dumps({
         "map": a.npz, "nodes": n, "frames": num_frames, "edges": len(edges),
         "python": sys.version.split()[0], "numpy": np.__version__, "scipy": scipy.__version__,
-        "networkx": nx.__version__, "blas_threads": os.environ.get("OPENBLAS_NUM_THREADS"),
+        "networkx": nx.__version__, "igraph": igraph.__version__ if igraph else None, "blas_threads": os.environ.get("OPENBLAS_NUM_THREADS"),
         "peak_rss_bytes": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024,
         "operations": ops}))
 

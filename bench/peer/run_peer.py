@@ -76,6 +76,22 @@ def checks(ours, peer):
     return out
 
 
+def contracted_checks(ours, peer):
+    """The contracted-graph searches against robohop's plan and distances."""
+    o = {op["name"]: op["result"] for op in ours["operations"]}
+    p = {k: v["result"] for k, v in peer["operations"].items()}
+    out = {}
+    if "contracted_plan_scipy_dijkstra" in p:
+        out["contracted_plan_scipy_dijkstra"] = o["plan_intra-dt"]["cost"] == p["contracted_plan_scipy_dijkstra"]["cost"]
+    for lib in ("scipy", "igraph"):
+        if "contracted_plan_" + lib not in p:
+            continue
+        out["contracted_plan_" + lib] = o["plan_intra-dt"]["cost"] == p["contracted_plan_" + lib]["cost"]
+        out["contracted_distances_" + lib] = all(
+            o["distances_to_goal"][k] == p["contracted_distances_" + lib][k] for k in ("reached", "sum", "max", "source"))
+    return out
+
+
 def bench_map(args, label, bench_args, work):
     slug = label.lower().replace(" ", "_")
     db = os.path.join(work, slug + ".db")
@@ -84,7 +100,8 @@ def bench_map(args, label, bench_args, work):
         if os.path.exists(f) and bench_args[0] == "--synthetic-nodes":
             os.remove(f)
     save = ["--save-map", db] if bench_args[0] == "--synthetic-nodes" else []
-    ours = json.loads(run([args.robohop, "bench", *bench_args, *save, "--json",
+    dim = ["--dim", str(args.dim)] if args.dim and bench_args[0] == "--synthetic-nodes" else []
+    ours = json.loads(run([args.robohop, "bench", *bench_args, *dim, *save, "--json",
                            "--min-seconds", str(args.min_seconds)]))
     src = db if save else bench_args[1]
     run([args.robohop, "export", src, "-o", npz, "--format", "npz"])
@@ -96,9 +113,18 @@ def bench_map(args, label, bench_args, work):
         peer_cmd.append("--no-fallback")
     if inputs["close_loop"]:
         peer_cmd.append("--close-loop")
+    if args.contracted_only:
+        peer_cmd.append("--contracted-only")
     env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", MKL_NUM_THREADS="1")
     peer = json.loads(run(peer_cmd, env=env))
     py = None
+    if args.contracted_only:
+        if not args.keep:
+            for f in (npz, db if save else None):
+                if f and os.path.exists(f):
+                    os.remove(f)
+        return {"label": label, "ours": ours, "peer": peer, "checks": contracted_checks(ours, peer),
+                "contracted_only": True}
     if args.python_path:
         py_env = dict(env, PYTHONPATH=os.path.abspath(args.python_path))
         py = json.loads(run([sys.executable, os.path.join(HERE, "robohop_py_ops.py"), src,
@@ -107,7 +133,7 @@ def bench_map(args, label, bench_args, work):
         for f in (npz, db if save else None):
             if f and os.path.exists(f):
                 os.remove(f)
-    out = {"label": label, "ours": ours, "peer": peer, "checks": checks(ours, peer)}
+    out = {"label": label, "ours": ours, "peer": peer, "checks": {**checks(ours, peer), **contracted_checks(ours, peer)}}
     if py:
         out["python_module"] = py
         out["checks"]["python_plan"] = py["operations"]["plan"]["result"]["cost"] == peer["operations"]["plan"]["result"]["cost"]
@@ -159,6 +185,60 @@ def table(results, operations, best_plan=False):
             rows.append(f"| {label} | {r['label']} | {n:,} | {fmt_ms(oo['seconds'])} | "
                         f"{fmt_ms(po['seconds'])}{note} | {ratio:,.1f}x | {ok} |")
     return "\n".join(rows)
+
+
+def contracted_table(results, clock="seconds"):
+    """robohop's plan and distances against igraph's and scipy's BFS on the
+    contracted graph, and each side's setup. clock: "seconds" (wall, the
+    fastest run) or "cpu_seconds" (the least thread CPU time of a run)."""
+    rows = ["| operation | map | nodes | components | robohop [ms] | scipy [ms] | scipy / robohop | "
+            "igraph [ms] | igraph / robohop | same result |",
+            "|---|---|---:|---:|---:|---:|---:|---:|---:|:-:|"]
+    setup = ["| setup | map | nodes | robohop: Planner [ms] | contraction (scipy + numpy) [ms] | scipy CSR [ms] | "
+             "igraph Graph [ms] | igraph Graph + goal vertex [ms] |",
+             "|---|---|---:|---:|---:|---:|---:|---:|"]
+    for label, ours_op, peer_op in (("plan (single pair)", "plan_intra-dt", "plan"),
+                                    ("plan, scipy Dijkstra (unweighted)", "plan_intra-dt", "plan_dijkstra"),
+                                    ("distances to goal set", "distances_to_goal", "distances")):
+        for r in results:
+            po = r["peer"]["operations"]
+            if "contracted_" + peer_op.split("_")[0] + "_scipy" + ("_dijkstra" if "dijkstra" in peer_op else "") \
+                    not in po:
+                continue
+            if peer_op == "plan_dijkstra":
+                oo = next(op for op in r["ours"]["operations"] if op["name"] == ours_op)
+                key = "contracted_plan_scipy_dijkstra"
+                comps = po["contract_setup"]["result"]["components"]
+                rows.append(f"| {label} | {r['label']} | {r['ours']['map']['nodes']:,} | {comps:,} | "
+                            f"{fmt_ms(oo[clock])} | {fmt_ms(po[key][clock])} | "
+                            f"{po[key][clock] / max(oo[clock], 1e-12):,.1f}x | - | - | "
+                            f"{'yes' if r['checks'][key] else '**no**'} |")
+                continue
+            oo = next(op for op in r["ours"]["operations"] if op["name"] == ours_op)
+            cells = []
+            ok = True
+            for lib in ("scipy", "igraph"):
+                key = "contracted_" + peer_op + "_" + lib
+                if key in po:
+                    cells.append(f"{fmt_ms(po[key][clock])} | {po[key][clock] / max(oo[clock], 1e-12):,.1f}x")
+                    ok = ok and r["checks"][key]
+                else:
+                    cells.append("- | -")
+            comps = po["contract_setup"]["result"]["components"]
+            rows.append(f"| {label} | {r['label']} | {r['ours']['map']['nodes']:,} | {comps:,} | "
+                        f"{fmt_ms(oo[clock])} | {' | '.join(cells)} | {'yes' if ok else '**no**'} |")
+    for r in results:
+        po = r["peer"]["operations"]
+        if "contract_setup" not in po:
+            continue
+        oo = next(op for op in r["ours"]["operations"] if op["name"] == "planner_build_intra-dt")
+        cell = lambda k: fmt_ms(po[k][clock]) if k in po else "-"  # noqa: E731
+        setup.append(f"| graph for plans | {r['label']} | {r['ours']['map']['nodes']:,} | {fmt_ms(oo[clock])} | "
+                     f"{cell('contract_setup')} | {cell('contracted_setup_scipy')} | {cell('contracted_setup_igraph')} | "
+                     f"{cell('contracted_setup_igraph_goal_vertex')} |")
+    if len(rows) == 2:
+        return ""
+    return "\n".join(rows) + "\n\n" + "\n".join(setup)
 
 
 def python_module_table(results):
@@ -230,6 +310,11 @@ def main():
     p.add_argument("--keep", action="store_true", help="keep the map files and exports")
     p.add_argument("--python-path", default=os.path.join(REPO, "build", "python"),
                    help="folder holding the robohop Python package (build/python); '' to skip the module")
+    p.add_argument("--contracted-only", action="store_true",
+                   help="only plan and distances against igraph's and scipy's BFS on the contracted graph "
+                        "(no networkx, no Python module)")
+    p.add_argument("--dim", type=int, default=0,
+                   help="descriptor dimension of the synthetic maps (default: robohop bench's)")
     p.add_argument("--json", help="also write all results to this JSON file")
     p.add_argument("--from-json", help="print the tables of a previous --json run instead of running")
     args = p.parse_args()
@@ -260,7 +345,24 @@ def main():
 
 
 def print_tables(results, seconds):
+    contracted = contracted_table(results)
+    cpu = all("cpu_seconds" in op for r in results for op in r["ours"]["operations"]) and \
+        all("cpu_seconds" in v for r in results for k, v in r["peer"]["operations"].items() if k.startswith("contract"))
+    if results and all(r.get("contracted_only") for r in results):
+        print("Wall time, the fastest run:\n")
+        print(contracted)
+        if cpu:
+            print("\nThread CPU time, the least of the runs (preemption by other jobs left out):\n")
+            print(contracted_table(results, "cpu_seconds"))
+        peer = results[0]["peer"]
+        print(f"\nrobohop: one thread. Python {peer.get('python')}, scipy {peer.get('scipy')}, "
+              f"igraph {peer.get('igraph')}. Wall time {seconds:.0f} s.")
+        return
     print(table(results, OPERATIONS, best_plan=True))
+    if contracted:
+        print("\nPlans and distances on the contracted graph (0-cost components as one vertex), "
+              "robohop against igraph's and scipy's BFS:\n")
+        print(contracted)
     pm = python_module_table(results)
     if pm:
         print("\nrobohop through its Python module (`import robohop`) against networkx:\n")

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstddef>
+#include <limits>
 #include <vector>
 
 #include "robohop/core/map.h"
@@ -20,11 +21,15 @@ double PeakRssBytes();
 bool ResetPeakRss();
 // Returns free heap memory to the kernel (glibc malloc_trim; no-op elsewhere).
 void TrimHeap();
+// CPU time of the calling thread, in seconds (POSIX CLOCK_THREAD_CPUTIME_ID).
+double ThreadCpuSeconds();
 
 struct Measured {
   double seconds = 0;           // fastest run (the least disturbed by other load)
   double median_seconds = 0;    // median run
   double first_seconds = 0;     // the first run (cold: fresh memory, cold caches)
+  double cpu_seconds = 0;       // least thread CPU time of a run (preemption on a shared
+                                // machine left out; cache and memory contention not)
   int runs = 0;                 // runs timed
   double peak_rss_delta = 0;    // bytes: peak RSS during the first run minus RSS before it
   bool peak_exact = true;       // false: the kernel peak could not be reset (a lower bound)
@@ -50,10 +55,13 @@ Measured Measure(F&& f, double min_seconds, int min_runs = 3, int max_runs = 15,
   std::vector<double> times;
   double total = 0;
   int want = min_runs;
+  m.cpu_seconds = std::numeric_limits<double>::infinity();
   do {
+    const double c0 = ThreadCpuSeconds();
     const auto t0 = Clock::now();
     f();
     const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+    m.cpu_seconds = std::min(m.cpu_seconds, ThreadCpuSeconds() - c0);
     if (times.empty()) {
       m.peak_rss_delta = std::max(0.0, PeakRssBytes() - peak_before);
       want = std::min(want, s < 1.0 ? 3 : s < long_run ? 2 : 1);

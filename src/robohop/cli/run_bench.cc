@@ -240,6 +240,7 @@ Json ResultJson(const BenchReport& r) {
                    {"seconds", m.seconds},
                    {"median_seconds", m.median_seconds},
                    {"first_seconds", m.first_seconds},
+                   {"cpu_seconds", m.cpu_seconds},
                    {"seconds_per_node", m.seconds / op.nodes},
                    {"runs", m.runs},
                    {"peak_rss_delta_bytes", m.peak_rss_delta},
