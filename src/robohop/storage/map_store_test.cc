@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cerrno>
 #include <cstring>
 #include <chrono>
@@ -199,6 +200,105 @@ TEST(MapStore, RowsWrittenManyAStatementLoadBackInOrderNewAndAppended) {
   SaveNewMap(first, appended);
   OpenMapStore(appended, OpenMode::kReadWrite)->Save(full, FrameId(9));
   ExpectMapsEqual(full, LoadMap(appended));
+}
+
+// Issue 28: descriptors and CLIP vectors stored as IEEE halves ('f16',
+// dim x 2 bytes a row) when the map's build options say descriptor_storage
+// "float16", read back as floats within half precision.
+void ExpectWithinHalfPrecision(const Matrix& expected, const Matrix& actual, const char* what) {
+  ASSERT_EQ(expected.rows(), actual.rows()) << what;
+  ASSERT_EQ(expected.cols(), actual.cols()) << what;
+  double worst = 0;
+  for (Eigen::Index i = 0; i < expected.size(); ++i) {
+    const float e = expected.data()[i], a = actual.data()[i];
+    // Round to nearest: half the spacing of an 11-bit significand, and of the
+    // subnormals below 2^-14.
+    const double tolerance = std::abs(e) * std::ldexp(1.0, -11) + std::ldexp(1.0, -25);
+    ASSERT_LE(std::abs(double(a) - e), tolerance) << what << " value " << i << ": " << e << " -> " << a;
+    worst = std::max(worst, std::abs(double(a) - e));
+  }
+  EXPECT_GT(worst, 0) << what << ": stored as halves, some value must round";
+}
+
+TopologicalMap WithDescriptorStorage(TopologicalMap map, const std::string& storage) {
+  map.build_options_json = "{\"descriptor_storage\":\"" + storage + "\"}";
+  return map;
+}
+
+TEST(MapStore, Float16MapRoundTripsWithinHalfPrecision) {
+  testing::TempDir dir;
+  const std::string path = dir.File("half.db");
+  const TopologicalMap map =
+      WithDescriptorStorage(MakeTestMap({.frames = 23, .nodes_per_frame = 29, .descriptor_dim = 128, .clip_dim = 6}), "float16");
+  SaveNewMap(map, path);
+  EXPECT_EQ(QueryRawText(path, "SELECT group_concat(DISTINCT dtype) FROM descriptors"), "f16");
+  EXPECT_EQ(QueryRawText(path, "SELECT group_concat(DISTINCT dtype) FROM clip"), "f16");
+  EXPECT_EQ(QueryRawText(path, "SELECT group_concat(DISTINCT length(data)) FROM descriptors"), "256");  // 128 x 2
+  EXPECT_EQ(QueryRawText(path, "SELECT group_concat(DISTINCT length(data)) FROM clip"), "12");         // 6 x 2
+  TopologicalMap loaded = LoadMap(path);
+  ExpectWithinHalfPrecision(map.descriptors, loaded.descriptors, "descriptors");
+  ASSERT_TRUE(loaded.clip.has_value());
+  ExpectWithinHalfPrecision(*map.clip, *loaded.clip, "clip");
+  // Everything else exactly as saved; stored again, the halves are exact.
+  TopologicalMap expected = map;
+  expected.descriptors = loaded.descriptors;
+  expected.clip = loaded.clip;
+  ExpectMapsEqual(expected, loaded);
+  const std::string again = dir.File("again.db");
+  SaveNewMap(loaded, again);
+  ExpectMapsEqual(loaded, LoadMap(again));
+  // The float32 file of the same map holds at least the halved bytes more.
+  const std::string full = dir.File("full.db");
+  SaveNewMap(WithDescriptorStorage(map, "float32"), full);
+  EXPECT_GE(fs::file_size(full), fs::file_size(path) + map.NumNodes() * (128 + 6) * 2) << map.NumNodes();
+}
+
+TEST(MapStore, Float32MapsLoadBitExact) {
+  testing::TempDir dir;
+  for (const std::string options : {"", "{}", "{\"descriptor_storage\":\"float32\"}"}) {
+    TopologicalMap map = MakeTestMap({.frames = 5, .nodes_per_frame = 7, .clip_dim = 4});
+    map.build_options_json = options;
+    const std::string path = dir.File("f32.db");
+    SaveNewMap(map, path);
+    EXPECT_EQ(QueryRawText(path, "SELECT group_concat(DISTINCT dtype) FROM descriptors"), "f32") << options;
+    const TopologicalMap loaded = LoadMap(path);
+    ASSERT_EQ(loaded.descriptors.size(), map.descriptors.size());
+    EXPECT_EQ(std::memcmp(loaded.descriptors.data(), map.descriptors.data(), map.descriptors.size() * 4), 0);
+    ASSERT_TRUE(loaded.clip.has_value());
+    EXPECT_EQ(std::memcmp(loaded.clip->data(), map.clip->data(), map.clip->size() * 4), 0);
+    ExpectMapsEqual(map, loaded);
+  }
+  // A descriptor_storage that is neither is refused naming the file and the option.
+  ExpectErrorContaining([&] { SaveNewMap(WithDescriptorStorage(MakeTestMap({}), "float8"), dir.File("bad.db")); },
+                        {"bad.db", "descriptor_storage is \"float8\", not \"float32\" or \"float16\""});
+  EXPECT_FALSE(fs::exists(dir.File("bad.db")));
+}
+
+// An append (map --append, merge --into) writes as the file's rows are
+// stored, whatever the appended map's build options say.
+TEST(MapStore, AppendToAFloat16MapStaysFloat16AndToAFloat32MapFloat32) {
+  testing::TempDir dir;
+  const TopologicalMap full = MakeTestMap({.frames = 12, .nodes_per_frame = 30, .clip_dim = 4});
+  const std::string half = dir.File("half.db");
+  SaveNewMap(WithDescriptorStorage(PrefixMap(full, 3), "float16"), half);
+  {
+    const auto store = OpenMapStore(half, OpenMode::kReadWrite);
+    TopologicalMap appended = full;
+    appended.build_options_json = "{}";  // even options without it: the file's rows decide
+    store->Save(appended, FrameId(3));
+  }
+  EXPECT_EQ(QueryRawText(half, "SELECT group_concat(DISTINCT dtype) FROM descriptors"), "f16");
+  EXPECT_EQ(QueryRawText(half, "SELECT group_concat(DISTINCT dtype) FROM clip"), "f16");
+  const TopologicalMap loaded = LoadMap(half);
+  ExpectWithinHalfPrecision(full.descriptors, loaded.descriptors, "descriptors");
+  ExpectWithinHalfPrecision(*full.clip, *loaded.clip, "clip");
+
+  const std::string single = dir.File("single.db");
+  SaveNewMap(PrefixMap(full, 3), single);
+  OpenMapStore(single, OpenMode::kReadWrite)->Save(WithDescriptorStorage(full, "float16"), FrameId(3));
+  EXPECT_EQ(QueryRawText(single, "SELECT group_concat(DISTINCT dtype) FROM descriptors"), "f32");
+  const TopologicalMap exact = LoadMap(single);
+  EXPECT_EQ(std::memcmp(exact.descriptors.data(), full.descriptors.data(), full.descriptors.size() * 4), 0);
 }
 
 TEST(MapStore, KeypointsRoundTripAndAppend) {

@@ -1,9 +1,12 @@
 #include "robohop/storage/map_tables.h"
 
 #include <algorithm>
+#include <bit>
 #include <cstdint>
+#include <cstring>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
 #include <sqlite3.h>
 
 #include "robohop/core/error.h"
@@ -74,7 +77,34 @@ void InsertRows(Database& db, const std::string& head, const std::string& row, i
 }
 
 
+// IEEE half precision, little-endian (a 'f16' row): `n` floats to halves
+// (round to nearest even; beyond the half range they become infinities) and
+// back (exact), by OpenCV's vectorized conversion.
+const void* EncodeHalves(const float* data, std::size_t n, std::vector<std::uint16_t>& out) {
+  out.resize(n);
+  if (n == 0) return out.data();
+  const cv::Mat in(1, static_cast<int>(n), CV_32F, const_cast<float*>(data));
+  cv::Mat halves(1, static_cast<int>(n), CV_16F, out.data());
+  in.convertTo(halves, CV_16F);
+  if constexpr (std::endian::native == std::endian::big)
+    for (auto& h : out) h = static_cast<std::uint16_t>((h >> 8) | (h << 8));
+  return out.data();
+}
+
+void DecodeHalves(const void* bytes, std::size_t n, float* out, std::vector<std::uint16_t>& scratch) {
+  if (n == 0) return;
+  scratch.resize(n);
+  std::memcpy(scratch.data(), bytes, n * 2);  // the blob may be unaligned
+  if constexpr (std::endian::native == std::endian::big)
+    for (auto& h : scratch) h = static_cast<std::uint16_t>((h >> 8) | (h << 8));
+  const cv::Mat halves(1, static_cast<int>(n), CV_16F, scratch.data());
+  cv::Mat floats(1, static_cast<int>(n), CV_32F, out);
+  halves.convertTo(floats, CV_32F);
+}
+
 }  // namespace
+
+const char* VectorDtypeName(VectorDtype dtype) { return dtype == VectorDtype::kF16 ? "f16" : "f32"; }
 
 void ThrowCorrupt(const Database& db, const std::string& what) {
   throw Error(FileName(db.path()) + " is corrupt: " + what);
@@ -252,30 +282,38 @@ void ReadSegments(Database& db, TopologicalMap& map, const InputLimits& limits, 
 Matrix ReadVectors(Database& db, const std::string& table, std::int64_t dim, std::size_t rows) {
   const std::int64_t file_bytes = db.QueryInt("PRAGMA page_count", "reading " + table) *
                                   db.QueryInt("PRAGMA page_size", "reading " + table);
-  // dim <= 2^16 and rows < 2^32 (node ids): the product fits in 64 bits.
-  if (static_cast<std::uint64_t>(rows) * static_cast<std::uint64_t>(dim) * 4 >
+  // Each row holds at least dim x 2 bytes ('f16'); the floats allocated are
+  // at most twice the file's size. dim <= 2^16 and rows < 2^32 (node ids):
+  // the product fits in 64 bits.
+  if (static_cast<std::uint64_t>(rows) * static_cast<std::uint64_t>(dim) * 2 >
       static_cast<std::uint64_t>(file_bytes))
     ThrowCorrupt(db, table + " would need " + std::to_string(rows) + " x " + std::to_string(dim) +
-                         " floats, more than the file's " + std::to_string(file_bytes) + " bytes");
+                         " values, more than the file's " + std::to_string(file_bytes) + " bytes");
   Matrix m(static_cast<Eigen::Index>(rows), static_cast<Eigen::Index>(dim));
   const std::string sql = "SELECT node_id, dtype, dim, data FROM " + table + " ORDER BY node_id";
   Statement s(db, sql.c_str(), "reading " + table);
+  std::vector<std::uint16_t> scratch;
   std::size_t i = 0;
   for (; s.Step(); ++i) {
     const std::string what = "the " + table + " row of node " + std::to_string(i);
     if (i >= rows) ThrowCorrupt(db, table + " has more rows than the " + std::to_string(rows) + " nodes");
     if (s.ColumnInt(0) != static_cast<std::int64_t>(i)) ThrowCorrupt(db, what + " is missing");
-    if (s.ColumnText(1) != "f32")
-      ThrowCorrupt(db, what + " has dtype '" + s.ColumnText(1) + "', not 'f32'");
+    const std::string dtype = s.ColumnText(1);
+    if (dtype != "f32" && dtype != "f16")
+      ThrowCorrupt(db, what + " has dtype '" + dtype + "', not 'f32' or 'f16'");
     if (s.ColumnInt(2) != dim)
       ThrowCorrupt(db, what + " has dim " + std::to_string(s.ColumnInt(2)) +
                            " but the map's is " + std::to_string(dim));
+    const std::int64_t width = dtype == "f16" ? 2 : 4;
     std::size_t bytes = 0;
     const void* data = s.ColumnBlob(3, &bytes);
-    if (bytes != static_cast<std::size_t>(dim) * 4)
-      ThrowCorrupt(db, what + " has a blob of " + std::to_string(bytes) +
-                           " bytes, expected dim * 4 = " + std::to_string(dim * 4));
-    DecodeLittleEndian(data, static_cast<std::size_t>(dim), m.data() + i * dim);
+    if (bytes != static_cast<std::size_t>(dim * width))
+      ThrowCorrupt(db, what + " has a blob of " + std::to_string(bytes) + " bytes, expected dim * " +
+                           std::to_string(width) + " = " + std::to_string(dim * width) + " ('" + dtype + "')");
+    if (width == 2)
+      DecodeHalves(data, static_cast<std::size_t>(dim), m.data() + i * dim, scratch);
+    else
+      DecodeLittleEndian(data, static_cast<std::size_t>(dim), m.data() + i * dim);
   }
   if (i != rows)
     ThrowCorrupt(db, table + " has " + std::to_string(i) + " rows for " + std::to_string(rows) +
@@ -346,15 +384,22 @@ void WriteSegments(Database& db, const TopologicalMap& map, std::size_t first_no
              });
 }
 
-void WriteVectors(Database& db, const std::string& table, const Matrix& m, std::size_t first_node) {
+void WriteVectors(Database& db, const std::string& table, const Matrix& m, std::size_t first_node,
+                  VectorDtype dtype) {
   const auto dim = static_cast<std::size_t>(m.cols());
-  std::vector<std::vector<float>> scratch(kInsertBatch);
-  InsertRows(db, "INSERT INTO " + table + "(node_id, dtype, dim, data) VALUES", "(?,'f32',?,?)", 3, first_node,
+  const bool half = dtype == VectorDtype::kF16;
+  std::vector<std::vector<float>> scratch(half ? 0 : kInsertBatch);
+  std::vector<std::vector<std::uint16_t>> halves(half ? kInsertBatch : 0);
+  const std::string row = std::string("(?,'") + VectorDtypeName(dtype) + "',?,?)";
+  InsertRows(db, "INSERT INTO " + table + "(node_id, dtype, dim, data) VALUES", row, 3, first_node,
              static_cast<std::size_t>(m.rows()), "writing " + table,
              [&](Statement& s, int b, std::size_t i, std::size_t slot) {
                s.BindInt(b + 1, static_cast<std::int64_t>(i));
                s.BindInt(b + 2, static_cast<std::int64_t>(dim));
-               s.BindBlob(b + 3, EncodeLittleEndian(m.data() + i * dim, dim, scratch[slot]), dim * 4);
+               if (half)
+                 s.BindBlob(b + 3, EncodeHalves(m.data() + i * dim, dim, halves[slot]), dim * 2);
+               else
+                 s.BindBlob(b + 3, EncodeLittleEndian(m.data() + i * dim, dim, scratch[slot]), dim * 4);
              });
 }
 

@@ -33,8 +33,15 @@ void ReadFrames(Database& db, TopologicalMap& map, const InputLimits& limits, bo
 // empty (0x0, no counts) or of their frame's size and pass ValidateRle.
 // Without `masks`, segments keep their geometry and an empty (0x0) mask.
 void ReadSegments(Database& db, TopologicalMap& map, const InputLimits& limits, bool masks = true);
-// Reads `rows` vectors of `dim` f32 from `table` ("descriptors" or "clip");
-// rows * dim * 4 may not exceed the file's size (checked before allocating).
+// How a vector row is stored: 'f32', dim little-endian floats, or 'f16',
+// dim little-endian IEEE halves (MapBuildOptions::descriptor_storage
+// "float16"), read back as floats.
+enum class VectorDtype { kF32, kF16 };
+const char* VectorDtypeName(VectorDtype dtype);  // "f32", "f16"
+
+// Reads `rows` vectors of `dim` floats from `table` ("descriptors" or
+// "clip"), each row 'f32' or 'f16' (its blob dim x 4 or dim x 2 bytes);
+// rows * dim * 2 may not exceed the file's size (checked before allocating).
 Matrix ReadVectors(Database& db, const std::string& table, std::int64_t dim, std::size_t rows);
 // Appends the edges in insertion order (endpoints checked by Validate later);
 // `with_inliers` (schema 3): types 0-2 and the inliers column, else types 0-1.
@@ -59,8 +66,9 @@ void WriteSessions(Database& db, const std::vector<Session>& sessions);
 void WriteFrames(Database& db, const TopologicalMap& map, std::size_t first_frame);
 // Inserts nodes and segments [first_node, N); throws on an invalid mask.
 void WriteSegments(Database& db, const TopologicalMap& map, std::size_t first_node);
-// Inserts rows [first_node, m.rows()) of `m` into `table`.
-void WriteVectors(Database& db, const std::string& table, const Matrix& m, std::size_t first_node);
+// Inserts rows [first_node, m.rows()) of `m` into `table` as `dtype`.
+void WriteVectors(Database& db, const std::string& table, const Matrix& m, std::size_t first_node,
+                  VectorDtype dtype);
 // Inserts every edge not yet stored. O(E log E).
 void WriteEdges(Database& db, const TopologicalMap& map);
 // Replaces the stale_nodes table's rows with map.stale_nodes.

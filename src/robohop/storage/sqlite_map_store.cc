@@ -35,8 +35,16 @@
 //       rle BLOB)                                    -- the Segment; rle holds
 //       the uint32 run counts, little-endian (empty for a 0x0 mask)
 //   descriptors(node_id INTEGER PRIMARY KEY REFERENCES segments,
-//       dtype TEXT ('f32'), dim INT, data BLOB)      -- dim little-endian floats
-//   clip(same columns as descriptors), rows only when the map has CLIP vectors
+//       dtype TEXT ('f32' or 'f16'), dim INT, data BLOB)  -- dim little-endian
+//       floats ('f32', dim x 4 bytes) or IEEE halves ('f16', dim x 2 bytes,
+//       read back as floats); a map's rows are all of one dtype: the build
+//       options' "descriptor_storage" ("float32", the default, or "float16")
+//       when the file is written first, the stored rows' for an append. No
+//       schema version of its own: every reader checks each row's dtype, and
+//       one that knows only 'f32' refuses an 'f16' row naming the file, row
+//       and dtype (never misreads it).
+//   clip(same columns as descriptors, the same dtype), rows only when the map
+//       has CLIP vectors
 //   edges(source INT, target INT REFERENCES segments, type INT (0 intra,
 //       1 inter, 2 cross-session), similarity REAL, inliers INT (the verified
 //       matches of a cross-session edge, else 0), PRIMARY KEY(source, target,
@@ -226,6 +234,7 @@ class SqliteMapStore final : public MapStore {
   void CheckAppendable(const TopologicalMap& map, std::size_t stored_frames,
                        std::size_t stored_nodes);
   void SaveMetadata(const TopologicalMap& map);
+  tables::VectorDtype DtypeToSave(const TopologicalMap& map);
 
   std::unique_ptr<MapWriteLock> lock_;  // before db_: held while it is open
   Database db_;
@@ -435,14 +444,31 @@ void SqliteMapStore::Save(const TopologicalMap& map, FrameId first_new_frame) {
   tables::WriteSessions(db_, SessionsToSave(map));
   tables::WriteFrames(db_, map, first_new_frame.value);
   tables::WriteSegments(db_, map, first_node);
-  tables::WriteVectors(db_, "descriptors", map.descriptors, first_node);
-  if (map.clip) tables::WriteVectors(db_, "clip", *map.clip, first_node);
+  const tables::VectorDtype dtype = DtypeToSave(map);
+  tables::WriteVectors(db_, "descriptors", map.descriptors, first_node, dtype);
+  if (map.clip) tables::WriteVectors(db_, "clip", *map.clip, first_node, dtype);
   tables::WriteEdges(db_, map);
   tables::WriteKeypoints(db_, map, first_new_frame.value);
   tables::WriteStaleNodes(db_, map);
   tables::DropIndexBlobs(db_);  // what a stored index indexed has changed
   SaveMetadata(map);
   tx.Commit();
+}
+
+tables::VectorDtype SqliteMapStore::DtypeToSave(const TopologicalMap& map) {
+  // The stored rows' dtype: an append (map --append, merge --into) writes as
+  // the file was written.
+  Statement first(db_, "SELECT dtype FROM descriptors ORDER BY node_id LIMIT 1", "reading descriptors");
+  if (first.Step()) return first.ColumnText(0) == "f16" ? tables::VectorDtype::kF16 : tables::VectorDtype::kF32;
+  // A file without rows: the map's build options (MapBuildOptions::descriptor_storage).
+  if (map.build_options_json.empty()) return tables::VectorDtype::kF32;
+  const nlohmann::json options = nlohmann::json::parse(map.build_options_json);  // accepted by Save
+  const auto it = options.is_object() ? options.find("descriptor_storage") : options.end();
+  if (it == options.end()) return tables::VectorDtype::kF32;
+  if (it->is_string() && *it == "float16") return tables::VectorDtype::kF16;
+  if (it->is_string() && *it == "float32") return tables::VectorDtype::kF32;
+  throw Error("cannot save to " + File() + ": build option descriptor_storage is " + it->dump() +
+              ", not \"float32\" or \"float16\"");
 }
 
 std::vector<Session> SqliteMapStore::SessionsToSave(const TopologicalMap& map) {
