@@ -3,13 +3,17 @@
 #include <algorithm>
 #include <functional>
 #include <cstddef>
-#include <immintrin.h>
 #include <numeric>
 #include <queue>
 #include <utility>
 #include <string>
 
 #include "robohop/core/error.h"
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+#define ROBOHOP_HAVE_AVX512_BFS 1
+#endif
 
 namespace robohop::internal {
 
@@ -312,6 +316,7 @@ std::uint32_t ExpandLevel(const ContractedGraph& g, ContractedState* s, const st
   return kNoVertex;
 }
 
+#if ROBOHOP_HAVE_AVX512_BFS
 // ExpandLevel with AVX-512: a row's entries 16 at a time, their visited
 // bits gathered (the bitmap read as 32-bit words: little-endian, the same
 // bits), only the unvisited lanes handled one by one. A row's entries are
@@ -349,6 +354,8 @@ __attribute__((target("avx512f"))) std::uint32_t ExpandLevelAvx512(const Contrac
   return kNoVertex;
 }
 
+#endif
+
 bool& Avx512Allowed() {
   static bool allowed = true;
   return allowed;
@@ -356,8 +363,11 @@ bool& Avx512Allowed() {
 
 template <class MarkOf>
 std::uint32_t Expand(const ContractedGraph& g, ContractedState* s, const std::uint64_t* targets, MarkOf mark_of) {
+#if ROBOHOP_HAVE_AVX512_BFS
   static const bool avx512 = __builtin_cpu_supports("avx512f");
-  return avx512 && Avx512Allowed() ? ExpandLevelAvx512(g, s, targets, mark_of) : ExpandLevel(g, s, targets, mark_of);
+  if (avx512 && Avx512Allowed()) return ExpandLevelAvx512(g, s, targets, mark_of);
+#endif
+  return ExpandLevel(g, s, targets, mark_of);
 }
 
 bool Has(const std::vector<std::uint64_t>& bits, std::uint32_t i) { return (bits[i >> 6] >> (i & 63)) & 1; }
@@ -366,7 +376,11 @@ bool Has(const std::vector<std::uint64_t>& bits, std::uint32_t i) { return (bits
 
 bool UseAvx512Bfs(bool allowed) {
   Avx512Allowed() = allowed;
+#if ROBOHOP_HAVE_AVX512_BFS
   return __builtin_cpu_supports("avx512f") && allowed;
+#else
+  return false;
+#endif
 }
 
 void ContractedPlan(const SearchGraph& graph, const ContractedGraph& g, const std::vector<std::uint32_t>& sources,
