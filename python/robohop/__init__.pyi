@@ -142,6 +142,7 @@ class _MapOptions(TypedDict, total=False):
     normalize_photometry: bool
     model_input: str
     session_name: str
+    descriptor_storage: str
     device: str
     resize: bool
     segmenter: str  # segmenter_method
@@ -241,12 +242,21 @@ class Planner:
 
 class Localizer:
     def __init__(self, map: Map, *, layers: int = 2, match_threshold: Optional[float] = None,
-                 query_sequence: bool = False, verify_frames: int = 0, threshold: Optional[float] = None,
-                 sequence: bool = False) -> None:
+                 query_sequence: bool = False, verify_frames: int = 0, index_method: str = "auto",
+                 index_nprobe: int = 16, index_ef_search: int = 128, index_auto_threshold_nodes: int = 50000,
+                 index_stored: str = "use", threshold: Optional[float] = None, sequence: bool = False,
+                 index: str = "auto", nprobe: int = 16, ef_search: int = 128) -> None:
         """The keywords are the localizer options as declared (LocalizerOptions::Describe, the
         names of `robohop localize`'s flags): layers [0, 8]; match_threshold (or threshold) [-1, 1],
         None: the map's descriptor's default; query_sequence (or sequence); verify_frames [0, 100]
-        (a map with keypoints). An unknown keyword raises TypeError listing them."""
+        (a map with keypoints); the whole-map retrieval index (issue 28): index_method (or index)
+        auto, exact or a FAISS factory string, index_nprobe (or nprobe), index_ef_search (or
+        ef_search), index_auto_threshold_nodes, index_stored use|require|ignore (the index
+        `robohop index` stored in the file a Map.load()ed map came from). An unknown keyword
+        raises TypeError listing them."""
+    @property
+    def index(self) -> dict[str, Any]:
+        """{'method': 'exact' or the FAISS factory searched, 'stored': from the map file}."""
     @property
     def threshold(self) -> float: ...
     @property

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <map>
+#include <memory>
 #include <mutex>
 #include <optional>
 
@@ -172,6 +174,19 @@ struct PyPlan {
   PlanResult result;
   PlanMode mode;
 };
+
+// The file each Map was loaded from (Map.load), so that a Localizer of it
+// searches the retrieval index `robohop index` stored there (issue 28). A
+// map changed since is told by the index's fingerprint and checksum.
+std::string LoadedFrom(const MapPtr& map, const std::string* set = nullptr) {
+  static std::mutex mutex;
+  static std::map<const TopologicalMap*, std::pair<std::weak_ptr<TopologicalMap>, std::string>> files;
+  std::lock_guard<std::mutex> lock(mutex);
+  std::erase_if(files, [](const auto& f) { return f.second.first.expired(); });
+  if (set) files[map.get()] = {map, *set};
+  const auto it = files.find(map.get());
+  return it == files.end() || it->second.first.lock() != map ? std::string() : it->second.second;
+}
 
 struct PyLocalizer {
   MapPtr map;
@@ -424,8 +439,13 @@ MapBuilder.build or build_map; Python does not modify them.)doc")
             MapParts parts;
             parts.masks = masks;
             parts.vectors = vectors;
-            py::gil_scoped_release release;
-            return std::make_shared<TopologicalMap>(LoadMap(p, parts));
+            MapPtr map;
+            {
+              py::gil_scoped_release release;
+              map = std::make_shared<TopologicalMap>(LoadMap(p, parts));
+            }
+            LoadedFrom(map, &p);
+            return map;
           },
           py::arg("path"), py::kw_only(), py::arg("masks") = true, py::arg("vectors") = true,
           "Loads a map file (robohop map's output). masks=False leaves the masks out (Map.mask then raises);\n"
@@ -891,8 +911,15 @@ at a time, localize_files calls in parallel.)doc")
              std::string error;
              if (!l->options.IsValid(&error))
                throw py::value_error("invalid localizer option: " + InKeywords<LocalizerOptions>(error));
-             py::gil_scoped_release release;
-             l->localizer = std::make_unique<Localizer>(*map, l->options);
+             std::vector<std::string> warnings;
+             {
+               py::gil_scoped_release release;
+               // The index `robohop index` stored in the file the map was loaded from, when current.
+               l->localizer = std::make_unique<Localizer>(*map, l->options, LoadedFrom(map),
+                                                          [&](const std::string& w) { warnings.push_back(w); });
+             }
+             for (const std::string& w : warnings)
+               if (PyErr_WarnEx(PyExc_RuntimeWarning, w.c_str(), 1) != 0) throw py::error_already_set();
              return l;
            }),
            py::arg("map"),
@@ -900,6 +927,16 @@ at a time, localize_files calls in parallel.)doc")
             "`robohop localize`'s flags; threshold=None is the map's descriptor's default):" +
             OptionsHelp(PyOptions<LocalizerOptions>(Naming::kKeyword)))
                .c_str())
+      .def_property_readonly(
+          "index",
+          [](const PyLocalizer& l) {
+            py::dict d;
+            d["method"] = l.localizer->IndexMethod();
+            d["stored"] = l.localizer->IndexFromStore();
+            return d;
+          },
+          "The whole-map retrieval searched: {'method': 'exact' or the FAISS factory, 'stored': whether it is the\n"
+          "index `robohop index` stored in the file the map was loaded from}.")
       .def_property_readonly("threshold", [](const PyLocalizer& l) { return l.options.match_threshold; },
                              "Cosine similarity a match must exceed (default per descriptor).")
       .def_property_readonly("layers", [](const PyLocalizer& l) { return l.options.layers; },

@@ -41,7 +41,7 @@ constexpr std::span<const fields::EnumName<StoredIndexUse>> EnumNames(StoredInde
 // docs/SCALE.md 'Retrieval index'; synthetic maps, 64-d, one thread): the
 // auto factory's 50-query search is 2.0x faster than exact at 25k rows
 // (recall@1 0.995) and 4.2x at 50k (0.988); from 50k on its build (0.5 s
-// at 50k, 2.5 s CPU at 200k, when no stored index is current) is paid
+// at 50k, 2.1 s CPU at 200k, when no stored index is current) is paid
 // back within about a hundred frames.
 inline constexpr int kAutoIndexThresholdNodes = 50000;
 
