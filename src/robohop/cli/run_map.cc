@@ -153,6 +153,10 @@ MapReport RunMap(const MapCommand& c) {
     // model_input is no flag: the map's own (a map built before it reads as "processed").
     MapBuildOptions given_build = c.build;
     given_build.model_input = build.model_input;
+    // descriptor_storage: the file's (its rows are appended alike) unless given.
+    const bool storage_given = std::any_of(c.build_flags_given.begin(), c.build_flags_given.end(),
+                                           [](const std::string& g) { return g.find("--descriptor-storage") == 0; });
+    if (!storage_given) given_build.descriptor_storage = build.descriptor_storage;
     if (!c.build_flags_given.empty() && given_build.ToJson() != build.ToJson()) {
       std::string given;
       for (const std::string& g : c.build_flags_given) given += (given.empty() ? "" : ", ") + g;

@@ -73,7 +73,12 @@ std::vector<LocalizationEvalRow> EvaluateLocalization(const std::vector<FrameObs
   Require(!queries.empty(), "evaluation: the query sequence is empty");
   const int max_layers = *std::max_element(options.layers.begin(), options.layers.end());
   const GraphOptions& graph = options.build.graph;
-  const TopologicalMap map = MapOfObservations(map_frames);
+  TopologicalMap map = MapOfObservations(map_frames);
+  // The map's descriptors as its file would store them (build.descriptor_storage
+  // "float16": IEEE halves, round to nearest even, as storage/ writes them),
+  // so the recall is the stored map's.
+  if (options.build.descriptor_storage == "float16")
+    map.descriptors = map.descriptors.cast<Eigen::half>().cast<float>();
   const TopologicalMap qmap = MapOfObservations(queries);
   const std::vector<Edge> map_intra = BuildIntraEdges(map, graph.intra_mode);
   const std::vector<Edge> query_intra = BuildIntraEdges(qmap, graph.intra_mode);

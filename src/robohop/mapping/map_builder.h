@@ -103,6 +103,13 @@ struct MapBuildOptions {
   // empty: the name of the folder holding the images ("day_left" for
   // day_left/0001.png). A map's later appends continue its last session.
   std::string session_name;
+  // How the map file stores node descriptors and CLIP vectors (issue 28):
+  // "float32" (4 bytes a value, the default) or "float16" (IEEE half, 2
+  // bytes: a 384-d descriptor 768 instead of 1,536 bytes), read back and
+  // computed in float32. Recorded in the build options, so a new file
+  // written from the map (merge's output takes its first input's) stores
+  // alike; an append or merge --into writes as the file's rows are stored.
+  std::string descriptor_storage = "float32";
 
   // Every field, once (core/fields.h), flattened as "segmenter.sam.
   // points_per_side", "graph.inter_window", "processing_width", ...: the
@@ -137,6 +144,10 @@ struct MapBuildOptions {
     v(session_name, {.name = "session_name",
                      .doc = "the name of the session a new map starts (empty: the images' folder name, or the bag's file "
                             "stem with --bag); appends continue the map's last session"});
+    v(descriptor_storage, {.name = "descriptor_storage",
+                           .doc = "how the map file stores descriptors and CLIP vectors: float32 or float16 (half "
+                                  "the bytes, computed in float32 after load)",
+                           .choices = "float32|float16"});
   }
   // The declared ranges and choices of every field (named by their
   // flattened names, "segmenter.min_area_fraction must be in [0, 1), got
