@@ -15,6 +15,7 @@
 
 #include "robohop/core/error.h"
 #include "robohop/simulation/demo_sequence.h"
+#include "robohop/storage/map_store.h"
 #include "robohop/testing/testing.h"
 
 namespace robohop {
@@ -151,6 +152,39 @@ TEST(MapBuilder, DemoSequenceGivesConnectedMap) {
     EXPECT_TRUE(linked) << "frames " << f << " and " << f + 1;
   }
   EXPECT_NO_THROW(map.Validate());
+}
+
+// Issue 28 item 2: descriptor_storage float16 is recorded in the map's
+// build options, so the saved file's rows are halves (read back within half
+// precision) and an append to it (the build options of the stored map) stays so.
+TEST(MapBuilder, Float16StorageIsRecordedSavedAsHalvesAndKeptByAppends) {
+  testing::TempDir dir;
+  const auto paths = WriteDemo(dir, 6);
+  MapBuildOptions options;
+  options.descriptor_storage = "float16";
+  const TopologicalMap head = BuildMap({paths.begin(), paths.begin() + 3}, options);
+  EXPECT_EQ(BuildOptionsOf(head).descriptor_storage, "float16");
+  const std::string path = dir.File("half.db");
+  SaveNewMap(head, path);
+  const TopologicalMap loaded = LoadMap(path);
+  ASSERT_EQ(loaded.descriptors.rows(), head.descriptors.rows());
+  EXPECT_FALSE(loaded.descriptors == head.descriptors);  // rounded
+  EXPECT_LE((loaded.descriptors - head.descriptors).cwiseAbs().maxCoeff(), std::ldexp(1.0, -11));
+  EXPECT_EQ(BuildOptionsOf(loaded).descriptor_storage, "float16");
+  const TopologicalMap appended = BuildMap({paths.begin() + 3, paths.end()}, BuildOptionsOf(loaded), {}, &loaded);
+  OpenMapStore(path, OpenMode::kReadWrite)->Save(appended, FrameId(3));
+  const TopologicalMap all = LoadMap(path);
+  ASSERT_EQ(all.NumNodes(), appended.NumNodes());
+  const auto first_new = static_cast<Eigen::Index>(loaded.NumNodes());
+  const Matrix fresh = appended.descriptors.bottomRows(appended.descriptors.rows() - first_new);
+  const Matrix stored = all.descriptors.bottomRows(all.descriptors.rows() - first_new);
+  EXPECT_FALSE(stored == fresh);
+  EXPECT_LE((stored - fresh).cwiseAbs().maxCoeff(), std::ldexp(1.0, -11));
+  MapBuildOptions bad;
+  bad.descriptor_storage = "float8";
+  std::string error;
+  EXPECT_FALSE(bad.IsValid(&error));
+  EXPECT_NE(error.find("descriptor_storage"), std::string::npos) << error;
 }
 
 TEST(MapBuilder, AppendingEqualsBuildingAtOnce) {

@@ -64,9 +64,10 @@ T OtherValue(const T& v, const std::string& name, const fields::Spec& spec) {
 
 TEST(MapOptions, EveryFieldIsDeclaredWithADoc) {
   // 12 SAM + 4 FastSAM + 9 segmenter + 4 describer + 7 graph + 5 clip +
-  // 10 keypoints + 7 top-level fields (session_name: issue 26).
+  // 10 keypoints + 8 top-level fields (session_name: issue 26;
+  // descriptor_storage: issue 28).
   const std::vector<std::string> names = fields::Names<MapBuildOptions>();
-  EXPECT_EQ(names.size(), 58u);
+  EXPECT_EQ(names.size(), 59u);
   const std::set<std::string> unique(names.begin(), names.end());
   EXPECT_EQ(unique.size(), names.size());
   for (const char* n : {"segmenter.felzenszwalb_sigma", "segmenter.felzenszwalb_min_size",
@@ -378,7 +379,7 @@ TEST(MapOptions, DefaultsAndPerDescriberThresholdsUnchanged) {
   EXPECT_EQ(MapBuildOptions{}.ToJson(),
             R"({"clip":{"device":"cpu","model_dir":"","stuff":"off","stuff_labels":["floor","ceiling","wall"],)"
             R"("thing_labels":["object"]},"describer":{"descriptors_dir":"","device":"cpu","method":"classical",)"
-            R"("model_dir":""},"exposure_level":200.0,"exposure_percentile":0.0,"graph":{"associate_all":false,)"
+            R"("model_dir":""},"descriptor_storage":"float32","exposure_level":200.0,"exposure_percentile":0.0,"graph":{"associate_all":false,)"
             R"("association":"descriptor","close_loop":false,"fallback_edge":true,)"
             R"("inter_threshold":0.949999988079071,"inter_window":3,"intra_mode":"delaunay"},"keypoints":)"
             R"({"max_keypoints":1000,"method":"none","min_inliers":15,"min_score":0.1,"min_shared":3,)"
