@@ -361,8 +361,10 @@ def test_localizer_takes_every_declared_localizer_option(small_map):
     aliases (robohop.localizer_options()), each changing its option."""
     options = robohop.localizer_options()
     names = [o["name"] for o in options]
-    assert names == ["layers", "match_threshold", "query_sequence", "verify_frames"]
-    assert [o["aliases"] for o in options] == [[], ["threshold"], ["sequence"], []]
+    assert names == ["layers", "match_threshold", "query_sequence", "verify_frames", "index_method", "index_nprobe",
+                     "index_ef_search", "index_auto_threshold_nodes", "index_stored"]
+    assert [o["aliases"] for o in options] == [[], ["threshold"], ["sequence"], [], ["index"], ["nprobe"],
+                                               ["ef_search"], [], []]
     doc = robohop.Localizer.__init__.__doc__
     assert all(o["name"] in doc and o["doc"] in doc for o in options)
     m = small_map
@@ -380,6 +382,14 @@ def test_localizer_takes_every_declared_localizer_option(small_map):
         robohop.Localizer(m, radius=3)
     with pytest.raises(ValueError, match="verify_frames needs keypoints"):
         robohop.Localizer(m, verify_frames=2)
+    # The retrieval index group (issue 28): the method reaches the Localizer, bad values are refused.
+    assert robohop.Localizer(m).index["method"] == "exact"  # a small map: below the auto threshold
+    assert robohop.Localizer(m, index="IVF4,Flat", nprobe=4).index == {"method": "IVF4,Flat", "stored": False}
+    assert robohop.Localizer(m, index_method="exact", index_auto_threshold_nodes=1).index["method"] == "exact"
+    with pytest.raises(ValueError, match=r"^nprobe: must be in \[1, 65536\], got 0$"):
+        robohop.Localizer(m, nprobe=0)
+    with pytest.raises(ValueError, match=r"^index_stored: must be use, require or ignore, got 'maybe'$"):
+        robohop.Localizer(m, index_stored="maybe")
 
 
 # A valid value other than the default for each declared simulator option.
