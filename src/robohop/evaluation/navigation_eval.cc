@@ -111,7 +111,7 @@ std::vector<Job> GridJobs(const NavigationEvalOptions& o) {
   if (o.change > 0) {  // the listed maps, in the declared order, each once
     maps.clear();
     for (const NavigationMapKind m : {NavigationMapKind::kFirst, NavigationMapKind::kSecond, NavigationMapKind::kMerged})
-      if (std::find(o.change_maps.begin(), o.change_maps.end(), m) != o.change_maps.end()) maps.push_back(m);
+      if (o.RunsChangeMap(m)) maps.push_back(m);
   }
   for (const NavigationSetting setting : o.settings)
     for (const navigation::ControllerMode mode : o.modes) {

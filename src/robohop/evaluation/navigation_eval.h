@@ -15,6 +15,7 @@
 // Deterministic for any thread count.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -178,6 +179,10 @@ struct NavigationEvalOptions {
   // threads in [0, 1024]), then: seeds, modes, splits and settings not
   // empty; the nested options valid.
   bool IsValid(std::string* error) const;
+  // Whether change_maps lists `kind` (the maps a change runs with).
+  bool RunsChangeMap(NavigationMapKind kind) const {
+    return std::find(change_maps.begin(), change_maps.end(), kind) != change_maps.end();
+  }
 };
 
 struct NavigationEpisode {

@@ -334,7 +334,9 @@ std::unique_ptr<SeedWorld> PrepareSeed(std::uint32_t seed, const NavigationEvalO
     w->first_teach = simulation::PlanTeachRun(w->first_world, o.teach);
     std::vector<cv::Mat> first_images;
     Render(w->first_world, w->first_teach, o.camera, &first_images, &w->first_ids);
-    if (classical) w->classical_first = BuildClassical(first_images, o);
+    // The first session's map only for the maps that use it (second alone: not mapped).
+    if (classical && (o.RunsChangeMap(NavigationMapKind::kFirst) || o.RunsChangeMap(NavigationMapKind::kMerged)))
+      w->classical_first = BuildClassical(first_images, o);
     wo.change = o.change;
     wo.change_seed = o.change_seed;
   }
@@ -343,9 +345,7 @@ std::unique_ptr<SeedWorld> PrepareSeed(std::uint32_t seed, const NavigationEvalO
   for (const auto& [id, category] : w->world.Categories()) w->gt_dim = std::max(w->gt_dim, id + 1);
   Render(w->world, w->teach, o.camera, &images, &w->teach_ids);
   if (classical) w->classical = BuildClassical(images, o);
-  if (classical && o.change > 0 &&
-      std::find(o.change_maps.begin(), o.change_maps.end(), NavigationMapKind::kMerged) != o.change_maps.end())
-    BuildMerged(*w, o);
+  if (classical && o.change > 0 && o.RunsChangeMap(NavigationMapKind::kMerged)) BuildMerged(*w, o);
   if (ground_truth) BuildGroundTruth(*w, o);
   ChooseGoals(*w, o);
   return w;
