@@ -30,7 +30,7 @@ struct Planner::Impl {
   // Without hubs (Intra-DT, DA-All): the graph searched, the weight-0
   // components of `graph` as vertices (`graph` kept to expand paths).
   internal::ContractedGraph contracted;
-  bool use_contracted = false;
+  bool UseContracted() const { return !graph.hubs; }
   // Per node: its frame's session (Frame::session), to type a plan's
   // image-joining steps inter or cross-session.
   std::vector<std::uint32_t> node_session;
@@ -123,10 +123,7 @@ Planner::Planner(const TopologicalMap& map, PlanMode mode, int da_all_window)
       break;
     }
   }
-  if (!g.hubs) {
-    internal::Contract(g, &impl_->contracted);
-    impl_->use_contracted = true;
-  }
+  if (impl_->UseContracted()) internal::Contract(g, &impl_->contracted);
 }
 
 Planner::~Planner() = default;
@@ -139,7 +136,7 @@ PlanResult Planner::Plan(const std::vector<NodeId>& sources,
   Impl::Lease lease(impl_.get());
   PlanResult result;
   std::vector<bool> hop;  // per step: weight 1
-  if (impl_->use_contracted) {
+  if (impl_->UseContracted()) {
     std::vector<std::uint32_t> path;
     internal::ContractedPlan(g, impl_->contracted, src, dst, &lease.state->contracted, &path, &hop);
     if (path.empty()) {
@@ -192,7 +189,7 @@ std::vector<int> Planner::DistancesTo(const std::vector<NodeId>& goals, int unre
   const internal::SearchGraph& g = impl_->graph;
   Impl::Lease lease(impl_.get());
   std::vector<int> out;
-  if (impl_->use_contracted) {
+  if (impl_->UseContracted()) {
     internal::ContractedDistances(impl_->contracted, src, &lease.state->contracted, unreachable, &out);
     return out;
   }
@@ -209,7 +206,7 @@ std::vector<int> Planner::DistancesTo(const std::vector<NodeId>& goals, int unre
 Planner::DistanceField Planner::DistanceFieldTo(const std::vector<NodeId>& goals) const {
   const std::vector<std::uint32_t> src = impl_->CheckedSet(goals, "goal");
   std::vector<std::uint32_t> hops, steps;
-  if (impl_->use_contracted) {
+  if (impl_->UseContracted()) {
     Impl::Lease lease(impl_.get());
     internal::ContractedLexicographic(impl_->graph, impl_->contracted, src, &lease.state->contracted, &hops, &steps);
   } else {

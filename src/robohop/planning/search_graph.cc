@@ -215,15 +215,18 @@ void Contract(const SearchGraph& graph, ContractedGraph* out) {
   // stamp per component), sorted; sized in a first pass, so the array is
   // allocated once (fresh pages are slow to fault in on VMs).
   std::vector<std::uint32_t> stamp(count, kNoVertex);
+  // Each neighbour d of c once, with the unit edge u -> v that found it
+  // first (members in id order, rows in CSR order).
   auto for_each_neighbour = [&](std::uint32_t c, auto&& visit) {
     for (std::uint32_t p = member_offsets[c], pe = member_offsets[c + 1]; p < pe; ++p) {
       const std::uint32_t u = out->members[p];
       for (std::uint32_t k = offsets[u], end = offsets[u + 1]; k < end; ++k) {
         if (!(adjacency[k] & 1)) continue;
-        const std::uint32_t d = component[adjacency[k] >> 1];
+        const std::uint32_t v = adjacency[k] >> 1;
+        const std::uint32_t d = component[v];
         if (d == c || stamp[d] == c) continue;
         stamp[d] = c;
-        visit(d);
+        visit(d, u, v);
       }
     }
   };
@@ -231,7 +234,7 @@ void Contract(const SearchGraph& graph, ContractedGraph* out) {
   std::uint32_t* row_offsets = out->offsets.data();
   for (std::uint32_t c = 0; c < count; ++c) {
     std::uint32_t size = 0;
-    for_each_neighbour(c, [&](std::uint32_t) { ++size; });
+    for_each_neighbour(c, [&](std::uint32_t, std::uint32_t, std::uint32_t) { ++size; });
     row_offsets[c + 1] = row_offsets[c] + size;
   }
   std::fill(stamp.begin(), stamp.end(), kNoVertex);
@@ -242,18 +245,9 @@ void Contract(const SearchGraph& graph, ContractedGraph* out) {
   std::vector<std::pair<std::uint32_t, std::uint64_t>> row;
   for (std::uint32_t c = 0; c < count; ++c) {
     row.clear();
-    std::uint32_t u = kNoVertex, v = kNoVertex;  // the edge that found d first
-    for (std::uint32_t p = member_offsets[c], pe = member_offsets[c + 1]; p < pe; ++p) {
-      u = out->members[p];
-      for (std::uint32_t k = offsets[u], end = offsets[u + 1]; k < end; ++k) {
-        if (!(adjacency[k] & 1)) continue;
-        v = adjacency[k] >> 1;
-        const std::uint32_t d = component[v];
-        if (d == c || stamp[d] == c) continue;
-        stamp[d] = c;
-        row.push_back({d, (std::uint64_t{u} << 32) | v});
-      }
-    }
+    for_each_neighbour(c, [&](std::uint32_t d, std::uint32_t u, std::uint32_t v) {
+      row.push_back({d, (std::uint64_t{u} << 32) | v});
+    });
     std::sort(row.begin(), row.end());
     for (std::size_t k = 0; k < row.size(); ++k) {
       rows[row_offsets[c] + k] = row[k].first;
@@ -497,15 +491,29 @@ void ContractedPlan(const SearchGraph& graph, const ContractedGraph& g, const st
   }
 }
 
-void ContractedDistances(const ContractedGraph& g, const std::vector<std::uint32_t>& sources, ContractedState* s,
-                         int unreachable, std::vector<int>* out) {
+namespace {
+
+// Every component's distance in levels from the components of `sources`
+// into s->mark (kNoVertex where unreachable); with `order`, the components
+// reached, in BFS order.
+void LevelBfs(const ContractedGraph& g, const std::vector<std::uint32_t>& sources, ContractedState* s,
+              std::vector<std::uint32_t>* order) {
   Prepare(g, s);
   SeedComponents(g, sources, 0, s);
+  if (order) order->assign(s->frontier.begin(), s->frontier.end());
   for (std::uint32_t level = 1; !s->frontier.empty(); ++level) {
     Expand(g, s, nullptr, [level](std::uint32_t) { return level; });
+    if (order) order->insert(order->end(), s->next.begin(), s->next.end());
     std::swap(s->frontier, s->next);
     s->next.clear();
   }
+}
+
+}  // namespace
+
+void ContractedDistances(const ContractedGraph& g, const std::vector<std::uint32_t>& sources, ContractedState* s,
+                         int unreachable, std::vector<int>* out) {
+  LevelBfs(g, sources, s, nullptr);
   const std::uint32_t n = static_cast<std::uint32_t>(g.component.size());
   out->resize(n);
   int* o = out->data();
@@ -520,15 +528,7 @@ void ContractedDistances(const ContractedGraph& g, const std::vector<std::uint32
 void ContractedLexicographic(const SearchGraph& graph, const ContractedGraph& g,
                              const std::vector<std::uint32_t>& sources, ContractedState* s,
                              std::vector<std::uint32_t>* hops, std::vector<std::uint32_t>* steps) {
-  Prepare(g, s);
-  SeedComponents(g, sources, 0, s);
-  s->order.assign(s->frontier.begin(), s->frontier.end());
-  for (std::uint32_t level = 1; !s->frontier.empty(); ++level) {
-    Expand(g, s, nullptr, [level](std::uint32_t) { return level; });
-    s->order.insert(s->order.end(), s->next.begin(), s->next.end());
-    std::swap(s->frontier, s->next);
-    s->next.clear();
-  }
+  LevelBfs(g, sources, s, &s->order);
   const std::uint32_t n = graph.num_nodes;
   hops->assign(n, kInfinity);
   steps->assign(n, kInfinity);
