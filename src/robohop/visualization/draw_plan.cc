@@ -55,6 +55,11 @@ struct PlanInfo {
   std::string crossed;             // "day -> night, night -> dusk": each pair once, in plan order
 };
 
+// The label of the session of plan step i's frame.
+std::string StepSession(const TopologicalMap& map, const PlanResult& plan, std::size_t i) {
+  return vis::SessionLabel(map, map.frames[vis::FrameOfStep(map, plan, i).value].session);
+}
+
 PlanInfo Analyze(const TopologicalMap& map, const PlanResult& plan) {
   PlanInfo info;
   info.track.resize(plan.nodes.size());
@@ -68,14 +73,12 @@ PlanInfo Analyze(const TopologicalMap& map, const PlanResult& plan) {
     if (!vis::IsCrossSession(map, plan, i)) continue;
     info.cross_in[i] = 1;
     ++info.crossings;
-    const std::string pair = vis::SessionLabel(map, map.frames[vis::FrameOfStep(map, plan, i - 1).value].session) +
-                             " -> " + vis::SessionLabel(map, map.frames[vis::FrameOfStep(map, plan, i).value].session);
+    const std::string pair = StepSession(map, plan, i - 1) + " -> " + StepSession(map, plan, i);
     if (std::find(pairs.begin(), pairs.end(), pair) == pairs.end()) pairs.push_back(pair);
   }
   for (const std::string& p : pairs) info.crossed += (info.crossed.empty() ? "" : ", ") + p;
   return info;
 }
-
 
 cv::Point2f Scaled(const Node& n, double sx, double sy) {
   return {static_cast<float>(n.x * sx), static_cast<float>(n.y * sy)};
@@ -180,8 +183,7 @@ void DrawPanel(cv::Mat& canvas, const TopologicalMap& map, const PlanResult& pla
   caption[0] += " | " + StepRanges(steps);
   if (hops_here > 0) caption[0] += " | " + Plural(hops_here, "hop");
   if (entered_from < plan.nodes.size())
-    caption[0] += " | cross-session from " +
-                  vis::SessionLabel(map, map.frames[vis::FrameOfStep(map, plan, entered_from - 1).value].session);
+    caption[0] += " | cross-session from " + StepSession(map, plan, entered_from - 1);
   if (panel == 0) caption[0] += " | start";
   if (panel + 1 == panels) caption[0] += " | goal";
   std::vector<std::string> summary;
@@ -222,9 +224,9 @@ void DrawPanel(cv::Mat& canvas, const TopologicalMap& map, const PlanResult& pla
     if (i == last) text = "goal, " + text;
     if (info.hop[i] > 0) text += " (hop " + std::to_string(info.hop[i]) + ")";
     if (info.cross_in[i])
-      text += " (from " + vis::SessionLabel(map, map.frames[vis::FrameOfStep(map, plan, i - 1).value].session) + ")";
+      text += " (from " + StepSession(map, plan, i - 1) + ")";
     if (i < last && info.cross_in[i + 1])
-      text += " (to " + vis::SessionLabel(map, map.frames[vis::FrameOfStep(map, plan, i + 1).value].session) + ")";
+      text += " (to " + StepSession(map, plan, i + 1) + ")";
     const BoundingBox& b = map.segments[plan.nodes[i].value].bbox;
     const cv::Rect segment(static_cast<int>(b.x * sx), static_cast<int>(b.y * sy),
                            static_cast<int>(std::ceil(b.width * sx)), static_cast<int>(std::ceil(b.height * sy)));
