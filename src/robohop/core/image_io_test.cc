@@ -86,14 +86,7 @@ void ExpectSame(const cv::Mat& a, const cv::Mat& b, const std::string& what) {
   EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0) << what;
 }
 
-std::string MessageOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using ::robohop::testing::ErrorOf;  // testing/testing.h
 
 // Our decoders give what cv::imread gives, byte for byte, for every format
 // and layout robohop reads (BMP and PPM through the OpenCV I/O plugin).
@@ -157,8 +150,8 @@ TEST(ImageIo, WritesPngAndJpegThatReadBack) {
 TEST(ImageIo, WriteFailuresNameTheFileAndLeaveNothing) {
   testing::TempDir dir;
   const std::string missing = dir.File("no/such/dir/x.png");
-  EXPECT_NE(MessageOf([&] { WriteImage(missing, Picture(4, 4), "--record"); }).find(missing), std::string::npos);
-  EXPECT_NE(MessageOf([&] { WriteImage(dir.File("e.png"), cv::Mat()); }).find("empty"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { WriteImage(missing, Picture(4, 4), "--record"); }).find(missing), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { WriteImage(dir.File("e.png"), cv::Mat()); }).find("empty"), std::string::npos);
   EXPECT_THROW(WriteImage(dir.File("f.png"), cv::Mat(4, 4, CV_32FC1, cv::Scalar(0))), Error);
   EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
   // An existing file is replaced whole.
@@ -176,12 +169,12 @@ TEST(ImageIo, TruncatedAndCorruptFilesAreErrorsNamingThem) {
     std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     const std::string cut = dir.File(std::string("cut_") + name);
     std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
-    const std::string m = MessageOf([&] { ReadImage(cut); });
+    const std::string m = ErrorOf([&] { ReadImage(cut); });
     EXPECT_NE(m.find(cut), std::string::npos) << m;
     EXPECT_NE(m.find("truncated"), std::string::npos) << m;
   }
   std::ofstream(dir.File("empty.png")) << "";
-  EXPECT_NE(MessageOf([&] { ReadImage(dir.File("empty.png")); }).find("empty"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { ReadImage(dir.File("empty.png")); }).find("empty"), std::string::npos);
 }
 
 // A PNG header claiming 100000 x 100000 pixels is refused before anything
@@ -206,7 +199,7 @@ TEST(ImageIo, HugeDeclaredSizeIsRefusedBeforeAllocating) {
   chunk(png, "IDAT", std::string("\x78\x9c\x03\x00\x00\x00\x00\x01", 8));
   chunk(png, "IEND", "");
   std::ofstream(dir.File("bomb.png"), std::ios::binary) << png;
-  const std::string m = MessageOf([&] { ReadImage(dir.File("bomb.png")); });
+  const std::string m = ErrorOf([&] { ReadImage(dir.File("bomb.png")); });
   EXPECT_NE(m.find("larger than robohop reads"), std::string::npos) << m;
   EXPECT_NE(m.find("bomb.png"), std::string::npos) << m;
 }
@@ -238,10 +231,10 @@ TEST(ImageIo, DecodesImagesInMemoryWithAPixelBound) {
 TEST(Video, NotAVideoIsAnErrorNamingTheFile) {
   testing::TempDir dir;
   std::ofstream(dir.File("v.mp4")) << "not a video at all";
-  const std::string m = MessageOf([&] { OpenVideoFile(dir.File("v.mp4"), "--video"); });
+  const std::string m = ErrorOf([&] { OpenVideoFile(dir.File("v.mp4"), "--video"); });
   EXPECT_NE(m.find("--video"), std::string::npos) << m;
   EXPECT_NE(m.find("v.mp4"), std::string::npos) << m;
-  EXPECT_NE(MessageOf([&] { OpenVideoFile(dir.File("none.mp4")); }).find("no such file"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { OpenVideoFile(dir.File("none.mp4")); }).find("no such file"), std::string::npos);
 }
 
 // Issue 24 item 15: a directory or a device given as --video (or --bag) was
@@ -250,11 +243,11 @@ TEST(Video, ADirectoryOrDeviceIsCalledWhatItIs) {
   testing::TempDir dir;
   const std::string folder = dir.File("clips");
   std::filesystem::create_directory(folder);
-  std::string m = MessageOf([&] { OpenVideoFile(folder, "--video"); });
+  std::string m = ErrorOf([&] { OpenVideoFile(folder, "--video"); });
   EXPECT_NE(m.find("--video " + folder + ": is a directory, not a file"), std::string::npos) << m;
-  m = MessageOf([&] { OpenVideoFile("/dev/null", "--video"); });
+  m = ErrorOf([&] { OpenVideoFile("/dev/null", "--video"); });
   EXPECT_NE(m.find("--video /dev/null: is a character device, not a file"), std::string::npos) << m;
-  m = MessageOf([&] { RequireRegularFile(folder, "--bag " + folder); });
+  m = ErrorOf([&] { RequireRegularFile(folder, "--bag " + folder); });
   EXPECT_NE(m.find("--bag " + folder + ": is a directory, not a file"), std::string::npos) << m;
   EXPECT_NO_THROW(RequireRegularFile("/proc/self/status", "x"));
 }

@@ -8,6 +8,7 @@
 
 #include "robohop/core/error.h"
 #include "robohop/localization/retrieval.h"
+#include "robohop/testing/testing.h"
 
 namespace robohop::localization {
 namespace {
@@ -30,14 +31,7 @@ Matrix Clustered(Eigen::Index rows, Eigen::Index dim, int clusters, float sigma,
   return m;
 }
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using ::robohop::testing::ErrorOf;  // testing/testing.h
 
 // The fraction of queries whose first hit is exact's.
 double RecallAt1(const RetrievalIndex& index, const Matrix& queries, const std::vector<RetrievalHit>& truth) {

@@ -1,5 +1,7 @@
 #include "robohop/testing/testing.h"
 
+#include "robohop/core/error.h"
+
 #include <cstdlib>
 #include <random>
 
@@ -27,6 +29,15 @@ std::string SharedDir() {
   const fs::path p = fs::path(ROBOHOP_SOURCE_DIR) / ".." / "shared";
   std::error_code ec;
   if (fs::is_directory(p / "data", ec)) return fs::weakly_canonical(p, ec).string();
+  return "";
+}
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
   return "";
 }
 

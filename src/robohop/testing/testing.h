@@ -2,6 +2,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <string>
 
 namespace robohop::testing {
@@ -21,6 +22,10 @@ class TempDir {
 // The ../shared folder beside the source tree (or $ROBOHOP_SHARED_DIR), or ""
 // when absent. Use ROBOHOP_REQUIRE_SHARED() to skip a test without it.
 std::string SharedDir();
+
+// The message of the robohop::Error that `f` throws; "" when it throws none
+// (another exception propagates).
+std::string ErrorOf(const std::function<void()>& f);
 
 }  // namespace robohop::testing
 
