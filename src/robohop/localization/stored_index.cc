@@ -102,12 +102,18 @@ StoredIndexReport StoreIndex(const std::string& map_path, const TopologicalMap& 
   return report;
 }
 
-RetrievalIndex OpenIndex(const std::string& map_path, const TopologicalMap& map, const std::string& name, int layers,
-                         const Matrix& rows, const IndexOptions& options,
-                         const std::function<void(const std::string&)>& warn, bool* from_store) {
+namespace {
+
+// OpenIndex's decision; `build` makes the index searched when no stored one
+// is used (OpenApproximateIndex's returns none for the exact kind: exact
+// search needs no copy of the rows).
+std::unique_ptr<RetrievalIndex> OpenOrBuild(const std::string& map_path, const TopologicalMap& map,
+                                            const std::string& name, int layers, const Matrix& rows,
+                                            const IndexOptions& options,
+                                            const std::function<void(const std::string&)>& warn, bool* from_store,
+                                            const std::function<std::unique_ptr<RetrievalIndex>()>& build) {
   RequireValid(options, "retrieval index options");
   if (from_store) *from_store = false;
-  auto build = [&] { return RetrievalIndex::Build(rows, options); };
   if (map_path.empty() || options.stored == StoredIndexUse::kIgnore) return build();
   const bool require = options.stored == StoredIndexUse::kRequire;
   const std::string what = fmt::format("{}: its stored retrieval index '{}'", map_path, name);
@@ -141,9 +147,18 @@ RetrievalIndex OpenIndex(const std::string& map_path, const TopologicalMap& map,
     return not_used(fmt::format("was built for {} layers, this localization uses {}", stored.layers, here.layers));
   if (options.method != "auto" && options.method != stored.method)
     return not_used(fmt::format("is {}, and {} was asked for", stored.method, options.method));
-  RetrievalIndex index = RetrievalIndex::Load(blob->bytes, rows, options, what);
+  auto index = std::make_unique<RetrievalIndex>(RetrievalIndex::Load(blob->bytes, rows, options, what));
   if (from_store) *from_store = true;
   return index;
+}
+
+}  // namespace
+
+RetrievalIndex OpenIndex(const std::string& map_path, const TopologicalMap& map, const std::string& name, int layers,
+                         const Matrix& rows, const IndexOptions& options,
+                         const std::function<void(const std::string&)>& warn, bool* from_store) {
+  return std::move(*OpenOrBuild(map_path, map, name, layers, rows, options, warn, from_store,
+                                [&] { return std::make_unique<RetrievalIndex>(RetrievalIndex::Build(rows, options)); }));
 }
 
 std::unique_ptr<RetrievalIndex> OpenApproximateIndex(const std::string& map_path, const TopologicalMap& map,
@@ -155,9 +170,14 @@ std::unique_ptr<RetrievalIndex> OpenApproximateIndex(const std::string& map_path
   if (from_store) *from_store = false;
   const bool may_store = !map_path.empty() && options.stored != StoredIndexUse::kIgnore;
   if (!may_store && ResolvedMethod(options, map.NumNodes()) == "exact") return nullptr;
-  auto index = std::make_unique<RetrievalIndex>(OpenIndex(map_path, map, name, layers, rows(), options, warn,
-                                                          from_store));
-  if (index->Kind() == IndexKind::kExact) return nullptr;
+  const Matrix& data = rows();
+  auto index = OpenOrBuild(map_path, map, name, layers, data, options, warn, from_store,
+                           [&]() -> std::unique_ptr<RetrievalIndex> {
+                             if (ResolvedMethod(options, static_cast<std::size_t>(data.rows())) == "exact")
+                               return nullptr;
+                             return std::make_unique<RetrievalIndex>(RetrievalIndex::Build(data, options));
+                           });
+  if (index && index->Kind() == IndexKind::kExact) return nullptr;
   return index;
 }
 
